@@ -1,0 +1,3 @@
+//! # farm-controller
+//!
+//! Feedforward yaw lookup plus per-turbine PI wake-position feedback.

@@ -1,0 +1,3 @@
+//! # wake-dyn-sim
+//!
+//! A dynamic wake simulator built on observation points.

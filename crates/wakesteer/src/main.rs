@@ -1,0 +1,5 @@
+//! The `wakesteer` command-line tool.
+
+fn main() -> anyhow::Result<()> {
+    wakesteer::cli::run()
+}
