@@ -2,3 +2,15 @@
 //!
 //! LTI models, frequency responses, H∞ norms, margins, identification and fixed-structure
 //! mixed-sensitivity controller synthesis.
+#![warn(missing_docs)]
+
+pub mod error;
+pub mod norm;
+pub mod poly;
+pub mod ss;
+pub mod tf;
+
+pub use error::{IdentError, ModelError, NormError, SynthError};
+pub use norm::{HinfNorm, hinf_norm, hinf_norm_column, hinf_norm_tf};
+pub use ss::StateSpace;
+pub use tf::{FrequencyResponse, Tf};
