@@ -1,0 +1,530 @@
+//! The feedforward lookup table (docs/yaw-table-format.md): reading, validation and
+//! allocation-free interpolation of yaw and desired wake centre over direction × speed × TI.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::angle::{wrap_180, wrap_360};
+use crate::error::TableError;
+
+/// The `format` string of a yaw table.
+pub const TABLE_FORMAT: &str = "wakesteer-yaw-table";
+/// The table version this reader understands.
+pub const TABLE_VERSION: u64 = 1;
+
+/// A yaw table as written in the file (docs/yaw-table-format.md), before validation.
+///
+/// Build one in code to make a table without a file; [`YawTableFile::validate`] turns it into
+/// a [`YawTable`]. Unknown keys are ignored, so `provenance` may hold anything.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct YawTableFile {
+    /// Must be [`TABLE_FORMAT`].
+    pub format: String,
+    /// Must be [`TABLE_VERSION`].
+    pub version: u64,
+    /// Turbine names, in the order of the last index of `yaw_deg` and `wake_centre_m`.
+    pub turbine_names: Vec<String>,
+    /// Wind directions (meteorological, deg), strictly increasing in [0, 360).
+    pub wind_directions_deg: Vec<f64>,
+    /// Free-stream wind speeds (m/s), strictly increasing.
+    pub wind_speeds_mps: Vec<f64>,
+    /// Turbulence intensities (fraction), strictly increasing.
+    pub turbulence_intensities: Vec<f64>,
+    /// Downstream distance (m) at which `wake_centre_m` is given.
+    pub wake_centre_distance_m: f64,
+    /// `yaw_deg[i_wd][i_ws][i_ti][k]`: yaw of turbine k (FLORIS sign).
+    pub yaw_deg: Vec<Vec<Vec<Vec<f64>>>>,
+    /// `wake_centre_m[i_wd][i_ws][i_ti][k]`: desired lateral wake centre of turbine k (y', m).
+    pub wake_centre_m: Vec<Vec<Vec<Vec<f64>>>>,
+    /// Farm power at the optimum (W), `[i_wd][i_ws][i_ti]`.
+    pub farm_power_w: Vec<Vec<Vec<f64>>>,
+    /// Farm power at zero yaw (W), `[i_wd][i_ws][i_ti]`.
+    pub baseline_farm_power_w: Vec<Vec<Vec<f64>>>,
+    /// Free-form information for people.
+    #[serde(default)]
+    pub provenance: serde_json::Value,
+}
+
+/// How the table is interpolated in turbulence intensity.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TiInterpolation {
+    /// Linear between the neighbouring nodes.
+    #[default]
+    Linear,
+    /// The nearest node (the lower one at an exact midpoint).
+    Nearest,
+}
+
+/// Atmospheric conditions at which the table is read.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Conditions {
+    /// Wind direction, meteorological (deg); any value, wrapped to [0, 360).
+    pub wind_direction_deg: f64,
+    /// Wind speed (m/s).
+    pub wind_speed_mps: f64,
+    /// Turbulence intensity (fraction).
+    pub turbulence_intensity: f64,
+}
+
+/// A validated yaw table, stored flat for fast lookup.
+#[derive(Debug, Clone, PartialEq)]
+pub struct YawTable {
+    turbine_names: Vec<String>,
+    wind_directions_deg: Vec<f64>,
+    wind_speeds_mps: Vec<f64>,
+    turbulence_intensities: Vec<f64>,
+    /// True when the direction axis covers the circle, so the wrap gap last → first + 360° is
+    /// interpolated across; false for a sector, whose outside takes the nearer edge.
+    directions_periodic: bool,
+    wake_centre_distance_m: f64,
+    /// Flattened `[i_wd][i_ws][i_ti][k]`.
+    yaw_deg: Vec<f64>,
+    /// Flattened `[i_wd][i_ws][i_ti][k]`.
+    wake_centre_m: Vec<f64>,
+    /// Flattened `[i_wd][i_ws][i_ti]`.
+    farm_power_w: Vec<f64>,
+    /// Flattened `[i_wd][i_ws][i_ti]`.
+    baseline_farm_power_w: Vec<f64>,
+}
+
+/// One axis' share of an interpolation: value = (1 − w)·node[lo] + w·node[hi].
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct AxisWeight {
+    lo: usize,
+    hi: usize,
+    w: f64,
+}
+
+impl YawTableFile {
+    /// Parses a table from JSON text (no validation; see [`YawTableFile::validate`]).
+    pub fn from_json_str(text: &str) -> Result<Self, TableError> {
+        Ok(serde_json::from_str(text)?)
+    }
+
+    /// Checks every rule of docs/yaw-table-format.md and flattens the arrays.
+    pub fn validate(self) -> Result<YawTable, TableError> {
+        if self.format != TABLE_FORMAT {
+            return Err(TableError::WrongFormat { found: self.format });
+        }
+        if self.version != TABLE_VERSION {
+            return Err(TableError::WrongVersion {
+                found: self.version,
+            });
+        }
+        check_axis("wind_directions_deg", &self.wind_directions_deg)?;
+        check_axis("wind_speeds_mps", &self.wind_speeds_mps)?;
+        check_axis("turbulence_intensities", &self.turbulence_intensities)?;
+        for (i, &d) in self.wind_directions_deg.iter().enumerate() {
+            if !(0.0..360.0).contains(&d) {
+                return Err(TableError::OutOfRange {
+                    field: format!("wind_directions_deg[{i}]"),
+                    value: d,
+                    allowed: "0 <= direction < 360",
+                });
+            }
+        }
+        for (axis, values) in [
+            ("wind_speeds_mps", &self.wind_speeds_mps),
+            ("turbulence_intensities", &self.turbulence_intensities),
+        ] {
+            if let Some((i, &v)) = values.iter().enumerate().find(|(_, v)| **v < 0.0) {
+                return Err(TableError::OutOfRange {
+                    field: format!("{axis}[{i}]"),
+                    value: v,
+                    allowed: ">= 0",
+                });
+            }
+        }
+        if !self.wake_centre_distance_m.is_finite() {
+            return Err(TableError::NonFinite {
+                field: "wake_centre_distance_m".into(),
+                value: self.wake_centre_distance_m,
+            });
+        }
+        if self.wake_centre_distance_m <= 0.0 {
+            return Err(TableError::OutOfRange {
+                field: "wake_centre_distance_m".into(),
+                value: self.wake_centre_distance_m,
+                allowed: "> 0",
+            });
+        }
+        if self.turbine_names.is_empty() {
+            return Err(TableError::EmptyAxis {
+                axis: "turbine_names",
+            });
+        }
+        for (i, name) in self.turbine_names.iter().enumerate() {
+            if self.turbine_names[..i].contains(name) {
+                return Err(TableError::DuplicateTurbine { name: name.clone() });
+            }
+        }
+        let dims = [
+            self.wind_directions_deg.len(),
+            self.wind_speeds_mps.len(),
+            self.turbulence_intensities.len(),
+        ];
+        let n_turbines = self.turbine_names.len();
+        let yaw_deg = flatten4("yaw_deg", &self.yaw_deg, dims, n_turbines)?;
+        let wake_centre_m = flatten4("wake_centre_m", &self.wake_centre_m, dims, n_turbines)?;
+        let farm_power_w = flatten3("farm_power_w", &self.farm_power_w, dims)?;
+        let baseline_farm_power_w =
+            flatten3("baseline_farm_power_w", &self.baseline_farm_power_w, dims)?;
+        let directions_periodic = is_periodic(&self.wind_directions_deg);
+        Ok(YawTable {
+            turbine_names: self.turbine_names,
+            wind_directions_deg: self.wind_directions_deg,
+            wind_speeds_mps: self.wind_speeds_mps,
+            turbulence_intensities: self.turbulence_intensities,
+            directions_periodic,
+            wake_centre_distance_m: self.wake_centre_distance_m,
+            yaw_deg,
+            wake_centre_m,
+            farm_power_w,
+            baseline_farm_power_w,
+        })
+    }
+}
+
+fn check_axis(axis: &'static str, values: &[f64]) -> Result<(), TableError> {
+    if values.is_empty() {
+        return Err(TableError::EmptyAxis { axis });
+    }
+    for (i, &v) in values.iter().enumerate() {
+        if !v.is_finite() {
+            return Err(TableError::NonFinite {
+                field: format!("{axis}[{i}]"),
+                value: v,
+            });
+        }
+        if i > 0 && v <= values[i - 1] {
+            return Err(TableError::NonMonotoneAxis {
+                axis,
+                index: i,
+                value: v,
+                previous: values[i - 1],
+            });
+        }
+    }
+    Ok(())
+}
+
+fn check_len(
+    field: impl FnOnce() -> String,
+    expected: usize,
+    found: usize,
+) -> Result<(), TableError> {
+    if expected == found {
+        Ok(())
+    } else {
+        Err(TableError::ShapeMismatch {
+            field: field(),
+            expected,
+            found,
+        })
+    }
+}
+
+fn check_finite(field: impl FnOnce() -> String, value: f64) -> Result<(), TableError> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(TableError::NonFinite {
+            field: field(),
+            value,
+        })
+    }
+}
+
+fn flatten3(name: &str, a: &[Vec<Vec<f64>>], dims: [usize; 3]) -> Result<Vec<f64>, TableError> {
+    let mut out = Vec::with_capacity(dims.iter().product());
+    check_len(|| name.to_string(), dims[0], a.len())?;
+    for (i, b) in a.iter().enumerate() {
+        check_len(|| format!("{name}[{i}]"), dims[1], b.len())?;
+        for (j, c) in b.iter().enumerate() {
+            check_len(|| format!("{name}[{i}][{j}]"), dims[2], c.len())?;
+            for (l, &v) in c.iter().enumerate() {
+                check_finite(|| format!("{name}[{i}][{j}][{l}]"), v)?;
+                out.push(v);
+            }
+        }
+    }
+    Ok(out)
+}
+
+fn flatten4(
+    name: &str,
+    a: &[Vec<Vec<Vec<f64>>>],
+    dims: [usize; 3],
+    n_turbines: usize,
+) -> Result<Vec<f64>, TableError> {
+    let mut out = Vec::with_capacity(dims.iter().product::<usize>() * n_turbines);
+    check_len(|| name.to_string(), dims[0], a.len())?;
+    for (i, b) in a.iter().enumerate() {
+        check_len(|| format!("{name}[{i}]"), dims[1], b.len())?;
+        for (j, c) in b.iter().enumerate() {
+            check_len(|| format!("{name}[{i}][{j}]"), dims[2], c.len())?;
+            for (l, d) in c.iter().enumerate() {
+                check_len(|| format!("{name}[{i}][{j}][{l}]"), n_turbines, d.len())?;
+                for (k, &v) in d.iter().enumerate() {
+                    check_finite(|| format!("{name}[{i}][{j}][{l}][{k}]"), v)?;
+                    out.push(v);
+                }
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The direction axis covers the circle when its wrap gap (last → first + 360°) is no wider than
+/// its widest interior step: a full-circle table at any resolution is periodic; a sector such as
+/// 255…285° is not (its wrap gap of 330° is its outside).
+fn is_periodic(directions_deg: &[f64]) -> bool {
+    let n = directions_deg.len();
+    if n < 2 {
+        return false;
+    }
+    let widest_step = directions_deg
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .fold(0.0, f64::max);
+    let wrap_gap = directions_deg[0] + 360.0 - directions_deg[n - 1];
+    wrap_gap <= widest_step + 1e-9
+}
+
+/// Linear weight on an increasing axis, holding the edge values outside it.
+fn clamped_weight(axis: &[f64], x: f64) -> AxisWeight {
+    let n = axis.len();
+    if n == 1 || x <= axis[0] {
+        return AxisWeight {
+            lo: 0,
+            hi: 0,
+            w: 0.0,
+        };
+    }
+    if x >= axis[n - 1] {
+        return AxisWeight {
+            lo: n - 1,
+            hi: n - 1,
+            w: 0.0,
+        };
+    }
+    // axis[lo] <= x < axis[lo + 1]
+    let lo = axis.partition_point(|&a| a <= x) - 1;
+    let w = (x - axis[lo]) / (axis[lo + 1] - axis[lo]);
+    AxisWeight { lo, hi: lo + 1, w }
+}
+
+fn nearest_weight(axis: &[f64], x: f64) -> AxisWeight {
+    let AxisWeight { lo, hi, w } = clamped_weight(axis, x);
+    let i = if w > 0.5 { hi } else { lo };
+    AxisWeight {
+        lo: i,
+        hi: i,
+        w: 0.0,
+    }
+}
+
+impl YawTable {
+    /// Reads and validates a table file.
+    pub fn from_path(path: impl AsRef<Path>) -> Result<Self, TableError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| TableError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_json_str(&text)
+    }
+
+    /// Parses and validates a table from JSON text.
+    pub fn from_json_str(text: &str) -> Result<Self, TableError> {
+        YawTableFile::from_json_str(text)?.validate()
+    }
+
+    /// Turbine names, in column order.
+    pub fn turbine_names(&self) -> &[String] {
+        &self.turbine_names
+    }
+
+    /// Number of turbines (columns).
+    pub fn n_turbines(&self) -> usize {
+        self.turbine_names.len()
+    }
+
+    /// The direction axis (deg).
+    pub fn wind_directions_deg(&self) -> &[f64] {
+        &self.wind_directions_deg
+    }
+
+    /// The speed axis (m/s).
+    pub fn wind_speeds_mps(&self) -> &[f64] {
+        &self.wind_speeds_mps
+    }
+
+    /// The TI axis (fraction).
+    pub fn turbulence_intensities(&self) -> &[f64] {
+        &self.turbulence_intensities
+    }
+
+    /// Whether the direction axis is read as the full circle (see docs/yaw-table-format.md).
+    pub fn directions_periodic(&self) -> bool {
+        self.directions_periodic
+    }
+
+    /// Downstream distance (m) of the desired wake centres.
+    pub fn wake_centre_distance_m(&self) -> f64 {
+        self.wake_centre_distance_m
+    }
+
+    fn node_offset(&self, i_wd: usize, i_ws: usize, i_ti: usize) -> usize {
+        (i_wd * self.wind_speeds_mps.len() + i_ws) * self.turbulence_intensities.len() + i_ti
+    }
+
+    /// Yaw (deg) and desired wake centre (m) of every turbine at one node, or `None` past an axis.
+    pub fn node(&self, i_wd: usize, i_ws: usize, i_ti: usize) -> Option<(&[f64], &[f64])> {
+        if i_wd >= self.wind_directions_deg.len()
+            || i_ws >= self.wind_speeds_mps.len()
+            || i_ti >= self.turbulence_intensities.len()
+        {
+            return None;
+        }
+        let n = self.n_turbines();
+        let start = self.node_offset(i_wd, i_ws, i_ti) * n;
+        Some((
+            &self.yaw_deg[start..start + n],
+            &self.wake_centre_m[start..start + n],
+        ))
+    }
+
+    /// Farm power at the optimum and at zero yaw (W) at one node, or `None` past an axis.
+    pub fn node_power_w(&self, i_wd: usize, i_ws: usize, i_ti: usize) -> Option<(f64, f64)> {
+        self.node(i_wd, i_ws, i_ti)?;
+        let o = self.node_offset(i_wd, i_ws, i_ti);
+        Some((self.farm_power_w[o], self.baseline_farm_power_w[o]))
+    }
+
+    /// A table with only the named turbines, in that order: the controller's turbine order.
+    pub fn select_turbines<S: AsRef<str>>(&self, names: &[S]) -> Result<Self, TableError> {
+        let columns = names
+            .iter()
+            .map(|name| {
+                let name = name.as_ref();
+                self.turbine_names
+                    .iter()
+                    .position(|n| n == name)
+                    .ok_or_else(|| TableError::MissingTurbine {
+                        name: name.to_string(),
+                        available: self.turbine_names.clone(),
+                    })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        for (i, name) in names.iter().enumerate() {
+            if names[..i].iter().any(|n| n.as_ref() == name.as_ref()) {
+                return Err(TableError::DuplicateTurbine {
+                    name: name.as_ref().to_string(),
+                });
+            }
+        }
+        let n_old = self.n_turbines();
+        let n_nodes = self.farm_power_w.len();
+        let pick = |flat: &[f64]| -> Vec<f64> {
+            (0..n_nodes)
+                .flat_map(|node| columns.iter().map(move |&c| flat[node * n_old + c]))
+                .collect()
+        };
+        Ok(Self {
+            turbine_names: names.iter().map(|n| n.as_ref().to_string()).collect(),
+            yaw_deg: pick(&self.yaw_deg),
+            wake_centre_m: pick(&self.wake_centre_m),
+            ..self.clone()
+        })
+    }
+
+    fn direction_weight(&self, wind_direction_deg: f64) -> AxisWeight {
+        let axis = &self.wind_directions_deg;
+        let n = axis.len();
+        let d = wrap_360(wind_direction_deg);
+        if n == 1 {
+            return AxisWeight {
+                lo: 0,
+                hi: 0,
+                w: 0.0,
+            };
+        }
+        if d >= axis[0] && d <= axis[n - 1] {
+            return clamped_weight(axis, d);
+        }
+        if self.directions_periodic {
+            // Between the last node and the first node + 360°.
+            let span = axis[0] + 360.0 - axis[n - 1];
+            let w = wrap_360(d - axis[n - 1]) / span;
+            return AxisWeight {
+                lo: n - 1,
+                hi: 0,
+                w,
+            };
+        }
+        // Outside a sector: hold the angularly nearer edge.
+        let edge = if wrap_180(d - axis[0]).abs() <= wrap_180(d - axis[n - 1]).abs() {
+            0
+        } else {
+            n - 1
+        };
+        AxisWeight {
+            lo: edge,
+            hi: edge,
+            w: 0.0,
+        }
+    }
+
+    /// Interpolates yaw (deg) and desired wake centre (m) of every turbine at `conditions` into
+    /// `yaw_deg` and `wake_centre_m` (each `n_turbines()` long). Linear in direction (across
+    /// 360°/0° when the axis covers the circle) and speed, `ti` in TI; edge values are held
+    /// outside the axes. Allocates nothing. Non-finite conditions are the caller's to reject.
+    ///
+    /// # Panics
+    /// If an output slice is not `n_turbines()` long (a programming error, not bad data).
+    pub fn interpolate_into(
+        &self,
+        conditions: &Conditions,
+        ti: TiInterpolation,
+        yaw_deg: &mut [f64],
+        wake_centre_m: &mut [f64],
+    ) {
+        let n = self.n_turbines();
+        assert_eq!(yaw_deg.len(), n, "yaw_deg output length");
+        assert_eq!(wake_centre_m.len(), n, "wake_centre_m output length");
+        let wd = self.direction_weight(conditions.wind_direction_deg);
+        let ws = clamped_weight(&self.wind_speeds_mps, conditions.wind_speed_mps);
+        let tw = match ti {
+            TiInterpolation::Linear => clamped_weight(
+                &self.turbulence_intensities,
+                conditions.turbulence_intensity,
+            ),
+            TiInterpolation::Nearest => nearest_weight(
+                &self.turbulence_intensities,
+                conditions.turbulence_intensity,
+            ),
+        };
+        yaw_deg.fill(0.0);
+        wake_centre_m.fill(0.0);
+        for (i_wd, w_wd) in [(wd.lo, 1.0 - wd.w), (wd.hi, wd.w)] {
+            for (i_ws, w_ws) in [(ws.lo, 1.0 - ws.w), (ws.hi, ws.w)] {
+                for (i_ti, w_ti) in [(tw.lo, 1.0 - tw.w), (tw.hi, tw.w)] {
+                    let w = w_wd * w_ws * w_ti;
+                    if w == 0.0 {
+                        continue;
+                    }
+                    let start = self.node_offset(i_wd, i_ws, i_ti) * n;
+                    let yaw = &self.yaw_deg[start..start + n];
+                    let wake = &self.wake_centre_m[start..start + n];
+                    for k in 0..n {
+                        yaw_deg[k] += w * yaw[k];
+                        wake_centre_m[k] += w * wake[k];
+                    }
+                }
+            }
+        }
+    }
+}
