@@ -14,3 +14,8 @@ pub use error::{IdentError, ModelError, NormError, SynthError};
 pub use norm::{HinfNorm, hinf_norm, hinf_norm_column, hinf_norm_tf};
 pub use ss::StateSpace;
 pub use tf::{FrequencyResponse, Tf};
+pub mod fit;
+pub mod frd;
+mod lm;
+pub use fit::{RationalFit, fit_rational};
+pub use frd::{BodeData, Frd};

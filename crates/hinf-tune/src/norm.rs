@@ -35,9 +35,15 @@ pub fn hinf_norm(ss: &StateSpace) -> Result<HinfNorm, NormError> {
     let n = ss.order();
     let d_norm = ss.d.iter().map(|x| x * x).sum::<f64>().sqrt();
     if n == 0 {
-        return Ok(HinfNorm { value: d_norm, peak_omega_rad_s: f64::INFINITY, upper_bound: d_norm });
+        return Ok(HinfNorm {
+            value: d_norm,
+            peak_omega_rad_s: f64::INFINITY,
+            upper_bound: d_norm,
+        });
     }
-    let poles = ss.a.eigenvalues().map_err(|_| crate::error::ModelError::Eigen { what: "A" })?;
+    let poles =
+        ss.a.eigenvalues()
+            .map_err(|_| crate::error::ModelError::Eigen { what: "A" })?;
     if let Some(p) = poles.iter().find(|p| p.re >= 0.0) {
         return Err(NormError::Unstable { re: p.re, im: p.im });
     }
@@ -58,7 +64,11 @@ pub fn hinf_norm(ss: &StateSpace) -> Result<HinfNorm, NormError> {
     for _ in 0..60 {
         let gamma = (1.0 + 2.0 * REL_TOL) * best.0.max(f64::MIN_POSITIVE);
         fill_hamiltonian(ss, gamma, &mut h);
-        let ev = h.eigenvalues().map_err(|_| crate::error::ModelError::Eigen { what: "Hamiltonian" })?;
+        let ev = h
+            .eigenvalues()
+            .map_err(|_| crate::error::ModelError::Eigen {
+                what: "Hamiltonian",
+            })?;
         // Imaginary-axis eigenvalues jω mean σ(G(jω)) = γ. Rounding moves them off the axis, and
         // near-axis stable modes (a weight pole at −2e−9) look imaginary, so verify each one.
         let mut crossings: Vec<f64> = ev
@@ -68,7 +78,11 @@ pub fn hinf_norm(ss: &StateSpace) -> Result<HinfNorm, NormError> {
             .filter(|&w| (ss.gain_at(w) - gamma).abs() <= 1e-4 * gamma)
             .collect();
         if crossings.is_empty() {
-            return Ok(HinfNorm { value: best.0, peak_omega_rad_s: best.1, upper_bound: gamma });
+            return Ok(HinfNorm {
+                value: best.0,
+                peak_omega_rad_s: best.1,
+                upper_bound: gamma,
+            });
         }
         crossings.sort_by(f64::total_cmp);
         let before = best.0;
@@ -85,7 +99,11 @@ pub fn hinf_norm(ss: &StateSpace) -> Result<HinfNorm, NormError> {
         }
         if best.0 <= before {
             // Tangent touch: γ already sits on the peak to within the tolerance.
-            return Ok(HinfNorm { value: best.0, peak_omega_rad_s: best.1, upper_bound: gamma });
+            return Ok(HinfNorm {
+                value: best.0,
+                peak_omega_rad_s: best.1,
+                upper_bound: gamma,
+            });
         }
     }
     Err(NormError::NoConvergence(60))
@@ -96,7 +114,9 @@ fn fill_hamiltonian(ss: &StateSpace, gamma: f64, h: &mut Mat<f64>) {
     let n = ss.order();
     let p = ss.outputs();
     let r = gamma * gamma - ss.d.iter().map(|x| x * x).sum::<f64>();
-    let dtc: Vec<f64> = (0..n).map(|j| (0..p).map(|i| ss.d[i] * ss.c[(i, j)]).sum()).collect();
+    let dtc: Vec<f64> = (0..n)
+        .map(|j| (0..p).map(|i| ss.d[i] * ss.c[(i, j)]).sum())
+        .collect();
     for i in 0..n {
         for j in 0..n {
             let a = ss.a[(i, j)] + ss.b[i] * dtc[j] / r;
@@ -116,11 +136,15 @@ pub fn grid_peak(gain: impl Fn(f64) -> f64, omega_rad_s: &[f64]) -> (f64, f64) {
     let mut best = (f64::NEG_INFINITY, f64::NAN);
     let n = vals.len();
     for i in 0..n {
-        let is_local_max = (i == 0 || vals[i] >= vals[i - 1]) && (i + 1 == n || vals[i] >= vals[i + 1]);
+        let is_local_max =
+            (i == 0 || vals[i] >= vals[i - 1]) && (i + 1 == n || vals[i] >= vals[i + 1]);
         if !is_local_max {
             continue;
         }
-        let (lo, hi) = (omega_rad_s[i.saturating_sub(1)], omega_rad_s[(i + 1).min(n - 1)]);
+        let (lo, hi) = (
+            omega_rad_s[i.saturating_sub(1)],
+            omega_rad_s[(i + 1).min(n - 1)],
+        );
         let (v, w) = golden_max(&gain, lo.ln(), hi.ln(), vals[i], omega_rad_s[i]);
         if v > best.0 {
             best = (v, w);
@@ -167,5 +191,7 @@ pub fn log_grid(lo: f64, hi: f64, n: usize) -> Vec<f64> {
         return vec![lo];
     }
     let (a, b) = (lo.ln(), hi.ln());
-    (0..n).map(|i| (a + (b - a) * i as f64 / (n - 1) as f64).exp()).collect()
+    (0..n)
+        .map(|i| (a + (b - a) * i as f64 / (n - 1) as f64).exp())
+        .collect()
 }

@@ -21,8 +21,15 @@ pub fn eval_with_derivative(p: &[f64], s: c64) -> (c64, c64) {
 
 /// Removes leading zeros (keeps at least one coefficient).
 pub fn trim(p: &[f64]) -> Vec<f64> {
-    let first = p.iter().position(|&c| c != 0.0).unwrap_or(p.len().saturating_sub(1));
-    if p.is_empty() { vec![0.0] } else { p[first..].to_vec() }
+    let first = p
+        .iter()
+        .position(|&c| c != 0.0)
+        .unwrap_or(p.len().saturating_sub(1));
+    if p.is_empty() {
+        vec![0.0]
+    } else {
+        p[first..].to_vec()
+    }
 }
 
 /// Degree of a trimmed polynomial.
@@ -63,7 +70,12 @@ pub fn scale(p: &[f64], k: f64) -> Vec<f64> {
 pub fn roots(p: &[f64]) -> Result<Vec<c64>, ModelError> {
     let p = trim(p);
     // Roots at the origin are exact: strip trailing zeros first.
-    let nz = p.iter().rev().take_while(|&&c| c == 0.0).count().min(p.len() - 1);
+    let nz = p
+        .iter()
+        .rev()
+        .take_while(|&&c| c == 0.0)
+        .count()
+        .min(p.len() - 1);
     let q = &p[..p.len() - nz];
     let n = q.len() - 1;
     let mut out = vec![c64::new(0.0, 0.0); nz];
@@ -80,9 +92,9 @@ pub fn roots(p: &[f64]) -> Result<Vec<c64>, ModelError> {
             0.0
         }
     });
-    let ev = comp
-        .eigenvalues()
-        .map_err(|_| ModelError::Eigen { what: "polynomial roots" })?;
+    let ev = comp.eigenvalues().map_err(|_| ModelError::Eigen {
+        what: "polynomial roots",
+    })?;
     out.extend(ev);
     Ok(out)
 }

@@ -66,18 +66,33 @@ impl StateSpace {
     /// y = C x + D u.
     pub fn output(&self, x: &[f64], u: f64) -> Vec<f64> {
         (0..self.outputs())
-            .map(|i| (0..self.order()).map(|j| self.c[(i, j)] * x[j]).sum::<f64>() + self.d[i] * u)
+            .map(|i| {
+                (0..self.order())
+                    .map(|j| self.c[(i, j)] * x[j])
+                    .sum::<f64>()
+                    + self.d[i] * u
+            })
             .collect()
     }
 
     fn derivative(&self, x: &[f64], u: f64, out: &mut [f64]) {
         for i in 0..self.order() {
-            out[i] = (0..self.order()).map(|j| self.a[(i, j)] * x[j]).sum::<f64>() + self.b[i] * u;
+            out[i] = (0..self.order())
+                .map(|j| self.a[(i, j)] * x[j])
+                .sum::<f64>()
+                + self.b[i] * u;
         }
     }
 
     /// One classical RK4 step of length h with constant input u; `k` (4 rows) and `tmp` are scratch.
-    pub(crate) fn rk4_step(&self, x: &mut [f64], u: f64, h: f64, k: &mut [Vec<f64>], tmp: &mut [f64]) {
+    pub(crate) fn rk4_step(
+        &self,
+        x: &mut [f64],
+        u: f64,
+        h: f64,
+        k: &mut [Vec<f64>],
+        tmp: &mut [f64],
+    ) {
         let n = self.order();
         self.derivative(x, u, &mut k[0]);
         for i in 0..n {
@@ -99,7 +114,11 @@ impl StateSpace {
 
     /// Euclidean norm of the response column ‖G(jω)‖₂ (the largest singular value for one input).
     pub fn gain_at(&self, omega_rad_s: f64) -> f64 {
-        self.response(omega_rad_s).iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt()
+        self.response(omega_rad_s)
+            .iter()
+            .map(|z| z.norm_sqr())
+            .sum::<f64>()
+            .sqrt()
     }
 
     /// G(jω) = C (jωI − A)⁻¹ B + D, by Gaussian elimination with partial pivoting.
@@ -115,7 +134,9 @@ impl StateSpace {
             .collect();
         let mut x: Vec<c64> = self.b.iter().map(|&v| c64::new(v, 0.0)).collect();
         for col in 0..n {
-            let piv = (col..n).max_by(|&i, &j| m[i * n + col].norm().total_cmp(&m[j * n + col].norm())).unwrap_or(col);
+            let piv = (col..n)
+                .max_by(|&i, &j| m[i * n + col].norm().total_cmp(&m[j * n + col].norm()))
+                .unwrap_or(col);
             if piv != col {
                 for j in 0..n {
                     m.swap(col * n + j, piv * n + j);

@@ -21,7 +21,11 @@ pub struct Tf {
 
 fn check_finite(field: &'static str, v: &[f64]) -> Result<(), ModelError> {
     match v.iter().position(|x| !x.is_finite()) {
-        Some(index) => Err(ModelError::NonFinite { field, index, value: v[index] }),
+        Some(index) => Err(ModelError::NonFinite {
+            field,
+            index,
+            value: v[index],
+        }),
         None => Ok(()),
     }
 }
@@ -33,7 +37,11 @@ impl Tf {
         check_finite("num", num)?;
         check_finite("den", den)?;
         if !delay_s.is_finite() {
-            return Err(ModelError::NonFinite { field: "delay_s", index: 0, value: delay_s });
+            return Err(ModelError::NonFinite {
+                field: "delay_s",
+                index: 0,
+                value: delay_s,
+            });
         }
         if delay_s < 0.0 {
             return Err(ModelError::NegativeDelay(delay_s));
@@ -41,11 +49,18 @@ impl Tf {
         if den.iter().all(|&c| c == 0.0) {
             return Err(ModelError::ZeroDenominator { len: den.len() });
         }
-        let num = if num.is_empty() { vec![0.0] } else { poly::trim(num) };
+        let num = if num.is_empty() {
+            vec![0.0]
+        } else {
+            poly::trim(num)
+        };
         let den = poly::trim(den);
         let (nd, dd) = (num.len() - 1, den.len() - 1);
         if nd > dd && num.iter().any(|&c| c != 0.0) {
-            return Err(ModelError::Improper { num_degree: nd, den_degree: dd });
+            return Err(ModelError::Improper {
+                num_degree: nd,
+                den_degree: dd,
+            });
         }
         let lead = den[0];
         Ok(Self {
@@ -93,22 +108,35 @@ impl Tf {
     /// G(s) at complex s, delay included.
     pub fn eval(&self, s: c64) -> c64 {
         let g = self.eval_rational(s);
-        if self.delay_s == 0.0 { g } else { g * (-s * self.delay_s).exp() }
+        if self.delay_s == 0.0 {
+            g
+        } else {
+            g * (-s * self.delay_s).exp()
+        }
     }
 
     /// The same system with the delay removed.
     pub fn without_delay(&self) -> Self {
-        Self { delay_s: 0.0, ..self.clone() }
+        Self {
+            delay_s: 0.0,
+            ..self.clone()
+        }
     }
 
     /// −G.
     pub fn neg(&self) -> Self {
-        Self { num: poly::scale(&self.num, -1.0), ..self.clone() }
+        Self {
+            num: poly::scale(&self.num, -1.0),
+            ..self.clone()
+        }
     }
 
     /// k·G.
     pub fn scaled(&self, k: f64) -> Self {
-        Self { num: poly::scale(&self.num, k), ..self.clone() }
+        Self {
+            num: poly::scale(&self.num, k),
+            ..self.clone()
+        }
     }
 
     /// The series connection G·H (delays add).
@@ -129,7 +157,10 @@ impl Tf {
                 value: self.delay_s.max(other.delay_s),
             });
         }
-        let num = poly::add(&poly::mul(&self.num, &other.den), &poly::mul(&other.num, &self.den));
+        let num = poly::add(
+            &poly::mul(&self.num, &other.den),
+            &poly::mul(&other.num, &self.den),
+        );
         Tf::rational(&num, &poly::mul(&self.den, &other.den))
     }
 
@@ -144,7 +175,10 @@ impl Tf {
             });
         }
         let char_poly = poly::add(&self.den, &self.num);
-        Ok((Tf::rational(&self.den, &char_poly)?, Tf::rational(&self.num, &char_poly)?))
+        Ok((
+            Tf::rational(&self.den, &char_poly)?,
+            Tf::rational(&self.num, &char_poly)?,
+        ))
     }
 
     /// Poles (roots of den).
@@ -154,7 +188,11 @@ impl Tf {
 
     /// Finite zeros (roots of num).
     pub fn zeros(&self) -> Result<Vec<c64>, ModelError> {
-        if self.num.iter().all(|&c| c == 0.0) { Ok(vec![]) } else { poly::roots(&self.num) }
+        if self.num.iter().all(|&c| c == 0.0) {
+            Ok(vec![])
+        } else {
+            poly::roots(&self.num)
+        }
     }
 
     /// G(0) (infinite if there is a pole at the origin).
@@ -236,10 +274,22 @@ mod tests {
 
     #[test]
     fn rejects_improper_and_nonfinite() {
-        assert!(matches!(Tf::rational(&[1.0, 0.0, 0.0], &[1.0, 1.0]), Err(ModelError::Improper { .. })));
-        assert!(matches!(Tf::rational(&[f64::NAN], &[1.0, 1.0]), Err(ModelError::NonFinite { field: "num", .. })));
-        assert!(matches!(Tf::rational(&[1.0], &[0.0, 0.0]), Err(ModelError::ZeroDenominator { .. })));
-        assert!(matches!(Tf::new(&[1.0], &[1.0, 1.0], -1.0), Err(ModelError::NegativeDelay(_))));
+        assert!(matches!(
+            Tf::rational(&[1.0, 0.0, 0.0], &[1.0, 1.0]),
+            Err(ModelError::Improper { .. })
+        ));
+        assert!(matches!(
+            Tf::rational(&[f64::NAN], &[1.0, 1.0]),
+            Err(ModelError::NonFinite { field: "num", .. })
+        ));
+        assert!(matches!(
+            Tf::rational(&[1.0], &[0.0, 0.0]),
+            Err(ModelError::ZeroDenominator { .. })
+        ));
+        assert!(matches!(
+            Tf::new(&[1.0], &[1.0, 1.0], -1.0),
+            Err(ModelError::NegativeDelay(_))
+        ));
     }
 
     #[test]
@@ -257,7 +307,11 @@ mod tests {
         let t = [0.5, 1.0, 6.0, 21.0];
         let y = g.step_response(&t).unwrap();
         for (ti, yi) in t.iter().zip(&y) {
-            let exact = if *ti <= 1.0 { 0.0 } else { 2.0 * (1.0 - (-(ti - 1.0) / 5.0).exp()) };
+            let exact = if *ti <= 1.0 {
+                0.0
+            } else {
+                2.0 * (1.0 - (-(ti - 1.0) / 5.0).exp())
+            };
             assert!((yi - exact).abs() < 1e-6, "t = {ti}: {yi} vs {exact}");
         }
     }
