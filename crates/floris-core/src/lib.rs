@@ -1,4 +1,49 @@
 //! # floris-core
 //!
-//! A steady Gaussian wake model that reproduces FLORIS v4's classic `gauss` configuration
-//! numerically, plus flow sampling, yaw optimisation and lookup-table generation.
+//! A steady Gaussian wake model that reproduces FLORIS v4.7's classic configuration
+//! (`gauss` velocity, `gauss` deflection, `crespo_hernandez` turbulence, `sosfs` superposition,
+//! `turbine_grid` solver, `cosine-loss` turbines) to 1e-6, plus flow sampling and wake centres.
+//!
+//! - [`turbine`]: FLORIS v4 turbine files and the cosine-loss operation model;
+//!   [`library`]: the built-in turbines by `turbine_type` name.
+//! - [`flow`]: the inflow condition; [`farm`]: layout and turbines.
+//! - [`wake`]: the single-wake scalar functions, one submodule per model kind — the physics,
+//!   shared with the dynamic simulator.
+//! - [`solver`]: [`FarmEvaluator`], which separates conditions (set once) from yaw set-points
+//!   (evaluated allocation-free), the one-shot [`evaluate`], and parallel [`evaluate_many`].
+//!
+//! Frames, signs and units follow `docs/conventions.md` (FLORIS's yaw sign; SI; degrees only
+//! at the boundary).
+//!
+//! ```
+//! use floris_core::{Farm, FarmEvaluator, FarmModel, FarmResult, FlowConditions, library};
+//!
+//! let turbine = library::turbine("nrel_5MW")?;
+//! let farm = Farm::new(vec![0.0, 630.0], vec![0.0, 0.0], turbine)?;
+//! let mut ev = FarmEvaluator::new(&farm, &FarmModel::default())?;
+//! ev.set_conditions(&FlowConditions { wind_speed_mps: 8.0, ..Default::default() })?;
+//! let mut result = FarmResult::default();
+//! ev.evaluate(&[20.0, 0.0], &mut result)?;
+//! // The downstream turbine is waked, so it makes less power than the front one.
+//! assert!(result.turbines[1].power_w < result.turbines[0].power_w);
+//! # Ok::<(), floris_core::FlorisError>(())
+//! ```
+#![warn(missing_docs)]
+
+pub mod error;
+pub mod farm;
+pub mod flow;
+pub mod library;
+pub mod solver;
+pub mod turbine;
+pub mod wake;
+
+pub use error::{FlorisError, Result};
+pub use farm::Farm;
+pub use flow::FlowConditions;
+pub use solver::{
+    FarmEvaluator, FarmModel, FarmResult, HorizontalPlane, TurbineResult, evaluate, evaluate_many,
+    farm_power_many,
+};
+pub use turbine::Turbine;
+pub use wake::{WakeModel, WakeSource};

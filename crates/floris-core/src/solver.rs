@@ -1,0 +1,703 @@
+//! The steady farm solver: FLORIS 4.7's `sequential_solver` on its `turbine_grid`.
+//!
+//! [`FarmEvaluator`] separates **conditions** from **set-points**. [`FarmEvaluator::set_conditions`]
+//! rotates the layout into the wind frame (FLORIS's `rotate_coordinates_rel_west`, about the
+//! centre of the layout's bounding box), sorts turbines upstream to downstream, places the n×n
+//! rotor points and evaluates the sheared inflow at them. [`FarmEvaluator::evaluate`] then costs
+//! only the wake solve and allocates nothing.
+//!
+//! The solve follows `core/solver.py::sequential_solver` step by step, turbine by turbine in
+//! sorted order:
+//!
+//! 1. the turbine's rotor-average speed (cubic mean over its points) gives Ct·cos γ and the
+//!    axial induction (cosine-loss operation model);
+//! 2. its wake's deflection and deficit are evaluated at every rotor point downstream and
+//!    combined (`sosfs`) into the wake field;
+//! 3. the Crespo–Hernández added TI, scaled by the fraction of a downstream rotor's points where
+//!    this wake's deficit exceeds 0.05 m/s, raises that rotor's point TIs to
+//!    `max(sqrt(TI+² + TI∞²), TI)` where the point is within 2 D laterally and 15 D downstream.
+//!
+//! A FLORIS detail kept on purpose: after the first turbine, FLORIS holds the TI **per rotor
+//! point**, and when a turbine sheds its wake the TI of *its* point (iy, iz) sets the wake
+//! expansion seen at point (iy, iz) of every downstream rotor (numpy broadcasting). We do the
+//! same. The reported turbine TI is the mean over its points.
+
+use rayon::prelude::*;
+
+use crate::error::{FlorisError, Result, finite};
+use crate::farm::Farm;
+use crate::flow::FlowConditions;
+use crate::wake::combination::Combination;
+use crate::wake::deflection::{Deflection, PreparedDeflection};
+use crate::wake::turbulence::AddedTurbulence;
+use crate::wake::velocity::{PreparedVelocity, VelocityDeficit};
+use crate::wake::{WakeModel, WakeSource};
+
+/// The wake model plus the solver's grid setting (FLORIS's `solver` section).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FarmModel {
+    /// The four wake-model kinds.
+    pub wake: WakeModel,
+    /// n of the n×n rotor points (`solver.turbine_grid_points`, FLORIS default 3).
+    pub turbine_grid_points: usize,
+}
+
+impl Default for FarmModel {
+    fn default() -> Self {
+        Self {
+            wake: WakeModel::default(),
+            turbine_grid_points: 3,
+        }
+    }
+}
+
+/// Largest n of the n×n rotor grid we accept.
+pub const MAX_TURBINE_GRID_POINTS: usize = 16;
+
+impl FarmModel {
+    /// Checks the settings and every model parameter.
+    pub fn validate(&self) -> Result<()> {
+        let n = self.turbine_grid_points;
+        if n == 0 || n > MAX_TURBINE_GRID_POINTS {
+            return Err(FlorisError::InvalidValue {
+                field: "solver.turbine_grid_points".into(),
+                value: n as f64,
+                reason: "must be in 1..=16",
+            });
+        }
+        self.wake.validate()
+    }
+}
+
+/// Results of one turbine, FLORIS's quantities.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+pub struct TurbineResult {
+    /// Electrical power (`get_turbine_powers`).
+    pub power_w: f64,
+    /// Cubic mean of the rotor-point speeds (`turbine_average_velocities`).
+    pub rotor_average_velocity_mps: f64,
+    /// The speed fed to the power table: average·(ρ/ρref)^(1/3)·cos(γ)^(p/3).
+    pub rotor_effective_velocity_mps: f64,
+    /// Local TI, ambient combined with wake-added (`get_turbine_TIs`).
+    pub turbulence_intensity: f64,
+    /// Ct·cos γ (`get_turbine_thrust_coefficients`).
+    pub thrust_coefficient: f64,
+    /// Axial induction (`get_turbine_ais`).
+    pub axial_induction: f64,
+    /// The yaw set-point the turbine ran at.
+    pub yaw_deg: f64,
+}
+
+/// Results of one farm evaluation; `turbines` in input order.
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize)]
+pub struct FarmResult {
+    /// One entry per turbine, input order.
+    pub turbines: Vec<TurbineResult>,
+    /// Sum of the turbine powers.
+    pub farm_power_w: f64,
+}
+
+/// A farm prepared for fast repeated evaluation. See the module documentation.
+#[derive(Debug, Clone)]
+pub struct FarmEvaluator {
+    farm: Farm,
+    model: FarmModel,
+    n_points: usize,
+    conditions: Option<FlowConditions>,
+    reference_wind_height_m: f64,
+    /// Centre of rotation (layout bounding-box centre), ground frame.
+    centre_m: (f64, f64),
+    /// Rotation from ground to wind frame: (cos θ, sin θ), θ = (wd − 270) mod 360.
+    rotation: (f64, f64),
+    // Per sorted turbine.
+    order: Vec<usize>,
+    x_m: Vec<f64>,
+    y_m: Vec<f64>,
+    hub_m: Vec<f64>,
+    diameter_m: Vec<f64>,
+    // Per sorted turbine × rotor point (point p = iy·n + iz).
+    point_y_m: Vec<f64>,
+    point_z_m: Vec<f64>,
+    u_initial_mps: Vec<f64>,
+    // Solve state.
+    wake_mps: Vec<f64>,
+    u_mps: Vec<f64>,
+    ti: Vec<f64>,
+    ct: Vec<f64>,
+    ai: Vec<f64>,
+    yaw_rad: Vec<f64>,
+    ti_mean: Vec<f64>,
+    prep_v: Vec<PreparedVelocity>,
+    prep_d: Vec<PreparedDeflection>,
+}
+
+impl FarmEvaluator {
+    /// Prepares an evaluator for `farm` under `model`. Call [`Self::set_conditions`] next.
+    pub fn new(farm: &Farm, model: &FarmModel) -> Result<Self> {
+        model.validate()?;
+        let n = farm.len();
+        let np = model.turbine_grid_points * model.turbine_grid_points;
+        let dummy = WakeSource {
+            rotor_diameter_m: 1.0,
+            thrust_coefficient: 0.5,
+            axial_induction: 0.1,
+            yaw_rad: 0.0,
+            turbulence_intensity: 0.1,
+            ambient_turbulence_intensity: 0.1,
+        };
+        Ok(Self {
+            farm: farm.clone(),
+            model: *model,
+            n_points: np,
+            conditions: None,
+            reference_wind_height_m: farm.mean_hub_height_m(),
+            centre_m: (0.0, 0.0),
+            rotation: (1.0, 0.0),
+            order: (0..n).collect(),
+            x_m: vec![0.0; n],
+            y_m: vec![0.0; n],
+            hub_m: vec![0.0; n],
+            diameter_m: vec![0.0; n],
+            point_y_m: vec![0.0; n * np],
+            point_z_m: vec![0.0; n * np],
+            u_initial_mps: vec![0.0; n * np],
+            wake_mps: vec![0.0; n * np],
+            u_mps: vec![0.0; n * np],
+            ti: vec![0.0; n * np],
+            ct: vec![0.0; n],
+            ai: vec![0.0; n],
+            yaw_rad: vec![0.0; n],
+            ti_mean: vec![0.0; n],
+            prep_v: vec![model.wake.velocity.prepare(&dummy); np],
+            prep_d: vec![model.wake.deflection.prepare(&dummy); np],
+        })
+    }
+
+    /// The farm being evaluated.
+    pub fn farm(&self) -> &Farm {
+        &self.farm
+    }
+
+    /// The model in use.
+    pub fn model(&self) -> &FarmModel {
+        &self.model
+    }
+
+    /// The conditions last set, if any.
+    pub fn conditions(&self) -> Option<&FlowConditions> {
+        self.conditions.as_ref()
+    }
+
+    /// Sets the inflow: rotation, sorting, rotor points and sheared inflow, once per condition.
+    pub fn set_conditions(&mut self, conditions: &FlowConditions) -> Result<()> {
+        conditions.validate()?;
+        let farm = &self.farm;
+        let n = farm.len();
+        let ng = self.model.turbine_grid_points;
+        let np = self.n_points;
+        let z_ref = conditions
+            .reference_wind_height_m
+            .unwrap_or_else(|| farm.mean_hub_height_m());
+        self.reference_wind_height_m = z_ref;
+
+        let (xs, ys) = (farm.layout_x_m(), farm.layout_y_m());
+        let bbox_mid = |v: &[f64]| {
+            let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+            let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            (lo + hi) / 2.0
+        };
+        let (xc, yc) = (bbox_mid(xs), bbox_mid(ys));
+        let theta = (conditions.wind_direction_deg - 270.0)
+            .rem_euclid(360.0)
+            .to_radians();
+        let (s, c) = theta.sin_cos();
+        self.centre_m = (xc, yc);
+        self.rotation = (c, s);
+
+        let mut rotated: Vec<(f64, f64)> = Vec::with_capacity(n);
+        for k in 0..n {
+            let (dx, dy) = (xs[k] - xc, ys[k] - yc);
+            rotated.push((dx * c - dy * s + xc, dx * s + dy * c + yc));
+        }
+        // Stable sort by x': FLORIS's argsort; ties (same x') do not interact.
+        self.order.clear();
+        self.order.extend(0..n);
+        self.order
+            .sort_by(|&a, &b| rotated[a].0.total_cmp(&rotated[b].0));
+
+        for (i, &k) in self.order.iter().enumerate() {
+            let t = farm.turbine(k);
+            self.x_m[i] = rotated[k].0;
+            self.y_m[i] = rotated[k].1;
+            self.hub_m[i] = t.hub_height_m;
+            self.diameter_m[i] = t.rotor_diameter_m;
+            let r = 0.5 * t.rotor_diameter_m / 2.0;
+            for iy in 0..ng {
+                for iz in 0..ng {
+                    let p = i * np + iy * ng + iz;
+                    self.point_y_m[p] = rotated[k].1 + linspace(-r, r, ng, iy);
+                    self.point_z_m[p] = t.hub_height_m + linspace(-r, r, ng, iz);
+                    self.u_initial_mps[p] =
+                        conditions.speed_at_height_mps(self.point_z_m[p], z_ref);
+                }
+            }
+        }
+        self.conditions = Some(*conditions);
+        Ok(())
+    }
+
+    fn check_yaw(&self, yaw_deg: &[f64]) -> Result<()> {
+        if yaw_deg.len() != self.farm.len() {
+            return Err(FlorisError::WrongLength {
+                field: "yaw_deg".into(),
+                expected: self.farm.len(),
+                got: yaw_deg.len(),
+            });
+        }
+        for (k, &y) in yaw_deg.iter().enumerate() {
+            finite("yaw_deg", y).map_err(|_| FlorisError::InvalidValue {
+                field: format!("yaw_deg[{k}]"),
+                value: y,
+                reason: "must be finite, in (-90, 90)",
+            })?;
+            if y.abs() >= 90.0 {
+                return Err(FlorisError::InvalidValue {
+                    field: format!("yaw_deg[{k}]"),
+                    value: y,
+                    reason: "must be finite, in (-90, 90)",
+                });
+            }
+        }
+        Ok(())
+    }
+
+    fn current_conditions(&self) -> Result<FlowConditions> {
+        self.conditions.ok_or_else(|| FlorisError::InvalidValue {
+            field: "conditions".into(),
+            value: f64::NAN,
+            reason: "call set_conditions before evaluating",
+        })
+    }
+
+    /// Solves the farm at yaw set-points `yaw_deg` (input order, FLORIS sign) and writes the
+    /// results into `out` (resized on first use only). Allocates nothing when `out` already has
+    /// the farm's length.
+    pub fn evaluate(&mut self, yaw_deg: &[f64], out: &mut FarmResult) -> Result<()> {
+        self.check_yaw(yaw_deg)?;
+        let cond = self.current_conditions()?;
+        self.solve(yaw_deg, &cond);
+        self.write_results(yaw_deg, &cond, out);
+        Ok(())
+    }
+
+    /// Farm power only (W), for optimisers; allocation-free.
+    pub fn farm_power_w(&mut self, yaw_deg: &[f64]) -> Result<f64> {
+        self.check_yaw(yaw_deg)?;
+        let cond = self.current_conditions()?;
+        self.solve(yaw_deg, &cond);
+        let mut total = 0.0;
+        for i in 0..self.farm.len() {
+            let k = self.order[i];
+            let v = self.rotor_average(i);
+            total += self
+                .farm
+                .turbine(k)
+                .operating_point(v, self.yaw_rad[i], cond.air_density_kg_m3)
+                .power_w;
+        }
+        Ok(total)
+    }
+
+    #[inline]
+    fn rotor_average(&self, i: usize) -> f64 {
+        let np = self.n_points;
+        let pts = &self.u_mps[i * np..(i + 1) * np];
+        (pts.iter().map(|u| u * u * u).sum::<f64>() / np as f64).cbrt()
+    }
+
+    fn write_results(&self, yaw_deg: &[f64], cond: &FlowConditions, out: &mut FarmResult) {
+        let n = self.farm.len();
+        out.turbines.resize(n, TurbineResult::default());
+        out.farm_power_w = 0.0;
+        for i in 0..n {
+            let k = self.order[i];
+            let v = self.rotor_average(i);
+            let op =
+                self.farm
+                    .turbine(k)
+                    .operating_point(v, self.yaw_rad[i], cond.air_density_kg_m3);
+            out.turbines[k] = TurbineResult {
+                power_w: op.power_w,
+                rotor_average_velocity_mps: v,
+                rotor_effective_velocity_mps: op.rotor_effective_velocity_mps,
+                turbulence_intensity: self.ti_mean[i],
+                thrust_coefficient: op.thrust_coefficient,
+                axial_induction: op.axial_induction,
+                yaw_deg: yaw_deg[k],
+            };
+        }
+        // Sum in input order, as FLORIS's farm power does.
+        out.farm_power_w = out.turbines.iter().map(|t| t.power_w).sum();
+    }
+
+    /// The wake source of sorted turbine `i` with turbulence intensity `ti`.
+    #[inline]
+    fn source(&self, i: usize, ti: f64, ambient_ti: f64) -> WakeSource {
+        WakeSource {
+            rotor_diameter_m: self.diameter_m[i],
+            thrust_coefficient: self.ct[i],
+            axial_induction: self.ai[i],
+            yaw_rad: self.yaw_rad[i],
+            turbulence_intensity: ti,
+            ambient_turbulence_intensity: ambient_ti,
+        }
+    }
+
+    fn solve(&mut self, yaw_deg: &[f64], cond: &FlowConditions) {
+        let n = self.farm.len();
+        let np = self.n_points;
+        let wake = self.model.wake;
+        let ambient = cond.turbulence_intensity;
+        self.wake_mps.fill(0.0);
+        self.u_mps.copy_from_slice(&self.u_initial_mps);
+        self.ti.fill(ambient);
+
+        for i in 0..n {
+            let k = self.order[i];
+            self.yaw_rad[i] = yaw_deg[k].to_radians();
+            let op = self.farm.turbine(k).operating_point(
+                self.rotor_average(i),
+                self.yaw_rad[i],
+                cond.air_density_kg_m3,
+            );
+            self.ct[i] = op.thrust_coefficient;
+            self.ai[i] = op.axial_induction;
+
+            let ti_i = &self.ti[i * np..(i + 1) * np];
+            let uniform = ti_i.iter().all(|&t| t == ti_i[0]);
+            let n_prep = if uniform { 1 } else { np };
+            for q in 0..n_prep {
+                let src = self.source(i, self.ti[i * np + q], ambient);
+                self.prep_v[q] = wake.velocity.prepare(&src);
+                self.prep_d[q] = wake.deflection.prepare(&src);
+            }
+            let src_ambient = self.source(i, ambient, ambient);
+            let (x_i, y_i, hub_i, d_i) =
+                (self.x_m[i], self.y_m[i], self.hub_m[i], self.diameter_m[i]);
+
+            for j in i + 1..n {
+                let x_j = self.x_m[j];
+                // FLORIS's near-wake mask `x > xR + 0.1` (the far-wake start lies beyond it).
+                if x_j <= x_i + 0.1 {
+                    continue;
+                }
+                let dx = x_j - x_i;
+                let mut delta = if uniform {
+                    wake.deflection.deflection_m(&self.prep_d[0], dx)
+                } else {
+                    0.0
+                };
+                let mut overlap = 0usize;
+                for p in 0..np {
+                    let q = if uniform { 0 } else { p };
+                    if !uniform {
+                        delta = wake.deflection.deflection_m(&self.prep_d[q], dx);
+                    }
+                    let jp = j * np + p;
+                    let dy = self.point_y_m[jp] - y_i;
+                    let dz = self.point_z_m[jp] - hub_i;
+                    let fraction =
+                        wake.velocity
+                            .deficit_fraction(&self.prep_v[q], dx, dy - delta, dz);
+                    let deficit = fraction * self.u_initial_mps[jp];
+                    if deficit > 0.05 {
+                        overlap += 1;
+                    }
+                    self.wake_mps[jp] = wake.combination.combine(self.wake_mps[jp], deficit);
+                    self.u_mps[jp] = self.u_initial_mps[jp] - self.wake_mps[jp];
+                }
+                if overlap > 0 && x_j <= 15.0 * d_i + x_i {
+                    let added =
+                        overlap as f64 / np as f64 * wake.turbulence.added_ti(&src_ambient, dx);
+                    let combined = (added * added + ambient * ambient).sqrt();
+                    for p in 0..np {
+                        let jp = j * np + p;
+                        if (y_i - self.point_y_m[jp]).abs() < 2.0 * d_i {
+                            self.ti[jp] = self.ti[jp].max(combined);
+                        }
+                    }
+                }
+            }
+        }
+        for i in 0..n {
+            self.ti_mean[i] = self.ti[i * np..(i + 1) * np].iter().sum::<f64>() / np as f64;
+        }
+    }
+
+    // ---- flow sampling (FLORIS's full_flow_sequential_solver semantics) ----
+
+    /// Rotates a ground-frame point into the wind frame of the current conditions.
+    pub fn to_wind_frame(&self, x_m: f64, y_m: f64) -> (f64, f64) {
+        let (xc, yc) = self.centre_m;
+        let (c, s) = self.rotation;
+        let (dx, dy) = (x_m - xc, y_m - yc);
+        (dx * c - dy * s + xc, dx * s + dy * c + yc)
+    }
+
+    /// Rotates a wind-frame point back into the ground frame.
+    pub fn to_ground_frame(&self, x_m: f64, y_m: f64) -> (f64, f64) {
+        let (xc, yc) = self.centre_m;
+        let (c, s) = self.rotation;
+        let (dx, dy) = (x_m - xc, y_m - yc);
+        (dx * c + dy * s + xc, -dx * s + dy * c + yc)
+    }
+
+    /// The wake-centre offset y' (m) of turbine `k` (input order) `distance_m` downstream,
+    /// from the deflection model, at the state of the last evaluation. FLORIS evaluates flow
+    /// fields with the rotor-mean TI of the source, and so do we.
+    pub fn wake_centre_from_model_m(&self, k: usize, distance_m: f64) -> f64 {
+        let i = self.sorted_position(k);
+        let cond = self.conditions.unwrap_or_default();
+        let src = self.source(i, self.ti_mean[i], cond.turbulence_intensity);
+        self.model.wake.deflection_m(&src, distance_m)
+    }
+
+    fn sorted_position(&self, k: usize) -> usize {
+        self.order.iter().position(|&o| o == k).unwrap_or(0)
+    }
+
+    /// Wind-frame speed at one wind-frame point after the last evaluation, skipping the wake of
+    /// sorted turbine `skip` if given.
+    fn speed_wind_frame(&self, x_m: f64, y_m: f64, z_m: f64, skip: Option<usize>) -> f64 {
+        let cond = self.conditions.unwrap_or_default();
+        let wake = self.model.wake;
+        let u0 = cond.speed_at_height_mps(z_m, self.reference_wind_height_m);
+        let mut total = 0.0;
+        for i in 0..self.farm.len() {
+            if Some(i) == skip {
+                continue;
+            }
+            let dx = x_m - self.x_m[i];
+            if dx <= 0.1 {
+                continue;
+            }
+            let src = self.source(i, self.ti_mean[i], cond.turbulence_intensity);
+            let deficit = wake.deficit_mps(&src, dx, y_m - self.y_m[i], z_m - self.hub_m[i], u0);
+            total = wake.combination.combine(total, deficit);
+        }
+        u0 - total
+    }
+
+    /// Streamwise speed (m/s) at ground-frame points `(x, y, z)` after solving at `yaw_deg`
+    /// (FLORIS's `sample_flow_at_points`). `out` must have one slot per point.
+    pub fn sample_points(
+        &mut self,
+        yaw_deg: &[f64],
+        points_m: &[[f64; 3]],
+        out: &mut [f64],
+    ) -> Result<()> {
+        self.check_yaw(yaw_deg)?;
+        let cond = self.current_conditions()?;
+        if out.len() != points_m.len() {
+            return Err(FlorisError::WrongLength {
+                field: "out".into(),
+                expected: points_m.len(),
+                got: out.len(),
+            });
+        }
+        for (k, p) in points_m.iter().enumerate() {
+            for (c, v) in ["x", "y", "z"].iter().zip(p) {
+                finite(&format!("points[{k}].{c}"), *v)?;
+            }
+            if p[2] < 0.0 {
+                return Err(FlorisError::InvalidValue {
+                    field: format!("points[{k}].z"),
+                    value: p[2],
+                    reason: "must be >= 0 (above ground)",
+                });
+            }
+        }
+        self.solve(yaw_deg, &cond);
+        for (p, o) in points_m.iter().zip(out.iter_mut()) {
+            let (xw, yw) = self.to_wind_frame(p[0], p[1]);
+            *o = self.speed_wind_frame(xw, yw, p[2], None);
+        }
+        Ok(())
+    }
+
+    /// The horizontal plane at `height_m` (FLORIS's `calculate_horizontal_plane`): a regular
+    /// grid in the wind frame, by default over x' ∈ [min − 2D, max + 10D], y' ∈ [min − 2D,
+    /// max + 2D] of the rotated layout (D the largest diameter).
+    pub fn horizontal_plane(
+        &mut self,
+        yaw_deg: &[f64],
+        height_m: f64,
+        resolution: (usize, usize),
+        bounds_m: Option<((f64, f64), (f64, f64))>,
+    ) -> Result<HorizontalPlane> {
+        self.check_yaw(yaw_deg)?;
+        let cond = self.current_conditions()?;
+        crate::error::non_negative("height", height_m)?;
+        for (field, r) in [
+            ("x_resolution", resolution.0),
+            ("y_resolution", resolution.1),
+        ] {
+            if r < 2 {
+                return Err(FlorisError::InvalidValue {
+                    field: field.into(),
+                    value: r as f64,
+                    reason: "must be >= 2",
+                });
+            }
+        }
+        self.solve(yaw_deg, &cond);
+        let d_max = self.diameter_m.iter().copied().fold(0.0, f64::max);
+        let lo = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let ((x0, x1), (y0, y1)) = bounds_m.unwrap_or((
+            (lo(&self.x_m) - 2.0 * d_max, hi(&self.x_m) + 10.0 * d_max),
+            (lo(&self.y_m) - 2.0 * d_max, hi(&self.y_m) + 2.0 * d_max),
+        ));
+        let (nx, ny) = resolution;
+        let x_wind_m: Vec<f64> = (0..nx).map(|i| linspace(x0, x1, nx, i)).collect();
+        let y_wind_m: Vec<f64> = (0..ny).map(|j| linspace(y0, y1, ny, j)).collect();
+        let mut u_mps = vec![0.0; nx * ny];
+        for (i, &x) in x_wind_m.iter().enumerate() {
+            for (j, &y) in y_wind_m.iter().enumerate() {
+                u_mps[i * ny + j] = self.speed_wind_frame(x, y, height_m, None);
+            }
+        }
+        Ok(HorizontalPlane {
+            x_wind_m,
+            y_wind_m,
+            height_m,
+            u_mps,
+        })
+    }
+
+    /// The wake centre of turbine `k` (input order) `distance_m` downstream, from the sampled
+    /// hub-height flow: the centroid of that turbine's own deficit (the flow without its wake
+    /// minus the flow with it) over y' ∈ ±3 D around its hub, on 1201 points. Returns the
+    /// offset y' (m, turbine frame). Solves at `yaw_deg` first.
+    pub fn wake_centre_from_flow_m(
+        &mut self,
+        yaw_deg: &[f64],
+        k: usize,
+        distance_m: f64,
+    ) -> Result<f64> {
+        self.check_yaw(yaw_deg)?;
+        let cond = self.current_conditions()?;
+        if k >= self.farm.len() {
+            return Err(FlorisError::InvalidValue {
+                field: "turbine".into(),
+                value: k as f64,
+                reason: "index past the number of turbines",
+            });
+        }
+        crate::error::positive("distance", distance_m)?;
+        self.solve(yaw_deg, &cond);
+        let i = self.sorted_position(k);
+        let (x, y0, z, d) = (
+            self.x_m[i] + distance_m,
+            self.y_m[i],
+            self.hub_m[i],
+            self.diameter_m[i],
+        );
+        let n = 1201;
+        let (mut sum_w, mut sum_wy) = (0.0, 0.0);
+        for s in 0..n {
+            let dy = linspace(-3.0 * d, 3.0 * d, n, s);
+            let with = self.speed_wind_frame(x, y0 + dy, z, None);
+            let without = self.speed_wind_frame(x, y0 + dy, z, Some(i));
+            let w = (without - with).max(0.0);
+            sum_w += w;
+            sum_wy += w * dy;
+        }
+        Ok(if sum_w > 0.0 { sum_wy / sum_w } else { 0.0 })
+    }
+}
+
+/// A horizontal plane of streamwise speed, wind frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HorizontalPlane {
+    /// Downstream coordinates x' (m).
+    pub x_wind_m: Vec<f64>,
+    /// Lateral coordinates y' (m).
+    pub y_wind_m: Vec<f64>,
+    /// Height of the plane.
+    pub height_m: f64,
+    /// Speed at (x'[i], y'[j]) at index `i * y_wind_m.len() + j`.
+    pub u_mps: Vec<f64>,
+}
+
+/// `numpy.linspace(start, stop, num)[i]`, bit for bit (the last point is `stop` exactly; one
+/// point gives 0 offset as FLORIS's rotor grid does for n = 1).
+#[inline]
+pub(crate) fn linspace(start: f64, stop: f64, num: usize, i: usize) -> f64 {
+    if num == 1 {
+        return if start == -stop { 0.0 } else { start };
+    }
+    if i == num - 1 {
+        return stop;
+    }
+    let step = (stop - start) / (num - 1) as f64;
+    i as f64 * step + start
+}
+
+/// One-shot evaluation: `farm` under `model` and `conditions` at `yaw_deg`.
+pub fn evaluate(
+    farm: &Farm,
+    model: &FarmModel,
+    conditions: &FlowConditions,
+    yaw_deg: &[f64],
+) -> Result<FarmResult> {
+    let mut ev = FarmEvaluator::new(farm, model)?;
+    ev.set_conditions(conditions)?;
+    let mut out = FarmResult::default();
+    ev.evaluate(yaw_deg, &mut out)?;
+    Ok(out)
+}
+
+/// Evaluates many conditions in parallel (rayon), the same yaw set-points for all. Results
+/// in the order of `conditions`.
+pub fn evaluate_many(
+    farm: &Farm,
+    model: &FarmModel,
+    conditions: &[FlowConditions],
+    yaw_deg: &[f64],
+) -> Result<Vec<FarmResult>> {
+    let template = FarmEvaluator::new(farm, model)?;
+    conditions
+        .par_iter()
+        .map_init(
+            || template.clone(),
+            |ev, c| {
+                ev.set_conditions(c)?;
+                let mut out = FarmResult::default();
+                ev.evaluate(yaw_deg, &mut out)?;
+                Ok(out)
+            },
+        )
+        .collect()
+}
+
+/// Farm power (W) for many conditions in parallel, the same yaw set-points for all:
+/// the allocation-light path for sweeps over wind roses.
+pub fn farm_power_many(
+    farm: &Farm,
+    model: &FarmModel,
+    conditions: &[FlowConditions],
+    yaw_deg: &[f64],
+) -> Result<Vec<f64>> {
+    let template = FarmEvaluator::new(farm, model)?;
+    conditions
+        .par_iter()
+        .map_init(
+            || template.clone(),
+            |ev, c| {
+                ev.set_conditions(c)?;
+                ev.farm_power_w(yaw_deg)
+            },
+        )
+        .collect()
+}

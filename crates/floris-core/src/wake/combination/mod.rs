@@ -1,0 +1,34 @@
+//! Wake-superposition models (`model_strings.combination_model`).
+
+pub mod sosfs;
+
+/// A superposition rule for velocity deficits (m/s).
+pub trait Combination {
+    /// Adds `deficit_mps` to the running total `total_mps`.
+    fn combine(&self, total_mps: f64, deficit_mps: f64) -> f64;
+}
+
+/// The superposition models, keyed by FLORIS's model string.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[non_exhaustive]
+pub enum CombinationModel {
+    /// `sosfs`: sum of squares of free-stream-scaled deficits.
+    #[default]
+    Sosfs,
+}
+
+impl CombinationModel {
+    /// FLORIS's model string.
+    pub fn name(&self) -> &'static str {
+        "sosfs"
+    }
+}
+
+impl Combination for CombinationModel {
+    #[inline]
+    fn combine(&self, total_mps: f64, deficit_mps: f64) -> f64 {
+        match self {
+            Self::Sosfs => sosfs::Sosfs.combine(total_mps, deficit_mps),
+        }
+    }
+}

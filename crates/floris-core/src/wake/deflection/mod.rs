@@ -1,0 +1,66 @@
+//! Wake-deflection models (`model_strings.deflection_model`).
+
+pub mod gauss;
+
+use crate::error::Result;
+use crate::wake::WakeSource;
+
+/// A deflection model: the lateral offset y' of the wake centre downstream of its rotor.
+pub trait Deflection {
+    /// Per-source quantities, computed once per source.
+    type Prepared: Copy + std::fmt::Debug;
+    /// Computes the per-source quantities.
+    fn prepare(&self, source: &WakeSource) -> Self::Prepared;
+    /// The wake-centre offset y' (m, turbine frame) at `dx_m` downstream; 0 upstream.
+    fn deflection_m(&self, prepared: &Self::Prepared, dx_m: f64) -> f64;
+}
+
+/// The deflection models, keyed by FLORIS's model string.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum DeflectionModel {
+    /// `gauss`: Bastankhah & Porté-Agel (2016) / King et al. (2019).
+    Gauss(gauss::GaussDeflection),
+}
+
+impl Default for DeflectionModel {
+    fn default() -> Self {
+        Self::Gauss(gauss::GaussDeflection::default())
+    }
+}
+
+impl DeflectionModel {
+    /// FLORIS's model string.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Gauss(_) => "gauss",
+        }
+    }
+    pub(crate) fn validate(&self) -> Result<()> {
+        match self {
+            Self::Gauss(m) => m.validate(),
+        }
+    }
+}
+
+impl Deflection for DeflectionModel {
+    type Prepared = PreparedDeflection;
+    fn prepare(&self, source: &WakeSource) -> PreparedDeflection {
+        match self {
+            Self::Gauss(m) => PreparedDeflection::Gauss(m.prepare(source)),
+        }
+    }
+    fn deflection_m(&self, p: &PreparedDeflection, dx_m: f64) -> f64 {
+        match (self, p) {
+            (Self::Gauss(m), PreparedDeflection::Gauss(p)) => m.deflection_m(p, dx_m),
+        }
+    }
+}
+
+/// [`DeflectionModel`]'s per-source quantities.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum PreparedDeflection {
+    /// For [`DeflectionModel::Gauss`].
+    Gauss(gauss::GaussDeflectionPrepared),
+}

@@ -1,0 +1,132 @@
+//! Single-wake physics: the scalar functions of one turbine's wake at one point.
+//!
+//! This is the one place the wake equations live. The steady farm solver ([`crate::FarmEvaluator`])
+//! and the dynamic simulator (`wake-dyn-sim`) both call these functions, so both give FLORIS's
+//! numbers. Each model kind has a submodule with a trait (the interface another model plugs
+//! into) and an enum keyed by FLORIS's `model_strings` (`gauss`, `crespo_hernandez`, `sosfs`):
+//!
+//! | kind | trait | enum | FLORIS 4.7 source |
+//! |---|---|---|---|
+//! | velocity deficit | [`velocity::VelocityDeficit`] | [`velocity::VelocityModel`] | `core/wake_velocity/gauss.py` |
+//! | deflection | [`deflection::Deflection`] | [`deflection::DeflectionModel`] | `core/wake_deflection/gauss.py` |
+//! | added turbulence | [`turbulence::AddedTurbulence`] | [`turbulence::TurbulenceModel`] | `core/wake_turbulence/crespo_hernandez.py` |
+//! | superposition | [`combination::Combination`] | [`combination::CombinationModel`] | `core/wake_combination/sosfs.py` |
+//!
+//! # Frames and how to call them
+//!
+//! Everything is in the wind frame (docs/conventions.md): `dx_m` downstream of the source's hub,
+//! `dy_m` to the left looking downwind, `dz_m` up, all relative to the source's hub. A wake
+//! evaluation at a point is
+//!
+//! 1. `p = velocity.prepare(&source)` and `q = deflection.prepare(&source)` — once per source
+//!    (they depend only on [`WakeSource`]);
+//! 2. `delta = deflection.deflection_m(&q, dx_m)` — the lateral wake-centre offset at `dx_m`;
+//! 3. `fraction = velocity.deficit_fraction(&p, dx_m, dy_m - delta, dz_m)` — the deficit as a
+//!    fraction of the free-stream speed at the point; the deficit in m/s is
+//!    `fraction * free_stream_mps` (FLORIS multiplies by `u_initial` at the point);
+//! 4. combine deficits of several sources with `combination.combine(total, deficit)`;
+//!    the speed is `free_stream_mps - total`.
+//!
+//! [`WakeModel::deficit_mps`] does 1–3 in one call. The wake-added turbulence of a source at a
+//! point `dx_m` downstream is `turbulence.added_ti(&source, dx_m)`; FLORIS's solver then scales it
+//! by the wake's area overlap with the rotor and limits it laterally (2 D) and downstream (15 D);
+//! those farm-level rules live in the solver ([`crate::solver`]).
+
+pub mod combination;
+pub mod deflection;
+pub mod turbulence;
+pub mod velocity;
+
+use crate::error::{FlorisError, Result};
+
+/// The state of a wake-shedding turbine that the wake models need.
+///
+/// Build it from the turbine's operating point ([`crate::turbine::Turbine::operating_point`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WakeSource {
+    /// Rotor diameter D.
+    pub rotor_diameter_m: f64,
+    /// FLORIS's `ct_i`: the operation model's thrust coefficient, which for `cosine-loss` is
+    /// already `Ct(v)·cos(yaw)`. (The Gauss models multiply by `cos(yaw)` once more where
+    /// FLORIS does.)
+    pub thrust_coefficient: f64,
+    /// FLORIS's `axial_induction_i` (used by the added-turbulence model).
+    pub axial_induction: f64,
+    /// Yaw misalignment, FLORIS sign (positive deflects the wake toward −y').
+    pub yaw_rad: f64,
+    /// The turbulence intensity at the source that sets the wake's expansion (FLORIS's
+    /// `turbulence_intensity_i`: ambient TI combined with wake-added TI from upstream).
+    pub turbulence_intensity: f64,
+    /// The ambient (free-stream) turbulence intensity, which the Crespo–Hernández model takes.
+    pub ambient_turbulence_intensity: f64,
+}
+
+/// The four model kinds together, with FLORIS's names and defaults.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct WakeModel {
+    /// `model_strings.velocity_model`.
+    pub velocity: velocity::VelocityModel,
+    /// `model_strings.deflection_model`.
+    pub deflection: deflection::DeflectionModel,
+    /// `model_strings.turbulence_model`.
+    pub turbulence: turbulence::TurbulenceModel,
+    /// `model_strings.combination_model`.
+    pub combination: combination::CombinationModel,
+}
+
+impl WakeModel {
+    /// The velocity deficit (m/s) of `source`'s wake at a point `(dx_m, dy_m, dz_m)` relative
+    /// to its hub, where the undisturbed speed is `free_stream_mps`. Includes the deflection.
+    pub fn deficit_mps(
+        &self,
+        source: &WakeSource,
+        dx_m: f64,
+        dy_m: f64,
+        dz_m: f64,
+        free_stream_mps: f64,
+    ) -> f64 {
+        use deflection::Deflection;
+        use velocity::VelocityDeficit;
+        let q = self.deflection.prepare(source);
+        let delta = self.deflection.deflection_m(&q, dx_m);
+        let p = self.velocity.prepare(source);
+        self.velocity.deficit_fraction(&p, dx_m, dy_m - delta, dz_m) * free_stream_mps
+    }
+
+    /// The lateral wake-centre offset y' (m) of `source`'s wake at `dx_m` downstream.
+    pub fn deflection_m(&self, source: &WakeSource, dx_m: f64) -> f64 {
+        use deflection::Deflection;
+        let q = self.deflection.prepare(source);
+        self.deflection.deflection_m(&q, dx_m)
+    }
+
+    /// Checks every parameter is finite (and positive where it must be).
+    pub fn validate(&self) -> Result<()> {
+        self.velocity.validate()?;
+        self.deflection.validate()?;
+        self.turbulence.validate()
+    }
+
+    /// `velocity/deflection/combination/turbulence` model strings, e.g. `gauss/gauss/sosfs/crespo_hernandez`.
+    pub fn name(&self) -> String {
+        format!(
+            "{}/{}/{}/{}",
+            self.velocity.name(),
+            self.deflection.name(),
+            self.combination.name(),
+            self.turbulence.name()
+        )
+    }
+}
+
+pub(crate) fn check_param(model: &str, name: &str, value: f64) -> Result<()> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(FlorisError::InvalidValue {
+            field: format!("{model}.{name}"),
+            value,
+            reason: "must be finite",
+        })
+    }
+}

@@ -1,0 +1,136 @@
+//! FLORIS 4.7's `gauss` velocity deficit (`core/wake_velocity/gauss.py`), wind veer 0.
+//!
+//! With `ct` FLORIS's `ct_i` (already `Ct·cos γ` for the cosine-loss turbine), γ the yaw:
+//!
+//! - initial widths `σz0 = D/2·sqrt(uR/(U+u0))` with `uR = U·ct/(2(1−sqrt(1−ct)))`,
+//!   `u0 = U·sqrt(1−ct)` (U cancels), `σy0 = σz0·cos γ`;
+//! - far-wake start `x0 = D·cos γ·(1+sqrt(1−ct)) / (√2·(4α·TI + 2β(1−sqrt(1−ct))))`;
+//! - near wake (`0.1 m < dx < x0`): widths blend linearly from `0.501·D·sqrt(ct/2)` to `σ0`;
+//!   far wake (`dx ≥ x0`): `σ = k·(dx−x0) + σ0` with `k = ka·TI + kb`;
+//! - deficit fraction `C·exp(−(dy−δ)²/(2σy²) − dz²/(2σz²))` with
+//!   `C = 1 − sqrt(clip(1 − ct·cos γ·D²/(8σyσz), 0, 1))`.
+
+use crate::error::Result;
+use crate::wake::{WakeSource, check_param};
+
+use super::VelocityDeficit;
+
+/// Parameters of the `gauss` velocity model; the defaults are FLORIS's.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GaussVelocityDeficit {
+    /// Near/far-wake boundary: turbulence dependence.
+    pub alpha: f64,
+    /// Near/far-wake boundary: induction dependence.
+    pub beta: f64,
+    /// Wake expansion: slope against TI.
+    pub ka: f64,
+    /// Wake expansion: offset.
+    pub kb: f64,
+}
+
+impl Default for GaussVelocityDeficit {
+    fn default() -> Self {
+        Self {
+            alpha: 0.58,
+            beta: 0.077,
+            ka: 0.38,
+            kb: 0.004,
+        }
+    }
+}
+
+/// Per-source quantities of the `gauss` velocity model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GaussPrepared {
+    /// Far-wake start, downstream of the hub (m).
+    pub x0_m: f64,
+    /// Initial lateral width σy0 (m).
+    pub sigma_y0_m: f64,
+    /// Initial vertical width σz0 (m).
+    pub sigma_z0_m: f64,
+    /// Width at the rotor in the near-wake blend, `0.501·D·sqrt(ct/2)` (m).
+    pub sigma_rotor_m: f64,
+    /// Expansion rate k = ka·TI + kb.
+    pub k: f64,
+    /// `ct·cos γ·D²/8`, the numerator of the amplitude term.
+    pub ct_d2_over_8: f64,
+}
+
+impl GaussVelocityDeficit {
+    pub(crate) fn validate(&self) -> Result<()> {
+        for (n, v) in [
+            ("alpha", self.alpha),
+            ("beta", self.beta),
+            ("ka", self.ka),
+            ("kb", self.kb),
+        ] {
+            check_param("wake_velocity_parameters.gauss", n, v)?;
+        }
+        Ok(())
+    }
+
+    #[inline]
+    fn sigmas(&self, p: &GaussPrepared, dx_m: f64) -> Option<(f64, f64)> {
+        if dx_m >= p.x0_m {
+            let grow = p.k * (dx_m - p.x0_m);
+            Some((grow + p.sigma_y0_m, grow + p.sigma_z0_m))
+        } else if dx_m > 0.1 {
+            // FLORIS's near-wake mask is `x > xR + 0.1`: the bump keeps a rotor out of its own wake.
+            let up = dx_m / p.x0_m;
+            let down = (p.x0_m - dx_m) / p.x0_m;
+            Some((
+                down * p.sigma_rotor_m + up * p.sigma_y0_m,
+                down * p.sigma_rotor_m + up * p.sigma_z0_m,
+            ))
+        } else {
+            None
+        }
+    }
+}
+
+impl VelocityDeficit for GaussVelocityDeficit {
+    type Prepared = GaussPrepared;
+
+    #[inline]
+    fn prepare(&self, s: &WakeSource) -> GaussPrepared {
+        let ct = s.thrust_coefficient;
+        let d = s.rotor_diameter_m;
+        // FLORIS flips the yaw sign in this model; only cos γ enters, so the sign is moot.
+        let cos_yaw = s.yaw_rad.cos();
+        let sqrt_1_ct = (1.0 - ct).sqrt();
+        let ur_over_u = ct / (2.0 * (1.0 - sqrt_1_ct));
+        let sigma_z0_m = d * 0.5 * (ur_over_u / (1.0 + sqrt_1_ct)).sqrt();
+        let sigma_y0_m = sigma_z0_m * cos_yaw;
+        let x0_m = d * cos_yaw * (1.0 + sqrt_1_ct)
+            / (std::f64::consts::SQRT_2
+                * (4.0 * self.alpha * s.turbulence_intensity
+                    + 2.0 * self.beta * (1.0 - sqrt_1_ct)));
+        GaussPrepared {
+            x0_m,
+            sigma_y0_m,
+            sigma_z0_m,
+            sigma_rotor_m: 0.501 * d * (ct / 2.0).sqrt(),
+            k: self.ka * s.turbulence_intensity + self.kb,
+            ct_d2_over_8: ct * cos_yaw * d * d / 8.0,
+        }
+    }
+
+    #[inline]
+    fn deficit_fraction(&self, p: &GaussPrepared, dx_m: f64, dy_m: f64, dz_m: f64) -> f64 {
+        let Some((sy, sz)) = self.sigmas(p, dx_m) else {
+            return 0.0;
+        };
+        let r2 = dy_m * dy_m / (2.0 * sy * sy) + dz_m * dz_m / (2.0 * sz * sz);
+        let c = 1.0 - (1.0 - p.ct_d2_over_8 / (sy * sz)).clamp(0.0, 1.0).sqrt();
+        c * (-r2).exp()
+    }
+
+    fn reach_m(&self, p: &GaussPrepared, dx_m: f64, tolerance: f64) -> f64 {
+        match self.sigmas(p, dx_m) {
+            // C ≤ 1 and the vertical factor ≤ 1, so exp(−r²/(2σy²)) < tol beyond this.
+            Some((sy, _)) => sy * (2.0 * (1.0 / tolerance).ln()).sqrt(),
+            None => 0.0,
+        }
+    }
+}

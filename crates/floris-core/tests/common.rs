@@ -1,0 +1,114 @@
+//! Helpers shared by the integration tests: reading FLORIS reference cases.
+#![allow(dead_code)]
+
+use floris_core::{Farm, FarmModel, FarmResult, FlowConditions, Turbine};
+use serde_json::Value;
+
+pub const SHARED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared");
+
+pub fn read_json(path: &str) -> Value {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    serde_json::from_str(&text).unwrap()
+}
+
+pub fn floats(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+/// One reference case: farm, conditions, yaw and FLORIS's outputs.
+pub struct Case {
+    pub name: String,
+    pub farm: Farm,
+    pub conditions: FlowConditions,
+    pub yaw_deg: Vec<f64>,
+    pub outputs: Value,
+}
+
+pub fn load_cases(path: &str, turbine_for: impl Fn(&Value) -> Turbine) -> Vec<Case> {
+    let doc = read_json(path);
+    doc["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| {
+            let i = &c["inputs"];
+            let turbine = turbine_for(c);
+            Case {
+                name: c["name"].as_str().unwrap().to_string(),
+                farm: Farm::new(floats(&i["layout_x_m"]), floats(&i["layout_y_m"]), turbine)
+                    .unwrap(),
+                conditions: FlowConditions {
+                    wind_speed_mps: i["wind_speed_mps"].as_f64().unwrap(),
+                    wind_direction_deg: i["wind_direction_deg"].as_f64().unwrap(),
+                    turbulence_intensity: i["turbulence_intensity"].as_f64().unwrap(),
+                    air_density_kg_m3: i["air_density"].as_f64().unwrap(),
+                    wind_shear: i["wind_shear"].as_f64().unwrap(),
+                    wind_veer_deg: i["wind_veer_deg"].as_f64().unwrap(),
+                    reference_wind_height_m: Some(i["reference_wind_height_m"].as_f64().unwrap()),
+                },
+                yaw_deg: floats(&i["yaw_deg"]),
+                outputs: c["outputs"].clone(),
+            }
+        })
+        .collect()
+}
+
+/// Largest relative error of `ours` against `refs` (absolute below `floor`).
+pub fn max_rel(ours: &[f64], refs: &[f64], floor: f64) -> f64 {
+    assert_eq!(ours.len(), refs.len());
+    ours.iter()
+        .zip(refs)
+        .map(|(a, b)| (a - b).abs() / b.abs().max(floor))
+        .fold(0.0, f64::max)
+}
+
+pub fn max_abs(ours: &[f64], refs: &[f64]) -> f64 {
+    ours.iter()
+        .zip(refs)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max)
+}
+
+/// Checks one case against its FLORIS outputs; returns the worst errors
+/// (power rel, velocity rel, TI abs).
+pub fn check_case(case: &Case, model: &FarmModel) -> (f64, f64, f64) {
+    let r: FarmResult =
+        floris_core::evaluate(&case.farm, model, &case.conditions, &case.yaw_deg).unwrap();
+    let o = &case.outputs;
+    let get = |f: fn(&floris_core::TurbineResult) -> f64| -> Vec<f64> {
+        r.turbines.iter().map(f).collect()
+    };
+    // Power: relative to each turbine's value, with 1 W floor for turbines below cut-in.
+    let p = max_rel(&get(|t| t.power_w), &floats(&o["turbine_power_W"]), 1.0);
+    let farm = (r.farm_power_w - o["farm_power_W"].as_f64().unwrap()).abs()
+        / o["farm_power_W"].as_f64().unwrap();
+    let v = max_rel(
+        &get(|t| t.rotor_average_velocity_mps),
+        &floats(&o["rotor_average_velocity_mps"]),
+        1e-9,
+    )
+    .max(max_rel(
+        &get(|t| t.rotor_effective_velocity_mps),
+        &floats(&o["rotor_effective_velocity_mps"]),
+        1e-9,
+    ));
+    let ct = max_rel(
+        &get(|t| t.thrust_coefficient),
+        &floats(&o["turbine_thrust_coefficient"]),
+        1e-9,
+    )
+    .max(max_rel(
+        &get(|t| t.axial_induction),
+        &floats(&o["turbine_axial_induction"]),
+        1e-9,
+    ));
+    let ti = max_abs(
+        &get(|t| t.turbulence_intensity),
+        &floats(&o["turbine_effective_ti"]),
+    );
+    (p.max(farm).max(ct), v, ti)
+}
