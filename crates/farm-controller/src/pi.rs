@@ -2,8 +2,8 @@
 //!
 //! Discretisation (default Tustin, the trapezoidal rule):
 //! `I_k = I_{k−1} + Ki·Ts·(e_k + e_{k−1})/2`, `u_k = Kp·e_k + I_k`. It integrates a ramp exactly
-//! and lags a step by Ki·Ts/2; backward Euler (`I_k = I_{k−1} + Ki·Ts·e_k`) is offered too and
-//! leads a step by Ki·Ts/2 more. Both are O(Ts) from the continuous response
+//! and runs Ki·Ts/2 ahead of a step; backward Euler (`I_k = I_{k−1} + Ki·Ts·e_k`) is offered too and
+//! runs Ki·Ts ahead. Both are O(Ts) from the continuous response
 //! (tests/pi_analytic.rs checks this against the analytic step and ramp responses).
 //!
 //! Anti-windup by back-calculation: after the limiter turns the demand u into the applied
