@@ -25,15 +25,19 @@
 #![warn(missing_docs)]
 
 mod error;
+mod fit;
 mod lidar;
 mod noise;
 mod pattern;
 mod probe;
+mod wake_model;
 
 pub use error::{FitError, LidarError};
+pub use fit::{CentreRule, FitConfig, Fitter, FreeStream, Loss, StdErrors, WakeFit};
 pub use lidar::{
     DEFAULT_QUADRATURE_NODES, Lidar, lidar_to_ground_rotation, wind_angle_in_lidar_frame_deg,
 };
 pub use noise::{CnrModel, NoiseModel};
 pub use pattern::ScanPattern;
 pub use probe::ProbeVolume;
+pub use wake_model::{Gaussian, MAX_GAUSSIANS, WakeProfile};

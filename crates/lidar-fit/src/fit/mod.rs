@@ -1,0 +1,562 @@
+//! Gaussian wake-pattern fitting through the lidar measurement equation (paper Eqs. 8–10).
+//!
+//! The model lives in the **wind frame relative to the lidar**: `x'` along the mean wind, `y'`
+//! to its left, `z` up. With the wind at angle `δ` to the lidar x-axis (counter-clockwise, see
+//! [`crate::wind_angle_in_lidar_frame_deg`]; `δ = −yaw`), the wind-frame unit vector in the
+//! lidar frame is `ê = (cos δ, sin δ, 0)`, a focus point `p` (lidar frame) has lateral wind-frame
+//! coordinate `y' = −x sin δ + y cos δ`, and Eq. 8 with `(u, v, w) = u(y') ê` becomes
+//! `v_los = u(y') (ê · p)/|p|`. The fit minimises `Σ ρ(v_los,model − v_los,measured)`.
+
+mod loss;
+mod solver;
+mod start;
+
+use nalgebra::Point3;
+use serde::{Deserialize, Serialize};
+
+pub use loss::Loss;
+use solver::{NP, Params, Problem};
+use start::StartBuffers;
+
+use crate::error::FitError;
+use crate::wake_model::{Gaussian, MAX_GAUSSIANS, WakeProfile};
+
+/// Beams whose projection on the wind is below this see too little of `u` to reconstruct it
+/// for the starting guesses (they still enter the fit, through the measurement equation).
+const MIN_PROJECTION_FOR_START: f64 = 0.2;
+
+/// The free-stream speed U∞: estimated with the wake, or given (e.g. from the nacelle
+/// anemometer or an upstream lidar).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FreeStream {
+    /// Fit U∞ with the deficits.
+    #[default]
+    Estimate,
+    /// Hold U∞ at this value, m/s.
+    Given(f64),
+}
+
+/// Which number the fit reports as *the* wake centre, [`WakeFit::wake_centre_m`].
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CentreRule {
+    /// The paper's Eq. 3: the amplitude-weighted mean of the component centres (read without
+    /// its 1/N factor). This is what the paper's controller feeds back.
+    #[default]
+    WeightedMean,
+    /// The centre of the detectable component nearest `expected_m` (e.g. the measuring
+    /// turbine's predicted wake position), so an upstream turbine's wake in the same scan does
+    /// not pull the estimate. Falls back to the weighted mean if no component is detectable.
+    NearestTo {
+        /// The expected wind-frame lateral wake position relative to the lidar, m.
+        expected_m: f64,
+    },
+}
+
+/// Settings of a [`Fitter`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FitConfig {
+    /// Gaussian components N, 1 or 2.
+    pub gaussians: usize,
+    /// Loss on the LOS residuals.
+    pub loss: Loss,
+    /// Scale `k` of the robust losses, m/s: residuals beyond it are downweighted.
+    pub loss_scale_mps: f64,
+    /// Lower bound on each σ, m (0.05 D by default).
+    pub sigma_min_m: f64,
+    /// Upper bound on each σ, m (2 D by default).
+    pub sigma_max_m: f64,
+    /// U∞ estimated or given.
+    pub free_stream: FreeStream,
+    /// Which centre is reported as the wake centre.
+    pub centre_rule: CentreRule,
+    /// Accepted Levenberg–Marquardt steps per start.
+    pub max_iterations: usize,
+    /// Start from the previous fit first, and keep it if it converges to a detectable wake.
+    pub warm_start: bool,
+    /// A wake is detected when its peak deficit exceeds `detection_factor × rmse`.
+    pub detection_factor: f64,
+    /// ... and also exceeds this absolute floor, m/s.
+    pub min_deficit_mps: f64,
+}
+
+impl FitConfig {
+    /// Defaults for a rotor of diameter `rotor_diameter_m`: N = 2, plain least squares as in
+    /// the paper, σ in [0.05 D, 2 D], U∞ estimated, weighted-mean centre, warm start on.
+    pub fn for_rotor(rotor_diameter_m: f64) -> Self {
+        FitConfig {
+            gaussians: 2,
+            loss: Loss::Linear,
+            loss_scale_mps: 0.25,
+            sigma_min_m: 0.05 * rotor_diameter_m,
+            sigma_max_m: 2.0 * rotor_diameter_m,
+            free_stream: FreeStream::Estimate,
+            centre_rule: CentreRule::WeightedMean,
+            max_iterations: 200,
+            warm_start: true,
+            detection_factor: 4.0,
+            min_deficit_mps: 0.05,
+        }
+    }
+
+    fn validate(&self) -> Result<(), FitError> {
+        let bad = |field, value: f64, expected| {
+            Err(FitError::InvalidConfig {
+                field,
+                value,
+                expected,
+            })
+        };
+        if !(1..=MAX_GAUSSIANS).contains(&self.gaussians) {
+            return bad("gaussians", self.gaussians as f64, "1 or 2");
+        }
+        let positive = |v: f64| v.is_finite() && v > 0.0;
+        if !positive(self.loss_scale_mps) {
+            return bad("loss_scale_mps", self.loss_scale_mps, "finite and > 0");
+        }
+        if !positive(self.sigma_min_m) {
+            return bad("sigma_min_m", self.sigma_min_m, "finite and > 0");
+        }
+        if !(self.sigma_max_m.is_finite() && self.sigma_max_m > self.sigma_min_m) {
+            return bad("sigma_max_m", self.sigma_max_m, "finite and > sigma_min_m");
+        }
+        if let FreeStream::Given(u) = self.free_stream {
+            if !positive(u) {
+                return bad("free_stream", u, "finite and > 0 m/s");
+            }
+        }
+        if let CentreRule::NearestTo { expected_m } = self.centre_rule {
+            if !expected_m.is_finite() {
+                return bad("centre_rule.expected_m", expected_m, "finite");
+            }
+        }
+        if self.max_iterations == 0 {
+            return bad("max_iterations", 0.0, "at least 1");
+        }
+        if !(self.detection_factor.is_finite() && self.detection_factor >= 0.0) {
+            return bad("detection_factor", self.detection_factor, "finite and >= 0");
+        }
+        if !positive(self.min_deficit_mps) {
+            return bad("min_deficit_mps", self.min_deficit_mps, "finite and > 0");
+        }
+        Ok(())
+    }
+
+    fn free(&self) -> [bool; NP] {
+        let mut free = [false; NP];
+        free[0] = matches!(self.free_stream, FreeStream::Estimate);
+        for f in &mut free[1..1 + 3 * self.gaussians] {
+            *f = true;
+        }
+        free
+    }
+}
+
+/// Standard errors (one standard deviation) of the fitted parameters, from the Jacobian at
+/// the solution: `cov = s² (Jᵀ W J)⁻¹`, `s² = Σ w r² / (m − p)`. Zero for a given U∞.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct StdErrors {
+    /// U∞, m/s.
+    pub u_inf_mps: f64,
+    /// Per component: amplitude (m/s), centre (m), width (m).
+    pub components: [Gaussian; MAX_GAUSSIANS],
+    /// The weighted-mean centre, propagated through its gradient, m.
+    pub weighted_centre_m: f64,
+}
+
+/// A successful wake fit.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct WakeFit {
+    /// The fitted profile; components sorted by amplitude, deepest first.
+    pub profile: WakeProfile,
+    /// The wake centre chosen by [`FitConfig::centre_rule`], wind-frame lateral position
+    /// relative to the lidar, m.
+    pub wake_centre_m: f64,
+    /// The amplitude-weighted mean of the component centres (paper Eq. 3 without 1/N), m.
+    pub weighted_centre_m: f64,
+    /// Parameter standard errors; `None` when the normal matrix is singular.
+    pub std_errors: Option<StdErrors>,
+    /// Root-mean-square residual of the LOS speeds (of `u` for a profile fit), m/s.
+    pub rmse_mps: f64,
+    /// Coefficient of determination of the measured speeds.
+    pub r_squared: f64,
+    /// Finite measurements used.
+    pub valid_points: usize,
+    /// Levenberg–Marquardt steps of the start that won.
+    pub iterations: usize,
+    /// Starts tried.
+    pub starts: usize,
+    /// True when the previous fit's start was kept.
+    pub warm_started: bool,
+}
+
+/// A reusable wake fitter: holds its settings, the previous estimate for warm starts, and every
+/// buffer a fit needs, so fitting scan after scan allocates nothing once the buffers have
+/// grown to the scan size.
+#[derive(Debug, Clone)]
+pub struct Fitter {
+    config: FitConfig,
+    raw_y: Vec<f64>,
+    raw_c: Vec<f64>,
+    raw_m: Vec<f64>,
+    order: Vec<usize>,
+    y: Vec<f64>,
+    c: Vec<f64>,
+    m: Vec<f64>,
+    u_hat: Vec<f64>,
+    start: StartBuffers,
+    previous: Option<Params>,
+}
+
+impl Fitter {
+    /// A fitter with validated settings.
+    pub fn new(config: FitConfig) -> Result<Self, FitError> {
+        config.validate()?;
+        Ok(Fitter {
+            config,
+            raw_y: Vec::new(),
+            raw_c: Vec::new(),
+            raw_m: Vec::new(),
+            order: Vec::new(),
+            y: Vec::new(),
+            c: Vec::new(),
+            m: Vec::new(),
+            u_hat: Vec::new(),
+            start: StartBuffers::default(),
+            previous: None,
+        })
+    }
+
+    /// The settings.
+    pub fn config(&self) -> &FitConfig {
+        &self.config
+    }
+
+    /// Forgets the previous estimate: the next fit is a cold multi-start.
+    pub fn reset_warm_start(&mut self) {
+        self.previous = None;
+    }
+
+    /// Sets the warm start explicitly (e.g. from a model prediction), or clears it.
+    pub fn set_warm_start(&mut self, fit: Option<&WakeProfile>) {
+        self.previous = fit.map(profile_to_params);
+    }
+
+    /// Fits LOS measurements: focus points in the lidar frame (m), their measured speeds
+    /// (m/s; NaN marks a dropout), and the wind angle in the lidar frame (degrees, `−yaw`).
+    pub fn fit_los(
+        &mut self,
+        focus_points_lidar_m: &[Point3<f64>],
+        vlos_mps: &[f64],
+        wind_angle_deg: f64,
+    ) -> Result<WakeFit, FitError> {
+        if focus_points_lidar_m.is_empty() {
+            return Err(FitError::EmptyScan);
+        }
+        check_lengths("vlos_mps", focus_points_lidar_m.len(), vlos_mps.len())?;
+        if !wind_angle_deg.is_finite() {
+            return Err(FitError::NonFinite {
+                field: "wind_angle_deg",
+                index: 0,
+                value: wind_angle_deg,
+            });
+        }
+        let (sin, cos) = wind_angle_deg.to_radians().sin_cos();
+        self.clear_raw();
+        for (index, (p, &v)) in focus_points_lidar_m.iter().zip(vlos_mps).enumerate() {
+            if let Some(&value) = p.coords.iter().find(|c| !c.is_finite()) {
+                return Err(FitError::NonFinite {
+                    field: "focus_points_lidar_m",
+                    index,
+                    value,
+                });
+            }
+            let f = p.coords.norm();
+            if f == 0.0 {
+                return Err(FitError::ZeroFocalDistance { index });
+            }
+            if v.is_finite() {
+                self.raw_y.push(-p.x * sin + p.y * cos);
+                self.raw_c.push((p.x * cos + p.y * sin) / f);
+                self.raw_m.push(v);
+            }
+        }
+        self.fit_prepared()
+    }
+
+    /// Fits an already reconstructed profile `u(y)` (m/s at lateral positions `y_m`, m; NaN
+    /// speeds are dropouts): the measurement equation with `v_los = u`.
+    pub fn fit_profile(&mut self, y_m: &[f64], u_mps: &[f64]) -> Result<WakeFit, FitError> {
+        if y_m.is_empty() {
+            return Err(FitError::EmptyScan);
+        }
+        check_lengths("u_mps", y_m.len(), u_mps.len())?;
+        self.clear_raw();
+        for (index, (&y, &u)) in y_m.iter().zip(u_mps).enumerate() {
+            if !y.is_finite() {
+                return Err(FitError::NonFinite {
+                    field: "y_m",
+                    index,
+                    value: y,
+                });
+            }
+            if u.is_finite() {
+                self.raw_y.push(y);
+                self.raw_c.push(1.0);
+                self.raw_m.push(u);
+            }
+        }
+        self.fit_prepared()
+    }
+
+    fn clear_raw(&mut self) {
+        self.raw_y.clear();
+        self.raw_c.clear();
+        self.raw_m.clear();
+    }
+
+    /// Sorts the valid points (so the result does not depend on their order), builds the
+    /// bounds and starts, runs the solver and checks the outcome.
+    fn fit_prepared(&mut self) -> Result<WakeFit, FitError> {
+        let cfg = self.config;
+        let free = cfg.free();
+        let n_free = free.iter().filter(|&&f| f).count();
+        let valid = self.raw_y.len();
+        let required = n_free + 3;
+        if valid < required {
+            return Err(FitError::TooFewValidPoints { valid, required });
+        }
+        self.order.clear();
+        self.order.extend(0..valid);
+        let (ry, rc, rm) = (&self.raw_y, &self.raw_c, &self.raw_m);
+        self.order.sort_unstable_by(|&a, &b| {
+            ry[a]
+                .total_cmp(&ry[b])
+                .then(rc[a].total_cmp(&rc[b]))
+                .then(rm[a].total_cmp(&rm[b]))
+        });
+        self.y.clear();
+        self.c.clear();
+        self.m.clear();
+        self.u_hat.clear();
+        let mut u_scale: f64 = 0.0;
+        for &i in &self.order {
+            let (c, m) = (rc[i], rm[i]);
+            self.y.push(ry[i]);
+            self.c.push(c);
+            self.m.push(m);
+            let u = if c >= MIN_PROJECTION_FOR_START {
+                m / c
+            } else {
+                f64::NAN
+            };
+            self.u_hat.push(u);
+            u_scale = u_scale.max(m.abs() / c.abs().max(MIN_PROJECTION_FOR_START));
+        }
+        if self.u_hat.iter().all(|u| u.is_nan()) {
+            // No beam sees the wind well enough to reconstruct u from.
+            return Err(FitError::TooFewValidPoints { valid: 0, required });
+        }
+        let (y_min, y_max) = (self.y[0], self.y[valid - 1]);
+        let u_given = match cfg.free_stream {
+            FreeStream::Given(u) => Some(u),
+            FreeStream::Estimate => None,
+        };
+        let u_hi = 2.0 * u_scale.max(u_given.unwrap_or(0.0)) + 1.0;
+        let lower = Params::from_column_slice(&[
+            u_given.unwrap_or(0.0),
+            0.0,
+            y_min,
+            cfg.sigma_min_m,
+            0.0,
+            y_min,
+            cfg.sigma_min_m,
+        ]);
+        let upper = Params::from_column_slice(&[
+            u_given.unwrap_or(u_hi),
+            u_hi,
+            y_max,
+            cfg.sigma_max_m,
+            u_hi,
+            y_max,
+            cfg.sigma_max_m,
+        ]);
+        let problem = Problem {
+            y: &self.y,
+            c: &self.c,
+            m: &self.m,
+            gaussians: cfg.gaussians,
+            loss: cfg.loss,
+            loss_scale: cfg.loss_scale_mps,
+            lower,
+            upper,
+            free,
+        };
+
+        if cfg.warm_start {
+            if let Some(prev) = self.previous {
+                let mut start = prev;
+                if let Some(u) = u_given {
+                    start[0] = u;
+                }
+                let sol = problem.solve(&start, cfg.max_iterations);
+                if sol.converged {
+                    if let Ok(fit) = finish(&problem, &cfg, &sol, 1, true) {
+                        self.previous = Some(sol.p);
+                        return Ok(fit);
+                    }
+                }
+            }
+        }
+
+        let starts = self.start.starts(
+            &self.y,
+            &self.u_hat,
+            cfg.gaussians,
+            u_given,
+            (cfg.sigma_min_m, cfg.sigma_max_m),
+        );
+        let mut best: Option<solver::Solution> = None;
+        for start in &starts.points[..starts.count] {
+            let sol = problem.solve(start, cfg.max_iterations);
+            if sol.converged && best.as_ref().is_none_or(|b| sol.cost < b.cost) {
+                best = Some(sol);
+            }
+        }
+        let Some(sol) = best else {
+            return Err(FitError::DidNotConverge {
+                iterations: cfg.max_iterations,
+                starts: starts.count,
+            });
+        };
+        let fit = finish(&problem, &cfg, &sol, starts.count, false)?;
+        self.previous = Some(sol.p);
+        Ok(fit)
+    }
+}
+
+fn check_lengths(field: &'static str, expected: usize, found: usize) -> Result<(), FitError> {
+    if expected == found {
+        Ok(())
+    } else {
+        Err(FitError::LengthMismatch {
+            field,
+            expected,
+            found,
+        })
+    }
+}
+
+fn profile_to_params(p: &WakeProfile) -> Params {
+    let mut out = Params::zeros();
+    out[0] = p.u_inf_mps;
+    for (j, g) in p.components().iter().enumerate() {
+        out[1 + 3 * j] = g.amplitude_mps;
+        out[2 + 3 * j] = g.centre_m;
+        out[3 + 3 * j] = g.sigma_m;
+    }
+    out
+}
+
+/// Turns a converged solution into a [`WakeFit`], or the "no wake" outcome.
+fn finish(
+    problem: &Problem<'_>,
+    cfg: &FitConfig,
+    sol: &solver::Solution,
+    starts: usize,
+    warm_started: bool,
+) -> Result<WakeFit, FitError> {
+    let p = &sol.p;
+    let n = problem.y.len();
+    let mut profile = WakeProfile {
+        u_inf_mps: p[0],
+        components: [Gaussian::default(); MAX_GAUSSIANS],
+        gaussians: cfg.gaussians,
+    };
+    // Components deepest first; `slot[j]` remembers where each came from, for the errors.
+    let mut slot = [0usize, 1];
+    if cfg.gaussians == 2 && p[4] > p[1] {
+        slot = [1, 0];
+    }
+    for (j, &s) in slot[..cfg.gaussians].iter().enumerate() {
+        profile.components[j] = Gaussian {
+            amplitude_mps: p[1 + 3 * s],
+            centre_m: p[2 + 3 * s],
+            sigma_m: p[3 + 3 * s],
+        };
+    }
+
+    let (mut ss_res, mut mean) = (0.0, 0.0);
+    for i in 0..n {
+        ss_res += problem.residual(p, i).powi(2);
+        mean += problem.m[i];
+    }
+    mean /= n as f64;
+    let ss_tot: f64 = problem.m.iter().map(|m| (m - mean).powi(2)).sum();
+    let rmse_mps = (ss_res / n as f64).sqrt();
+    let r_squared = if ss_tot > 0.0 {
+        1.0 - ss_res / ss_tot
+    } else {
+        0.0
+    };
+
+    let deficit_mps = profile
+        .components()
+        .iter()
+        .map(|g| profile.u_inf_mps - profile.speed_mps(g.centre_m))
+        .fold(0.0, f64::max);
+    let threshold_mps = cfg.min_deficit_mps.max(cfg.detection_factor * rmse_mps);
+    let Some(weighted_centre_m) = profile
+        .weighted_centre_m()
+        .filter(|_| deficit_mps > threshold_mps)
+    else {
+        return Err(FitError::NoWakeDetected {
+            deficit_mps,
+            threshold_mps,
+        });
+    };
+    let wake_centre_m = match cfg.centre_rule {
+        CentreRule::WeightedMean => weighted_centre_m,
+        CentreRule::NearestTo { expected_m } => profile
+            .nearest_centre_m(expected_m, threshold_mps)
+            .unwrap_or(weighted_centre_m),
+    };
+
+    let std_errors = problem.covariance(p).map(|cov| {
+        let total: f64 = profile.components().iter().map(|g| g.amplitude_mps).sum();
+        // Gradient of Σ A μ / Σ A: ∂/∂A_j = (μ_j − ȳ)/ΣA, ∂/∂μ_j = A_j/ΣA.
+        let mut grad = Params::zeros();
+        for j in 0..cfg.gaussians {
+            grad[1 + 3 * j] = (p[2 + 3 * j] - weighted_centre_m) / total;
+            grad[2 + 3 * j] = p[1 + 3 * j] / total;
+        }
+        let sd = |k: usize| cov[(k, k)].max(0.0).sqrt();
+        let mut e = StdErrors {
+            u_inf_mps: sd(0),
+            components: [Gaussian::default(); MAX_GAUSSIANS],
+            weighted_centre_m: (grad.transpose() * cov * grad)[(0, 0)].max(0.0).sqrt(),
+        };
+        for (j, &s) in slot[..cfg.gaussians].iter().enumerate() {
+            e.components[j] = Gaussian {
+                amplitude_mps: sd(1 + 3 * s),
+                centre_m: sd(2 + 3 * s),
+                sigma_m: sd(3 + 3 * s),
+            };
+        }
+        e
+    });
+
+    Ok(WakeFit {
+        profile,
+        wake_centre_m,
+        weighted_centre_m,
+        std_errors,
+        rmse_mps,
+        r_squared,
+        valid_points: n,
+        iterations: sol.iterations,
+        starts,
+        warm_started,
+    })
+}

@@ -1,0 +1,202 @@
+//! A small bounded Levenberg–Marquardt solver for the Gaussian wake pattern.
+//!
+//! Why hand-rolled: the `levenberg-marquardt` crate (a MINPACK port) has no bounds and no robust
+//! loss, and its problem trait hands back dynamically sized Jacobians, i.e. allocates every
+//! iteration. Here there are at most 7 parameters, so the normal equations are a stack-held 7×7
+//! matrix accumulated point by point (the Jacobian is never stored) and solved by Cholesky.
+//! Bounds are handled by projection with an active set: a parameter sitting on a bound whose
+//! gradient pushes it outward is frozen for that step.
+
+use nalgebra::{SMatrix, SVector};
+
+use super::loss::Loss;
+
+/// Parameter count: `[U∞, A₁, μ₁, σ₁, A₂, μ₂, σ₂]`.
+pub(crate) const NP: usize = 7;
+pub(crate) type Params = SVector<f64, NP>;
+type Normal = SMatrix<f64, NP, NP>;
+
+/// Relative step below which the iteration has converged.
+const X_TOL: f64 = 1e-9;
+/// Relative cost decrease below which the iteration has converged.
+const F_TOL: f64 = 1e-12;
+/// Damping beyond which no descent step exists at machine precision: a stationary point.
+const LAMBDA_MAX: f64 = 1e12;
+
+/// The data and settings of one fit: points in the wind frame, sorted.
+pub(crate) struct Problem<'a> {
+    /// Wind-frame lateral coordinate of each point, m.
+    pub y: &'a [f64],
+    /// Projection of the wind direction on the beam, `ê·d̂`: `v_los = c u`.
+    pub c: &'a [f64],
+    /// Measured LOS speeds, m/s (all finite).
+    pub m: &'a [f64],
+    pub gaussians: usize,
+    pub loss: Loss,
+    pub loss_scale: f64,
+    pub lower: Params,
+    pub upper: Params,
+    /// Which parameters are estimated (U∞ may be given; N = 1 leaves the second Gaussian out).
+    pub free: [bool; NP],
+}
+
+pub(crate) struct Solution {
+    pub p: Params,
+    pub cost: f64,
+    pub iterations: usize,
+    pub converged: bool,
+}
+
+impl Problem<'_> {
+    /// Model speed and its gradient with respect to the parameters at lateral position `y`.
+    #[inline]
+    fn model(&self, p: &Params, y: f64, grad: &mut Params) -> f64 {
+        let mut u = p[0];
+        grad[0] = 1.0;
+        for j in 0..self.gaussians {
+            let (a, mu, s) = (p[1 + 3 * j], p[2 + 3 * j], p[3 + 3 * j]);
+            let d = y - mu;
+            let e = (-0.5 * d * d / (s * s)).exp();
+            u -= a * e;
+            grad[1 + 3 * j] = -e;
+            grad[2 + 3 * j] = -a * e * d / (s * s);
+            grad[3 + 3 * j] = -a * e * d * d / (s * s * s);
+        }
+        u
+    }
+
+    /// Residual of point `i`: modelled minus measured LOS speed.
+    #[inline]
+    pub fn residual(&self, p: &Params, i: usize) -> f64 {
+        let mut grad = Params::zeros();
+        self.c[i] * self.model(p, self.y[i], &mut grad) - self.m[i]
+    }
+
+    /// Robust cost, the IRLS normal matrix `Σ w J Jᵀ` and gradient `Σ w r J` at `p`.
+    fn normal_equations(&self, p: &Params, h: &mut Normal, g: &mut Params) -> f64 {
+        h.fill(0.0);
+        g.fill(0.0);
+        let mut cost = 0.0;
+        let mut jac = Params::zeros();
+        for i in 0..self.y.len() {
+            let u = self.model(p, self.y[i], &mut jac);
+            jac *= self.c[i];
+            let r = self.c[i] * u - self.m[i];
+            cost += self.loss.rho(r, self.loss_scale);
+            let w = self.loss.weight(r, self.loss_scale);
+            // Only the lower triangle; mirrored once after the loop.
+            for a in 0..NP {
+                let wa = w * jac[a];
+                g[a] += wa * r;
+                for b in 0..=a {
+                    h[(a, b)] += wa * jac[b];
+                }
+            }
+        }
+        h.fill_upper_triangle_with_lower_triangle();
+        cost
+    }
+
+    fn clamp(&self, p: &Params) -> Params {
+        Params::from_fn(|k, _| p[k].clamp(self.lower[k], self.upper[k]))
+    }
+
+    /// Minimises the robust cost from `start`, at most `max_iterations` accepted steps.
+    pub fn solve(&self, start: &Params, max_iterations: usize) -> Solution {
+        let mut p = self.clamp(start);
+        let (mut h, mut g) = (Normal::zeros(), Params::zeros());
+        let mut cost = self.normal_equations(&p, &mut h, &mut g);
+        let (mut h_new, mut g_new) = (Normal::zeros(), Params::zeros());
+        let mut lambda = 1e-3;
+        let mut iterations = 0;
+        let mut converged = false;
+        while iterations < max_iterations && cost.is_finite() {
+            let mut a = h;
+            let mut rhs = -g;
+            let diag_max = (0..NP).map(|k| h[(k, k)]).fold(0.0, f64::max);
+            for k in 0..NP {
+                let pinned_low = p[k] <= self.lower[k] && g[k] > 0.0;
+                let pinned_high = p[k] >= self.upper[k] && g[k] < 0.0;
+                if !self.free[k] || pinned_low || pinned_high {
+                    a.row_mut(k).fill(0.0);
+                    a.column_mut(k).fill(0.0);
+                    a[(k, k)] = 1.0;
+                    rhs[k] = 0.0;
+                } else {
+                    // Marquardt's scaling, floored so a vanishing amplitude (whose μ and σ
+                    // then have no gradient) cannot make the system singular.
+                    a[(k, k)] += lambda * h[(k, k)].max(1e-12 * diag_max.max(1e-300));
+                }
+            }
+            let Some(chol) = a.cholesky() else {
+                lambda *= 10.0;
+                if lambda > LAMBDA_MAX {
+                    converged = true;
+                    break;
+                }
+                continue;
+            };
+            let step = chol.solve(&rhs);
+            let trial = self.clamp(&(p + step));
+            let trial_cost = self.normal_equations(&trial, &mut h_new, &mut g_new);
+            if trial_cost.is_finite() && trial_cost < cost {
+                iterations += 1;
+                let small_step =
+                    (0..NP).all(|k| (trial[k] - p[k]).abs() <= X_TOL * (p[k].abs() + X_TOL));
+                let small_decrease = cost - trial_cost <= F_TOL * cost;
+                p = trial;
+                cost = trial_cost;
+                std::mem::swap(&mut h, &mut h_new);
+                std::mem::swap(&mut g, &mut g_new);
+                lambda = (lambda / 3.0).max(1e-12);
+                if small_step || small_decrease {
+                    converged = true;
+                    break;
+                }
+            } else {
+                lambda *= 4.0;
+                if lambda > LAMBDA_MAX {
+                    converged = true;
+                    break;
+                }
+            }
+        }
+        Solution {
+            p,
+            cost,
+            iterations,
+            converged,
+        }
+    }
+
+    /// Covariance of the free parameters at `p`: `s² (Σ w J Jᵀ)⁻¹` with
+    /// `s² = Σ w r² / (m − n_free)`. Rows of fixed parameters are zero. `None` if singular.
+    pub fn covariance(&self, p: &Params) -> Option<Normal> {
+        let (mut h, mut g) = (Normal::zeros(), Params::zeros());
+        self.normal_equations(p, &mut h, &mut g);
+        let n_free = self.free.iter().filter(|&&f| f).count();
+        let dof = self.y.len().checked_sub(n_free).filter(|&d| d > 0)?;
+        let s2 = (0..self.y.len())
+            .map(|i| {
+                let r = self.residual(p, i);
+                self.loss.weight(r, self.loss_scale) * r * r
+            })
+            .sum::<f64>()
+            / dof as f64;
+        for k in 0..NP {
+            if !self.free[k] {
+                h.row_mut(k).fill(0.0);
+                h.column_mut(k).fill(0.0);
+                h[(k, k)] = 1.0;
+            }
+        }
+        let mut cov = h.try_inverse()?;
+        for k in 0..NP {
+            if !self.free[k] {
+                cov.row_mut(k).fill(0.0);
+                cov.column_mut(k).fill(0.0);
+            }
+        }
+        Some(cov * s2)
+    }
+}

@@ -1,0 +1,231 @@
+//! Starting points for the multi-start fit, from the local minima of the measured profile.
+
+use super::solver::Params;
+
+/// Most local minima kept as candidate wake centres.
+pub(crate) const MAX_MINIMA: usize = 4;
+/// Most starts for one fit.
+pub(crate) const MAX_STARTS: usize = 4;
+/// Gaussian FWHM = 2√(2 ln 2) σ.
+const FWHM_PER_SIGMA: f64 = 2.354_820_045_030_949;
+
+/// A dip of the profile: centre, depth below the free stream, width estimate.
+#[derive(Debug, Clone, Copy, Default)]
+struct Dip {
+    centre_m: f64,
+    depth_mps: f64,
+    sigma_m: f64,
+}
+
+/// Reused buffers for building starts.
+#[derive(Debug, Default, Clone)]
+pub(crate) struct StartBuffers {
+    y: Vec<f64>,
+    u: Vec<f64>,
+    smooth: Vec<f64>,
+    scratch: Vec<f64>,
+}
+
+/// Starting points for one fit.
+pub(crate) struct Starts {
+    pub points: [Params; MAX_STARTS],
+    pub count: usize,
+}
+
+impl StartBuffers {
+    /// Builds starts from points sorted by `y` with reconstructed speeds `u` (NaN where the
+    /// beam sees too little of the wind to reconstruct it). `u_inf_given` fixes U∞.
+    pub fn starts(
+        &mut self,
+        y: &[f64],
+        u: &[f64],
+        gaussians: usize,
+        u_inf_given: Option<f64>,
+        sigma_bounds_m: (f64, f64),
+    ) -> Starts {
+        self.y.clear();
+        self.u.clear();
+        for (&y, &u) in y.iter().zip(u) {
+            if u.is_finite() {
+                self.y.push(y);
+                self.u.push(u);
+            }
+        }
+        let n = self.y.len();
+        // A 3-point running median removes isolated outliers before looking for dips.
+        self.smooth.clear();
+        for k in 0..n {
+            let (a, b) = (k.saturating_sub(1), (k + 1).min(n - 1));
+            self.smooth.push(median3(self.u[a], self.u[k], self.u[b]));
+        }
+        // Free stream: the upper quartile, robust to a wake covering up to half the scan and to
+        // speed-up shoulders beside it.
+        let u_inf = u_inf_given.unwrap_or_else(|| {
+            self.scratch.clear();
+            self.scratch.extend_from_slice(&self.smooth);
+            let q = (3 * (n - 1)) / 4;
+            *self.scratch.select_nth_unstable_by(q, f64::total_cmp).1
+        });
+
+        let mut dips = [Dip::default(); MAX_MINIMA];
+        let mut count = 0;
+        for k in 0..n {
+            let s = self.smooth[k];
+            let left_ok = k == 0 || s <= self.smooth[k - 1];
+            let right_ok = k + 1 == n || s < self.smooth[k + 1];
+            if !(left_ok && right_ok) {
+                continue;
+            }
+            let dip = self.dip_at(k, u_inf, sigma_bounds_m);
+            insert_deepest(&mut dips, &mut count, dip);
+        }
+        if count == 0 {
+            // A flat profile has no strict minimum: start from its lowest point.
+            let k = (0..n)
+                .min_by(|&a, &b| self.smooth[a].total_cmp(&self.smooth[b]))
+                .unwrap_or(0);
+            insert_deepest(&mut dips, &mut count, self.dip_at(k, u_inf, sigma_bounds_m));
+        }
+
+        let mut points = [Params::zeros(); MAX_STARTS];
+        let mut starts = 0;
+        let mut push = |p: Params| {
+            if starts < MAX_STARTS {
+                points[starts] = p;
+                starts += 1;
+            }
+        };
+        let d0 = dips[0];
+        if gaussians == 1 {
+            for d in &dips[..count] {
+                push(params(u_inf, d, None));
+            }
+        } else {
+            for d in &dips[1..count] {
+                push(params(u_inf, &d0, Some(d)));
+            }
+            // Two overlapping wakes inside the deepest dip.
+            let half = |shift: f64| Dip {
+                centre_m: d0.centre_m + shift * 0.5 * d0.sigma_m,
+                depth_mps: 0.7 * d0.depth_mps,
+                sigma_m: (0.6 * d0.sigma_m).max(sigma_bounds_m.0),
+            };
+            push(params(u_inf, &half(-1.0), Some(&half(1.0))));
+            if count == 1 {
+                // One dip only: a weak second component at the far end of the scan.
+                let far = if (d0.centre_m - self.y[0]).abs() > (self.y[n - 1] - d0.centre_m).abs() {
+                    self.y[0]
+                } else {
+                    self.y[n - 1]
+                };
+                let weak = Dip {
+                    centre_m: far,
+                    depth_mps: 0.1 * d0.depth_mps,
+                    sigma_m: d0.sigma_m,
+                };
+                push(params(u_inf, &d0, Some(&weak)));
+            }
+        }
+        Starts {
+            points,
+            count: starts,
+        }
+    }
+
+    /// The dip at sorted index `k`: depth below `u_inf`, width from the half-depth crossings.
+    fn dip_at(&self, k: usize, u_inf: f64, (sigma_min, sigma_max): (f64, f64)) -> Dip {
+        let depth = (u_inf - self.smooth[k]).max(1e-3);
+        let half = u_inf - 0.5 * depth;
+        let mut l = k;
+        while l > 0 && self.smooth[l - 1] < half {
+            l -= 1;
+        }
+        let mut r = k;
+        while r + 1 < self.smooth.len() && self.smooth[r + 1] < half {
+            r += 1;
+        }
+        // The crossings lie between the last point below half depth and the next one.
+        let lo = if l > 0 {
+            0.5 * (self.y[l] + self.y[l - 1])
+        } else {
+            self.y[l]
+        };
+        let hi = if r + 1 < self.y.len() {
+            0.5 * (self.y[r] + self.y[r + 1])
+        } else {
+            self.y[r]
+        };
+        // The median flattens the bottom of a dip; its raw minimum nearby marks the centre.
+        let bottom = (k.saturating_sub(1)..(k + 2).min(self.u.len()))
+            .min_by(|&a, &b| self.u[a].total_cmp(&self.u[b]))
+            .unwrap_or(k);
+        Dip {
+            centre_m: self.y[bottom],
+            depth_mps: depth,
+            sigma_m: ((hi - lo) / FWHM_PER_SIGMA).clamp(sigma_min, sigma_max),
+        }
+    }
+}
+
+fn params(u_inf: f64, a: &Dip, b: Option<&Dip>) -> Params {
+    let mut p = Params::zeros();
+    p[0] = u_inf;
+    for (j, d) in std::iter::once(a).chain(b).enumerate() {
+        p[1 + 3 * j] = d.depth_mps;
+        p[2 + 3 * j] = d.centre_m;
+        p[3 + 3 * j] = d.sigma_m;
+    }
+    p
+}
+
+fn median3(a: f64, b: f64, c: f64) -> f64 {
+    a.max(b).min(a.min(b).max(c))
+}
+
+fn insert_deepest(dips: &mut [Dip; MAX_MINIMA], count: &mut usize, dip: Dip) {
+    let pos = dips[..*count]
+        .iter()
+        .position(|d| dip.depth_mps > d.depth_mps)
+        .unwrap_or(*count);
+    if pos >= MAX_MINIMA {
+        return;
+    }
+    let end = (*count).min(MAX_MINIMA - 1);
+    dips.copy_within(pos..end, pos + 1);
+    dips[pos] = dip;
+    *count = (*count + 1).min(MAX_MINIMA);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn median_of_three() {
+        assert_eq!(median3(1.0, 5.0, 3.0), 3.0);
+        assert_eq!(median3(5.0, 1.0, 3.0), 3.0);
+        assert_eq!(median3(3.0, 3.0, 1.0), 3.0);
+    }
+
+    #[test]
+    fn finds_both_dips_deepest_first() {
+        let y: Vec<f64> = (0..57).map(|k| 10.0 * k as f64).collect();
+        let u: Vec<f64> = y
+            .iter()
+            .map(|&y| {
+                8.0 - 3.0 * (-0.5 * ((y - 200.0) / 30.0f64).powi(2)).exp()
+                    - 1.0 * (-0.5 * ((y - 420.0) / 30.0f64).powi(2)).exp()
+            })
+            .collect();
+        let mut b = StartBuffers::default();
+        let s = b.starts(&y, &u, 1, None, (9.0, 356.0));
+        assert_eq!(s.count, 2);
+        assert!((s.points[0][0] - 8.0).abs() < 0.05);
+        assert_eq!(s.points[0][2], 200.0);
+        assert_eq!(s.points[1][2], 420.0);
+        // Half-depth width of a σ = 30 m Gaussian, read off a 10 m grid.
+        assert!((s.points[0][3] - 30.0).abs() < 5.0, "{}", s.points[0][3]);
+        let s2 = b.starts(&y, &u, 2, None, (9.0, 356.0));
+        assert_eq!(s2.points[0][5], 420.0);
+    }
+}
