@@ -19,3 +19,7 @@ pub mod frd;
 mod lm;
 pub use fit::{RationalFit, fit_rational};
 pub use frd::{BodeData, Frd};
+pub mod margins;
+pub use margins::{Margins, margins, stable_by_nyquist, stable_by_nyquist_tf, stable_by_poles};
+pub mod synth;
+pub use synth::{ControlLaw, Criterion, Design, Options, Plant, Problem, Structure, Weights};

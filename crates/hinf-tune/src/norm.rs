@@ -86,13 +86,25 @@ pub fn hinf_norm(ss: &StateSpace) -> Result<HinfNorm, NormError> {
         }
         crossings.sort_by(f64::total_cmp);
         let before = best.0;
-        let probes: Vec<f64> = if crossings.len() == 1 {
-            vec![crossings[0]]
-        } else {
-            crossings.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect()
-        };
-        for w in probes {
-            let g = ss.gain_at(w);
+        // The peak lies in one of the intervals the crossings cut the axis into, including the
+        // end intervals (a gain above γ all the way down to ω → 0 crosses once). Sample each
+        // interval on a short log grid and maximise locally.
+        let pole_lo = poles
+            .iter()
+            .map(|p| p.norm())
+            .fold(f64::INFINITY, f64::min)
+            .max(1e-300);
+        let pole_hi = poles.iter().map(|p| p.norm()).fold(0.0, f64::max);
+        let mut edges = Vec::with_capacity(crossings.len() + 2);
+        edges.push(crossings[0].min(pole_lo) * 1e-6);
+        edges.extend_from_slice(&crossings);
+        edges.push(crossings[crossings.len() - 1].max(pole_hi) * 1e3);
+        let gain = |w: f64| ss.gain_at(w);
+        for e in edges.windows(2) {
+            if e[1] <= e[0] {
+                continue;
+            }
+            let (g, w) = grid_peak(gain, &log_grid(e[0], e[1], 12));
             if g > best.0 {
                 best = (g, w);
             }
