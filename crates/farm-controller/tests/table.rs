@@ -126,16 +126,17 @@ proptest! {
     #[test]
     fn linear_between_nodes(
         w in 0.0f64..1.0,
-        i in 0usize..71,
+        i in 0usize..72,
     ) {
         let table = table_file(full_circle(5.0), vec![6.0, 10.0], vec![0.06, 0.1], 2).validate().unwrap();
         let j = (i + 1) % 72;
         let wd = table.wind_directions_deg()[i] + 5.0 * w;
         let (yaw, _) = lookup(&table, wd, 8.0, 0.06, TiInterpolation::Linear);
-        for k in 0..2 {
+        // i = 71 is the wrap interval 355° → 360°.
+        for (k, y) in yaw.iter().enumerate() {
             let at = |a: usize, b: usize| table.node(a, b, 0).unwrap().0[k];
             let expected = (1.0 - w) * 0.5 * (at(i, 0) + at(i, 1)) + w * 0.5 * (at(j, 0) + at(j, 1));
-            prop_assert!((yaw[k] - expected).abs() < 1e-9);
+            prop_assert!((y - expected).abs() < 1e-9);
         }
     }
 }
@@ -209,8 +210,8 @@ fn ti_nearest_and_linear() {
         hi
     );
     let (mid, _) = lookup(&table, 0.0, 8.0, 0.08, TiInterpolation::Linear);
-    for k in 0..2 {
-        assert!((mid[k] - 0.5 * (lo[k] + hi[k])).abs() < 1e-12);
+    for ((m, l), h) in mid.iter().zip(&lo).zip(&hi) {
+        assert!((m - 0.5 * (l + h)).abs() < 1e-12);
     }
 }
 
