@@ -63,6 +63,12 @@ pub enum SimError {
         /// The time given (s).
         value: f64,
     },
+    /// An error from `floris-core` (turbine tables, wake parameters).
+    #[error(transparent)]
+    Floris(#[from] floris_core::FlorisError),
+    /// An error from `lidar-fit` (scan pattern, noise settings).
+    #[error(transparent)]
+    Lidar(#[from] lidar_fit::LidarError),
     /// A file could not be read or parsed.
     #[error("{path}: {message}")]
     File {

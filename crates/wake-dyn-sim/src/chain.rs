@@ -1,0 +1,257 @@
+//! Observation-point (OP) chains (FLORIDyn's idea: Gebraad & van Wingerden 2014; Becker et al.
+//! 2022). Each turbine emits one OP per step at its rotor; the OP keeps the turbine's state at
+//! emission and drifts with the ambient wind. A chain is the turbine's wake centreline through
+//! time: where the wind turned, the chain bends; where the yaw changed, the new state is still
+//! travelling downstream.
+
+use std::collections::VecDeque;
+
+use crate::inflow::{Domain, dot, sub};
+
+/// The turbine state an OP carries downstream (what the wake equations need).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OpState {
+    /// Yaw misalignment against the local flow at emission, FLORIS sign (rad).
+    pub yaw_rad: f64,
+    /// FLORIS's `ct_i` (Ct·cos γ) at emission.
+    pub thrust_coefficient: f64,
+    /// Axial induction at emission.
+    pub axial_induction: f64,
+    /// Turbulence intensity at the rotor at emission (ambient with wake-added).
+    pub turbulence_intensity: f64,
+}
+
+impl OpState {
+    fn lerp(&self, other: &Self, w: f64) -> Self {
+        let l = |a: f64, b: f64| a + w * (b - a);
+        Self {
+            yaw_rad: l(self.yaw_rad, other.yaw_rad),
+            thrust_coefficient: l(self.thrust_coefficient, other.thrust_coefficient),
+            axial_induction: l(self.axial_induction, other.axial_induction),
+            turbulence_intensity: l(self.turbulence_intensity, other.turbulence_intensity),
+        }
+    }
+}
+
+/// One observation point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ObservationPoint {
+    /// Position in the ground frame (m).
+    pub position_m: [f64; 2],
+    /// Unit vector of the wind that last moved it: the chain's local downstream direction.
+    pub direction: [f64; 2],
+    /// Path length travelled since emission (m): the wake equations' downstream distance.
+    pub distance_m: f64,
+    /// The emitting turbine's state.
+    pub state: OpState,
+}
+
+/// Where a point sits relative to a chain.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ChainPosition {
+    /// Downstream distance along the chain (m).
+    pub distance_m: f64,
+    /// Offset from the chain's centreline, positive to the left looking downstream (m).
+    pub lateral_m: f64,
+    /// The state interpolated between the OPs either side.
+    pub state: OpState,
+}
+
+/// One turbine's OPs, newest (at the rotor) first, in one contiguous ring buffer.
+#[derive(Debug, Clone, Default)]
+pub struct Chain {
+    ops: VecDeque<ObservationPoint>,
+}
+
+impl Chain {
+    /// An empty chain with room for `capacity` OPs.
+    pub fn with_capacity(capacity: usize) -> Self {
+        Self {
+            ops: VecDeque::with_capacity(capacity),
+        }
+    }
+
+    /// The OPs, newest first.
+    pub fn ops(&self) -> &VecDeque<ObservationPoint> {
+        &self.ops
+    }
+
+    /// Adds a freshly emitted OP at the rotor.
+    pub fn emit(&mut self, op: ObservationPoint) {
+        self.ops.push_front(op);
+    }
+
+    /// Moves every OP with `wind_mps(position)` (ground frame, m/s) for `dt_s`, then drops
+    /// the oldest OPs that have left `domain`.
+    pub fn advect(
+        &mut self,
+        dt_s: f64,
+        domain: &Domain,
+        mut wind_mps: impl FnMut([f64; 2]) -> [f64; 2],
+    ) {
+        for op in &mut self.ops {
+            let w = wind_mps(op.position_m);
+            let speed = w[0].hypot(w[1]);
+            op.position_m = [
+                op.position_m[0] + w[0] * dt_s,
+                op.position_m[1] + w[1] * dt_s,
+            ];
+            op.distance_m += speed * dt_s;
+            if speed > 0.0 {
+                op.direction = [w[0] / speed, w[1] / speed];
+            }
+        }
+        while self
+            .ops
+            .back()
+            .is_some_and(|op| !domain.contains(op.position_m))
+        {
+            self.ops.pop_back();
+        }
+    }
+
+    /// Locates `p` against the chain: the segment between the last OP that `p` lies
+    /// downstream of and the next one. `None` upstream of the rotor or beyond the chain's end.
+    #[inline]
+    pub fn locate(&self, p: [f64; 2]) -> Option<ChainPosition> {
+        let n = self.ops.len();
+        if n < 2 {
+            return None;
+        }
+        // OPs are ordered by age; p is downstream of the young ones, upstream of the old ones.
+        let k = self
+            .ops
+            .partition_point(|op| dot(sub(p, op.position_m), op.direction) >= 0.0);
+        if k == 0 || k == n {
+            return None;
+        }
+        Some(self.on_segment(k - 1, p))
+    }
+
+    /// The position of `p` relative to the segment from OP `i` to OP `i + 1`.
+    #[inline]
+    fn on_segment(&self, i: usize, p: [f64; 2]) -> ChainPosition {
+        let (a, b) = (&self.ops[i], &self.ops[i + 1]);
+        let d = sub(b.position_m, a.position_m);
+        let length2 = dot(d, d);
+        let (w, along) = if length2 > 0.0 {
+            let w = (dot(sub(p, a.position_m), d) / length2).clamp(0.0, 1.0);
+            let l = length2.sqrt();
+            (w, [d[0] / l, d[1] / l])
+        } else {
+            (0.0, a.direction)
+        };
+        let foot = [a.position_m[0] + w * d[0], a.position_m[1] + w * d[1]];
+        let left = [-along[1], along[0]];
+        ChainPosition {
+            distance_m: a.distance_m + w * (b.distance_m - a.distance_m),
+            lateral_m: dot(sub(p, foot), left),
+            state: a.state.lerp(&b.state, w),
+        }
+    }
+
+    /// The centreline point at path distance `distance_m`, its left normal and the state
+    /// there; `None` if the chain is shorter.
+    pub fn at_distance(&self, distance_m: f64) -> Option<([f64; 2], [f64; 2], OpState)> {
+        let n = self.ops.len();
+        let k = self.ops.partition_point(|op| op.distance_m <= distance_m);
+        if k == 0 || k == n {
+            return None;
+        }
+        let (a, b) = (&self.ops[k - 1], &self.ops[k]);
+        let span = b.distance_m - a.distance_m;
+        let w = if span > 0.0 {
+            (distance_m - a.distance_m) / span
+        } else {
+            0.0
+        };
+        let d = sub(b.position_m, a.position_m);
+        let l = d[0].hypot(d[1]);
+        let along = if l > 0.0 {
+            [d[0] / l, d[1] / l]
+        } else {
+            a.direction
+        };
+        Some((
+            [a.position_m[0] + w * d[0], a.position_m[1] + w * d[1]],
+            [-along[1], along[0]],
+            a.state.lerp(&b.state, w),
+        ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn state(yaw_rad: f64) -> OpState {
+        OpState {
+            yaw_rad,
+            thrust_coefficient: 0.8,
+            axial_induction: 0.25,
+            turbulence_intensity: 0.06,
+        }
+    }
+
+    fn domain() -> Domain {
+        Domain {
+            x_min_m: -100.0,
+            x_max_m: 1000.0,
+            y_min_m: -500.0,
+            y_max_m: 500.0,
+        }
+    }
+
+    /// A chain grown for `steps` steps of 1 s in a uniform wind `w`, yaw = step index.
+    fn grown(w: [f64; 2], steps: usize) -> Chain {
+        let mut chain = Chain::with_capacity(steps);
+        let speed = w[0].hypot(w[1]);
+        for i in 0..steps {
+            chain.advect(1.0, &domain(), |_| w);
+            chain.emit(ObservationPoint {
+                position_m: [0.0, 0.0],
+                direction: [w[0] / speed, w[1] / speed],
+                distance_m: 0.0,
+                state: state(i as f64),
+            });
+        }
+        chain
+    }
+
+    #[test]
+    fn straight_chain_locates_points_exactly() {
+        let chain = grown([8.0, 0.0], 100);
+        let hit = chain.locate([300.0, 25.0]).unwrap();
+        assert!((hit.distance_m - 300.0).abs() < 1e-9);
+        assert!((hit.lateral_m - 25.0).abs() < 1e-9);
+        // The OP at 300 m was emitted 37.5 steps before the newest (index 99): yaw 61.5.
+        assert!((hit.state.yaw_rad - 61.5).abs() < 1e-9);
+        assert!(chain.locate([-5.0, 0.0]).is_none(), "upstream of the rotor");
+        assert!(chain.locate([900.0, 0.0]).is_none(), "beyond the chain");
+    }
+
+    #[test]
+    fn tilted_chain_measures_perpendicular_to_itself() {
+        let chain = grown([8.0, 1.0], 100);
+        let hit = chain.locate([400.0, 50.0]).unwrap();
+        // The centreline is y = x/8: at x = 400 it is at y = 50, so lateral 0.
+        assert!(hit.lateral_m.abs() < 1e-9);
+        assert!((hit.distance_m - 400.0 * (1.0f64 + 1.0 / 64.0).sqrt()).abs() < 1e-9);
+        let (p, normal, _) = chain.at_distance(hit.distance_m).unwrap();
+        assert!((p[0] - 400.0).abs() < 1e-9 && (p[1] - 50.0).abs() < 1e-9);
+        assert!(normal[1] > 0.99);
+    }
+
+    #[test]
+    fn ops_leave_with_the_domain() {
+        let chain = grown([8.0, 0.0], 200);
+        // OPs sit at 0, 8, ..., 1000 m (the edge is inside); older ones are gone.
+        assert_eq!(chain.ops().len(), 126);
+        assert!(
+            chain
+                .ops()
+                .iter()
+                .all(|op| domain().contains(op.position_m))
+        );
+    }
+}

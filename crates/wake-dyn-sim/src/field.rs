@@ -1,0 +1,173 @@
+//! The simulator's wind field at one instant: ambient inflow (mean with shear, travelling
+//! events, frozen turbulence) minus the wakes of every OP chain. Lidars, rotors and flow
+//! snapshots all sample it through here, so they see the same wind.
+
+use floris_core::WakeModel;
+use floris_core::WakeSource;
+use floris_core::wake::combination::Combination;
+use floris_core::wake::deflection::Deflection;
+use floris_core::wake::velocity::VelocityDeficit;
+
+use crate::chain::{Chain, ChainPosition, OpState};
+use crate::inflow::{MeanWind, MeanWindSeries, TravellingEvent};
+use crate::turbulence::TurbulenceField;
+
+/// The mean wind now, with its frame vectors.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct MeanNow {
+    pub speed_mps: f64,
+    /// Meteorological direction (rad).
+    pub direction_rad: f64,
+    /// Unit vector downwind (x' of the wind frame).
+    pub unit: [f64; 2],
+    /// Unit vector to the left looking downwind (y').
+    pub normal: [f64; 2],
+}
+
+impl MeanNow {
+    pub(crate) fn new(mean: MeanWind) -> Self {
+        let unit = mean.flow_unit();
+        Self {
+            speed_mps: mean.speed_mps,
+            direction_rad: mean.direction_deg.to_radians(),
+            unit,
+            normal: [-unit[1], unit[0]],
+        }
+    }
+}
+
+/// A wake-shedding turbine as the field sees it.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Shedder {
+    pub rotor_diameter_m: f64,
+    pub hub_height_m: f64,
+}
+
+/// Everything that makes the wind at a point.
+#[derive(Debug, Clone)]
+pub(crate) struct WindField {
+    pub wake: WakeModel,
+    pub ambient_ti: f64,
+    pub wind_shear: f64,
+    pub reference_height_m: f64,
+    pub series: MeanWindSeries,
+    pub events: Vec<TravellingEvent>,
+    pub turbulence: Option<TurbulenceField>,
+    /// How far the frozen turbulence has been carried by the mean wind (m).
+    pub turbulence_offset_m: [f64; 2],
+    pub time_s: f64,
+    pub mean: MeanNow,
+    pub shedders: Vec<Shedder>,
+    pub chains: Vec<Chain>,
+}
+
+impl WindField {
+    /// The power-law shear factor (z / z_ref)^α.
+    #[inline]
+    pub fn shear_factor(&self, z_m: f64) -> f64 {
+        (z_m / self.reference_height_m).powf(self.wind_shear)
+    }
+
+    /// The ambient (wake-free) wind vector at `p` (ground frame, m/s) for a shear factor.
+    #[inline]
+    pub fn ambient_mps(&self, p: [f64; 2], shear_factor: f64) -> [f64; 2] {
+        let mut along = self.mean.speed_mps * shear_factor;
+        let mut cross = 0.0;
+        for e in &self.events {
+            let (a, c) = e.velocity_mps(p, self.time_s);
+            along += a;
+            cross += c;
+        }
+        if let Some(t) = &self.turbulence {
+            let q = [
+                p[0] - self.turbulence_offset_m[0],
+                p[1] - self.turbulence_offset_m[1],
+            ];
+            let (u, v) = t.sample(q);
+            along += u;
+            cross += v;
+        }
+        let (w, n) = (self.mean.unit, self.mean.normal);
+        [along * w[0] + cross * n[0], along * w[1] + cross * n[1]]
+    }
+
+    /// The wake source of chain `j` with the interpolated state `state`.
+    #[inline]
+    pub fn source(&self, j: usize, state: &OpState) -> WakeSource {
+        WakeSource {
+            rotor_diameter_m: self.shedders[j].rotor_diameter_m,
+            thrust_coefficient: state.thrust_coefficient,
+            axial_induction: state.axial_induction,
+            yaw_rad: state.yaw_rad,
+            turbulence_intensity: state.turbulence_intensity,
+            ambient_turbulence_intensity: self.ambient_ti,
+        }
+    }
+
+    /// The deficit fraction of chain `j`'s wake at a located point at height `z_m`.
+    #[inline]
+    pub fn deficit_fraction(&self, j: usize, at: &ChainPosition, z_m: f64) -> f64 {
+        let src = self.source(j, &at.state);
+        let d = &self.wake.deflection;
+        let delta = d.deflection_m(&d.prepare(&src), at.distance_m);
+        let v = &self.wake.velocity;
+        v.deficit_fraction(
+            &v.prepare(&src),
+            at.distance_m,
+            at.lateral_m - delta,
+            z_m - self.shedders[j].hub_height_m,
+        )
+    }
+
+    /// The wind vector at `p`, height `z_m`: ambient, slowed by the combined wakes along its
+    /// own direction (m/s).
+    pub fn wind_mps(&self, p: [f64; 2], z_m: f64) -> [f64; 2] {
+        let a = self.ambient_mps(p, self.shear_factor(z_m));
+        let speed = a[0].hypot(a[1]);
+        if speed <= 0.0 {
+            return a;
+        }
+        let mut total = 0.0;
+        for (j, chain) in self.chains.iter().enumerate() {
+            if let Some(at) = chain.locate(p) {
+                let deficit = self.deficit_fraction(j, &at, z_m) * speed;
+                total = self.wake.combination.combine(total, deficit);
+            }
+        }
+        let scale = (speed - total) / speed;
+        [a[0] * scale, a[1] * scale]
+    }
+
+    /// The mean wind at the current time.
+    pub fn refresh_mean(&mut self) {
+        self.mean = MeanNow::new(self.series.at(self.time_s));
+    }
+}
+
+/// The flow on a horizontal plane at one instant, ground frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FlowSnapshot {
+    /// Simulation time (s).
+    pub time_s: f64,
+    /// Grid x coordinates (m).
+    pub x_m: Vec<f64>,
+    /// Grid y coordinates (m).
+    pub y_m: Vec<f64>,
+    /// Height of the plane (m).
+    pub z_m: f64,
+    /// East component at (x[i], y[j]), index `j * x_m.len() + i` (m/s).
+    pub u_mps: Vec<f64>,
+    /// North component, same layout (m/s).
+    pub v_mps: Vec<f64>,
+}
+
+impl FlowSnapshot {
+    /// Horizontal speed at every grid point, same layout (m/s).
+    pub fn speed_mps(&self) -> Vec<f64> {
+        self.u_mps
+            .iter()
+            .zip(&self.v_mps)
+            .map(|(u, v)| u.hypot(*v))
+            .collect()
+    }
+}

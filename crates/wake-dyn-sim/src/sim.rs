@@ -1,0 +1,745 @@
+//! The simulation: configuration, the step loop and the measurements a controller sees.
+
+use floris_core::wake::combination::Combination;
+use floris_core::wake::deflection::Deflection;
+use floris_core::wake::turbulence::AddedTurbulence;
+use floris_core::{Farm, FlowConditions, WakeModel};
+use lidar_fit::{Lidar, NoiseModel, ScanPattern};
+use nalgebra::{Point3, Vector3};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use crate::actuator::{YawActuator, YawActuatorConfig, wrap_pi};
+use crate::chain::{Chain, ObservationPoint, OpState};
+use crate::error::{SimError, finite, non_negative, positive};
+use crate::field::{FlowSnapshot, MeanNow, Shedder, WindField};
+use crate::inflow::{Domain, InflowEvent, MeanWindSeries, TravellingEvent, dot};
+use crate::turbulence::{TurbulenceConfig, TurbulenceField};
+
+/// FLORIS's threshold (m/s) for a rotor point to count as inside a wake when scaling the
+/// wake-added turbulence by the area overlap.
+const OVERLAP_DEFICIT_MPS: f64 = 0.05;
+/// FLORIS's reach of wake-added turbulence: 2 D laterally, 15 D downstream.
+const ADDED_TI_LATERAL_D: f64 = 2.0;
+const ADDED_TI_DOWNSTREAM_D: f64 = 15.0;
+/// Largest n of the n×n rotor grid.
+const MAX_ROTOR_GRID_POINTS: usize = 16;
+
+/// A simulated nacelle lidar on every turbine.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LidarConfig {
+    /// Scan pattern in the lidar frame; `None` gives lidar-fit's default for the rotor
+    /// (41 points across ±1.5 D at 3 D downstream, hub height).
+    pub pattern: Option<ScanPattern>,
+    /// Time between scans (s).
+    pub scan_period_s: f64,
+    /// Noise and dropouts.
+    pub noise: NoiseModel,
+}
+
+impl Default for LidarConfig {
+    fn default() -> Self {
+        Self {
+            pattern: None,
+            scan_period_s: 1.0,
+            noise: NoiseModel::NONE,
+        }
+    }
+}
+
+/// Everything a [`Simulation`] needs. Start from [`SimConfig::new`] and change fields.
+#[derive(Debug, Clone)]
+pub struct SimConfig {
+    /// Layout and turbines (floris-core).
+    pub farm: Farm,
+    /// Wake equations (floris-core; FLORIS's classic Gauss by default).
+    pub wake: WakeModel,
+    /// n of the n×n rotor points (FLORIS's `turbine_grid_points`).
+    pub rotor_grid_points: usize,
+    /// Mean wind speed at the reference height and direction over time.
+    pub mean_wind: MeanWindSeries,
+    /// Ambient turbulence intensity (fraction); sets the wake expansion and, when
+    /// `turbulence` is on, σ_u = TI · U.
+    pub turbulence_intensity: f64,
+    /// Power-law shear exponent.
+    pub wind_shear: f64,
+    /// Air density (kg/m³).
+    pub air_density_kg_m3: f64,
+    /// Reference height of the mean speed (m); `None` = the farm's mean hub height (FLORIS).
+    pub reference_wind_height_m: Option<f64>,
+    /// Events entering at the inflow boundary (e.g. the paper's cross-wind).
+    pub events: Vec<InflowEvent>,
+    /// Synthetic turbulence; `None` for laminar inflow.
+    pub turbulence: Option<TurbulenceConfig>,
+    /// Yaw drives.
+    pub actuator: YawActuatorConfig,
+    /// Nacelle lidars; `None` for none.
+    pub lidar: Option<LidarConfig>,
+    /// Domain; `None` = the layout's bounding box grown by 8 rotor diameters.
+    pub domain: Option<Domain>,
+    /// Initial yaw of every turbine against the mean wind at t = 0 (deg); `None` = all 0.
+    pub initial_yaw_deg: Option<Vec<f64>>,
+    /// Downstream distance of the reported wake centre, in rotor diameters (paper: 3).
+    pub wake_centre_distance_d: f64,
+}
+
+impl SimConfig {
+    /// A laminar, lidar-less simulation of `farm` in the constant inflow `flow`
+    /// (floris-core's conditions), with FLORIS's wake model and a 3×3 rotor grid.
+    pub fn new(farm: Farm, flow: &FlowConditions) -> Result<Self, SimError> {
+        Ok(Self {
+            farm,
+            wake: WakeModel::default(),
+            rotor_grid_points: 3,
+            mean_wind: MeanWindSeries::constant(flow.wind_speed_mps, flow.wind_direction_deg)?,
+            turbulence_intensity: flow.turbulence_intensity,
+            wind_shear: flow.wind_shear,
+            air_density_kg_m3: flow.air_density_kg_m3,
+            reference_wind_height_m: flow.reference_wind_height_m,
+            events: Vec::new(),
+            turbulence: None,
+            actuator: YawActuatorConfig::default(),
+            lidar: None,
+            domain: None,
+            initial_yaw_deg: None,
+            wake_centre_distance_d: 3.0,
+        })
+    }
+}
+
+/// What one turbine reports after a step.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+pub struct TurbineMeasurement {
+    /// Electrical power (W).
+    pub power_w: f64,
+    /// Yaw misalignment against the local flow at the rotor, FLORIS sign (deg).
+    pub yaw_deg: f64,
+    /// Meteorological direction the nacelle faces (deg).
+    pub nacelle_direction_deg: f64,
+    /// Meteorological direction of the rotor-averaged local flow (deg).
+    pub local_wind_direction_deg: f64,
+    /// Cubic mean of the rotor-point speeds (m/s).
+    pub rotor_average_velocity_mps: f64,
+    /// The speed fed to the power table (m/s).
+    pub rotor_effective_velocity_mps: f64,
+    /// Ct·cos γ.
+    pub thrust_coefficient: f64,
+    /// Axial induction.
+    pub axial_induction: f64,
+    /// Turbulence intensity at the rotor (ambient with wake-added).
+    pub turbulence_intensity: f64,
+    /// Truth: the wake centre's lateral offset y' (turbine frame of the current mean wind)
+    /// at the configured distance downstream (m); NaN until the wake has reached it.
+    pub wake_centre_m: f64,
+}
+
+/// One lidar's latest scan.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct LidarScan {
+    /// When it was taken (s).
+    pub time_s: f64,
+    /// Whether it was taken in the step just done.
+    pub fresh: bool,
+    /// Line-of-sight speeds, one per focus point; NaN for a dropout (m/s).
+    pub vlos_mps: Vec<f64>,
+}
+
+/// Everything a controller sees after a step.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Measurements {
+    /// Simulation time (s).
+    pub time_s: f64,
+    /// One per turbine, layout order.
+    pub turbines: Vec<TurbineMeasurement>,
+    /// Sum of the turbine powers (W).
+    pub farm_power_w: f64,
+    /// One per turbine when lidars are configured, else empty.
+    pub lidars: Vec<LidarScan>,
+}
+
+/// Per-turbine geometry fixed at construction.
+#[derive(Debug, Clone)]
+struct Rotor {
+    position_m: [f64; 2],
+    hub_height_m: f64,
+    diameter_m: f64,
+    /// Rotor points: (lateral offset along y', height) (m), and their shear factors.
+    points: Vec<(f64, f64, f64)>,
+    hub_shear_factor: f64,
+}
+
+/// Per-step scratch, allocated once.
+#[derive(Debug, Clone, Default)]
+struct Scratch {
+    speeds_mps: Vec<f64>,
+    /// Per upstream chain: rotor points inside its wake (FLORIS's overlap count).
+    overlap: Vec<usize>,
+    /// Per upstream chain: summed downstream distance of the located rotor points, and count.
+    distance_sum_m: Vec<f64>,
+    located: Vec<usize>,
+    /// Per upstream chain × rotor point: lateral offset from the chain (m), NaN if not located.
+    lateral_m: Vec<f64>,
+    /// The state of the added-turbulence source per chain (at the rotor's distance).
+    state: Vec<OpState>,
+    point_ti: Vec<f64>,
+}
+
+/// The dynamic wake simulation. See the crate documentation.
+#[derive(Debug, Clone)]
+pub struct Simulation {
+    farm: Farm,
+    air_density_kg_m3: f64,
+    field: WindField,
+    domain: Domain,
+    rotors: Vec<Rotor>,
+    actuator: YawActuatorConfig,
+    actuators: Vec<YawActuator>,
+    states: Vec<OpState>,
+    wake_centre_distance_m: Vec<f64>,
+    lidars: Vec<Lidar>,
+    lidar_rngs: Vec<ChaCha8Rng>,
+    lidar_config: Option<LidarConfig>,
+    next_scan_s: f64,
+    measurements: Measurements,
+    scratch: Scratch,
+}
+
+impl Simulation {
+    /// Builds the simulation at t = 0 (wakes start to grow from the rotors). Every random
+    /// stream (turbulence, lidar noise) derives from `seed`.
+    pub fn new(config: SimConfig, seed: u64) -> Result<Self, SimError> {
+        let c = config;
+        let n = c.farm.len();
+        non_negative("turbulence_intensity", c.turbulence_intensity)?;
+        finite("wind_shear", c.wind_shear)?;
+        positive("air_density_kg_m3", c.air_density_kg_m3)?;
+        positive("wake_centre_distance_d", c.wake_centre_distance_d)?;
+        c.wake.validate()?;
+        c.actuator.validate()?;
+        if c.rotor_grid_points == 0 || c.rotor_grid_points > MAX_ROTOR_GRID_POINTS {
+            return Err(SimError::OutOfRange {
+                field: "rotor_grid_points".into(),
+                value: c.rotor_grid_points as f64,
+                expected: "in 1..=16",
+            });
+        }
+        let reference_height_m = match c.reference_wind_height_m {
+            Some(h) => positive("reference_wind_height_m", h)?,
+            None => c.farm.mean_hub_height_m(),
+        };
+        let d_max = (0..n)
+            .map(|k| c.farm.turbine(k).rotor_diameter_m)
+            .fold(0.0, f64::max);
+        let domain = c.domain.unwrap_or_else(|| {
+            Domain::around(c.farm.layout_x_m(), c.farm.layout_y_m(), 8.0 * d_max)
+        });
+        domain.validate()?;
+        for k in 0..n {
+            let (x, y) = (c.farm.layout_x_m()[k], c.farm.layout_y_m()[k]);
+            if !domain.contains([x, y]) {
+                return Err(SimError::TurbineOutsideDomain {
+                    index: k,
+                    x_m: x,
+                    y_m: y,
+                    x_min_m: domain.x_min_m,
+                    x_max_m: domain.x_max_m,
+                    y_min_m: domain.y_min_m,
+                    y_max_m: domain.y_max_m,
+                });
+            }
+        }
+        let initial_yaw_deg = c.initial_yaw_deg.clone().unwrap_or_else(|| vec![0.0; n]);
+        check_yaw_list("initial_yaw_deg", &initial_yaw_deg, n)?;
+        for (i, e) in c.events.iter().enumerate() {
+            e.validate(i)?;
+        }
+
+        let mean0 = c.mean_wind.at(0.0);
+        let turbulence = match (&c.turbulence, c.turbulence_intensity > 0.0) {
+            (Some(t), true) => Some(TurbulenceField::generate(
+                t,
+                c.turbulence_intensity * mean0.speed_mps,
+                [
+                    domain.x_max_m - domain.x_min_m,
+                    domain.y_max_m - domain.y_min_m,
+                ],
+                seed,
+            )?),
+            _ => None,
+        };
+        let events = c
+            .events
+            .iter()
+            .map(|&e| TravellingEvent::new(e, &c.mean_wind, &domain))
+            .collect();
+
+        let ng = c.rotor_grid_points;
+        let shear = |z: f64| (z / reference_height_m).powf(c.wind_shear);
+        let rotors: Vec<Rotor> = (0..n)
+            .map(|k| {
+                let t = c.farm.turbine(k);
+                // FLORIS's turbine grid: n×n points over ±D/4 in y' and z about the hub.
+                let r = 0.25 * t.rotor_diameter_m;
+                let offset = |i: usize| {
+                    if ng == 1 {
+                        0.0
+                    } else {
+                        -r + 2.0 * r * i as f64 / (ng - 1) as f64
+                    }
+                };
+                let points = (0..ng)
+                    .flat_map(|iy| (0..ng).map(move |iz| (iy, iz)))
+                    .map(|(iy, iz)| {
+                        let z = t.hub_height_m + offset(iz);
+                        (offset(iy), z, shear(z))
+                    })
+                    .collect();
+                Rotor {
+                    position_m: [c.farm.layout_x_m()[k], c.farm.layout_y_m()[k]],
+                    hub_height_m: t.hub_height_m,
+                    diameter_m: t.rotor_diameter_m,
+                    points,
+                    hub_shear_factor: shear(t.hub_height_m),
+                }
+            })
+            .collect();
+        let shedders = rotors
+            .iter()
+            .map(|r| Shedder {
+                rotor_diameter_m: r.diameter_m,
+                hub_height_m: r.hub_height_m,
+            })
+            .collect();
+        // Enough OPs to cross the domain at a third of the mean speed with 1 s steps.
+        let span = (domain.x_max_m - domain.x_min_m).hypot(domain.y_max_m - domain.y_min_m);
+        let capacity = (3.0 * span / mean0.speed_mps).ceil() as usize + 2;
+
+        let field = WindField {
+            wake: c.wake,
+            ambient_ti: c.turbulence_intensity,
+            wind_shear: c.wind_shear,
+            reference_height_m,
+            series: c.mean_wind.clone(),
+            events,
+            turbulence,
+            turbulence_offset_m: [0.0, 0.0],
+            time_s: 0.0,
+            mean: MeanNow::new(mean0),
+            shedders,
+            chains: (0..n).map(|_| Chain::with_capacity(capacity)).collect(),
+        };
+        let actuators = initial_yaw_deg
+            .iter()
+            .map(|&y| YawActuator::new(mean0.direction_deg - c.actuator.saturate_deg(y)))
+            .collect();
+
+        let (lidars, lidar_rngs) = match &c.lidar {
+            Some(l) => {
+                positive("lidar.scan_period_s", l.scan_period_s)?;
+                let mut lidars = Vec::with_capacity(n);
+                let mut rngs = Vec::with_capacity(n);
+                for (k, rotor) in rotors.iter().enumerate() {
+                    let pattern = match &l.pattern {
+                        Some(p) => p.clone(),
+                        None => ScanPattern::default_for_rotor(rotor.diameter_m)?,
+                    };
+                    let position =
+                        Point3::new(rotor.position_m[0], rotor.position_m[1], rotor.hub_height_m);
+                    lidars.push(Lidar::new(position, 0.0, &pattern)?);
+                    // One independent ChaCha8 stream per lidar; stream 0 is the turbulence's.
+                    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+                    rng.set_stream(k as u64 + 1);
+                    rngs.push(rng);
+                }
+                (lidars, rngs)
+            }
+            None => (Vec::new(), Vec::new()),
+        };
+
+        let np = ng * ng;
+        let mut sim = Self {
+            wake_centre_distance_m: rotors
+                .iter()
+                .map(|r| c.wake_centre_distance_d * r.diameter_m)
+                .collect(),
+            farm: c.farm,
+            air_density_kg_m3: c.air_density_kg_m3,
+            field,
+            domain,
+            rotors,
+            actuator: c.actuator,
+            actuators,
+            states: vec![
+                OpState {
+                    yaw_rad: 0.0,
+                    thrust_coefficient: 0.0,
+                    axial_induction: 0.0,
+                    turbulence_intensity: c.turbulence_intensity,
+                };
+                n
+            ],
+            lidars,
+            lidar_rngs,
+            lidar_config: c.lidar,
+            next_scan_s: 0.0,
+            measurements: Measurements {
+                time_s: 0.0,
+                turbines: vec![TurbineMeasurement::default(); n],
+                farm_power_w: 0.0,
+                lidars: Vec::new(),
+            },
+            scratch: Scratch {
+                speeds_mps: vec![0.0; np],
+                overlap: vec![0; n],
+                distance_sum_m: vec![0.0; n],
+                located: vec![0; n],
+                lateral_m: vec![f64::NAN; n * np],
+                state: vec![
+                    OpState {
+                        yaw_rad: 0.0,
+                        thrust_coefficient: 0.0,
+                        axial_induction: 0.0,
+                        turbulence_intensity: 0.0,
+                    };
+                    n
+                ],
+                point_ti: vec![0.0; np],
+            },
+        };
+        sim.measurements.lidars = sim
+            .lidars
+            .iter()
+            .map(|l| LidarScan {
+                time_s: 0.0,
+                fresh: false,
+                vlos_mps: vec![f64::NAN; l.len()],
+            })
+            .collect();
+        sim.update_turbines_and_emit()?;
+        Ok(sim)
+    }
+
+    /// Advances the simulation by `dt_s` with the yaw commands `yaw_commands_deg` (one per
+    /// turbine, FLORIS sign, against the current mean wind direction; saturated to the
+    /// actuator bounds and followed at its rate limit), and returns what the sensors saw.
+    pub fn step(&mut self, dt_s: f64, yaw_commands_deg: &[f64]) -> Result<&Measurements, SimError> {
+        positive("dt_s", dt_s)?;
+        check_yaw_list("yaw_commands_deg", yaw_commands_deg, self.farm.len())?;
+
+        // Actuators follow the commands against the mean direction at the start of the step.
+        let max_step_rad = self.actuator.rate_limit_deg_s.to_radians() * dt_s;
+        let mean_dir = self.field.mean.direction_rad;
+        for (a, &cmd) in self.actuators.iter_mut().zip(yaw_commands_deg) {
+            a.advance(
+                mean_dir - self.actuator.saturate_deg(cmd).to_radians(),
+                max_step_rad,
+            );
+        }
+
+        // OPs drift with the ambient wind at their position and hub height.
+        // (The ambient wind does not depend on the chains, so they can move out meanwhile.)
+        let mut chains = std::mem::take(&mut self.field.chains);
+        let field = &self.field;
+        for (chain, rotor) in chains.iter_mut().zip(&self.rotors) {
+            chain.advect(dt_s, &self.domain, |p| {
+                field.ambient_mps(p, rotor.hub_shear_factor)
+            });
+        }
+        self.field.chains = chains;
+        let m = self.field.mean;
+        self.field.turbulence_offset_m[0] += m.speed_mps * m.unit[0] * dt_s;
+        self.field.turbulence_offset_m[1] += m.speed_mps * m.unit[1] * dt_s;
+        self.field.time_s += dt_s;
+        self.field.refresh_mean();
+
+        self.update_turbines_and_emit()?;
+        Ok(&self.measurements)
+    }
+
+    /// The latest measurements.
+    pub fn measurements(&self) -> &Measurements {
+        &self.measurements
+    }
+
+    /// Simulation time (s).
+    pub fn time_s(&self) -> f64 {
+        self.field.time_s
+    }
+
+    /// The farm simulated.
+    pub fn farm(&self) -> &Farm {
+        &self.farm
+    }
+
+    /// The domain simulated.
+    pub fn domain(&self) -> Domain {
+        self.domain
+    }
+
+    /// Turbine `k`'s lidar (its pose follows the nacelle), if lidars are configured.
+    pub fn lidar(&self, k: usize) -> Option<&Lidar> {
+        self.lidars.get(k)
+    }
+
+    /// Turbine `k`'s OP chain, newest first.
+    pub fn chain(&self, k: usize) -> Option<&Chain> {
+        self.field.chains.get(k)
+    }
+
+    /// The wind vector at a point now (ground frame, m/s; no vertical component).
+    pub fn wind_at_mps(&self, x_m: f64, y_m: f64, z_m: f64) -> [f64; 3] {
+        let [u, v] = self.field.wind_mps([x_m, y_m], z_m);
+        [u, v, 0.0]
+    }
+
+    /// The flow now on a horizontal plane at `z_m`: a grid of `nx × ny` points over
+    /// `x_range_m` × `y_range_m` (ground frame).
+    pub fn snapshot(
+        &self,
+        x_range_m: (f64, f64),
+        y_range_m: (f64, f64),
+        nx: usize,
+        ny: usize,
+        z_m: f64,
+    ) -> Result<FlowSnapshot, SimError> {
+        for (field, v) in [
+            ("snapshot.x_min_m", x_range_m.0),
+            ("snapshot.x_max_m", x_range_m.1),
+            ("snapshot.y_min_m", y_range_m.0),
+            ("snapshot.y_max_m", y_range_m.1),
+        ] {
+            finite(field, v)?;
+        }
+        positive("snapshot.z_m", z_m)?;
+        for (field, count) in [("snapshot.nx", nx), ("snapshot.ny", ny)] {
+            if count < 2 {
+                return Err(SimError::OutOfRange {
+                    field: field.into(),
+                    value: count as f64,
+                    expected: "at least 2",
+                });
+            }
+        }
+        let grid = |(lo, hi): (f64, f64), n: usize| -> Vec<f64> {
+            (0..n)
+                .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
+                .collect()
+        };
+        let (xs, ys) = (grid(x_range_m, nx), grid(y_range_m, ny));
+        let (mut u, mut v) = (Vec::with_capacity(nx * ny), Vec::with_capacity(nx * ny));
+        for &y in &ys {
+            for &x in &xs {
+                let w = self.field.wind_mps([x, y], z_m);
+                u.push(w[0]);
+                v.push(w[1]);
+            }
+        }
+        Ok(FlowSnapshot {
+            time_s: self.field.time_s,
+            x_m: xs,
+            y_m: ys,
+            z_m,
+            u_mps: u,
+            v_mps: v,
+        })
+    }
+
+    /// Rotor speeds, operating points and wake centres of every turbine at the current time,
+    /// then one new OP per turbine and, when due, a lidar scan each.
+    fn update_turbines_and_emit(&mut self) -> Result<(), SimError> {
+        let n = self.rotors.len();
+        let mean = self.field.mean;
+        let mut farm_power_w = 0.0;
+        for k in 0..n {
+            let (state, meas) = self.rotor_state(k, &mean);
+            self.states[k] = state;
+            farm_power_w += meas.power_w;
+            self.measurements.turbines[k] = meas;
+        }
+        for k in 0..n {
+            let rotor = &self.rotors[k];
+            let flow = self
+                .field
+                .ambient_mps(rotor.position_m, rotor.hub_shear_factor);
+            let speed = flow[0].hypot(flow[1]);
+            let direction = if speed > 0.0 {
+                [flow[0] / speed, flow[1] / speed]
+            } else {
+                mean.unit
+            };
+            self.field.chains[k].emit(ObservationPoint {
+                position_m: rotor.position_m,
+                direction,
+                distance_m: 0.0,
+                state: self.states[k],
+            });
+        }
+        for k in 0..n {
+            self.measurements.turbines[k].wake_centre_m = self.wake_centre_m(k, &mean);
+        }
+        self.measurements.time_s = self.field.time_s;
+        self.measurements.farm_power_w = farm_power_w;
+        self.scan_lidars()
+    }
+
+    /// Turbine `k`'s state from its rotor points: FLORIS's rotor averaging, operation model
+    /// and wake-added turbulence rules, with the wakes read off the other turbines' chains.
+    fn rotor_state(&mut self, k: usize, mean: &MeanNow) -> (OpState, TurbineMeasurement) {
+        let field = &self.field;
+        let rotor = &self.rotors[k];
+        let s = &mut self.scratch;
+        let n = self.rotors.len();
+        let np = rotor.points.len();
+        s.overlap.fill(0);
+        s.distance_sum_m.fill(0.0);
+        s.located.fill(0);
+        s.lateral_m.fill(f64::NAN);
+        let mut flow_sum = [0.0, 0.0];
+        for (p, &(lateral, z, shear)) in rotor.points.iter().enumerate() {
+            let pt = [
+                rotor.position_m[0] + lateral * mean.normal[0],
+                rotor.position_m[1] + lateral * mean.normal[1],
+            ];
+            let a = field.ambient_mps(pt, shear);
+            flow_sum = [flow_sum[0] + a[0], flow_sum[1] + a[1]];
+            let speed = a[0].hypot(a[1]);
+            let mut total = 0.0;
+            for j in (0..n).filter(|&j| j != k) {
+                let Some(at) = field.chains[j].locate(pt) else {
+                    continue;
+                };
+                let deficit = field.deficit_fraction(j, &at, z) * speed;
+                if deficit > OVERLAP_DEFICIT_MPS {
+                    s.overlap[j] += 1;
+                }
+                total = field.wake.combination.combine(total, deficit);
+                s.distance_sum_m[j] += at.distance_m;
+                s.located[j] += 1;
+                s.lateral_m[j * np + p] = at.lateral_m;
+                s.state[j] = at.state;
+            }
+            s.speeds_mps[p] = speed - total;
+        }
+
+        // Wake-added turbulence, FLORIS's rules: scaled by the area overlap, within 15 D
+        // downstream and 2 D of the wake's centreline, combined with the ambient by root sum
+        // of squares and the largest source kept, point by point.
+        let ambient = field.ambient_ti;
+        s.point_ti.fill(ambient);
+        for j in (0..n).filter(|&j| s.overlap[j] > 0) {
+            let d_j = field.shedders[j].rotor_diameter_m;
+            let distance = s.distance_sum_m[j] / s.located[j] as f64;
+            if distance > ADDED_TI_DOWNSTREAM_D * d_j {
+                continue;
+            }
+            let mut src = field.source(j, &s.state[j]);
+            src.turbulence_intensity = ambient;
+            let added =
+                s.overlap[j] as f64 / np as f64 * field.wake.turbulence.added_ti(&src, distance);
+            let combined = added.hypot(ambient);
+            for p in 0..np {
+                if s.lateral_m[j * np + p].abs() < ADDED_TI_LATERAL_D * d_j {
+                    s.point_ti[p] = s.point_ti[p].max(combined);
+                }
+            }
+        }
+        let ti = s.point_ti.iter().sum::<f64>() / np as f64;
+
+        let average = (s.speeds_mps.iter().map(|u| u * u * u).sum::<f64>() / np as f64).cbrt();
+        let flow_dir_rad = (-flow_sum[0]).atan2(-flow_sum[1]);
+        let nacelle = self.actuators[k].nacelle_rad();
+        let yaw_rad = wrap_pi(flow_dir_rad - nacelle);
+        let op = self
+            .farm
+            .turbine(k)
+            .operating_point(average, yaw_rad, self.air_density_kg_m3);
+        let state = OpState {
+            yaw_rad,
+            thrust_coefficient: op.thrust_coefficient,
+            axial_induction: op.axial_induction,
+            turbulence_intensity: ti,
+        };
+        let meas = TurbineMeasurement {
+            power_w: op.power_w,
+            yaw_deg: yaw_rad.to_degrees(),
+            nacelle_direction_deg: nacelle.to_degrees().rem_euclid(360.0),
+            local_wind_direction_deg: flow_dir_rad.to_degrees().rem_euclid(360.0),
+            rotor_average_velocity_mps: average,
+            rotor_effective_velocity_mps: op.rotor_effective_velocity_mps,
+            thrust_coefficient: op.thrust_coefficient,
+            axial_induction: op.axial_induction,
+            turbulence_intensity: ti,
+            wake_centre_m: f64::NAN,
+        };
+        (state, meas)
+    }
+
+    /// Truth: turbine `k`'s wake centre (chain centreline plus the deflection of the state
+    /// there) at the configured distance, as y' in the turbine frame of the mean wind.
+    fn wake_centre_m(&self, k: usize, mean: &MeanNow) -> f64 {
+        let distance = self.wake_centre_distance_m[k];
+        let Some((foot, normal, state)) = self.field.chains[k].at_distance(distance) else {
+            return f64::NAN;
+        };
+        let d = &self.field.wake.deflection;
+        let delta = d.deflection_m(&d.prepare(&self.field.source(k, &state)), distance);
+        let hub = self.rotors[k].position_m;
+        let centre = [
+            foot[0] + delta * normal[0] - hub[0],
+            foot[1] + delta * normal[1] - hub[1],
+        ];
+        dot(centre, mean.normal)
+    }
+
+    fn scan_lidars(&mut self) -> Result<(), SimError> {
+        let Some(config) = &self.lidar_config else {
+            return Ok(());
+        };
+        let now = self.field.time_s;
+        let due = now >= self.next_scan_s - 1e-9;
+        for scan in &mut self.measurements.lidars {
+            scan.fresh = due;
+        }
+        if !due {
+            return Ok(());
+        }
+        let period = config.scan_period_s;
+        self.next_scan_s = ((now / period + 1e-9).floor() + 1.0) * period;
+        let field = &self.field;
+        for (k, lidar) in self.lidars.iter_mut().enumerate() {
+            let rotor = &self.rotors[k];
+            let position =
+                Point3::new(rotor.position_m[0], rotor.position_m[1], rotor.hub_height_m);
+            lidar.set_pose(position, self.actuators[k].nacelle_rad().to_degrees())?;
+            let scan = &mut self.measurements.lidars[k];
+            lidar.measure(
+                |p| {
+                    let [u, v] = field.wind_mps([p.x, p.y], p.z);
+                    Vector3::new(u, v, 0.0)
+                },
+                &mut scan.vlos_mps,
+            )?;
+            config.noise.apply(
+                lidar.focal_distances_m(),
+                &mut self.lidar_rngs[k],
+                &mut scan.vlos_mps,
+            )?;
+            scan.time_s = now;
+        }
+        Ok(())
+    }
+}
+
+fn check_yaw_list(field: &str, yaw_deg: &[f64], n: usize) -> Result<(), SimError> {
+    if yaw_deg.len() != n {
+        return Err(SimError::LengthMismatch {
+            field: field.into(),
+            got: yaw_deg.len(),
+            expected: n,
+        });
+    }
+    for (k, &y) in yaw_deg.iter().enumerate() {
+        finite(format!("{field}[{k}]"), y)?;
+    }
+    Ok(())
+}
