@@ -23,3 +23,5 @@ pub mod margins;
 pub use margins::{Margins, margins, stable_by_nyquist, stable_by_nyquist_tf, stable_by_poles};
 pub mod synth;
 pub use synth::{ControlLaw, Criterion, Design, Options, Plant, Problem, Structure, Weights};
+pub mod ident;
+pub use ident::{StepFit, StepModel, fit_step};
