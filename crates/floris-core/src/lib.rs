@@ -33,6 +33,7 @@
 pub mod error;
 pub mod farm;
 pub mod flow;
+pub mod input;
 pub mod library;
 pub mod solver;
 pub mod turbine;

@@ -219,10 +219,12 @@ pub(crate) fn parse_error<E: std::fmt::Display>(
 ) -> FlorisError {
     let path = e.path().to_string();
     let inner = e.inner().to_string();
-    if let Some(rest) = inner.strip_prefix("unknown field `") {
+    if let Some((_, rest)) = inner.split_once("unknown field `") {
         let key = rest.split('`').next().unwrap_or(rest);
         let full = if path == "." || path.is_empty() {
             key.to_string()
+        } else if path.ends_with(key) {
+            path
         } else {
             format!("{path}.{key}")
         };

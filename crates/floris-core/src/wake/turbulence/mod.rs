@@ -13,30 +13,30 @@ pub trait AddedTurbulence {
 }
 
 /// The wake-added turbulence models, keyed by FLORIS's model string.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 #[non_exhaustive]
 pub enum TurbulenceModel {
     /// `crespo_hernandez`: Crespo & Hernández (1996) as FLORIS implements it.
-    #[default]
-    CrespoHernandez,
-    /// `crespo_hernandez` with explicit parameters.
-    CrespoHernandezWith(crespo_hernandez::CrespoHernandez),
+    CrespoHernandez(crespo_hernandez::CrespoHernandez),
+}
+
+impl Default for TurbulenceModel {
+    fn default() -> Self {
+        Self::CrespoHernandez(crespo_hernandez::CrespoHernandez::default())
+    }
 }
 
 impl TurbulenceModel {
     /// FLORIS's model string.
     pub fn name(&self) -> &'static str {
-        "crespo_hernandez"
-    }
-    /// The Crespo–Hernández parameters in force.
-    pub fn crespo_hernandez(&self) -> crespo_hernandez::CrespoHernandez {
         match self {
-            Self::CrespoHernandez => crespo_hernandez::CrespoHernandez::default(),
-            Self::CrespoHernandezWith(m) => *m,
+            Self::CrespoHernandez(_) => "crespo_hernandez",
         }
     }
     pub(crate) fn validate(&self) -> Result<()> {
-        self.crespo_hernandez().validate()
+        match self {
+            Self::CrespoHernandez(m) => m.validate(),
+        }
     }
 }
 
@@ -44,10 +44,7 @@ impl AddedTurbulence for TurbulenceModel {
     #[inline]
     fn added_ti(&self, source: &WakeSource, dx_m: f64) -> f64 {
         match self {
-            Self::CrespoHernandez => {
-                crespo_hernandez::CrespoHernandez::default().added_ti(source, dx_m)
-            }
-            Self::CrespoHernandezWith(m) => m.added_ti(source, dx_m),
+            Self::CrespoHernandez(m) => m.added_ti(source, dx_m),
         }
     }
 }

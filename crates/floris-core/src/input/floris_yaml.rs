@@ -1,0 +1,339 @@
+//! FLORIS v4 input YAML files (the schema of FLORIS's `default_inputs.yaml`).
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use serde::Deserialize;
+use serde_norway::Value;
+
+use super::{Case, conditions_from_lists, resolve_turbine};
+use crate::error::{FlorisError, Result};
+use crate::farm::Farm;
+use crate::flow::FlowConditions;
+use crate::solver::FarmModel;
+use crate::turbine::{Turbine, parse_error};
+use crate::wake::deflection::{DeflectionModel, gauss::GaussDeflection};
+use crate::wake::turbulence::{TurbulenceModel, crespo_hernandez::CrespoHernandez};
+use crate::wake::velocity::{VelocityModel, gauss::GaussVelocityDeficit};
+use crate::wake::{WakeModel, combination::CombinationModel};
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FlorisInput {
+    name: Option<String>,
+    #[allow(dead_code)]
+    description: Option<String>,
+    #[allow(dead_code)]
+    floris_version: Option<Value>,
+    #[allow(dead_code)]
+    logging: Option<Value>,
+    solver: Solver,
+    farm: FarmSection,
+    flow_field: FlowField,
+    wake: Wake,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Solver {
+    #[serde(rename = "type")]
+    kind: String,
+    turbine_grid_points: Option<usize>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FarmSection {
+    layout_x: Vec<f64>,
+    layout_y: Vec<f64>,
+    turbine_type: Vec<Value>,
+    turbine_library_path: Option<String>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FlowField {
+    air_density: f64,
+    reference_wind_height: f64,
+    turbulence_intensities: Vec<f64>,
+    wind_directions: Vec<f64>,
+    wind_shear: f64,
+    wind_speeds: Vec<f64>,
+    wind_veer: f64,
+    heterogeneous_inflow_config: Option<Value>,
+    multidim_conditions: Option<Value>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Wake {
+    model_strings: ModelStrings,
+    enable_secondary_steering: bool,
+    enable_yaw_added_recovery: bool,
+    enable_transverse_velocities: bool,
+    enable_active_wake_mixing: Option<bool>,
+    enable_turbine_turbulence_grid: Option<bool>,
+    wake_deflection_parameters: Option<BTreeMap<String, Value>>,
+    wake_velocity_parameters: Option<BTreeMap<String, Value>>,
+    wake_turbulence_parameters: Option<BTreeMap<String, Value>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ModelStrings {
+    combination_model: String,
+    deflection_model: String,
+    turbulence_model: String,
+    velocity_model: String,
+}
+
+fn unsupported(option: &str, value: impl ToString, hint: &'static str) -> FlorisError {
+    FlorisError::Unsupported {
+        option: option.into(),
+        value: value.to_string(),
+        hint,
+    }
+}
+
+/// Reads one model's parameter block (e.g. `wake.wake_velocity_parameters.gauss`), strictly.
+fn params<T: serde::de::DeserializeOwned + Default>(
+    blocks: &Option<BTreeMap<String, Value>>,
+    section: &str,
+    model: &str,
+) -> Result<T> {
+    let Some(v) = blocks.as_ref().and_then(|b| b.get(model)) else {
+        return Ok(T::default());
+    };
+    serde_path_to_error::deserialize(v.clone()).map_err(|e| match parse_error("FLORIS input", &e) {
+        FlorisError::UnknownKey { path } => FlorisError::UnknownKey {
+            path: format!("wake.{section}.{model}.{path}"),
+        },
+        other => other,
+    })
+}
+
+/// Parses a FLORIS v4 input YAML document. Turbine types are built-in names, files
+/// `<turbine_library_path or dir>/<name>.yaml`, or inline turbine definitions.
+pub fn from_floris_yaml(text: &str, dir: &Path) -> Result<Case> {
+    let de = serde_norway::Deserializer::from_str(text);
+    let input: FlorisInput =
+        serde_path_to_error::deserialize(de).map_err(|e| parse_error("FLORIS input YAML", &e))?;
+
+    if input.solver.kind != "turbine_grid" {
+        return Err(unsupported(
+            "solver.type",
+            &input.solver.kind,
+            "only `turbine_grid` is implemented",
+        ));
+    }
+    let w = &input.wake;
+    let strings = [
+        (
+            "wake.model_strings.velocity_model",
+            &w.model_strings.velocity_model,
+            "gauss",
+        ),
+        (
+            "wake.model_strings.deflection_model",
+            &w.model_strings.deflection_model,
+            "gauss",
+        ),
+        (
+            "wake.model_strings.turbulence_model",
+            &w.model_strings.turbulence_model,
+            "crespo_hernandez",
+        ),
+        (
+            "wake.model_strings.combination_model",
+            &w.model_strings.combination_model,
+            "sosfs",
+        ),
+    ];
+    for (option, value, want) in strings {
+        if value != want {
+            return Err(unsupported(
+                option,
+                value,
+                "implemented: velocity gauss, deflection gauss, turbulence crespo_hernandez, combination sosfs",
+            ));
+        }
+    }
+    for (option, on) in [
+        (
+            "wake.enable_secondary_steering",
+            w.enable_secondary_steering,
+        ),
+        (
+            "wake.enable_yaw_added_recovery",
+            w.enable_yaw_added_recovery,
+        ),
+        (
+            "wake.enable_transverse_velocities",
+            w.enable_transverse_velocities,
+        ),
+        (
+            "wake.enable_active_wake_mixing",
+            w.enable_active_wake_mixing.unwrap_or(false),
+        ),
+        (
+            "wake.enable_turbine_turbulence_grid",
+            w.enable_turbine_turbulence_grid.unwrap_or(false),
+        ),
+    ] {
+        if on {
+            return Err(unsupported(
+                option,
+                "true",
+                "the GCH terms (secondary steering, yaw-added recovery, transverse velocities) and active wake mixing are not implemented; set it to false for the classic Gauss model",
+            ));
+        }
+    }
+    let f = &input.flow_field;
+    if f.heterogeneous_inflow_config
+        .as_ref()
+        .is_some_and(|v| !v.is_null())
+    {
+        return Err(unsupported(
+            "flow_field.heterogeneous_inflow_config",
+            "(given)",
+            "only homogeneous inflow is implemented",
+        ));
+    }
+    if f.multidim_conditions.as_ref().is_some_and(|v| !v.is_null()) {
+        return Err(unsupported(
+            "flow_field.multidim_conditions",
+            "(given)",
+            "multi-dimensional Cp/Ct turbines are not implemented",
+        ));
+    }
+
+    let model = FarmModel {
+        wake: WakeModel {
+            velocity: VelocityModel::Gauss(params::<GaussVelocityDeficit>(
+                &w.wake_velocity_parameters,
+                "wake_velocity_parameters",
+                "gauss",
+            )?),
+            deflection: DeflectionModel::Gauss(params::<GaussDeflection>(
+                &w.wake_deflection_parameters,
+                "wake_deflection_parameters",
+                "gauss",
+            )?),
+            turbulence: TurbulenceModel::CrespoHernandez(params::<CrespoHernandez>(
+                &w.wake_turbulence_parameters,
+                "wake_turbulence_parameters",
+                "crespo_hernandez",
+            )?),
+            combination: CombinationModel::Sosfs,
+        },
+        turbine_grid_points: input.solver.turbine_grid_points.unwrap_or(3),
+    };
+    model.validate()?;
+
+    let lib_dir = input
+        .farm
+        .turbine_library_path
+        .as_ref()
+        .map(|p| dir.join(p))
+        .unwrap_or_else(|| dir.to_path_buf());
+    let mut types: Vec<Turbine> = Vec::new();
+    let mut index = Vec::new();
+    for (k, v) in input.farm.turbine_type.iter().enumerate() {
+        let t = match v {
+            Value::String(name) => resolve_turbine(name, &lib_dir)?,
+            Value::Mapping(_) => {
+                let text = serde_norway::to_string(v).map_err(|e| FlorisError::Parse {
+                    what: format!("farm.turbine_type[{k}]"),
+                    message: e.to_string(),
+                })?;
+                Turbine::from_floris_yaml(&text)?
+            }
+            _ => {
+                return Err(FlorisError::Parse {
+                    what: format!("farm.turbine_type[{k}]"),
+                    message: "expected a turbine name or a turbine definition".into(),
+                });
+            }
+        };
+        let pos = types.iter().position(|u| *u == t).unwrap_or_else(|| {
+            types.push(t);
+            types.len() - 1
+        });
+        index.push(pos);
+    }
+    let n = input.farm.layout_x.len();
+    let index = match index.len() {
+        1 => vec![index[0]; n],
+        m if m == n => index,
+        m => {
+            return Err(FlorisError::WrongLength {
+                field: "farm.turbine_type".into(),
+                expected: n,
+                got: m,
+            });
+        }
+    };
+    let farm = Farm::with_types(
+        input.farm.layout_x,
+        input.farm.layout_y.clone(),
+        types,
+        index,
+    )?;
+
+    // FLORIS: reference_wind_height −1 means "the hub height".
+    let z_ref = if (f.reference_wind_height + 1.0).abs() < 1e-6 {
+        None
+    } else {
+        Some(f.reference_wind_height)
+    };
+    let base = FlowConditions {
+        air_density_kg_m3: f.air_density,
+        wind_shear: f.wind_shear,
+        wind_veer_deg: f.wind_veer,
+        reference_wind_height_m: z_ref,
+        ..FlowConditions::default()
+    };
+    // FLORIS requires the three lists to have equal lengths.
+    let n_cond = f.wind_speeds.len();
+    for (field, len) in [
+        ("flow_field.wind_directions", f.wind_directions.len()),
+        (
+            "flow_field.turbulence_intensities",
+            f.turbulence_intensities.len(),
+        ),
+    ] {
+        if len != n_cond {
+            return Err(FlorisError::WrongLength {
+                field: field.into(),
+                expected: n_cond,
+                got: len,
+            });
+        }
+    }
+    if n_cond == 0 {
+        return Err(FlorisError::WrongLength {
+            field: "flow_field.wind_speeds".into(),
+            expected: 1,
+            got: 0,
+        });
+    }
+    let conditions = conditions_from_lists(
+        &f.wind_speeds,
+        &f.wind_directions,
+        &f.turbulence_intensities,
+        base,
+        [
+            "flow_field.wind_speeds",
+            "flow_field.wind_directions",
+            "flow_field.turbulence_intensities",
+        ],
+    )?;
+    Ok(Case {
+        name: input.name.unwrap_or_else(|| "FLORIS input".into()),
+        yaw_deg: vec![0.0; farm.len()],
+        farm,
+        model,
+        conditions,
+        rows: None,
+    })
+}

@@ -1,0 +1,115 @@
+//! Inputs: a wakesteer TOML case (`docs/case-format.md`) or a FLORIS v4 input YAML file.
+//!
+//! Both give a [`Case`]: farm, model, one or more conditions and yaw set-points. Unknown keys
+//! are rejected with their key path ([`FlorisError::UnknownKey`]); FLORIS options we do not
+//! implement are rejected by name ([`FlorisError::Unsupported`]).
+
+mod floris_yaml;
+mod toml_case;
+
+use std::path::Path;
+
+use crate::error::{FlorisError, Result};
+use crate::farm::Farm;
+use crate::flow::FlowConditions;
+use crate::solver::FarmModel;
+
+pub use floris_yaml::from_floris_yaml;
+pub use toml_case::from_toml;
+
+/// A complete evaluation request.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Case {
+    /// Free-form name.
+    pub name: String,
+    /// Layout and turbines.
+    pub farm: Farm,
+    /// Wake model and grid.
+    pub model: FarmModel,
+    /// One condition per (wind direction, speed, TI) entry.
+    pub conditions: Vec<FlowConditions>,
+    /// Yaw set-points per turbine (input order), FLORIS sign; zeros unless given.
+    pub yaw_deg: Vec<f64>,
+    /// Row of each turbine (0 = front) when the layout was given as a regular grid; used to
+    /// tie rows in yaw optimisation.
+    pub rows: Option<Vec<usize>>,
+}
+
+/// Reads a case file: `.toml` is a wakesteer case, `.yaml`/`.yml` a FLORIS v4 input file.
+pub fn load(path: impl AsRef<Path>) -> Result<Case> {
+    let path = path.as_ref();
+    let text = std::fs::read_to_string(path).map_err(|source| FlorisError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    match path.extension().and_then(|e| e.to_str()) {
+        Some("toml") => from_toml(&text, dir),
+        Some("yaml" | "yml") => from_floris_yaml(&text, dir),
+        other => Err(FlorisError::Unsupported {
+            option: "case file extension".into(),
+            value: other.unwrap_or("(none)").into(),
+            hint: "use .toml (wakesteer case) or .yaml/.yml (FLORIS v4 input)",
+        }),
+    }
+}
+
+/// Resolves a turbine type name: built-in first, then `<dir>/<name>.yaml`.
+pub(crate) fn resolve_turbine(name: &str, dir: &Path) -> Result<crate::turbine::Turbine> {
+    match crate::library::turbine(name) {
+        Ok(t) => Ok(t),
+        Err(e) => {
+            let file = dir.join(format!("{name}.yaml"));
+            if file.is_file() {
+                crate::turbine::Turbine::from_floris_yaml_file(file)
+            } else {
+                Err(e)
+            }
+        }
+    }
+}
+
+/// Builds the conditions from per-condition lists, FLORIS-style: all lists the same length,
+/// except that a list of length 1 is repeated.
+pub(crate) fn conditions_from_lists(
+    speeds: &[f64],
+    directions: &[f64],
+    tis: &[f64],
+    base: FlowConditions,
+    names: [&str; 3],
+) -> Result<Vec<FlowConditions>> {
+    let n = speeds.len().max(directions.len()).max(tis.len());
+    for (name, list) in names.iter().zip([speeds, directions, tis]) {
+        if list.len() != n && list.len() != 1 {
+            return Err(FlorisError::WrongLength {
+                field: (*name).to_string(),
+                expected: n,
+                got: list.len(),
+            });
+        }
+    }
+    let at = |v: &[f64], k: usize| if v.len() == 1 { v[0] } else { v[k] };
+    let out: Vec<FlowConditions> = (0..n)
+        .map(|k| FlowConditions {
+            wind_speed_mps: at(speeds, k),
+            wind_direction_deg: at(directions, k),
+            turbulence_intensity: at(tis, k),
+            ..base
+        })
+        .collect();
+    for (k, c) in out.iter().enumerate() {
+        c.validate().map_err(|e| match e {
+            FlorisError::InvalidValue {
+                field,
+                value,
+                reason,
+            } => FlorisError::InvalidValue {
+                field: format!("{field} (condition {k})"),
+                value,
+                reason,
+            },
+            other => other,
+        })?;
+    }
+    Ok(out)
+}

@@ -1,0 +1,238 @@
+//! The wakesteer TOML case format (documented in `docs/case-format.md`).
+
+use std::path::Path;
+
+use serde::Deserialize;
+
+use super::{Case, conditions_from_lists, resolve_turbine};
+use crate::error::{FlorisError, Result};
+use crate::farm::Farm;
+use crate::flow::FlowConditions;
+use crate::solver::FarmModel;
+use crate::turbine::{Turbine, parse_error};
+use crate::wake::deflection::{DeflectionModel, gauss::GaussDeflection};
+use crate::wake::turbulence::{TurbulenceModel, crespo_hernandez::CrespoHernandez};
+use crate::wake::velocity::{VelocityModel, gauss::GaussVelocityDeficit};
+use crate::wake::{WakeModel, combination::CombinationModel};
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TomlCase {
+    name: Option<String>,
+    farm: FarmSection,
+    #[serde(default)]
+    flow: FlowSection,
+    #[serde(default)]
+    model: ModelSection,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FarmSection {
+    turbine_type: Option<String>,
+    turbine_file: Option<String>,
+    layout_x_m: Option<Vec<f64>>,
+    layout_y_m: Option<Vec<f64>>,
+    grid: Option<Grid>,
+    yaw_deg: Option<Vec<f64>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Grid {
+    rows: usize,
+    columns: usize,
+    spacing_x_d: f64,
+    spacing_y_d: f64,
+}
+
+/// A number or a list of numbers.
+#[derive(Debug, Deserialize, Clone)]
+#[serde(untagged)]
+enum OneOrMany {
+    One(f64),
+    Many(Vec<f64>),
+}
+
+impl OneOrMany {
+    fn to_vec(&self) -> Vec<f64> {
+        match self {
+            Self::One(x) => vec![*x],
+            Self::Many(v) => v.clone(),
+        }
+    }
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+struct FlowSection {
+    wind_speed_mps: OneOrMany,
+    wind_direction_deg: OneOrMany,
+    turbulence_intensity: OneOrMany,
+    air_density_kg_m3: f64,
+    wind_shear: f64,
+    wind_veer_deg: f64,
+    reference_wind_height_m: Option<f64>,
+}
+
+impl Default for FlowSection {
+    fn default() -> Self {
+        let d = FlowConditions::default();
+        Self {
+            wind_speed_mps: OneOrMany::One(d.wind_speed_mps),
+            wind_direction_deg: OneOrMany::One(d.wind_direction_deg),
+            turbulence_intensity: OneOrMany::One(d.turbulence_intensity),
+            air_density_kg_m3: d.air_density_kg_m3,
+            wind_shear: d.wind_shear,
+            wind_veer_deg: d.wind_veer_deg,
+            reference_wind_height_m: None,
+        }
+    }
+}
+
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct ModelSection {
+    velocity_model: Option<String>,
+    deflection_model: Option<String>,
+    turbulence_model: Option<String>,
+    combination_model: Option<String>,
+    turbine_grid_points: Option<usize>,
+    #[serde(default)]
+    gauss_velocity: Option<GaussVelocityDeficit>,
+    #[serde(default)]
+    gauss_deflection: Option<GaussDeflection>,
+    #[serde(default)]
+    crespo_hernandez: Option<CrespoHernandez>,
+}
+
+/// Parses a wakesteer TOML case; relative `turbine_file` paths are taken from `dir`.
+pub fn from_toml(text: &str, dir: &Path) -> Result<Case> {
+    let de = toml::Deserializer::parse(text).map_err(|e| FlorisError::Parse {
+        what: "TOML case".into(),
+        message: e.to_string(),
+    })?;
+    let case: TomlCase =
+        serde_path_to_error::deserialize(de).map_err(|e| parse_error("TOML case", &e))?;
+    let model = model_from(&case.model)?;
+
+    let turbine: Turbine = match (&case.farm.turbine_type, &case.farm.turbine_file) {
+        (Some(name), None) => resolve_turbine(name, dir)?,
+        (None, Some(file)) => Turbine::from_floris_yaml_file(dir.join(file))?,
+        (None, None) => resolve_turbine("dtu_10MW", dir)?,
+        (Some(_), Some(_)) => {
+            return Err(FlorisError::Parse {
+                what: "TOML case".into(),
+                message: "give farm.turbine_type or farm.turbine_file, not both".into(),
+            });
+        }
+    };
+    let d = turbine.rotor_diameter_m;
+    let (x, y, rows) = match (
+        &case.farm.grid,
+        &case.farm.layout_x_m,
+        &case.farm.layout_y_m,
+    ) {
+        (Some(g), None, None) => {
+            crate::error::positive("farm.grid.spacing_x_d", g.spacing_x_d)?;
+            crate::error::positive("farm.grid.spacing_y_d", g.spacing_y_d)?;
+            if g.rows == 0 || g.columns == 0 {
+                return Err(FlorisError::InvalidValue {
+                    field: "farm.grid.rows/columns".into(),
+                    value: 0.0,
+                    reason: "must be >= 1",
+                });
+            }
+            let (mut x, mut y, mut rows) = (vec![], vec![], vec![]);
+            // Turbine k = row·columns + column; row 0 is the front row at 270°.
+            for r in 0..g.rows {
+                for c in 0..g.columns {
+                    x.push(r as f64 * g.spacing_x_d * d);
+                    y.push(c as f64 * g.spacing_y_d * d);
+                    rows.push(r);
+                }
+            }
+            (x, y, Some(rows))
+        }
+        (None, Some(x), Some(y)) => (x.clone(), y.clone(), None),
+        _ => {
+            return Err(FlorisError::Parse {
+                what: "TOML case".into(),
+                message: "give either farm.grid or both farm.layout_x_m and farm.layout_y_m".into(),
+            });
+        }
+    };
+    let farm = Farm::new(x, y, turbine)?;
+    let yaw_deg = case
+        .farm
+        .yaw_deg
+        .clone()
+        .unwrap_or_else(|| vec![0.0; farm.len()]);
+    if yaw_deg.len() != farm.len() {
+        return Err(FlorisError::WrongLength {
+            field: "farm.yaw_deg".into(),
+            expected: farm.len(),
+            got: yaw_deg.len(),
+        });
+    }
+    let f = &case.flow;
+    let base = FlowConditions {
+        air_density_kg_m3: f.air_density_kg_m3,
+        wind_shear: f.wind_shear,
+        wind_veer_deg: f.wind_veer_deg,
+        reference_wind_height_m: f.reference_wind_height_m,
+        ..FlowConditions::default()
+    };
+    let conditions = conditions_from_lists(
+        &f.wind_speed_mps.to_vec(),
+        &f.wind_direction_deg.to_vec(),
+        &f.turbulence_intensity.to_vec(),
+        base,
+        [
+            "flow.wind_speed_mps",
+            "flow.wind_direction_deg",
+            "flow.turbulence_intensity",
+        ],
+    )?;
+    Ok(Case {
+        name: case.name.clone().unwrap_or_else(|| "case".into()),
+        farm,
+        model,
+        conditions,
+        yaw_deg,
+        rows,
+    })
+}
+
+fn model_from(m: &ModelSection) -> Result<FarmModel> {
+    let check = |option: &str, value: &Option<String>, want: &str| -> Result<()> {
+        match value.as_deref() {
+            None => Ok(()),
+            Some(v) if v == want => Ok(()),
+            Some(v) => Err(FlorisError::Unsupported {
+                option: option.into(),
+                value: v.into(),
+                hint: "implemented: velocity gauss, deflection gauss, turbulence crespo_hernandez, combination sosfs",
+            }),
+        }
+    };
+    check("model.velocity_model", &m.velocity_model, "gauss")?;
+    check("model.deflection_model", &m.deflection_model, "gauss")?;
+    check(
+        "model.turbulence_model",
+        &m.turbulence_model,
+        "crespo_hernandez",
+    )?;
+    check("model.combination_model", &m.combination_model, "sosfs")?;
+    let model = FarmModel {
+        wake: WakeModel {
+            velocity: VelocityModel::Gauss(m.gauss_velocity.unwrap_or_default()),
+            deflection: DeflectionModel::Gauss(m.gauss_deflection.unwrap_or_default()),
+            turbulence: TurbulenceModel::CrespoHernandez(m.crespo_hernandez.unwrap_or_default()),
+            combination: CombinationModel::Sosfs,
+        },
+        turbine_grid_points: m.turbine_grid_points.unwrap_or(3),
+    };
+    model.validate()?;
+    Ok(model)
+}

@@ -1,0 +1,294 @@
+//! Bad input gives a typed error naming the field and the value, never a panic.
+
+use floris_core::input::{from_floris_yaml, from_toml};
+use floris_core::{
+    Farm, FarmEvaluator, FarmModel, FarmResult, FlorisError, FlowConditions, Turbine, library,
+};
+use std::path::Path;
+
+const SHARED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared");
+
+fn dtu() -> Turbine {
+    library::turbine("dtu_10MW").unwrap()
+}
+
+fn toml_err(text: &str) -> FlorisError {
+    from_toml(text, Path::new(".")).unwrap_err()
+}
+
+#[test]
+fn nan_and_negative_conditions_name_the_field() {
+    let farm = Farm::new(vec![0.0], vec![0.0], dtu()).unwrap();
+    let mut ev = FarmEvaluator::new(&farm, &FarmModel::default()).unwrap();
+    for (c, field) in [
+        (
+            FlowConditions {
+                wind_speed_mps: f64::NAN,
+                ..Default::default()
+            },
+            "wind_speed",
+        ),
+        (
+            FlowConditions {
+                wind_speed_mps: -1.0,
+                ..Default::default()
+            },
+            "wind_speed",
+        ),
+        (
+            FlowConditions {
+                turbulence_intensity: -0.1,
+                ..Default::default()
+            },
+            "turbulence_intensity",
+        ),
+        (
+            FlowConditions {
+                air_density_kg_m3: 0.0,
+                ..Default::default()
+            },
+            "air_density",
+        ),
+        (
+            FlowConditions {
+                wind_direction_deg: f64::INFINITY,
+                ..Default::default()
+            },
+            "wind_direction",
+        ),
+    ] {
+        match ev.set_conditions(&c).unwrap_err() {
+            FlorisError::InvalidValue { field: f, .. } => assert_eq!(f, field),
+            e => panic!("{e}"),
+        }
+    }
+    let veer = FlowConditions {
+        wind_veer_deg: 5.0,
+        ..Default::default()
+    };
+    assert!(matches!(
+        ev.set_conditions(&veer),
+        Err(FlorisError::Unsupported { .. })
+    ));
+}
+
+#[test]
+fn yaw_of_wrong_length_or_nan_is_an_error() {
+    let farm = Farm::new(vec![0.0, 1000.0], vec![0.0, 0.0], dtu()).unwrap();
+    let mut ev = FarmEvaluator::new(&farm, &FarmModel::default()).unwrap();
+    ev.set_conditions(&FlowConditions::default()).unwrap();
+    let mut r = FarmResult::default();
+    let e = ev.evaluate(&[0.0], &mut r).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            FlorisError::WrongLength {
+                expected: 2,
+                got: 1,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    let e = ev.evaluate(&[0.0, f64::NAN], &mut r).unwrap_err();
+    assert!(e.to_string().contains("yaw_deg[1]"), "{e}");
+    let e = ev.evaluate(&[95.0, 0.0], &mut r).unwrap_err();
+    assert!(
+        e.to_string().contains("yaw_deg[0]") && e.to_string().contains("95"),
+        "{e}"
+    );
+}
+
+#[test]
+fn turbines_closer_than_a_diameter_are_rejected() {
+    let e = Farm::new(vec![0.0, 100.0], vec![0.0, 0.0], dtu()).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            FlorisError::TurbinesTooClose {
+                first: 0,
+                second: 1,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    let e = Farm::new(vec![0.0, f64::NAN], vec![0.0, 0.0], dtu()).unwrap_err();
+    assert!(e.to_string().contains("layout_x[1]"), "{e}");
+}
+
+#[test]
+fn unknown_turbine_name_is_reported() {
+    let e = library::turbine("vestas_v999").unwrap_err();
+    assert!(
+        e.to_string().contains("vestas_v999") && e.to_string().contains("nrel_5MW"),
+        "{e}"
+    );
+    let e = toml_err("[farm]\nturbine_type = \"nope\"\nlayout_x_m = [0.0]\nlayout_y_m = [0.0]\n");
+    assert!(matches!(e, FlorisError::UnknownTurbine { .. }), "{e}");
+}
+
+#[test]
+fn toml_unknown_keys_are_reported_with_their_path() {
+    let base = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../configs/3x3.toml"
+    ))
+    .unwrap();
+    let e = toml_err(&base.replace("wind_shear = 0.12", "wind_sheer = 0.12"));
+    match e {
+        FlorisError::UnknownKey { path } => assert_eq!(path, "flow.wind_sheer"),
+        e => panic!("{e}"),
+    }
+    let e = toml_err(&base.replace("spacing_y_d = 5.0", "spacing_y_d = 5.0, spin = 1"));
+    assert!(e.to_string().contains("spin"), "{e}");
+    let e = toml_err(&base.replace(
+        "turbulence_intensity = 0.06",
+        "turbulence_intensity = -0.06",
+    ));
+    assert!(
+        e.to_string().contains("turbulence_intensity") && e.to_string().contains("-0.06"),
+        "{e}"
+    );
+    let e = toml_err(&base.replace("velocity_model = \"gauss\"", "velocity_model = \"jensen\""));
+    assert!(e.to_string().contains("jensen"), "{e}");
+    let e = toml_err(&base.replace("[farm]", "[farm]\nyaw_deg = [1.0, 2.0]"));
+    assert!(
+        matches!(
+            e,
+            FlorisError::WrongLength {
+                expected: 9,
+                got: 2,
+                ..
+            }
+        ),
+        "{e}"
+    );
+}
+
+fn floris_yaml(edit: impl Fn(String) -> String) -> String {
+    // FLORIS's default input file, switched to the classic model with one condition.
+    let text =
+        std::fs::read_to_string(format!("{SHARED}/refs/floris/default_inputs.yaml")).unwrap();
+    let text = text
+        .replace(
+            "enable_secondary_steering: true",
+            "enable_secondary_steering: false",
+        )
+        .replace(
+            "enable_yaw_added_recovery: true",
+            "enable_yaw_added_recovery: false",
+        )
+        .replace(
+            "enable_transverse_velocities: true",
+            "enable_transverse_velocities: false",
+        )
+        .replace(
+            "turbulence_intensities: []",
+            "turbulence_intensities: [0.06]",
+        )
+        .replace("wind_directions: []", "wind_directions: [270.0]")
+        .replace("wind_speeds: []", "wind_speeds: [8.0]");
+    edit(text)
+}
+
+#[test]
+fn floris_default_input_file_reads_once_the_gch_terms_are_off() {
+    let case = from_floris_yaml(&floris_yaml(|t| t), Path::new(".")).unwrap();
+    assert_eq!(case.farm.len(), 1);
+    assert_eq!(case.conditions.len(), 1);
+    assert_eq!(case.farm.turbine(0).name, "nrel_5MW");
+    // The default file is the GCH model: asking for it is an error naming the option.
+    let text =
+        std::fs::read_to_string(format!("{SHARED}/refs/floris/default_inputs.yaml")).unwrap();
+    let e = from_floris_yaml(
+        &text
+            .replace(
+                "turbulence_intensities: []",
+                "turbulence_intensities: [0.06]",
+            )
+            .replace("wind_directions: []", "wind_directions: [270.0]")
+            .replace("wind_speeds: []", "wind_speeds: [8.0]"),
+        Path::new("."),
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("enable_secondary_steering"), "{e}");
+}
+
+#[test]
+fn floris_yaml_errors_name_the_option_or_key() {
+    let e = from_floris_yaml(
+        &floris_yaml(|t| t.replace("wind_shear: 0.12", "wind_shear: 0.12\n  wind_sheer: 0.1")),
+        Path::new("."),
+    )
+    .unwrap_err();
+    match e {
+        FlorisError::UnknownKey { path } => assert_eq!(path, "flow_field.wind_sheer"),
+        e => panic!("{e}"),
+    }
+    let e = from_floris_yaml(
+        &floris_yaml(|t| t.replace("velocity_model: gauss", "velocity_model: jensen")),
+        Path::new("."),
+    )
+    .unwrap_err();
+    assert!(
+        e.to_string().contains("velocity_model") && e.to_string().contains("jensen"),
+        "{e}"
+    );
+    let e = from_floris_yaml(
+        &floris_yaml(|t| t.replace("type: turbine_grid", "type: turbine_cubature_grid")),
+        Path::new("."),
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("solver.type"), "{e}");
+    let e = from_floris_yaml(
+        &floris_yaml(|t| t.replace("wind_speeds: [8.0]", "wind_speeds: [8.0, 9.0]")),
+        Path::new("."),
+    )
+    .unwrap_err();
+    assert!(matches!(e, FlorisError::WrongLength { .. }), "{e}");
+    let e = from_floris_yaml(
+        &floris_yaml(|t| t.replace("      kb: 0.004\n    jensen", "      kc: 0.004\n    jensen")),
+        Path::new("."),
+    )
+    .unwrap_err();
+    assert!(
+        e.to_string().contains("wake_velocity_parameters.gauss.kc"),
+        "{e}"
+    );
+    let e = from_floris_yaml(
+        &floris_yaml(|t| t.replace("wind_veer: 0.0", "wind_veer: 3.0")),
+        Path::new("."),
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("wind_veer"), "{e}");
+}
+
+#[test]
+fn bad_turbine_tables_are_rejected() {
+    let t = dtu();
+    let mut bad = t.clone();
+    bad.wind_speed_mps[3] = bad.wind_speed_mps[2];
+    assert!(
+        bad.validate()
+            .unwrap_err()
+            .to_string()
+            .contains("wind_speed[3]")
+    );
+    let mut bad = t.clone();
+    bad.thrust_coefficient[1] = f64::NAN;
+    assert!(
+        bad.validate()
+            .unwrap_err()
+            .to_string()
+            .contains("thrust_coefficient[1]")
+    );
+    let mut bad = t;
+    bad.rotor_diameter_m = -5.0;
+    assert!(
+        bad.validate()
+            .unwrap_err()
+            .to_string()
+            .contains("rotor_diameter")
+    );
+}
