@@ -1,5 +1,7 @@
 //! Command-line interface: one module per subcommand.
 
+pub mod eval;
+
 use clap::{Parser, Subcommand};
 
 /// wakesteer: wind-farm wake-steering control, feedforward to closed loop.
@@ -11,10 +13,15 @@ pub struct Cli {
 }
 
 #[derive(Debug, Subcommand)]
-enum Command {}
+enum Command {
+    /// Evaluate the steady wake model: per-turbine power, speeds, TI, Ct.
+    Eval(eval::Args),
+}
 
 /// Parses the command line and runs the chosen subcommand.
 pub fn run() -> anyhow::Result<()> {
     let cli = Cli::parse();
-    match cli.command {}
+    match cli.command {
+        Command::Eval(args) => eval::run(args),
+    }
 }
