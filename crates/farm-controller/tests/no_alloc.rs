@@ -1,0 +1,82 @@
+//! `FarmController::step` allocates nothing (a counting global allocator in this test binary).
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use farm_controller::{
+    ControllerConfig, FarmController, FeedbackConfig, FeedforwardConfig, Measurements, Mode,
+    TurbineMeasurement, YawTable,
+};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.alloc(layout) }
+    }
+
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn step_allocates_nothing() {
+    let table = YawTable::from_path(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/two_turbines.json"
+    ))
+    .unwrap();
+    let config = ControllerConfig {
+        ts_s: 1.0,
+        mode: Mode::FeedforwardFeedback,
+        turbine_names: vec!["T1".into(), "T2".into()],
+        baseline: Default::default(),
+        disabled_turbines: vec![],
+        feedforward: Some(FeedforwardConfig::Table {
+            table_path: "in-memory".into(),
+            ti_interpolation: Default::default(),
+        }),
+        feedback: Some(FeedbackConfig {
+            kp_deg_per_m: 0.1,
+            ki_deg_per_m_s: 0.01,
+            discretisation: Default::default(),
+            anti_windup: Default::default(),
+            dropout_timeout_s: 5.0,
+            decay_time_s: 10.0,
+        }),
+        actuator: Default::default(),
+        conditions: Default::default(),
+        base_dir: None,
+    };
+    let mut c = FarmController::with_table(&config, table).unwrap();
+    let mut m = Measurements {
+        turbines: vec![
+            TurbineMeasurement {
+                wind_direction_deg: 270.0,
+                wind_speed_mps: 8.0,
+                turbulence_intensity: 0.06,
+                nacelle_direction_deg: 270.0,
+                wake_centre_m: Some(-30.0),
+            };
+            2
+        ],
+    };
+    c.step(0.0, &m).unwrap();
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    for i in 1..500 {
+        m.turbines[0].wind_direction_deg = 265.0 + (i % 11) as f64;
+        m.turbines[1].wake_centre_m = if i % 7 < 3 { None } else { Some(-20.0) };
+        if i == 250 {
+            c.set_mode(Mode::Feedforward).unwrap();
+        }
+        c.step(i as f64, &m).unwrap();
+    }
+    assert_eq!(ALLOCATIONS.load(Ordering::SeqCst) - before, 0);
+}
