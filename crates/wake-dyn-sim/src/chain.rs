@@ -91,7 +91,7 @@ impl Chain {
     ) {
         for op in &mut self.ops {
             let w = wind_mps(op.position_m);
-            let speed = w[0].hypot(w[1]);
+            let speed = (w[0] * w[0] + w[1] * w[1]).sqrt();
             op.position_m = [
                 op.position_m[0] + w[0] * dt_s,
                 op.position_m[1] + w[1] * dt_s,
@@ -119,12 +119,56 @@ impl Chain {
             return None;
         }
         // OPs are ordered by age; p is downstream of the young ones, upstream of the old ones.
-        let k = self
-            .ops
-            .partition_point(|op| dot(sub(p, op.position_m), op.direction) >= 0.0);
-        if k == 0 || k == n {
+        // Most points a farm asks about are upstream of a given rotor: answer those at once.
+        let downstream_of = |op: &ObservationPoint| dot(sub(p, op.position_m), op.direction) >= 0.0;
+        if !downstream_of(&self.ops[0]) || downstream_of(&self.ops[n - 1]) {
             return None;
         }
+        // OPs are about evenly spaced along the chain, so the distance along the newest OP's
+        // direction guesses the segment; gallop from the guess, then bisect. (A plain binary
+        // search over hundreds of OPs was the simulator's hottest loop.)
+        let first = &self.ops[0];
+        let spacing = self.ops[n - 1].distance_m / (n - 1) as f64;
+        let along = dot(sub(p, first.position_m), first.direction);
+        let guess = if spacing > 0.0 {
+            ((along / spacing) as usize).clamp(1, n - 1)
+        } else {
+            1
+        };
+        // Invariant for the bisection: p is downstream of OP `lo` and upstream of OP `hi`.
+        let (mut lo, mut hi);
+        if downstream_of(&self.ops[guess]) {
+            (lo, hi) = (guess, n - 1);
+            let mut step = 1;
+            while lo + step < n - 1 {
+                if !downstream_of(&self.ops[lo + step]) {
+                    hi = lo + step;
+                    break;
+                }
+                lo += step;
+                step *= 2;
+            }
+        } else {
+            (lo, hi) = (0, guess);
+            let mut step = 1;
+            while hi > step {
+                if downstream_of(&self.ops[hi - step]) {
+                    lo = hi - step;
+                    break;
+                }
+                hi -= step;
+                step *= 2;
+            }
+        }
+        while hi - lo > 1 {
+            let mid = lo + (hi - lo) / 2;
+            if downstream_of(&self.ops[mid]) {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let k = hi;
         Some(self.on_segment(k - 1, p))
     }
 
@@ -240,6 +284,44 @@ mod tests {
         let (p, normal, _) = chain.at_distance(hit.distance_m).unwrap();
         assert!((p[0] - 400.0).abs() < 1e-9 && (p[1] - 50.0).abs() < 1e-9);
         assert!(normal[1] > 0.99);
+    }
+
+    proptest::proptest! {
+        /// The galloping search finds the same segment as a plain binary search, also on a
+        /// meandering chain with uneven spacing.
+        #[test]
+        fn gallop_agrees_with_binary_search(
+            winds in proptest::collection::vec((4.0..12.0f64, -2.0..2.0f64), 3..120),
+            px in -50.0..1200.0f64,
+            py in -200.0..200.0f64,
+        ) {
+            let mut chain = Chain::with_capacity(winds.len());
+            for (i, &(u, v)) in winds.iter().enumerate() {
+                chain.advect(1.0, &domain(), |_| [u, v]);
+                let s = (u * u + v * v).sqrt();
+                chain.emit(ObservationPoint {
+                    position_m: [0.0, 0.0],
+                    direction: [u / s, v / s],
+                    distance_m: 0.0,
+                    state: state(i as f64),
+                });
+            }
+            let p = [px, py];
+            let n = chain.ops().len();
+            let k = chain
+                .ops()
+                .partition_point(|op| dot(sub(p, op.position_m), op.direction) >= 0.0);
+            let expected = (n >= 2 && k > 0 && k < n).then(|| chain.on_segment(k - 1, p));
+            // The predicate need not be monotone on a meandering chain; where it is, the
+            // two searches must agree.
+            let monotone = chain.ops().iter().map(|op| dot(sub(p, op.position_m), op.direction) >= 0.0)
+                .collect::<Vec<_>>()
+                .windows(2)
+                .all(|w| w[0] || !w[1]);
+            if monotone {
+                proptest::prop_assert_eq!(chain.locate(p), expected);
+            }
+        }
     }
 
     #[test]

@@ -123,7 +123,7 @@ impl WindField {
     /// own direction (m/s).
     pub fn wind_mps(&self, p: [f64; 2], z_m: f64) -> [f64; 2] {
         let a = self.ambient_mps(p, self.shear_factor(z_m));
-        let speed = a[0].hypot(a[1]);
+        let speed = (a[0] * a[0] + a[1] * a[1]).sqrt();
         if speed <= 0.0 {
             return a;
         }

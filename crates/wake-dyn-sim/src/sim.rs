@@ -602,7 +602,7 @@ impl Simulation {
             ];
             let a = field.ambient_mps(pt, shear);
             flow_sum = [flow_sum[0] + a[0], flow_sum[1] + a[1]];
-            let speed = a[0].hypot(a[1]);
+            let speed = (a[0] * a[0] + a[1] * a[1]).sqrt();
             let mut total = 0.0;
             for j in (0..n).filter(|&j| j != k) {
                 let Some(at) = field.chains[j].locate(pt) else {
