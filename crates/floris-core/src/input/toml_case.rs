@@ -24,6 +24,23 @@ struct TomlCase {
     flow: FlowSection,
     #[serde(default)]
     model: ModelSection,
+    /// The sections of a whole wakesteer study (`configs/3x3.toml`; the `wakesteer` crate's
+    /// `StudyConfig` parses and checks them): a study file is also a case file, so
+    /// `wakesteer eval <study>` works, and floris-core skips them unread.
+    #[serde(default, rename = "seed")]
+    _seed: Option<toml::Value>,
+    #[serde(default, rename = "turbulence")]
+    _turbulence: Option<toml::Value>,
+    #[serde(default, rename = "disturbance")]
+    _disturbance: Option<toml::Value>,
+    #[serde(default, rename = "lidar")]
+    _lidar: Option<toml::Value>,
+    #[serde(default, rename = "controller")]
+    _controller: Option<toml::Value>,
+    #[serde(default, rename = "feedforward")]
+    _feedforward: Option<toml::Value>,
+    #[serde(default, rename = "simulation")]
+    _simulation: Option<toml::Value>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -1,0 +1,70 @@
+//! Hot paths of the steady wake model, on the peer-timing workloads of issue 2
+//! (classic Gauss, 3×3 rotor points): 9 turbines × 1 condition, 100 turbines × 72 wind
+//! directions, 400 turbines × 72 directions.
+//!
+//! `cargo bench -p floris-core --bench floris -- --warm-up-time 1 --measurement-time 3`
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use floris_core::{
+    Farm, FarmEvaluator, FarmModel, FarmResult, FlowConditions, evaluate_many, library,
+};
+use std::hint::black_box;
+
+/// A `rows × columns` grid of DTU 10 MW turbines, 7 D downwind × 5 D across.
+fn grid(rows: usize, columns: usize) -> Farm {
+    let t = library::turbine("dtu_10MW").unwrap();
+    let d = t.rotor_diameter_m;
+    let (mut x, mut y) = (vec![], vec![]);
+    for r in 0..rows {
+        for c in 0..columns {
+            x.push(r as f64 * 7.0 * d);
+            y.push(c as f64 * 5.0 * d);
+        }
+    }
+    Farm::new(x, y, t).unwrap()
+}
+
+/// 72 wind directions, every 5°, 8 m/s, TI 6 %.
+fn wind_rose() -> Vec<FlowConditions> {
+    (0..72)
+        .map(|k| FlowConditions {
+            wind_direction_deg: 5.0 * k as f64,
+            ..FlowConditions::default()
+        })
+        .collect()
+}
+
+fn benches(c: &mut Criterion) {
+    let model = FarmModel::default();
+
+    let farm9 = grid(3, 3);
+    let yaw9: Vec<f64> = (0..9).map(|k| [26.6, 24.0, 0.0][k / 3]).collect();
+    let mut ev = FarmEvaluator::new(&farm9, &model).unwrap();
+    ev.set_conditions(&FlowConditions::default()).unwrap();
+    let mut out = FarmResult::default();
+    c.bench_function("9 turbines, 1 condition: evaluate (set-points only)", |b| {
+        b.iter(|| ev.evaluate(black_box(&yaw9), &mut out).unwrap())
+    });
+    c.bench_function("9 turbines, 1 condition: set_conditions + evaluate", |b| {
+        b.iter(|| {
+            ev.set_conditions(black_box(&FlowConditions::default()))
+                .unwrap();
+            ev.evaluate(black_box(&yaw9), &mut out).unwrap()
+        })
+    });
+
+    let rose = wind_rose();
+    let mut group = c.benchmark_group("wind rose (72 directions, rayon)");
+    group.sample_size(10);
+    for (rows, cols) in [(10, 10), (20, 20)] {
+        let farm = grid(rows, cols);
+        let yaw = vec![0.0; farm.len()];
+        group.bench_function(format!("{} turbines x 72 directions", farm.len()), |b| {
+            b.iter(|| evaluate_many(&farm, &model, black_box(&rose), &yaw).unwrap())
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(floris, benches);
+criterion_main!(floris);
