@@ -392,6 +392,15 @@ impl Fitter {
             lower,
             upper,
             free,
+            typical: Params::from_column_slice(&[
+                u_hi,
+                u_hi,
+                y_max - y_min,
+                y_max - y_min,
+                u_hi,
+                y_max - y_min,
+                y_max - y_min,
+            ]),
         };
 
         if cfg.warm_start {
@@ -418,19 +427,48 @@ impl Fitter {
             (cfg.sigma_min_m, cfg.sigma_max_m),
         );
         let mut best: Option<solver::Solution> = None;
-        for start in &starts.points[..starts.count] {
-            let sol = problem.solve(start, cfg.max_iterations);
+        let mut keep_best = |sol: solver::Solution| {
             if sol.converged && best.as_ref().is_none_or(|b| sol.cost < b.cost) {
                 best = Some(sol);
             }
+        };
+        for start in &starts.points[..starts.count] {
+            keep_best(problem.solve(start, cfg.max_iterations));
+        }
+        let mut tried = starts.count;
+        if cfg.gaussians == 2 {
+            // Greedy start: one Gaussian first, then a second at the residual's deepest dip.
+            let mut single_free = free;
+            single_free[4..].fill(false);
+            let single = Problem {
+                gaussians: 1,
+                free: single_free,
+                ..problem
+            };
+            let first = self.start.starts(
+                &self.y,
+                &self.u_hat,
+                1,
+                u_given,
+                (cfg.sigma_min_m, cfg.sigma_max_m),
+            );
+            let one = single.solve(&first.points[0], cfg.max_iterations);
+            let start = self.start.residual_start(
+                &self.y,
+                &self.u_hat,
+                &one.p,
+                (cfg.sigma_min_m, cfg.sigma_max_m),
+            );
+            keep_best(problem.solve(&start, cfg.max_iterations));
+            tried += 1;
         }
         let Some(sol) = best else {
             return Err(FitError::DidNotConverge {
                 iterations: cfg.max_iterations,
-                starts: starts.count,
+                starts: tried,
             });
         };
-        let fit = finish(&problem, &cfg, &sol, starts.count, false)?;
+        let fit = finish(&problem, &cfg, &sol, tried, false)?;
         self.previous = Some(sol.p);
         Ok(fit)
     }

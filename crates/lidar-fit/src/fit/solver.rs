@@ -20,6 +20,8 @@ type Normal = SMatrix<f64, NP, NP>;
 const X_TOL: f64 = 1e-9;
 /// Relative cost decrease below which the iteration has converged.
 const F_TOL: f64 = 1e-12;
+/// Mean squared residual (m²/s²) at which the fit is exact to rounding.
+const EXACT_FIT: f64 = 1e-26;
 /// Damping beyond which no descent step exists at machine precision: a stationary point.
 const LAMBDA_MAX: f64 = 1e12;
 
@@ -38,6 +40,9 @@ pub(crate) struct Problem<'a> {
     pub upper: Params,
     /// Which parameters are estimated (U∞ may be given; N = 1 leaves the second Gaussian out).
     pub free: [bool; NP],
+    /// Typical magnitude of each parameter (speed scale for U∞ and A, scan width for μ and
+    /// σ): the step tolerance is relative to `|p| + typical`, so a centre near y = 0 converges.
+    pub typical: Params,
 }
 
 pub(crate) struct Solution {
@@ -111,6 +116,11 @@ impl Problem<'_> {
         let mut iterations = 0;
         let mut converged = false;
         while iterations < max_iterations && cost.is_finite() {
+            if cost <= EXACT_FIT * self.y.len() as f64 {
+                // Residuals at rounding level: nothing left to reduce.
+                converged = true;
+                break;
+            }
             let mut a = h;
             let mut rhs = -g;
             let diag_max = (0..NP).map(|k| h[(k, k)]).fold(0.0, f64::max);
@@ -141,8 +151,8 @@ impl Problem<'_> {
             let trial_cost = self.normal_equations(&trial, &mut h_new, &mut g_new);
             if trial_cost.is_finite() && trial_cost < cost {
                 iterations += 1;
-                let small_step =
-                    (0..NP).all(|k| (trial[k] - p[k]).abs() <= X_TOL * (p[k].abs() + X_TOL));
+                let small_step = (0..NP)
+                    .all(|k| (trial[k] - p[k]).abs() <= X_TOL * (p[k].abs() + self.typical[k]));
                 let small_decrease = cost - trial_cost <= F_TOL * cost;
                 p = trial;
                 cost = trial_cost;

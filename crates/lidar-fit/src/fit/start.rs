@@ -4,8 +4,8 @@ use super::solver::Params;
 
 /// Most local minima kept as candidate wake centres.
 pub(crate) const MAX_MINIMA: usize = 4;
-/// Most starts for one fit.
-pub(crate) const MAX_STARTS: usize = 4;
+/// Most starts for one fit: every pair of the dips, plus one split of the deepest.
+pub(crate) const MAX_STARTS: usize = MAX_MINIMA * (MAX_MINIMA - 1) / 2 + 1;
 /// Gaussian FWHM = 2√(2 ln 2) σ.
 const FWHM_PER_SIGMA: f64 = 2.354_820_045_030_949;
 
@@ -43,21 +43,8 @@ impl StartBuffers {
         u_inf_given: Option<f64>,
         sigma_bounds_m: (f64, f64),
     ) -> Starts {
-        self.y.clear();
-        self.u.clear();
-        for (&y, &u) in y.iter().zip(u) {
-            if u.is_finite() {
-                self.y.push(y);
-                self.u.push(u);
-            }
-        }
+        self.load(y, u, |_| 0.0);
         let n = self.y.len();
-        // A 3-point running median removes isolated outliers before looking for dips.
-        self.smooth.clear();
-        for k in 0..n {
-            let (a, b) = (k.saturating_sub(1), (k + 1).min(n - 1));
-            self.smooth.push(median3(self.u[a], self.u[k], self.u[b]));
-        }
         // Free stream: the upper quartile, robust to a wake covering up to half the scan and to
         // speed-up shoulders beside it.
         let u_inf = u_inf_given.unwrap_or_else(|| {
@@ -101,8 +88,18 @@ impl StartBuffers {
                 push(params(u_inf, d, None));
             }
         } else {
-            for d in &dips[1..count] {
-                push(params(u_inf, &d0, Some(d)));
+            // Every pair of dips, deepest pairs first. Two dips closer than their half-depth
+            // widths measure each other's width too: cap each σ at half their distance.
+            for i in 0..count {
+                for j in i + 1..count {
+                    let cap =
+                        (0.5 * (dips[i].centre_m - dips[j].centre_m).abs()).max(sigma_bounds_m.0);
+                    let narrow = |d: Dip| Dip {
+                        sigma_m: d.sigma_m.min(cap),
+                        ..d
+                    };
+                    push(params(u_inf, &narrow(dips[i]), Some(&narrow(dips[j]))));
+                }
             }
             // Two overlapping wakes inside the deepest dip.
             let half = |shift: f64| Dip {
@@ -130,6 +127,51 @@ impl StartBuffers {
             points,
             count: starts,
         }
+    }
+
+    /// Keeps the points with a finite `u`, storing `u − baseline(y)` and its 3-point running
+    /// median (which removes isolated outliers before dips are looked for).
+    fn load(&mut self, y: &[f64], u: &[f64], baseline: impl Fn(f64) -> f64) {
+        self.y.clear();
+        self.u.clear();
+        for (&y, &u) in y.iter().zip(u) {
+            if u.is_finite() {
+                self.y.push(y);
+                self.u.push(u - baseline(y));
+            }
+        }
+        let n = self.y.len();
+        self.smooth.clear();
+        for k in 0..n {
+            let (a, b) = (k.saturating_sub(1), (k + 1).min(n - 1));
+            self.smooth.push(median3(self.u[a], self.u[k], self.u[b]));
+        }
+    }
+
+    /// A two-Gaussian start from a one-Gaussian fit `single` (`[U∞, A, μ, σ, ..]`): its
+    /// component plus a second one at the deepest dip of the residual profile. This finds a
+    /// second wake that merges with the first into a single dip of the measured profile.
+    pub fn residual_start(
+        &mut self,
+        y: &[f64],
+        u: &[f64],
+        single: &Params,
+        sigma_bounds_m: (f64, f64),
+    ) -> Params {
+        let (u_inf, a, mu, sigma) = (single[0], single[1], single[2], single[3]);
+        self.load(y, u, |y| {
+            u_inf - a * (-0.5 * ((y - mu) / sigma).powi(2)).exp()
+        });
+        let k = (0..self.smooth.len())
+            .min_by(|&i, &j| self.smooth[i].total_cmp(&self.smooth[j]))
+            .unwrap_or(0);
+        let second = self.dip_at(k, 0.0, sigma_bounds_m);
+        let first = Dip {
+            centre_m: mu,
+            depth_mps: a,
+            sigma_m: sigma,
+        };
+        params(u_inf, &first, Some(&second))
     }
 
     /// The dip at sorted index `k`: depth below `u_inf`, width from the half-depth crossings.
