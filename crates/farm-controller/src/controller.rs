@@ -105,6 +105,44 @@ struct TurbineFeedback {
     aligned: bool,
 }
 
+impl TurbineFeedback {
+    /// One PI step on a valid estimate; `error` is estimated − desired, because
+    /// `yaw_fb = −K(s)·(desired − estimated)` (docs/conventions.md). `apply` maps the correction
+    /// demand to the correction the limits let through. Returns the applied correction.
+    fn track(&mut self, time_s: f64, error: f64, apply: impl FnOnce(f64) -> f64) -> f64 {
+        if !self.aligned {
+            // Bumpless (re)start: continue from the current correction, no proportional kick.
+            self.pi.align(self.correction_deg, error);
+            self.aligned = true;
+        }
+        let applied = self.pi.step(error, apply);
+        self.correction_deg = self.pi.integral() + self.pi.gains().kp_deg_per_m * error;
+        self.last_valid_s = time_s;
+        applied
+    }
+
+    /// No PI step (no valid estimate, or feedback off): the integrator is frozen; the correction
+    /// is held within the dropout timeout, otherwise it decays by `decay_factor` per sample.
+    fn idle(
+        &mut self,
+        feedback_on: bool,
+        time_s: f64,
+        timeout_s: f64,
+        decay_factor: f64,
+    ) -> FeedbackStatus {
+        self.aligned = false;
+        if feedback_on && time_s - self.last_valid_s <= timeout_s {
+            return FeedbackStatus::Holding;
+        }
+        self.correction_deg *= decay_factor;
+        if feedback_on {
+            FeedbackStatus::Decaying
+        } else {
+            FeedbackStatus::Off
+        }
+    }
+}
+
 /// The farm controller. Build it from a [`ControllerConfig`]; call [`FarmController::step`] every
 /// `ts_s`.
 #[derive(Debug, Clone)]
@@ -439,52 +477,35 @@ impl FarmController {
             let limits = &self.limits;
             let (nacelle, yaw, correction, status) = if !steer && self.baseline == Baseline::Held {
                 if let Some(fb) = self.feedback.get_mut(k) {
-                    fb.correction_deg *= self.decay_factor;
-                    fb.aligned = false;
+                    fb.idle(false, time_s, self.dropout_timeout_s, self.decay_factor);
                 }
                 let nacelle = previous_nacelle;
-                (
-                    nacelle,
-                    wrap_180(own_direction - nacelle),
-                    0.0,
-                    FeedbackStatus::Off,
-                )
+                let yaw = wrap_180(own_direction - nacelle);
+                (nacelle, yaw, 0.0, FeedbackStatus::Off)
             } else if let (true, Some(fb), Some(estimate), Some(desired)) =
                 (feedback_on, self.feedback.get_mut(k), estimate, setpoint)
             {
-                // yaw_fb = −K(s)·(desired − estimated): the PI acts on −e (docs/conventions.md).
-                let error = estimate - desired;
-                if !fb.aligned {
-                    fb.pi.align(fb.correction_deg, error);
-                    fb.aligned = true;
-                }
                 let mut out = (previous_nacelle, 0.0);
-                let correction = fb.pi.step(error, |c| {
+                let correction = fb.track(time_s, estimate - desired, |c| {
                     out = actuate(limits, ts, previous_nacelle, reference, ff_yaw + c);
                     out.1 - ff_yaw
                 });
-                fb.correction_deg = fb.pi.integral() + fb.pi.gains().kp_deg_per_m * error;
-                fb.last_valid_s = time_s;
                 (out.0, out.1, correction, FeedbackStatus::Tracking)
             } else {
                 let (correction, status) = match self.feedback.get_mut(k) {
                     Some(fb) => {
-                        fb.aligned = false;
-                        let status = if !feedback_on {
-                            fb.correction_deg *= self.decay_factor;
-                            FeedbackStatus::Off
-                        } else if time_s - fb.last_valid_s <= self.dropout_timeout_s {
-                            FeedbackStatus::Holding
-                        } else {
-                            fb.correction_deg *= self.decay_factor;
-                            FeedbackStatus::Decaying
-                        };
+                        let status = fb.idle(
+                            feedback_on,
+                            time_s,
+                            self.dropout_timeout_s,
+                            self.decay_factor,
+                        );
                         (fb.correction_deg, status)
                     }
                     None => (0.0, FeedbackStatus::Off),
                 };
-                // Baseline and plain feedforward carry no correction; a fading one only
-                // smooths a switch out of the feedback.
+                // The baseline carries no correction; plain feedforward carries only one fading
+                // out after a switch from the feedback.
                 let correction = if steer { correction } else { 0.0 };
                 let (nacelle, yaw) =
                     actuate(limits, ts, previous_nacelle, reference, ff_yaw + correction);
