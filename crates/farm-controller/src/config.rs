@@ -285,11 +285,4 @@ impl ControllerConfig {
         }
         Ok(())
     }
-
-    /// The PI settings (for building one `DiscretePi` per turbine).
-    pub(crate) fn pi_settings(&self) -> Option<(PiGains, Discretisation, AntiWindup)> {
-        self.feedback
-            .as_ref()
-            .map(|fb| (fb.gains(), fb.discretisation, fb.anti_windup))
-    }
 }

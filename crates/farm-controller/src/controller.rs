@@ -242,23 +242,20 @@ impl FarmController {
                 .map(|name| config.index_of("conditions.reference_turbines", name))
                 .collect::<Result<Vec<_>, _>>()?,
         };
-        let (feedback, dropout_timeout_s, decay_time_s) =
-            match (&config.feedback, config.pi_settings()) {
-                (Some(fb), Some((gains, method, anti_windup))) => {
-                    let pi = DiscretePi::new(gains, config.ts_s, method, anti_windup)?;
-                    (vec![pi; n], fb.dropout_timeout_s, fb.decay_time_s)
-                }
-                _ => (Vec::new(), 0.0, 0.0),
-            };
-        let feedback = feedback
-            .into_iter()
-            .map(|pi| TurbineFeedback {
-                pi,
-                correction_deg: 0.0,
-                last_valid_s: f64::NEG_INFINITY,
-                aligned: false,
-            })
-            .collect();
+        let (feedback, dropout_timeout_s, decay_time_s) = match &config.feedback {
+            Some(fb) => {
+                let pi =
+                    DiscretePi::new(fb.gains(), config.ts_s, fb.discretisation, fb.anti_windup)?;
+                let state = TurbineFeedback {
+                    pi,
+                    correction_deg: 0.0,
+                    last_valid_s: f64::NEG_INFINITY,
+                    aligned: false,
+                };
+                (vec![state; n], fb.dropout_timeout_s, fb.decay_time_s)
+            }
+            None => (Vec::new(), 0.0, 0.0),
+        };
         let decay_factor = if decay_time_s > 0.0 {
             (-config.ts_s / decay_time_s).exp()
         } else {
