@@ -53,8 +53,11 @@ pub(crate) struct WindField {
     pub series: MeanWindSeries,
     pub events: Vec<TravellingEvent>,
     pub turbulence: Option<TurbulenceField>,
-    /// How far the frozen turbulence has been carried by the mean wind (m).
+    /// How far the frozen turbulence has been carried by the mean wind (m, ground frame).
     pub turbulence_offset_m: [f64; 2],
+    /// The turbulence field's axes in the ground frame: along and across the mean wind at
+    /// t = 0.
+    pub turbulence_axes: [[f64; 2]; 2],
     pub time_s: f64,
     pub mean: MeanNow,
     pub shedders: Vec<Shedder>,
@@ -79,11 +82,12 @@ impl WindField {
             cross += c;
         }
         if let Some(t) = &self.turbulence {
-            let q = [
+            let r = [
                 p[0] - self.turbulence_offset_m[0],
                 p[1] - self.turbulence_offset_m[1],
             ];
-            let (u, v) = t.sample(q);
+            let [ex, ey] = self.turbulence_axes;
+            let (u, v) = t.sample([r[0] * ex[0] + r[1] * ex[1], r[0] * ey[0] + r[1] * ey[1]]);
             along += u;
             cross += v;
         }

@@ -323,6 +323,10 @@ impl Simulation {
             events,
             turbulence,
             turbulence_offset_m: [0.0, 0.0],
+            turbulence_axes: {
+                let m = MeanNow::new(mean0);
+                [m.unit, m.normal]
+            },
             time_s: 0.0,
             mean: MeanNow::new(mean0),
             shedders,

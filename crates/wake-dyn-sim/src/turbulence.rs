@@ -13,6 +13,11 @@
 //! scale of the field is L. The u' and v' components are the real and imaginary parts of one
 //! complex field with circular Gaussian coefficients, so they are independent with the same
 //! spectrum; v' is scaled to `lateral_std_ratio` × σ_u (IEC 61400-1 gives 0.8).
+//!
+//! The field's x axis is laid along the mean wind, and its k_x = 0 modes (structures that are
+//! uniform along the wind) are left out: every line along the wind then averages to exactly
+//! zero, so the time mean at a fixed point over the field's period is the set mean wind — as
+//! the mean wind is defined in the first place. They hold a fraction 1/n_x of the energy.
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -102,14 +107,14 @@ impl TurbulenceField {
             2.0 * std::f64::consts::PI * m / (n as f64 * h)
         };
 
-        // Spectral density on the grid (without the mean, k = 0), normalised so that the
-        // expected variance of the real part is sigma_u².
+        // Spectral density on the grid (without the k_x = 0 modes, see the module docs),
+        // normalised so that the expected variance of the real part is sigma_u².
         let mut density = vec![0.0; nx * ny];
         for j in 0..ny {
             let ky = wavenumber(j, ny);
             for i in 0..nx {
                 let kx = wavenumber(i, nx);
-                if i != 0 || j != 0 {
+                if i != 0 {
                     density[j * nx + i] = (1.0 + a * a * (kx * kx + ky * ky)).powf(-4.0 / 3.0);
                 }
             }
@@ -158,7 +163,8 @@ impl TurbulenceField {
         &self.v
     }
 
-    /// (u', v') at field coordinates `p` (m), periodic, bilinear between grid nodes.
+    /// (u', v') at field coordinates `p` (m; x along the mean wind), periodic, bilinear
+    /// between grid nodes.
     #[inline]
     pub fn sample(&self, p: [f64; 2]) -> (f64, f64) {
         let fx = p[0] / self.spacing_m;
@@ -336,6 +342,17 @@ mod tests {
             scale += (integral - 0.5 * f.spacing_m()) / seeds.end as f64;
         }
         assert!((scale / 100.0 - 1.0).abs() < 0.25, "L = {scale} m");
+    }
+
+    #[test]
+    fn every_line_along_the_wind_averages_to_zero() {
+        let f = field(5);
+        let (nx, ny) = f.shape();
+        for j in (0..ny).step_by(37) {
+            let row = &f.u_grid()[j * nx..(j + 1) * nx];
+            let mean = row.iter().map(|&x| f64::from(x)).sum::<f64>() / nx as f64;
+            assert!(mean.abs() < 1e-5, "row {j}: mean {mean}");
+        }
     }
 
     #[test]
