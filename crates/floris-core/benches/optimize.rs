@@ -1,0 +1,57 @@
+//! Yaw optimisation on the peer-timing workloads of issue 2: brute force over the 81³ tied-row
+//! yaw combinations of the paper's 3×3 farm, and Serial-Refine on a 10×10 farm (100 turbines).
+//! `scripts/peer_timing.py` runs FLORIS 4.7 on the same inputs.
+//!
+//! `cargo bench -p floris-core --bench optimize -- --warm-up-time 1 --measurement-time 3`
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use floris_core::optimize::{BruteForce, SerialRefine, YawBounds, brute_force, serial_refine};
+use floris_core::{Farm, FarmEvaluator, FarmModel, FlowConditions, library};
+use std::hint::black_box;
+
+/// A `rows × columns` grid of DTU 10 MW turbines, 7 D downwind × 5 D across, 8 m/s from 270°.
+fn grid(rows: usize, columns: usize) -> FarmEvaluator {
+    let t = library::turbine("dtu_10MW").unwrap();
+    let d = t.rotor_diameter_m;
+    let (mut x, mut y) = (vec![], vec![]);
+    for r in 0..rows {
+        for c in 0..columns {
+            x.push(r as f64 * 7.0 * d);
+            y.push(c as f64 * 5.0 * d);
+        }
+    }
+    let farm = Farm::new(x, y, t).unwrap();
+    let mut ev = FarmEvaluator::new(&farm, &FarmModel::default()).unwrap();
+    ev.set_conditions(&FlowConditions::default()).unwrap();
+    ev
+}
+
+fn benches(c: &mut Criterion) {
+    let mut group = c.benchmark_group("yaw optimisation");
+    group.sample_size(10);
+
+    let mut ev = grid(3, 3);
+    let brute = BruteForce {
+        bounds_deg: YawBounds::Uniform([-40.0, 40.0]),
+        step_deg: 1.0,
+        tie_rows: true,
+        ..BruteForce::default()
+    };
+    group.bench_function("brute force, 3x3 tied rows, 81^3 combinations", |b| {
+        b.iter(|| brute_force(&mut ev, black_box(&brute)).unwrap())
+    });
+
+    let mut ev = grid(10, 10);
+    let sr = SerialRefine {
+        bounds_deg: YawBounds::Uniform([-25.0, 25.0]),
+        ny_passes: vec![5, 4],
+        ..SerialRefine::default()
+    };
+    group.bench_function("serial-refine, 10x10 (100 turbines), Ny [5, 4]", |b| {
+        b.iter(|| serial_refine(&mut ev, black_box(&sr)).unwrap())
+    });
+    group.finish();
+}
+
+criterion_group!(optimize, benches);
+criterion_main!(optimize);

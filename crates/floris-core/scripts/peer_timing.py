@@ -1,0 +1,113 @@
+"""Side-by-side timing of yaw optimisation: wakesteer vs FLORIS 4.7 (and PyWake 2.6 if installed).
+
+Workloads (issue 2), classic Gauss (gauss/gauss/sosfs/crespo_hernandez, no GCH terms), 3x3
+rotor points, DTU 10 MW, 8 m/s, TI 6 %, 270 deg, shear 0.12, one process:
+  1. brute force over the 81^3 tied-row yaw combinations (-40..40 deg, 1 deg) of the paper's
+     3x3 farm (7 D x 5 D);
+  2. Serial-Refine (Ny_passes [5, 4], bounds -25..25 deg) on a 10x10 farm (7 D x 5 D).
+
+Ours: `wakesteer optimize <case> --json` (its `elapsed_s`, the optimisation's wall time; median of
+--repeat runs) with the release binary, built if missing. FLORIS: the same searches, in process,
+timed once (the brute force evaluates its 531441 farms in chunks of 6561 conditions, as a FLORIS
+user would vectorise it). PyWake 2.6 has no yaw optimiser of either kind, so its column is "-".
+The script also checks both tools reach the same optimum.
+
+Usage: python3 peer_timing.py [--repeat 3] [--skip-floris-brute]
+(`--skip-floris-brute` skips FLORIS's brute force, which takes 2-3 minutes.)
+Needs floris==4.7; the crate's criterion bench `cargo bench -p floris-core --bench optimize`
+measures the same two workloads on our side.
+"""
+import argparse, itertools, json, os, statistics, subprocess, sys, tempfile, time
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.abspath(os.path.join(HERE, "..", "..", ".."))
+SHARED = os.path.join(ROOT, "..", "shared", "refs", "floris")
+sys.path.insert(0, SHARED)
+
+ap = argparse.ArgumentParser()
+ap.add_argument("--repeat", type=int, default=3)
+ap.add_argument("--skip-floris-brute", action="store_true")
+args = ap.parse_args()
+
+CASE = """name = "{name}"
+[farm]
+turbine_type = "dtu_10MW"
+grid = {{ rows = {n}, columns = {n}, spacing_x_d = 7.0, spacing_y_d = 5.0 }}
+[flow]
+wind_speed_mps = 8.0
+wind_direction_deg = 270.0
+turbulence_intensity = 0.06
+wind_shear = 0.12
+"""
+
+
+def ours(n, flags):
+    exe = os.path.join(ROOT, "target", "release", "wakesteer")
+    if not os.path.exists(exe):
+        subprocess.run(["cargo", "build", "--release", "-p", "wakesteer"], cwd=ROOT, check=True)
+    with tempfile.NamedTemporaryFile("w", suffix=".toml", delete=False) as f:
+        f.write(CASE.format(name=f"{n}x{n}", n=n))
+    runs = []
+    for _ in range(args.repeat):
+        out = subprocess.run([exe, "optimize", f.name, "--json", *flags], check=True,
+                             capture_output=True, text=True).stdout
+        runs.append(json.loads(out))
+    os.unlink(f.name)
+    return statistics.median(r["elapsed_s"] for r in runs), runs[0]
+
+
+def floris_brute():
+    from fsetup import grid_layout, make_model
+    xs, ys = grid_layout(3, 3)
+    combos = np.array(list(itertools.product(np.arange(-40.0, 40.5, 1.0), repeat=3)))
+    t0 = time.perf_counter()
+    powers = np.empty(len(combos))
+    for s in range(0, len(combos), 6561):
+        c = combos[s:s + 6561]
+        fm = make_model("classic", xs, ys, ws=np.full(len(c), 8.0), ti=0.06, wd=270.0)
+        fm.set(yaw_angles=np.repeat(c, 3, axis=1))
+        fm.run()
+        powers[s:s + 6561] = fm.get_farm_power()
+    best = combos[int(np.argmax(powers))]
+    return time.perf_counter() - t0, np.repeat(best, 3)
+
+
+def floris_sr():
+    from fsetup import grid_layout, make_model
+    from floris.optimization.yaw_optimization.yaw_optimizer_sr import YawOptimizationSR
+    xs, ys = grid_layout(10, 10)
+    fm = make_model("classic", xs, ys, ws=8.0, ti=0.06, wd=270.0)
+    t0 = time.perf_counter()
+    sr = YawOptimizationSR(fm, minimum_yaw_angle=-25.0, maximum_yaw_angle=25.0, Ny_passes=[5, 4])
+    df = sr.optimize(print_progress=False)
+    return time.perf_counter() - t0, np.array(df["yaw_angles_opt"].iloc[0])
+
+
+try:
+    import py_wake  # noqa: F401
+    pywake = f"- (PyWake {py_wake.__version__}: no such optimiser)"
+except ImportError:
+    pywake = "- (not installed)"
+
+rows = []
+t_ours, r = ours(3, ["--tie-rows", "--step-deg", "1", "--bounds-deg", "-40,40"])
+if args.skip_floris_brute:
+    t_fl, same = float("nan"), "not run"
+else:
+    t_fl, y = floris_brute()
+    same = "yes" if np.allclose(y, r["yaw_deg"], atol=1e-9) else f"NO: FLORIS {y.tolist()}"
+rows.append(("3x3 brute force, 81^3 tied-row combos", t_fl, t_ours, same))
+
+t_ours, r = ours(10, ["--method", "serial-refine", "--bounds-deg", "-25,25", "--ny-passes", "5,4"])
+t_fl, y = floris_sr()
+same = "yes" if np.allclose(y, r["yaw_deg"], atol=1e-9) else \
+    f"max |dyaw| {np.max(np.abs(y - np.array(r['yaw_deg']))):.3g} deg"
+rows.append(("Serial-Refine, 100 turbines", t_fl, t_ours, same))
+
+import floris
+print(f"FLORIS {floris.__version__}, {os.cpu_count()} CPUs; ours = median of {args.repeat} runs")
+print(f"| work | FLORIS 4.7 | PyWake 2.6 | wakesteer | speed-up | same optimum |")
+print(f"|---|---|---|---|---|---|")
+for name, tf, to, same in rows:
+    print(f"| {name} | {tf:.2f} s | {pywake} | {to * 1e3:.1f} ms | {tf / to:.0f}x | {same} |")

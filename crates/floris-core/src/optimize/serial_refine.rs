@@ -1,0 +1,167 @@
+//! Serial-Refine (Fleming et al. 2022), as FLORIS 4.7's `YawOptimizationSR` does it.
+//!
+//! Turbines are visited upstream → downstream (argsort of the rotated x, FLORIS's
+//! `_get_turbine_orders`), in `ny_passes.len()` passes. In the first pass turbine k tries
+//! `linspace(lb, ub, Ny)` with the others held at the current optimum; in later passes
+//! `linspace(lb, ub, Ny + 1)` without its middle point (already evaluated). A candidate that
+//! raises the farm power strictly is kept, and only then the turbine's window shrinks to
+//! ±½ grid step around it (clipped to the bounds) — FLORIS's rule, including that a turbine
+//! which never improved keeps its full window. Candidates within 0.01° of the current optimum
+//! take its stored power instead of a new evaluation (FLORIS's memory); the first maximum wins
+//! (`nanargmax`).
+//!
+//! One deliberate difference: FLORIS starts from the zero-yaw baseline even when 0 is outside
+//! the bounds; we start from the yaw nearest 0 inside the bounds (FLORIS's own `x0` rule), so
+//! the result always respects the bounds. With 0 inside the bounds both are the same.
+//!
+//! The `Ny` candidates of one step are evaluated in parallel, each on its own evaluator.
+
+use rayon::prelude::*;
+
+use super::{Optimum, YawBounds, finish};
+use crate::error::{FlorisError, Result};
+use crate::solver::{FarmEvaluator, linspace};
+
+/// Settings of [`serial_refine`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SerialRefine {
+    /// Yaw bounds.
+    pub bounds_deg: YawBounds,
+    /// Candidates per turbine in each pass (FLORIS's `Ny_passes`): each ≥ 2, all but the
+    /// first even.
+    pub ny_passes: Vec<usize>,
+    /// Distance of the reported wake centres; `None` = 3 D of the largest rotor.
+    pub wake_centre_distance_m: Option<f64>,
+}
+
+impl Default for SerialRefine {
+    /// FLORIS's `Ny_passes = [5, 4]` over the paper's −40…40°.
+    fn default() -> Self {
+        Self {
+            bounds_deg: YawBounds::default(),
+            ny_passes: vec![5, 4],
+            wake_centre_distance_m: None,
+        }
+    }
+}
+
+impl SerialRefine {
+    fn validate(&self) -> Result<()> {
+        if self.ny_passes.is_empty() {
+            return Err(FlorisError::WrongLength {
+                field: "ny_passes".into(),
+                expected: 1,
+                got: 0,
+            });
+        }
+        for (p, &ny) in self.ny_passes.iter().enumerate() {
+            if ny < 2 || (p > 0 && ny % 2 == 1) {
+                return Err(FlorisError::InvalidValue {
+                    field: format!("ny_passes[{p}]"),
+                    value: ny as f64,
+                    reason: "each pass needs >= 2 candidates, and passes after the first an even number",
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Runs Serial-Refine on `ev` (conditions set).
+pub fn serial_refine(ev: &mut FarmEvaluator, settings: &SerialRefine) -> Result<Optimum> {
+    settings.validate()?;
+    let n = ev.farm().len();
+    let bounds = settings.bounds_deg.per_turbine(n)?;
+    let wd = ev
+        .conditions()
+        .ok_or_else(|| FlorisError::InvalidValue {
+            field: "conditions".into(),
+            value: f64::NAN,
+            reason: "call set_conditions before optimising",
+        })?
+        .wind_direction_deg;
+    let order = turbine_order(ev, wd);
+
+    let mut yaw: Vec<f64> = bounds
+        .iter()
+        .map(|&[lo, hi]| 0.0f64.clamp(lo, hi))
+        .collect();
+    let mut power = ev.farm_power_w(&yaw)?;
+    let mut evaluations = 1u64;
+    let mut window: Vec<[f64; 2]> = bounds.clone();
+
+    let max_ny = settings.ny_passes.iter().copied().max().unwrap_or(2);
+    let mut workers: Vec<(FarmEvaluator, Vec<f64>)> =
+        (0..max_ny).map(|_| (ev.clone(), yaw.clone())).collect();
+    let mut candidates = vec![0.0; max_ny];
+    let mut powers = vec![0.0; max_ny];
+
+    for (pass, &ny) in settings.ny_passes.iter().enumerate() {
+        for &k in &order {
+            let [lo, hi] = bounds[k];
+            let lb = window[k][0].clamp(lo, hi);
+            let ub = window[k][1].clamp(lo, hi);
+            let cands = &mut candidates[..ny];
+            if pass == 0 {
+                for (i, c) in cands.iter_mut().enumerate() {
+                    *c = linspace(lb, ub, ny, i);
+                }
+            } else {
+                // linspace(lb, ub, ny + 1) without its middle point.
+                let mid = ny / 2;
+                for (i, c) in cands.iter_mut().enumerate() {
+                    let j = if i < mid { i } else { i + 1 };
+                    *c = linspace(lb, ub, ny + 1, j);
+                }
+            }
+            let current = (yaw[k], power);
+            let new_evals = workers[..ny]
+                .par_iter_mut()
+                .zip(cands.par_iter())
+                .zip(powers[..ny].par_iter_mut())
+                .map(|(((w_ev, w_yaw), &c), p)| {
+                    if (c - current.0).abs() < 0.01 {
+                        *p = current.1;
+                        return Ok(0u64);
+                    }
+                    w_yaw.copy_from_slice(&yaw);
+                    w_yaw[k] = c;
+                    *p = w_ev.farm_power_w(w_yaw)?;
+                    Ok(1)
+                })
+                .try_reduce(|| 0, |a, b| Ok(a + b))?;
+            evaluations += new_evals;
+
+            // First maximum, as numpy's argmax.
+            let mut best = 0;
+            for i in 1..ny {
+                if powers[i] > powers[best] {
+                    best = i;
+                }
+            }
+            if powers[best] > power {
+                power = powers[best];
+                yaw[k] = cands[best];
+                let dx = cands[1] - cands[0];
+                window[k] = [
+                    (yaw[k] - 0.5 * dx).clamp(lo, hi),
+                    (yaw[k] + 0.5 * dx).clamp(lo, hi),
+                ];
+            }
+        }
+    }
+    finish(ev, yaw, settings.wake_centre_distance_m, evaluations)
+}
+
+/// FLORIS's turbine order: argsort of `cos(wd − 270)·x − sin(wd − 270)·y` (stable on ties).
+fn turbine_order(ev: &FarmEvaluator, wind_direction_deg: f64) -> Vec<usize> {
+    let farm = ev.farm();
+    let theta = (wind_direction_deg - 270.0) * std::f64::consts::PI / 180.0;
+    let (s, c) = theta.sin_cos();
+    let x_rot: Vec<f64> = (0..farm.len())
+        .map(|k| c * farm.layout_x_m()[k] - s * farm.layout_y_m()[k])
+        .collect();
+    let mut order: Vec<usize> = (0..farm.len()).collect();
+    order.sort_by(|&a, &b| x_rot[a].total_cmp(&x_rot[b]));
+    order
+}

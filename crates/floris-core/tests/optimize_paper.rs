@@ -1,0 +1,112 @@
+//! The paper's 3×3 case (Raach et al.): brute force over −40…40° with tied rows must find
+//! FLORIS 4.7's optimum, checked against numbers FLORIS itself computed
+//! (`scripts/floris_optimize_refs.py` → `tests/data/optimize_refs.json`).
+
+use floris_core::optimize::{BruteForce, YawBounds, brute_force, detect_rows};
+use floris_core::{Farm, FarmEvaluator, FarmModel, FlowConditions, library};
+
+const REFS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/optimize_refs.json");
+
+/// 3 rows × 3 columns, 7 D downwind × 5 D lateral, DTU 10 MW; turbine k = row·3 + column.
+fn paper_evaluator() -> FarmEvaluator {
+    let turbine = library::turbine("dtu_10MW").unwrap();
+    let d = turbine.rotor_diameter_m;
+    let (mut xs, mut ys) = (vec![], vec![]);
+    for row in 0..3 {
+        for col in 0..3 {
+            xs.push(row as f64 * 7.0 * d);
+            ys.push(col as f64 * 5.0 * d);
+        }
+    }
+    let farm = Farm::new(xs, ys, turbine).unwrap();
+    let mut ev = FarmEvaluator::new(&farm, &FarmModel::default()).unwrap();
+    ev.set_conditions(&FlowConditions::default()).unwrap();
+    ev
+}
+
+fn refs() -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(REFS).unwrap()).unwrap()
+}
+
+#[test]
+fn rows_of_the_paper_farm_are_found() {
+    let ev = paper_evaluator();
+    assert_eq!(
+        detect_rows(&ev, 1.0),
+        vec![vec![0, 1, 2], vec![3, 4, 5], vec![6, 7, 8]]
+    );
+}
+
+fn check(opt: &floris_core::optimize::Optimum, want: &serde_json::Value, baseline_w: f64) {
+    let rows: Vec<f64> = want["row_yaw_deg"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    for (k, y) in opt.yaw_deg.iter().enumerate() {
+        // Grid values are lo + i·step in both codes; 1e-9 absorbs the decimal printing.
+        assert!(
+            (y - rows[k / 3]).abs() < 1e-9,
+            "turbine {k}: {y} vs FLORIS {}",
+            rows[k / 3]
+        );
+    }
+    let rel = |a: f64, b: f64| ((a - b) / b).abs();
+    assert!(rel(opt.baseline_farm_power_w, baseline_w) < 1e-9);
+    let p = want["farm_power_w"].as_f64().unwrap();
+    assert!(
+        rel(opt.farm_power_w, p) < 1e-9,
+        "{} vs FLORIS {p}",
+        opt.farm_power_w
+    );
+    assert!((opt.gain_pct - want["gain_pct"].as_f64().unwrap()).abs() < 1e-6);
+    for (k, (c, w)) in opt
+        .wake_centre_m
+        .iter()
+        .zip(want["wake_centre_3d_m"].as_array().unwrap())
+        .enumerate()
+    {
+        let w = w.as_f64().unwrap();
+        assert!(
+            (c - w).abs() < 1e-9,
+            "turbine {k}: wake centre {c} vs FLORIS {w}"
+        );
+    }
+}
+
+/// 81³ tied-row combinations on the 1° grid, then 21³ on the 0.1° grid: FLORIS's optimum,
+/// (27°, 24°, 0°, +8.98 %) and (26.6°, 24.0°, 0°, +8.99 %), and its wake centres (≈ −34 m).
+#[test]
+fn paper_case_tied_rows_matches_floris() {
+    let doc = refs();
+    let paper = &doc["paper"];
+    let baseline_w = paper["baseline_farm_power_w"].as_f64().unwrap();
+    let mut ev = paper_evaluator();
+    let coarse = BruteForce {
+        tie_rows: true,
+        bounds_deg: YawBounds::Uniform([-40.0, 40.0]),
+        step_deg: 1.0,
+        ..BruteForce::default()
+    };
+    let opt = brute_force(&mut ev, &coarse).unwrap();
+    assert_eq!(opt.evaluations, 81 * 81 * 81);
+    check(&opt, &paper["step_1deg"], baseline_w);
+    // The paper's headline numbers, to the digits it and the issue print.
+    assert_eq!(format!("{:.2}", opt.gain_pct), "8.98");
+
+    let fine = BruteForce {
+        refine_step_deg: Some(0.1),
+        ..coarse
+    };
+    let opt = brute_force(&mut ev, &fine).unwrap();
+    check(&opt, &paper["refine_0p1deg"], baseline_w);
+    assert_eq!(format!("{:.2}", opt.gain_pct), "8.99");
+    // FLORIS 4.7's deflection (Ct·cos γ) puts the front rows' wakes near −34 m, not the
+    // paper's −43.2 / −44.4 m (see docs/validation.md).
+    assert!(
+        opt.wake_centre_m[..6]
+            .iter()
+            .all(|c| (-36.0..-33.0).contains(c))
+    );
+}
