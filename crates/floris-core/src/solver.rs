@@ -30,7 +30,7 @@ use crate::flow::FlowConditions;
 use crate::wake::combination::Combination;
 use crate::wake::deflection::{Deflection, PreparedDeflection};
 use crate::wake::turbulence::AddedTurbulence;
-use crate::wake::velocity::{PreparedVelocity, VelocityDeficit};
+use crate::wake::velocity::{PreparedVelocity, VelocityDeficit, VelocitySlice};
 use crate::wake::{WakeModel, WakeSource};
 
 /// The wake model plus the solver's grid setting (FLORIS's `solver` section).
@@ -129,7 +129,16 @@ pub struct FarmEvaluator {
     ti_mean: Vec<f64>,
     prep_v: Vec<PreparedVelocity>,
     prep_d: Vec<PreparedDeflection>,
+    slices: Vec<Option<VelocitySlice>>,
+    delta_m: Vec<f64>,
+    /// Largest lateral offset of a rotor point from its hub, per sorted turbine.
+    half_width_m: Vec<f64>,
 }
+
+/// `ln(1e12)`: a wake whose deficit is below 1e-12 of the free stream at every point of a
+/// rotor is skipped for that rotor. That changes speeds by < 1e-12 relative (the parity
+/// target is 1e-6), never crosses the 0.05 m/s overlap threshold, and so never changes TI.
+const LN_INV_SKIP_TOLERANCE: f64 = 27.631021115928547;
 
 impl FarmEvaluator {
     /// Prepares an evaluator for `farm` under `model`. Call [`Self::set_conditions`] next.
@@ -170,6 +179,9 @@ impl FarmEvaluator {
             ti_mean: vec![0.0; n],
             prep_v: vec![model.wake.velocity.prepare(&dummy); np],
             prep_d: vec![model.wake.deflection.prepare(&dummy); np],
+            slices: vec![None; np],
+            delta_m: vec![0.0; np],
+            half_width_m: vec![0.0; n],
         })
     }
 
@@ -232,6 +244,7 @@ impl FarmEvaluator {
             self.hub_m[i] = t.hub_height_m;
             self.diameter_m[i] = t.rotor_diameter_m;
             let r = 0.5 * t.rotor_diameter_m / 2.0;
+            self.half_width_m[i] = if ng == 1 { 0.0 } else { r };
             for iy in 0..ng {
                 for iz in 0..ng {
                     let p = i * np + iy * ng + iz;
@@ -392,23 +405,40 @@ impl FarmEvaluator {
                     continue;
                 }
                 let dx = x_j - x_i;
-                let mut delta = if uniform {
-                    wake.deflection.deflection_m(&self.prep_d[0], dx)
-                } else {
-                    0.0
-                };
+                // One cross-section per distinct source TI (one when the TI is uniform).
+                let mut reachable = false;
+                for q in 0..n_prep {
+                    let delta = wake.deflection.deflection_m(&self.prep_d[q], dx);
+                    self.delta_m[q] = delta;
+                    self.slices[q] = wake.velocity.slice(&self.prep_v[q], dx);
+                    let Some(slice) = self.slices[q] else {
+                        continue;
+                    };
+                    // Nearest rotor point laterally: the hub's offset less the grid's half-width.
+                    let nearest =
+                        ((self.y_m[j] - y_i - delta).abs() - self.half_width_m[j]).max(0.0);
+                    reachable |=
+                        !wake
+                            .velocity
+                            .slice_negligible(&slice, nearest, LN_INV_SKIP_TOLERANCE);
+                }
+                if !reachable {
+                    // Every deficit here is below 1e-12 of the free stream (see the constant).
+                    continue;
+                }
                 let mut overlap = 0usize;
                 for p in 0..np {
                     let q = if uniform { 0 } else { p };
-                    if !uniform {
-                        delta = wake.deflection.deflection_m(&self.prep_d[q], dx);
-                    }
                     let jp = j * np + p;
                     let dy = self.point_y_m[jp] - y_i;
                     let dz = self.point_z_m[jp] - hub_i;
-                    let fraction =
-                        wake.velocity
-                            .deficit_fraction(&self.prep_v[q], dx, dy - delta, dz);
+                    let fraction = match &self.slices[q] {
+                        Some(slice) => {
+                            wake.velocity
+                                .slice_fraction(slice, dy - self.delta_m[q], dz)
+                        }
+                        None => 0.0,
+                    };
                     let deficit = fraction * self.u_initial_mps[jp];
                     if deficit > 0.05 {
                         overlap += 1;

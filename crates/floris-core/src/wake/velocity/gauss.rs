@@ -89,8 +89,22 @@ impl GaussVelocityDeficit {
     }
 }
 
+/// A cross-section of the `gauss` wake at one downstream distance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GaussSlice {
+    /// Lateral width σy (m).
+    pub sigma_y_m: f64,
+    /// Amplitude C of the Gaussian (deficit fraction on the wake centre line).
+    pub amplitude: f64,
+    /// `1/(2σy²)`.
+    pub inv_2sy2: f64,
+    /// `1/(2σz²)`.
+    pub inv_2sz2: f64,
+}
+
 impl VelocityDeficit for GaussVelocityDeficit {
     type Prepared = GaussPrepared;
+    type Slice = GaussSlice;
 
     #[inline]
     fn prepare(&self, s: &WakeSource) -> GaussPrepared {
@@ -117,20 +131,25 @@ impl VelocityDeficit for GaussVelocityDeficit {
     }
 
     #[inline]
-    fn deficit_fraction(&self, p: &GaussPrepared, dx_m: f64, dy_m: f64, dz_m: f64) -> f64 {
-        let Some((sy, sz)) = self.sigmas(p, dx_m) else {
-            return 0.0;
-        };
-        let r2 = dy_m * dy_m / (2.0 * sy * sy) + dz_m * dz_m / (2.0 * sz * sz);
-        let c = 1.0 - (1.0 - p.ct_d2_over_8 / (sy * sz)).clamp(0.0, 1.0).sqrt();
-        c * (-r2).exp()
+    fn slice(&self, p: &GaussPrepared, dx_m: f64) -> Option<GaussSlice> {
+        let (sy, sz) = self.sigmas(p, dx_m)?;
+        Some(GaussSlice {
+            sigma_y_m: sy,
+            amplitude: 1.0 - (1.0 - p.ct_d2_over_8 / (sy * sz)).clamp(0.0, 1.0).sqrt(),
+            inv_2sy2: 1.0 / (2.0 * sy * sy),
+            inv_2sz2: 1.0 / (2.0 * sz * sz),
+        })
     }
 
-    fn reach_m(&self, p: &GaussPrepared, dx_m: f64, tolerance: f64) -> f64 {
-        match self.sigmas(p, dx_m) {
-            // C ≤ 1 and the vertical factor ≤ 1, so exp(−r²/(2σy²)) < tol beyond this.
-            Some((sy, _)) => sy * (2.0 * (1.0 / tolerance).ln()).sqrt(),
-            None => 0.0,
-        }
+    #[inline]
+    fn slice_fraction(&self, s: &GaussSlice, dy_m: f64, dz_m: f64) -> f64 {
+        let r2 = dy_m * dy_m * s.inv_2sy2 + dz_m * dz_m * s.inv_2sz2;
+        s.amplitude * (-r2).exp()
+    }
+
+    #[inline]
+    fn slice_negligible(&self, s: &GaussSlice, nearest_dy_m: f64, ln_inv_tolerance: f64) -> bool {
+        // C ≤ 1 and the vertical factor ≤ 1, so fraction ≤ exp(−dy²/(2σy²)).
+        nearest_dy_m * nearest_dy_m * s.inv_2sy2 > ln_inv_tolerance
     }
 }

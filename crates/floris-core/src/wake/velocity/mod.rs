@@ -7,23 +7,47 @@ use crate::wake::WakeSource;
 
 /// A velocity-deficit model: the deficit of one wake at a point, as a fraction of the
 /// free-stream speed there.
+///
+/// Evaluation is split in three stages so a solver pays for each only once: per source
+/// ([`Self::prepare`]), per downstream distance ([`Self::slice`]: the wake's widths and amplitude
+/// at `dx`), and per point ([`Self::slice_fraction`]). [`Self::deficit_fraction`] chains them.
 pub trait VelocityDeficit {
     /// Per-source quantities, computed once per source and reused for every point.
     type Prepared: Copy + std::fmt::Debug;
+    /// The wake's cross-section at one downstream distance.
+    type Slice: Copy + std::fmt::Debug;
     /// Computes the per-source quantities.
     fn prepare(&self, source: &WakeSource) -> Self::Prepared;
+    /// The cross-section `dx_m` downstream of the hub; `None` where the wake does not act
+    /// (upstream of, or within 0.1 m of, the rotor).
+    fn slice(&self, prepared: &Self::Prepared, dx_m: f64) -> Option<Self::Slice>;
+    /// The deficit fraction in a cross-section, `dy_from_centre_m` to the left of the
+    /// (deflected) wake centre and `dz_m` above hub height.
+    fn slice_fraction(&self, slice: &Self::Slice, dy_from_centre_m: f64, dz_m: f64) -> f64;
+    /// Whether the deficit fraction in this cross-section is below `exp(-ln_inv_tolerance)`
+    /// at every point at least `nearest_dy_m` from the wake centre laterally, at any height —
+    /// used to skip rotors the wake cannot reach.
+    fn slice_negligible(
+        &self,
+        slice: &Self::Slice,
+        nearest_dy_m: f64,
+        ln_inv_tolerance: f64,
+    ) -> bool;
     /// The deficit fraction at `dx_m` downstream of the hub, `dy_from_centre_m` to the left of
     /// the (deflected) wake centre, `dz_m` above hub height. Zero upstream of the rotor.
+    #[inline]
     fn deficit_fraction(
         &self,
         prepared: &Self::Prepared,
         dx_m: f64,
         dy_from_centre_m: f64,
         dz_m: f64,
-    ) -> f64;
-    /// A distance (m) from the wake centre beyond which the deficit fraction at `dx_m` is below
-    /// `tolerance` everywhere — used to skip points the wake cannot reach.
-    fn reach_m(&self, prepared: &Self::Prepared, dx_m: f64, tolerance: f64) -> f64;
+    ) -> f64 {
+        match self.slice(prepared, dx_m) {
+            Some(s) => self.slice_fraction(&s, dy_from_centre_m, dz_m),
+            None => 0.0,
+        }
+    }
 }
 
 /// The velocity-deficit models, keyed by FLORIS's model string.
@@ -56,21 +80,43 @@ impl VelocityModel {
 
 impl VelocityDeficit for VelocityModel {
     type Prepared = PreparedVelocity;
+    type Slice = VelocitySlice;
+    #[inline]
     fn prepare(&self, source: &WakeSource) -> PreparedVelocity {
         match self {
             Self::Gauss(m) => PreparedVelocity::Gauss(m.prepare(source)),
         }
     }
-    fn deficit_fraction(&self, p: &PreparedVelocity, dx_m: f64, dy_m: f64, dz_m: f64) -> f64 {
+    #[inline]
+    fn slice(&self, p: &PreparedVelocity, dx_m: f64) -> Option<VelocitySlice> {
         match (self, p) {
-            (Self::Gauss(m), PreparedVelocity::Gauss(p)) => m.deficit_fraction(p, dx_m, dy_m, dz_m),
+            (Self::Gauss(m), PreparedVelocity::Gauss(p)) => {
+                m.slice(p, dx_m).map(VelocitySlice::Gauss)
+            }
         }
     }
-    fn reach_m(&self, p: &PreparedVelocity, dx_m: f64, tolerance: f64) -> f64 {
-        match (self, p) {
-            (Self::Gauss(m), PreparedVelocity::Gauss(p)) => m.reach_m(p, dx_m, tolerance),
+    #[inline]
+    fn slice_fraction(&self, s: &VelocitySlice, dy_m: f64, dz_m: f64) -> f64 {
+        match (self, s) {
+            (Self::Gauss(m), VelocitySlice::Gauss(s)) => m.slice_fraction(s, dy_m, dz_m),
         }
     }
+    #[inline]
+    fn slice_negligible(&self, s: &VelocitySlice, nearest_dy_m: f64, ln_inv_tol: f64) -> bool {
+        match (self, s) {
+            (Self::Gauss(m), VelocitySlice::Gauss(s)) => {
+                m.slice_negligible(s, nearest_dy_m, ln_inv_tol)
+            }
+        }
+    }
+}
+
+/// [`VelocityModel`]'s cross-sections.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum VelocitySlice {
+    /// For [`VelocityModel::Gauss`].
+    Gauss(gauss::GaussSlice),
 }
 
 /// [`VelocityModel`]'s per-source quantities.
