@@ -35,7 +35,9 @@ pub mod farm;
 pub mod flow;
 pub mod input;
 pub mod library;
+pub mod optimize;
 pub mod solver;
+pub mod table;
 pub mod turbine;
 pub mod wake;
 
