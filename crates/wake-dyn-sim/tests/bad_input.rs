@@ -1,0 +1,125 @@
+//! Acceptance: bad input gives typed errors that name the field and the value.
+
+mod common;
+
+use common::*;
+use floris_core::Farm;
+use wake_dyn_sim::{Domain, InflowEvent, LidarConfig, SimConfig, SimError, Simulation};
+
+fn config() -> SimConfig {
+    SimConfig::new(paper_farm(), &paper_flow()).unwrap()
+}
+
+fn field_of(e: &SimError) -> String {
+    match e {
+        SimError::NonFinite { field, .. }
+        | SimError::OutOfRange { field, .. }
+        | SimError::LengthMismatch { field, .. } => field.clone(),
+        other => panic!("unexpected error {other}"),
+    }
+}
+
+#[test]
+fn bad_time_steps_are_rejected() {
+    let mut sim = Simulation::new(config(), 0).unwrap();
+    for dt in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        let e = sim.step(dt, &[0.0; 9]).unwrap_err();
+        assert_eq!(field_of(&e), "dt_s", "dt = {dt}");
+    }
+    assert_eq!(sim.time_s(), 0.0, "a rejected step changes nothing");
+}
+
+#[test]
+fn bad_yaw_commands_are_rejected() {
+    let mut sim = Simulation::new(config(), 0).unwrap();
+    let mut yaw = [0.0; 9];
+    yaw[4] = f64::NAN;
+    let e = sim.step(1.0, &yaw).unwrap_err();
+    assert!(matches!(e, SimError::NonFinite { .. }));
+    assert_eq!(field_of(&e), "yaw_commands_deg[4]");
+    let e = sim.step(1.0, &[0.0; 3]).unwrap_err();
+    assert!(matches!(
+        e,
+        SimError::LengthMismatch {
+            got: 3,
+            expected: 9,
+            ..
+        }
+    ));
+}
+
+#[test]
+fn turbines_outside_the_domain_are_rejected() {
+    let mut c = config();
+    c.domain = Some(Domain {
+        x_min_m: -100.0,
+        x_max_m: 2000.0,
+        y_min_m: -100.0,
+        y_max_m: 3000.0,
+    });
+    let e = Simulation::new(c, 0).unwrap_err();
+    assert!(
+        matches!(e, SimError::TurbineOutsideDomain { index: 6, .. }),
+        "{e}"
+    );
+    assert!(e.to_string().contains("turbine 6"));
+}
+
+#[test]
+fn negative_turbulence_intensity_and_other_bad_settings_are_rejected() {
+    let mut c = config();
+    c.turbulence_intensity = -0.01;
+    let e = Simulation::new(c, 0).unwrap_err();
+    assert_eq!(field_of(&e), "turbulence_intensity");
+    assert!(e.to_string().contains("-0.01"));
+
+    let mut c = config();
+    c.events = vec![InflowEvent::cross_wind(f64::NAN, 1.0)];
+    assert_eq!(
+        field_of(&Simulation::new(c, 0).unwrap_err()),
+        "events[0].start_time_s"
+    );
+
+    let mut c = config();
+    c.lidar = Some(LidarConfig {
+        scan_period_s: 0.0,
+        ..LidarConfig::default()
+    });
+    assert_eq!(
+        field_of(&Simulation::new(c, 0).unwrap_err()),
+        "lidar.scan_period_s"
+    );
+
+    let mut c = config();
+    c.initial_yaw_deg = Some(vec![0.0; 2]);
+    assert_eq!(
+        field_of(&Simulation::new(c, 0).unwrap_err()),
+        "initial_yaw_deg"
+    );
+
+    let mut c = config();
+    c.rotor_grid_points = 0;
+    assert_eq!(
+        field_of(&Simulation::new(c, 0).unwrap_err()),
+        "rotor_grid_points"
+    );
+}
+
+#[test]
+fn bad_snapshot_requests_are_rejected() {
+    let sim = Simulation::new(config(), 0).unwrap();
+    let e = sim
+        .snapshot((0.0, 100.0), (0.0, 100.0), 1, 10, 119.0)
+        .unwrap_err();
+    assert_eq!(field_of(&e), "snapshot.nx");
+    let e = sim
+        .snapshot((0.0, f64::NAN), (0.0, 100.0), 5, 5, 119.0)
+        .unwrap_err();
+    assert_eq!(field_of(&e), "snapshot.x_max_m");
+    let farm = Farm::new(vec![0.0], vec![0.0], dtu10mw()).unwrap();
+    let sim = laminar(farm, &paper_flow(), &[0.0]);
+    let snap = sim
+        .snapshot((-100.0, 900.0), (-300.0, 300.0), 11, 7, 119.0)
+        .unwrap();
+    assert_eq!(snap.speed_mps().len(), 77);
+}
