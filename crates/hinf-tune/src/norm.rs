@@ -32,6 +32,7 @@ pub fn hinf_norm_column(gs: &[Tf]) -> Result<HinfNorm, NormError> {
 
 /// H∞ norm of a stable single-input state-space model by the Bruinsma–Steinbuch iteration.
 pub fn hinf_norm(ss: &StateSpace) -> Result<HinfNorm, NormError> {
+    let ss = &ss.balanced();
     let n = ss.order();
     let d_norm = ss.d.iter().map(|x| x * x).sum::<f64>().sqrt();
     if n == 0 {
@@ -54,7 +55,16 @@ pub fn hinf_norm(ss: &StateSpace) -> Result<HinfNorm, NormError> {
         .max_by(|a, b| (a.im / a.re).abs().total_cmp(&(b.im / b.re).abs()))
         .map(|p| if p.im == 0.0 { p.norm() } else { p.norm() })
         .unwrap_or(0.0);
-    for w in [0.0, lightly] {
+    // A coarse log sweep over the poles' band too: near γ = ‖D‖ the Hamiltonian is ill-conditioned
+    // (R = γ² − ‖D‖² → 0), so the start must already sit above ‖D‖ whenever the peak does.
+    let pmin = poles
+        .iter()
+        .map(|p| p.norm())
+        .fold(f64::INFINITY, f64::min)
+        .max(1e-300);
+    let pmax = poles.iter().map(|p| p.norm()).fold(0.0, f64::max).max(pmin);
+    let sweep = log_grid(pmin * 0.1, pmax * 10.0, 32);
+    for &w in [0.0, lightly].iter().chain(&sweep) {
         let g = ss.gain_at(w);
         if g > best.0 {
             best = (g, w);
@@ -64,53 +74,56 @@ pub fn hinf_norm(ss: &StateSpace) -> Result<HinfNorm, NormError> {
     for _ in 0..60 {
         let gamma = (1.0 + 2.0 * REL_TOL) * best.0.max(f64::MIN_POSITIVE);
         fill_hamiltonian(ss, gamma, &mut h);
+        crate::ss::balance_in_place(&mut h);
         let ev = h
             .eigenvalues()
             .map_err(|_| crate::error::ModelError::Eigen {
                 what: "Hamiltonian",
             })?;
-        // Imaginary-axis eigenvalues jω mean σ(G(jω)) = γ. Rounding moves them off the axis, and
-        // near-axis stable modes (a weight pole at −2e−9) look imaginary, so verify each one.
-        let mut crossings: Vec<f64> = ev
+        // Imaginary-axis eigenvalues jω mean σ(G(jω)) = γ. Rounding moves them off the axis (close
+        // pairs around a sharp resonance split by ~√ε‖H‖), and near-axis stable modes (a weight
+        // pole at −2e−9) look imaginary. So every nearly imaginary eigenvalue is only a probe: the
+        // gain is maximised around it and around the intervals that verified crossings bound.
+        let near_axis: Vec<f64> = ev
             .iter()
-            .filter(|l| l.im >= 0.0 && l.re.abs() <= 1e-6 * l.norm().max(1e-300))
+            .filter(|l| l.im >= 0.0 && l.re.abs() <= 0.1 * l.norm())
             .map(|l| l.im)
+            .collect();
+        let mut crossings: Vec<f64> = near_axis
+            .iter()
+            .copied()
             .filter(|&w| (ss.gain_at(w) - gamma).abs() <= 1e-4 * gamma)
             .collect();
-        if crossings.is_empty() {
-            return Ok(HinfNorm {
-                value: best.0,
-                peak_omega_rad_s: best.1,
-                upper_bound: gamma,
-            });
-        }
         crossings.sort_by(f64::total_cmp);
         let before = best.0;
-        // The peak lies in one of the intervals the crossings cut the axis into, including the
-        // end intervals (a gain above γ all the way down to ω → 0 crosses once). Sample each
-        // interval on a short log grid and maximise locally.
-        let pole_lo = poles
-            .iter()
-            .map(|p| p.norm())
-            .fold(f64::INFINITY, f64::min)
-            .max(1e-300);
-        let pole_hi = poles.iter().map(|p| p.norm()).fold(0.0, f64::max);
-        let mut edges = Vec::with_capacity(crossings.len() + 2);
-        edges.push(crossings[0].min(pole_lo) * 1e-6);
-        edges.extend_from_slice(&crossings);
-        edges.push(crossings[crossings.len() - 1].max(pole_hi) * 1e3);
         let gain = |w: f64| ss.gain_at(w);
-        for e in edges.windows(2) {
-            if e[1] <= e[0] {
-                continue;
-            }
-            let (g, w) = grid_peak(gain, &log_grid(e[0], e[1], 12));
+        let mut brackets: Vec<(f64, f64)> = near_axis
+            .iter()
+            .filter(|&&w| w > 0.0)
+            .map(|&w| (w / 1.05, w * 1.05))
+            .collect();
+        if !crossings.is_empty() {
+            // The peak lies in one of the intervals the crossings cut the axis into, including the
+            // end intervals (a gain above γ all the way down to ω → 0 crosses once).
+            let mut edges = Vec::with_capacity(crossings.len() + 2);
+            edges.push(crossings[0].min(pmin) * 1e-6);
+            edges.extend_from_slice(&crossings);
+            edges.push(crossings[crossings.len() - 1].max(pmax) * 1e3);
+            brackets.extend(
+                edges
+                    .windows(2)
+                    .filter(|e| e[1] > e[0] && e[0] > 0.0)
+                    .map(|e| (e[0], e[1])),
+            );
+        }
+        for (lo, hi) in brackets {
+            let (g, w) = grid_peak(gain, &log_grid(lo, hi, 12));
             if g > best.0 {
                 best = (g, w);
             }
         }
-        if best.0 <= before {
-            // Tangent touch: γ already sits on the peak to within the tolerance.
+        if best.0 <= before * (1.0 + REL_TOL) {
+            // No eigenvalue leads above γ: γ bounds the norm (to the eigenvalue accuracy).
             return Ok(HinfNorm {
                 value: best.0,
                 peak_omega_rad_s: best.1,

@@ -66,7 +66,7 @@ pub fn scale(p: &[f64], k: f64) -> Vec<f64> {
     p.iter().map(|c| c * k).collect()
 }
 
-/// Roots of p: eigenvalues of its companion matrix (faer).
+/// Roots of p: eigenvalues of its balanced companion matrix (faer).
 pub fn roots(p: &[f64]) -> Result<Vec<c64>, ModelError> {
     let p = trim(p);
     // Roots at the origin are exact: strip trailing zeros first.
@@ -83,7 +83,7 @@ pub fn roots(p: &[f64]) -> Result<Vec<c64>, ModelError> {
         return Ok(out);
     }
     let lead = q[0];
-    let comp = Mat::<f64>::from_fn(n, n, |i, j| {
+    let mut comp = Mat::<f64>::from_fn(n, n, |i, j| {
         if i == 0 {
             -q[j + 1] / lead
         } else if i == j + 1 {
@@ -92,6 +92,7 @@ pub fn roots(p: &[f64]) -> Result<Vec<c64>, ModelError> {
             0.0
         }
     });
+    crate::ss::balance_in_place(&mut comp);
     let ev = comp.eigenvalues().map_err(|_| ModelError::Eigen {
         what: "polynomial roots",
     })?;
