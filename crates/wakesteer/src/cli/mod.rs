@@ -1,6 +1,9 @@
 //! Command-line interface: one module per subcommand.
 
 pub mod eval;
+pub mod flow;
+pub mod optimize;
+pub mod table;
 
 use clap::{Parser, Subcommand};
 
@@ -16,6 +19,12 @@ pub struct Cli {
 enum Command {
     /// Evaluate the steady wake model: per-turbine power, speeds, TI, Ct.
     Eval(eval::Args),
+    /// Optimise yaw set-points for farm power (brute force or Serial-Refine).
+    Optimize(optimize::Args),
+    /// Build a yaw lookup table over wind directions × speeds × TIs.
+    Table(table::Args),
+    /// Draw the hub-height flow field to a PNG.
+    Flow(flow::Args),
 }
 
 /// Parses the command line and runs the chosen subcommand.
@@ -23,5 +32,8 @@ pub fn run() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
         Command::Eval(args) => eval::run(args),
+        Command::Optimize(args) => optimize::run(args),
+        Command::Table(args) => table::run(args),
+        Command::Flow(args) => flow::run(args),
     }
 }
