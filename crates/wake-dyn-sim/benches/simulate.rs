@@ -2,7 +2,7 @@
 //! lidars scanning at 1 Hz (target < 3.6 s, ≥ 1000× real time), and a 100-turbine farm
 //! (target ≥ 20× real time), both with turbulence, on one core.
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use floris_core::{Farm, FlowConditions, Turbine};
 use wake_dyn_sim::{InflowEvent, LidarConfig, SimConfig, Simulation, TurbulenceConfig};
 

@@ -1,6 +1,48 @@
 //! # wake-dyn-sim
 //!
-//! A dynamic wake simulator built on observation points.
+//! A dynamic wind-farm wake simulator that stands in for the paper's LES (SOWFA) in closed
+//! loop: fast enough to run the 3×3 case for an hour in about a second, with the physics the
+//! controller exists to handle — wakes that take time to travel, that turn and drift with the
+//! wind, that meander in turbulence, and a nacelle lidar that sees all of that.
+//!
+//! - **Observation points** ([`chain`]; FLORIDyn's idea, Gebraad & van Wingerden 2014,
+//!   Becker et al. 2022): each turbine emits one OP per step at its rotor with its state (yaw
+//!   against the local flow, Ct, axial induction, TI); OPs drift with the ambient wind. The
+//!   wake at a point is `floris-core`'s Gaussian deficit and deflection, evaluated with the
+//!   state interpolated between the OPs either side of the point's downstream distance, about
+//!   the chain's centreline; `sosfs` superposition and Crespo–Hernández added TI with FLORIS's
+//!   rules. In steady laminar inflow this is FLORIS exactly (tests: < 1e-13).
+//! - **Inflow** ([`inflow`]): mean speed/direction series (constant, step, ramp, CSV) and
+//!   events that travel from the inflow boundary (the paper's 1 m/s cross-wind).
+//! - **Turbulence** ([`turbulence`]): a seeded frozen periodic 2D von Kármán field of u', v'
+//!   advected with the mean wind; its v' makes the wakes meander.
+//! - **Turbines**: rate-limited, bounded yaw drives ([`actuator`]); power and thrust from the
+//!   tables through `floris-core`'s operation model on FLORIS's rotor grid.
+//! - **Sensors**: per-turbine power, yaw, rotor speed, the true wake centre, and a
+//!   `lidar-fit` nacelle lidar per turbine (scan pattern, rate, noise, dropouts).
+//!
+//! Frames and signs follow `docs/conventions.md` (FLORIS's yaw sign). Given a seed, every run
+//! is bit-reproducible. See `docs/wake-dyn-sim.md` for the model and its validation.
+//!
+//! ```
+//! use floris_core::{Farm, FlowConditions, library};
+//! use wake_dyn_sim::{InflowEvent, SimConfig, Simulation};
+//!
+//! let turbine = library::turbine("nrel_5MW")?;
+//! let farm = Farm::new(vec![0.0, 882.0], vec![0.0, 0.0], turbine)?;
+//! let mut config = SimConfig::new(farm, &FlowConditions::default())?;
+//! config.events = vec![InflowEvent::cross_wind(300.0, 1.0)];
+//! let mut sim = Simulation::new(config, 42)?;
+//! for _ in 0..200 {
+//!     sim.step(1.0, &[20.0, 0.0])?;
+//! }
+//! let m = sim.measurements();
+//! // After 200 s the upstream turbine's wake has reached the second one (882 m at 8 m/s).
+//! assert!(m.turbines[1].power_w < m.turbines[0].power_w);
+//! // Yawing 20° at 0.3 °/s takes about 67 s: the upstream turbine is there.
+//! assert!((m.turbines[0].yaw_deg - 20.0).abs() < 1e-9);
+//! # Ok::<(), wake_dyn_sim::SimError>(())
+//! ```
 #![warn(missing_docs)]
 
 pub mod actuator;

@@ -250,8 +250,8 @@ mod tests {
         let mut spectrum = vec![0.0; nx / 2];
         let mut row = vec![Complex::new(0.0, 0.0); nx];
         for j in 0..ny {
-            for i in 0..nx {
-                row[i] = Complex::new(f64::from(f.u_grid()[j * nx + i]), 0.0);
+            for (r, &u) in row.iter_mut().zip(&f.u_grid()[j * nx..(j + 1) * nx]) {
+                *r = Complex::new(f64::from(u), 0.0);
             }
             fft.process(&mut row);
             for (s, c) in spectrum.iter_mut().zip(&row) {
