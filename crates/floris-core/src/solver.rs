@@ -27,6 +27,7 @@ use rayon::prelude::*;
 use crate::error::{FlorisError, Result, finite};
 use crate::farm::Farm;
 use crate::flow::FlowConditions;
+use crate::turbine::OperatingPoint;
 use crate::wake::combination::Combination;
 use crate::wake::deflection::{Deflection, PreparedDeflection};
 use crate::wake::turbulence::AddedTurbulence;
@@ -111,6 +112,8 @@ pub struct FarmEvaluator {
     rotation: (f64, f64),
     // Per sorted turbine.
     order: Vec<usize>,
+    /// Inverse of `order`: the sorted position of each input turbine.
+    position: Vec<usize>,
     x_m: Vec<f64>,
     y_m: Vec<f64>,
     hub_m: Vec<f64>,
@@ -127,6 +130,7 @@ pub struct FarmEvaluator {
     ai: Vec<f64>,
     yaw_rad: Vec<f64>,
     ti_mean: Vec<f64>,
+    op: Vec<OperatingPoint>,
     prep_v: Vec<PreparedVelocity>,
     prep_d: Vec<PreparedDeflection>,
     slices: Vec<Option<VelocitySlice>>,
@@ -163,6 +167,7 @@ impl FarmEvaluator {
             centre_m: (0.0, 0.0),
             rotation: (1.0, 0.0),
             order: (0..n).collect(),
+            position: (0..n).collect(),
             x_m: vec![0.0; n],
             y_m: vec![0.0; n],
             hub_m: vec![0.0; n],
@@ -177,6 +182,15 @@ impl FarmEvaluator {
             ai: vec![0.0; n],
             yaw_rad: vec![0.0; n],
             ti_mean: vec![0.0; n],
+            op: vec![
+                OperatingPoint {
+                    thrust_coefficient: 0.0,
+                    axial_induction: 0.0,
+                    rotor_effective_velocity_mps: 0.0,
+                    power_w: 0.0,
+                };
+                n
+            ],
             prep_v: vec![model.wake.velocity.prepare(&dummy); np],
             prep_d: vec![model.wake.deflection.prepare(&dummy); np],
             slices: vec![None; np],
@@ -238,6 +252,7 @@ impl FarmEvaluator {
             .sort_by(|&a, &b| rotated[a].0.total_cmp(&rotated[b].0));
 
         for (i, &k) in self.order.iter().enumerate() {
+            self.position[k] = i;
             let t = farm.turbine(k);
             self.x_m[i] = rotated[k].0;
             self.y_m[i] = rotated[k].1;
@@ -299,7 +314,7 @@ impl FarmEvaluator {
         self.check_yaw(yaw_deg)?;
         let cond = self.current_conditions()?;
         self.solve(yaw_deg, &cond);
-        self.write_results(yaw_deg, &cond, out);
+        self.write_results(yaw_deg, out);
         Ok(())
     }
 
@@ -308,16 +323,10 @@ impl FarmEvaluator {
         self.check_yaw(yaw_deg)?;
         let cond = self.current_conditions()?;
         self.solve(yaw_deg, &cond);
-        let mut total = 0.0;
-        for i in 0..self.farm.len() {
-            let k = self.order[i];
-            let v = self.rotor_average(i);
-            total += self
-                .farm
-                .turbine(k)
-                .operating_point(v, self.yaw_rad[i], cond.air_density_kg_m3)
-                .power_w;
-        }
+        // Summed in input order, as FLORIS's farm power is.
+        let total = (0..self.farm.len())
+            .map(|k| self.op[self.position[k]].power_w)
+            .sum();
         Ok(total)
     }
 
@@ -328,20 +337,15 @@ impl FarmEvaluator {
         (pts.iter().map(|u| u * u * u).sum::<f64>() / np as f64).cbrt()
     }
 
-    fn write_results(&self, yaw_deg: &[f64], cond: &FlowConditions, out: &mut FarmResult) {
+    fn write_results(&self, yaw_deg: &[f64], out: &mut FarmResult) {
         let n = self.farm.len();
         out.turbines.resize(n, TurbineResult::default());
-        out.farm_power_w = 0.0;
         for i in 0..n {
             let k = self.order[i];
-            let v = self.rotor_average(i);
-            let op =
-                self.farm
-                    .turbine(k)
-                    .operating_point(v, self.yaw_rad[i], cond.air_density_kg_m3);
+            let op = &self.op[i];
             out.turbines[k] = TurbineResult {
                 power_w: op.power_w,
-                rotor_average_velocity_mps: v,
+                rotor_average_velocity_mps: self.rotor_average(i),
                 rotor_effective_velocity_mps: op.rotor_effective_velocity_mps,
                 turbulence_intensity: self.ti_mean[i],
                 thrust_coefficient: op.thrust_coefficient,
@@ -385,6 +389,9 @@ impl FarmEvaluator {
             );
             self.ct[i] = op.thrust_coefficient;
             self.ai[i] = op.axial_induction;
+            // The rotor's inflow is final now (only rotors upstream shed wakes onto it), so this
+            // is also the turbine's reported operating point.
+            self.op[i] = op;
 
             let ti_i = &self.ti[i * np..(i + 1) * np];
             let uniform = ti_i.iter().all(|&t| t == ti_i[0]);
@@ -397,6 +404,13 @@ impl FarmEvaluator {
             let src_ambient = self.source(i, ambient, ambient);
             let (x_i, y_i, hub_i, d_i) =
                 (self.x_m[i], self.y_m[i], self.hub_m[i], self.diameter_m[i]);
+            // A bound on this wake's deflection anywhere over the farm, for the cheap skip test.
+            let dx_last = self.x_m[n - 1] - x_i;
+            let mut delta_bound = 0.0f64;
+            for q in 0..n_prep {
+                delta_bound =
+                    delta_bound.max(wake.deflection.deflection_bound_m(&self.prep_d[q], dx_last));
+            }
 
             for j in i + 1..n {
                 let x_j = self.x_m[j];
@@ -405,6 +419,21 @@ impl FarmEvaluator {
                     continue;
                 }
                 let dx = x_j - x_i;
+                // Cheap test first: the rotor lies laterally beyond the wake's reach even for the
+                // largest deflection; it implies the exact test below.
+                let nearest_bound = (self.y_m[j] - y_i).abs() - self.half_width_m[j] - delta_bound;
+                if nearest_bound > 0.0
+                    && (0..n_prep).all(|q| {
+                        wake.velocity.negligible_at(
+                            &self.prep_v[q],
+                            dx,
+                            nearest_bound,
+                            LN_INV_SKIP_TOLERANCE,
+                        )
+                    })
+                {
+                    continue;
+                }
                 // One cross-section per distinct source TI (one when the TI is uniform).
                 let mut reachable = false;
                 for q in 0..n_prep {
@@ -484,16 +513,19 @@ impl FarmEvaluator {
 
     /// The wake-centre offset y' (m) of turbine `k` (input order) `distance_m` downstream,
     /// from the deflection model, at the state of the last evaluation. FLORIS evaluates flow
-    /// fields with the rotor-mean TI of the source, and so do we.
+    /// fields with the rotor-mean TI of the source, and so do we. NaN if `k` is past the farm.
     pub fn wake_centre_from_model_m(&self, k: usize, distance_m: f64) -> f64 {
-        let i = self.sorted_position(k);
+        // NaN, not a panic, for an index past the farm (the signature is used by other crates).
+        let Some(&i) = self.position.get(k) else {
+            return f64::NAN;
+        };
         let cond = self.conditions.unwrap_or_default();
         let src = self.source(i, self.ti_mean[i], cond.turbulence_intensity);
         self.model.wake.deflection_m(&src, distance_m)
     }
 
     fn sorted_position(&self, k: usize) -> usize {
-        self.order.iter().position(|&o| o == k).unwrap_or(0)
+        self.position[k]
     }
 
     /// Wind-frame speed at one wind-frame point after the last evaluation, skipping the wake of

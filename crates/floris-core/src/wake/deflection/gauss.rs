@@ -16,6 +16,10 @@ use crate::wake::{WakeSource, check_param};
 
 use super::Deflection;
 
+/// `exp(1/12)` and `exp(1/3)`, the constants of E0.
+const EXP_1_12: f64 = 1.086904049521229;
+const EXP_1_3: f64 = 1.3956124250860895;
+
 /// Parameters of the `gauss` deflection model; the defaults are FLORIS's.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields, default)]
@@ -101,7 +105,7 @@ impl Deflection for GaussDeflection {
         let k = self.ka * ti + self.kb;
         let c0 = 1.0 - sqrt_1_ct;
         let m0 = c0 * (2.0 - c0);
-        let e0 = c0 * c0 - 3.0 * (1.0f64 / 12.0).exp() * c0 + 3.0 * (1.0f64 / 3.0).exp();
+        let e0 = c0 * c0 - 3.0 * EXP_1_12 * c0 + 3.0 * EXP_1_3;
         let sigma_z0_m = d * 0.5 * (ur_over_u / (1.0 + sqrt_1_ct)).sqrt();
         let sigma_y0_m = sigma_z0_m * cos_yaw;
         let theta_c0 = self.dm * (0.3 * yaw / cos_yaw) * (1.0 - sqrt_1_ct_cos);
@@ -135,5 +139,13 @@ impl Deflection for GaussDeflection {
             let den = (1.6 - p.sqrt_m0) * (1.6 * mid + p.sqrt_m0);
             p.delta0_m + p.far_gain_m * (num / den).ln() + (p.ad + p.bd * dx_m)
         }
+    }
+
+    fn deflection_bound_m(&self, p: &GaussDeflectionPrepared, dx_max_m: f64) -> f64 {
+        // The core deflection (without ad + bd·dx) grows monotonically in magnitude with dx:
+        // linearly in the near wake, through an increasing logarithm in the far wake.
+        let dx = dx_max_m.max(0.0);
+        let core = self.deflection_m(p, dx) - (p.ad + p.bd * dx);
+        core.abs() + p.ad.abs() + p.bd.abs() * dx
     }
 }

@@ -13,6 +13,8 @@ pub trait Deflection {
     fn prepare(&self, source: &WakeSource) -> Self::Prepared;
     /// The wake-centre offset y' (m, turbine frame) at `dx_m` downstream; 0 upstream.
     fn deflection_m(&self, prepared: &Self::Prepared, dx_m: f64) -> f64;
+    /// An upper bound of |deflection| over `0 ≤ dx ≤ dx_max_m` (used to skip rotors cheaply).
+    fn deflection_bound_m(&self, prepared: &Self::Prepared, dx_max_m: f64) -> f64;
 }
 
 /// The deflection models, keyed by FLORIS's model string.
@@ -50,9 +52,16 @@ impl Deflection for DeflectionModel {
             Self::Gauss(m) => PreparedDeflection::Gauss(m.prepare(source)),
         }
     }
+    #[inline]
     fn deflection_m(&self, p: &PreparedDeflection, dx_m: f64) -> f64 {
         match (self, p) {
             (Self::Gauss(m), PreparedDeflection::Gauss(p)) => m.deflection_m(p, dx_m),
+        }
+    }
+    #[inline]
+    fn deflection_bound_m(&self, p: &PreparedDeflection, dx_max_m: f64) -> f64 {
+        match (self, p) {
+            (Self::Gauss(m), PreparedDeflection::Gauss(p)) => m.deflection_bound_m(p, dx_max_m),
         }
     }
 }

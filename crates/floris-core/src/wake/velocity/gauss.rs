@@ -148,6 +148,14 @@ impl VelocityDeficit for GaussVelocityDeficit {
     }
 
     #[inline]
+    fn negligible_at(&self, p: &GaussPrepared, dx_m: f64, nearest_dy_m: f64, ln_inv: f64) -> bool {
+        match self.sigmas(p, dx_m) {
+            Some((sy, _)) => nearest_dy_m * nearest_dy_m > ln_inv * (2.0 * sy * sy),
+            None => true,
+        }
+    }
+
+    #[inline]
     fn slice_negligible(&self, s: &GaussSlice, nearest_dy_m: f64, ln_inv_tolerance: f64) -> bool {
         // C ≤ 1 and the vertical factor ≤ 1, so fraction ≤ exp(−dy²/(2σy²)).
         nearest_dy_m * nearest_dy_m * s.inv_2sy2 > ln_inv_tolerance

@@ -33,6 +33,16 @@ pub trait VelocityDeficit {
         nearest_dy_m: f64,
         ln_inv_tolerance: f64,
     ) -> bool;
+    /// Like [`Self::slice_negligible`] but from the source alone, without building the
+    /// cross-section: a cheap first test (it must never say `true` where the slice test would
+    /// say `false`).
+    fn negligible_at(
+        &self,
+        prepared: &Self::Prepared,
+        dx_m: f64,
+        nearest_dy_m: f64,
+        ln_inv_tolerance: f64,
+    ) -> bool;
     /// The deficit fraction at `dx_m` downstream of the hub, `dy_from_centre_m` to the left of
     /// the (deflected) wake centre, `dz_m` above hub height. Zero upstream of the rotor.
     #[inline]
@@ -99,6 +109,14 @@ impl VelocityDeficit for VelocityModel {
     fn slice_fraction(&self, s: &VelocitySlice, dy_m: f64, dz_m: f64) -> f64 {
         match (self, s) {
             (Self::Gauss(m), VelocitySlice::Gauss(s)) => m.slice_fraction(s, dy_m, dz_m),
+        }
+    }
+    #[inline]
+    fn negligible_at(&self, p: &PreparedVelocity, dx_m: f64, dy_m: f64, ln_inv_tol: f64) -> bool {
+        match (self, p) {
+            (Self::Gauss(m), PreparedVelocity::Gauss(p)) => {
+                m.negligible_at(p, dx_m, dy_m, ln_inv_tol)
+            }
         }
     }
     #[inline]
