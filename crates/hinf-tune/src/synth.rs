@@ -253,6 +253,9 @@ pub struct Problem {
     phi: Vec<c64>,
     w: [Vec<c64>; 3],
     active: [bool; 3],
+    // Weight poles on the imaginary axis (frequency, channel): there the closed-loop channel must
+    // vanish, or κ is unbounded whatever the grid says.
+    axis_poles: Vec<(f64, usize)>,
 }
 
 /// Synthesis settings.
@@ -351,7 +354,21 @@ impl Problem {
             weights.wt.is_some(),
             weights.wu.is_some(),
         ];
+        let mut axis_poles = Vec::new();
+        for (ch, w) in [&weights.ws, &weights.wt, &weights.wu]
+            .into_iter()
+            .enumerate()
+        {
+            if let Some(w) = w {
+                for p in w.poles()? {
+                    if p.re.abs() <= 1e-12 * p.norm().max(1.0) && p.im >= 0.0 {
+                        axis_poles.push((p.im, ch));
+                    }
+                }
+            }
+        }
         Ok(Self {
+            axis_poles,
             plant,
             law,
             weights,
@@ -365,8 +382,8 @@ impl Problem {
         })
     }
 
-    /// Default design grid: `n` log-spaced points from 1e−5 to 1e2 rad/s scaled to the weights'
-    /// and plant's corner frequencies is left to the caller; this helper spans `lo..hi`.
+    /// A log-spaced design grid of `n` points from `lo_rad_s` to `hi_rad_s`; it should span the
+    /// weights' and the plant's corner frequencies by a decade or more on each side.
     pub fn grid(lo_rad_s: f64, hi_rad_s: f64, n: usize) -> Vec<f64> {
         log_grid(lo_rad_s, hi_rad_s, n)
     }
@@ -416,9 +433,41 @@ impl Problem {
 
     /// κ on the design grid (ignores stability).
     pub fn kappa_grid(&self, params: &[f64]) -> f64 {
+        if !self.axis_poles_cancelled(params) {
+            return f64::INFINITY;
+        }
         (0..self.omega_rad_s.len())
             .map(|k| self.combine(self.channels(k, params)))
             .fold(0.0, f64::max)
+    }
+
+    /// True when every weight pole on the imaginary axis is a zero of its closed-loop channel
+    /// (e.g. W_S with an integrator needs S(0) = 0, i.e. integral action). Checked on the channel
+    /// numerators (S: den G·den K, T: num G·num K, U: num K·den G); for FRD only the controller's
+    /// factors are known, so the plant is assumed to contribute none.
+    fn axis_poles_cancelled(&self, params: &[f64]) -> bool {
+        if self.axis_poles.is_empty() {
+            return true;
+        }
+        let Ok(k) = self.structure.controller(params) else {
+            return false;
+        };
+        let one = [1.0];
+        let (gn, gd): (&[f64], &[f64]) = match &self.plant {
+            Plant::Tf(g) => (g.num(), g.den()),
+            Plant::Frd { .. } => (&one, &one),
+        };
+        self.axis_poles.iter().all(|&(w, ch)| {
+            let num = match ch {
+                0 => poly::mul(gd, k.den()),
+                1 => poly::mul(gn, k.num()),
+                _ => poly::mul(k.num(), gd),
+            };
+            let s = c64::new(0.0, w);
+            let scale: f64 =
+                num.iter().map(|c| c.abs()).sum::<f64>() * w.max(1.0).powi(num.len() as i32);
+            poly::eval(&num, s).norm() <= 1e-10 * scale
+        })
     }
 
     /// The loop L = ±G K as a frequency response.
