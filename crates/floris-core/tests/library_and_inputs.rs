@@ -70,3 +70,70 @@ fn configs_3x3_is_the_paper_case_and_matches_floris() {
         );
     }
 }
+
+#[test]
+fn floris_yaml_with_several_conditions_matches_floris() {
+    // FLORIS's default input file, made classic, with the paper layout and the wind rose of
+    // `extra_cases.json`'s first case: each (wd, ws, TI) entry is one condition.
+    let extra = read_json(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/extra_cases.json"
+    ));
+    let c = &extra["cases"][0];
+    let i = &c["inputs"];
+    let list = |key: &str| {
+        floats(&i[key])
+            .iter()
+            .map(|v| format!("{v:?}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let text = std::fs::read_to_string(format!("{SHARED}/refs/floris/default_inputs.yaml"))
+        .unwrap()
+        .replace(
+            "enable_secondary_steering: true",
+            "enable_secondary_steering: false",
+        )
+        .replace(
+            "enable_yaw_added_recovery: true",
+            "enable_yaw_added_recovery: false",
+        )
+        .replace(
+            "enable_transverse_velocities: true",
+            "enable_transverse_velocities: false",
+        )
+        .replace("  - nrel_5MW", "  - dtu_10MW")
+        .replace(
+            "layout_x:\n  - 0.0",
+            &format!("layout_x: [{}]", list("layout_x_m")),
+        )
+        .replace(
+            "layout_y:\n  - 0.0",
+            &format!("layout_y: [{}]", list("layout_y_m")),
+        )
+        .replace(
+            "turbulence_intensities: []",
+            &format!(
+                "turbulence_intensities: [{}]",
+                list("turbulence_intensities")
+            ),
+        )
+        .replace(
+            "wind_directions: []",
+            &format!("wind_directions: [{}]", list("wind_directions_deg")),
+        )
+        .replace(
+            "wind_speeds: []",
+            &format!("wind_speeds: [{}]", list("wind_speeds_mps")),
+        );
+    let case = input::from_floris_yaml(&text, std::path::Path::new(".")).unwrap();
+    assert_eq!(case.conditions.len(), 6);
+    let yaw = floats(&i["yaw_deg"]);
+    let results =
+        floris_core::evaluate_many(&case.farm, &case.model, &case.conditions, &yaw).unwrap();
+    for (k, r) in results.iter().enumerate() {
+        let ours: Vec<f64> = r.turbines.iter().map(|t| t.power_w).collect();
+        let err = max_rel(&ours, &floats(&c["outputs"]["turbine_power_W"][k]), 1.0);
+        assert!(err <= 1e-6, "condition {k}: {err:e}");
+    }
+}
