@@ -3,6 +3,7 @@
 pub mod eval;
 pub mod flow;
 pub mod optimize;
+pub mod sim;
 pub mod table;
 
 use clap::{Parser, Subcommand};
@@ -25,6 +26,8 @@ enum Command {
     Table(table::Args),
     /// Draw the hub-height flow field to a PNG.
     Flow(flow::Args),
+    /// Run the dynamic wake simulator open loop with fixed yaw (time series, CSV, PNG).
+    Sim(sim::Args),
 }
 
 /// Parses the command line and runs the chosen subcommand.
@@ -35,5 +38,6 @@ pub fn run() -> anyhow::Result<()> {
         Command::Optimize(args) => optimize::run(args),
         Command::Table(args) => table::run(args),
         Command::Flow(args) => flow::run(args),
+        Command::Sim(args) => sim::run(args),
     }
 }
