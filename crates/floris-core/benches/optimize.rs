@@ -37,9 +37,18 @@ fn benches(c: &mut Criterion) {
         tie_rows: true,
         ..BruteForce::default()
     };
-    group.bench_function("brute force, 3x3 tied rows, 81^3 combinations", |b| {
-        b.iter(|| brute_force(&mut ev, black_box(&brute)).unwrap())
-    });
+    group.bench_function(
+        "brute force, 3x3 tied rows, 81^2 solves + back row separated",
+        |b| b.iter(|| brute_force(&mut ev, black_box(&brute)).unwrap()),
+    );
+    let full = BruteForce {
+        separate_terminal_groups: false,
+        ..brute.clone()
+    };
+    group.bench_function(
+        "brute force, 3x3 tied rows, all 81^3 combinations solved",
+        |b| b.iter(|| brute_force(&mut ev, black_box(&full)).unwrap()),
+    );
 
     let mut ev = grid(10, 10);
     let sr = SerialRefine {

@@ -225,10 +225,11 @@ fn bad_input_is_a_typed_error() {
         "bounds_deg"
     );
     // 801³ combinations is more than one search may enumerate.
-    assert_eq!(
-        invalid_field(brute_force(&mut ev, &b(u([-40.0, 40.0]), 0.1))),
-        "step_deg"
-    );
+    let huge = BruteForce {
+        separate_terminal_groups: false,
+        ..b(u([-40.0, 40.0]), 0.1)
+    };
+    assert_eq!(invalid_field(brute_force(&mut ev, &huge)), "step_deg");
     let sr = |ny_passes| SerialRefine {
         ny_passes,
         ..SerialRefine::default()
@@ -284,6 +285,10 @@ proptest! {
             prop_assert_eq!(*a, -*b);
         }
         prop_assert!(opt.farm_power_w >= opt.baseline_farm_power_w);
+        // Separating the turbine that wakes nobody is exact: full enumeration agrees.
+        let full = brute_force(&mut ev, &BruteForce { separate_terminal_groups: false, ..settings }).unwrap();
+        prop_assert_eq!(&full.yaw_deg, &opt.yaw_deg);
+        prop_assert!(full.evaluations > opt.evaluations);
         let yaw: Vec<f64> = probe.iter().map(|&i| -30.0 + 5.0 * i as f64).collect();
         prop_assert!(ev.farm_power_w(&yaw).unwrap() <= opt.farm_power_w);
     }

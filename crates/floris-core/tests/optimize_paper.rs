@@ -83,17 +83,27 @@ fn paper_case_tied_rows_matches_floris() {
     let paper = &doc["paper"];
     let baseline_w = paper["baseline_farm_power_w"].as_f64().unwrap();
     let mut ev = paper_evaluator();
-    let coarse = BruteForce {
+    let full = BruteForce {
         tie_rows: true,
         bounds_deg: YawBounds::Uniform([-40.0, 40.0]),
         step_deg: 1.0,
+        separate_terminal_groups: false,
         ..BruteForce::default()
     };
-    let opt = brute_force(&mut ev, &coarse).unwrap();
+    let opt = brute_force(&mut ev, &full).unwrap();
     assert_eq!(opt.evaluations, 81 * 81 * 81);
     check(&opt, &paper["step_1deg"], baseline_w);
     // The paper's headline numbers, to the digits it and the issue print.
     assert_eq!(format!("{:.2}", opt.gain_pct), "8.98");
+
+    // The back row wakes nobody: optimised from its operating points, 81² solves suffice.
+    let coarse = BruteForce {
+        separate_terminal_groups: true,
+        ..full
+    };
+    let opt = brute_force(&mut ev, &coarse).unwrap();
+    assert_eq!(opt.evaluations, 81 * 81);
+    check(&opt, &paper["step_1deg"], baseline_w);
 
     let fine = BruteForce {
         refine_step_deg: Some(0.1),

@@ -33,10 +33,15 @@ pub struct BruteForce {
     pub refine_step_deg: Option<f64>,
     /// Distance of the reported wake centres; `None` = 3 D of the largest rotor.
     pub wake_centre_distance_m: Option<f64>,
+    /// Optimise groups that wake no other turbine (the last row) from their operating points
+    /// instead of enumerating them with the others: exact, and a grid length fewer solves.
+    /// `false` enumerates every combination with a full solve.
+    pub separate_terminal_groups: bool,
 }
 
 impl Default for BruteForce {
-    /// The paper's search: −40…40° in 1° steps, every turbine free, rows found within 1 m.
+    /// The paper's search: −40…40° in 1° steps, every turbine free, rows found within 1 m,
+    /// terminal groups separated.
     fn default() -> Self {
         Self {
             bounds_deg: YawBounds::default(),
@@ -45,6 +50,7 @@ impl Default for BruteForce {
             row_tolerance_m: 1.0,
             refine_step_deg: None,
             wake_centre_distance_m: None,
+            separate_terminal_groups: true,
         }
     }
 }
@@ -93,8 +99,9 @@ pub fn brute_force(ev: &mut FarmEvaluator, settings: &BruteForce) -> Result<Opti
         .iter()
         .map(|&[lo, hi]| grid(lo, hi, settings.step_deg))
         .collect();
+    let separate = settings.separate_terminal_groups;
     let (mut best_yaw, mut evaluations) =
-        search(ev, &groups, &grids, "step_deg", settings.step_deg)?;
+        search(ev, &groups, &grids, separate, "step_deg", settings.step_deg)?;
 
     if let Some(fine) = settings.refine_step_deg {
         let coarse = settings.step_deg;
@@ -106,26 +113,86 @@ pub fn brute_force(ev: &mut FarmEvaluator, settings: &BruteForce) -> Result<Opti
                 grid((centre - coarse).max(lo), (centre + coarse).min(hi), fine)
             })
             .collect();
-        let (yaw, evals) = search(ev, &groups, &fine_grids, "refine_step_deg", fine)?;
+        let (yaw, evals) = search(ev, &groups, &fine_grids, separate, "refine_step_deg", fine)?;
         best_yaw = yaw;
         evaluations += evals;
     }
     finish(ev, best_yaw, settings.wake_centre_distance_m, evaluations)
 }
 
-/// Enumerates every combination of `grids` (one per group) and returns the best yaw vector
-/// and the number of evaluations.
+/// Which groups wake nobody: every turbine of the group has no turbine more than the solver's
+/// 0.1 m further downstream (the solver's own mask), so its yaw changes only its own power.
+fn terminal_groups(ev: &FarmEvaluator, groups: &[Vec<usize>]) -> Vec<bool> {
+    let farm = ev.farm();
+    let x: Vec<f64> = (0..farm.len())
+        .map(|k| {
+            ev.to_wind_frame(farm.layout_x_m()[k], farm.layout_y_m()[k])
+                .0
+        })
+        .collect();
+    let x_max = x.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    groups
+        .iter()
+        .map(|g| g.iter().all(|&k| x_max <= x[k] + 0.1))
+        .collect()
+}
+
+/// The best combination found by one worker: power, index over the enumerated groups, and the
+/// grid index chosen for each terminal group.
+#[derive(Debug, Clone)]
+struct Best {
+    power_w: f64,
+    index: u64,
+    terminal_choice: Vec<usize>,
+}
+
+impl Best {
+    fn none() -> Self {
+        Self {
+            power_w: f64::NEG_INFINITY,
+            index: u64::MAX,
+            terminal_choice: Vec::new(),
+        }
+    }
+    /// Higher power wins; on equal power the lower index, so the result is thread-count-free.
+    fn better(self, other: Self) -> Self {
+        if other.power_w > self.power_w
+            || (other.power_w == self.power_w && other.index < self.index)
+        {
+            other
+        } else {
+            self
+        }
+    }
+}
+
+/// Finds the best combination of `grids` (one per group); returns the yaw vector and the number
+/// of farm solves.
+///
+/// With `separate_terminal`, groups that wake nobody ([`terminal_groups`]) are not enumerated
+/// with the others: their turbines' rotor-average speeds do not depend on their own yaw, so
+/// one solve per combination of the other groups gives those speeds, and each terminal group's
+/// best yaw is found from the turbines' operating points alone. This is exact — the same
+/// powers the full solve gives — and turns the paper's 81³ solves into 81² solves.
 fn search(
     ev: &FarmEvaluator,
     groups: &[Vec<usize>],
     grids: &[Vec<f64>],
+    separate_terminal: bool,
     step_field: &str,
     step_deg: f64,
 ) -> Result<(Vec<f64>, u64)> {
     let n = ev.farm().len();
-    let total = grids
+    let terminal = if separate_terminal {
+        terminal_groups(ev, groups)
+    } else {
+        vec![false; groups.len()]
+    };
+    let enumerated: Vec<usize> = (0..groups.len()).filter(|&g| !terminal[g]).collect();
+    let separate: Vec<usize> = (0..groups.len()).filter(|&g| terminal[g]).collect();
+    let total = enumerated
         .iter()
-        .try_fold(1u64, |acc, g| acc.checked_mul(g.len() as u64))
+        .try_fold(1u64, |acc, &g| acc.checked_mul(grids[g].len() as u64))
         .filter(|&t| t <= MAX_COMBINATIONS)
         .ok_or_else(|| FlorisError::InvalidValue {
             field: step_field.into(),
@@ -133,46 +200,99 @@ fn search(
             reason: "grid has more than 1e8 combinations: coarsen the step, narrow the bounds, tie rows or use serial-refine",
         })?;
     let set_yaw = |idx: u64, yaw: &mut [f64]| {
-        // Group 0 is the most significant digit.
+        // The first enumerated group is the most significant digit.
         let mut rest = idx;
-        for (g, values) in groups.iter().zip(grids).rev() {
-            let len = values.len() as u64;
-            let value = values[(rest % len) as usize];
+        for &g in enumerated.iter().rev() {
+            let len = grids[g].len() as u64;
+            let value = grids[g][(rest % len) as usize];
             rest /= len;
-            for &k in g {
+            for &k in &groups[g] {
                 yaw[k] = value;
             }
         }
     };
+    let air_density = ev
+        .conditions()
+        .map(|c| c.air_density_kg_m3)
+        .unwrap_or(1.225);
+    let farm = ev.farm();
+    let mut in_terminal = vec![false; n];
+    for &g in &separate {
+        for &k in &groups[g] {
+            in_terminal[k] = true;
+        }
+    }
 
     let chunks = (rayon::current_num_threads() as u64 * 8).min(total).max(1);
     let chunk_len = total.div_ceil(chunks);
-    let (_, best_idx) = (0..chunks)
+    let best = (0..chunks)
         .into_par_iter()
         .map(|c| {
             let mut ev = ev.clone();
             let mut yaw = vec![0.0; n];
-            let mut best = (f64::NEG_INFINITY, u64::MAX);
+            for &g in &separate {
+                for &k in &groups[g] {
+                    yaw[k] = grids[g][0];
+                }
+            }
+            let mut out = crate::solver::FarmResult::default();
+            let mut choice = vec![0usize; separate.len()];
+            let mut best = Best::none();
+            best.terminal_choice = vec![0usize; separate.len()];
             for idx in c * chunk_len..((c + 1) * chunk_len).min(total) {
                 set_yaw(idx, &mut yaw);
-                let p = ev.farm_power_w(&yaw)?;
-                if p > best.0 {
-                    best = (p, idx);
+                let p = if separate.is_empty() {
+                    ev.farm_power_w(&yaw)?
+                } else {
+                    ev.evaluate(&yaw, &mut out)?;
+                    let mut p: f64 = (0..n)
+                        .filter(|&k| !in_terminal[k])
+                        .map(|k| out.turbines[k].power_w)
+                        .sum();
+                    for (s, &g) in separate.iter().enumerate() {
+                        let mut group_best = f64::NEG_INFINITY;
+                        for (i, &value) in grids[g].iter().enumerate() {
+                            let yaw_rad = value.to_radians();
+                            let q: f64 = groups[g]
+                                .iter()
+                                .map(|&k| {
+                                    let v = out.turbines[k].rotor_average_velocity_mps;
+                                    farm.turbine(k)
+                                        .operating_point(v, yaw_rad, air_density)
+                                        .power_w
+                                })
+                                .sum();
+                            if q > group_best {
+                                group_best = q;
+                                choice[s] = i;
+                            }
+                        }
+                        p += group_best;
+                    }
+                    p
+                };
+                if p > best.power_w {
+                    best.power_w = p;
+                    best.index = idx;
+                    best.terminal_choice.copy_from_slice(&choice);
                 }
             }
             Ok(best)
         })
-        .try_reduce(
-            || (f64::NEG_INFINITY, u64::MAX),
-            |a, b| {
-                Ok(if b.0 > a.0 || (b.0 == a.0 && b.1 < a.1) {
-                    b
-                } else {
-                    a
-                })
-            },
-        )?;
+        .try_reduce(Best::none, |a, b| Ok(a.better(b)))?;
+    if best.index == u64::MAX {
+        return Err(FlorisError::InvalidValue {
+            field: "farm_power_w".into(),
+            value: best.power_w,
+            reason: "no yaw combination gave a finite farm power",
+        });
+    }
     let mut yaw = vec![0.0; n];
-    set_yaw(best_idx, &mut yaw);
+    set_yaw(best.index, &mut yaw);
+    for (s, &g) in separate.iter().enumerate() {
+        for &k in &groups[g] {
+            yaw[k] = grids[g][best.terminal_choice[s]];
+        }
+    }
     Ok((yaw, total))
 }
