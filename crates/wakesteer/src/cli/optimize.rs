@@ -35,6 +35,10 @@ pub struct OptimizerArgs {
     /// Brute force: tie the turbines of each row (same downstream coordinate) to one yaw.
     #[arg(long)]
     pub tie_rows: bool,
+    /// Brute force: solve every combination, also for the turbines that wake nobody (by
+    /// default those are optimised from their operating points: exact, and fewer solves).
+    #[arg(long)]
+    pub enumerate_all: bool,
     /// Serial-Refine: candidates per turbine in each pass, e.g. `5,4`.
     #[arg(long, default_value = "5,4")]
     pub ny_passes: String,
@@ -54,6 +58,7 @@ impl OptimizerArgs {
                 step_deg: self.step_deg,
                 tie_rows: self.tie_rows,
                 refine_step_deg: self.refine_step_deg,
+                separate_terminal_groups: !self.enumerate_all,
                 ..BruteForce::default()
             }),
             MethodName::SerialRefine => Method::SerialRefine(SerialRefine {
