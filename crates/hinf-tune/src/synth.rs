@@ -388,6 +388,41 @@ impl Problem {
         log_grid(lo_rad_s, hi_rad_s, n)
     }
 
+    /// A design grid of `n` points spanning two decades beyond the corner frequencies (poles and
+    /// zeros of the plant and the weights, ignoring corners below 1e−6 of the highest, such as
+    /// W_S's quasi-integrator), or the FRD's own range.
+    pub fn default_grid(
+        plant: &Plant,
+        weights: &Weights,
+        n: usize,
+    ) -> Result<Vec<f64>, SynthError> {
+        if let Plant::Frd { frd, .. } = plant {
+            let w = frd.omega_rad_s();
+            return Ok(log_grid(w[0], w[w.len() - 1], n));
+        }
+        let mut corners = Vec::new();
+        let mut tfs: Vec<&Tf> = [&weights.ws, &weights.wt, &weights.wu]
+            .into_iter()
+            .flatten()
+            .collect();
+        if let Plant::Tf(g) = plant {
+            tfs.push(g);
+        }
+        for t in tfs {
+            corners.extend(t.poles()?.iter().chain(&t.zeros()?).map(|p| p.norm()));
+        }
+        let hi = corners.iter().copied().fold(0.0, f64::max);
+        if hi <= 0.0 {
+            return Ok(log_grid(1e-3, 1e3, n));
+        }
+        let lo = corners
+            .iter()
+            .copied()
+            .filter(|&c| c >= 1e-6 * hi)
+            .fold(hi, f64::min);
+        Ok(log_grid(lo / 100.0, hi * 100.0, n))
+    }
+
     /// The structure.
     pub fn structure(&self) -> &Structure {
         &self.structure
