@@ -5,6 +5,7 @@ pub mod flow;
 pub mod optimize;
 pub mod sim;
 pub mod table;
+pub mod tune;
 
 use clap::{Parser, Subcommand};
 
@@ -28,6 +29,8 @@ enum Command {
     Flow(flow::Args),
     /// Run the dynamic wake simulator open loop with fixed yaw (time series, CSV, PNG).
     Sim(sim::Args),
+    /// Tune a fixed-structure controller (PI/PID) by mixed-sensitivity H∞ synthesis.
+    Tune(tune::Args),
 }
 
 /// Parses the command line and runs the chosen subcommand.
@@ -39,5 +42,6 @@ pub fn run() -> anyhow::Result<()> {
         Command::Table(args) => table::run(args),
         Command::Flow(args) => flow::run(args),
         Command::Sim(args) => sim::run(args),
+        Command::Tune(args) => tune::run(args),
     }
 }
