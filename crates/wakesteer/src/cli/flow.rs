@@ -116,10 +116,11 @@ pub fn run(args: Args) -> Result<()> {
     }))?;
     // Each rotor as a line across the flow, turned by its yaw: the rotor normal is
     // (cos γ, −sin γ), so positive yaw pushes the wake toward −y' (docs/conventions.md).
-    for k in 0..case.farm.len() {
+    // (horizontal_plane has checked there is one yaw per turbine.)
+    for (k, yaw) in yaw_deg.iter().enumerate() {
         let (xw, yw) = ev.to_wind_frame(case.farm.layout_x_m()[k], case.farm.layout_y_m()[k]);
         let r = case.farm.turbine(k).rotor_diameter_m / 2.0;
-        let (s, c) = yaw_deg[k].to_radians().sin_cos();
+        let (s, c) = yaw.to_radians().sin_cos();
         chart.draw_series(LineSeries::new(
             [(xw - r * s, yw - r * c), (xw + r * s, yw + r * c)],
             BLACK.stroke_width(3),
