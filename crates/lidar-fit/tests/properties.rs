@@ -96,11 +96,11 @@ fn two_wakes() -> impl Strategy<Value = Case> {
                 (noise_fraction, dropout, seed),
             )| {
                 let (mid, half) = scanned(yaw_deg);
-                // Each wake resolved by the scan: σ at least the point spacing (≥ 2.4 points per
-                // half-depth width). Narrower wakes between sparse points have fits as good as the
-                // truth at other centres, which no estimator can tell apart.
+                // Each wake resolved by the scan: σ at least 1.5 point spacings (≥ 3.5 points per
+                // half-depth width). Narrower wakes between sparse points, with dropouts, have fits
+                // as good as the truth at other centres, which no estimator can tell apart.
                 let spacing = 2.0 * HALF_WIDTH_M / (points - 1) as f64;
-                let (s1, s2) = ((s1 * D_M).max(spacing), (s2 * D_M).max(spacing));
+                let (s1, s2) = ((s1 * D_M).max(1.5 * spacing), (s2 * D_M).max(1.5 * spacing));
                 let separation = sep * (s1 + s2);
                 // Both wakes at least 2σ inside the scan; t places the pair in the slack.
                 let left_lo = mid - half + 2.0 * s1;

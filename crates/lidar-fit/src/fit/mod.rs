@@ -75,7 +75,9 @@ pub struct FitConfig {
     pub max_iterations: usize,
     /// Start from the previous fit first, and keep it if it converges to a detectable wake.
     pub warm_start: bool,
-    /// A wake is detected when its peak deficit exceeds `detection_factor × rmse`.
+    /// A wake is detected when the fitted profile's deficit across the scan exceeds
+    /// `detection_factor × noise` (noise: 1.4826 × the median absolute residual) and
+    /// `detection_factor` times its own standard error.
     pub detection_factor: f64,
     /// ... and also exceeds this absolute floor, m/s.
     pub min_deficit_mps: f64,
@@ -175,7 +177,8 @@ pub struct WakeFit {
     pub wake_centre_m: f64,
     /// The amplitude-weighted mean of the component centres (paper Eq. 3 without 1/N), m.
     pub weighted_centre_m: f64,
-    /// Parameter standard errors; `None` when the normal matrix is singular.
+    /// Parameter standard errors; `None` when the normal matrix is singular. The centre and
+    /// width of a component whose amplitude is zero are undetermined: NaN.
     pub std_errors: Option<StdErrors>,
     /// Root-mean-square residual of the LOS speeds (of `u` for a profile fit), m/s.
     pub rmse_mps: f64,
@@ -205,6 +208,7 @@ pub struct Fitter {
     c: Vec<f64>,
     m: Vec<f64>,
     u_hat: Vec<f64>,
+    abs_residual: Vec<f64>,
     start: StartBuffers,
     previous: Option<Params>,
 }
@@ -223,6 +227,7 @@ impl Fitter {
             c: Vec::new(),
             m: Vec::new(),
             u_hat: Vec::new(),
+            abs_residual: Vec::new(),
             start: StartBuffers::default(),
             previous: None,
         })
@@ -363,7 +368,9 @@ impl Fitter {
             FreeStream::Given(u) => Some(u),
             FreeStream::Estimate => None,
         };
-        let u_hi = 2.0 * u_scale.max(u_given.unwrap_or(0.0)) + 1.0;
+        // A deficit cannot exceed the free stream (u ≥ 0), which cannot much exceed the fastest
+        // reconstructed speed: both are bounded by 1.5 × that speed.
+        let u_hi = 1.5 * u_scale.max(u_given.unwrap_or(0.0));
         let lower = Params::from_column_slice(&[
             u_given.unwrap_or(0.0),
             0.0,
@@ -411,7 +418,7 @@ impl Fitter {
                 }
                 let sol = problem.solve(&start, cfg.max_iterations);
                 if sol.converged {
-                    if let Ok(fit) = finish(&problem, &cfg, &sol, 1, true) {
+                    if let Ok(fit) = finish(&problem, &cfg, &sol, 1, true, &mut self.abs_residual) {
                         self.previous = Some(sol.p);
                         return Ok(fit);
                     }
@@ -468,7 +475,7 @@ impl Fitter {
                 starts: tried,
             });
         };
-        let fit = finish(&problem, &cfg, &sol, tried, false)?;
+        let fit = finish(&problem, &cfg, &sol, tried, false, &mut self.abs_residual)?;
         self.previous = Some(sol.p);
         Ok(fit)
     }
@@ -504,6 +511,7 @@ fn finish(
     sol: &solver::Solution,
     starts: usize,
     warm_started: bool,
+    abs_residual: &mut Vec<f64>,
 ) -> Result<WakeFit, FitError> {
     let p = &sol.p;
     let n = problem.y.len();
@@ -526,10 +534,16 @@ fn finish(
     }
 
     let (mut ss_res, mut mean) = (0.0, 0.0);
+    abs_residual.clear();
     for i in 0..n {
-        ss_res += problem.residual(p, i).powi(2);
+        let r = problem.residual(p, i);
+        ss_res += r * r;
+        abs_residual.push(r.abs());
         mean += problem.m[i];
     }
+    // Noise level for detection: 1.4826 × the median absolute residual, the standard deviation
+    // for Gaussian noise, but unmoved by the outliers a robust loss is there to ignore.
+    let noise_mps = 1.4826 * *abs_residual.select_nth_unstable_by(n / 2, f64::total_cmp).1;
     mean /= n as f64;
     let ss_tot: f64 = problem.m.iter().map(|m| (m - mean).powi(2)).sum();
     let rmse_mps = (ss_res / n as f64).sqrt();
@@ -539,29 +553,35 @@ fn finish(
         0.0
     };
 
-    let deficit_mps = profile
-        .components()
-        .iter()
-        .map(|g| profile.u_inf_mps - profile.speed_mps(g.centre_m))
-        .fold(0.0, f64::max);
-    let threshold_mps = cfg.min_deficit_mps.max(cfg.detection_factor * rmse_mps);
+    // The deficit the scan actually shows: the fitted profile's range over the measured
+    // positions. A Gaussian much wider than the scan can have a large A and yet be flat here,
+    // and one in a gap between points (dropouts) shows nothing that was measured.
+    let (mut u_lo, mut u_hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    let (mut y_lo, mut y_hi) = (0.0, 0.0);
+    for &y in problem.y {
+        let u = profile.speed_mps(y);
+        if u < u_lo {
+            (u_lo, y_lo) = (u, y);
+        }
+        if u > u_hi {
+            (u_hi, y_hi) = (u, y);
+        }
+    }
+    let deficit_mps = u_hi - u_lo;
+    let threshold_mps = cfg.min_deficit_mps.max(cfg.detection_factor * noise_mps);
+    let no_wake = |deficit_mps, threshold_mps| FitError::NoWakeDetected {
+        deficit_mps,
+        threshold_mps,
+    };
     let Some(weighted_centre_m) = profile
         .weighted_centre_m()
         .filter(|_| deficit_mps > threshold_mps)
     else {
-        return Err(FitError::NoWakeDetected {
-            deficit_mps,
-            threshold_mps,
-        });
-    };
-    let wake_centre_m = match cfg.centre_rule {
-        CentreRule::WeightedMean => weighted_centre_m,
-        CentreRule::NearestTo { expected_m } => profile
-            .nearest_centre_m(expected_m, threshold_mps)
-            .unwrap_or(weighted_centre_m),
+        return Err(no_wake(deficit_mps, threshold_mps));
     };
 
-    let std_errors = problem.covariance(p).map(|cov| {
+    let covariance = problem.covariance(p);
+    let std_errors = covariance.map(|(cov, undetermined)| {
         let total: f64 = profile.components().iter().map(|g| g.amplitude_mps).sum();
         // Gradient of Σ A μ / Σ A: ∂/∂A_j = (μ_j − ȳ)/ΣA, ∂/∂μ_j = A_j/ΣA.
         let mut grad = Params::zeros();
@@ -569,7 +589,13 @@ fn finish(
             grad[1 + 3 * j] = (p[2 + 3 * j] - weighted_centre_m) / total;
             grad[2 + 3 * j] = p[1 + 3 * j] / total;
         }
-        let sd = |k: usize| cov[(k, k)].max(0.0).sqrt();
+        let sd = |k: usize| {
+            if undetermined[k] {
+                f64::NAN
+            } else {
+                cov[(k, k)].max(0.0).sqrt()
+            }
+        };
         let mut e = StdErrors {
             u_inf_mps: sd(0),
             components: [Gaussian::default(); MAX_GAUSSIANS],
@@ -584,6 +610,26 @@ fn finish(
         }
         e
     });
+    // The deficit must also be significant against its own standard error, that of the
+    // difference of two fitted speeds: a Gaussian narrow enough to fit one noisy point shows
+    // a deficit about as uncertain as that point. Fitted speeds stay well determined when the
+    // parameters are not (e.g. two coincident components), so this is robust to degeneracy.
+    if let Some((cov, _)) = &covariance {
+        let (mut g_lo, mut g_hi) = (Params::zeros(), Params::zeros());
+        problem.model(p, y_lo, &mut g_lo);
+        problem.model(p, y_hi, &mut g_hi);
+        let g = g_hi - g_lo;
+        let se = (g.transpose() * cov * g)[(0, 0)].max(0.0).sqrt();
+        if deficit_mps < cfg.detection_factor * se {
+            return Err(no_wake(deficit_mps, cfg.detection_factor * se));
+        }
+    }
+    let wake_centre_m = match cfg.centre_rule {
+        CentreRule::WeightedMean => weighted_centre_m,
+        CentreRule::NearestTo { expected_m } => profile
+            .nearest_centre_m(expected_m, threshold_mps)
+            .unwrap_or(weighted_centre_m),
+    };
 
     Ok(WakeFit {
         profile,

@@ -17,9 +17,14 @@ pub(crate) type Params = SVector<f64, NP>;
 type Normal = SMatrix<f64, NP, NP>;
 
 /// Relative step below which the iteration has converged.
-const X_TOL: f64 = 1e-9;
+const X_TOL: f64 = 1e-8;
 /// Relative cost decrease below which the iteration has converged.
-const F_TOL: f64 = 1e-12;
+const F_TOL: f64 = 1e-9;
+/// A start has stalled, and counts as converged, when `STALL_STEPS` accepted steps together
+/// lower the cost by less than `STALL_TOL` (relative). This ends the creep along a flat valley,
+/// where a wake seen by only a couple of points leaves a parameter combination undetermined.
+const STALL_STEPS: usize = 10;
+const STALL_TOL: f64 = 1e-6;
 /// Mean squared residual (m²/s²) at which the fit is exact to rounding.
 const EXACT_FIT: f64 = 1e-26;
 /// Damping beyond which no descent step exists at machine precision: a stationary point.
@@ -55,7 +60,7 @@ pub(crate) struct Solution {
 impl Problem<'_> {
     /// Model speed and its gradient with respect to the parameters at lateral position `y`.
     #[inline]
-    fn model(&self, p: &Params, y: f64, grad: &mut Params) -> f64 {
+    pub fn model(&self, p: &Params, y: f64, grad: &mut Params) -> f64 {
         let mut u = p[0];
         grad[0] = 1.0;
         for j in 0..self.gaussians {
@@ -115,6 +120,7 @@ impl Problem<'_> {
         let mut lambda = 1e-3;
         let mut iterations = 0;
         let mut converged = false;
+        let (mut stall_reference, mut stalled) = (cost, false);
         while iterations < max_iterations && cost.is_finite() {
             if cost <= EXACT_FIT * self.y.len() as f64 {
                 // Residuals at rounding level: nothing left to reduce.
@@ -159,7 +165,11 @@ impl Problem<'_> {
                 std::mem::swap(&mut h, &mut h_new);
                 std::mem::swap(&mut g, &mut g_new);
                 lambda = (lambda / 3.0).max(1e-12);
-                if small_step || small_decrease {
+                if iterations % STALL_STEPS == 0 {
+                    stalled = stall_reference - cost <= STALL_TOL * stall_reference;
+                    stall_reference = cost;
+                }
+                if small_step || small_decrease || stalled {
                     converged = true;
                     break;
                 }
@@ -180,12 +190,22 @@ impl Problem<'_> {
     }
 
     /// Covariance of the free parameters at `p`: `s² (Σ w J Jᵀ)⁻¹` with
-    /// `s² = Σ w r² / (m − n_free)`. Rows of fixed parameters are zero. `None` if singular.
-    pub fn covariance(&self, p: &Params) -> Option<Normal> {
+    /// `s² = Σ w r² / (m − n_free)`, and which free parameters it cannot determine: the centre
+    /// and width of a component of zero amplitude have no gradient. Rows of fixed and
+    /// undetermined parameters are zero. `None` if the rest is singular too.
+    pub fn covariance(&self, p: &Params) -> Option<(Normal, [bool; NP])> {
         let (mut h, mut g) = (Normal::zeros(), Params::zeros());
         self.normal_equations(p, &mut h, &mut g);
-        let n_free = self.free.iter().filter(|&&f| f).count();
-        let dof = self.y.len().checked_sub(n_free).filter(|&d| d > 0)?;
+        let mut undetermined = [false; NP];
+        for j in 0..self.gaussians {
+            if p[1 + 3 * j] == 0.0 {
+                undetermined[2 + 3 * j] = self.free[2 + 3 * j];
+                undetermined[3 + 3 * j] = self.free[3 + 3 * j];
+            }
+        }
+        let used = |k: usize| self.free[k] && !undetermined[k];
+        let n_used = (0..NP).filter(|&k| used(k)).count();
+        let dof = self.y.len().checked_sub(n_used).filter(|&d| d > 0)?;
         let s2 = (0..self.y.len())
             .map(|i| {
                 let r = self.residual(p, i);
@@ -193,20 +213,16 @@ impl Problem<'_> {
             })
             .sum::<f64>()
             / dof as f64;
-        for k in 0..NP {
-            if !self.free[k] {
-                h.row_mut(k).fill(0.0);
-                h.column_mut(k).fill(0.0);
-                h[(k, k)] = 1.0;
-            }
+        for k in (0..NP).filter(|&k| !used(k)) {
+            h.row_mut(k).fill(0.0);
+            h.column_mut(k).fill(0.0);
+            h[(k, k)] = 1.0;
         }
         let mut cov = h.try_inverse()?;
-        for k in 0..NP {
-            if !self.free[k] {
-                cov.row_mut(k).fill(0.0);
-                cov.column_mut(k).fill(0.0);
-            }
+        for k in (0..NP).filter(|&k| !used(k)) {
+            cov.row_mut(k).fill(0.0);
+            cov.column_mut(k).fill(0.0);
         }
-        Some(cov * s2)
+        Some((cov * s2, undetermined))
     }
 }
