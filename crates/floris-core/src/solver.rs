@@ -135,6 +135,9 @@ pub struct FarmEvaluator {
     prep_d: Vec<PreparedDeflection>,
     slices: Vec<Option<VelocitySlice>>,
     delta_m: Vec<f64>,
+    grid_dy_m: Vec<f64>,
+    grid_dz_m: Vec<f64>,
+    fractions: Vec<f64>,
     /// Largest lateral offset of a rotor point from its hub, per sorted turbine.
     half_width_m: Vec<f64>,
 }
@@ -195,6 +198,9 @@ impl FarmEvaluator {
             prep_d: vec![model.wake.deflection.prepare(&dummy); np],
             slices: vec![None; np],
             delta_m: vec![0.0; np],
+            grid_dy_m: vec![0.0; model.turbine_grid_points],
+            grid_dz_m: vec![0.0; model.turbine_grid_points],
+            fractions: vec![0.0; np],
             half_width_m: vec![0.0; n],
         })
     }
@@ -373,6 +379,7 @@ impl FarmEvaluator {
     fn solve(&mut self, yaw_deg: &[f64], cond: &FlowConditions) {
         let n = self.farm.len();
         let np = self.n_points;
+        let ng = self.model.turbine_grid_points;
         let wake = self.model.wake;
         let ambient = cond.turbulence_intensity;
         self.wake_mps.fill(0.0);
@@ -455,20 +462,45 @@ impl FarmEvaluator {
                     // Every deficit here is below 1e-12 of the free stream (see the constant).
                     continue;
                 }
+                if uniform {
+                    // One cross-section for the whole rotor: evaluate it on the n×n grid.
+                    if let Some(slice) = &self.slices[0] {
+                        for iy in 0..ng {
+                            self.grid_dy_m[iy] =
+                                self.point_y_m[j * np + iy * ng] - y_i - self.delta_m[0];
+                        }
+                        for iz in 0..ng {
+                            self.grid_dz_m[iz] = self.point_z_m[j * np + iz] - hub_i;
+                        }
+                        wake.velocity.slice_fraction_grid(
+                            slice,
+                            &self.grid_dy_m,
+                            &self.grid_dz_m,
+                            &mut self.fractions,
+                        );
+                    } else {
+                        self.fractions.fill(0.0);
+                    }
+                } else {
+                    // FLORIS's per-point TI: point p of this rotor sees the wake shaped by the
+                    // source's TI at its own point p.
+                    for p in 0..np {
+                        let jp = j * np + p;
+                        let dy = self.point_y_m[jp] - y_i;
+                        let dz = self.point_z_m[jp] - hub_i;
+                        self.fractions[p] = match &self.slices[p] {
+                            Some(slice) => {
+                                wake.velocity
+                                    .slice_fraction(slice, dy - self.delta_m[p], dz)
+                            }
+                            None => 0.0,
+                        };
+                    }
+                }
                 let mut overlap = 0usize;
                 for p in 0..np {
-                    let q = if uniform { 0 } else { p };
                     let jp = j * np + p;
-                    let dy = self.point_y_m[jp] - y_i;
-                    let dz = self.point_z_m[jp] - hub_i;
-                    let fraction = match &self.slices[q] {
-                        Some(slice) => {
-                            wake.velocity
-                                .slice_fraction(slice, dy - self.delta_m[q], dz)
-                        }
-                        None => 0.0,
-                    };
-                    let deficit = fraction * self.u_initial_mps[jp];
+                    let deficit = self.fractions[p] * self.u_initial_mps[jp];
                     if deficit > 0.05 {
                         overlap += 1;
                     }

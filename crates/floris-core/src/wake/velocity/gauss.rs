@@ -147,6 +147,31 @@ impl VelocityDeficit for GaussVelocityDeficit {
         s.amplitude * (-r2).exp()
     }
 
+    /// The Gaussian is separable: exp(−a·dy² − c·dz²) = exp(−a·dy²)·exp(−c·dz²), so an n×n
+    /// grid costs 2n exponentials instead of n² (results equal to rounding).
+    #[inline]
+    fn slice_fraction_grid(&self, s: &GaussSlice, dys: &[f64], dzs: &[f64], out: &mut [f64]) {
+        const MAX: usize = crate::solver::MAX_TURBINE_GRID_POINTS;
+        if dzs.len() > MAX {
+            for (iy, &dy) in dys.iter().enumerate() {
+                for (iz, &dz) in dzs.iter().enumerate() {
+                    out[iy * dzs.len() + iz] = self.slice_fraction(s, dy, dz);
+                }
+            }
+            return;
+        }
+        let mut ez = [0.0; MAX];
+        for (e, &dz) in ez.iter_mut().zip(dzs) {
+            *e = (-(dz * dz * s.inv_2sz2)).exp();
+        }
+        for (iy, &dy) in dys.iter().enumerate() {
+            let ey = s.amplitude * (-(dy * dy * s.inv_2sy2)).exp();
+            for (iz, e) in ez[..dzs.len()].iter().enumerate() {
+                out[iy * dzs.len() + iz] = ey * e;
+            }
+        }
+    }
+
     #[inline]
     fn negligible_at(&self, p: &GaussPrepared, dx_m: f64, nearest_dy_m: f64, ln_inv: f64) -> bool {
         match self.sigmas(p, dx_m) {

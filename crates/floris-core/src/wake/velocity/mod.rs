@@ -33,6 +33,17 @@ pub trait VelocityDeficit {
         nearest_dy_m: f64,
         ln_inv_tolerance: f64,
     ) -> bool;
+    /// Deficit fractions on a rectangular grid of points (a rotor's n×n points):
+    /// `out[iy * dzs.len() + iz]` at `dys[iy]` to the left of the wake centre and `dzs[iz]` above
+    /// hub height. The default evaluates point by point; a separable model can do better.
+    #[inline]
+    fn slice_fraction_grid(&self, slice: &Self::Slice, dys: &[f64], dzs: &[f64], out: &mut [f64]) {
+        for (iy, &dy) in dys.iter().enumerate() {
+            for (iz, &dz) in dzs.iter().enumerate() {
+                out[iy * dzs.len() + iz] = self.slice_fraction(slice, dy, dz);
+            }
+        }
+    }
     /// Like [`Self::slice_negligible`] but from the source alone, without building the
     /// cross-section: a cheap first test (it must never say `true` where the slice test would
     /// say `false`).
@@ -109,6 +120,12 @@ impl VelocityDeficit for VelocityModel {
     fn slice_fraction(&self, s: &VelocitySlice, dy_m: f64, dz_m: f64) -> f64 {
         match (self, s) {
             (Self::Gauss(m), VelocitySlice::Gauss(s)) => m.slice_fraction(s, dy_m, dz_m),
+        }
+    }
+    #[inline]
+    fn slice_fraction_grid(&self, s: &VelocitySlice, dys: &[f64], dzs: &[f64], out: &mut [f64]) {
+        match (self, s) {
+            (Self::Gauss(m), VelocitySlice::Gauss(s)) => m.slice_fraction_grid(s, dys, dzs, out),
         }
     }
     #[inline]
