@@ -131,6 +131,9 @@ pub struct FarmEvaluator {
     yaw_rad: Vec<f64>,
     ti_mean: Vec<f64>,
     op: Vec<OperatingPoint>,
+    /// Each turbine's wake prepared for flow sampling (rotor-mean TI).
+    full_v: Vec<PreparedVelocity>,
+    full_d: Vec<PreparedDeflection>,
     prep_v: Vec<PreparedVelocity>,
     prep_d: Vec<PreparedDeflection>,
     slices: Vec<Option<VelocitySlice>>,
@@ -194,6 +197,8 @@ impl FarmEvaluator {
                 };
                 n
             ],
+            full_v: vec![model.wake.velocity.prepare(&dummy); n],
+            full_d: vec![model.wake.deflection.prepare(&dummy); n],
             prep_v: vec![model.wake.velocity.prepare(&dummy); np],
             prep_d: vec![model.wake.deflection.prepare(&dummy); np],
             slices: vec![None; np],
@@ -289,12 +294,8 @@ impl FarmEvaluator {
             });
         }
         for (k, &y) in yaw_deg.iter().enumerate() {
-            finite("yaw_deg", y).map_err(|_| FlorisError::InvalidValue {
-                field: format!("yaw_deg[{k}]"),
-                value: y,
-                reason: "must be finite, in (-90, 90)",
-            })?;
-            if y.abs() >= 90.0 {
+            // `!(… < 90)` also catches NaN.
+            if !y.is_finite() || y.abs() >= 90.0 {
                 return Err(FlorisError::InvalidValue {
                     field: format!("yaw_deg[{k}]"),
                     value: y,
@@ -575,11 +576,28 @@ impl FarmEvaluator {
             if dx <= 0.1 {
                 continue;
             }
-            let src = self.source(i, self.ti_mean[i], cond.turbulence_intensity);
-            let deficit = wake.deficit_mps(&src, dx, y_m - self.y_m[i], z_m - self.hub_m[i], u0);
-            total = wake.combination.combine(total, deficit);
+            let delta = wake.deflection.deflection_m(&self.full_d[i], dx);
+            let fraction = wake.velocity.deficit_fraction(
+                &self.full_v[i],
+                dx,
+                y_m - self.y_m[i] - delta,
+                z_m - self.hub_m[i],
+            );
+            total = wake.combination.combine(total, fraction * u0);
         }
         u0 - total
+    }
+
+    /// Solves at `yaw_deg` and prepares every wake for flow sampling, with the rotor-mean TI
+    /// of its source as FLORIS's `full_flow_sequential_solver` does.
+    fn solve_for_sampling(&mut self, yaw_deg: &[f64], cond: &FlowConditions) {
+        self.solve(yaw_deg, cond);
+        let wake = self.model.wake;
+        for i in 0..self.farm.len() {
+            let src = self.source(i, self.ti_mean[i], cond.turbulence_intensity);
+            self.full_v[i] = wake.velocity.prepare(&src);
+            self.full_d[i] = wake.deflection.prepare(&src);
+        }
     }
 
     /// Streamwise speed (m/s) at ground-frame points `(x, y, z)` after solving at `yaw_deg`
@@ -611,7 +629,7 @@ impl FarmEvaluator {
                 });
             }
         }
-        self.solve(yaw_deg, &cond);
+        self.solve_for_sampling(yaw_deg, &cond);
         for (p, o) in points_m.iter().zip(out.iter_mut()) {
             let (xw, yw) = self.to_wind_frame(p[0], p[1]);
             *o = self.speed_wind_frame(xw, yw, p[2], None);
@@ -644,7 +662,7 @@ impl FarmEvaluator {
                 });
             }
         }
-        self.solve(yaw_deg, &cond);
+        self.solve_for_sampling(yaw_deg, &cond);
         let d_max = self.diameter_m.iter().copied().fold(0.0, f64::max);
         let lo = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
         let hi = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -689,7 +707,7 @@ impl FarmEvaluator {
             });
         }
         crate::error::positive("distance", distance_m)?;
-        self.solve(yaw_deg, &cond);
+        self.solve_for_sampling(yaw_deg, &cond);
         let i = self.sorted_position(k);
         let (x, y0, z, d) = (
             self.x_m[i] + distance_m,
