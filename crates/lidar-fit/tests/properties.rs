@@ -6,7 +6,8 @@
 //! with respect to the parameters. Least squares attains it for small noise. The tests allow
 //! `6 sd + 0.5 m` (6 standard deviations: a false alarm about once in 10⁹ cases; 0.5 m for the
 //! solver's tolerances). For the paper's geometry (41 points over ±1.5 D at 3 D, D = 178.3 m,
-//! A = 0.3 U∞, σ = 0.3 D) and 2 % noise, sd ≈ 1.9 m.
+//! A = 0.3 U∞, σ = 0.3 D) and 2 % noise, μ decouples from the other parameters by symmetry and
+//! sd ≈ σ_n √(2 Δy σ / √π) / A ≈ 1.9 m (point spacing Δy = 13 m).
 
 use lidar_fit::{
     FitConfig, FitError, Fitter, Lidar, NoiseModel, ScanPattern, wind_angle_in_lidar_frame_deg,
