@@ -97,9 +97,11 @@ pub fn hinf_norm(ss: &StateSpace) -> Result<HinfNorm, NormError> {
         crossings.sort_by(f64::total_cmp);
         let before = best.0;
         let gain = |w: f64| ss.gain_at(w);
+        // Probe only eigenvalues whose frequency already shows a gain near γ: a true crossing
+        // (even one rounding moved off the axis) does; the plant's own damped modes do not.
         let mut brackets: Vec<(f64, f64)> = near_axis
             .iter()
-            .filter(|&&w| w > 0.0)
+            .filter(|&&w| w > 0.0 && ss.gain_at(w) >= 0.9 * gamma)
             .map(|&w| (w / 1.05, w * 1.05))
             .collect();
         if !crossings.is_empty() {
@@ -198,7 +200,8 @@ fn golden_max(gain: &impl Fn(f64) -> f64, mut a: f64, mut b: f64, v0: f64, w0: f
             d = a + r * (b - a);
             fd = gain(d.exp());
         }
-        if (b - a).abs() < 1e-12 {
+        // 1e−7 in log ω puts the value within ~1e−14 of the local maximum.
+        if (b - a).abs() < 1e-7 {
             break;
         }
     }

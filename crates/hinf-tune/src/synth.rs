@@ -773,9 +773,18 @@ impl Problem {
         let mut iterations = 0;
         let mut radius = 1.0;
         let mut scratch = SocpScratch::default();
+        // Constraint generation: the SOCP carries only frequencies whose ratio is within half of
+        // κ at the current or a rejected controller; the full grid judges every step, and a step
+        // that a left-out frequency spoils adds those frequencies instead of shrinking the region.
+        let n = self.omega_rad_s.len();
+        let ratio = |p: &[f64], k: usize| self.combine(self.channels(k, p));
+        let mut in_socp: Vec<bool> = (0..n).map(|k| ratio(&rho, k) >= 0.5 * kappa).collect();
         while iterations < opts.max_iter {
             iterations += 1;
-            let Some(cand) = self.ccp_step(&rho, kappa, radius, &mut scratch)? else {
+            for (k, on) in in_socp.iter_mut().enumerate() {
+                *on |= ratio(&rho, k) >= 0.5 * kappa;
+            }
+            let Some(cand) = self.ccp_step(&rho, kappa, radius, &in_socp, &mut scratch)? else {
                 break;
             };
             let kc = self.kappa_grid(&cand);
@@ -787,13 +796,20 @@ impl Problem {
                 if gain < opts.rel_tol {
                     break;
                 }
-            } else {
-                // The step left the region where the linearisation is trusted (or the grid
-                // missed an instability): shrink.
-                radius *= 0.25;
-                if radius < 1e-6 {
-                    break;
-                }
+                continue;
+            }
+            let missed: Vec<usize> = (0..n)
+                .filter(|&k| !in_socp[k] && ratio(&cand, k) >= 0.5 * kappa)
+                .collect();
+            if !missed.is_empty() && kc.is_finite() {
+                missed.iter().for_each(|&k| in_socp[k] = true);
+                continue;
+            }
+            // The step left the region where the linearisation is trusted (or the grid
+            // missed an instability): shrink.
+            radius *= 0.25;
+            if radius < 1e-6 {
+                break;
             }
         }
         Ok((rho, kappa, iterations))
@@ -806,6 +822,7 @@ impl Problem {
         rc: &[f64],
         gamma: f64,
         radius: f64,
+        in_socp: &[bool],
         sc: &mut SocpScratch,
     ) -> Result<Option<Vec<f64>>, SynthError> {
         let np = self.np();
@@ -820,7 +837,7 @@ impl Problem {
             row += 1;
         };
         let mut arow = vec![0.0; nx];
-        for k in 0..self.omega_rad_s.len() {
+        for k in (0..self.omega_rad_s.len()).filter(|&k| in_socp[k]) {
             let kc = self.k_at(k, rc);
             let one_lc = 1.0 + self.g[k] * kc;
             let c = one_lc.norm();
@@ -901,6 +918,10 @@ impl Problem {
         q[np] = 1.0;
         let settings = DefaultSettings {
             verbose: false,
+            max_threads: 1,
+            tol_gap_abs: 1e-7,
+            tol_gap_rel: 1e-7,
+            tol_feas: 1e-7,
             ..DefaultSettings::default()
         };
         let mut solver = DefaultSolver::new(&p, &q, &a, &sc.b, &sc.cones, settings)
