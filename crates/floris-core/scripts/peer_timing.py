@@ -6,7 +6,9 @@ rotor points, DTU 10 MW, 8 m/s, TI 6 %, 270 deg, shear 0.12, one process:
      3x3 farm (7 D x 5 D);
   2. Serial-Refine (Ny_passes [5, 4], bounds -25..25 deg) on a 10x10 farm (7 D x 5 D).
 
-Ours: `wakesteer optimize <case> --json` (its `elapsed_s`, the optimisation's wall time; median of
+Ours: `wakesteer optimize <case> --json` (brute force both with `--enumerate-all`, every
+combination solved as FLORIS does, and by default, the back row optimised from its operating
+points; its `elapsed_s`, the optimisation's wall time; median of
 --repeat runs) with the release binary, built if missing. FLORIS: the same searches, in process,
 timed once (the brute force evaluates its 531441 farms in chunks of 6561 conditions, as a FLORIS
 user would vectorise it). PyWake 2.6 has no yaw optimiser of either kind, so its column is "-".
@@ -91,13 +93,18 @@ except ImportError:
     pywake = "- (not installed)"
 
 rows = []
-t_ours, r = ours(3, ["--tie-rows", "--step-deg", "1", "--bounds-deg", "-40,40"])
+brute_flags = ["--tie-rows", "--step-deg", "1", "--bounds-deg", "-40,40"]
+t_all, r_all = ours(3, brute_flags + ["--enumerate-all"])
+t_sep, r_sep = ours(3, brute_flags)
 if args.skip_floris_brute:
-    t_fl, same = float("nan"), "not run"
+    t_fl, y = float("nan"), None
 else:
     t_fl, y = floris_brute()
-    same = "yes" if np.allclose(y, r["yaw_deg"], atol=1e-9) else f"NO: FLORIS {y.tolist()}"
-rows.append(("3x3 brute force, 81^3 tied-row combos", t_fl, t_ours, same))
+for name, t, r in [("3x3 brute force, 81^3 tied-row combos, all solved", t_all, r_all),
+                   ("3x3 brute force, 81^3 combos, back row separated (81^2 solves)", t_sep, r_sep)]:
+    same = "not run" if y is None else \
+        "yes" if np.allclose(y, r["yaw_deg"], atol=1e-9) else f"NO: FLORIS {y.tolist()}"
+    rows.append((name, t_fl, t, same))
 
 t_ours, r = ours(10, ["--method", "serial-refine", "--bounds-deg", "-25,25", "--ny-passes", "5,4"])
 t_fl, y = floris_sr()
