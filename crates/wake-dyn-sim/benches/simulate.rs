@@ -58,14 +58,30 @@ fn bench(c: &mut Criterion) {
     g.bench_function("3x3_lidars_3600s_dt1", |b| {
         b.iter(|| simulate(&paper, 3600.0))
     });
-    let large = config(grid_farm(10, 10), false);
-    g.bench_function("10x10_no_lidar_600s_dt1", |b| {
-        b.iter(|| simulate(&large, 600.0))
-    });
-    let large_lidar = config(grid_farm(10, 10), true);
-    g.bench_function("10x10_lidars_600s_dt1", |b| {
-        b.iter(|| simulate(&large_lidar, 600.0))
-    });
+    // The 100-turbine farm once its wakes span it (1800 s warm-up, not timed): 300 s of steps.
+    for (name, lidars) in [
+        ("10x10_no_lidar_300s_dt1_warm", false),
+        ("10x10_lidars_300s_dt1_warm", true),
+    ] {
+        let c = config(grid_farm(10, 10), lidars);
+        let mut warm = Simulation::new(c, 7).expect("simulation");
+        let yaw = vec![0.0; 100];
+        for _ in 0..1800 {
+            warm.step(1.0, &yaw).expect("step");
+        }
+        g.bench_function(name, |b| {
+            b.iter_batched(
+                || warm.clone(),
+                |mut sim| {
+                    for _ in 0..300 {
+                        sim.step(1.0, &yaw).expect("step");
+                    }
+                    sim.measurements().farm_power_w
+                },
+                BatchSize::LargeInput,
+            )
+        });
+    }
     g.finish();
 }
 
