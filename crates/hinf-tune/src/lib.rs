@@ -1,7 +1,44 @@
 //! # hinf-tune
 //!
 //! LTI models, frequency responses, H∞ norms, margins, identification and fixed-structure
-//! mixed-sensitivity controller synthesis.
+//! mixed-sensitivity controller synthesis — MATLAB's `hinfstruct` for SISO loops, in Rust.
+//! In wakesteer it tunes each turbine's wake-position PI (paper Eqs. 11–16); it depends on no
+//! other project crate.
+//!
+//! - [`Tf`]: num/den·e^{−s·delay_s} (descending powers), Padé, series, sensitivities, poles,
+//!   zeros, step responses; [`StateSpace`] realisations; [`Frd`] / [`BodeData`] frequency data.
+//! - [`hinf_norm`]: Bruinsma–Steinbuch Hamiltonian iteration (balanced, faer eigenvalues);
+//!   [`norm::grid_peak`] for FRD and delay systems.
+//! - [`margins()`], [`stable_by_poles`], [`stable_by_nyquist`].
+//! - [`fit_rational`] (Sanathanan–Koerner + Levenberg–Marquardt on the published points),
+//!   [`fit_step`] (FOPDT / SOPDT / equal lags with delay).
+//! - [`Problem::synthesize`]: min κ = ‖[W_S S; W_T T; W_U U]‖∞ over a structure linear in its
+//!   parameters (PI, PID, any), convex–concave SOCP iterations solved by clarabel.
+//!
+//! **Loop sign.** The loop is always closed as negative feedback, 1 + L. [`ControlLaw`] says
+//! how the controller output enters: `Direct` (u = K e, L = G K) or `Reversed` (u = −K e,
+//! L = −G K). The wake-position plant has G(0) < 0, so wakesteer designs with `Reversed`
+//! (docs/conventions.md: `yaw_fb = −K e`).
+//!
+//! ```
+//! use hinf_tune::{ControlLaw, Criterion, Options, Plant, Problem, Structure, Tf, Weights};
+//!
+//! // A negative-gain lag with delay, like the yaw → wake-position plant.
+//! let g = Tf::new(&[-1.4], &[30.0, 1.0], 5.0)?;
+//! let weights = Weights {
+//!     ws: Some(Tf::rational(&[0.5, 0.02], &[1.0, 2e-9])?), // |S| small at low frequency
+//!     wu: Some(Tf::rational(&[2.0, 0.2], &[1.0, 1.0])?),   // limits controller action
+//!     ..Weights::default()
+//! };
+//! let grid = Problem::grid(1e-4, 10.0, 200);
+//! let p = Problem::new(Plant::Tf(g), ControlLaw::Reversed, weights, Structure::pi(),
+//!                      Criterion::Stacked, grid)?;
+//! let d = p.synthesize(&Options::default())?;
+//! assert!(p.is_stable(&d.params)?);
+//! assert!(d.kappa.is_finite() && d.margins.phase_margin_deg > 0.0);
+//! println!("Kp = {:.4}, Ki = {:.4}, κ = {:.4}", d.params[0], d.params[1], d.kappa);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 #![warn(missing_docs)]
 
 pub mod error;

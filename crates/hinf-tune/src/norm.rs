@@ -53,7 +53,7 @@ pub fn hinf_norm(ss: &StateSpace) -> Result<HinfNorm, NormError> {
     let lightly = poles
         .iter()
         .max_by(|a, b| (a.im / a.re).abs().total_cmp(&(b.im / b.re).abs()))
-        .map(|p| if p.im == 0.0 { p.norm() } else { p.norm() })
+        .map(|p| p.norm())
         .unwrap_or(0.0);
     // A coarse log sweep over the poles' band too: near γ = ‖D‖ the Hamiltonian is ill-conditioned
     // (R = γ² − ‖D‖² → 0), so the start must already sit above ‖D‖ whenever the peak does.

@@ -90,9 +90,11 @@ impl StateSpace {
     }
 
     fn derivative(&self, x: &[f64], u: f64, out: &mut [f64]) {
-        for i in 0..self.order() {
-            out[i] = (0..self.order())
-                .map(|j| self.a[(i, j)] * x[j])
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = x
+                .iter()
+                .enumerate()
+                .map(|(j, xj)| self.a[(i, j)] * xj)
                 .sum::<f64>()
                 + self.b[i] * u;
         }
