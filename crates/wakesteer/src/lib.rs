@@ -1,5 +1,49 @@
 //! # wakesteer
 //!
-//! The orchestrator: config schema, pipeline steps and reports behind the `wakesteer` CLI.
+//! The orchestrator of the feedforward–feedback wake-steering study of Raach et al.: it wires
+//! floris-core (feedforward yaw and tables), wake-dyn-sim (the dynamic farm), lidar-fit (wake
+//! centres from the nacelle lidars), hinf-tune (plant identification and H∞ PI tuning) and
+//! farm-controller (the control step) into the two tasks behind `cargo xtask design` and
+//! `cargo xtask sim-3x3`, and hosts the `wakesteer` CLI.
+//!
+//! - [`config`]: the study file (`configs/3x3.toml`, a superset of floris-core's case file)
+//!   and the design file (`configs/design.toml`).
+//! - [`feedforward`]: the brute-force optimum and the yaw table.
+//! - [`estimator`]: lidar scans → wake centres.
+//! - [`closed_loop`]: one run of one [`closed_loop::Case`].
+//! - [`study`]: the whole study, energies and the summary; [`design`]: identification and
+//!   synthesis; [`tasks`]: the tasks with progress bars and reports; [`report`]: CSV/PNG.
+//!
+//! ```
+//! use wakesteer::config::StudyConfig;
+//!
+//! let study = StudyConfig::from_toml_str(r#"
+//!     seed = 7
+//!     [farm]
+//!     grid = { rows = 1, columns = 2, spacing_x_d = 5.0, spacing_y_d = 5.0 }
+//!     [simulation]
+//!     end_time_s = 900.0
+//! "#, std::path::Path::new("."))?;
+//! assert_eq!(study.case.farm.len(), 2);
+//! assert_eq!(study.disturbance.start_time_s, 1000.0); // the paper's default
+//!
+//! // Unknown keys are errors with their key path.
+//! let err = StudyConfig::from_toml_str("[lidar]\nscan_perod_s = 1.0", std::path::Path::new("."))
+//!     .unwrap_err();
+//! assert!(err.to_string().contains("lidar"));
+//! # Ok::<(), wakesteer::StudyError>(())
+//! ```
+#![warn(missing_docs)]
 
 pub mod cli;
+pub mod closed_loop;
+pub mod config;
+pub mod design;
+pub mod error;
+pub mod estimator;
+pub mod feedforward;
+pub mod report;
+pub mod study;
+pub mod tasks;
+
+pub use error::{Result, StudyError};

@@ -1,0 +1,368 @@
+//! One closed-loop run: the simulator, the lidar wake estimator and the farm controller,
+//! stepped together. Data flow of one step (docs/architecture.md): the simulator's
+//! measurements → lidar fits → farm controller → nacelle commands → the simulator.
+
+use farm_controller::{
+    ActuatorLimits, Baseline, ConditionFilterConfig, ControllerConfig, FarmController,
+    FeedbackConfig, FeedforwardConfig, Mode, PiGains, YawTable,
+};
+use lidar_fit::NoiseModel;
+use serde::Serialize;
+use wake_dyn_sim::{
+    FlowSnapshot, InflowEvent, LidarConfig, SimConfig, Simulation, TurbulenceConfig,
+    YawActuatorConfig,
+};
+
+use crate::config::StudyConfig;
+use crate::error::Result;
+use crate::estimator::WakeEstimator;
+
+/// The control cases of the study.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Case {
+    /// Baseline: nacelles held at the mean wind direction in the ground frame.
+    Bl,
+    /// The fixed feedforward yaw (the paper's FF).
+    Ff,
+    /// Fixed feedforward plus the wake-position feedback (the paper's FF+FB).
+    FfFb,
+    /// Feedforward scheduled from the yaw table on the measured wind direction.
+    Ffs,
+    /// Scheduled feedforward plus feedback.
+    FfsFb,
+}
+
+impl Case {
+    /// All cases, in table order.
+    pub const ALL: [Case; 5] = [Case::Bl, Case::Ff, Case::FfFb, Case::Ffs, Case::FfsFb];
+
+    /// The key used in JSON and CSV (`bl`, `ff`, `ff_fb`, `ffs`, `ffs_fb`).
+    pub fn key(self) -> &'static str {
+        match self {
+            Case::Bl => "bl",
+            Case::Ff => "ff",
+            Case::FfFb => "ff_fb",
+            Case::Ffs => "ffs",
+            Case::FfsFb => "ffs_fb",
+        }
+    }
+
+    /// The paper's label.
+    pub fn label(self) -> &'static str {
+        match self {
+            Case::Bl => "BL",
+            Case::Ff => "FF",
+            Case::FfFb => "FF+FB",
+            Case::Ffs => "FFS",
+            Case::FfsFb => "FFS+FB",
+        }
+    }
+
+    fn scheduled(self) -> bool {
+        matches!(self, Case::Ffs | Case::FfsFb)
+    }
+}
+
+/// Everything a run needs besides its case and disturbance.
+#[derive(Debug, Clone)]
+pub struct Setup {
+    /// The study.
+    pub study: StudyConfig,
+    /// Fixed feedforward yaw per turbine (deg, FLORIS sign).
+    pub ff_yaw_deg: Vec<f64>,
+    /// Desired wake centre per turbine (m, y' at 3 D) for the fixed feedforward.
+    pub setpoint_m: Vec<f64>,
+    /// The table of the scheduled feedforward (its wake centres already shifted by the same
+    /// per-turbine offset as `setpoint_m` from FLORIS's prediction).
+    pub table: Option<YawTable>,
+    /// PI gains (deg/m, deg/(m s)).
+    pub gains: PiGains,
+}
+
+/// What one run recorded, one entry per simulator step.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Record {
+    /// Time at the end of the step (s).
+    pub time_s: Vec<f64>,
+    /// Farm power (W).
+    pub farm_power_w: Vec<f64>,
+    /// Per turbine: yaw against the fixed mean wind direction (deg, FLORIS sign).
+    pub yaw_deg: Vec<Vec<f64>>,
+    /// Per turbine: averaged lidar wake-centre estimate (m; NaN before the first).
+    pub wake_estimate_m: Vec<Vec<f64>>,
+    /// Per turbine: the controller's wake-centre set-point (m; NaN without one).
+    pub wake_setpoint_m: Vec<Vec<f64>>,
+    /// Per turbine: the simulator's true wake centre (m).
+    pub wake_truth_m: Vec<Vec<f64>>,
+    /// Flow snapshots at hub height (taken at the requested times).
+    #[serde(skip)]
+    pub snapshots: Vec<FlowSnapshot>,
+}
+
+/// One run's request.
+#[derive(Debug, Clone, Copy)]
+pub struct RunSpec {
+    /// The control case.
+    pub case: Case,
+    /// Signed cross-wind (m/s); 0 for none.
+    pub cross_wind_mps: f64,
+    /// Whether to take the two flow snapshots (before and after the disturbance).
+    pub snapshots: bool,
+}
+
+/// The simulator configuration of the study (no disturbance).
+pub fn sim_config(study: &StudyConfig) -> Result<SimConfig> {
+    let mut c = SimConfig::new(study.case.farm.clone(), study.flow())?;
+    c.wake = study.case.model.wake;
+    c.rotor_grid_points = study.simulation.rotor_grid_points;
+    let t = &study.turbulence;
+    c.turbulence = t.enabled.then_some(TurbulenceConfig {
+        length_scale_m: t.length_scale_m,
+        grid_spacing_m: t.grid_spacing_m,
+        lateral_std_ratio: t.lateral_std_ratio,
+    });
+    c.actuator = YawActuatorConfig {
+        rate_limit_deg_s: study.controller.rate_deg_s,
+        min_yaw_deg: study.controller.yaw_min_deg,
+        max_yaw_deg: study.controller.yaw_max_deg,
+    };
+    let d = study.case.farm.turbine(0).rotor_diameter_m;
+    let l = &study.lidar;
+    c.lidar = Some(LidarConfig {
+        pattern: Some(
+            lidar_fit::ScanPattern::horizontal_line(3.0 * d, l.half_width_d * d, l.points)
+                .map_err(|e| crate::error::StudyError::InvalidValue {
+                    field: format!("lidar ({e})"),
+                    value: l.half_width_d,
+                    expected: "a valid scan line",
+                })?,
+        ),
+        scan_period_s: study.lidar.scan_period_s,
+        noise: NoiseModel {
+            sigma_mps: study.lidar.noise_sigma_mps,
+            dropout_probability: study.lidar.dropout_probability,
+            cnr: None,
+        },
+    });
+    c.wake_centre_distance_d = 3.0;
+    Ok(c)
+}
+
+/// Turbine names T1…Tn, as floris-core's tables name them.
+pub fn turbine_names(n: usize) -> Vec<String> {
+    (1..=n).map(|k| format!("T{k}")).collect()
+}
+
+/// The front-row turbines (they see the free stream), whose measured direction schedules the
+/// table.
+fn front_row(study: &StudyConfig) -> Vec<String> {
+    let n = study.case.farm.len();
+    let names = turbine_names(n);
+    match &study.case.rows {
+        Some(rows) => (0..n)
+            .filter(|&k| rows[k] == 0)
+            .map(|k| names[k].clone())
+            .collect(),
+        None => names,
+    }
+}
+
+fn controller(setup: &Setup, case: Case) -> Result<FarmController> {
+    let study = &setup.study;
+    let n = study.case.farm.len();
+    let direction = study.flow().wind_direction_deg;
+    let mode = match case {
+        Case::Bl => Mode::Baseline,
+        Case::Ff | Case::Ffs => Mode::Feedforward,
+        Case::FfFb | Case::FfsFb => Mode::FeedforwardFeedback,
+    };
+    let feedforward = if case.scheduled() {
+        FeedforwardConfig::Table {
+            table_path: "in-memory".into(),
+            ti_interpolation: Default::default(),
+        }
+    } else {
+        FeedforwardConfig::Fixed {
+            yaw_deg: setup.ff_yaw_deg.clone(),
+            wake_centre_m: setup.setpoint_m.clone(),
+            wind_direction_deg: Some(direction),
+        }
+    };
+    let config = ControllerConfig {
+        ts_s: study.controller.ts_s,
+        mode,
+        turbine_names: turbine_names(n),
+        baseline: Baseline::Held,
+        disabled_turbines: Vec::new(),
+        feedforward: Some(feedforward),
+        feedback: Some(FeedbackConfig {
+            kp_deg_per_m: setup.gains.kp_deg_per_m,
+            ki_deg_per_m_s: setup.gains.ki_deg_per_m_s,
+            discretisation: Default::default(),
+            anti_windup: Default::default(),
+            dropout_timeout_s: 60.0,
+            decay_time_s: 120.0,
+        }),
+        actuator: ActuatorLimits {
+            yaw_min_deg: study.controller.yaw_min_deg,
+            yaw_max_deg: study.controller.yaw_max_deg,
+            rate_deg_s: study.controller.rate_deg_s,
+        },
+        conditions: ConditionFilterConfig {
+            time_constant_s: study.controller.direction_time_constant_s,
+            hysteresis_deg: study.controller.hysteresis_deg,
+            reference_turbines: Some(front_row(study)),
+            ..Default::default()
+        },
+        base_dir: None,
+    };
+    match (&setup.table, case.scheduled()) {
+        (Some(table), true) => Ok(FarmController::with_table(&config, table.clone())?),
+        (None, true) => Err(crate::error::StudyError::NoData(
+            "the scheduled feedforward needs a yaw table".into(),
+        )),
+        _ => Ok(FarmController::new(&config)?),
+    }
+}
+
+/// Runs one case from t = 0 to the study's end time, reporting progress every step.
+pub fn run(setup: &Setup, spec: RunSpec, progress: &(dyn Fn(u64) + Sync)) -> Result<Record> {
+    let study = &setup.study;
+    let mut config = sim_config(study)?;
+    let d = &study.disturbance;
+    if spec.cross_wind_mps != 0.0 {
+        config.events = vec![InflowEvent {
+            start_time_s: d.start_time_s,
+            rise_time_s: d.rise_time_s,
+            along_mps: 0.0,
+            cross_mps: spec.cross_wind_mps,
+        }];
+    }
+    let mean_direction_deg = study.flow().wind_direction_deg;
+    let mut sim = Simulation::new(config, study.seed)?;
+    let mut estimator = WakeEstimator::new(&sim, &study.lidar)?;
+    let mut ctrl = controller(setup, spec.case)?;
+    let n = sim.farm().len();
+    let dt = study.simulation.dt_s;
+    let steps = (study.simulation.end_time_s / dt).round() as usize;
+    // The controller runs every `ts_s`, as a whole number of simulator steps.
+    let every = ((study.controller.ts_s / dt).round() as usize).max(1);
+    let snapshot_times = [d.start_time_s, study.simulation.end_time_s];
+
+    let mut rec = Record {
+        yaw_deg: vec![Vec::with_capacity(steps); n],
+        wake_estimate_m: vec![Vec::with_capacity(steps); n],
+        wake_setpoint_m: vec![Vec::with_capacity(steps); n],
+        wake_truth_m: vec![Vec::with_capacity(steps); n],
+        ..Record::default()
+    };
+    let mut meas = farm_controller::Measurements {
+        turbines: vec![
+            farm_controller::TurbineMeasurement {
+                wind_direction_deg: mean_direction_deg,
+                wind_speed_mps: 0.0,
+                turbulence_intensity: 0.0,
+                nacelle_direction_deg: mean_direction_deg,
+                wake_centre_m: None,
+            };
+            n
+        ],
+    };
+    let mut yaw_cmd_deg = vec![0.0; n];
+    let mut reference_deg = vec![mean_direction_deg; n];
+    let mut setpoint_m: Vec<f64> = if spec.case.scheduled() {
+        vec![f64::NAN; n]
+    } else {
+        setup.setpoint_m.clone()
+    };
+    for step in 0..steps {
+        if step % every == 0 {
+            let time_s = sim.time_s();
+            for k in 0..n {
+                let t = &sim.measurements().turbines[k];
+                // The estimate in the frame of the direction the set-point is given against.
+                estimator.update(&sim, k, reference_deg[k], setpoint_m[k]);
+                let m = &mut meas.turbines[k];
+                m.wind_direction_deg = t.local_wind_direction_deg;
+                m.wind_speed_mps = t.rotor_average_velocity_mps;
+                m.turbulence_intensity = study.flow().turbulence_intensity;
+                m.nacelle_direction_deg = t.nacelle_direction_deg;
+                m.wake_centre_m = estimator.estimate_m(k);
+            }
+            let commands = ctrl.step(time_s, &meas)?;
+            for (k, c) in commands.turbines.iter().enumerate() {
+                // The simulator takes yaw against its (constant) mean direction.
+                yaw_cmd_deg[k] = wrap_180(mean_direction_deg - c.nacelle_direction_deg);
+                reference_deg[k] = c.reference_direction_deg;
+                if let Some(s) = c.wake_centre_setpoint_m {
+                    setpoint_m[k] = s;
+                }
+            }
+        }
+        let m = sim.step(dt, &yaw_cmd_deg)?;
+        rec.time_s.push(m.time_s);
+        rec.farm_power_w.push(m.farm_power_w);
+        for k in 0..n {
+            let t = &m.turbines[k];
+            rec.yaw_deg[k].push(wrap_180(mean_direction_deg - t.nacelle_direction_deg));
+            rec.wake_truth_m[k].push(t.wake_centre_m);
+            rec.wake_estimate_m[k].push(estimator.estimate_m(k).unwrap_or(f64::NAN));
+            rec.wake_setpoint_m[k].push(if spec.case == Case::Bl {
+                f64::NAN
+            } else {
+                setpoint_m[k]
+            });
+        }
+        if spec.snapshots
+            && snapshot_times
+                .iter()
+                .any(|&ts| (sim.time_s() - ts).abs() < 0.5 * dt)
+        {
+            rec.snapshots.push(snapshot(&sim)?);
+        }
+        progress(1);
+    }
+    Ok(rec)
+}
+
+/// The hub-height flow over the farm and its surroundings.
+fn snapshot(sim: &Simulation) -> Result<FlowSnapshot> {
+    let farm = sim.farm();
+    let d = farm.turbine(0).rotor_diameter_m;
+    let (xs, ys) = (farm.layout_x_m(), farm.layout_y_m());
+    let lo_hi = |v: &[f64]| {
+        v.iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                (a.min(x), b.max(x))
+            })
+    };
+    let (x0, x1) = lo_hi(xs);
+    let (y0, y1) = lo_hi(ys);
+    Ok(sim.snapshot(
+        (x0 - 2.0 * d, x1 + 6.0 * d),
+        (y0 - 2.0 * d, y1 + 2.0 * d),
+        240,
+        120,
+        farm.mean_hub_height_m(),
+    )?)
+}
+
+/// An angle wrapped to (−180, 180] degrees.
+pub fn wrap_180(a_deg: f64) -> f64 {
+    let a = a_deg.rem_euclid(360.0);
+    if a > 180.0 { a - 360.0 } else { a }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::wrap_180;
+
+    #[test]
+    fn wrap_180_maps_into_half_open_range() {
+        assert_eq!(wrap_180(190.0), -170.0);
+        assert_eq!(wrap_180(-190.0), 170.0);
+        assert_eq!(wrap_180(180.0), 180.0);
+        assert_eq!(wrap_180(0.0), 0.0);
+    }
+}

@@ -1,0 +1,565 @@
+//! The study configuration (`configs/3x3.toml`) and the design configuration
+//! (`configs/design.toml`).
+//!
+//! A study file is a floris-core case file (`name`, `[farm]`, `[flow]`, `[model]`, parsed by
+//! floris-core's own reader, docs/case-format.md) plus the sections below. Every value has a
+//! default (written next to each field); unknown keys and bad values are errors naming the key
+//! path.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Result, StudyError, finite, non_negative, positive};
+
+/// The floris-core sections of a study file.
+const CASE_KEYS: [&str; 4] = ["name", "farm", "flow", "model"];
+
+/// Synthetic inflow turbulence (`[turbulence]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TurbulenceSection {
+    /// Turbulent inflow on (default true); σ_u = TI · U from `[flow]`.
+    pub enabled: bool,
+    /// Integral length scale of u' (m; default 147, IEC 61400-1 above 60 m).
+    pub length_scale_m: f64,
+    /// Grid spacing of the field (m; default 10, the paper's outer cell size).
+    pub grid_spacing_m: f64,
+    /// σ_v / σ_u (default 0.8).
+    pub lateral_std_ratio: f64,
+}
+
+impl Default for TurbulenceSection {
+    fn default() -> Self {
+        let d = wake_dyn_sim::TurbulenceConfig::default();
+        Self {
+            enabled: true,
+            length_scale_m: d.length_scale_m,
+            grid_spacing_m: d.grid_spacing_m,
+            lateral_std_ratio: d.lateral_std_ratio,
+        }
+    }
+}
+
+/// The paper's disturbance (`[disturbance]`): a cross-wind entering at the inflow boundary.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DisturbanceSection {
+    /// When the cross-wind enters at the inflow boundary (s; default 1000, the paper's).
+    pub start_time_s: f64,
+    /// Its size (m/s; default 1.0). Its sign is not in the paper: both are run.
+    pub cross_wind_mps: f64,
+    /// Rise time at a point (s; default 0, a step).
+    pub rise_time_s: f64,
+    /// The sign reported as the default in summaries: +1 is toward +y' (left looking
+    /// downwind; north at 270°), −1 the other way (default +1).
+    pub default_sign: f64,
+}
+
+impl Default for DisturbanceSection {
+    fn default() -> Self {
+        Self {
+            start_time_s: 1000.0,
+            cross_wind_mps: 1.0,
+            rise_time_s: 0.0,
+            default_sign: 1.0,
+        }
+    }
+}
+
+/// How the wake centre is read from a fitted profile.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum CentreRuleChoice {
+    /// The component nearest the turbine's desired wake position, so the upstream turbine's
+    /// wake seen in the same scan does not pull the estimate (default).
+    #[default]
+    NearestSetpoint,
+    /// The paper's Eq. 3, the amplitude-weighted mean of the components.
+    WeightedMean,
+}
+
+/// Nacelle lidars and the wake fit (`[lidar]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LidarSection {
+    /// Time between scans (s; default 1).
+    pub scan_period_s: f64,
+    /// The scan: a horizontal line of `points` focus points 3 D along the rotor axis, over
+    /// ±`half_width_d` rotor diameters (default 3). Wider than lidar-fit's ±1.5 D default: at
+    /// 27° yaw the line's centre is 3 D·sin 27° = 1.4 D beside the wake.
+    pub half_width_d: f64,
+    /// Focus points of the line (default 61).
+    pub points: usize,
+    /// Gaussian noise on every line-of-sight speed (m/s; default 0, the paper's perfect lidar).
+    pub noise_sigma_mps: f64,
+    /// Probability of a dropout per measurement (default 0).
+    pub dropout_probability: f64,
+    /// Gaussian components of the fit, 1 or 2 (default 2, the paper's).
+    pub gaussians: usize,
+    /// Which centre is fed back (default `nearest_setpoint`).
+    pub centre_rule: CentreRuleChoice,
+    /// Wake centres are averaged over this window before feedback (s; default 30): the scans
+    /// see the turbulence of a single second, the plant is hundreds of seconds slow.
+    pub averaging_s: f64,
+}
+
+impl Default for LidarSection {
+    fn default() -> Self {
+        Self {
+            scan_period_s: 1.0,
+            half_width_d: 3.0,
+            points: 61,
+            noise_sigma_mps: 0.0,
+            dropout_probability: 0.0,
+            gaussians: 2,
+            centre_rule: CentreRuleChoice::default(),
+            averaging_s: 30.0,
+        }
+    }
+}
+
+/// The farm controller (`[controller]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ControllerSection {
+    /// Sample time (s; default 1).
+    pub ts_s: f64,
+    /// Yaw bounds (deg, FLORIS sign; default −40, 40, the paper's search range).
+    pub yaw_min_deg: f64,
+    /// See `yaw_min_deg`.
+    pub yaw_max_deg: f64,
+    /// Yaw rate limit (deg/s; default 0.3), used by the controller and the yaw drive.
+    pub rate_deg_s: f64,
+    /// The gains file written by `cargo xtask design` (default `out/design/gains.json`,
+    /// relative to the working directory).
+    pub gains_file: PathBuf,
+    /// Low-pass time constant on the measured wind direction for the scheduled feedforward
+    /// (s; default 120).
+    pub direction_time_constant_s: f64,
+    /// Hysteresis on the scheduling direction (deg; default 1, the table's step).
+    pub hysteresis_deg: f64,
+}
+
+impl Default for ControllerSection {
+    fn default() -> Self {
+        Self {
+            ts_s: 1.0,
+            yaw_min_deg: -40.0,
+            yaw_max_deg: 40.0,
+            rate_deg_s: 0.3,
+            gains_file: PathBuf::from("out/design/gains.json"),
+            direction_time_constant_s: 120.0,
+            hysteresis_deg: 1.0,
+        }
+    }
+}
+
+/// The feedforward optimisation (`[feedforward]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FeedforwardSection {
+    /// Brute-force grid step (deg; default 1, the paper's).
+    pub step_deg: f64,
+    /// Yaw bounds of the search (deg; default −40, 40).
+    pub bounds_deg: [f64; 2],
+    /// Wind directions of the scheduled (FFS) table: first, last, step (deg; default
+    /// 255, 285, 1). Optimised by Serial-Refine, each turbine free.
+    pub table_directions_deg: [f64; 3],
+}
+
+impl Default for FeedforwardSection {
+    fn default() -> Self {
+        Self {
+            step_deg: 1.0,
+            bounds_deg: [-40.0, 40.0],
+            table_directions_deg: [255.0, 285.0, 1.0],
+        }
+    }
+}
+
+/// Durations (`[simulation]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimulationSection {
+    /// Time step (s; default 1).
+    pub dt_s: f64,
+    /// Excluded from the energy: wakes develop through the whole farm and the yaw drives reach
+    /// the feedforward yaw (s; default 600: 14 D of farm plus 8 D of domain at 8 m/s is
+    /// ~400 s, the 27° yaw ramp 90 s).
+    pub spin_up_s: f64,
+    /// End of the run (s; default 4000: 3000 s counted after the disturbance).
+    pub end_time_s: f64,
+    /// The desired wake positions are the mean lidar estimates of the open-loop feedforward run
+    /// (no disturbance) over [spin_up_s, spin_up_s + setpoint_window_s] (default 400 s).
+    pub setpoint_window_s: f64,
+    /// The wake error is the RMS of estimate − setpoint over the last this many seconds
+    /// (default 1000, the issue's).
+    pub error_window_s: f64,
+    /// n of the n×n rotor points (default 3).
+    pub rotor_grid_points: usize,
+}
+
+impl Default for SimulationSection {
+    fn default() -> Self {
+        Self {
+            dt_s: 1.0,
+            spin_up_s: 600.0,
+            end_time_s: 4000.0,
+            setpoint_window_s: 400.0,
+            error_window_s: 1000.0,
+            rotor_grid_points: 3,
+        }
+    }
+}
+
+/// The whole study file, as written (floris-core's sections kept as TOML).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct StudyFile {
+    #[serde(default = "default_seed")]
+    seed: u64,
+    #[serde(default)]
+    turbulence: TurbulenceSection,
+    #[serde(default)]
+    disturbance: DisturbanceSection,
+    #[serde(default)]
+    lidar: LidarSection,
+    #[serde(default)]
+    controller: ControllerSection,
+    #[serde(default)]
+    feedforward: FeedforwardSection,
+    #[serde(default)]
+    simulation: SimulationSection,
+    // Checked by floris-core.
+    #[serde(default, rename = "name")]
+    _name: Option<toml::Value>,
+    #[serde(default, rename = "farm")]
+    _farm: Option<toml::Value>,
+    #[serde(default, rename = "flow")]
+    _flow: Option<toml::Value>,
+    #[serde(default, rename = "model")]
+    _model: Option<toml::Value>,
+}
+
+fn default_seed() -> u64 {
+    1
+}
+
+/// The parsed study: floris-core's case and the study sections.
+#[derive(Debug, Clone)]
+pub struct StudyConfig {
+    /// Farm, wake model and the inflow condition (floris-core); its first condition is the
+    /// study's.
+    pub case: floris_core::input::Case,
+    /// Seed of every random stream (default 1).
+    pub seed: u64,
+    /// `[turbulence]`.
+    pub turbulence: TurbulenceSection,
+    /// `[disturbance]`.
+    pub disturbance: DisturbanceSection,
+    /// `[lidar]`.
+    pub lidar: LidarSection,
+    /// `[controller]`.
+    pub controller: ControllerSection,
+    /// `[feedforward]`.
+    pub feedforward: FeedforwardSection,
+    /// `[simulation]`.
+    pub simulation: SimulationSection,
+}
+
+/// Deserialises `value` as `T`, reporting the key path of any error.
+fn typed<T: serde::de::DeserializeOwned>(what: &str, value: toml::Value) -> Result<T> {
+    serde_path_to_error::deserialize(value).map_err(|e| StudyError::Parse {
+        what: what.into(),
+        path: e.path().to_string(),
+        message: e.inner().to_string(),
+    })
+}
+
+fn parse_table(what: &str, text: &str) -> Result<toml::Table> {
+    text.parse::<toml::Table>().map_err(|e| StudyError::Parse {
+        what: what.into(),
+        path: ".".into(),
+        message: e.to_string(),
+    })
+}
+
+impl StudyConfig {
+    /// Reads a study file; relative turbine files resolve against its directory.
+    pub fn from_path(path: impl AsRef<Path>) -> Result<Self> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| StudyError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_toml_str(&text, path.parent().unwrap_or(Path::new(".")))
+    }
+
+    /// Parses a study document; `dir` resolves relative turbine files.
+    pub fn from_toml_str(text: &str, dir: &Path) -> Result<Self> {
+        let table = parse_table("study", text)?;
+        let case_text = {
+            let case: toml::Table = table
+                .iter()
+                .filter(|(k, _)| CASE_KEYS.contains(&k.as_str()))
+                .map(|(k, v)| (k.clone(), v.clone()))
+                .collect();
+            toml::to_string(&case).map_err(|e| StudyError::Parse {
+                what: "study".into(),
+                path: ".".into(),
+                message: e.to_string(),
+            })?
+        };
+        let file: StudyFile = typed("study", toml::Value::Table(table))?;
+        let case = floris_core::input::from_toml(&case_text, dir)?;
+        let study = Self {
+            case,
+            seed: file.seed,
+            turbulence: file.turbulence,
+            disturbance: file.disturbance,
+            lidar: file.lidar,
+            controller: file.controller,
+            feedforward: file.feedforward,
+            simulation: file.simulation,
+        };
+        study.validate()?;
+        Ok(study)
+    }
+
+    /// The study's inflow condition (the case's first).
+    pub fn flow(&self) -> &floris_core::FlowConditions {
+        &self.case.conditions[0]
+    }
+
+    /// Checks every value the study sections hold.
+    pub fn validate(&self) -> Result<()> {
+        let t = &self.turbulence;
+        positive("turbulence.length_scale_m", t.length_scale_m)?;
+        positive("turbulence.grid_spacing_m", t.grid_spacing_m)?;
+        positive("turbulence.lateral_std_ratio", t.lateral_std_ratio)?;
+        let d = &self.disturbance;
+        non_negative("disturbance.start_time_s", d.start_time_s)?;
+        finite("disturbance.cross_wind_mps", d.cross_wind_mps)?;
+        non_negative("disturbance.rise_time_s", d.rise_time_s)?;
+        if d.default_sign != 1.0 && d.default_sign != -1.0 {
+            return Err(StudyError::InvalidValue {
+                field: "disturbance.default_sign".into(),
+                value: d.default_sign,
+                expected: "+1 or -1",
+            });
+        }
+        let l = &self.lidar;
+        positive("lidar.scan_period_s", l.scan_period_s)?;
+        positive("lidar.half_width_d", l.half_width_d)?;
+        if l.points < 8 {
+            return Err(StudyError::InvalidValue {
+                field: "lidar.points".into(),
+                value: l.points as f64,
+                expected: ">= 8",
+            });
+        }
+        non_negative("lidar.noise_sigma_mps", l.noise_sigma_mps)?;
+        if !(0.0..1.0).contains(&l.dropout_probability) {
+            return Err(StudyError::InvalidValue {
+                field: "lidar.dropout_probability".into(),
+                value: l.dropout_probability,
+                expected: "in [0, 1)",
+            });
+        }
+        if !(1..=2).contains(&l.gaussians) {
+            return Err(StudyError::InvalidValue {
+                field: "lidar.gaussians".into(),
+                value: l.gaussians as f64,
+                expected: "1 or 2",
+            });
+        }
+        non_negative("lidar.averaging_s", l.averaging_s)?;
+        let c = &self.controller;
+        positive("controller.ts_s", c.ts_s)?;
+        finite("controller.yaw_min_deg", c.yaw_min_deg)?;
+        finite("controller.yaw_max_deg", c.yaw_max_deg)?;
+        if c.yaw_max_deg <= c.yaw_min_deg {
+            return Err(StudyError::InvalidValue {
+                field: "controller.yaw_max_deg".into(),
+                value: c.yaw_max_deg,
+                expected: "> controller.yaw_min_deg",
+            });
+        }
+        positive("controller.rate_deg_s", c.rate_deg_s)?;
+        non_negative(
+            "controller.direction_time_constant_s",
+            c.direction_time_constant_s,
+        )?;
+        non_negative("controller.hysteresis_deg", c.hysteresis_deg)?;
+        let f = &self.feedforward;
+        positive("feedforward.step_deg", f.step_deg)?;
+        finite("feedforward.bounds_deg[0]", f.bounds_deg[0])?;
+        finite("feedforward.bounds_deg[1]", f.bounds_deg[1])?;
+        let [first, last, step] = f.table_directions_deg;
+        finite("feedforward.table_directions_deg[0]", first)?;
+        finite("feedforward.table_directions_deg[1]", last)?;
+        positive("feedforward.table_directions_deg[2]", step)?;
+        if last < first {
+            return Err(StudyError::InvalidValue {
+                field: "feedforward.table_directions_deg[1]".into(),
+                value: last,
+                expected: ">= table_directions_deg[0]",
+            });
+        }
+        let s = &self.simulation;
+        positive("simulation.dt_s", s.dt_s)?;
+        non_negative("simulation.spin_up_s", s.spin_up_s)?;
+        positive("simulation.end_time_s", s.end_time_s)?;
+        if s.end_time_s <= s.spin_up_s + s.dt_s {
+            return Err(StudyError::InvalidValue {
+                field: "simulation.end_time_s".into(),
+                value: s.end_time_s,
+                expected: "> simulation.spin_up_s + dt_s",
+            });
+        }
+        positive("simulation.setpoint_window_s", s.setpoint_window_s)?;
+        positive("simulation.error_window_s", s.error_window_s)?;
+        if !(1..=16).contains(&s.rotor_grid_points) {
+            return Err(StudyError::InvalidValue {
+                field: "simulation.rotor_grid_points".into(),
+                value: s.rotor_grid_points as f64,
+                expected: "1..=16",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The H∞ design settings (`configs/design.toml`): the paper's weights and the experiments.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DesignConfig {
+    /// W_S = (s/M + ω_B)/(s + ω_B A): ω_B (rad/s; default 0.02, the paper's).
+    pub omega_b_rad_s: f64,
+    /// A (default 1e-7).
+    pub a: f64,
+    /// M (default 2).
+    pub m: f64,
+    /// W_U = R²(s² + ½√2 ω_d s + ω_d²)/(10(s² + 25√2 ω_d s + (R ω_d)²)): ω_d (rad/s; default 0.005).
+    pub omega_d_rad_s: f64,
+    /// R (default 20).
+    pub r: f64,
+    /// Design grid: lowest, highest frequency (rad/s; default 1e-5, 1e2) and points (200).
+    pub grid_rad_s: [f64; 2],
+    /// Points of the design grid (default 200).
+    pub grid_points: usize,
+    /// Identification experiments: yaw step size around the feedforward yaw (deg; default −5:
+    /// toward less yaw, which stays inside the bounds for every row).
+    pub step_deg: f64,
+    /// Time from the start of a run to the step (s; default 600, the spin-up).
+    pub step_time_s: f64,
+    /// Time the step is held before stepping back, and held after (s; default 600).
+    pub hold_s: f64,
+    /// Seeds of the experiments (default 1, 2, 3, 4).
+    pub seeds: Vec<u64>,
+    /// The stepped turbines, 0-based (default 0 and 3: a first-row and a second-row turbine,
+    /// the paper's turbines 1 and 4).
+    pub turbines: Vec<usize>,
+    /// Identified model structure: `fopdt` or `sopdt` (default `sopdt`).
+    pub model: String,
+}
+
+impl Default for DesignConfig {
+    fn default() -> Self {
+        Self {
+            omega_b_rad_s: 0.02,
+            a: 1e-7,
+            m: 2.0,
+            omega_d_rad_s: 0.005,
+            r: 20.0,
+            grid_rad_s: [1e-5, 1e2],
+            grid_points: 200,
+            step_deg: -5.0,
+            step_time_s: 600.0,
+            hold_s: 600.0,
+            seeds: vec![1, 2, 3, 4],
+            turbines: vec![0, 3],
+            model: "sopdt".into(),
+        }
+    }
+}
+
+impl DesignConfig {
+    /// Reads `configs/design.toml`.
+    pub fn from_path(path: impl AsRef<Path>) -> Result<Self> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| StudyError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_toml_str(&text)
+    }
+
+    /// Parses a design document.
+    pub fn from_toml_str(text: &str) -> Result<Self> {
+        let c: Self = typed("design", toml::Value::Table(parse_table("design", text)?))?;
+        c.validate()?;
+        Ok(c)
+    }
+
+    /// Checks every value.
+    pub fn validate(&self) -> Result<()> {
+        for (field, v) in [
+            ("omega_b_rad_s", self.omega_b_rad_s),
+            ("a", self.a),
+            ("m", self.m),
+            ("omega_d_rad_s", self.omega_d_rad_s),
+            ("r", self.r),
+            ("grid_rad_s[0]", self.grid_rad_s[0]),
+            ("grid_rad_s[1]", self.grid_rad_s[1]),
+            ("hold_s", self.hold_s),
+            ("step_time_s", self.step_time_s),
+        ] {
+            positive(field, v)?;
+        }
+        if self.grid_rad_s[1] <= self.grid_rad_s[0] {
+            return Err(StudyError::InvalidValue {
+                field: "grid_rad_s[1]".into(),
+                value: self.grid_rad_s[1],
+                expected: "> grid_rad_s[0]",
+            });
+        }
+        if self.grid_points < 10 {
+            return Err(StudyError::InvalidValue {
+                field: "grid_points".into(),
+                value: self.grid_points as f64,
+                expected: ">= 10",
+            });
+        }
+        if !(self.step_deg.is_finite() && self.step_deg != 0.0) {
+            return Err(StudyError::InvalidValue {
+                field: "step_deg".into(),
+                value: self.step_deg,
+                expected: "finite and non-zero",
+            });
+        }
+        if self.seeds.is_empty() {
+            return Err(StudyError::InvalidValue {
+                field: "seeds".into(),
+                value: 0.0,
+                expected: "at least one seed",
+            });
+        }
+        if self.turbines.is_empty() {
+            return Err(StudyError::InvalidValue {
+                field: "turbines".into(),
+                value: 0.0,
+                expected: "at least one turbine",
+            });
+        }
+        if !matches!(self.model.as_str(), "fopdt" | "sopdt") {
+            return Err(StudyError::Parse {
+                what: "design".into(),
+                path: "model".into(),
+                message: format!("unknown model `{}` (fopdt, sopdt)", self.model),
+            });
+        }
+        Ok(())
+    }
+}

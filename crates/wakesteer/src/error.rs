@@ -1,0 +1,118 @@
+//! The crate's error type: every variant names what went wrong and where.
+
+use std::path::PathBuf;
+
+/// Everything the pipeline can fail on.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum StudyError {
+    /// A file that cannot be read or written.
+    #[error("cannot access `{path}`: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// A config document that does not parse or does not match the schema (unknown key, wrong
+    /// type); `path` is the dotted key path.
+    #[error("{what}: key `{path}`: {message}")]
+    Parse {
+        /// The document.
+        what: String,
+        /// Dotted key path of the offending entry.
+        path: String,
+        /// The parser's message.
+        message: String,
+    },
+    /// A value outside its allowed range.
+    #[error("invalid value for `{field}`: {value} ({expected})")]
+    InvalidValue {
+        /// Dotted key path.
+        field: String,
+        /// The offending value.
+        value: f64,
+        /// What it must satisfy.
+        expected: &'static str,
+    },
+    /// The floris-core sections of the study.
+    #[error("case sections: {0}")]
+    Floris(#[from] floris_core::FlorisError),
+    /// The simulator refused its configuration or a step.
+    #[error("simulation: {0}")]
+    Sim(#[from] wake_dyn_sim::SimError),
+    /// The farm controller refused its configuration.
+    #[error("controller config: {0}")]
+    Controller(#[from] farm_controller::ConfigError),
+    /// The farm controller refused a measurement.
+    #[error("controller step: {0}")]
+    ControllerStep(#[from] farm_controller::MeasurementError),
+    /// The yaw table could not be handed to the controller.
+    #[error("yaw table: {0}")]
+    Table(#[from] farm_controller::TableError),
+    /// Identification failed.
+    #[error("identification: {0}")]
+    Ident(#[from] hinf_tune::IdentError),
+    /// A model could not be built.
+    #[error("model: {0}")]
+    Model(#[from] hinf_tune::ModelError),
+    /// The H∞ synthesis failed.
+    #[error("synthesis: {0}")]
+    Synth(#[from] hinf_tune::SynthError),
+    /// The lidar fitter refused its settings.
+    #[error("lidar fit: {0}")]
+    Fit(#[from] lidar_fit::FitError),
+    /// An experiment produced no usable data.
+    #[error("{0}")]
+    NoData(String),
+    /// A report (CSV, JSON, PNG) could not be written.
+    #[error("report `{path}`: {message}")]
+    Report {
+        /// The output file.
+        path: PathBuf,
+        /// What failed.
+        message: String,
+    },
+}
+
+/// The crate's result type.
+pub type Result<T, E = StudyError> = std::result::Result<T, E>;
+
+/// `value` if it is finite and > 0, else an error naming `field`.
+pub(crate) fn positive(field: &str, value: f64) -> Result<f64> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(StudyError::InvalidValue {
+            field: field.into(),
+            value,
+            expected: "finite and > 0",
+        })
+    }
+}
+
+/// `value` if it is finite and ≥ 0, else an error naming `field`.
+pub(crate) fn non_negative(field: &str, value: f64) -> Result<f64> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(StudyError::InvalidValue {
+            field: field.into(),
+            value,
+            expected: "finite and >= 0",
+        })
+    }
+}
+
+/// `value` if it is finite, else an error naming `field`.
+pub(crate) fn finite(field: &str, value: f64) -> Result<f64> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(StudyError::InvalidValue {
+            field: field.into(),
+            value,
+            expected: "finite",
+        })
+    }
+}

@@ -1,0 +1,93 @@
+//! End-to-end: the whole pipeline on a shortened 3×3 scenario (feedforward, set-points from
+//! the open-loop run, BL / FF / FF+FB with the cross-wind), with the PI tuned on the seed's
+//! plant. Checks the two claims the study rests on, in laminar inflow.
+
+use std::path::Path;
+
+use farm_controller::PiGains;
+use rayon::prelude::*;
+use wakesteer::closed_loop::{Case, RunSpec, run};
+use wakesteer::config::{DesignConfig, StudyConfig};
+use wakesteer::study::{Quiet, energy, prepare, wake_error_rms_m};
+
+const STUDY: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/3x3.toml");
+const SEED_DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data");
+
+#[test]
+fn shortened_study_ff_gains_and_feedback_holds_the_wake() {
+    let mut study = StudyConfig::from_path(STUDY).unwrap();
+    // Laminar inflow: the checks below are about the pipeline and the control, and the
+    // turbulent wake meandering (±25 m at 3 D) would need hours of simulated time to average
+    // out. Shortened: 500 s spin-up, disturbance at 900 s, 1300 s after it.
+    study.turbulence.enabled = false;
+    study.simulation.spin_up_s = 500.0;
+    study.simulation.setpoint_window_s = 300.0;
+    study.disturbance.start_time_s = 900.0;
+    study.simulation.end_time_s = 2200.0;
+    study.simulation.error_window_s = 600.0;
+    study.feedforward.table_directions_deg = [265.0, 275.0, 5.0];
+
+    let design = DesignConfig::default();
+    let d = wakesteer::design::run(&study, &design, Some(Path::new(SEED_DATA)), &Quiet).unwrap();
+    let gains = PiGains {
+        kp_deg_per_m: d.gains.kp,
+        ki_deg_per_m_s: d.gains.ki,
+    };
+    let prepared = prepare(&study, gains, &Quiet).unwrap();
+    let floris_gain = prepared.optimum.gain_pct;
+
+    let runs: Vec<_> = [Case::Bl, Case::Ff, Case::FfFb]
+        .par_iter()
+        .map(|&case| {
+            let spec = RunSpec {
+                case,
+                // Toward −y: the drift adds to the steering, so the yaw that holds the wake
+                // stays inside ±40° for the steered rows (toward +y it needs ~60°).
+                cross_wind_mps: -study.disturbance.cross_wind_mps,
+                snapshots: false,
+            };
+            run(&prepared.setup, spec, &|_| {}).unwrap()
+        })
+        .collect();
+    let [bl, ff, fb] = [&runs[0], &runs[1], &runs[2]].map(|r| energy(r, &study));
+
+    // FF beats BL before the disturbance by about FLORIS's steady gain.
+    let gain_before = 100.0 * (ff.before_mwh / bl.before_mwh - 1.0);
+    println!("FF gain before the disturbance {gain_before:.2} %, FLORIS {floris_gain:.2} %");
+    assert!(
+        gain_before > 0.5 * floris_gain && gain_before < 1.5 * floris_gain,
+        "FF gain before {gain_before} % vs FLORIS {floris_gain} %"
+    );
+    let _ = fb;
+
+    // The feedback holds the wake: its error after the disturbance is well below FF's.
+    let e_ff = wake_error_rms_m(&runs[1], study.simulation.error_window_s);
+    let e_fb = wake_error_rms_m(&runs[2], study.simulation.error_window_s);
+    println!("wake-centre RMS error: FF {e_ff:.1} m, FF+FB {e_fb:.1} m");
+    assert!(e_fb < 0.5 * e_ff, "FF+FB {e_fb} m vs FF {e_ff} m");
+}
+
+#[test]
+fn study_file_errors_name_the_key() {
+    let dir = Path::new(".");
+    let e = StudyConfig::from_toml_str("[farm]\ngrid = { rows = 1, columns = 2, spacing_x_d = 5.0, spacing_y_d = 5.0 }\n[simulation]\nend_tim_s = 5.0", dir)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("simulation") && e.contains("end_tim_s"), "{e}");
+    let e = StudyConfig::from_toml_str("[farm]\ngrid = { rows = 1, columns = 2, spacing_x_d = 5.0, spacing_y_d = 5.0 }\n[lidar]\nscan_period_s = -1.0", dir)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("lidar.scan_period_s") && e.contains("-1"), "{e}");
+    let e = StudyConfig::from_toml_str("[farm]\ngrid = { rows = 1, columns = 2, spacing_x_d = 5.0, spacing_y_d = 5.0 }\n[flow]\nwind_sheer = 0.1", dir)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("wind_sheer"), "{e}");
+    let e = DesignConfig::from_toml_str("omega_b_rad_s = 0.0")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("omega_b_rad_s"), "{e}");
+    // The repository's study file parses, and floris-core reads it as a case too.
+    let study = StudyConfig::from_path(STUDY).unwrap();
+    assert_eq!(study.case.farm.len(), 9);
+    assert!(floris_core::input::load(STUDY).is_ok());
+}
