@@ -53,6 +53,9 @@ mod pattern;
 mod probe;
 mod wake_model;
 
+/// The nalgebra this crate's API uses (`Point3`, `Vector3`), re-exported so callers match it.
+pub use nalgebra;
+
 pub use error::{FitError, LidarError};
 pub use fit::{CentreRule, FitConfig, Fitter, FreeStream, Loss, StdErrors, WakeFit};
 pub use lidar::{

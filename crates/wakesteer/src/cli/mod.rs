@@ -2,6 +2,7 @@
 
 pub mod eval;
 pub mod flow;
+pub mod lidar_fit;
 pub mod optimize;
 pub mod sim;
 pub mod table;
@@ -31,6 +32,8 @@ enum Command {
     Sim(sim::Args),
     /// Tune a fixed-structure controller (PI/PID) by mixed-sensitivity H∞ synthesis.
     Tune(tune::Args),
+    /// Fit Gaussian wake deficits to one lidar scan and print the wake centre.
+    LidarFit(lidar_fit::Args),
 }
 
 /// Parses the command line and runs the chosen subcommand.
@@ -43,5 +46,6 @@ pub fn run() -> anyhow::Result<()> {
         Command::Flow(args) => flow::run(args),
         Command::Sim(args) => sim::run(args),
         Command::Tune(args) => tune::run(args),
+        Command::LidarFit(args) => lidar_fit::run(args),
     }
 }
