@@ -426,6 +426,10 @@ impl Simulation {
     /// Advances the simulation by `dt_s` with the yaw commands `yaw_commands_deg` (one per
     /// turbine, FLORIS sign, against the current mean wind direction; saturated to the
     /// actuator bounds and followed at its rate limit), and returns what the sensors saw.
+    ///
+    /// Bad arguments are rejected before anything changes. A yaw misalignment of 90° or more
+    /// (the wind turned faster than the drive follows) is an error raised mid-step: the
+    /// simulation should not be stepped further after it.
     pub fn step(&mut self, dt_s: f64, yaw_commands_deg: &[f64]) -> Result<&Measurements, SimError> {
         positive("dt_s", dt_s)?;
         check_yaw_list("yaw_commands_deg", yaw_commands_deg, self.farm.len())?;
@@ -556,6 +560,18 @@ impl Simulation {
         let mut farm_power_w = 0.0;
         for k in 0..n {
             let (state, meas) = self.rotor_state(k, &mean);
+            // The operation model (cos γ powers) has no meaning at or beyond 90°: the wind has
+            // turned faster than the yaw drive can follow. Say so instead of returning NaN.
+            if meas.yaw_deg.abs() >= 90.0 {
+                return Err(SimError::OutOfRange {
+                    field: format!(
+                        "turbines[{k}] yaw misalignment (deg) at t = {} s",
+                        self.field.time_s
+                    ),
+                    value: meas.yaw_deg,
+                    expected: "inside (-90, 90): the wind turned faster than the yaw drive follows",
+                });
+            }
             self.states[k] = state;
             farm_power_w += meas.power_w;
             self.measurements.turbines[k] = meas;

@@ -106,6 +106,34 @@ fn negative_turbulence_intensity_and_other_bad_settings_are_rejected() {
 }
 
 #[test]
+fn wind_turning_past_the_rotor_is_an_error_not_nan() {
+    use wake_dyn_sim::{MeanWind, MeanWindSeries};
+    let mut c = config();
+    let from = MeanWind {
+        speed_mps: 8.0,
+        direction_deg: 270.0,
+    };
+    // 120° in one step: a 0.3 °/s drive cannot follow.
+    c.mean_wind = MeanWindSeries::step(
+        10.0,
+        from,
+        MeanWind {
+            direction_deg: 150.0,
+            ..from
+        },
+    )
+    .unwrap();
+    let mut sim = Simulation::new(c, 0).unwrap();
+    let e = (0..20)
+        .find_map(|_| sim.step(1.0, &[0.0; 9]).err())
+        .expect("an error once the wind has turned");
+    assert!(
+        matches!(e, SimError::OutOfRange { value, .. } if value.abs() >= 90.0),
+        "{e}"
+    );
+}
+
+#[test]
 fn bad_snapshot_requests_are_rejected() {
     let sim = Simulation::new(config(), 0).unwrap();
     let e = sim
