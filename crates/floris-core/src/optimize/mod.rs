@@ -11,6 +11,20 @@
 //! Both report the [`Optimum`]: yaw per turbine, baseline (zero-yaw) and optimal farm power,
 //! the gain, and each turbine's wake centre a fixed distance downstream (3 D by default) from
 //! the deflection model at the optimum.
+//!
+//! ```
+//! use floris_core::optimize::{SerialRefine, serial_refine};
+//! use floris_core::{Farm, FarmEvaluator, FarmModel, FlowConditions, library};
+//!
+//! let turbine = library::turbine("dtu_10MW")?;
+//! let farm = Farm::new(vec![0.0, 7.0 * 178.3], vec![0.0, 0.0], turbine)?;
+//! let mut ev = FarmEvaluator::new(&farm, &FarmModel::default())?;
+//! ev.set_conditions(&FlowConditions::default())?;
+//! let opt = serial_refine(&mut ev, &SerialRefine::default())?;
+//! // Steering the front turbine's wake off the back one raises the farm's power.
+//! assert!(opt.yaw_deg[0].abs() > 10.0 && opt.gain_pct > 0.0);
+//! # Ok::<(), floris_core::FlorisError>(())
+//! ```
 
 pub mod brute;
 pub mod rows;
