@@ -99,27 +99,32 @@ pub fn hinf_norm(ss: &StateSpace) -> Result<HinfNorm, NormError> {
         let gain = |w: f64| ss.gain_at(w);
         // Probe only eigenvalues whose frequency already shows a gain near γ: a true crossing
         // (even one rounding moved off the axis) does; the plant's own damped modes do not.
-        let mut brackets: Vec<(f64, f64)> = near_axis
+        let mut brackets: Vec<(f64, f64, usize)> = near_axis
             .iter()
-            .filter(|&&w| w > 0.0 && ss.gain_at(w) >= 0.9 * gamma)
-            .map(|&w| (w / 1.05, w * 1.05))
+            .filter(|&&w| w > 0.0 && !crossings.contains(&w) && ss.gain_at(w) >= 0.9 * gamma)
+            .map(|&w| (w / 1.05, w * 1.05, 6))
             .collect();
         if !crossings.is_empty() {
             // The peak lies in one of the intervals the crossings cut the axis into, including the
-            // end intervals (a gain above γ all the way down to ω → 0 crosses once).
+            // end intervals (a gain above γ all the way down to ω → 0 crosses once). Interior
+            // intervals whose midpoint is below γ lie under γ throughout (Bruinsma–Steinbuch).
             let mut edges = Vec::with_capacity(crossings.len() + 2);
             edges.push(crossings[0].min(pmin) * 1e-6);
             edges.extend_from_slice(&crossings);
             edges.push(crossings[crossings.len() - 1].max(pmax) * 1e3);
-            brackets.extend(
-                edges
-                    .windows(2)
-                    .filter(|e| e[1] > e[0] && e[0] > 0.0)
-                    .map(|e| (e[0], e[1])),
-            );
+            let last = edges.len() - 2;
+            for (i, e) in edges.windows(2).enumerate() {
+                let interior = i > 0 && i < last;
+                if e[1] > e[0]
+                    && e[0] > 0.0
+                    && (!interior || ss.gain_at((e[0] * e[1]).sqrt()) > gamma)
+                {
+                    brackets.push((e[0], e[1], 12));
+                }
+            }
         }
-        for (lo, hi) in brackets {
-            let (g, w) = grid_peak(gain, &log_grid(lo, hi, 12));
+        for (lo, hi, points) in brackets {
+            let (g, w) = grid_peak(gain, &log_grid(lo, hi, points));
             if g > best.0 {
                 best = (g, w);
             }
