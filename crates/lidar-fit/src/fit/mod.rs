@@ -580,7 +580,7 @@ fn finish(
         return Err(no_wake(deficit_mps, threshold_mps));
     };
 
-    let covariance = problem.covariance(p);
+    let covariance = problem.covariance(sol);
     let std_errors = covariance.map(|(cov, undetermined)| {
         let total: f64 = profile.components().iter().map(|g| g.amplitude_mps).sum();
         // Gradient of Σ A μ / Σ A: ∂/∂A_j = (μ_j − ȳ)/ΣA, ∂/∂μ_j = A_j/ΣA.

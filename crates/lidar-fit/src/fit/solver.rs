@@ -52,6 +52,8 @@ pub(crate) struct Problem<'a> {
 
 pub(crate) struct Solution {
     pub p: Params,
+    /// The IRLS normal matrix `Σ w J Jᵀ` at `p`, for the covariance.
+    pub normal: Normal,
     pub cost: f64,
     pub iterations: usize,
     pub converged: bool,
@@ -78,8 +80,13 @@ impl Problem<'_> {
     /// Residual of point `i`: modelled minus measured LOS speed.
     #[inline]
     pub fn residual(&self, p: &Params, i: usize) -> f64 {
-        let mut grad = Params::zeros();
-        self.c[i] * self.model(p, self.y[i], &mut grad) - self.m[i]
+        let y = self.y[i];
+        let mut u = p[0];
+        for j in 0..self.gaussians {
+            let z = (y - p[2 + 3 * j]) / p[3 + 3 * j];
+            u -= p[1 + 3 * j] * (-0.5 * z * z).exp();
+        }
+        self.c[i] * u - self.m[i]
     }
 
     /// Robust cost, the IRLS normal matrix `Σ w J Jᵀ` and gradient `Σ w r J` at `p`.
@@ -183,19 +190,19 @@ impl Problem<'_> {
         }
         Solution {
             p,
+            normal: h,
             cost,
             iterations,
             converged,
         }
     }
 
-    /// Covariance of the free parameters at `p`: `s² (Σ w J Jᵀ)⁻¹` with
+    /// Covariance of the free parameters at the solution: `s² (Σ w J Jᵀ)⁻¹` with
     /// `s² = Σ w r² / (m − n_free)`, and which free parameters it cannot determine: the centre
     /// and width of a component of zero amplitude have no gradient. Rows of fixed and
     /// undetermined parameters are zero. `None` if the rest is singular too.
-    pub fn covariance(&self, p: &Params) -> Option<(Normal, [bool; NP])> {
-        let (mut h, mut g) = (Normal::zeros(), Params::zeros());
-        self.normal_equations(p, &mut h, &mut g);
+    pub fn covariance(&self, sol: &Solution) -> Option<(Normal, [bool; NP])> {
+        let (p, mut h) = (&sol.p, sol.normal);
         let mut undetermined = [false; NP];
         for j in 0..self.gaussians {
             if p[1 + 3 * j] == 0.0 {
