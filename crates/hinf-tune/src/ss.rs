@@ -151,7 +151,7 @@ impl StateSpace {
         let mut x: Vec<c64> = self.b.iter().map(|&v| c64::new(v, 0.0)).collect();
         for col in 0..n {
             let piv = (col..n)
-                .max_by(|&i, &j| m[i * n + col].norm().total_cmp(&m[j * n + col].norm()))
+                .max_by(|&i, &j| l1(m[i * n + col]).total_cmp(&l1(m[j * n + col])))
                 .unwrap_or(col);
             if piv != col {
                 for j in 0..n {
@@ -162,7 +162,7 @@ impl StateSpace {
             let p = m[col * n + col];
             for i in col + 1..n {
                 let f = m[i * n + col] / p;
-                if f.norm() != 0.0 {
+                if f.re != 0.0 || f.im != 0.0 {
                     for j in col..n {
                         let v = m[col * n + j];
                         m[i * n + j] -= f * v;
@@ -183,6 +183,11 @@ impl StateSpace {
             .map(|i| (0..n).map(|j| x[j] * self.c[(i, j)]).sum::<c64>() + self.d[i])
             .collect()
     }
+}
+
+/// |re| + |im|: a cheap magnitude for pivot choice.
+fn l1(z: c64) -> f64 {
+    z.re.abs() + z.im.abs()
 }
 
 /// Balances a square matrix in place by a diagonal similarity D⁻¹MD with power-of-two entries
