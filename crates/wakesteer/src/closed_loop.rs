@@ -303,15 +303,14 @@ pub fn run(setup: &Setup, spec: RunSpec, progress: &(dyn Fn(u64) + Sync)) -> Res
         let m = sim.step(dt, &yaw_cmd_deg)?;
         rec.time_s.push(m.time_s);
         rec.farm_power_w.push(m.farm_power_w);
-        for k in 0..n {
-            let t = &m.turbines[k];
+        for (k, (t, &setpoint)) in m.turbines.iter().zip(&setpoint_m).enumerate() {
             rec.yaw_deg[k].push(wrap_180(mean_direction_deg - t.nacelle_direction_deg));
             rec.wake_truth_m[k].push(t.wake_centre_m);
             rec.wake_estimate_m[k].push(estimator.estimate_m(k).unwrap_or(f64::NAN));
             rec.wake_setpoint_m[k].push(if spec.case == Case::Bl {
                 f64::NAN
             } else {
-                setpoint_m[k]
+                setpoint
             });
         }
         if spec.snapshots

@@ -352,7 +352,7 @@ pub fn run(
         kappa: d.kappa,
         plant_source: source.into(),
         plant: plant_json,
-        margins: serde_json::to_value(&d.margins).unwrap_or_default(),
+        margins: serde_json::to_value(d.margins).unwrap_or_default(),
     };
     Ok(DesignResult {
         gains,
