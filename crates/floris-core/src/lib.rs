@@ -6,7 +6,8 @@
 //!
 //! - [`turbine`]: FLORIS v4 turbine files and the cosine-loss operation model;
 //!   [`library`]: the built-in turbines by `turbine_type` name.
-//! - [`flow`]: the inflow condition; [`farm`]: layout and turbines.
+//! - [`flow`]: the inflow condition; [`farm`]: layout and turbines; [`grid`]: FLORIS's n×n
+//!   rotor points.
 //! - [`wake`]: the single-wake scalar functions, one submodule per model kind — the physics,
 //!   shared with the dynamic simulator.
 //! - [`solver`]: [`FarmEvaluator`], which separates conditions (set once) from yaw set-points
@@ -33,6 +34,7 @@
 pub mod error;
 pub mod farm;
 pub mod flow;
+pub mod grid;
 pub mod input;
 pub mod library;
 pub mod optimize;

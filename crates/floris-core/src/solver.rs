@@ -27,10 +27,13 @@ use rayon::prelude::*;
 use crate::error::{FlorisError, Result, finite};
 use crate::farm::Farm;
 use crate::flow::FlowConditions;
+// `linspace` lives in `grid`; re-exported here for the optimisers that import it from `solver`.
+pub(crate) use crate::grid::linspace;
+use crate::grid::{rotor_point_offset_m, rotor_point_reach_m};
 use crate::turbine::OperatingPoint;
 use crate::wake::combination::Combination;
 use crate::wake::deflection::{Deflection, PreparedDeflection};
-use crate::wake::turbulence::AddedTurbulence;
+use crate::wake::turbulence::{self, AddedTurbulence};
 use crate::wake::velocity::{PreparedVelocity, VelocityDeficit, VelocitySlice};
 use crate::wake::{WakeModel, WakeSource};
 
@@ -269,13 +272,13 @@ impl FarmEvaluator {
             self.y_m[i] = rotated[k].1;
             self.hub_m[i] = t.hub_height_m;
             self.diameter_m[i] = t.rotor_diameter_m;
-            let r = 0.5 * t.rotor_diameter_m / 2.0;
-            self.half_width_m[i] = if ng == 1 { 0.0 } else { r };
+            let d = t.rotor_diameter_m;
+            self.half_width_m[i] = rotor_point_reach_m(d, ng);
             for iy in 0..ng {
                 for iz in 0..ng {
                     let p = i * np + iy * ng + iz;
-                    self.point_y_m[p] = rotated[k].1 + linspace(-r, r, ng, iy);
-                    self.point_z_m[p] = t.hub_height_m + linspace(-r, r, ng, iz);
+                    self.point_y_m[p] = rotated[k].1 + rotor_point_offset_m(d, ng, iy);
+                    self.point_z_m[p] = t.hub_height_m + rotor_point_offset_m(d, ng, iz);
                     self.u_initial_mps[p] =
                         conditions.speed_at_height_mps(self.point_z_m[p], z_ref);
                 }
@@ -502,19 +505,22 @@ impl FarmEvaluator {
                 for p in 0..np {
                     let jp = j * np + p;
                     let deficit = self.fractions[p] * self.u_initial_mps[jp];
-                    if deficit > 0.05 {
+                    if turbulence::counts_as_overlap(deficit) {
                         overlap += 1;
                     }
                     self.wake_mps[jp] = wake.combination.combine(self.wake_mps[jp], deficit);
                     self.u_mps[jp] = self.u_initial_mps[jp] - self.wake_mps[jp];
                 }
-                if overlap > 0 && x_j <= 15.0 * d_i + x_i {
-                    let added =
-                        overlap as f64 / np as f64 * wake.turbulence.added_ti(&src_ambient, dx);
-                    let combined = (added * added + ambient * ambient).sqrt();
+                if overlap > 0 && turbulence::within_downstream_reach(x_i, x_j, d_i) {
+                    let added = turbulence::overlap_scaled(
+                        overlap,
+                        np,
+                        wake.turbulence.added_ti(&src_ambient, dx),
+                    );
+                    let combined = turbulence::combine_with_ambient(added, ambient);
                     for p in 0..np {
                         let jp = j * np + p;
-                        if (y_i - self.point_y_m[jp]).abs() < 2.0 * d_i {
+                        if turbulence::within_lateral_reach(y_i - self.point_y_m[jp], d_i) {
                             self.ti[jp] = self.ti[jp].max(combined);
                         }
                     }
@@ -740,20 +746,6 @@ pub struct HorizontalPlane {
     pub height_m: f64,
     /// Speed at (x'[i], y'[j]) at index `i * y_wind_m.len() + j`.
     pub u_mps: Vec<f64>,
-}
-
-/// `numpy.linspace(start, stop, num)[i]`, bit for bit (the last point is `stop` exactly; one
-/// point gives 0 offset as FLORIS's rotor grid does for n = 1).
-#[inline]
-pub(crate) fn linspace(start: f64, stop: f64, num: usize, i: usize) -> f64 {
-    if num == 1 {
-        return if start == -stop { 0.0 } else { start };
-    }
-    if i == num - 1 {
-        return stop;
-    }
-    let step = (stop - start) / (num - 1) as f64;
-    i as f64 * step + start
 }
 
 /// One-shot evaluation: `farm` under `model` and `conditions` at `yaw_deg`.

@@ -1,8 +1,9 @@
 //! The simulation: configuration, the step loop and the measurements a controller sees.
 
+use floris_core::grid::rotor_point_offset_m;
 use floris_core::wake::combination::Combination;
 use floris_core::wake::deflection::Deflection;
-use floris_core::wake::turbulence::AddedTurbulence;
+use floris_core::wake::turbulence::{self, AddedTurbulence};
 use floris_core::{Farm, FlowConditions, WakeModel};
 use lidar_fit::{Lidar, NoiseModel, ScanPattern};
 use nalgebra::{Point3, Vector3};
@@ -16,14 +17,8 @@ use crate::field::{FlowSnapshot, MeanNow, Shedder, WindField};
 use crate::inflow::{Domain, InflowEvent, MeanWindSeries, TravellingEvent, dot};
 use crate::turbulence::{TurbulenceConfig, TurbulenceField};
 
-/// FLORIS's threshold (m/s) for a rotor point to count as inside a wake when scaling the
-/// wake-added turbulence by the area overlap.
-const OVERLAP_DEFICIT_MPS: f64 = 0.05;
-/// FLORIS's reach of wake-added turbulence: 2 D laterally, 15 D downstream.
-const ADDED_TI_LATERAL_D: f64 = 2.0;
-const ADDED_TI_DOWNSTREAM_D: f64 = 15.0;
-/// Largest n of the n×n rotor grid.
-const MAX_ROTOR_GRID_POINTS: usize = 16;
+/// Largest n of the n×n rotor grid: floris-core's.
+const MAX_ROTOR_GRID_POINTS: usize = floris_core::solver::MAX_TURBINE_GRID_POINTS;
 
 /// A simulated nacelle lidar on every turbine.
 #[derive(Debug, Clone, PartialEq)]
@@ -279,14 +274,7 @@ impl Simulation {
             .map(|k| {
                 let t = c.farm.turbine(k);
                 // FLORIS's turbine grid: n×n points over ±D/4 in y' and z about the hub.
-                let r = 0.25 * t.rotor_diameter_m;
-                let offset = |i: usize| {
-                    if ng == 1 {
-                        0.0
-                    } else {
-                        -r + 2.0 * r * i as f64 / (ng - 1) as f64
-                    }
-                };
+                let offset = |i: usize| rotor_point_offset_m(t.rotor_diameter_m, ng, i);
                 let points = (0..ng)
                     .flat_map(|iy| (0..ng).map(move |iz| (iy, iz)))
                     .map(|(iy, iz)| {
@@ -629,7 +617,7 @@ impl Simulation {
                     continue;
                 };
                 let deficit = field.deficit_fraction(j, &at, z) * speed;
-                if deficit > OVERLAP_DEFICIT_MPS {
+                if turbulence::counts_as_overlap(deficit) {
                     s.overlap[j] += 1;
                 }
                 total = field.wake.combination.combine(total, deficit);
@@ -649,16 +637,20 @@ impl Simulation {
         for j in (0..n).filter(|&j| s.overlap[j] > 0) {
             let d_j = field.shedders[j].rotor_diameter_m;
             let distance = s.distance_sum_m[j] / s.located[j] as f64;
-            if distance > ADDED_TI_DOWNSTREAM_D * d_j {
+            if !turbulence::within_downstream_reach(0.0, distance, d_j) {
                 continue;
             }
             let mut src = field.source(j, &s.state[j]);
             src.turbulence_intensity = ambient;
-            let added =
-                s.overlap[j] as f64 / np as f64 * field.wake.turbulence.added_ti(&src, distance);
-            let combined = added.hypot(ambient);
+            let added = turbulence::overlap_scaled(
+                s.overlap[j],
+                np,
+                field.wake.turbulence.added_ti(&src, distance),
+            );
+            let combined = turbulence::combine_with_ambient(added, ambient);
             for p in 0..np {
-                if s.lateral_m[j * np + p].abs() < ADDED_TI_LATERAL_D * d_j {
+                // NaN (the point is not in chain j) is never within reach.
+                if turbulence::within_lateral_reach(s.lateral_m[j * np + p], d_j) {
                     s.point_ti[p] = s.point_ti[p].max(combined);
                 }
             }

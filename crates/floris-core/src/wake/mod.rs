@@ -30,7 +30,8 @@
 //! [`WakeModel::deficit_mps`] does 1–3 in one call. The wake-added turbulence of a source at a
 //! point `dx_m` downstream is `turbulence.added_ti(&source, dx_m)`; FLORIS's solver then scales it
 //! by the wake's area overlap with the rotor and limits it laterally (2 D) and downstream (15 D);
-//! those farm-level rules live in the solver ([`crate::solver`]).
+//! those farm-level rules are the small functions of [`turbulence`] (e.g.
+//! [`turbulence::overlap_scaled`]), which the solver and the dynamic simulator both call.
 
 pub mod combination;
 pub mod deflection;
