@@ -281,8 +281,11 @@ pub fn run(setup: &Setup, spec: RunSpec, progress: &(dyn Fn(u64) + Sync)) -> Res
             let time_s = sim.time_s();
             for k in 0..n {
                 let t = &sim.measurements().turbines[k];
-                // The estimate in the frame of the direction the set-point is given against.
-                estimator.update(&sim, k, reference_deg[k], setpoint_m[k]);
+                // The estimate in the frame of the direction the set-point is given against
+                // (BL has no set-point, and its nine fits a second would only cost time).
+                if spec.case != Case::Bl {
+                    estimator.update(&sim, k, reference_deg[k], setpoint_m[k]);
+                }
                 let m = &mut meas.turbines[k];
                 m.wind_direction_deg = t.local_wind_direction_deg;
                 m.wind_speed_mps = t.rotor_average_velocity_mps;
