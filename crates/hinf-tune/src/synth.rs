@@ -662,15 +662,15 @@ impl Problem {
             .collect()
     }
 
-    /// Finds a stabilising start: log-spaced magnitudes, both signs, along each parameter and along
+    /// Finds a stabilising start: magnitudes 1e−12..1e6 (one per decade), both signs, along each parameter and along
     /// the diagonal; the candidate with the lowest grid κ wins.
     pub fn stabilising_start(&self) -> Result<Vec<f64>, SynthError> {
         let np = self.np();
         let mut best: Option<(f64, Vec<f64>)> = None;
         let mut tried = 0;
         let mut any_stable = false;
-        for e in -24..=12 {
-            let mag = 10f64.powf(e as f64 * 0.5);
+        for e in -12..=6 {
+            let mag = 10f64.powi(e);
             for sign in [1.0, -1.0] {
                 let mut cands: Vec<Vec<f64>> = (0..np)
                     .map(|i| {
