@@ -174,8 +174,8 @@ impl Turbine {
         // FLORIS: 0.5 / cos(yaw) * (1 - sqrt(1 - Ct·cos(yaw) · cos(yaw))).
         let axial_induction = 0.5 / cos_yaw * (1.0 - (1.0 - thrust_coefficient * cos_yaw).sqrt());
         let rotor_effective_velocity_mps = rotor_average_velocity_mps
-            * (air_density_kg_m3 / self.ref_air_density_kg_m3).powf(1.0 / 3.0)
-            * cos_yaw.powf(self.cosine_loss_exponent_yaw / 3.0);
+            * pow_unless_one(air_density_kg_m3 / self.ref_air_density_kg_m3, 1.0 / 3.0)
+            * pow_unless_one(cos_yaw, self.cosine_loss_exponent_yaw / 3.0);
         OperatingPoint {
             thrust_coefficient,
             axial_induction,
@@ -196,6 +196,17 @@ pub struct OperatingPoint {
     pub rotor_effective_velocity_mps: f64,
     /// Electrical power.
     pub power_w: f64,
+}
+
+/// `base.powf(exponent)`, skipping the libm call when `base` is exactly 1 (reference air
+/// density, zero yaw: the common case), where `powf` returns exactly 1 for any exponent.
+#[inline]
+fn pow_unless_one(base: f64, exponent: f64) -> f64 {
+    if base == 1.0 {
+        1.0
+    } else {
+        base.powf(exponent)
+    }
 }
 
 /// Linear interpolation exactly as `scipy.interpolate.interp1d(kind="linear",
@@ -336,5 +347,16 @@ mod tests {
         assert_eq!(interp1d(&xs, &ys, 3.5, -1.0), -1.0);
         assert_eq!(interp1d(&xs, &ys, -0.5, -1.0), -1.0);
         assert_eq!(interp1d(&xs, &ys, f64::NAN, -1.0), -1.0);
+    }
+
+    #[test]
+    fn pow_shortcut_is_powf() {
+        for exponent in [1.0 / 3.0, 1.88 / 3.0, 0.0, -2.5, f64::NAN] {
+            assert_eq!(pow_unless_one(1.0, exponent), 1.0f64.powf(exponent));
+            for base in [0.0, 0.5, 0.999_999_999, 1.000_000_001, 1.2] {
+                let (a, b) = (pow_unless_one(base, exponent), base.powf(exponent));
+                assert!(a == b || (a.is_nan() && b.is_nan()), "{base}^{exponent}");
+            }
+        }
     }
 }
