@@ -117,7 +117,7 @@ struct Report {
 }
 
 fn read_tf(t: TfFile, what: &str) -> Result<Tf> {
-    Tf::new(&t.num, &t.den, t.delay_s).with_context(|| format!("{what}"))
+    Tf::new(&t.num, &t.den, t.delay_s).with_context(|| what.to_string())
 }
 
 fn read_plant(path: &Path, fit: Option<&str>) -> Result<Plant> {
