@@ -57,5 +57,8 @@ pub use actuator::{YawActuator, YawActuatorConfig};
 pub use error::SimError;
 pub use field::FlowSnapshot;
 pub use inflow::{Domain, InflowEvent, MeanWind, MeanWindSeries};
-pub use sim::{LidarConfig, LidarScan, Measurements, SimConfig, Simulation, TurbineMeasurement};
+pub use sim::{
+    LidarConfig, LidarScan, Measurements, STEERED_SCAN_HALF_WIDTH_D, STEERED_SCAN_POINTS,
+    SimConfig, Simulation, TurbineMeasurement,
+};
 pub use turbulence::{TurbulenceConfig, TurbulenceField};

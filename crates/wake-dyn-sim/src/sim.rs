@@ -5,7 +5,7 @@ use floris_core::wake::combination::Combination;
 use floris_core::wake::deflection::Deflection;
 use floris_core::wake::turbulence::{self, AddedTurbulence};
 use floris_core::{Farm, FlowConditions, WakeModel};
-use lidar_fit::{Lidar, NoiseModel, ScanPattern};
+use lidar_fit::{Lidar, NoiseModel, ScanPattern, wind_angle_in_lidar_frame_deg};
 use nalgebra::{Point3, Vector3};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -20,11 +20,22 @@ use crate::turbulence::{TurbulenceConfig, TurbulenceField};
 /// Largest n of the n×n rotor grid: floris-core's.
 const MAX_ROTOR_GRID_POINTS: usize = floris_core::solver::MAX_TURBINE_GRID_POINTS;
 
+/// Half-width of the default (steered) lidar scan line, in rotor diameters.
+pub const STEERED_SCAN_HALF_WIDTH_D: f64 = 2.5;
+/// Focus points on the default (steered) lidar scan line (0.083 D apart).
+pub const STEERED_SCAN_POINTS: usize = 61;
+
 /// A simulated nacelle lidar on every turbine.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LidarConfig {
-    /// Scan pattern in the lidar frame; `None` gives lidar-fit's default for the rotor
-    /// (41 points across ±1.5 D at 3 D downstream, hub height).
+    /// Scan pattern in the lidar frame, fixed to the nacelle. `None` (the default) steers the
+    /// beams instead, as a scanning lidar does: [`STEERED_SCAN_POINTS`] focus points on a line
+    /// across the *mean wind*, ±[`STEERED_SCAN_HALF_WIDTH_D`] D about the wind-frame axis
+    /// through the hub, at the true wake centre's distance (`wake_centre_distance_d`, 3 D) downstream
+    /// in the wind frame, at hub height. At 30° yaw a nacelle-fixed line (lidar-fit's
+    /// `ScanPattern::default_for_rotor`, ±1.5 D at 3 D along the rotor axis) samples the wake at
+    /// 2.6 D downstream and barely covers it under a cross-wind; the steered line measures where
+    /// the truth is defined. See docs/wake-dyn-sim.md.
     pub pattern: Option<ScanPattern>,
     /// Time between scans (s).
     pub scan_period_s: f64,
@@ -194,6 +205,8 @@ pub struct Simulation {
     lidars: Vec<Lidar>,
     lidar_rngs: Vec<ChaCha8Rng>,
     lidar_config: Option<LidarConfig>,
+    /// The wind angle (lidar frame, deg) each steered lidar's focus points were last set for.
+    lidar_steer_deg: Vec<f64>,
     next_scan_s: f64,
     measurements: Measurements,
     scratch: Scratch,
@@ -333,7 +346,12 @@ impl Simulation {
                 for (k, rotor) in rotors.iter().enumerate() {
                     let pattern = match &l.pattern {
                         Some(p) => p.clone(),
-                        None => ScanPattern::default_for_rotor(rotor.diameter_m)?,
+                        // Steered at the first scan; the nacelle faces the wind until then.
+                        None => steered_pattern(
+                            c.wake_centre_distance_d * rotor.diameter_m,
+                            rotor.diameter_m,
+                            0.0,
+                        ),
                     };
                     let position =
                         Point3::new(rotor.position_m[0], rotor.position_m[1], rotor.hub_height_m);
@@ -372,6 +390,7 @@ impl Simulation {
             ],
             lidars,
             lidar_rngs,
+            lidar_steer_deg: vec![f64::NAN; n],
             lidar_config: c.lidar,
             next_scan_s: 0.0,
             measurements: Measurements {
@@ -722,7 +741,25 @@ impl Simulation {
             let rotor = &self.rotors[k];
             let position =
                 Point3::new(rotor.position_m[0], rotor.position_m[1], rotor.hub_height_m);
-            lidar.set_pose(position, self.actuators[k].nacelle_rad().to_degrees())?;
+            let nacelle_deg = self.actuators[k].nacelle_rad().to_degrees();
+            if config.pattern.is_none() {
+                // Steer the beams onto the line across the mean wind; rebuilt only when the
+                // wind angle in the lidar frame changed (the yaw or the mean direction moved).
+                let angle = wind_angle_in_lidar_frame_deg(
+                    field.mean.direction_rad.to_degrees(),
+                    nacelle_deg,
+                );
+                if angle != self.lidar_steer_deg[k] {
+                    let pattern = steered_pattern(
+                        self.wake_centre_distance_m[k],
+                        rotor.diameter_m,
+                        angle.to_radians(),
+                    );
+                    *lidar = Lidar::new(position, nacelle_deg, &pattern)?;
+                    self.lidar_steer_deg[k] = angle;
+                }
+            }
+            lidar.set_pose(position, nacelle_deg)?;
             let scan = &mut self.measurements.lidars[k];
             lidar.measure(
                 |p| {
@@ -740,6 +777,29 @@ impl Simulation {
         }
         Ok(())
     }
+}
+
+/// The steered scan in the lidar frame: points `distance_m` downstream along the wind and
+/// ±[`STEERED_SCAN_HALF_WIDTH_D`] D across it, for the wind at `wind_angle_rad` in the lidar
+/// frame (lidar-fit's `wind_angle_in_lidar_frame_deg`, = −yaw). lidar-fit's fitter projects a
+/// focus point (x, y) to y' = −x sin θ + y cos θ, so these points land at exactly the lateral
+/// offsets of the line, at `distance_m` downstream.
+fn steered_pattern(distance_m: f64, rotor_diameter_m: f64, wind_angle_rad: f64) -> ScanPattern {
+    let half_width_m = STEERED_SCAN_HALF_WIDTH_D * rotor_diameter_m;
+    let step_m = 2.0 * half_width_m / (STEERED_SCAN_POINTS - 1) as f64;
+    let (sin, cos) = wind_angle_rad.sin_cos();
+    ScanPattern::FocusPoints(
+        (0..STEERED_SCAN_POINTS)
+            .map(|i| {
+                let across_m = -half_width_m + i as f64 * step_m;
+                Point3::new(
+                    distance_m * cos - across_m * sin,
+                    distance_m * sin + across_m * cos,
+                    0.0,
+                )
+            })
+            .collect(),
+    )
 }
 
 fn check_yaw_list(field: &str, yaw_deg: &[f64], n: usize) -> Result<(), SimError> {
