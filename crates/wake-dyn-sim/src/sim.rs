@@ -21,9 +21,9 @@ use crate::turbulence::{TurbulenceConfig, TurbulenceField};
 const MAX_ROTOR_GRID_POINTS: usize = floris_core::solver::MAX_TURBINE_GRID_POINTS;
 
 /// Half-width of the default (steered) lidar scan line, in rotor diameters.
-pub const STEERED_SCAN_HALF_WIDTH_D: f64 = 2.5;
-/// Focus points on the default (steered) lidar scan line (0.083 D apart).
-pub const STEERED_SCAN_POINTS: usize = 61;
+pub const STEERED_SCAN_HALF_WIDTH_D: f64 = 2.0;
+/// Focus points on the default (steered) lidar scan line (D/12 apart).
+pub const STEERED_SCAN_POINTS: usize = 49;
 
 /// A simulated nacelle lidar on every turbine.
 #[derive(Debug, Clone, PartialEq)]

@@ -69,7 +69,7 @@ fn steered_default_scan_fits_the_true_centre_at_the_paper_yaws() {
         let fixed = ScanPattern::default_for_rotor(d).unwrap();
         let (_, fitted_fixed) = true_and_fitted_centre_m(yaw_deg, cross_mps, Some(fixed));
         eprintln!(
-            "yaw {yaw_deg}, cross {cross_mps:+} m/s: truth {truth:.1} m, steered ±2.5 D fit {fitted:.1?} m, \
+            "yaw {yaw_deg}, cross {cross_mps:+} m/s: truth {truth:.1} m, steered fit {fitted:.1?} m, \
              nacelle-fixed ±1.5 D fit {fitted_fixed:.1?} m"
         );
         let fitted = fitted.expect("the steered scan must give a fit");
