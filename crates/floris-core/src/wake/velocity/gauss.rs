@@ -161,8 +161,19 @@ impl VelocityDeficit for GaussVelocityDeficit {
             return;
         }
         let mut ez = [0.0; MAX];
-        for (e, &dz) in ez.iter_mut().zip(dzs) {
-            *e = (-(dz * dz * s.inv_2sz2)).exp();
+        let mut dz2 = [0.0; MAX];
+        for (iz, &dz) in dzs.iter().enumerate() {
+            dz2[iz] = dz * dz;
+            // A rotor grid is symmetric about its hub: when the source's hub is at the same
+            // height the centre row has dz = 0 and the outer rows have equal dz². Reusing
+            // those exponentials gives the very same bits for fewer libm calls.
+            ez[iz] = if dz2[iz] == 0.0 && s.inv_2sz2.is_finite() {
+                1.0
+            } else if let Some(k) = dz2[..iz].iter().position(|&d| d == dz2[iz]) {
+                ez[k]
+            } else {
+                (-(dz2[iz] * s.inv_2sz2)).exp()
+            };
         }
         for (iy, &dy) in dys.iter().enumerate() {
             let ey = s.amplitude * (-(dy * dy * s.inv_2sy2)).exp();
@@ -184,5 +195,40 @@ impl VelocityDeficit for GaussVelocityDeficit {
     fn slice_negligible(&self, s: &GaussSlice, nearest_dy_m: f64, ln_inv_tolerance: f64) -> bool {
         // C ≤ 1 and the vertical factor ≤ 1, so fraction ≤ exp(−dy²/(2σy²)).
         nearest_dy_m * nearest_dy_m * s.inv_2sy2 > ln_inv_tolerance
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Reusing the exponentials of repeated dz² (and dz = 0) changes no bit: the grid equals
+    /// the plain separable product computed point by point.
+    #[test]
+    fn grid_reuse_gives_the_same_bits() {
+        let model = GaussVelocityDeficit::default();
+        let slice = GaussSlice {
+            sigma_y_m: 60.0,
+            amplitude: 0.3,
+            inv_2sy2: 1.0 / (2.0 * 60.0 * 60.0),
+            inv_2sz2: 1.0 / (2.0 * 55.0 * 55.0),
+        };
+        let dys = [-61.7, -17.2, 27.3, 80.0];
+        for dzs in [
+            vec![-44.5, 0.0, 44.5],
+            vec![-44.5, 0.1, 44.5 + 1e-9],
+            vec![-66.0, -22.0, 22.0, 66.0],
+            vec![3.0],
+        ] {
+            let mut out = vec![0.0; dys.len() * dzs.len()];
+            model.slice_fraction_grid(&slice, &dys, &dzs, &mut out);
+            for (iy, &dy) in dys.iter().enumerate() {
+                for (iz, &dz) in dzs.iter().enumerate() {
+                    let ey = slice.amplitude * (-(dy * dy * slice.inv_2sy2)).exp();
+                    let ez = (-(dz * dz * slice.inv_2sz2)).exp();
+                    assert_eq!(out[iy * dzs.len() + iz].to_bits(), (ey * ez).to_bits());
+                }
+            }
+        }
     }
 }
