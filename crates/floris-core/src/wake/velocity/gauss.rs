@@ -161,19 +161,8 @@ impl VelocityDeficit for GaussVelocityDeficit {
             return;
         }
         let mut ez = [0.0; MAX];
-        let mut dz2 = [0.0; MAX];
-        for (iz, &dz) in dzs.iter().enumerate() {
-            dz2[iz] = dz * dz;
-            // A rotor grid is symmetric about its hub: when the source's hub is at the same
-            // height the centre row has dz = 0 and the outer rows have equal dz². Reusing
-            // those exponentials gives the very same bits for fewer libm calls.
-            ez[iz] = if dz2[iz] == 0.0 && s.inv_2sz2.is_finite() {
-                1.0
-            } else if let Some(k) = dz2[..iz].iter().position(|&d| d == dz2[iz]) {
-                ez[k]
-            } else {
-                (-(dz2[iz] * s.inv_2sz2)).exp()
-            };
+        for (e, &dz) in ez.iter_mut().zip(dzs) {
+            *e = (-(dz * dz * s.inv_2sz2)).exp();
         }
         for (iy, &dy) in dys.iter().enumerate() {
             let ey = s.amplitude * (-(dy * dy * s.inv_2sy2)).exp();
@@ -202,10 +191,10 @@ impl VelocityDeficit for GaussVelocityDeficit {
 mod tests {
     use super::*;
 
-    /// Reusing the exponentials of repeated dz² (and dz = 0) changes no bit: the grid equals
-    /// the plain separable product computed point by point.
+    /// The separable grid is exactly the product of the two 1-D factors, point by point
+    /// (what `slice_fraction` gives differs from it only by rounding).
     #[test]
-    fn grid_reuse_gives_the_same_bits() {
+    fn grid_is_the_separable_product_bit_for_bit() {
         let model = GaussVelocityDeficit::default();
         let slice = GaussSlice {
             sigma_y_m: 60.0,
