@@ -209,3 +209,39 @@ pub enum SynthError {
     #[error(transparent)]
     Norm(#[from] NormError),
 }
+
+/// Errors drawing a Bode or sensitivity plot.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum PlotError {
+    /// The frequency grid is empty, not finite, not positive or not strictly increasing
+    /// (field `omega_rad_s`).
+    #[error("plot grid: {0}")]
+    Grid(#[from] ModelError),
+    /// Nothing to draw: no curves (or panels) were given.
+    #[error("no curves to plot in {what}")]
+    NoCurves {
+        /// The figure or panel that is empty.
+        what: String,
+    },
+    /// A curve has no finite point inside the grid (e.g. FRD data outside it).
+    #[error("curve {label:?} has no finite point on the grid")]
+    NoFinitePoints {
+        /// The curve's label.
+        label: String,
+    },
+    /// The output path's extension is neither `png` nor `svg`.
+    #[error("{path}: output must end in .png or .svg")]
+    UnsupportedFormat {
+        /// The path given.
+        path: String,
+    },
+    /// The drawing backend failed (file not writable, font missing, ...).
+    #[error("{path}: {reason}")]
+    Render {
+        /// The output file.
+        path: String,
+        /// What went wrong.
+        reason: String,
+    },
+}

@@ -31,7 +31,7 @@ pub struct Frd {
     phase_deg: Vec<f64>,
 }
 
-fn validate_axis(field: &'static str, f: &[f64]) -> Result<(), ModelError> {
+pub(crate) fn validate_axis(field: &'static str, f: &[f64]) -> Result<(), ModelError> {
     if f.is_empty() {
         return Err(ModelError::Empty { field });
     }

@@ -14,6 +14,8 @@
 //!   [`fit_step`] (FOPDT / SOPDT / equal lags with delay).
 //! - [`Problem::synthesize`]: min κ = ‖[W_S S; W_T T; W_U U]‖∞ over a structure linear in its
 //!   parameters (PI, PID, any), convex–concave SOCP iterations solved by clarabel.
+//! - [`plot`]: Bode plots (PNG/SVG) of any curves, and [`plot::mixed_sensitivity`]: |S|, |T|, |U|
+//!   with the inverse weights, like the paper's figures.
 //!
 //! **Loop sign.** The loop is always closed as negative feedback, 1 + L. [`ControlLaw`] says
 //! how the controller output enters: `Direct` (u = K e, L = G K) or `Reversed` (u = −K e,
@@ -47,7 +49,7 @@ pub mod poly;
 pub mod ss;
 pub mod tf;
 
-pub use error::{IdentError, ModelError, NormError, SynthError};
+pub use error::{IdentError, ModelError, NormError, PlotError, SynthError};
 pub use norm::{HinfNorm, hinf_norm, hinf_norm_column, hinf_norm_tf};
 pub use ss::StateSpace;
 pub use tf::{FrequencyResponse, Tf};
@@ -62,3 +64,5 @@ pub mod synth;
 pub use synth::{ControlLaw, Criterion, Design, Options, Plant, Problem, Structure, Weights};
 pub mod ident;
 pub use ident::{StepFit, StepModel, fit_step};
+pub mod plot;
+pub use plot::{Curve, FrequencyUnit, Panel};
