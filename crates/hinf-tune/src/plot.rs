@@ -135,8 +135,16 @@ struct Sampled {
     x: Vec<f64>,
     mag_db: Vec<f64>,
     phase_deg: Option<Vec<f64>>,
-    dashed: bool,
+    style: Style,
     colour: usize,
+}
+
+/// How a line is drawn: solid (models), dashed (bounds) or markers (data points).
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Style {
+    Solid,
+    Dashed,
+    Markers,
 }
 
 /// A panel ready to draw.
@@ -149,7 +157,7 @@ struct PanelData {
 struct Line {
     label: String,
     points: Vec<(f64, f64)>,
-    dashed: bool,
+    style: Style,
     colour: usize,
 }
 
@@ -243,7 +251,11 @@ fn sample(
         x: omega.iter().map(|&w| unit.to_axis(w)).collect(),
         mag_db,
         phase_deg: phase,
-        dashed: matches!(curve.kind, Kind::InverseWeight { .. }),
+        style: match (curve.kind, curve.source) {
+            (Kind::InverseWeight { .. }, _) => Style::Dashed,
+            (Kind::Response, Source::Data(_)) => Style::Markers,
+            (Kind::Response, Source::Model(_)) => Style::Solid,
+        },
         colour,
     })
 }
@@ -252,7 +264,7 @@ fn line(s: &Sampled, y: &[f64]) -> Line {
     Line {
         label: s.label.clone(),
         points: s.x.iter().copied().zip(y.iter().copied()).collect(),
-        dashed: s.dashed,
+        style: s.style,
         colour: s.colour,
     }
 }
@@ -521,17 +533,28 @@ fn draw<DB: DrawingBackend>(
                 .filter(|r| !r.is_empty())
             {
                 let run = run.to_vec();
-                let drawn = if l.dashed {
-                    chart.draw_series(DashedLineSeries::new(run, 8, 5, style))
-                } else {
-                    chart.draw_series(LineSeries::new(run, style))
+                let drawn = match l.style {
+                    Style::Solid => chart.draw_series(LineSeries::new(run, style)),
+                    Style::Dashed => chart.draw_series(DashedLineSeries::new(run, 8, 5, style)),
+                    Style::Markers => chart.draw_series(
+                        run.into_iter()
+                            .map(|p| Circle::new(p, 2, colour.filled()).into_dyn()),
+                    ),
                 }
                 .map_err(e)?;
                 if first {
-                    let dashed = l.dashed;
+                    let line_style = l.style;
                     drawn.label(l.label.as_str()).legend(move |(x, y)| {
-                        let end = if dashed { x + 10 } else { x + 22 };
-                        PathElement::new(vec![(x, y), (end, y)], colour.stroke_width(2))
+                        let end = match line_style {
+                            Style::Dashed => x + 10,
+                            _ => x + 22,
+                        };
+                        if line_style == Style::Markers {
+                            Circle::new((x + 11, y), 3, colour.filled()).into_dyn()
+                        } else {
+                            PathElement::new(vec![(x, y), (end, y)], colour.stroke_width(2))
+                                .into_dyn()
+                        }
                     });
                     first = false;
                 }
@@ -590,7 +613,7 @@ mod tests {
         for m in &s.mag_db {
             assert!((m - 20.0 * 0.2f64.log10()).abs() < 1e-12);
         }
-        assert!(s.phase_deg.is_none() && s.dashed);
+        assert!(s.phase_deg.is_none() && s.style == Style::Dashed);
         assert!((s.x[1] - 2.0 / (2.0 * PI)).abs() < 1e-15);
     }
 }

@@ -75,8 +75,16 @@ fn bode_png_and_svg_of_model_data_and_controller() {
     for label in ["G (2/5 fit)", "G (published)", "K (PI)", "1/|W_S|", "rad/s"] {
         assert!(text.contains(label), "SVG lacks {label:?}");
     }
-    // 3 phase lines + 4 magnitude lines + 7 legend marks at least.
-    assert!(text.matches("<polyline").count() >= 14);
+    // Models: 3 magnitude + 2 phase lines and their 5 legend marks; the data as markers, one
+    // per published point inside the grid in each panel.
+    assert!(text.matches("<polyline").count() >= 10);
+    let inside = frd
+        .omega_rad_s()
+        .iter()
+        .filter(|&&w| (grid[0]..=grid[grid.len() - 1]).contains(&w))
+        .count();
+    assert!(inside > 50);
+    assert!(text.matches("<circle").count() >= 2 * inside);
 }
 
 #[test]

@@ -1,19 +1,23 @@
 //! `wakesteer tune --plant <tf.toml|frd.csv> --weights <weights.toml> [--structure pi|pid]
-//! [--criterion stacked|max] [--json]`: fixed-structure mixed-sensitivity design with `hinf-tune`.
+//! [--criterion stacked|max] [--json] [--plot <dir>]`: fixed-structure mixed-sensitivity design
+//! with `hinf-tune`.
 //!
 //! `tf.toml`: `num = [...]`, `den = [...]` (descending powers of s), `delay_s = 0.0`.
 //! `frd.csv`: `freq_hz,mag_db,phase_deg` (header row; extra columns ignored).
 //! `weights.toml`: `[ws]`, `[wt]`, `[wu]`, each with `num`/`den`; any may be absent.
 //! The loop is closed as u = −K e when the plant's DC gain is negative (`--law auto`,
 //! docs/conventions.md), so the printed gains are for `yaw_fb = −K e`.
+//! `--plot <dir>` writes `bode_g_k.<png|svg>` (G, the published data for a `.csv` plant, and K)
+//! and `sensitivity.<png|svg>` (|S|, |T|, |U| with the inverse weights and κ/|W|).
 
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use clap::{Args as ClapArgs, ValueEnum};
+use hinf_tune::plot::{self, Curve, FrequencyUnit};
 use hinf_tune::{
-    BodeData, ControlLaw, Criterion, Frd, FrequencyResponse, Options, Plant, Problem, Structure,
-    Tf, Weights, fit_rational,
+    BodeData, ControlLaw, Criterion, Design, Frd, FrequencyResponse, Options, Plant, Problem,
+    Structure, Tf, Weights, fit_rational,
 };
 use serde::{Deserialize, Serialize};
 
@@ -44,6 +48,24 @@ pub enum LawArg {
     Direct,
     /// u = −K e (design on −G).
     Reversed,
+}
+
+/// Frequency axis of the plots.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum PlotUnitArg {
+    /// Hertz (the published Bode data's unit).
+    Hz,
+    /// Radians per second (the weights' unit).
+    RadS,
+}
+
+/// Image format of the plots.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum PlotFormatArg {
+    /// Bitmap.
+    Png,
+    /// Vector.
+    Svg,
 }
 
 /// Arguments of `wakesteer tune`.
@@ -77,6 +99,15 @@ pub struct Args {
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
+    /// Write the Bode plot of G and K and the mixed-sensitivity plot into this directory.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+    /// Frequency axis of the plots.
+    #[arg(long, value_enum, default_value_t = PlotUnitArg::Hz)]
+    pub plot_unit: PlotUnitArg,
+    /// Image format of the plots.
+    #[arg(long, value_enum, default_value_t = PlotFormatArg::Png)]
+    pub plot_format: PlotFormatArg,
 }
 
 #[derive(Debug, Deserialize)]
@@ -184,6 +215,58 @@ fn read_weights(path: &Path) -> Result<Weights> {
     })
 }
 
+/// Writes `bode_g_k` and `sensitivity` plots of the design into `dir`.
+fn write_plots(
+    args: &Args,
+    dir: &Path,
+    problem: &Problem,
+    d: &Design,
+    plant: &Plant,
+    law: ControlLaw,
+    weights: &Weights,
+) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let unit = match args.plot_unit {
+        PlotUnitArg::Hz => FrequencyUnit::Hz,
+        PlotUnitArg::RadS => FrequencyUnit::RadPerSecond,
+    };
+    let ext = match args.plot_format {
+        PlotFormatArg::Png => "png",
+        PlotFormatArg::Svg => "svg",
+    };
+    // Denser than the design grid: the plot should resolve every resonance it shows.
+    let grid = Problem::default_grid(plant, weights, 600)?;
+    let k = problem.structure().controller(&d.params)?;
+    // For a .csv plant the published points are drawn as well, also when a fit was designed on.
+    let data = match plant {
+        Plant::Frd { frd, .. } => Some(frd.clone()),
+        Plant::Tf(_) if args.plant.extension().is_some_and(|e| e == "csv") => {
+            Some(Frd::from_csv(&args.plant)?)
+        }
+        Plant::Tf(_) => None,
+    };
+    let k_label = match law {
+        ControlLaw::Direct => "K (u = K e)",
+        ControlLaw::Reversed => "K (u = -K e)",
+    };
+    let mut curves = Vec::new();
+    if let Plant::Tf(g) = plant {
+        curves.push(Curve::model("G (model)", g));
+    }
+    if let Some(frd) = &data {
+        curves.push(Curve::data("G (data)", frd));
+    }
+    curves.push(Curve::model(k_label, &k));
+    let bode = dir.join(format!("bode_g_k.{ext}"));
+    plot::bode(&bode, "plant G and controller K", unit, &grid, &curves)
+        .with_context(|| format!("plotting {}", bode.display()))?;
+    let sens = dir.join(format!("sensitivity.{ext}"));
+    plot::mixed_sensitivity(&sens, unit, &grid, plant, law, &k, weights, Some(d.kappa))
+        .with_context(|| format!("plotting {}", sens.display()))?;
+    eprintln!("wrote {} and {}", bode.display(), sens.display());
+    Ok(())
+}
+
 /// Runs `wakesteer tune`.
 pub fn run(args: Args) -> Result<()> {
     let plant = read_plant(&args.plant, args.fit.as_deref())?;
@@ -218,8 +301,13 @@ pub fn run(args: Args) -> Result<()> {
         }
     };
     let grid = Problem::default_grid(&plant, &weights, args.points)?;
+    // The problem owns its inputs; the plots need them afterwards.
+    let plot_inputs = args.plot.as_ref().map(|_| (plant.clone(), weights.clone()));
     let problem = Problem::new(plant, law, weights, structure, criterion, grid)?;
     let d = problem.synthesize(&Options::default())?;
+    if let (Some(dir), Some((plant, weights))) = (&args.plot, plot_inputs) {
+        write_plots(&args, dir, &problem, &d, &plant, law, &weights)?;
+    }
     let report = Report {
         structure: d.structure.clone(),
         criterion: format!("{criterion:?}"),
@@ -268,4 +356,37 @@ pub fn run(args: Args) -> Result<()> {
         );
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plot_flag_writes_both_figures() {
+        let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+        let dir = std::env::temp_dir().join(format!("wakesteer-tune-plot-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let args = Args {
+            plant: PathBuf::from(format!("{root}/../shared/data/plant_bode.csv")),
+            weights: PathBuf::from(format!("{root}/configs/weights_paper.toml")),
+            structure: StructureArg::Pi,
+            filter_time_constant_s: 1.0,
+            criterion: CriterionArg::Stacked,
+            law: LawArg::Auto,
+            fit: Some("2/5".into()),
+            points: 200,
+            json: true,
+            plot: Some(dir.clone()),
+            plot_unit: PlotUnitArg::Hz,
+            plot_format: PlotFormatArg::Png,
+        };
+        run(args).unwrap();
+        for name in ["bode_g_k.png", "sensitivity.png"] {
+            let bytes = std::fs::read(dir.join(name)).unwrap();
+            assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{name}");
+            assert!(bytes.len() > 20_000, "{name}: {} bytes", bytes.len());
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }
