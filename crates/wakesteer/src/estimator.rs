@@ -1,6 +1,7 @@
 //! Wake-centre estimation from the simulated nacelle lidars: one lidar-fit [`Fitter`] per
 //! turbine, the centre picked by the configured rule, then a moving average.
 
+use lidar_fit::nalgebra::Point3;
 use lidar_fit::{FitConfig, Fitter, wind_angle_in_lidar_frame_deg};
 use wake_dyn_sim::Simulation;
 
@@ -75,6 +76,14 @@ impl WakeEstimator {
     /// Fits turbine `k`'s scan if it is fresh. `reference_direction_deg` is the direction
     /// whose frame the centre is given in (the one the set-point is given in); `expected_m` the
     /// set-point, used by the nearest-set-point rule. Returns the single-scan estimate.
+    ///
+    /// The line-of-sight speeds are turned into along-wind speeds against the turbine's
+    /// *measured* flow direction, not the reference: under a cross-wind the flow turns away from
+    /// the reference (7° for 1 m/s at 8 m/s), and reconstructing against the reference adds
+    /// `v·tan(beam angle)` to every point, a ramp of metres per second across a ±3 D line that
+    /// drags the fitted centres (issue 5, docs/validation.md). The fitted centres, lateral
+    /// offsets in the measured-flow frame, are then carried into the reference frame at the
+    /// point of the scan they lie on.
     pub fn update(
         &mut self,
         sim: &Simulation,
@@ -87,22 +96,40 @@ impl WakeEstimator {
             return None;
         }
         let lidar = sim.lidar(k)?;
-        let angle = wind_angle_in_lidar_frame_deg(
-            reference_direction_deg,
-            sim.measurements().turbines[k].nacelle_direction_deg,
-        );
-        let centre =
-            match self.fitters[k].fit_los(lidar.focus_points_lidar_m(), &scan.vlos_mps, angle) {
-                Ok(fit) => match self.rule {
-                    CentreRuleChoice::WeightedMean => Some(fit.weighted_centre_m),
+        let turbine = &sim.measurements().turbines[k];
+        let nacelle_deg = turbine.nacelle_direction_deg;
+        let flow_deg = if turbine.local_wind_direction_deg.is_finite() {
+            turbine.local_wind_direction_deg
+        } else {
+            reference_direction_deg
+        };
+        let flow_angle_deg = wind_angle_in_lidar_frame_deg(flow_deg, nacelle_deg);
+        let reference_angle_deg =
+            wind_angle_in_lidar_frame_deg(reference_direction_deg, nacelle_deg);
+        let points = lidar.focus_points_lidar_m();
+        let to_reference = |centre_m: f64| {
+            in_reference_frame_m(points, flow_angle_deg, reference_angle_deg, centre_m)
+        };
+        let min_deficit_mps = self.fitters[k].config().min_deficit_mps;
+        let centre = match self.fitters[k].fit_los(points, &scan.vlos_mps, flow_angle_deg) {
+            Ok(fit) => {
+                let weighted = to_reference(fit.weighted_centre_m);
+                match self.rule {
+                    CentreRuleChoice::WeightedMean => weighted,
+                    // The component nearest the set-point, both in the reference frame.
                     CentreRuleChoice::NearestSetpoint => fit
                         .profile
-                        .nearest_centre_m(expected_m, self.fitters[k].config().min_deficit_mps)
-                        .or(Some(fit.weighted_centre_m)),
-                },
-                // No wake detected or no convergence: a dropout, which the controller handles.
-                Err(_) => None,
-            };
+                        .components()
+                        .iter()
+                        .filter(|g| g.amplitude_mps >= min_deficit_mps)
+                        .filter_map(|g| to_reference(g.centre_m))
+                        .min_by(|a, b| (a - expected_m).abs().total_cmp(&(b - expected_m).abs()))
+                        .or(weighted),
+                }
+            }
+            // No wake detected or no convergence: a dropout, which the controller handles.
+            Err(_) => None,
+        };
         let centre = centre.filter(|c| c.is_finite());
         self.raw_m[k] = centre.unwrap_or(f64::NAN);
         if let Some(c) = centre {
@@ -122,9 +149,66 @@ impl WakeEstimator {
     }
 }
 
+/// Carries a lateral offset `centre_m` in the frame of the wind at `flow_angle_deg` (in the
+/// lidar frame) into the frame of `reference_angle_deg`, at the point of the scan where the
+/// flow-frame offset is `centre_m` (interpolated between the two focus points that bracket
+/// it, or the nearest focus point when none do). `None` for an empty scan or a NaN centre.
+fn in_reference_frame_m(
+    points: &[Point3<f64>],
+    flow_angle_deg: f64,
+    reference_angle_deg: f64,
+    centre_m: f64,
+) -> Option<f64> {
+    if !centre_m.is_finite() {
+        return None;
+    }
+    let (sf, cf) = flow_angle_deg.to_radians().sin_cos();
+    let (sr, cr) = reference_angle_deg.to_radians().sin_cos();
+    let lateral = |p: &Point3<f64>, s: f64, c: f64| -p.x * s + p.y * c;
+    let bracket = points.windows(2).find_map(|w| {
+        let (y0, y1) = (lateral(&w[0], sf, cf), lateral(&w[1], sf, cf));
+        let inside = (y0 - centre_m) * (y1 - centre_m) <= 0.0 && y0 != y1;
+        inside.then(|| {
+            let t = (centre_m - y0) / (y1 - y0);
+            (
+                w[0].x + t * (w[1].x - w[0].x),
+                w[0].y + t * (w[1].y - w[0].y),
+            )
+        })
+    });
+    let (x, y) = bracket.or_else(|| {
+        points
+            .iter()
+            .min_by(|a, b| {
+                (lateral(a, sf, cf) - centre_m)
+                    .abs()
+                    .total_cmp(&(lateral(b, sf, cf) - centre_m).abs())
+            })
+            .map(|p| (p.x, p.y))
+    })?;
+    // The point, found by its flow-frame offset; its reference-frame offset is the answer.
+    let shift = centre_m - (-x * sf + y * cf);
+    Some(-x * sr + y * cr + shift)
+}
+
 #[cfg(test)]
 mod tests {
-    use super::MovingMean;
+    use super::{MovingMean, in_reference_frame_m};
+    use lidar_fit::nalgebra::Point3;
+
+    #[test]
+    fn same_frame_is_the_identity_and_a_turn_moves_the_centre_by_x_sin() {
+        // A line across the rotor axis at 300 m, wind along the axis.
+        let points: Vec<_> = (-10..=10)
+            .map(|i| Point3::new(300.0, 20.0 * i as f64, 0.0))
+            .collect();
+        assert_eq!(in_reference_frame_m(&points, 0.0, 0.0, 37.0), Some(37.0));
+        // Flow turned by +10° in the lidar frame: the point at flow offset 0 is the one on
+        // the flow axis, (300, 300·tan 10°); in the axis frame its offset is 300·tan 10°.
+        let y = in_reference_frame_m(&points, 10.0, 0.0, 0.0).unwrap();
+        assert!((y - 300.0 * 10f64.to_radians().tan()).abs() < 1e-9, "{y}");
+        assert_eq!(in_reference_frame_m(&points, 10.0, 0.0, f64::NAN), None);
+    }
 
     #[test]
     fn moving_mean_forgets_old_samples() {

@@ -1,0 +1,55 @@
+//! The lidar wake-centre estimate against the simulator's truth under the paper's cross-wind
+//! (issue 5): open loop at the study's feedforward yaw (27/24/0°), +1 m/s cross-wind from
+//! 600 s, T1's estimate and truth averaged over 1100–1500 s (the disturbed wake has settled).
+//! The turbulent cases are in `wake_estimate_diag.rs` (ignored; a diagnosis, not a check).
+
+use wake_dyn_sim::{InflowEvent, Simulation};
+use wakesteer::closed_loop::sim_config;
+use wakesteer::config::StudyConfig;
+use wakesteer::estimator::WakeEstimator;
+
+const STUDY: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/3x3.toml");
+
+/// Mean T1 estimate minus mean T1 truth over 1100–1500 s (m).
+fn disturbed_t1_error_m(turbulent: bool, steered_scan: bool) -> f64 {
+    let mut study = StudyConfig::from_path(STUDY).unwrap();
+    study.turbulence.enabled = turbulent;
+    let mut config = sim_config(&study).unwrap();
+    if steered_scan {
+        // wake-dyn-sim's default: beams steered onto a line across the mean wind at 3 D.
+        config.lidar.as_mut().unwrap().pattern = None;
+    }
+    config.events = vec![InflowEvent::cross_wind(600.0, 1.0)];
+    let mut sim = Simulation::new(config, study.seed).unwrap();
+    let mut estimator = WakeEstimator::new(&sim, &study.lidar).unwrap();
+    let yaw_deg = [27.0, 27.0, 27.0, 24.0, 24.0, 24.0, 0.0, 0.0, 0.0];
+    let reference_deg = study.flow().wind_direction_deg;
+    let (mut estimate, mut truth, mut n) = (0.0, 0.0, 0.0);
+    for _ in 0..1500 {
+        sim.step(1.0, &yaw_deg).unwrap();
+        // Set-point near the steered wake (FLORIS: −34.5 m at 3 D), for the nearest rule.
+        estimator.update(&sim, 0, reference_deg, -35.0);
+        if sim.time_s() > 1100.0 {
+            let (Some(e), t) = (
+                estimator.estimate_m(0),
+                sim.measurements().turbines[0].wake_centre_m,
+            ) else {
+                continue;
+            };
+            estimate += e;
+            truth += t;
+            n += 1.0;
+        }
+    }
+    assert!(n > 300.0, "only {n} estimates");
+    (estimate - truth) / n
+}
+
+#[test]
+fn laminar_cross_wind_estimate_matches_truth() {
+    // Reconstructing the LOS speeds against the 270° reference instead of the turned flow
+    // put this 3.0 m off; only the cross-wind's v·tan(beam angle) is left to cause an error.
+    let error = disturbed_t1_error_m(false, true);
+    println!("laminar, steered scan: estimate − truth {error:+.2} m");
+    assert!(error.abs() < 1.0, "estimate − truth {error} m");
+}
