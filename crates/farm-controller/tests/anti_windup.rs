@@ -25,6 +25,10 @@ fn steps_stuck_after_reversal(
         u = pi.step(error, |d| limits.apply(u, d, TS));
     }
     let bound = u;
+    assert!(
+        (bound.abs() - limits.yaw_max_deg).abs() < 1e-9,
+        "the PI never saturated: u = {bound}"
+    );
     let mut stuck = 0;
     for _ in 0..10 * n_sat {
         u = pi.step(-error, |d| limits.apply(u, d, TS));
@@ -49,6 +53,9 @@ proptest! {
         error in 5.0f64..100.0,
         n_sat in 200usize..2000,
     ) {
+        // The integral alone must reach the ±40° bound well within the saturation phase,
+        // otherwise there is no saturation to leave (kp = 0 with a small Ki·e·n never gets there).
+        prop_assume!(ki * error * n_sat as f64 * TS >= 2.0 * 40.0);
         let gains = PiGains { kp_deg_per_m: kp, ki_deg_per_m_s: ki };
         let limits = ActuatorLimits { yaw_min_deg: -40.0, yaw_max_deg: 40.0, rate_deg_s: 1e3 };
         let with = steps_stuck_after_reversal(gains, AntiWindup::default(), limits, error, n_sat);
