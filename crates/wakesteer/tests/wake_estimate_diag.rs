@@ -125,3 +125,39 @@ fn t1_estimate_vs_truth_laminar_cross_wind() {
         }
     }
 }
+
+#[test]
+#[ignore = "diagnostic; prints a table"]
+fn t1_truth_at_27_deg_laminar_and_turbulent_seeds() {
+    let yaw = [27.0, 27.0, 27.0, 24.0, 24.0, 24.0, 0.0, 0.0, 0.0];
+    for (turbulent, seed) in [(false, 1), (true, 1), (true, 2), (true, 3), (true, 4)] {
+        let mut study = StudyConfig::from_path(STUDY).unwrap();
+        study.turbulence.enabled = turbulent;
+        let mut config = sim_config(&study).unwrap();
+        config.lidar = None;
+        let mut sim = Simulation::new(config, seed).unwrap();
+        let windows = [(200.0, 600.0), (600.0, 1000.0), (1000.0, 1400.0)];
+        let mut sums = [0.0; 3];
+        let mut n = [0.0; 3];
+        for _ in 0..1400 {
+            sim.step(1.0, &yaw).unwrap();
+            let t = sim.time_s();
+            let c = sim.measurements().turbines[0].wake_centre_m;
+            if let Some(w) = windows.iter().position(|&(a, b)| t > a && t <= b) {
+                if c.is_finite() {
+                    sums[w] += c;
+                    n[w] += 1.0;
+                }
+            }
+        }
+        let m: Vec<String> = sums
+            .iter()
+            .zip(&n)
+            .map(|(s, n)| format!("{:+.1}", s / n))
+            .collect();
+        println!(
+            "turbulence {turbulent} seed {seed}: T1 truth 200–600 | 600–1000 | 1000–1400 s: {}",
+            m.join(" | ")
+        );
+    }
+}
