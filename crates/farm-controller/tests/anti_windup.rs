@@ -43,23 +43,26 @@ fn steps_stuck_after_reversal(
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(200))]
 
-    /// With back-calculation (Tt = Ts) the output leaves the bound on the first sample after the
-    /// error reverses, however long it was saturated; without anti-windup it stays stuck for
-    /// about as long as it was saturated.
+    /// With back-calculation (Tt = Ts) the output leaves the bound within one sample after the
+    /// error reverses, however long it was saturated (one, not zero: with Kp = 0, Tustin's
+    /// trapezoid averages the last +e and the first −e, so the first step after the reversal is
+    /// flat); without anti-windup it stays stuck for about as long as it was saturated.
     #[test]
     fn leaves_saturation_at_once(
         kp in 0.0f64..2.0,
         ki in 0.01f64..0.5,
         error in 5.0f64..100.0,
-        n_sat in 200usize..2000,
+        extra in 200usize..2000,
     ) {
-        // The integral alone must reach the ±40° bound well within the saturation phase,
-        // otherwise there is no saturation to leave (kp = 0 with a small Ki·e·n never gets there).
-        prop_assume!(ki * error * n_sat as f64 * TS >= 2.0 * 40.0);
+        // Saturate long enough that the wound-up integral, unwinding at Ki·e per sample, outlasts
+        // the proportional kick by at least half the saturation time: n_sat ≥ 2(40 + Kp·e)/(Ki·e).
+        // Shorter saturations are not windup cases (the P part alone undoes them at once).
+        let n_min = (2.0 * (40.0 + kp * error) / (ki * error * TS)).ceil() as usize;
+        let n_sat = n_min.max(extra);
         let gains = PiGains { kp_deg_per_m: kp, ki_deg_per_m_s: ki };
         let limits = ActuatorLimits { yaw_min_deg: -40.0, yaw_max_deg: 40.0, rate_deg_s: 1e3 };
         let with = steps_stuck_after_reversal(gains, AntiWindup::default(), limits, error, n_sat);
-        prop_assert_eq!(with, 0);
+        prop_assert!(with <= 1, "stuck {} samples with anti-windup", with);
         let without = steps_stuck_after_reversal(gains, AntiWindup::None, limits, error, n_sat);
         // Without anti-windup the integral I ≈ Ki·e·n_sat must unwind at Ki·e per step.
         prop_assert!(without as f64 > 0.4 * n_sat as f64, "stuck {} of {}", without, n_sat);
