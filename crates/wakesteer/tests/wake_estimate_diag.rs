@@ -161,3 +161,37 @@ fn t1_truth_at_27_deg_laminar_and_turbulent_seeds() {
         );
     }
 }
+
+#[test]
+#[ignore = "diagnostic; the full turbulent FF and FF+FB runs, +1 m/s; prints T1 window means"]
+fn closed_loop_t1_windows() {
+    use farm_controller::PiGains;
+    use wakesteer::closed_loop::{Case, RunSpec, run};
+    use wakesteer::study::{Quiet, mean_over, prepare};
+    let study = StudyConfig::from_path(STUDY).unwrap();
+    let gains = PiGains {
+        kp_deg_per_m: 0.005578865868736586,
+        ki_deg_per_m_s: 0.00895982550032279,
+    };
+    let prepared = prepare(&study, gains, &Quiet).unwrap();
+    println!("set-points {:?}", prepared.setup.setpoint_m);
+    for case in [Case::Ff, Case::FfFb] {
+        let spec = RunSpec {
+            case,
+            cross_wind_mps: 1.0,
+            snapshots: false,
+        };
+        let r = run(&prepared.setup, spec, &|_| {}).unwrap();
+        for w in [(600.0, 1000.0), (1500.0, 2000.0), (3000.0, 4000.0)] {
+            let m = |v: &[f64]| mean_over(&r.time_s, v, w).unwrap_or(f64::NAN);
+            println!(
+                "{} {:?}: estimate {:+.1} truth {:+.1} yaw {:+.1}",
+                case.key(),
+                w,
+                m(&r.wake_estimate_m[0]),
+                m(&r.wake_truth_m[0]),
+                m(&r.yaw_deg[0])
+            );
+        }
+    }
+}
