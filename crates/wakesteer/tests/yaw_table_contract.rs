@@ -1,0 +1,86 @@
+//! The yaw-table file is the contract between floris-core (writer) and farm-controller (reader),
+//! which share no Rust type (docs/yaw-table-format.md). A table floris-core builds and writes must
+//! read back in farm-controller with every node's yaw and wake centre exactly as written, and an
+//! interpolated reading between two directions must lie between its two nodes.
+
+use farm_controller::table::{Conditions, TiInterpolation, YawTable as ControllerTable};
+use floris_core::optimize::{Method, SerialRefine};
+use floris_core::table::{TableAxes, build_table};
+use floris_core::{Farm, FarmModel, FlowConditions, library};
+
+fn paper_farm() -> Farm {
+    let d = 178.3;
+    let (mut xs, mut ys) = (vec![], vec![]);
+    for row in 0..3 {
+        for col in 0..3 {
+            xs.push(row as f64 * 7.0 * d);
+            ys.push(col as f64 * 5.0 * d);
+        }
+    }
+    Farm::new(xs, ys, library::turbine("dtu_10MW").unwrap()).unwrap()
+}
+
+#[test]
+fn a_table_floris_core_writes_reads_back_exactly_in_farm_controller() {
+    let axes = TableAxes {
+        wind_directions_deg: vec![260.0, 270.0, 280.0],
+        wind_speeds_mps: vec![8.0, 10.0],
+        turbulence_intensities: vec![0.06],
+    };
+    let written = build_table(
+        &paper_farm(),
+        &FarmModel::default(),
+        &FlowConditions::default(),
+        &axes,
+        &Method::SerialRefine(SerialRefine::default()),
+        &|_, _| {},
+    )
+    .unwrap();
+    let path = std::env::temp_dir().join(format!("wakesteer-contract-{}.json", std::process::id()));
+    written.write(&path).unwrap();
+    let read = ControllerTable::from_path(&path).unwrap();
+    std::fs::remove_file(&path).ok();
+
+    assert_eq!(read.turbine_names(), written.turbine_names.as_slice());
+    assert_eq!(
+        read.wind_directions_deg(),
+        axes.wind_directions_deg.as_slice()
+    );
+    assert_eq!(
+        read.wake_centre_distance_m(),
+        written.wake_centre_distance_m
+    );
+    let n = read.n_turbines();
+    let (mut yaw, mut centre) = (vec![0.0; n], vec![0.0; n]);
+    for (i_wd, &wd) in axes.wind_directions_deg.iter().enumerate() {
+        for (i_ws, &ws) in axes.wind_speeds_mps.iter().enumerate() {
+            let (node_yaw, node_centre) = read.node(i_wd, i_ws, 0).unwrap();
+            assert_eq!(node_yaw, written.yaw_deg[i_wd][i_ws][0].as_slice());
+            assert_eq!(node_centre, written.wake_centre_m[i_wd][i_ws][0].as_slice());
+            let at = Conditions {
+                wind_direction_deg: wd,
+                wind_speed_mps: ws,
+                turbulence_intensity: 0.06,
+            };
+            read.interpolate_into(&at, TiInterpolation::Linear, &mut yaw, &mut centre);
+            assert_eq!(yaw.as_slice(), node_yaw, "node {wd}° {ws} m/s");
+        }
+    }
+    // Halfway between 260° and 270° at 8 m/s every yaw lies between its two nodes.
+    let mid = Conditions {
+        wind_direction_deg: 265.0,
+        wind_speed_mps: 8.0,
+        turbulence_intensity: 0.06,
+    };
+    read.interpolate_into(&mid, TiInterpolation::Linear, &mut yaw, &mut centre);
+    for k in 0..n {
+        let (a, b) = (written.yaw_deg[0][0][0][k], written.yaw_deg[1][0][0][k]);
+        assert!(
+            (yaw[k] - 0.5 * (a + b)).abs() < 1e-12,
+            "turbine {k}: {} not the mean of {a} and {b}",
+            yaw[k]
+        );
+    }
+    // The optimised table actually steers at the aligned direction (not an all-zero table).
+    assert!(written.yaw_deg[1][0][0].iter().any(|y| y.abs() > 10.0));
+}
