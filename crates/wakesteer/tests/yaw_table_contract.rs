@@ -73,12 +73,11 @@ fn a_table_floris_core_writes_reads_back_exactly_in_farm_controller() {
         turbulence_intensity: 0.06,
     };
     read.interpolate_into(&mid, TiInterpolation::Linear, &mut yaw, &mut centre);
-    for k in 0..n {
+    for (k, &y) in yaw.iter().enumerate() {
         let (a, b) = (written.yaw_deg[0][0][0][k], written.yaw_deg[1][0][0][k]);
         assert!(
-            (yaw[k] - 0.5 * (a + b)).abs() < 1e-12,
-            "turbine {k}: {} not the mean of {a} and {b}",
-            yaw[k]
+            (y - 0.5 * (a + b)).abs() < 1e-12,
+            "turbine {k}: {y} not the mean of {a} and {b}"
         );
     }
     // The optimised table actually steers at the aligned direction (not an all-zero table).
