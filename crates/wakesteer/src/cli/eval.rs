@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use clap::Args as ClapArgs;
 use floris_core::{FarmEvaluator, FarmResult, input};
 use serde::Serialize;
@@ -41,27 +41,7 @@ struct Report<'a> {
 pub fn run(args: Args) -> Result<()> {
     let case =
         input::load(&args.case).with_context(|| format!("reading {}", args.case.display()))?;
-    let yaw_deg = match &args.yaw_deg {
-        None => case.yaw_deg.clone(),
-        Some(text) => {
-            let yaw: Vec<f64> = text
-                .split(',')
-                .map(|s| {
-                    s.trim()
-                        .parse::<f64>()
-                        .with_context(|| format!("--yaw-deg: `{s}` is not a number"))
-                })
-                .collect::<Result<_>>()?;
-            if yaw.len() != case.farm.len() {
-                bail!(
-                    "--yaw-deg has {} values, the farm has {} turbines",
-                    yaw.len(),
-                    case.farm.len()
-                );
-            }
-            yaw
-        }
-    };
+    let yaw_deg = super::yaw_deg_or_case(args.yaw_deg.as_deref(), &case)?;
     let mut ev = FarmEvaluator::new(&case.farm, &case.model)?;
     let mut results = Vec::with_capacity(case.conditions.len());
     for c in &case.conditions {

@@ -7,7 +7,7 @@ use clap::Args as ClapArgs;
 use floris_core::{FarmEvaluator, input};
 use plotters::prelude::*;
 
-use super::optimize::parse_list;
+use super::parse_list;
 
 /// `wakesteer flow` arguments.
 #[derive(Debug, ClapArgs)]
@@ -54,10 +54,7 @@ pub fn run(args: Args) -> Result<()> {
         .first()
         .copied()
         .context("the case has no condition")?;
-    let yaw_deg = match &args.yaw_deg {
-        Some(text) => parse_list(text, "--yaw-deg")?,
-        None => case.yaw_deg.clone(),
-    };
+    let yaw_deg = super::yaw_deg_or_case(args.yaw_deg.as_deref(), &case)?;
     let res = parse_list(&args.resolution, "--resolution")?;
     if res.len() != 2
         || res

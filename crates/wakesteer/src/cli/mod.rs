@@ -49,3 +49,34 @@ pub fn run() -> anyhow::Result<()> {
         Command::LidarFit(args) => lidar_fit::run(args),
     }
 }
+
+/// Comma-separated numbers of a flag, e.g. `--bounds-deg -40,40`.
+pub fn parse_list(text: &str, flag: &str) -> anyhow::Result<Vec<f64>> {
+    use anyhow::Context;
+    text.split(',')
+        .map(|s| {
+            s.trim()
+                .parse::<f64>()
+                .with_context(|| format!("{flag}: `{s}` is not a number"))
+        })
+        .collect()
+}
+
+/// The yaw set-points of a command: `--yaw-deg a,b,...` (one per turbine) or the case's own.
+pub fn yaw_deg_or_case(
+    text: Option<&str>,
+    case: &floris_core::input::Case,
+) -> anyhow::Result<Vec<f64>> {
+    let Some(text) = text else {
+        return Ok(case.yaw_deg.clone());
+    };
+    let yaw = parse_list(text, "--yaw-deg")?;
+    if yaw.len() != case.farm.len() {
+        anyhow::bail!(
+            "--yaw-deg has {} values, the farm has {} turbines",
+            yaw.len(),
+            case.farm.len()
+        );
+    }
+    Ok(yaw)
+}

@@ -8,6 +8,8 @@ use clap::{Args as ClapArgs, ValueEnum};
 use floris_core::optimize::{BruteForce, Method, SerialRefine, YawBounds};
 use floris_core::{FarmEvaluator, input};
 
+use super::parse_list;
+
 /// Optimisation method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum MethodName {
@@ -78,17 +80,6 @@ impl OptimizerArgs {
             }),
         })
     }
-}
-
-/// Comma-separated numbers.
-pub fn parse_list(text: &str, flag: &str) -> Result<Vec<f64>> {
-    text.split(',')
-        .map(|s| {
-            s.trim()
-                .parse::<f64>()
-                .with_context(|| format!("{flag}: `{s}` is not a number"))
-        })
-        .collect()
 }
 
 /// `wakesteer optimize` arguments.

@@ -92,33 +92,12 @@ struct Row {
     values: Vec<[f64; 5]>,
 }
 
-fn parse_yaw(text: &str, n: usize) -> Result<Vec<f64>> {
-    let yaw: Vec<f64> = text
-        .split(',')
-        .map(|s| {
-            s.trim()
-                .parse::<f64>()
-                .with_context(|| format!("--yaw-deg: `{s}` is not a number"))
-        })
-        .collect::<Result<_>>()?;
-    if yaw.len() != n {
-        bail!(
-            "--yaw-deg has {} values, the farm has {n} turbines",
-            yaw.len()
-        );
-    }
-    Ok(yaw)
-}
-
 /// Runs `wakesteer sim`.
 pub fn run(args: Args) -> Result<()> {
     let case =
         input::load(&args.case).with_context(|| format!("reading {}", args.case.display()))?;
     let n = case.farm.len();
-    let yaw_deg = match &args.yaw_deg {
-        None => case.yaw_deg.clone(),
-        Some(text) => parse_yaw(text, n)?,
-    };
+    let yaw_deg = super::yaw_deg_or_case(args.yaw_deg.as_deref(), &case)?;
     if !(args.duration_s.is_finite() && args.duration_s > 0.0) {
         bail!(
             "--duration-s must be finite and > 0, got {}",

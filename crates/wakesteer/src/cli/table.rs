@@ -9,7 +9,8 @@ use floris_core::input;
 use floris_core::table::{TableAxes, build_table};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use super::optimize::{OptimizerArgs, parse_list};
+use super::optimize::OptimizerArgs;
+use super::parse_list;
 
 /// `wakesteer table` arguments.
 #[derive(Debug, ClapArgs)]
