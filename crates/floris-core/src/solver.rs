@@ -770,19 +770,11 @@ pub fn evaluate_many(
     conditions: &[FlowConditions],
     yaw_deg: &[f64],
 ) -> Result<Vec<FarmResult>> {
-    let template = FarmEvaluator::new(farm, model)?;
-    conditions
-        .par_iter()
-        .map_init(
-            || template.clone(),
-            |ev, c| {
-                ev.set_conditions(c)?;
-                let mut out = FarmResult::default();
-                ev.evaluate(yaw_deg, &mut out)?;
-                Ok(out)
-            },
-        )
-        .collect()
+    par_over_conditions(farm, model, conditions, |ev| {
+        let mut out = FarmResult::default();
+        ev.evaluate(yaw_deg, &mut out)?;
+        Ok(out)
+    })
 }
 
 /// Farm power (W) for many conditions in parallel, the same yaw set-points for all:
@@ -793,6 +785,17 @@ pub fn farm_power_many(
     conditions: &[FlowConditions],
     yaw_deg: &[f64],
 ) -> Result<Vec<f64>> {
+    par_over_conditions(farm, model, conditions, |ev| ev.farm_power_w(yaw_deg))
+}
+
+/// Runs `work` on an evaluator set to each condition, in parallel (one evaluator clone per
+/// rayon worker), results in the order of `conditions`.
+fn par_over_conditions<T: Send>(
+    farm: &Farm,
+    model: &FarmModel,
+    conditions: &[FlowConditions],
+    work: impl Fn(&mut FarmEvaluator) -> Result<T> + Sync,
+) -> Result<Vec<T>> {
     let template = FarmEvaluator::new(farm, model)?;
     conditions
         .par_iter()
@@ -800,7 +803,7 @@ pub fn farm_power_many(
             || template.clone(),
             |ev, c| {
                 ev.set_conditions(c)?;
-                ev.farm_power_w(yaw_deg)
+                work(ev)
             },
         )
         .collect()

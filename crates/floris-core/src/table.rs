@@ -106,7 +106,8 @@ pub fn build_table(
         )
         .collect::<Result<Vec<_>>>()?;
 
-    let cube = |f: &dyn Fn(usize) -> f64| -> Vec<Vec<Vec<f64>>> {
+    // Nested [direction][speed][TI] arrays, as the file format stores them.
+    fn cube<T>(nd: usize, ns: usize, nt: usize, f: impl Fn(usize) -> T) -> Vec<Vec<Vec<T>>> {
         (0..nd)
             .map(|d| {
                 (0..ns)
@@ -114,16 +115,7 @@ pub fn build_table(
                     .collect()
             })
             .collect()
-    };
-    let cube4 = |f: &dyn Fn(usize) -> Vec<f64>| -> Vec<Vec<Vec<Vec<f64>>>> {
-        (0..nd)
-            .map(|d| {
-                (0..ns)
-                    .map(|s| (0..nt).map(|t| f((d * ns + s) * nt + t)).collect())
-                    .collect()
-            })
-            .collect()
-    };
+    }
     let mut provenance = serde_json::Map::new();
     let names: Vec<&str> = farm
         .turbine_types()
@@ -153,10 +145,10 @@ pub fn build_table(
         wind_speeds_mps: axes.wind_speeds_mps.clone(),
         turbulence_intensities: axes.turbulence_intensities.clone(),
         wake_centre_distance_m: optima[0].wake_centre_distance_m,
-        yaw_deg: cube4(&|i| optima[i].yaw_deg.clone()),
-        wake_centre_m: cube4(&|i| optima[i].wake_centre_m.clone()),
-        farm_power_w: cube(&|i| optima[i].farm_power_w),
-        baseline_farm_power_w: cube(&|i| optima[i].baseline_farm_power_w),
+        yaw_deg: cube(nd, ns, nt, |i| optima[i].yaw_deg.clone()),
+        wake_centre_m: cube(nd, ns, nt, |i| optima[i].wake_centre_m.clone()),
+        farm_power_w: cube(nd, ns, nt, |i| optima[i].farm_power_w),
+        baseline_farm_power_w: cube(nd, ns, nt, |i| optima[i].baseline_farm_power_w),
         provenance,
     };
     table.validate()?;
