@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::angle::{wrap_180, wrap_360};
 use crate::error::ConfigError;
-use crate::pi::check_finite;
+use crate::pi::check_non_negative;
 use crate::table::Conditions;
 
 /// Settings of the condition filter. All zero (the default) passes the measurements through.
@@ -36,14 +36,7 @@ impl ConditionFilterConfig {
             ("conditions.hysteresis_mps", self.hysteresis_mps),
             ("conditions.hysteresis_ti", self.hysteresis_ti),
         ] {
-            check_finite(field, v)?;
-            if v < 0.0 {
-                return Err(ConfigError::InvalidValue {
-                    field: field.into(),
-                    value: v,
-                    reason: "must be >= 0",
-                });
-            }
+            check_non_negative(field, v)?;
         }
         Ok(())
     }

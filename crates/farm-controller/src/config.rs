@@ -7,7 +7,9 @@ use serde::{Deserialize, Serialize};
 use crate::conditions::ConditionFilterConfig;
 use crate::error::ConfigError;
 use crate::limits::ActuatorLimits;
-use crate::pi::{AntiWindup, Discretisation, PiGains, check_finite, check_positive};
+use crate::pi::{
+    AntiWindup, Discretisation, PiGains, check_finite, check_non_negative, check_positive,
+};
 use crate::table::TiInterpolation;
 
 /// What the controller does.
@@ -255,14 +257,7 @@ impl ControllerConfig {
                 ("feedback.dropout_timeout_s", fb.dropout_timeout_s),
                 ("feedback.decay_time_s", fb.decay_time_s),
             ] {
-                check_finite(field, v)?;
-                if v < 0.0 {
-                    return Err(ConfigError::InvalidValue {
-                        field: field.into(),
-                        value: v,
-                        reason: "must be >= 0",
-                    });
-                }
+                check_non_negative(field, v)?;
             }
         }
         self.check_mode(self.mode)

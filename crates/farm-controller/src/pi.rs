@@ -84,6 +84,19 @@ pub(crate) fn check_positive(field: &str, value: f64) -> Result<f64, ConfigError
     }
 }
 
+/// Finite (else "must be finite") and not negative (else "must be >= 0").
+pub(crate) fn check_non_negative(field: &str, value: f64) -> Result<f64, ConfigError> {
+    check_finite(field, value)?;
+    if value < 0.0 {
+        return Err(ConfigError::InvalidValue {
+            field: field.to_string(),
+            value,
+            reason: "must be >= 0",
+        });
+    }
+    Ok(value)
+}
+
 pub(crate) fn check_finite(field: &str, value: f64) -> Result<f64, ConfigError> {
     if value.is_finite() {
         Ok(value)
