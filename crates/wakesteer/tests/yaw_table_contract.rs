@@ -4,21 +4,9 @@
 //! interpolated reading between two directions must lie between its two nodes.
 
 use farm_controller::table::{Conditions, TiInterpolation, YawTable as ControllerTable};
+use floris_core::input;
 use floris_core::optimize::{Method, SerialRefine};
 use floris_core::table::{TableAxes, build_table};
-use floris_core::{Farm, FarmModel, FlowConditions, library};
-
-fn paper_farm() -> Farm {
-    let d = 178.3;
-    let (mut xs, mut ys) = (vec![], vec![]);
-    for row in 0..3 {
-        for col in 0..3 {
-            xs.push(row as f64 * 7.0 * d);
-            ys.push(col as f64 * 5.0 * d);
-        }
-    }
-    Farm::new(xs, ys, library::turbine("dtu_10MW").unwrap()).unwrap()
-}
 
 #[test]
 fn a_table_floris_core_writes_reads_back_exactly_in_farm_controller() {
@@ -27,10 +15,16 @@ fn a_table_floris_core_writes_reads_back_exactly_in_farm_controller() {
         wind_speeds_mps: vec![8.0, 10.0],
         turbulence_intensities: vec![0.06],
     };
+    // The paper's 3×3 case, as the repository ships it.
+    let case = input::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../configs/3x3.toml"
+    ))
+    .unwrap();
     let written = build_table(
-        &paper_farm(),
-        &FarmModel::default(),
-        &FlowConditions::default(),
+        &case.farm,
+        &case.model,
+        &case.conditions[0],
         &axes,
         &Method::SerialRefine(SerialRefine::default()),
         &|_, _| {},
