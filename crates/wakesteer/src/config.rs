@@ -285,14 +285,18 @@ fn parse_table(what: &str, text: &str) -> Result<toml::Table> {
     })
 }
 
+fn read_file(path: &Path) -> Result<String> {
+    std::fs::read_to_string(path).map_err(|source| StudyError::Io {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
 impl StudyConfig {
     /// Reads a study file; relative turbine files resolve against its directory.
     pub fn from_path(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| StudyError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = read_file(path)?;
         Self::from_toml_str(&text, path.parent().unwrap_or(Path::new(".")))
     }
 
@@ -489,10 +493,7 @@ impl DesignConfig {
     /// Reads `configs/design.toml`.
     pub fn from_path(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| StudyError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = read_file(path)?;
         Self::from_toml_str(&text)
     }
 
