@@ -13,8 +13,11 @@ use crate::config::StudyConfig;
 use crate::error::{Result, StudyError};
 use crate::feedforward;
 
-/// The paper's table (Raach et al., Table "comparison-total-energy"), for side-by-side reports.
+/// The paper's table (Raach et al., Table "comparison-total-energy") as printed there — energy
+/// (MWh) and its stated increase over BL (%) — shown beside ours in reports, never used in a
+/// computation.
 pub const PAPER_ENERGY_MWH: [(&str, f64); 3] = [("bl", 12.4), ("ff", 13.8), ("ff_fb", 14.5)];
+const PAPER_INCREASE_PCT: [(&str, f64); 2] = [("ff", 11.2), ("ff_fb", 16.9)];
 
 /// Progress hooks: a named stage with a length, and steps done in it.
 pub trait Progress: Sync {
@@ -340,7 +343,13 @@ pub fn table_text(summary: &Summary) -> String {
             let paper = PAPER_ENERGY_MWH
                 .iter()
                 .find(|(k, _)| *k == case.key())
-                .map(|(_, v)| format!("{v:.1} ({:+.1})", 100.0 * (v / 12.4 - 1.0)))
+                .map(|(k, v)| {
+                    let pct = PAPER_INCREASE_PCT.iter().find(|(p, _)| p == k);
+                    match pct {
+                        Some((_, p)) => format!("{v:.1} ({p:+.1})"),
+                        None => format!("{v:.1}"),
+                    }
+                })
                 .unwrap_or_else(|| "-".into());
             out += &format!(
                 "{:<8} {:>9.2} {}   {:>10.2} {}   {:>9.2} {}   {}\n",
