@@ -20,23 +20,31 @@ use crate::turbulence::{TurbulenceConfig, TurbulenceField};
 /// Largest n of the n×n rotor grid: floris-core's.
 const MAX_ROTOR_GRID_POINTS: usize = floris_core::solver::MAX_TURBINE_GRID_POINTS;
 
-/// Half-width of the default (steered) lidar scan line, in rotor diameters.
+/// Default half-width of the steered lidar scan line ([`LidarConfig::steered_half_width_d`]),
+/// in rotor diameters.
 pub const STEERED_SCAN_HALF_WIDTH_D: f64 = 2.0;
-/// Focus points on the default (steered) lidar scan line (D/12 apart).
+/// Default number of focus points on the steered lidar scan line
+/// ([`LidarConfig::steered_points`]; D/12 apart at the default width).
 pub const STEERED_SCAN_POINTS: usize = 49;
 
 /// A simulated nacelle lidar on every turbine.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LidarConfig {
     /// Scan pattern in the lidar frame, fixed to the nacelle. `None` (the default) steers the
-    /// beams instead, as a scanning lidar does: [`STEERED_SCAN_POINTS`] focus points on a line
-    /// across the *mean wind*, ±[`STEERED_SCAN_HALF_WIDTH_D`] D about the wind-frame axis
+    /// beams instead, as a scanning lidar does: `steered_points` focus points on a line
+    /// across the *mean wind*, ±`steered_half_width_d` D about the wind-frame axis
     /// through the hub, at the true wake centre's distance (`wake_centre_distance_d`, 3 D) downstream
     /// in the wind frame, at hub height. At 30° yaw a nacelle-fixed line (lidar-fit's
     /// `ScanPattern::default_for_rotor`, ±1.5 D at 3 D along the rotor axis) samples the wake at
     /// 2.6 D downstream and barely covers it under a cross-wind; the steered line measures where
     /// the truth is defined. See docs/wake-dyn-sim.md.
     pub pattern: Option<ScanPattern>,
+    /// Half-width of the steered line (`pattern: None`), in rotor diameters (default
+    /// [`STEERED_SCAN_HALF_WIDTH_D`]); unused with a fixed `pattern`.
+    pub steered_half_width_d: f64,
+    /// Focus points on the steered line, at least 2 (default [`STEERED_SCAN_POINTS`]); unused
+    /// with a fixed `pattern`.
+    pub steered_points: usize,
     /// Time between scans (s).
     pub scan_period_s: f64,
     /// Noise and dropouts.
@@ -47,6 +55,8 @@ impl Default for LidarConfig {
     fn default() -> Self {
         Self {
             pattern: None,
+            steered_half_width_d: STEERED_SCAN_HALF_WIDTH_D,
+            steered_points: STEERED_SCAN_POINTS,
             scan_period_s: 1.0,
             noise: NoiseModel::NONE,
         }
@@ -341,6 +351,14 @@ impl Simulation {
         let (lidars, lidar_rngs) = match &c.lidar {
             Some(l) => {
                 positive("lidar.scan_period_s", l.scan_period_s)?;
+                positive("lidar.steered_half_width_d", l.steered_half_width_d)?;
+                if l.steered_points < 2 {
+                    return Err(SimError::OutOfRange {
+                        field: "lidar.steered_points".into(),
+                        value: l.steered_points as f64,
+                        expected: ">= 2",
+                    });
+                }
                 let mut lidars = Vec::with_capacity(n);
                 let mut rngs = Vec::with_capacity(n);
                 for (k, rotor) in rotors.iter().enumerate() {
@@ -348,6 +366,7 @@ impl Simulation {
                         Some(p) => p.clone(),
                         // Steered at the first scan; the nacelle faces the wind until then.
                         None => steered_pattern(
+                            l,
                             c.wake_centre_distance_d * rotor.diameter_m,
                             rotor.diameter_m,
                             0.0,
@@ -751,6 +770,7 @@ impl Simulation {
                 );
                 if angle != self.lidar_steer_deg[k] {
                     let pattern = steered_pattern(
+                        config,
                         self.wake_centre_distance_m[k],
                         rotor.diameter_m,
                         angle.to_radians(),
@@ -779,17 +799,22 @@ impl Simulation {
     }
 }
 
-/// The steered scan in the lidar frame: points `distance_m` downstream along the wind and
-/// ±[`STEERED_SCAN_HALF_WIDTH_D`] D across it, for the wind at `wind_angle_rad` in the lidar
+/// The steered scan in the lidar frame: `config.steered_points` points `distance_m` downstream
+/// along the wind and ±`config.steered_half_width_d` D across it, for the wind at `wind_angle_rad` in the lidar
 /// frame (lidar-fit's `wind_angle_in_lidar_frame_deg`, = −yaw). lidar-fit's fitter projects a
 /// focus point (x, y) to y' = −x sin θ + y cos θ, so these points land at exactly the lateral
 /// offsets of the line, at `distance_m` downstream.
-fn steered_pattern(distance_m: f64, rotor_diameter_m: f64, wind_angle_rad: f64) -> ScanPattern {
-    let half_width_m = STEERED_SCAN_HALF_WIDTH_D * rotor_diameter_m;
-    let step_m = 2.0 * half_width_m / (STEERED_SCAN_POINTS - 1) as f64;
+fn steered_pattern(
+    config: &LidarConfig,
+    distance_m: f64,
+    rotor_diameter_m: f64,
+    wind_angle_rad: f64,
+) -> ScanPattern {
+    let half_width_m = config.steered_half_width_d * rotor_diameter_m;
+    let step_m = 2.0 * half_width_m / (config.steered_points - 1) as f64;
     let (sin, cos) = wind_angle_rad.sin_cos();
     ScanPattern::FocusPoints(
-        (0..STEERED_SCAN_POINTS)
+        (0..config.steered_points)
             .map(|i| {
                 let across_m = -half_width_m + i as f64 * step_m;
                 Point3::new(

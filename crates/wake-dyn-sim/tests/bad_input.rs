@@ -91,6 +91,26 @@ fn negative_turbulence_intensity_and_other_bad_settings_are_rejected() {
     );
 
     let mut c = config();
+    c.lidar = Some(LidarConfig {
+        steered_points: 1,
+        ..LidarConfig::default()
+    });
+    assert_eq!(
+        field_of(&Simulation::new(c, 0).unwrap_err()),
+        "lidar.steered_points"
+    );
+
+    let mut c = config();
+    c.lidar = Some(LidarConfig {
+        steered_half_width_d: -1.0,
+        ..LidarConfig::default()
+    });
+    assert_eq!(
+        field_of(&Simulation::new(c, 0).unwrap_err()),
+        "lidar.steered_half_width_d"
+    );
+
+    let mut c = config();
     c.initial_yaw_deg = Some(vec![0.0; 2]);
     assert_eq!(
         field_of(&Simulation::new(c, 0).unwrap_err()),

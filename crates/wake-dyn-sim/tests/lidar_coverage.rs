@@ -80,25 +80,49 @@ fn steered_default_scan_fits_the_true_centre_at_the_paper_yaws() {
     }
 }
 
+/// The steered focus points in the ground frame after two scans at 25° yaw.
+fn steered_points_ground_m(lidar: LidarConfig) -> Vec<nalgebra::Point3<f64>> {
+    let farm = Farm::new(vec![0.0], vec![0.0], dtu10mw()).unwrap();
+    let mut config = SimConfig::new(farm, &paper_flow()).unwrap();
+    config.initial_yaw_deg = Some(vec![25.0]);
+    config.lidar = Some(lidar);
+    let mut sim = Simulation::new(config, 0).unwrap();
+    run(&mut sim, 2.0, 1.0, &[25.0]);
+    sim.lidar(0).unwrap().focus_points_ground_m().to_vec()
+}
+
 #[test]
 fn steered_focus_points_lie_across_the_wind_at_the_truth_distance() {
     let d = dtu10mw().rotor_diameter_m;
-    let (sim, _) = {
-        let farm = Farm::new(vec![0.0], vec![0.0], dtu10mw()).unwrap();
-        let mut config = SimConfig::new(farm, &paper_flow()).unwrap();
-        config.initial_yaw_deg = Some(vec![25.0]);
-        config.lidar = Some(LidarConfig::default());
-        let mut sim = Simulation::new(config, 0).unwrap();
-        run(&mut sim, 2.0, 1.0, &[25.0]);
-        (sim, ())
+    let default = LidarConfig::default();
+    let custom = LidarConfig {
+        steered_half_width_d: 3.0,
+        steered_points: 61,
+        ..LidarConfig::default()
     };
-    let lidar = sim.lidar(0).unwrap();
-    let points = lidar.focus_points_ground_m();
-    assert_eq!(points.len(), wake_dyn_sim::STEERED_SCAN_POINTS);
-    // Wind from 270°: the wind frame is the ground frame, the hub at the origin.
-    for p in points {
-        assert!((p.x - 3.0 * d).abs() < 1e-9, "x {}", p.x);
+    for lidar in [default, custom] {
+        let (half_d, n) = (lidar.steered_half_width_d, lidar.steered_points);
+        let points = steered_points_ground_m(lidar);
+        assert_eq!(points.len(), n);
+        // Wind from 270°: the wind frame is the ground frame, the hub at the origin.
+        for p in &points {
+            assert!((p.x - 3.0 * d).abs() < 1e-9, "x {}", p.x);
+        }
+        let half = half_d * d;
+        assert!(
+            (points[0].y + half).abs() < 1e-9 && (points[n - 1].y - half).abs() < 1e-9,
+            "±{half_d} D, {n} points: {:?} … {:?}",
+            points[0],
+            points[n - 1]
+        );
     }
-    let half = wake_dyn_sim::STEERED_SCAN_HALF_WIDTH_D * d;
-    assert!((points[0].y + half).abs() < 1e-9 && (points[points.len() - 1].y - half).abs() < 1e-9);
+    // The defaults are today's constants.
+    assert_eq!(
+        LidarConfig::default().steered_points,
+        wake_dyn_sim::STEERED_SCAN_POINTS
+    );
+    assert_eq!(
+        LidarConfig::default().steered_half_width_d,
+        wake_dyn_sim::STEERED_SCAN_HALF_WIDTH_D
+    );
 }

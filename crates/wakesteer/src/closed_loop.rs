@@ -13,7 +13,7 @@ use wake_dyn_sim::{
     YawActuatorConfig,
 };
 
-use crate::config::StudyConfig;
+use crate::config::{ScanChoice, StudyConfig};
 use crate::error::Result;
 use crate::estimator::WakeEstimator;
 
@@ -129,8 +129,10 @@ pub fn sim_config(study: &StudyConfig) -> Result<SimConfig> {
     };
     let d = study.case.farm.turbine(0).rotor_diameter_m;
     let l = &study.lidar;
-    c.lidar = Some(LidarConfig {
-        pattern: Some(
+    let pattern = match l.scan {
+        // wake-dyn-sim steers the beams itself, onto the line where its truth is defined.
+        ScanChoice::Steered => None,
+        ScanChoice::Nacelle => Some(
             lidar_fit::ScanPattern::horizontal_line(3.0 * d, l.half_width_d * d, l.points)
                 .map_err(|e| crate::error::StudyError::InvalidValue {
                     field: format!("lidar ({e})"),
@@ -138,6 +140,11 @@ pub fn sim_config(study: &StudyConfig) -> Result<SimConfig> {
                     expected: "a valid scan line",
                 })?,
         ),
+    };
+    c.lidar = Some(LidarConfig {
+        pattern,
+        steered_half_width_d: l.half_width_d,
+        steered_points: l.points,
         scan_period_s: study.lidar.scan_period_s,
         noise: NoiseModel {
             sigma_mps: study.lidar.noise_sigma_mps,

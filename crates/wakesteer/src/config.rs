@@ -67,16 +67,39 @@ impl Default for DisturbanceSection {
     }
 }
 
-/// How the wake centre is read from a fitted profile.
+/// How the wake centre is read from a fitted profile (`[lidar] centre_rule`). With N = 2 the
+/// fit has two components: the turbine's own wake and either an upstream turbine's wake in
+/// the same scan or, under turbulence, a meander structure. The rules differ in which one they
+/// call the wake; `wake_estimate_rules` (an example) compares them against the simulator's truth.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum CentreRuleChoice {
+    /// The component nearest the previous (averaged) estimate, the set-point before the first:
+    /// it follows the wake when the wake moves, where the fixed set-point keeps choosing the
+    /// component nearest the *old* position.
+    Tracking,
     /// The component nearest the turbine's desired wake position, so the upstream turbine's
-    /// wake seen in the same scan does not pull the estimate (default).
+    /// wake seen in the same scan does not pull the estimate.
     #[default]
     NearestSetpoint,
+    /// The deepest component.
+    LargestAmplitude,
     /// The paper's Eq. 3, the amplitude-weighted mean of the components.
     WeightedMean,
+}
+
+/// Where the lidar's scan line lies (`[lidar] scan`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ScanChoice {
+    /// Beams steered onto a line across the mean wind, 3 D downstream in the wind frame, where
+    /// the simulator's true wake centre is defined (default): the fit then measures the
+    /// quantity the set-point and the truth are about, at any yaw (wake-dyn-sim's steered scan).
+    #[default]
+    Steered,
+    /// A line fixed to the nacelle, 3 D along the rotor axis: at 27° yaw it crosses the wake
+    /// obliquely at ≈2.7 D downstream, 7–13 m off the 3 D centre (docs/validation.md).
+    Nacelle,
 }
 
 /// Nacelle lidars and the wake fit (`[lidar]`).
@@ -85,11 +108,13 @@ pub enum CentreRuleChoice {
 pub struct LidarSection {
     /// Time between scans (s; default 1).
     pub scan_period_s: f64,
-    /// The scan: a horizontal line of `points` focus points 3 D along the rotor axis, over
-    /// ±`half_width_d` rotor diameters (default 3). Wider than lidar-fit's ±1.5 D default: at
-    /// 27° yaw the line's centre is 3 D·sin 27° = 1.4 D beside the wake.
+    /// Where the scan line lies: `steered` (default) or `nacelle`.
+    pub scan: ScanChoice,
+    /// Half-width of the scan line in rotor diameters (default 2, wake-dyn-sim's steered
+    /// default). A `nacelle` line needs ±3 D: at 27° yaw its centre is 3 D·sin 27° = 1.4 D
+    /// beside the wake.
     pub half_width_d: f64,
-    /// Focus points of the line (default 61).
+    /// Focus points of the line (default 49, D/12 apart at ±2 D).
     pub points: usize,
     /// Gaussian noise on every line-of-sight speed (m/s; default 0, the paper's perfect lidar).
     pub noise_sigma_mps: f64,
@@ -97,7 +122,8 @@ pub struct LidarSection {
     pub dropout_probability: f64,
     /// Gaussian components of the fit, 1 or 2 (default 2, the paper's).
     pub gaussians: usize,
-    /// Which centre is fed back (default `nearest_setpoint`).
+    /// Which component is the wake: `tracking`, `nearest_setpoint` (default),
+    /// `largest_amplitude` or `weighted_mean` (the paper's Eq. 3).
     pub centre_rule: CentreRuleChoice,
     /// Wake centres are averaged over this window before feedback (s; default 30): the scans
     /// see the turbulence of a single second, the plant is hundreds of seconds slow.
@@ -108,8 +134,9 @@ impl Default for LidarSection {
     fn default() -> Self {
         Self {
             scan_period_s: 1.0,
-            half_width_d: 3.0,
-            points: 61,
+            scan: ScanChoice::default(),
+            half_width_d: wake_dyn_sim::STEERED_SCAN_HALF_WIDTH_D,
+            points: wake_dyn_sim::STEERED_SCAN_POINTS,
             noise_sigma_mps: 0.0,
             dropout_probability: 0.0,
             gaussians: 2,

@@ -75,7 +75,8 @@ impl WakeEstimator {
 
     /// Fits turbine `k`'s scan if it is fresh. `reference_direction_deg` is the direction
     /// whose frame the centre is given in (the one the set-point is given in); `expected_m` the
-    /// set-point, used by the nearest-set-point rule. Returns the single-scan estimate.
+    /// set-point, used by the nearest-set-point rule (and by tracking until the first
+    /// estimate). Returns the single-scan estimate.
     ///
     /// The line-of-sight speeds are turned into along-wind speeds against the turbine's
     /// *measured* flow direction, not the reference: under a cross-wind the flow turns away from
@@ -111,19 +112,31 @@ impl WakeEstimator {
             in_reference_frame_m(points, flow_angle_deg, reference_angle_deg, centre_m)
         };
         let min_deficit_mps = self.fitters[k].config().min_deficit_mps;
+        let previous_m = self.means[k].mean().unwrap_or(expected_m);
         let centre = match self.fitters[k].fit_los(points, &scan.vlos_mps, flow_angle_deg) {
             Ok(fit) => {
                 let weighted = to_reference(fit.weighted_centre_m);
+                // The detectable components as (centre in the reference frame, amplitude).
+                let components = fit
+                    .profile
+                    .components()
+                    .iter()
+                    .filter(|g| g.amplitude_mps >= min_deficit_mps)
+                    .filter_map(|g| Some((to_reference(g.centre_m)?, g.amplitude_mps)));
+                let nearest_to = |target_m: f64| {
+                    components
+                        .clone()
+                        .min_by(|a, b| (a.0 - target_m).abs().total_cmp(&(b.0 - target_m).abs()))
+                        .map(|c| c.0)
+                };
                 match self.rule {
                     CentreRuleChoice::WeightedMean => weighted,
-                    // The component nearest the set-point, both in the reference frame.
-                    CentreRuleChoice::NearestSetpoint => fit
-                        .profile
-                        .components()
-                        .iter()
-                        .filter(|g| g.amplitude_mps >= min_deficit_mps)
-                        .filter_map(|g| to_reference(g.centre_m))
-                        .min_by(|a, b| (a - expected_m).abs().total_cmp(&(b - expected_m).abs()))
+                    CentreRuleChoice::NearestSetpoint => nearest_to(expected_m).or(weighted),
+                    CentreRuleChoice::Tracking => nearest_to(previous_m).or(weighted),
+                    CentreRuleChoice::LargestAmplitude => components
+                        .clone()
+                        .max_by(|a, b| a.1.total_cmp(&b.1))
+                        .map(|c| c.0)
                         .or(weighted),
                 }
             }

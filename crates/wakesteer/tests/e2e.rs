@@ -82,6 +82,15 @@ fn study_file_errors_name_the_key() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("wind_sheer"), "{e}");
+    for (key, value) in [("scan", "\"conical\""), ("centre_rule", "\"nearest\"")] {
+        let e = StudyConfig::from_toml_str(&format!("[farm]\ngrid = {{ rows = 1, columns = 2, spacing_x_d = 5.0, spacing_y_d = 5.0 }}\n[lidar]\n{key} = {value}"), dir)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains(&format!("lidar.{key}")) && e.contains(value.trim_matches('"')),
+            "{e}"
+        );
+    }
     let e = DesignConfig::from_toml_str("omega_b_rad_s = 0.0")
         .unwrap_err()
         .to_string();
