@@ -51,10 +51,12 @@ pub enum LidarError {
 
 /// Why a wake fit gave no estimate: bad input, or a typed outcome of the data.
 ///
-/// The first variants are caller errors (the scan itself is malformed). The last three,
-/// [`FitError::TooFewValidPoints`], [`FitError::NoWakeDetected`] and
+/// The first variants are caller errors (the scan itself is malformed). The last five,
+/// [`FitError::TooFewValidPoints`], [`FitError::BeamsAcrossWind`],
+/// [`FitError::TooFewLateralPositions`], [`FitError::NoWakeDetected`] and
 /// [`FitError::DidNotConverge`], are outcomes a controller must expect at run time and handle,
-/// e.g. by holding its last estimate.
+/// e.g. by holding its last estimate. [`FitError::is_geometry`] tells the two geometric ones
+/// apart: they will not go away with the next scan unless the lidar or the wind turns.
 #[derive(Debug, Clone, PartialEq, Error)]
 #[non_exhaustive]
 pub enum FitError {
@@ -106,6 +108,42 @@ pub enum FitError {
         /// Minimum for this model.
         required: usize,
     },
+    /// Too few valid points have a beam that sees the wind: a line-of-sight speed is
+    /// `cos(beam, wind) × u`, and where `|cos(beam, wind)|` is below `threshold` it cannot be
+    /// turned into an along-wind speed `u`. The samples may be fine; the geometry is not (e.g.
+    /// every beam (nearly) perpendicular to the wind). `usable = 0` when no beam sees it.
+    #[error(
+        "only {usable} valid points have a beam that sees the wind (|cos(beam, wind)| >= {threshold}; \
+         the largest is {max_projection}) with the wind at {wind_angle_deg} deg in the lidar frame; \
+         the fit needs at least {required}"
+    )]
+    BeamsAcrossWind {
+        /// Valid points with `|cos(beam, wind)| ≥ threshold`.
+        usable: usize,
+        /// Minimum for this model (as for [`FitError::TooFewValidPoints`]).
+        required: usize,
+        /// The largest `|cos(beam, wind)|` over the valid points.
+        max_projection: f64,
+        /// The projection a beam needs to count as seeing the wind.
+        threshold: f64,
+        /// The wind angle in the lidar frame the fit was given, degrees.
+        wind_angle_deg: f64,
+    },
+    /// The points that see the wind lie at too few distinct lateral positions across it to
+    /// resolve a wake profile: the scan does not cross the wind (e.g. range gates along one
+    /// beam parallel to the wind, or a purely vertical scan).
+    #[error(
+        "the usable points lie at only {distinct} distinct lateral positions across the wind \
+         (spanning {span_m} m); the fit needs at least {required}"
+    )]
+    TooFewLateralPositions {
+        /// Distinct lateral positions (closer than 0.1 % of `sigma_min_m` counts as one).
+        distinct: usize,
+        /// Minimum for this model: one more than its free parameters.
+        required: usize,
+        /// Lateral extent of the usable points, m.
+        span_m: f64,
+    },
     /// The best fit has no deficit distinguishable from the measurement noise.
     #[error(
         "no wake detected: fitted deficit {deficit_mps} m/s is below the threshold {threshold_mps} m/s"
@@ -124,4 +162,15 @@ pub enum FitError {
         /// Starts tried.
         starts: usize,
     },
+}
+
+impl FitError {
+    /// True for the outcomes caused by the scan's geometry against the wind rather than by the
+    /// measured speeds: [`FitError::BeamsAcrossWind`] and [`FitError::TooFewLateralPositions`].
+    pub fn is_geometry(&self) -> bool {
+        matches!(
+            self,
+            FitError::BeamsAcrossWind { .. } | FitError::TooFewLateralPositions { .. }
+        )
+    }
 }

@@ -336,3 +336,208 @@ fn warm_start_tracks_a_moving_wake_like_a_cold_fit() {
     // Every scan after the first starts from its predecessor.
     assert_eq!(warm_used, 49);
 }
+
+/// `|cos(beam, wind)|` of a focus point (lidar frame) for the wind at `angle_deg` in the lidar
+/// frame, computed here from the geometry, independently of the fitter.
+fn projection(p: &Point3<f64>, angle_deg: f64) -> f64 {
+    let wind = Vector3::new(
+        angle_deg.to_radians().cos(),
+        angle_deg.to_radians().sin(),
+        0.0,
+    );
+    (p.coords.normalize().dot(&wind)).abs()
+}
+
+#[test]
+fn beams_perpendicular_to_the_wind_are_a_geometry_outcome() {
+    // One beam along the lidar axis, 41 range gates, the wind straight across it: every LOS
+    // speed is zero whatever u is. The samples are fine; the geometry is not.
+    let points: Vec<Point3<f64>> = (0..41)
+        .map(|k| Point3::new(100.0 + 10.0 * k as f64, 0.0, 0.0))
+        .collect();
+    let v = vec![0.0; points.len()];
+    let e = fitter(2).fit_los(&points, &v, 90.0).unwrap_err();
+    let FitError::BeamsAcrossWind {
+        usable,
+        required,
+        max_projection,
+        threshold,
+        wind_angle_deg,
+    } = e
+    else {
+        panic!("{e:?}");
+    };
+    assert_eq!(
+        (usable, required, threshold, wind_angle_deg),
+        (0, 10, 0.2, 90.0)
+    );
+    assert!(max_projection < 1e-15, "{max_projection}");
+    assert!(e.is_geometry());
+    let text = e.to_string();
+    assert!(
+        text.contains("0 valid points") && text.contains("90 deg"),
+        "{text}"
+    );
+
+    // A realistic case: a narrow line (±0.1 D at 3 D) and the wind 85° off the lidar axis.
+    let pattern = ScanPattern::horizontal_line(3.0 * D_M, 0.1 * D_M, 41).unwrap();
+    let points = pattern.focus_points().unwrap();
+    let v = vec![0.5; points.len()];
+    let largest = points
+        .iter()
+        .map(|p| projection(p, -85.0))
+        .fold(0.0, f64::max);
+    assert!(largest < 0.2);
+    match fitter(1).fit_los(&points, &v, -85.0) {
+        Err(FitError::BeamsAcrossWind {
+            usable: 0,
+            required: 7,
+            max_projection,
+            wind_angle_deg,
+            ..
+        }) => {
+            assert!(
+                (max_projection - largest).abs() < 1e-12,
+                "{max_projection} vs {largest}"
+            );
+            assert_eq!(wind_angle_deg, -85.0);
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+/// Over every wind angle a scan is fitted, or, when fewer points than the model needs see the
+/// wind, a `BeamsAcrossWind` outcome with their count; with the default ±1.5 D line at ±90° the
+/// points that do see it (the line's ends) all sit at one lateral position. Never the
+/// misleading `TooFewValidPoints` of finite samples.
+#[test]
+fn the_geometry_outcome_follows_the_beam_projections_at_every_wind_angle() {
+    for (half_width_d, sigma_m) in [(1.5, 50.0), (0.3, 15.0)] {
+        let pattern = ScanPattern::horizontal_line(3.0 * D_M, half_width_d * D_M, 41).unwrap();
+        let points = pattern.focus_points().unwrap();
+        // [fitted, beams across the wind, one lateral position]
+        let mut counts = [0usize; 3];
+        for step in 0..=72 {
+            let angle_deg = -180.0 + 5.0 * step as f64;
+            // The wake in the middle of the scan's lateral extent, measured through Eq. 8.
+            let (s, c) = angle_deg.to_radians().sin_cos();
+            let mu = -3.0 * D_M * s;
+            let wake = gauss_wake(8.0, 3.0, mu, sigma_m);
+            let v: Vec<f64> = points
+                .iter()
+                .map(|p| wake(-p.x * s + p.y * c) * (p.x * c + p.y * s) / p.coords.norm())
+                .collect();
+            let seeing = points
+                .iter()
+                .filter(|p| projection(p, angle_deg) >= 0.2)
+                .count();
+            match fitter(1).fit_los(&points, &v, angle_deg) {
+                Ok(fit) => {
+                    assert!(seeing >= 7, "{angle_deg}: fitted with {seeing} seeing");
+                    assert!(
+                        (fit.wake_centre_m - mu).abs() < 1e-3,
+                        "{angle_deg}: {fit:?}"
+                    );
+                    counts[0] += 1;
+                }
+                Err(FitError::BeamsAcrossWind {
+                    usable,
+                    max_projection,
+                    ..
+                }) => {
+                    assert_eq!(usable, seeing, "{angle_deg}");
+                    assert!(usable < 7, "{angle_deg}");
+                    let largest = points
+                        .iter()
+                        .map(|p| projection(p, angle_deg))
+                        .fold(0.0, f64::max);
+                    assert!((max_projection - largest).abs() < 1e-12);
+                    counts[1] += 1;
+                }
+                Err(FitError::TooFewLateralPositions { distinct, .. }) => {
+                    assert_eq!(angle_deg.abs(), 90.0);
+                    assert_eq!(distinct, 1);
+                    counts[2] += 1;
+                }
+                Err(e) => panic!("{half_width_d} D, {angle_deg}: {e:?}"),
+            }
+        }
+        eprintln!(
+            "±{half_width_d} D line, 73 wind angles: fitted {}, beams across the wind {}, \
+             one lateral position {}",
+            counts[0], counts[1], counts[2]
+        );
+        if half_width_d == 1.5 {
+            assert_eq!(counts, [71, 0, 2]);
+        } else {
+            assert!(
+                counts[0] > 30 && counts[1] > 0 && counts[2] == 0,
+                "{counts:?}"
+            );
+        }
+    }
+}
+
+/// A lidar looking into the wind (|yaw| > 90°): every projection is negative, and the LOS
+/// speeds determine the profile exactly as well (v_los = c u for any sign of c).
+#[test]
+fn a_lidar_looking_upwind_is_fitted() {
+    for yaw_deg in [180.0, 150.0, -160.0] {
+        // Wake at ground y = 40 m, i.e. y' = 40 m in the wind frame relative to the lidar.
+        let (p, v, a) = scan(yaw_deg, gauss_wake(8.0, 3.0, 40.0, 50.0));
+        assert!(p.iter().all(|p| {
+            let (s, c) = a.to_radians().sin_cos();
+            p.x * c + p.y * s < 0.0
+        }));
+        let fit = fitter(1).fit_los(&p, &v, a).unwrap();
+        assert!(
+            (fit.wake_centre_m - 40.0).abs() < 1e-6,
+            "{yaw_deg}: {fit:?}"
+        );
+    }
+}
+
+#[test]
+fn scans_that_do_not_cross_the_wind_are_a_geometry_outcome() {
+    // Range gates along one beam parallel to the wind: every point at y' = 0.
+    let along: Vec<Point3<f64>> = (0..41)
+        .map(|k| Point3::new(100.0 + 10.0 * k as f64, 0.0, 0.0))
+        .collect();
+    // A vertical line at 3 D: the points differ only in height.
+    let vertical: Vec<Point3<f64>> = (0..41)
+        .map(|k| Point3::new(3.0 * D_M, 0.0, -0.75 * D_M + 0.0375 * D_M * k as f64))
+        .collect();
+    for points in [&along, &vertical] {
+        let v: Vec<f64> = points.iter().map(|p| 6.0 * p.x / p.coords.norm()).collect();
+        let e = fitter(2).fit_los(points, &v, 0.0).unwrap_err();
+        assert_eq!(
+            e,
+            FitError::TooFewLateralPositions {
+                distinct: 1,
+                required: 8,
+                span_m: 0.0
+            }
+        );
+        assert!(e.is_geometry());
+    }
+    // A profile at three lateral positions only (three samples each): one Gaussian and U∞
+    // need five.
+    let y = [0.0, 0.0, 0.0, 10.0, 10.0, 10.0, 20.0, 20.0, 20.0];
+    let u = [8.0, 8.1, 7.9, 5.0, 5.1, 4.9, 8.0, 8.1, 7.9];
+    assert_eq!(
+        fitter(1).fit_profile(&y, &u).unwrap_err(),
+        FitError::TooFewLateralPositions {
+            distinct: 3,
+            required: 5,
+            span_m: 20.0
+        }
+    );
+    // Non-geometric outcomes are not flagged as geometry.
+    assert!(
+        !FitError::TooFewValidPoints {
+            valid: 0,
+            required: 10
+        }
+        .is_geometry()
+    );
+}

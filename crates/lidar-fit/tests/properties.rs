@@ -297,7 +297,7 @@ proptest! {
                 prop_assert!(fit.wake_centre_m.is_finite() && fit.weighted_centre_m.is_finite());
                 prop_assert!(fit.rmse_mps.is_finite() && fit.profile.u_inf_mps.is_finite());
             }
-            Err(e) => prop_assert!(matches!(e, FitError::EmptyScan | FitError::TooFewValidPoints { .. } | FitError::NoWakeDetected { .. } | FitError::DidNotConverge { .. } | FitError::ZeroFocalDistance { .. }), "{e:?}"),
+            Err(e) => prop_assert!(matches!(e, FitError::EmptyScan | FitError::TooFewValidPoints { .. } | FitError::BeamsAcrossWind { .. } | FitError::TooFewLateralPositions { .. } | FitError::NoWakeDetected { .. } | FitError::DidNotConverge { .. } | FitError::ZeroFocalDistance { .. }), "{e:?}"),
         }
     }
 }

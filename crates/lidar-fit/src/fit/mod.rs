@@ -21,9 +21,15 @@ use start::StartBuffers;
 use crate::error::FitError;
 use crate::wake_model::{Gaussian, MAX_GAUSSIANS, WakeProfile};
 
-/// Beams whose projection on the wind is below this see too little of `u` to reconstruct it
-/// for the starting guesses (they still enter the fit, through the measurement equation).
-const MIN_PROJECTION_FOR_START: f64 = 0.2;
+/// A beam sees the wind when `|cos(beam, wind)|` is at least this (the beam within 78.5° of
+/// the wind, or of the wind reversed): its LOS speed can be turned into an along-wind speed for
+/// the starting guesses, with the noise amplified at most 5×. Beams below it still enter the
+/// fit, through the measurement equation, but at least as many points as the model needs must
+/// see the wind ([`FitError::BeamsAcrossWind`]).
+const MIN_PROJECTION: f64 = 0.2;
+/// Lateral positions closer than this fraction of `sigma_min_m` count as one (they sample even
+/// the narrowest allowed wake at the same speed to within 0.1 %).
+const LATERAL_RESOLUTION_PER_SIGMA_MIN: f64 = 1e-3;
 
 /// The free-stream speed U∞: estimated with the wake, or given (e.g. from the nacelle
 /// anemometer or an upstream lidar).
@@ -287,7 +293,7 @@ impl Fitter {
                 self.raw_m.push(v);
             }
         }
-        self.fit_prepared()
+        self.fit_prepared(wind_angle_deg)
     }
 
     /// Fits an already reconstructed profile `u(y)` (m/s at lateral positions `y_m`, m; NaN
@@ -312,7 +318,8 @@ impl Fitter {
                 self.raw_m.push(u);
             }
         }
-        self.fit_prepared()
+        // A reconstructed profile is measured along the wind: angle 0, every projection 1.
+        self.fit_prepared(0.0)
     }
 
     fn clear_raw(&mut self) {
@@ -321,9 +328,10 @@ impl Fitter {
         self.raw_m.clear();
     }
 
-    /// Sorts the valid points (so the result does not depend on their order), builds the
-    /// bounds and starts, runs the solver and checks the outcome.
-    fn fit_prepared(&mut self) -> Result<WakeFit, FitError> {
+    /// Checks that the valid points can determine the model, sorts them (so the result does
+    /// not depend on their order), builds the bounds and starts, runs the solver and checks the
+    /// outcome.
+    fn fit_prepared(&mut self, wind_angle_deg: f64) -> Result<WakeFit, FitError> {
         let cfg = self.config;
         let free = cfg.free();
         let n_free = free.iter().filter(|&&f| f).count();
@@ -332,6 +340,7 @@ impl Fitter {
         if valid < required {
             return Err(FitError::TooFewValidPoints { valid, required });
         }
+        self.check_geometry(n_free, required, wind_angle_deg)?;
         self.order.clear();
         self.order.extend(0..valid);
         let (ry, rc, rm) = (&self.raw_y, &self.raw_c, &self.raw_m);
@@ -351,17 +360,15 @@ impl Fitter {
             self.y.push(ry[i]);
             self.c.push(c);
             self.m.push(m);
-            let u = if c >= MIN_PROJECTION_FOR_START {
+            // A beam looking against the wind (c < 0) reconstructs u as well as one looking
+            // along it: v_los = c u either way.
+            let u = if c.abs() >= MIN_PROJECTION {
                 m / c
             } else {
                 f64::NAN
             };
             self.u_hat.push(u);
-            u_scale = u_scale.max(m.abs() / c.abs().max(MIN_PROJECTION_FOR_START));
-        }
-        if self.u_hat.iter().all(|u| u.is_nan()) {
-            // No beam sees the wind well enough to reconstruct u from.
-            return Err(FitError::TooFewValidPoints { valid: 0, required });
+            u_scale = u_scale.max(m.abs() / c.abs().max(MIN_PROJECTION));
         }
         let (y_min, y_max) = (self.y[0], self.y[valid - 1]);
         let u_given = match cfg.free_stream {
@@ -460,14 +467,16 @@ impl Fitter {
                 (cfg.sigma_min_m, cfg.sigma_max_m),
             );
             let one = single.solve(&first.points[0], cfg.max_iterations);
-            let start = self.start.residual_start(
+            let (greedy, count) = self.start.residual_starts(
                 &self.y,
                 &self.u_hat,
                 &one.p,
                 (cfg.sigma_min_m, cfg.sigma_max_m),
             );
-            keep_best(problem.solve(&start, cfg.max_iterations));
-            tried += 1;
+            for start in &greedy[..count] {
+                keep_best(problem.solve(start, cfg.max_iterations));
+            }
+            tried += count;
         }
         let Some(sol) = best else {
             return Err(FitError::DidNotConverge {
@@ -478,6 +487,59 @@ impl Fitter {
         let fit = finish(&problem, &cfg, &sol, tried, false, &mut self.abs_residual)?;
         self.previous = Some(sol.p);
         Ok(fit)
+    }
+}
+
+impl Fitter {
+    /// The degenerate geometries, each a typed outcome naming its numbers: too few valid points
+    /// whose beam sees the wind ([`FitError::BeamsAcrossWind`]), or those points at too few
+    /// distinct lateral positions across it ([`FitError::TooFewLateralPositions`]). Allocates
+    /// nothing: `u_hat` is scratch here, refilled after the sort.
+    fn check_geometry(
+        &mut self,
+        n_free: usize,
+        required: usize,
+        wind_angle_deg: f64,
+    ) -> Result<(), FitError> {
+        let mut max_projection: f64 = 0.0;
+        self.u_hat.clear();
+        for (&y, &c) in self.raw_y.iter().zip(&self.raw_c) {
+            max_projection = max_projection.max(c.abs());
+            if c.abs() >= MIN_PROJECTION {
+                self.u_hat.push(y);
+            }
+        }
+        let usable = self.u_hat.len();
+        if usable < required {
+            return Err(FitError::BeamsAcrossWind {
+                usable,
+                required,
+                max_projection,
+                threshold: MIN_PROJECTION,
+                wind_angle_deg,
+            });
+        }
+        // Lateral positions of the usable points, sorted; a model of p parameters through
+        // fewer than p + 1 positions is fitted exactly or not determined at all.
+        self.u_hat.sort_unstable_by(f64::total_cmp);
+        let resolution = LATERAL_RESOLUTION_PER_SIGMA_MIN * self.config.sigma_min_m;
+        let mut distinct = 1;
+        let mut last = self.u_hat[0];
+        for &y in &self.u_hat[1..] {
+            if y - last > resolution {
+                distinct += 1;
+                last = y;
+            }
+        }
+        let positions_required = n_free + 1;
+        if distinct < positions_required {
+            return Err(FitError::TooFewLateralPositions {
+                distinct,
+                required: positions_required,
+                span_m: self.u_hat[usable - 1] - self.u_hat[0],
+            });
+        }
+        Ok(())
     }
 }
 

@@ -148,30 +148,41 @@ impl StartBuffers {
         }
     }
 
-    /// A two-Gaussian start from a one-Gaussian fit `single` (`[U∞, A, μ, σ, ..]`): its
+    /// Two-Gaussian starts from a one-Gaussian fit `single` (`[U∞, A, μ, σ, ..]`): its
     /// component plus a second one at the deepest dip of the residual profile. This finds a
-    /// second wake that merges with the first into a single dip of the measured profile.
-    pub fn residual_start(
+    /// second wake that merges with the first into a single dip of the measured profile. The
+    /// dip is taken from the median-smoothed residual and, where it lies elsewhere, also at the
+    /// raw residual's deepest point: a wake seen by one point between dropouts is exactly what
+    /// the median removes. Returns the starts and how many there are (1 or 2).
+    pub fn residual_starts(
         &mut self,
         y: &[f64],
         u: &[f64],
         single: &Params,
         sigma_bounds_m: (f64, f64),
-    ) -> Params {
+    ) -> ([Params; 2], usize) {
         let (u_inf, a, mu, sigma) = (single[0], single[1], single[2], single[3]);
         self.load(y, u, |y| {
             u_inf - a * (-0.5 * ((y - mu) / sigma).powi(2)).exp()
         });
-        let k = (0..self.smooth.len())
-            .min_by(|&i, &j| self.smooth[i].total_cmp(&self.smooth[j]))
-            .unwrap_or(0);
-        let second = self.dip_at(k, 0.0, sigma_bounds_m);
         let first = Dip {
             centre_m: mu,
             depth_mps: a,
             sigma_m: sigma,
         };
-        params(u_inf, &first, Some(&second))
+        let deepest = |v: &[f64]| {
+            (0..v.len())
+                .min_by(|&i, &j| v[i].total_cmp(&v[j]))
+                .unwrap_or(0)
+        };
+        let smoothed = self.dip_at(deepest(&self.smooth), 0.0, sigma_bounds_m);
+        let mut out = [params(u_inf, &first, Some(&smoothed)), Params::zeros()];
+        let raw = self.dip_at(deepest(&self.u), 0.0, sigma_bounds_m);
+        if raw.centre_m == smoothed.centre_m {
+            return (out, 1);
+        }
+        out[1] = params(u_inf, &first, Some(&raw));
+        (out, 2)
     }
 
     /// The dip at sorted index `k`: depth below `u_inf`, width from the half-depth crossings.
