@@ -22,6 +22,8 @@
 //! expansion seen at point (iy, iz) of every downstream rotor (numpy broadcasting). We do the
 //! same. The reported turbine TI is the mean over its points.
 
+mod prefix;
+
 use rayon::prelude::*;
 
 use crate::error::{FlorisError, Result, finite};
@@ -146,6 +148,10 @@ pub struct FarmEvaluator {
     fractions: Vec<f64>,
     /// Largest lateral offset of a rotor point from its hub, per sorted turbine.
     half_width_m: Vec<f64>,
+    /// The solver arrays hold a solve at the current conditions (for the wake centres).
+    solved: bool,
+    /// Checkpoints of the solve for the `*_reusing_prefix` methods.
+    checkpoints: prefix::Checkpoints,
 }
 
 /// `ln(1e12)`: a wake whose deficit is below 1e-12 of the free stream at every point of a
@@ -210,6 +216,8 @@ impl FarmEvaluator {
             grid_dz_m: vec![0.0; model.turbine_grid_points],
             fractions: vec![0.0; np],
             half_width_m: vec![0.0; n],
+            solved: false,
+            checkpoints: prefix::Checkpoints::new(n, np),
         })
     }
 
@@ -285,6 +293,8 @@ impl FarmEvaluator {
             }
         }
         self.conditions = Some(*conditions);
+        self.solved = false;
+        self.checkpoints.reset();
         Ok(())
     }
 
@@ -333,11 +343,58 @@ impl FarmEvaluator {
         self.check_yaw(yaw_deg)?;
         let cond = self.current_conditions()?;
         self.solve(yaw_deg, &cond);
-        // Summed in input order, as FLORIS's farm power is.
-        let total = (0..self.farm.len())
+        Ok(self.farm_power_sum_w())
+    }
+
+    /// [`Self::evaluate`], re-solving only from the first turbine (in downstream order) whose
+    /// yaw differs from the previous call of a `*_reusing_prefix` method: the results are the
+    /// same bits as [`Self::evaluate`]'s. For enumerations whose downstream set-points change
+    /// fastest (a lexicographic grid with the most upstream group most significant). See
+    /// [`Self::farm_power_w_reusing_prefix`].
+    pub fn evaluate_reusing_prefix(&mut self, yaw_deg: &[f64], out: &mut FarmResult) -> Result<()> {
+        self.check_yaw(yaw_deg)?;
+        let cond = self.current_conditions()?;
+        self.solve_reusing_prefix(yaw_deg, &cond);
+        self.write_results(yaw_deg, out);
+        Ok(())
+    }
+
+    /// [`Self::farm_power_w`], re-solving only from the first turbine (in downstream order)
+    /// whose yaw differs from the previous call of a `*_reusing_prefix` method; the same bits
+    /// as [`Self::farm_power_w`].
+    ///
+    /// The state before a sorted turbine depends only on the yaws of the turbines before it,
+    /// so the evaluator saves it there (levels are learned: a level is saved from the first
+    /// call that wanted to restart at it) and restores it instead of re-solving the unchanged
+    /// upstream part. Any other solve and [`Self::set_conditions`] discard the saved state.
+    /// Allocation-free once each restart level has been seen.
+    ///
+    /// ```
+    /// use floris_core::{Farm, FarmEvaluator, FarmModel, FlowConditions, library};
+    ///
+    /// let farm = Farm::new(vec![0.0, 630.0, 1260.0], vec![0.0; 3], library::turbine("nrel_5MW")?)?;
+    /// let mut ev = FarmEvaluator::new(&farm, &FarmModel::default())?;
+    /// ev.set_conditions(&FlowConditions::default())?;
+    /// let mut fresh = ev.clone();
+    /// for back_yaw_deg in [-10.0, 0.0, 10.0] {
+    ///     // Only the last turbine changes: the two upstream ones are not re-solved.
+    ///     let yaw = [20.0, 10.0, back_yaw_deg];
+    ///     assert_eq!(ev.farm_power_w_reusing_prefix(&yaw)?, fresh.farm_power_w(&yaw)?);
+    /// }
+    /// # Ok::<(), floris_core::FlorisError>(())
+    /// ```
+    pub fn farm_power_w_reusing_prefix(&mut self, yaw_deg: &[f64]) -> Result<f64> {
+        self.check_yaw(yaw_deg)?;
+        let cond = self.current_conditions()?;
+        self.solve_reusing_prefix(yaw_deg, &cond);
+        Ok(self.farm_power_sum_w())
+    }
+
+    /// Sum of the turbine powers in input order, as FLORIS's farm power is.
+    fn farm_power_sum_w(&self) -> f64 {
+        (0..self.farm.len())
             .map(|k| self.op[self.position[k]].power_w)
-            .sum();
-        Ok(total)
+            .sum()
     }
 
     #[inline]
@@ -380,17 +437,64 @@ impl FarmEvaluator {
         }
     }
 
+    /// A fresh solve of every turbine.
     fn solve(&mut self, yaw_deg: &[f64], cond: &FlowConditions) {
+        self.checkpoints.forget();
+        self.reset_rows(cond);
+        self.solve_turbines_from(0, yaw_deg, cond, false);
+    }
+
+    /// A solve that restarts from the deepest saved state before the first changed turbine
+    /// (see [`prefix`]) and saves the state where later calls will restart.
+    fn solve_reusing_prefix(&mut self, yaw_deg: &[f64], cond: &FlowConditions) {
+        let np = self.n_points;
+        let start = self.checkpoints.restart_level(&self.order, yaw_deg);
+        if start == 0 {
+            self.reset_rows(cond);
+        } else if start < self.farm.len() {
+            let (wake, ti) = (&mut self.wake_mps[start * np..], &mut self.ti[start * np..]);
+            self.checkpoints.restore(start, wake, ti);
+            // The speed is a function of the deficit (as the solve sets it), so it need not
+            // be saved.
+            for ((u, &u0), &w) in self.u_mps[start * np..]
+                .iter_mut()
+                .zip(&self.u_initial_mps[start * np..])
+                .zip(&self.wake_mps[start * np..])
+            {
+                *u = u0 - w;
+            }
+        }
+        self.solve_turbines_from(start, yaw_deg, cond, true);
+        self.checkpoints.finished(start);
+    }
+
+    /// The state before any turbine has shed its wake.
+    fn reset_rows(&mut self, cond: &FlowConditions) {
+        self.wake_mps.fill(0.0);
+        self.u_mps.copy_from_slice(&self.u_initial_mps);
+        self.ti.fill(cond.turbulence_intensity);
+    }
+
+    /// The sequential solve of sorted turbines `start..` on the rows as they are; with
+    /// `save_checkpoints`, the state is saved before each wanted level after `start`.
+    fn solve_turbines_from(
+        &mut self,
+        start: usize,
+        yaw_deg: &[f64],
+        cond: &FlowConditions,
+        save_checkpoints: bool,
+    ) {
         let n = self.farm.len();
         let np = self.n_points;
         let ng = self.model.turbine_grid_points;
         let wake = self.model.wake;
         let ambient = cond.turbulence_intensity;
-        self.wake_mps.fill(0.0);
-        self.u_mps.copy_from_slice(&self.u_initial_mps);
-        self.ti.fill(ambient);
 
-        for i in 0..n {
+        for i in start..n {
+            if save_checkpoints && i > start && self.checkpoints.wants(i) {
+                self.checkpoints
+                    .save(i, &self.wake_mps[i * np..], &self.ti[i * np..]);
+            }
             let k = self.order[i];
             self.yaw_rad[i] = yaw_deg[k].to_radians();
             let op = self.farm.turbine(k).operating_point(
@@ -527,9 +631,11 @@ impl FarmEvaluator {
                 }
             }
         }
-        for i in 0..n {
+        // Rows before `start` are final and unchanged since they were last averaged.
+        for i in start..n {
             self.ti_mean[i] = self.ti[i * np..(i + 1) * np].iter().sum::<f64>() / np as f64;
         }
+        self.solved = true;
     }
 
     // ---- flow sampling (FLORIS's full_flow_sequential_solver semantics) ----
@@ -552,18 +658,34 @@ impl FarmEvaluator {
 
     /// The wake-centre offset y' (m) of turbine `k` (input order) `distance_m` downstream,
     /// from the deflection model, at the state of the last evaluation. FLORIS evaluates flow
-    /// fields with the rotor-mean TI of the source, and so do we. NaN if `k` is past the farm.
-    pub fn wake_centre_from_model_m(&self, k: usize, distance_m: f64) -> f64 {
-        // NaN, not a panic, for an index past the farm (the signature is used by other crates).
-        let Some(&i) = self.position.get(k) else {
-            return f64::NAN;
-        };
-        let cond = self.conditions.unwrap_or_default();
+    /// fields with the rotor-mean TI of the source, and so do we.
+    ///
+    /// Errors: `turbine` past the farm, `distance_m` negative or not finite, or no evaluation
+    /// since the conditions were set (`yaw_deg`).
+    pub fn wake_centre_from_model_m(&self, k: usize, distance_m: f64) -> Result<f64> {
+        let cond = self.current_conditions()?;
+        let &i = self
+            .position
+            .get(k)
+            .ok_or_else(|| FlorisError::InvalidValue {
+                field: "turbine".into(),
+                value: k as f64,
+                reason: "index past the number of turbines",
+            })?;
+        crate::error::non_negative("distance_m", distance_m)?;
+        if !self.solved {
+            return Err(FlorisError::InvalidValue {
+                field: "yaw_deg".into(),
+                value: f64::NAN,
+                reason: "no evaluation since set_conditions: evaluate before asking for wake centres",
+            });
+        }
         let src = self.source(i, self.ti_mean[i], cond.turbulence_intensity);
-        self.model.wake.deflection_m(&src, distance_m)
+        Ok(self.model.wake.deflection_m(&src, distance_m))
     }
 
-    fn sorted_position(&self, k: usize) -> usize {
+    /// The position of turbine `k` (input order) in the downstream order of the solve.
+    pub(crate) fn sorted_position(&self, k: usize) -> usize {
         self.position[k]
     }
 

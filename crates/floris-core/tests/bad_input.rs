@@ -100,6 +100,48 @@ fn yaw_of_wrong_length_or_nan_is_an_error() {
 }
 
 #[test]
+fn wake_centre_from_model_names_the_bad_turbine_or_distance() {
+    let farm = Farm::new(vec![0.0, 1000.0], vec![0.0, 0.0], dtu()).unwrap();
+    let mut ev = FarmEvaluator::new(&farm, &FarmModel::default()).unwrap();
+    let field_and_value = |r: floris_core::Result<f64>| match r {
+        Err(FlorisError::InvalidValue { field, value, .. }) => (field, value),
+        other => panic!("expected a field error, got {other:?}"),
+    };
+    // No conditions yet, then conditions but no evaluation: nothing to read a centre from.
+    assert_eq!(
+        field_and_value(ev.wake_centre_from_model_m(0, 500.0)).0,
+        "conditions"
+    );
+    ev.set_conditions(&FlowConditions::default()).unwrap();
+    assert_eq!(
+        field_and_value(ev.wake_centre_from_model_m(0, 500.0)).0,
+        "yaw_deg"
+    );
+    let mut r = FarmResult::default();
+    ev.evaluate(&[20.0, 0.0], &mut r).unwrap();
+    assert!(ev.wake_centre_from_model_m(0, 500.0).unwrap() < 0.0);
+    assert_eq!(
+        field_and_value(ev.wake_centre_from_model_m(2, 500.0)),
+        ("turbine".to_string(), 2.0)
+    );
+    for bad in [-1.0, f64::NAN, f64::INFINITY] {
+        let (field, value) = field_and_value(ev.wake_centre_from_model_m(0, bad));
+        assert_eq!(field, "distance_m");
+        assert!(value.to_bits() == bad.to_bits(), "{value} vs {bad}");
+    }
+    // New conditions discard the evaluation (the turbine order may have changed).
+    ev.set_conditions(&FlowConditions {
+        wind_direction_deg: 90.0,
+        ..Default::default()
+    })
+    .unwrap();
+    assert_eq!(
+        field_and_value(ev.wake_centre_from_model_m(0, 500.0)).0,
+        "yaw_deg"
+    );
+}
+
+#[test]
 fn turbines_closer_than_a_diameter_are_rejected() {
     let e = Farm::new(vec![0.0, 100.0], vec![0.0, 0.0], dtu()).unwrap_err();
     assert!(

@@ -1,17 +1,27 @@
 //! The hot path allocates nothing: once conditions are set and the result buffer sized,
-//! `evaluate` and `farm_power_w` make no heap allocation (counted by a wrapping allocator).
+//! `evaluate` and `farm_power_w` make no heap allocation (counted by a wrapping allocator, per
+//! thread, so that tests running in parallel do not count each other's allocations).
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 use floris_core::{Farm, FarmEvaluator, FarmModel, FarmResult, FlowConditions, library};
 
 struct Counting;
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    // `const` initialisation: reading it never allocates.
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+/// Heap allocations made so far by the calling thread.
+fn allocations() -> usize {
+    ALLOCATIONS.with(Cell::get)
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        // `try_with`: the slot may already be gone while a thread shuts down.
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
@@ -40,7 +50,7 @@ fn evaluate_and_farm_power_do_not_allocate() {
     let mut out = FarmResult::default();
     let mut yaw = vec![0.0; 16];
     ev.evaluate(&yaw, &mut out).unwrap(); // sizes `out`
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = allocations();
     let mut total = 0.0;
     for step in 0..50 {
         yaw.iter_mut()
@@ -49,8 +59,53 @@ fn evaluate_and_farm_power_do_not_allocate() {
         ev.evaluate(&yaw, &mut out).unwrap();
         total += ev.farm_power_w(&yaw).unwrap() - out.farm_power_w;
     }
-    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    let after = allocations();
     assert_eq!(after - before, 0, "allocations in the hot path");
     // Both paths agree exactly.
     assert_eq!(total, 0.0);
+}
+
+#[test]
+fn prefix_reusing_solves_do_not_allocate_once_their_levels_are_seen() {
+    let t = library::turbine("dtu_10MW").unwrap();
+    let d = t.rotor_diameter_m;
+    let (mut x, mut y) = (vec![], vec![]);
+    for k in 0..9 {
+        x.push((k / 3) as f64 * 7.0 * d);
+        y.push((k % 3) as f64 * 5.0 * d);
+    }
+    let farm = Farm::new(x, y, t).unwrap();
+    let mut ev = FarmEvaluator::new(&farm, &FarmModel::default()).unwrap();
+    ev.set_conditions(&FlowConditions::default()).unwrap();
+    let mut out = FarmResult::default();
+    // A lexicographic sweep over the three rows' yaws (back row fastest), then single turbines
+    // changing anywhere: restarts at every level.
+    let sweep = |ev: &mut FarmEvaluator, out: &mut FarmResult| {
+        let mut total = 0.0;
+        let mut yaw = [0.0; 9];
+        for idx in 0..5 * 5 * 5 {
+            let row_yaw = [idx / 25, (idx / 5) % 5, idx % 5].map(|i| i as f64 * 10.0 - 20.0);
+            for (k, v) in yaw.iter_mut().enumerate() {
+                *v = row_yaw[k / 3];
+            }
+            total += ev.farm_power_w_reusing_prefix(&yaw).unwrap();
+            ev.evaluate_reusing_prefix(&yaw, out).unwrap();
+            total -= out.farm_power_w;
+        }
+        for step in 0..50 {
+            yaw[8 - step % 9] = (step % 5) as f64 * 3.0;
+            total += ev.farm_power_w_reusing_prefix(&yaw).unwrap();
+        }
+        total
+    };
+    // The first sweep learns the restart levels and sizes their storage once.
+    let first = sweep(&mut ev, &mut out);
+    let before = allocations();
+    let second = sweep(&mut ev, &mut out);
+    let after = allocations();
+    assert_eq!(after - before, 0, "allocations in the prefix-reusing path");
+    assert_eq!(second, first);
+    // The counter does count this thread's allocations.
+    drop(std::hint::black_box(vec![0u8; 8]));
+    assert_eq!(allocations(), after + 1);
 }

@@ -90,11 +90,13 @@ fn paper_case_tied_rows_matches_floris() {
         separate_terminal_groups: false,
         ..BruteForce::default()
     };
-    let opt = brute_force(&mut ev, &full).unwrap();
-    assert_eq!(opt.evaluations, 81 * 81 * 81);
-    check(&opt, &paper["step_1deg"], baseline_w);
+    // Every combination solved (each restarted from the saved state before its first changed
+    // row, see `FarmEvaluator::farm_power_w_reusing_prefix`).
+    let all = brute_force(&mut ev, &full).unwrap();
+    assert_eq!(all.evaluations, 81 * 81 * 81);
+    check(&all, &paper["step_1deg"], baseline_w);
     // The paper's headline numbers, to the digits it and the issue print.
-    assert_eq!(format!("{:.2}", opt.gain_pct), "8.98");
+    assert_eq!(format!("{:.2}", all.gain_pct), "8.98");
 
     // The back row wakes nobody: optimised from its operating points, 81² solves suffice.
     let coarse = BruteForce {
@@ -104,6 +106,9 @@ fn paper_case_tied_rows_matches_floris() {
     let opt = brute_force(&mut ev, &coarse).unwrap();
     assert_eq!(opt.evaluations, 81 * 81);
     check(&opt, &paper["step_1deg"], baseline_w);
+    // Exactly the optimum of the full enumeration, the same bits.
+    assert_eq!(opt.yaw_deg, all.yaw_deg);
+    assert_eq!(opt.farm_power_w.to_bits(), all.farm_power_w.to_bits());
 
     let fine = BruteForce {
         refine_step_deg: Some(0.1),

@@ -29,7 +29,7 @@ fn paper_case_wake_centres_at_3d_are_floris_minus_34_m() {
     let mut r = FarmResult::default();
     ev.evaluate(&yaw, &mut r).unwrap();
     for k in 0..9 {
-        let model = ev.wake_centre_from_model_m(k, 3.0 * d);
+        let model = ev.wake_centre_from_model_m(k, 3.0 * d).unwrap();
         let flow = ev.wake_centre_from_flow_m(&yaw, k, 3.0 * d).unwrap();
         eprintln!(
             "turbine {k}: yaw {:5.1}  model {model:8.3} m  flow {flow:8.3} m",
@@ -60,5 +60,5 @@ fn paper_case_wake_centres_at_3d_are_floris_minus_34_m() {
         }
     }
     // Far from the paper's −43.2 / −44.4 / −11.7 m: we follow FLORIS, not the paper.
-    assert!(ev.wake_centre_from_model_m(0, 3.0 * d) > -40.0);
+    assert!(ev.wake_centre_from_model_m(0, 3.0 * d).unwrap() > -40.0);
 }

@@ -108,7 +108,7 @@ fn wake_centre_truth_matches_floris_core_deflection() {
     let mut sim = laminar(farm, &paper_flow(), &yaw);
     run(&mut sim, 600.0, 1.0, &yaw);
     for (k, t) in sim.measurements().turbines.iter().enumerate() {
-        let expected = ev.wake_centre_from_model_m(k, 3.0 * d);
+        let expected = ev.wake_centre_from_model_m(k, 3.0 * d).unwrap();
         assert!(
             (t.wake_centre_m - expected).abs() < 0.01,
             "turbine {k}: {} m vs {expected} m",

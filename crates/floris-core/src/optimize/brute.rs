@@ -2,11 +2,15 @@
 //!
 //! Each *group* of turbines shares one yaw: every turbine alone by default, or the rows of a
 //! regular farm ([`super::detect_rows`]) when `tie_rows` is set, as the paper optimises its
-//! 3×3 farm. The combinations of the groups' grids are enumerated in parallel (rayon): the
-//! index range is cut into chunks, and each chunk gets its own clone of the prepared evaluator,
-//! so an evaluation allocates nothing. The best combination wins; on equal power the first in
-//! lexicographic grid order (group 0 most significant) wins, so the result does not depend on
-//! the number of threads.
+//! 3×3 farm. Groups are ordered upstream → downstream by their most upstream turbine, and the
+//! combinations of their grids are enumerated in lexicographic order with the first group most
+//! significant, so consecutive combinations differ in the downstream groups: each solve
+//! restarts from the saved state before the first changed turbine
+//! ([`FarmEvaluator::farm_power_w_reusing_prefix`]), every combination still solved exactly.
+//! The enumeration runs in parallel (rayon): the index range is cut into contiguous chunks,
+//! and each chunk gets its own clone of the prepared evaluator, so an evaluation allocates
+//! nothing. The best combination wins; on equal power the first in that lexicographic order
+//! wins, so the result does not depend on the number of threads.
 
 use rayon::prelude::*;
 
@@ -70,11 +74,14 @@ pub fn brute_force(ev: &mut FarmEvaluator, settings: &BruteForce) -> Result<Opti
     }
     crate::error::non_negative("row_tolerance_m", settings.row_tolerance_m)?;
     let bounds = settings.bounds_deg.per_turbine(n)?;
-    let groups: Vec<Vec<usize>> = if settings.tie_rows {
+    let mut groups: Vec<Vec<usize>> = if settings.tie_rows {
         detect_rows(ev, settings.row_tolerance_m)
     } else {
         (0..n).map(|k| vec![k]).collect()
     };
+    // Upstream groups most significant: the fastest-changing yaws are then downstream, and a
+    // solve re-solves only the turbines from the first changed one on.
+    groups.sort_by_key(|g| g.iter().map(|&k| ev.sorted_position(k)).min());
     let mut group_bounds = Vec::with_capacity(groups.len());
     for g in &groups {
         let lo = g
@@ -242,9 +249,9 @@ fn search(
             for idx in c * chunk_len..((c + 1) * chunk_len).min(total) {
                 set_yaw(idx, &mut yaw);
                 let p = if separate.is_empty() {
-                    ev.farm_power_w(&yaw)?
+                    ev.farm_power_w_reusing_prefix(&yaw)?
                 } else {
-                    ev.evaluate(&yaw, &mut out)?;
+                    ev.evaluate_reusing_prefix(&yaw, &mut out)?;
                     let mut p: f64 = (0..n)
                         .filter(|&k| !in_terminal[k])
                         .map(|k| out.turbines[k].power_w)

@@ -140,7 +140,7 @@ pub(crate) fn finish(
     let farm_power_w = out.farm_power_w;
     let wake_centre_m = (0..n)
         .map(|k| ev.wake_centre_from_model_m(k, distance_m))
-        .collect();
+        .collect::<Result<_>>()?;
     Ok(Optimum {
         yaw_deg,
         baseline_farm_power_w,

@@ -1,0 +1,109 @@
+//! Runs one of issue 2's speed workloads a fixed number of times, for instruction counts on a
+//! busy machine (criterion's wall-clock figures need an idle one):
+//!
+//! `valgrind --tool=callgrind target/release/examples/issue2_workload brute-full 1`
+//!
+//! Workloads (the same inputs as `benches/floris.rs` and `benches/optimize.rs`): `eval9`,
+//! `rose100`, `rose400`, `brute-full`, `brute-separated`, `sr100`. Prints the wall time per run.
+
+use floris_core::optimize::{BruteForce, SerialRefine, YawBounds, brute_force, serial_refine};
+use floris_core::{
+    Farm, FarmEvaluator, FarmModel, FarmResult, FlowConditions, evaluate_many, library,
+};
+use std::hint::black_box;
+use std::time::Instant;
+
+/// A `rows × columns` grid of DTU 10 MW turbines, 7 D downwind × 5 D across.
+fn grid(rows: usize, columns: usize) -> Farm {
+    let t = library::turbine("dtu_10MW").unwrap();
+    let d = t.rotor_diameter_m;
+    let (mut x, mut y) = (vec![], vec![]);
+    for r in 0..rows {
+        for c in 0..columns {
+            x.push(r as f64 * 7.0 * d);
+            y.push(c as f64 * 5.0 * d);
+        }
+    }
+    Farm::new(x, y, t).unwrap()
+}
+
+fn evaluator(farm: &Farm) -> FarmEvaluator {
+    let mut ev = FarmEvaluator::new(farm, &FarmModel::default()).unwrap();
+    ev.set_conditions(&FlowConditions::default()).unwrap();
+    ev
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let name = args.get(1).map(String::as_str).unwrap_or("brute-full");
+    let runs: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(1);
+    let rose: Vec<FlowConditions> = (0..72)
+        .map(|k| FlowConditions {
+            wind_direction_deg: 5.0 * k as f64,
+            ..FlowConditions::default()
+        })
+        .collect();
+    let brute = BruteForce {
+        bounds_deg: YawBounds::Uniform([-40.0, 40.0]),
+        step_deg: 1.0,
+        tie_rows: true,
+        ..BruteForce::default()
+    };
+    let mut work: Box<dyn FnMut() -> f64> = match name {
+        "eval9" => {
+            let mut ev = evaluator(&grid(3, 3));
+            let yaw: Vec<f64> = (0..9).map(|k| [26.6, 24.0, 0.0][k / 3]).collect();
+            let mut out = FarmResult::default();
+            Box::new(move || {
+                ev.evaluate(black_box(&yaw), &mut out).unwrap();
+                out.farm_power_w
+            })
+        }
+        "rose100" | "rose400" => {
+            let farm = if name == "rose100" {
+                grid(10, 10)
+            } else {
+                grid(20, 20)
+            };
+            let yaw = vec![0.0; farm.len()];
+            let model = FarmModel::default();
+            Box::new(move || {
+                evaluate_many(&farm, &model, black_box(&rose), &yaw).unwrap()[0].farm_power_w
+            })
+        }
+        "brute-full" | "brute-separated" => {
+            let mut ev = evaluator(&grid(3, 3));
+            let settings = BruteForce {
+                separate_terminal_groups: name == "brute-separated",
+                ..brute
+            };
+            Box::new(move || {
+                brute_force(&mut ev, black_box(&settings))
+                    .unwrap()
+                    .farm_power_w
+            })
+        }
+        "sr100" => {
+            let mut ev = evaluator(&grid(10, 10));
+            let sr = SerialRefine {
+                bounds_deg: YawBounds::Uniform([-25.0, 25.0]),
+                ny_passes: vec![5, 4],
+                ..SerialRefine::default()
+            };
+            Box::new(move || serial_refine(&mut ev, black_box(&sr)).unwrap().farm_power_w)
+        }
+        other => {
+            eprintln!(
+                "unknown workload `{other}`: eval9, rose100, rose400, brute-full, brute-separated, sr100"
+            );
+            std::process::exit(2);
+        }
+    };
+    let start = Instant::now();
+    let mut last = 0.0;
+    for _ in 0..runs {
+        last = work();
+    }
+    let per_run = start.elapsed().as_secs_f64() / runs as f64;
+    println!("{name}: {per_run:.6} s per run ({runs} runs), farm power {last:.1} W");
+}

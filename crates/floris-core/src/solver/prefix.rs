@@ -1,0 +1,171 @@
+//! Prefix reuse for the sequential solve: checkpoints of the solver state between turbines.
+//!
+//! FLORIS's sequential solver visits turbines in downstream (sorted) order, and a turbine only
+//! changes the rows of the turbines after it. So the state *before* sorted turbine `m` — the
+//! combined wake deficit and the TI at every rotor point of turbines `m..` — depends only on
+//! the yaws of turbines `0..m`, and so do the operating points of turbines `0..m`. When a
+//! new set of yaws differs from the previous one first at sorted turbine `c`, the solve can
+//! restart from a checkpoint taken at any level `m ≤ c` in the previous solve and gives the
+//! same bits as a fresh solve (the same operations on the same numbers).
+//!
+//! Which levels to checkpoint is learned: a level is saved once some call has wanted to
+//! restart there. An enumeration in lexicographic order restarts at a few levels only (the
+//! first turbine of each group); after one full solve per new level it costs only the
+//! re-solved tail plus a copy of the tail's rows. Storage for a level (`2·(n − m)·points`
+//! floats) is allocated the first time it is wanted and reused afterwards, so steady-state
+//! calls allocate nothing.
+
+/// Checkpoints of the solver state, per level (sorted turbine index).
+#[derive(Debug, Clone)]
+pub(super) struct Checkpoints {
+    /// Rotor points per turbine.
+    n_points: usize,
+    /// The yaw (degrees, as bits: -0.0 and 0.0 differ) of each sorted turbine in the last
+    /// prefix-reusing solve.
+    last_yaw_bits: Vec<u64>,
+    /// The solver's arrays hold the result of the last prefix-reusing solve. Any other solve
+    /// and `set_conditions` clear it.
+    current: bool,
+    /// Per level: some call has wanted to restart here, so solves save the state here.
+    wanted: Vec<bool>,
+    /// Per level: `saved` holds the state of the last prefix-reusing solve here.
+    valid: Vec<bool>,
+    /// Per level m: rows m.. of the combined wake deficit, then rows m.. of the point TI.
+    saved: Vec<Vec<f64>>,
+}
+
+impl Checkpoints {
+    pub(super) fn new(n_turbines: usize, n_points: usize) -> Self {
+        Self {
+            n_points,
+            last_yaw_bits: vec![0; n_turbines],
+            current: false,
+            wanted: vec![false; n_turbines],
+            valid: vec![false; n_turbines],
+            saved: vec![Vec::new(); n_turbines],
+        }
+    }
+
+    /// The solver's state no longer matches the last prefix-reusing solve.
+    pub(super) fn forget(&mut self) {
+        self.current = false;
+    }
+
+    /// New conditions: forget the state and the learned levels (the sort order may differ).
+    pub(super) fn reset(&mut self) {
+        self.current = false;
+        self.wanted.fill(false);
+    }
+
+    /// Records the new yaws (`yaw_deg[order[i]]` for sorted turbine i) and returns the level
+    /// to restart from: the deepest level at or before the first changed turbine whose state
+    /// is saved (0, the initial state, if none), or `n` when nothing changed.
+    pub(super) fn restart_level(&mut self, order: &[usize], yaw_deg: &[f64]) -> usize {
+        let n = order.len();
+        let mut first_changed = if self.current { n } else { 0 };
+        for (i, &k) in order.iter().enumerate() {
+            let bits = yaw_deg[k].to_bits();
+            if bits != self.last_yaw_bits[i] {
+                first_changed = first_changed.min(i);
+                self.last_yaw_bits[i] = bits;
+            }
+        }
+        if first_changed == n {
+            return n;
+        }
+        if first_changed > 0 && !self.wanted[first_changed] {
+            self.wanted[first_changed] = true;
+            // First time this level is wanted: size its storage once.
+            let rows = 2 * (n - first_changed) * self.n_points;
+            if self.saved[first_changed].len() != rows {
+                self.saved[first_changed] = vec![0.0; rows];
+            }
+        }
+        (1..=first_changed)
+            .rev()
+            .find(|&m| self.valid[m])
+            .unwrap_or(0)
+    }
+
+    /// Whether a solve should save its state before sorted turbine `m`.
+    #[inline]
+    pub(super) fn wants(&self, m: usize) -> bool {
+        self.wanted[m]
+    }
+
+    /// Saves rows m.. of `wake_tail` and `ti_tail` (both already sliced from row m).
+    pub(super) fn save(&mut self, m: usize, wake_tail: &[f64], ti_tail: &[f64]) {
+        let (wake, ti) = self.saved[m].split_at_mut(wake_tail.len());
+        wake.copy_from_slice(wake_tail);
+        ti.copy_from_slice(ti_tail);
+    }
+
+    /// Restores rows m.. of the wake and TI arrays (both sliced from row m).
+    pub(super) fn restore(&self, m: usize, wake_tail: &mut [f64], ti_tail: &mut [f64]) {
+        let (wake, ti) = self.saved[m].split_at(wake_tail.len());
+        wake_tail.copy_from_slice(wake);
+        ti_tail.copy_from_slice(ti);
+    }
+
+    /// A solve restarted at `start` has finished: levels after it hold this solve's state
+    /// exactly where they were wanted (and saved); levels up to `start` are unchanged.
+    pub(super) fn finished(&mut self, start: usize) {
+        for m in start + 1..self.valid.len() {
+            self.valid[m] = self.wanted[m];
+        }
+        self.current = true;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The restart level follows the first changed turbine once that level has been saved,
+    /// and falls back to a fresh solve (level 0) before, after `forget` and after `reset`.
+    #[test]
+    fn restart_levels_are_learned() {
+        let order = [2, 0, 3, 1]; // sorted position i holds input turbine order[i]
+        let mut c = Checkpoints::new(4, 1);
+        let solve = |c: &mut Checkpoints, yaw: [f64; 4]| {
+            let start = c.restart_level(&order, &yaw);
+            // What the solver does: save before each wanted level after `start`.
+            for m in start + 1..4 {
+                if c.wants(m) {
+                    c.save(m, &vec![m as f64; 4 - m], &vec![0.0; 4 - m]);
+                }
+            }
+            c.finished(start);
+            start
+        };
+        assert_eq!(solve(&mut c, [0.0; 4]), 0, "nothing saved yet");
+        assert_eq!(solve(&mut c, [0.0; 4]), 4, "nothing changed");
+        // Input turbine 1 is sorted last (level 3): first time wanted, so a fresh solve.
+        assert_eq!(solve(&mut c, [0.0, 1.0, 0.0, 0.0]), 0);
+        assert_eq!(solve(&mut c, [0.0, 2.0, 0.0, 0.0]), 3);
+        // Input turbine 3 is level 2: not saved yet, so the deepest saved level below it (none).
+        assert_eq!(solve(&mut c, [0.0, 2.0, 0.0, 1.0]), 0);
+        assert_eq!(solve(&mut c, [0.0, 3.0, 0.0, 2.0]), 2);
+        assert_eq!(solve(&mut c, [0.0, 4.0, 0.0, 2.0]), 3);
+        // -0.0 is a change (the solve would see other bits).
+        assert_eq!(solve(&mut c, [0.0, 4.0, 0.0, 2.0]), 4);
+        assert_eq!(solve(&mut c, [0.0, 4.0, -0.0, 2.0]), 0);
+        // Level 1 (input turbine 0) is new; level 0 is the fresh solve.
+        assert_eq!(solve(&mut c, [1.0, 4.0, -0.0, 2.0]), 0);
+        assert_eq!(solve(&mut c, [2.0, 5.0, -0.0, 2.0]), 1);
+        let mut wake = [0.0; 3];
+        c.restore(1, &mut wake, &mut [0.0; 3]);
+        assert_eq!(wake, [1.0; 3]);
+        c.forget();
+        assert_eq!(solve(&mut c, [2.0, 6.0, -0.0, 2.0]), 0);
+        assert_eq!(solve(&mut c, [2.0, 7.0, -0.0, 2.0]), 3);
+        c.reset();
+        assert_eq!(solve(&mut c, [2.0, 8.0, -0.0, 2.0]), 0);
+        assert_eq!(
+            solve(&mut c, [2.0, 9.0, -0.0, 2.0]),
+            0,
+            "levels forgotten by reset"
+        );
+        assert_eq!(solve(&mut c, [2.0, 10.0, -0.0, 2.0]), 3);
+    }
+}

@@ -1,0 +1,186 @@
+//! Prefix reuse is exact: a solve restarted from a saved state gives the same bits as a fresh
+//! solve, on random layouts, wind directions, yaws and change points, and the full brute-force
+//! enumeration (which restarts every solve) finds the optimum a naive one finds.
+
+use floris_core::optimize::{BruteForce, YawBounds, brute_force};
+use floris_core::{Farm, FarmEvaluator, FarmModel, FarmResult, FlowConditions, library};
+use proptest::prelude::*;
+
+const D: f64 = 178.3;
+
+/// A random layout of `n` DTU 10 MW turbines at least 2 D apart, close enough to interact.
+fn layout(n: std::ops::Range<usize>) -> impl Strategy<Value = (Vec<f64>, Vec<f64>)> {
+    n.prop_flat_map(|n| {
+        proptest::collection::vec((0.0..2500.0f64, -500.0..500.0f64), n).prop_filter_map(
+            "turbines too close",
+            |pts| {
+                for i in 0..pts.len() {
+                    for j in i + 1..pts.len() {
+                        if (pts[i].0 - pts[j].0).hypot(pts[i].1 - pts[j].1) < 2.0 * D {
+                            return None;
+                        }
+                    }
+                }
+                Some((
+                    pts.iter().map(|p| p.0).collect(),
+                    pts.iter().map(|p| p.1).collect(),
+                ))
+            },
+        )
+    })
+}
+
+fn evaluator(xs: Vec<f64>, ys: Vec<f64>, wind_direction_deg: f64) -> FarmEvaluator {
+    let farm = Farm::new(xs, ys, library::turbine("dtu_10MW").unwrap()).unwrap();
+    let mut ev = FarmEvaluator::new(&farm, &FarmModel::default()).unwrap();
+    ev.set_conditions(&FlowConditions {
+        wind_direction_deg,
+        ..FlowConditions::default()
+    })
+    .unwrap();
+    ev
+}
+
+/// Downstream coordinate x' of each turbine (input order) under `ev`'s conditions.
+fn downstream_m(ev: &FarmEvaluator) -> Vec<f64> {
+    let farm = ev.farm();
+    (0..farm.len())
+        .map(|k| {
+            ev.to_wind_frame(farm.layout_x_m()[k], farm.layout_y_m()[k])
+                .0
+        })
+        .collect()
+}
+
+/// One step of a yaw sequence: new yaws for the turbines at or downstream of a turbine
+/// (a lexicographic-enumeration step), for a random subset, a repeat, or a fresh plain solve.
+#[derive(Debug, Clone)]
+enum Step {
+    FromTurbine(usize, Vec<f64>),
+    Subset(Vec<bool>, Vec<f64>),
+    Repeat,
+    /// A plain `evaluate` at other yaws in between: it must discard the saved state.
+    PlainEvaluate(Vec<f64>),
+    /// New conditions in between.
+    NewDirection(f64),
+}
+
+fn steps(n: usize) -> impl Strategy<Value = Vec<Step>> {
+    let yaws = move || proptest::collection::vec(-35.0..35.0f64, n);
+    let step = prop_oneof![
+        6 => (0..n, yaws()).prop_map(|(k, y)| Step::FromTurbine(k, y)),
+        2 => (proptest::collection::vec(any::<bool>(), n), yaws())
+            .prop_map(|(m, y)| Step::Subset(m, y)),
+        1 => Just(Step::Repeat),
+        1 => yaws().prop_map(Step::PlainEvaluate),
+        1 => (0.0..360.0f64).prop_map(Step::NewDirection),
+    ];
+    proptest::collection::vec(step, 1..40)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// Every prefix-reusing solve equals a fresh solve bit for bit: the farm power, and
+    /// (through `evaluate_reusing_prefix`) every turbine's results.
+    #[test]
+    fn restored_prefix_solves_equal_fresh_solves(
+        ((xs, ys), wd, start_yaw, steps) in (layout(2..9), 0.0..360.0f64)
+            .prop_flat_map(|(l, wd)| {
+                let n = l.0.len();
+                (Just(l), Just(wd), proptest::collection::vec(-35.0..35.0f64, n), steps(n))
+            }),
+        use_evaluate in any::<bool>(),
+    ) {
+        let mut reuse = evaluator(xs.clone(), ys.clone(), wd);
+        let mut fresh = evaluator(xs, ys, wd);
+        let (mut got, mut want) = (FarmResult::default(), FarmResult::default());
+        let mut yaw = start_yaw;
+        for step in std::iter::once(Step::Repeat).chain(steps) {
+            match step {
+                Step::FromTurbine(k, new) => {
+                    let x = downstream_m(&reuse);
+                    for j in 0..yaw.len() {
+                        if x[j] >= x[k] {
+                            yaw[j] = new[j];
+                        }
+                    }
+                }
+                Step::Subset(mask, new) => {
+                    for j in 0..yaw.len() {
+                        if mask[j] {
+                            yaw[j] = new[j];
+                        }
+                    }
+                }
+                Step::Repeat => {}
+                Step::PlainEvaluate(other) => {
+                    reuse.evaluate(&other, &mut got).unwrap();
+                }
+                Step::NewDirection(wd) => {
+                    let c = FlowConditions { wind_direction_deg: wd, ..FlowConditions::default() };
+                    reuse.set_conditions(&c).unwrap();
+                    fresh.set_conditions(&c).unwrap();
+                }
+            }
+            if use_evaluate {
+                reuse.evaluate_reusing_prefix(&yaw, &mut got).unwrap();
+                fresh.evaluate(&yaw, &mut want).unwrap();
+                prop_assert_eq!(&got, &want, "yaw {:?}", &yaw);
+            } else {
+                let p = reuse.farm_power_w_reusing_prefix(&yaw).unwrap();
+                prop_assert_eq!(p.to_bits(), fresh.farm_power_w(&yaw).unwrap().to_bits(), "yaw {:?}", &yaw);
+            }
+            // The wake centres read the state a restored solve left.
+            let c = reuse.wake_centre_from_model_m(0, 3.0 * D).unwrap();
+            prop_assert_eq!(c.to_bits(), fresh.wake_centre_from_model_m(0, 3.0 * D).unwrap().to_bits());
+        }
+    }
+
+    /// The full enumeration (every solve restarted from a saved prefix) finds the optimum of a
+    /// naive enumeration with fresh solves, in the same lexicographic order (upstream turbine
+    /// most significant), on random non-grid layouts, every turbine free; and separating the
+    /// turbines that wake nobody gives the same optimum.
+    #[test]
+    fn full_enumeration_equals_naive_and_separated(
+        (xs, ys) in layout(3..5),
+        wd in 250.0..290.0f64,
+    ) {
+        let mut ev = evaluator(xs, ys, wd);
+        let n = ev.farm().len();
+        let settings = BruteForce {
+            bounds_deg: YawBounds::Uniform([-30.0, 30.0]),
+            step_deg: 10.0,
+            separate_terminal_groups: false,
+            ..BruteForce::default()
+        };
+        let full = brute_force(&mut ev, &settings).unwrap();
+        prop_assert_eq!(full.evaluations, 7u64.pow(n as u32));
+
+        // Naive: upstream turbine most significant, a fresh solve per combination.
+        let x = downstream_m(&ev);
+        let mut order: Vec<usize> = (0..n).collect();
+        order.sort_by(|&a, &b| x[a].total_cmp(&x[b]));
+        let mut fresh = ev.clone();
+        let (mut best_w, mut best_yaw) = (f64::NEG_INFINITY, vec![0.0; n]);
+        let mut yaw = vec![0.0; n];
+        for idx in 0..full.evaluations {
+            let mut rest = idx;
+            for &k in order.iter().rev() {
+                yaw[k] = -30.0 + 10.0 * (rest % 7) as f64;
+                rest /= 7;
+            }
+            let p = fresh.farm_power_w(&yaw).unwrap();
+            if p > best_w {
+                best_w = p;
+                best_yaw.copy_from_slice(&yaw);
+            }
+        }
+        prop_assert_eq!(&full.yaw_deg, &best_yaw);
+        prop_assert_eq!(full.farm_power_w.to_bits(), best_w.to_bits());
+
+        let separated = brute_force(&mut ev, &BruteForce { separate_terminal_groups: true, ..settings }).unwrap();
+        prop_assert_eq!(&separated.yaw_deg, &full.yaw_deg);
+        prop_assert!(separated.evaluations < full.evaluations);
+    }
+}
