@@ -1,5 +1,5 @@
-//! One farm step for 100 turbines (feedforward table + feedback, filtered conditions), and the
-//! table lookup alone. Target: a farm step ≤ 10 µs.
+//! One farm step for 100 turbines (feedforward table + feedback, filtered conditions), the same
+//! with 5 % of the wind sensors lost, and the table lookup alone. Target: a farm step ≤ 10 µs.
 
 use std::hint::black_box;
 
@@ -99,6 +99,21 @@ fn bench(c: &mut Criterion) {
             // The wind jitters so the schedule and the nacelles keep moving.
             m.turbines[0].wind_direction_deg = 268.0 + (t * 0.1).sin() * 3.0;
             let out = controller.step(t, black_box(&m)).unwrap();
+            black_box(out.turbines[N - 1].nacelle_direction_deg)
+        })
+    });
+    // The same with 5 % of the turbines' wind vanes and anemometers lost (held, then the
+    // farm's direction; left out of the schedule).
+    let mut lost = m.clone();
+    for k in (3..N).step_by(20) {
+        lost.turbines[k].wind_direction_deg = f64::NAN;
+        lost.turbines[k].wind_speed_mps = f64::NAN;
+    }
+    c.bench_function("farm_step_100_turbines_5pct_wind_missing", |b| {
+        b.iter(|| {
+            t += 1.0;
+            lost.turbines[0].wind_direction_deg = 268.0 + (t * 0.1).sin() * 3.0;
+            let out = controller.step(t, black_box(&lost)).unwrap();
             black_box(out.turbines[N - 1].nacelle_direction_deg)
         })
     });

@@ -1,6 +1,10 @@
 //! Conditioning of the measured wind: a first-order low-pass per turbine, the farm's
 //! scheduling conditions (the mean over reference turbines) and a hysteresis band on them, so
 //! the feedforward yaw does not chatter when the measured direction jitters.
+//!
+//! Missing measurements (NaN) are expected: a turbine that loses a sensor holds its last valid
+//! value, is left out of the scheduling mean for that quantity, and after
+//! `missing_timeout_s` without a valid direction takes the farm's direction instead.
 
 use serde::{Deserialize, Serialize};
 
@@ -9,8 +13,9 @@ use crate::error::ConfigError;
 use crate::pi::check_non_negative;
 use crate::table::Conditions;
 
-/// Settings of the condition filter. All zero (the default) passes the measurements through.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+/// Settings of the condition filter. The default passes the measurements through (no filter,
+/// no hysteresis, all turbines) and holds a missing direction for 60 s.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ConditionFilterConfig {
     /// Time constant (s) of the first-order low-pass on each turbine's measured direction, speed
@@ -26,6 +31,22 @@ pub struct ConditionFilterConfig {
     /// Turbines whose (filtered) measurements are averaged into the farm's scheduling conditions;
     /// `None` means all. The front row is the natural choice.
     pub reference_turbines: Option<Vec<String>>,
+    /// How long (s) a turbine whose wind direction is missing (NaN) holds its last valid one;
+    /// after that it takes the farm's direction ([`DirectionSource::Farm`]).
+    pub missing_timeout_s: f64,
+}
+
+impl Default for ConditionFilterConfig {
+    fn default() -> Self {
+        Self {
+            time_constant_s: 0.0,
+            hysteresis_deg: 0.0,
+            hysteresis_mps: 0.0,
+            hysteresis_ti: 0.0,
+            reference_turbines: None,
+            missing_timeout_s: 60.0,
+        }
+    }
 }
 
 impl ConditionFilterConfig {
@@ -35,6 +56,7 @@ impl ConditionFilterConfig {
             ("conditions.hysteresis_deg", self.hysteresis_deg),
             ("conditions.hysteresis_mps", self.hysteresis_mps),
             ("conditions.hysteresis_ti", self.hysteresis_ti),
+            ("conditions.missing_timeout_s", self.missing_timeout_s),
         ] {
             check_non_negative(field, v)?;
         }
@@ -42,12 +64,62 @@ impl ConditionFilterConfig {
     }
 }
 
-/// One turbine's measured wind, as the filter sees it.
+/// Where a turbine's wind direction came from at a step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[non_exhaustive]
+pub enum DirectionSource {
+    /// Measured at this step.
+    #[default]
+    Measured,
+    /// Missing at this step: the turbine's last valid direction, held for up to
+    /// `conditions.missing_timeout_s`.
+    Held,
+    /// Missing for longer than the timeout, or never measured: the farm's direction, the mean
+    /// over the reference turbines that measured one at this step (or, if none did, the
+    /// scheduled direction, itself held).
+    Farm,
+}
+
+/// How many reference turbines each scheduling quantity was averaged over at the last step;
+/// 0 means no reference turbine measured it, and the scheduled value was held.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct SchedulingSupport {
+    /// Reference turbines with a valid wind direction.
+    pub wind_direction: usize,
+    /// Reference turbines with a valid wind speed.
+    pub wind_speed: usize,
+    /// Reference turbines with a valid turbulence intensity.
+    pub turbulence_intensity: usize,
+}
+
+/// One turbine's measured wind, as the filter sees it; NaN marks a missing value.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Wind {
     pub direction_deg: f64,
     pub speed_mps: f64,
     pub turbulence_intensity: f64,
+}
+
+impl Wind {
+    const MISSING: Wind = Wind {
+        direction_deg: f64::NAN,
+        speed_mps: f64::NAN,
+        turbulence_intensity: f64::NAN,
+    };
+}
+
+/// One turbine's filter state.
+#[derive(Debug, Clone, Copy)]
+struct TurbineWind {
+    /// Low-passed wind; NaN until the field is first sampled.
+    filtered: Wind,
+    /// The last valid measurement of each field (NaN if there was none).
+    last_valid: Wind,
+    /// When the direction was last measured (−∞ if never).
+    last_direction_s: f64,
+    /// Which fields were measured at this step.
+    measured: [bool; 3],
+    source: DirectionSource,
 }
 
 /// The filter's state.
@@ -56,10 +128,33 @@ pub(crate) struct ConditionFilter {
     /// Ts/(τ+Ts).
     alpha: f64,
     hysteresis: Conditions,
+    missing_timeout_s: f64,
     reference: Vec<usize>,
-    filtered: Vec<Wind>,
+    turbines: Vec<TurbineWind>,
     scheduled: Conditions,
+    support: SchedulingSupport,
     started: bool,
+}
+
+/// One low-pass step; a field not sampled before starts at its first sample, and a missing
+/// sample (NaN) leaves it where it is.
+#[inline]
+fn low_pass(state: &mut f64, sample: f64, alpha: f64) {
+    if state.is_nan() {
+        *state = sample;
+    } else if !sample.is_nan() {
+        *state += alpha * (sample - *state);
+    }
+}
+
+/// The same on the circle, for directions (deg).
+#[inline]
+fn low_pass_direction(state: &mut f64, sample: f64, alpha: f64) {
+    if state.is_nan() {
+        *state = wrap_360(sample);
+    } else if !sample.is_nan() {
+        *state = wrap_360(*state + alpha * wrap_180(sample - *state));
+    }
 }
 
 impl ConditionFilter {
@@ -69,10 +164,12 @@ impl ConditionFilter {
         n: usize,
         ts_s: f64,
     ) -> Self {
-        let zero = Wind {
-            direction_deg: 0.0,
-            speed_mps: 0.0,
-            turbulence_intensity: 0.0,
+        let state = TurbineWind {
+            filtered: Wind::MISSING,
+            last_valid: Wind::MISSING,
+            last_direction_s: f64::NEG_INFINITY,
+            measured: [false; 3],
+            source: DirectionSource::Farm,
         };
         Self {
             alpha: ts_s / (config.time_constant_s + ts_s),
@@ -81,68 +178,143 @@ impl ConditionFilter {
                 wind_speed_mps: config.hysteresis_mps,
                 turbulence_intensity: config.hysteresis_ti,
             },
+            missing_timeout_s: config.missing_timeout_s,
             reference,
-            filtered: vec![zero; n],
+            turbines: vec![state; n],
             scheduled: Conditions {
                 wind_direction_deg: 0.0,
                 wind_speed_mps: 0.0,
                 turbulence_intensity: 0.0,
             },
+            support: SchedulingSupport::default(),
             started: false,
         }
     }
 
-    /// Feeds one sample of every turbine's wind (`wind(k)`); the first sample initialises.
-    pub(crate) fn update(&mut self, wind: impl Fn(usize) -> Wind) {
-        let a = if self.started { self.alpha } else { 1.0 };
-        for (k, f) in self.filtered.iter_mut().enumerate() {
+    /// The reference turbines' indices.
+    pub(crate) fn reference(&self) -> &[usize] {
+        &self.reference
+    }
+
+    /// Whether the filter has had its first sample.
+    pub(crate) fn started(&self) -> bool {
+        self.started
+    }
+
+    /// Feeds one sample of every turbine's wind (`wind(k)`, NaN where missing) at `time_s`.
+    /// The first sample initialises; on it every quantity must be measured by at least one
+    /// reference turbine (the caller checks).
+    pub(crate) fn update(&mut self, time_s: f64, wind: impl Fn(usize) -> Wind) {
+        let a = self.alpha;
+        for (k, t) in self.turbines.iter_mut().enumerate() {
             let m = wind(k);
-            f.direction_deg =
-                wrap_360(f.direction_deg + a * wrap_180(m.direction_deg - f.direction_deg));
-            f.speed_mps += a * (m.speed_mps - f.speed_mps);
-            f.turbulence_intensity += a * (m.turbulence_intensity - f.turbulence_intensity);
+            t.measured = [
+                !m.direction_deg.is_nan(),
+                !m.speed_mps.is_nan(),
+                !m.turbulence_intensity.is_nan(),
+            ];
+            // A missing speed or TI holds its last valid value (it enters no mean meanwhile).
+            if t.measured[1] {
+                t.last_valid.speed_mps = m.speed_mps;
+            }
+            if t.measured[2] {
+                t.last_valid.turbulence_intensity = m.turbulence_intensity;
+            }
+            low_pass(&mut t.filtered.speed_mps, t.last_valid.speed_mps, a);
+            low_pass(
+                &mut t.filtered.turbulence_intensity,
+                t.last_valid.turbulence_intensity,
+                a,
+            );
+            t.source = if t.measured[0] {
+                t.last_valid.direction_deg = m.direction_deg;
+                t.last_direction_s = time_s;
+                DirectionSource::Measured
+            } else if time_s - t.last_direction_s <= self.missing_timeout_s {
+                DirectionSource::Held
+            } else {
+                DirectionSource::Farm
+            };
+            if t.source != DirectionSource::Farm {
+                low_pass_direction(&mut t.filtered.direction_deg, t.last_valid.direction_deg, a);
+            }
         }
-        // Farm mean over the reference turbines; the direction as a mean offset from the first,
-        // which is the circular mean for any spread below 180°.
-        let first = self.filtered[self.reference[0]].direction_deg;
-        let (mut d, mut s, mut t) = (0.0, 0.0, 0.0);
+
+        // Farm means over the reference turbines that measured each quantity at this step; the
+        // direction as a mean offset from the first of them, which is the circular mean for any
+        // spread below 180°.
+        let mut first = f64::NAN;
+        let (mut d, mut s, mut ti) = (0.0, 0.0, 0.0);
+        let mut support = SchedulingSupport::default();
         for &k in &self.reference {
-            let f = &self.filtered[k];
-            d += wrap_180(f.direction_deg - first);
-            s += f.speed_mps;
-            t += f.turbulence_intensity;
+            let t = &self.turbines[k];
+            if t.measured[0] {
+                if first.is_nan() {
+                    first = t.filtered.direction_deg;
+                }
+                d += wrap_180(t.filtered.direction_deg - first);
+                support.wind_direction += 1;
+            }
+            if t.measured[1] {
+                s += t.filtered.speed_mps;
+                support.wind_speed += 1;
+            }
+            if t.measured[2] {
+                ti += t.filtered.turbulence_intensity;
+                support.turbulence_intensity += 1;
+            }
         }
-        let n = self.reference.len() as f64;
-        let mean = Conditions {
-            wind_direction_deg: wrap_360(first + d / n),
-            wind_speed_mps: s / n,
-            turbulence_intensity: t / n,
-        };
-        if !self.started {
-            self.scheduled = mean;
-            self.started = true;
-            return;
+        self.support = support;
+        let mean = |sum: f64, count: usize| (count > 0).then(|| sum / count as f64);
+        let mean_direction = mean(d, support.wind_direction).map(|d| wrap_360(first + d));
+        let mean_speed = mean(s, support.wind_speed);
+        let mean_ti = mean(ti, support.turbulence_intensity);
+
+        // Turbines without a direction of their own follow the farm's.
+        let farm_direction = mean_direction.unwrap_or(self.scheduled.wind_direction_deg);
+        for t in &mut self.turbines {
+            if t.source == DirectionSource::Farm {
+                low_pass_direction(&mut t.filtered.direction_deg, farm_direction, a);
+            }
         }
-        let h = &self.hysteresis;
-        let sch = &mut self.scheduled;
-        if wrap_180(mean.wind_direction_deg - sch.wind_direction_deg).abs() > h.wind_direction_deg {
-            sch.wind_direction_deg = mean.wind_direction_deg;
+
+        let (h, sch) = (&self.hysteresis, &mut self.scheduled);
+        let first_sample = !self.started;
+        self.started = true;
+        if let Some(dir) = mean_direction {
+            if first_sample || wrap_180(dir - sch.wind_direction_deg).abs() > h.wind_direction_deg {
+                sch.wind_direction_deg = dir;
+            }
         }
-        if (mean.wind_speed_mps - sch.wind_speed_mps).abs() > h.wind_speed_mps {
-            sch.wind_speed_mps = mean.wind_speed_mps;
+        if let Some(speed) = mean_speed {
+            if first_sample || (speed - sch.wind_speed_mps).abs() > h.wind_speed_mps {
+                sch.wind_speed_mps = speed;
+            }
         }
-        if (mean.turbulence_intensity - sch.turbulence_intensity).abs() > h.turbulence_intensity {
-            sch.turbulence_intensity = mean.turbulence_intensity;
+        if let Some(ti) = mean_ti {
+            if first_sample || (ti - sch.turbulence_intensity).abs() > h.turbulence_intensity {
+                sch.turbulence_intensity = ti;
+            }
         }
     }
 
     /// Turbine k's filtered direction (deg).
     pub(crate) fn direction_deg(&self, k: usize) -> f64 {
-        self.filtered[k].direction_deg
+        self.turbines[k].filtered.direction_deg
+    }
+
+    /// Where turbine k's direction came from at the last step.
+    pub(crate) fn direction_source(&self, k: usize) -> DirectionSource {
+        self.turbines[k].source
     }
 
     /// The farm's scheduling conditions.
     pub(crate) fn scheduled(&self) -> Conditions {
         self.scheduled
+    }
+
+    /// How many reference turbines each scheduling quantity was averaged over at the last step.
+    pub(crate) fn support(&self) -> SchedulingSupport {
+        self.support
     }
 }

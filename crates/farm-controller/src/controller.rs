@@ -2,24 +2,29 @@
 //! (wake-centre error), saturated to the yaw bounds and rate-limited on the nacelle direction.
 
 use crate::angle::{wrap_180, wrap_360};
-use crate::conditions::{ConditionFilter, Wind};
+use crate::conditions::{ConditionFilter, DirectionSource, SchedulingSupport, Wind};
 use crate::config::{Baseline, ControllerConfig, FeedforwardConfig, Mode};
 use crate::error::{ConfigError, MeasurementError};
 use crate::limits::ActuatorLimits;
 use crate::pi::DiscretePi;
 use crate::table::{Conditions, TiInterpolation, YawTable};
 
-/// What one turbine reports at a controller step.
+/// What one turbine reports at a controller step. NaN marks a value that is missing (a lost
+/// sensor): the step goes on and reports the turbine as degraded ([`MeasurementStatus`]). An
+/// infinite or negative value is wrong, not missing, and rejects the step
+/// ([`MeasurementError`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TurbineMeasurement {
-    /// Measured wind direction at the turbine (meteorological, deg).
+    /// Measured wind direction at the turbine (meteorological, deg); NaN if missing.
     pub wind_direction_deg: f64,
-    /// Measured wind speed (m/s), ≥ 0.
+    /// Measured wind speed (m/s), ≥ 0; NaN if missing.
     pub wind_speed_mps: f64,
-    /// Measured turbulence intensity (fraction), ≥ 0.
+    /// Measured turbulence intensity (fraction), ≥ 0; NaN if missing.
     pub turbulence_intensity: f64,
     /// Current nacelle direction in the ground frame (the meteorological direction the rotor
-    /// faces, deg); the current yaw is `wind_direction_deg − nacelle_direction_deg`.
+    /// faces, deg); the current yaw is `wind_direction_deg − nacelle_direction_deg`. Needed at
+    /// the first step (the rate limit starts from it); later steps continue from the previous
+    /// command, so NaN there is only reported.
     pub nacelle_direction_deg: f64,
     /// Estimated wake centre (m, turbine frame y', at the table's wake-centre distance); `None`
     /// or a non-finite value when there is no valid estimate (lidar "no wake", dropout).
@@ -53,6 +58,46 @@ pub enum FeedbackStatus {
     Decaying,
 }
 
+/// Which of a turbine's measurements were missing (NaN) at a step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct MissingFields {
+    /// `wind_direction_deg` was NaN.
+    pub wind_direction: bool,
+    /// `wind_speed_mps` was NaN: the turbine is left out of the scheduling speed.
+    pub wind_speed: bool,
+    /// `turbulence_intensity` was NaN: the turbine is left out of the scheduling TI.
+    pub turbulence_intensity: bool,
+    /// `nacelle_direction_deg` was NaN (not used after the first step).
+    pub nacelle_direction: bool,
+}
+
+impl MissingFields {
+    /// Whether any field was missing.
+    pub fn any(&self) -> bool {
+        self.wind_direction
+            || self.wind_speed
+            || self.turbulence_intensity
+            || self.nacelle_direction
+    }
+}
+
+/// How a turbine's measurements entered a step: what was missing, and where its wind direction
+/// (its yaw reference) came from instead.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct MeasurementStatus {
+    /// The fields that were missing.
+    pub missing: MissingFields,
+    /// Where the turbine's wind direction came from.
+    pub direction: DirectionSource,
+}
+
+impl MeasurementStatus {
+    /// Whether the turbine ran on anything but its own measurements at this step.
+    pub fn is_degraded(&self) -> bool {
+        self.missing.any() || self.direction != DirectionSource::Measured
+    }
+}
+
 /// The command for one turbine.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct YawCommand {
@@ -72,6 +117,8 @@ pub struct YawCommand {
     pub wake_centre_setpoint_m: Option<f64>,
     /// The feedback's state.
     pub feedback_status: FeedbackStatus,
+    /// What was missing from this turbine's measurements, and what replaced it.
+    pub measurement: MeasurementStatus,
 }
 
 /// Every turbine's command.
@@ -79,6 +126,18 @@ pub struct YawCommand {
 pub struct YawCommands {
     /// One entry per turbine.
     pub turbines: Vec<YawCommand>,
+}
+
+impl YawCommands {
+    /// Indices of the turbines that ran on degraded measurements at this step
+    /// ([`MeasurementStatus::is_degraded`]); allocates nothing.
+    pub fn degraded(&self) -> impl Iterator<Item = usize> + '_ {
+        self.turbines
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| c.measurement.is_degraded())
+            .map(|(k, _)| k)
+    }
 }
 
 /// Where the feedforward comes from, resolved.
@@ -286,6 +345,7 @@ impl FarmController {
                         feedback_yaw_deg: 0.0,
                         wake_centre_setpoint_m: None,
                         feedback_status: FeedbackStatus::Off,
+                        measurement: MeasurementStatus::default(),
                     };
                     n
                 ],
@@ -354,6 +414,12 @@ impl FarmController {
         self.filter.scheduled()
     }
 
+    /// How many reference turbines each scheduling quantity was averaged over at the last step
+    /// (missing measurements are left out; 0 means the scheduled value was held).
+    pub fn scheduling_support(&self) -> SchedulingSupport {
+        self.filter.support()
+    }
+
     /// The last commands (NaN nacelle directions before the first step).
     pub fn commands(&self) -> &YawCommands {
         &self.commands
@@ -372,6 +438,7 @@ impl FarmController {
                 found: m.turbines.len(),
             });
         }
+        let first_step = self.previous_time_s.is_nan();
         for (k, t) in m.turbines.iter().enumerate() {
             let bad = |field, value, reason| MeasurementError::InvalidValue {
                 turbine: k,
@@ -380,42 +447,73 @@ impl FarmController {
                 value,
                 reason,
             };
-            if !t.wind_direction_deg.is_finite() {
+            // NaN is missing (the step goes on); ±∞ is a broken value and a negative speed or
+            // TI a wrong one, which no fallback should hide.
+            if t.wind_direction_deg.is_infinite() {
                 return Err(bad(
                     "wind_direction_deg",
                     t.wind_direction_deg,
-                    "must be finite",
+                    "infinite (NaN marks a missing value)",
                 ));
             }
-            if !(t.wind_speed_mps.is_finite() && t.wind_speed_mps >= 0.0) {
+            if t.wind_speed_mps.is_infinite() || t.wind_speed_mps < 0.0 {
                 return Err(bad(
                     "wind_speed_mps",
                     t.wind_speed_mps,
-                    "must be finite and >= 0",
+                    "must be finite and >= 0 (NaN marks a missing value)",
                 ));
             }
-            if !(t.turbulence_intensity.is_finite() && t.turbulence_intensity >= 0.0) {
+            if t.turbulence_intensity.is_infinite() || t.turbulence_intensity < 0.0 {
                 return Err(bad(
                     "turbulence_intensity",
                     t.turbulence_intensity,
-                    "must be finite and >= 0",
+                    "must be finite and >= 0 (NaN marks a missing value)",
                 ));
             }
-            if !t.nacelle_direction_deg.is_finite() {
+            if t.nacelle_direction_deg.is_infinite() {
                 return Err(bad(
                     "nacelle_direction_deg",
                     t.nacelle_direction_deg,
-                    "must be finite",
+                    "infinite (NaN marks a missing value)",
                 ));
+            }
+            if first_step && t.nacelle_direction_deg.is_nan() {
+                return Err(bad(
+                    "nacelle_direction_deg",
+                    t.nacelle_direction_deg,
+                    "missing at the first step, which the rate limit starts from",
+                ));
+            }
+        }
+        if !self.filter.started() {
+            // The schedule needs a first value of each quantity from some reference turbine.
+            let reference = self.filter.reference();
+            let nobody = |value: fn(&TurbineMeasurement) -> f64| {
+                reference.iter().all(|&k| value(&m.turbines[k]).is_nan())
+            };
+            let field = if nobody(|t| t.wind_direction_deg) {
+                Some("wind_direction_deg")
+            } else if nobody(|t| t.wind_speed_mps) {
+                Some("wind_speed_mps")
+            } else if nobody(|t| t.turbulence_intensity) {
+                Some("turbulence_intensity")
+            } else {
+                None
+            };
+            if let Some(field) = field {
+                return Err(MeasurementError::NoReferenceMeasurement { field });
             }
         }
         Ok(())
     }
 
     /// One controller step at time `time_s` (strictly after the previous step's; the controller
-    /// integrates over its configured `ts_s`, so call it every `ts_s`). Bad measurements are
-    /// rejected with the state untouched; a missing or non-finite wake estimate is a dropout.
-    /// Allocates nothing.
+    /// integrates over its configured `ts_s`, so call it every `ts_s`). Wrong measurements
+    /// (wrong turbine count, ±∞, a negative speed or TI, a time that does not advance) are
+    /// rejected with the state untouched. Missing ones (NaN) are not: the turbine holds its last
+    /// valid direction, then takes the farm's, is left out of the scheduling means, and is
+    /// reported in [`YawCommand::measurement`]; a missing or non-finite wake estimate is a
+    /// dropout. Allocates nothing.
     pub fn step(
         &mut self,
         time_s: f64,
@@ -424,7 +522,7 @@ impl FarmController {
         self.validate(time_s, m)?;
         let first_step = self.previous_time_s.is_nan();
         self.previous_time_s = time_s;
-        self.filter.update(|k| {
+        self.filter.update(time_s, |k| {
             let t = &m.turbines[k];
             Wind {
                 direction_deg: t.wind_direction_deg,
@@ -444,6 +542,15 @@ impl FarmController {
         let ts = self.ts_s;
         for k in 0..self.names.len() {
             let meas = &m.turbines[k];
+            let measurement = MeasurementStatus {
+                missing: MissingFields {
+                    wind_direction: meas.wind_direction_deg.is_nan(),
+                    wind_speed: meas.wind_speed_mps.is_nan(),
+                    turbulence_intensity: meas.turbulence_intensity.is_nan(),
+                    nacelle_direction: meas.nacelle_direction_deg.is_nan(),
+                },
+                direction: self.filter.direction_source(k),
+            };
             let previous_nacelle = if first_step {
                 wrap_360(meas.nacelle_direction_deg)
             } else {
@@ -516,6 +623,7 @@ impl FarmController {
                 feedback_yaw_deg: correction,
                 wake_centre_setpoint_m: setpoint,
                 feedback_status: status,
+                measurement,
             };
         }
         Ok(&self.commands)

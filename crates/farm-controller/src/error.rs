@@ -165,8 +165,8 @@ pub enum MeasurementError {
         /// The number measured.
         found: usize,
     },
-    /// A measured quantity is NaN, infinite or out of range (a NaN wake-centre estimate is not an
-    /// error: it counts as a dropout).
+    /// A measured quantity is wrong: infinite, or a negative speed or TI (NaN is a missing value,
+    /// not an error, except for a nacelle direction at the first step).
     #[error("turbine {turbine} ({name}): measured `{field}` = {value} is invalid ({reason})")]
     InvalidValue {
         /// Turbine index.
@@ -179,6 +179,15 @@ pub enum MeasurementError {
         value: f64,
         /// What is allowed.
         reason: &'static str,
+    },
+    /// At the first step no reference turbine measured this quantity (all NaN): the schedule
+    /// has nothing to start from. Later steps hold the scheduled value instead.
+    #[error(
+        "no reference turbine measured `{field}` at the first step: the schedule has nothing to start from"
+    )]
+    NoReferenceMeasurement {
+        /// The measured field.
+        field: &'static str,
     },
     /// Time is not finite or does not advance.
     #[error("time_s = {time_s} does not advance past the previous step's {previous_s}")]

@@ -11,7 +11,9 @@
 //! - [`limits`]: yaw bounds and rate.
 //! - [`conditions`]: low-pass and hysteresis on the measured conditions.
 //! - [`config`]: the TOML configuration.
-//! - [`controller`]: [`FarmController::step`], modes, per-turbine enable, dropouts.
+//! - [`controller`]: [`FarmController::step`], modes, per-turbine enable, dropouts, and missing
+//!   measurements: a NaN wind of one turbine degrades that turbine ([`MeasurementStatus`]), not
+//!   the step; an infinite or negative one is a [`MeasurementError`].
 //!
 //! Signs follow docs/conventions.md: FLORIS yaw (`yaw = wind direction − nacelle direction`), and
 //! the feedback `yaw_fb = −K(s)·(desired − estimated)` for the plant's negative gain.
@@ -62,10 +64,11 @@ pub mod limits;
 pub mod pi;
 pub mod table;
 
-pub use conditions::ConditionFilterConfig;
+pub use conditions::{ConditionFilterConfig, DirectionSource, SchedulingSupport};
 pub use config::{Baseline, ControllerConfig, FeedbackConfig, FeedforwardConfig, Mode};
 pub use controller::{
-    FarmController, FeedbackStatus, Measurements, TurbineMeasurement, YawCommand, YawCommands,
+    FarmController, FeedbackStatus, MeasurementStatus, Measurements, MissingFields,
+    TurbineMeasurement, YawCommand, YawCommands,
 };
 pub use error::{ConfigError, MeasurementError, TableError};
 pub use limits::ActuatorLimits;

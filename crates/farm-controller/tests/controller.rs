@@ -353,8 +353,9 @@ fn bad_measurements_are_typed_errors_and_leave_the_state() {
     let good = one(270.0, 260.0, Some(-25.0));
     c.step(0.0, &good).unwrap();
     twin.step(0.0, &good).unwrap();
+    // Wrong rather than missing: ±∞, negative speed or TI (NaN is missing: tests/degraded.rs).
     let cases = [
-        (meas(f64::NAN, 260.0, None), "wind_direction_deg"),
+        (meas(f64::INFINITY, 260.0, None), "wind_direction_deg"),
         (
             TurbineMeasurement {
                 wind_speed_mps: -1.0,
@@ -364,7 +365,21 @@ fn bad_measurements_are_typed_errors_and_leave_the_state() {
         ),
         (
             TurbineMeasurement {
-                turbulence_intensity: f64::NAN,
+                wind_speed_mps: f64::INFINITY,
+                ..meas(270.0, 260.0, None)
+            },
+            "wind_speed_mps",
+        ),
+        (
+            TurbineMeasurement {
+                turbulence_intensity: f64::NEG_INFINITY,
+                ..meas(270.0, 260.0, None)
+            },
+            "turbulence_intensity",
+        ),
+        (
+            TurbineMeasurement {
+                turbulence_intensity: -0.01,
                 ..meas(270.0, 260.0, None)
             },
             "turbulence_intensity",

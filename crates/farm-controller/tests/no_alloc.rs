@@ -1,4 +1,5 @@
-//! `FarmController::step` allocates nothing (a counting global allocator in this test binary).
+//! `FarmController::step` allocates nothing, with dropouts and missing measurements too (a
+//! counting global allocator in this test binary).
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -73,6 +74,9 @@ fn step_allocates_nothing() {
     for i in 1..500 {
         m.turbines[0].wind_direction_deg = 265.0 + (i % 11) as f64;
         m.turbines[1].wake_centre_m = if i % 7 < 3 { None } else { Some(-20.0) };
+        // Lost sensors: held, then the farm's direction, and left out of the schedule.
+        m.turbines[1].wind_direction_deg = if i % 13 < 8 { f64::NAN } else { 270.0 };
+        m.turbines[0].wind_speed_mps = if i % 5 == 0 { f64::NAN } else { 8.0 };
         if i == 250 {
             c.set_mode(Mode::Feedforward).unwrap();
         }
