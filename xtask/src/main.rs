@@ -1,92 +1,60 @@
-//! Project tasks, run as `cargo xtask <task>`:
+//! Project tasks, run as `cargo xtask <task>` from anywhere in the repository. Each task is
+//! the `wakesteer` CLI run from the repository root on the repository's configs, so the two
+//! share one code path:
 //!
-//! - `design [--plant seed] [--json]`: identify the plant in the simulator and tune the PI.
-//! - `sim-3x3 [--json]`: the closed-loop 3×3 study (BL / FF / FF+FB / FFS / FFS+FB).
+//! - `design [--plant seed] [--json]` = `wakesteer design configs/3x3.toml --design
+//!   configs/design.toml ...`: identify the plant in the simulator and tune the PI
+//!   (`out/design/`; `--plant seed`: the paper's plant, `out/design-seed/`).
+//! - `sim-3x3 [--json]` = `wakesteer study configs/3x3.toml --design configs/design.toml ...`:
+//!   the closed-loop 3×3 study (BL / FF / FF+FB / FFS / FFS+FB), `out/sim-3x3/`.
+//!
+//! Further options are passed on to the `wakesteer` subcommand (`cargo xtask design --help`).
 
-use std::path::PathBuf;
+use std::path::Path;
+use std::process::ExitCode;
 
-use wakesteer::study::{Progress, Quiet};
-use wakesteer::tasks::{Bars, Paths, design_task, sim_3x3_task};
+use anyhow::Context;
 
 const USAGE: &str = "usage: cargo xtask <task> [options]
 
 tasks:
   design [--plant seed] [--json]   identify the plant (yaw -> wake centre) in the simulator and
-                                   tune the PI by fixed-structure H-infinity; --plant seed uses
-                                   the paper's plant data (../shared/data/plant_bode_*.csv)
+                                   tune the PI by fixed-structure H-infinity; writes out/design/.
+                                   --plant seed uses the paper's plant data
+                                   (../shared/data/plant_bode_*.csv) and writes out/design-seed/
   sim-3x3 [--json]                 run the closed-loop 3x3 study (BL, FF, FF+FB, FFS, FFS+FB;
-                                   both cross-wind signs); outputs under out/sim-3x3/";
+                                   both cross-wind signs) with out/design/gains.json (designed
+                                   first when missing); outputs under out/sim-3x3/
 
-fn main() -> anyhow::Result<()> {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+options after the task go to `wakesteer design` / `wakesteer study` (see --help).";
+
+/// The repository's inputs every task passes.
+const INPUTS: [&str; 3] = ["configs/3x3.toml", "--design", "configs/design.toml"];
+
+fn main() -> ExitCode {
+    wakesteer::cli::exit_code(run())
+}
+
+fn run() -> anyhow::Result<()> {
+    let mut args = std::env::args().skip(1);
+    let subcommand = match args.next().as_deref() {
+        Some("design") => "design",
+        Some("sim-3x3") => "study",
+        _ => {
+            println!("{USAGE}");
+            return Ok(());
+        }
+    };
+    // The CLI's relative defaults (configs/, out/, ../shared/data) are the repository's.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"))
         .parent()
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from("."));
-    let paths = Paths::in_repo(&root);
-    let json = args.iter().any(|a| a == "--json");
-    let bars = Bars::default();
-    let progress: &dyn Progress = if json { &Quiet } else { &bars };
-    match args.first().map(String::as_str) {
-        Some("design") => {
-            let seed = match args.iter().position(|a| a == "--plant") {
-                Some(i) => match args.get(i + 1).map(String::as_str) {
-                    Some("seed") => true,
-                    other => anyhow::bail!("--plant takes `seed`, got {other:?}\n\n{USAGE}"),
-                },
-                None => false,
-            };
-            let r = design_task(&paths, seed, progress)?;
-            if json {
-                println!("{}", serde_json::to_string_pretty(&r.gains)?);
-            } else {
-                println!(
-                    "Kp = {:.4e} deg/m, Ki = {:.4e} deg/(m s), kappa = {:.3}; plant: {}",
-                    r.gains.kp, r.gains.ki, r.gains.kappa, r.gains.plant_source
-                );
-                for f in &r.fits {
-                    println!(
-                        "  fit T{:?}: K = {:.3} m/deg, tau = {:?} s, delay = {:.1} s, VAF = {:.1} %",
-                        f.turbines.iter().map(|k| k + 1).collect::<Vec<_>>(),
-                        f.fit.gain,
-                        f.fit.time_constants_s,
-                        f.fit.delay_s,
-                        f.fit.vaf_percent
-                    );
-                }
-                println!(
-                    "  margins: GM {:.2}, PM {:.1} deg, delay margin {:.0} s, Ms {:.2}",
-                    r.design.margins.gain_margin,
-                    r.design.margins.phase_margin_deg,
-                    r.design.margins.delay_margin_s,
-                    r.design.margins.peak_sensitivity
-                );
-                println!("report and plots: {}", paths.out.join("design").display());
-            }
-        }
-        Some("sim-3x3") => {
-            let r = sim_3x3_task(&paths, progress)?;
-            if json {
-                println!("{}", serde_json::to_string_pretty(&r.summary)?);
-            } else {
-                print!("{}", wakesteer::study::table_text(&r.summary));
-                println!(
-                    "feedforward yaw {:?} deg (FLORIS steady gain {:+.2} %); Kp = {:.4e}, Ki = {:.4e}",
-                    r.summary.ff_yaw_deg, r.summary.floris_gain_pct, r.summary.kp, r.summary.ki
-                );
-                println!(
-                    "wake-centre RMS error over the last {:.0} s: {}",
-                    r.prepared.setup.study.simulation.error_window_s,
-                    serde_json::to_string(&r.summary.wake_error_rms_m)?
-                );
-                println!(
-                    "outputs: {} ({:.1} s)",
-                    paths.out.join("sim-3x3").display(),
-                    r.elapsed_s
-                );
-            }
-        }
-        _ => println!("{USAGE}"),
-    }
-    Ok(())
+        .context("xtask sits inside the repository")?;
+    std::env::set_current_dir(root)
+        .with_context(|| format!("cannot enter the repository root {}", root.display()))?;
+    let cli_args = ["wakesteer", subcommand]
+        .into_iter()
+        .chain(INPUTS)
+        .map(String::from)
+        .chain(args);
+    wakesteer::cli::run_from(cli_args)
 }

@@ -65,6 +65,40 @@ pub enum StudyError {
     /// An experiment produced no usable data.
     #[error("{0}")]
     NoData(String),
+    /// A gains file holding a gain the loop cannot use (non-finite or negative).
+    #[error("gains file `{path}`: `{field}` = {value} ({expected})")]
+    InvalidGain {
+        /// The gains file.
+        path: PathBuf,
+        /// `kp` or `ki`.
+        field: &'static str,
+        /// The offending value.
+        value: f64,
+        /// What it must satisfy.
+        expected: &'static str,
+    },
+    /// Gains that do not stabilise the loop −G·K on the plant their file records.
+    #[error(
+        "gains file `{path}`: Kp = {kp} deg/m, Ki = {ki} deg/(m s) do not stabilise the loop -G K on the file's {plant_source} plant"
+    )]
+    UnstableGains {
+        /// The gains file.
+        path: PathBuf,
+        /// Kp (deg/m).
+        kp: f64,
+        /// Ki (deg/(m s)).
+        ki: f64,
+        /// The file's `plant_source`.
+        plant_source: String,
+    },
+    /// A task refused to write over a file another task made.
+    #[error("refusing to overwrite `{path}`: {reason}")]
+    WouldOverwrite {
+        /// The file.
+        path: PathBuf,
+        /// Why it is kept.
+        reason: &'static str,
+    },
     /// A report (CSV, JSON, PNG) could not be written.
     #[error("report `{path}`: {message}")]
     Report {

@@ -1,5 +1,5 @@
 //! The `wakesteer` command-line tool.
 
-fn main() -> anyhow::Result<()> {
-    wakesteer::cli::run()
+fn main() -> std::process::ExitCode {
+    wakesteer::cli::exit_code(wakesteer::cli::run())
 }

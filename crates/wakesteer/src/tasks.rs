@@ -1,17 +1,26 @@
-//! The two tasks behind `cargo xtask design` and `cargo xtask sim-3x3`: run the pipeline,
-//! show progress, write the reports under `out/`.
+//! The two tasks behind `wakesteer design` / `wakesteer study` (and `cargo xtask design` /
+//! `cargo xtask sim-3x3`, which call the same CLI): run the pipeline, show progress, write the
+//! reports.
+//!
+//! Where files go: a design writes `gains.json`, `report.md` and its plots into its own output
+//! directory — by default `out/design/` for the identified plant and `out/design-seed/` for
+//! the seed's, so a seed design never overwrites the identified gains. The study reads the gains
+//! file it is given (`--gains`) or the one its config names (`[controller] gains_file`,
+//! default `out/design/gains.json`); relative paths are relative to the working directory.
 
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Instant;
 
 use farm_controller::PiGains;
+use hinf_tune::{StepFit, Tf};
 use indicatif::{ProgressBar, ProgressStyle};
+use serde::Deserialize;
 
 use crate::closed_loop::Case;
 use crate::config::{DesignConfig, StudyConfig};
-use crate::design::{self, DesignResult};
-use crate::error::Result;
+use crate::design::{self, DesignResult, Gains};
+use crate::error::{Result, StudyError};
 use crate::report::{Series, heat_map, line_plot, write_csv, write_text};
 use crate::study::{self, CaseRun, Prepared, Progress, Summary};
 
@@ -50,56 +59,210 @@ impl Progress for Bars {
     }
 }
 
-/// Where the task's inputs and outputs are.
+/// Which plant a design tunes the PI on.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Plant {
+    /// Identified in the simulator from the design file's yaw-step experiments.
+    Identified,
+    /// The paper's plant: its Bode data (`plant_bode_mag.csv`, `plant_bode_phase.csv`) in this
+    /// directory (`../shared/data` from the repository root).
+    Seed(PathBuf),
+}
+
+impl Plant {
+    /// The design's default output directory: `out/design` (identified) or `out/design-seed`.
+    pub fn default_out_dir(&self) -> PathBuf {
+        PathBuf::from(match self {
+            Plant::Identified => "out/design",
+            Plant::Seed(_) => "out/design-seed",
+        })
+    }
+}
+
+/// The gains file's name inside a design's output directory.
+pub const GAINS_FILE_NAME: &str = "gains.json";
+
+/// The study's default output directory.
+pub const STUDY_OUT_DIR: &str = "out/sim-3x3";
+
+/// Where a task reads its inputs and writes its outputs.
 #[derive(Debug, Clone)]
 pub struct Paths {
     /// The study file (`configs/3x3.toml`).
     pub study: PathBuf,
-    /// The design file (`configs/design.toml`).
+    /// The design file (`configs/design.toml`); the study reads it only when it has to run
+    /// the design first.
     pub design: PathBuf,
-    /// The output directory (`out/`).
+    /// The task's own output directory ([`Plant::default_out_dir`], [`STUDY_OUT_DIR`]).
     pub out: PathBuf,
-    /// The seed's figure data (`../shared/data`).
-    pub seed_data: PathBuf,
 }
 
-impl Paths {
-    /// The repository's defaults, relative to `root`.
-    pub fn in_repo(root: &Path) -> Self {
-        Self {
-            study: root.join("configs/3x3.toml"),
-            design: root.join("configs/design.toml"),
-            out: root.join("out"),
-            seed_data: root.join("../shared/data"),
-        }
-    }
+/// `wakesteer design`: runs the design on `plant` and writes `gains.json`, `report.md` and the
+/// plots into `paths.out`. A seed design refuses to write over an identified design's gains.
+pub fn design_task(paths: &Paths, plant: &Plant, progress: &dyn Progress) -> Result<DesignResult> {
+    design_into(paths, plant, &paths.out.join(GAINS_FILE_NAME), progress)
 }
 
-/// `cargo xtask design [--plant seed]`: runs the design and writes the gains file and report.
-pub fn design_task(
+/// The design, its report in `paths.out` and its gains in `gains_file`.
+fn design_into(
     paths: &Paths,
-    seed_plant: bool,
+    plant: &Plant,
+    gains_file: &Path,
     progress: &dyn Progress,
 ) -> Result<DesignResult> {
     let study = StudyConfig::from_path(&paths.study)?;
     let design_config = DesignConfig::from_path(&paths.design)?;
-    let seed_dir = seed_plant.then_some(paths.seed_data.as_path());
+    let seed_dir = match plant {
+        Plant::Identified => None,
+        Plant::Seed(dir) => {
+            // Checked before the work: the identified gains took minutes of simulation.
+            let identified =
+                design::read_gains(gains_file).is_ok_and(|g| g.plant_source == "identified");
+            if identified {
+                return Err(StudyError::WouldOverwrite {
+                    path: gains_file.to_path_buf(),
+                    reason: "it holds an identified design's gains; write the seed design elsewhere (--out)",
+                });
+            }
+            Some(dir.as_path())
+        }
+    };
     let result = design::run(&study, &design_config, seed_dir, progress)?;
-    let dir = paths.out.join("design");
-    write_design_report(&dir, &result, &design_config)?;
+    // Never write a file the study would refuse.
+    check_gains(gains_file, &result.gains)?;
+    write_design_report(&paths.out, &result, &design_config)?;
     let json = serde_json::to_string_pretty(&result.gains).unwrap_or_default();
-    write_text(&gains_path(&study, paths), &json)?;
+    write_text(gains_file, &json)?;
     Ok(result)
 }
 
-/// The gains file of the study (relative paths are relative to the repository root, the
-/// parent of `out/`).
-pub fn gains_path(study: &StudyConfig, paths: &Paths) -> PathBuf {
-    let g = &study.controller.gains_file;
-    if g.is_absolute() {
-        g.clone()
+/// The gains file a study reads unless given another: its `[controller] gains_file`
+/// (relative to the working directory).
+pub fn gains_path(study: &StudyConfig) -> &Path {
+    &study.controller.gains_file
+}
+
+/// Reads a gains file and checks that the study can use it: `kp` and `ki` finite and ≥ 0,
+/// and the PI stabilising the loop −G·K on the plant the file records (the model it was
+/// designed on). Every error names the file and the key or value.
+pub fn load_gains(path: &Path) -> Result<Gains> {
+    let text = std::fs::read_to_string(path).map_err(|source| StudyError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let what = || gains_file_label(path);
+    let mut de = serde_json::Deserializer::from_str(&text);
+    let gains: Gains =
+        serde_path_to_error::deserialize(&mut de).map_err(|e| StudyError::Parse {
+            what: what(),
+            path: e.path().to_string(),
+            message: e.inner().to_string(),
+        })?;
+    de.end().map_err(|e| StudyError::Parse {
+        what: what(),
+        path: ".".into(),
+        message: e.to_string(),
+    })?;
+    check_gains(path, &gains)?;
+    Ok(gains)
+}
+
+/// How errors name a gains file.
+fn gains_file_label(path: &Path) -> String {
+    format!("gains file `{}`", path.display())
+}
+
+/// The checks of [`load_gains`] on gains read from (or bound for) `path`.
+fn check_gains(path: &Path, gains: &Gains) -> Result<()> {
+    for (field, value) in [("kp", gains.kp), ("ki", gains.ki)] {
+        if !(value.is_finite() && value >= 0.0) {
+            return Err(StudyError::InvalidGain {
+                path: path.to_path_buf(),
+                field,
+                value,
+                expected: "finite and >= 0",
+            });
+        }
+    }
+    let plant = recorded_plant(gains).map_err(|(key, message)| StudyError::Parse {
+        what: gains_file_label(path),
+        path: key,
+        message,
+    })?;
+    // K = Kp + Ki/s; a P-only K has no integrator for the Nyquist count to pass around.
+    let controller = if gains.ki > 0.0 {
+        Tf::rational(&[gains.kp, gains.ki], &[1.0, 0.0])
     } else {
-        paths.out.parent().unwrap_or(Path::new(".")).join(g)
+        Tf::gain(gains.kp)
+    }?;
+    if !hinf_tune::stable_by_nyquist_tf(&plant.neg().series(&controller))? {
+        return Err(StudyError::UnstableGains {
+            path: path.to_path_buf(),
+            kp: gains.kp,
+            ki: gains.ki,
+            plant_source: gains.plant_source.clone(),
+        });
+    }
+    Ok(())
+}
+
+/// The design model a gains file records (as `design::run` writes it): the seed's rational
+/// fit, or the identified fits with the pooled one (the design model) last. An error is
+/// (key path, message).
+fn recorded_plant(gains: &Gains) -> std::result::Result<Tf, (String, String)> {
+    #[derive(Deserialize)]
+    struct Rational {
+        num: Vec<f64>,
+        den: Vec<f64>,
+        delay_s: f64,
+    }
+    #[derive(Deserialize)]
+    struct Fit {
+        gain: f64,
+        time_constants_s: Vec<f64>,
+        delay_s: f64,
+    }
+    #[derive(Deserialize)]
+    struct Identified {
+        fit: Fit,
+    }
+    fn parse<T: serde::de::DeserializeOwned>(
+        v: &serde_json::Value,
+    ) -> std::result::Result<T, (String, String)> {
+        serde_path_to_error::deserialize(v).map_err(|e| {
+            let key = match e.path().to_string() {
+                root if root == "." => "plant".to_string(),
+                index if index.starts_with('[') => format!("plant{index}"),
+                field => format!("plant.{field}"),
+            };
+            (key, e.inner().to_string())
+        })
+    }
+    let model = |e: hinf_tune::ModelError| ("plant".to_string(), e.to_string());
+    match gains.plant_source.as_str() {
+        "seed" => {
+            let r: Rational = parse(&gains.plant)?;
+            Tf::new(&r.num, &r.den, r.delay_s).map_err(model)
+        }
+        "identified" => {
+            let fits: Vec<Identified> = parse(&gains.plant)?;
+            let Some(Identified { fit }) = fits.into_iter().last() else {
+                return Err(("plant".into(), "no identified model".into()));
+            };
+            StepFit {
+                gain: fit.gain,
+                time_constants_s: fit.time_constants_s,
+                delay_s: fit.delay_s,
+                vaf_percent: f64::NAN,
+                rms_residual: f64::NAN,
+            }
+            .tf()
+            .map_err(model)
+        }
+        other => Err((
+            "plant_source".into(),
+            format!("unknown plant source `{other}` (identified, seed)"),
+        )),
     }
 }
 
@@ -283,15 +446,33 @@ pub struct SimResult {
     pub elapsed_s: f64,
 }
 
-/// `cargo xtask sim-3x3`: the study with the design's gains (running the design first when
-/// the gains file is missing), its table, CSV and PNG outputs.
-pub fn sim_3x3_task(paths: &Paths, progress: &dyn Progress) -> Result<SimResult> {
+/// `wakesteer study`: the study with the PI gains of `gains_file`, or of the study's own
+/// gains file ([`gains_path`]) — running the identified design into that file first when it
+/// is missing; its table, CSV and PNG outputs in `paths.out`.
+pub fn sim_3x3_task(
+    paths: &Paths,
+    gains_file: Option<&Path>,
+    progress: &dyn Progress,
+) -> Result<SimResult> {
     let start = Instant::now();
     let study = StudyConfig::from_path(&paths.study)?;
-    let gains_file = gains_path(&study, paths);
-    let gains = match design::read_gains(&gains_file) {
-        Ok(g) => g,
-        Err(_) => design_task(paths, false, progress)?.gains,
+    let gains = match gains_file {
+        Some(file) => load_gains(file)?,
+        None => {
+            let file = gains_path(&study);
+            match load_gains(file) {
+                Err(StudyError::Io { ref source, .. })
+                    if source.kind() == std::io::ErrorKind::NotFound =>
+                {
+                    let design_paths = Paths {
+                        out: file.parent().unwrap_or(Path::new(".")).to_path_buf(),
+                        ..paths.clone()
+                    };
+                    design_into(&design_paths, &Plant::Identified, file, progress)?.gains
+                }
+                other => other?,
+            }
+        }
     };
     let result = sim_3x3(
         &study,
@@ -301,7 +482,7 @@ pub fn sim_3x3_task(paths: &Paths, progress: &dyn Progress) -> Result<SimResult>
         },
         progress,
     )?;
-    write_sim_outputs(&paths.out.join("sim-3x3"), &result)?;
+    write_sim_outputs(&paths.out, &result)?;
     Ok(SimResult {
         elapsed_s: start.elapsed().as_secs_f64(),
         ..result
@@ -383,7 +564,11 @@ fn write_sim_outputs(dir: &Path, r: &SimResult) -> Result<()> {
             &series,
             false,
         )?;
-        for k in [0usize, 3] {
+        // T1 and T4, the paper's figures' turbines, where the farm has them.
+        for k in [0usize, 3]
+            .into_iter()
+            .filter(|&k| k < r.prepared.optimum.yaw_deg.len())
+        {
             let series: Vec<Series> = runs
                 .iter()
                 .filter(|run| k < run.record.yaw_deg.len())

@@ -1,10 +1,12 @@
 //! Command-line interface: one module per subcommand.
 
+pub mod design;
 pub mod eval;
 pub mod flow;
 pub mod lidar_fit;
 pub mod optimize;
 pub mod sim;
+pub mod study;
 pub mod table;
 pub mod tune;
 
@@ -34,11 +36,25 @@ enum Command {
     Tune(tune::Args),
     /// Fit Gaussian wake deficits to one lidar scan and print the wake centre.
     LidarFit(lidar_fit::Args),
+    /// Identify the plant (or take the paper's) and tune the wake-position PI; writes gains.json.
+    Design(design::Args),
+    /// Run the closed-loop study (BL, FF, FF+FB, FFS, FFS+FB; both cross-wind signs).
+    Study(study::Args),
 }
 
 /// Parses the command line and runs the chosen subcommand.
 pub fn run() -> anyhow::Result<()> {
-    let cli = Cli::parse();
+    run_from(std::env::args_os())
+}
+
+/// Parses `args` (the program name first) and runs the chosen subcommand; `cargo xtask`
+/// calls the CLI through it.
+pub fn run_from<I, T>(args: I) -> anyhow::Result<()>
+where
+    I: IntoIterator<Item = T>,
+    T: Into<std::ffi::OsString> + Clone,
+{
+    let cli = Cli::parse_from(args);
     match cli.command {
         Command::Eval(args) => eval::run(args),
         Command::Optimize(args) => optimize::run(args),
@@ -47,7 +63,34 @@ pub fn run() -> anyhow::Result<()> {
         Command::Sim(args) => sim::run(args),
         Command::Tune(args) => tune::run(args),
         Command::LidarFit(args) => lidar_fit::run(args),
+        Command::Design(args) => design::run(args),
+        Command::Study(args) => study::run(args),
     }
+}
+
+/// The process exit status of a command's result; an error is printed to stderr as one line,
+/// with its whole cause chain, each cause once (an I/O error's message already holds its
+/// source's). A closed stdout (`wakesteer study ... | head`) is not an error.
+pub fn exit_code(result: anyhow::Result<()>) -> std::process::ExitCode {
+    let Err(e) = result else {
+        return std::process::ExitCode::SUCCESS;
+    };
+    let broken_pipe = |c: &(dyn std::error::Error + 'static)| {
+        c.downcast_ref::<std::io::Error>()
+            .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+    };
+    if e.chain().any(broken_pipe) {
+        return std::process::ExitCode::SUCCESS;
+    }
+    let mut text = e.to_string();
+    for cause in e.chain().skip(1) {
+        let cause = cause.to_string();
+        if !text.contains(&cause) {
+            text = format!("{text}: {cause}");
+        }
+    }
+    eprintln!("error: {text}");
+    std::process::ExitCode::FAILURE
 }
 
 /// Comma-separated numbers of a flag, e.g. `--bounds-deg -40,40`.
