@@ -135,6 +135,8 @@ pub struct FarmEvaluator {
     ai: Vec<f64>,
     yaw_rad: Vec<f64>,
     ti_mean: Vec<f64>,
+    /// Cubic mean of the rotor-point speeds, per sorted turbine.
+    rotor_average_mps: Vec<f64>,
     op: Vec<OperatingPoint>,
     /// Each turbine's wake prepared for flow sampling (rotor-mean TI).
     full_v: Vec<PreparedVelocity>,
@@ -197,6 +199,7 @@ impl FarmEvaluator {
             ai: vec![0.0; n],
             yaw_rad: vec![0.0; n],
             ti_mean: vec![0.0; n],
+            rotor_average_mps: vec![0.0; n],
             op: vec![
                 OperatingPoint {
                     thrust_coefficient: 0.0,
@@ -412,7 +415,7 @@ impl FarmEvaluator {
             let op = &self.op[i];
             out.turbines[k] = TurbineResult {
                 power_w: op.power_w,
-                rotor_average_velocity_mps: self.rotor_average(i),
+                rotor_average_velocity_mps: self.rotor_average_mps[i],
                 rotor_effective_velocity_mps: op.rotor_effective_velocity_mps,
                 turbulence_intensity: self.ti_mean[i],
                 thrust_coefficient: op.thrust_coefficient,
@@ -497,8 +500,9 @@ impl FarmEvaluator {
             }
             let k = self.order[i];
             self.yaw_rad[i] = yaw_deg[k].to_radians();
+            self.rotor_average_mps[i] = self.rotor_average(i);
             let op = self.farm.turbine(k).operating_point(
-                self.rotor_average(i),
+                self.rotor_average_mps[i],
                 self.yaw_rad[i],
                 cond.air_density_kg_m3,
             );
@@ -507,6 +511,11 @@ impl FarmEvaluator {
             // The rotor's inflow is final now (only rotors upstream shed wakes onto it), so this
             // is also the turbine's reported operating point.
             self.op[i] = op;
+            // No rotor lies beyond FLORIS's `x > xR + 0.1` mask (the last sorted turbine is the
+            // furthest downstream): this wake reaches nobody, nothing to prepare.
+            if self.x_m[n - 1] <= self.x_m[i] + 0.1 {
+                continue;
+            }
 
             let ti_i = &self.ti[i * np..(i + 1) * np];
             let uniform = ti_i.iter().all(|&t| t == ti_i[0]);
@@ -570,15 +579,19 @@ impl FarmEvaluator {
                     // Every deficit here is below 1e-12 of the free stream (see the constant).
                     continue;
                 }
+                // Rotor j's points.
+                let row = j * np..(j + 1) * np;
+                let (point_y_m, point_z_m) =
+                    (&self.point_y_m[row.clone()], &self.point_z_m[row.clone()]);
                 if uniform {
                     // One cross-section for the whole rotor: evaluate it on the n×n grid.
                     if let Some(slice) = &self.slices[0] {
-                        for iy in 0..ng {
-                            self.grid_dy_m[iy] =
-                                self.point_y_m[j * np + iy * ng] - y_i - self.delta_m[0];
+                        for (dy, &y) in self.grid_dy_m.iter_mut().zip(point_y_m.iter().step_by(ng))
+                        {
+                            *dy = y - y_i - self.delta_m[0];
                         }
-                        for iz in 0..ng {
-                            self.grid_dz_m[iz] = self.point_z_m[j * np + iz] - hub_i;
+                        for (dz, &z) in self.grid_dz_m.iter_mut().zip(&point_z_m[..ng]) {
+                            *dz = z - hub_i;
                         }
                         wake.velocity.slice_fraction_grid(
                             slice,
@@ -592,28 +605,32 @@ impl FarmEvaluator {
                 } else {
                     // FLORIS's per-point TI: point p of this rotor sees the wake shaped by the
                     // source's TI at its own point p.
-                    for p in 0..np {
-                        let jp = j * np + p;
-                        let dy = self.point_y_m[jp] - y_i;
-                        let dz = self.point_z_m[jp] - hub_i;
-                        self.fractions[p] = match &self.slices[p] {
+                    let points = point_y_m.iter().zip(point_z_m);
+                    let per_point = self.slices.iter().zip(&self.delta_m);
+                    for ((f, (&y, &z)), (slice, &delta)) in
+                        self.fractions.iter_mut().zip(points).zip(per_point)
+                    {
+                        *f = match slice {
                             Some(slice) => {
                                 wake.velocity
-                                    .slice_fraction(slice, dy - self.delta_m[p], dz)
+                                    .slice_fraction(slice, y - y_i - delta, z - hub_i)
                             }
                             None => 0.0,
                         };
                     }
                 }
                 let mut overlap = 0usize;
-                for p in 0..np {
-                    let jp = j * np + p;
-                    let deficit = self.fractions[p] * self.u_initial_mps[jp];
+                let rotor = self.wake_mps[row.clone()]
+                    .iter_mut()
+                    .zip(&mut self.u_mps[row.clone()])
+                    .zip(&self.u_initial_mps[row.clone()]);
+                for (((w, u), &u0), &f) in rotor.zip(&self.fractions) {
+                    let deficit = f * u0;
                     if turbulence::counts_as_overlap(deficit) {
                         overlap += 1;
                     }
-                    self.wake_mps[jp] = wake.combination.combine(self.wake_mps[jp], deficit);
-                    self.u_mps[jp] = self.u_initial_mps[jp] - self.wake_mps[jp];
+                    *w = wake.combination.combine(*w, deficit);
+                    *u = u0 - *w;
                 }
                 if overlap > 0 && turbulence::within_downstream_reach(x_i, x_j, d_i) {
                     let added = turbulence::overlap_scaled(
@@ -622,10 +639,9 @@ impl FarmEvaluator {
                         wake.turbulence.added_ti(&src_ambient, dx),
                     );
                     let combined = turbulence::combine_with_ambient(added, ambient);
-                    for p in 0..np {
-                        let jp = j * np + p;
-                        if turbulence::within_lateral_reach(y_i - self.point_y_m[jp], d_i) {
-                            self.ti[jp] = self.ti[jp].max(combined);
+                    for (ti, &y) in self.ti[row.clone()].iter_mut().zip(point_y_m) {
+                        if turbulence::within_lateral_reach(y_i - y, d_i) {
+                            *ti = ti.max(combined);
                         }
                     }
                 }
