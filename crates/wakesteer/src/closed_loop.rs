@@ -13,7 +13,7 @@ use wake_dyn_sim::{
     YawActuatorConfig,
 };
 
-use crate::config::{ScanChoice, StudyConfig};
+use crate::config::{FeedbackTurbines, ScanChoice, StudyConfig};
 use crate::error::Result;
 use crate::estimator::WakeEstimator;
 
@@ -156,6 +156,14 @@ pub fn sim_config(study: &StudyConfig) -> Result<SimConfig> {
     Ok(c)
 }
 
+/// Per turbine: whether it gets the feedback (`[controller] feedback_turbines`).
+pub fn feedback_mask(study: &StudyConfig) -> Result<Vec<bool>> {
+    match study.controller.feedback_turbines {
+        FeedbackTurbines::All => Ok(vec![true; study.case.farm.len()]),
+        FeedbackTurbines::Waking => crate::feedforward::waking_turbines(study),
+    }
+}
+
 /// Turbine names T1…Tn, as floris-core's tables name them.
 pub fn turbine_names(n: usize) -> Vec<String> {
     (1..=n).map(|k| format!("T{k}")).collect()
@@ -250,6 +258,8 @@ pub fn run(setup: &Setup, spec: RunSpec, progress: &(dyn Fn(u64) + Sync)) -> Res
     let mut sim = Simulation::new(config, study.seed)?;
     let mut estimator = WakeEstimator::new(&sim, &study.lidar)?;
     let mut ctrl = controller(setup, spec.case)?;
+    // Turbines left out of the feedback get no wake estimate, so their correction stays 0.
+    let fed_back = feedback_mask(study)?;
     let n = sim.farm().len();
     let dt = study.simulation.dt_s;
     let steps = (study.simulation.end_time_s / dt).round() as usize;
@@ -298,7 +308,7 @@ pub fn run(setup: &Setup, spec: RunSpec, progress: &(dyn Fn(u64) + Sync)) -> Res
                 m.wind_speed_mps = t.rotor_average_velocity_mps;
                 m.turbulence_intensity = study.flow().turbulence_intensity;
                 m.nacelle_direction_deg = t.nacelle_direction_deg;
-                m.wake_centre_m = estimator.estimate_m(k);
+                m.wake_centre_m = estimator.estimate_m(k).filter(|_| fed_back[k]);
             }
             let commands = ctrl.step(time_s, &meas)?;
             for (k, c) in commands.turbines.iter().enumerate() {

@@ -76,11 +76,13 @@ impl Default for DisturbanceSection {
 pub enum CentreRuleChoice {
     /// The component nearest the previous (averaged) estimate, the set-point before the first:
     /// it follows the wake when the wake moves, where the fixed set-point keeps choosing the
-    /// component nearest the *old* position.
+    /// component nearest the *old* position (default: the smallest error against the truth in
+    /// turbulence, 7.6 m RMS vs 18.9 m for `nearest_setpoint` after the cross-wind,
+    /// docs/validation.md).
+    #[default]
     Tracking,
     /// The component nearest the turbine's desired wake position, so the upstream turbine's
     /// wake seen in the same scan does not pull the estimate.
-    #[default]
     NearestSetpoint,
     /// The deepest component.
     LargestAmplitude,
@@ -100,6 +102,22 @@ pub enum ScanChoice {
     /// A line fixed to the nacelle, 3 D along the rotor axis: at 27° yaw it crosses the wake
     /// obliquely at ≈2.7 D downstream, 7–13 m off the 3 D centre (docs/validation.md).
     Nacelle,
+}
+
+/// The frame the wake centre and its set-point are given in (`[lidar] frame`): what the
+/// feedback holds. A controller-objective choice, not a measurement detail.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum FrameChoice {
+    /// The lateral offset in the frame of the feedforward's reference direction (270° for
+    /// the fixed feedforward, the scheduled direction for the table): the feedback holds the
+    /// wake at a *position*; after the flow turns it drags the wake back to where it was.
+    Reference,
+    /// The offset from the axis through the hub along the turbine's measured local flow
+    /// direction, no mapping: the feedback holds the wake's *deflection* relative to the flow
+    /// that carries it, the quantity FLORIS's optimum is about.
+    #[default]
+    Flow,
 }
 
 /// Nacelle lidars and the wake fit (`[lidar]`).
@@ -122,7 +140,13 @@ pub struct LidarSection {
     pub dropout_probability: f64,
     /// Gaussian components of the fit, 1 or 2 (default 2, the paper's).
     pub gaussians: usize,
-    /// Which component is the wake: `tracking`, `nearest_setpoint` (default),
+    /// The frame of the estimate and set-point: `flow` (default) or `reference`.
+    pub frame: FrameChoice,
+    /// Time constant of the low-pass on the measured local flow direction that defines the
+    /// `flow` frame's axis (s; default 120, as the controller's direction filter); 0 takes
+    /// each scan's direction as it is.
+    pub flow_time_constant_s: f64,
+    /// Which component is the wake: `tracking` (default), `nearest_setpoint`,
     /// `largest_amplitude` or `weighted_mean` (the paper's Eq. 3).
     pub centre_rule: CentreRuleChoice,
     /// Wake centres are averaged over this window before feedback (s; default 30): the scans
@@ -140,10 +164,25 @@ impl Default for LidarSection {
             noise_sigma_mps: 0.0,
             dropout_probability: 0.0,
             gaussians: 2,
+            frame: FrameChoice::default(),
+            flow_time_constant_s: 120.0,
             centre_rule: CentreRuleChoice::default(),
             averaging_s: 30.0,
         }
     }
+}
+
+/// Which turbines get the wake-position feedback (`[controller] feedback_turbines`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum FeedbackTurbines {
+    /// Every turbine, the paper's "at each wind turbine".
+    All,
+    /// Only turbines whose wake reaches a downstream rotor of the farm
+    /// ([`crate::feedforward::waking_turbines`], floris-core's reach rules) (default): holding
+    /// the wake of a turbine that wakes nobody only costs that turbine's power.
+    #[default]
+    Waking,
 }
 
 /// The farm controller (`[controller]`).
@@ -166,6 +205,8 @@ pub struct ControllerSection {
     pub direction_time_constant_s: f64,
     /// Hysteresis on the scheduling direction (deg; default 1, the table's step).
     pub hysteresis_deg: f64,
+    /// Which turbines get the feedback: `waking` (default) or `all`.
+    pub feedback_turbines: FeedbackTurbines,
 }
 
 impl Default for ControllerSection {
@@ -178,6 +219,7 @@ impl Default for ControllerSection {
             gains_file: PathBuf::from("out/design/gains.json"),
             direction_time_constant_s: 120.0,
             hysteresis_deg: 1.0,
+            feedback_turbines: FeedbackTurbines::default(),
         }
     }
 }
@@ -406,6 +448,7 @@ impl StudyConfig {
             });
         }
         non_negative("lidar.averaging_s", l.averaging_s)?;
+        non_negative("lidar.flow_time_constant_s", l.flow_time_constant_s)?;
         let c = &self.controller;
         positive("controller.ts_s", c.ts_s)?;
         finite("controller.yaw_min_deg", c.yaw_min_deg)?;

@@ -5,7 +5,8 @@ use lidar_fit::nalgebra::Point3;
 use lidar_fit::{FitConfig, Fitter, wind_angle_in_lidar_frame_deg};
 use wake_dyn_sim::Simulation;
 
-use crate::config::{CentreRuleChoice, LidarSection};
+use crate::closed_loop::wrap_180;
+use crate::config::{CentreRuleChoice, FrameChoice, LidarSection};
 use crate::error::Result;
 
 /// A boxcar mean over the last `capacity` valid samples, allocated once.
@@ -50,6 +51,12 @@ pub struct WakeEstimator {
     fitters: Vec<Fitter>,
     means: Vec<MovingMean>,
     rule: CentreRuleChoice,
+    frame: FrameChoice,
+    /// Per turbine: the low-passed measured flow direction (deg) whose axis through the hub
+    /// the `flow` frame measures from; NaN before the first scan.
+    flow_axis_deg: Vec<f64>,
+    /// The low-pass's gain per scan, 1 − exp(−scan period / time constant).
+    flow_axis_gain: f64,
     /// Latest single-scan estimate per turbine (m); NaN when the scan gave none.
     raw_m: Vec<f64>,
 }
@@ -69,6 +76,13 @@ impl WakeEstimator {
             fitters,
             means: vec![MovingMean::new(capacity); n],
             rule: lidar.centre_rule,
+            frame: lidar.frame,
+            flow_axis_deg: vec![f64::NAN; n],
+            flow_axis_gain: if lidar.flow_time_constant_s > 0.0 {
+                1.0 - (-lidar.scan_period_s / lidar.flow_time_constant_s).exp()
+            } else {
+                1.0
+            },
             raw_m: vec![f64::NAN; n],
         })
     }
@@ -84,7 +98,10 @@ impl WakeEstimator {
     /// `v·tan(beam angle)` to every point, a ramp of metres per second across a ±3 D line that
     /// drags the fitted centres (issue 5, docs/validation.md). The fitted centres, lateral
     /// offsets in the measured-flow frame, are then carried into the reference frame at the
-    /// point of the scan they lie on.
+    /// point of the scan they lie on (`[lidar] frame = "reference"`), or into the frame of the
+    /// hub's flow-aligned axis (`"flow"`): the measured local direction low-passed over
+    /// `flow_time_constant_s`, a wind-direction estimate rather than the direction of one
+    /// second, which turbulence swings by degrees (1° is 9 m at 3 D).
     pub fn update(
         &mut self,
         sim: &Simulation,
@@ -105,40 +122,36 @@ impl WakeEstimator {
             reference_direction_deg
         };
         let flow_angle_deg = wind_angle_in_lidar_frame_deg(flow_deg, nacelle_deg);
-        let reference_angle_deg =
-            wind_angle_in_lidar_frame_deg(reference_direction_deg, nacelle_deg);
+        let axis = &mut self.flow_axis_deg[k];
+        *axis = if axis.is_nan() {
+            flow_deg
+        } else {
+            *axis + self.flow_axis_gain * wrap_180(flow_deg - *axis)
+        };
+        let output_direction_deg = match self.frame {
+            FrameChoice::Reference => reference_direction_deg,
+            FrameChoice::Flow => *axis,
+        };
+        let output_angle_deg = wind_angle_in_lidar_frame_deg(output_direction_deg, nacelle_deg);
         let points = lidar.focus_points_lidar_m();
-        let to_reference = |centre_m: f64| {
-            in_reference_frame_m(points, flow_angle_deg, reference_angle_deg, centre_m)
+        // The fitted centres are offsets in the instantaneous measured-flow frame; carry them
+        // into the output frame at the scan point they lie on.
+        let to_frame = |centre_m: f64| {
+            in_reference_frame_m(points, flow_angle_deg, output_angle_deg, centre_m)
         };
         let min_deficit_mps = self.fitters[k].config().min_deficit_mps;
         let previous_m = self.means[k].mean().unwrap_or(expected_m);
         let centre = match self.fitters[k].fit_los(points, &scan.vlos_mps, flow_angle_deg) {
             Ok(fit) => {
-                let weighted = to_reference(fit.weighted_centre_m);
-                // The detectable components as (centre in the reference frame, amplitude).
+                let weighted = to_frame(fit.weighted_centre_m);
+                // The detectable components as (centre in the output frame, amplitude).
                 let components = fit
                     .profile
                     .components()
                     .iter()
                     .filter(|g| g.amplitude_mps >= min_deficit_mps)
-                    .filter_map(|g| Some((to_reference(g.centre_m)?, g.amplitude_mps)));
-                let nearest_to = |target_m: f64| {
-                    components
-                        .clone()
-                        .min_by(|a, b| (a.0 - target_m).abs().total_cmp(&(b.0 - target_m).abs()))
-                        .map(|c| c.0)
-                };
-                match self.rule {
-                    CentreRuleChoice::WeightedMean => weighted,
-                    CentreRuleChoice::NearestSetpoint => nearest_to(expected_m).or(weighted),
-                    CentreRuleChoice::Tracking => nearest_to(previous_m).or(weighted),
-                    CentreRuleChoice::LargestAmplitude => components
-                        .clone()
-                        .max_by(|a, b| a.1.total_cmp(&b.1))
-                        .map(|c| c.0)
-                        .or(weighted),
-                }
+                    .filter_map(|g| Some((to_frame(g.centre_m)?, g.amplitude_mps)));
+                pick_centre(self.rule, components, weighted, expected_m, previous_m)
             }
             // No wake detected or no convergence: a dropout, which the controller handles.
             Err(_) => None,
@@ -159,6 +172,34 @@ impl WakeEstimator {
     /// The latest single-scan estimate of turbine `k` (m; NaN if it failed).
     pub fn raw_m(&self, k: usize) -> f64 {
         self.raw_m[k]
+    }
+}
+
+/// The wake centre by `rule` among the detectable `components` (centre m, amplitude m/s),
+/// falling back to the `weighted` mean when none is detectable. `expected_m` is the set-point,
+/// `previous_m` the previous averaged estimate (the set-point before the first).
+fn pick_centre(
+    rule: CentreRuleChoice,
+    components: impl Iterator<Item = (f64, f64)> + Clone,
+    weighted: Option<f64>,
+    expected_m: f64,
+    previous_m: f64,
+) -> Option<f64> {
+    let nearest_to = |target_m: f64| {
+        components
+            .clone()
+            .min_by(|a, b| (a.0 - target_m).abs().total_cmp(&(b.0 - target_m).abs()))
+            .map(|c| c.0)
+    };
+    match rule {
+        CentreRuleChoice::WeightedMean => weighted,
+        CentreRuleChoice::NearestSetpoint => nearest_to(expected_m).or(weighted),
+        CentreRuleChoice::Tracking => nearest_to(previous_m).or(weighted),
+        CentreRuleChoice::LargestAmplitude => components
+            .clone()
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|c| c.0)
+            .or(weighted),
     }
 }
 
@@ -206,8 +247,28 @@ fn in_reference_frame_m(
 
 #[cfg(test)]
 mod tests {
-    use super::{MovingMean, in_reference_frame_m};
+    use super::{MovingMean, in_reference_frame_m, pick_centre};
+    use crate::config::CentreRuleChoice;
     use lidar_fit::nalgebra::Point3;
+
+    #[test]
+    fn each_rule_picks_its_component() {
+        // The own wake moved to +30 m (amplitude 2), a weaker structure at −40 m; the
+        // set-point is the old position −35 m, the previous estimate +25 m.
+        let components = [(30.0, 2.0), (-40.0, 1.0)];
+        let weighted = Some((30.0 * 2.0 - 40.0) / 3.0);
+        let pick = |rule| pick_centre(rule, components.iter().copied(), weighted, -35.0, 25.0);
+        assert_eq!(pick(CentreRuleChoice::Tracking), Some(30.0));
+        assert_eq!(pick(CentreRuleChoice::NearestSetpoint), Some(-40.0));
+        assert_eq!(pick(CentreRuleChoice::LargestAmplitude), Some(30.0));
+        assert_eq!(pick(CentreRuleChoice::WeightedMean), weighted);
+        // Nothing detectable: the weighted mean for every rule.
+        let none = std::iter::empty();
+        assert_eq!(
+            pick_centre(CentreRuleChoice::Tracking, none, Some(1.0), 0.0, 0.0),
+            Some(1.0)
+        );
+    }
 
     #[test]
     fn same_frame_is_the_identity_and_a_turn_moves_the_centre_by_x_sin() {

@@ -1,8 +1,10 @@
 //! Step 1 of the study: the feedforward yaw from floris-core (brute force, tied rows), and the
 //! yaw table over wind directions for the scheduled feedforward.
 
+use floris_core::grid::rotor_point_offset_m;
 use floris_core::optimize::{BruteForce, Method, Optimum, SerialRefine, YawBounds};
 use floris_core::table::{TableAxes, YawTable, build_table};
+use floris_core::wake::turbulence::{within_downstream_reach, within_lateral_reach};
 use floris_core::{FarmEvaluator, FlowConditions};
 
 use crate::config::StudyConfig;
@@ -56,4 +58,68 @@ pub fn table(study: &StudyConfig, progress: &(dyn Fn(usize, usize) + Sync)) -> R
         &method,
         progress,
     )?)
+}
+
+/// Per turbine: whether its wake reaches a downstream rotor of the farm at the study's wind
+/// direction, by floris-core's (FLORIS's) reach rules for a wake's influence — a rotor point
+/// downstream within 15 D and laterally within 2 D of the source's axis. A turbine whose wake
+/// reaches nobody gains nothing from holding its wake (at the 3×3 case: the third row).
+pub fn waking_turbines(study: &StudyConfig) -> Result<Vec<bool>> {
+    let farm = &study.case.farm;
+    let mut ev = FarmEvaluator::new(farm, &study.case.model)?;
+    ev.set_conditions(study.flow())?;
+    let (xs, ys) = (farm.layout_x_m(), farm.layout_y_m());
+    let wind: Vec<(f64, f64)> = (0..farm.len())
+        .map(|k| ev.to_wind_frame(xs[k], ys[k]))
+        .collect();
+    let points = study.simulation.rotor_grid_points;
+    Ok((0..farm.len())
+        .map(|k| {
+            let (xk, yk) = wind[k];
+            let dk = farm.turbine(k).rotor_diameter_m;
+            (0..farm.len()).any(|j| {
+                let (xj, yj) = wind[j];
+                let dj = farm.turbine(j).rotor_diameter_m;
+                xj > xk
+                    && within_downstream_reach(xk, xj, dk)
+                    && (0..points).any(|i| {
+                        within_lateral_reach(yj + rotor_point_offset_m(dj, points, i) - yk, dk)
+                    })
+            })
+        })
+        .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::waking_turbines;
+    use crate::config::StudyConfig;
+
+    fn study(direction_deg: f64) -> StudyConfig {
+        let text = format!(
+            "[farm]\ngrid = {{ rows = 3, columns = 3, spacing_x_d = 7.0, spacing_y_d = 5.0 }}\n\
+             [flow]\nwind_direction_deg = {direction_deg}"
+        );
+        StudyConfig::from_toml_str(&text, std::path::Path::new(".")).unwrap()
+    }
+
+    #[test]
+    fn the_last_row_downwind_wakes_nobody() {
+        // From the west: rows 1 and 2 wake the rows behind them (7 D and 14 D ≤ 15 D), the
+        // columns 5 D apart are beyond the 2 D lateral reach, the third row has nobody behind.
+        let waking = waking_turbines(&study(270.0)).unwrap();
+        assert_eq!(
+            waking,
+            [true, true, true, true, true, true, false, false, false]
+        );
+        // From the north the flow runs along the columns (−y): the southernmost turbines wake
+        // nobody, every other turbine wakes the one 5 D south of it.
+        let s = study(0.0);
+        let y = s.case.farm.layout_y_m();
+        let south = y.iter().copied().fold(f64::INFINITY, f64::min);
+        let waking = waking_turbines(&s).unwrap();
+        for (k, &w) in waking.iter().enumerate() {
+            assert_eq!(w, y[k] > south + 1.0, "T{} at y = {} m", k + 1, y[k]);
+        }
+    }
 }

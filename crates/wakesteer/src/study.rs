@@ -47,6 +47,8 @@ pub struct Prepared {
     pub reference: Record,
     /// What every run shares.
     pub setup: Setup,
+    /// Per turbine: whether it gets the feedback (`[controller] feedback_turbines`).
+    pub feedback: Vec<bool>,
 }
 
 /// Steps 1 and 2: feedforward yaw and table (floris-core), then the desired wake positions as
@@ -118,6 +120,7 @@ pub fn prepare(study: &StudyConfig, gains: PiGains, progress: &dyn Progress) -> 
         optimum,
         reference,
         setup,
+        feedback: crate::closed_loop::feedback_mask(study)?,
     })
 }
 
@@ -200,11 +203,18 @@ pub fn energy(rec: &Record, study: &StudyConfig) -> Energy {
     }
 }
 
-/// RMS of estimate − set-point over every turbine and the last `window_s` seconds (m).
-pub fn wake_error_rms_m(rec: &Record, window_s: f64) -> f64 {
+/// RMS of estimate − set-point over the turbines `included` (the ones under feedback, so FF
+/// and FF+FB are compared on the same wakes) and the last `window_s` seconds (m).
+pub fn wake_error_rms_m(rec: &Record, window_s: f64, included: &[bool]) -> f64 {
     let t_end = rec.time_s.last().copied().unwrap_or(0.0);
     let (mut sum, mut n) = (0.0, 0usize);
-    for (est, sp) in rec.wake_estimate_m.iter().zip(&rec.wake_setpoint_m) {
+    let turbines = rec
+        .wake_estimate_m
+        .iter()
+        .zip(&rec.wake_setpoint_m)
+        .zip(included)
+        .filter(|(_, on)| **on);
+    for ((est, sp), _) in turbines {
         for ((t, e), s) in rec.time_s.iter().zip(est).zip(sp) {
             let d = e - s;
             if *t > t_end - window_s && d.is_finite() {
@@ -240,8 +250,11 @@ pub struct Summary {
     pub energy_mwh: BTreeMap<&'static str, f64>,
     /// Gains of the default sign over BL (%).
     pub gain_pct: BTreeMap<&'static str, f64>,
-    /// Wake error of the default sign (m): `ff`, `ff_fb` (and the scheduled cases).
+    /// Wake error of the default sign (m): `ff`, `ff_fb` (and the scheduled cases), over
+    /// the turbines under feedback.
     pub wake_error_rms_m: BTreeMap<&'static str, f64>,
+    /// The turbines under feedback (`[controller] feedback_turbines`).
+    pub feedback_turbines: Vec<String>,
     /// The default sign.
     pub default_sign: f64,
     /// Per sign, keyed `"+1"` / `"-1"`.
@@ -282,7 +295,11 @@ pub fn summarize(prepared: &Prepared, runs: &[CaseRun]) -> Summary {
             if r.case != Case::Bl {
                 s.wake_error_rms_m.insert(
                     r.case.key(),
-                    wake_error_rms_m(&r.record, study.simulation.error_window_s),
+                    wake_error_rms_m(
+                        &r.record,
+                        study.simulation.error_window_s,
+                        &prepared.feedback,
+                    ),
                 );
             }
         }
@@ -300,6 +317,12 @@ pub fn summarize(prepared: &Prepared, runs: &[CaseRun]) -> Summary {
         energy_mwh: default.energy_mwh.clone(),
         gain_pct: default.gain_pct.clone(),
         wake_error_rms_m: default.wake_error_rms_m.clone(),
+        feedback_turbines: crate::closed_loop::turbine_names(prepared.feedback.len())
+            .into_iter()
+            .zip(&prepared.feedback)
+            .filter(|(_, on)| **on)
+            .map(|(name, _)| name)
+            .collect(),
         default_sign: study.disturbance.default_sign,
         by_sign: by_sign.clone(),
         ff_yaw_deg: prepared.optimum.yaw_deg.clone(),
@@ -329,6 +352,10 @@ pub fn table_text(summary: &Summary) -> String {
         out += &format!(
             "cross-wind {sign} m/s (counted {:.0}..{:.0} s; disturbance at {:.0} s)\n",
             summary.windows_s[0], summary.windows_s[2], summary.windows_s[1]
+        );
+        out += &format!(
+            "feedback on {} (wake error over them)\n",
+            summary.feedback_turbines.join(", ")
         );
         out += "case     total MWh  incr %   before MWh  incr %   after MWh  incr %   paper MWh (incr %)\n";
         let bl = s.windows.get("bl").copied();
@@ -363,7 +390,20 @@ pub fn table_text(summary: &Summary) -> String {
                 paper
             );
         }
-        out += "\n";
+        let errors: Vec<String> = Case::ALL
+            .iter()
+            .filter_map(|c| {
+                Some(format!(
+                    "{} {:.1}",
+                    c.label(),
+                    s.wake_error_rms_m.get(c.key())?
+                ))
+            })
+            .collect();
+        out += &format!(
+            "wake-centre RMS error (m, estimate - set-point): {}\n\n",
+            errors.join(", ")
+        );
     }
     out
 }

@@ -7,7 +7,7 @@ use std::path::Path;
 use farm_controller::PiGains;
 use rayon::prelude::*;
 use wakesteer::closed_loop::{Case, RunSpec, run};
-use wakesteer::config::{DesignConfig, StudyConfig};
+use wakesteer::config::{DesignConfig, FrameChoice, StudyConfig};
 use wakesteer::study::{Quiet, energy, prepare, wake_error_rms_m};
 
 const STUDY: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/3x3.toml");
@@ -36,9 +36,21 @@ fn shortened_study_ff_gains_and_feedback_holds_the_wake() {
     let prepared = prepare(&study, gains, &Quiet).unwrap();
     let floris_gain = prepared.optimum.gain_pct;
 
-    let runs: Vec<_> = [Case::Bl, Case::Ff, Case::FfFb]
+    // BL, FF, FF+FB in the default (flow) frame, then FF, FF+FB holding the wake at its
+    // position in the 270° frame (in laminar flow the set-points of both frames are the same:
+    // before the disturbance the local flow is the 270° mean).
+    let mut in_reference = prepared.setup.clone();
+    in_reference.study.lidar.frame = FrameChoice::Reference;
+    let jobs = [
+        (Case::Bl, &prepared.setup),
+        (Case::Ff, &prepared.setup),
+        (Case::FfFb, &prepared.setup),
+        (Case::Ff, &in_reference),
+        (Case::FfFb, &in_reference),
+    ];
+    let runs: Vec<_> = jobs
         .par_iter()
-        .map(|&case| {
+        .map(|&(case, setup)| {
             let spec = RunSpec {
                 case,
                 // Toward −y: the drift adds to the steering, so the yaw that holds the wake
@@ -46,10 +58,10 @@ fn shortened_study_ff_gains_and_feedback_holds_the_wake() {
                 cross_wind_mps: -study.disturbance.cross_wind_mps,
                 snapshots: false,
             };
-            run(&prepared.setup, spec, &|_| {}).unwrap()
+            run(setup, spec, &|_| {}).unwrap()
         })
         .collect();
-    let [bl, ff, fb] = [&runs[0], &runs[1], &runs[2]].map(|r| energy(r, &study));
+    let [bl, ff] = [&runs[0], &runs[1]].map(|r| energy(r, &study));
 
     // FF beats BL before the disturbance by about FLORIS's steady gain.
     let gain_before = 100.0 * (ff.before_mwh / bl.before_mwh - 1.0);
@@ -58,13 +70,23 @@ fn shortened_study_ff_gains_and_feedback_holds_the_wake() {
         gain_before > 0.5 * floris_gain && gain_before < 1.5 * floris_gain,
         "FF gain before {gain_before} % vs FLORIS {floris_gain} %"
     );
-    let _ = fb;
 
-    // The feedback holds the wake: its error after the disturbance is well below FF's.
-    let e_ff = wake_error_rms_m(&runs[1], study.simulation.error_window_s);
-    let e_fb = wake_error_rms_m(&runs[2], study.simulation.error_window_s);
-    println!("wake-centre RMS error: FF {e_ff:.1} m, FF+FB {e_fb:.1} m");
-    assert!(e_fb < 0.5 * e_ff, "FF+FB {e_fb} m vs FF {e_ff} m");
+    // The feedback holds the wake: its error after the disturbance is well below FF's. In the
+    // 270° frame the cross-wind moves FF's wakes by ~3 D·tan 7° plus the change of deflection;
+    // in the flow frame only the change of deflection with the yaw against the turned flow
+    // counts, a few metres, so there the feedback need only do better than FF.
+    let window_s = study.simulation.error_window_s;
+    let error = |r| wake_error_rms_m(&runs[r], window_s, &prepared.feedback);
+    let (e_ff, e_fb, e_ff_ref, e_fb_ref) = (error(1), error(2), error(3), error(4));
+    println!(
+        "wake-centre RMS error: flow frame FF {e_ff:.1} m, FF+FB {e_fb:.1} m; \
+         270° frame FF {e_ff_ref:.1} m, FF+FB {e_fb_ref:.1} m"
+    );
+    assert!(
+        e_fb_ref < 0.5 * e_ff_ref,
+        "270° frame: FF+FB {e_fb_ref} m vs FF {e_ff_ref} m"
+    );
+    assert!(e_fb < e_ff, "flow frame: FF+FB {e_fb} m vs FF {e_ff} m");
 }
 
 #[test]

@@ -1,11 +1,12 @@
 //! The lidar wake-centre estimate against the simulator's truth under the paper's cross-wind
 //! (issue 5): open loop at the study's feedforward yaw (27/24/0°), +1 m/s cross-wind from
 //! 600 s, T1's estimate and truth averaged over 1100–1500 s (the disturbed wake has settled).
-//! The turbulent cases are in `wake_estimate_diag.rs` (ignored; a diagnosis, not a check).
+//! The turbulent comparison of the centre rules is the `wake_estimate_rules` example (a
+//! diagnosis, not a check: 400 s windows of meandering wakes).
 
 use wake_dyn_sim::{InflowEvent, Simulation};
 use wakesteer::closed_loop::sim_config;
-use wakesteer::config::StudyConfig;
+use wakesteer::config::{FrameChoice, ScanChoice, StudyConfig};
 use wakesteer::estimator::WakeEstimator;
 
 const STUDY: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/3x3.toml");
@@ -14,11 +15,15 @@ const STUDY: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/3x3.toml
 fn disturbed_t1_error_m(turbulent: bool, steered_scan: bool) -> f64 {
     let mut study = StudyConfig::from_path(STUDY).unwrap();
     study.turbulence.enabled = turbulent;
+    // The truth is y' in the frame of the 270° mean wind.
+    study.lidar.frame = FrameChoice::Reference;
+    study.lidar.scan = if steered_scan {
+        // wake-dyn-sim's steered line across the mean wind at 3 D.
+        ScanChoice::Steered
+    } else {
+        ScanChoice::Nacelle
+    };
     let mut config = sim_config(&study).unwrap();
-    if steered_scan {
-        // wake-dyn-sim's default: beams steered onto a line across the mean wind at 3 D.
-        config.lidar.as_mut().unwrap().pattern = None;
-    }
     config.events = vec![InflowEvent::cross_wind(600.0, 1.0)];
     let mut sim = Simulation::new(config, study.seed).unwrap();
     let mut estimator = WakeEstimator::new(&sim, &study.lidar).unwrap();
