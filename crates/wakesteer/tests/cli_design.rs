@@ -81,6 +81,7 @@ fn seed_design_writes_out_design_seed_and_prints_its_gains_file() {
     }
     // The identified design's directory (the study's default gains) is not touched.
     assert!(!dir.join("out/design").exists());
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -98,6 +99,7 @@ fn seed_design_refuses_to_overwrite_identified_gains() {
     assert_refused(&o, &["refusing to overwrite", "gains.json", "identified"]);
     assert_eq!(std::fs::read_to_string(&gains).unwrap(), text);
     assert!(!dir.join("report.md").exists(), "refused before any output");
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -137,4 +139,5 @@ fn design_input_errors_name_the_file_or_key() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("identified, seed"), "{}", stderr(&o));
     assert!(!dir.join("out").exists(), "no output on an error");
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -141,6 +141,7 @@ fn study_uses_the_gains_it_is_given_and_writes_its_outputs() {
     }
     // Given gains: the study's own gains file is neither needed nor made.
     assert!(!dir.join("gains").exists());
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -163,6 +164,7 @@ fn study_runs_the_identified_design_first_when_its_gains_file_is_missing() {
     assert_eq!(s["kp"], gains["kp"]);
     assert!(dir.join("gains/report.md").is_file());
     assert!(dir.join("gains/step_T1.png").is_file());
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -235,6 +237,7 @@ fn unusable_gains_files_are_refused_before_any_simulation() {
     let o = study(&dir, &["tiny.toml", "--out", "res"]);
     assert_refused(&o, &["gains/pi.json", "`kp` = -1"]);
     assert!(!dir.join("res").exists(), "nothing ran");
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -252,6 +255,7 @@ fn study_file_errors_name_the_file_or_key() {
     .unwrap();
     let o = study(&dir, &["neg.toml"]);
     assert_refused(&o, &["simulation.dt_s", "-1"]);
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 proptest! {
