@@ -11,7 +11,8 @@
 //! - [`wake`]: the single-wake scalar functions, one submodule per model kind — the physics,
 //!   shared with the dynamic simulator.
 //! - [`solver`]: [`FarmEvaluator`], which separates conditions (set once) from yaw set-points
-//!   (evaluated allocation-free), the one-shot [`evaluate`], and parallel [`evaluate_many`].
+//!   (evaluated allocation-free, optionally restarting from the saved state of the unchanged
+//!   upstream turbines), the one-shot [`evaluate`], and parallel [`evaluate_many`].
 //!
 //! Frames, signs and units follow `docs/conventions.md` (FLORIS's yaw sign; SI; degrees only
 //! at the boundary).

@@ -21,6 +21,12 @@
 //! point**, and when a turbine sheds its wake the TI of *its* point (iy, iz) sets the wake
 //! expansion seen at point (iy, iz) of every downstream rotor (numpy broadcasting). We do the
 //! same. The reported turbine TI is the mean over its points.
+//!
+//! Because the solve is sequential, the state before a sorted turbine depends only on the yaws
+//! of the turbines before it. [`FarmEvaluator::farm_power_w_reusing_prefix`] and
+//! [`FarmEvaluator::evaluate_reusing_prefix`] save that state and restart from it when only
+//! downstream yaws changed (the `prefix` submodule), with the same bits as a fresh solve; the
+//! brute-force search enumerates in the order that makes this pay.
 
 mod prefix;
 
@@ -882,7 +888,7 @@ pub struct HorizontalPlane {
     pub y_wind_m: Vec<f64>,
     /// Height of the plane.
     pub height_m: f64,
-    /// Speed at (x'[i], y'[j]) at index `i * y_wind_m.len() + j`.
+    /// Speed at (`x'[i]`, `y'[j]`) at index `i * y_wind_m.len() + j`.
     pub u_mps: Vec<f64>,
 }
 

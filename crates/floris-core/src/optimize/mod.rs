@@ -5,7 +5,7 @@
 //! - [`brute_force`]: every combination of a regular yaw grid, per turbine or with the rows of a
 //!   regular farm tied together (as the paper does), in parallel with rayon; optionally refined
 //!   on a finer grid around the coarse optimum.
-//! - [`serial_refine`]: FLORIS 4.7's `YawOptimizationSR` (Fleming et al. 2022), turbine by
+//! - [`serial_refine()`]: FLORIS 4.7's `YawOptimizationSR` (Fleming et al. 2022), turbine by
 //!   turbine from upstream to downstream, a few passes of shrinking grids — for large farms.
 //!
 //! Both report the [`Optimum`]: yaw per turbine, baseline (zero-yaw) and optimal farm power,
@@ -158,7 +158,7 @@ pub(crate) fn finish(
 pub enum Method {
     /// Exhaustive grid search ([`brute_force`]).
     BruteForce(BruteForce),
-    /// FLORIS's Serial-Refine ([`serial_refine`]).
+    /// FLORIS's Serial-Refine ([`serial_refine()`]).
     SerialRefine(SerialRefine),
 }
 
