@@ -100,21 +100,13 @@ pub(crate) struct Wind {
     pub turbulence_intensity: f64,
 }
 
-impl Wind {
-    const MISSING: Wind = Wind {
-        direction_deg: f64::NAN,
-        speed_mps: f64::NAN,
-        turbulence_intensity: f64::NAN,
-    };
-}
-
 /// One turbine's filter state.
 #[derive(Debug, Clone, Copy)]
 struct TurbineWind {
-    /// Low-passed wind; NaN until the field is first sampled.
+    /// Low-passed wind (initialised by the first sample: a = 1).
     filtered: Wind,
-    /// The last valid measurement of each field (NaN if there was none).
-    last_valid: Wind,
+    /// The last valid direction measurement (NaN if there was none).
+    last_direction_deg: f64,
     /// When the direction was last measured (−∞ if never).
     last_direction_s: f64,
     /// Which fields were measured at this step.
@@ -136,27 +128,6 @@ pub(crate) struct ConditionFilter {
     started: bool,
 }
 
-/// One low-pass step; a field not sampled before starts at its first sample, and a missing
-/// sample (NaN) leaves it where it is.
-#[inline]
-fn low_pass(state: &mut f64, sample: f64, alpha: f64) {
-    if state.is_nan() {
-        *state = sample;
-    } else if !sample.is_nan() {
-        *state += alpha * (sample - *state);
-    }
-}
-
-/// The same on the circle, for directions (deg).
-#[inline]
-fn low_pass_direction(state: &mut f64, sample: f64, alpha: f64) {
-    if state.is_nan() {
-        *state = wrap_360(sample);
-    } else if !sample.is_nan() {
-        *state = wrap_360(*state + alpha * wrap_180(sample - *state));
-    }
-}
-
 impl ConditionFilter {
     pub(crate) fn new(
         config: &ConditionFilterConfig,
@@ -165,8 +136,12 @@ impl ConditionFilter {
         ts_s: f64,
     ) -> Self {
         let state = TurbineWind {
-            filtered: Wind::MISSING,
-            last_valid: Wind::MISSING,
+            filtered: Wind {
+                direction_deg: 0.0,
+                speed_mps: 0.0,
+                turbulence_intensity: 0.0,
+            },
+            last_direction_deg: f64::NAN,
             last_direction_s: f64::NEG_INFINITY,
             measured: [false; 3],
             source: DirectionSource::Farm,
@@ -203,9 +178,12 @@ impl ConditionFilter {
 
     /// Feeds one sample of every turbine's wind (`wind(k)`, NaN where missing) at `time_s`.
     /// The first sample initialises; on it every quantity must be measured by at least one
-    /// reference turbine (the caller checks).
+    /// reference turbine (the caller checks), and a turbine missing one starts from the farm's.
     pub(crate) fn update(&mut self, time_s: f64, wind: impl Fn(usize) -> Wind) {
-        let a = self.alpha;
+        let first_sample = !self.started;
+        self.started = true;
+        let a = if first_sample { 1.0 } else { self.alpha };
+        let mut borrowing = 0;
         for (k, t) in self.turbines.iter_mut().enumerate() {
             let m = wind(k);
             t.measured = [
@@ -213,46 +191,50 @@ impl ConditionFilter {
                 !m.speed_mps.is_nan(),
                 !m.turbulence_intensity.is_nan(),
             ];
-            // A missing speed or TI holds its last valid value (it enters no mean meanwhile).
+            // A missing speed or TI leaves its filter where it was (it enters no mean meanwhile).
+            let f = &mut t.filtered;
             if t.measured[1] {
-                t.last_valid.speed_mps = m.speed_mps;
+                f.speed_mps += a * (m.speed_mps - f.speed_mps);
             }
             if t.measured[2] {
-                t.last_valid.turbulence_intensity = m.turbulence_intensity;
+                f.turbulence_intensity += a * (m.turbulence_intensity - f.turbulence_intensity);
             }
-            low_pass(&mut t.filtered.speed_mps, t.last_valid.speed_mps, a);
-            low_pass(
-                &mut t.filtered.turbulence_intensity,
-                t.last_valid.turbulence_intensity,
-                a,
-            );
-            t.source = if t.measured[0] {
-                t.last_valid.direction_deg = m.direction_deg;
+            // A missing direction holds the last valid one, fed to the filter, until the
+            // timeout; then the farm's (below).
+            if t.measured[0] {
+                t.last_direction_deg = m.direction_deg;
                 t.last_direction_s = time_s;
-                DirectionSource::Measured
+                t.source = DirectionSource::Measured;
             } else if time_s - t.last_direction_s <= self.missing_timeout_s {
-                DirectionSource::Held
+                t.source = DirectionSource::Held;
             } else {
-                DirectionSource::Farm
-            };
-            if t.source != DirectionSource::Farm {
-                low_pass_direction(&mut t.filtered.direction_deg, t.last_valid.direction_deg, a);
+                t.source = DirectionSource::Farm;
+                borrowing += 1;
+                continue;
             }
+            f.direction_deg =
+                wrap_360(f.direction_deg + a * wrap_180(t.last_direction_deg - f.direction_deg));
         }
 
         // Farm means over the reference turbines that measured each quantity at this step; the
-        // direction as a mean offset from the first of them, which is the circular mean for any
-        // spread below 180°.
-        let mut first = f64::NAN;
+        // direction as a mean offset from the first reference turbine's (the first one that
+        // measured it, at the first sample), which is the circular mean for any spread below
+        // 180°.
+        let origin = if first_sample {
+            let k = self
+                .reference
+                .iter()
+                .find(|&&k| self.turbines[k].measured[0]);
+            k.map_or(0.0, |&k| self.turbines[k].filtered.direction_deg)
+        } else {
+            self.turbines[self.reference[0]].filtered.direction_deg
+        };
         let (mut d, mut s, mut ti) = (0.0, 0.0, 0.0);
         let mut support = SchedulingSupport::default();
         for &k in &self.reference {
             let t = &self.turbines[k];
             if t.measured[0] {
-                if first.is_nan() {
-                    first = t.filtered.direction_deg;
-                }
-                d += wrap_180(t.filtered.direction_deg - first);
+                d += wrap_180(t.filtered.direction_deg - origin);
                 support.wind_direction += 1;
             }
             if t.measured[1] {
@@ -266,21 +248,34 @@ impl ConditionFilter {
         }
         self.support = support;
         let mean = |sum: f64, count: usize| (count > 0).then(|| sum / count as f64);
-        let mean_direction = mean(d, support.wind_direction).map(|d| wrap_360(first + d));
+        let mean_direction = mean(d, support.wind_direction).map(|d| wrap_360(origin + d));
         let mean_speed = mean(s, support.wind_speed);
         let mean_ti = mean(ti, support.turbulence_intensity);
 
         // Turbines without a direction of their own follow the farm's.
-        let farm_direction = mean_direction.unwrap_or(self.scheduled.wind_direction_deg);
-        for t in &mut self.turbines {
-            if t.source == DirectionSource::Farm {
-                low_pass_direction(&mut t.filtered.direction_deg, farm_direction, a);
+        if borrowing > 0 {
+            let farm = mean_direction.unwrap_or(self.scheduled.wind_direction_deg);
+            for t in &mut self.turbines {
+                if t.source == DirectionSource::Farm {
+                    let f = &mut t.filtered;
+                    f.direction_deg =
+                        wrap_360(f.direction_deg + a * wrap_180(farm - f.direction_deg));
+                }
+            }
+        }
+        if first_sample {
+            // A speed or TI missing at the first sample starts from the farm's.
+            for t in &mut self.turbines {
+                if !t.measured[1] {
+                    t.filtered.speed_mps = mean_speed.unwrap_or(0.0);
+                }
+                if !t.measured[2] {
+                    t.filtered.turbulence_intensity = mean_ti.unwrap_or(0.0);
+                }
             }
         }
 
         let (h, sch) = (&self.hysteresis, &mut self.scheduled);
-        let first_sample = !self.started;
-        self.started = true;
         if let Some(dir) = mean_direction {
             if first_sample || wrap_180(dir - sch.wind_direction_deg).abs() > h.wind_direction_deg {
                 sch.wind_direction_deg = dir;

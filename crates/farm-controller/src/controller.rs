@@ -425,6 +425,61 @@ impl FarmController {
         &self.commands
     }
 
+    /// The checks of a measurement with a NaN, infinite or negative field. NaN is missing (the
+    /// step goes on); ±∞ is a broken value and a negative speed or TI a wrong one, which no
+    /// fallback should hide; a nacelle direction is needed at the first step.
+    #[cold]
+    fn check_incomplete(
+        &self,
+        k: usize,
+        t: &TurbineMeasurement,
+        first_step: bool,
+    ) -> Result<(), MeasurementError> {
+        let bad = |field, value, reason| MeasurementError::InvalidValue {
+            turbine: k,
+            name: self.names[k].clone(),
+            field,
+            value,
+            reason,
+        };
+        if t.wind_direction_deg.is_infinite() {
+            return Err(bad(
+                "wind_direction_deg",
+                t.wind_direction_deg,
+                "infinite (NaN marks a missing value)",
+            ));
+        }
+        if t.wind_speed_mps.is_infinite() || t.wind_speed_mps < 0.0 {
+            return Err(bad(
+                "wind_speed_mps",
+                t.wind_speed_mps,
+                "must be finite and >= 0 (NaN marks a missing value)",
+            ));
+        }
+        if t.turbulence_intensity.is_infinite() || t.turbulence_intensity < 0.0 {
+            return Err(bad(
+                "turbulence_intensity",
+                t.turbulence_intensity,
+                "must be finite and >= 0 (NaN marks a missing value)",
+            ));
+        }
+        if t.nacelle_direction_deg.is_infinite() {
+            return Err(bad(
+                "nacelle_direction_deg",
+                t.nacelle_direction_deg,
+                "infinite (NaN marks a missing value)",
+            ));
+        }
+        if first_step && t.nacelle_direction_deg.is_nan() {
+            return Err(bad(
+                "nacelle_direction_deg",
+                t.nacelle_direction_deg,
+                "missing at the first step, which the rate limit starts from",
+            ));
+        }
+        Ok(())
+    }
+
     fn validate(&self, time_s: f64, m: &Measurements) -> Result<(), MeasurementError> {
         if !time_s.is_finite() || time_s <= self.previous_time_s {
             return Err(MeasurementError::Time {
@@ -440,49 +495,15 @@ impl FarmController {
         }
         let first_step = self.previous_time_s.is_nan();
         for (k, t) in m.turbines.iter().enumerate() {
-            let bad = |field, value, reason| MeasurementError::InvalidValue {
-                turbine: k,
-                name: self.names[k].clone(),
-                field,
-                value,
-                reason,
-            };
-            // NaN is missing (the step goes on); ±∞ is a broken value and a negative speed or
-            // TI a wrong one, which no fallback should hide.
-            if t.wind_direction_deg.is_infinite() {
-                return Err(bad(
-                    "wind_direction_deg",
-                    t.wind_direction_deg,
-                    "infinite (NaN marks a missing value)",
-                ));
-            }
-            if t.wind_speed_mps.is_infinite() || t.wind_speed_mps < 0.0 {
-                return Err(bad(
-                    "wind_speed_mps",
-                    t.wind_speed_mps,
-                    "must be finite and >= 0 (NaN marks a missing value)",
-                ));
-            }
-            if t.turbulence_intensity.is_infinite() || t.turbulence_intensity < 0.0 {
-                return Err(bad(
-                    "turbulence_intensity",
-                    t.turbulence_intensity,
-                    "must be finite and >= 0 (NaN marks a missing value)",
-                ));
-            }
-            if t.nacelle_direction_deg.is_infinite() {
-                return Err(bad(
-                    "nacelle_direction_deg",
-                    t.nacelle_direction_deg,
-                    "infinite (NaN marks a missing value)",
-                ));
-            }
-            if first_step && t.nacelle_direction_deg.is_nan() {
-                return Err(bad(
-                    "nacelle_direction_deg",
-                    t.nacelle_direction_deg,
-                    "missing at the first step, which the rate limit starts from",
-                ));
+            // The common case in a few comparisons (each false for NaN); the rest is cold.
+            let present = t.wind_direction_deg.is_finite()
+                && t.wind_speed_mps.is_finite()
+                && t.wind_speed_mps >= 0.0
+                && t.turbulence_intensity.is_finite()
+                && t.turbulence_intensity >= 0.0
+                && t.nacelle_direction_deg.is_finite();
+            if !present {
+                self.check_incomplete(k, t, first_step)?;
             }
         }
         if !self.filter.started() {

@@ -188,6 +188,24 @@ fn scheduling_leaves_missing_turbines_out() {
 }
 
 #[test]
+fn a_speed_missing_at_the_first_step_starts_from_the_farms() {
+    let mut config = table_two();
+    config.conditions.time_constant_s = 9.0; // α = Ts/(τ + Ts) = 0.1
+    let mut c = FarmController::new(&config).unwrap();
+    let mut m = Measurements {
+        turbines: vec![meas(270.0, 6.0), meas(270.0, f64::NAN)],
+    };
+    c.step(0.0, &m).unwrap();
+    assert_eq!(c.scheduled_conditions().wind_speed_mps, 6.0);
+    // T2's filter started at the farm's 6 m/s: one step toward 10 m/s gives 6.4 m/s.
+    m.turbines[1].wind_speed_mps = 10.0;
+    c.step(1.0, &m).unwrap();
+    let speed = c.scheduled_conditions().wind_speed_mps;
+    assert!((speed - 0.5 * (6.0 + 6.4)).abs() < 1e-12, "{speed}");
+    assert_eq!(c.scheduling_support().wind_speed, 2);
+}
+
+#[test]
 fn the_first_step_needs_every_nacelle_and_each_quantity_from_a_reference_turbine() {
     let mut c = FarmController::new(&fixed_three(60.0)).unwrap();
     let mut m = all(3, 270.0);
