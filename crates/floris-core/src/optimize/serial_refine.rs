@@ -14,7 +14,11 @@
 //! the bounds; we start from the yaw nearest 0 inside the bounds (FLORIS's own `x0` rule), so
 //! the result always respects the bounds. With 0 inside the bounds both are the same.
 //!
-//! The `Ny` candidates of one step are evaluated in parallel, each on its own evaluator.
+//! The `Ny` candidates of one step are evaluated in parallel, each on its own evaluator. Since
+//! turbines are visited upstream → downstream, a candidate's yaws differ from its evaluator's
+//! previous ones only from the previous or the current turbine on: the solve restarts there
+//! ([`FarmEvaluator::farm_power_w_reusing_prefix`], the same bits as a fresh solve). Each
+//! evaluator keeps up to `n(n − 1)/2 · points · 2` saved floats (0.7 MB for 100 turbines).
 
 use rayon::prelude::*;
 
@@ -126,7 +130,7 @@ pub fn serial_refine(ev: &mut FarmEvaluator, settings: &SerialRefine) -> Result<
                     }
                     w_yaw.copy_from_slice(&yaw);
                     w_yaw[k] = c;
-                    *p = w_ev.farm_power_w(w_yaw)?;
+                    *p = w_ev.farm_power_w_reusing_prefix(w_yaw)?;
                     Ok(1)
                 })
                 .try_reduce(|| 0, |a, b| Ok(a + b))?;
