@@ -1,5 +1,5 @@
-//! Hot paths: a PI synthesis on a 200-point grid (the seed problem) and the H∞ norm of a
-//! 10-state system.
+//! Hot paths: a PI synthesis on a 200-point grid (the seed problem), a two-plant PI synthesis
+//! (multi-model) and the H∞ norm of a 10-state system.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use faer::c64;
@@ -42,6 +42,26 @@ fn bench(c: &mut Criterion) {
     };
     c.bench_function("pi_synthesis_seed_200pt_given_start", |b| {
         b.iter(|| black_box(p.synthesize(&opts).unwrap()))
+    });
+
+    // One PI for two plants (a first-row and a second-row turbine's identified FOPDT models,
+    // m/deg), as `wakesteer design` with `plants = "per_turbine"`: delay plants, so every
+    // stability test is a Nyquist count and κ is verified on the dense grid.
+    let pair = vec![
+        Plant::Tf(Tf::new(&[-0.75], &[4.3, 1.0], 34.8).unwrap()),
+        Plant::Tf(Tf::new(&[-1.02], &[66.5, 1.0], 13.0).unwrap()),
+    ];
+    let two = Problem::new_multi(
+        pair,
+        ControlLaw::Reversed,
+        Weights::paper(0.02, 1e-7, 2.0, 0.005, 20.0).unwrap(),
+        Structure::pi(),
+        Kappa::Stacked,
+        Problem::grid(1e-5, 1e2, 200),
+    )
+    .unwrap();
+    c.bench_function("pi_synthesis_two_plants_200pt", |b| {
+        b.iter(|| black_box(two.synthesize(&Options::default()).unwrap()))
     });
 
     // 10 states: five lightly to moderately damped modes and four zeros.

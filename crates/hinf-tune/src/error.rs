@@ -157,6 +157,19 @@ pub enum IdentError {
 #[derive(Debug, Error, Clone, PartialEq)]
 #[non_exhaustive]
 pub enum SynthError {
+    /// A multi-model problem was given an empty set of plants.
+    #[error("plants is empty: give at least one plant")]
+    NoPlants,
+    /// A plant's frequency response is NaN or infinite at a design frequency.
+    #[error("plants[{plant}] response at omega_rad_s = {omega_rad_s} is {value} (not finite)")]
+    NonFinitePlant {
+        /// Index of the plant in the set (0 for a single-plant problem).
+        plant: usize,
+        /// The grid frequency (rad/s).
+        omega_rad_s: f64,
+        /// The response, as `re + imj`.
+        value: String,
+    },
     /// No weight was given, so there is nothing to minimise.
     #[error("no weight given: set at least one of ws, wt, wu")]
     NoWeights,

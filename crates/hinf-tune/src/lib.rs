@@ -13,7 +13,9 @@
 //! - [`fit_rational`] (Sanathanan–Koerner + Levenberg–Marquardt on the published points),
 //!   [`fit_step`] (FOPDT / SOPDT / equal lags with delay).
 //! - [`Problem::synthesize`]: min κ = ‖[W_S S; W_T T; W_U U]‖∞ over a structure linear in its
-//!   parameters (PI, PID, any), convex–concave SOCP iterations solved by clarabel.
+//!   parameters (PI, PID, any), convex–concave SOCP iterations solved by clarabel;
+//!   [`Problem::new_multi`]: one controller for a set of plants (κ the largest over them,
+//!   every loop stable; κ and margins per plant in [`Design`]).
 //! - [`plot`]: Bode plots (PNG/SVG) of any curves, and [`plot::mixed_sensitivity`]: |S|, |T|, |U|
 //!   with the inverse weights, like the paper's figures.
 //!

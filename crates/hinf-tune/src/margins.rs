@@ -28,6 +28,46 @@ pub struct Margins {
     pub bandwidth_rad_s: f64,
 }
 
+impl Margins {
+    /// The worst of several loops' margins, field by field: the smallest gain, phase and delay
+    /// margins (each with the crossover frequency of the loop that has it), the largest peak
+    /// sensitivity and the lowest bandwidth — each a guarantee for every loop. One loop's margins
+    /// come back unchanged; an empty slice gives the margins of no loop (∞ margins, Ms 0).
+    pub fn worst(all: &[Margins]) -> Margins {
+        let mut w = match all.first() {
+            Some(m) => *m,
+            None => Margins {
+                gain_margin: f64::INFINITY,
+                phase_crossover_rad_s: f64::NAN,
+                phase_margin_deg: f64::INFINITY,
+                gain_crossover_rad_s: f64::NAN,
+                delay_margin_s: f64::INFINITY,
+                peak_sensitivity: 0.0,
+                bandwidth_rad_s: f64::NAN,
+            },
+        };
+        for m in all.iter().skip(1) {
+            if m.gain_margin < w.gain_margin {
+                w.gain_margin = m.gain_margin;
+                w.phase_crossover_rad_s = m.phase_crossover_rad_s;
+            }
+            if m.phase_margin_deg < w.phase_margin_deg {
+                w.phase_margin_deg = m.phase_margin_deg;
+                w.gain_crossover_rad_s = m.gain_crossover_rad_s;
+            }
+            w.delay_margin_s = w.delay_margin_s.min(m.delay_margin_s);
+            w.peak_sensitivity = w.peak_sensitivity.max(m.peak_sensitivity);
+            // NaN (|S| never reaches 1/√2) loses to any measured bandwidth.
+            if !m.bandwidth_rad_s.is_nan()
+                && (w.bandwidth_rad_s.is_nan() || m.bandwidth_rad_s < w.bandwidth_rad_s)
+            {
+                w.bandwidth_rad_s = m.bandwidth_rad_s;
+            }
+        }
+        w
+    }
+}
+
 /// Margins of loop `l` evaluated on `omega_rad_s` (a dense log grid), crossings refined by bisection.
 pub fn margins(l: &impl FrequencyResponse, omega_rad_s: &[f64]) -> Margins {
     let resp: Vec<c64> = omega_rad_s.iter().map(|&w| l.response(w)).collect();
@@ -170,4 +210,35 @@ pub fn stable_by_nyquist_tf(l: &Tf) -> Result<bool, ModelError> {
         hi = hi.max(1e3 / l.delay_s());
     }
     Ok(stable_by_nyquist(l, unstable, integrators, lo, hi))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn m(gm: f64, pm: f64, dm: f64, ms: f64, bw: f64) -> Margins {
+        Margins {
+            gain_margin: gm,
+            phase_crossover_rad_s: gm * 10.0,
+            phase_margin_deg: pm,
+            gain_crossover_rad_s: pm * 10.0,
+            delay_margin_s: dm,
+            peak_sensitivity: ms,
+            bandwidth_rad_s: bw,
+        }
+    }
+
+    #[test]
+    fn worst_takes_each_field_from_the_loop_that_has_it() {
+        let a = m(3.0, 40.0, 100.0, 1.5, f64::NAN);
+        let b = m(5.0, 30.0, 120.0, 1.2, 0.01);
+        assert_eq!(Margins::worst(&[b]), b);
+        let w = Margins::worst(&[a, b]);
+        assert_eq!((w.gain_margin, w.phase_crossover_rad_s), (3.0, 30.0));
+        assert_eq!((w.phase_margin_deg, w.gain_crossover_rad_s), (30.0, 300.0));
+        assert_eq!(w.delay_margin_s, 100.0);
+        assert_eq!(w.peak_sensitivity, 1.5);
+        assert_eq!(w.bandwidth_rad_s, 0.01);
+        assert_eq!(Margins::worst(&[]).gain_margin, f64::INFINITY);
+    }
 }

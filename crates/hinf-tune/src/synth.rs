@@ -11,6 +11,10 @@
 //! a Dinkelbach step of the fractional problem, which can only lower κ and keeps Re{(1 + L)/(1 + L_c)} > 0
 //! on the grid, hence the Nyquist winding (stability). Iterate to a fixed point; the final κ is
 //! re-computed by the exact Hamiltonian norm for rational delay-free plants.
+//!
+//! A set of plants (multi-model, [`Problem::new_multi`]) imposes every plant's constraint at
+//! every grid frequency in the same SOCP, each linearised at its own 1 + L_c; κ is the largest
+//! over the plants and a step is accepted only if every loop stays stable.
 
 use crate::error::{ModelError, SynthError};
 use crate::frd::Frd;
@@ -239,16 +243,19 @@ pub enum Criterion {
     MaxOfChannels,
 }
 
-/// A mixed-sensitivity problem, prepared on a frequency grid.
+/// A mixed-sensitivity problem on one plant or on a set of plants (one controller for all:
+/// κ is the largest over the plants, and the controller must stabilise every one), prepared on
+/// a frequency grid.
 #[derive(Debug, Clone)]
 pub struct Problem {
-    plant: Plant,
+    plants: Vec<Plant>,
     law: ControlLaw,
     weights: Weights,
     structure: Structure,
     criterion: Criterion,
     omega_rad_s: Vec<f64>,
-    // Per grid point: signed plant, basis values and weights, prepared once.
+    // Per plant and grid point (index p·n + k): signed plant; per grid point: basis values and
+    // weights; prepared once.
     g: Vec<c64>,
     phi: Vec<c64>,
     w: [Vec<c64>; 3],
@@ -290,14 +297,20 @@ pub struct Design {
     pub params: Vec<f64>,
     /// κ on the design grid.
     pub kappa_grid: f64,
-    /// κ verified: exact Hamiltonian norm (rational delay-free plant) or refined dense-grid peak.
+    /// κ verified: exact Hamiltonian norm (rational delay-free plant) or refined dense-grid peak;
+    /// for a plant set the largest over the plants.
     pub kappa: f64,
     /// Convex–concave iterations used.
     pub iterations: usize,
     /// Grid size after refinement.
     pub grid_points: usize,
-    /// Margins of the loop L = ±G K.
+    /// Margins of the loop L = ±G K; for a plant set the worst over the plants, field by field
+    /// ([`Margins::worst`]).
     pub margins: Margins,
+    /// Verified κ on each plant, in the order given.
+    pub plant_kappa: Vec<f64>,
+    /// Margins on each plant, in the order given.
+    pub plant_margins: Vec<Margins>,
 }
 
 impl Problem {
@@ -310,6 +323,24 @@ impl Problem {
         criterion: Criterion,
         omega_rad_s: Vec<f64>,
     ) -> Result<Self, SynthError> {
+        Self::new_multi(vec![plant], law, weights, structure, criterion, omega_rad_s)
+    }
+
+    /// Prepares a multi-model problem: one controller for every plant of `plants` (e.g. models
+    /// identified at several operating points or turbines). Each plant gets its own constraints
+    /// at each grid frequency, κ is the largest over the plants and stability is required of
+    /// every loop. A set of one plant is exactly [`Problem::new`].
+    pub fn new_multi(
+        plants: Vec<Plant>,
+        law: ControlLaw,
+        weights: Weights,
+        structure: Structure,
+        criterion: Criterion,
+        omega_rad_s: Vec<f64>,
+    ) -> Result<Self, SynthError> {
+        if plants.is_empty() {
+            return Err(SynthError::NoPlants);
+        }
         weights.validate()?;
         if omega_rad_s.len() < 2 {
             return Err(SynthError::BadGrid(format!(
@@ -334,10 +365,23 @@ impl Problem {
             });
         }
         let sign = law.sign();
-        let g: Vec<c64> = omega_rad_s
+        let g: Vec<c64> = plants
             .iter()
-            .map(|&w| plant.response(w) * sign)
+            .flat_map(|plant| omega_rad_s.iter().map(move |&w| plant.response(w) * sign))
             .collect();
+        // A model whose response overflows (or is NaN) somewhere on the grid would make every
+        // κ it touches NaN, and NaN compares false: refuse it here, by plant and frequency.
+        let n = omega_rad_s.len();
+        if let Some(i) = g
+            .iter()
+            .position(|z| !(z.re.is_finite() && z.im.is_finite()))
+        {
+            return Err(SynthError::NonFinitePlant {
+                plant: i / n,
+                omega_rad_s: omega_rad_s[i % n],
+                value: format!("{} + {}j", g[i].re, g[i].im),
+            });
+        }
         let phi: Vec<c64> = omega_rad_s
             .iter()
             .flat_map(|&w| structure.basis.iter().map(move |b| b.response(w)))
@@ -369,7 +413,7 @@ impl Problem {
         }
         Ok(Self {
             axis_poles,
-            plant,
+            plants,
             law,
             weights,
             structure,
@@ -433,6 +477,11 @@ impl Problem {
         self.criterion
     }
 
+    /// The plants, in the order given (one for [`Problem::new`]).
+    pub fn plants(&self) -> &[Plant] {
+        &self.plants
+    }
+
     fn np(&self) -> usize {
         self.structure.len()
     }
@@ -447,10 +496,15 @@ impl Problem {
             .sum()
     }
 
-    /// The weighted channel magnitudes at grid point k: |W_S S|, |W_T T|, |W_U U|.
-    fn channels(&self, k: usize, params: &[f64]) -> [f64; 3] {
+    /// The signed response of plant `p` at grid point k.
+    fn g_at(&self, p: usize, k: usize) -> c64 {
+        self.g[p * self.omega_rad_s.len() + k]
+    }
+
+    /// The weighted channel magnitudes of plant `p` at grid point k: |W_S S|, |W_T T|, |W_U U|.
+    fn channels(&self, p: usize, k: usize, params: &[f64]) -> [f64; 3] {
         let kk = self.k_at(k, params);
-        let l = self.g[k] * kk;
+        let l = self.g_at(p, k) * kk;
         let inv = 1.0 / (1.0 + l).norm();
         [
             self.w[0][k].norm() * inv,
@@ -466,20 +520,21 @@ impl Problem {
         }
     }
 
-    /// κ on the design grid (ignores stability).
+    /// κ on the design grid, the largest over the plants (ignores stability).
     pub fn kappa_grid(&self, params: &[f64]) -> f64 {
         if !self.axis_poles_cancelled(params) {
             return f64::INFINITY;
         }
-        (0..self.omega_rad_s.len())
-            .map(|k| self.combine(self.channels(k, params)))
+        let n = self.omega_rad_s.len();
+        (0..self.plants.len() * n)
+            .map(|i| self.combine(self.channels(i / n, i % n, params)))
             .fold(0.0, f64::max)
     }
 
     /// True when every weight pole on the imaginary axis is a zero of its closed-loop channel
-    /// (e.g. W_S with an integrator needs S(0) = 0, i.e. integral action). Checked on the channel
-    /// numerators (S: den G·den K, T: num G·num K, U: num K·den G); for FRD only the controller's
-    /// factors are known, so the plant is assumed to contribute none.
+    /// on every plant (e.g. W_S with an integrator needs S(0) = 0, i.e. integral action). Checked
+    /// on the channel numerators (S: den G·den K, T: num G·num K, U: num K·den G); for FRD only
+    /// the controller's factors are known, so the plant is assumed to contribute none.
     fn axis_poles_cancelled(&self, params: &[f64]) -> bool {
         if self.axis_poles.is_empty() {
             return true;
@@ -488,36 +543,60 @@ impl Problem {
             return false;
         };
         let one = [1.0];
-        let (gn, gd): (&[f64], &[f64]) = match &self.plant {
-            Plant::Tf(g) => (g.num(), g.den()),
-            Plant::Frd { .. } => (&one, &one),
-        };
-        self.axis_poles.iter().all(|&(w, ch)| {
-            let num = match ch {
-                0 => poly::mul(gd, k.den()),
-                1 => poly::mul(gn, k.num()),
-                _ => poly::mul(k.num(), gd),
+        self.plants.iter().all(|plant| {
+            let (gn, gd): (&[f64], &[f64]) = match plant {
+                Plant::Tf(g) => (g.num(), g.den()),
+                Plant::Frd { .. } => (&one, &one),
             };
-            let s = c64::new(0.0, w);
-            let scale: f64 =
-                num.iter().map(|c| c.abs()).sum::<f64>() * w.max(1.0).powi(num.len() as i32);
-            poly::eval(&num, s).norm() <= 1e-10 * scale
+            self.axis_poles.iter().all(|&(w, ch)| {
+                let num = match ch {
+                    0 => poly::mul(gd, k.den()),
+                    1 => poly::mul(gn, k.num()),
+                    _ => poly::mul(k.num(), gd),
+                };
+                let s = c64::new(0.0, w);
+                let scale: f64 =
+                    num.iter().map(|c| c.abs()).sum::<f64>() * w.max(1.0).powi(num.len() as i32);
+                poly::eval(&num, s).norm() <= 1e-10 * scale
+            })
         })
     }
 
-    /// The loop L = ±G K as a frequency response.
-    fn loop_response(&self, params: &[f64]) -> Result<LoopFr<'_>, SynthError> {
+    /// The loop L = ±G K on `plant` as a frequency response.
+    fn loop_response<'a>(
+        &self,
+        plant: &'a Plant,
+        params: &[f64],
+    ) -> Result<LoopFr<'a>, SynthError> {
         Ok(LoopFr {
-            plant: &self.plant,
+            plant,
             sign: self.law.sign(),
             k: self.structure.controller(params)?,
         })
     }
 
-    /// Closed-loop stability: poles for a rational delay-free plant, Nyquist otherwise.
+    /// Closed-loop stability on every plant: poles for a rational delay-free plant, Nyquist
+    /// otherwise.
     pub fn is_stable(&self, params: &[f64]) -> Result<bool, SynthError> {
+        for plant in &self.plants {
+            if !self.is_stable_on(plant, params)? {
+                return Ok(false);
+            }
+        }
+        Ok(true)
+    }
+
+    /// Closed-loop stability of each plant's loop, in the order given.
+    pub fn plant_stability(&self, params: &[f64]) -> Result<Vec<bool>, SynthError> {
+        self.plants
+            .iter()
+            .map(|plant| self.is_stable_on(plant, params))
+            .collect()
+    }
+
+    fn is_stable_on(&self, plant: &Plant, params: &[f64]) -> Result<bool, SynthError> {
         let k = self.structure.controller(params)?;
-        match &self.plant {
+        match plant {
             Plant::Tf(g) if g.delay_s() == 0.0 => {
                 let l = cancel_origin(&g.scaled(self.law.sign()).series(&k));
                 Ok(stable_by_poles(&l)?)
@@ -530,7 +609,7 @@ impl Problem {
                 frd,
                 unstable_poles,
             } => {
-                let lf = self.loop_response(params)?;
+                let lf = self.loop_response(plant, params)?;
                 let w = frd.omega_rad_s();
                 Ok(stable_by_nyquist(
                     &lf,
@@ -544,17 +623,38 @@ impl Problem {
     }
 
     /// Verified κ: ∞ if unstable; exact Hamiltonian norm for a rational delay-free plant; else the
-    /// refined peak over a grid 8× denser than the design grid.
+    /// refined peak over a grid 8× denser than the design grid. For a plant set, the largest
+    /// over the plants ([`Problem::plant_kappa`] gives each).
     pub fn kappa(&self, params: &[f64]) -> Result<f64, SynthError> {
         Ok(self.kappa_and_peak(params)?.0)
     }
 
-    /// Verified κ and the frequency (rad/s) where it peaks (NaN when unstable).
+    /// Verified κ and the frequency (rad/s) where it peaks (NaN when unstable); for a plant set
+    /// the largest over the plants and its frequency.
     pub fn kappa_and_peak(&self, params: &[f64]) -> Result<(f64, f64), SynthError> {
-        if !self.is_stable(params)? {
+        let mut worst = (0.0, f64::NAN);
+        for plant in &self.plants {
+            let (k, w) = self.kappa_and_peak_on(plant, params)?;
+            if k > worst.0 || k.is_nan() {
+                worst = (k, w);
+            }
+        }
+        Ok(worst)
+    }
+
+    /// Verified κ on each plant, in the order given (∞ where that loop is unstable).
+    pub fn plant_kappa(&self, params: &[f64]) -> Result<Vec<f64>, SynthError> {
+        self.plants
+            .iter()
+            .map(|plant| Ok(self.kappa_and_peak_on(plant, params)?.0))
+            .collect()
+    }
+
+    fn kappa_and_peak_on(&self, plant: &Plant, params: &[f64]) -> Result<(f64, f64), SynthError> {
+        if !self.is_stable_on(plant, params)? {
             return Ok((f64::INFINITY, f64::NAN));
         }
-        if let Plant::Tf(g) = &self.plant
+        if let Plant::Tf(g) = plant
             && g.delay_s() == 0.0
         {
             let channels = self.closed_loop_channels(g, params)?;
@@ -576,12 +676,8 @@ impl Problem {
                 Err(e) => Err(e.into()),
             };
         }
-        let (lo, hi) = (
-            self.omega_rad_s[0],
-            self.omega_rad_s[self.omega_rad_s.len() - 1],
-        );
-        let dense = log_grid(lo, hi, 8 * self.omega_rad_s.len());
-        let lf = self.loop_response(params)?;
+        let dense = self.dense_grid();
+        let lf = self.loop_response(plant, params)?;
         let ws = &self.weights;
         let f = |w: f64| {
             let kk = lf.k.response(w);
@@ -598,6 +694,15 @@ impl Problem {
         };
         let (k, w) = grid_peak(f, &dense);
         Ok((k, w))
+    }
+
+    /// The design grid's range, 8× denser: where κ is verified and margins are found.
+    fn dense_grid(&self) -> Vec<f64> {
+        let (lo, hi) = (
+            self.omega_rad_s[0],
+            self.omega_rad_s[self.omega_rad_s.len() - 1],
+        );
+        log_grid(lo, hi, 8 * self.omega_rad_s.len())
     }
 
     /// The weighted closed-loop channels W_S S, W_T T, W_U U (present weights only) as transfer functions.
@@ -623,14 +728,19 @@ impl Problem {
         Ok(out)
     }
 
-    /// Margins of the loop for parameters ρ, on a grid 8× denser than the design grid.
+    /// Margins of the loop for parameters ρ, on a grid 8× denser than the design grid; for a
+    /// plant set the worst over the plants, field by field ([`Margins::worst`]).
     pub fn margins(&self, params: &[f64]) -> Result<Margins, SynthError> {
-        let lf = self.loop_response(params)?;
-        let (lo, hi) = (
-            self.omega_rad_s[0],
-            self.omega_rad_s[self.omega_rad_s.len() - 1],
-        );
-        Ok(margins(&lf, &log_grid(lo, hi, 8 * self.omega_rad_s.len())))
+        Ok(Margins::worst(&self.plant_margins(params)?))
+    }
+
+    /// Margins on each plant, in the order given.
+    pub fn plant_margins(&self, params: &[f64]) -> Result<Vec<Margins>, SynthError> {
+        let dense = self.dense_grid();
+        self.plants
+            .iter()
+            .map(|plant| Ok(margins(&self.loop_response(plant, params)?, &dense)))
+            .collect()
     }
 
     /// κ on the grid over a rectangle of two parameters (others held at `base`): a landscape for
@@ -732,6 +842,7 @@ impl Problem {
             (rho, kappa_grid, iterations) = (r, k, iterations + it);
             (verified, peak) = problem.kappa_and_peak(&rho)?;
         }
+        let plant_margins = self.plant_margins(&rho)?;
         Ok(Design {
             structure: self.structure.name.clone(),
             param_names: self.structure.param_names.clone(),
@@ -739,7 +850,10 @@ impl Problem {
             kappa: verified,
             iterations,
             grid_points: problem.omega_rad_s.len(),
-            margins: self.margins(&rho)?,
+            margins: Margins::worst(&plant_margins),
+            // On the refined problem, where `verified` was found: κ is exactly their max.
+            plant_kappa: problem.plant_kappa(&rho)?,
+            plant_margins,
             params: rho,
         })
     }
@@ -752,8 +866,8 @@ impl Problem {
             return Ok(self.clone());
         }
         grid.insert(i, omega_rad_s);
-        Problem::new(
-            self.plant.clone(),
+        Problem::new_multi(
+            self.plants.clone(),
             self.law,
             self.weights.clone(),
             self.structure.clone(),
@@ -773,11 +887,13 @@ impl Problem {
         let mut iterations = 0;
         let mut radius = 1.0;
         let mut scratch = SocpScratch::default();
-        // Constraint generation: the SOCP carries only frequencies whose ratio is within half of
-        // κ at the current or a rejected controller; the full grid judges every step, and a step
-        // that a left-out frequency spoils adds those frequencies instead of shrinking the region.
-        let n = self.omega_rad_s.len();
-        let ratio = |p: &[f64], k: usize| self.combine(self.channels(k, p));
+        // Constraint generation: the SOCP carries only (plant, frequency) pairs whose ratio is
+        // within half of κ at the current or a rejected controller; the full grid judges every
+        // step, and a step that a left-out pair spoils adds those pairs instead of shrinking the
+        // region. Pair i is plant i / n at frequency i % n.
+        let nw = self.omega_rad_s.len();
+        let n = self.plants.len() * nw;
+        let ratio = |p: &[f64], i: usize| self.combine(self.channels(i / nw, i % nw, p));
         let mut in_socp: Vec<bool> = (0..n).map(|k| ratio(&rho, k) >= 0.5 * kappa).collect();
         while iterations < opts.max_iter {
             iterations += 1;
@@ -815,7 +931,8 @@ impl Problem {
         Ok((rho, kappa, iterations))
     }
 
-    /// One SOCP: min t s.t. ‖v_k(ρ)‖/c_k ≤ γ ℓ_k(ρ)/c_k + t for all k, |ρ_i − ρc_i| ≤ δ_i.
+    /// One SOCP: min t s.t. ‖v_pk(ρ)‖/c_pk ≤ γ ℓ_pk(ρ)/c_pk + t for every plant p and frequency
+    /// k in `in_socp` (index p·n + k), |ρ_i − ρc_i| ≤ δ_i.
     /// Returns None when no descent (t ≥ 0 to solver accuracy).
     fn ccp_step(
         &self,
@@ -837,16 +954,21 @@ impl Problem {
             row += 1;
         };
         let mut arow = vec![0.0; nx];
-        for k in (0..self.omega_rad_s.len()).filter(|&k| in_socp[k]) {
+        let nw = self.omega_rad_s.len();
+        for (p, k) in (0..in_socp.len())
+            .filter(|&i| in_socp[i])
+            .map(|i| (i / nw, i % nw))
+        {
+            let gk = self.g_at(p, k);
             let kc = self.k_at(k, rc);
-            let one_lc = 1.0 + self.g[k] * kc;
+            let one_lc = 1.0 + gk * kc;
             let c = one_lc.norm();
             let u = one_lc.conj() / c; // ℓ = Re{u (1 + G φᵀρ)}
             let phi = &self.phi[k * np..(k + 1) * np];
             // s0 = γℓ/c + t  →  b = γ Re{u}/c, A = −[γ Re{u G φ_i}/c, 1]
             let head = |arow: &mut [f64]| -> f64 {
                 for i in 0..np {
-                    arow[i] = -gamma * (u * self.g[k] * phi[i]).re / c;
+                    arow[i] = -gamma * (u * gk * phi[i]).re / c;
                 }
                 arow[np] = -1.0;
                 gamma * u.re / c
@@ -856,11 +978,8 @@ impl Problem {
                 let w = self.w[ch][k];
                 match ch {
                     0 => (w, vec![c64::new(0.0, 0.0); np]),
-                    1 => (
-                        c64::new(0.0, 0.0),
-                        phi.iter().map(|p| w * self.g[k] * p).collect(),
-                    ),
-                    _ => (c64::new(0.0, 0.0), phi.iter().map(|p| w * p).collect()),
+                    1 => (c64::new(0.0, 0.0), phi.iter().map(|f| w * gk * f).collect()),
+                    _ => (c64::new(0.0, 0.0), phi.iter().map(|f| w * f).collect()),
                 }
             };
             let groups: Vec<Vec<usize>> = match self.criterion {
