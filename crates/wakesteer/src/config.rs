@@ -537,6 +537,9 @@ pub struct DesignConfig {
     pub turbines: Vec<usize>,
     /// Identified model structure: `fopdt` or `sopdt` (default `sopdt`).
     pub model: String,
+    /// The plant(s) the PI is designed on: `per_turbine` (default: one PI for every stepped
+    /// turbine's model at once, multi-model H∞) or `pooled` (the fit to the mean response).
+    pub plants: String,
 }
 
 impl Default for DesignConfig {
@@ -555,6 +558,7 @@ impl Default for DesignConfig {
             seeds: vec![1, 2, 3, 4],
             turbines: vec![0, 3],
             model: "sopdt".into(),
+            plants: "per_turbine".into(),
         }
     }
 }
@@ -629,6 +633,13 @@ impl DesignConfig {
                 what: "design".into(),
                 path: "model".into(),
                 message: format!("unknown model `{}` (fopdt, sopdt)", self.model),
+            });
+        }
+        if !matches!(self.plants.as_str(), "pooled" | "per_turbine") {
+            return Err(StudyError::Parse {
+                what: "design".into(),
+                path: "plants".into(),
+                message: format!("unknown plants `{}` (per_turbine, pooled)", self.plants),
             });
         }
         Ok(())

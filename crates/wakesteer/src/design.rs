@@ -1,6 +1,7 @@
 //! `cargo xtask design`: identification experiments in the simulator, the plant (yaw → wake
 //! centre at 3 D) identified with delay, and the PI tuned by fixed-structure H∞ with the
-//! paper's weights.
+//! paper's weights — on every stepped turbine's model at once (`plants = "per_turbine"`,
+//! multi-model H∞) or on the fit to their pooled mean response (`plants = "pooled"`).
 
 use std::path::Path;
 
@@ -55,10 +56,21 @@ pub struct Gains {
     pub kappa: f64,
     /// Where the plant came from: `identified` or `seed`.
     pub plant_source: String,
-    /// The plant model (JSON of the identified fit, or the seed fit's poles/zeros summary).
+    /// The plant model: the seed's rational fit, or the identified fits (`[{turbines, fit}]`)
+    /// with the design model **last** — the model the study's stability check reads: the
+    /// pooled fit (`design_plants = "pooled"`), or the turbine model on which the PI's κ is
+    /// largest (`"per_turbine"`, the binding one; the pooled fit then comes first).
     pub plant: serde_json::Value,
-    /// Margins of the loop −G K.
+    /// Margins of the loop −G K (for `per_turbine`: the worst over the turbines' models, field
+    /// by field).
     pub margins: serde_json::Value,
+    /// What the PI was designed on: `pooled`, `per_turbine` or `seed` (absent in older files).
+    #[serde(default)]
+    pub design_plants: String,
+    /// The PI on each identified model (`[{turbines, designed_on, kappa, margins}]`, in the
+    /// order of `plant`); empty for the seed.
+    #[serde(default)]
+    pub models: serde_json::Value,
 }
 
 /// Everything the design produced.
@@ -66,7 +78,8 @@ pub struct Gains {
 pub struct DesignResult {
     /// The gains file content.
     pub gains: Gains,
-    /// The plant the PI was designed on.
+    /// The design model: the plant the PI was designed on (for `per_turbine`, the turbine model
+    /// on which its κ is largest).
     pub plant: Tf,
     /// The controller.
     pub controller: Tf,
@@ -278,9 +291,9 @@ pub fn identify(
     Ok((responses, fits))
 }
 
-/// Step 3: the PI by fixed-structure H∞ on `plant` (loop closed as u = −K e, the plant's gain
-/// being negative).
-pub fn synthesize(plant: &Tf, design: &DesignConfig) -> Result<(Design, Weights)> {
+/// The H∞ problem on a set of plants (one PI for all; loop closed as u = −K e, the plants'
+/// gains being negative).
+fn problem(plants: &[Tf], design: &DesignConfig) -> Result<(Problem, Weights)> {
     let weights = Weights::paper(
         design.omega_b_rad_s,
         design.a,
@@ -288,8 +301,8 @@ pub fn synthesize(plant: &Tf, design: &DesignConfig) -> Result<(Design, Weights)
         design.omega_d_rad_s,
         design.r,
     )?;
-    let problem = Problem::new(
-        Plant::Tf(plant.clone()),
+    let problem = Problem::new_multi(
+        plants.iter().cloned().map(Plant::Tf).collect(),
         ControlLaw::Reversed,
         weights.clone(),
         Structure::pi(),
@@ -300,6 +313,13 @@ pub fn synthesize(plant: &Tf, design: &DesignConfig) -> Result<(Design, Weights)
             design.grid_points,
         ),
     )?;
+    Ok((problem, weights))
+}
+
+/// Step 3: the PI by fixed-structure H∞ on `plants` at once (κ the largest over them; one
+/// plant for the pooled or the seed design).
+pub fn synthesize(plants: &[Tf], design: &DesignConfig) -> Result<(Design, Weights)> {
+    let (problem, weights) = problem(plants, design)?;
     Ok((problem.synthesize(&Options::default())?, weights))
 }
 
@@ -311,41 +331,52 @@ pub fn run(
     seed_dir: Option<&Path>,
     progress: &dyn Progress,
 ) -> Result<DesignResult> {
-    let (plant, responses, fits, plant_json, source) = match seed_dir {
+    let seed = match seed_dir {
         Some(dir) => {
             let data = BodeData::from_csv_pair(
                 dir.join("plant_bode_mag.csv"),
                 dir.join("plant_bode_phase.csv"),
             )?;
             // The seed plant: an exact 5-pole / 2-zero rational model (data/README.md).
-            let fit = fit_rational(&data, 2, 5)?;
+            Some(fit_rational(&data, 2, 5)?)
+        }
+        None => None,
+    };
+    let (responses, fits) = match seed {
+        Some(_) => (Vec::new(), Vec::new()),
+        None => identify(study, design, progress)?,
+    };
+    // The identified models: each turbine's fit, then the pooled fit (last).
+    let models = fits
+        .iter()
+        .map(|f| f.fit.tf())
+        .collect::<Result<Vec<_>, _>>()?;
+    let per_turbine = design.plants == "per_turbine";
+    let designed_on: Vec<Tf> = match &seed {
+        Some(fit) => vec![fit.tf.clone()],
+        None if per_turbine => models[..models.len() - 1].to_vec(),
+        None => vec![models[models.len() - 1].clone()],
+    };
+    progress.stage("H-infinity synthesis", 1);
+    let (d, weights) = synthesize(&designed_on, design)?;
+    progress.finish();
+    let controller = Tf::rational(&[d.params[0], d.params[1]], &[1.0, 0.0])?;
+    let plant = designed_on[binding(&d)].clone();
+    let (plant_json, models_json, per_turbine_margins, source, mode) = match &seed {
+        Some(fit) => {
             let json = serde_json::json!({
                 "num": fit.tf.num(), "den": fit.tf.den(), "delay_s": fit.tf.delay_s(),
                 "dc_gain": fit.tf.dc_gain(), "max_mag_err_db": fit.max_mag_err_db,
                 "max_phase_err_deg": fit.max_phase_err_deg,
             });
-            (fit.tf, Vec::new(), Vec::new(), json, "seed")
+            (json, serde_json::json!([]), Vec::new(), "seed", "seed")
         }
         None => {
-            let (responses, fits) = identify(study, design, progress)?;
-            let pooled = fits.last().expect("identify returns the pooled fit");
-            let json = serde_json::to_value(&fits).unwrap_or_default();
-            (pooled.fit.tf()?, responses, fits, json, "identified")
+            let r = record_identified(&fits, &d, per_turbine, design)?;
+            let mode = if per_turbine { "per_turbine" } else { "pooled" };
+            (r.plant, r.models, r.per_turbine_margins, "identified", mode)
         }
     };
-    progress.stage("H-infinity synthesis", 1);
-    let (d, weights) = synthesize(&plant, design)?;
-    progress.finish();
-    let controller = Tf::rational(&[d.params[0], d.params[1]], &[1.0, 0.0])?;
-    let grid = Problem::grid(design.grid_rad_s[0], design.grid_rad_s[1], 2000);
-    let per_turbine_margins = fits
-        .iter()
-        .filter(|f| f.turbines.len() == 1)
-        .map(|f| {
-            let l = f.fit.tf()?.neg().series(&controller);
-            Ok((f.turbines[0], hinf_tune::margins(&l, &grid)))
-        })
-        .collect::<Result<Vec<_>>>()?;
     let gains = Gains {
         kp: d.params[0],
         ki: d.params[1],
@@ -353,6 +384,8 @@ pub fn run(
         plant_source: source.into(),
         plant: plant_json,
         margins: serde_json::to_value(d.margins).unwrap_or_default(),
+        design_plants: mode.into(),
+        models: models_json,
     };
     Ok(DesignResult {
         gains,
@@ -363,6 +396,74 @@ pub fn run(
         fits,
         per_turbine_margins,
         design: d,
+    })
+}
+
+/// The design model among the plants designed on: the only one, or the one on which κ is
+/// largest (the binding plant).
+fn binding(d: &Design) -> usize {
+    (0..d.plant_kappa.len())
+        .max_by(|&a, &b| d.plant_kappa[a].total_cmp(&d.plant_kappa[b]))
+        .unwrap_or(0)
+}
+
+/// What a gains file records of an identified design (see [`record_identified`]).
+struct Recorded {
+    /// `Gains::plant`: the fits, the design model last.
+    plant: serde_json::Value,
+    /// `Gains::models`: the PI on every model, in the order of `plant`.
+    models: serde_json::Value,
+    /// (turbine, margins) on each turbine's model.
+    per_turbine_margins: Vec<(usize, Margins)>,
+}
+
+/// The identified part of the gains file for design `d` on `fits` (each turbine's, then the
+/// pooled one): the fits with the design model last (the study's check reads the last), the PI
+/// on every model (turbines, designed_on, verified κ, margins) in the same order, and the
+/// margins on each turbine's model.
+fn record_identified(
+    fits: &[Identified],
+    d: &Design,
+    per_turbine: bool,
+    design: &DesignConfig,
+) -> Result<Recorded> {
+    let models = fits
+        .iter()
+        .map(|f| f.fit.tf())
+        .collect::<Result<Vec<_>, _>>()?;
+    // One multi-model problem over every model: verified κ and margins per model.
+    let (all, _) = problem(&models, design)?;
+    let kappas = all.plant_kappa(&d.params)?;
+    let margins = all.plant_margins(&d.params)?;
+    let pooled = fits.len() - 1;
+    let design_index = if per_turbine { binding(d) } else { pooled };
+    let is_designed_on = |i: usize| (i < pooled) == per_turbine;
+    // The models not designed on, then those designed on, the design model last.
+    let mut order: Vec<usize> = (0..fits.len()).filter(|&i| !is_designed_on(i)).collect();
+    order.extend((0..fits.len()).filter(|&i| is_designed_on(i) && i != design_index));
+    order.push(design_index);
+    let plant_json = serde_json::to_value(order.iter().map(|&i| &fits[i]).collect::<Vec<_>>())
+        .unwrap_or_default();
+    let models_json = serde_json::Value::Array(
+        order
+            .iter()
+            .map(|&i| {
+                serde_json::json!({
+                    "turbines": fits[i].turbines,
+                    "designed_on": is_designed_on(i),
+                    "kappa": kappas[i],
+                    "margins": margins[i],
+                })
+            })
+            .collect(),
+    );
+    let per_turbine_margins = (0..pooled)
+        .map(|i| (fits[i].turbines[0], margins[i]))
+        .collect();
+    Ok(Recorded {
+        plant: plant_json,
+        models: models_json,
+        per_turbine_margins,
     })
 }
 
@@ -410,4 +511,106 @@ pub fn read_gains(path: &Path) -> Result<Gains> {
         path: ".".into(),
         message: e.to_string(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn fit(gain: f64, tau_s: f64, delay_s: f64) -> StepFit {
+        StepFit {
+            gain,
+            time_constants_s: vec![tau_s],
+            delay_s,
+            vaf_percent: f64::NAN,
+            rms_residual: f64::NAN,
+        }
+    }
+
+    /// The 4-seed fits of T1, T4 and their pooled mean (out/design/gains.json, rounded).
+    fn fits() -> Vec<Identified> {
+        vec![
+            Identified {
+                turbines: vec![0],
+                fit: fit(-0.750, 4.33, 34.8),
+            },
+            Identified {
+                turbines: vec![3],
+                fit: fit(-1.022, 66.5, 13.0),
+            },
+            Identified {
+                turbines: vec![0, 3],
+                fit: fit(-0.873, 42.2, 14.0),
+            },
+        ]
+    }
+
+    #[test]
+    fn per_turbine_design_records_its_binding_model_last() {
+        let config = DesignConfig::default();
+        let fits = fits();
+        let turbines: Vec<Tf> = fits[..2].iter().map(|f| f.fit.tf().unwrap()).collect();
+        let (d, _) = synthesize(&turbines, &config).unwrap();
+        let r = record_identified(&fits, &d, true, &config).unwrap();
+        let (plant, models, margins) = (r.plant, r.models, r.per_turbine_margins);
+        let models = models.as_array().unwrap();
+        let plant = plant.as_array().unwrap();
+        // Pooled first (not designed on), then the turbines, the binding one last.
+        assert_eq!(plant[0]["turbines"], serde_json::json!([0, 3]));
+        assert_eq!(models[0]["designed_on"], false);
+        let last = models.last().unwrap();
+        assert_eq!(last["designed_on"], true);
+        assert_eq!(last["turbines"], plant.last().unwrap()["turbines"]);
+        // κ of the design is the largest over the models designed on and is the last one's.
+        // (verified on the design's refined grid there, one frequency more: equal to 1e-9)
+        assert!((last["kappa"].as_f64().unwrap() - d.kappa).abs() <= 1e-9 * d.kappa);
+        for m in &models[1..] {
+            assert!(m["kappa"].as_f64().unwrap() <= d.kappa * (1.0 + 1e-9));
+        }
+        // The last entry is the model the study's Nyquist check reads: the PI stabilises it,
+        // and every turbine model.
+        let k = Tf::rational(&[d.params[0], d.params[1]], &[1.0, 0.0]).unwrap();
+        for f in &fits[..2] {
+            let l = f.fit.tf().unwrap().neg().series(&k);
+            assert!(hinf_tune::stable_by_nyquist_tf(&l).unwrap());
+        }
+        assert_eq!(margins.iter().map(|m| m.0).collect::<Vec<_>>(), vec![0, 3]);
+        assert!(
+            margins
+                .iter()
+                .all(|(_, m)| m.gain_margin > 1.0 && m.phase_margin_deg > 0.0)
+        );
+    }
+
+    #[test]
+    fn pooled_design_records_the_pooled_model_last() {
+        let config = DesignConfig::default();
+        let fits = fits();
+        let (d, _) = synthesize(&[fits[2].fit.tf().unwrap()], &config).unwrap();
+        let r = record_identified(&fits, &d, false, &config).unwrap();
+        let (plant, models) = (r.plant, r.models);
+        let plant = plant.as_array().unwrap();
+        assert_eq!(plant.last().unwrap()["turbines"], serde_json::json!([0, 3]));
+        let models = models.as_array().unwrap();
+        assert_eq!(
+            models.iter().filter(|m| m["designed_on"] == true).count(),
+            1
+        );
+        assert!(
+            (models.last().unwrap()["kappa"].as_f64().unwrap() - d.kappa).abs() <= 1e-9 * d.kappa
+        );
+    }
+
+    #[test]
+    fn unknown_plants_mode_is_a_typed_error_naming_the_key() {
+        let e = DesignConfig::from_toml_str("plants = \"both\"\n").unwrap_err();
+        let text = e.to_string();
+        assert!(text.contains("plants") && text.contains("both"), "{text}");
+        assert_eq!(
+            DesignConfig::from_toml_str("plants = \"pooled\"\n")
+                .unwrap()
+                .plants,
+            "pooled"
+        );
+    }
 }
