@@ -955,6 +955,12 @@ impl Problem {
         };
         let mut arow = vec![0.0; nx];
         let nw = self.omega_rad_s.len();
+        let zero = c64::new(0.0, 0.0);
+        // The cones of one frequency: all channels stacked in one, or one cone per channel.
+        let groups: Vec<Vec<usize>> = match self.criterion {
+            Criterion::Stacked => vec![chans.clone()],
+            Criterion::MaxOfChannels => chans.iter().map(|&c| vec![c]).collect(),
+        };
         for (p, k) in (0..in_socp.len())
             .filter(|&i| in_socp[i])
             .map(|i| (i / nw, i % nw))
@@ -973,28 +979,26 @@ impl Problem {
                 arow[np] = -1.0;
                 gamma * u.re / c
             };
-            // Channel i: value = w0 + Σ ρ_j w_j (complex), rows for Re and Im.
-            let chan = |ch: usize| -> (c64, Vec<c64>) {
+            // Channel ch: value = w0 + Σ ρ_j w_j (complex) with w_j = factor·φ_j (none for
+            // W_S S, whose numerator does not depend on ρ), rows for Re and Im.
+            let chan = |ch: usize| -> (c64, Option<c64>) {
                 let w = self.w[ch][k];
                 match ch {
-                    0 => (w, vec![c64::new(0.0, 0.0); np]),
-                    1 => (c64::new(0.0, 0.0), phi.iter().map(|f| w * gk * f).collect()),
-                    _ => (c64::new(0.0, 0.0), phi.iter().map(|f| w * f).collect()),
+                    0 => (w, None),
+                    1 => (zero, Some(w * gk)),
+                    _ => (zero, Some(w)),
                 }
             };
-            let groups: Vec<Vec<usize>> = match self.criterion {
-                Criterion::Stacked => vec![chans.clone()],
-                Criterion::MaxOfChannels => chans.iter().map(|&c| vec![c]).collect(),
-            };
-            for grp in groups {
+            for grp in &groups {
                 let b0 = head(&mut arow);
                 push_row(sc, &arow, b0);
-                for &ch in &grp {
-                    let (w0, wj) = chan(ch);
+                for &ch in grp {
+                    let (w0, factor) = chan(ch);
                     for part in 0..2 {
                         let pick = |z: c64| if part == 0 { z.re } else { z.im };
                         for i in 0..np {
-                            arow[i] = -pick(wj[i]) / c;
+                            let wj = factor.map_or(zero, |f| f * phi[i]);
+                            arow[i] = -pick(wj) / c;
                         }
                         arow[np] = 0.0;
                         push_row(sc, &arow, pick(w0) / c);
