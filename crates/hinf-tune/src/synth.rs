@@ -776,44 +776,44 @@ impl Problem {
     /// the diagonal; the candidate with the lowest grid κ wins.
     pub fn stabilising_start(&self) -> Result<Vec<f64>, SynthError> {
         let np = self.np();
-        let mut best: Option<(f64, Vec<f64>)> = None;
-        let mut tried = 0;
-        let mut any_stable = false;
+        let mut cands: Vec<(f64, Vec<f64>)> = Vec::new();
         for e in -12..=6 {
             let mag = 10f64.powi(e);
             for sign in [1.0, -1.0] {
-                let mut cands: Vec<Vec<f64>> = (0..np)
-                    .map(|i| {
-                        (0..np)
-                            .map(|j| if i == j { sign * mag } else { 0.0 })
-                            .collect()
-                    })
-                    .collect();
-                cands.push(vec![sign * mag; np]);
-                for c in cands {
-                    tried += 1;
-                    if !self.is_stable(&c)? {
-                        continue;
-                    }
-                    any_stable = true;
-                    let kap = self.kappa_grid(&c);
-                    if kap.is_finite() && best.as_ref().is_none_or(|(b, _)| kap < *b) {
-                        best = Some((kap, c));
-                    }
+                for i in 0..=np {
+                    // Along parameter i, or (i = np) along the diagonal.
+                    let c: Vec<f64> = (0..np)
+                        .map(|j| if i == j || i == np { sign * mag } else { 0.0 })
+                        .collect();
+                    cands.push((self.kappa_grid(&c), c));
                 }
             }
         }
-        match best {
-            Some((_, p)) => Ok(p),
-            None if any_stable => Err(SynthError::Infeasible(format!(
-                "every stabilising {} controller tried gives an unbounded weighted channel",
-                self.structure.name
-            ))),
-            None => Err(SynthError::NoStabilisingStart {
-                structure: self.structure.name.clone(),
-                tried,
-            }),
+        // Stability is the expensive test (a Nyquist count for delay plants, where a large
+        // gain winds many times), κ on the grid the cheap one: test in increasing κ and stop at
+        // the first stable candidate — the one testing every candidate would pick (the sort is
+        // stable, so ties keep the enumeration order).
+        let mut order: Vec<usize> = (0..cands.len()).collect();
+        order.sort_by(|&a, &b| cands[a].0.total_cmp(&cands[b].0));
+        let (finite, unbounded): (Vec<usize>, Vec<usize>) =
+            order.into_iter().partition(|&i| cands[i].0.is_finite());
+        for i in finite {
+            if self.is_stable(&cands[i].1)? {
+                return Ok(cands.swap_remove(i).1);
+            }
         }
+        for i in unbounded {
+            if self.is_stable(&cands[i].1)? {
+                return Err(SynthError::Infeasible(format!(
+                    "every stabilising {} controller tried gives an unbounded weighted channel",
+                    self.structure.name
+                )));
+            }
+        }
+        Err(SynthError::NoStabilisingStart {
+            structure: self.structure.name.clone(),
+            tried: cands.len(),
+        })
     }
 
     /// Designs the controller: convex–concave iterations on the grid from a stabilising start,
