@@ -149,6 +149,14 @@ pub struct LidarSection {
     /// Which component is the wake: `tracking` (default), `nearest_setpoint`,
     /// `largest_amplitude` or `weighted_mean` (the paper's Eq. 3).
     pub centre_rule: CentreRuleChoice,
+    /// A fitted component counts as a wake only if its amplitude is at least this fraction of
+    /// the fitted ambient speed U∞ (default 0.25, ≈ 4 σ_u at 6 % turbulence; its centre ± its
+    /// width must also lie within the scan). Before a wake reaches the scan the fit still
+    /// returns "deficits" made of turbulence, 0.09–0.40 U∞ deep (median 0.15) and mostly broad
+    /// trends near the scan's ends; a real wake at 3 D is 0.22–0.93 U∞ deep (5th percentile
+    /// 0.37; docs/validation.md). A scan with no such component gives no estimate (a
+    /// dropout), never a position.
+    pub min_deficit_fraction: f64,
     /// Wake centres are averaged over this window before feedback (s; default 30): the scans
     /// see the turbulence of a single second, the plant is hundreds of seconds slow.
     pub averaging_s: f64,
@@ -167,6 +175,7 @@ impl Default for LidarSection {
             frame: FrameChoice::default(),
             flow_time_constant_s: 120.0,
             centre_rule: CentreRuleChoice::default(),
+            min_deficit_fraction: 0.25,
             averaging_s: 30.0,
         }
     }
@@ -445,6 +454,13 @@ impl StudyConfig {
                 field: "lidar.gaussians".into(),
                 value: l.gaussians as f64,
                 expected: "1 or 2",
+            });
+        }
+        if !(l.min_deficit_fraction > 0.0 && l.min_deficit_fraction < 1.0) {
+            return Err(StudyError::InvalidValue {
+                field: "lidar.min_deficit_fraction".into(),
+                value: l.min_deficit_fraction,
+                expected: "in (0, 1)",
             });
         }
         non_negative("lidar.averaging_s", l.averaging_s)?;

@@ -59,6 +59,8 @@ pub struct WakeEstimator {
     flow_axis_gain: f64,
     /// Latest single-scan estimate per turbine (m); NaN when the scan gave none.
     raw_m: Vec<f64>,
+    /// `[lidar] min_deficit_fraction`: see [`is_wake`].
+    min_deficit_fraction: f64,
 }
 
 impl WakeEstimator {
@@ -84,6 +86,7 @@ impl WakeEstimator {
                 1.0
             },
             raw_m: vec![f64::NAN; n],
+            min_deficit_fraction: lidar.min_deficit_fraction,
         })
     }
 
@@ -139,17 +142,19 @@ impl WakeEstimator {
         let to_frame = |centre_m: f64| {
             in_reference_frame_m(points, flow_angle_deg, output_angle_deg, centre_m)
         };
-        let min_deficit_mps = self.fitters[k].config().min_deficit_mps;
+        let span_m = lateral_span_m(points, flow_angle_deg);
+        let min_deficit_fraction = self.min_deficit_fraction;
         let previous_m = self.means[k].mean().unwrap_or(expected_m);
         let centre = match self.fitters[k].fit_los(points, &scan.vlos_mps, flow_angle_deg) {
             Ok(fit) => {
                 let weighted = to_frame(fit.weighted_centre_m);
-                // The detectable components as (centre in the output frame, amplitude).
+                let u_inf_mps = fit.profile.u_inf_mps;
+                // The components that are wakes, as (centre in the output frame, amplitude).
                 let components = fit
                     .profile
                     .components()
                     .iter()
-                    .filter(|g| g.amplitude_mps >= min_deficit_mps)
+                    .filter(|g| is_wake(g, u_inf_mps, min_deficit_fraction, span_m))
                     .filter_map(|g| Some((to_frame(g.centre_m)?, g.amplitude_mps)));
                 pick_centre(self.rule, components, weighted, expected_m, previous_m)
             }
@@ -175,9 +180,41 @@ impl WakeEstimator {
     }
 }
 
-/// The wake centre by `rule` among the detectable `components` (centre m, amplitude m/s),
-/// falling back to the `weighted` mean when none is detectable. `expected_m` is the set-point,
-/// `previous_m` the previous averaged estimate (the set-point before the first).
+/// Whether a fitted component is a wake rather than turbulence the fit shaped into a Gaussian:
+/// a deficit of at least `min_deficit_fraction` × the fitted ambient speed whose centre and
+/// both ±1σ flanks lie within the scan's lateral `span_m` (min, max; flow frame), so the scan
+/// sees the deficit recover on both sides and the centre is measured, not set by where the
+/// scan ends. The default 0.25 is ≈ 4 σ_u of the study's 6 % turbulence: before a wake reaches
+/// the scan, the fits return turbulence shaped into components of 0.09–0.40 U∞ (median 0.15),
+/// the deeper ones 100–360 m wide trends across the scan, none of which passes both tests; a
+/// real wake 3 D downstream is 0.22–0.93 U∞ deep (5th percentile 0.37) and 99.8 % of the
+/// scans pass (docs/validation.md has the counts).
+fn is_wake(
+    g: &lidar_fit::Gaussian,
+    u_inf_mps: f64,
+    min_deficit_fraction: f64,
+    span_m: (f64, f64),
+) -> bool {
+    let (lo, hi) = span_m;
+    g.amplitude_mps >= min_deficit_fraction * u_inf_mps
+        && g.centre_m - g.sigma_m >= lo
+        && g.centre_m + g.sigma_m <= hi
+}
+
+/// The lateral extent (min, max; m) of the scan `points` in the frame of the wind at
+/// `flow_angle_deg` (lidar frame); (NaN, NaN) for an empty scan.
+fn lateral_span_m(points: &[Point3<f64>], flow_angle_deg: f64) -> (f64, f64) {
+    let (s, c) = flow_angle_deg.to_radians().sin_cos();
+    points
+        .iter()
+        .map(|p| -p.x * s + p.y * c)
+        .fold((f64::NAN, f64::NAN), |(lo, hi), y| (lo.min(y), hi.max(y)))
+}
+
+/// The wake centre by `rule` among the wake `components` (centre m, amplitude m/s); `None`
+/// when there is none (the scan saw no wake: a dropout, not a position). `weighted` is the
+/// fit's amplitude-weighted mean, `expected_m` the set-point, `previous_m` the previous
+/// averaged estimate (the set-point before the first).
 fn pick_centre(
     rule: CentreRuleChoice,
     components: impl Iterator<Item = (f64, f64)> + Clone,
@@ -191,15 +228,15 @@ fn pick_centre(
             .min_by(|a, b| (a.0 - target_m).abs().total_cmp(&(b.0 - target_m).abs()))
             .map(|c| c.0)
     };
+    components.clone().next()?;
     match rule {
         CentreRuleChoice::WeightedMean => weighted,
-        CentreRuleChoice::NearestSetpoint => nearest_to(expected_m).or(weighted),
-        CentreRuleChoice::Tracking => nearest_to(previous_m).or(weighted),
+        CentreRuleChoice::NearestSetpoint => nearest_to(expected_m),
+        CentreRuleChoice::Tracking => nearest_to(previous_m),
         CentreRuleChoice::LargestAmplitude => components
             .clone()
             .max_by(|a, b| a.1.total_cmp(&b.1))
-            .map(|c| c.0)
-            .or(weighted),
+            .map(|c| c.0),
     }
 }
 
@@ -247,8 +284,9 @@ fn in_reference_frame_m(
 
 #[cfg(test)]
 mod tests {
-    use super::{MovingMean, in_reference_frame_m, pick_centre};
+    use super::{MovingMean, in_reference_frame_m, is_wake, lateral_span_m, pick_centre};
     use crate::config::CentreRuleChoice;
+    use lidar_fit::Gaussian;
     use lidar_fit::nalgebra::Point3;
 
     #[test]
@@ -262,12 +300,69 @@ mod tests {
         assert_eq!(pick(CentreRuleChoice::NearestSetpoint), Some(-40.0));
         assert_eq!(pick(CentreRuleChoice::LargestAmplitude), Some(30.0));
         assert_eq!(pick(CentreRuleChoice::WeightedMean), weighted);
-        // Nothing detectable: the weighted mean for every rule.
-        let none = std::iter::empty();
-        assert_eq!(
-            pick_centre(CentreRuleChoice::Tracking, none, Some(1.0), 0.0, 0.0),
-            Some(1.0)
+        // No wake among the components: no estimate for any rule, not the weighted mean.
+        for rule in [
+            CentreRuleChoice::Tracking,
+            CentreRuleChoice::NearestSetpoint,
+            CentreRuleChoice::LargestAmplitude,
+            CentreRuleChoice::WeightedMean,
+        ] {
+            assert_eq!(
+                pick_centre(rule, std::iter::empty(), Some(1.0), 0.0, 0.0),
+                None
+            );
+        }
+    }
+
+    #[test]
+    fn a_wake_is_a_deep_narrow_deficit_inside_the_scan() {
+        let g = |amplitude_mps, centre_m, sigma_m| Gaussian {
+            amplitude_mps,
+            centre_m,
+            sigma_m,
+        };
+        let span = (-252.0, 252.0);
+        // A real wake at 3 D (0.55 U∞, 60 m wide) and the edge cases of each condition.
+        assert!(is_wake(&g(4.4, -20.0, 60.0), 8.0, 0.25, span));
+        assert!(is_wake(&g(2.0, 192.0, 60.0), 8.0, 0.25, span));
+        assert!(is_wake(&g(2.0, -192.0, 60.0), 8.0, 0.25, span));
+        assert!(
+            !is_wake(&g(1.99, -20.0, 60.0), 8.0, 0.25, span),
+            "too shallow"
         );
+        assert!(
+            !is_wake(&g(4.4, -193.0, 60.0), 8.0, 0.25, span),
+            "a flank outside"
+        );
+        assert!(
+            !is_wake(&g(4.4, 300.0, 20.0), 8.0, 0.25, span),
+            "outside the scan"
+        );
+        assert!(
+            !is_wake(&g(2.6, -219.0, 357.0), 8.0, 0.25, span),
+            "a trend, not a wake"
+        );
+        assert!(!is_wake(&g(f64::NAN, 0.0, 60.0), 8.0, 0.25, span));
+        assert!(!is_wake(
+            &g(4.4, 0.0, 60.0),
+            8.0,
+            0.25,
+            (f64::NAN, f64::NAN)
+        ));
+    }
+
+    #[test]
+    fn the_span_is_the_scan_across_the_flow() {
+        let points: Vec<_> = (-10..=10)
+            .map(|i| Point3::new(300.0, 20.0 * i as f64, 0.0))
+            .collect();
+        assert_eq!(lateral_span_m(&points, 0.0), (-200.0, 200.0));
+        // Turned by 10°, the line's lateral extent shifts by −300 sin 10° and shrinks by cos 10°.
+        let (lo, hi) = lateral_span_m(&points, 10.0);
+        let (s, c) = 10f64.to_radians().sin_cos();
+        assert!((lo - (-300.0 * s - 200.0 * c)).abs() < 1e-9, "{lo}");
+        assert!((hi - (-300.0 * s + 200.0 * c)).abs() < 1e-9, "{hi}");
+        assert!(lateral_span_m(&[], 0.0).0.is_nan());
     }
 
     #[test]

@@ -113,6 +113,15 @@ fn study_file_errors_name_the_key() {
             "{e}"
         );
     }
+    for value in ["0.0", "1.5"] {
+        let e = StudyConfig::from_toml_str(&format!("[farm]\ngrid = {{ rows = 1, columns = 2, spacing_x_d = 5.0, spacing_y_d = 5.0 }}\n[lidar]\nmin_deficit_fraction = {value}"), dir)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("lidar.min_deficit_fraction") && e.contains(value.trim_end_matches(".0")),
+            "{e}"
+        );
+    }
     let e = DesignConfig::from_toml_str("omega_b_rad_s = 0.0")
         .unwrap_err()
         .to_string();

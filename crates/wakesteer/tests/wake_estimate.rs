@@ -58,3 +58,34 @@ fn laminar_cross_wind_estimate_matches_truth() {
     println!("laminar, steered scan: estimate − truth {error:+.2} m");
     assert!(error.abs() < 1.0, "estimate − truth {error} m");
 }
+
+#[test]
+fn no_estimate_before_the_wake_reaches_the_scan() {
+    // Turbulent inflow, FF yaw from t = 0: T1's wake needs ~65 s to reach the scan 3 D (535 m)
+    // downstream. Before, the fits return turbulence shaped into broad "deficits" near
+    // the scan's ends (−210…−264 m, 0.21–0.33 U∞ deep, in this run); the estimator must report no wake rather than one of those.
+    let study = StudyConfig::from_path(STUDY).unwrap();
+    let mut sim = Simulation::new(sim_config(&study).unwrap(), study.seed).unwrap();
+    let mut estimator = WakeEstimator::new(&sim, &study.lidar).unwrap();
+    let yaw_deg = [27.0, 27.0, 27.0, 24.0, 24.0, 24.0, 0.0, 0.0, 0.0];
+    let reference_deg = study.flow().wind_direction_deg;
+    let (mut early, mut late, mut late_scans) = (0, 0, 0);
+    for _ in 0..300 {
+        sim.step(1.0, &yaw_deg).unwrap();
+        let t = sim.time_s();
+        let raw = estimator.update(&sim, 0, reference_deg, -38.0);
+        if t <= 40.0 && raw.is_some() {
+            early += 1;
+        }
+        if t > 150.0 {
+            late_scans += 1;
+            // The real wake, deflected toward −y' by the positive yaw.
+            if raw.is_some_and(|c| (-90.0..10.0).contains(&c)) {
+                late += 1;
+            }
+        }
+    }
+    println!("estimates in 0–40 s: {early}; wakes at 150–300 s: {late} of {late_scans}");
+    assert_eq!(early, 0, "{early} estimates before the wake arrived");
+    assert!(late * 10 >= late_scans * 9, "{late} of {late_scans}");
+}
