@@ -2,6 +2,9 @@
 //! Bode data, loop closed as u = −K e. The optimum is checked against a κ landscape and against
 //! an independent derivative-free search on the exact κ; the paper's PI is scored, not targeted.
 
+mod common;
+
+use common::nelder_mead;
 use hinf_tune::{
     BodeData, ControlLaw, Criterion, Frd, Options, Plant, Problem, Structure, Tf, Weights,
     fit_rational,
@@ -37,57 +40,6 @@ fn seed_problem(plant: Plant, criterion: Criterion, n: usize) -> Problem {
     .unwrap()
 }
 
-/// Nelder–Mead on the κ of a dense-grid problem (∞ when unstable), restarted from its best
-/// vertex until it stalls: a derivative-free optimiser sharing nothing with the SOCP iterations.
-fn nelder_mead(p: &Problem, x0: [f64; 2]) -> ([f64; 2], f64) {
-    let f = |x: &[f64; 2]| {
-        if p.is_stable(x).unwrap() {
-            p.kappa_grid(x)
-        } else {
-            f64::INFINITY
-        }
-    };
-    let mut best = (x0, f(&x0));
-    for _ in 0..6 {
-        let x = best.0;
-        let mut s: Vec<([f64; 2], f64)> = vec![x, [x[0] * 1.5, x[1]], [x[0], x[1] * 1.5]]
-            .into_iter()
-            .map(|v| (v, f(&v)))
-            .collect();
-        for _ in 0..400 {
-            s.sort_by(|a, b| a.1.total_cmp(&b.1));
-            let c = [(s[0].0[0] + s[1].0[0]) / 2.0, (s[0].0[1] + s[1].0[1]) / 2.0];
-            let at = |t: f64| [c[0] + t * (s[2].0[0] - c[0]), c[1] + t * (s[2].0[1] - c[1])];
-            let r = at(-1.0);
-            let fr = f(&r);
-            if fr < s[0].1 {
-                let e = at(-2.0);
-                let fe = f(&e);
-                s[2] = if fe < fr { (e, fe) } else { (r, fr) };
-            } else if fr < s[1].1 {
-                s[2] = (r, fr);
-            } else {
-                let k = at(0.5);
-                let fk = f(&k);
-                if fk < s[2].1 {
-                    s[2] = (k, fk);
-                } else {
-                    for i in 1..3 {
-                        let v = [(s[0].0[0] + s[i].0[0]) / 2.0, (s[0].0[1] + s[i].0[1]) / 2.0];
-                        s[i] = (v, f(&v));
-                    }
-                }
-            }
-        }
-        s.sort_by(|a, b| a.1.total_cmp(&b.1));
-        if s[0].1 >= best.1 * (1.0 - 1e-9) {
-            break;
-        }
-        best = s[0];
-    }
-    best
-}
-
 #[test]
 fn stacked_optimum_is_optimal_and_far_below_the_papers_pi() {
     let p = seed_problem(Plant::Tf(seed_plant()), Criterion::Stacked, 200);
@@ -115,7 +67,7 @@ fn stacked_optimum_is_optimal_and_far_below_the_papers_pi() {
 
     // Second method: Nelder–Mead from the paper's PI on a 4× denser grid reaches the same κ.
     let dense = seed_problem(Plant::Tf(seed_plant()), Criterion::Stacked, 800);
-    let (x, fx) = nelder_mead(&dense, PAPER_PI);
+    let (x, fx) = nelder_mead(&dense, PAPER_PI, 400);
     let fx_exact = p.kappa(&x).unwrap();
     println!(
         "Nelder-Mead from the paper's PI: kp {:.6e} ki {:.6e} kappa {fx_exact:.6} (grid {fx:.6})",
@@ -169,7 +121,7 @@ fn max_of_channels_optimum_is_below_stacked() {
     // max_i ‖·‖ ≤ ‖stacked‖ for every controller, so the optimum can only be lower.
     assert!(d.kappa <= stacked.kappa * (1.0 + 1e-9));
     let dense = seed_problem(Plant::Tf(seed_plant()), Criterion::MaxOfChannels, 800);
-    let (x, _) = nelder_mead(&dense, PAPER_PI);
+    let (x, _) = nelder_mead(&dense, PAPER_PI, 400);
     let fx = p.kappa(&x).unwrap();
     assert!(
         fx >= d.kappa * (1.0 - 1e-6) && fx <= d.kappa * (1.0 + 1e-3),
