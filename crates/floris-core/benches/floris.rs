@@ -12,16 +12,14 @@ use std::hint::black_box;
 
 /// A `rows × columns` grid of DTU 10 MW turbines, 7 D downwind × 5 D across.
 fn grid(rows: usize, columns: usize) -> Farm {
-    let t = library::turbine("dtu_10MW").unwrap();
-    let d = t.rotor_diameter_m;
-    let (mut x, mut y) = (vec![], vec![]);
-    for r in 0..rows {
-        for c in 0..columns {
-            x.push(r as f64 * 7.0 * d);
-            y.push(c as f64 * 5.0 * d);
-        }
-    }
-    Farm::new(x, y, t).unwrap()
+    Farm::grid(
+        rows,
+        columns,
+        7.0,
+        5.0,
+        library::turbine("dtu_10MW").unwrap(),
+    )
+    .unwrap()
 }
 
 /// 72 wind directions, every 5°, 8 m/s, TI 6 %.

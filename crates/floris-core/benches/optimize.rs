@@ -14,16 +14,14 @@ use std::hint::black_box;
 
 /// A `rows × columns` grid of DTU 10 MW turbines, 7 D downwind × 5 D across, 8 m/s from 270°.
 fn grid(rows: usize, columns: usize) -> FarmEvaluator {
-    let t = library::turbine("dtu_10MW").unwrap();
-    let d = t.rotor_diameter_m;
-    let (mut x, mut y) = (vec![], vec![]);
-    for r in 0..rows {
-        for c in 0..columns {
-            x.push(r as f64 * 7.0 * d);
-            y.push(c as f64 * 5.0 * d);
-        }
-    }
-    let farm = Farm::new(x, y, t).unwrap();
+    let farm = Farm::grid(
+        rows,
+        columns,
+        7.0,
+        5.0,
+        library::turbine("dtu_10MW").unwrap(),
+    )
+    .unwrap();
     let mut ev = FarmEvaluator::new(&farm, &FarmModel::default()).unwrap();
     ev.set_conditions(&FlowConditions::default()).unwrap();
     ev

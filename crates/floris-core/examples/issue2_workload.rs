@@ -15,16 +15,14 @@ use std::time::Instant;
 
 /// A `rows × columns` grid of DTU 10 MW turbines, 7 D downwind × 5 D across.
 fn grid(rows: usize, columns: usize) -> Farm {
-    let t = library::turbine("dtu_10MW").unwrap();
-    let d = t.rotor_diameter_m;
-    let (mut x, mut y) = (vec![], vec![]);
-    for r in 0..rows {
-        for c in 0..columns {
-            x.push(r as f64 * 7.0 * d);
-            y.push(c as f64 * 5.0 * d);
-        }
-    }
-    Farm::new(x, y, t).unwrap()
+    Farm::grid(
+        rows,
+        columns,
+        7.0,
+        5.0,
+        library::turbine("dtu_10MW").unwrap(),
+    )
+    .unwrap()
 }
 
 fn evaluator(farm: &Farm) -> FarmEvaluator {

@@ -20,6 +20,39 @@ impl Farm {
         Self::with_types(layout_x_m, layout_y_m, vec![turbine], vec![0; n])
     }
 
+    /// A regular `rows × columns` farm of one turbine type, rows `spacing_x_d` rotor diameters
+    /// apart along +x (row 0 is the front row for wind from 270°) and columns `spacing_y_d`
+    /// apart along +y. Turbine k = row · columns + column. Errors name `farm.grid.*`.
+    pub fn grid(
+        rows: usize,
+        columns: usize,
+        spacing_x_d: f64,
+        spacing_y_d: f64,
+        turbine: Turbine,
+    ) -> Result<Self> {
+        crate::error::positive("farm.grid.spacing_x_d", spacing_x_d)?;
+        crate::error::positive("farm.grid.spacing_y_d", spacing_y_d)?;
+        if rows == 0 || columns == 0 {
+            return Err(FlorisError::InvalidValue {
+                field: "farm.grid.rows/columns".into(),
+                value: 0.0,
+                reason: "must be >= 1",
+            });
+        }
+        let d = turbine.rotor_diameter_m;
+        let (mut x, mut y) = (
+            Vec::with_capacity(rows * columns),
+            Vec::with_capacity(rows * columns),
+        );
+        for r in 0..rows {
+            for c in 0..columns {
+                x.push(r as f64 * spacing_x_d * d);
+                y.push(c as f64 * spacing_y_d * d);
+            }
+        }
+        Self::new(x, y, turbine)
+    }
+
     /// A farm with several turbine types: turbine k is `turbine_types[type_index[k]]`.
     pub fn with_types(
         layout_x_m: Vec<f64>,

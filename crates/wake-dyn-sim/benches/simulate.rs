@@ -11,15 +11,7 @@ const SHARED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared");
 fn grid_farm(columns: usize, rows: usize) -> Farm {
     let t = Turbine::from_floris_yaml_file(format!("{SHARED}/refs/floris/dtu10mw_floris.yaml"))
         .expect("DTU 10 MW turbine file");
-    let d = t.rotor_diameter_m;
-    let (mut xs, mut ys) = (vec![], vec![]);
-    for c in 0..columns {
-        for r in 0..rows {
-            xs.push(c as f64 * 7.0 * d);
-            ys.push(r as f64 * 5.0 * d);
-        }
-    }
-    Farm::new(xs, ys, t).expect("farm")
+    Farm::grid(columns, rows, 7.0, 5.0, t).expect("farm")
 }
 
 fn config(farm: Farm, lidars: bool) -> SimConfig {

@@ -144,34 +144,18 @@ pub fn from_toml(text: &str, dir: &Path) -> Result<Case> {
             });
         }
     };
-    let d = turbine.rotor_diameter_m;
-    let (x, y, rows) = match (
+    let (farm, rows) = match (
         &case.farm.grid,
         &case.farm.layout_x_m,
         &case.farm.layout_y_m,
     ) {
         (Some(g), None, None) => {
-            crate::error::positive("farm.grid.spacing_x_d", g.spacing_x_d)?;
-            crate::error::positive("farm.grid.spacing_y_d", g.spacing_y_d)?;
-            if g.rows == 0 || g.columns == 0 {
-                return Err(FlorisError::InvalidValue {
-                    field: "farm.grid.rows/columns".into(),
-                    value: 0.0,
-                    reason: "must be >= 1",
-                });
-            }
-            let (mut x, mut y, mut rows) = (vec![], vec![], vec![]);
-            // Turbine k = row·columns + column; row 0 is the front row at 270°.
-            for r in 0..g.rows {
-                for c in 0..g.columns {
-                    x.push(r as f64 * g.spacing_x_d * d);
-                    y.push(c as f64 * g.spacing_y_d * d);
-                    rows.push(r);
-                }
-            }
-            (x, y, Some(rows))
+            let farm = Farm::grid(g.rows, g.columns, g.spacing_x_d, g.spacing_y_d, turbine)?;
+            // Turbine k = row·columns + column (Farm::grid's order).
+            let rows = (0..g.rows * g.columns).map(|k| k / g.columns).collect();
+            (farm, Some(rows))
         }
-        (None, Some(x), Some(y)) => (x.clone(), y.clone(), None),
+        (None, Some(x), Some(y)) => (Farm::new(x.clone(), y.clone(), turbine)?, None),
         _ => {
             return Err(FlorisError::Parse {
                 what: "TOML case".into(),
@@ -179,7 +163,6 @@ pub fn from_toml(text: &str, dir: &Path) -> Result<Case> {
             });
         }
     };
-    let farm = Farm::new(x, y, turbine)?;
     let yaw_deg = case
         .farm
         .yaw_deg
