@@ -2,23 +2,16 @@
 //! never an identified design's gains; bad input is a one-line error naming the file, key or
 //! value, with a non-zero exit and no panic. Only the fast seed design runs here.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-const BIN: &str = env!("CARGO_BIN_EXE_wakesteer");
-const STUDY: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/3x3.toml");
-const DESIGN: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/design.toml");
-const SEED_DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data");
+use common::{BIN, DESIGN, SEED_DATA, STUDY, assert_refused, read_json, stderr};
 
 /// A fresh, empty directory for one test.
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!(
-        "wakesteer-cli-design-{name}-{}",
-        std::process::id()
-    ));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("scratch dir");
-    dir
+    common::empty_dir(&format!("cli-design-{name}"))
 }
 
 /// `wakesteer design <STUDY> <args>` run in `cwd`; `args` without `--design` or `--seed-data`
@@ -32,28 +25,6 @@ fn design(cwd: &Path, args: &[&str]) -> Output {
         }
     }
     cmd.output().expect("run wakesteer")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-/// A failed run: exit code 1, one `error:` line holding every `needle`, no panic.
-fn assert_refused(o: &Output, needles: &[&str]) {
-    let err = stderr(o);
-    assert_eq!(o.status.code(), Some(1), "stderr: {err}");
-    assert!(
-        err.starts_with("error: ") && !err.contains("panicked"),
-        "{err}"
-    );
-    for n in needles {
-        assert!(err.contains(n), "`{n}` missing from: {err}");
-    }
-}
-
-fn read_json(path: &Path) -> serde_json::Value {
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    serde_json::from_str(&text).expect("JSON")
 }
 
 #[test]

@@ -4,6 +4,8 @@
 //! use — null or negative gains, gains that do not stabilise the loop, an unknown plant — is
 //! refused before any simulation with an error naming the file and the key or value.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::OnceLock;
@@ -14,10 +16,7 @@ use wakesteer::StudyError;
 use wakesteer::study::Quiet;
 use wakesteer::tasks::{Paths, Plant, design_task, load_gains};
 
-const BIN: &str = env!("CARGO_BIN_EXE_wakesteer");
-const STUDY: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/3x3.toml");
-const DESIGN: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/design.toml");
-const SEED_DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data");
+use common::{BIN, DESIGN, SEED_DATA, STUDY, assert_refused, read_json, stderr};
 
 /// Two turbines in a row, laminar, 700 s; the gains file it names is `gains/pi.json`.
 const TINY_STUDY: &str = r#"
@@ -51,10 +50,7 @@ const TINY_DESIGN: &str = "step_deg = -10.0\nstep_time_s = 250.0\nhold_s = 300.0
 
 /// A fresh directory holding `tiny.toml` and `design.toml`.
 fn scratch(name: &str) -> PathBuf {
-    let dir =
-        std::env::temp_dir().join(format!("wakesteer-cli-study-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("scratch dir");
+    let dir = common::empty_dir(&format!("cli-study-{name}"));
     std::fs::write(dir.join("tiny.toml"), TINY_STUDY).unwrap();
     std::fs::write(dir.join("design.toml"), TINY_DESIGN).unwrap();
     dir
@@ -75,11 +71,6 @@ fn seed_gains() -> &'static Value {
     })
 }
 
-fn read_json(path: &Path) -> Value {
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    serde_json::from_str(&text).expect("JSON")
-}
-
 /// `wakesteer study <args>` in `cwd`.
 fn study(cwd: &Path, args: &[&str]) -> Output {
     Command::new(BIN)
@@ -88,23 +79,6 @@ fn study(cwd: &Path, args: &[&str]) -> Output {
         .args(args)
         .output()
         .expect("run wakesteer")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-/// A failed run: exit code 1, one `error:` line holding every `needle`, no panic.
-fn assert_refused(o: &Output, needles: &[&str]) {
-    let err = stderr(o);
-    assert_eq!(o.status.code(), Some(1), "stderr: {err}");
-    assert!(
-        err.starts_with("error: ") && !err.contains("panicked"),
-        "{err}"
-    );
-    for n in needles {
-        assert!(err.contains(n), "`{n}` missing from: {err}");
-    }
 }
 
 fn summary(o: &Output) -> Value {
