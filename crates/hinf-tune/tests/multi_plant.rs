@@ -4,27 +4,12 @@
 
 mod common;
 
-use common::nelder_mead;
+use common::{nelder_mead, seed_plant};
 use hinf_tune::{
-    BodeData, ControlLaw, Criterion, Frd, FrequencyResponse, ModelError, Options, Plant, Problem,
-    Structure, SynthError, Tf, Weights, fit_rational,
+    ControlLaw, Criterion, Frd, FrequencyResponse, ModelError, Options, Plant, Problem, Structure,
+    SynthError, Tf, Weights,
 };
 use proptest::prelude::*;
-
-const MAG: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../../shared/data/plant_bode_mag.csv"
-);
-const PHASE: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../../shared/data/plant_bode_phase.csv"
-);
-
-fn seed_plant() -> Tf {
-    fit_rational(&BodeData::from_csv_pair(MAG, PHASE).unwrap(), 2, 5)
-        .unwrap()
-        .tf
-}
 
 fn paper_weights() -> Weights {
     Weights::paper(0.02, 1e-7, 2.0, 0.005, 20.0).unwrap()

@@ -1,22 +1,14 @@
 //! Bode and mixed-sensitivity plots: files are written in both formats with the curves asked
 //! for, and bad input is a typed error that writes nothing.
 
+mod common;
+
 use std::path::PathBuf;
 
 use hinf_tune::plot::{self, Curve, FrequencyUnit, Panel};
 use hinf_tune::{
-    BodeData, ControlLaw, Frd, ModelError, Plant, PlotError, Problem, Structure, Tf, Weights,
-    fit_rational,
+    ControlLaw, Frd, ModelError, Plant, PlotError, Problem, Structure, Tf, Weights, fit_rational,
 };
-
-const MAG: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../../shared/data/plant_bode_mag.csv"
-);
-const PHASE: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../../shared/data/plant_bode_phase.csv"
-);
 
 fn out(name: &str) -> PathBuf {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("hinf-tune-plot");
@@ -35,7 +27,7 @@ fn png_size(bytes: &[u8]) -> (u32, u32) {
 }
 
 fn seed() -> (Tf, Frd, Tf, Weights) {
-    let data = BodeData::from_csv_pair(MAG, PHASE).unwrap();
+    let data = common::seed_bode();
     let g = fit_rational(&data, 2, 5).unwrap().tf;
     let k = Structure::pi().controller(&[4.35e-3, 7.307e-3]).unwrap();
     let w = Weights::paper(0.02, 1e-7, 2.0, 0.005, 20.0).unwrap();

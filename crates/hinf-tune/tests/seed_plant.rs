@@ -1,19 +1,12 @@
 //! The seed plant: the paper's published Bode data (fig:plant-model), axis in Hz.
 
-use hinf_tune::{BodeData, fit_rational};
+mod common;
 
-const MAG: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../../shared/data/plant_bode_mag.csv"
-);
-const PHASE: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../../shared/data/plant_bode_phase.csv"
-);
+use hinf_tune::fit_rational;
 
 #[test]
 fn rational_fit_reproduces_published_points() {
-    let data = BodeData::from_csv_pair(MAG, PHASE).unwrap();
+    let data = common::seed_bode();
     assert_eq!((data.mag_db.len(), data.phase_deg.len()), (71, 152));
     let fit = fit_rational(&data, 2, 5).unwrap();
     println!(

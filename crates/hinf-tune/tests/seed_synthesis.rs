@@ -4,28 +4,11 @@
 
 mod common;
 
-use common::nelder_mead;
-use hinf_tune::{
-    BodeData, ControlLaw, Criterion, Frd, Options, Plant, Problem, Structure, Tf, Weights,
-    fit_rational,
-};
+use common::{nelder_mead, seed_plant};
+use hinf_tune::{ControlLaw, Criterion, Frd, Options, Plant, Problem, Structure, Weights};
 
-const MAG: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../../shared/data/plant_bode_mag.csv"
-);
-const PHASE: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../../shared/data/plant_bode_phase.csv"
-);
 /// The paper's PI as printed (Kp = 3.94e-4, Ki = 0.0014).
 const PAPER_PI: [f64; 2] = [3.94e-4, 0.0014];
-
-fn seed_plant() -> Tf {
-    fit_rational(&BodeData::from_csv_pair(MAG, PHASE).unwrap(), 2, 5)
-        .unwrap()
-        .tf
-}
 
 fn seed_problem(plant: Plant, criterion: Criterion, n: usize) -> Problem {
     let w = Weights::paper(0.02, 1e-7, 2.0, 0.005, 20.0).unwrap();
@@ -132,7 +115,7 @@ fn max_of_channels_optimum_is_below_stacked() {
 
 #[test]
 fn frd_design_matches_rational_design() {
-    let data = BodeData::from_csv_pair(MAG, PHASE).unwrap();
+    let data = common::seed_bode();
     let frd: Frd = data.to_frd();
     let p_frd = seed_problem(
         Plant::Frd {

@@ -1,6 +1,28 @@
-//! Helpers shared by the synthesis tests.
+//! Helpers shared by the tests: the seed plant from the paper's Bode data, and a
+//! derivative-free optimum check for syntheses.
 
-use hinf_tune::Problem;
+#![allow(dead_code)] // each test binary uses a subset
+
+use hinf_tune::{BodeData, Problem, Tf, fit_rational};
+
+const MAG: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../../shared/data/plant_bode_mag.csv"
+);
+const PHASE: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../../shared/data/plant_bode_phase.csv"
+);
+
+/// The paper's published plant Bode data (fig:plant-model; magnitude and phase on their own grids).
+pub fn seed_bode() -> BodeData {
+    BodeData::from_csv_pair(MAG, PHASE).unwrap()
+}
+
+/// The seed plant: a 2-zero, 5-pole rational fit of [`seed_bode`].
+pub fn seed_plant() -> Tf {
+    fit_rational(&seed_bode(), 2, 5).unwrap().tf
+}
 
 /// Nelder–Mead on the grid κ of `p` (∞ when unstable), `iterations` steps per start, restarted
 /// from its best vertex until it stalls: a derivative-free optimiser sharing nothing with the
