@@ -5,32 +5,11 @@
 //! `cargo bench -p floris-core --bench floris -- --warm-up-time 1 --measurement-time 3`
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use floris_core::{
-    Farm, FarmEvaluator, FarmModel, FarmResult, FlowConditions, evaluate_many, library,
-};
+use floris_core::{FarmEvaluator, FarmModel, FarmResult, FlowConditions, evaluate_many};
 use std::hint::black_box;
 
-/// A `rows × columns` grid of DTU 10 MW turbines, 7 D downwind × 5 D across.
-fn grid(rows: usize, columns: usize) -> Farm {
-    Farm::grid(
-        rows,
-        columns,
-        7.0,
-        5.0,
-        library::turbine("dtu_10MW").unwrap(),
-    )
-    .unwrap()
-}
-
-/// 72 wind directions, every 5°, 8 m/s, TI 6 %.
-fn wind_rose() -> Vec<FlowConditions> {
-    (0..72)
-        .map(|k| FlowConditions {
-            wind_direction_deg: 5.0 * k as f64,
-            ..FlowConditions::default()
-        })
-        .collect()
-}
+mod common;
+use common::{grid, wind_rose};
 
 fn benches(c: &mut Criterion) {
     let model = FarmModel::default();

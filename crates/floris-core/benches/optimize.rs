@@ -8,23 +8,15 @@
 //! `cargo bench -p floris-core --bench optimize -- --warm-up-time 1 --measurement-time 3`
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use floris_core::FarmEvaluator;
 use floris_core::optimize::{BruteForce, SerialRefine, YawBounds, brute_force, serial_refine};
-use floris_core::{Farm, FarmEvaluator, FarmModel, FlowConditions, library};
 use std::hint::black_box;
+
+mod common;
 
 /// A `rows × columns` grid of DTU 10 MW turbines, 7 D downwind × 5 D across, 8 m/s from 270°.
 fn grid(rows: usize, columns: usize) -> FarmEvaluator {
-    let farm = Farm::grid(
-        rows,
-        columns,
-        7.0,
-        5.0,
-        library::turbine("dtu_10MW").unwrap(),
-    )
-    .unwrap();
-    let mut ev = FarmEvaluator::new(&farm, &FarmModel::default()).unwrap();
-    ev.set_conditions(&FlowConditions::default()).unwrap();
-    ev
+    common::evaluator(&common::grid(rows, columns))
 }
 
 fn benches(c: &mut Criterion) {
@@ -57,12 +49,7 @@ fn benches(c: &mut Criterion) {
     group.sample_size(10);
 
     let mut ev = grid(3, 3);
-    let brute = BruteForce {
-        bounds_deg: YawBounds::Uniform([-40.0, 40.0]),
-        step_deg: 1.0,
-        tie_rows: true,
-        ..BruteForce::default()
-    };
+    let brute = common::paper_brute_force();
     group.bench_function(
         "brute force, 3x3 tied rows, 81^2 solves + back row separated",
         |b| b.iter(|| brute_force(&mut ev, black_box(&brute)).unwrap()),

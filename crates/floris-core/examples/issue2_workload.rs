@@ -7,46 +7,20 @@
 //! `rose100`, `rose400`, `brute-full`, `brute-separated`, `sr100`. Prints the wall time per run.
 
 use floris_core::optimize::{BruteForce, SerialRefine, YawBounds, brute_force, serial_refine};
-use floris_core::{
-    Farm, FarmEvaluator, FarmModel, FarmResult, FlowConditions, evaluate_many, library,
-};
+use floris_core::{FarmModel, FarmResult, evaluate_many};
 use std::hint::black_box;
 use std::time::Instant;
 
-/// A `rows × columns` grid of DTU 10 MW turbines, 7 D downwind × 5 D across.
-fn grid(rows: usize, columns: usize) -> Farm {
-    Farm::grid(
-        rows,
-        columns,
-        7.0,
-        5.0,
-        library::turbine("dtu_10MW").unwrap(),
-    )
-    .unwrap()
-}
-
-fn evaluator(farm: &Farm) -> FarmEvaluator {
-    let mut ev = FarmEvaluator::new(farm, &FarmModel::default()).unwrap();
-    ev.set_conditions(&FlowConditions::default()).unwrap();
-    ev
-}
+#[path = "../benches/common/mod.rs"]
+mod common;
+use common::{evaluator, grid, wind_rose};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let name = args.get(1).map(String::as_str).unwrap_or("brute-full");
     let runs: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(1);
-    let rose: Vec<FlowConditions> = (0..72)
-        .map(|k| FlowConditions {
-            wind_direction_deg: 5.0 * k as f64,
-            ..FlowConditions::default()
-        })
-        .collect();
-    let brute = BruteForce {
-        bounds_deg: YawBounds::Uniform([-40.0, 40.0]),
-        step_deg: 1.0,
-        tie_rows: true,
-        ..BruteForce::default()
-    };
+    let rose = wind_rose();
+    let brute = common::paper_brute_force();
     let mut work: Box<dyn FnMut() -> f64> = match name {
         "eval9" => {
             let mut ev = evaluator(&grid(3, 3));

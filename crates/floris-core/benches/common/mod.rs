@@ -1,0 +1,47 @@
+//! The inputs of issue 2's peer-timing workloads, shared by `benches/floris.rs`,
+//! `benches/optimize.rs` and `examples/issue2_workload.rs` (so callgrind counts and criterion
+//! timings measure the same work). `scripts/peer_timing.py` builds the same for FLORIS.
+
+#![allow(dead_code)] // each target uses a subset
+
+use floris_core::optimize::{BruteForce, YawBounds};
+use floris_core::{Farm, FarmEvaluator, FarmModel, FlowConditions, library};
+
+/// A `rows × columns` grid of DTU 10 MW turbines, 7 D downwind × 5 D across.
+pub fn grid(rows: usize, columns: usize) -> Farm {
+    Farm::grid(
+        rows,
+        columns,
+        7.0,
+        5.0,
+        library::turbine("dtu_10MW").unwrap(),
+    )
+    .unwrap()
+}
+
+/// `farm` prepared for the default conditions (8 m/s from 270°, TI 6 %).
+pub fn evaluator(farm: &Farm) -> FarmEvaluator {
+    let mut ev = FarmEvaluator::new(farm, &FarmModel::default()).unwrap();
+    ev.set_conditions(&FlowConditions::default()).unwrap();
+    ev
+}
+
+/// 72 wind directions, every 5°, 8 m/s, TI 6 %.
+pub fn wind_rose() -> Vec<FlowConditions> {
+    (0..72)
+        .map(|k| FlowConditions {
+            wind_direction_deg: 5.0 * k as f64,
+            ..FlowConditions::default()
+        })
+        .collect()
+}
+
+/// The paper's search: tied rows, −40…40° in 1° steps (back row separated, the default).
+pub fn paper_brute_force() -> BruteForce {
+    BruteForce {
+        bounds_deg: YawBounds::Uniform([-40.0, 40.0]),
+        step_deg: 1.0,
+        tie_rows: true,
+        ..BruteForce::default()
+    }
+}
