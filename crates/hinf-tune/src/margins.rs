@@ -29,6 +29,18 @@ pub struct Margins {
 }
 
 impl Margins {
+    /// The margins of a loop that crosses neither 0 dB nor −180° on the grid (the start of
+    /// [`margins`]' scan, and the worst of no loops).
+    const NO_CROSSING: Margins = Margins {
+        gain_margin: f64::INFINITY,
+        phase_crossover_rad_s: f64::NAN,
+        phase_margin_deg: f64::INFINITY,
+        gain_crossover_rad_s: f64::NAN,
+        delay_margin_s: f64::INFINITY,
+        peak_sensitivity: 0.0,
+        bandwidth_rad_s: f64::NAN,
+    };
+
     /// The worst of several loops' margins, field by field: the smallest gain, phase and delay
     /// margins (each with the crossover frequency of the loop that has it), the largest peak
     /// sensitivity and the lowest bandwidth — each a guarantee for every loop. One loop's margins
@@ -36,15 +48,7 @@ impl Margins {
     pub fn worst(all: &[Margins]) -> Margins {
         let mut w = match all.first() {
             Some(m) => *m,
-            None => Margins {
-                gain_margin: f64::INFINITY,
-                phase_crossover_rad_s: f64::NAN,
-                phase_margin_deg: f64::INFINITY,
-                gain_crossover_rad_s: f64::NAN,
-                delay_margin_s: f64::INFINITY,
-                peak_sensitivity: 0.0,
-                bandwidth_rad_s: f64::NAN,
-            },
+            None => Margins::NO_CROSSING,
         };
         for m in all.iter().skip(1) {
             if m.gain_margin < w.gain_margin {
@@ -71,15 +75,7 @@ impl Margins {
 /// Margins of loop `l` evaluated on `omega_rad_s` (a dense log grid), crossings refined by bisection.
 pub fn margins(l: &impl FrequencyResponse, omega_rad_s: &[f64]) -> Margins {
     let resp: Vec<c64> = omega_rad_s.iter().map(|&w| l.response(w)).collect();
-    let mut m = Margins {
-        gain_margin: f64::INFINITY,
-        phase_crossover_rad_s: f64::NAN,
-        phase_margin_deg: f64::INFINITY,
-        gain_crossover_rad_s: f64::NAN,
-        delay_margin_s: f64::INFINITY,
-        peak_sensitivity: 0.0,
-        bandwidth_rad_s: f64::NAN,
-    };
+    let mut m = Margins::NO_CROSSING;
     for k in 1..omega_rad_s.len() {
         let (w0, w1) = (omega_rad_s[k - 1], omega_rad_s[k]);
         let (a, b) = (resp[k - 1], resp[k]);
