@@ -201,13 +201,19 @@ fn is_wake(
         && g.centre_m + g.sigma_m <= hi
 }
 
+/// The lateral offset (m) of the lidar-frame point `p` across a wind at the angle whose sine and
+/// cosine are `sin`, `cos` (lidar frame): the y' of the wind frame.
+fn lateral_m(p: &Point3<f64>, sin: f64, cos: f64) -> f64 {
+    -p.x * sin + p.y * cos
+}
+
 /// The lateral extent (min, max; m) of the scan `points` in the frame of the wind at
 /// `flow_angle_deg` (lidar frame); (NaN, NaN) for an empty scan.
 fn lateral_span_m(points: &[Point3<f64>], flow_angle_deg: f64) -> (f64, f64) {
     let (s, c) = flow_angle_deg.to_radians().sin_cos();
     points
         .iter()
-        .map(|p| -p.x * s + p.y * c)
+        .map(|p| lateral_m(p, s, c))
         .fold((f64::NAN, f64::NAN), |(lo, hi), y| (lo.min(y), hi.max(y)))
 }
 
@@ -255,9 +261,8 @@ fn in_reference_frame_m(
     }
     let (sf, cf) = flow_angle_deg.to_radians().sin_cos();
     let (sr, cr) = reference_angle_deg.to_radians().sin_cos();
-    let lateral = |p: &Point3<f64>, s: f64, c: f64| -p.x * s + p.y * c;
     let bracket = points.windows(2).find_map(|w| {
-        let (y0, y1) = (lateral(&w[0], sf, cf), lateral(&w[1], sf, cf));
+        let (y0, y1) = (lateral_m(&w[0], sf, cf), lateral_m(&w[1], sf, cf));
         let inside = (y0 - centre_m) * (y1 - centre_m) <= 0.0 && y0 != y1;
         inside.then(|| {
             let t = (centre_m - y0) / (y1 - y0);
@@ -271,9 +276,9 @@ fn in_reference_frame_m(
         points
             .iter()
             .min_by(|a, b| {
-                (lateral(a, sf, cf) - centre_m)
+                (lateral_m(a, sf, cf) - centre_m)
                     .abs()
-                    .total_cmp(&(lateral(b, sf, cf) - centre_m).abs())
+                    .total_cmp(&(lateral_m(b, sf, cf) - centre_m).abs())
             })
             .map(|p| (p.x, p.y))
     })?;
