@@ -1,5 +1,7 @@
 //! Bad input gives a typed error naming the field and the value, never a panic.
 
+mod common;
+
 use floris_core::input::{from_floris_yaml, from_toml};
 use floris_core::{
     Farm, FarmEvaluator, FarmModel, FarmResult, FlorisError, FlowConditions, Turbine, library,
@@ -172,17 +174,13 @@ fn unknown_turbine_name_is_reported() {
 
 #[test]
 fn toml_unknown_keys_are_reported_with_their_path() {
-    let base = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../configs/3x3.toml"
-    ))
-    .unwrap();
+    let base = common::paper_case_text();
     let e = toml_err(&base.replace("wind_shear = 0.12", "wind_sheer = 0.12"));
     match e {
         FlorisError::UnknownKey { path } => assert_eq!(path, "flow.wind_sheer"),
         e => panic!("{e}"),
     }
-    let e = toml_err(&base.replace("spacing_y_d = 5.0", "spacing_y_d = 5.0, spin = 1"));
+    let e = toml_err(&base.replace("spacing_y_d = 5.0", "spacing_y_d = 5.0, spin = 1 "));
     assert!(e.to_string().contains("spin"), "{e}");
     let e = toml_err(&base.replace(
         "turbulence_intensity = 0.06",
@@ -206,6 +204,33 @@ fn toml_unknown_keys_are_reported_with_their_path() {
         ),
         "{e}"
     );
+}
+
+#[test]
+fn toml_case_reads_only_its_own_keys() {
+    // A study section (the orchestrator's) or a typo at the top level is not floris-core's.
+    for key in [
+        "[lidar]\nscan_period_s = 1.0",
+        "[flwo]\nwind_speed_mps = 8.0",
+        "seed = 1",
+    ] {
+        let e = toml_err(&format!("{}\n{key}\n", common::paper_case_text()));
+        let name = key
+            .trim_start_matches('[')
+            .split([']', ' '])
+            .next()
+            .unwrap();
+        match e {
+            FlorisError::UnknownKey { path } => assert_eq!(path, name),
+            e => panic!("{key}: {e}"),
+        }
+    }
+    // The same case handed over as a table of its keys reads as the document does.
+    let from_table =
+        floris_core::input::from_toml_table(&common::paper_case_table(), Path::new(".")).unwrap();
+    let from_text = from_toml(&common::paper_case_text(), Path::new(".")).unwrap();
+    assert_eq!(from_table, from_text);
+    assert_eq!(from_table.farm.len(), 9);
 }
 
 fn floris_yaml(edit: impl Fn(String) -> String) -> String {

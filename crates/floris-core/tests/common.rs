@@ -112,3 +112,21 @@ pub fn check_case(case: &Case, model: &FarmModel) -> (f64, f64, f64) {
     );
     (p.max(farm).max(ct), v, ti)
 }
+
+/// The repository's paper case (`configs/3x3.toml`) as floris-core sees it: the study file's
+/// case keys only ([`floris_core::input::CASE_KEYS`]), the study sections dropped as the
+/// orchestrator drops them before handing the case over.
+pub fn paper_case_table() -> toml::Table {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/3x3.toml");
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    text.parse::<toml::Table>()
+        .unwrap()
+        .into_iter()
+        .filter(|(k, _)| floris_core::input::CASE_KEYS.contains(&k.as_str()))
+        .collect()
+}
+
+/// [`paper_case_table`] as a TOML document.
+pub fn paper_case_text() -> String {
+    toml::to_string(&paper_case_table()).unwrap()
+}

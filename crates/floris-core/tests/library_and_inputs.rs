@@ -38,11 +38,7 @@ fn built_in_power_curve_is_the_file_in_watts() {
 
 #[test]
 fn configs_3x3_is_the_paper_case_and_matches_floris() {
-    let case = input::load(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../configs/3x3.toml"
-    ))
-    .unwrap();
+    let case = input::from_toml_table(&paper_case_table(), std::path::Path::new(".")).unwrap();
     assert_eq!(case.farm.len(), 9);
     assert_eq!(case.rows.as_deref(), Some(&[0, 0, 0, 1, 1, 1, 2, 2, 2][..]));
     assert_eq!(case.model, FarmModel::default());

@@ -12,9 +12,6 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, StudyError, finite, non_negative, positive};
 
-/// The floris-core sections of a study file.
-const CASE_KEYS: [&str; 4] = ["name", "farm", "flow", "model"];
-
 /// Synthetic inflow turbulence (`[turbulence]`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -291,7 +288,7 @@ impl Default for SimulationSection {
     }
 }
 
-/// The whole study file, as written (floris-core's sections kept as TOML).
+/// The study's own sections of a study file (floris-core's case keys are split off first).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct StudyFile {
@@ -309,15 +306,6 @@ struct StudyFile {
     feedforward: FeedforwardSection,
     #[serde(default)]
     simulation: SimulationSection,
-    // Checked by floris-core.
-    #[serde(default, rename = "name")]
-    _name: Option<toml::Value>,
-    #[serde(default, rename = "farm")]
-    _farm: Option<toml::Value>,
-    #[serde(default, rename = "flow")]
-    _flow: Option<toml::Value>,
-    #[serde(default, rename = "model")]
-    _model: Option<toml::Value>,
 }
 
 fn default_seed() -> u64 {
@@ -370,6 +358,30 @@ fn read_file(path: &Path) -> Result<String> {
     })
 }
 
+/// Splits a study document into floris-core's case (the entries under
+/// [`floris_core::input::CASE_KEYS`], parsed by floris-core) and the study's own sections, parsed
+/// here; a top-level key that is neither (a typo like `[flwo]`) is an error naming it.
+fn split_study(text: &str, dir: &Path) -> Result<(floris_core::input::Case, StudyFile)> {
+    let (case_table, study_table): (toml::Table, toml::Table) = parse_table("study", text)?
+        .into_iter()
+        .partition(|(k, _)| floris_core::input::CASE_KEYS.contains(&k.as_str()));
+    let file: StudyFile = typed("study", toml::Value::Table(study_table))?;
+    let case = floris_core::input::from_toml_table(&case_table, dir)?;
+    Ok((case, file))
+}
+
+/// Reads the floris-core case of a case or study file: a `.toml` file may hold study sections
+/// beside the case (they are checked, not used); `.yaml`/`.yml` is a FLORIS v4 input file.
+pub fn load_case(path: impl AsRef<Path>) -> Result<floris_core::input::Case> {
+    let path = path.as_ref();
+    if path.extension().and_then(|e| e.to_str()) != Some("toml") {
+        return Ok(floris_core::input::load(path)?);
+    }
+    let text = read_file(path)?;
+    let (case, _) = split_study(&text, path.parent().unwrap_or(Path::new(".")))?;
+    Ok(case)
+}
+
 impl StudyConfig {
     /// Reads a study file; relative turbine files resolve against its directory.
     pub fn from_path(path: impl AsRef<Path>) -> Result<Self> {
@@ -380,21 +392,7 @@ impl StudyConfig {
 
     /// Parses a study document; `dir` resolves relative turbine files.
     pub fn from_toml_str(text: &str, dir: &Path) -> Result<Self> {
-        let table = parse_table("study", text)?;
-        let case_text = {
-            let case: toml::Table = table
-                .iter()
-                .filter(|(k, _)| CASE_KEYS.contains(&k.as_str()))
-                .map(|(k, v)| (k.clone(), v.clone()))
-                .collect();
-            toml::to_string(&case).map_err(|e| StudyError::Parse {
-                what: "study".into(),
-                path: ".".into(),
-                message: e.to_string(),
-            })?
-        };
-        let file: StudyFile = typed("study", toml::Value::Table(table))?;
-        let case = floris_core::input::from_toml(&case_text, dir)?;
+        let (case, file) = split_study(text, dir)?;
         let study = Self {
             case,
             seed: file.seed,

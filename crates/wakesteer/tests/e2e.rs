@@ -126,8 +126,20 @@ fn study_file_errors_name_the_key() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("omega_b_rad_s"), "{e}");
-    // The repository's study file parses, and floris-core reads it as a case too.
+    // The repository's study file parses, and its case part reads as the study's case (the
+    // case commands take study files); floris-core alone refuses the study's sections.
     let study = StudyConfig::from_path(STUDY).unwrap();
     assert_eq!(study.case.farm.len(), 9);
-    assert!(floris_core::input::load(STUDY).is_ok());
+    assert_eq!(wakesteer::config::load_case(STUDY).unwrap(), study.case);
+    let e = floris_core::input::load(STUDY).unwrap_err().to_string();
+    assert!(e.contains("controller"), "{e}");
+    // A misspelt top-level section is an error naming it, whether a case key or a study one.
+    let text = std::fs::read_to_string(STUDY).unwrap();
+    for (from, to) in [("[flow]", "[flwo]"), ("[lidar]", "[lidr]")] {
+        let e =
+            StudyConfig::from_toml_str(&text.replace(from, to), std::path::Path::new("configs"))
+                .unwrap_err()
+                .to_string();
+        assert!(e.contains(&to[1..to.len() - 1]), "{e}");
+    }
 }

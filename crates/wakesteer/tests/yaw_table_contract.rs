@@ -4,7 +4,6 @@
 //! interpolated reading between two directions must lie between its two nodes.
 
 use farm_controller::table::{Conditions, TiInterpolation, YawTable as ControllerTable};
-use floris_core::input;
 use floris_core::optimize::{Method, SerialRefine};
 use floris_core::table::{TableAxes, build_table};
 
@@ -16,7 +15,7 @@ fn a_table_floris_core_writes_reads_back_exactly_in_farm_controller() {
         turbulence_intensities: vec![0.06],
     };
     // The paper's 3×3 case, as the repository ships it.
-    let case = input::load(concat!(
+    let case = wakesteer::config::load_case(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../../configs/3x3.toml"
     ))

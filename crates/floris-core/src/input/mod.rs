@@ -15,7 +15,7 @@ use crate::flow::FlowConditions;
 use crate::solver::FarmModel;
 
 pub use floris_yaml::from_floris_yaml;
-pub use toml_case::from_toml;
+pub use toml_case::{CASE_KEYS, from_toml, from_toml_table};
 
 /// A complete evaluation request.
 #[derive(Debug, Clone, PartialEq)]

@@ -24,23 +24,6 @@ struct TomlCase {
     flow: FlowSection,
     #[serde(default)]
     model: ModelSection,
-    /// The sections of a whole wakesteer study (`configs/3x3.toml`; the `wakesteer` crate's
-    /// `StudyConfig` parses and checks them): a study file is also a case file, so
-    /// `wakesteer eval <study>` works, and floris-core skips them unread.
-    #[serde(default, rename = "seed")]
-    _seed: Option<toml::Value>,
-    #[serde(default, rename = "turbulence")]
-    _turbulence: Option<toml::Value>,
-    #[serde(default, rename = "disturbance")]
-    _disturbance: Option<toml::Value>,
-    #[serde(default, rename = "lidar")]
-    _lidar: Option<toml::Value>,
-    #[serde(default, rename = "controller")]
-    _controller: Option<toml::Value>,
-    #[serde(default, rename = "feedforward")]
-    _feedforward: Option<toml::Value>,
-    #[serde(default, rename = "simulation")]
-    _simulation: Option<toml::Value>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -123,14 +106,28 @@ struct ModelSection {
     crespo_hernandez: Option<CrespoHernandez>,
 }
 
-/// Parses a wakesteer TOML case; relative `turbine_file` paths are taken from `dir`.
+/// The top-level keys of a wakesteer TOML case: the only keys floris-core reads. A program that
+/// embeds a case in a larger file (the `wakesteer` study) hands [`from_toml_table`] the entries
+/// under these keys and owns the rest itself.
+pub const CASE_KEYS: [&str; 4] = ["name", "farm", "flow", "model"];
+
+/// Parses a wakesteer TOML case document; relative `turbine_file` paths are taken from `dir`.
+/// Every top-level key must be one of [`CASE_KEYS`].
 pub fn from_toml(text: &str, dir: &Path) -> Result<Case> {
-    let de = toml::Deserializer::parse(text).map_err(|e| FlorisError::Parse {
-        what: "TOML case".into(),
-        message: e.to_string(),
-    })?;
-    let case: TomlCase =
-        serde_path_to_error::deserialize(de).map_err(|e| parse_error("TOML case", &e))?;
+    let table = text
+        .parse::<toml::Table>()
+        .map_err(|e| FlorisError::Parse {
+            what: "TOML case".into(),
+            message: e.to_string(),
+        })?;
+    from_toml_table(&table, dir)
+}
+
+/// Parses a wakesteer TOML case from a parsed table holding only [`CASE_KEYS`] (any other key
+/// is an [`FlorisError::UnknownKey`]); relative `turbine_file` paths are taken from `dir`.
+pub fn from_toml_table(table: &toml::Table, dir: &Path) -> Result<Case> {
+    let case: TomlCase = serde_path_to_error::deserialize(toml::Value::Table(table.clone()))
+        .map_err(|e| parse_error("TOML case", &e))?;
     let model = model_from(&case.model)?;
 
     let turbine: Turbine = match (&case.farm.turbine_type, &case.farm.turbine_file) {

@@ -47,8 +47,8 @@ fn colour(t: f64) -> RGBColor {
 
 /// Runs `wakesteer flow`.
 pub fn run(args: Args) -> Result<()> {
-    let case =
-        input::load(&args.case).with_context(|| format!("reading {}", args.case.display()))?;
+    let case = crate::config::load_case(&args.case)
+        .with_context(|| format!("reading {}", args.case.display()))?;
     let cond = case
         .conditions
         .first()

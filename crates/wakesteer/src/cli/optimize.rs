@@ -98,8 +98,8 @@ pub struct Args {
 
 /// Runs `wakesteer optimize`.
 pub fn run(args: Args) -> Result<()> {
-    let case =
-        input::load(&args.case).with_context(|| format!("reading {}", args.case.display()))?;
+    let case = crate::config::load_case(&args.case)
+        .with_context(|| format!("reading {}", args.case.display()))?;
     let method = args.optimizer.method()?;
     let mut ev = FarmEvaluator::new(&case.farm, &case.model)?;
     let mut reports = Vec::new();

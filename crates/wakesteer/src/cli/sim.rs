@@ -94,8 +94,8 @@ struct Row {
 
 /// Runs `wakesteer sim`.
 pub fn run(args: Args) -> Result<()> {
-    let case =
-        input::load(&args.case).with_context(|| format!("reading {}", args.case.display()))?;
+    let case = crate::config::load_case(&args.case)
+        .with_context(|| format!("reading {}", args.case.display()))?;
     let n = case.farm.len();
     let yaw_deg = super::yaw_deg_or_case(args.yaw_deg.as_deref(), &case)?;
     if !(args.duration_s.is_finite() && args.duration_s > 0.0) {

@@ -59,8 +59,8 @@ fn parse_axis(text: &str, flag: &str) -> Result<Vec<f64>> {
 
 /// Runs `wakesteer table`.
 pub fn run(args: Args) -> Result<()> {
-    let case =
-        input::load(&args.case).with_context(|| format!("reading {}", args.case.display()))?;
+    let case = crate::config::load_case(&args.case)
+        .with_context(|| format!("reading {}", args.case.display()))?;
     let method = args.optimizer.method()?;
     let axes = TableAxes {
         wind_directions_deg: parse_axis(&args.directions_deg, "--directions-deg")?,
