@@ -180,7 +180,7 @@ fn toml_unknown_keys_are_reported_with_their_path() {
         FlorisError::UnknownKey { path } => assert_eq!(path, "flow.wind_sheer"),
         e => panic!("{e}"),
     }
-    let e = toml_err(&base.replace("spacing_y_d = 5.0", "spacing_y_d = 5.0, spin = 1 "));
+    let e = toml_err(&base.replace("spacing_y_d = 5.0", "spacing_y_d = 5.0, spin = 1"));
     assert!(e.to_string().contains("spin"), "{e}");
     let e = toml_err(&base.replace(
         "turbulence_intensity = 0.06",
@@ -209,22 +209,32 @@ fn toml_unknown_keys_are_reported_with_their_path() {
 #[test]
 fn toml_case_reads_only_its_own_keys() {
     // A study section (the orchestrator's) or a typo at the top level is not floris-core's.
-    for key in [
-        "[lidar]\nscan_period_s = 1.0",
-        "[flwo]\nwind_speed_mps = 8.0",
-        "seed = 1",
+    for (key, value) in [
+        ("lidar", "scan_period_s = 1.0"),
+        ("flwo", "wind_speed_mps = 8.0"),
+        ("seed", ""),
     ] {
-        let e = toml_err(&format!("{}\n{key}\n", common::paper_case_text()));
-        let name = key
-            .trim_start_matches('[')
-            .split([']', ' '])
-            .next()
-            .unwrap();
+        let mut table = common::paper_case_table();
+        let value = if value.is_empty() {
+            toml::Value::Integer(1)
+        } else {
+            toml::Value::Table(value.parse().unwrap())
+        };
+        table.insert(key.into(), value);
+        let e = floris_core::input::from_toml_table(&table, Path::new(".")).unwrap_err();
         match e {
-            FlorisError::UnknownKey { path } => assert_eq!(path, name),
+            FlorisError::UnknownKey { path } => assert_eq!(path, key),
             e => panic!("{key}: {e}"),
         }
     }
+    let e = toml_err(&format!(
+        "{}\n[lidar]\nscan_period_s = 1.0\n",
+        common::paper_case_text()
+    ));
+    assert!(
+        matches!(&e, FlorisError::UnknownKey { path } if path == "lidar"),
+        "{e}"
+    );
     // The same case handed over as a table of its keys reads as the document does.
     let from_table =
         floris_core::input::from_toml_table(&common::paper_case_table(), Path::new(".")).unwrap();

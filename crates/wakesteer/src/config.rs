@@ -365,7 +365,22 @@ fn split_study(text: &str, dir: &Path) -> Result<(floris_core::input::Case, Stud
     let (case_table, study_table): (toml::Table, toml::Table) = parse_table("study", text)?
         .into_iter()
         .partition(|(k, _)| floris_core::input::CASE_KEYS.contains(&k.as_str()));
-    let file: StudyFile = typed("study", toml::Value::Table(study_table))?;
+    let file: StudyFile = typed("study", toml::Value::Table(study_table)).map_err(|e| match e {
+        StudyError::Parse {
+            what,
+            path,
+            message,
+        } if message.starts_with("unknown field") => StudyError::Parse {
+            what,
+            path,
+            message: format!(
+                "{}, or a case key: {}",
+                message.trim_end(),
+                floris_core::input::CASE_KEYS.join(", ")
+            ),
+        },
+        other => other,
+    })?;
     let case = floris_core::input::from_toml_table(&case_table, dir)?;
     Ok((case, file))
 }

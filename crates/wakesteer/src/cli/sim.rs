@@ -8,7 +8,6 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use clap::{Args as ClapArgs, ValueEnum};
-use floris_core::input;
 use lidar_fit::{FitConfig, Fitter, wind_angle_in_lidar_frame_deg};
 use plotters::prelude::*;
 use serde::Serialize;
