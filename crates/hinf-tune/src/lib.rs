@@ -16,8 +16,12 @@
 //!   parameters (PI, PID, any), convex–concave SOCP iterations solved by clarabel;
 //!   [`Problem::new_multi`]: one controller for a set of plants (κ the largest over them,
 //!   every loop stable; κ and margins per plant in [`Design`]).
-//! - [`plot`]: Bode plots (PNG/SVG) of any curves, and [`plot::mixed_sensitivity`]: |S|, |T|, |U|
+//! - [`plot`] (feature `plot`, on by default): Bode plots (PNG/SVG) of any curves, and [`plot::mixed_sensitivity`]: |S|, |T|, |U|
 //!   with the inverse weights, like the paper's figures.
+//!
+//! **Features.** `plot` (plotters, with TrueType fonts through the freetype/fontconfig C
+//! libraries) and `parallel` (rayon, for [`Problem::landscape`]) are on by default;
+//! `hinf-tune = { default-features = false }` builds with no C dependency.
 //!
 //! **Loop sign.** The loop is always closed as negative feedback, 1 + L. [`ControlLaw`] says
 //! how the controller output enters: `Direct` (u = K e, L = G K) or `Reversed` (u = −K e,
@@ -66,5 +70,11 @@ pub mod synth;
 pub use synth::{ControlLaw, Criterion, Design, Options, Plant, Problem, Structure, Weights};
 pub mod ident;
 pub use ident::{StepFit, StepModel, fit_step};
+#[cfg(feature = "plot")]
 pub mod plot;
+#[cfg(feature = "plot")]
 pub use plot::{Curve, FrequencyUnit, Panel};
+
+/// The complex number type of every frequency response (faer's), so callers need not depend
+/// on faer themselves.
+pub use faer::c64;

@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use faer::c64;
+use hinf_tune::c64;
 use hinf_tune::{
     BodeData, ControlLaw, Criterion, Design, FrequencyResponse, Margins, Options, Plant, Problem,
     StepFit, StepModel, Structure, Tf, Weights, fit_rational, fit_step,

@@ -317,7 +317,7 @@ fn write_design_report(dir: &Path, r: &DesignResult, c: &DesignConfig) -> Result
     }
     // Bode plots of G, K, S, U against the inverse weights.
     let w = hinf_tune::Problem::grid(c.grid_rad_s[0], c.grid_rad_s[1], 400);
-    let mag = |f: &dyn Fn(f64) -> faer::c64| -> Vec<(f64, f64)> {
+    let mag = |f: &dyn Fn(f64) -> hinf_tune::c64| -> Vec<(f64, f64)> {
         w.iter()
             .map(|&om| {
                 (
@@ -329,7 +329,7 @@ fn write_design_report(dir: &Path, r: &DesignResult, c: &DesignConfig) -> Result
     };
     use hinf_tune::FrequencyResponse;
     // S = 1/(1 + L), L = −G K, evaluated pointwise (the plant has a delay).
-    let one = faer::c64::new(1.0, 0.0);
+    let one = hinf_tune::c64::new(1.0, 0.0);
     let sens = |om: f64| one / (one - r.plant.response(om) * r.controller.response(om));
     let g_pts = mag(&|om| r.plant.response(om));
     let k_pts = mag(&|om| r.controller.response(om));
@@ -371,7 +371,7 @@ fn write_design_report(dir: &Path, r: &DesignResult, c: &DesignConfig) -> Result
     let kappa = r.design.kappa;
     let inv = |wt: &Option<hinf_tune::Tf>| -> Vec<(f64, f64)> {
         match wt {
-            Some(t) => mag(&|om| faer::c64::new(kappa, 0.0) / t.response(om)),
+            Some(t) => mag(&|om| hinf_tune::c64::new(kappa, 0.0) / t.response(om)),
             None => Vec::new(),
         }
     };
