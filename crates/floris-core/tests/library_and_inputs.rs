@@ -137,3 +137,24 @@ fn floris_yaml_with_several_conditions_matches_floris() {
         assert!(err <= 1e-6, "condition {k}: {err:e}");
     }
 }
+
+/// FLORIS's own gch.yaml sets `flow_field.multidim_conditions` for a turbine without
+/// multi-dimensional tables; FLORIS ignores it, and so do we (with the GCH terms off, the
+/// file is the classic model).
+#[test]
+fn floris_example_with_multidim_conditions_reads_as_floris_does() {
+    let path = format!("{SHARED}/refs/floris/examples/inputs/gch.yaml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(text.contains("multidim_conditions:"), "{path} no longer sets it");
+    let classic = [
+        "enable_secondary_steering",
+        "enable_yaw_added_recovery",
+        "enable_transverse_velocities",
+    ]
+    .iter()
+    .fold(text, |t, key| {
+        t.replace(&format!("{key}: true"), &format!("{key}: false"))
+    });
+    let case = input::from_floris_yaml(&classic, std::path::Path::new(".")).unwrap();
+    assert_eq!(case.farm.len(), 3);
+}

@@ -61,6 +61,7 @@ struct FlowField {
     wind_speeds: Vec<f64>,
     wind_veer: f64,
     heterogeneous_inflow_config: Option<Value>,
+    #[allow(dead_code)]
     multidim_conditions: Option<Value>,
 }
 
@@ -199,13 +200,9 @@ pub fn from_floris_yaml(text: &str, dir: &Path) -> Result<Case> {
             "only homogeneous inflow is implemented",
         ));
     }
-    if f.multidim_conditions.as_ref().is_some_and(|v| !v.is_null()) {
-        return Err(unsupported(
-            "flow_field.multidim_conditions",
-            "(given)",
-            "multi-dimensional Cp/Ct turbines are not implemented",
-        ));
-    }
+    // `flow_field.multidim_conditions` only selects a row of a multi-dimensional Cp/Ct
+    // table; FLORIS ignores it for other turbines (its own gch.yaml sets it). The turbine
+    // reader rejects `multi_dimensional_cp_ct: true`, so here it cannot change a result.
 
     let model = FarmModel {
         wake: WakeModel {
