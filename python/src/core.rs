@@ -1,0 +1,463 @@
+//! `Core`: one farm and wake model read by floris-core's FLORIS-YAML reader, evaluated over
+//! arrays of conditions (FLORIS's `findex` axis) in parallel with the GIL released.
+//!
+//! The FLORIS-like behaviour (what `set()` keeps, array shapes, wind-data objects) is the
+//! pure-Python `wakesteer.FlorisModel`; this type only evaluates.
+
+use std::path::Path;
+
+use floris_core::input::from_floris_yaml;
+use floris_core::{Farm, FarmEvaluator, FarmModel, FarmResult, FlowConditions};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use rayon::prelude::*;
+
+use crate::errors::{Kind, RustError, detached};
+use crate::pool;
+
+/// A FLORIS v4 farm and wake model, prepared for evaluation (the Rust half of
+/// `wakesteer.FlorisModel`).
+#[pyclass(module = "wakesteer._wakesteer", frozen)]
+#[derive(Clone)]
+pub struct Core {
+    pub(crate) farm: Farm,
+    pub(crate) model: FarmModel,
+    /// Air density, shear, veer and reference height of the input; speed, direction and TI
+    /// are replaced per condition.
+    pub(crate) base: FlowConditions,
+    /// The conditions written in the input file.
+    initial: Vec<FlowConditions>,
+    name: String,
+}
+
+/// The flat contents of a contiguous 1-D array.
+pub(crate) fn vec1(a: &PyReadonlyArray1<'_, f64>, name: &str) -> Result<Vec<f64>, RustError> {
+    a.as_slice()
+        .map(<[f64]>::to_vec)
+        .map_err(|_| RustError::new(Kind::Input, format!("`{name}` must be a contiguous array")))
+}
+
+/// The rows of a contiguous 2-D array with `columns` columns.
+fn vec2(
+    a: &PyReadonlyArray2<'_, f64>,
+    name: &str,
+    columns: usize,
+) -> Result<(usize, Vec<f64>), RustError> {
+    let shape = a.shape();
+    if shape[1] != columns {
+        return Err(RustError::new(
+            Kind::Input,
+            format!("`{name}` has {} columns, expected n_turbines = {columns}", shape[1]),
+        ));
+    }
+    let v = a
+        .as_slice()
+        .map(<[f64]>::to_vec)
+        .map_err(|_| RustError::new(Kind::Input, format!("`{name}` must be a contiguous array")))?;
+    Ok((shape[0], v))
+}
+
+impl Core {
+    /// The conditions of FLORIS's findex axis: three equal-length lists on top of `base`.
+    pub(crate) fn conditions(
+        &self,
+        wd: &[f64],
+        ws: &[f64],
+        ti: &[f64],
+    ) -> Result<Vec<FlowConditions>, RustError> {
+        if wd.len() != ws.len() || ti.len() != ws.len() {
+            return Err(RustError::new(
+                Kind::Input,
+                format!(
+                    "wind_directions ({}), wind_speeds ({}) and turbulence_intensities ({}) must have the same length",
+                    wd.len(),
+                    ws.len(),
+                    ti.len()
+                ),
+            ));
+        }
+        if ws.is_empty() {
+            return Err(RustError::new(
+                Kind::Input,
+                "wind_speeds is empty: at least one condition (findex) is needed",
+            ));
+        }
+        let out: Vec<FlowConditions> = (0..ws.len())
+            .map(|k| FlowConditions {
+                wind_direction_deg: wd[k],
+                wind_speed_mps: ws[k],
+                turbulence_intensity: ti[k],
+                ..self.base
+            })
+            .collect();
+        for (k, c) in out.iter().enumerate() {
+            c.validate()
+                .map_err(|e| with_findex(RustError::from(e), k))?;
+        }
+        Ok(out)
+    }
+
+    /// Runs `work` on an evaluator set to each condition, in parallel on the package's pool;
+    /// results in findex order.
+    pub(crate) fn par_findex<T: Send>(
+        &self,
+        conditions: &[FlowConditions],
+        work: impl Fn(&mut FarmEvaluator, usize) -> Result<T, RustError> + Sync,
+    ) -> Result<Vec<T>, RustError> {
+        let template = FarmEvaluator::new(&self.farm, &self.model)?;
+        pool::install(|| {
+            (0..conditions.len())
+                .into_par_iter()
+                .map_init(
+                    || template.clone(),
+                    |ev, k| {
+                        ev.set_conditions(&conditions[k])
+                            .map_err(|e| with_findex(e.into(), k))?;
+                        work(ev, k).map_err(|e| with_findex(e, k))
+                    },
+                )
+                .collect()
+        })
+    }
+
+    fn check_yaw_rows(&self, n_findex: usize, rows: usize) -> Result<(), RustError> {
+        if rows != n_findex {
+            return Err(RustError::new(
+                Kind::Input,
+                format!("yaw_angles has {rows} rows, expected n_findex = {n_findex}"),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Adds "(findex k)" to an error's message.
+fn with_findex(e: RustError, k: usize) -> RustError {
+    e.map_message(|m| format!("{m} (findex {k})"))
+}
+
+#[pymethods]
+impl Core {
+    /// Reads a FLORIS v4 input document (YAML or JSON text); turbine files are looked up
+    /// relative to `dir`.
+    #[new]
+    fn new(py: Python<'_>, text: &str, dir: &str) -> PyResult<Self> {
+        let text = text.to_owned();
+        let dir = dir.to_owned();
+        detached(py, move || -> Result<Self, RustError> {
+            let case = from_floris_yaml(&text, Path::new(&dir))?;
+            let base = case.conditions[0];
+            Ok(Self {
+                farm: case.farm,
+                model: case.model,
+                base,
+                initial: case.conditions,
+                name: case.name,
+            })
+        })
+    }
+
+    /// The input's `name`.
+    #[getter]
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Number of turbines.
+    #[getter]
+    fn n_turbines(&self) -> usize {
+        self.farm.len()
+    }
+
+    /// Turbine x (m, east), input order.
+    #[getter]
+    fn layout_x<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.farm.layout_x_m())
+    }
+
+    /// Turbine y (m, north), input order.
+    #[getter]
+    fn layout_y<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.farm.layout_y_m())
+    }
+
+    /// Hub height of each turbine (m).
+    #[getter]
+    fn hub_heights<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let v: Vec<f64> = (0..self.farm.len())
+            .map(|k| self.farm.turbine(k).hub_height_m)
+            .collect();
+        PyArray1::from_vec(py, v)
+    }
+
+    /// Rotor diameter of each turbine (m).
+    #[getter]
+    fn rotor_diameters<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let v: Vec<f64> = (0..self.farm.len())
+            .map(|k| self.farm.turbine(k).rotor_diameter_m)
+            .collect();
+        PyArray1::from_vec(py, v)
+    }
+
+    /// `turbine_type` name of each turbine.
+    #[getter]
+    fn turbine_names(&self) -> Vec<String> {
+        (0..self.farm.len())
+            .map(|k| self.farm.turbine(k).name.clone())
+            .collect()
+    }
+
+    /// The reference wind height (m): the input's, or the mean hub height for FLORIS's −1.
+    #[getter]
+    fn reference_wind_height(&self) -> f64 {
+        self.base
+            .reference_wind_height_m
+            .unwrap_or_else(|| self.farm.mean_hub_height_m())
+    }
+
+    /// Air density (kg/m³).
+    #[getter]
+    fn air_density(&self) -> f64 {
+        self.base.air_density_kg_m3
+    }
+
+    /// Power-law shear exponent.
+    #[getter]
+    fn wind_shear(&self) -> f64 {
+        self.base.wind_shear
+    }
+
+    /// Wind veer (deg).
+    #[getter]
+    fn wind_veer(&self) -> f64 {
+        self.base.wind_veer_deg
+    }
+
+    /// n of the n×n rotor points.
+    #[getter]
+    fn turbine_grid_points(&self) -> usize {
+        self.model.turbine_grid_points
+    }
+
+    /// The wake model's name (e.g. `gauss/gauss/crespo_hernandez/sosfs`).
+    #[getter]
+    fn model_name(&self) -> String {
+        self.model.wake.name()
+    }
+
+    /// The input file's conditions: (wind_directions, wind_speeds, turbulence_intensities).
+    #[allow(clippy::type_complexity)]
+    fn initial_conditions<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> (
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<f64>>,
+    ) {
+        let col = |f: fn(&FlowConditions) -> f64| {
+            PyArray1::from_vec(py, self.initial.iter().map(f).collect())
+        };
+        (
+            col(|c| c.wind_direction_deg),
+            col(|c| c.wind_speed_mps),
+            col(|c| c.turbulence_intensity),
+        )
+    }
+
+    /// Checks a set of conditions (equal lengths, each value valid), naming the findex.
+    fn check_conditions(
+        &self,
+        py: Python<'_>,
+        wind_directions: PyReadonlyArray1<'_, f64>,
+        wind_speeds: PyReadonlyArray1<'_, f64>,
+        turbulence_intensities: PyReadonlyArray1<'_, f64>,
+    ) -> PyResult<()> {
+        let run = || -> Result<(), RustError> {
+            self.conditions(
+                &vec1(&wind_directions, "wind_directions")?,
+                &vec1(&wind_speeds, "wind_speeds")?,
+                &vec1(&turbulence_intensities, "turbulence_intensities")?,
+            )
+            .map(|_| ())
+        };
+        run().map_err(|e| e.into_py(py))
+    }
+
+    /// Solves every condition at its yaw row. Returns (powers W, rotor-average velocities,
+    /// TIs, thrust coefficients, axial inductions), each n_findex × n_turbines.
+    #[allow(clippy::type_complexity)]
+    fn run<'py>(
+        &self,
+        py: Python<'py>,
+        wind_directions: PyReadonlyArray1<'py, f64>,
+        wind_speeds: PyReadonlyArray1<'py, f64>,
+        turbulence_intensities: PyReadonlyArray1<'py, f64>,
+        yaw_angles: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<(
+        Bound<'py, PyArray2<f64>>,
+        Bound<'py, PyArray2<f64>>,
+        Bound<'py, PyArray2<f64>>,
+        Bound<'py, PyArray2<f64>>,
+        Bound<'py, PyArray2<f64>>,
+    )> {
+        let nt = self.farm.len();
+        let inputs = || -> Result<_, RustError> {
+            let conditions = self.conditions(
+                &vec1(&wind_directions, "wind_directions")?,
+                &vec1(&wind_speeds, "wind_speeds")?,
+                &vec1(&turbulence_intensities, "turbulence_intensities")?,
+            )?;
+            let (rows, yaw) = vec2(&yaw_angles, "yaw_angles", nt)?;
+            self.check_yaw_rows(conditions.len(), rows)?;
+            Ok((conditions, yaw))
+        };
+        let (conditions, yaw) = inputs().map_err(|e| e.into_py(py))?;
+        let n = conditions.len();
+        let results = detached(py, || {
+            self.par_findex(&conditions, |ev, k| {
+                let mut out = FarmResult::default();
+                ev.evaluate(&yaw[k * nt..(k + 1) * nt], &mut out)?;
+                Ok(out)
+            })
+        })?;
+        let field = |f: fn(&floris_core::TurbineResult) -> f64| -> PyResult<_> {
+            let v: Vec<f64> = results
+                .iter()
+                .flat_map(|r| r.turbines.iter().map(f))
+                .collect();
+            PyArray1::from_vec(py, v).reshape([n, nt])
+        };
+        Ok((
+            field(|t| t.power_w)?,
+            field(|t| t.rotor_average_velocity_mps)?,
+            field(|t| t.turbulence_intensity)?,
+            field(|t| t.thrust_coefficient)?,
+            field(|t| t.axial_induction)?,
+        ))
+    }
+
+    /// Streamwise speed at ground-frame points (x, y, z) for every condition:
+    /// n_findex × n_points (FLORIS's `sample_flow_at_points`).
+    #[allow(clippy::too_many_arguments)]
+    fn sample_points<'py>(
+        &self,
+        py: Python<'py>,
+        wind_directions: PyReadonlyArray1<'py, f64>,
+        wind_speeds: PyReadonlyArray1<'py, f64>,
+        turbulence_intensities: PyReadonlyArray1<'py, f64>,
+        yaw_angles: PyReadonlyArray2<'py, f64>,
+        x: PyReadonlyArray1<'py, f64>,
+        y: PyReadonlyArray1<'py, f64>,
+        z: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let nt = self.farm.len();
+        let inputs = || -> Result<_, RustError> {
+            let conditions = self.conditions(
+                &vec1(&wind_directions, "wind_directions")?,
+                &vec1(&wind_speeds, "wind_speeds")?,
+                &vec1(&turbulence_intensities, "turbulence_intensities")?,
+            )?;
+            let (rows, yaw) = vec2(&yaw_angles, "yaw_angles", nt)?;
+            self.check_yaw_rows(conditions.len(), rows)?;
+            let (x, y, z) = (vec1(&x, "x")?, vec1(&y, "y")?, vec1(&z, "z")?);
+            if x.len() != y.len() || x.len() != z.len() {
+                return Err(RustError::new(
+                    Kind::Input,
+                    format!(
+                        "x, y, and z must be the same size (got {}, {}, {})",
+                        x.len(),
+                        y.len(),
+                        z.len()
+                    ),
+                ));
+            }
+            let points: Vec<[f64; 3]> = (0..x.len()).map(|i| [x[i], y[i], z[i]]).collect();
+            Ok((conditions, yaw, points))
+        };
+        let (conditions, yaw, points) = inputs().map_err(|e| e.into_py(py))?;
+        let (n, np) = (conditions.len(), points.len());
+        let rows = detached(py, || {
+            self.par_findex(&conditions, |ev, k| {
+                let mut out = vec![0.0; np];
+                ev.sample_points(&yaw[k * nt..(k + 1) * nt], &points, &mut out)?;
+                Ok(out)
+            })
+        })?;
+        PyArray1::from_vec(py, rows.concat()).reshape([n, np])
+    }
+
+    /// The horizontal plane at `height` for one condition: a regular x_resolution ×
+    /// y_resolution grid in the wind frame (FLORIS's bounds by default). Returns
+    /// (x ground, y ground, x wind, y wind, u), flat with index i·y_resolution + j.
+    #[allow(clippy::too_many_arguments, clippy::type_complexity)]
+    #[pyo3(signature = (wind_direction, wind_speed, turbulence_intensity, yaw_angles, height, x_resolution, y_resolution, x_bounds=None, y_bounds=None))]
+    fn horizontal_plane<'py>(
+        &self,
+        py: Python<'py>,
+        wind_direction: f64,
+        wind_speed: f64,
+        turbulence_intensity: f64,
+        yaw_angles: PyReadonlyArray1<'py, f64>,
+        height: f64,
+        x_resolution: usize,
+        y_resolution: usize,
+        x_bounds: Option<(f64, f64)>,
+        y_bounds: Option<(f64, f64)>,
+    ) -> PyResult<(
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<f64>>,
+    )> {
+        let yaw = vec1(&yaw_angles, "yaw_angles").map_err(|e| e.into_py(py))?;
+        let conditions = self
+            .conditions(&[wind_direction], &[wind_speed], &[turbulence_intensity])
+            .map_err(|e| e.into_py(py))?;
+        let plane = detached(py, || -> Result<_, RustError> {
+            let mut ev = FarmEvaluator::new(&self.farm, &self.model)?;
+            ev.set_conditions(&conditions[0])?;
+            // FLORIS's rules of thumb for the bounds not given: x' from 2 D before the first
+            // turbine to 10 D past the last, y' ±2 D around the layout (rotated frame).
+            let farm = &self.farm;
+            let d_max = (0..farm.len())
+                .map(|k| farm.turbine(k).rotor_diameter_m)
+                .fold(0.0, f64::max);
+            let rotated: Vec<(f64, f64)> = (0..farm.len())
+                .map(|k| ev.to_wind_frame(farm.layout_x_m()[k], farm.layout_y_m()[k]))
+                .collect();
+            let span = |f: fn(&(f64, f64)) -> f64| {
+                rotated.iter().map(f).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                    (lo.min(v), hi.max(v))
+                })
+            };
+            let (xl, xh) = span(|p| p.0);
+            let (yl, yh) = span(|p| p.1);
+            let xb = x_bounds.unwrap_or((xl - 2.0 * d_max, xh + 10.0 * d_max));
+            let yb = y_bounds.unwrap_or((yl - 2.0 * d_max, yh + 2.0 * d_max));
+            let plane = pool::install(|| {
+                ev.horizontal_plane(&yaw, height, (x_resolution, y_resolution), Some((xb, yb)))
+            })?;
+            let (mut xg, mut yg, mut xw, mut yw) = (vec![], vec![], vec![], vec![]);
+            for &x in &plane.x_wind_m {
+                for &y in &plane.y_wind_m {
+                    let (gx, gy) = ev.to_ground_frame(x, y);
+                    xg.push(gx);
+                    yg.push(gy);
+                    xw.push(x);
+                    yw.push(y);
+                }
+            }
+            Ok((xg, yg, xw, yw, plane.u_mps))
+        })?;
+        let (xg, yg, xw, yw, u) = plane;
+        Ok((
+            PyArray1::from_vec(py, xg),
+            PyArray1::from_vec(py, yg),
+            PyArray1::from_vec(py, xw),
+            PyArray1::from_vec(py, yw),
+            PyArray1::from_vec(py, u),
+        ))
+    }
+}

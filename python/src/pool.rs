@@ -1,0 +1,45 @@
+//! The Rust thread pool the package's work runs on.
+//!
+//! By default rayon's global pool (`RAYON_NUM_THREADS` or one thread per core). A Dask worker
+//! process sets a smaller pool with `set_num_threads` so that workers × threads does not
+//! oversubscribe the machine's cores; the work of floris-core (its own `par_iter`s included)
+//! then runs inside that pool.
+
+use std::sync::{Arc, RwLock};
+
+use pyo3::prelude::*;
+
+use crate::errors::{Kind, py_error};
+
+static POOL: RwLock<Option<Arc<rayon::ThreadPool>>> = RwLock::new(None);
+
+/// Runs `work` on the configured pool (rayon's global pool when none is set).
+pub fn install<T: Send>(work: impl FnOnce() -> T + Send) -> T {
+    let pool = POOL.read().map(|p| p.clone()).unwrap_or(None);
+    match pool {
+        Some(pool) => pool.install(work),
+        None => work(),
+    }
+}
+
+/// Sets the number of Rust threads for the work of this process (0 = one per core).
+#[pyfunction]
+pub fn set_num_threads(py: Python<'_>, n: usize) -> PyResult<()> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(n)
+        .build()
+        .map_err(|e| py_error(py, Kind::Internal, format!("cannot build the thread pool: {e}")))?;
+    match POOL.write() {
+        Ok(mut slot) => {
+            *slot = Some(Arc::new(pool));
+            Ok(())
+        }
+        Err(_) => Err(py_error(py, Kind::Internal, "the thread-pool lock is poisoned".into())),
+    }
+}
+
+/// The number of Rust threads the work of this process runs on.
+#[pyfunction]
+pub fn get_num_threads() -> usize {
+    install(rayon::current_num_threads)
+}

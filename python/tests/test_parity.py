@@ -1,0 +1,250 @@
+"""FLORIS-API calls give FLORIS 4.7's numbers (1e-6) and shapes, run side by side."""
+
+from __future__ import annotations
+
+import glob
+
+import numpy as np
+import pytest
+
+import floris
+import wakesteer
+from conftest import EXAMPLES, GCH_TERMS, load_yaml
+
+RTOL = 1e-6
+
+
+def close(ours, theirs, floor=1.0):
+    """Relative error of ours against theirs, with an absolute floor (1 W for powers)."""
+    ours, theirs = np.asarray(ours), np.asarray(theirs)
+    assert ours.shape == theirs.shape, (ours.shape, theirs.shape)
+    same_nan = np.isnan(ours) == np.isnan(theirs)
+    assert same_nan.all(), "NaN entries differ"
+    ok = ~np.isnan(theirs)
+    err = np.abs(ours[ok] - theirs[ok]) / np.maximum(np.abs(theirs[ok]), floor)
+    return float(err.max()) if err.size else 0.0
+
+
+def both(config):
+    return floris.FlorisModel(config), wakesteer.FlorisModel(config)
+
+
+def run_both(pair, **settings):
+    for m in pair:
+        m.set(**settings)
+        m.run()
+
+
+def assert_same_results(ff, wf):
+    assert close(wf.get_turbine_powers(), ff.get_turbine_powers()) <= RTOL
+    assert close(wf.get_farm_power(), ff.get_farm_power()) <= RTOL
+    assert close(wf.turbine_average_velocities, ff.turbine_average_velocities, 1e-3) <= RTOL
+    assert close(wf.get_turbine_TIs(), ff.get_turbine_TIs(), 1e-3) <= RTOL
+    assert close(wf.get_turbine_thrust_coefficients(), ff.get_turbine_thrust_coefficients(), 1e-3) <= RTOL
+    assert close(wf.get_turbine_ais(), ff.get_turbine_ais(), 1e-3) <= RTOL
+
+
+EXAMPLE_FILES = sorted(glob.glob(str(EXAMPLES / "inputs*" / "*.yaml")))
+
+
+def test_the_example_inputs_are_there():
+    assert len(EXAMPLE_FILES) >= 15
+
+
+@pytest.mark.parametrize("path", EXAMPLE_FILES, ids=lambda p: p.split("examples/")[-1])
+def test_floris_example_inputs_give_floris_numbers_or_name_what_is_missing(path):
+    """Every FLORIS example file either gives FLORIS's numbers or raises UnsupportedError
+    naming the option (new floris-core models are picked up here without a change)."""
+    try:
+        wf = wakesteer.FlorisModel(path)
+    except wakesteer.UnsupportedError as e:
+        assert isinstance(e, NotImplementedError)
+        assert "`" in str(e), f"the error should name the option: {e}"
+        return
+    ff = floris.FlorisModel(path)
+    settings = dict(
+        wind_directions=[270.0, 255.0, 290.0],
+        wind_speeds=[8.0, 10.0, 12.0],
+        turbulence_intensities=[0.06, 0.08, 0.1],
+    )
+    run_both((ff, wf), **settings)
+    assert_same_results(ff, wf)
+    yaw = np.tile(np.linspace(20.0, -10.0, wf.n_turbines), (3, 1))
+    run_both((ff, wf), yaw_angles=yaw)
+    assert_same_results(ff, wf)
+
+
+def test_classic_gauss_example_matches_floris_with_yaw(classic_config):
+    ff, wf = both(classic_config)
+    yaw = [[25.0, 10.0, 0.0], [0.0, 0.0, 0.0], [-20.0, 15.0, 5.0], [30.0, 0.0, 0.0]]
+    run_both(
+        (ff, wf),
+        wind_directions=[270.0, 275.0, 268.0, 90.0],
+        wind_speeds=[8.0, 11.0, 6.5, 9.0],
+        turbulence_intensities=[0.06, 0.1, 0.04, 0.08],
+        yaw_angles=yaw,
+    )
+    assert_same_results(ff, wf)
+    # The wake matters in these conditions: the test could fail.
+    p = wf.get_turbine_powers()
+    assert p[1, 2] < p[1, 0]
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_random_layouts_match_floris(classic_config, seed):
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(2, 13))
+    d = 126.0
+    xs, ys = [], []
+    while len(xs) < n:  # random positions at least 2 D apart
+        x, y = rng.uniform(0.0, 12 * d * np.sqrt(n)), rng.uniform(0.0, 6 * d * np.sqrt(n))
+        if all(np.hypot(x - a, y - b) >= 2 * d for a, b in zip(xs, ys)):
+            xs.append(x)
+            ys.append(y)
+    m = 8
+    settings = dict(
+        layout_x=xs,
+        layout_y=ys,
+        wind_directions=rng.uniform(0.0, 360.0, m),
+        wind_speeds=rng.uniform(4.0, 20.0, m),
+        turbulence_intensities=rng.uniform(0.03, 0.15, m),
+        yaw_angles=rng.uniform(-30.0, 30.0, (m, n)),
+    )
+    ff, wf = both(classic_config)
+    run_both((ff, wf), **settings)
+    assert_same_results(ff, wf)
+    assert wf.get_turbine_powers().shape == (m, n)
+
+
+def test_set_keeps_earlier_settings_as_floris_does(classic_config):
+    ff, wf = both(classic_config)
+    steps = [
+        dict(wind_directions=[270.0, 280.0], wind_speeds=[8.0, 9.0], turbulence_intensities=[0.06, 0.06]),
+        dict(yaw_angles=[[20.0, 10.0, 0.0], [5.0, 0.0, 0.0]]),
+        dict(wind_speeds=[10.0, 7.0]),  # non-zero yaw angles are kept
+        dict(air_density=1.1, wind_shear=0.2),
+        dict(layout_x=[0.0, 700.0, 1400.0], layout_y=[0.0, 50.0, -50.0]),  # yaw still kept
+        dict(reference_wind_height=100.0),
+    ]
+    for step in steps:
+        run_both((ff, wf), **step)
+        assert_same_results(ff, wf)
+        np.testing.assert_array_equal(wf.layout_x, ff.layout_x)
+        np.testing.assert_array_equal(wf.wind_speeds, ff.wind_speeds)
+    assert wf.reference_wind_height == ff.reference_wind_height
+    for m in (ff, wf):
+        m.reset_operation()
+        m.run()
+    assert_same_results(ff, wf)
+
+
+def test_aep_and_expected_power_match_floris(classic_config):
+    ff, wf = both(classic_config)
+    wd = np.arange(0.0, 360.0, 30.0)
+    settings = dict(wind_directions=wd, wind_speeds=np.full(12, 8.0), turbulence_intensities=np.full(12, 0.06))
+    run_both((ff, wf), **settings)
+    freq = np.linspace(1.0, 2.0, 12)
+    freq /= freq.sum()
+    assert close(wf.get_farm_AEP(freq), ff.get_farm_AEP(freq)) <= RTOL
+    assert close(wf.get_farm_AEP(freq=freq, hours_per_year=8000), ff.get_farm_AEP(freq=freq, hours_per_year=8000)) <= RTOL
+    assert close(wf.get_expected_farm_power(), ff.get_expected_farm_power()) <= RTOL
+    assert close(wf.get_expected_turbine_powers(freq), ff.get_expected_turbine_powers(freq)) <= RTOL
+    w = [1.0, 0.0, 1.0]
+    assert close(wf.get_farm_power(turbine_weights=w), ff.get_farm_power(turbine_weights=w)) <= RTOL
+
+
+def wind_data_objects():
+    wd = np.arange(0.0, 360.0, 45.0)
+    ws = np.array([6.0, 9.0, 12.0])
+    ti = np.array([0.05, 0.1])
+    freq = np.ones((len(wd), len(ws)))
+    freq[2, 1] = 0.0  # a zero-frequency bin: NaN in the output, as FLORIS
+    freq_ti = np.ones((len(wd), len(ws), len(ti)))
+    freq_ti[1, 0, 1] = 0.0
+    return {
+        "TimeSeries": floris.TimeSeries(wind_directions=np.array([270.0, 260.0, 250.0]), wind_speeds=8.0, turbulence_intensities=0.06),
+        "WindRose": floris.WindRose(wind_directions=wd, wind_speeds=ws, ti_table=0.06, freq_table=freq / freq.sum()),
+        "WindTIRose": floris.WindTIRose(wind_directions=wd, wind_speeds=ws, turbulence_intensities=ti, freq_table=freq_ti / freq_ti.sum()),
+    }
+
+
+@pytest.mark.parametrize("kind", ["TimeSeries", "WindRose", "WindTIRose"])
+def test_wind_data_objects_give_floris_shapes_and_numbers(classic_config, kind):
+    wind_data = wind_data_objects()[kind]
+    ff, wf = both(classic_config)
+    run_both((ff, wf), wind_data=wind_data, yaw_angles=None)
+    assert wf.wind_data is wind_data
+    for ours, theirs in [
+        (wf.get_turbine_powers(), ff.get_turbine_powers()),
+        (wf.get_farm_power(), ff.get_farm_power()),
+    ]:
+        assert ours.shape == theirs.shape
+        assert close(ours, theirs) <= RTOL
+    assert close(wf.get_farm_AEP(), ff.get_farm_AEP()) <= RTOL
+    if kind != "TimeSeries":
+        assert np.isnan(wf.get_farm_power()).sum() == 1
+    # Setting wind lists again drops the wind data, as FLORIS does.
+    run_both((ff, wf), wind_directions=[270.0], wind_speeds=[8.0], turbulence_intensities=[0.06])
+    assert wf.wind_data is None and wf.get_turbine_powers().shape == ff.get_turbine_powers().shape
+
+
+def test_sample_flow_at_points_matches_floris(classic_config):
+    ff, wf = both(classic_config)
+    run_both(
+        (ff, wf),
+        wind_directions=[270.0, 265.0],
+        wind_speeds=[8.0, 10.0],
+        turbulence_intensities=[0.06, 0.08],
+        yaw_angles=[[20.0, 0.0, 0.0], [0.0, -10.0, 0.0]],
+    )
+    x = np.linspace(-200.0, 2500.0, 40)
+    y = np.linspace(-150.0, 150.0, 40)
+    z = np.full(40, 90.0)
+    ours, theirs = wf.sample_flow_at_points(x, y, z), ff.sample_flow_at_points(x, y, z)
+    assert ours.shape == theirs.shape == (2, 40)
+    assert close(ours, theirs, 1e-3) <= RTOL
+    assert ours.min() < 0.9 * ours.max()  # some points are in a wake
+
+
+@pytest.mark.parametrize("bounds", [None, ((-300.0, 2600.0), (-400.0, 400.0))])
+def test_horizontal_plane_matches_floris(classic_config, bounds):
+    ff, wf = both(classic_config)
+    run_both(
+        (ff, wf),
+        wind_directions=[270.0, 250.0],
+        wind_speeds=[8.0, 9.0],
+        turbulence_intensities=[0.06, 0.06],
+        yaw_angles=[[0.0, 0.0, 0.0], [25.0, 0.0, 0.0]],
+    )
+    kw = dict(x_resolution=40, y_resolution=25, findex_for_viz=1)
+    if bounds:
+        kw.update(x_bounds=bounds[0], y_bounds=bounds[1])
+    theirs, ours = ff.calculate_horizontal_plane(90.0, **kw), wf.calculate_horizontal_plane(90.0, **kw)
+    assert ours.resolution == tuple(theirs.resolution) and ours.normal_vector == theirs.normal_vector
+    assert list(ours.df.columns) == list(theirs.df.columns)
+    assert ours.df.shape == theirs.df.shape == (40 * 25, 6)
+    for col in ("x1", "x2", "x3"):
+        np.testing.assert_allclose(ours.df[col], theirs.df[col], rtol=1e-9, atol=1e-6)
+    assert close(ours.df["u"], theirs.df["u"], 1e-3) <= RTOL
+
+
+def test_a_script_written_for_floris_runs_unchanged(classic_config):
+    """The same lines with either import give the same numbers."""
+
+    def script(FlorisModel):
+        fmodel = FlorisModel(classic_config)
+        fmodel.set(wind_directions=np.array([270.0, 280.0]), wind_speeds=np.array([8.0, 8.0]),
+                   turbulence_intensities=np.array([0.06, 0.06]))
+        fmodel.run()
+        base = fmodel.get_farm_power()
+        fmodel.set(yaw_angles=np.array([[25.0, 0.0, 0.0]] * 2))
+        fmodel.run()
+        return fmodel.get_farm_power() / base, fmodel.get_turbine_powers()
+
+    (gain_f, p_f), (gain_w, p_w) = script(floris.FlorisModel), script(wakesteer.FlorisModel)
+    assert close(gain_w, gain_f, 1e-6) <= RTOL and close(p_w, p_f) <= RTOL
+
+
+def test_the_classic_fixture_really_is_classic(classic_config):
+    assert all(classic_config["wake"][k] is False for k in GCH_TERMS)
+    assert load_yaml(EXAMPLES / "inputs" / "gch.yaml")["wake"]["enable_secondary_steering"] is True

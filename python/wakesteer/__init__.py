@@ -1,0 +1,39 @@
+"""wakesteer: FLORIS-compatible steady wake model, yaw optimisation and wake-steering tools.
+
+The numbers come from wakesteer's Rust crates (floris-core reproduces FLORIS 4.7's classic
+Gauss model to 1e-6); this package gives them FLORIS's Python API and array shapes:
+
+>>> from wakesteer import FlorisModel                      # doctest: +SKIP
+>>> fmodel = FlorisModel("gch.yaml")                        # doctest: +SKIP
+>>> fmodel.set(wind_directions=[270.0], wind_speeds=[8.0], turbulence_intensities=[0.06])
+>>> fmodel.run(); fmodel.get_turbine_powers()               # doctest: +SKIP
+
+See ``docs/python.md`` for the supported subset of FLORIS and the Dask helpers
+(``wakesteer.dask``).
+"""
+
+from __future__ import annotations
+
+from ._errors import (
+    InputError,
+    InternalError,
+    NotRunError,
+    SolveError,
+    UnsupportedError,
+    WakesteerError,
+)
+from ._wakesteer import get_num_threads, set_num_threads
+from .floris_model import CutPlane, FlorisModel
+
+__all__ = [
+    "FlorisModel",
+    "CutPlane",
+    "WakesteerError",
+    "InputError",
+    "UnsupportedError",
+    "SolveError",
+    "NotRunError",
+    "InternalError",
+    "set_num_threads",
+    "get_num_threads",
+]

@@ -1,0 +1,524 @@
+"""``FlorisModel``: FLORIS 4.7's ``FlorisModel`` API on wakesteer's Rust wake model.
+
+The input is read by floris-core's FLORIS v4 YAML reader; every computation is floris-core's,
+in parallel over the conditions (FLORIS's *findex* axis) with the GIL released. This module only
+keeps FLORIS's state rules (what ``set()`` keeps, when results are valid) and its array shapes.
+What is supported, and how it differs from FLORIS, is listed in ``docs/python.md``; any other
+FLORIS method or argument raises :class:`wakesteer.UnsupportedError` (a ``NotImplementedError``)
+naming it.
+"""
+
+from __future__ import annotations
+
+import copy as _copy
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import _wakesteer
+from ._errors import InputError, NotRunError, UnsupportedError
+
+__all__ = ["FlorisModel", "CutPlane"]
+
+# FLORIS 4.7 FlorisModel methods and properties that wakesteer does not implement.
+_UNSUPPORTED_FLORIS_API = frozenset(
+    {
+        "run_no_wake",
+        "get_expected_farm_value",
+        "get_farm_AVP",
+        "get_turbine_grid_TIs",
+        "get_turbine_sector_average_wind_speed",
+        "get_turbine_sector_average_TI",
+        "set_for_viz",
+        "calculate_cross_plane",
+        "calculate_y_plane",
+        "get_plane_of_points",
+        "sample_ti_at_points",
+        "sample_velocity_deficit_profiles",
+        "set_operation_model",
+        "get_param",
+        "set_param",
+        "show_config",
+        "print_dict",
+        "secondary_init_kwargs",
+        "merge_floris_models",
+        "core",
+        "calculate_wake",
+        "reinitialize",
+    }
+)
+
+
+def _unsupported(name: str, why: str = "") -> UnsupportedError:
+    text = f"FLORIS's `{name}` is not supported by wakesteer"
+    return UnsupportedError(f"{text}: {why}" if why else f"{text} (see docs/python.md)")
+
+
+def _plain(value: Any) -> Any:
+    """The configuration as JSON-serialisable Python values (numpy arrays become lists)."""
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return _plain(value.tolist())
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, Path):
+        return str(value)
+    return value
+
+
+def _floats1(name: str, value: Any) -> np.ndarray:
+    a = np.ascontiguousarray(np.asarray(value, dtype=np.float64).reshape(-1))
+    return a
+
+
+def _wind_data_kind(wind_data: Any) -> str:
+    """FLORIS's wind-data class, by name (floris need not be importable to hold one)."""
+    names = [c.__name__ for c in type(wind_data).__mro__]
+    if type(wind_data).__name__ == "WindTIRose":
+        return "WindTIRose"
+    if "WindRoseWRG" in names:
+        return "WindRoseWRG"
+    if "WindRose" in names:
+        return "WindRose"
+    if "TimeSeries" in names:
+        return "TimeSeries"
+    return type(wind_data).__name__
+
+
+class CutPlane:
+    """A plane of the flow, with the fields of FLORIS's ``CutPlane``.
+
+    ``df`` is a pandas DataFrame with columns ``x1, x2, x3, u, v, w`` (ground-frame x, y and
+    the height for a horizontal plane, sorted by ``x2`` then ``x1`` as FLORIS sorts them);
+    ``resolution`` is ``(x_resolution, y_resolution)`` and ``normal_vector`` is ``"z"``.
+    ``v`` and ``w`` are 0: the classic Gauss model has no transverse velocities. Without
+    pandas, the same columns are available as numpy arrays in ``columns``.
+    """
+
+    def __init__(self, columns: dict[str, np.ndarray], x1_resolution: int, x2_resolution: int, normal_vector: str):
+        self.columns = columns
+        self.resolution = (int(x1_resolution), int(x2_resolution))
+        self.normal_vector = normal_vector
+        self._df = None
+
+    @property
+    def df(self):
+        """The plane as a pandas DataFrame (``x1, x2, x3, u, v, w``)."""
+        if self._df is None:
+            try:
+                import pandas as pd
+            except ImportError as e:  # pragma: no cover - pandas is in the test venv
+                raise ImportError("CutPlane.df needs pandas; the arrays are in CutPlane.columns") from e
+            self._df = pd.DataFrame(self.columns)
+        return self._df
+
+    def __repr__(self) -> str:
+        return f"CutPlane(normal_vector={self.normal_vector!r}, resolution={self.resolution})"
+
+
+class FlorisModel:
+    """FLORIS 4.7's ``FlorisModel`` for the models floris-core implements.
+
+    ``configuration`` is the path of a FLORIS v4 input YAML file or the same content as a dict.
+    Turbine types are floris-core's built-in names, ``<turbine_library_path>/<name>.yaml`` files
+    (relative to the input file, or to the working directory for a dict), or inline
+    definitions. Options floris-core does not implement raise :class:`UnsupportedError`
+    naming the option.
+
+    Swapping ``from floris import FlorisModel`` for ``from wakesteer import FlorisModel`` runs a
+    script unchanged within the supported subset (``docs/python.md``), with the same numbers
+    (to 1e-6) and array shapes.
+    """
+
+    def __init__(self, configuration: dict | str | os.PathLike):
+        if isinstance(configuration, str) and configuration == "defaults":
+            raise _unsupported("FlorisModel('defaults')", "pass an input file or dict")
+        if isinstance(configuration, (str, os.PathLike)):
+            path = Path(configuration)
+            if not path.is_file():
+                raise FileNotFoundError(f"FLORIS input file `{path}` does not exist")
+            config = json.loads(_wakesteer.yaml_to_json(path.read_text(), str(path.resolve().parent)))
+            if not isinstance(config, dict):
+                raise InputError(f"FLORIS input file `{path}` is not a mapping")
+            self._dir = str(path.resolve().parent)
+        elif isinstance(configuration, dict):
+            config = _plain(_copy.deepcopy(configuration))
+            self._dir = os.getcwd()
+        else:
+            raise TypeError("The Floris `configuration` must be of type 'dict', 'str', or 'Path'.")
+        self.configuration = configuration
+        self._config: dict = config
+        self._core = _wakesteer.Core(json.dumps(config), self._dir)
+        wd, ws, ti = self._core.initial_conditions()
+        self._wd, self._ws, self._ti = wd, ws, ti
+        self._yaw = np.zeros((len(ws), self._core.n_turbines))
+        self._wind_data = None
+        self._results: tuple[np.ndarray, ...] | None = None
+
+    # ---- FLORIS's unsupported API, named ----
+
+    def __getattr__(self, name: str):
+        # Only called for attributes not found normally.
+        if name in _UNSUPPORTED_FLORIS_API:
+            raise _unsupported(name)
+        raise AttributeError(f"{type(self).__name__!s} has no attribute {name!r}")
+
+    # ---- pickling (for Dask): the input document and the state, not the Rust object ----
+
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        del state["_core"]
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._core = _wakesteer.Core(json.dumps(self._config), self._dir)
+
+    def copy(self) -> "FlorisModel":
+        """A deep copy."""
+        return _copy.deepcopy(self)
+
+    def __deepcopy__(self, memo):
+        other = type(self).__new__(type(self))
+        other.__setstate__(_copy.deepcopy(self.__getstate__(), memo))
+        return other
+
+    # ---- setting ----
+
+    def set(
+        self,
+        wind_speeds=None,
+        wind_directions=None,
+        wind_shear=None,
+        wind_veer=None,
+        reference_wind_height=None,
+        turbulence_intensities=None,
+        air_density=None,
+        layout_x=None,
+        layout_y=None,
+        turbine_type=None,
+        turbine_library_path=None,
+        solver_settings=None,
+        heterogeneous_inflow_config=None,
+        wind_data=None,
+        yaw_angles=None,
+        power_setpoints=None,
+        awc_modes=None,
+        awc_amplitudes=None,
+        awc_frequencies=None,
+        disable_turbines=None,
+        multidim_conditions=None,
+    ) -> None:
+        """Sets conditions, layout, model settings and yaw angles, as FLORIS's ``set()``.
+
+        Settings not passed keep their values; non-zero yaw angles are kept across calls as
+        FLORIS keeps them (they must then still match n_findex when ``run()`` is called).
+        ``wind_data`` is a FLORIS ``TimeSeries``, ``WindRose`` or ``WindTIRose``; it may not be
+        combined with ``wind_directions``/``wind_speeds``/``turbulence_intensities``.
+        """
+        for name, value in [
+            ("heterogeneous_inflow_config", heterogeneous_inflow_config),
+            ("power_setpoints", power_setpoints),
+            ("awc_modes", awc_modes),
+            ("awc_amplitudes", awc_amplitudes),
+            ("awc_frequencies", awc_frequencies),
+            ("disable_turbines", disable_turbines),
+            ("multidim_conditions", multidim_conditions),
+        ]:
+            if value is not None:
+                raise _unsupported(f"set({name}=...)", "only the cosine-loss yaw operation is implemented")
+
+        wind_given = any(v is not None for v in (wind_directions, wind_speeds, turbulence_intensities))
+        if wind_given and wind_data is not None:
+            raise ValueError(
+                "If wind_data is passed to reinitialize, then do not pass wind_directions, "
+                "wind_speeds, turbulence_intensities or heterogeneous_inflow_config as this is redundant"
+            )
+        wd, ws, ti = self._wd, self._ws, self._ti
+        new_wind_data = self._wind_data
+        if wind_data is not None:
+            wd, ws, ti = self._unpack_wind_data(wind_data)
+            new_wind_data = wind_data
+        elif wind_given:
+            new_wind_data = None
+        if wind_directions is not None:
+            wd = _floats1("wind_directions", wind_directions)
+        if wind_speeds is not None:
+            ws = _floats1("wind_speeds", wind_speeds)
+        if turbulence_intensities is not None:
+            ti = _floats1("turbulence_intensities", turbulence_intensities)
+
+        # Everything but the conditions goes through floris-core's reader again, as FLORIS
+        # rebuilds its Core from the edited dict.
+        config = _copy.deepcopy(self._config)
+        farm, flow = config["farm"], config["flow_field"]
+        rebuild = False
+        for section, key, value in [
+            (farm, "layout_x", layout_x),
+            (farm, "layout_y", layout_y),
+            (farm, "turbine_type", turbine_type),
+            (farm, "turbine_library_path", turbine_library_path),
+            (flow, "wind_shear", wind_shear),
+            (flow, "wind_veer", wind_veer),
+            (flow, "reference_wind_height", reference_wind_height),
+            (flow, "air_density", air_density),
+        ]:
+            if value is not None:
+                section[key] = _plain(value)
+                rebuild = True
+        if solver_settings is not None:
+            config["solver"] = _plain(dict(solver_settings))
+            rebuild = True
+        core = _wakesteer.Core(json.dumps(config), self._dir) if rebuild else self._core
+        core.check_conditions(wd, ws, ti)
+
+        nt = core.n_turbines
+        if yaw_angles is not None:
+            yaw = np.ascontiguousarray(np.asarray(yaw_angles, dtype=np.float64))
+            if yaw.ndim != 2 or yaw.shape[1] != nt:
+                raise ValueError(
+                    f"yaw_angles has shape {yaw.shape}, must be (n_findex, n_turbines) with n_turbines={nt}"
+                )
+        elif np.any(self._yaw != 0.0):
+            yaw = self._yaw  # FLORIS keeps non-zero yaw angles across set()
+        else:
+            yaw = np.zeros((len(ws), nt))
+
+        self._config, self._core = config, core
+        self._wd, self._ws, self._ti = wd, ws, ti
+        self._wind_data = new_wind_data
+        self._yaw = yaw
+        self._results = None
+
+    def set_operation(self, yaw_angles=None, power_setpoints=None, awc_modes=None,
+                      awc_amplitudes=None, awc_frequencies=None, disable_turbines=None) -> None:
+        """Sets operation set-points only (FLORIS's ``set_operation``); only yaw is supported."""
+        self.set(yaw_angles=yaw_angles, power_setpoints=power_setpoints, awc_modes=awc_modes,
+                 awc_amplitudes=awc_amplitudes, awc_frequencies=awc_frequencies,
+                 disable_turbines=disable_turbines)
+
+    def reset_operation(self) -> None:
+        """Sets every yaw angle back to 0."""
+        self._yaw = np.zeros((len(self._ws), self._core.n_turbines))
+        self._results = None
+
+    def assign_hub_height_to_ref_height(self) -> float:
+        """Sets the reference wind height to the (single) hub height, as FLORIS does."""
+        heights = np.unique(np.round(self._core.hub_heights, 6))
+        if len(heights) > 1:
+            raise ValueError(
+                "To assign hub heights to reference height, can not have more than one specified height. "
+                f"Current length is {len(heights)}."
+            )
+        self.set(reference_wind_height=float(heights[0]))
+        return float(heights[0])
+
+    def _unpack_wind_data(self, wind_data) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        kind = _wind_data_kind(wind_data)
+        if kind not in ("TimeSeries", "WindRose", "WindTIRose"):
+            raise _unsupported(f"set(wind_data={kind})", "TimeSeries, WindRose and WindTIRose are supported")
+        wd, ws, ti, heterogeneous = wind_data.unpack_for_reinitialize()
+        if heterogeneous is not None:
+            raise _unsupported("heterogeneous_inflow_config (from wind_data)", "only homogeneous inflow is implemented")
+        return _floats1("wind_directions", wd), _floats1("wind_speeds", ws), _floats1("turbulence_intensities", ti)
+
+    # ---- running ----
+
+    def run(self) -> None:
+        """Solves every condition (in parallel, the GIL released)."""
+        self._results = self._core.run(self._wd, self._ws, self._ti, np.ascontiguousarray(self._yaw))
+
+    def _result(self, i: int, what: str) -> np.ndarray:
+        if self._results is None:
+            raise NotRunError(f"Can't compute {what} without first running `FlorisModel.run()`.")
+        return self._results[i]
+
+    def _rose_shape(self, flat: np.ndarray) -> np.ndarray:
+        """FLORIS's wind-rose shapes: n_wd × n_ws (× n_ti) [× n_turbines], NaN where freq = 0."""
+        kind = _wind_data_kind(self._wind_data) if self._wind_data is not None else None
+        if kind not in ("WindRose", "WindTIRose"):
+            return flat
+        wdata = self._wind_data
+        tail = flat.shape[1:]
+        full = np.full((len(wdata.wd_flat),) + tail, np.nan)
+        full[wdata.non_zero_freq_mask] = flat
+        axes = [len(wdata.wind_directions), len(wdata.wind_speeds)]
+        if kind == "WindTIRose":
+            axes.append(len(wdata.turbulence_intensities))
+        return full.reshape(tuple(axes) + tail)
+
+    def get_turbine_powers(self) -> np.ndarray:
+        """Turbine powers (W): n_findex × n_turbines, or the wind rose's shape."""
+        return self._rose_shape(self._result(0, "turbine powers"))
+
+    def _weighted_turbine_powers(self, turbine_weights) -> np.ndarray:
+        powers = self._result(0, "turbine powers")
+        if turbine_weights is None:
+            return powers
+        w = np.asarray(turbine_weights, dtype=np.float64)
+        if w.ndim == 1:
+            w = np.tile(w, (powers.shape[0], 1))
+        return powers * w
+
+    def get_farm_power(self, turbine_weights=None, use_turbulence_correction=False) -> np.ndarray:
+        """Farm power (W) per condition: n_findex, or the wind rose's shape."""
+        if use_turbulence_correction:
+            raise NotImplementedError("Turbulence correction is not yet implemented in the power calculation.")
+        return self._rose_shape(np.sum(self._weighted_turbine_powers(turbine_weights), axis=1))
+
+    def _freq(self, freq) -> np.ndarray:
+        if freq is not None:
+            return np.asarray(freq, dtype=np.float64)
+        if self._wind_data is None:
+            return np.array([1.0 / len(self._ws)])
+        return np.asarray(self._wind_data.unpack_freq(), dtype=np.float64)
+
+    def get_expected_turbine_powers(self, freq=None) -> np.ndarray:
+        """Frequency-weighted mean power of each turbine (W)."""
+        powers = self._result(0, "turbine powers")
+        f = self._freq(freq)
+        if f.ndim == 2:
+            return np.nansum(f * powers, axis=0)
+        return np.nansum(f.reshape(-1, 1) * powers, axis=0)
+
+    def get_expected_farm_power(self, freq=None, turbine_weights=None) -> float:
+        """Frequency-weighted mean farm power (W)."""
+        f = self._freq(freq)
+        weighted = self._weighted_turbine_powers(turbine_weights)
+        if f.ndim == 1:
+            return np.nansum(f * np.sum(weighted, axis=1))
+        return np.nansum(f * weighted)
+
+    def get_farm_AEP(self, freq=None, turbine_weights=None, hours_per_year=8760) -> float:
+        """Annual energy production (Wh): the expected farm power × ``hours_per_year``;
+        frequencies from ``freq``, else from the wind data, else uniform."""
+        return self.get_expected_farm_power(freq=freq, turbine_weights=turbine_weights) * hours_per_year
+
+    @property
+    def turbine_average_velocities(self) -> np.ndarray:
+        """Cubic-mean rotor velocity (m/s): n_findex × n_turbines."""
+        return self._result(1, "turbine average velocities")
+
+    def get_turbine_TIs(self) -> np.ndarray:
+        """Turbulence intensity at each turbine: n_findex × n_turbines."""
+        return self._result(2, "turbine TIs")
+
+    def get_turbine_thrust_coefficients(self) -> np.ndarray:
+        """Thrust coefficient Ct·cos(yaw) of each turbine: n_findex × n_turbines."""
+        return self._result(3, "thrust coefficients")
+
+    def get_turbine_ais(self) -> np.ndarray:
+        """Axial induction of each turbine: n_findex × n_turbines."""
+        return self._result(4, "axial inductions")
+
+    # ---- flow sampling ----
+
+    def sample_flow_at_points(self, x, y, z) -> np.ndarray:
+        """Streamwise speed (m/s) at ground-frame points: n_findex × n_points."""
+        if not len(x) == len(y) == len(z):
+            raise ValueError("x, y, and z must be the same size")
+        return self._core.sample_points(
+            self._wd, self._ws, self._ti, np.ascontiguousarray(self._yaw),
+            _floats1("x", x), _floats1("y", y), _floats1("z", z),
+        )
+
+    def calculate_horizontal_plane(self, height, x_resolution=200, y_resolution=200,
+                                   x_bounds=None, y_bounds=None, findex_for_viz=None) -> CutPlane:
+        """The flow in a horizontal plane at ``height`` for one condition (``findex_for_viz``,
+        default 0), on FLORIS's grid: regular in the wind frame, bounds by FLORIS's rules of
+        thumb unless given (in the wind frame), ``df`` coordinates in the ground frame."""
+        k = 0 if findex_for_viz is None else int(findex_for_viz)
+        if not 0 <= k < len(self._ws):
+            raise InputError(f"findex_for_viz = {k} is outside 0..{len(self._ws) - 1}")
+        if self._yaw.shape[0] != len(self._ws):
+            raise InputError(f"yaw_angles has {self._yaw.shape[0]} rows, expected n_findex = {len(self._ws)}")
+        bounds = [None if b is None else (float(b[0]), float(b[1])) for b in (x_bounds, y_bounds)]
+        xg, yg, _, _, u = self._core.horizontal_plane(
+            float(self._wd[k]), float(self._ws[k]), float(self._ti[k]),
+            np.ascontiguousarray(self._yaw[k]), float(height), int(x_resolution), int(y_resolution),
+            bounds[0], bounds[1],
+        )
+        order = np.lexsort((xg, yg))  # FLORIS sorts by x2, then x1
+        columns = {
+            "x1": xg[order],
+            "x2": yg[order],
+            "x3": np.full(len(u), float(height)),
+            "u": u[order],
+            "v": np.zeros(len(u)),
+            "w": np.zeros(len(u)),
+        }
+        return CutPlane(columns, x_resolution, y_resolution, "z")
+
+    # ---- properties ----
+
+    def get_turbine_layout(self, z=False):
+        """(x, y) or (x, y, z) of the turbines (m)."""
+        if z:
+            return self.layout_x, self.layout_y, self._core.hub_heights
+        return self.layout_x, self.layout_y
+
+    def get_operation_model(self) -> str:
+        """The turbine operation model: always ``cosine-loss``."""
+        return "cosine-loss"
+
+    @property
+    def layout_x(self) -> np.ndarray:
+        """Turbine x (m)."""
+        return self._core.layout_x
+
+    @property
+    def layout_y(self) -> np.ndarray:
+        """Turbine y (m)."""
+        return self._core.layout_y
+
+    @property
+    def wind_directions(self) -> np.ndarray:
+        """Wind direction of each condition (deg)."""
+        return self._wd
+
+    @property
+    def wind_speeds(self) -> np.ndarray:
+        """Wind speed of each condition (m/s)."""
+        return self._ws
+
+    @property
+    def turbulence_intensities(self) -> np.ndarray:
+        """Ambient TI of each condition."""
+        return self._ti
+
+    @property
+    def n_findex(self) -> int:
+        """Number of conditions."""
+        return len(self._ws)
+
+    @property
+    def n_turbines(self) -> int:
+        """Number of turbines."""
+        return self._core.n_turbines
+
+    @property
+    def reference_wind_height(self) -> float:
+        """Reference wind height (m); the hub height when the input says −1."""
+        return self._core.reference_wind_height
+
+    @property
+    def wind_data(self):
+        """The wind-data object last set, or None."""
+        return self._wind_data
+
+    @property
+    def yaw_angles(self) -> np.ndarray:
+        """The yaw angles (deg, FLORIS sign): n_findex × n_turbines (wakesteer's accessor for
+        FLORIS's ``core.farm.yaw_angles``)."""
+        return self._yaw
+
+    @property
+    def wake_model(self) -> str:
+        """The wake model in use, e.g. ``gauss/gauss/crespo_hernandez/sosfs``."""
+        return self._core.model_name
