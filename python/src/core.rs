@@ -8,7 +8,9 @@ use std::path::Path;
 
 use floris_core::input::from_floris_yaml;
 use floris_core::{Farm, FarmEvaluator, FarmModel, FarmResult, FlowConditions};
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{
+    PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
+};
 use pyo3::prelude::*;
 use rayon::prelude::*;
 
@@ -47,7 +49,10 @@ fn vec2(
     if shape[1] != columns {
         return Err(RustError::new(
             Kind::Input,
-            format!("`{name}` has {} columns, expected n_turbines = {columns}", shape[1]),
+            format!(
+                "`{name}` has {} columns, expected n_turbines = {columns}",
+                shape[1]
+            ),
         ));
     }
     let v = a
@@ -428,9 +433,12 @@ impl Core {
                 .map(|k| ev.to_wind_frame(farm.layout_x_m()[k], farm.layout_y_m()[k]))
                 .collect();
             let span = |f: fn(&(f64, f64)) -> f64| {
-                rotated.iter().map(f).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-                    (lo.min(v), hi.max(v))
-                })
+                rotated
+                    .iter()
+                    .map(f)
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                        (lo.min(v), hi.max(v))
+                    })
             };
             let (xl, xh) = span(|p| p.0);
             let (yl, yh) = span(|p| p.1);

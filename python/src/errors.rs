@@ -41,7 +41,10 @@ pub fn py_error(py: Python<'_>, kind: Kind, message: String) -> PyErr {
         .import("wakesteer._errors")
         .and_then(|m| m.getattr(kind.class_name()));
     match class {
-        Ok(class) => PyErr::from_type(class.cast_into().expect("exception classes are types"), message),
+        Ok(class) => PyErr::from_type(
+            class.cast_into().expect("exception classes are types"),
+            message,
+        ),
         // Only if the pure-Python half of the package is missing.
         Err(e) => e,
     }

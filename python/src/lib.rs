@@ -17,8 +17,13 @@ use pyo3::prelude::*;
 fn yaml_to_json(py: Python<'_>, text: &str, dir: &str) -> PyResult<String> {
     let value = read_yaml(text, std::path::Path::new(dir))
         .map_err(|e| errors::py_error(py, errors::Kind::Input, e))?;
-    serde_json::to_string(&value)
-        .map_err(|e| errors::py_error(py, errors::Kind::Input, format!("cannot convert the YAML input: {e}")))
+    serde_json::to_string(&value).map_err(|e| {
+        errors::py_error(
+            py,
+            errors::Kind::Input,
+            format!("cannot convert the YAML input: {e}"),
+        )
+    })
 }
 
 fn read_yaml(text: &str, dir: &std::path::Path) -> Result<serde_json::Value, String> {
@@ -33,8 +38,11 @@ fn resolve_includes(value: &mut serde_norway::Value, dir: &std::path::Path) -> R
     match value {
         Value::Tagged(tagged) => {
             let tag = tagged.tag.to_string();
-            let (Some("include"), Value::String(file)) = (tag.strip_prefix('!'), &tagged.value) else {
-                return Err(format!("unsupported YAML tag `{tag}` (only FLORIS's `!include <file>`)"));
+            let (Some("include"), Value::String(file)) = (tag.strip_prefix('!'), &tagged.value)
+            else {
+                return Err(format!(
+                    "unsupported YAML tag `{tag}` (only FLORIS's `!include <file>`)"
+                ));
             };
             let path = dir.join(file);
             let text = std::fs::read_to_string(&path)
@@ -62,7 +70,9 @@ fn resolve_includes(value: &mut serde_norway::Value, dir: &std::path::Path) -> R
 /// Panics in Rust, to test that a panic surfaces as `wakesteer.InternalError`.
 #[pyfunction]
 fn _panic_for_test(py: Python<'_>, message: String) -> PyResult<()> {
-    errors::detached(py, move || -> Result<(), errors::RustError> { panic!("{message}") })
+    errors::detached(py, move || -> Result<(), errors::RustError> {
+        panic!("{message}")
+    })
 }
 
 #[pymodule]

@@ -28,13 +28,23 @@ pub fn set_num_threads(py: Python<'_>, n: usize) -> PyResult<()> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(n)
         .build()
-        .map_err(|e| py_error(py, Kind::Internal, format!("cannot build the thread pool: {e}")))?;
+        .map_err(|e| {
+            py_error(
+                py,
+                Kind::Internal,
+                format!("cannot build the thread pool: {e}"),
+            )
+        })?;
     match POOL.write() {
         Ok(mut slot) => {
             *slot = Some(Arc::new(pool));
             Ok(())
         }
-        Err(_) => Err(py_error(py, Kind::Internal, "the thread-pool lock is poisoned".into())),
+        Err(_) => Err(py_error(
+            py,
+            Kind::Internal,
+            "the thread-pool lock is poisoned".into(),
+        )),
     }
 }
 

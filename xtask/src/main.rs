@@ -9,6 +9,12 @@
 //!   the closed-loop 3×3 study (BL / FF / FF+FB / FFS / FFS+FB), `out/sim-3x3/`.
 //!
 //! Further options are passed on to the `wakesteer` subcommand (`cargo xtask design --help`).
+//!
+//! - `test [pytest options]`: every test, Rust and Python ([`test`]).
+//!
+//! `cargo xtask` alone lists the tasks; an unknown task is an error.
+
+mod test;
 
 use std::path::Path;
 use std::process::ExitCode;
@@ -25,6 +31,9 @@ tasks:
   sim-3x3 [--json]                 run the closed-loop 3x3 study (BL, FF, FF+FB, FFS, FFS+FB;
                                    both cross-wind signs) with out/design/gains.json (designed
                                    first when missing); outputs under out/sim-3x3/
+  test [pytest options]            run every test: cargo test --workspace --release, then build
+                                   the Python package into <target>/py-venv (created and filled
+                                   from PyPI when missing) and run pytest python/tests
 
 options after the task go to `wakesteer design` / `wakesteer study` (see --help).";
 
@@ -37,20 +46,23 @@ fn main() -> ExitCode {
 
 fn run() -> anyhow::Result<()> {
     let mut args = std::env::args().skip(1);
-    let subcommand = match args.next().as_deref() {
-        Some("design") => "design",
-        Some("sim-3x3") => "study",
-        _ => {
-            println!("{USAGE}");
-            return Ok(());
-        }
-    };
+    let task = args.next();
     // The CLI's relative defaults (configs/, out/, ../shared/data) are the repository's.
     let root = Path::new(env!("CARGO_MANIFEST_DIR"))
         .parent()
         .context("xtask sits inside the repository")?;
     std::env::set_current_dir(root)
         .with_context(|| format!("cannot enter the repository root {}", root.display()))?;
+    let subcommand = match task.as_deref() {
+        Some("design") => "design",
+        Some("sim-3x3") => "study",
+        Some("test") => return test::test(root, args.collect()),
+        None | Some("help" | "--help" | "-h") => {
+            println!("{USAGE}");
+            return Ok(());
+        }
+        Some(other) => anyhow::bail!("unknown task `{other}`\n\n{USAGE}"),
+    };
     let cli_args = ["wakesteer", subcommand]
         .into_iter()
         .chain(INPUTS)

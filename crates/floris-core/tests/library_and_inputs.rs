@@ -145,7 +145,10 @@ fn floris_yaml_with_several_conditions_matches_floris() {
 fn floris_example_with_multidim_conditions_reads_as_floris_does() {
     let path = format!("{SHARED}/refs/floris/examples/inputs/gch.yaml");
     let text = std::fs::read_to_string(&path).unwrap();
-    assert!(text.contains("multidim_conditions:"), "{path} no longer sets it");
+    assert!(
+        text.contains("multidim_conditions:"),
+        "{path} no longer sets it"
+    );
     let classic = [
         "enable_secondary_steering",
         "enable_yaw_added_recovery",

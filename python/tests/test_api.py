@@ -1,0 +1,124 @@
+"""Shapes, dtypes, errors, pickling and threads of the Python API."""
+
+from __future__ import annotations
+
+import copy
+import pickle
+
+import numpy as np
+import pytest
+
+import wakesteer
+from wakesteer import _wakesteer
+from conftest import EXAMPLES
+
+
+def model(config, n=4):
+    m = wakesteer.FlorisModel(config)
+    m.set(
+        wind_directions=np.linspace(260.0, 280.0, n),
+        wind_speeds=np.full(n, 8.0),
+        turbulence_intensities=np.full(n, 0.06),
+    )
+    return m
+
+
+def test_outputs_have_floris_shapes_and_float64(classic_config):
+    m = model(classic_config)
+    m.run()
+    for a in (m.get_turbine_powers(), m.turbine_average_velocities, m.get_turbine_TIs(),
+              m.get_turbine_thrust_coefficients(), m.get_turbine_ais()):
+        assert a.shape == (4, 3) and a.dtype == np.float64
+    assert m.get_farm_power().shape == (4,)
+    assert np.ndim(m.get_farm_AEP()) == 0
+    assert m.n_findex == 4 and m.n_turbines == 3
+    assert m.wind_directions.dtype == np.float64
+    assert m.yaw_angles.shape == (4, 3)
+    assert m.wake_model.startswith("gauss")
+
+
+def test_results_before_run_are_an_error(classic_config):
+    m = model(classic_config)
+    with pytest.raises(RuntimeError, match="run"):
+        m.get_turbine_powers()
+    m.run()
+    m.set(wind_speeds=np.full(4, 9.0))
+    with pytest.raises(wakesteer.NotRunError):
+        m.get_farm_power()
+
+
+def test_bad_input_is_a_typed_error_naming_field_and_value(classic_config):
+    m = model(classic_config)
+    with pytest.raises(wakesteer.InputError, match=r"wind_speed.*-3.*findex 2") as e:
+        m.set(wind_speeds=[8.0, 8.0, -3.0, 8.0])
+    assert isinstance(e.value, ValueError) and isinstance(e.value, wakesteer.WakesteerError)
+    with pytest.raises(ValueError, match="same length"):
+        m.set(wind_speeds=[8.0, 8.0])
+    with pytest.raises(ValueError, match="n_turbines"):
+        m.set(yaw_angles=np.zeros((4, 2)))
+    m.set(yaw_angles=np.full((4, 3), 95.0))
+    with pytest.raises(wakesteer.InputError, match=r"yaw_deg\[0\].*95"):
+        m.run()
+    bad = copy.deepcopy(classic_config)
+    bad["flow_field"]["wind_sheer"] = 0.1
+    with pytest.raises(wakesteer.InputError, match="wind_sheer"):
+        wakesteer.FlorisModel(bad)
+    bad = copy.deepcopy(classic_config)
+    bad["farm"]["layout_x"] = [0.0, 10.0, 1260.0]
+    with pytest.raises(wakesteer.InputError, match="closer than a rotor diameter"):
+        wakesteer.FlorisModel(bad)
+    with pytest.raises(FileNotFoundError):
+        wakesteer.FlorisModel("no/such/file.yaml")
+    with pytest.raises(TypeError):
+        wakesteer.FlorisModel(42)
+
+
+def test_unsupported_floris_features_raise_not_implemented_naming_them(classic_config):
+    with pytest.raises(NotImplementedError, match="velocity_model` = jensen"):
+        wakesteer.FlorisModel(EXAMPLES / "inputs" / "jensen.yaml")
+    m = model(classic_config)
+    for kwargs, name in [
+        (dict(power_setpoints=np.zeros((4, 3))), "power_setpoints"),
+        (dict(disable_turbines=np.zeros((4, 3), bool)), "disable_turbines"),
+        (dict(heterogeneous_inflow_config={"x": [0.0]}), "heterogeneous_inflow_config"),
+    ]:
+        with pytest.raises(wakesteer.UnsupportedError, match=name):
+            m.set(**kwargs)
+    for name in ("run_no_wake", "calculate_cross_plane", "get_farm_AVP", "core"):
+        with pytest.raises(NotImplementedError, match=name):
+            getattr(m, name)
+    with pytest.raises(AttributeError):
+        m.no_such_method
+    with pytest.raises(wakesteer.UnsupportedError, match="wind_veer"):
+        m.set(wind_veer=5.0)
+
+
+def test_a_rust_panic_is_an_internal_error_not_a_base_exception():
+    with pytest.raises(wakesteer.InternalError, match="boom") as e:
+        _wakesteer._panic_for_test("boom")
+    assert isinstance(e.value, Exception)
+
+
+def test_models_pickle_and_copy_with_their_state(classic_config):
+    m = model(classic_config)
+    m.set(yaw_angles=np.tile([20.0, 5.0, 0.0], (4, 1)), layout_y=[0.0, 30.0, 60.0])
+    m.run()
+    for other in (pickle.loads(pickle.dumps(m)), m.copy()):
+        np.testing.assert_array_equal(other.get_turbine_powers(), m.get_turbine_powers())
+        other.run()
+        np.testing.assert_array_equal(other.get_turbine_powers(), m.get_turbine_powers())
+        np.testing.assert_array_equal(other.layout_y, [0.0, 30.0, 60.0])
+
+
+def test_the_thread_pool_size_does_not_change_results(classic_config):
+    m = model(classic_config, n=16)
+    m.run()
+    before = m.get_turbine_powers()
+    wakesteer.set_num_threads(1)
+    try:
+        assert wakesteer.get_num_threads() == 1
+        m.run()
+        np.testing.assert_array_equal(m.get_turbine_powers(), before)
+    finally:
+        wakesteer.set_num_threads(0)
+    assert wakesteer.get_num_threads() >= 1
