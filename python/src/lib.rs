@@ -6,6 +6,7 @@
 
 mod core;
 mod errors;
+mod optimize;
 mod pool;
 
 use pyo3::prelude::*;
@@ -79,6 +80,8 @@ fn _panic_for_test(py: Python<'_>, message: String) -> PyResult<()> {
 fn _wakesteer(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<core::Core>()?;
     m.add_function(wrap_pyfunction!(yaml_to_json, m)?)?;
+    m.add_function(wrap_pyfunction!(optimize::optimize_yaw, m)?)?;
+    m.add_function(wrap_pyfunction!(optimize::yaw_table, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_test, m)?)?;
     m.add_function(wrap_pyfunction!(pool::set_num_threads, m)?)?;
     m.add_function(wrap_pyfunction!(pool::get_num_threads, m)?)?;

@@ -23,7 +23,9 @@ from ._errors import (
     WakesteerError,
 )
 from ._wakesteer import get_num_threads, set_num_threads
+from . import optimization
 from .floris_model import CutPlane, FlorisModel
+from .optimization import YawOptimizationSR, brute_force, serial_refine, yaw_table
 
 __all__ = [
     "FlorisModel",
@@ -36,4 +38,9 @@ __all__ = [
     "InternalError",
     "set_num_threads",
     "get_num_threads",
+    "optimization",
+    "YawOptimizationSR",
+    "serial_refine",
+    "brute_force",
+    "yaw_table",
 ]

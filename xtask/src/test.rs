@@ -26,12 +26,19 @@ const REQUIREMENTS: [&str; 6] = [
     "pandas",
 ];
 
-/// Runs `cmd`, echoing it; returns whether it exited 0 (its exit code otherwise).
+/// Runs `cmd`, echoing it and its wall time; returns whether it exited 0 (its exit code
+/// otherwise).
 fn run(cmd: &mut Command) -> anyhow::Result<Result<(), i32>> {
     eprintln!("xtask test: {cmd:?}");
+    let start = std::time::Instant::now();
     let status = cmd
         .status()
         .with_context(|| format!("cannot start {:?}", cmd.get_program()))?;
+    eprintln!(
+        "xtask test: {:?} took {:.1} s",
+        cmd.get_program(),
+        start.elapsed().as_secs_f64()
+    );
     Ok(if status.success() {
         Ok(())
     } else {
