@@ -79,13 +79,21 @@ impl RustError {
     }
 }
 
-impl From<FlorisError> for RustError {
-    fn from(e: FlorisError) -> Self {
+impl RustError {
+    /// A floris-core error (`Unsupported` is `UnsupportedError`, the rest bad input), with
+    /// `message` as its text.
+    pub fn from_floris_ref(e: &FlorisError, message: String) -> Self {
         let kind = match e {
             FlorisError::Unsupported { .. } => Kind::Unsupported,
             _ => Kind::Input,
         };
-        Self::new(kind, e.to_string())
+        Self::new(kind, message)
+    }
+}
+
+impl From<FlorisError> for RustError {
+    fn from(e: FlorisError) -> Self {
+        Self::from_floris_ref(&e, e.to_string())
     }
 }
 

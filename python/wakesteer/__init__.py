@@ -26,6 +26,7 @@ from ._wakesteer import get_num_threads, set_num_threads
 from . import optimization
 from .floris_model import CutPlane, FlorisModel
 from .optimization import YawOptimizationSR, brute_force, serial_refine, yaw_table
+from .study import run_study
 
 __all__ = [
     "FlorisModel",
@@ -43,4 +44,5 @@ __all__ = [
     "serial_refine",
     "brute_force",
     "yaw_table",
+    "run_study",
 ]
