@@ -469,3 +469,39 @@ impl Core {
         ))
     }
 }
+
+/// Wall time (s) of each of `repeats` solves of every condition, measured inside Rust (no
+/// Python in the loop): the reference the benchmark compares `FlorisModel.run()` with.
+#[pyfunction]
+pub fn _time_run(
+    py: Python<'_>,
+    core: PyRef<'_, Core>,
+    wind_directions: PyReadonlyArray1<'_, f64>,
+    wind_speeds: PyReadonlyArray1<'_, f64>,
+    turbulence_intensities: PyReadonlyArray1<'_, f64>,
+    repeats: usize,
+) -> PyResult<Vec<f64>> {
+    let core: &Core = &core;
+    let conditions = (|| {
+        core.conditions(
+            &vec1(&wind_directions, "wind_directions")?,
+            &vec1(&wind_speeds, "wind_speeds")?,
+            &vec1(&turbulence_intensities, "turbulence_intensities")?,
+        )
+    })()
+    .map_err(|e| e.into_py(py))?;
+    let yaw = vec![0.0; core.farm.len()];
+    detached(py, || {
+        (0..repeats)
+            .map(|_| {
+                let start = std::time::Instant::now();
+                core.par_findex(&conditions, |ev, _| {
+                    let mut out = FarmResult::default();
+                    ev.evaluate(&yaw, &mut out)?;
+                    Ok(out)
+                })?;
+                Ok(start.elapsed().as_secs_f64())
+            })
+            .collect::<Result<Vec<f64>, RustError>>()
+    })
+}
