@@ -1,0 +1,27 @@
+//! # rosco-link
+//!
+//! farm-controller behind ROSCO's ZeroMQ wind-farm-control interface (ROSCO 2.10,
+//! `ZMQ_Mode = 1`): every turbine's DISCON sends its measurements every `ZMQ_UpdatePeriod`
+//! and applies the reply's `ZMQ_YawOffset` as the misalignment its yaw controller
+//! (`Y_ControlMode = 1`) holds. docs/rosco.md says how to point an OpenFAST or FAST.Farm case
+//! at it (`wakesteer serve`); docs/conventions.md gives the signs.
+//!
+//! - [`wire`]: the 17-value request and 8-value reply, parsed without panicking on any bytes.
+//! - [`convention`]: `NacHeading + NacVane` → wind direction, farm-controller's yaw →
+//!   `ZMQ_YawOffset`.
+//! - [`estimate`]: wake-centre estimates from the second socket.
+//! - [`link`]: the I/O-free server (ID mapping, one-step lag, stale estimates, safe replies).
+//! - [`serve`]: the ZeroMQ loop (REP + PULL).
+#![warn(missing_docs)]
+
+pub mod convention;
+pub mod estimate;
+pub mod link;
+pub mod serve;
+pub mod wire;
+
+pub use convention::HeadingConvention;
+pub use estimate::Estimate;
+pub use link::{Exchange, Link, LinkConfig, LinkError};
+pub use serve::{Event, ServeError, ServeOptions, Server, StopReason};
+pub use wire::{CLIENT_BUFFER_BYTES, Reply, ReplyBytes, Request, WireError};

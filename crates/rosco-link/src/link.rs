@@ -1,0 +1,346 @@
+//! The I/O-free half of the server: ROSCO requests in, replies and log records out, the farm
+//! controller stepped in between.
+//!
+//! - **IDs.** `ZMQ_ID` k (1..=N) is the controller's k-th turbine.
+//! - **Measurements.** Wind direction from `NacHeading + NacVane` and the nacelle direction
+//!   from `NacHeading` ([`HeadingConvention`]), speed from `HorWindV`; turbulence intensity is
+//!   not measured by ROSCO, so the configured one is used.
+//! - **Stepping.** The controller steps once every turbine has reported since its last step,
+//!   at the latest time reported. A REP socket answers each request before the next is read,
+//!   so each turbine is answered at once with the command of the last *completed* step: the
+//!   command a turbine receives at time t comes from every turbine's measurements at the
+//!   previous update (a one-step lag, the same for every turbine whatever the order of
+//!   arrival). Before the first step the reply is the default (no offset).
+//! - **Yaw.** ROSCO filters, deadbands and rate-limits its own yaw; farm-controller's rate
+//!   limit is set non-binding here (one step may cover the whole circle), so its yaw is the
+//!   bounded demand `feedforward + feedback`, sent as `ZMQ_YawOffset` with ROSCO's sign.
+//!   Each step is fed the measured heading, never the controller's own integration.
+//! - **Estimates.** A wake-centre estimate is used at every step until it is older than the
+//!   feedback's dropout timeout; after that the turbine has none (the controller holds, then
+//!   decays, its correction).
+//! - **Bad input.** A malformed message, an unknown ID, a non-integer ID or status, or a
+//!   non-finite time, heading, vane or wind speed gets the default reply and an error in the
+//!   record, never a panic. The turbine then counts as reported with missing (NaN)
+//!   measurements, so the others are not held up (farm-controller degrades it).
+
+use farm_controller::{
+    ConfigError, ControllerConfig, FarmController, MeasurementError, Measurements,
+    TurbineMeasurement, YawTable,
+};
+
+use crate::convention::HeadingConvention;
+use crate::estimate::Estimate;
+use crate::wire::{Reply, ReplyBytes, Request, WireError};
+
+/// How requests map onto the controller.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinkConfig {
+    /// How `NacHeading` and `NacVane` are measured.
+    pub convention: HeadingConvention,
+    /// The turbulence intensity given to the controller (fraction; ROSCO does not send one).
+    pub turbulence_intensity: f64,
+}
+
+/// Why a request got the default reply, or an estimate was dropped.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum LinkError {
+    /// The message could not be read.
+    #[error("malformed message: {0}")]
+    Wire(#[from] WireError),
+    /// The ID is not 1..=N (or not an integer).
+    #[error("unknown ZMQ_ID {id} (this farm has IDs 1..={n})")]
+    UnknownId {
+        /// The ID as sent.
+        id: f64,
+        /// Number of turbines.
+        n: usize,
+    },
+    /// A value the controller needs is not finite, or the status is not an integer.
+    #[error("turbine {id}: {field} = {value} is not usable")]
+    BadValue {
+        /// The turbine's ID.
+        id: usize,
+        /// The field (ROSCO's name).
+        field: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// The controller refused a step (its state is untouched; the previous commands stay).
+    #[error("controller step at {time_s} s refused: {source}")]
+    Step {
+        /// The step's time (s).
+        time_s: f64,
+        /// Why.
+        source: MeasurementError,
+    },
+}
+
+/// What the link did with one request.
+#[derive(Debug, Clone)]
+pub struct Exchange {
+    /// The bytes to send back.
+    pub reply_bytes: ReplyBytes,
+    /// The reply.
+    pub reply: Reply,
+    /// The request, if it could be read.
+    pub request: Option<Request>,
+    /// The turbine (0-based), if the ID was known.
+    pub turbine: Option<usize>,
+    /// The wind direction derived from the request (deg, meteorological; NaN if none).
+    pub wind_direction_deg: f64,
+    /// Time of the controller step the reply's command comes from (NaN: none yet, default).
+    pub command_time_s: f64,
+    /// Why the reply is the default, if it is.
+    pub error: Option<LinkError>,
+    /// Whether this request completed a time step and the controller stepped.
+    pub stepped: bool,
+    /// Why that step was refused, if it was.
+    pub step_error: Option<LinkError>,
+}
+
+/// The link: a farm controller and the state of every turbine's exchange.
+#[derive(Debug, Clone)]
+pub struct Link {
+    controller: FarmController,
+    config: LinkConfig,
+    measurements: Measurements,
+    reported: Vec<bool>,
+    finished: Vec<bool>,
+    latest_time_s: Vec<f64>,
+    estimates: Vec<Option<Estimate>>,
+    estimate_timeout_s: f64,
+    /// The command of the last completed step, per turbine (ZMQ_YawOffset, deg).
+    yaw_offset_deg: Vec<f64>,
+    feedforward_yaw_deg: Vec<f64>,
+    feedback_yaw_deg: Vec<f64>,
+    command_time_s: f64,
+    steps: u64,
+}
+
+impl Link {
+    /// Builds the controller from `config` (with `table` if its feedforward is a table) for
+    /// ROSCO: its rate limit made non-binding (ROSCO rate-limits the yaw itself).
+    pub fn new(
+        mut config: ControllerConfig,
+        table: Option<YawTable>,
+        link: LinkConfig,
+    ) -> Result<Self, ConfigError> {
+        if config.ts_s.is_finite() && config.ts_s > 0.0 {
+            config.actuator.rate_deg_s = 360.0 / config.ts_s;
+        }
+        let estimate_timeout_s = config
+            .feedback
+            .as_ref()
+            .map_or(0.0, |f| f.dropout_timeout_s);
+        let controller = match table {
+            Some(t) => FarmController::with_table(&config, t)?,
+            None => FarmController::new(&config)?,
+        };
+        let n = controller.turbine_names().len();
+        let missing = TurbineMeasurement {
+            wind_direction_deg: f64::NAN,
+            wind_speed_mps: f64::NAN,
+            turbulence_intensity: f64::NAN,
+            nacelle_direction_deg: f64::NAN,
+            wake_centre_m: None,
+        };
+        Ok(Self {
+            controller,
+            config: link,
+            measurements: Measurements {
+                turbines: vec![missing; n],
+            },
+            reported: vec![false; n],
+            finished: vec![false; n],
+            latest_time_s: vec![f64::NAN; n],
+            estimates: vec![None; n],
+            estimate_timeout_s,
+            yaw_offset_deg: vec![0.0; n],
+            feedforward_yaw_deg: vec![0.0; n],
+            feedback_yaw_deg: vec![0.0; n],
+            command_time_s: f64::NAN,
+            steps: 0,
+        })
+    }
+
+    /// Number of turbines (IDs 1..=N).
+    pub fn n_turbines(&self) -> usize {
+        self.reported.len()
+    }
+
+    /// The controller.
+    pub fn controller(&self) -> &FarmController {
+        &self.controller
+    }
+
+    /// Controller steps taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Whether every turbine has sent its last call (iStatus −1).
+    pub fn all_finished(&self) -> bool {
+        self.finished.iter().all(|&f| f)
+    }
+
+    /// The current command of turbine `k`: (ZMQ_YawOffset, feedforward yaw, feedback yaw), deg.
+    pub fn command(&self, k: usize) -> Option<(f64, f64, f64)> {
+        Some((
+            *self.yaw_offset_deg.get(k)?,
+            self.feedforward_yaw_deg[k],
+            self.feedback_yaw_deg[k],
+        ))
+    }
+
+    /// Takes one wake-centre estimate message.
+    pub fn on_estimate(&mut self, bytes: &[u8]) -> Result<Estimate, LinkError> {
+        let e = Estimate::parse(bytes)?;
+        let k = self.turbine_of(e.zmq_id)?;
+        for (field, value) in [("time_s", e.time_s), ("wake_centre_m", e.wake_centre_m)] {
+            if !value.is_finite() {
+                return Err(LinkError::BadValue {
+                    id: k + 1,
+                    field,
+                    value,
+                });
+            }
+        }
+        self.estimates[k] = Some(e);
+        Ok(e)
+    }
+
+    fn turbine_of(&self, id: f64) -> Result<usize, LinkError> {
+        let n = self.n_turbines();
+        if id.fract() == 0.0 && id >= 1.0 && id <= n as f64 {
+            Ok(id as usize - 1)
+        } else {
+            Err(LinkError::UnknownId { id, n })
+        }
+    }
+
+    /// The reason a request's values cannot be used, if there is one.
+    fn check(k: usize, r: &Request) -> Result<(), LinkError> {
+        let bad = |field, value| LinkError::BadValue {
+            id: k + 1,
+            field,
+            value,
+        };
+        if r.i_status.fract() != 0.0 || !r.i_status.is_finite() {
+            return Err(bad("iStatus", r.i_status));
+        }
+        for (field, value) in [
+            ("Time", r.time_s),
+            ("NacHeading", r.nac_heading_deg),
+            ("NacVane", r.nac_vane_deg),
+            ("HorWindV", r.hor_wind_mps),
+        ] {
+            if !value.is_finite() {
+                return Err(bad(field, value));
+            }
+        }
+        if r.hor_wind_mps < 0.0 {
+            return Err(bad("HorWindV", r.hor_wind_mps));
+        }
+        Ok(())
+    }
+
+    /// Handles one request: the reply to send at once, and what happened. Never panics.
+    pub fn on_request(&mut self, bytes: &[u8]) -> Exchange {
+        let mut ex = Exchange {
+            reply_bytes: Reply::default().to_bytes(),
+            reply: Reply::default(),
+            request: None,
+            turbine: None,
+            wind_direction_deg: f64::NAN,
+            command_time_s: f64::NAN,
+            error: None,
+            stepped: false,
+            step_error: None,
+        };
+        let request = match Request::parse(bytes) {
+            Ok(r) => r,
+            Err(e) => {
+                ex.error = Some(e.into());
+                return ex;
+            }
+        };
+        ex.request = Some(request);
+        let k = match self.turbine_of(request.zmq_id) {
+            Ok(k) => k,
+            Err(e) => {
+                ex.error = Some(e);
+                return ex;
+            }
+        };
+        ex.turbine = Some(k);
+        let c = self.config.convention;
+        let m = &mut self.measurements.turbines[k];
+        match Self::check(k, &request) {
+            Ok(()) => {
+                ex.wind_direction_deg =
+                    c.wind_direction_deg(request.nac_heading_deg, request.nac_vane_deg);
+                *m = TurbineMeasurement {
+                    wind_direction_deg: ex.wind_direction_deg,
+                    wind_speed_mps: request.hor_wind_mps,
+                    turbulence_intensity: self.config.turbulence_intensity,
+                    nacelle_direction_deg: c.nacelle_direction_deg(request.nac_heading_deg),
+                    wake_centre_m: None,
+                };
+                ex.reply = Reply::with_yaw_offset(self.yaw_offset_deg[k]);
+                ex.command_time_s = self.command_time_s;
+                if request.i_status == -1.0 {
+                    self.finished[k] = true;
+                }
+                if request.time_s.is_finite() {
+                    self.latest_time_s[k] = request.time_s;
+                }
+            }
+            Err(e) => {
+                // Missing, not wrong, for the controller: it degrades this turbine.
+                m.wind_direction_deg = f64::NAN;
+                m.wind_speed_mps = f64::NAN;
+                m.nacelle_direction_deg = f64::NAN;
+                ex.error = Some(e);
+            }
+        }
+        ex.reply_bytes = ex.reply.to_bytes();
+        self.reported[k] = true;
+        if self.reported.iter().all(|&r| r) {
+            ex.stepped = true;
+            ex.step_error = self.step().err();
+        }
+        ex
+    }
+
+    /// One controller step at the latest reported time, on every turbine's latest measurement.
+    fn step(&mut self) -> Result<(), LinkError> {
+        // Finished turbines stay reported (their last measurement holds).
+        for (r, &f) in self.reported.iter_mut().zip(&self.finished) {
+            *r = f;
+        }
+        let time_s = self
+            .latest_time_s
+            .iter()
+            .copied()
+            .filter(|t| t.is_finite())
+            .fold(f64::NAN, f64::max);
+        for (m, e) in self.measurements.turbines.iter_mut().zip(&self.estimates) {
+            m.wake_centre_m = e
+                .filter(|e| time_s - e.time_s <= self.estimate_timeout_s)
+                .map(|e| e.wake_centre_m);
+        }
+        let commands = self
+            .controller
+            .step(time_s, &self.measurements)
+            .map_err(|source| LinkError::Step { time_s, source })?;
+        for (k, cmd) in commands.turbines.iter().enumerate() {
+            self.yaw_offset_deg[k] = self.config.convention.yaw_offset_deg(cmd.yaw_deg);
+            self.feedforward_yaw_deg[k] = cmd.feedforward_yaw_deg;
+            self.feedback_yaw_deg[k] = cmd.feedback_yaw_deg;
+        }
+        self.command_time_s = time_s;
+        self.steps += 1;
+        Ok(())
+    }
+}

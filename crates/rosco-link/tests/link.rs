@@ -1,0 +1,194 @@
+//! The I/O-free link: ID mapping, signs, the one-step lag, safe replies, stale estimates.
+
+use farm_controller::ControllerConfig;
+use rosco_link::{HeadingConvention, Link, LinkConfig, LinkError, Reply, Request};
+
+const FF_YAW_DEG: [f64; 3] = [20.0, -10.0, 0.0];
+
+fn config(mode: &str) -> ControllerConfig {
+    ControllerConfig::from_toml_str(&format!(
+        r#"
+        ts_s = 1.0
+        mode = "{mode}"
+        turbine_names = ["T1", "T2", "T3"]
+        [feedforward]
+        source = "fixed"
+        yaw_deg = {FF_YAW_DEG:?}
+        wake_centre_m = [-30.0, 15.0, 0.0]
+        [feedback]
+        kp_deg_per_m = 0.1
+        ki_deg_per_m_s = 0.01
+        dropout_timeout_s = 5.0
+        [actuator]
+        yaw_min_deg = -25.0
+        yaw_max_deg = 25.0
+        rate_deg_s = 0.3
+        [conditions]
+        time_constant_s = 0.0
+        "#
+    ))
+    .unwrap()
+}
+
+fn link(mode: &str) -> Link {
+    Link::new(
+        config(mode),
+        None,
+        LinkConfig {
+            convention: HeadingConvention::Compass,
+            turbulence_intensity: 0.06,
+        },
+    )
+    .unwrap()
+}
+
+/// A ROSCO request of turbine `id` at `time_s`: heading −90° (facing west), vane `vane_deg`.
+fn request(id: usize, time_s: f64, vane_deg: f64) -> Vec<u8> {
+    let mut v = [0.0; 17];
+    v[0] = id as f64;
+    v[1] = 1.0;
+    v[2] = time_s;
+    v[4] = 1.5e6;
+    v[8] = -90.0;
+    v[9] = vane_deg;
+    v[10] = 8.0;
+    Request::from_values(v).to_client_bytes()
+}
+
+fn offset(reply: &[u8]) -> f64 {
+    Reply::parse(reply).unwrap().yaw_offset_deg()
+}
+
+#[test]
+fn every_turbine_gets_its_feedforward_with_rosco_sign_one_step_late() {
+    let mut l = link("feedforward");
+    for id in 1..=3 {
+        let ex = l.on_request(&request(id, 0.0, 2.0));
+        assert!(ex.error.is_none());
+        // Before the first step: the default reply.
+        assert_eq!(offset(ex.reply_bytes.as_bytes()), 0.0);
+        assert_eq!(ex.turbine, Some(id - 1));
+        assert_eq!(ex.wind_direction_deg, 272.0);
+        assert_eq!(ex.stepped, id == 3);
+    }
+    assert_eq!(l.steps(), 1);
+    // In any order, each turbine now gets −yaw (bounded to ±25°).
+    for id in [2, 3, 1] {
+        let ex = l.on_request(&request(id, 1.0, 2.0));
+        let expected = -FF_YAW_DEG[id - 1].clamp(-25.0, 25.0);
+        assert!((offset(ex.reply_bytes.as_bytes()) - expected).abs() < 1e-6);
+        assert_eq!(ex.command_time_s, 0.0);
+    }
+}
+
+#[test]
+fn baseline_replies_no_offset() {
+    let mut l = link("baseline");
+    for t in 0..3 {
+        for id in 1..=3 {
+            let ex = l.on_request(&request(id, t as f64, 5.0));
+            assert_eq!(offset(ex.reply_bytes.as_bytes()), 0.0);
+        }
+    }
+    assert_eq!(l.steps(), 3);
+}
+
+#[test]
+fn bad_requests_get_the_default_and_do_not_stall_the_farm() {
+    let mut l = link("feedforward");
+    for id in 1..=3 {
+        l.on_request(&request(id, 0.0, 0.0));
+    }
+    let default = Reply::default().to_bytes();
+    // Unknown IDs, a fractional ID, garbage, a NaN vane.
+    for bytes in [
+        request(0, 1.0, 0.0),
+        request(4, 1.0, 0.0),
+        b"hello\0".to_vec(),
+    ] {
+        let ex = l.on_request(&bytes);
+        assert!(ex.error.is_some());
+        assert_eq!(ex.reply_bytes.as_bytes(), default.as_bytes());
+    }
+    let mut v = Request::parse(&request(1, 1.0, 0.0)).unwrap().values();
+    v[0] = 1.5;
+    let ex = l.on_request(&Request::from_values(v).to_client_bytes());
+    assert!(matches!(ex.error, Some(LinkError::UnknownId { .. })));
+    v[0] = 2.0;
+    v[9] = f64::NAN;
+    let ex = l.on_request(&Request::from_values(v).to_client_bytes());
+    assert!(matches!(
+        ex.error,
+        Some(LinkError::BadValue {
+            field: "NacVane",
+            ..
+        })
+    ));
+    assert_eq!(ex.reply_bytes.as_bytes(), default.as_bytes());
+    assert_eq!(l.steps(), 1);
+    // T2 counted as reported (missing): T1 and T3 complete the step.
+    l.on_request(&request(1, 1.0, 0.0));
+    let ex = l.on_request(&request(3, 1.0, 0.0));
+    assert!(ex.stepped && ex.step_error.is_none());
+    assert_eq!(l.steps(), 2);
+    let ex = l.on_request(&request(1, 2.0, 0.0));
+    assert!((offset(ex.reply_bytes.as_bytes()) + 20.0).abs() < 1e-6);
+}
+
+#[test]
+fn estimates_drive_the_feedback_until_stale() {
+    let mut l = link("feedforward_feedback");
+    let step = |l: &mut Link, t: f64| {
+        for id in 1..=3 {
+            l.on_request(&request(id, t, 0.0));
+        }
+    };
+    step(&mut l, 0.0);
+    // T1's wake 10 m on the −y' side of its set-point (−30 m): the feedback acts.
+    let e = l.on_estimate(b"1,0.5,-40.0").unwrap();
+    assert_eq!(e.wake_centre_m, -40.0);
+    step(&mut l, 1.0);
+    let (_, _, fb1) = l.command(0).unwrap();
+    assert!(fb1 != 0.0, "feedback {fb1}");
+    // yaw_fb = −K(desired − estimated) = −K(10 m) < 0.
+    assert!(fb1 < 0.0);
+    // Valid within the 5 s dropout timeout: still tracking (the integral grows).
+    step(&mut l, 2.0);
+    let (_, _, fb2) = l.command(0).unwrap();
+    assert!(fb2 < fb1);
+    // Stale after 5 s: held, then decays, never grows again.
+    for t in 3..=8 {
+        step(&mut l, t as f64);
+    }
+    let (_, _, held) = l.command(0).unwrap();
+    for t in 9..40 {
+        step(&mut l, t as f64);
+    }
+    let (_, _, late) = l.command(0).unwrap();
+    assert!(late.abs() < held.abs(), "held {held}, late {late}");
+    assert!(matches!(
+        l.on_estimate(b"7,1,1"),
+        Err(LinkError::UnknownId { .. })
+    ));
+    assert!(matches!(
+        l.on_estimate(b"1,nan,1"),
+        Err(LinkError::BadValue { .. })
+    ));
+    assert!(l.on_estimate(b"1,2").is_err());
+}
+
+#[test]
+fn ends_when_every_turbine_sent_its_last_call() {
+    let mut l = link("feedforward");
+    for id in 1..=3 {
+        l.on_request(&request(id, 0.0, 0.0));
+    }
+    let mut v = Request::parse(&request(1, 1.0, 0.0)).unwrap().values();
+    for id in 1..=3 {
+        assert!(!l.all_finished());
+        v[0] = id as f64;
+        v[1] = -1.0;
+        l.on_request(&Request::from_values(v).to_client_bytes());
+    }
+    assert!(l.all_finished());
+}
