@@ -12,8 +12,10 @@
 //! - [`estimate`]: wake-centre estimates from the second socket.
 //! - [`link`]: the I/O-free server (ID mapping, one-step lag, stale estimates, safe replies).
 //! - [`serve`]: the ZeroMQ loop (REP + PULL).
+//! - [`client`]: one exchange as ROSCO's `zmq_client.c` makes it (tests, demos).
 #![warn(missing_docs)]
 
+pub mod client;
 pub mod convention;
 pub mod estimate;
 pub mod link;

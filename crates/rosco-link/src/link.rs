@@ -91,6 +91,10 @@ pub struct Exchange {
     pub wind_direction_deg: f64,
     /// Time of the controller step the reply's command comes from (NaN: none yet, default).
     pub command_time_s: f64,
+    /// The feedforward part of the reply's command (deg, farm-controller's FLORIS sign).
+    pub feedforward_yaw_deg: f64,
+    /// The feedback part of the reply's command (deg, FLORIS sign).
+    pub feedback_yaw_deg: f64,
     /// Why the reply is the default, if it is.
     pub error: Option<LinkError>,
     /// Whether this request completed a time step and the controller stepped.
@@ -254,6 +258,8 @@ impl Link {
             turbine: None,
             wind_direction_deg: f64::NAN,
             command_time_s: f64::NAN,
+            feedforward_yaw_deg: 0.0,
+            feedback_yaw_deg: 0.0,
             error: None,
             stepped: false,
             step_error: None,
@@ -289,6 +295,8 @@ impl Link {
                 };
                 ex.reply = Reply::with_yaw_offset(self.yaw_offset_deg[k]);
                 ex.command_time_s = self.command_time_s;
+                ex.feedforward_yaw_deg = self.feedforward_yaw_deg[k];
+                ex.feedback_yaw_deg = self.feedback_yaw_deg[k];
                 if request.i_status == -1.0 {
                     self.finished[k] = true;
                 }

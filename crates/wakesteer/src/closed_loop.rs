@@ -171,7 +171,7 @@ pub fn turbine_names(n: usize) -> Vec<String> {
 
 /// The front-row turbines (they see the free stream), whose measured direction schedules the
 /// table.
-fn front_row(study: &StudyConfig) -> Vec<String> {
+pub fn front_row(study: &StudyConfig) -> Vec<String> {
     let n = study.case.farm.len();
     let names = turbine_names(n);
     match &study.case.rows {

@@ -5,6 +5,7 @@ pub mod eval;
 pub mod flow;
 pub mod lidar_fit;
 pub mod optimize;
+pub mod serve;
 pub mod sim;
 pub mod study;
 pub mod table;
@@ -40,6 +41,8 @@ enum Command {
     Design(design::Args),
     /// Run the closed-loop study (BL, FF, FF+FB, FFS, FFS+FB; both cross-wind signs).
     Study(study::Args),
+    /// Serve ROSCO-controlled turbines (OpenFAST / FAST.Farm) over ROSCO's ZeroMQ interface.
+    Serve(serve::Args),
 }
 
 /// Parses the command line and runs the chosen subcommand.
@@ -65,6 +68,7 @@ where
         Command::LidarFit(args) => lidar_fit::run(args),
         Command::Design(args) => design::run(args),
         Command::Study(args) => study::run(args),
+        Command::Serve(args) => serve::run(args),
     }
 }
 

@@ -1,0 +1,394 @@
+//! `wakesteer serve <study.toml> --zmq tcp://*:5555 [--mode ffs] [--estimates tcp://*:5556]
+//! [--gains FILE] [--heading compass] [--timeout-s 600] [--log exchanges.csv] [--json]`:
+//! the study's farm controller behind ROSCO's ZeroMQ wind-farm-control interface
+//! (`crates/rosco-link`, docs/rosco.md). ZMQ_ID k is the study's turbine Tk.
+//!
+//! Modes: `bl` (no offset: ROSCO aligns each rotor with its wind), `ff` (the study's fixed
+//! feedforward optimum, brute force with tied rows), `ffs` (the yaw table over
+//! `[feedforward] table_directions_deg`, scheduled on the front row's measured direction),
+//! and `ff-fb` / `ffs-fb` (plus the wake-position PI on estimates from `--estimates`, with the
+//! FLORIS optimum's wake centres as set-points). The server stops when every turbine has sent
+//! iStatus −1, or after `--timeout-s` without a message, and prints per turbine the exchanges,
+//! errors, mean generator power and last yaw offset, and the handling latency.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use clap::{Args as ClapArgs, ValueEnum};
+use farm_controller::{
+    Baseline, ConditionFilterConfig, ControllerConfig, FeedbackConfig, FeedforwardConfig, Mode,
+    YawTable,
+};
+use rosco_link::{
+    Event, Exchange, HeadingConvention, Link, LinkConfig, ServeOptions, Server, StopReason,
+};
+use serde::Serialize;
+
+use crate::closed_loop::{front_row, turbine_names};
+use crate::config::StudyConfig;
+use crate::feedforward;
+
+/// The controller's mode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ServeMode {
+    /// Baseline: no yaw offset.
+    Bl,
+    /// Fixed feedforward (the study's optimum).
+    Ff,
+    /// Feedforward scheduled from the yaw table on the measured direction.
+    Ffs,
+    /// Fixed feedforward plus feedback on the estimates.
+    FfFb,
+    /// Scheduled feedforward plus feedback on the estimates.
+    FfsFb,
+}
+
+/// How NacHeading and NacVane are measured (docs/conventions.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Heading {
+    /// Clockwise from north (ROSCO's registry: "heading w.r.t. north").
+    Compass,
+    /// Counter-clockwise from the ground frame's +x (east) axis.
+    CcwFromX,
+}
+
+/// Arguments of `wakesteer serve`.
+#[derive(Debug, Clone, ClapArgs)]
+pub struct Args {
+    /// The study file (e.g. `configs/3x3.toml`).
+    pub study: PathBuf,
+    /// The REP endpoint to bind; ROSCO's `ZMQ_CommAddress` connects to it.
+    #[arg(long)]
+    pub zmq: String,
+    /// A PULL endpoint to bind for wake-centre estimates `ID,time_s,wake_centre_m`.
+    #[arg(long)]
+    pub estimates: Option<String>,
+    /// The controller's mode.
+    #[arg(long, value_enum, default_value_t = ServeMode::Ffs)]
+    pub mode: ServeMode,
+    /// A gains file for the feedback modes [default: the study's `[controller] gains_file`].
+    #[arg(long)]
+    pub gains: Option<PathBuf>,
+    /// How NacHeading and NacVane are measured.
+    #[arg(long, value_enum, default_value_t = Heading::Compass)]
+    pub heading: Heading,
+    /// Stop after this long without a message (s).
+    #[arg(long, default_value_t = 600.0)]
+    pub timeout_s: f64,
+    /// Write every exchange here (CSV).
+    #[arg(long)]
+    pub log: Option<PathBuf>,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// One turbine's figures over the run.
+#[derive(Debug, Default, Serialize)]
+struct TurbineSummary {
+    name: String,
+    exchanges: u64,
+    errors: u64,
+    mean_gen_power_w: f64,
+    last_yaw_offset_deg: f64,
+    last_wind_direction_deg: f64,
+    #[serde(skip)]
+    power_sum_w: f64,
+}
+
+#[derive(Debug, Serialize)]
+struct Summary {
+    mode: String,
+    stop: &'static str,
+    exchanges: u64,
+    rejected: u64,
+    controller_steps: u64,
+    estimates: u64,
+    handling_median_us: f64,
+    handling_p99_us: f64,
+    turbines: Vec<TurbineSummary>,
+}
+
+/// The controller configuration of `mode` for the study, and its table if it has one.
+pub fn controller_config(
+    study: &StudyConfig,
+    mode: ServeMode,
+    gains: Option<&Path>,
+) -> Result<(ControllerConfig, Option<YawTable>)> {
+    let n = study.case.farm.len();
+    let needs_fixed = matches!(mode, ServeMode::Ff | ServeMode::FfFb);
+    let scheduled = matches!(mode, ServeMode::Ffs | ServeMode::FfsFb);
+    let feedback_on = matches!(mode, ServeMode::FfFb | ServeMode::FfsFb);
+    let mut table = None;
+    let feedforward = if scheduled {
+        let floris_table = feedforward::table(study, &|_, _| {})?;
+        table = Some(YawTable::from_json_str(&floris_table.to_json_string()?)?);
+        Some(FeedforwardConfig::Table {
+            table_path: "in-memory".into(),
+            ti_interpolation: Default::default(),
+        })
+    } else if needs_fixed || feedback_on {
+        let optimum = feedforward::optimum(study)?;
+        Some(FeedforwardConfig::Fixed {
+            yaw_deg: optimum.yaw_deg,
+            wake_centre_m: optimum.wake_centre_m,
+            wind_direction_deg: None,
+        })
+    } else {
+        None
+    };
+    let feedback = if feedback_on {
+        let path = gains.unwrap_or(crate::tasks::gains_path(study));
+        let g = crate::tasks::load_gains(path)?;
+        Some(FeedbackConfig {
+            kp_deg_per_m: g.kp,
+            ki_deg_per_m_s: g.ki,
+            discretisation: Default::default(),
+            anti_windup: Default::default(),
+            dropout_timeout_s: 60.0,
+            decay_time_s: 120.0,
+        })
+    } else {
+        None
+    };
+    let c = &study.controller;
+    let config = ControllerConfig {
+        ts_s: c.ts_s,
+        mode: match mode {
+            ServeMode::Bl => Mode::Baseline,
+            ServeMode::Ff | ServeMode::Ffs => Mode::Feedforward,
+            ServeMode::FfFb | ServeMode::FfsFb => Mode::FeedforwardFeedback,
+        },
+        turbine_names: turbine_names(n),
+        // ROSCO's own yaw control aligns a turbine that is not steered.
+        baseline: Baseline::Greedy,
+        disabled_turbines: Vec::new(),
+        feedforward,
+        feedback,
+        actuator: farm_controller::ActuatorLimits {
+            yaw_min_deg: c.yaw_min_deg,
+            yaw_max_deg: c.yaw_max_deg,
+            rate_deg_s: c.rate_deg_s,
+        },
+        conditions: ConditionFilterConfig {
+            time_constant_s: c.direction_time_constant_s,
+            hysteresis_deg: c.hysteresis_deg,
+            reference_turbines: Some(front_row(study)),
+            ..Default::default()
+        },
+        base_dir: None,
+    };
+    Ok((config, table))
+}
+
+const LOG_HEADER: [&str; 16] = [
+    "seq",
+    "zmq_id",
+    "i_status",
+    "time_s",
+    "nac_heading_deg",
+    "nac_vane_deg",
+    "wind_direction_deg",
+    "hor_wind_mps",
+    "gen_power_w",
+    "yaw_offset_deg",
+    "feedforward_yaw_deg",
+    "feedback_yaw_deg",
+    "command_time_s",
+    "stepped",
+    "handling_us",
+    "error",
+];
+
+fn log_row(seq: u64, ex: &Exchange, handling_us: f64) -> Vec<String> {
+    let r = ex.request;
+    let f = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
+    let error = ex
+        .error
+        .as_ref()
+        .or(ex.step_error.as_ref())
+        .map_or(String::new(), |e| e.to_string());
+    vec![
+        seq.to_string(),
+        f(r.map(|r| r.zmq_id)),
+        f(r.map(|r| r.i_status)),
+        f(r.map(|r| r.time_s)),
+        f(r.map(|r| r.nac_heading_deg)),
+        f(r.map(|r| r.nac_vane_deg)),
+        ex.wind_direction_deg.to_string(),
+        f(r.map(|r| r.hor_wind_mps)),
+        f(r.map(|r| r.gen_power_w)),
+        ex.reply.yaw_offset_deg().to_string(),
+        ex.feedforward_yaw_deg.to_string(),
+        ex.feedback_yaw_deg.to_string(),
+        ex.command_time_s.to_string(),
+        u8::from(ex.stepped).to_string(),
+        format!("{handling_us:.1}"),
+        error,
+    ]
+}
+
+/// The q-quantile of sorted values (nearest rank).
+fn quantile(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let rank = (q * sorted.len() as f64).ceil() as usize;
+    sorted[rank.clamp(1, sorted.len()) - 1]
+}
+
+/// Runs `wakesteer serve`.
+pub fn run(args: Args) -> Result<()> {
+    if !(args.timeout_s.is_finite() && args.timeout_s > 0.0) {
+        bail!("--timeout-s must be finite and > 0, got {}", args.timeout_s);
+    }
+    let study = StudyConfig::from_path(&args.study)?;
+    let (config, table) = controller_config(&study, args.mode, args.gains.as_deref())?;
+    if args.estimates.is_some() && config.feedback.is_none() {
+        bail!(
+            "--estimates needs a feedback mode (--mode ff-fb or ffs-fb), got {:?}",
+            args.mode
+        );
+    }
+    let link_config = LinkConfig {
+        convention: match args.heading {
+            Heading::Compass => HeadingConvention::Compass,
+            Heading::CcwFromX => HeadingConvention::CounterClockwiseFromX,
+        },
+        turbulence_intensity: study.flow().turbulence_intensity,
+    };
+    let mut link = Link::new(config, table, link_config)?;
+    let server = Server::bind(ServeOptions {
+        zmq: args.zmq.clone(),
+        estimates: args.estimates.clone(),
+        timeout_s: args.timeout_s,
+    })?;
+    eprintln!(
+        "wakesteer serve: {} turbines (ZMQ_ID 1..={}), mode {:?}, listening on {}{}",
+        link.n_turbines(),
+        link.n_turbines(),
+        args.mode,
+        server.endpoint().unwrap_or_else(|| args.zmq.clone()),
+        server
+            .estimates_endpoint()
+            .map_or(String::new(), |e| format!(", estimates on {e}"))
+    );
+    let mut log = match &args.log {
+        Some(path) => {
+            let mut w = csv::Writer::from_path(path)
+                .with_context(|| format!("writing {}", path.display()))?;
+            w.write_record(LOG_HEADER)?;
+            Some(w)
+        }
+        None => None,
+    };
+    let names = link.controller().turbine_names().to_vec();
+    let mut turbines: Vec<TurbineSummary> = names
+        .iter()
+        .map(|name| TurbineSummary {
+            name: name.clone(),
+            last_yaw_offset_deg: f64::NAN,
+            last_wind_direction_deg: f64::NAN,
+            ..Default::default()
+        })
+        .collect();
+    let (mut seq, mut rejected, mut estimates) = (0u64, 0u64, 0u64);
+    let mut handling_us = Vec::new();
+    let mut log_error = None;
+    let stop = server.serve(&mut link, |event| match event {
+        Event::Exchange { exchange, handling } => {
+            let us = handling.as_secs_f64() * 1e6;
+            handling_us.push(us);
+            if let Some(e) = exchange.error.as_ref().or(exchange.step_error.as_ref()) {
+                eprintln!("wakesteer serve: exchange {seq}: {e} (replied with the defaults)");
+            }
+            match exchange.turbine {
+                Some(k) => {
+                    let t = &mut turbines[k];
+                    t.exchanges += 1;
+                    if exchange.error.is_some() {
+                        t.errors += 1;
+                    } else if let Some(r) = exchange.request {
+                        t.power_sum_w += r.gen_power_w;
+                        t.last_yaw_offset_deg = exchange.reply.yaw_offset_deg();
+                        t.last_wind_direction_deg = exchange.wind_direction_deg;
+                    }
+                }
+                None => rejected += 1,
+            }
+            if let Some(w) = log.as_mut()
+                && log_error.is_none()
+                && let Err(e) = w.write_record(log_row(seq, exchange, us))
+            {
+                log_error = Some(e);
+            }
+            seq += 1;
+        }
+        Event::Estimate(result) => match result {
+            Ok(_) => estimates += 1,
+            Err(e) => eprintln!("wakesteer serve: estimate refused: {e}"),
+        },
+    })?;
+    if let Some(e) = log_error {
+        return Err(e).context("writing the exchange log");
+    }
+    if let Some(mut w) = log {
+        w.flush()?;
+    }
+    for t in &mut turbines {
+        let good = t.exchanges - t.errors;
+        t.mean_gen_power_w = if good > 0 {
+            t.power_sum_w / good as f64
+        } else {
+            f64::NAN
+        };
+    }
+    handling_us.sort_by(f64::total_cmp);
+    let summary = Summary {
+        mode: format!("{:?}", args.mode),
+        stop: match stop {
+            StopReason::AllFinished => "all turbines sent iStatus -1",
+            StopReason::Timeout => "timeout",
+        },
+        exchanges: seq,
+        rejected,
+        controller_steps: link.steps(),
+        estimates,
+        handling_median_us: quantile(&handling_us, 0.5),
+        handling_p99_us: quantile(&handling_us, 0.99),
+        turbines,
+    };
+    let mut out = std::io::stdout().lock();
+    if args.json {
+        writeln!(out, "{}", serde_json::to_string_pretty(&summary)?)?;
+        return Ok(());
+    }
+    writeln!(
+        out,
+        "{} exchanges ({} rejected), {} controller steps, {} estimates; stopped: {}",
+        summary.exchanges, summary.rejected, summary.controller_steps, estimates, summary.stop
+    )?;
+    writeln!(
+        out,
+        "handling latency: median {:.1} us, p99 {:.1} us",
+        summary.handling_median_us, summary.handling_p99_us
+    )?;
+    writeln!(
+        out,
+        " turbine  exchanges  errors  mean_power_MW  last_wind_deg  last_yaw_offset_deg"
+    )?;
+    for t in &summary.turbines {
+        writeln!(
+            out,
+            " {:7}  {:9}  {:6}  {:13.4}  {:13.2}  {:19.3}",
+            t.name,
+            t.exchanges,
+            t.errors,
+            t.mean_gen_power_w / 1e6,
+            t.last_wind_direction_deg,
+            t.last_yaw_offset_deg
+        )?;
+    }
+    Ok(())
+}

@@ -1,0 +1,167 @@
+//! `wakesteer serve` on the 9-turbine study (configs/3x3.toml), driven by clients that behave
+//! as ROSCO's `zmq_client.c` (a new REQ socket per exchange, 357-byte NUL-padded requests):
+//! every turbine gets the study's feedforward as ROSCO's yaw offset one update late, bad
+//! messages get the defaults, the server ends on every turbine's last call, and the log holds
+//! what was sent. Prints the exchange latency (client round trip and server handling).
+
+mod common;
+
+use std::io::{BufRead, BufReader};
+use std::process::{Command, Stdio};
+use std::time::Instant;
+
+use rosco_link::{Reply, Request, client};
+use wakesteer::config::StudyConfig;
+
+/// A request of turbine `id` facing west (compass heading −90°) with the wind on its nose.
+fn request(id: usize, i_status: f64, time_s: f64) -> Request {
+    let mut v = [0.0; 17];
+    v[0] = id as f64;
+    v[1] = i_status;
+    v[2] = time_s;
+    v[4] = 2.0e6 + 1e5 * id as f64;
+    v[8] = -90.0;
+    v[10] = 8.0;
+    Request::from_values(v)
+}
+
+fn quantile(sorted: &[f64], q: f64) -> f64 {
+    let rank = (q * sorted.len() as f64).ceil() as usize;
+    sorted[rank.clamp(1, sorted.len()) - 1]
+}
+
+#[test]
+fn serves_the_3x3_feedforward_to_rosco_format_clients() {
+    let dir = common::empty_dir("serve-3x3");
+    let log = dir.join("exchanges.csv");
+    let mut server = Command::new(common::BIN)
+        .args([
+            "serve",
+            common::STUDY,
+            "--zmq",
+            "tcp://127.0.0.1:0",
+            "--mode",
+            "ff",
+        ])
+        .args(["--timeout-s", "30", "--json", "--log"])
+        .arg(&log)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("wakesteer serve");
+    // The first stderr line names the bound endpoint.
+    let mut stderr = BufReader::new(server.stderr.take().unwrap());
+    let mut line = String::new();
+    stderr.read_line(&mut line).unwrap();
+    let endpoint = line
+        .split("listening on ")
+        .nth(1)
+        .unwrap_or_else(|| panic!("no endpoint in `{line}`"))
+        .trim()
+        .to_string();
+    let stderr_rest = std::thread::spawn(move || {
+        let mut rest = String::new();
+        for l in stderr.lines() {
+            rest.push_str(&l.unwrap());
+            rest.push('\n');
+        }
+        rest
+    });
+
+    let study = StudyConfig::from_path(common::STUDY).unwrap();
+    let optimum = wakesteer::feedforward::optimum(&study).unwrap();
+    let c = &study.controller;
+    let n = study.case.farm.len();
+    assert_eq!(n, 9);
+    // ROSCO's sign: NacHeadingTarget = WindDir + offset, so offset = −yaw (compass headings).
+    let expected: Vec<f64> = optimum
+        .yaw_deg
+        .iter()
+        .map(|y| -y.clamp(c.yaw_min_deg, c.yaw_max_deg))
+        .collect();
+    assert!(expected.iter().any(|&o| o.abs() > 5.0), "{expected:?}");
+
+    let steps = 40;
+    let mut round_trip_us = Vec::new();
+    let mut received = Vec::new();
+    for step in 0..steps {
+        let time_s = step as f64;
+        for id in 1..=n {
+            let started = Instant::now();
+            let (reply, raw) =
+                client::exchange(&endpoint, &request(id, 1.0, time_s), 5000).expect("exchange");
+            round_trip_us.push(started.elapsed().as_secs_f64() * 1e6);
+            assert!(raw.len() <= 357 && raw.last() == Some(&0), "{raw:?}");
+            let want = if step == 0 { 0.0 } else { expected[id - 1] };
+            assert!(
+                (reply.yaw_offset_deg() - want).abs() < 1e-5,
+                "T{id} at {time_s} s: offset {} vs {want}",
+                reply.yaw_offset_deg()
+            );
+            assert_eq!(&reply.values[5..], &[1.0, 1.0, 1.0]);
+            received.push(reply.yaw_offset_deg());
+        }
+        if step == 10 {
+            // Garbage, an unknown ID and a NaN heading: the defaults, and the farm goes on.
+            let mut nan = request(4, 1.0, time_s);
+            nan.nac_heading_deg = f64::NAN;
+            for bad in [request(10, 1.0, time_s), request(0, 1.0, time_s), nan] {
+                let (reply, _) = client::exchange(&endpoint, &bad, 5000).expect("exchange");
+                assert_eq!(reply, Reply::default());
+            }
+        }
+    }
+    for id in 1..=n {
+        client::exchange(&endpoint, &request(id, -1.0, steps as f64), 5000).expect("last call");
+    }
+    let out = server.wait_with_output().expect("server exit");
+    let err = stderr_rest.join().unwrap();
+    assert!(out.status.success(), "stderr: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(err.matches("replied with the defaults").count(), 3, "{err}");
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON summary");
+    assert_eq!(summary["stop"], "all turbines sent iStatus -1");
+    assert_eq!(summary["rejected"], 2);
+    assert_eq!(summary["exchanges"], (steps * n + 3 + n) as u64);
+    let handling_p99 = summary["handling_p99_us"].as_f64().unwrap();
+    let handling_median = summary["handling_median_us"].as_f64().unwrap();
+    for (k, t) in summary["turbines"].as_array().unwrap().iter().enumerate() {
+        let power = t["mean_gen_power_w"].as_f64().unwrap();
+        assert!((power - (2.0e6 + 1e5 * (k + 1) as f64)).abs() < 1.0, "{t}");
+        assert!((t["last_yaw_offset_deg"].as_f64().unwrap() - expected[k]).abs() < 1e-5);
+    }
+
+    // The log: one row per exchange, the offsets the clients received, in order.
+    let mut reader = csv::Reader::from_path(&log).unwrap();
+    let headers = reader.headers().unwrap().clone();
+    let col = |name| headers.iter().position(|h| h == name).unwrap();
+    let (id_col, offset_col, err_col) = (col("zmq_id"), col("yaw_offset_deg"), col("error"));
+    let rows: Vec<csv::StringRecord> = reader.records().map(|r| r.unwrap()).collect();
+    assert_eq!(rows.len(), steps * n + 3 + n);
+    let logged: Vec<f64> = rows
+        .iter()
+        .filter(|r| r[err_col].is_empty() && r[id_col].parse::<f64>().is_ok_and(|i| i >= 1.0))
+        .map(|r| r[offset_col].parse().unwrap())
+        .take(steps * n)
+        .collect();
+    assert_eq!(logged.len(), received.len());
+    for (l, r) in logged.iter().zip(&received) {
+        assert!((l - r).abs() < 1e-5, "log {l} vs received {r}");
+    }
+
+    round_trip_us.sort_by(f64::total_cmp);
+    eprintln!(
+        "9-turbine exchange latency over {} requests: client round trip (new REQ socket each, as \
+         ROSCO) median {:.0} us, p99 {:.0} us; server handling median {:.1} us, p99 {:.1} us",
+        round_trip_us.len(),
+        quantile(&round_trip_us, 0.5),
+        quantile(&round_trip_us, 0.99),
+        handling_median,
+        handling_p99
+    );
+    // The issue's bound is on the reply (handling); the median must meet it on any machine.
+    assert!(
+        handling_median < 1000.0,
+        "handling median {handling_median} us"
+    );
+}
