@@ -95,6 +95,8 @@ pub struct Exchange {
     pub feedforward_yaw_deg: f64,
     /// The feedback part of the reply's command (deg, FLORIS sign).
     pub feedback_yaw_deg: f64,
+    /// The farm direction the reply's feedforward was scheduled on (deg; NaN before a step).
+    pub scheduled_direction_deg: f64,
     /// Why the reply is the default, if it is.
     pub error: Option<LinkError>,
     /// Whether this request completed a time step and the controller stepped.
@@ -119,6 +121,7 @@ pub struct Link {
     feedforward_yaw_deg: Vec<f64>,
     feedback_yaw_deg: Vec<f64>,
     command_time_s: f64,
+    scheduled_direction_deg: f64,
     steps: u64,
 }
 
@@ -164,6 +167,7 @@ impl Link {
             feedforward_yaw_deg: vec![0.0; n],
             feedback_yaw_deg: vec![0.0; n],
             command_time_s: f64::NAN,
+            scheduled_direction_deg: f64::NAN,
             steps: 0,
         })
     }
@@ -260,6 +264,7 @@ impl Link {
             command_time_s: f64::NAN,
             feedforward_yaw_deg: 0.0,
             feedback_yaw_deg: 0.0,
+            scheduled_direction_deg: f64::NAN,
             error: None,
             stepped: false,
             step_error: None,
@@ -297,6 +302,7 @@ impl Link {
                 ex.command_time_s = self.command_time_s;
                 ex.feedforward_yaw_deg = self.feedforward_yaw_deg[k];
                 ex.feedback_yaw_deg = self.feedback_yaw_deg[k];
+                ex.scheduled_direction_deg = self.scheduled_direction_deg;
                 if request.i_status == -1.0 {
                     self.finished[k] = true;
                 }
@@ -348,6 +354,7 @@ impl Link {
             self.feedback_yaw_deg[k] = cmd.feedback_yaw_deg;
         }
         self.command_time_s = time_s;
+        self.scheduled_direction_deg = self.controller.scheduled_conditions().wind_direction_deg;
         self.steps += 1;
         Ok(())
     }

@@ -182,7 +182,7 @@ pub fn controller_config(
     Ok((config, table))
 }
 
-const LOG_HEADER: [&str; 16] = [
+const LOG_HEADER: [&str; 17] = [
     "seq",
     "zmq_id",
     "i_status",
@@ -195,6 +195,7 @@ const LOG_HEADER: [&str; 16] = [
     "yaw_offset_deg",
     "feedforward_yaw_deg",
     "feedback_yaw_deg",
+    "scheduled_direction_deg",
     "command_time_s",
     "stepped",
     "handling_us",
@@ -222,6 +223,7 @@ fn log_row(seq: u64, ex: &Exchange, handling_us: f64) -> Vec<String> {
         ex.reply.yaw_offset_deg().to_string(),
         ex.feedforward_yaw_deg.to_string(),
         ex.feedback_yaw_deg.to_string(),
+        ex.scheduled_direction_deg.to_string(),
         ex.command_time_s.to_string(),
         u8::from(ex.stepped).to_string(),
         format!("{handling_us:.1}"),
