@@ -581,12 +581,12 @@ impl Default for DesignConfig {
             r: 20.0,
             grid_rad_s: [1e-5, 1e2],
             grid_points: 200,
-            step_deg: -5.0,
+            step_deg: -10.0,
             step_time_s: 600.0,
             hold_s: 600.0,
-            seeds: vec![1, 2, 3, 4],
+            seeds: (1..=16).collect(),
             turbines: vec![0, 3],
-            model: "sopdt".into(),
+            model: "fopdt".into(),
             plants: "per_turbine".into(),
         }
     }
