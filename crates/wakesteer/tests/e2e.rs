@@ -63,11 +63,13 @@ fn shortened_study_ff_gains_and_feedback_holds_the_wake() {
         .collect();
     let [bl, ff] = [&runs[0], &runs[1]].map(|r| energy(r, &study));
 
-    // FF beats BL before the disturbance by about FLORIS's steady gain.
+    // FF beats BL before the disturbance by FLORIS's steady gain: in laminar inflow the plant
+    // is the steady model once the wakes have travelled through the farm (spin-up 500 s), so
+    // the README's "+8.98 %" holds to a hundredth of a percentage point (measured: equal to 4 decimals).
     let gain_before = 100.0 * (ff.before_mwh / bl.before_mwh - 1.0);
-    println!("FF gain before the disturbance {gain_before:.2} %, FLORIS {floris_gain:.2} %");
+    println!("FF gain before the disturbance {gain_before:.4} %, FLORIS {floris_gain:.4} %");
     assert!(
-        gain_before > 0.5 * floris_gain && gain_before < 1.5 * floris_gain,
+        (gain_before - floris_gain).abs() < 0.01,
         "FF gain before {gain_before} % vs FLORIS {floris_gain} %"
     );
 
