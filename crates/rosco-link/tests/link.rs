@@ -192,3 +192,49 @@ fn ends_when_every_turbine_sent_its_last_call() {
     }
     assert!(l.all_finished());
 }
+
+mod random {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn value() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            -400.0..400.0f64,
+            (0u8..6).prop_map(f64::from),
+            Just(f64::NAN),
+            Just(f64::INFINITY),
+            Just(-1.0),
+            any::<f64>(),
+        ]
+    }
+
+    proptest! {
+        /// Whatever arrives — bytes or ROSCO-shaped requests with any values, in any order —
+        /// the link answers 8 finite values that fit, and never panics.
+        #[test]
+        fn every_request_gets_a_safe_reply(
+            messages in proptest::collection::vec(
+                prop_oneof![
+                    proptest::collection::vec(any::<u8>(), 0..400),
+                    proptest::array::uniform17(value())
+                        .prop_map(|v| Request::from_values(v).to_client_bytes()),
+                    (1usize..=3, 0.0..100.0f64, -10.0..10.0f64)
+                        .prop_map(|(id, t, vane)| request(id, t, vane)),
+                ],
+                1..60,
+            ),
+            mode in prop_oneof![Just("baseline"), Just("feedforward"), Just("feedforward_feedback")],
+        ) {
+            let mut l = link(mode);
+            for m in &messages {
+                let ex = l.on_request(m);
+                let bytes = ex.reply_bytes.as_bytes();
+                prop_assert!(bytes.len() <= rosco_link::CLIENT_BUFFER_BYTES);
+                prop_assert_eq!(bytes.last(), Some(&0u8));
+                let reply = Reply::parse(bytes).unwrap();
+                prop_assert!(reply.values.iter().all(|v| v.is_finite()));
+                prop_assert!(reply.yaw_offset_deg().abs() <= 25.0 + 1e-9);
+            }
+        }
+    }
+}
