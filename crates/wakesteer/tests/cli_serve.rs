@@ -5,9 +5,8 @@
 //! what was sent. Prints the exchange latency (client round trip and server handling).
 
 mod common;
+mod serve_support;
 
-use std::io::{BufRead, BufReader};
-use std::process::{Command, Stdio};
 use std::time::Instant;
 
 use rosco_link::{Reply, Request, client};
@@ -34,39 +33,11 @@ fn quantile(sorted: &[f64], q: f64) -> f64 {
 fn serves_the_3x3_feedforward_to_rosco_format_clients() {
     let dir = common::empty_dir("serve-3x3");
     let log = dir.join("exchanges.csv");
-    let mut server = Command::new(common::BIN)
-        .args([
-            "serve",
-            common::STUDY,
-            "--zmq",
-            "tcp://127.0.0.1:0",
-            "--mode",
-            "ff",
-        ])
-        .args(["--timeout-s", "30", "--json", "--log"])
-        .arg(&log)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("wakesteer serve");
-    // The first stderr line names the bound endpoint.
-    let mut stderr = BufReader::new(server.stderr.take().unwrap());
-    let mut line = String::new();
-    stderr.read_line(&mut line).unwrap();
-    let endpoint = line
-        .split("listening on ")
-        .nth(1)
-        .unwrap_or_else(|| panic!("no endpoint in `{line}`"))
-        .trim()
-        .to_string();
-    let stderr_rest = std::thread::spawn(move || {
-        let mut rest = String::new();
-        for l in stderr.lines() {
-            rest.push_str(&l.unwrap());
-            rest.push('\n');
-        }
-        rest
-    });
+    let serve_support::Serve {
+        child: server,
+        endpoint,
+        stderr: stderr_rest,
+    } = serve_support::spawn(common::BIN, common::STUDY, "ff", &log);
 
     let study = StudyConfig::from_path(common::STUDY).unwrap();
     let optimum = wakesteer::feedforward::optimum(&study).unwrap();

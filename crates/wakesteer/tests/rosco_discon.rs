@@ -12,12 +12,12 @@
 //! ROSCO then turns each nacelle to within its deadband of wind + offset.
 
 mod common;
+mod serve_support;
 
 use std::collections::HashMap;
 use std::ffi::{CString, c_char};
-use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::process::Command;
 use std::time::Instant;
 
 use farm_controller::{Conditions, YawTable};
@@ -204,38 +204,11 @@ fn rosco_discon_gets_the_feedforward_for_the_measured_direction() {
     let dir = common::empty_dir("rosco-discon");
     let log = dir.join("exchanges.csv");
 
-    let mut server = Command::new(common::BIN)
-        .args([
-            "serve",
-            STUDY,
-            "--zmq",
-            "tcp://127.0.0.1:0",
-            "--mode",
-            "ffs",
-        ])
-        .args(["--timeout-s", "60", "--json", "--log"])
-        .arg(&log)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("wakesteer serve");
-    let mut stderr = BufReader::new(server.stderr.take().unwrap());
-    let mut line = String::new();
-    stderr.read_line(&mut line).unwrap();
-    let endpoint = line
-        .split("listening on ")
-        .nth(1)
-        .unwrap_or_else(|| panic!("no endpoint in `{line}`"))
-        .trim()
-        .to_string();
-    let stderr_rest = std::thread::spawn(move || {
-        let mut rest = String::new();
-        for l in stderr.lines() {
-            rest.push_str(&l.unwrap());
-            rest.push('\n');
-        }
-        rest
-    });
+    let serve_support::Serve {
+        child: server,
+        endpoint,
+        stderr: stderr_rest,
+    } = serve_support::spawn(common::BIN, STUDY, "ffs", &log);
 
     let n = 3;
     let started = Instant::now();
