@@ -4,6 +4,7 @@
 //! these types; every computation is floris-core's (or the other project crates'), called
 //! through their public API with the GIL released.
 
+mod control;
 mod core;
 mod errors;
 mod optimize;
@@ -85,6 +86,8 @@ fn _wakesteer(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(optimize::yaw_table, m)?)?;
     m.add_function(wrap_pyfunction!(study::run_study, m)?)?;
     m.add_function(wrap_pyfunction!(core::_time_run, m)?)?;
+    m.add_function(wrap_pyfunction!(control::fit_wake, m)?)?;
+    m.add_function(wrap_pyfunction!(control::tune, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_test, m)?)?;
     m.add_function(wrap_pyfunction!(pool::set_num_threads, m)?)?;
     m.add_function(wrap_pyfunction!(pool::get_num_threads, m)?)?;

@@ -27,6 +27,7 @@ from . import optimization
 from .floris_model import CutPlane, FlorisModel
 from .optimization import YawOptimizationSR, brute_force, serial_refine, yaw_table
 from .study import run_study
+from .control import lidar_fit, tune
 
 __all__ = [
     "FlorisModel",
@@ -45,4 +46,6 @@ __all__ = [
     "brute_force",
     "yaw_table",
     "run_study",
+    "lidar_fit",
+    "tune",
 ]
