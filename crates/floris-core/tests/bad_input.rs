@@ -1,5 +1,7 @@
 //! Bad input gives a typed error naming the field and the value, never a panic.
 
+mod common;
+
 use floris_core::input::{from_floris_yaml, from_toml};
 use floris_core::{
     Farm, FarmEvaluator, FarmModel, FarmResult, FlorisError, FlowConditions, Turbine, library,
@@ -172,11 +174,7 @@ fn unknown_turbine_name_is_reported() {
 
 #[test]
 fn toml_unknown_keys_are_reported_with_their_path() {
-    let base = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../configs/3x3.toml"
-    ))
-    .unwrap();
+    let base = common::paper_case_text();
     let e = toml_err(&base.replace("wind_shear = 0.12", "wind_sheer = 0.12"));
     match e {
         FlorisError::UnknownKey { path } => assert_eq!(path, "flow.wind_sheer"),
@@ -206,6 +204,43 @@ fn toml_unknown_keys_are_reported_with_their_path() {
         ),
         "{e}"
     );
+}
+
+#[test]
+fn toml_case_reads_only_its_own_keys() {
+    // A study section (the orchestrator's) or a typo at the top level is not floris-core's.
+    for (key, value) in [
+        ("lidar", "scan_period_s = 1.0"),
+        ("flwo", "wind_speed_mps = 8.0"),
+        ("seed", ""),
+    ] {
+        let mut table = common::paper_case_table();
+        let value = if value.is_empty() {
+            toml::Value::Integer(1)
+        } else {
+            toml::Value::Table(value.parse().unwrap())
+        };
+        table.insert(key.into(), value);
+        let e = floris_core::input::from_toml_table(&table, Path::new(".")).unwrap_err();
+        match e {
+            FlorisError::UnknownKey { path } => assert_eq!(path, key),
+            e => panic!("{key}: {e}"),
+        }
+    }
+    let e = toml_err(&format!(
+        "{}\n[lidar]\nscan_period_s = 1.0\n",
+        common::paper_case_text()
+    ));
+    assert!(
+        matches!(&e, FlorisError::UnknownKey { path } if path == "lidar"),
+        "{e}"
+    );
+    // The same case handed over as a table of its keys reads as the document does.
+    let from_table =
+        floris_core::input::from_toml_table(&common::paper_case_table(), Path::new(".")).unwrap();
+    let from_text = from_toml(&common::paper_case_text(), Path::new(".")).unwrap();
+    assert_eq!(from_table, from_text);
+    assert_eq!(from_table.farm.len(), 9);
 }
 
 fn floris_yaml(edit: impl Fn(String) -> String) -> String {

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use clap::Args as ClapArgs;
-use floris_core::{FarmEvaluator, input};
+use floris_core::FarmEvaluator;
 use plotters::prelude::*;
 
 use super::parse_list;
@@ -47,8 +47,8 @@ fn colour(t: f64) -> RGBColor {
 
 /// Runs `wakesteer flow`.
 pub fn run(args: Args) -> Result<()> {
-    let case =
-        input::load(&args.case).with_context(|| format!("reading {}", args.case.display()))?;
+    let case = crate::config::load_case(&args.case)
+        .with_context(|| format!("reading {}", args.case.display()))?;
     let cond = case
         .conditions
         .first()

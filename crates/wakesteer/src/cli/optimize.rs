@@ -5,8 +5,8 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use clap::{Args as ClapArgs, ValueEnum};
+use floris_core::FarmEvaluator;
 use floris_core::optimize::{BruteForce, Method, SerialRefine, YawBounds};
-use floris_core::{FarmEvaluator, input};
 
 use super::parse_list;
 
@@ -98,8 +98,8 @@ pub struct Args {
 
 /// Runs `wakesteer optimize`.
 pub fn run(args: Args) -> Result<()> {
-    let case =
-        input::load(&args.case).with_context(|| format!("reading {}", args.case.display()))?;
+    let case = crate::config::load_case(&args.case)
+        .with_context(|| format!("reading {}", args.case.display()))?;
     let method = args.optimizer.method()?;
     let mut ev = FarmEvaluator::new(&case.farm, &case.model)?;
     let mut reports = Vec::new();
