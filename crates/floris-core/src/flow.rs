@@ -63,4 +63,14 @@ impl FlowConditions {
     pub fn speed_at_height_mps(&self, z_m: f64, reference_wind_height_m: f64) -> f64 {
         self.wind_speed_mps * (z_m / reference_wind_height_m).powf(self.wind_shear)
     }
+
+    /// The free stream's shear du/dz (1/s) at height `z_m`, FLORIS's `dudz_initial`:
+    /// `U·α·(1/z_ref)^α·z^(α−1)`.
+    #[inline]
+    pub fn shear_at_height_per_s(&self, z_m: f64, reference_wind_height_m: f64) -> f64 {
+        self.wind_speed_mps
+            * (self.wind_shear
+                * (1.0 / reference_wind_height_m).powf(self.wind_shear)
+                * z_m.powf(self.wind_shear - 1.0))
+    }
 }

@@ -41,6 +41,7 @@ use crate::grid::{rotor_point_offset_m, rotor_point_reach_m};
 use crate::turbine::OperatingPoint;
 use crate::wake::combination::Combination;
 use crate::wake::deflection::{Deflection, PreparedDeflection};
+use crate::wake::gch::{self, GchTerms, VortexSource, Vortices};
 use crate::wake::turbulence::{self, AddedTurbulence};
 use crate::wake::velocity::{PreparedVelocity, VelocityDeficit, VelocitySlice};
 use crate::wake::{WakeModel, WakeSource};
@@ -52,6 +53,9 @@ pub struct FarmModel {
     pub wake: WakeModel,
     /// n of the n×n rotor points (`solver.turbine_grid_points`, FLORIS default 3).
     pub turbine_grid_points: usize,
+    /// The Gauss-Curl Hybrid terms of the sequential solver (FLORIS's `wake.enable_*`); off by
+    /// default (the classic Gauss model; FLORIS's default input file turns them on).
+    pub gch: GchTerms,
 }
 
 impl Default for FarmModel {
@@ -59,6 +63,17 @@ impl Default for FarmModel {
         Self {
             wake: WakeModel::default(),
             turbine_grid_points: 3,
+            gch: GchTerms::CLASSIC,
+        }
+    }
+}
+
+impl FarmModel {
+    /// FLORIS's default configuration: the classic models with every GCH term on.
+    pub fn gch() -> Self {
+        Self {
+            gch: GchTerms::ALL,
+            ..Self::default()
         }
     }
 }
@@ -156,6 +171,19 @@ pub struct FarmEvaluator {
     fractions: Vec<f64>,
     /// Largest lateral offset of a rotor point from its hub, per sorted turbine.
     half_width_m: Vec<f64>,
+    // GCH state (empty when every GCH term is off).
+    /// Spanwise and vertical velocity per sorted turbine × rotor point.
+    v_mps: Vec<f64>,
+    w_mps: Vec<f64>,
+    /// Free-stream shear du/dz per sorted turbine × rotor point.
+    dudz_per_s: Vec<f64>,
+    /// FLORIS's `x_i` as numpy computes it (the mean of the rotor points' x'), per sorted
+    /// turbine: the transverse velocities' `dx ≥ 0` mask is taken against it.
+    x_mean_m: Vec<f64>,
+    /// FLORIS's `Uinf`: the mean free-stream speed over every rotor point.
+    u_inf_mps: f64,
+    /// The yaw the deflection model sees (set-point plus wake-added yaw), per sorted turbine.
+    effective_yaw_rad: Vec<f64>,
     /// The solver arrays hold a solve at the current conditions (for the wake centres).
     solved: bool,
     /// Checkpoints of the solve for the `*_reusing_prefix` methods.
@@ -173,6 +201,7 @@ impl FarmEvaluator {
         model.validate()?;
         let n = farm.len();
         let np = model.turbine_grid_points * model.turbine_grid_points;
+        let gch_len = if model.gch.any() { n * np } else { 0 };
         let dummy = WakeSource {
             rotor_diameter_m: 1.0,
             thrust_coefficient: 0.5,
@@ -225,8 +254,14 @@ impl FarmEvaluator {
             grid_dz_m: vec![0.0; model.turbine_grid_points],
             fractions: vec![0.0; np],
             half_width_m: vec![0.0; n],
+            v_mps: vec![0.0; gch_len],
+            w_mps: vec![0.0; gch_len],
+            dudz_per_s: vec![0.0; gch_len],
+            x_mean_m: vec![0.0; n],
+            u_inf_mps: 0.0,
+            effective_yaw_rad: vec![0.0; n],
             solved: false,
-            checkpoints: prefix::Checkpoints::new(n, np),
+            checkpoints: prefix::Checkpoints::new(n, np, if gch_len > 0 { 4 } else { 2 }),
         })
     }
 
@@ -298,9 +333,14 @@ impl FarmEvaluator {
                     self.point_z_m[p] = t.hub_height_m + rotor_point_offset_m(d, ng, iz);
                     self.u_initial_mps[p] =
                         conditions.speed_at_height_mps(self.point_z_m[p], z_ref);
+                    if !self.dudz_per_s.is_empty() {
+                        self.dudz_per_s[p] = conditions.shear_at_height_per_s(self.point_z_m[p], z_ref);
+                    }
                 }
             }
+            self.x_mean_m[i] = numpy_mean_of_copies(self.x_m[i], np);
         }
+        self.u_inf_mps = self.u_initial_mps.iter().sum::<f64>() / self.u_initial_mps.len() as f64;
         self.conditions = Some(*conditions);
         self.solved = false;
         self.checkpoints.reset();
@@ -446,6 +486,95 @@ impl FarmEvaluator {
         }
     }
 
+    /// The wake source of sorted turbine `i` as the deflection model sees it: at its
+    /// effective yaw (the set-point plus GCH's wake-added yaw).
+    #[inline]
+    fn deflection_source(&self, i: usize, ti: f64, ambient_ti: f64) -> WakeSource {
+        WakeSource {
+            yaw_rad: self.effective_yaw_rad[i],
+            ..self.source(i, ti, ambient_ti)
+        }
+    }
+
+    /// The GCH terms of sorted turbine `i` (input turbine `k` at `yaw_deg`), after its
+    /// operating point is known: sets its effective yaw (secondary steering), adds its
+    /// vortices' transverse velocities to the rotors after it, and returns the yaw-added
+    /// mixing TI (0 when that term is off), which the caller adds to the rotor's TI.
+    fn gch_terms(&mut self, i: usize, yaw_deg: f64) -> f64 {
+        let np = self.n_points;
+        let terms = self.model.gch;
+        let k = self.order[i];
+        let turbine = self.farm.turbine(k);
+        let cond = self.conditions.unwrap_or_default();
+        let vs = VortexSource {
+            rotor_diameter_m: self.diameter_m[i],
+            hub_height_m: self.hub_m[i],
+            thrust_coefficient: self.ct[i],
+            axial_induction: self.ai[i],
+            tsr: turbine.tsr,
+            rotor_average_velocity_mps: self.rotor_average_mps[i],
+            u_inf_mps: self.u_inf_mps,
+            wind_shear: cond.wind_shear,
+        };
+        let row = i * np..(i + 1) * np;
+        let y_i = self.y_m[i];
+        if terms.secondary_steering {
+            let mean_v = self.v_mps[row.clone()].iter().sum::<f64>() / np as f64;
+            let points = self.point_y_m[row.clone()]
+                .iter()
+                .zip(&self.point_z_m[row.clone()])
+                .map(|(&y, &z)| (y - y_i, z));
+            let added_deg = gch::wake_added_yaw_deg(&vs, points, mean_v);
+            // FLORIS adds degrees: effective_yaw = yaw + added.
+            self.effective_yaw_rad[i] = (yaw_deg + added_deg).to_radians();
+        }
+        let (mut own_v, mut own_w) = (0.0, 0.0);
+        if terms.transverse_velocities {
+            let vortices = Vortices::new(&vs, self.yaw_rad[i]);
+            let x_i = self.x_mean_m[i];
+            // This rotor's own points (dx = x' − mean x', 0 or one rounding either side, as in
+            // FLORIS), for its mixing below, then every rotor after it.
+            for p in row.clone() {
+                let (v, w) = gch::transverse_velocity(
+                    &vortices,
+                    self.x_m[i] - x_i,
+                    self.point_y_m[p] - y_i,
+                    self.point_z_m[p],
+                    self.dudz_per_s[p],
+                );
+                own_v += self.v_mps[p] + v;
+                own_w += self.w_mps[p] + w;
+            }
+            for j in i + 1..self.farm.len() {
+                let dx = self.x_m[j] - x_i;
+                for p in j * np..(j + 1) * np {
+                    let (v, w) = gch::transverse_velocity(
+                        &vortices,
+                        dx,
+                        self.point_y_m[p] - y_i,
+                        self.point_z_m[p],
+                        self.dudz_per_s[p],
+                    );
+                    self.v_mps[p] += v;
+                    self.w_mps[p] += w;
+                }
+            }
+        } else if terms.yaw_added_recovery {
+            own_v = self.v_mps[row.clone()].iter().sum();
+            own_w = self.w_mps[row.clone()].iter().sum();
+        }
+        if terms.yaw_added_recovery {
+            gch::yaw_added_mixing(
+                self.rotor_average_mps[i],
+                self.ti[i * np],
+                own_v / np as f64,
+                own_w / np as f64,
+            )
+        } else {
+            0.0
+        }
+    }
+
     /// A fresh solve of every turbine.
     fn solve(&mut self, yaw_deg: &[f64], cond: &FlowConditions) {
         self.checkpoints.forget();
@@ -461,8 +590,17 @@ impl FarmEvaluator {
         if start == 0 {
             self.reset_rows(cond);
         } else if start < self.farm.len() {
-            let (wake, ti) = (&mut self.wake_mps[start * np..], &mut self.ti[start * np..]);
-            self.checkpoints.restore(start, wake, ti);
+            let tail = start * np;
+            let gch_tail = if self.v_mps.is_empty() { 0 } else { tail };
+            self.checkpoints.restore(
+                start,
+                &mut [
+                    &mut self.wake_mps[tail..],
+                    &mut self.ti[tail..],
+                    &mut self.v_mps[gch_tail..],
+                    &mut self.w_mps[gch_tail..],
+                ],
+            );
             // The speed is a function of the deficit (as the solve sets it), so it need not
             // be saved.
             for ((u, &u0), &w) in self.u_mps[start * np..]
@@ -482,6 +620,8 @@ impl FarmEvaluator {
         self.wake_mps.fill(0.0);
         self.u_mps.copy_from_slice(&self.u_initial_mps);
         self.ti.fill(cond.turbulence_intensity);
+        self.v_mps.fill(0.0);
+        self.w_mps.fill(0.0);
     }
 
     /// The sequential solve of sorted turbines `start..` on the rows as they are; with
@@ -501,8 +641,16 @@ impl FarmEvaluator {
 
         for i in start..n {
             if save_checkpoints && i > start && self.checkpoints.wants(i) {
-                self.checkpoints
-                    .save(i, &self.wake_mps[i * np..], &self.ti[i * np..]);
+                let gch_tail = if self.v_mps.is_empty() { 0 } else { i * np };
+                self.checkpoints.save(
+                    i,
+                    &[
+                        &self.wake_mps[i * np..],
+                        &self.ti[i * np..],
+                        &self.v_mps[gch_tail..],
+                        &self.w_mps[gch_tail..],
+                    ],
+                );
             }
             let k = self.order[i];
             self.yaw_rad[i] = yaw_deg[k].to_radians();
@@ -517,19 +665,39 @@ impl FarmEvaluator {
             // The rotor's inflow is final now (only rotors upstream shed wakes onto it), so this
             // is also the turbine's reported operating point.
             self.op[i] = op;
-            // No rotor lies beyond FLORIS's `x > xR + 0.1` mask (the last sorted turbine is the
-            // furthest downstream): this wake reaches nobody, nothing to prepare.
-            if self.x_m[n - 1] <= self.x_m[i] + 0.1 {
-                continue;
-            }
-
+            // GCH: wake-added yaw, the vortices' transverse velocities downstream and the
+            // yaw-added mixing, in `sequential_solver`'s order; `mixing_ti` is added to this
+            // rotor's TI after the deflection model has taken it (FLORIS updates the TI array
+            // between the two model calls).
+            self.effective_yaw_rad[i] = self.yaw_rad[i];
+            let mixing_ti = if self.model.gch.any() {
+                self.gch_terms(i, yaw_deg[k])
+            } else {
+                0.0
+            };
             let ti_i = &self.ti[i * np..(i + 1) * np];
             let uniform = ti_i.iter().all(|&t| t == ti_i[0]);
             let n_prep = if uniform { 1 } else { np };
+            // No rotor lies beyond FLORIS's `x > xR + 0.1` mask (the last sorted turbine is the
+            // furthest downstream): this wake reaches nobody, nothing to prepare.
+            let reaches_nobody = self.x_m[n - 1] <= self.x_m[i] + 0.1;
+            if !reaches_nobody {
+                for q in 0..n_prep {
+                    let src = self.deflection_source(i, self.ti[i * np + q], ambient);
+                    self.prep_d[q] = wake.deflection.prepare(&src);
+                }
+            }
+            if mixing_ti != 0.0 {
+                for t in &mut self.ti[i * np..(i + 1) * np] {
+                    *t += gch::GCH_GAIN * mixing_ti;
+                }
+            }
+            if reaches_nobody {
+                continue;
+            }
             for q in 0..n_prep {
                 let src = self.source(i, self.ti[i * np + q], ambient);
                 self.prep_v[q] = wake.velocity.prepare(&src);
-                self.prep_d[q] = wake.deflection.prepare(&src);
             }
             let src_ambient = self.source(i, ambient, ambient);
             let (x_i, y_i, hub_i, d_i) =
@@ -702,7 +870,7 @@ impl FarmEvaluator {
                 reason: "no evaluation since set_conditions: evaluate before asking for wake centres",
             });
         }
-        let src = self.source(i, self.ti_mean[i], cond.turbulence_intensity);
+        let src = self.deflection_source(i, self.ti_mean[i], cond.turbulence_intensity);
         Ok(self.model.wake.deflection_m(&src, distance_m))
     }
 
@@ -746,6 +914,7 @@ impl FarmEvaluator {
         for i in 0..self.farm.len() {
             let src = self.source(i, self.ti_mean[i], cond.turbulence_intensity);
             self.full_v[i] = wake.velocity.prepare(&src);
+            let src = self.deflection_source(i, self.ti_mean[i], cond.turbulence_intensity);
             self.full_d[i] = wake.deflection.prepare(&src);
         }
     }
@@ -951,4 +1120,39 @@ fn par_over_conditions<T: Send>(
             },
         )
         .collect()
+}
+
+/// `numpy.mean` of `n` copies of `x`, bit for bit: numpy's pairwise summation (eight
+/// accumulators up to 128 terms, halving above), then the division. FLORIS takes a turbine's
+/// `x_i` as this mean of its rotor points' x', which can differ from x' by a rounding; the
+/// transverse velocities' `dx >= 0` mask between turbines of equal x' depends on it.
+pub(crate) fn numpy_mean_of_copies(x: f64, n: usize) -> f64 {
+    fn pairwise(x: f64, n: usize) -> f64 {
+        if n < 8 {
+            let mut s = x;
+            for _ in 1..n {
+                s += x;
+            }
+            s
+        } else if n <= 128 {
+            let mut r = [x; 8];
+            let mut i = 8;
+            while i < n - n % 8 {
+                for a in &mut r {
+                    *a += x;
+                }
+                i += 8;
+            }
+            let mut s = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]));
+            for _ in n - n % 8..n {
+                s += x;
+            }
+            s
+        } else {
+            let mut n2 = n / 2;
+            n2 -= n2 % 8;
+            pairwise(x, n2) + pairwise(x, n - n2)
+        }
+    }
+    pairwise(x, n) / n as f64
 }

@@ -3,6 +3,7 @@
 mod common;
 
 use floris_core::input::{from_floris_yaml, from_toml};
+use floris_core::wake::gch::GchTerms;
 use floris_core::{
     Farm, FarmEvaluator, FarmModel, FarmResult, FlorisError, FlowConditions, Turbine, library,
 };
@@ -270,15 +271,16 @@ fn floris_yaml(edit: impl Fn(String) -> String) -> String {
 }
 
 #[test]
-fn floris_default_input_file_reads_once_the_gch_terms_are_off() {
+fn floris_default_input_file_reads_with_and_without_the_gch_terms() {
     let case = from_floris_yaml(&floris_yaml(|t| t), Path::new(".")).unwrap();
     assert_eq!(case.farm.len(), 1);
     assert_eq!(case.conditions.len(), 1);
     assert_eq!(case.farm.turbine(0).name, "nrel_5MW");
-    // The default file is the GCH model: asking for it is an error naming the option.
+    assert_eq!(case.model.gch, GchTerms::CLASSIC);
+    // The default file as it is: the GCH model.
     let text =
         std::fs::read_to_string(format!("{SHARED}/refs/floris/default_inputs.yaml")).unwrap();
-    let e = from_floris_yaml(
+    let case = from_floris_yaml(
         &text
             .replace(
                 "turbulence_intensities: []",
@@ -288,8 +290,8 @@ fn floris_default_input_file_reads_once_the_gch_terms_are_off() {
             .replace("wind_speeds: []", "wind_speeds: [8.0]"),
         Path::new("."),
     )
-    .unwrap_err();
-    assert!(e.to_string().contains("enable_secondary_steering"), "{e}");
+    .unwrap();
+    assert_eq!(case.model.gch, GchTerms::ALL);
 }
 
 #[test]

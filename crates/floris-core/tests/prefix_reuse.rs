@@ -1,6 +1,7 @@
 //! Prefix reuse is exact: a solve restarted from a saved state gives the same bits as a fresh
 //! solve, on random layouts, wind directions, yaws and change points, and the full brute-force
-//! enumeration (which restarts every solve) finds the optimum a naive one finds.
+//! enumeration (which restarts every solve) finds the optimum a naive one finds — for the
+//! classic Gauss model and for GCH (whose solve also carries the transverse velocities).
 
 use floris_core::optimize::{BruteForce, YawBounds, brute_force};
 use floris_core::{Farm, FarmEvaluator, FarmModel, FarmResult, FlowConditions, library};
@@ -30,9 +31,10 @@ fn layout(n: std::ops::Range<usize>) -> impl Strategy<Value = (Vec<f64>, Vec<f64
     })
 }
 
-fn evaluator(xs: Vec<f64>, ys: Vec<f64>, wind_direction_deg: f64) -> FarmEvaluator {
+fn evaluator(xs: Vec<f64>, ys: Vec<f64>, wind_direction_deg: f64, gch: bool) -> FarmEvaluator {
     let farm = Farm::new(xs, ys, library::turbine("dtu_10MW").unwrap()).unwrap();
-    let mut ev = FarmEvaluator::new(&farm, &FarmModel::default()).unwrap();
+    let model = if gch { FarmModel::gch() } else { FarmModel::default() };
+    let mut ev = FarmEvaluator::new(&farm, &model).unwrap();
     ev.set_conditions(&FlowConditions {
         wind_direction_deg,
         ..FlowConditions::default()
@@ -91,9 +93,10 @@ proptest! {
                 (Just(l), Just(wd), proptest::collection::vec(-35.0..35.0f64, n), steps(n))
             }),
         use_evaluate in any::<bool>(),
+        gch in any::<bool>(),
     ) {
-        let mut reuse = evaluator(xs.clone(), ys.clone(), wd);
-        let mut fresh = evaluator(xs, ys, wd);
+        let mut reuse = evaluator(xs.clone(), ys.clone(), wd, gch);
+        let mut fresh = evaluator(xs, ys, wd, gch);
         let (mut got, mut want) = (FarmResult::default(), FarmResult::default());
         let mut yaw = start_yaw;
         for step in std::iter::once(Step::Repeat).chain(steps) {
@@ -145,8 +148,9 @@ proptest! {
     fn full_enumeration_equals_naive_and_separated(
         (xs, ys) in layout(3..5),
         wd in 250.0..290.0f64,
+        gch in any::<bool>(),
     ) {
-        let mut ev = evaluator(xs, ys, wd);
+        let mut ev = evaluator(xs, ys, wd, gch);
         let n = ev.farm().len();
         let settings = BruteForce {
             bounds_deg: YawBounds::Uniform([-30.0, 30.0]),

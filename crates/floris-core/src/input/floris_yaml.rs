@@ -15,7 +15,7 @@ use crate::turbine::{Turbine, parse_error};
 use crate::wake::deflection::{DeflectionModel, gauss::GaussDeflection};
 use crate::wake::turbulence::{TurbulenceModel, crespo_hernandez::CrespoHernandez};
 use crate::wake::velocity::{VelocityModel, gauss::GaussVelocityDeficit};
-use crate::wake::{WakeModel, combination::CombinationModel};
+use crate::wake::{WakeModel, combination::CombinationModel, gch::GchTerms};
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -160,18 +160,6 @@ pub fn from_floris_yaml(text: &str, dir: &Path) -> Result<Case> {
     }
     for (option, on) in [
         (
-            "wake.enable_secondary_steering",
-            w.enable_secondary_steering,
-        ),
-        (
-            "wake.enable_yaw_added_recovery",
-            w.enable_yaw_added_recovery,
-        ),
-        (
-            "wake.enable_transverse_velocities",
-            w.enable_transverse_velocities,
-        ),
-        (
             "wake.enable_active_wake_mixing",
             w.enable_active_wake_mixing.unwrap_or(false),
         ),
@@ -184,10 +172,15 @@ pub fn from_floris_yaml(text: &str, dir: &Path) -> Result<Case> {
             return Err(unsupported(
                 option,
                 "true",
-                "the GCH terms (secondary steering, yaw-added recovery, transverse velocities) and active wake mixing are not implemented; set it to false for the classic Gauss model",
+                "active wake mixing and the turbine turbulence grid are not implemented; set it to false",
             ));
         }
     }
+    let gch = GchTerms {
+        secondary_steering: w.enable_secondary_steering,
+        yaw_added_recovery: w.enable_yaw_added_recovery,
+        transverse_velocities: w.enable_transverse_velocities,
+    };
     let f = &input.flow_field;
     if f.heterogeneous_inflow_config
         .as_ref()
@@ -227,6 +220,7 @@ pub fn from_floris_yaml(text: &str, dir: &Path) -> Result<Case> {
             combination: CombinationModel::Sosfs,
         },
         turbine_grid_points: input.solver.turbine_grid_points.unwrap_or(3),
+        gch,
     };
     model.validate()?;
 

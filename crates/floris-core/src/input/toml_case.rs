@@ -13,7 +13,7 @@ use crate::turbine::{Turbine, parse_error};
 use crate::wake::deflection::{DeflectionModel, gauss::GaussDeflection};
 use crate::wake::turbulence::{TurbulenceModel, crespo_hernandez::CrespoHernandez};
 use crate::wake::velocity::{VelocityModel, gauss::GaussVelocityDeficit};
-use crate::wake::{WakeModel, combination::CombinationModel};
+use crate::wake::{WakeModel, combination::CombinationModel, gch::GchTerms};
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -98,6 +98,13 @@ struct ModelSection {
     turbulence_model: Option<String>,
     combination_model: Option<String>,
     turbine_grid_points: Option<usize>,
+    /// FLORIS's GCH switches, under FLORIS's names.
+    #[serde(default)]
+    enable_secondary_steering: bool,
+    #[serde(default)]
+    enable_yaw_added_recovery: bool,
+    #[serde(default)]
+    enable_transverse_velocities: bool,
     #[serde(default)]
     gauss_velocity: Option<GaussVelocityDeficit>,
     #[serde(default)]
@@ -229,6 +236,11 @@ fn model_from(m: &ModelSection) -> Result<FarmModel> {
             combination: CombinationModel::Sosfs,
         },
         turbine_grid_points: m.turbine_grid_points.unwrap_or(3),
+        gch: GchTerms {
+            secondary_steering: m.enable_secondary_steering,
+            yaw_added_recovery: m.enable_yaw_added_recovery,
+            transverse_velocities: m.enable_transverse_velocities,
+        },
     };
     model.validate()?;
     Ok(model)

@@ -20,6 +20,9 @@
 pub(super) struct Checkpoints {
     /// Rotor points per turbine.
     n_points: usize,
+    /// How many per-point arrays a level holds (the deficit and the TI; the GCH solve adds the
+    /// transverse velocities).
+    n_arrays: usize,
     /// The yaw (degrees, as bits: -0.0 and 0.0 differ) of each sorted turbine in the last
     /// prefix-reusing solve.
     last_yaw_bits: Vec<u64>,
@@ -35,9 +38,10 @@ pub(super) struct Checkpoints {
 }
 
 impl Checkpoints {
-    pub(super) fn new(n_turbines: usize, n_points: usize) -> Self {
+    pub(super) fn new(n_turbines: usize, n_points: usize, n_arrays: usize) -> Self {
         Self {
             n_points,
+            n_arrays,
             last_yaw_bits: vec![0; n_turbines],
             current: false,
             wanted: vec![false; n_turbines],
@@ -76,7 +80,7 @@ impl Checkpoints {
         if first_changed > 0 && !self.wanted[first_changed] {
             self.wanted[first_changed] = true;
             // First time this level is wanted: size its storage once.
-            let rows = 2 * (n - first_changed) * self.n_points;
+            let rows = self.n_arrays * (n - first_changed) * self.n_points;
             if self.saved[first_changed].len() != rows {
                 self.saved[first_changed] = vec![0.0; rows];
             }
@@ -93,18 +97,24 @@ impl Checkpoints {
         self.wanted[m]
     }
 
-    /// Saves rows m.. of `wake_tail` and `ti_tail` (both already sliced from row m).
-    pub(super) fn save(&mut self, m: usize, wake_tail: &[f64], ti_tail: &[f64]) {
-        let (wake, ti) = self.saved[m].split_at_mut(wake_tail.len());
-        wake.copy_from_slice(wake_tail);
-        ti.copy_from_slice(ti_tail);
+    /// Saves the tails (rows m.., each already sliced from row m) of the solver's per-point
+    /// arrays; empty slices (arrays a model does not use) take no room.
+    pub(super) fn save(&mut self, m: usize, tails: &[&[f64]]) {
+        let mut at = 0;
+        for t in tails {
+            self.saved[m][at..at + t.len()].copy_from_slice(t);
+            at += t.len();
+        }
     }
 
-    /// Restores rows m.. of the wake and TI arrays (both sliced from row m).
-    pub(super) fn restore(&self, m: usize, wake_tail: &mut [f64], ti_tail: &mut [f64]) {
-        let (wake, ti) = self.saved[m].split_at(wake_tail.len());
-        wake_tail.copy_from_slice(wake);
-        ti_tail.copy_from_slice(ti);
+    /// Restores the tails saved by [`Self::save`], in the same order.
+    pub(super) fn restore(&self, m: usize, tails: &mut [&mut [f64]]) {
+        let mut at = 0;
+        for t in tails.iter_mut() {
+            let len = t.len();
+            t.copy_from_slice(&self.saved[m][at..at + len]);
+            at += len;
+        }
     }
 
     /// A solve restarted at `start` has finished: levels after it hold this solve's state
@@ -126,13 +136,13 @@ mod tests {
     #[test]
     fn restart_levels_are_learned() {
         let order = [2, 0, 3, 1]; // sorted position i holds input turbine order[i]
-        let mut c = Checkpoints::new(4, 1);
+        let mut c = Checkpoints::new(4, 1, 2);
         let solve = |c: &mut Checkpoints, yaw: [f64; 4]| {
             let start = c.restart_level(&order, &yaw);
             // What the solver does: save before each wanted level after `start`.
             for m in start + 1..4 {
                 if c.wants(m) {
-                    c.save(m, &vec![m as f64; 4 - m], &vec![0.0; 4 - m]);
+                    c.save(m, &[&vec![m as f64; 4 - m], &vec![0.0; 4 - m]]);
                 }
             }
             c.finished(start);
@@ -154,7 +164,7 @@ mod tests {
         assert_eq!(solve(&mut c, [1.0, 4.0, -0.0, 2.0]), 0);
         assert_eq!(solve(&mut c, [2.0, 5.0, -0.0, 2.0]), 1);
         let mut wake = [0.0; 3];
-        c.restore(1, &mut wake, &mut [0.0; 3]);
+        c.restore(1, &mut [&mut wake, &mut [0.0; 3]]);
         assert_eq!(wake, [1.0; 3]);
         c.forget();
         assert_eq!(solve(&mut c, [2.0, 6.0, -0.0, 2.0]), 0);

@@ -35,6 +35,7 @@
 
 pub mod combination;
 pub mod deflection;
+pub mod gch;
 pub mod turbulence;
 pub mod velocity;
 
