@@ -334,7 +334,8 @@ impl FarmEvaluator {
                     self.u_initial_mps[p] =
                         conditions.speed_at_height_mps(self.point_z_m[p], z_ref);
                     if !self.dudz_per_s.is_empty() {
-                        self.dudz_per_s[p] = conditions.shear_at_height_per_s(self.point_z_m[p], z_ref);
+                        self.dudz_per_s[p] =
+                            conditions.shear_at_height_per_s(self.point_z_m[p], z_ref);
                     }
                 }
             }

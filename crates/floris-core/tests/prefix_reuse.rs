@@ -33,7 +33,11 @@ fn layout(n: std::ops::Range<usize>) -> impl Strategy<Value = (Vec<f64>, Vec<f64
 
 fn evaluator(xs: Vec<f64>, ys: Vec<f64>, wind_direction_deg: f64, gch: bool) -> FarmEvaluator {
     let farm = Farm::new(xs, ys, library::turbine("dtu_10MW").unwrap()).unwrap();
-    let model = if gch { FarmModel::gch() } else { FarmModel::default() };
+    let model = if gch {
+        FarmModel::gch()
+    } else {
+        FarmModel::default()
+    };
     let mut ev = FarmEvaluator::new(&farm, &model).unwrap();
     ev.set_conditions(&FlowConditions {
         wind_direction_deg,

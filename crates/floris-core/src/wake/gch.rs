@@ -100,8 +100,7 @@ fn circulations(s: &VortexSource) -> (f64, f64, f64) {
     let top = gamma(d, vel_top, s.u_inf_mps, s.thrust_coefficient);
     let bottom = -gamma(d, vel_bottom, s.u_inf_mps, s.thrust_coefficient);
     let a = s.axial_induction;
-    let wake_rotation =
-        0.25 * 2.0 * PI * d * (a - a * a) * s.rotor_average_velocity_mps / s.tsr;
+    let wake_rotation = 0.25 * 2.0 * PI * d * (a - a * a) * s.rotor_average_velocity_mps / s.tsr;
     (top, bottom, wake_rotation)
 }
 
@@ -129,7 +128,11 @@ fn spanwise(g: f64, y_loc: f64, z_loc: f64, eps2: f64) -> f64 {
 ///
 /// `points` are the rotor's points as (lateral offset from the hub, height above ground); the
 /// induced speeds are averaged over them.
-pub fn wake_added_yaw_deg(s: &VortexSource, points: impl Iterator<Item = (f64, f64)>, mean_v_mps: f64) -> f64 {
+pub fn wake_added_yaw_deg(
+    s: &VortexSource,
+    points: impl Iterator<Item = (f64, f64)>,
+    mean_v_mps: f64,
+) -> f64 {
     let (g_top, g_bottom, g_rot) = circulations(s);
     let (d, hh) = (s.rotor_diameter_m, s.hub_height_m);
     let eps = EPS_GAIN * d;
@@ -187,7 +190,13 @@ impl Vortices {
 /// `dy_m` to the left of its hub, at height `z_m` where the free stream's shear is
 /// `dudz_per_s`. Zero upstream (`dx < 0`); `w` is clipped at 0 from below as FLORIS does.
 #[inline]
-pub fn transverse_velocity(v: &Vortices, dx_m: f64, dy_m: f64, z_m: f64, dudz_per_s: f64) -> (f64, f64) {
+pub fn transverse_velocity(
+    v: &Vortices,
+    dx_m: f64,
+    dy_m: f64,
+    z_m: f64,
+    dudz_per_s: f64,
+) -> (f64, f64) {
     if dx_m < 0.0 {
         return (0.0, 0.0);
     }
@@ -222,7 +231,12 @@ pub fn transverse_velocity(v: &Vortices, dx_m: f64, dy_m: f64, z_m: f64, dudz_pe
 /// `mean_v_mps`/`mean_w_mps` the rotor means of the transverse velocities at the rotor
 /// (upstream wakes' plus its own vortices').
 #[inline]
-pub fn yaw_added_mixing(rotor_average_velocity_mps: f64, ti: f64, mean_v_mps: f64, mean_w_mps: f64) -> f64 {
+pub fn yaw_added_mixing(
+    rotor_average_velocity_mps: f64,
+    ti: f64,
+    mean_v_mps: f64,
+    mean_w_mps: f64,
+) -> f64 {
     let u = rotor_average_velocity_mps;
     let k = (u * ti) * (u * ti) / (2.0 / 3.0);
     let u_term = (2.0 * k).sqrt();
