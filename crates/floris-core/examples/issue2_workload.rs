@@ -4,7 +4,8 @@
 //! `valgrind --tool=callgrind target/release/examples/issue2_workload brute-full 1`
 //!
 //! Workloads (the same inputs as `benches/floris.rs` and `benches/optimize.rs`): `eval9`,
-//! `rose100`, `rose400`, `brute-full`, `brute-separated`, `sr100`. Prints the wall time per run.
+//! `rose100`, `rose400`, `brute-full`, `brute-separated`, `sr100`; a third argument picks the
+//! wake model (`classic`, the default, or `gch`: every GCH term on). Prints the wall time per run.
 
 use floris_core::optimize::{BruteForce, SerialRefine, YawBounds, brute_force, serial_refine};
 use floris_core::{FarmModel, FarmResult, evaluate_many};
@@ -13,12 +14,21 @@ use std::time::Instant;
 
 #[path = "../benches/common/mod.rs"]
 mod common;
-use common::{evaluator, grid, wind_rose};
+use common::{grid, wind_rose};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let name = args.get(1).map(String::as_str).unwrap_or("brute-full");
     let runs: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(1);
+    let model = match args.get(3).map(String::as_str).unwrap_or("classic") {
+        "classic" => FarmModel::default(),
+        "gch" => FarmModel::gch(),
+        other => {
+            eprintln!("unknown model `{other}`: classic, gch");
+            std::process::exit(2);
+        }
+    };
+    let evaluator = |farm: &floris_core::Farm| common::evaluator_with(farm, &model);
     let rose = wind_rose();
     let brute = common::paper_brute_force();
     let mut work: Box<dyn FnMut() -> f64> = match name {
@@ -38,7 +48,6 @@ fn main() {
                 grid(20, 20)
             };
             let yaw = vec![0.0; farm.len()];
-            let model = FarmModel::default();
             Box::new(move || {
                 evaluate_many(&farm, &model, black_box(&rose), &yaw).unwrap()[0].farm_power_w
             })

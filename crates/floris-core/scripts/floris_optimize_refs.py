@@ -5,6 +5,9 @@ Writes tests/data/optimize_refs.json with
   rows tied, brute force over -40..40 deg in 1 deg steps (81^3 combinations), then a 0.1 deg
   grid over +-1 deg around that optimum; farm powers, gain and FLORIS's own gauss-deflection
   wake centres 3 D downstream at both optima.
+- "paper_gch" (`--gch-only`: added to the existing file, the rest kept): the same brute force
+  with FLORIS's default GCH terms on (secondary steering, yaw-added recovery, transverse
+  velocities); farm powers and gain (no wake centres: GCH's deflection takes the effective yaw).
 - "serial_refine": FLORIS's YawOptimizationSR (Ny_passes [5, 4], bounds -25..25 deg) on a
   random 25-turbine layout, for two conditions.
 
@@ -26,7 +29,10 @@ from fsetup import D, HH, grid_layout, make_model  # noqa: E402
 ap = argparse.ArgumentParser()
 ap.add_argument("--seed", type=int, default=7)
 ap.add_argument("--out", default=os.path.join(HERE, "..", "tests", "data", "optimize_refs.json"))
+ap.add_argument("--gch-only", action="store_true",
+                help="only (re)compute the paper case with GCH and add it to the existing --out file")
 args = ap.parse_args()
+MODE = "gch" if args.gch_only else "classic"
 
 ROWS = [[0, 1, 2], [3, 4, 5], [6, 7, 8]]
 xs, ys = grid_layout(3, 3)
@@ -46,7 +52,7 @@ def farm_powers(row_combos, chunk=6561):
     out = np.empty(len(row_combos))
     for s in range(0, len(row_combos), chunk):
         c = row_combos[s:s + chunk]
-        fm = make_model("classic", xs, ys, ws=np.full(len(c), 8.0), ti=0.06, wd=270.0)
+        fm = make_model(MODE, xs, ys, ws=np.full(len(c), 8.0), ti=0.06, wd=270.0)
         fm.set(yaw_angles=tied(c))
         fm.run()
         out[s:s + chunk] = fm.get_farm_power()
@@ -82,6 +88,28 @@ def wake_centres(row_yaw, distance):
 def baseline_power():
     return float(farm_powers(np.zeros((1, 3)))[0])
 
+
+if args.gch_only:
+    t0 = time.perf_counter()
+    coarse, p_coarse, n_coarse = brute([np.arange(-40.0, 40.0 + 1e-9, 1.0)] * 3)
+    t_coarse = time.perf_counter() - t0
+    p0 = baseline_power()
+    with open(args.out) as f:
+        doc = json.load(f)
+    doc["paper_gch"] = {
+        "description": "3x3 paper case, GCH terms on (FLORIS defaults), tied rows, brute force -40..40 deg",
+        "floris_version": floris.__version__,
+        "date_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+        "baseline_farm_power_w": p0,
+        "step_1deg": {"row_yaw_deg": coarse.tolist(), "farm_power_w": p_coarse,
+                      "gain_pct": 100.0 * (p_coarse / p0 - 1.0), "evaluations": n_coarse,
+                      "floris_seconds": t_coarse},
+    }
+    print("paper_gch:", json.dumps(doc["paper_gch"], indent=1))
+    with open(args.out, "w") as f:
+        json.dump(doc, f, indent=1)
+    print("wrote", args.out)
+    sys.exit(0)
 
 t0 = time.perf_counter()
 grid1 = [np.arange(-40.0, 40.0 + 1e-9, 1.0)] * 3

@@ -172,11 +172,16 @@ pub struct FarmEvaluator {
     /// Largest lateral offset of a rotor point from its hub, per sorted turbine.
     half_width_m: Vec<f64>,
     // GCH state (empty when every GCH term is off).
-    /// Spanwise and vertical velocity per sorted turbine × rotor point.
-    v_mps: Vec<f64>,
-    w_mps: Vec<f64>,
+    /// Spanwise and vertical velocity summed over each sorted turbine's rotor points (GCH uses
+    /// them only as rotor means).
+    v_sum_mps: Vec<f64>,
+    w_sum_mps: Vec<f64>,
     /// Free-stream shear du/dz per sorted turbine × rotor point.
     dudz_per_s: Vec<f64>,
+    /// The vortices' decay coefficient 4ν/U∞ per sorted turbine × rotor point, for the mixing
+    /// length of a source of diameter `decay_diameter_m` (recomputed when a source's differs).
+    decay_coefficient: Vec<f64>,
+    decay_diameter_m: f64,
     /// FLORIS's `x_i` as numpy computes it (the mean of the rotor points' x'), per sorted
     /// turbine: the transverse velocities' `dx ≥ 0` mask is taken against it.
     x_mean_m: Vec<f64>,
@@ -254,14 +259,16 @@ impl FarmEvaluator {
             grid_dz_m: vec![0.0; model.turbine_grid_points],
             fractions: vec![0.0; np],
             half_width_m: vec![0.0; n],
-            v_mps: vec![0.0; gch_len],
-            w_mps: vec![0.0; gch_len],
+            v_sum_mps: vec![0.0; if gch_len > 0 { n } else { 0 }],
+            w_sum_mps: vec![0.0; if gch_len > 0 { n } else { 0 }],
             dudz_per_s: vec![0.0; gch_len],
+            decay_coefficient: vec![0.0; gch_len],
+            decay_diameter_m: f64::NAN,
             x_mean_m: vec![0.0; n],
             u_inf_mps: 0.0,
             effective_yaw_rad: vec![0.0; n],
             solved: false,
-            checkpoints: prefix::Checkpoints::new(n, np, if gch_len > 0 { 4 } else { 2 }),
+            checkpoints: prefix::Checkpoints::new(n, 2 * np + if gch_len > 0 { 2 } else { 0 }),
         })
     }
 
@@ -342,6 +349,7 @@ impl FarmEvaluator {
             self.x_mean_m[i] = numpy_mean_of_copies(self.x_m[i], np);
         }
         self.u_inf_mps = self.u_initial_mps.iter().sum::<f64>() / self.u_initial_mps.len() as f64;
+        self.decay_diameter_m = f64::NAN;
         self.conditions = Some(*conditions);
         self.solved = false;
         self.checkpoints.reset();
@@ -520,7 +528,7 @@ impl FarmEvaluator {
         let row = i * np..(i + 1) * np;
         let y_i = self.y_m[i];
         if terms.secondary_steering {
-            let mean_v = self.v_mps[row.clone()].iter().sum::<f64>() / np as f64;
+            let mean_v = self.v_sum_mps[i] / np as f64;
             let points = self.point_y_m[row.clone()]
                 .iter()
                 .zip(&self.point_z_m[row.clone()])
@@ -529,40 +537,42 @@ impl FarmEvaluator {
             // FLORIS adds degrees: effective_yaw = yaw + added.
             self.effective_yaw_rad[i] = (yaw_deg + added_deg).to_radians();
         }
-        let (mut own_v, mut own_w) = (0.0, 0.0);
+        let (mut own_v, mut own_w) = (self.v_sum_mps[i], self.w_sum_mps[i]);
         if terms.transverse_velocities {
+            let d = self.diameter_m[i];
+            if d != self.decay_diameter_m {
+                let lambda = Vortices::mixing_lambda_m(d);
+                for ((a, &z), &dudz) in self
+                    .decay_coefficient
+                    .iter_mut()
+                    .zip(&self.point_z_m)
+                    .zip(&self.dudz_per_s)
+                {
+                    *a = gch::decay_coefficient(z, dudz, lambda, self.u_inf_mps);
+                }
+                self.decay_diameter_m = d;
+            }
             let vortices = Vortices::new(&vs, self.yaw_rad[i]);
             let x_i = self.x_mean_m[i];
-            // This rotor's own points (dx = x' − mean x', 0 or one rounding either side, as in
+            // This rotor's own points (dx = x' − mean x': 0 or one rounding either side, as in
             // FLORIS), for its mixing below, then every rotor after it.
-            for p in row.clone() {
-                let (v, w) = gch::transverse_velocity(
-                    &vortices,
-                    self.x_m[i] - x_i,
-                    self.point_y_m[p] - y_i,
-                    self.point_z_m[p],
-                    self.dudz_per_s[p],
+            for j in i..self.farm.len() {
+                let rows = j * np..(j + 1) * np;
+                let (v, w) = vortices.rotor_sums(
+                    self.x_m[j] - x_i,
+                    &self.point_y_m[rows.clone()],
+                    y_i,
+                    &self.point_z_m[rows.clone()],
+                    &self.decay_coefficient[rows],
                 );
-                own_v += self.v_mps[p] + v;
-                own_w += self.w_mps[p] + w;
-            }
-            for j in i + 1..self.farm.len() {
-                let dx = self.x_m[j] - x_i;
-                for p in j * np..(j + 1) * np {
-                    let (v, w) = gch::transverse_velocity(
-                        &vortices,
-                        dx,
-                        self.point_y_m[p] - y_i,
-                        self.point_z_m[p],
-                        self.dudz_per_s[p],
-                    );
-                    self.v_mps[p] += v;
-                    self.w_mps[p] += w;
+                if j == i {
+                    own_v += v;
+                    own_w += w;
+                } else {
+                    self.v_sum_mps[j] += v;
+                    self.w_sum_mps[j] += w;
                 }
             }
-        } else if terms.yaw_added_recovery {
-            own_v = self.v_mps[row.clone()].iter().sum();
-            own_w = self.w_mps[row.clone()].iter().sum();
         }
         if terms.yaw_added_recovery {
             gch::yaw_added_mixing(
@@ -592,14 +602,14 @@ impl FarmEvaluator {
             self.reset_rows(cond);
         } else if start < self.farm.len() {
             let tail = start * np;
-            let gch_tail = if self.v_mps.is_empty() { 0 } else { tail };
+            let gch_tail = start.min(self.v_sum_mps.len());
             self.checkpoints.restore(
                 start,
                 &mut [
                     &mut self.wake_mps[tail..],
                     &mut self.ti[tail..],
-                    &mut self.v_mps[gch_tail..],
-                    &mut self.w_mps[gch_tail..],
+                    &mut self.v_sum_mps[gch_tail..],
+                    &mut self.w_sum_mps[gch_tail..],
                 ],
             );
             // The speed is a function of the deficit (as the solve sets it), so it need not
@@ -621,8 +631,8 @@ impl FarmEvaluator {
         self.wake_mps.fill(0.0);
         self.u_mps.copy_from_slice(&self.u_initial_mps);
         self.ti.fill(cond.turbulence_intensity);
-        self.v_mps.fill(0.0);
-        self.w_mps.fill(0.0);
+        self.v_sum_mps.fill(0.0);
+        self.w_sum_mps.fill(0.0);
     }
 
     /// The sequential solve of sorted turbines `start..` on the rows as they are; with
@@ -642,14 +652,14 @@ impl FarmEvaluator {
 
         for i in start..n {
             if save_checkpoints && i > start && self.checkpoints.wants(i) {
-                let gch_tail = if self.v_mps.is_empty() { 0 } else { i * np };
+                let gch_tail = i.min(self.v_sum_mps.len());
                 self.checkpoints.save(
                     i,
                     &[
                         &self.wake_mps[i * np..],
                         &self.ti[i * np..],
-                        &self.v_mps[gch_tail..],
-                        &self.w_mps[gch_tail..],
+                        &self.v_sum_mps[gch_tail..],
+                        &self.w_sum_mps[gch_tail..],
                     ],
                 );
             }

@@ -9,6 +9,10 @@ const REFS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/optimize_ref
 
 /// 3 rows × 3 columns, 7 D downwind × 5 D lateral, DTU 10 MW; turbine k = row·3 + column.
 fn paper_evaluator() -> FarmEvaluator {
+    paper_evaluator_with(&FarmModel::default())
+}
+
+fn paper_evaluator_with(model: &FarmModel) -> FarmEvaluator {
     let turbine = library::turbine("dtu_10MW").unwrap();
     let d = turbine.rotor_diameter_m;
     let (mut xs, mut ys) = (vec![], vec![]);
@@ -19,7 +23,7 @@ fn paper_evaluator() -> FarmEvaluator {
         }
     }
     let farm = Farm::new(xs, ys, turbine).unwrap();
-    let mut ev = FarmEvaluator::new(&farm, &FarmModel::default()).unwrap();
+    let mut ev = FarmEvaluator::new(&farm, model).unwrap();
     ev.set_conditions(&FlowConditions::default()).unwrap();
     ev
 }
@@ -124,4 +128,61 @@ fn paper_case_tied_rows_matches_floris() {
             .iter()
             .all(|c| (-36.0..-33.0).contains(c))
     );
+}
+
+/// The same search under FLORIS's default GCH terms: FLORIS's optimum (27°, 21°, 0°) and its
+/// gain (+17.03 %, against +8.98 % for the classic model), every combination solved and with
+/// the back row separated (exact under GCH too: the back row's vortices reach only rotors
+/// abreast of it, which wake nobody either).
+#[test]
+fn paper_case_tied_rows_gch_matches_floris() {
+    let doc = refs();
+    let paper = &doc["paper_gch"];
+    let want = &paper["step_1deg"];
+    let baseline_w = paper["baseline_farm_power_w"].as_f64().unwrap();
+    let mut ev = paper_evaluator_with(&FarmModel::gch());
+    let full = BruteForce {
+        tie_rows: true,
+        bounds_deg: YawBounds::Uniform([-40.0, 40.0]),
+        step_deg: 1.0,
+        separate_terminal_groups: false,
+        ..BruteForce::default()
+    };
+    let rel = |a: f64, b: f64| ((a - b) / b).abs();
+    let rows: Vec<f64> = want["row_yaw_deg"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    let all = brute_force(&mut ev, &full).unwrap();
+    let separated = brute_force(
+        &mut ev,
+        &BruteForce {
+            separate_terminal_groups: true,
+            ..full
+        },
+    )
+    .unwrap();
+    assert_eq!(separated.evaluations, 81 * 81);
+    assert_eq!(separated.yaw_deg, all.yaw_deg);
+    assert_eq!(separated.farm_power_w.to_bits(), all.farm_power_w.to_bits());
+    for opt in [&all, &separated] {
+        for (k, y) in opt.yaw_deg.iter().enumerate() {
+            assert!(
+                (y - rows[k / 3]).abs() < 1e-9,
+                "turbine {k}: {y} vs FLORIS {}",
+                rows[k / 3]
+            );
+        }
+        assert!(rel(opt.baseline_farm_power_w, baseline_w) < 1e-9);
+        let p = want["farm_power_w"].as_f64().unwrap();
+        assert!(
+            rel(opt.farm_power_w, p) < 1e-9,
+            "{} vs FLORIS {p}",
+            opt.farm_power_w
+        );
+        assert!((opt.gain_pct - want["gain_pct"].as_f64().unwrap()).abs() < 1e-6);
+    }
+    assert_eq!(format!("{:.2}", all.gain_pct), "17.03");
 }

@@ -113,6 +113,16 @@ pub struct RunSpec {
 
 /// The simulator configuration of the study (no disturbance).
 pub fn sim_config(study: &StudyConfig) -> Result<SimConfig> {
+    if study.case.model.gch.any() {
+        // wake-dyn-sim evaluates the classic Gaussian equations along its chains; handing it a
+        // GCH case would silently drop the GCH terms.
+        return Err(floris_core::FlorisError::Unsupported {
+            option: "model.enable_secondary_steering/enable_yaw_added_recovery/enable_transverse_velocities".into(),
+            value: "true".into(),
+            hint: "the dynamic simulator (wake-dyn-sim) implements the classic Gauss model only; GCH there is not implemented yet — use GCH for eval/optimize/table",
+        }
+        .into());
+    }
     let mut c = SimConfig::new(study.case.farm.clone(), study.flow())?;
     c.wake = study.case.model.wake;
     c.rotor_grid_points = study.simulation.rotor_grid_points;

@@ -21,7 +21,12 @@ pub fn grid(rows: usize, columns: usize) -> Farm {
 
 /// `farm` prepared for the default conditions (8 m/s from 270°, TI 6 %).
 pub fn evaluator(farm: &Farm) -> FarmEvaluator {
-    let mut ev = FarmEvaluator::new(farm, &FarmModel::default()).unwrap();
+    evaluator_with(farm, &FarmModel::default())
+}
+
+/// [`evaluator`] under another model.
+pub fn evaluator_with(farm: &Farm, model: &FarmModel) -> FarmEvaluator {
+    let mut ev = FarmEvaluator::new(farm, model).unwrap();
     ev.set_conditions(&FlowConditions::default()).unwrap();
     ev
 }

@@ -11,18 +11,16 @@
 //! Which levels to checkpoint is learned: a level is saved once some call has wanted to
 //! restart there. An enumeration in lexicographic order restarts at a few levels only (the
 //! first turbine of each group); after one full solve per new level it costs only the
-//! re-solved tail plus a copy of the tail's rows. Storage for a level (`2·(n − m)·points`
+//! re-solved tail plus a copy of the tail's rows. Storage for a level (`(n − m)·row_floats`
 //! floats) is allocated the first time it is wanted and reused afterwards, so steady-state
 //! calls allocate nothing.
 
 /// Checkpoints of the solver state, per level (sorted turbine index).
 #[derive(Debug, Clone)]
 pub(super) struct Checkpoints {
-    /// Rotor points per turbine.
-    n_points: usize,
-    /// How many per-point arrays a level holds (the deficit and the TI; the GCH solve adds the
-    /// transverse velocities).
-    n_arrays: usize,
+    /// Floats saved per turbine row: the deficit and TI at each rotor point, and for the GCH
+    /// solve the rotor sums of the transverse velocities.
+    row_floats: usize,
     /// The yaw (degrees, as bits: -0.0 and 0.0 differ) of each sorted turbine in the last
     /// prefix-reusing solve.
     last_yaw_bits: Vec<u64>,
@@ -38,10 +36,9 @@ pub(super) struct Checkpoints {
 }
 
 impl Checkpoints {
-    pub(super) fn new(n_turbines: usize, n_points: usize, n_arrays: usize) -> Self {
+    pub(super) fn new(n_turbines: usize, row_floats: usize) -> Self {
         Self {
-            n_points,
-            n_arrays,
+            row_floats,
             last_yaw_bits: vec![0; n_turbines],
             current: false,
             wanted: vec![false; n_turbines],
@@ -80,7 +77,7 @@ impl Checkpoints {
         if first_changed > 0 && !self.wanted[first_changed] {
             self.wanted[first_changed] = true;
             // First time this level is wanted: size its storage once.
-            let rows = self.n_arrays * (n - first_changed) * self.n_points;
+            let rows = (n - first_changed) * self.row_floats;
             if self.saved[first_changed].len() != rows {
                 self.saved[first_changed] = vec![0.0; rows];
             }
@@ -136,7 +133,7 @@ mod tests {
     #[test]
     fn restart_levels_are_learned() {
         let order = [2, 0, 3, 1]; // sorted position i holds input turbine order[i]
-        let mut c = Checkpoints::new(4, 1, 2);
+        let mut c = Checkpoints::new(4, 2);
         let solve = |c: &mut Checkpoints, yaw: [f64; 4]| {
             let start = c.restart_level(&order, &yaw);
             // What the solver does: save before each wanted level after `start`.

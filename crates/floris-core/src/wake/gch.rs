@@ -151,18 +151,22 @@ pub fn wake_added_yaw_deg(
     (0.5 * val.asin()).to_degrees()
 }
 
-/// The six vortices of one source for [`transverse_velocity`], prepared once per source.
+/// The six vortices of one source for [`Vortices::rotor_sums`], prepared once per source:
+/// circulation and core height of the wake-rotation vortex, the top and bottom vortices, each
+/// followed by its ground image (opposite circulation, mirrored height).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Vortices {
-    g_top: f64,
-    g_bottom: f64,
-    g_rot: f64,
-    hub_height_m: f64,
-    half_d_m: f64,
+    /// Circulations (m²/s).
+    g: [f64; 6],
+    /// Offsets o (m) with the point's height above the core `z + o` (before FLORIS's
+    /// `NUM_EPS`): `−H` for a vortex at height H, `+H` for its image.
+    offset: [f64; 6],
+    /// Vortices with non-zero circulation, from the front of the arrays: 2 (wake rotation and
+    /// its image) when the rotor is not yawed, else 6. The others would add exact zeros.
+    active: usize,
     eps2: f64,
-    /// Mixing length's `λ = D/8`.
-    lambda_m: f64,
-    u_inf_mps: f64,
+    /// `sqrt(40)·ε` with a margin: a point this far from every core has core shape exactly 1.
+    far_m: f64,
 }
 
 impl Vortices {
@@ -172,57 +176,94 @@ impl Vortices {
         let (g_top, g_bottom, g_rot) = circulations(s);
         let sc = yaw_rad.sin() * yaw_rad.cos();
         let eps = EPS_GAIN * s.rotor_diameter_m;
+        let (hh, r) = (s.hub_height_m, s.rotor_diameter_m / 2.0);
+        let (top, bottom) = (sc * g_top, sc * g_bottom);
         Self {
-            g_top: sc * g_top,
-            g_bottom: sc * g_bottom,
-            g_rot,
-            hub_height_m: s.hub_height_m,
-            half_d_m: s.rotor_diameter_m / 2.0,
+            g: [g_rot, -g_rot, top, -top, bottom, -bottom],
+            offset: [-hh, hh, -(hh + r), hh + r, -(hh - r), hh - r],
+            active: if top == 0.0 && bottom == 0.0 { 2 } else { 6 },
             eps2: eps * eps,
-            lambda_m: s.rotor_diameter_m / 8.0,
-            u_inf_mps: s.u_inf_mps,
+            far_m: 6.33 * eps,
         }
+    }
+
+    /// The mixing length's `λ = D/8` FLORIS uses with these vortices, for
+    /// [`decay_coefficient`].
+    pub fn mixing_lambda_m(rotor_diameter_m: f64) -> f64 {
+        rotor_diameter_m / 8.0
+    }
+
+    /// FLORIS's `calculate_transverse_velocity` summed over a rotor's points: `(Σ v, Σ max(w,
+    /// 0))` (m/s) of the velocities the vortices and their images induce at points `dx_m`
+    /// downstream of the source's hub (the rotor is a plane, one `dx` for all its points),
+    /// `point_y_m[p] − y_source_m` to the left, at heights `point_z_m[p]` above ground, with
+    /// [`decay_coefficient`]s `decay[p]`. Zero upstream (`dx < 0`, FLORIS's mask). The sums
+    /// are what the solver needs: GCH uses the transverse velocities only as rotor means.
+    pub fn rotor_sums(
+        &self,
+        dx_m: f64,
+        point_y_m: &[f64],
+        y_source_m: f64,
+        point_z_m: &[f64],
+        decay: &[f64],
+    ) -> (f64, f64) {
+        if dx_m < 0.0 {
+            return (0.0, 0.0);
+        }
+        let nearest = point_y_m
+            .iter()
+            .map(|&y| (y - y_source_m + NUM_EPS).abs())
+            .fold(f64::INFINITY, f64::min);
+        // Far from every core (laterally, so at any height) the core shape is exactly 1 and
+        // the exponential can go: the common case, and a branch-free loop.
+        let far = nearest > self.far_m;
+        match (self.active, far) {
+            (2, true) => self.sums::<2, true>(dx_m, point_y_m, y_source_m, point_z_m, decay),
+            (2, false) => self.sums::<2, false>(dx_m, point_y_m, y_source_m, point_z_m, decay),
+            (_, true) => self.sums::<6, true>(dx_m, point_y_m, y_source_m, point_z_m, decay),
+            (_, false) => self.sums::<6, false>(dx_m, point_y_m, y_source_m, point_z_m, decay),
+        }
+    }
+
+    #[inline(always)]
+    fn sums<const K: usize, const FAR: bool>(
+        &self,
+        dx_m: f64,
+        point_y_m: &[f64],
+        y_source_m: f64,
+        point_z_m: &[f64],
+        decay: &[f64],
+    ) -> (f64, f64) {
+        let (mut sum_v, mut sum_w) = (0.0, 0.0);
+        for ((&y, &z), &a) in point_y_m.iter().zip(point_z_m).zip(decay) {
+            // FLORIS: decay = ε² / (4 ν dx / U∞ + ε²), with `a` = 4ν/U∞.
+            let d = self.eps2 / (a * dx_m + self.eps2);
+            let y_loc = y - y_source_m + NUM_EPS;
+            let (mut v, mut w) = (0.0, 0.0);
+            for k in 0..K {
+                let z_loc = z + self.offset[k] + NUM_EPS;
+                let r2 = y_loc * y_loc + z_loc * z_loc;
+                let core = if FAR { 1.0 } else { core_shape(r2, self.eps2) };
+                let f = self.g[k] * core * d / (2.0 * PI * r2);
+                v += z_loc * f;
+                w -= y_loc * f;
+            }
+            sum_v += v;
+            // FLORIS: W = where(W >= 0, W, 0), per point, after summing the vortices.
+            sum_w += w.max(0.0);
+        }
+        (sum_v, sum_w)
     }
 }
 
-/// FLORIS's `calculate_transverse_velocity` at one point: the spanwise and vertical velocities
-/// `(v, w)` (m/s) the source's vortices and their ground images induce `dx_m` downstream,
-/// `dy_m` to the left of its hub, at height `z_m` where the free stream's shear is
-/// `dudz_per_s`. Zero upstream (`dx < 0`); `w` is clipped at 0 from below as FLORIS does.
+/// The decay coefficient `4ν/U∞` (m⁻¹·m… so that `decay = ε²/(a·dx + ε²)`) at a point of
+/// height `z_m` where the free stream's shear is `dudz_per_s`: the mixing-length eddy
+/// viscosity `ν = l² |du/dz|`, `l = κz/(1 + κz/λ)` (FLORIS's `calculate_transverse_velocity`).
 #[inline]
-pub fn transverse_velocity(
-    v: &Vortices,
-    dx_m: f64,
-    dy_m: f64,
-    z_m: f64,
-    dudz_per_s: f64,
-) -> (f64, f64) {
-    if dx_m < 0.0 {
-        return (0.0, 0.0);
-    }
-    let lm = KAPPA * z_m / (1.0 + KAPPA * z_m / v.lambda_m);
+pub fn decay_coefficient(z_m: f64, dudz_per_s: f64, lambda_m: f64, u_inf_mps: f64) -> f64 {
+    let lm = KAPPA * z_m / (1.0 + KAPPA * z_m / lambda_m);
     let nu = lm * lm * dudz_per_s.abs();
-    let decay = v.eps2 / (4.0 * nu * dx_m / v.u_inf_mps + v.eps2);
-    let y_loc = dy_m + NUM_EPS;
-    let (hh, r) = (v.hub_height_m, v.half_d_m);
-    // (circulation, height of the point above the vortex core + NUM_EPS), FLORIS's order:
-    // top, bottom, wake rotation, then the ground images of the three (opposite circulation).
-    let vortices = [
-        (v.g_top, z_m - (hh + r) + NUM_EPS),
-        (v.g_bottom, z_m - (hh - r) + NUM_EPS),
-        (v.g_rot, z_m - hh + NUM_EPS),
-        (-v.g_top, z_m + (hh + r) + NUM_EPS),
-        (-v.g_bottom, z_m + (hh - r) + NUM_EPS),
-        (-v.g_rot, z_m + hh + NUM_EPS),
-    ];
-    let (mut sv, mut sw) = (0.0, 0.0);
-    for (g, z_loc) in vortices {
-        let r2 = y_loc * y_loc + z_loc * z_loc;
-        let f = core_shape(r2, v.eps2) * decay / (2.0 * PI * r2);
-        sv += g * z_loc * f;
-        sw += -g * y_loc * f;
-    }
-    (sv, sw.max(0.0))
+    4.0 * nu / u_inf_mps
 }
 
 /// FLORIS's `yaw_added_turbulence_mixing` (without the turbine turbulence grid): the TI the
@@ -261,14 +302,63 @@ mod tests {
         }
     }
 
+    /// The far-field shortcut and the zero-circulation skip give the sums of the plain
+    /// six-vortex evaluation (to rounding), and nothing flows upstream.
     #[test]
-    fn no_yaw_no_pair_and_no_flow_upstream() {
-        let v = Vortices::new(&source(), 0.0);
-        assert_eq!((v.g_top, v.g_bottom), (0.0, 0.0));
-        assert_eq!(transverse_velocity(&v, -1e-9, 10.0, 90.0, 0.01), (0.0, 0.0));
-        let yawed = Vortices::new(&source(), 20f64.to_radians());
-        let (sv, sw) = transverse_velocity(&yawed, 630.0, 0.0, 90.0, 0.01);
-        assert!(sv.is_finite() && sv != 0.0 && sw >= 0.0);
+    fn rotor_sums_equal_the_plain_sum_and_vanish_upstream() {
+        let src = source();
+        let plain = |v: &Vortices, dx: f64, ys: &[f64], zs: &[f64], a: &[f64]| {
+            let (mut sv, mut sw) = (0.0, 0.0);
+            for ((&y, &z), &a) in ys.iter().zip(zs).zip(a) {
+                let d = v.eps2 / (a * dx + v.eps2);
+                let (mut pv, mut pw) = (0.0, 0.0);
+                for k in 0..6 {
+                    let zl = z + v.offset[k] + NUM_EPS;
+                    let yl = y + NUM_EPS;
+                    let r2 = yl * yl + zl * zl;
+                    let f = v.g[k] * (1.0 - (-r2 / v.eps2).exp()) * d / (2.0 * PI * r2);
+                    pv += zl * f;
+                    pw -= yl * f;
+                }
+                sv += pv;
+                sw += pw.max(0.0);
+            }
+            (sv, sw)
+        };
+        let zs = [58.5, 90.0, 121.5, 58.5, 90.0, 121.5];
+        let lambda = Vortices::mixing_lambda_m(126.0);
+        let a: Vec<f64> = zs
+            .iter()
+            .map(|&z| decay_coefficient(z, 0.12 * 8.0 / z, lambda, 8.0))
+            .collect();
+        for yaw_deg in [0.0, 20.0, -25.0] {
+            let v = Vortices::new(&src, f64::to_radians(yaw_deg));
+            assert_eq!(v.active, if yaw_deg == 0.0 { 2 } else { 6 });
+            for hub_dy in [0.0, 40.0, 300.0, -630.0] {
+                let ys = [
+                    hub_dy - 31.5,
+                    hub_dy - 31.5,
+                    hub_dy - 31.5,
+                    hub_dy + 31.5,
+                    hub_dy + 31.5,
+                    hub_dy + 31.5,
+                ];
+                for dx in [0.0, 630.0, 2000.0] {
+                    let (sv, sw) = v.rotor_sums(dx, &ys, 0.0, &zs, &a);
+                    let (pv, pw) = plain(&v, dx, &ys, &zs, &a);
+                    assert!(
+                        (sv - pv).abs() <= 1e-14 * pv.abs().max(1e-3),
+                        "{yaw_deg} {hub_dy} {dx}: {sv} {pv}"
+                    );
+                    assert!(
+                        (sw - pw).abs() <= 1e-14 * pw.abs().max(1e-3),
+                        "{yaw_deg} {hub_dy} {dx}: {sw} {pw}"
+                    );
+                    assert!(sw >= 0.0 && sv.is_finite());
+                }
+                assert_eq!(v.rotor_sums(-1e-9, &ys, 0.0, &zs, &a), (0.0, 0.0));
+            }
+        }
     }
 
     #[test]
