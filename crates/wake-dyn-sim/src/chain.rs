@@ -172,20 +172,41 @@ impl Chain {
         Some(self.on_segment(k - 1, p))
     }
 
-    /// The position of `p` relative to the segment from OP `i` to OP `i + 1`.
+    /// The position of `p` relative to the segment from OP `i` to OP `i + 1`, `p` lying
+    /// downstream of OP `i`'s cross-flow line and upstream of OP `i + 1`'s (what
+    /// [`Self::locate`] found).
+    ///
+    /// The wake's cross-section is across the flow that carried the OPs, so `p` is placed
+    /// between the two cross-flow lines: the weight is the fraction of the way from the
+    /// first line to the second, the centreline point (foot) the segment at that weight, and
+    /// the lateral offset measured along the interpolated cross-flow direction. Where the
+    /// segment runs along the flow this is the perpendicular foot on the segment. Measured
+    /// perpendicular to the *segment* instead, a point far to the side of a segment the
+    /// meandering had turned across the flow projected beyond the segment's end onto its
+    /// extension, and read a lateral offset near zero: thin streaks of deficit along that
+    /// extension, across the wind, far outside the wake (issue 11).
     #[inline]
     fn on_segment(&self, i: usize, p: [f64; 2]) -> ChainPosition {
         let (a, b) = (&self.ops[i], &self.ops[i + 1]);
-        let d = sub(b.position_m, a.position_m);
-        let length2 = dot(d, d);
-        let (w, along) = if length2 > 0.0 {
-            let w = (dot(sub(p, a.position_m), d) / length2).clamp(0.0, 1.0);
-            let l = length2.sqrt();
-            (w, [d[0] / l, d[1] / l])
+        let ahead_a = dot(sub(p, a.position_m), a.direction);
+        let ahead_b = dot(sub(p, b.position_m), b.direction);
+        let w = if ahead_a > ahead_b {
+            (ahead_a / (ahead_a - ahead_b)).clamp(0.0, 1.0)
         } else {
-            (0.0, a.direction)
+            0.0
         };
+        let d = sub(b.position_m, a.position_m);
         let foot = [a.position_m[0] + w * d[0], a.position_m[1] + w * d[1]];
+        let dir = [
+            a.direction[0] + w * (b.direction[0] - a.direction[0]),
+            a.direction[1] + w * (b.direction[1] - a.direction[1]),
+        ];
+        let l = dir[0].hypot(dir[1]);
+        let along = if l > 0.0 {
+            [dir[0] / l, dir[1] / l]
+        } else {
+            a.direction
+        };
         let left = [-along[1], along[0]];
         ChainPosition {
             distance_m: a.distance_m + w * (b.distance_m - a.distance_m),

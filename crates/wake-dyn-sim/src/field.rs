@@ -10,7 +10,9 @@ use floris_core::wake::velocity::VelocityDeficit;
 
 use crate::chain::{Chain, ChainPosition, OpState};
 use crate::inflow::{MeanWind, MeanWindSeries, TravellingEvent};
+use crate::meander::MeanderProfile;
 use crate::turbulence::TurbulenceField;
+use floris_core::wake::velocity::VelocitySlice;
 
 /// The mean wind now, with its frame vectors.
 #[derive(Debug, Clone, Copy)]
@@ -53,6 +55,13 @@ pub(crate) struct WindField {
     pub series: MeanWindSeries,
     pub events: Vec<TravellingEvent>,
     pub turbulence: Option<TurbulenceField>,
+    /// The meandering frame ([`crate::turbulence::Meander::WakeScale`]): σ_m(x) of the
+    /// chains; the OPs then move with the wake-scale turbulence and the wakes are the
+    /// instantaneous ones. `None`: chains move with the point turbulence and carry the steady
+    /// wake (laminar, or [`crate::turbulence::Meander::Point`]).
+    pub meander: Option<MeanderProfile>,
+    /// Scales the deflection of every wake (`SimConfig::deflection_scale`).
+    pub deflection_scale: f64,
     /// How far the frozen turbulence has been carried by the mean wind (m, ground frame).
     pub turbulence_offset_m: [f64; 2],
     /// The turbulence field's axes in the ground frame: along and across the mean wind at
@@ -74,6 +83,27 @@ impl WindField {
     /// The ambient (wake-free) wind vector at `p` (ground frame, m/s) for a shear factor.
     #[inline]
     pub fn ambient_mps(&self, p: [f64; 2], shear_factor: f64) -> [f64; 2] {
+        self.ambient_sampled(p, shear_factor, TurbulenceField::sample)
+    }
+
+    /// The wind that carries the OPs at `p`: the ambient wind, with the wake-scale
+    /// turbulence in the meandering frame.
+    #[inline]
+    pub fn advection_mps(&self, p: [f64; 2], shear_factor: f64) -> [f64; 2] {
+        if self.meander.is_some() {
+            self.ambient_sampled(p, shear_factor, TurbulenceField::sample_meander)
+        } else {
+            self.ambient_mps(p, shear_factor)
+        }
+    }
+
+    #[inline]
+    fn ambient_sampled(
+        &self,
+        p: [f64; 2],
+        shear_factor: f64,
+        sample: impl Fn(&TurbulenceField, [f64; 2]) -> (f64, f64),
+    ) -> [f64; 2] {
         let mut along = self.mean.speed_mps * shear_factor;
         let mut cross = 0.0;
         for e in &self.events {
@@ -87,12 +117,25 @@ impl WindField {
                 p[1] - self.turbulence_offset_m[1],
             ];
             let [ex, ey] = self.turbulence_axes;
-            let (u, v) = t.sample([r[0] * ex[0] + r[1] * ex[1], r[0] * ey[0] + r[1] * ey[1]]);
+            let (u, v) = sample(
+                t,
+                [r[0] * ex[0] + r[1] * ex[1], r[0] * ey[0] + r[1] * ey[1]],
+            );
             along += u;
             cross += v;
         }
         let (w, n) = (self.mean.unit, self.mean.normal);
         [along * w[0] + cross * n[0], along * w[1] + cross * n[1]]
+    }
+
+    /// The wake's cross-section at `distance_m` as the chains carry it: the steady one, or
+    /// in the meandering frame the instantaneous one.
+    #[inline]
+    pub fn instantaneous(&self, steady: VelocitySlice, distance_m: f64) -> VelocitySlice {
+        match &self.meander {
+            Some(m) => m.instantaneous(steady, distance_m),
+            None => steady,
+        }
     }
 
     /// The wake source of chain `j` with the interpolated state `state`.
@@ -108,19 +151,32 @@ impl WindField {
         }
     }
 
+    /// Chain `j`'s wake deflection `distance_m` downstream for the OP state `state` (m).
+    #[inline]
+    pub fn deflection_m(&self, j: usize, state: &OpState, distance_m: f64) -> f64 {
+        let d = &self.wake.deflection;
+        let delta = d.deflection_m(&d.prepare(&self.source(j, state)), distance_m);
+        if self.deflection_scale == 1.0 {
+            delta
+        } else {
+            self.deflection_scale * delta
+        }
+    }
+
     /// The deficit fraction of chain `j`'s wake at a located point at height `z_m`.
     #[inline]
     pub fn deficit_fraction(&self, j: usize, at: &ChainPosition, z_m: f64) -> f64 {
         let src = self.source(j, &at.state);
-        let d = &self.wake.deflection;
-        let delta = d.deflection_m(&d.prepare(&src), at.distance_m);
+        let delta = self.deflection_m(j, &at.state, at.distance_m);
         let v = &self.wake.velocity;
-        v.deficit_fraction(
-            &v.prepare(&src),
-            at.distance_m,
-            at.lateral_m - delta,
-            z_m - self.shedders[j].hub_height_m,
-        )
+        match v.slice(&v.prepare(&src), at.distance_m) {
+            Some(s) => v.slice_fraction(
+                &self.instantaneous(s, at.distance_m),
+                at.lateral_m - delta,
+                z_m - self.shedders[j].hub_height_m,
+            ),
+            None => 0.0,
+        }
     }
 
     /// The wind vector at `p`, height `z_m`: ambient, slowed by the combined wakes along its

@@ -50,6 +50,7 @@ pub mod chain;
 pub mod error;
 mod field;
 pub mod inflow;
+pub mod meander;
 mod sim;
 pub mod turbulence;
 
@@ -57,8 +58,9 @@ pub use actuator::{YawActuator, YawActuatorConfig};
 pub use error::SimError;
 pub use field::FlowSnapshot;
 pub use inflow::{Domain, InflowEvent, MeanWind, MeanWindSeries};
+pub use meander::MeanderProfile;
 pub use sim::{
     LidarConfig, LidarScan, Measurements, STEERED_SCAN_HALF_WIDTH_D, STEERED_SCAN_POINTS,
     SimConfig, Simulation, TurbineMeasurement,
 };
-pub use turbulence::{TurbulenceConfig, TurbulenceField};
+pub use turbulence::{Meander, TurbulenceConfig, TurbulenceField};

@@ -2,7 +2,6 @@
 
 use floris_core::grid::rotor_point_offset_m;
 use floris_core::wake::combination::Combination;
-use floris_core::wake::deflection::Deflection;
 use floris_core::wake::turbulence::{self, AddedTurbulence};
 use floris_core::{Farm, FlowConditions, WakeModel};
 use lidar_fit::{Lidar, NoiseModel, ScanPattern, wind_angle_in_lidar_frame_deg};
@@ -15,7 +14,8 @@ use crate::chain::{Chain, ObservationPoint, OpState};
 use crate::error::{SimError, finite, non_negative, positive};
 use crate::field::{FlowSnapshot, MeanNow, Shedder, WindField};
 use crate::inflow::{Domain, InflowEvent, MeanWindSeries, TravellingEvent, dot};
-use crate::turbulence::{TurbulenceConfig, TurbulenceField};
+use crate::meander::{MeanderProfile, sigma_y_m};
+use crate::turbulence::{Meander, TurbulenceConfig, TurbulenceField};
 
 /// Largest n of the n×n rotor grid: floris-core's.
 const MAX_ROTOR_GRID_POINTS: usize = floris_core::solver::MAX_TURBINE_GRID_POINTS;
@@ -97,6 +97,9 @@ pub struct SimConfig {
     pub initial_yaw_deg: Option<Vec<f64>>,
     /// Downstream distance of the reported wake centre, in rotor diameters (paper: 3).
     pub wake_centre_distance_d: f64,
+    /// Scales the wakes' yaw deflection (default 1): a plant whose deflection differs from the
+    /// model's, for studies of model mismatch. The truth (`wake_centre_m`) includes it.
+    pub deflection_scale: f64,
 }
 
 impl SimConfig {
@@ -119,6 +122,7 @@ impl SimConfig {
             domain: None,
             initial_yaw_deg: None,
             wake_centre_distance_d: 3.0,
+            deflection_scale: 1.0,
         })
     }
 }
@@ -232,6 +236,7 @@ impl Simulation {
         finite("wind_shear", c.wind_shear)?;
         positive("air_density_kg_m3", c.air_density_kg_m3)?;
         positive("wake_centre_distance_d", c.wake_centre_distance_d)?;
+        non_negative("deflection_scale", c.deflection_scale)?;
         c.wake.validate()?;
         c.actuator.validate()?;
         if c.rotor_grid_points == 0 || c.rotor_grid_points > MAX_ROTOR_GRID_POINTS {
@@ -273,17 +278,42 @@ impl Simulation {
         }
 
         let mean0 = c.mean_wind.at(0.0);
-        let turbulence = match (&c.turbulence, c.turbulence_intensity > 0.0) {
-            (Some(t), true) => Some(TurbulenceField::generate(
-                t,
-                c.turbulence_intensity * mean0.speed_mps,
-                [
-                    domain.x_max_m - domain.x_min_m,
-                    domain.y_max_m - domain.y_min_m,
-                ],
-                seed,
-            )?),
-            _ => None,
+        let shear = |z: f64| (z / reference_height_m).powf(c.wind_shear);
+        let span = (domain.x_max_m - domain.x_min_m).hypot(domain.y_max_m - domain.y_min_m);
+        let (turbulence, meander) = match (&c.turbulence, c.turbulence_intensity > 0.0) {
+            (Some(t), true) => {
+                t.validate()?;
+                let wake_scale = t.meander == Meander::WakeScale;
+                let filter = match (wake_scale, t.meander_filter_sigma_m) {
+                    (false, _) => None,
+                    (true, Some(s)) => Some(s),
+                    (true, None) => Some(default_meander_filter_m(
+                        &c,
+                        mean0.speed_mps * shear(c.farm.turbine(0).hub_height_m),
+                    )?),
+                };
+                let field = TurbulenceField::generate_with_meander(
+                    t,
+                    c.turbulence_intensity * mean0.speed_mps,
+                    [
+                        domain.x_max_m - domain.x_min_m,
+                        domain.y_max_m - domain.y_min_m,
+                    ],
+                    seed,
+                    filter,
+                )?;
+                let profile = wake_scale.then(|| {
+                    MeanderProfile::derive(
+                        &field,
+                        mean0.speed_mps * shear(c.farm.turbine(0).hub_height_m),
+                        mean0.speed_mps,
+                        span,
+                        1.0,
+                    )
+                });
+                (Some(field), profile)
+            }
+            _ => (None, None),
         };
         let events = c
             .events
@@ -292,7 +322,6 @@ impl Simulation {
             .collect();
 
         let ng = c.rotor_grid_points;
-        let shear = |z: f64| (z / reference_height_m).powf(c.wind_shear);
         let rotors: Vec<Rotor> = (0..n)
             .map(|k| {
                 let t = c.farm.turbine(k);
@@ -322,7 +351,6 @@ impl Simulation {
             })
             .collect();
         // Enough OPs to cross the domain at a third of the mean speed with 1 s steps.
-        let span = (domain.x_max_m - domain.x_min_m).hypot(domain.y_max_m - domain.y_min_m);
         let capacity = (3.0 * span / mean0.speed_mps).ceil() as usize + 2;
 
         let field = WindField {
@@ -333,6 +361,8 @@ impl Simulation {
             series: c.mean_wind.clone(),
             events,
             turbulence,
+            meander,
+            deflection_scale: c.deflection_scale,
             turbulence_offset_m: [0.0, 0.0],
             turbulence_axes: {
                 let m = MeanNow::new(mean0);
@@ -476,7 +506,7 @@ impl Simulation {
         let field = &self.field;
         for (chain, rotor) in chains.iter_mut().zip(&self.rotors) {
             chain.advect(dt_s, &self.domain, |p| {
-                field.ambient_mps(p, rotor.hub_shear_factor)
+                field.advection_mps(p, rotor.hub_shear_factor)
             });
         }
         self.field.chains = chains;
@@ -523,6 +553,15 @@ impl Simulation {
     /// The wind vector at a point now (ground frame, m/s; no vertical component).
     pub fn wind_at_mps(&self, x_m: f64, y_m: f64, z_m: f64) -> [f64; 3] {
         let [u, v] = self.field.wind_mps([x_m, y_m], z_m);
+        [u, v, 0.0]
+    }
+
+    /// The ambient (wake-free) wind vector at a point now: mean with shear, events and the
+    /// point turbulence (ground frame, m/s; no vertical component).
+    pub fn ambient_wind_at_mps(&self, x_m: f64, y_m: f64, z_m: f64) -> [f64; 3] {
+        let [u, v] = self
+            .field
+            .ambient_mps([x_m, y_m], self.field.shear_factor(z_m));
         [u, v, 0.0]
     }
 
@@ -606,7 +645,7 @@ impl Simulation {
             let rotor = &self.rotors[k];
             let flow = self
                 .field
-                .ambient_mps(rotor.position_m, rotor.hub_shear_factor);
+                .advection_mps(rotor.position_m, rotor.hub_shear_factor);
             let speed = flow[0].hypot(flow[1]);
             let direction = if speed > 0.0 {
                 [flow[0] / speed, flow[1] / speed]
@@ -731,8 +770,7 @@ impl Simulation {
         let Some((foot, normal, state)) = self.field.chains[k].at_distance(distance) else {
             return f64::NAN;
         };
-        let d = &self.field.wake.deflection;
-        let delta = d.deflection_m(&d.prepare(&self.field.source(k, &state)), distance);
+        let delta = self.field.deflection_m(k, &state, distance);
         let hub = self.rotors[k].position_m;
         let centre = [
             foot[0] + delta * normal[0] - hub[0],
@@ -827,6 +865,34 @@ fn steered_pattern(
     )
 }
 
+/// The default wake-scale filter: the steady wake's own lateral width σ_y, 5 D behind the
+/// first turbine, unyawed, at the hub speed `hub_speed_mps` — the wake's centroid moves with
+/// v' averaged over its cross-section. 5 D: midway between the 3 D where the wake centre is
+/// measured and the 7 D where it meets the next rotor. An isotropic Gaussian of this σ also
+/// low-passes along the wind at a wavelength of ≈ 3 D, the order of DWM's U/(2D) cut-off.
+fn default_meander_filter_m(c: &SimConfig, hub_speed_mps: f64) -> Result<f64, SimError> {
+    use floris_core::wake::velocity::VelocityDeficit;
+    let t = c.farm.turbine(0);
+    let op = t.operating_point(hub_speed_mps, 0.0, c.air_density_kg_m3);
+    let source = floris_core::WakeSource {
+        rotor_diameter_m: t.rotor_diameter_m,
+        thrust_coefficient: op.thrust_coefficient,
+        axial_induction: op.axial_induction,
+        yaw_rad: 0.0,
+        turbulence_intensity: c.turbulence_intensity,
+        ambient_turbulence_intensity: c.turbulence_intensity,
+    };
+    let v = &c.wake.velocity;
+    v.slice(&v.prepare(&source), 5.0 * t.rotor_diameter_m)
+        .as_ref()
+        .and_then(sigma_y_m)
+        .ok_or(SimError::OutOfRange {
+            field: "turbulence.meander_filter_sigma_m".into(),
+            value: f64::NAN,
+            expected: "given: the wake model has no lateral Gaussian width to derive it from",
+        })
+}
+
 fn check_yaw_list(field: &str, yaw_deg: &[f64], n: usize) -> Result<(), SimError> {
     if yaw_deg.len() != n {
         return Err(SimError::LengthMismatch {
@@ -839,4 +905,113 @@ fn check_yaw_list(field: &str, yaw_deg: &[f64], n: usize) -> Result<(), SimError
         finite(format!("{field}[{k}]"), y)?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use floris_core::wake::velocity::VelocityDeficit;
+
+    const SHARED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared");
+
+    fn paper_turbulent(seed: u64, meander: crate::turbulence::Meander) -> Simulation {
+        let t = floris_core::Turbine::from_floris_yaml_file(format!(
+            "{SHARED}/refs/floris/dtu10mw_floris.yaml"
+        ))
+        .unwrap();
+        let farm = Farm::grid(3, 3, 7.0, 5.0, t).unwrap();
+        let flow = FlowConditions {
+            wind_speed_mps: 8.0,
+            wind_direction_deg: 270.0,
+            turbulence_intensity: 0.06,
+            wind_shear: 0.12,
+            ..FlowConditions::default()
+        };
+        let mut c = SimConfig::new(farm, &flow).unwrap();
+        c.turbulence = Some(TurbulenceConfig {
+            meander,
+            ..TurbulenceConfig::default()
+        });
+        c.events = vec![InflowEvent::cross_wind(300.0, 1.0)];
+        Simulation::new(c, seed).unwrap()
+    }
+
+    /// Distance from `p` to the chain's polyline (brute force over every segment).
+    fn distance_to_polyline(chain: &Chain, p: [f64; 2]) -> f64 {
+        let ops = chain.ops();
+        (0..ops.len() - 1)
+            .map(|i| {
+                let (a, b) = (ops[i].position_m, ops[i + 1].position_m);
+                let d = crate::inflow::sub(b, a);
+                let l2 = dot(d, d);
+                let w = if l2 > 0.0 {
+                    (dot(crate::inflow::sub(p, a), d) / l2).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                let f = [a[0] + w * d[0], a[1] + w * d[1]];
+                (p[0] - f[0]).hypot(p[1] - f[1])
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Issue 11 item 5: at any instant no chain adds deficit at points farther than 4 σ_y of
+    /// its instantaneous Gaussian from its (deflected) centreline. Points on a grid over the
+    /// whole farm, at several instants of a turbulent run with a cross-wind, both meander
+    /// models.
+    #[test]
+    fn no_chain_adds_deficit_far_from_its_centreline() {
+        for meander in [
+            crate::turbulence::Meander::WakeScale,
+            crate::turbulence::Meander::Point,
+        ] {
+            let mut sim = paper_turbulent(3, meander);
+            let yaw = [25.0, 25.0, 25.0, 20.0, 20.0, 20.0, 0.0, 0.0, 0.0];
+            let mut checked = 0usize;
+            for instant in 0..6 {
+                for _ in 0..150 {
+                    sim.step(1.0, &yaw).unwrap();
+                }
+                let f = &sim.field;
+                let hub_z = sim.rotors[0].hub_height_m;
+                let dom = sim.domain;
+                for iy in 0..120 {
+                    for ix in 0..120 {
+                        let p = [
+                            dom.x_min_m + (dom.x_max_m - dom.x_min_m) * (ix as f64 + 0.5) / 120.0,
+                            dom.y_min_m + (dom.y_max_m - dom.y_min_m) * (iy as f64 + 0.5) / 120.0,
+                        ];
+                        for (j, chain) in f.chains.iter().enumerate() {
+                            let Some(at) = chain.locate(p) else { continue };
+                            let src = f.source(j, &at.state);
+                            let delta = f.deflection_m(j, &at.state, at.distance_m);
+                            let v = &f.wake.velocity;
+                            let Some(slice) = v.slice(&v.prepare(&src), at.distance_m) else {
+                                continue;
+                            };
+                            let slice = f.instantaneous(slice, at.distance_m);
+                            let sigma = match slice {
+                                floris_core::wake::velocity::VelocitySlice::Gauss(s) => s.sigma_y_m,
+                                _ => unreachable!(),
+                            };
+                            let deficit = f.deficit_fraction(j, &at, hub_z);
+                            let far = distance_to_polyline(chain, p) - delta.abs();
+                            checked += 1;
+                            assert!(
+                                far <= 4.0 * sigma || deficit < 1e-3,
+                                "{meander:?} t = {} s, chain {j} at ({:.0}, {:.0}): deficit \
+                                 {deficit:.3} at {far:.0} m from its centreline, 4 sigma = {:.0} m \
+                                 (instant {instant})",
+                                f.time_s,
+                                p[0],
+                                p[1],
+                                4.0 * sigma
+                            );
+                        }
+                    }
+                }
+            }
+            assert!(checked > 10_000, "{checked} located points");
+        }
+    }
 }

@@ -33,6 +33,22 @@ const VON_KARMAN_A_OVER_L: f64 = 1.339;
 /// The largest grid side generated; larger domains tile the field periodically.
 pub const MAX_GRID_SIDE: usize = 2048;
 
+/// What moves the wake centre (the OP chains) through the turbulence.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Meander {
+    /// Meandering frame (DWM, FAST.Farm): the chains move with the *wake-scale* part of the
+    /// turbulence, the field low-passed by the wake's own cross-section, and the
+    /// instantaneous wake is narrowed so that its time mean is the steady (time-averaged)
+    /// model it came from. See docs/wake-dyn-sim.md.
+    #[default]
+    WakeScale,
+    /// The chains move with the point value of the turbulence and carry the steady
+    /// (time-averaged) Gaussian: wake spreading is counted twice (the model before issue 11,
+    /// kept to compare).
+    Point,
+}
+
 /// Settings of the synthetic turbulence field.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default)]
@@ -43,6 +59,12 @@ pub struct TurbulenceConfig {
     pub grid_spacing_m: f64,
     /// Standard deviation of v' over that of u'.
     pub lateral_std_ratio: f64,
+    /// What moves the wakes (default [`Meander::WakeScale`]).
+    pub meander: Meander,
+    /// Standard deviation of the Gaussian filter that makes the wake-scale field (m);
+    /// `None` (the default) = the steady wake's lateral width σ_y at 5 D behind the first
+    /// turbine, unyawed, at the mean wind (the wake's own cross-section; docs/wake-dyn-sim.md).
+    pub meander_filter_sigma_m: Option<f64>,
 }
 
 impl Default for TurbulenceConfig {
@@ -51,6 +73,8 @@ impl Default for TurbulenceConfig {
             length_scale_m: 147.0,
             grid_spacing_m: 10.0,
             lateral_std_ratio: 0.8,
+            meander: Meander::WakeScale,
+            meander_filter_sigma_m: None,
         }
     }
 }
@@ -60,6 +84,9 @@ impl TurbulenceConfig {
         positive("turbulence.length_scale_m", self.length_scale_m)?;
         positive("turbulence.grid_spacing_m", self.grid_spacing_m)?;
         positive("turbulence.lateral_std_ratio", self.lateral_std_ratio)?;
+        if let Some(s) = self.meander_filter_sigma_m {
+            positive("turbulence.meander_filter_sigma_m", s)?;
+        }
         Ok(())
     }
 }
@@ -74,6 +101,8 @@ pub struct TurbulenceField {
     /// Row-major (y slow, x fast), m/s. f32 halves the memory the hot loop streams through.
     u: Vec<f32>,
     v: Vec<f32>,
+    /// The wake-scale field (u', v' low-passed), same layout, when generated with a filter.
+    meander: Option<(Vec<f32>, Vec<f32>)>,
 }
 
 impl TurbulenceField {
@@ -85,8 +114,25 @@ impl TurbulenceField {
         extent_m: [f64; 2],
         seed: u64,
     ) -> Result<Self, SimError> {
+        Self::generate_with_meander(config, sigma_u_mps, extent_m, seed, None)
+    }
+
+    /// Like [`Self::generate`], and with `filter_sigma_m` also the wake-scale field
+    /// ([`Self::sample_meander`]): the same realisation low-passed by an isotropic Gaussian of
+    /// standard deviation `filter_sigma_m`, transfer function exp(−k²σ²/2) applied to the
+    /// spectral coefficients (exact, one more FFT).
+    pub fn generate_with_meander(
+        config: &TurbulenceConfig,
+        sigma_u_mps: f64,
+        extent_m: [f64; 2],
+        seed: u64,
+        filter_sigma_m: Option<f64>,
+    ) -> Result<Self, SimError> {
         config.validate()?;
         positive("turbulence sigma_u_mps", sigma_u_mps)?;
+        if let Some(s) = filter_sigma_m {
+            positive("turbulence.meander_filter_sigma_m", s)?;
+        }
         let h = config.grid_spacing_m;
         // At least 8 integral scales a side so the largest eddies are resolved.
         let side = |extent: f64| {
@@ -131,15 +177,31 @@ impl TurbulenceField {
                 Complex::new(amp * re, amp * im)
             })
             .collect();
+        let v_scale = config.lateral_std_ratio;
+        let meander = filter_sigma_m.map(|s| {
+            let mut filtered = field.clone();
+            for j in 0..ny {
+                let ky = wavenumber(j, ny);
+                for i in 0..nx {
+                    let kx = wavenumber(i, nx);
+                    filtered[j * nx + i] *= (-0.5 * s * s * (kx * kx + ky * ky)).exp();
+                }
+            }
+            inverse_fft_2d(&mut filtered, nx, ny);
+            (
+                filtered.iter().map(|c| c.re as f32).collect(),
+                filtered.iter().map(|c| (c.im * v_scale) as f32).collect(),
+            )
+        });
         inverse_fft_2d(&mut field, nx, ny);
 
-        let v_scale = config.lateral_std_ratio;
         Ok(Self {
             nx,
             ny,
             spacing_m: h,
             u: field.iter().map(|c| c.re as f32).collect(),
             v: field.iter().map(|c| (c.im * v_scale) as f32).collect(),
+            meander,
         })
     }
 
@@ -167,6 +229,26 @@ impl TurbulenceField {
     /// between grid nodes.
     #[inline]
     pub fn sample(&self, p: [f64; 2]) -> (f64, f64) {
+        self.bilinear(p, &self.u, &self.v)
+    }
+
+    /// The wake-scale (low-passed) (u', v') at `p`; the point value if the field was
+    /// generated without a filter.
+    #[inline]
+    pub fn sample_meander(&self, p: [f64; 2]) -> (f64, f64) {
+        match &self.meander {
+            Some((u, v)) => self.bilinear(p, u, v),
+            None => self.sample(p),
+        }
+    }
+
+    /// The wake-scale v' grid values, if generated (row-major, x fast) (m/s).
+    pub fn meander_v_grid(&self) -> Option<&[f32]> {
+        self.meander.as_ref().map(|(_, v)| v.as_slice())
+    }
+
+    #[inline]
+    fn bilinear(&self, p: [f64; 2], gu: &[f32], gv: &[f32]) -> (f64, f64) {
         let fx = p[0] / self.spacing_m;
         let fy = p[1] / self.spacing_m;
         let (x0, y0) = (fx.floor(), fy.floor());
@@ -182,7 +264,7 @@ impl TurbulenceField {
             let b = g[r1 + i0] + tx * (g[r1 + i1] - g[r1 + i0]);
             f64::from(a + ty * (b - a))
         };
-        (lerp(&self.u), lerp(&self.v))
+        (lerp(gu), lerp(gv))
     }
 }
 
@@ -213,6 +295,7 @@ mod tests {
             length_scale_m: 100.0,
             grid_spacing_m: 10.0,
             lateral_std_ratio: 0.8,
+            ..TurbulenceConfig::default()
         };
         TurbulenceField::generate(&config, 0.48, [5000.0, 5000.0], seed).unwrap()
     }
@@ -267,6 +350,7 @@ mod tests {
             length_scale_m: 100.0,
             grid_spacing_m: 5.0,
             lateral_std_ratio: 0.8,
+            ..TurbulenceConfig::default()
         };
         let f = TurbulenceField::generate(&config, 0.48, [5000.0, 5000.0], 7).unwrap();
         let (nx, ny) = f.shape();

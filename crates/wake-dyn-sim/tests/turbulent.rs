@@ -126,3 +126,75 @@ fn same_seed_is_bit_identical_and_another_seed_differs() {
         a.len()
     );
 }
+
+/// Time-mean deficit across the wind 7 D behind a lone DTU 10 MW turbine, hub height,
+/// t in [600 s, duration_s): (depth = peak, width = second moment about the centroid).
+fn mean_profile_7d(turbulence: Option<TurbulenceConfig>, seed: u64, duration_s: f64) -> (f64, f64) {
+    let t = dtu10mw();
+    let (d, z) = (t.rotor_diameter_m, t.hub_height_m);
+    let farm = floris_core::Farm::new(vec![0.0], vec![0.0], t).unwrap();
+    let mut config = SimConfig::new(farm, &paper_flow()).unwrap();
+    config.turbulence = turbulence;
+    let mut sim = Simulation::new(config, seed).unwrap();
+    let ys: Vec<f64> = (-60..=60).map(|i| i as f64 * d / 20.0).collect();
+    let mut sum = vec![0.0; ys.len()];
+    let mut n = 0;
+    while sim.time_s() < duration_s {
+        sim.step(1.0, &[0.0]).unwrap();
+        if sim.time_s() < 600.0 {
+            continue;
+        }
+        for (s, &y) in sum.iter_mut().zip(&ys) {
+            let w = sim.wind_at_mps(7.0 * d, y, z);
+            let a = sim.ambient_wind_at_mps(7.0 * d, y, z);
+            *s += 1.0 - w[0].hypot(w[1]) / a[0].hypot(a[1]);
+        }
+        n += 1;
+    }
+    let p: Vec<f64> = sum.iter().map(|s| s / n as f64).collect();
+    let depth = p.iter().copied().fold(0.0, f64::max);
+    let m0: f64 = p.iter().sum();
+    let c = ys.iter().zip(&p).map(|(y, v)| y * v).sum::<f64>() / m0;
+    let m2 = ys
+        .iter()
+        .zip(&p)
+        .map(|(y, v)| (y - c).powi(2) * v)
+        .sum::<f64>()
+        / m0;
+    (depth, m2.sqrt())
+}
+
+/// Issue 11: in the meandering frame (the default) the time-mean wake 7 D downstream is the
+/// steady model's (depth and width), while the point-meander plant it replaces is wider and
+/// shallower. Short run (2 seeds × 1500 s, 900 s averaged): ±8 %, the seed-to-seed scatter of
+/// so short a mean being ~2 %; the long run is `examples/meander_time_mean.rs` (±5 % target,
+/// docs/validation.md).
+#[test]
+fn time_mean_wake_is_the_steady_model() {
+    let (steady_depth, steady_width) = mean_profile_7d(None, 0, 610.0);
+    let mut ratios = vec![];
+    for meander in [
+        wake_dyn_sim::Meander::WakeScale,
+        wake_dyn_sim::Meander::Point,
+    ] {
+        let config = TurbulenceConfig {
+            meander,
+            ..TurbulenceConfig::default()
+        };
+        let (mut depth, mut width) = (0.0, 0.0);
+        for seed in [1, 2] {
+            let (dd, ww) = mean_profile_7d(Some(config), seed, 1500.0);
+            depth += dd / 2.0;
+            width += ww / 2.0;
+        }
+        ratios.push((depth / steady_depth, width / steady_width));
+    }
+    let (depth, width) = ratios[0];
+    assert!((depth - 1.0).abs() < 0.08, "wake_scale depth ratio {depth}");
+    assert!((width - 1.0).abs() < 0.08, "wake_scale width ratio {width}");
+    let (depth, width) = ratios[1];
+    assert!(
+        width > 1.1 && depth < 0.92,
+        "point: depth {depth}, width {width}"
+    );
+}

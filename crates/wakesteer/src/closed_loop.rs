@@ -9,8 +9,7 @@ use farm_controller::{
 use lidar_fit::NoiseModel;
 use serde::Serialize;
 use wake_dyn_sim::{
-    FlowSnapshot, InflowEvent, LidarConfig, SimConfig, Simulation, TurbulenceConfig,
-    YawActuatorConfig,
+    FlowSnapshot, InflowEvent, LidarConfig, SimConfig, Simulation, YawActuatorConfig,
 };
 
 use crate::config::{FeedbackTurbines, ScanChoice, StudyConfig};
@@ -117,11 +116,8 @@ pub fn sim_config(study: &StudyConfig) -> Result<SimConfig> {
     c.wake = study.case.model.wake;
     c.rotor_grid_points = study.simulation.rotor_grid_points;
     let t = &study.turbulence;
-    c.turbulence = t.enabled.then_some(TurbulenceConfig {
-        length_scale_m: t.length_scale_m,
-        grid_spacing_m: t.grid_spacing_m,
-        lateral_std_ratio: t.lateral_std_ratio,
-    });
+    c.turbulence = t.enabled.then(|| t.sim_config());
+    c.deflection_scale = study.plant.deflection_scale;
     c.actuator = YawActuatorConfig {
         rate_limit_deg_s: study.controller.rate_deg_s,
         min_yaw_deg: study.controller.yaw_min_deg,

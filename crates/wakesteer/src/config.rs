@@ -24,6 +24,14 @@ pub struct TurbulenceSection {
     pub grid_spacing_m: f64,
     /// σ_v / σ_u (default 0.8).
     pub lateral_std_ratio: f64,
+    /// What moves the wakes (default "wake_scale"): "wake_scale" = the meandering frame (the
+    /// chains follow the turbulence low-passed by the wake's cross-section, the instantaneous
+    /// wake is narrowed so its time mean is the steady model); "point" = the plant before
+    /// issue 11 (point turbulence, steady wake: spreading counted twice).
+    pub meander: wake_dyn_sim::Meander,
+    /// The wake-scale filter's standard deviation (m); omitted = the steady wake's σ_y at 5 D
+    /// (docs/wake-dyn-sim.md).
+    pub meander_filter_sigma_m: Option<f64>,
 }
 
 impl Default for TurbulenceSection {
@@ -34,6 +42,38 @@ impl Default for TurbulenceSection {
             length_scale_m: d.length_scale_m,
             grid_spacing_m: d.grid_spacing_m,
             lateral_std_ratio: d.lateral_std_ratio,
+            meander: d.meander,
+            meander_filter_sigma_m: d.meander_filter_sigma_m,
+        }
+    }
+}
+
+impl TurbulenceSection {
+    /// The simulator's turbulence settings (whether or not `enabled`).
+    pub fn sim_config(&self) -> wake_dyn_sim::TurbulenceConfig {
+        wake_dyn_sim::TurbulenceConfig {
+            length_scale_m: self.length_scale_m,
+            grid_spacing_m: self.grid_spacing_m,
+            lateral_std_ratio: self.lateral_std_ratio,
+            meander: self.meander,
+            meander_filter_sigma_m: self.meander_filter_sigma_m,
+        }
+    }
+}
+
+/// The plant's own departures from the model (`[plant]`), for studies of model mismatch.
+/// They change the simulator only, never the feedforward's model.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlantSection {
+    /// Scales the plant's wake deflection (default 1; ≥ 0).
+    pub deflection_scale: f64,
+}
+
+impl Default for PlantSection {
+    fn default() -> Self {
+        Self {
+            deflection_scale: 1.0,
         }
     }
 }
@@ -297,6 +337,8 @@ struct StudyFile {
     #[serde(default)]
     turbulence: TurbulenceSection,
     #[serde(default)]
+    plant: PlantSection,
+    #[serde(default)]
     disturbance: DisturbanceSection,
     #[serde(default)]
     lidar: LidarSection,
@@ -322,6 +364,8 @@ pub struct StudyConfig {
     pub seed: u64,
     /// `[turbulence]`.
     pub turbulence: TurbulenceSection,
+    /// `[plant]`.
+    pub plant: PlantSection,
     /// `[disturbance]`.
     pub disturbance: DisturbanceSection,
     /// `[lidar]`.
@@ -382,6 +426,25 @@ pub fn load_case(path: impl AsRef<Path>) -> Result<floris_core::input::Case> {
     Ok(case)
 }
 
+/// Reads the case of a case or study file as [`load_case`] does, with the study's
+/// `[turbulence]` and `[plant]` sections (their defaults for a FLORIS `.yaml` or a section left
+/// out): what `wakesteer sim` simulates.
+pub fn load_case_with_plant(
+    path: impl AsRef<Path>,
+) -> Result<(floris_core::input::Case, TurbulenceSection, PlantSection)> {
+    let path = path.as_ref();
+    if path.extension().and_then(|e| e.to_str()) != Some("toml") {
+        return Ok((
+            floris_core::input::load(path)?,
+            TurbulenceSection::default(),
+            PlantSection::default(),
+        ));
+    }
+    let text = read_file(path)?;
+    let study = StudyConfig::from_toml_str(&text, path.parent().unwrap_or(Path::new(".")))?;
+    Ok((study.case, study.turbulence, study.plant))
+}
+
 impl StudyConfig {
     /// Reads a study file; relative turbine files resolve against its directory.
     pub fn from_path(path: impl AsRef<Path>) -> Result<Self> {
@@ -397,6 +460,7 @@ impl StudyConfig {
             case,
             seed: file.seed,
             turbulence: file.turbulence,
+            plant: file.plant,
             disturbance: file.disturbance,
             lidar: file.lidar,
             controller: file.controller,
@@ -418,6 +482,10 @@ impl StudyConfig {
         positive("turbulence.length_scale_m", t.length_scale_m)?;
         positive("turbulence.grid_spacing_m", t.grid_spacing_m)?;
         positive("turbulence.lateral_std_ratio", t.lateral_std_ratio)?;
+        if let Some(s) = t.meander_filter_sigma_m {
+            positive("turbulence.meander_filter_sigma_m", s)?;
+        }
+        non_negative("plant.deflection_scale", self.plant.deflection_scale)?;
         let d = &self.disturbance;
         non_negative("disturbance.start_time_s", d.start_time_s)?;
         finite("disturbance.cross_wind_mps", d.cross_wind_mps)?;

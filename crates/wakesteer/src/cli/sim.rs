@@ -8,11 +8,10 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use clap::{Args as ClapArgs, ValueEnum};
-use floris_core::input;
 use lidar_fit::{FitConfig, Fitter, wind_angle_in_lidar_frame_deg};
 use plotters::prelude::*;
 use serde::Serialize;
-use wake_dyn_sim::{InflowEvent, LidarConfig, SimConfig, Simulation, TurbulenceConfig};
+use wake_dyn_sim::{InflowEvent, LidarConfig, SimConfig, Simulation};
 
 /// On or off.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -94,7 +93,7 @@ struct Row {
 
 /// Runs `wakesteer sim`.
 pub fn run(args: Args) -> Result<()> {
-    let case = crate::config::load_case(&args.case)
+    let (case, turbulence, plant) = crate::config::load_case_with_plant(&args.case)
         .with_context(|| format!("reading {}", args.case.display()))?;
     let n = case.farm.len();
     let yaw_deg = super::yaw_deg_or_case(args.yaw_deg.as_deref(), &case)?;
@@ -112,9 +111,11 @@ pub fn run(args: Args) -> Result<()> {
     config.wake = case.model.wake;
     config.rotor_grid_points = case.model.turbine_grid_points;
     config.initial_yaw_deg = Some(yaw_deg.clone());
+    // The case's `[turbulence]` settings (the flag switches it on or off) and `[plant]`.
     if args.turbulence == Switch::On {
-        config.turbulence = Some(TurbulenceConfig::default());
+        config.turbulence = Some(turbulence.sim_config());
     }
+    config.deflection_scale = plant.deflection_scale;
     if args.lidar == Switch::On {
         config.lidar = Some(LidarConfig::default());
     }
