@@ -8,6 +8,9 @@
 //! - `sim-3x3 [--json]` = `wakesteer study configs/3x3.toml --design configs/design.toml ...`:
 //!   the closed-loop 3×3 study (BL / FF / FF+FB / FFS / FFS+FB), `out/sim-3x3/`.
 //!
+//! - `sweep [--json]` = `wakesteer sweep configs/3x3.toml --design configs/design.toml ...`:
+//!   cross-winds × seeds × controllers and model mismatch, `out/sweep/`.
+//!
 //! Further options are passed on to the `wakesteer` subcommand (`cargo xtask design --help`).
 
 use std::path::Path;
@@ -26,6 +29,9 @@ tasks:
                                    both cross-wind signs) with out/design/gains.json (designed
                                    first when missing); outputs under out/sim-3x3/
 
+  sweep [--json]                   when FF and FB pay: cross-winds x seeds x controllers and
+                                   plant deflection mismatch (configs/3x3.toml [sweep]);
+                                   outputs under out/sweep/
 options after the task go to `wakesteer design` / `wakesteer study` (see --help).";
 
 /// The repository's inputs every task passes.
@@ -40,6 +46,7 @@ fn run() -> anyhow::Result<()> {
     let subcommand = match args.next().as_deref() {
         Some("design") => "design",
         Some("sim-3x3") => "study",
+        Some("sweep") => "sweep",
         _ => {
             println!("{USAGE}");
             return Ok(());

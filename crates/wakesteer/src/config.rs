@@ -339,6 +339,8 @@ struct StudyFile {
     #[serde(default)]
     plant: PlantSection,
     #[serde(default)]
+    sweep: crate::sweep::SweepSection,
+    #[serde(default)]
     disturbance: DisturbanceSection,
     #[serde(default)]
     lidar: LidarSection,
@@ -366,6 +368,8 @@ pub struct StudyConfig {
     pub turbulence: TurbulenceSection,
     /// `[plant]`.
     pub plant: PlantSection,
+    /// `[sweep]` (`wakesteer sweep` only).
+    pub sweep: crate::sweep::SweepSection,
     /// `[disturbance]`.
     pub disturbance: DisturbanceSection,
     /// `[lidar]`.
@@ -461,6 +465,7 @@ impl StudyConfig {
             seed: file.seed,
             turbulence: file.turbulence,
             plant: file.plant,
+            sweep: file.sweep,
             disturbance: file.disturbance,
             lidar: file.lidar,
             controller: file.controller,
@@ -486,6 +491,7 @@ impl StudyConfig {
             positive("turbulence.meander_filter_sigma_m", s)?;
         }
         non_negative("plant.deflection_scale", self.plant.deflection_scale)?;
+        self.sweep.validate()?;
         let d = &self.disturbance;
         non_negative("disturbance.start_time_s", d.start_time_s)?;
         finite("disturbance.cross_wind_mps", d.cross_wind_mps)?;

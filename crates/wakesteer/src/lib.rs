@@ -44,6 +44,7 @@ pub mod estimator;
 pub mod feedforward;
 pub mod report;
 pub mod study;
+pub mod sweep;
 pub mod tasks;
 
 pub use error::{Result, StudyError};

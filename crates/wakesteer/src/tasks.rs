@@ -456,24 +456,7 @@ pub fn sim_3x3_task(
 ) -> Result<SimResult> {
     let start = Instant::now();
     let study = StudyConfig::from_path(&paths.study)?;
-    let gains = match gains_file {
-        Some(file) => load_gains(file)?,
-        None => {
-            let file = gains_path(&study);
-            match load_gains(file) {
-                Err(StudyError::Io { ref source, .. })
-                    if source.kind() == std::io::ErrorKind::NotFound =>
-                {
-                    let design_paths = Paths {
-                        out: file.parent().unwrap_or(Path::new(".")).to_path_buf(),
-                        ..paths.clone()
-                    };
-                    design_into(&design_paths, &Plant::Identified, file, progress)?.gains
-                }
-                other => other?,
-            }
-        }
-    };
+    let gains = resolve_gains(paths, &study, gains_file, progress)?;
     let result = sim_3x3(
         &study,
         PiGains {
@@ -487,6 +470,56 @@ pub fn sim_3x3_task(
         elapsed_s: start.elapsed().as_secs_f64(),
         ..result
     })
+}
+
+/// The PI gains of `gains_file`, or of the study's own gains file ([`gains_path`]), running
+/// the identified design into that file first when it is missing.
+pub fn resolve_gains(
+    paths: &Paths,
+    study: &StudyConfig,
+    gains_file: Option<&Path>,
+    progress: &dyn Progress,
+) -> Result<Gains> {
+    match gains_file {
+        Some(file) => load_gains(file),
+        None => {
+            let file = gains_path(study);
+            match load_gains(file) {
+                Err(StudyError::Io { ref source, .. })
+                    if source.kind() == std::io::ErrorKind::NotFound =>
+                {
+                    let design_paths = Paths {
+                        out: file.parent().unwrap_or(Path::new(".")).to_path_buf(),
+                        ..paths.clone()
+                    };
+                    Ok(design_into(&design_paths, &Plant::Identified, file, progress)?.gains)
+                }
+                other => other,
+            }
+        }
+    }
+}
+
+/// `wakesteer sweep`: the sweep of the study's `[sweep]` section with the study's gains
+/// ([`resolve_gains`]); `sweep.json`, `sweep.csv` and the gain plot in `paths.out`.
+pub fn sweep_task(
+    paths: &Paths,
+    gains_file: Option<&Path>,
+    progress: &dyn Progress,
+) -> Result<(crate::sweep::SweepResult, f64)> {
+    let start = Instant::now();
+    let study = StudyConfig::from_path(&paths.study)?;
+    let gains = resolve_gains(paths, &study, gains_file, progress)?;
+    let result = crate::sweep::sweep(
+        &study,
+        PiGains {
+            kp_deg_per_m: gains.kp,
+            ki_deg_per_m_s: gains.ki,
+        },
+        progress,
+    )?;
+    crate::sweep::write_outputs(&paths.out, &result)?;
+    Ok((result, start.elapsed().as_secs_f64()))
 }
 
 /// The study without files: prepare, run every case, summarise.

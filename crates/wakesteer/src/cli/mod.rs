@@ -7,6 +7,7 @@ pub mod lidar_fit;
 pub mod optimize;
 pub mod sim;
 pub mod study;
+pub mod sweep;
 pub mod table;
 pub mod tune;
 
@@ -40,6 +41,8 @@ enum Command {
     Design(design::Args),
     /// Run the closed-loop study (BL, FF, FF+FB, FFS, FFS+FB; both cross-wind signs).
     Study(study::Args),
+    /// Sweep cross-winds, seeds, controllers and plant deflection (when FF and FB pay).
+    Sweep(sweep::Args),
 }
 
 /// Parses the command line and runs the chosen subcommand.
@@ -65,6 +68,7 @@ where
         Command::LidarFit(args) => lidar_fit::run(args),
         Command::Design(args) => design::run(args),
         Command::Study(args) => study::run(args),
+        Command::Sweep(args) => sweep::run(args),
     }
 }
 
