@@ -8,6 +8,9 @@
 //! - `sim-3x3 [--json]` = `wakesteer study configs/3x3.toml --design configs/design.toml ...`:
 //!   the closed-loop 3×3 study (BL / FF / FF+FB / FFS / FFS+FB), `out/sim-3x3/`.
 //!
+//! - `sweep [--json]` = `wakesteer sweep configs/3x3.toml --design configs/design.toml ...`:
+//!   cross-winds × seeds × controllers and model mismatch, `out/sweep/`.
+//!
 //! Further options are passed on to the `wakesteer` subcommand (`cargo xtask design --help`).
 //!
 //! - `test [pytest options]`: every test, Rust and Python ([`test`]).
@@ -34,6 +37,9 @@ tasks:
   test [pytest options]            run every test: cargo test --workspace --release, then build
                                    the Python package into <target>/py-venv (created and filled
                                    from PyPI when missing) and run pytest python/tests
+  sweep [--json]                   when FF and FB pay: cross-winds x seeds x controllers and
+                                   plant deflection mismatch (configs/3x3.toml [sweep]);
+                                   outputs under out/sweep/
 
 options after the task go to `wakesteer design` / `wakesteer study` (see --help).";
 
@@ -56,6 +62,7 @@ fn run() -> anyhow::Result<()> {
     let subcommand = match task.as_deref() {
         Some("design") => "design",
         Some("sim-3x3") => "study",
+        Some("sweep") => "sweep",
         Some("test") => return test::test(root, args.collect()),
         None | Some("help" | "--help" | "-h") => {
             println!("{USAGE}");

@@ -8,6 +8,7 @@ pub mod optimize;
 pub mod serve;
 pub mod sim;
 pub mod study;
+pub mod sweep;
 pub mod table;
 pub mod tune;
 
@@ -43,6 +44,8 @@ enum Command {
     Study(study::Args),
     /// Serve ROSCO-controlled turbines (OpenFAST / FAST.Farm) over ROSCO's ZeroMQ interface.
     Serve(serve::Args),
+    /// Sweep cross-winds, seeds, controllers and plant deflection (when FF and FB pay).
+    Sweep(sweep::Args),
 }
 
 /// Parses the command line and runs the chosen subcommand.
@@ -69,6 +72,7 @@ where
         Command::Design(args) => design::run(args),
         Command::Study(args) => study::run(args),
         Command::Serve(args) => serve::run(args),
+        Command::Sweep(args) => sweep::run(args),
     }
 }
 
