@@ -77,6 +77,13 @@ fn one_wake() -> impl Strategy<Value = Case> {
         )
 }
 
+/// Two wakes anywhere in the scan, any dropout pattern. Issue 13: a draw whose dropouts left
+/// the weaker wake on two points beside a gap failed here. We fixed the fitter rather than
+/// narrowing the draws: the case is identifiable (noise-free, the truth fits exactly and
+/// nothing else did as well), the fit had stopped in a local minimum, so a more global start
+/// (a grid over both wakes' placements) is the honest fix, and the draws stay as wide as the
+/// scan resolves (the σ floor below is the only identifiability limit stated). That case is
+/// kept below as `two_wakes_beside_a_dropout_gap_are_recovered`.
 fn two_wakes() -> impl Strategy<Value = Case> {
     (
         (-30.0..30.0f64, 20usize..=80, 5.0..12.0f64),
@@ -222,6 +229,38 @@ fn bound(sd: f64) -> f64 {
     6.0 * sd + 0.5
 }
 
+/// Both components and the weighted centre of a two-wake case within their bounds.
+fn two_wakes_check(case: &Case) -> Result<(), TestCaseError> {
+    let scan = measure(case);
+    let fit = ok!(cold(2).fit_los(&scan.points, &scan.vlos, scan.angle_deg));
+    let (per, sd) = crb(case, &scan);
+    let truth: f64 = case.wakes.iter().map(|w| w.0 * w.1).sum::<f64>()
+        / case.wakes.iter().map(|w| w.0).sum::<f64>();
+    prop_assert!(
+        (fit.weighted_centre_m - truth).abs() < bound(sd),
+        "weighted {} vs {truth}, bound {}, fit {:?}",
+        fit.weighted_centre_m,
+        bound(sd),
+        fit
+    );
+    let mut got: Vec<f64> = fit
+        .profile
+        .components()
+        .iter()
+        .map(|g| g.centre_m)
+        .collect();
+    got.sort_by(f64::total_cmp);
+    for (k, (g, w)) in got.iter().zip(&case.wakes).enumerate() {
+        prop_assert!(
+            (g - w.1).abs() < bound(per[k]),
+            "component {k}: {g} vs {}, bound {}",
+            w.1,
+            bound(per[k])
+        );
+    }
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
 
@@ -236,16 +275,7 @@ proptest! {
 
     #[test]
     fn two_wakes_are_separated_and_recovered(case in two_wakes()) {
-        let scan = measure(&case);
-        let fit = ok!(cold(2).fit_los(&scan.points, &scan.vlos, scan.angle_deg));
-        let (per, sd) = crb(&case, &scan);
-        let truth: f64 = case.wakes.iter().map(|w| w.0 * w.1).sum::<f64>() / case.wakes.iter().map(|w| w.0).sum::<f64>();
-        prop_assert!((fit.weighted_centre_m - truth).abs() < bound(sd), "weighted {} vs {truth}, bound {}, fit {:?}", fit.weighted_centre_m, bound(sd), fit);
-        let mut got: Vec<f64> = fit.profile.components().iter().map(|g| g.centre_m).collect();
-        got.sort_by(f64::total_cmp);
-        for (k, (g, w)) in got.iter().zip(&case.wakes).enumerate() {
-            prop_assert!((g - w.1).abs() < bound(per[k]), "component {k}: {g} vs {}, bound {}", w.1, bound(per[k]));
-        }
+        two_wakes_check(&case)?;
     }
 
     #[test]
@@ -299,5 +329,34 @@ proptest! {
             }
             Err(e) => prop_assert!(matches!(e, FitError::EmptyScan | FitError::TooFewValidPoints { .. } | FitError::BeamsAcrossWind { .. } | FitError::TooFewLateralPositions { .. } | FitError::NoWakeDetected { .. } | FitError::DidNotConverge { .. } | FitError::ZeroFocalDistance { .. }), "{e:?}"),
         }
+    }
+}
+
+/// Issue 13's failing draw, kept as an explicit case (a persisted proptest seed replays a
+/// different case once the generator changes). Nine of 24 points dropped, five of them in a
+/// row between the two wakes, leave the weaker wake (1.0 m/s at 148 m) on two points beside the
+/// gap. It is identifiable (noise-free: the truth fits exactly, so nothing else fits as well),
+/// but every dip-based start read the gap as one wide wake, and LM from them stopped at a
+/// 70 m / −18 m pair (weighted centre 36.5 m vs 40.5 m, rmse 0.034 m/s). The fitter's grid
+/// start (`start::grid_start`, every placement of both wakes) now finds the truth.
+#[test]
+fn two_wakes_beside_a_dropout_gap_are_recovered() {
+    let case = Case {
+        yaw_deg: 0.0,
+        points: 24,
+        u_inf: 5.0,
+        wakes: vec![
+            (2.317755206981847, -5.955086975049312, 34.88478260869566),
+            (1.0, 148.2556948816686, 34.88478260869566),
+        ],
+        noise_fraction: 0.0,
+        dropout: 0.08641490802454725,
+        seed: 17676769037188180881,
+    };
+    let scan = measure(&case);
+    let gap = scan.vlos.iter().filter(|v| v.is_nan()).count();
+    assert_eq!(gap, 9, "the draw this test is about: nine dropouts");
+    if let Err(e) = two_wakes_check(&case) {
+        panic!("{e}");
     }
 }

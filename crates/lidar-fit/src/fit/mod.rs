@@ -477,6 +477,17 @@ impl Fitter {
                 keep_best(problem.solve(start, cfg.max_iterations));
             }
             tried += count;
+            // Global start: the best placement of both wakes on a grid over the scan.
+            if let Some(start) = self.start.grid_start(
+                &self.y,
+                &self.c,
+                &self.m,
+                u_given,
+                (cfg.sigma_min_m, cfg.sigma_max_m),
+            ) {
+                keep_best(problem.solve(&start, cfg.max_iterations));
+                tried += 1;
+            }
         }
         let Some(sol) = best else {
             return Err(FitError::DidNotConverge {

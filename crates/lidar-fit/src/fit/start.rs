@@ -8,6 +8,11 @@ pub(crate) const MAX_MINIMA: usize = 4;
 pub(crate) const MAX_STARTS: usize = MAX_MINIMA * (MAX_MINIMA - 1) / 2 + 1;
 /// Gaussian FWHM = 2√(2 ln 2) σ.
 const FWHM_PER_SIGMA: f64 = 2.354_820_045_030_949;
+/// Candidate centres of the two-Gaussian grid start, evenly spaced over the scan.
+const GRID_CENTRES: usize = 16;
+/// Candidate widths of the grid start, geometrically spaced.
+const GRID_WIDTHS: usize = 4;
+const GRID_BASES: usize = GRID_CENTRES * GRID_WIDTHS;
 
 /// A dip of the profile: centre, depth below the free stream, width estimate.
 #[derive(Debug, Clone, Copy, Default)]
@@ -24,6 +29,8 @@ pub(crate) struct StartBuffers {
     u: Vec<f64>,
     smooth: Vec<f64>,
     scratch: Vec<f64>,
+    /// Grid start: `c e_b(y_i)` of every candidate Gaussian `b`, point-major per basis.
+    basis: Vec<f64>,
 }
 
 /// Starting points for one fit.
@@ -146,6 +153,93 @@ impl StartBuffers {
             let (a, b) = (k.saturating_sub(1), (k + 1).min(n - 1));
             self.smooth.push(median3(self.u[a], self.u[k], self.u[b]));
         }
+    }
+
+    /// The two-Gaussian start with the least squared LOS residual over a grid of centre
+    /// pairs and widths, each pair's U∞ and amplitudes solved by linear least squares (the
+    /// model is linear in them). The dip-based starts see only what the smoothed profile
+    /// shows; when dropouts leave a wake on one or two points beside a gap, the profile's dips
+    /// mislead every local start, while the grid looks at every placement of both wakes.
+    /// Points `y` sorted, projections `c`, LOS speeds `m` (all finite). `None` when no grid
+    /// cell has non-negative amplitudes.
+    pub fn grid_start(
+        &mut self,
+        y: &[f64],
+        c: &[f64],
+        m: &[f64],
+        u_inf_given: Option<f64>,
+        (sigma_min, sigma_max): (f64, f64),
+    ) -> Option<Params> {
+        let n = y.len();
+        let (y_lo, y_hi) = (*y.first()?, *y.last()?);
+        let pitch = (y_hi - y_lo) / (GRID_CENTRES - 1) as f64;
+        // Widths from half the centre pitch (a wake between two centres is still met) to a
+        // quarter of the scan, inside the fit's bounds.
+        let w_lo = (0.5 * pitch).clamp(sigma_min, sigma_max);
+        let w_hi = (0.25 * (y_hi - y_lo)).clamp(w_lo, sigma_max);
+        let ratio = (w_hi / w_lo).powf(1.0 / (GRID_WIDTHS - 1) as f64);
+        let centre = |b: usize| y_lo + pitch * (b / GRID_WIDTHS) as f64;
+        let width = |b: usize| w_lo * ratio.powi((b % GRID_WIDTHS) as i32);
+        // Target: the LOS speed less the given free stream's share.
+        let u_given = u_inf_given.unwrap_or(0.0);
+        let target = |i: usize| m[i] - c[i] * u_given;
+        self.basis.clear();
+        let (mut s1, mut s2, mut s3) = ([0.0; GRID_BASES], [0.0; GRID_BASES], [0.0; GRID_BASES]);
+        for b in 0..GRID_BASES {
+            let (mu, s) = (centre(b), width(b));
+            for i in 0..n {
+                let x = c[i] * (-0.5 * ((y[i] - mu) / s).powi(2)).exp();
+                self.basis.push(x);
+                s1[b] += c[i] * x;
+                s2[b] += x * x;
+                s3[b] += target(i) * x;
+            }
+        }
+        let (cc, cm, mm) = (0..n).fold((0.0, 0.0, 0.0), |(cc, cm, mm), i| {
+            (
+                cc + c[i] * c[i],
+                cm + c[i] * target(i),
+                mm + target(i) * target(i),
+            )
+        });
+        let mut best: Option<(f64, Params)> = None;
+        for b1 in 0..GRID_BASES {
+            // Centres strictly ordered: each unordered pair once, never both at one centre.
+            for b2 in (b1 / GRID_WIDTHS + 1) * GRID_WIDTHS..GRID_BASES {
+                let (e1, e2) = (
+                    &self.basis[b1 * n..(b1 + 1) * n],
+                    &self.basis[b2 * n..(b2 + 1) * n],
+                );
+                let cross: f64 = e1.iter().zip(e2).map(|(a, b)| a * b).sum();
+                // Regressors c, −c e₁, −c e₂ for (U∞, A₁, A₂); U∞ pinned when given.
+                let mut h = nalgebra::Matrix3::new(
+                    cc, -s1[b1], -s1[b2], -s1[b1], s2[b1], cross, -s1[b2], cross, s2[b2],
+                );
+                let mut rhs = nalgebra::Vector3::new(cm, -s3[b1], -s3[b2]);
+                if u_inf_given.is_some() {
+                    h.row_mut(0).fill(0.0);
+                    h.column_mut(0).fill(0.0);
+                    h[(0, 0)] = 1.0;
+                    rhs[0] = 0.0;
+                }
+                let Some(beta) = h.cholesky().map(|ch| ch.solve(&rhs)) else {
+                    continue;
+                };
+                if !(beta[1] >= 0.0 && beta[2] >= 0.0) {
+                    continue;
+                }
+                // At the least-squares solution the residual sum is Σt² − βᵀ(Xᵀt).
+                let ss = mm - beta.dot(&rhs);
+                if best.as_ref().is_none_or(|(b, _)| ss < *b) {
+                    let mut p = Params::zeros();
+                    p[0] = u_inf_given.unwrap_or(beta[0]);
+                    (p[1], p[2], p[3]) = (beta[1], centre(b1), width(b1));
+                    (p[4], p[5], p[6]) = (beta[2], centre(b2), width(b2));
+                    best = Some((ss, p));
+                }
+            }
+        }
+        best.map(|(_, p)| p)
     }
 
     /// Two-Gaussian starts from a one-Gaussian fit `single` (`[U∞, A, μ, σ, ..]`): its
