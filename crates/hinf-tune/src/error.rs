@@ -151,6 +151,15 @@ pub enum IdentError {
     /// A singular least-squares problem.
     #[error("least-squares problem is singular ({0})")]
     Singular(&'static str),
+    /// The fit ended outside its model's domain or with a non-finite quality figure: a failed
+    /// fit, never reported as a success.
+    #[error("the {what} fit failed: {reason}")]
+    FitFailed {
+        /// Which fit (`step response`, `rational`).
+        what: &'static str,
+        /// What is wrong with its result.
+        reason: &'static str,
+    },
 }
 
 /// Errors from the fixed-structure synthesis.

@@ -119,14 +119,14 @@ pub fn fit_rational(
     let res = levenberg_marquardt(residual, &theta, m, 200);
     let theta = res.x;
     let mut r = vec![0.0; m];
-    residual(&theta, &mut r);
-    let max_mag_err_db =
-        r[..sm.len()].iter().map(|v| v.abs()).fold(0.0, f64::max) * 20.0 / 10f64.ln();
-    let max_phase_err_deg = r[sm.len()..]
-        .iter()
-        .map(|v| v.abs())
-        .fold(0.0, f64::max)
-        .to_degrees();
+    if !residual(&theta, &mut r) {
+        return Err(IdentError::FitFailed {
+            what: "rational",
+            reason: "the model's response is not finite at a data point (a pole on the axis or overflow)",
+        });
+    }
+    let max_mag_err_db = max_abs(&r[..sm.len()]) * 20.0 / 10f64.ln();
+    let max_phase_err_deg = max_abs(&r[sm.len()..]).to_degrees();
 
     // Unscale: coefficient of s^i is θ_i / ω₀^i; store descending.
     let num_desc: Vec<f64> = (0..=num_degree)
@@ -144,11 +144,30 @@ pub fn fit_rational(
     let err: f64 = model.iter().zip(&h).map(|(a, b)| (a - b).norm_sqr()).sum();
     let mean = h.iter().sum::<c64>() / h.len() as f64;
     let var: f64 = h.iter().map(|v| (v - mean).norm_sqr()).sum();
+    let vaf_percent = 100.0 * (1.0 - err / var);
+    if !(vaf_percent.is_finite() && max_mag_err_db.is_finite() && max_phase_err_deg.is_finite()) {
+        return Err(IdentError::FitFailed {
+            what: "rational",
+            reason: "a quality figure (VAF, magnitude or phase error) is not finite",
+        });
+    }
     Ok(RationalFit {
         tf,
         max_mag_err_db,
         max_phase_err_deg,
-        vaf_percent: 100.0 * (1.0 - err / var),
+        vaf_percent,
+    })
+}
+
+/// The largest magnitude in `v`; NaN if any element is NaN (a plain `fold(0.0, f64::max)`
+/// would skip a NaN and report 0).
+pub(crate) fn max_abs(v: &[f64]) -> f64 {
+    v.iter().fold(0.0, |acc: f64, x| {
+        if x.is_nan() || acc.is_nan() {
+            f64::NAN
+        } else {
+            acc.max(x.abs())
+        }
     })
 }
 
@@ -173,4 +192,16 @@ fn unwrapped_phase(num: &[f64], den: &[f64], s: &[c64], first: f64) -> Vec<f64> 
 /// Roots of a fitted model's numerator and denominator, for reporting.
 pub fn describe(tf: &Tf) -> Result<(Vec<c64>, Vec<c64>), ModelError> {
     Ok((poly::roots(tf.num())?, poly::roots(tf.den())?))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::max_abs;
+
+    #[test]
+    fn max_abs_keeps_a_nan() {
+        assert_eq!(max_abs(&[1.0, -3.0, 2.0]), 3.0);
+        assert!(max_abs(&[1.0, f64::NAN, 2.0]).is_nan());
+        assert_eq!(max_abs(&[]), 0.0);
+    }
 }

@@ -162,10 +162,23 @@ pub fn fit_step(
     let res = levenberg_marquardt(residual, &x0, n, 300);
     let x = res.x;
     let mut r = vec![0.0; n];
-    residual(&x, &mut r);
+    if !residual(&x, &mut r) {
+        // The solver returns its start unchanged when the start is outside the domain.
+        return Err(IdentError::FitFailed {
+            what: "step response",
+            reason: "a time constant is not positive or the delay is negative",
+        });
+    }
     let mean = output.iter().sum::<f64>() / n as f64;
     let var: f64 = output.iter().map(|y| (y - mean).powi(2)).sum();
     let ss: f64 = r.iter().map(|v| v * v).sum();
+    let vaf_percent = 100.0 * (1.0 - ss / var);
+    if !(vaf_percent.is_finite() && ss.is_finite() && x.iter().all(|v| v.is_finite())) {
+        return Err(IdentError::FitFailed {
+            what: "step response",
+            reason: "a parameter or the VAF is not finite (a constant output has no VAF)",
+        });
+    }
     let mut taus = x[1..1 + ntau].to_vec();
     taus.sort_by(|a, b| b.total_cmp(a));
     if let StepModel::EqualLags(m) = model {
@@ -175,7 +188,7 @@ pub fn fit_step(
         gain: x[0],
         time_constants_s: taus,
         delay_s: x[1 + ntau],
-        vaf_percent: 100.0 * (1.0 - ss / var),
+        vaf_percent,
         rms_residual: (ss / n as f64).sqrt(),
     })
 }

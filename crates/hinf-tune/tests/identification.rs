@@ -105,3 +105,24 @@ fn no_step_is_an_error() {
         Err(IdentError::NonMonotoneTime { index: 5, .. })
     ));
 }
+
+#[test]
+fn a_step_at_the_last_sample_is_a_failed_fit_not_a_perfect_one() {
+    // The step lands on the last sample: the start's time constant is 0, outside the model's
+    // domain, and the solver cannot leave it. Before issue 13 this was VAF 100 %.
+    let t: Vec<f64> = (0..20).map(|k| k as f64).collect();
+    let mut u = vec![0.0; 20];
+    u[19] = 1.0;
+    let y: Vec<f64> = (0..20).map(|k| 0.01 * k as f64).collect();
+    let err = fit_step(&t, &u, &y, StepModel::Fopdt).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            IdentError::FitFailed {
+                what: "step response",
+                ..
+            }
+        ),
+        "{err:?}"
+    );
+}

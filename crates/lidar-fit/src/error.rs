@@ -165,6 +165,22 @@ pub enum FitError {
 }
 
 impl FitError {
+    /// True for the caller errors: the scan or the settings handed to the fitter are malformed
+    /// ([`FitError::EmptyScan`], [`FitError::LengthMismatch`], [`FitError::NonFinite`],
+    /// [`FitError::ZeroFocalDistance`], [`FitError::InvalidConfig`]). These are bugs in the
+    /// caller's wiring, to be propagated, never counted as a dropout; every other variant is
+    /// an outcome of the measured data.
+    pub fn is_caller_error(&self) -> bool {
+        matches!(
+            self,
+            FitError::EmptyScan
+                | FitError::LengthMismatch { .. }
+                | FitError::NonFinite { .. }
+                | FitError::ZeroFocalDistance { .. }
+                | FitError::InvalidConfig { .. }
+        )
+    }
+
     /// True for the outcomes caused by the scan's geometry against the wind rather than by the
     /// measured speeds: [`FitError::BeamsAcrossWind`] and [`FitError::TooFewLateralPositions`].
     pub fn is_geometry(&self) -> bool {

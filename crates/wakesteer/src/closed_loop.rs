@@ -98,6 +98,10 @@ pub struct Record {
     /// Flow snapshots at hub height (taken at the requested times).
     #[serde(skip)]
     pub snapshots: Vec<FlowSnapshot>,
+    /// Per turbine: fresh lidar scans the estimator saw.
+    pub lidar_scans: Vec<usize>,
+    /// Per turbine: fresh scans that gave no estimate (counted dropouts).
+    pub lidar_dropouts: Vec<usize>,
 }
 
 /// One run's request.
@@ -301,7 +305,7 @@ pub fn run(setup: &Setup, spec: RunSpec, progress: &(dyn Fn(u64) + Sync)) -> Res
                 // The estimate in the frame of the direction the set-point is given against
                 // (BL has no set-point, and its nine fits a second would only cost time).
                 if spec.case != Case::Bl {
-                    estimator.update(&sim, k, reference_deg[k], setpoint_m[k]);
+                    estimator.update(&sim, k, reference_deg[k], setpoint_m[k])?;
                 }
                 let m = &mut meas.turbines[k];
                 m.wind_direction_deg = t.local_wind_direction_deg;
@@ -342,6 +346,8 @@ pub fn run(setup: &Setup, spec: RunSpec, progress: &(dyn Fn(u64) + Sync)) -> Res
         }
         progress(1);
     }
+    rec.lidar_scans = estimator.scans().to_vec();
+    rec.lidar_dropouts = estimator.dropouts().to_vec();
     Ok(rec)
 }
 

@@ -124,7 +124,7 @@ fn experiment(
         let now = sim.time_s();
         let on = now >= design.step_time_s && now < design.step_time_s + design.hold_s;
         yaw[k] = ff_yaw_deg[k] + if on { design.step_deg } else { 0.0 };
-        est.update(&sim, k, direction, expected_m);
+        est.update(&sim, k, direction, expected_m)?;
         t.push(now);
         u.push(yaw[k]);
         y.push(est.raw_m(k));

@@ -61,6 +61,11 @@ pub struct WakeEstimator {
     raw_m: Vec<f64>,
     /// `[lidar] min_deficit_fraction`: see [`is_wake`].
     min_deficit_fraction: f64,
+    /// Per turbine: fresh scans that gave no estimate (a fit outcome such as no wake
+    /// detected or no convergence, no wake component, or an invalid nacelle measurement).
+    dropouts: Vec<usize>,
+    /// Per turbine: fresh scans seen.
+    scans: Vec<usize>,
 }
 
 impl WakeEstimator {
@@ -87,13 +92,17 @@ impl WakeEstimator {
             },
             raw_m: vec![f64::NAN; n],
             min_deficit_fraction: lidar.min_deficit_fraction,
+            dropouts: vec![0; n],
+            scans: vec![0; n],
         })
     }
 
     /// Fits turbine `k`'s scan if it is fresh. `reference_direction_deg` is the direction
     /// whose frame the centre is given in (the one the set-point is given in); `expected_m` the
     /// set-point, used by the nearest-set-point rule (and by tracking until the first
-    /// estimate). Returns the single-scan estimate.
+    /// estimate). Returns the single-scan estimate, `None` for a dropout (counted, see
+    /// [`WakeEstimator::dropouts`]); a caller error of the fitter (a malformed scan: a bug in
+    /// the wiring, not a measurement outcome) is an error.
     ///
     /// The line-of-sight speeds are turned into along-wind speeds against the turbine's
     /// *measured* flow direction, not the reference: under a cross-wind the flow turns away from
@@ -111,14 +120,20 @@ impl WakeEstimator {
         k: usize,
         reference_direction_deg: f64,
         expected_m: f64,
-    ) -> Option<f64> {
-        let scan = sim.measurements().lidars.get(k)?;
-        if !scan.fresh {
-            return None;
-        }
-        let lidar = sim.lidar(k)?;
+    ) -> Result<Option<f64>> {
+        let Some(scan) = sim.measurements().lidars.get(k) else {
+            return Ok(None);
+        };
+        let Some(lidar) = sim.lidar(k).filter(|_| scan.fresh) else {
+            return Ok(None);
+        };
+        self.scans[k] += 1;
         let turbine = &sim.measurements().turbines[k];
         let nacelle_deg = turbine.nacelle_direction_deg;
+        if !nacelle_deg.is_finite() {
+            // A failed nacelle-direction sensor: the beams cannot be placed in the wind frame.
+            return Ok(self.dropout(k));
+        }
         let flow_deg = if turbine.local_wind_direction_deg.is_finite() {
             turbine.local_wind_direction_deg
         } else {
@@ -158,15 +173,34 @@ impl WakeEstimator {
                     .filter_map(|g| Some((to_frame(g.centre_m)?, g.amplitude_mps)));
                 pick_centre(self.rule, components, weighted, expected_m, previous_m)
             }
-            // No wake detected or no convergence: a dropout, which the controller handles.
+            Err(e) if e.is_caller_error() => return Err(e.into()),
+            // No wake detected or no convergence: a dropout, counted, which the controller
+            // handles.
             Err(_) => None,
         };
-        let centre = centre.filter(|c| c.is_finite());
-        self.raw_m[k] = centre.unwrap_or(f64::NAN);
-        if let Some(c) = centre {
-            self.means[k].push(c);
-        }
-        centre
+        let Some(c) = centre.filter(|c| c.is_finite()) else {
+            return Ok(self.dropout(k));
+        };
+        self.raw_m[k] = c;
+        self.means[k].push(c);
+        Ok(Some(c))
+    }
+
+    /// Records a fresh scan of turbine `k` that gave no estimate.
+    fn dropout(&mut self, k: usize) -> Option<f64> {
+        self.dropouts[k] += 1;
+        self.raw_m[k] = f64::NAN;
+        None
+    }
+
+    /// Per turbine: fresh scans that gave no estimate.
+    pub fn dropouts(&self) -> &[usize] {
+        &self.dropouts
+    }
+
+    /// Per turbine: fresh scans seen.
+    pub fn scans(&self) -> &[usize] {
+        &self.scans
     }
 
     /// The averaged estimate of turbine `k` (m), if any scan has succeeded.

@@ -241,6 +241,10 @@ pub struct SignSummary {
     pub gain_pct: BTreeMap<&'static str, f64>,
     /// RMS wake-centre error over the last window (m), per case with a set-point.
     pub wake_error_rms_m: BTreeMap<&'static str, f64>,
+    /// Per case with a set-point, per turbine: fresh lidar scans that gave no estimate.
+    pub lidar_dropouts: BTreeMap<&'static str, Vec<usize>>,
+    /// Per case with a set-point, per turbine: fresh lidar scans seen.
+    pub lidar_scans: BTreeMap<&'static str, Vec<usize>>,
 }
 
 /// The machine-readable summary of `sim-3x3 --json`.
@@ -287,12 +291,18 @@ pub fn summarize(prepared: &Prepared, runs: &[CaseRun]) -> Summary {
             windows: BTreeMap::new(),
             gain_pct: BTreeMap::new(),
             wake_error_rms_m: BTreeMap::new(),
+            lidar_dropouts: BTreeMap::new(),
+            lidar_scans: BTreeMap::new(),
         };
         for r in runs.iter().filter(|r| r.sign == sign) {
             let e = energy(&r.record, study);
             s.energy_mwh.insert(r.case.key(), e.total_mwh);
             s.windows.insert(r.case.key(), e);
             if r.case != Case::Bl {
+                s.lidar_dropouts
+                    .insert(r.case.key(), r.record.lidar_dropouts.clone());
+                s.lidar_scans
+                    .insert(r.case.key(), r.record.lidar_scans.clone());
                 s.wake_error_rms_m.insert(
                     r.case.key(),
                     wake_error_rms_m(

@@ -27,8 +27,12 @@ const STALL_STEPS: usize = 10;
 const STALL_TOL: f64 = 1e-6;
 /// Mean squared residual (m²/s²) at which the fit is exact to rounding.
 const EXACT_FIT: f64 = 1e-26;
-/// Damping beyond which no descent step exists at machine precision: a stationary point.
+/// Damping beyond which the iteration gives up: no cost-lowering step exists at machine
+/// precision. It counts as converged only at a stationary point ([`Problem::stationary`]).
 const LAMBDA_MAX: f64 = 1e12;
+/// A point is stationary when the Gauss–Newton step it would take, `|H⁻¹ g|`, moves no free
+/// parameter by more than this times its scale (`|p| + typical`).
+const STATIONARY_TOL: f64 = 1e-6;
 
 /// The data and settings of one fit: points in the wind frame, sorted.
 pub(crate) struct Problem<'a> {
@@ -154,7 +158,7 @@ impl Problem<'_> {
             let Some(chol) = a.cholesky() else {
                 lambda *= 10.0;
                 if lambda > LAMBDA_MAX {
-                    converged = true;
+                    // No step can be computed: the start failed, it did not converge.
                     break;
                 }
                 continue;
@@ -183,7 +187,10 @@ impl Problem<'_> {
             } else {
                 lambda *= 4.0;
                 if lambda > LAMBDA_MAX {
-                    converged = true;
+                    // Even a vanishing gradient step raises the cost: a stationary point at
+                    // machine precision only if the projected gradient is negligible there;
+                    // otherwise the iteration is stuck, which is not convergence (issue 13).
+                    converged = self.stationary(&p, &h, &g);
                     break;
                 }
             }
@@ -195,6 +202,34 @@ impl Problem<'_> {
             iterations,
             converged,
         }
+    }
+
+    /// Whether `p` is a stationary point of the cost: the undamped step over the free,
+    /// unpinned parameters (normal matrix `h`, gradient `g` at `p`) is negligible against each
+    /// parameter's scale. A singular normal matrix there is not stationary evidence.
+    fn stationary(&self, p: &Params, h: &Normal, g: &Params) -> bool {
+        let mut a = *h;
+        let mut rhs = -g;
+        for k in 0..NP {
+            let pinned =
+                (p[k] <= self.lower[k] && g[k] > 0.0) || (p[k] >= self.upper[k] && g[k] < 0.0);
+            if !self.free[k] || pinned {
+                a.row_mut(k).fill(0.0);
+                a.column_mut(k).fill(0.0);
+                a[(k, k)] = 1.0;
+                rhs[k] = 0.0;
+            }
+        }
+        // The solver's floor on the diagonal: a component of zero amplitude leaves its centre
+        // and width without gradient, and they take no step rather than make `a` singular.
+        let diag_max = (0..NP).map(|k| h[(k, k)]).fold(0.0, f64::max);
+        for k in 0..NP {
+            a[(k, k)] += 1e-12 * diag_max.max(1e-300);
+        }
+        let Some(step) = a.cholesky().map(|c| c.solve(&rhs)) else {
+            return false;
+        };
+        (0..NP).all(|k| step[k].abs() <= STATIONARY_TOL * (p[k].abs() + self.typical[k]))
     }
 
     /// Covariance of the free parameters at the solution: `s² (Σ w J Jᵀ)⁻¹` with
@@ -231,5 +266,64 @@ impl Problem<'_> {
             cov.column_mut(k).fill(0.0);
         }
         Some((cov * s2, undetermined))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// One Gaussian on 21 noise-free points, U∞ free.
+    fn with_problem<T>(f: impl FnOnce(&Problem<'_>, &Params) -> T) -> T {
+        let truth = Params::from_column_slice(&[8.0, 3.0, 10.0, 40.0, 0.0, 0.0, 1.0]);
+        let y: Vec<f64> = (0..21).map(|k| -200.0 + 20.0 * k as f64).collect();
+        let c = vec![1.0; y.len()];
+        let m: Vec<f64> = y
+            .iter()
+            .map(|&y| 8.0 - 3.0 * (-0.5 * ((y - 10.0) / 40.0f64).powi(2)).exp())
+            .collect();
+        let mut free = [false; NP];
+        free[..4].fill(true);
+        let problem = Problem {
+            y: &y,
+            c: &c,
+            m: &m,
+            gaussians: 1,
+            loss: Loss::Linear,
+            loss_scale: 0.25,
+            lower: Params::from_column_slice(&[0.0, 0.0, -200.0, 5.0, 0.0, -200.0, 5.0]),
+            upper: Params::from_column_slice(&[12.0, 12.0, 200.0, 400.0, 12.0, 200.0, 400.0]),
+            free,
+            typical: Params::from_column_slice(&[12.0, 12.0, 400.0, 400.0, 12.0, 400.0, 400.0]),
+        };
+        f(&problem, &truth)
+    }
+
+    #[test]
+    fn the_truth_is_stationary_and_a_point_beside_it_is_not() {
+        with_problem(|problem, truth| {
+            let (mut h, mut g) = (Normal::zeros(), Params::zeros());
+            problem.normal_equations(truth, &mut h, &mut g);
+            assert!(problem.stationary(truth, &h, &g));
+            let mut off = *truth;
+            off[2] += 15.0;
+            problem.normal_equations(&off, &mut h, &mut g);
+            assert!(
+                !problem.stationary(&off, &h, &g),
+                "15 m off the centre is no stationary point, so a stop there is no convergence"
+            );
+        });
+    }
+
+    #[test]
+    fn a_start_that_cannot_move_is_not_converged() {
+        // Zero iterations allowed: the solver stops at the start, which is not a solution.
+        with_problem(|problem, truth| {
+            let mut start = *truth;
+            start[2] += 60.0;
+            let sol = problem.solve(&start, 0);
+            assert!(!sol.converged);
+            assert!(problem.solve(&start, 200).converged);
+        });
     }
 }
