@@ -189,7 +189,7 @@ impl WakeEstimator {
 /// the deeper ones 100–360 m wide trends across the scan, none of which passes both tests; a
 /// real wake 3 D downstream is 0.22–0.93 U∞ deep (5th percentile 0.37) and 99.8 % of the
 /// scans pass (docs/validation.md has the counts).
-fn is_wake(
+pub fn is_wake(
     g: &lidar_fit::Gaussian,
     u_inf_mps: f64,
     min_deficit_fraction: f64,
@@ -209,7 +209,7 @@ fn lateral_m(p: &Point3<f64>, sin: f64, cos: f64) -> f64 {
 
 /// The lateral extent (min, max; m) of the scan `points` in the frame of the wind at
 /// `flow_angle_deg` (lidar frame); (NaN, NaN) for an empty scan.
-fn lateral_span_m(points: &[Point3<f64>], flow_angle_deg: f64) -> (f64, f64) {
+pub fn lateral_span_m(points: &[Point3<f64>], flow_angle_deg: f64) -> (f64, f64) {
     let (s, c) = flow_angle_deg.to_radians().sin_cos();
     points
         .iter()
