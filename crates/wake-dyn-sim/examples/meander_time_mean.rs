@@ -48,6 +48,9 @@ fn config(farm: Farm, yaw_deg: &[f64], meander: Option<Meander>) -> SimConfig {
     c
 }
 
+/// One seed's results: BL and FF farm means, 7 D profile depth and width.
+type SeedRun = (FarmMeans, FarmMeans, f64, f64);
+
 /// Means over t ≥ SPIN_UP_S of the 3×3 farm: farm power (W), power per row (W), and the
 /// power of the mean field: each turbine's power at its time-mean rotor speed and yaw (W).
 struct FarmMeans {
@@ -170,7 +173,7 @@ fn main() {
         ("wake_scale", Meander::WakeScale),
         ("point", Meander::Point),
     ] {
-        let runs: Vec<(FarmMeans, FarmMeans, f64, f64)> = std::thread::scope(|s| {
+        let runs: Vec<SeedRun> = std::thread::scope(|s| {
             let handles: Vec<_> = (0..seeds)
                 .map(|seed| {
                     let (bl, ff) = (&bl, &ff);
@@ -187,9 +190,7 @@ fn main() {
                 .map(|h| h.join().expect("run"))
                 .collect()
         });
-        let col = |f: &dyn Fn(&(FarmMeans, FarmMeans, f64, f64)) -> f64| {
-            mean_std(&runs.iter().map(f).collect::<Vec<_>>())
-        };
+        let col = |f: &dyn Fn(&SeedRun) -> f64| mean_std(&runs.iter().map(f).collect::<Vec<_>>());
         let (b, bs) = col(&|r| r.0.power_w / 1e6);
         let (f, fs) = col(&|r| r.1.power_w / 1e6);
         let (g, gs) = col(&|r| 100.0 * (r.1.power_w / r.0.power_w - 1.0));
@@ -215,7 +216,7 @@ fn main() {
             ("BL", &steady_bl_run, 0usize),
             ("FF", &steady_ff_run, 1usize),
         ] {
-            fn get(r: &(FarmMeans, FarmMeans, f64, f64), pick: usize) -> &FarmMeans {
+            fn get(r: &SeedRun, pick: usize) -> &FarmMeans {
                 if pick == 0 { &r.0 } else { &r.1 }
             }
             let ratio = |f: &dyn Fn(&FarmMeans) -> f64| {
