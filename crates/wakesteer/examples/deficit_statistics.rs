@@ -36,7 +36,7 @@ fn main() -> anyhow::Result<()> {
         sim.step(study.simulation.dt_s, &yaw)?;
         let t = sim.time_s();
         // T1–T6: the turbines whose wake reaches a downstream rotor.
-        for k in 0..6.min(n) {
+        for (k, fitter) in fitters.iter_mut().enumerate().take(6) {
             let m = &sim.measurements();
             if !m.lidars[k].fresh {
                 continue;
@@ -49,7 +49,7 @@ fn main() -> anyhow::Result<()> {
             );
             let points = lidar.focus_points_lidar_m();
             let span = lateral_span_m(points, angle);
-            let Ok(fit) = fitters[k].fit_los(points, &m.lidars[k].vlos_mps, angle) else {
+            let Ok(fit) = fitter.fit_los(points, &m.lidars[k].vlos_mps, angle) else {
                 continue;
             };
             let u = fit.profile.u_inf_mps;

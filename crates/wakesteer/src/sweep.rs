@@ -239,13 +239,13 @@ pub fn sweep(study: &StudyConfig, gains: PiGains, progress: &dyn Progress) -> Re
         Controller::FfFb,
         Controller::FfFbFlow,
     ];
-    for p in 1..plants.len() {
+    for (p, plant) in plants.iter().enumerate().skip(1) {
         for c in mismatch {
             // BL and FF do not use the set-points: run them once (set-up 0).
             let setups = if matches!(c, Controller::Bl | Controller::Ff) {
                 0..1
             } else {
-                0..plants[p].setups.len()
+                0..plant.setups.len()
             };
             for setup in setups {
                 for &seed in &seeds {
@@ -348,8 +348,8 @@ pub fn sweep(study: &StudyConfig, gains: PiGains, progress: &dyn Progress) -> Re
             rows.push(row("crosswind", 0, 0, cross, c)?);
         }
     }
-    for p in 1..plants.len() {
-        for setup in 0..plants[p].setups.len() {
+    for (p, plant) in plants.iter().enumerate().skip(1) {
+        for setup in 0..plant.setups.len() {
             for c in mismatch {
                 rows.push(row("mismatch", p, setup, 0.0, c)?);
             }

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::Args as ClapArgs;
-use floris_core::{FarmEvaluator, FarmResult, input};
+use floris_core::{FarmEvaluator, FarmResult};
 use serde::Serialize;
 
 /// Arguments of `wakesteer eval`.

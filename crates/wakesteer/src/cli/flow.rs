@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use clap::Args as ClapArgs;
-use floris_core::{FarmEvaluator, input};
+use floris_core::FarmEvaluator;
 use plotters::prelude::*;
 
 use super::parse_list;

@@ -5,8 +5,8 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use clap::{Args as ClapArgs, ValueEnum};
+use floris_core::FarmEvaluator;
 use floris_core::optimize::{BruteForce, Method, SerialRefine, YawBounds};
-use floris_core::{FarmEvaluator, input};
 
 use super::parse_list;
 

@@ -5,7 +5,6 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use clap::Args as ClapArgs;
-use floris_core::input;
 use floris_core::table::{TableAxes, build_table};
 use indicatif::{ProgressBar, ProgressStyle};
 
