@@ -61,6 +61,8 @@ struct FlowField {
     wind_speeds: Vec<f64>,
     wind_veer: f64,
     heterogeneous_inflow_config: Option<Value>,
+    /// Read and ignored: see [`from_floris_yaml`].
+    #[allow(dead_code)]
     multidim_conditions: Option<Value>,
 }
 
@@ -192,14 +194,8 @@ pub fn from_floris_yaml(text: &str, dir: &Path) -> Result<Case> {
             "only homogeneous inflow is implemented",
         ));
     }
-    if f.multidim_conditions.as_ref().is_some_and(|v| !v.is_null()) {
-        return Err(unsupported(
-            "flow_field.multidim_conditions",
-            "(given)",
-            "multi-dimensional Cp/Ct turbines are not implemented",
-        ));
-    }
-
+    // `multidim_conditions` select among a multi-dimensional turbine's tables; FLORIS ignores
+    // them for every other turbine, and a multi-dimensional turbine is refused by name below.
     let model = FarmModel {
         wake: WakeModel {
             velocity: VelocityModel::Gauss(params::<GaussVelocityDeficit>(
@@ -235,6 +231,16 @@ pub fn from_floris_yaml(text: &str, dir: &Path) -> Result<Case> {
     for (k, v) in input.farm.turbine_type.iter().enumerate() {
         let t = match v {
             Value::String(name) => resolve_turbine(name, &lib_dir)?,
+            // FLORIS's `!include <file>` (relative to the input file), e.g. the floating examples.
+            Value::Tagged(t) if t.tag == "include" => match &t.value {
+                Value::String(file) => Turbine::from_floris_yaml_file(dir.join(file))?,
+                _ => {
+                    return Err(FlorisError::Parse {
+                        what: format!("farm.turbine_type[{k}]"),
+                        message: "`!include` takes a file name".into(),
+                    });
+                }
+            },
             Value::Mapping(_) => {
                 let text = serde_norway::to_string(v).map_err(|e| FlorisError::Parse {
                     what: format!("farm.turbine_type[{k}]"),
