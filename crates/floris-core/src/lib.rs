@@ -1,8 +1,9 @@
 //! # floris-core
 //!
-//! A steady Gaussian wake model that reproduces FLORIS v4.7's classic configuration
+//! A steady Gaussian wake model that reproduces FLORIS v4.7's Gaussian configuration
 //! (`gauss` velocity, `gauss` deflection, `crespo_hernandez` turbulence, `sosfs` superposition,
-//! `turbine_grid` solver, `cosine-loss` turbines) to 1e-6, plus flow sampling and wake centres.
+//! `turbine_grid` solver, `cosine-loss` turbines), classic or with the Gauss-Curl Hybrid terms
+//! ([`wake::gch`], [`FarmModel::gch`]), to 1e-6, plus flow sampling and wake centres.
 //!
 //! - [`turbine`]: FLORIS v4 turbine files and the cosine-loss operation model;
 //!   [`library`]: the built-in turbines by `turbine_type` name.

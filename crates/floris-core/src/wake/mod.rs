@@ -12,6 +12,9 @@
 //! | added turbulence | [`turbulence::AddedTurbulence`] | [`turbulence::TurbulenceModel`] | `core/wake_turbulence/crespo_hernandez.py` |
 //! | superposition | [`combination::Combination`] | [`combination::CombinationModel`] | `core/wake_combination/sosfs.py` |
 //!
+//! The Gauss-Curl Hybrid terms are solver options in FLORIS (`wake.enable_*`), not a model
+//! kind: their physics is [`gch`], switched by [`crate::FarmModel::gch`].
+//!
 //! # Frames and how to call them
 //!
 //! Everything is in the wind frame (docs/conventions.md): `dx_m` downstream of the source's hub,
