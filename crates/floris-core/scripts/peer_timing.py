@@ -14,7 +14,12 @@ timed once (the brute force evaluates its 531441 farms in chunks of 6561 conditi
 user would vectorise it). PyWake 2.6 has no yaw optimiser of either kind, so its column is "-".
 The script also checks both tools reach the same optimum.
 
-Usage: python3 peer_timing.py [--repeat 3] [--skip-floris-brute]
+With `--eval`, instead: the evaluation workload per model (classic Gauss; GCH, every GCH term
+on): 100 turbines (10x10, 7 D x 5 D) x 72 wind directions at zero yaw, FLORIS in process (one
+run() over the 72 conditions, median of --repeat) against ours in process
+(`examples/issue2_workload rose100 <runs> <model>`, release build, default rayon threads).
+
+Usage: python3 peer_timing.py [--repeat 3] [--skip-floris-brute] [--eval]
 (`--skip-floris-brute` skips FLORIS's brute force, which takes 2-3 minutes.)
 Needs floris==4.7; the crate's criterion bench `cargo bench -p floris-core --bench optimize`
 measures the same two workloads on our side.
@@ -30,7 +35,40 @@ sys.path.insert(0, SHARED)
 ap = argparse.ArgumentParser()
 ap.add_argument("--repeat", type=int, default=3)
 ap.add_argument("--skip-floris-brute", action="store_true")
+ap.add_argument("--eval", action="store_true", help="time the 100 x 72 evaluation per model only")
 args = ap.parse_args()
+
+
+def eval_workload():
+    from fsetup import grid_layout, make_model
+    import floris
+    xs, ys = grid_layout(10, 10)
+    wd = np.arange(72) * 5.0
+    exe = os.path.join(os.environ.get("CARGO_TARGET_DIR", os.path.join(ROOT, "target")),
+                       "release", "examples", "issue2_workload")
+    subprocess.run(["cargo", "build", "--release", "-p", "floris-core", "--example",
+                    "issue2_workload"], cwd=ROOT, check=True)
+    print(f"FLORIS {floris.__version__}, {os.cpu_count()} CPUs, load {os.getloadavg()[0]:.2f}; "
+          f"medians of {args.repeat}")
+    print("| model | FLORIS 4.7 in-process | wakesteer in-process | speed-up |")
+    print("|---|---|---|---|")
+    for mode, ours_name in [("classic", "classic"), ("gch", "gch")]:
+        times = []
+        for _ in range(args.repeat):
+            fm = make_model(mode, xs, ys, ws=np.full(72, 8.0), ti=0.06, wd=wd)
+            t0 = time.perf_counter()
+            fm.run()
+            times.append(time.perf_counter() - t0)
+        t_fl = statistics.median(times)
+        out = subprocess.run([exe, "rose100", str(5 * args.repeat), ours_name], check=True,
+                             capture_output=True, text=True).stdout
+        t_ours = float(out.split(":")[1].split("s per run")[0])
+        print(f"| {mode} | {t_fl:.3f} s | {t_ours * 1e3:.1f} ms | {t_fl / t_ours:.0f}x |")
+
+
+if args.eval:
+    eval_workload()
+    sys.exit(0)
 
 CASE = """name = "{name}"
 [farm]
