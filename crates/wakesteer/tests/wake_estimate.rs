@@ -73,7 +73,7 @@ fn no_estimate_before_the_wake_reaches_the_scan() {
     for _ in 0..300 {
         sim.step(1.0, &yaw_deg).unwrap();
         let t = sim.time_s();
-        let raw = estimator.update(&sim, 0, reference_deg, -38.0);
+        let raw = estimator.update(&sim, 0, reference_deg, -38.0).unwrap();
         if t <= 40.0 && raw.is_some() {
             early += 1;
         }
