@@ -80,6 +80,9 @@ pub enum FlorisError {
         /// The underlying error.
         source: std::io::Error,
     },
+    /// A count derived from input (grid points, turbines) refused before allocating.
+    #[error(transparent)]
+    Count(#[from] crate::count::CountError),
 }
 
 /// Short for `Result<T, FlorisError>`.

@@ -12,6 +12,10 @@ pub struct Farm {
     type_index: Vec<usize>,
 }
 
+/// Most turbines a generated grid layout may have (the largest farms built are a few hundred;
+/// FLORIS solves are quadratic in the count).
+pub const MAX_TURBINES: usize = 100_000;
+
 impl Farm {
     /// A farm of one turbine type. Checks finiteness, lengths and that no two turbines are
     /// closer than a rotor diameter.
@@ -39,11 +43,15 @@ impl Farm {
                 reason: "must be >= 1",
             });
         }
+        let n = crate::count::product(
+            "farm.grid.rows*columns",
+            rows,
+            columns,
+            "turbines",
+            MAX_TURBINES,
+        )?;
         let d = turbine.rotor_diameter_m;
-        let (mut x, mut y) = (
-            Vec::with_capacity(rows * columns),
-            Vec::with_capacity(rows * columns),
-        );
+        let (mut x, mut y) = (Vec::with_capacity(n), Vec::with_capacity(n));
         for r in 0..rows {
             for c in 0..columns {
                 x.push(r as f64 * spacing_x_d * d);

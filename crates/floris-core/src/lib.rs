@@ -32,6 +32,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod count;
 pub mod error;
 pub mod farm;
 pub mod flow;

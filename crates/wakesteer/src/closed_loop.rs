@@ -266,9 +266,9 @@ pub fn run(setup: &Setup, spec: RunSpec, progress: &(dyn Fn(u64) + Sync)) -> Res
     let fed_back = feedback_mask(study)?;
     let n = sim.farm().len();
     let dt = study.simulation.dt_s;
-    let steps = (study.simulation.end_time_s / dt).round() as usize;
-    // The controller runs every `ts_s`, as a whole number of simulator steps.
-    let every = ((study.controller.ts_s / dt).round() as usize).max(1);
+    let steps = crate::limits::study_steps(study)?;
+    // The controller runs every `ts_s`, a whole number of simulator steps (checked).
+    let every = crate::limits::controller_every(study)?;
     let snapshot_times = [d.start_time_s, study.simulation.end_time_s];
 
     let mut rec = Record {

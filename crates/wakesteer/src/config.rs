@@ -515,6 +515,7 @@ impl StudyConfig {
                 expected: "1..=16",
             });
         }
+        crate::limits::check(self)?;
         Ok(())
     }
 }

@@ -35,6 +35,9 @@ pub enum StudyError {
         /// What it must satisfy.
         expected: &'static str,
     },
+    /// A count derived from input (steps, grid points, table rows) refused before allocating.
+    #[error(transparent)]
+    Count(#[from] floris_core::count::CountError),
     /// The floris-core sections of the study.
     #[error("case sections: {0}")]
     Floris(#[from] floris_core::FlorisError),

@@ -36,7 +36,7 @@ pub fn wake_centre_distance_m(study: &StudyConfig) -> f64 {
 /// brute force too slow; FLORIS builds its tables the same way).
 pub fn table(study: &StudyConfig, progress: &(dyn Fn(usize, usize) + Sync)) -> Result<YawTable> {
     let [first, last, step] = study.feedforward.table_directions_deg;
-    let n = ((last - first) / step + 1e-9).floor() as usize + 1;
+    let n = crate::limits::table_directions(study)?;
     let flow: &FlowConditions = study.flow();
     let axes = TableAxes {
         wind_directions_deg: (0..n)

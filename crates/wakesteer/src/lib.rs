@@ -42,6 +42,7 @@ pub mod design;
 pub mod error;
 pub mod estimator;
 pub mod feedforward;
+pub mod limits;
 pub mod report;
 pub mod study;
 pub mod tasks;

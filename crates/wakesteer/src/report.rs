@@ -194,11 +194,49 @@ pub fn write_csv(path: &Path, header: &[String], columns: &[&[f64]]) -> Result<(
     let mut row = Vec::with_capacity(columns.len());
     for i in 0..rows {
         row.clear();
-        row.extend(columns.iter().map(|c| format!("{}", c[i])));
+        row.extend(columns.iter().map(|c| csv_cell(c[i])));
         w.write_record(&row).map_err(|e| report_err(path, e))?;
     }
     w.flush().map_err(|e| report_err(path, e))?;
     Ok(())
+}
+
+/// A CSV cell: the number, or empty where the value does not exist (NaN or infinite), so a
+/// spreadsheet or pandas reads a missing value rather than the text `NaN` (issue 13).
+pub fn csv_cell(v: f64) -> String {
+    if v.is_finite() {
+        v.to_string()
+    } else {
+        String::new()
+    }
+}
+
+/// A printed-table cell: `v` with `precision` decimals right-aligned in `width`, or `-` where
+/// the value does not exist (NaN or infinite).
+pub fn table_cell(v: f64, width: usize, precision: usize) -> String {
+    if v.is_finite() {
+        format!("{v:>width$.precision$}")
+    } else {
+        format!("{:>width$}", "-")
+    }
+}
+
+/// The finite range (min, max) of `values`, widened to ±1 around a single value; `None` when
+/// no value is finite (a plot axis to infinity never finishes drawing its mesh).
+pub fn finite_range(values: impl IntoIterator<Item = f64>) -> Option<(f64, f64)> {
+    let (lo, hi) = values
+        .into_iter()
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+    if !lo.is_finite() {
+        None
+    } else if lo < hi {
+        Some((lo, hi))
+    } else {
+        Some((lo - 1.0, lo + 1.0))
+    }
 }
 
 /// Writes `text` to `path`, creating its directory.
@@ -209,4 +247,24 @@ pub fn write_text(path: &Path, text: &str) -> Result<PathBuf> {
         source,
     })?;
     Ok(path.to_path_buf())
+}
+
+#[cfg(test)]
+mod missing_value_tests {
+    use super::{csv_cell, finite_range, table_cell};
+
+    #[test]
+    fn a_missing_value_is_empty_in_csv_and_a_dash_in_a_table() {
+        assert_eq!(csv_cell(1.5), "1.5");
+        assert_eq!(csv_cell(f64::NAN), "");
+        assert_eq!(table_cell(1.5, 6, 2), "  1.50");
+        assert_eq!(table_cell(f64::NAN, 6, 2), "     -");
+    }
+
+    #[test]
+    fn the_range_of_no_finite_value_is_none() {
+        assert_eq!(finite_range([f64::NAN, f64::INFINITY]), None);
+        assert_eq!(finite_range([2.0, f64::NAN]), Some((1.0, 3.0)));
+        assert_eq!(finite_range([2.0, 5.0]), Some((2.0, 5.0)));
+    }
 }

@@ -58,8 +58,7 @@ pub fn prepare(study: &StudyConfig, gains: PiGains, progress: &dyn Progress) -> 
     let optimum = feedforward::optimum(study)?;
     progress.finish();
 
-    let [first, last, step] = study.feedforward.table_directions_deg;
-    let conditions = ((last - first) / step + 1e-9).floor() as u64 + 1;
+    let conditions = crate::limits::table_directions(study)? as u64;
     progress.stage("yaw table (Serial-Refine)", conditions);
     let floris_table = feedforward::table(study, &|_, _| progress.inc(1))?;
     progress.finish();
@@ -71,7 +70,7 @@ pub fn prepare(study: &StudyConfig, gains: PiGains, progress: &dyn Progress) -> 
         table: None,
         gains,
     };
-    let steps = (study.simulation.end_time_s / study.simulation.dt_s).round() as u64;
+    let steps = crate::limits::study_steps(study)? as u64;
     progress.stage("open-loop FF run (set-points)", steps);
     let spec = RunSpec {
         case: Case::Ff,

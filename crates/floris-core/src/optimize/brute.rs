@@ -59,10 +59,14 @@ impl Default for BruteForce {
     }
 }
 
-/// The grid `lo, lo + step, …, ≤ hi` (a tiny slack keeps `hi` when it is a whole step away).
-fn grid(lo: f64, hi: f64, step: f64) -> Vec<f64> {
-    let n = ((hi - lo) / step + 1e-9).floor() as usize + 1;
-    (0..n).map(|i| lo + i as f64 * step).collect()
+/// Most yaw values on one group's grid (a 1e-3° step over ±90° is 180 001).
+pub const MAX_GRID_POINTS: usize = 1_000_000;
+
+/// The grid `lo, lo + step, …, ≤ hi` (a tiny slack keeps `hi` when it is a whole step away),
+/// its size checked first; `key` names the step in errors.
+fn grid(key: &str, lo: f64, hi: f64, step: f64) -> Result<Vec<f64>> {
+    let n = crate::count::grid_points(key, lo, hi, step, MAX_GRID_POINTS)?;
+    Ok((0..n).map(|i| lo + i as f64 * step).collect())
 }
 
 /// Searches the yaw grid of `settings` on `ev` (conditions set) for the highest farm power.
@@ -104,8 +108,8 @@ pub fn brute_force(ev: &mut FarmEvaluator, settings: &BruteForce) -> Result<Opti
 
     let grids: Vec<Vec<f64>> = group_bounds
         .iter()
-        .map(|&[lo, hi]| grid(lo, hi, settings.step_deg))
-        .collect();
+        .map(|&[lo, hi]| grid("step_deg", lo, hi, settings.step_deg))
+        .collect::<Result<_>>()?;
     let separate = settings.separate_terminal_groups;
     let (mut best_yaw, mut evaluations) =
         search(ev, &groups, &grids, separate, "step_deg", settings.step_deg)?;
@@ -117,9 +121,14 @@ pub fn brute_force(ev: &mut FarmEvaluator, settings: &BruteForce) -> Result<Opti
             .zip(&group_bounds)
             .map(|(g, &[lo, hi])| {
                 let centre = best_yaw[g[0]];
-                grid((centre - coarse).max(lo), (centre + coarse).min(hi), fine)
+                grid(
+                    "refine_step_deg",
+                    (centre - coarse).max(lo),
+                    (centre + coarse).min(hi),
+                    fine,
+                )
             })
-            .collect();
+            .collect::<Result<_>>()?;
         let (yaw, evals) = search(ev, &groups, &fine_grids, separate, "refine_step_deg", fine)?;
         best_yaw = yaw;
         evaluations += evals;
@@ -284,7 +293,7 @@ fn search(
                     best.terminal_choice.copy_from_slice(&choice);
                 }
             }
-            Ok(best)
+            Ok::<_, FlorisError>(best)
         })
         .try_reduce(Best::none, |a, b| Ok(a.better(b)))?;
     if best.index == u64::MAX {

@@ -126,7 +126,7 @@ pub fn serial_refine(ev: &mut FarmEvaluator, settings: &SerialRefine) -> Result<
                 .map(|(((w_ev, w_yaw), &c), p)| {
                     if (c - current.0).abs() < 0.01 {
                         *p = current.1;
-                        return Ok(0u64);
+                        return Ok::<u64, FlorisError>(0u64);
                     }
                     w_yaw.copy_from_slice(&yaw);
                     w_yaw[k] = c;

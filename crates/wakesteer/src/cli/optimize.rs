@@ -90,8 +90,8 @@ pub struct Args {
     /// Optimiser options.
     #[command(flatten)]
     pub optimizer: OptimizerArgs,
-    /// Print JSON (one object per condition; an array when the case has several) instead of a
-    /// table. `elapsed_s` is the optimisation's wall time.
+    /// Print JSON (an array with one object per condition, also for a single condition)
+    /// instead of a table. `elapsed_s` is the optimisation's wall time.
     #[arg(long)]
     pub json: bool,
 }
@@ -150,11 +150,11 @@ pub fn run(args: Args) -> Result<()> {
         );
     }
     if args.json {
-        let doc = match reports.len() {
-            1 => reports.pop().unwrap_or_default(),
-            _ => serde_json::Value::Array(reports),
-        };
-        println!("{}", serde_json::to_string_pretty(&doc)?);
+        // Always an array, one object per condition, so a reader parses one shape (issue 13).
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&serde_json::Value::Array(reports))?
+        );
     }
     Ok(())
 }

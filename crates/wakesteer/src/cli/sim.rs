@@ -12,6 +12,8 @@ use floris_core::input;
 use lidar_fit::{FitConfig, Fitter, wind_angle_in_lidar_frame_deg};
 use plotters::prelude::*;
 use serde::Serialize;
+
+use crate::report::{csv_cell, finite_range, table_cell};
 use wake_dyn_sim::{InflowEvent, LidarConfig, SimConfig, Simulation, TurbulenceConfig};
 
 /// On or off.
@@ -129,7 +131,7 @@ pub fn run(args: Args) -> Result<()> {
         .collect::<Result<Vec<_>, _>>()?;
     let mut estimate = vec![f64::NAN; n];
 
-    let steps = (args.duration_s / args.dt_s).round().max(1.0) as usize;
+    let steps = crate::limits::sim_steps("--duration-s / --dt-s", args.duration_s, args.dt_s)?;
     let mut rows = Vec::with_capacity(steps);
     for _ in 0..steps {
         sim.step(args.dt_s, &yaw_deg)?;
@@ -143,9 +145,13 @@ pub fn run(args: Args) -> Result<()> {
                     flow.wind_direction_deg,
                     lidar.nacelle_direction_deg(),
                 );
-                estimate[k] = fitter
-                    .fit_los(lidar.focus_points_lidar_m(), &scan.vlos_mps, angle)
-                    .map_or(f64::NAN, |f| f.wake_centre_m);
+                estimate[k] =
+                    match fitter.fit_los(lidar.focus_points_lidar_m(), &scan.vlos_mps, angle) {
+                        Ok(f) => f.wake_centre_m,
+                        // A malformed scan is a bug, not a dropout.
+                        Err(e) if e.is_caller_error() => return Err(e.into()),
+                        Err(_) => f64::NAN,
+                    };
             }
         }
         rows.push(Row {
@@ -222,12 +228,12 @@ pub fn run(args: Args) -> Result<()> {
     println!(" turbine  yaw_deg  power_MW  v_avg_mps  wake_centre_m  estimate_m");
     for (k, t) in report.turbines.iter().enumerate() {
         println!(
-            " {k:7}  {:7.2}  {:8.4}  {:9.4}  {:13.2}  {:10.2}",
-            t.yaw_deg,
-            t.power_w / 1e6,
-            t.rotor_average_velocity_mps,
-            t.wake_centre_m,
-            t.wake_centre_estimate_m
+            " {k:7}  {}  {}  {}  {}  {}",
+            table_cell(t.yaw_deg, 7, 2),
+            table_cell(t.power_w / 1e6, 8, 4),
+            table_cell(t.rotor_average_velocity_mps, 9, 4),
+            table_cell(t.wake_centre_m, 13, 2),
+            table_cell(t.wake_centre_estimate_m, 10, 2)
         );
     }
     println!("farm power {:.4} MW", report.farm_power_w / 1e6);
@@ -251,7 +257,7 @@ fn write_csv(path: &PathBuf, rows: &[Row], n: usize) -> Result<()> {
     w.write_record(&header)?;
     for r in rows {
         let mut record = vec![r.time_s.to_string()];
-        record.extend(r.values.iter().flatten().map(|v| v.to_string()));
+        record.extend(r.values.iter().flatten().map(|&v| csv_cell(v)));
         w.write_record(&record)?;
     }
     w.flush()?;
@@ -263,20 +269,11 @@ fn plot(path: &PathBuf, rows: &[Row], n: usize) -> Result<()> {
     root.fill(&WHITE)?;
     let (top, bottom) = root.split_vertically(400);
     let t1 = rows.last().map_or(1.0, |r| r.time_s);
-    let range = |i: usize| {
-        let values = rows.iter().flat_map(|r| r.values.iter().map(move |v| v[i]));
-        let (lo, hi) = values
-            .filter(|v| v.is_finite())
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-                (a.min(v), b.max(v))
-            });
-        if lo < hi {
-            (lo, hi)
-        } else {
-            (lo - 1.0, lo + 1.0)
-        }
-    };
-    let (p0, p1) = range(0);
+    // Each axis over the finite values only: an all-NaN series (the estimate with the lidars
+    // off) once gave an axis to infinity, whose mesh never finished drawing (issue 13).
+    let range =
+        |i: usize| finite_range(rows.iter().flat_map(|r| r.values.iter().map(move |v| v[i])));
+    let (p0, p1) = range(0).unwrap_or((-1.0, 1.0));
     let mut power = ChartBuilder::on(&top)
         .caption("turbine power (MW)", ("sans-serif", 18))
         .margin(10)
@@ -295,10 +292,10 @@ fn plot(path: &PathBuf, rows: &[Row], n: usize) -> Result<()> {
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 15, y)], Palette99::pick(k)));
     }
     power.configure_series_labels().border_style(BLACK).draw()?;
-    let (c0, c1) = {
-        let (a, b) = range(3);
-        let (c, d) = range(4);
-        (a.min(c), b.max(d))
+    let (c0, c1) = match (range(3), range(4)) {
+        (Some((a, b)), Some((c, d))) => (a.min(c), b.max(d)),
+        (Some(r), None) | (None, Some(r)) => r,
+        (None, None) => (-1.0, 1.0),
     };
     let mut centre = ChartBuilder::on(&bottom)
         .caption(

@@ -50,7 +50,13 @@ fn parse_axis(text: &str, flag: &str) -> Result<Vec<f64>> {
             if !(step > 0.0 && step.is_finite() && a.is_finite() && b.is_finite() && b >= a) {
                 bail!("{flag}: `{text}` needs a finite start ≤ end and a step > 0");
             }
-            let n = ((b - a) / step + 1e-9).floor() as usize + 1;
+            let n = floris_core::count::grid_points(
+                flag,
+                a,
+                b,
+                step,
+                crate::limits::MAX_TABLE_CONDITIONS,
+            )?;
             Ok((0..n).map(|i| a + i as f64 * step).collect())
         }
         _ => bail!("{flag}: `{text}` is neither `a:b:step` nor `a,b,c`"),
@@ -67,6 +73,21 @@ pub fn run(args: Args) -> Result<()> {
         wind_speeds_mps: parse_axis(&args.speeds_mps, "--speeds-mps")?,
         turbulence_intensities: parse_axis(&args.tis, "--tis")?,
     };
+    // All axes together: one row per combination.
+    let rows = floris_core::count::product(
+        "--directions-deg x --speeds-mps",
+        axes.wind_directions_deg.len(),
+        axes.wind_speeds_mps.len(),
+        "table rows",
+        crate::limits::MAX_TABLE_CONDITIONS,
+    )?;
+    floris_core::count::product(
+        "--directions-deg x --speeds-mps x --tis",
+        rows,
+        axes.turbulence_intensities.len(),
+        "table rows",
+        crate::limits::MAX_TABLE_CONDITIONS,
+    )?;
     let base = case.conditions.first().copied().unwrap_or_default();
     let bar = ProgressBar::new(0);
     bar.set_style(
