@@ -604,6 +604,7 @@ impl StudyConfig {
                 expected: "1..=16",
             });
         }
+        crate::limits::check(self)?;
         Ok(())
     }
 }
