@@ -8,7 +8,8 @@ use pyo3::prelude::*;
 use wakesteer::StudyError;
 use wakesteer::config::StudyConfig;
 use wakesteer::study::Quiet;
-use wakesteer::tasks::{gains_path, load_gains, sim_3x3};
+use wakesteer::gains;
+use wakesteer::tasks::{gains_path, sim_3x3};
 
 use crate::errors::{Kind, RustError, detached};
 use crate::pool;
@@ -53,7 +54,7 @@ pub fn run_study(
                 ki_deg_per_m_s: ki,
             },
             (None, None) => {
-                let g = load_gains(&Path::new(&dir).join(gains_path(&study)))?;
+                let g = gains::read(&Path::new(&dir).join(gains_path(&study)))?;
                 PiGains {
                     kp_deg_per_m: g.kp,
                     ki_deg_per_m_s: g.ki,

@@ -27,7 +27,8 @@ use hinf_tune::{BodeData, ControlLaw, Criterion, Plant, Problem, Structure, Tf, 
 use rayon::prelude::*;
 use wakesteer::closed_loop::{self, Case, RunSpec};
 use wakesteer::config::{DesignConfig, StudyConfig};
-use wakesteer::design::{self, DesignResult, Gains};
+use wakesteer::design::{self, DesignResult};
+use wakesteer::gains::Gains;
 use wakesteer::study::{self, CaseRun, Progress, Quiet, sign_key};
 use wakesteer::tasks::{self, Bars, Paths, SimResult};
 
@@ -166,7 +167,7 @@ fn paper_gains(seed: &DesignResult, fit: &PiFit, c: &DesignConfig) -> anyhow::Re
         kp: fit.kp,
         ki: fit.ki,
         kappa,
-        margins: serde_json::to_value(margins(&seed.plant, fit.kp, fit.ki)?)?,
+        margins: margins(&seed.plant, fit.kp, fit.ki)?.into(),
         ..seed.gains.clone()
     })
 }
@@ -352,7 +353,7 @@ fn main() -> anyhow::Result<()> {
     let gains = paper_gains(&seed, &fit, &design_config)?;
     let gains_file = out.join("paper_pi_gains.json");
     std::fs::create_dir_all(&out)?;
-    std::fs::write(&gains_file, serde_json::to_string_pretty(&gains)?)?;
+    std::fs::write(&gains_file, gains.to_json())?;
 
     // 3. Our PI: the identified design, into our own directory.
     let bars = Bars::default();
@@ -494,15 +495,15 @@ mod tests {
         let seed = design::run(&study, &c, Some(Path::new(SHARED_DATA)), &Quiet).unwrap();
         let fit = fit_pi(&paper_data()).unwrap();
         let gains = paper_gains(&seed, &fit, &c).unwrap();
-        assert_eq!(gains.plant_source, "seed");
+        assert_eq!(gains.plant.source(), "seed");
         assert_eq!(gains.plant, seed.gains.plant);
         assert!(gains.kappa.is_finite() && gains.kappa > seed.gains.kappa);
         // The study's own check on the file it will read.
         let dir = std::env::temp_dir().join(format!("paper_pi_test_{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let file = dir.join("gains.json");
-        std::fs::write(&file, serde_json::to_string(&gains).unwrap()).unwrap();
-        let loaded = tasks::load_gains(&file).unwrap();
+        std::fs::write(&file, gains.to_json()).unwrap();
+        let loaded = wakesteer::gains::read(&file).unwrap();
         assert_eq!([loaded.kp, loaded.ki], [fit.kp, fit.ki]);
         std::fs::remove_dir_all(&dir).unwrap();
     }

@@ -564,11 +564,31 @@ pub struct DesignConfig {
     /// The stepped turbines, 0-based (default 0 and 3: a first-row and a second-row turbine,
     /// the paper's turbines 1 and 4).
     pub turbines: Vec<usize>,
-    /// Identified model structure: `fopdt` or `sopdt` (default `sopdt`).
-    pub model: String,
+    /// Identified model structure: `fopdt` (default) or `sopdt`.
+    pub model: IdentModel,
     /// The plant(s) the PI is designed on: `per_turbine` (default: one PI for every stepped
     /// turbine's model at once, multi-model H∞) or `pooled` (the fit to the mean response).
-    pub plants: String,
+    pub plants: Plants,
+}
+
+/// The identified model structure (`model` in the design file).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum IdentModel {
+    /// First order plus dead time.
+    Fopdt,
+    /// Second order plus dead time.
+    Sopdt,
+}
+
+/// The plant(s) the PI is designed on (`plants` in the design file).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Plants {
+    /// Every stepped turbine's model at once (multi-model H∞).
+    PerTurbine,
+    /// The fit to the pooled mean response.
+    Pooled,
 }
 
 impl Default for DesignConfig {
@@ -586,8 +606,8 @@ impl Default for DesignConfig {
             hold_s: 600.0,
             seeds: (1..=16).collect(),
             turbines: vec![0, 3],
-            model: "fopdt".into(),
-            plants: "per_turbine".into(),
+            model: IdentModel::Fopdt,
+            plants: Plants::PerTurbine,
         }
     }
 }
@@ -655,20 +675,6 @@ impl DesignConfig {
                 field: "turbines".into(),
                 value: 0.0,
                 expected: "at least one turbine",
-            });
-        }
-        if !matches!(self.model.as_str(), "fopdt" | "sopdt") {
-            return Err(StudyError::Parse {
-                what: "design".into(),
-                path: "model".into(),
-                message: format!("unknown model `{}` (fopdt, sopdt)", self.model),
-            });
-        }
-        if !matches!(self.plants.as_str(), "pooled" | "per_turbine") {
-            return Err(StudyError::Parse {
-                what: "design".into(),
-                path: "plants".into(),
-                message: format!("unknown plants `{}` (per_turbine, pooled)", self.plants),
             });
         }
         Ok(())

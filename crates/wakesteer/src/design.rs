@@ -11,13 +11,16 @@ use hinf_tune::{
     StepFit, StepModel, Structure, Tf, Weights, fit_rational, fit_step,
 };
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 use wake_dyn_sim::Simulation;
 
 use crate::closed_loop::sim_config;
-use crate::config::{DesignConfig, StudyConfig};
+use crate::config::{DesignConfig, IdentModel, Plants, StudyConfig};
 use crate::error::{Result, StudyError};
 use crate::estimator::WakeEstimator;
+use crate::gains::{
+    DesignPlants, Gains, IdentifiedModel, ModelRecord, Rational, RecordedPlant, VERSION,
+};
 use crate::study::Progress;
 
 /// A measured step response: the ensemble mean over seeds and over the step and the step
@@ -43,34 +46,6 @@ pub struct Identified {
     pub turbines: Vec<usize>,
     /// The fit (gain m/deg, time constants, delay, VAF).
     pub fit: StepFit,
-}
-
-/// The gains file `sim-3x3` reads, and `design --json`'s output.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct Gains {
-    /// Kp (deg/m).
-    pub kp: f64,
-    /// Ki (deg/(m s)).
-    pub ki: f64,
-    /// The H∞ bound κ reached.
-    pub kappa: f64,
-    /// Where the plant came from: `identified` or `seed`.
-    pub plant_source: String,
-    /// The plant model: the seed's rational fit, or the identified fits (`[{turbines, fit}]`)
-    /// with the design model **last** — the model the study's stability check reads: the
-    /// pooled fit (`design_plants = "pooled"`), or the turbine model on which the PI's κ is
-    /// largest (`"per_turbine"`, the binding one; the pooled fit then comes first).
-    pub plant: serde_json::Value,
-    /// Margins of the loop −G K (for `per_turbine`: the worst over the turbines' models, field
-    /// by field).
-    pub margins: serde_json::Value,
-    /// What the PI was designed on: `pooled`, `per_turbine` or `seed` (absent in older files).
-    #[serde(default)]
-    pub design_plants: String,
-    /// The PI on each identified model (`[{turbines, designed_on, kappa, margins}]`, in the
-    /// order of `plant`); empty for the seed.
-    #[serde(default)]
-    pub models: serde_json::Value,
 }
 
 /// Everything the design produced.
@@ -209,9 +184,9 @@ fn mean_response(
 }
 
 fn step_model(design: &DesignConfig) -> StepModel {
-    match design.model.as_str() {
-        "fopdt" => StepModel::Fopdt,
-        _ => StepModel::Sopdt,
+    match design.model {
+        IdentModel::Fopdt => StepModel::Fopdt,
+        IdentModel::Sopdt => StepModel::Sopdt,
     }
 }
 
@@ -351,7 +326,7 @@ pub fn run(
         .iter()
         .map(|f| f.fit.tf())
         .collect::<Result<Vec<_>, _>>()?;
-    let per_turbine = design.plants == "per_turbine";
+    let per_turbine = design.plants == Plants::PerTurbine;
     let designed_on: Vec<Tf> = match &seed {
         Some(fit) => vec![fit.tf.clone()],
         None if per_turbine => models[..models.len() - 1].to_vec(),
@@ -362,30 +337,37 @@ pub fn run(
     progress.finish();
     let controller = Tf::rational(&[d.params[0], d.params[1]], &[1.0, 0.0])?;
     let plant = designed_on[binding(&d)].clone();
-    let (plant_json, models_json, per_turbine_margins, source, mode) = match &seed {
+    let (recorded, models, per_turbine_margins, mode) = match &seed {
         Some(fit) => {
-            let json = serde_json::json!({
-                "num": fit.tf.num(), "den": fit.tf.den(), "delay_s": fit.tf.delay_s(),
-                "dc_gain": fit.tf.dc_gain(), "max_mag_err_db": fit.max_mag_err_db,
-                "max_phase_err_deg": fit.max_phase_err_deg,
-            });
-            (json, serde_json::json!([]), Vec::new(), "seed", "seed")
+            let rational = Rational {
+                num: fit.tf.num().to_vec(),
+                den: fit.tf.den().to_vec(),
+                delay_s: fit.tf.delay_s(),
+                dc_gain: fit.tf.dc_gain(),
+                max_mag_err_db: fit.max_mag_err_db,
+                max_phase_err_deg: fit.max_phase_err_deg,
+            };
+            let seed = RecordedPlant::Seed(rational);
+            (seed, Vec::new(), Vec::new(), DesignPlants::Seed)
         }
         None => {
             let r = record_identified(&fits, &d, per_turbine, design)?;
-            let mode = if per_turbine { "per_turbine" } else { "pooled" };
-            (r.plant, r.models, r.per_turbine_margins, "identified", mode)
+            let mode = match design.plants {
+                Plants::PerTurbine => DesignPlants::PerTurbine,
+                Plants::Pooled => DesignPlants::Pooled,
+            };
+            (r.plant, r.models, r.per_turbine_margins, mode)
         }
     };
     let gains = Gains {
+        version: VERSION,
         kp: d.params[0],
         ki: d.params[1],
         kappa: d.kappa,
-        plant_source: source.into(),
-        plant: plant_json,
-        margins: serde_json::to_value(d.margins).unwrap_or_default(),
-        design_plants: mode.into(),
-        models: models_json,
+        plant: recorded,
+        margins: d.margins.into(),
+        design_plants: Some(mode),
+        models,
     };
     Ok(DesignResult {
         gains,
@@ -410,9 +392,9 @@ fn binding(d: &Design) -> usize {
 /// What a gains file records of an identified design (see [`record_identified`]).
 struct Recorded {
     /// `Gains::plant`: the fits, the design model last.
-    plant: serde_json::Value,
+    plant: RecordedPlant,
     /// `Gains::models`: the PI on every model, in the order of `plant`.
-    models: serde_json::Value,
+    models: Vec<ModelRecord>,
     /// (turbine, margins) on each turbine's model.
     per_turbine_margins: Vec<(usize, Margins)>,
 }
@@ -442,27 +424,30 @@ fn record_identified(
     let mut order: Vec<usize> = (0..fits.len()).filter(|&i| !is_designed_on(i)).collect();
     order.extend((0..fits.len()).filter(|&i| is_designed_on(i) && i != design_index));
     order.push(design_index);
-    let plant_json = serde_json::to_value(order.iter().map(|&i| &fits[i]).collect::<Vec<_>>())
-        .unwrap_or_default();
-    let models_json = serde_json::Value::Array(
+    let plant = RecordedPlant::Identified(
         order
             .iter()
-            .map(|&i| {
-                serde_json::json!({
-                    "turbines": fits[i].turbines,
-                    "designed_on": is_designed_on(i),
-                    "kappa": kappas[i],
-                    "margins": margins[i],
-                })
+            .map(|&i| IdentifiedModel {
+                turbines: fits[i].turbines.clone(),
+                fit: (&fits[i].fit).into(),
             })
             .collect(),
     );
+    let models = order
+        .iter()
+        .map(|&i| ModelRecord {
+            turbines: fits[i].turbines.clone(),
+            designed_on: is_designed_on(i),
+            kappa: kappas[i],
+            margins: margins[i].into(),
+        })
+        .collect();
     let per_turbine_margins = (0..pooled)
         .map(|i| (fits[i].turbines[0], margins[i]))
         .collect();
     Ok(Recorded {
-        plant: plant_json,
-        models: models_json,
+        plant,
+        models,
         per_turbine_margins,
     })
 }
@@ -498,19 +483,6 @@ pub fn unit_step(fit: &StepFit, time_s: f64) -> f64 {
         [a, ..] => 1.0 - (1.0 + t / a) * (-t / a).exp(),
     };
     fit.gain * shape
-}
-
-/// Reads a gains file.
-pub fn read_gains(path: &Path) -> Result<Gains> {
-    let text = std::fs::read_to_string(path).map_err(|source| StudyError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    serde_json::from_str(&text).map_err(|e| StudyError::Parse {
-        what: path.display().to_string(),
-        path: ".".into(),
-        message: e.to_string(),
-    })
 }
 
 #[cfg(test)]
@@ -552,20 +524,22 @@ mod tests {
         let turbines: Vec<Tf> = fits[..2].iter().map(|f| f.fit.tf().unwrap()).collect();
         let (d, _) = synthesize(&turbines, &config).unwrap();
         let r = record_identified(&fits, &d, true, &config).unwrap();
-        let (plant, models, margins) = (r.plant, r.models, r.per_turbine_margins);
-        let models = models.as_array().unwrap();
-        let plant = plant.as_array().unwrap();
+        let (RecordedPlant::Identified(plant), models, margins) =
+            (r.plant, r.models, r.per_turbine_margins)
+        else {
+            panic!("an identified design records identified models");
+        };
         // Pooled first (not designed on), then the turbines, the binding one last.
-        assert_eq!(plant[0]["turbines"], serde_json::json!([0, 3]));
-        assert_eq!(models[0]["designed_on"], false);
+        assert_eq!(plant[0].turbines, vec![0, 3]);
+        assert!(!models[0].designed_on);
         let last = models.last().unwrap();
-        assert_eq!(last["designed_on"], true);
-        assert_eq!(last["turbines"], plant.last().unwrap()["turbines"]);
+        assert!(last.designed_on);
+        assert_eq!(last.turbines, plant.last().unwrap().turbines);
         // κ of the design is the largest over the models designed on and is the last one's.
         // (verified on the design's refined grid there, one frequency more: equal to 1e-9)
-        assert!((last["kappa"].as_f64().unwrap() - d.kappa).abs() <= 1e-9 * d.kappa);
+        assert!((last.kappa - d.kappa).abs() <= 1e-9 * d.kappa);
         for m in &models[1..] {
-            assert!(m["kappa"].as_f64().unwrap() <= d.kappa * (1.0 + 1e-9));
+            assert!(m.kappa <= d.kappa * (1.0 + 1e-9));
         }
         // The last entry is the model the study's Nyquist check reads: the PI stabilises it,
         // and every turbine model.
@@ -588,17 +562,12 @@ mod tests {
         let fits = fits();
         let (d, _) = synthesize(&[fits[2].fit.tf().unwrap()], &config).unwrap();
         let r = record_identified(&fits, &d, false, &config).unwrap();
-        let (plant, models) = (r.plant, r.models);
-        let plant = plant.as_array().unwrap();
-        assert_eq!(plant.last().unwrap()["turbines"], serde_json::json!([0, 3]));
-        let models = models.as_array().unwrap();
-        assert_eq!(
-            models.iter().filter(|m| m["designed_on"] == true).count(),
-            1
-        );
-        assert!(
-            (models.last().unwrap()["kappa"].as_f64().unwrap() - d.kappa).abs() <= 1e-9 * d.kappa
-        );
+        let RecordedPlant::Identified(plant) = r.plant else {
+            panic!("an identified design records identified models");
+        };
+        assert_eq!(plant.last().unwrap().turbines, vec![0, 3]);
+        assert_eq!(r.models.iter().filter(|m| m.designed_on).count(), 1);
+        assert!((r.models.last().unwrap().kappa - d.kappa).abs() <= 1e-9 * d.kappa);
     }
 
     #[test]
@@ -610,7 +579,7 @@ mod tests {
             DesignConfig::from_toml_str("plants = \"pooled\"\n")
                 .unwrap()
                 .plants,
-            "pooled"
+            Plants::Pooled
         );
     }
 }

@@ -77,9 +77,9 @@ pub enum StudyError {
         /// What it must satisfy.
         expected: &'static str,
     },
-    /// Gains that do not stabilise the loop −G·K on the plant their file records.
+    /// Gains that do not stabilise the loop −G·K on one of the models their file records.
     #[error(
-        "gains file `{path}`: Kp = {kp} deg/m, Ki = {ki} deg/(m s) do not stabilise the loop -G K on the file's {plant_source} plant"
+        "gains file `{path}`: Kp = {kp} deg/m, Ki = {ki} deg/(m s) do not stabilise the loop -G K on the file's {model}"
     )]
     UnstableGains {
         /// The gains file.
@@ -88,8 +88,8 @@ pub enum StudyError {
         kp: f64,
         /// Ki (deg/(m s)).
         ki: f64,
-        /// The file's `plant_source`.
-        plant_source: String,
+        /// The model: `seed plant`, `identified T1 model`, `identified pooled T1+T4 model`.
+        model: String,
     },
     /// A task refused to write over a file another task made.
     #[error("refusing to overwrite `{path}`: {reason}")]

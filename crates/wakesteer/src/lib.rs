@@ -12,7 +12,7 @@
 //! - [`estimator`]: lidar scans → wake centres.
 //! - [`closed_loop`]: one run of one [`closed_loop::Case`].
 //! - [`study`]: the whole study, energies and the summary; [`design`]: identification and
-//!   synthesis; [`tasks`]: the tasks with progress bars and reports; [`report`]: CSV/PNG.
+//!   synthesis; [`gains`]: the gains file's schema and its one reader; [`tasks`]: the tasks with progress bars and reports; [`report`]: CSV/PNG.
 //!
 //! ```
 //! use wakesteer::config::StudyConfig;
@@ -42,6 +42,7 @@ pub mod design;
 pub mod error;
 pub mod estimator;
 pub mod feedforward;
+pub mod gains;
 pub mod report;
 pub mod study;
 pub mod tasks;

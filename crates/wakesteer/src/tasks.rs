@@ -13,14 +13,13 @@ use std::sync::Mutex;
 use std::time::Instant;
 
 use farm_controller::PiGains;
-use hinf_tune::{StepFit, Tf};
 use indicatif::{ProgressBar, ProgressStyle};
-use serde::Deserialize;
 
 use crate::closed_loop::Case;
 use crate::config::{DesignConfig, StudyConfig};
-use crate::design::{self, DesignResult, Gains};
+use crate::design::{self, DesignResult};
 use crate::error::{Result, StudyError};
+use crate::gains::{self, RecordedPlant};
 use crate::report::{Series, heat_map, line_plot, write_csv, write_text};
 use crate::study::{self, CaseRun, Prepared, Progress, Summary};
 
@@ -116,8 +115,8 @@ fn design_into(
         Plant::Identified => None,
         Plant::Seed(dir) => {
             // Checked before the work: the identified gains took minutes of simulation.
-            let identified =
-                design::read_gains(gains_file).is_ok_and(|g| g.plant_source == "identified");
+            let identified = gains::read(gains_file)
+                .is_ok_and(|g| matches!(g.plant, RecordedPlant::Identified(_)));
             if identified {
                 return Err(StudyError::WouldOverwrite {
                     path: gains_file.to_path_buf(),
@@ -129,10 +128,9 @@ fn design_into(
     };
     let result = design::run(&study, &design_config, seed_dir, progress)?;
     // Never write a file the study would refuse.
-    check_gains(gains_file, &result.gains)?;
+    result.gains.validate(gains_file)?;
     write_design_report(&paths.out, &result, &design_config)?;
-    let json = serde_json::to_string_pretty(&result.gains).unwrap_or_default();
-    write_text(gains_file, &json)?;
+    write_text(gains_file, &result.gains.to_json())?;
     Ok(result)
 }
 
@@ -140,130 +138,6 @@ fn design_into(
 /// (relative to the working directory).
 pub fn gains_path(study: &StudyConfig) -> &Path {
     &study.controller.gains_file
-}
-
-/// Reads a gains file and checks that the study can use it: `kp` and `ki` finite and ≥ 0,
-/// and the PI stabilising the loop −G·K on the plant the file records (the model it was
-/// designed on). Every error names the file and the key or value.
-pub fn load_gains(path: &Path) -> Result<Gains> {
-    let text = std::fs::read_to_string(path).map_err(|source| StudyError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    let what = || gains_file_label(path);
-    let mut de = serde_json::Deserializer::from_str(&text);
-    let gains: Gains =
-        serde_path_to_error::deserialize(&mut de).map_err(|e| StudyError::Parse {
-            what: what(),
-            path: e.path().to_string(),
-            message: e.inner().to_string(),
-        })?;
-    de.end().map_err(|e| StudyError::Parse {
-        what: what(),
-        path: ".".into(),
-        message: e.to_string(),
-    })?;
-    check_gains(path, &gains)?;
-    Ok(gains)
-}
-
-/// How errors name a gains file.
-fn gains_file_label(path: &Path) -> String {
-    format!("gains file `{}`", path.display())
-}
-
-/// The checks of [`load_gains`] on gains read from (or bound for) `path`.
-fn check_gains(path: &Path, gains: &Gains) -> Result<()> {
-    for (field, value) in [("kp", gains.kp), ("ki", gains.ki)] {
-        if !(value.is_finite() && value >= 0.0) {
-            return Err(StudyError::InvalidGain {
-                path: path.to_path_buf(),
-                field,
-                value,
-                expected: "finite and >= 0",
-            });
-        }
-    }
-    let plant = recorded_plant(gains).map_err(|(key, message)| StudyError::Parse {
-        what: gains_file_label(path),
-        path: key,
-        message,
-    })?;
-    // K = Kp + Ki/s; a P-only K has no integrator for the Nyquist count to pass around.
-    let controller = if gains.ki > 0.0 {
-        Tf::rational(&[gains.kp, gains.ki], &[1.0, 0.0])
-    } else {
-        Tf::gain(gains.kp)
-    }?;
-    if !hinf_tune::stable_by_nyquist_tf(&plant.neg().series(&controller))? {
-        return Err(StudyError::UnstableGains {
-            path: path.to_path_buf(),
-            kp: gains.kp,
-            ki: gains.ki,
-            plant_source: gains.plant_source.clone(),
-        });
-    }
-    Ok(())
-}
-
-/// The design model a gains file records (as `design::run` writes it): the seed's rational
-/// fit, or the identified fits with the pooled one (the design model) last. An error is
-/// (key path, message).
-fn recorded_plant(gains: &Gains) -> std::result::Result<Tf, (String, String)> {
-    #[derive(Deserialize)]
-    struct Rational {
-        num: Vec<f64>,
-        den: Vec<f64>,
-        delay_s: f64,
-    }
-    #[derive(Deserialize)]
-    struct Fit {
-        gain: f64,
-        time_constants_s: Vec<f64>,
-        delay_s: f64,
-    }
-    #[derive(Deserialize)]
-    struct Identified {
-        fit: Fit,
-    }
-    fn parse<T: serde::de::DeserializeOwned>(
-        v: &serde_json::Value,
-    ) -> std::result::Result<T, (String, String)> {
-        serde_path_to_error::deserialize(v).map_err(|e| {
-            let key = match e.path().to_string() {
-                root if root == "." => "plant".to_string(),
-                index if index.starts_with('[') => format!("plant{index}"),
-                field => format!("plant.{field}"),
-            };
-            (key, e.inner().to_string())
-        })
-    }
-    let model = |e: hinf_tune::ModelError| ("plant".to_string(), e.to_string());
-    match gains.plant_source.as_str() {
-        "seed" => {
-            let r: Rational = parse(&gains.plant)?;
-            Tf::new(&r.num, &r.den, r.delay_s).map_err(model)
-        }
-        "identified" => {
-            let fits: Vec<Identified> = parse(&gains.plant)?;
-            let Some(Identified { fit }) = fits.into_iter().last() else {
-                return Err(("plant".into(), "no identified model".into()));
-            };
-            StepFit {
-                gain: fit.gain,
-                time_constants_s: fit.time_constants_s,
-                delay_s: fit.delay_s,
-                vaf_percent: f64::NAN,
-                rms_residual: f64::NAN,
-            }
-            .tf()
-            .map_err(model)
-        }
-        other => Err((
-            "plant_source".into(),
-            format!("unknown plant source `{other}` (identified, seed)"),
-        )),
-    }
 }
 
 fn write_design_report(dir: &Path, r: &DesignResult, c: &DesignConfig) -> Result<()> {
@@ -406,7 +280,7 @@ fn write_design_report(dir: &Path, r: &DesignResult, c: &DesignConfig) -> Result
     )?;
     let mut text = format!(
         "# Design report\n\nplant: {}\n\nPI: Kp = {:.6e} deg/m, Ki = {:.6e} deg/(m s)\nkappa = {:.4}\nmargins (loop -G K): {}\n",
-        r.gains.plant_source,
+        r.gains.plant.source(),
         r.gains.kp,
         r.gains.ki,
         r.gains.kappa,
@@ -457,10 +331,10 @@ pub fn sim_3x3_task(
     let start = Instant::now();
     let study = StudyConfig::from_path(&paths.study)?;
     let gains = match gains_file {
-        Some(file) => load_gains(file)?,
+        Some(file) => gains::read(file)?,
         None => {
             let file = gains_path(&study);
-            match load_gains(file) {
+            match gains::read(file) {
                 Err(StudyError::Io { ref source, .. })
                     if source.kind() == std::io::ErrorKind::NotFound =>
                 {

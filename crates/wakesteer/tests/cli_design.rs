@@ -61,8 +61,11 @@ fn seed_design_refuses_to_overwrite_identified_gains() {
     let gains = dir.join("gains.json");
     let identified = serde_json::json!({
         "kp": 0.0056, "ki": 0.009, "kappa": 2.1, "plant_source": "identified",
-        "plant": [{"turbines": [0, 3], "fit": {"gain": -1.07, "time_constants_s": [36.2], "delay_s": 14.0}}],
-        "margins": {}
+        "plant": [{"turbines": [0, 3], "fit": {"gain": -1.07, "time_constants_s": [36.2], "delay_s": 14.0,
+                   "vaf_percent": 90.0, "rms_residual": 1.0}}],
+        "margins": {"gain_margin": 3.0, "phase_crossover_rad_s": 0.02, "phase_margin_deg": 60.0,
+                    "gain_crossover_rad_s": 0.006, "delay_margin_s": 150.0,
+                    "peak_sensitivity": 1.5, "bandwidth_rad_s": 0.004}
     });
     let text = serde_json::to_string_pretty(&identified).unwrap();
     std::fs::write(&gains, &text).unwrap();

@@ -13,8 +13,9 @@ use std::sync::OnceLock;
 use proptest::prelude::*;
 use serde_json::{Value, json};
 use wakesteer::StudyError;
+use wakesteer::gains::read as load_gains;
 use wakesteer::study::Quiet;
-use wakesteer::tasks::{Paths, Plant, design_task, load_gains};
+use wakesteer::tasks::{Paths, Plant, design_task};
 
 use common::{BIN, DESIGN, SEED_DATA, STUDY, assert_refused, read_json, stderr};
 

@@ -71,7 +71,10 @@ pub fn run(args: Args) -> Result<()> {
     writeln!(
         out,
         "Kp = {:.4e} deg/m, Ki = {:.4e} deg/(m s), kappa = {:.3}; plant: {}",
-        r.gains.kp, r.gains.ki, r.gains.kappa, r.gains.plant_source
+        r.gains.kp,
+        r.gains.ki,
+        r.gains.kappa,
+        r.gains.plant.source()
     )?;
     for f in &r.fits {
         writeln!(

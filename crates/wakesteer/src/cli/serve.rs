@@ -140,7 +140,7 @@ pub fn controller_config(
     };
     let feedback = if feedback_on {
         let path = gains.unwrap_or(crate::tasks::gains_path(study));
-        let g = crate::tasks::load_gains(path)?;
+        let g = crate::gains::read(path)?;
         Some(FeedbackConfig {
             kp_deg_per_m: g.kp,
             ki_deg_per_m_s: g.ki,
