@@ -35,7 +35,7 @@ pub fn wake_centre_distance_m(study: &StudyConfig) -> f64 {
 /// the study's speed and TI. Serial-Refine per turbine (the table's many conditions make the
 /// brute force too slow; FLORIS builds its tables the same way).
 pub fn table(study: &StudyConfig, progress: &(dyn Fn(usize, usize) + Sync)) -> Result<YawTable> {
-    let [first, last, step] = study.feedforward.table_directions_deg;
+    let [first, _, step] = study.feedforward.table_directions_deg;
     let n = crate::limits::table_directions(study)?;
     let flow: &FlowConditions = study.flow();
     let axes = TableAxes {

@@ -33,7 +33,7 @@ fn disturbed_t1_error_m(turbulent: bool, steered_scan: bool) -> f64 {
     for _ in 0..1500 {
         sim.step(1.0, &yaw_deg).unwrap();
         // Set-point near the steered wake (FLORIS: −34.5 m at 3 D), for the nearest rule.
-        estimator.update(&sim, 0, reference_deg, -35.0);
+        estimator.update(&sim, 0, reference_deg, -35.0).unwrap();
         if sim.time_s() > 1100.0 {
             let (Some(e), t) = (
                 estimator.estimate_m(0),
