@@ -61,6 +61,11 @@ def test_floris_example_inputs_give_floris_numbers_or_name_what_is_missing(path)
         assert isinstance(e, NotImplementedError)
         assert "`" in str(e), f"the error should name the option: {e}"
         return
+    except wakesteer.InputError as e:
+        # A FLORIS library turbine floris-core does not ship (the multi-dimensional IEA 15 MW
+        # files), named in the error, as crates/floris-core/tests/floris_examples.rs accepts.
+        assert "unknown turbine type `" in str(e), f"not an unknown-turbine error: {e}"
+        return
     ff = floris.FlorisModel(path)
     settings = dict(
         wind_directions=[270.0, 255.0, 290.0],
