@@ -60,7 +60,7 @@ fn bench(c: &mut Criterion) {
         baseline: Default::default(),
         disabled_turbines: vec![],
         feedforward: Some(FeedforwardConfig::Table {
-            table_path: "in-memory".into(),
+            table: farm_controller::TableSource::InMemory,
             ti_interpolation: TiInterpolation::Linear,
         }),
         feedback: Some(FeedbackConfig {

@@ -53,8 +53,10 @@ pub enum FeedforwardConfig {
     /// Scheduled from a yaw table (docs/yaw-table-format.md) on the farm's measured conditions;
     /// each turbine's yaw is relative to its own filtered measured wind direction.
     Table {
-        /// Path of the table file; a relative path is relative to the config file.
-        table_path: PathBuf,
+        /// Where the table comes from: `table_path` in a config file (a relative path is
+        /// relative to the config file), or a table the caller holds.
+        #[serde(rename = "table_path")]
+        table: TableSource,
         /// Interpolation in turbulence intensity.
         #[serde(default)]
         ti_interpolation: TiInterpolation,
@@ -71,6 +73,33 @@ pub enum FeedforwardConfig {
         #[serde(default)]
         wind_direction_deg: Option<f64>,
     },
+}
+
+/// Where a feedforward yaw table comes from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TableSource {
+    /// A table file (docs/yaw-table-format.md), read by [`crate::FarmController::new`].
+    File(PathBuf),
+    /// A table already in memory, handed to [`crate::FarmController::with_table`] (a program
+    /// that built it, e.g. the wakesteer study); such a config has no file to write.
+    InMemory,
+}
+
+impl Serialize for TableSource {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Self::File(path) => path.serialize(s),
+            Self::InMemory => Err(serde::ser::Error::custom(
+                "an in-memory yaw table has no `table_path` to write",
+            )),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for TableSource {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        PathBuf::deserialize(d).map(Self::File)
+    }
 }
 
 /// The feedback's settings.
@@ -156,21 +185,24 @@ impl ControllerConfig {
     /// Reads a TOML config file; relative paths resolve against its directory.
     pub fn from_path(path: impl AsRef<Path>) -> Result<Self, ConfigError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
+        let text = std::fs::read_to_string(path).map_err(|error| ConfigError::Io {
             path: path.to_path_buf(),
-            source,
+            error,
         })?;
         let mut config = Self::from_toml_str(&text)?;
         config.base_dir = path.parent().map(Path::to_path_buf);
         Ok(config)
     }
 
-    /// The table path with `base_dir` applied, if the feedforward reads a table.
+    /// The table path with `base_dir` applied, if the feedforward reads a table file.
     pub fn resolved_table_path(&self) -> Option<PathBuf> {
         match &self.feedforward {
-            Some(FeedforwardConfig::Table { table_path, .. }) => Some(match &self.base_dir {
-                Some(dir) if table_path.is_relative() => dir.join(table_path),
-                _ => table_path.clone(),
+            Some(FeedforwardConfig::Table {
+                table: TableSource::File(path),
+                ..
+            }) => Some(match &self.base_dir {
+                Some(dir) if path.is_relative() => dir.join(path),
+                _ => path.clone(),
             }),
             _ => None,
         }

@@ -3,7 +3,7 @@
 
 use crate::angle::{wrap_180, wrap_360};
 use crate::conditions::{ConditionFilter, DirectionSource, SchedulingSupport, Wind};
-use crate::config::{Baseline, ControllerConfig, FeedforwardConfig, Mode};
+use crate::config::{Baseline, ControllerConfig, FeedforwardConfig, Mode, TableSource};
 use crate::error::{ConfigError, MeasurementError};
 use crate::limits::ActuatorLimits;
 use crate::pi::DiscretePi;
@@ -244,6 +244,13 @@ fn actuate(
 impl FarmController {
     /// Builds the controller, reading the feedforward table from `table_path` if it has one.
     pub fn new(config: &ControllerConfig) -> Result<Self, ConfigError> {
+        if let Some(FeedforwardConfig::Table {
+            table: TableSource::InMemory,
+            ..
+        }) = &config.feedforward
+        {
+            return Err(ConfigError::TableNotInFile);
+        }
         let table = match config.resolved_table_path() {
             Some(path) => Some(YawTable::from_path(path)?),
             None => None,
@@ -251,8 +258,8 @@ impl FarmController {
         Self::build(config, table)
     }
 
-    /// Builds the controller with a table already in memory (the config's `table_path` is not
-    /// read); the table must contain every turbine of `turbine_names`.
+    /// Builds the controller with a table already in memory (the config's table source is not
+    /// read; [`TableSource::InMemory`] says so); the table must contain every turbine of `turbine_names`.
     pub fn with_table(config: &ControllerConfig, table: YawTable) -> Result<Self, ConfigError> {
         Self::build(config, Some(table))
     }

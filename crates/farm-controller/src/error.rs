@@ -7,16 +7,16 @@ use std::path::PathBuf;
 #[non_exhaustive]
 pub enum TableError {
     /// The file could not be read.
-    #[error("cannot read yaw table {path}: {source}")]
+    #[error("cannot read yaw table {path}: {error}")]
     Io {
         /// The path that was read.
         path: PathBuf,
         /// The I/O error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// The text is not JSON of the table's shape (a missing key, a string where a number belongs, ...).
     #[error("yaw table is not valid JSON of the expected shape: {0}")]
-    Json(#[from] serde_json::Error),
+    Json(serde_json::Error),
     /// `format` is not `wakesteer-yaw-table`.
     #[error("yaw table `format` is {found:?}, expected \"wakesteer-yaw-table\"")]
     WrongFormat {
@@ -98,16 +98,16 @@ pub enum TableError {
 #[non_exhaustive]
 pub enum ConfigError {
     /// The config file could not be read.
-    #[error("cannot read controller config {path}: {source}")]
+    #[error("cannot read controller config {path}: {error}")]
     Io {
         /// The path that was read.
         path: PathBuf,
         /// The I/O error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// The TOML does not parse into the config schema (an unknown key, a wrong type, ...).
     #[error("controller config: {0}")]
-    Toml(#[from] toml::de::Error),
+    Toml(toml::de::Error),
     /// A number is out of its allowed range or not finite.
     #[error("controller config `{field}` = {value} is invalid: {reason}")]
     InvalidValue {
@@ -148,9 +148,35 @@ pub enum ConfigError {
         /// The missing section.
         section: &'static str,
     },
+    /// [`crate::FarmController::new`] given a config whose table is [`crate::TableSource::InMemory`].
+    #[error(
+        "controller config `feedforward.table_path`: the table is in memory, not in a file; build the controller with `FarmController::with_table`"
+    )]
+    TableNotInFile,
     /// The feedforward table could not be used.
     #[error("controller config `feedforward.table_path`: {0}")]
-    Table(#[from] TableError),
+    Table(TableError),
+}
+
+// The wrapped errors are in the messages above, so they are not also `source()`s: a
+// one-line report of the cause chain then names each cause once (docs/architecture.md,
+// "Errors").
+impl From<serde_json::Error> for TableError {
+    fn from(e: serde_json::Error) -> Self {
+        Self::Json(e)
+    }
+}
+
+impl From<toml::de::Error> for ConfigError {
+    fn from(e: toml::de::Error) -> Self {
+        Self::Toml(e)
+    }
+}
+
+impl From<TableError> for ConfigError {
+    fn from(e: TableError) -> Self {
+        Self::Table(e)
+    }
 }
 
 /// Why a measurement set was rejected at run time (the controller's state is left unchanged).

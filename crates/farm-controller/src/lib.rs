@@ -65,7 +65,9 @@ pub mod pi;
 pub mod table;
 
 pub use conditions::{ConditionFilterConfig, DirectionSource, SchedulingSupport};
-pub use config::{Baseline, ControllerConfig, FeedbackConfig, FeedforwardConfig, Mode};
+pub use config::{
+    Baseline, ControllerConfig, FeedbackConfig, FeedforwardConfig, Mode, TableSource,
+};
 pub use controller::{
     FarmController, FeedbackStatus, MeasurementStatus, Measurements, MissingFields,
     TurbineMeasurement, YawCommand, YawCommands,

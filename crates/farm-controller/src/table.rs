@@ -330,9 +330,9 @@ impl YawTable {
     /// Reads and validates a table file.
     pub fn from_path(path: impl AsRef<Path>) -> Result<Self, TableError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| TableError::Io {
+        let text = std::fs::read_to_string(path).map_err(|error| TableError::Io {
             path: path.to_path_buf(),
-            source,
+            error,
         })?;
         Self::from_json_str(&text)
     }

@@ -239,7 +239,7 @@ fn table_config(mode: Mode) -> ControllerConfig {
         baseline: Baseline::Greedy,
         disabled_turbines: vec![],
         feedforward: Some(FeedforwardConfig::Table {
-            table_path: FIXTURE.into(),
+            table: farm_controller::TableSource::File(FIXTURE.into()),
             ti_interpolation: Default::default(),
         }),
         feedback: Some(feedback(0.0, 0.01)),

@@ -54,7 +54,7 @@ fn table_two() -> ControllerConfig {
         baseline: Baseline::Greedy,
         disabled_turbines: vec![],
         feedforward: Some(FeedforwardConfig::Table {
-            table_path: FIXTURE.into(),
+            table: farm_controller::TableSource::File(FIXTURE.into()),
             ti_interpolation: Default::default(),
         }),
         feedback: None,
@@ -313,7 +313,7 @@ proptest! {
             let healthy = twin.step(t, &all(3, direction)).unwrap();
             for (k, (got, want)) in cmd.turbines.iter().zip(&healthy.turbines).enumerate() {
                 prop_assert!(got.nacelle_direction_deg.is_finite() && got.yaw_deg.is_finite());
-                let moved = (got.nacelle_direction_deg - previous[k] + 540.0).rem_euclid(360.0) - 180.0;
+                let moved = farm_controller::angle::wrap_180(got.nacelle_direction_deg - previous[k]);
                 prop_assert!(moved.abs() <= step_deg + 1e-9, "turbine {k} moved {moved}");
                 previous[k] = got.nacelle_direction_deg;
                 prop_assert_eq!(got.measurement.missing.any(), mask[k] != 0);

@@ -126,7 +126,7 @@ proptest! {
                 prop_assert!(cmd.yaw_deg >= limits.yaw_min_deg - EPS, "{} < {}", cmd.yaw_deg, limits.yaw_min_deg);
                 prop_assert!(cmd.yaw_deg <= limits.yaw_max_deg + EPS, "{} > {}", cmd.yaw_deg, limits.yaw_max_deg);
                 let from = previous.as_ref().map_or(direction, |p| p[k]);
-                let moved = (cmd.nacelle_direction_deg - from + 540.0).rem_euclid(360.0) - 180.0;
+                let moved = farm_controller::angle::wrap_180(cmd.nacelle_direction_deg - from);
                 prop_assert!(moved.abs() <= limits.rate_deg_s * ts + EPS, "moved {}", moved);
             }
             previous = Some(out.turbines.iter().map(|c| c.nacelle_direction_deg).collect());

@@ -41,7 +41,7 @@ fn step_allocates_nothing() {
         baseline: Default::default(),
         disabled_turbines: vec![],
         feedforward: Some(FeedforwardConfig::Table {
-            table_path: "in-memory".into(),
+            table: farm_controller::TableSource::InMemory,
             ti_interpolation: Default::default(),
         }),
         feedback: Some(FeedbackConfig {

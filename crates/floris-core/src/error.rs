@@ -73,12 +73,12 @@ pub enum FlorisError {
         message: String,
     },
     /// A file that cannot be read.
-    #[error("cannot read `{path}`: {source}")]
+    #[error("cannot read `{path}`: {error}")]
     Io {
         /// The file.
         path: PathBuf,
         /// The underlying error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// A count derived from input (grid points, turbines) refused before allocating.
     #[error(transparent)]

@@ -309,18 +309,18 @@ impl YawTable {
     /// Writes the JSON document to `path`.
     pub fn write(&self, path: impl AsRef<Path>) -> Result<()> {
         let path = path.as_ref();
-        std::fs::write(path, self.to_json_string()?).map_err(|source| FlorisError::Io {
+        std::fs::write(path, self.to_json_string()?).map_err(|error| FlorisError::Io {
             path: path.to_path_buf(),
-            source,
+            error,
         })
     }
 
     /// Reads and validates the JSON document at `path`.
     pub fn read(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| FlorisError::Io {
+        let text = std::fs::read_to_string(path).map_err(|error| FlorisError::Io {
             path: path.to_path_buf(),
-            source,
+            error,
         })?;
         Self::from_json_str(&text)
     }

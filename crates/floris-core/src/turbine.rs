@@ -51,9 +51,9 @@ impl Turbine {
     /// Reads a FLORIS v4 turbine YAML file.
     pub fn from_floris_yaml_file(path: impl AsRef<std::path::Path>) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| FlorisError::Io {
+        let text = std::fs::read_to_string(path).map_err(|error| FlorisError::Io {
             path: path.to_path_buf(),
-            source,
+            error,
         })?;
         Self::from_floris_yaml(&text)
     }

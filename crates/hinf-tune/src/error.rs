@@ -239,7 +239,7 @@ pub enum PlotError {
     /// The frequency grid is empty, not finite, not positive or not strictly increasing
     /// (field `omega_rad_s`).
     #[error("plot grid: {0}")]
-    Grid(#[from] ModelError),
+    Grid(ModelError),
     /// Nothing to draw: no curves (or panels) were given.
     #[error("no curves to plot in {what}")]
     NoCurves {
@@ -266,4 +266,12 @@ pub enum PlotError {
         /// What went wrong.
         reason: String,
     },
+}
+
+// The model error is in the message above, so it is not also the `source()`: a one-line
+// report of the cause chain names it once.
+impl From<ModelError> for PlotError {
+    fn from(e: ModelError) -> Self {
+        Self::Grid(e)
+    }
 }

@@ -62,6 +62,6 @@ pub use lidar::{
     DEFAULT_QUADRATURE_NODES, Lidar, lidar_to_ground_rotation, wind_angle_in_lidar_frame_deg,
 };
 pub use noise::{CnrModel, NoiseModel};
-pub use pattern::ScanPattern;
+pub use pattern::{SCAN_DISTANCE_D, ScanPattern};
 pub use probe::ProbeVolume;
 pub use wake_model::{Gaussian, MAX_GAUSSIANS, WakeProfile};

@@ -4,6 +4,11 @@ use nalgebra::{Point3, Vector3};
 
 use crate::error::LidarError;
 
+/// The scan line's distance downstream of the rotor, in rotor diameters: the paper's lidar
+/// measurement distance (3 D; floris-core's `WAKE_CENTRE_DISTANCE_D` is the same figure for the
+/// model's wake centre — lidar-fit depends on no other project crate).
+pub const SCAN_DISTANCE_D: f64 = 3.0;
+
 /// Focus points of one scan, in the **lidar frame** (x along the rotor axis pointing downwind,
 /// y to its left, z up, origin at the lidar; docs/conventions.md), metres.
 #[derive(Debug, Clone, PartialEq)]
@@ -53,9 +58,13 @@ impl ScanPattern {
     }
 
     /// The project default for a rotor of diameter `rotor_diameter_m`: 41 points across ±1.5 D
-    /// at 3 D downstream, at hub height (the paper's measurement distance).
+    /// at [`SCAN_DISTANCE_D`] downstream, at hub height.
     pub fn default_for_rotor(rotor_diameter_m: f64) -> Result<Self, LidarError> {
-        Self::horizontal_line(3.0 * rotor_diameter_m, 1.5 * rotor_diameter_m, 41)
+        Self::horizontal_line(
+            SCAN_DISTANCE_D * rotor_diameter_m,
+            1.5 * rotor_diameter_m,
+            41,
+        )
     }
 
     /// Number of measurements in one scan.

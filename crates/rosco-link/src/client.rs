@@ -9,17 +9,23 @@ use crate::wire::{CLIENT_BUFFER_BYTES, Reply, Request, WireError};
 #[non_exhaustive]
 pub enum ClientError {
     /// libzmq refused.
-    #[error("ZeroMQ {what}: {source}")]
+    #[error("ZeroMQ {what}: {error}")]
     Zmq {
         /// What was being done.
         what: &'static str,
-        /// libzmq's error.
-        #[source]
-        source: zmq::Error,
+        /// libzmq's error (in the message, so not a `source()`).
+        error: zmq::Error,
     },
     /// The reply could not be read.
     #[error("reply: {0}")]
-    Reply(#[from] WireError),
+    Reply(WireError),
+}
+
+// The wire error is in the message above, so it is not also the `source()`.
+impl From<WireError> for ClientError {
+    fn from(e: WireError) -> Self {
+        Self::Reply(e)
+    }
 }
 
 /// One exchange with the server at `endpoint`, as ROSCO makes it; `timeout_ms` bounds the
@@ -29,7 +35,7 @@ pub fn exchange(
     request: &Request,
     timeout_ms: i32,
 ) -> Result<(Reply, Vec<u8>), ClientError> {
-    let zmq_err = |what| move |source| ClientError::Zmq { what, source };
+    let zmq_err = |what| move |error| ClientError::Zmq { what, error };
     let context = zmq::Context::new();
     let req = context.socket(zmq::REQ).map_err(zmq_err("socket"))?;
     req.set_linger(0).map_err(zmq_err("linger"))?;

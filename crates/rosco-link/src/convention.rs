@@ -6,6 +6,8 @@
 //! `Y_ErrThresh` and rate `Y_Rate`). farm-controller's yaw is FLORIS's
 //! `yaw = wind direction − nacelle direction`, meteorological (clockwise from north).
 
+use farm_controller::angle::wrap_360;
+
 /// How the client's `NacHeading` and `NacVane` angles are measured.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum HeadingConvention {
@@ -17,12 +19,6 @@ pub enum HeadingConvention {
     /// about z up, as the nacelle yaw of a right-handed z-up simulator frame is. Then
     /// `wind direction (met) = 270° − (NacHeading + NacVane)` and `ZMQ_YawOffset = +yaw`.
     CounterClockwiseFromX,
-}
-
-/// Wraps to [0, 360).
-fn wrap_360(a: f64) -> f64 {
-    let w = a.rem_euclid(360.0);
-    if w >= 360.0 { 0.0 } else { w }
 }
 
 impl HeadingConvention {
@@ -76,7 +72,7 @@ mod tests {
                 let wind = c.wind_direction_deg(heading, vane);
                 let target = heading + vane + c.yaw_offset_deg(yaw);
                 let nacelle = c.nacelle_direction_deg(target);
-                let got = (wind - nacelle + 540.0).rem_euclid(360.0) - 180.0;
+                let got = farm_controller::angle::wrap_180(wind - nacelle);
                 assert!((got - yaw).abs() < 1e-9, "{c:?}: yaw {got} vs {yaw}");
             }
         }

@@ -47,7 +47,7 @@ pub struct LinkConfig {
 pub enum LinkError {
     /// The message could not be read.
     #[error("malformed message: {0}")]
-    Wire(#[from] WireError),
+    Wire(WireError),
     /// The ID is not 1..=N (or not an integer).
     #[error("unknown ZMQ_ID {id} (this farm has IDs 1..={n})")]
     UnknownId {
@@ -67,13 +67,20 @@ pub enum LinkError {
         value: f64,
     },
     /// The controller refused a step (its state is untouched; the previous commands stay).
-    #[error("controller step at {time_s} s refused: {source}")]
+    #[error("controller step at {time_s} s refused: {error}")]
     Step {
         /// The step's time (s).
         time_s: f64,
-        /// Why.
-        source: MeasurementError,
+        /// Why (in the message, so not a `source()`).
+        error: MeasurementError,
     },
+}
+
+// The wire error is in the message above, so it is not also the `source()`.
+impl From<WireError> for LinkError {
+    fn from(e: WireError) -> Self {
+        Self::Wire(e)
+    }
 }
 
 /// What the link did with one request.
@@ -347,7 +354,7 @@ impl Link {
         let commands = self
             .controller
             .step(time_s, &self.measurements)
-            .map_err(|source| LinkError::Step { time_s, source })?;
+            .map_err(|error| LinkError::Step { time_s, error })?;
         for (k, cmd) in commands.turbines.iter().enumerate() {
             self.yaw_offset_deg[k] = self.config.convention.yaw_offset_deg(cmd.yaw_deg);
             self.feedforward_yaw_deg[k] = cmd.feedforward_yaw_deg;

@@ -45,15 +45,14 @@ pub enum Event<'a> {
 
 /// A ZeroMQ failure (binding, polling, sending).
 #[derive(Debug, thiserror::Error)]
-#[error("ZeroMQ {what} {endpoint}: {source}")]
+#[error("ZeroMQ {what} {endpoint}: {error}")]
 pub struct ServeError {
     /// What was being done.
     pub what: &'static str,
     /// The endpoint.
     pub endpoint: String,
-    /// libzmq's error.
-    #[source]
-    pub source: zmq::Error,
+    /// libzmq's error (in the message, so not a `source()`).
+    pub error: zmq::Error,
 }
 
 /// A bound server: sockets open, not yet serving (so a caller can start its clients).
@@ -78,10 +77,10 @@ impl Server {
         let context = zmq::Context::new();
         let err = |what, endpoint: &str| {
             let endpoint = endpoint.to_string();
-            move |source| ServeError {
+            move |error| ServeError {
                 what,
                 endpoint,
-                source,
+                error,
             }
         };
         let rep = context
@@ -143,10 +142,10 @@ impl Server {
                 if let Some(p) = &self.pull {
                     items.push(p.as_poll_item(zmq::POLLIN));
                 }
-                zmq::poll(&mut items, wait_ms).map_err(|source| ServeError {
+                zmq::poll(&mut items, wait_ms).map_err(|error| ServeError {
                     what: "poll",
                     endpoint: self.options.zmq.clone(),
-                    source,
+                    error,
                 })?;
                 (
                     items[0].is_readable(),
@@ -157,20 +156,20 @@ impl Server {
                 let n = self
                     .rep
                     .recv_into(&mut buf, 0)
-                    .map_err(|source| ServeError {
+                    .map_err(|error| ServeError {
                         what: "recv",
                         endpoint: self.options.zmq.clone(),
-                        source,
+                        error,
                     })?;
                 let arrived = Instant::now();
                 // A longer message than the buffer is truncated by libzmq: still answered.
                 let exchange = link.on_request(&buf[..n.min(buf.len())]);
                 self.rep
                     .send(exchange.reply_bytes.as_bytes(), 0)
-                    .map_err(|source| ServeError {
+                    .map_err(|error| ServeError {
                         what: "send",
                         endpoint: self.options.zmq.clone(),
-                        source,
+                        error,
                     })?;
                 let handling = arrived.elapsed();
                 last_message = Instant::now();

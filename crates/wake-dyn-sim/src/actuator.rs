@@ -76,11 +76,13 @@ impl YawActuator {
     }
 }
 
-/// An angle wrapped to (−π, π].
+/// An angle difference wrapped to [−π, π): the workspace's one convention for angle
+/// differences (docs/conventions.md; farm-controller's `wrap_180` in degrees).
 pub fn wrap_pi(angle_rad: f64) -> f64 {
     use std::f64::consts::{PI, TAU};
-    let a = (angle_rad + PI).rem_euclid(TAU) - PI;
-    if a <= -PI { a + TAU } else { a }
+    let a = (angle_rad + PI).rem_euclid(TAU);
+    // rem_euclid can round up to TAU for a tiny negative remainder.
+    (if a >= TAU { 0.0 } else { a }) - PI
 }
 
 #[cfg(test)]
@@ -117,6 +119,16 @@ mod tests {
             ..c
         };
         assert!(matches!(bad.validate(), Err(SimError::OutOfRange { .. })));
+    }
+
+    #[test]
+    fn wrap_pi_maps_into_the_half_open_range() {
+        use std::f64::consts::PI;
+        assert_eq!(wrap_pi(PI), -PI);
+        assert_eq!(wrap_pi(-PI), -PI);
+        assert_eq!(wrap_pi(0.0), 0.0);
+        assert!((wrap_pi(3.0 * PI + 0.5) - (-PI + 0.5)).abs() < 1e-12);
+        assert!(wrap_pi(-1e-18) < PI);
     }
 
     proptest! {

@@ -121,7 +121,7 @@ impl SimConfig {
             lidar: None,
             domain: None,
             initial_yaw_deg: None,
-            wake_centre_distance_d: 3.0,
+            wake_centre_distance_d: floris_core::optimize::WAKE_CENTRE_DISTANCE_D,
             deflection_scale: 1.0,
         })
     }

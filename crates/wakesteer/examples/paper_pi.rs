@@ -26,10 +26,10 @@ use farm_controller::PiGains;
 use hinf_tune::{BodeData, ControlLaw, Criterion, Plant, Problem, Structure, Tf, Weights};
 use rayon::prelude::*;
 use wakesteer::closed_loop::{self, Case, RunSpec};
-use wakesteer::config::{DesignConfig, StudyConfig};
+use wakesteer::config::{CrossWindSign, DesignConfig, StudyConfig};
 use wakesteer::design::{self, DesignResult};
 use wakesteer::gains::Gains;
-use wakesteer::study::{self, CaseRun, Progress, Quiet, sign_key};
+use wakesteer::study::{self, CaseRun, Progress, Quiet};
 use wakesteer::tasks::{self, Bars, Paths, SimResult};
 
 const ROOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
@@ -190,7 +190,7 @@ fn mean_std_over(time_s: &[f64], values: &[f64], (lo, hi): (f64, f64)) -> (f64, 
 
 /// T1's yaw (deg; mean, std) of one case and sign before the disturbance and over the last
 /// `error_window_s` (the wake error's window).
-fn t1_yaw_deg(r: &SimResult, sign: f64, case: Case) -> [(f64, f64); 2] {
+fn t1_yaw_deg(r: &SimResult, sign: CrossWindSign, case: Case) -> [(f64, f64); 2] {
     let study = &r.prepared.setup.study;
     let Some(run) = r.runs.iter().find(|x| x.sign == sign && x.case == case) else {
         return [(f64::NAN, f64::NAN); 2];
@@ -212,8 +212,8 @@ fn comparison(ours: &SimResult, paper: &SimResult) -> String {
     let mut out = String::from(
         "| cross-wind | case | PI | total MWh (vs BL) | before | after | wake RMS (m) | T1 yaw mean ± std (deg): before | last 1000 s |\n|---|---|---|---|---|---|---|---|---|\n",
     );
-    for sign in [1.0, -1.0] {
-        let key = sign_key(sign);
+    for sign in CrossWindSign::BOTH {
+        let key = sign.key();
         for case in Case::ALL {
             let pis: &[(&str, &SimResult)] = if has_feedback(case) {
                 &[("ours", ours), ("paper", paper)]
@@ -221,7 +221,7 @@ fn comparison(ours: &SimResult, paper: &SimResult) -> String {
                 &[("-", paper)]
             };
             for (label, r) in pis {
-                let s = &r.summary.by_sign[&key];
+                let s = &r.summary.by_sign[key];
                 let (Some(e), Some(bl)) = (s.windows.get(case.key()), s.windows.get("bl")) else {
                     continue;
                 };
@@ -266,7 +266,7 @@ fn with_gains(base: &SimResult, gains: PiGains, bars: &Bars) -> anyhow::Result<S
     let mut prepared = base.prepared.clone();
     prepared.setup.gains = gains;
     let setup = &prepared.setup;
-    let fb: Vec<(f64, Case)> = base
+    let fb: Vec<(CrossWindSign, Case)> = base
         .runs
         .iter()
         .filter(|r| has_feedback(r.case))
@@ -279,7 +279,7 @@ fn with_gains(base: &SimResult, gains: PiGains, bars: &Bars) -> anyhow::Result<S
         .map(|&(sign, case)| {
             let spec = RunSpec {
                 case,
-                cross_wind_mps: sign * setup.study.disturbance.cross_wind_mps,
+                cross_wind_mps: sign.factor() * setup.study.disturbance.cross_wind_mps,
                 snapshots: false,
             };
             let record = closed_loop::run(setup, spec, &|n| bars.inc(n))?;

@@ -67,7 +67,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .end_time_s
         .min(study.disturbance.start_time_s + 1500.0);
     let optimum = wakesteer::feedforward::optimum(&study)?;
-    let cross_wind_mps = study.disturbance.default_sign * study.disturbance.cross_wind_mps;
+    let cross_wind_mps = study.disturbance.default_sign.factor() * study.disturbance.cross_wind_mps;
     let before = (study.simulation.spin_up_s, study.disturbance.start_time_s);
     let after = (
         study.disturbance.start_time_s + 500.0,

@@ -2,6 +2,7 @@
 //! stepped together. Data flow of one step (docs/architecture.md): the simulator's
 //! measurements → lidar fits → farm controller → nacelle commands → the simulator.
 
+use farm_controller::angle::wrap_180;
 use farm_controller::{
     ActuatorLimits, Baseline, ConditionFilterConfig, ControllerConfig, FarmController,
     FeedbackConfig, FeedforwardConfig, Mode, PiGains, YawTable,
@@ -143,12 +144,16 @@ pub fn sim_config(study: &StudyConfig) -> Result<SimConfig> {
         // wake-dyn-sim steers the beams itself, onto the line where its truth is defined.
         ScanChoice::Steered => None,
         ScanChoice::Nacelle => Some(
-            lidar_fit::ScanPattern::horizontal_line(3.0 * d, l.half_width_d * d, l.points)
-                .map_err(|e| crate::error::StudyError::InvalidValue {
-                    field: format!("lidar ({e})"),
-                    value: l.half_width_d,
-                    expected: "a valid scan line",
-                })?,
+            lidar_fit::ScanPattern::horizontal_line(
+                floris_core::optimize::WAKE_CENTRE_DISTANCE_D * d,
+                l.half_width_d * d,
+                l.points,
+            )
+            .map_err(|e| crate::error::StudyError::InvalidValue {
+                field: format!("lidar ({e})"),
+                value: l.half_width_d,
+                expected: "a valid scan line",
+            })?,
         ),
     };
     c.lidar = Some(LidarConfig {
@@ -162,8 +167,20 @@ pub fn sim_config(study: &StudyConfig) -> Result<SimConfig> {
             cnr: None,
         },
     });
-    c.wake_centre_distance_d = 3.0;
+    c.wake_centre_distance_d = floris_core::optimize::WAKE_CENTRE_DISTANCE_D;
     Ok(c)
+}
+
+/// The study's disturbance with a cross-wind of `cross_mps` (m/s, +y' to the left looking
+/// downwind): `[disturbance] start_time_s` and `rise_time_s`.
+pub fn cross_wind_event(study: &StudyConfig, cross_mps: f64) -> InflowEvent {
+    let d = &study.disturbance;
+    InflowEvent {
+        start_time_s: d.start_time_s,
+        rise_time_s: d.rise_time_s,
+        along_mps: 0.0,
+        cross_mps,
+    }
 }
 
 /// Per turbine: whether it gets the feedback (`[controller] feedback_turbines`).
@@ -204,7 +221,7 @@ fn controller(setup: &Setup, case: Case) -> Result<FarmController> {
     };
     let feedforward = if case.scheduled() {
         FeedforwardConfig::Table {
-            table_path: "in-memory".into(),
+            table: farm_controller::TableSource::InMemory,
             ti_interpolation: Default::default(),
         }
     } else {
@@ -257,12 +274,7 @@ pub fn run(setup: &Setup, spec: RunSpec, progress: &(dyn Fn(u64) + Sync)) -> Res
     let mut config = sim_config(study)?;
     let d = &study.disturbance;
     if spec.cross_wind_mps != 0.0 {
-        config.events = vec![InflowEvent {
-            start_time_s: d.start_time_s,
-            rise_time_s: d.rise_time_s,
-            along_mps: 0.0,
-            cross_mps: spec.cross_wind_mps,
-        }];
+        config.events = vec![cross_wind_event(study, spec.cross_wind_mps)];
     }
     let mean_direction_deg = study.flow().wind_direction_deg;
     let mut sim = Simulation::new(config, study.seed)?;
@@ -377,23 +389,4 @@ fn snapshot(sim: &Simulation) -> Result<FlowSnapshot> {
         120,
         farm.mean_hub_height_m(),
     )?)
-}
-
-/// An angle wrapped to (−180, 180] degrees.
-pub fn wrap_180(a_deg: f64) -> f64 {
-    let a = a_deg.rem_euclid(360.0);
-    if a > 180.0 { a - 360.0 } else { a }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::wrap_180;
-
-    #[test]
-    fn wrap_180_maps_into_half_open_range() {
-        assert_eq!(wrap_180(190.0), -170.0);
-        assert_eq!(wrap_180(-190.0), 170.0);
-        assert_eq!(wrap_180(180.0), 180.0);
-        assert_eq!(wrap_180(0.0), 0.0);
-    }
 }

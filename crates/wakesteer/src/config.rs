@@ -90,7 +90,67 @@ pub struct DisturbanceSection {
     pub rise_time_s: f64,
     /// The sign reported as the default in summaries: +1 is toward +y' (left looking
     /// downwind; north at 270°), −1 the other way (default +1).
-    pub default_sign: f64,
+    pub default_sign: CrossWindSign,
+}
+
+/// The sign of the cross-wind: +1 toward +y' (left looking downwind; north at 270°), −1 the
+/// other way. Written `1.0` / `-1.0` (or `1` / `-1`) in a study file and in JSON.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum CrossWindSign {
+    /// +1: toward +y'.
+    Plus,
+    /// −1: toward −y'.
+    Minus,
+}
+
+impl CrossWindSign {
+    /// Both signs, as the study runs them.
+    pub const BOTH: [Self; 2] = [Self::Plus, Self::Minus];
+
+    /// +1.0 or −1.0.
+    pub fn factor(self) -> f64 {
+        match self {
+            Self::Plus => 1.0,
+            Self::Minus => -1.0,
+        }
+    }
+
+    /// `"+1"` / `"-1"`: the key of the summaries' `by_sign` and the tables' label.
+    pub fn key(self) -> &'static str {
+        match self {
+            Self::Plus => "+1",
+            Self::Minus => "-1",
+        }
+    }
+
+    /// `"plus"` / `"minus"`: the tag of the study's output file names.
+    pub fn tag(self) -> &'static str {
+        match self {
+            Self::Plus => "plus",
+            Self::Minus => "minus",
+        }
+    }
+}
+
+impl Serialize for CrossWindSign {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        s.serialize_f64(self.factor())
+    }
+}
+
+impl<'de> Deserialize<'de> for CrossWindSign {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        let v = f64::deserialize(d)?;
+        if v == 1.0 {
+            Ok(Self::Plus)
+        } else if v == -1.0 {
+            Ok(Self::Minus)
+        } else {
+            Err(serde::de::Error::custom(format!(
+                "the cross-wind sign is +1 or -1, got {v}"
+            )))
+        }
+    }
 }
 
 impl Default for DisturbanceSection {
@@ -99,7 +159,7 @@ impl Default for DisturbanceSection {
             start_time_s: 1000.0,
             cross_wind_mps: 1.0,
             rise_time_s: 0.0,
-            default_sign: 1.0,
+            default_sign: CrossWindSign::Plus,
         }
     }
 }
@@ -328,6 +388,20 @@ impl Default for SimulationSection {
     }
 }
 
+/// The study's own top-level keys: the fields of [`StudyFile`] (floris-core owns
+/// [`floris_core::input::CASE_KEYS`]).
+pub const STUDY_KEYS: [&str; 9] = [
+    "seed",
+    "turbulence",
+    "plant",
+    "sweep",
+    "disturbance",
+    "lidar",
+    "controller",
+    "feedforward",
+    "simulation",
+];
+
 /// The study's own sections of a study file (floris-core's case keys are split off first).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -400,9 +474,9 @@ fn parse_table(what: &str, text: &str) -> Result<toml::Table> {
 }
 
 fn read_file(path: &Path) -> Result<String> {
-    std::fs::read_to_string(path).map_err(|source| StudyError::Io {
+    std::fs::read_to_string(path).map_err(|error| StudyError::Io {
         path: path.to_path_buf(),
-        source,
+        error,
     })
 }
 
@@ -413,22 +487,23 @@ fn split_study(text: &str, dir: &Path) -> Result<(floris_core::input::Case, Stud
     let (case_table, study_table): (toml::Table, toml::Table) = parse_table("study", text)?
         .into_iter()
         .partition(|(k, _)| floris_core::input::CASE_KEYS.contains(&k.as_str()));
-    let file: StudyFile = typed("study", toml::Value::Table(study_table)).map_err(|e| match e {
-        StudyError::Parse {
-            what,
-            path,
-            message,
-        } if message.starts_with("unknown field") => StudyError::Parse {
-            what,
-            path,
+    // Every top-level key is the case's or the study's; anything else (a typo like `[flwo]`)
+    // is named with both lists, before serde looks inside the sections.
+    if let Some(key) = study_table
+        .keys()
+        .find(|k| !STUDY_KEYS.contains(&k.as_str()))
+    {
+        return Err(StudyError::Parse {
+            what: "study".into(),
+            path: key.clone(),
             message: format!(
-                "{}, or a case key: {}",
-                message.trim_end(),
+                "unknown top-level key; a study key is one of {}, a case key one of {}",
+                STUDY_KEYS.join(", "),
                 floris_core::input::CASE_KEYS.join(", ")
             ),
-        },
-        other => other,
-    })?;
+        });
+    }
+    let file: StudyFile = typed("study", toml::Value::Table(study_table))?;
     let case = floris_core::input::from_toml_table(&case_table, dir)?;
     Ok((case, file))
 }
@@ -445,37 +520,31 @@ pub fn load_case(path: impl AsRef<Path>) -> Result<floris_core::input::Case> {
     Ok(case)
 }
 
-/// Reads the case of a case or study file as [`load_case`] does, with the study's
-/// `[turbulence]` and `[plant]` sections (their defaults for a FLORIS `.yaml` or a section left
-/// out): what `wakesteer sim` simulates.
-pub fn load_case_with_plant(
-    path: impl AsRef<Path>,
-) -> Result<(floris_core::input::Case, TurbulenceSection, PlantSection)> {
-    let path = path.as_ref();
-    if path.extension().and_then(|e| e.to_str()) != Some("toml") {
-        return Ok((
-            floris_core::input::load(path)?,
-            TurbulenceSection::default(),
-            PlantSection::default(),
-        ));
-    }
-    let text = read_file(path)?;
-    let study = StudyConfig::from_toml_str(&text, path.parent().unwrap_or(Path::new(".")))?;
-    Ok((study.case, study.turbulence, study.plant))
-}
-
 impl StudyConfig {
-    /// Reads a study file; relative turbine files resolve against its directory.
-    pub fn from_path(path: impl AsRef<Path>) -> Result<Self> {
-        let path = path.as_ref();
-        let text = read_file(path)?;
-        Self::from_toml_str(&text, path.parent().unwrap_or(Path::new(".")))
+    /// The study around a case that has no study sections (a FLORIS input file): every
+    /// section at its default, the simulator's rotor grid the case's own.
+    pub fn for_case(case: floris_core::input::Case) -> Result<Self> {
+        let file: StudyFile = typed("study", toml::Value::Table(toml::Table::new()))?;
+        let mut study = Self::from_parts(case, file);
+        study.simulation.rotor_grid_points = study.case.model.turbine_grid_points;
+        study.validate()?;
+        Ok(study)
     }
 
-    /// Parses a study document; `dir` resolves relative turbine files.
-    pub fn from_toml_str(text: &str, dir: &Path) -> Result<Self> {
-        let (case, file) = split_study(text, dir)?;
-        let study = Self {
+    /// Reads a case or study file as the simulator's commands see it: a `.toml` study (study
+    /// sections beside the case, each at its default when left out), or a FLORIS v4
+    /// `.yaml`/`.yml` input file around which [`StudyConfig::for_case`] puts the defaults.
+    pub fn load(path: impl AsRef<Path>) -> Result<Self> {
+        let path = path.as_ref();
+        if path.extension().and_then(|e| e.to_str()) == Some("toml") {
+            Self::from_path(path)
+        } else {
+            Self::for_case(floris_core::input::load(path)?)
+        }
+    }
+
+    fn from_parts(case: floris_core::input::Case, file: StudyFile) -> Self {
+        Self {
             case,
             seed: file.seed,
             turbulence: file.turbulence,
@@ -486,7 +555,20 @@ impl StudyConfig {
             controller: file.controller,
             feedforward: file.feedforward,
             simulation: file.simulation,
-        };
+        }
+    }
+
+    /// Reads a study file; relative turbine files resolve against its directory.
+    pub fn from_path(path: impl AsRef<Path>) -> Result<Self> {
+        let path = path.as_ref();
+        let text = read_file(path)?;
+        Self::from_toml_str(&text, path.parent().unwrap_or(Path::new(".")))
+    }
+
+    /// Parses a study document; `dir` resolves relative turbine files.
+    pub fn from_toml_str(text: &str, dir: &Path) -> Result<Self> {
+        let (case, file) = split_study(text, dir)?;
+        let study = Self::from_parts(case, file);
         study.validate()?;
         Ok(study)
     }
@@ -511,13 +593,6 @@ impl StudyConfig {
         non_negative("disturbance.start_time_s", d.start_time_s)?;
         finite("disturbance.cross_wind_mps", d.cross_wind_mps)?;
         non_negative("disturbance.rise_time_s", d.rise_time_s)?;
-        if d.default_sign != 1.0 && d.default_sign != -1.0 {
-            return Err(StudyError::InvalidValue {
-                field: "disturbance.default_sign".into(),
-                value: d.default_sign,
-                expected: "+1 or -1",
-            });
-        }
         let l = &self.lidar;
         positive("lidar.scan_period_s", l.scan_period_s)?;
         positive("lidar.half_width_d", l.half_width_d)?;
@@ -753,5 +828,35 @@ impl DesignConfig {
             });
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every name in [`STUDY_KEYS`] is a section `StudyFile` reads (an entry for a field that
+    /// does not exist would be refused by serde), and nothing else passes the key check.
+    #[test]
+    fn study_keys_are_the_study_file_sections() {
+        let mut table = toml::Table::new();
+        for key in STUDY_KEYS {
+            let value = if key == "seed" {
+                toml::Value::Integer(3)
+            } else {
+                toml::Value::Table(toml::Table::new())
+            };
+            table.insert(key.into(), value);
+        }
+        let file: StudyFile = typed("study", toml::Value::Table(table)).unwrap();
+        assert_eq!(file.seed, 3);
+        let case = "[farm]\nturbine_type = \"dtu_10MW\"\nlayout_x_m = [0.0]\nlayout_y_m = [0.0]\n";
+        let e = StudyConfig::from_toml_str(&format!("{case}[sweeep]\n"), Path::new("."))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("sweeep") && e.contains("simulation") && e.contains("flow"),
+            "{e}"
+        );
     }
 }

@@ -7,12 +7,12 @@ use std::path::PathBuf;
 #[non_exhaustive]
 pub enum StudyError {
     /// A file that cannot be read or written.
-    #[error("cannot access `{path}`: {source}")]
+    #[error("cannot access `{path}`: {error}")]
     Io {
         /// The file.
         path: PathBuf,
         /// The underlying error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// A config document that does not parse or does not match the schema (unknown key, wrong
     /// type); `path` is the dotted key path.
@@ -39,31 +39,31 @@ pub enum StudyError {
     #[error(transparent)]
     Count(#[from] floris_core::count::CountError),
     /// The floris-core sections of the study.
-    #[error("case sections: {0}")]
+    #[error(transparent)]
     Floris(#[from] floris_core::FlorisError),
     /// The simulator refused its configuration or a step.
-    #[error("simulation: {0}")]
+    #[error(transparent)]
     Sim(#[from] wake_dyn_sim::SimError),
     /// The farm controller refused its configuration.
-    #[error("controller config: {0}")]
+    #[error(transparent)]
     Controller(#[from] farm_controller::ConfigError),
     /// The farm controller refused a measurement.
-    #[error("controller step: {0}")]
+    #[error(transparent)]
     ControllerStep(#[from] farm_controller::MeasurementError),
     /// The yaw table could not be handed to the controller.
-    #[error("yaw table: {0}")]
+    #[error(transparent)]
     Table(#[from] farm_controller::TableError),
     /// Identification failed.
-    #[error("identification: {0}")]
+    #[error(transparent)]
     Ident(#[from] hinf_tune::IdentError),
     /// A model could not be built.
-    #[error("model: {0}")]
+    #[error(transparent)]
     Model(#[from] hinf_tune::ModelError),
     /// The H∞ synthesis failed.
-    #[error("synthesis: {0}")]
+    #[error(transparent)]
     Synth(#[from] hinf_tune::SynthError),
     /// The lidar fitter refused its settings.
-    #[error("lidar fit: {0}")]
+    #[error(transparent)]
     Fit(#[from] lidar_fit::FitError),
     /// An experiment produced no usable data.
     #[error("{0}")]

@@ -1,11 +1,11 @@
 //! Wake-centre estimation from the simulated nacelle lidars: one lidar-fit [`Fitter`] per
 //! turbine, the centre picked by the configured rule, then a moving average.
 
+use farm_controller::angle::wrap_180;
 use lidar_fit::nalgebra::Point3;
 use lidar_fit::{FitConfig, Fitter, wind_angle_in_lidar_frame_deg};
 use wake_dyn_sim::Simulation;
 
-use crate::closed_loop::wrap_180;
 use crate::config::{CentreRuleChoice, FrameChoice, LidarSection};
 use crate::error::Result;
 

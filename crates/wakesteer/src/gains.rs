@@ -239,9 +239,9 @@ fn label(path: &Path) -> String {
 /// Reads the gains file at `path` and validates it ([`Gains::validate`]). Every error names
 /// the file and the key, the value or the model.
 pub fn read(path: &Path) -> Result<Gains> {
-    let text = std::fs::read_to_string(path).map_err(|source| StudyError::Io {
+    let text = std::fs::read_to_string(path).map_err(|error| StudyError::Io {
         path: path.to_path_buf(),
-        source,
+        error,
     })?;
     let gains = parse(&text, path)?;
     gains.validate(path)?;

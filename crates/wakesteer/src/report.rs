@@ -26,9 +26,9 @@ fn report_err(path: &Path, e: impl std::fmt::Display) -> StudyError {
 /// Creates the parent directory of `path`.
 pub fn ensure_parent(path: &Path) -> Result<()> {
     if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir).map_err(|source| StudyError::Io {
+        std::fs::create_dir_all(dir).map_err(|error| StudyError::Io {
             path: dir.to_path_buf(),
-            source,
+            error,
         })?;
     }
     Ok(())
@@ -242,9 +242,9 @@ pub fn finite_range(values: impl IntoIterator<Item = f64>) -> Option<(f64, f64)>
 /// Writes `text` to `path`, creating its directory.
 pub fn write_text(path: &Path, text: &str) -> Result<PathBuf> {
     ensure_parent(path)?;
-    std::fs::write(path, text).map_err(|source| StudyError::Io {
+    std::fs::write(path, text).map_err(|error| StudyError::Io {
         path: path.to_path_buf(),
-        source,
+        error,
     })?;
     Ok(path.to_path_buf())
 }

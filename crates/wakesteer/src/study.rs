@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::closed_loop::{Case, Record, RunSpec, Setup, run};
-use crate::config::StudyConfig;
+use crate::config::{CrossWindSign, StudyConfig};
 use crate::error::{Result, StudyError};
 use crate::feedforward;
 
@@ -136,8 +136,8 @@ pub fn mean_over(time_s: &[f64], values: &[f64], (lo, hi): (f64, f64)) -> Option
 /// One run of the study.
 #[derive(Debug, Clone)]
 pub struct CaseRun {
-    /// The cross-wind sign (+1 or −1).
-    pub sign: f64,
+    /// The cross-wind sign.
+    pub sign: CrossWindSign,
     /// The case.
     pub case: Case,
     /// What it recorded.
@@ -147,7 +147,7 @@ pub struct CaseRun {
 /// Step 3: every case under both cross-wind signs, in parallel.
 pub fn run_cases(prepared: &Prepared, progress: &dyn Progress) -> Result<Vec<CaseRun>> {
     let study = &prepared.setup.study;
-    let specs: Vec<(f64, Case)> = [1.0, -1.0]
+    let specs: Vec<(CrossWindSign, Case)> = CrossWindSign::BOTH
         .into_iter()
         .flat_map(|sign| Case::ALL.into_iter().map(move |c| (sign, c)))
         .collect();
@@ -161,7 +161,7 @@ pub fn run_cases(prepared: &Prepared, progress: &dyn Progress) -> Result<Vec<Cas
         .map(|&(sign, case)| {
             let spec = RunSpec {
                 case,
-                cross_wind_mps: sign * study.disturbance.cross_wind_mps,
+                cross_wind_mps: sign.factor() * study.disturbance.cross_wind_mps,
                 snapshots: sign == study.disturbance.default_sign,
             };
             let record = run(&prepared.setup, spec, &|n| progress.inc(n))?;
@@ -259,7 +259,7 @@ pub struct Summary {
     /// The turbines under feedback (`[controller] feedback_turbines`).
     pub feedback_turbines: Vec<String>,
     /// The default sign.
-    pub default_sign: f64,
+    pub default_sign: CrossWindSign,
     /// Per sign, keyed `"+1"` / `"-1"`.
     pub by_sign: BTreeMap<String, SignSummary>,
     /// Feedforward yaw per turbine (deg, FLORIS sign).
@@ -284,7 +284,7 @@ pub struct Summary {
 pub fn summarize(prepared: &Prepared, runs: &[CaseRun]) -> Summary {
     let study = &prepared.setup.study;
     let mut by_sign = BTreeMap::new();
-    for sign in [1.0, -1.0] {
+    for sign in CrossWindSign::BOTH {
         let mut s = SignSummary {
             energy_mwh: BTreeMap::new(),
             windows: BTreeMap::new(),
@@ -319,9 +319,9 @@ pub fn summarize(prepared: &Prepared, runs: &[CaseRun]) -> Summary {
                 }
             }
         }
-        by_sign.insert(sign_key(sign), s);
+        by_sign.insert(sign.key().to_string(), s);
     }
-    let default = &by_sign[&sign_key(study.disturbance.default_sign)];
+    let default = &by_sign[study.disturbance.default_sign.key()];
     Summary {
         energy_mwh: default.energy_mwh.clone(),
         gain_pct: default.gain_pct.clone(),
@@ -347,11 +347,6 @@ pub fn summarize(prepared: &Prepared, runs: &[CaseRun]) -> Summary {
             study.simulation.end_time_s,
         ],
     }
-}
-
-/// `"+1"` or `"-1"`.
-pub fn sign_key(sign: f64) -> String {
-    if sign > 0.0 { "+1".into() } else { "-1".into() }
 }
 
 /// The energy table as text: per sign, total and windows, increase vs BL, next to the paper.

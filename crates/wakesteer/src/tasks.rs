@@ -16,7 +16,7 @@ use farm_controller::PiGains;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::closed_loop::Case;
-use crate::config::{DesignConfig, StudyConfig};
+use crate::config::{CrossWindSign, DesignConfig, StudyConfig};
 use crate::design::{self, DesignResult};
 use crate::error::{Result, StudyError};
 use crate::gains::{self, RecordedPlant};
@@ -359,8 +359,8 @@ pub fn resolve_gains(
         None => {
             let file = gains_path(study);
             match gains::read(file) {
-                Err(StudyError::Io { ref source, .. })
-                    if source.kind() == std::io::ErrorKind::NotFound =>
+                Err(StudyError::Io { ref error, .. })
+                    if error.kind() == std::io::ErrorKind::NotFound =>
                 {
                     let design_paths = Paths {
                         out: file.parent().unwrap_or(Path::new(".")).to_path_buf(),
@@ -417,8 +417,8 @@ fn write_sim_outputs(dir: &Path, r: &SimResult) -> Result<()> {
         &dir.join("summary.json"),
         &serde_json::to_string_pretty(&r.summary).unwrap_or_default(),
     )?;
-    for sign in [1.0, -1.0] {
-        let tag = if sign > 0.0 { "plus" } else { "minus" };
+    for sign in CrossWindSign::BOTH {
+        let tag = sign.tag();
         let runs: Vec<&CaseRun> = r.runs.iter().filter(|x| x.sign == sign).collect();
         // CSV: time, farm power per case, yaw of T1/T4, estimate/set-point/truth of T1/T4.
         let mut header = vec!["time_s".to_string()];
@@ -462,10 +462,7 @@ fn write_sim_outputs(dir: &Path, r: &SimResult) -> Result<()> {
             .collect();
         line_plot(
             &dir.join(format!("farm_power_{tag}.png")),
-            &format!(
-                "Farm power (60 s mean), cross-wind {} m/s",
-                study::sign_key(sign)
-            ),
+            &format!("Farm power (60 s mean), cross-wind {} m/s", sign.key()),
             "time (s)",
             "farm power (MW)",
             &series,
@@ -496,7 +493,7 @@ fn write_sim_outputs(dir: &Path, r: &SimResult) -> Result<()> {
                 &format!(
                     "Yaw of T{} (FLORIS sign), cross-wind {} m/s",
                     k + 1,
-                    study::sign_key(sign)
+                    sign.key()
                 ),
                 "time (s)",
                 "yaw (deg)",
@@ -539,7 +536,7 @@ fn write_sim_outputs(dir: &Path, r: &SimResult) -> Result<()> {
                 &format!(
                     "Wake centre of T{} at 3 D (lidar estimate), cross-wind {} m/s",
                     k + 1,
-                    study::sign_key(sign)
+                    sign.key()
                 ),
                 "time (s)",
                 "wake centre y' (m)",

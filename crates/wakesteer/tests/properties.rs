@@ -1,7 +1,8 @@
-//! Properties of the study's bookkeeping: angle wrapping, window means, energy windows.
+//! Properties of the study's bookkeeping: window means, energy windows (angle wrapping is
+//! farm-controller's, tested there).
 
 use proptest::prelude::*;
-use wakesteer::closed_loop::{Record, wrap_180};
+use wakesteer::closed_loop::Record;
 use wakesteer::config::StudyConfig;
 use wakesteer::study::{energy, mean_over};
 
@@ -15,14 +16,6 @@ fn study(spin_up_s: f64, disturbance_s: f64, end_s: f64) -> StudyConfig {
 }
 
 proptest! {
-    #[test]
-    fn wrap_180_is_in_range_and_congruent(a in -2000.0f64..2000.0) {
-        let w = wrap_180(a);
-        prop_assert!(w > -180.0 && w <= 180.0);
-        let k = (a - w) / 360.0;
-        prop_assert!((k - k.round()).abs() < 1e-9);
-    }
-
     #[test]
     fn window_mean_lies_between_the_window_extremes(
         values in prop::collection::vec(-100.0f64..100.0, 2..200),

@@ -20,6 +20,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
 
+use farm_controller::angle::wrap_180;
 use farm_controller::{Conditions, YawTable};
 use wakesteer::config::StudyConfig;
 
@@ -127,7 +128,7 @@ impl Turbine {
         let rot_speed = 0.96f32; // rad/s, ~9.2 rpm at 8 m/s
         let gen_speed = 97.0 * rot_speed;
         let torque = self.avr[46].max(0.0);
-        let vane_deg = (wind_deg - self.heading_deg + 540.0).rem_euclid(360.0) - 180.0;
+        let vane_deg = wrap_180(wind_deg - self.heading_deg);
         let a = &mut self.avr;
         a[0] = i_status;
         a[1] = time_s as f32;
@@ -189,10 +190,6 @@ fn read_dbg2(path: &Path) -> (HashMap<String, usize>, Vec<Vec<f64>>) {
     }
     assert!(!columns.is_empty(), "{}: no header", path.display());
     (columns, rows)
-}
-
-fn wrap_180(a: f64) -> f64 {
-    (a + 540.0).rem_euclid(360.0) - 180.0
 }
 
 #[test]

@@ -38,9 +38,9 @@ pub struct Case {
 /// Reads a case file: `.toml` is a wakesteer case, `.yaml`/`.yml` a FLORIS v4 input file.
 pub fn load(path: impl AsRef<Path>) -> Result<Case> {
     let path = path.as_ref();
-    let text = std::fs::read_to_string(path).map_err(|source| FlorisError::Io {
+    let text = std::fs::read_to_string(path).map_err(|error| FlorisError::Io {
         path: path.to_path_buf(),
-        source,
+        error,
     })?;
     let dir = path.parent().unwrap_or(Path::new("."));
     match path.extension().and_then(|e| e.to_str()) {

@@ -112,13 +112,19 @@ pub struct Optimum {
     pub evaluations: u64,
 }
 
-/// The default wake-centre distance: 3 rotor diameters of the largest turbine.
+/// Where the wake centre is measured and held, in rotor diameters downstream: the paper's
+/// lidar measurement distance (3 D). wake-dyn-sim's truth and the study's set-points use it.
+pub const WAKE_CENTRE_DISTANCE_D: f64 = 3.0;
+
+/// The default wake-centre distance: [`WAKE_CENTRE_DISTANCE_D`] rotor diameters of the largest
+/// turbine.
 pub fn default_wake_centre_distance_m(farm: &Farm) -> f64 {
-    3.0 * farm
-        .turbine_types()
-        .iter()
-        .map(|t| t.rotor_diameter_m)
-        .fold(0.0, f64::max)
+    WAKE_CENTRE_DISTANCE_D
+        * farm
+            .turbine_types()
+            .iter()
+            .map(|t| t.rotor_diameter_m)
+            .fold(0.0, f64::max)
 }
 
 /// Evaluates baseline and optimum on `ev` (conditions already set) and fills an [`Optimum`].

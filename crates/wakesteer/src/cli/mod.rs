@@ -77,8 +77,9 @@ where
 }
 
 /// The process exit status of a command's result; an error is printed to stderr as one line,
-/// with its whole cause chain, each cause once (an I/O error's message already holds its
-/// source's). A closed stdout (`wakesteer study ... | head`) is not an error.
+/// with its whole cause chain (each error's message holds what it wraps, or returns it as its
+/// `source()`, never both, so each cause appears once). A closed stdout (`wakesteer study ... |
+/// head`) is not an error.
 pub fn exit_code(result: anyhow::Result<()>) -> std::process::ExitCode {
     let Err(e) = result else {
         return std::process::ExitCode::SUCCESS;
@@ -90,14 +91,7 @@ pub fn exit_code(result: anyhow::Result<()>) -> std::process::ExitCode {
     if e.chain().any(broken_pipe) {
         return std::process::ExitCode::SUCCESS;
     }
-    let mut text = e.to_string();
-    for cause in e.chain().skip(1) {
-        let cause = cause.to_string();
-        if !text.contains(&cause) {
-            text = format!("{text}: {cause}");
-        }
-    }
-    eprintln!("error: {text}");
+    eprintln!("error: {e:#}");
     std::process::ExitCode::FAILURE
 }
 

@@ -125,7 +125,7 @@ pub fn controller_config(
         let floris_table = feedforward::table(study, &|_, _| {})?;
         table = Some(YawTable::from_json_str(&floris_table.to_json_string()?)?);
         Some(FeedforwardConfig::Table {
-            table_path: "in-memory".into(),
+            table: farm_controller::TableSource::InMemory,
             ti_interpolation: Default::default(),
         })
     } else if needs_fixed || feedback_on {

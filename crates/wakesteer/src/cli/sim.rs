@@ -1,19 +1,24 @@
 //! `wakesteer sim <case.toml|floris.yaml> [--yaw-deg a,b,...] [--duration-s T] [--dt-s S]
 //! [--turbulence off] [--seed N] [--cross-wind-mps V] [--csv out.csv] [--png out.png] [--json]`:
-//! an open-loop run of the dynamic wake simulator (`wake-dyn-sim`) with fixed yaw. The
+//! an open-loop run of the dynamic wake simulator (`wake-dyn-sim`) with fixed yaw: the study's
+//! plant ([`crate::closed_loop::sim_config`]) and wake-centre estimator
+//! ([`crate::estimator::WakeEstimator`]), so what `sim` shows is what the study's loop sees. The
 //! report's `turbines[].power_w` is the mean over the last half of the run, so a steady case
 //! can be held against `wakesteer eval` and FLORIS.
 
 use std::path::PathBuf;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use clap::{Args as ClapArgs, ValueEnum};
-use lidar_fit::{FitConfig, Fitter, wind_angle_in_lidar_frame_deg};
+use floris_core::{FarmEvaluator, FarmResult};
 use plotters::prelude::*;
 use serde::Serialize;
+use wake_dyn_sim::Simulation;
 
+use crate::closed_loop::{cross_wind_event, sim_config, turbine_names};
+use crate::config::StudyConfig;
+use crate::estimator::WakeEstimator;
 use crate::report::{csv_cell, finite_range, table_cell};
-use wake_dyn_sim::{InflowEvent, LidarConfig, SimConfig, Simulation};
 
 /// On or off.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -27,8 +32,10 @@ pub enum Switch {
 /// Arguments of `wakesteer sim`.
 #[derive(Debug, Clone, ClapArgs)]
 pub struct Args {
-    /// A wakesteer case (`.toml`) or a FLORIS v4 input file (`.yaml`); its first condition is
-    /// the mean inflow.
+    /// A wakesteer case or study (`.toml`; its `[turbulence]`, `[plant]`, `[lidar]`,
+    /// `[controller]` limits, `[disturbance]` timing and `[simulation]` settings apply) or a
+    /// FLORIS v4 input file (`.yaml`, every study section at its default); its first condition
+    /// is the mean inflow.
     pub case: PathBuf,
     /// Yaw commands per turbine, comma-separated degrees (FLORIS sign); default: the case's.
     #[arg(long, allow_hyphen_values = true)]
@@ -36,24 +43,27 @@ pub struct Args {
     /// Simulated time (s).
     #[arg(long, default_value_t = 1800.0)]
     pub duration_s: f64,
-    /// Time step (s).
-    #[arg(long, default_value_t = 1.0)]
-    pub dt_s: f64,
-    /// Synthetic turbulence (von Kármán field with the case's TI).
-    #[arg(long, value_enum, default_value_t = Switch::On)]
-    pub turbulence: Switch,
-    /// Nacelle lidars scanning at 1 Hz, with a wake-centre fit per scan.
+    /// Time step (s); default: `[simulation] dt_s`.
+    #[arg(long)]
+    pub dt_s: Option<f64>,
+    /// Synthetic turbulence (von Kármán field with the case's TI); default: `[turbulence]
+    /// enabled`.
+    #[arg(long, value_enum)]
+    pub turbulence: Option<Switch>,
+    /// The nacelle lidars of `[lidar]`, with the study's wake-centre estimator.
     #[arg(long, value_enum, default_value_t = Switch::On)]
     pub lidar: Switch,
-    /// Seed of every random stream.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    /// A cross-wind (m/s, +y' to the left looking downwind) entering at the inflow boundary.
+    /// Seed of every random stream; default: the study's `seed`.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// A cross-wind (m/s, +y' to the left looking downwind) entering at the inflow boundary,
+    /// with `[disturbance] rise_time_s`.
     #[arg(long, allow_hyphen_values = true)]
     pub cross_wind_mps: Option<f64>,
-    /// When the cross-wind enters (s; the paper: 1000).
-    #[arg(long, default_value_t = 1000.0)]
-    pub cross_wind_start_s: f64,
+    /// When the cross-wind enters (s); default: `[disturbance] start_time_s` (the paper's
+    /// 1000).
+    #[arg(long)]
+    pub cross_wind_start_s: Option<f64>,
     /// Write the time series here (CSV).
     #[arg(long)]
     pub csv: Option<PathBuf>,
@@ -67,11 +77,14 @@ pub struct Args {
 
 #[derive(Serialize)]
 struct TurbineReport {
+    name: String,
     power_w: f64,
     rotor_average_velocity_mps: f64,
     yaw_deg: f64,
     wake_centre_m: f64,
     wake_centre_estimate_m: f64,
+    lidar_scans: usize,
+    lidar_dropouts: usize,
 }
 
 #[derive(Serialize)]
@@ -95,79 +108,63 @@ struct Row {
 
 /// Runs `wakesteer sim`.
 pub fn run(args: Args) -> Result<()> {
-    let (case, turbulence, plant) = crate::config::load_case_with_plant(&args.case)
+    let mut study = StudyConfig::load(&args.case)
         .with_context(|| format!("reading {}", args.case.display()))?;
+    if let Some(t) = args.turbulence {
+        study.turbulence.enabled = t == Switch::On;
+    }
+    if let Some(dt_s) = args.dt_s {
+        study.simulation.dt_s = dt_s;
+    }
+    if let Some(seed) = args.seed {
+        study.seed = seed;
+    }
+    if let Some(start_s) = args.cross_wind_start_s {
+        study.disturbance.start_time_s = start_s;
+    }
+    study.validate()?;
+    let case = &study.case;
     let n = case.farm.len();
-    let yaw_deg = super::yaw_deg_or_case(args.yaw_deg.as_deref(), &case)?;
-    if !(args.duration_s.is_finite() && args.duration_s > 0.0) {
-        bail!(
-            "--duration-s must be finite and > 0, got {}",
-            args.duration_s
-        );
-    }
-    let flow = case
-        .conditions
-        .first()
-        .context("the case has no flow condition")?;
-    let mut config = SimConfig::new(case.farm.clone(), flow)?;
-    config.wake = case.model.wake;
-    config.rotor_grid_points = case.model.turbine_grid_points;
+    let names = turbine_names(n);
+    let yaw_deg = super::yaw_deg_or_case(args.yaw_deg.as_deref(), case)?;
+    let dt_s = study.simulation.dt_s;
+    let steps = crate::limits::sim_steps("--duration-s / --dt-s", args.duration_s, dt_s)?;
+    let flow = study.flow();
+    // The study's plant (one place: the closed loop's), with these yaw commands from t = 0.
+    let mut config = sim_config(&study)?;
     config.initial_yaw_deg = Some(yaw_deg.clone());
-    // The case's `[turbulence]` settings (the flag switches it on or off) and `[plant]`.
-    if args.turbulence == Switch::On {
-        config.turbulence = Some(turbulence.sim_config());
-    }
-    config.deflection_scale = plant.deflection_scale;
-    if args.lidar == Switch::On {
-        config.lidar = Some(LidarConfig::default());
+    if args.lidar == Switch::Off {
+        config.lidar = None;
     }
     if let Some(v) = args.cross_wind_mps {
-        config
-            .events
-            .push(InflowEvent::cross_wind(args.cross_wind_start_s, v));
+        config.events.push(cross_wind_event(&study, v));
     }
-    let mut sim = Simulation::new(config, args.seed)?;
-    let mut fitters = (0..n)
-        .map(|k| Fitter::new(FitConfig::for_rotor(case.farm.turbine(k).rotor_diameter_m)))
-        .collect::<Result<Vec<_>, _>>()?;
-    let mut estimate = vec![f64::NAN; n];
+    let mut sim = Simulation::new(config, study.seed)?;
+    // The study's estimator, seeded (its tracking rule's first reference) with the steady
+    // model's wake centres for these yaws at the estimator's distance.
+    let mut estimator = WakeEstimator::new(&sim, &study.lidar)?;
+    let expected_m = model_wake_centres_m(&study, &yaw_deg)?;
 
-    let steps = crate::limits::sim_steps("--duration-s / --dt-s", args.duration_s, args.dt_s)?;
     let mut rows = Vec::with_capacity(steps);
     for _ in 0..steps {
-        sim.step(args.dt_s, &yaw_deg)?;
-        let m = sim.measurements();
-        for (k, fitter) in fitters.iter_mut().enumerate() {
-            let (Some(lidar), Some(scan)) = (sim.lidar(k), m.lidars.get(k)) else {
-                continue;
-            };
-            if scan.fresh {
-                let angle = wind_angle_in_lidar_frame_deg(
-                    flow.wind_direction_deg,
-                    lidar.nacelle_direction_deg(),
-                );
-                estimate[k] =
-                    match fitter.fit_los(lidar.focus_points_lidar_m(), &scan.vlos_mps, angle) {
-                        Ok(f) => f.wake_centre_m,
-                        // A malformed scan is a bug, not a dropout.
-                        Err(e) if e.is_caller_error() => return Err(e.into()),
-                        Err(_) => f64::NAN,
-                    };
-            }
+        sim.step(dt_s, &yaw_deg)?;
+        for (k, &expected) in expected_m.iter().enumerate() {
+            estimator.update(&sim, k, flow.wind_direction_deg, expected)?;
         }
+        let m = sim.measurements();
         rows.push(Row {
             time_s: m.time_s,
             values: m
                 .turbines
                 .iter()
-                .zip(&estimate)
-                .map(|(t, &e)| {
+                .enumerate()
+                .map(|(k, t)| {
                     [
                         t.power_w,
                         t.yaw_deg,
                         t.rotor_average_velocity_mps,
                         t.wake_centre_m,
-                        e,
+                        estimator.estimate_m(k).unwrap_or(f64::NAN),
                     ]
                 })
                 .collect(),
@@ -189,29 +186,32 @@ pub fn run(args: Args) -> Result<()> {
     };
     let turbines: Vec<TurbineReport> = (0..n)
         .map(|k| TurbineReport {
+            name: names[k].clone(),
             power_w: mean(k, 0),
             yaw_deg: mean(k, 1),
             rotor_average_velocity_mps: mean(k, 2),
             wake_centre_m: mean(k, 3),
             wake_centre_estimate_m: mean(k, 4),
+            lidar_scans: estimator.scans()[k],
+            lidar_dropouts: estimator.dropouts()[k],
         })
         .collect();
     let report = Report {
         case: case.name.clone(),
         duration_s: args.duration_s,
-        dt_s: args.dt_s,
-        seed: args.seed,
-        turbulence: args.turbulence == Switch::On,
+        dt_s,
+        seed: study.seed,
+        turbulence: study.turbulence.enabled,
         averaged_from_s: half[0].time_s,
         farm_power_w: turbines.iter().map(|t| t.power_w).sum(),
         turbines,
     };
 
     if let Some(path) = &args.csv {
-        write_csv(path, &rows, n).with_context(|| format!("writing {}", path.display()))?;
+        write_csv(path, &rows, &names).with_context(|| format!("writing {}", path.display()))?;
     }
     if let Some(path) = &args.png {
-        plot(path, &rows, n).with_context(|| format!("writing {}", path.display()))?;
+        plot(path, &rows, &names).with_context(|| format!("writing {}", path.display()))?;
     }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
@@ -226,25 +226,40 @@ pub fn run(args: Args) -> Result<()> {
         report.seed,
         report.averaged_from_s
     );
-    println!(" turbine  yaw_deg  power_MW  v_avg_mps  wake_centre_m  estimate_m");
-    for (k, t) in report.turbines.iter().enumerate() {
+    println!(" turbine  yaw_deg  power_MW  v_avg_mps  wake_centre_m  estimate_m  dropouts");
+    for t in &report.turbines {
         println!(
-            " {k:7}  {}  {}  {}  {}  {}",
+            " {:>7}  {}  {}  {}  {}  {}  {:>4}/{:<4}",
+            t.name,
             table_cell(t.yaw_deg, 7, 2),
             table_cell(t.power_w / 1e6, 8, 4),
             table_cell(t.rotor_average_velocity_mps, 9, 4),
             table_cell(t.wake_centre_m, 13, 2),
-            table_cell(t.wake_centre_estimate_m, 10, 2)
+            table_cell(t.wake_centre_estimate_m, 10, 2),
+            t.lidar_dropouts,
+            t.lidar_scans
         );
     }
     println!("farm power {:.4} MW", report.farm_power_w / 1e6);
     Ok(())
 }
 
-fn write_csv(path: &PathBuf, rows: &[Row], n: usize) -> Result<()> {
+/// The steady model's wake centre of every turbine at the estimator's distance for `yaw_deg`.
+fn model_wake_centres_m(study: &StudyConfig, yaw_deg: &[f64]) -> Result<Vec<f64>> {
+    let mut ev = FarmEvaluator::new(&study.case.farm, &study.case.model)?;
+    ev.set_conditions(study.flow())?;
+    let mut result = FarmResult::default();
+    ev.evaluate(yaw_deg, &mut result)?;
+    let distance_m = crate::feedforward::wake_centre_distance_m(study);
+    (0..yaw_deg.len())
+        .map(|k| Ok(ev.wake_centre_from_model_m(k, distance_m)?))
+        .collect()
+}
+
+fn write_csv(path: &PathBuf, rows: &[Row], names: &[String]) -> Result<()> {
     let mut w = csv::Writer::from_path(path)?;
     let mut header = vec!["time_s".to_string()];
-    for k in 0..n {
+    for turbine in names {
         for name in [
             "power_w",
             "yaw_deg",
@@ -252,7 +267,7 @@ fn write_csv(path: &PathBuf, rows: &[Row], n: usize) -> Result<()> {
             "wake_centre_m",
             "wake_centre_estimate_m",
         ] {
-            header.push(format!("t{k}_{name}"));
+            header.push(format!("{turbine}_{name}"));
         }
     }
     w.write_record(&header)?;
@@ -265,7 +280,8 @@ fn write_csv(path: &PathBuf, rows: &[Row], n: usize) -> Result<()> {
     Ok(())
 }
 
-fn plot(path: &PathBuf, rows: &[Row], n: usize) -> Result<()> {
+fn plot(path: &PathBuf, rows: &[Row], names: &[String]) -> Result<()> {
+    let n = names.len();
     let root = BitMapBackend::new(path, (1100, 800)).into_drawing_area();
     root.fill(&WHITE)?;
     let (top, bottom) = root.split_vertically(400);
@@ -289,7 +305,7 @@ fn plot(path: &PathBuf, rows: &[Row], n: usize) -> Result<()> {
                 rows.iter().map(|r| (r.time_s, r.values[k][0] / 1e6)),
                 &colour,
             ))?
-            .label(format!("T{k}"))
+            .label(names[k].as_str())
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 15, y)], Palette99::pick(k)));
     }
     power.configure_series_labels().border_style(BLACK).draw()?;
