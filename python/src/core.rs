@@ -151,6 +151,16 @@ impl Core {
         let dir = dir.to_owned();
         detached(py, move || -> Result<Self, RustError> {
             let case = from_floris_yaml(&text, Path::new(&dir))?;
+            if case.heterogeneous_inflow.is_some() {
+                // The findex axis here is set from Python; a map's rows belong to the file's
+                // conditions. floris-core and `wakesteer eval` read the map.
+                return Err(floris_core::FlorisError::Unsupported {
+                    option: "flow_field.heterogeneous_inflow_config".into(),
+                    value: "(given)".into(),
+                    hint: "not passed through the Python binding yet; `wakesteer eval` runs it",
+                }
+                .into());
+            }
             let base = case.conditions[0];
             Ok(Self {
                 farm: case.farm,

@@ -3,7 +3,8 @@
 For every file in shared/refs/floris/examples/{inputs,inputs_floating}/*.yaml (NREL/floris's
 examples, read unchanged), FLORIS runs it at three wind conditions (direction, speed, TI), each
 at two yaw settings (all zero; a set drawn from -25..25 deg per turbine), keeping every other
-setting of the file (shear, veer, density, reference height, turbines, models). Writes
+setting of the file (shear, veer, density, reference height, turbines, models; a heterogeneous
+inflow map's one row of multipliers is repeated for every condition). Writes
 tests/data/example_refs.json: per file the conditions, yaw matrix and FLORIS's turbine powers
 [condition][turbine], or the error FLORIS raised.
 
@@ -42,8 +43,16 @@ for path in sorted(glob.glob(os.path.join(EXAMPLES, "inputs*", "*.yaml"))):
             for yaw in (np.zeros(n), yaw_set) if yawable else (np.zeros(n),):
                 conds.append(c)
                 yaws.append(yaw)
+        # A heterogeneous map needs one multiplier row per condition: the file's row, repeated.
+        het = fm.core.flow_field.heterogeneous_inflow_config
+        extra = {}
+        if het is not None:
+            het = dict(het)
+            het["speed_multipliers"] = [het["speed_multipliers"][0]] * len(conds)
+            extra["heterogeneous_inflow_config"] = het
         fm.set(wind_directions=[c[0] for c in conds], wind_speeds=[c[1] for c in conds],
-               turbulence_intensities=[c[2] for c in conds], yaw_angles=np.array(yaws))
+               turbulence_intensities=[c[2] for c in conds], **extra)
+        fm.set(yaw_angles=np.array(yaws))
         fm.run()
         entry.update({
             "conditions": [{"wind_direction_deg": c[0], "wind_speed_mps": c[1],

@@ -66,13 +66,13 @@ fn nan_and_negative_conditions_name_the_field() {
         }
     }
     let veer = FlowConditions {
-        wind_veer_deg: 5.0,
+        wind_veer_deg: f64::NAN,
         ..Default::default()
     };
-    assert!(matches!(
-        ev.set_conditions(&veer),
-        Err(FlorisError::Unsupported { .. })
-    ));
+    match ev.set_conditions(&veer).unwrap_err() {
+        FlorisError::InvalidValue { field, .. } => assert_eq!(field, "wind_veer"),
+        e => panic!("{e}"),
+    }
 }
 
 #[test]
@@ -336,7 +336,7 @@ fn floris_yaml_errors_name_the_option_or_key() {
         "{e}"
     );
     let e = from_floris_yaml(
-        &floris_yaml(|t| t.replace("wind_veer: 0.0", "wind_veer: 3.0")),
+        &floris_yaml(|t| t.replace("wind_veer: 0.0", "wind_veer: .nan")),
         Path::new("."),
     )
     .unwrap_err();
@@ -370,4 +370,155 @@ fn bad_turbine_tables_are_rejected() {
             .to_string()
             .contains("rotor_diameter")
     );
+}
+
+fn nrel_text() -> String {
+    library::BUILT_IN
+        .iter()
+        .find(|(n, _)| *n == "nrel_5MW")
+        .unwrap()
+        .1
+        .to_string()
+}
+
+/// Turbine options: operation models, tilt tables and multi-dimensional files give typed
+/// errors naming the option or key.
+#[test]
+fn turbine_option_errors_name_the_option() {
+    let with_model = |m: &str| {
+        Turbine::from_floris_yaml(&nrel_text().replace(
+            "operation_model: 'cosine-loss'",
+            &format!("operation_model: {m}"),
+        ))
+    };
+    for m in ["simple", "simple-derating", "mixed", "awc", "peak-shaving"] {
+        let t = with_model(m).unwrap_or_else(|e| panic!("{m}: {e}"));
+        assert_eq!(t.operation_model.name(), m);
+    }
+    for m in ["controller-dependent", "unified-momentum", "cosine_loss"] {
+        match with_model(m).unwrap_err() {
+            FlorisError::Unsupported { option, value, .. } => {
+                assert_eq!((option.as_str(), value.as_str()), ("operation_model", m));
+            }
+            e => panic!("{m}: {e}"),
+        }
+    }
+    // A model's parameter missing: named.
+    let e = Turbine::from_floris_yaml(
+        &nrel_text()
+            .replace("operation_model: 'cosine-loss'", "operation_model: awc")
+            .replace("helix_power_b:", "helix_power_x:"),
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("helix_power_b"), "{e}");
+    // A tilt table whose speeds go backwards, or missing while the correction is asked for.
+    let floating = std::fs::read_to_string(format!(
+        "{SHARED}/refs/floris/examples/inputs_floating/turbine_files/nrel_5MW_floating.yaml"
+    ))
+    .unwrap();
+    assert!(
+        Turbine::from_floris_yaml(&floating)
+            .unwrap()
+            .tilt_correction
+            .is_some()
+    );
+    let (head, tilt) = floating.split_once("floating_tilt_table:").unwrap();
+    let backwards = format!(
+        "{head}floating_tilt_table:{}",
+        tilt.replacen("    - 4.0\n", "    - 40.0\n", 1)
+    );
+    let e = Turbine::from_floris_yaml(&backwards).unwrap_err();
+    assert!(
+        e.to_string().contains("floating_tilt_table.wind_speed"),
+        "{e}"
+    );
+    let e = Turbine::from_floris_yaml(&floating.replace("floating_tilt_table:", "other_table:"))
+        .unwrap_err();
+    assert!(e.to_string().contains("other_table"), "{e}");
+    // Multi-dimensional: conditions required, keys must match, the data file must exist.
+    let e = library::turbine("iea_15MW_multi_dim_cp_ct").unwrap_err();
+    assert!(e.to_string().contains("multidim_conditions"), "{e}");
+    let multi = library::BUILT_IN
+        .iter()
+        .find(|(n, _)| *n == "iea_15MW_multi_dim_cp_ct")
+        .unwrap()
+        .1;
+    let e = Turbine::from_floris_yaml(&multi.replace("multi_dim_Tp_Hs.csv", "missing.csv"))
+        .unwrap_err();
+    assert!(matches!(e, FlorisError::Io { .. }), "{e}");
+}
+
+/// Set-points beside yaw: wrong length, NaN, negative, yawed and derated under `mixed`.
+#[test]
+fn setpoint_errors_name_the_setpoint() {
+    use floris_core::solver::Setpoints;
+    let mixed = Turbine::from_floris_yaml(
+        &nrel_text().replace("operation_model: 'cosine-loss'", "operation_model: mixed"),
+    )
+    .unwrap();
+    let farm = Farm::new(vec![0.0, 630.0], vec![0.0, 0.0], mixed).unwrap();
+    let mut ev = FarmEvaluator::new(&farm, &FarmModel::default()).unwrap();
+    ev.set_conditions(&FlowConditions::default()).unwrap();
+    let mut r = FarmResult::default();
+    let yaw = [10.0, 0.0];
+    let mut check = |sp: &[f64], want: &str| {
+        let e = ev
+            .evaluate_setpoints(
+                &Setpoints {
+                    yaw_deg: &yaw,
+                    power_setpoint_w: Some(sp),
+                    ..Default::default()
+                },
+                &mut r,
+            )
+            .unwrap_err();
+        assert!(e.to_string().contains(want), "{want}: {e}");
+    };
+    check(&[1e6], "power_setpoint_w");
+    check(&[1e12, f64::NAN], "power_setpoint_w[1]");
+    check(&[1e12, -1.0], "power_setpoint_w[1]");
+    check(&[2e6, 1e12], "power_setpoint_w[0]");
+    // Yawed with no set-point, derated unyawed: fine, and derating lowers the power.
+    ev.evaluate_setpoints(
+        &Setpoints {
+            yaw_deg: &yaw,
+            power_setpoint_w: Some(&[1e12, 2e5]),
+            ..Default::default()
+        },
+        &mut r,
+    )
+    .unwrap();
+    assert!(
+        (r.turbines[1].power_w - 2e5).abs() < 1e-6,
+        "{:?}",
+        r.turbines[1]
+    );
+}
+
+/// Heterogeneous inflow: rows must match the conditions, multipliers be finite.
+#[test]
+fn heterogeneous_inflow_errors_name_the_key() {
+    let het = "flow_field:\n  heterogeneous_inflow_config:\n    speed_multipliers: [[1.0, 1.1, 1.2], [1.0, 1.1, 1.2]]\n    x: [0.0, 1000.0, 0.0]\n    y: [0.0, 0.0, 1000.0]\n";
+    let e = from_floris_yaml(
+        &floris_yaml(|t| t.replacen("flow_field:\n", het, 1)),
+        Path::new("."),
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("speed_multipliers"), "{e}");
+    let het = het.replace("[[1.0, 1.1, 1.2], [1.0, 1.1, 1.2]]", "[[1.0, .nan, 1.2]]");
+    let e = from_floris_yaml(
+        &floris_yaml(|t| t.replacen("flow_field:\n", &het, 1)),
+        Path::new("."),
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("speed_multipliers[0][1]"), "{e}");
+    let het = het
+        .replace("[[1.0, .nan, 1.2]]", "[[1.0, 1.1, 1.2]]")
+        .replace("    x:", "    xx:");
+    let e = from_floris_yaml(
+        &floris_yaml(|t| t.replacen("flow_field:\n", &het, 1)),
+        Path::new("."),
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("heterogeneous_inflow_config"), "{e}");
 }

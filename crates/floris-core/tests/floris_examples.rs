@@ -15,9 +15,13 @@ use floris_core::{FarmEvaluator, FarmResult, FlorisError, FlowConditions};
 const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/example_refs.json");
 
 /// The example files that run and match (relative to `examples/`).
-const SUPPORTED: [&str; 3] = [
+const SUPPORTED: [&str; 7] = [
     "inputs/gch.yaml",
+    "inputs/gch_heterogeneous_inflow.yaml",
+    "inputs/gch_multi_dim_cp_ct.yaml",
     "inputs/gch_multiple_turbine_types.yaml",
+    "inputs_floating/gch_fixed.yaml",
+    "inputs_floating/gch_floating.yaml",
     "inputs_floating/gch_floating_defined_floating.yaml",
 ];
 
@@ -47,6 +51,8 @@ fn floris_example_inputs_run_and_match_or_are_refused_by_name() {
                         turbulence_intensity: c["turbulence_intensity"].as_f64().unwrap(),
                         ..case.conditions[0]
                     };
+                    // The file's one row of heterogeneous multipliers applies to every condition.
+                    ev.set_heterogeneous_inflow(case.inflow_row(0)).unwrap();
                     ev.set_conditions(&cond).unwrap();
                     ev.evaluate(&floats(&entry["yaw_deg"][k]), &mut r).unwrap();
                     let ours: Vec<f64> = r.turbines.iter().map(|t| t.power_w).collect();

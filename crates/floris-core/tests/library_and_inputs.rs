@@ -14,6 +14,20 @@ fn built_in_turbines_equal_their_shared_copies() {
         } else {
             format!("{SHARED}/refs/floris/turbine_library/{name}.yaml")
         };
+        if name.contains("multi_dim") {
+            // FLORIS 4.7's multi-dimensional files (not in ../shared): they read with the
+            // conditions of FLORIS's example, and need them.
+            assert!(library::turbine(name).is_err());
+            let conditions: std::collections::BTreeMap<String, f64> =
+                [("Tp".to_string(), 2.5), ("Hs".to_string(), 3.01)].into();
+            let context = floris_core::turbine::TurbineContext {
+                data_dir: None,
+                multidim_conditions: Some(&conditions),
+            };
+            let t = library::turbine_in(name, &context).unwrap();
+            assert!((t.rotor_diameter_m - 242.24).abs() < 1e-12);
+            continue;
+        }
         let copy = std::fs::read_to_string(&shared).unwrap();
         assert_eq!(*text, copy, "{name} differs from {shared}");
         let t = library::turbine(name).unwrap();

@@ -11,7 +11,7 @@ use crate::error::{FlorisError, Result};
 use crate::farm::Farm;
 use crate::flow::FlowConditions;
 use crate::solver::FarmModel;
-use crate::turbine::{Turbine, parse_error};
+use crate::turbine::{Turbine, TurbineContext, parse_error};
 use crate::wake::deflection::{DeflectionModel, gauss::GaussDeflection};
 use crate::wake::turbulence::{TurbulenceModel, crespo_hernandez::CrespoHernandez};
 use crate::wake::velocity::{VelocityModel, gauss::GaussVelocityDeficit};
@@ -61,8 +61,7 @@ struct FlowField {
     wind_speeds: Vec<f64>,
     wind_veer: f64,
     heterogeneous_inflow_config: Option<Value>,
-    /// Read and ignored: see [`from_floris_yaml`].
-    #[allow(dead_code)]
+    /// Selects a multi-dimensional turbine's table (FLORIS ignores it for other turbines).
     multidim_conditions: Option<Value>,
 }
 
@@ -184,18 +183,6 @@ pub fn from_floris_yaml(text: &str, dir: &Path) -> Result<Case> {
         transverse_velocities: w.enable_transverse_velocities,
     };
     let f = &input.flow_field;
-    if f.heterogeneous_inflow_config
-        .as_ref()
-        .is_some_and(|v| !v.is_null())
-    {
-        return Err(unsupported(
-            "flow_field.heterogeneous_inflow_config",
-            "(given)",
-            "only homogeneous inflow is implemented",
-        ));
-    }
-    // `multidim_conditions` select among a multi-dimensional turbine's tables; FLORIS ignores
-    // them for every other turbine, and a multi-dimensional turbine is refused by name below.
     let model = FarmModel {
         wake: WakeModel {
             velocity: VelocityModel::Gauss(params::<GaussVelocityDeficit>(
@@ -226,14 +213,19 @@ pub fn from_floris_yaml(text: &str, dir: &Path) -> Result<Case> {
         .as_ref()
         .map(|p| dir.join(p))
         .unwrap_or_else(|| dir.to_path_buf());
+    let multidim = multidim_conditions(f.multidim_conditions.as_ref())?;
+    let context = TurbineContext {
+        data_dir: Some(&lib_dir),
+        multidim_conditions: multidim.as_ref(),
+    };
     let mut types: Vec<Turbine> = Vec::new();
     let mut index = Vec::new();
     for (k, v) in input.farm.turbine_type.iter().enumerate() {
         let t = match v {
-            Value::String(name) => resolve_turbine(name, &lib_dir)?,
+            Value::String(name) => resolve_turbine(name, &lib_dir, multidim.as_ref())?,
             // FLORIS's `!include <file>` (relative to the input file), e.g. the floating examples.
             Value::Tagged(t) if t.tag == "include" => match &t.value {
-                Value::String(file) => Turbine::from_floris_yaml_file(dir.join(file))?,
+                Value::String(file) => Turbine::from_floris_yaml_file_in(dir.join(file), &context)?,
                 _ => {
                     return Err(FlorisError::Parse {
                         what: format!("farm.turbine_type[{k}]"),
@@ -246,7 +238,7 @@ pub fn from_floris_yaml(text: &str, dir: &Path) -> Result<Case> {
                     what: format!("farm.turbine_type[{k}]"),
                     message: e.to_string(),
                 })?;
-                Turbine::from_floris_yaml(&text)?
+                Turbine::from_floris_yaml_in(&text, &context)?
             }
             _ => {
                 return Err(FlorisError::Parse {
@@ -328,6 +320,8 @@ pub fn from_floris_yaml(text: &str, dir: &Path) -> Result<Case> {
             "flow_field.turbulence_intensities",
         ],
     )?;
+    let heterogeneous_inflow =
+        heterogeneous_inflow(f.heterogeneous_inflow_config.as_ref(), conditions.len())?;
     Ok(Case {
         name: input.name.unwrap_or_else(|| "FLORIS input".into()),
         yaw_deg: vec![0.0; farm.len()],
@@ -335,5 +329,106 @@ pub fn from_floris_yaml(text: &str, dir: &Path) -> Result<Case> {
         model,
         conditions,
         rows: None,
+        heterogeneous_inflow,
     })
+}
+
+/// `flow_field.multidim_conditions`: one number per condition key. FLORIS also takes a list per
+/// key (one value per condition); that form is refused by name.
+fn multidim_conditions(v: Option<&Value>) -> Result<Option<BTreeMap<String, f64>>> {
+    let Some(Value::Mapping(m)) = v else {
+        return match v {
+            None | Some(Value::Null) => Ok(None),
+            Some(_) => Err(FlorisError::Parse {
+                what: "flow_field.multidim_conditions".into(),
+                message: "expected a mapping of condition keys to numbers".into(),
+            }),
+        };
+    };
+    let mut out = BTreeMap::new();
+    for (key, value) in m {
+        let key = key.as_str().ok_or_else(|| FlorisError::Parse {
+            what: "flow_field.multidim_conditions".into(),
+            message: "condition keys must be strings".into(),
+        })?;
+        let x = match value {
+            Value::Number(n) => n.as_f64().unwrap_or(f64::NAN),
+            Value::Sequence(_) => {
+                return Err(unsupported(
+                    &format!("flow_field.multidim_conditions.{key}"),
+                    "(a list)",
+                    "one value per key (the same conditions for every wind condition)",
+                ));
+            }
+            _ => {
+                return Err(FlorisError::Parse {
+                    what: format!("flow_field.multidim_conditions.{key}"),
+                    message: "expected a number".into(),
+                });
+            }
+        };
+        out.insert(
+            key.to_string(),
+            crate::error::finite(&format!("flow_field.multidim_conditions.{key}"), x)?,
+        );
+    }
+    Ok(Some(out))
+}
+
+/// FLORIS's `heterogeneous_inflow_config` block.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct HeterogeneousInflowConfig {
+    speed_multipliers: Vec<Vec<f64>>,
+    x: Vec<f64>,
+    y: Vec<f64>,
+    z: Option<Vec<f64>>,
+    interp_method: Option<String>,
+}
+
+/// `flow_field.heterogeneous_inflow_config`: the map, with one multiplier row per condition
+/// (FLORIS's rule) or one row for every condition.
+fn heterogeneous_inflow(
+    v: Option<&Value>,
+    n_conditions: usize,
+) -> Result<Option<std::sync::Arc<crate::flow::HeterogeneousInflow>>> {
+    use crate::flow::{HeterogeneousInflow, InterpMethod};
+    let Some(v) = v.filter(|v| !v.is_null()) else {
+        return Ok(None);
+    };
+    let c: HeterogeneousInflowConfig =
+        serde_path_to_error::deserialize(v.clone()).map_err(|e| {
+            match parse_error("FLORIS input", &e) {
+                FlorisError::UnknownKey { path } => FlorisError::UnknownKey {
+                    path: format!("flow_field.heterogeneous_inflow_config.{path}"),
+                },
+                other => other,
+            }
+        })?;
+    let method = match c.interp_method.as_deref() {
+        None | Some("linear") => InterpMethod::Linear,
+        Some("nearest") => InterpMethod::Nearest,
+        Some(other) => {
+            return Err(unsupported(
+                "flow_field.heterogeneous_inflow_config.interp_method",
+                other,
+                "FLORIS's methods: linear, nearest",
+            ));
+        }
+    };
+    let rows = c.speed_multipliers.len();
+    if rows != 1 && rows != n_conditions {
+        return Err(FlorisError::WrongLength {
+            field: "flow_field.heterogeneous_inflow_config.speed_multipliers".into(),
+            expected: n_conditions,
+            got: rows,
+        });
+    }
+    Ok(Some(std::sync::Arc::new(HeterogeneousInflow::new(
+        c.x,
+        c.y,
+        c.z,
+        c.speed_multipliers,
+        method,
+    )?)))
 }

@@ -11,8 +11,10 @@ use std::path::Path;
 
 use crate::error::{FlorisError, Result};
 use crate::farm::Farm;
-use crate::flow::FlowConditions;
-use crate::solver::FarmModel;
+use std::sync::Arc;
+
+use crate::flow::{FlowConditions, HeterogeneousInflow};
+use crate::solver::{FarmEvaluator, FarmModel};
 
 pub use floris_yaml::from_floris_yaml;
 pub use toml_case::{CASE_KEYS, from_toml, from_toml_table};
@@ -33,6 +35,31 @@ pub struct Case {
     /// Row of each turbine (0 = front) when the layout was given as a regular grid; used to
     /// tie rows in yaw optimisation.
     pub rows: Option<Vec<usize>>,
+    /// FLORIS's `heterogeneous_inflow_config`: one multiplier row per condition (or one row
+    /// for all).
+    pub heterogeneous_inflow: Option<Arc<HeterogeneousInflow>>,
+}
+
+impl Case {
+    /// Sets `ev` (built for this case's farm) to condition `k`, with its heterogeneous inflow
+    /// row if the case has a map. Use this rather than `ev.set_conditions(&case.conditions[k])`
+    /// so heterogeneous inflow is not lost.
+    pub fn set_condition(&self, ev: &mut FarmEvaluator, k: usize) -> Result<()> {
+        let cond = self.conditions.get(k).ok_or(FlorisError::InvalidValue {
+            field: "condition".into(),
+            value: k as f64,
+            reason: "index past the case's conditions",
+        })?;
+        ev.set_heterogeneous_inflow(self.inflow_row(k))?;
+        ev.set_conditions(cond)
+    }
+
+    /// The heterogeneous inflow map and its row for condition `k` (`None` without a map).
+    pub fn inflow_row(&self, k: usize) -> Option<(Arc<HeterogeneousInflow>, usize)> {
+        self.heterogeneous_inflow
+            .as_ref()
+            .map(|m| (m.clone(), if m.rows() == 1 { 0 } else { k }))
+    }
 }
 
 /// Reads a case file: `.toml` is a wakesteer case, `.yaml`/`.yml` a FLORIS v4 input file.
@@ -54,18 +81,27 @@ pub fn load(path: impl AsRef<Path>) -> Result<Case> {
     }
 }
 
-/// Resolves a turbine type name: built-in first, then `<dir>/<name>.yaml`.
-pub(crate) fn resolve_turbine(name: &str, dir: &Path) -> Result<crate::turbine::Turbine> {
-    match crate::library::turbine(name) {
-        Ok(t) => Ok(t),
-        Err(e) => {
+/// Resolves a turbine type name: built-in first, then `<dir>/<name>.yaml` (its data files in
+/// `dir`), with the flow field's `multidim_conditions` if any.
+pub(crate) fn resolve_turbine(
+    name: &str,
+    dir: &Path,
+    multidim_conditions: Option<&std::collections::BTreeMap<String, f64>>,
+) -> Result<crate::turbine::Turbine> {
+    let context = crate::turbine::TurbineContext {
+        data_dir: Some(dir),
+        multidim_conditions,
+    };
+    match crate::library::turbine_in(name, &context) {
+        Err(e @ FlorisError::UnknownTurbine { .. }) => {
             let file = dir.join(format!("{name}.yaml"));
             if file.is_file() {
-                crate::turbine::Turbine::from_floris_yaml_file(file)
+                crate::turbine::Turbine::from_floris_yaml_file_in(file, &context)
             } else {
                 Err(e)
             }
         }
+        other => other,
     }
 }
 

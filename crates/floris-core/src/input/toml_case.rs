@@ -138,9 +138,9 @@ pub fn from_toml_table(table: &toml::Table, dir: &Path) -> Result<Case> {
     let model = model_from(&case.model)?;
 
     let turbine: Turbine = match (&case.farm.turbine_type, &case.farm.turbine_file) {
-        (Some(name), None) => resolve_turbine(name, dir)?,
+        (Some(name), None) => resolve_turbine(name, dir, None)?,
         (None, Some(file)) => Turbine::from_floris_yaml_file(dir.join(file))?,
-        (None, None) => resolve_turbine("dtu_10MW", dir)?,
+        (None, None) => resolve_turbine("dtu_10MW", dir, None)?,
         (Some(_), Some(_)) => {
             return Err(FlorisError::Parse {
                 what: "TOML case".into(),
@@ -205,6 +205,7 @@ pub fn from_toml_table(table: &toml::Table, dir: &Path) -> Result<Case> {
         conditions,
         yaw_deg,
         rows,
+        heterogeneous_inflow: None,
     })
 }
 

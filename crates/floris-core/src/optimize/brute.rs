@@ -17,6 +17,7 @@ use rayon::prelude::*;
 use super::{Optimum, YawBounds, detect_rows, finish};
 use crate::error::{FlorisError, Result, positive};
 use crate::solver::FarmEvaluator;
+use crate::turbine::Controls;
 
 /// Most combinations one search may enumerate (minutes for a 9-turbine farm).
 pub const MAX_COMBINATIONS: u64 = 100_000_000;
@@ -272,9 +273,14 @@ fn search(
                             let q: f64 = groups[g]
                                 .iter()
                                 .map(|&k| {
-                                    let v = out.turbines[k].rotor_average_velocity_mps;
+                                    let t = &out.turbines[k];
                                     farm.turbine(k)
-                                        .operating_point(v, yaw_rad, air_density)
+                                        .operate(
+                                            t.rotor_average_velocity_mps,
+                                            &Controls::yaw(yaw_rad),
+                                            air_density,
+                                            t.turbulence_intensity,
+                                        )
                                         .power_w
                                 })
                                 .sum();

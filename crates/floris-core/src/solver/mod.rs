@@ -28,7 +28,11 @@
 //! downstream yaws changed (the `prefix` submodule), with the same bits as a fresh solve; the
 //! brute-force search enumerates in the order that makes this pay.
 
+mod inflow;
 mod prefix;
+mod setpoints;
+
+pub use setpoints::Setpoints;
 
 use rayon::prelude::*;
 
@@ -193,6 +197,10 @@ pub struct FarmEvaluator {
     solved: bool,
     /// Checkpoints of the solve for the `*_reusing_prefix` methods.
     checkpoints: prefix::Checkpoints,
+    /// Power set-points and AWC settings beside yaw (`setpoints`).
+    extra: setpoints::ExtraSetpoints,
+    /// Heterogeneous inflow map and its multiplier row (`inflow`).
+    inflow: Option<(std::sync::Arc<crate::flow::HeterogeneousInflow>, usize)>,
 }
 
 /// `ln(1e12)`: a wake whose deficit is below 1e-12 of the free stream at every point of a
@@ -269,6 +277,13 @@ impl FarmEvaluator {
             effective_yaw_rad: vec![0.0; n],
             solved: false,
             checkpoints: prefix::Checkpoints::new(n, 2 * np + if gch_len > 0 { 2 } else { 0 }),
+            extra: setpoints::ExtraSetpoints::new(
+                n,
+                farm.turbine_types()
+                    .iter()
+                    .any(|t| t.operation_model.depends_on_ti()),
+            ),
+            inflow: None,
         })
     }
 
@@ -348,6 +363,11 @@ impl FarmEvaluator {
             }
             self.x_mean_m[i] = numpy_mean_of_copies(self.x_m[i], np);
         }
+        self.apply_heterogeneous_inflow();
+        self.model
+            .wake
+            .deflection
+            .set_wind_veer_deg(conditions.wind_veer_deg);
         self.u_inf_mps = self.u_initial_mps.iter().sum::<f64>() / self.u_initial_mps.len() as f64;
         self.decay_diameter_m = f64::NAN;
         self.conditions = Some(*conditions);
@@ -389,6 +409,7 @@ impl FarmEvaluator {
     /// results into `out` (resized on first use only). Allocates nothing when `out` already has
     /// the farm's length.
     pub fn evaluate(&mut self, yaw_deg: &[f64], out: &mut FarmResult) -> Result<()> {
+        self.extra.clear();
         self.check_yaw(yaw_deg)?;
         let cond = self.current_conditions()?;
         self.solve(yaw_deg, &cond);
@@ -398,6 +419,7 @@ impl FarmEvaluator {
 
     /// Farm power only (W), for optimisers; allocation-free.
     pub fn farm_power_w(&mut self, yaw_deg: &[f64]) -> Result<f64> {
+        self.extra.clear();
         self.check_yaw(yaw_deg)?;
         let cond = self.current_conditions()?;
         self.solve(yaw_deg, &cond);
@@ -410,6 +432,7 @@ impl FarmEvaluator {
     /// fastest (a lexicographic grid with the most upstream group most significant). See
     /// [`Self::farm_power_w_reusing_prefix`].
     pub fn evaluate_reusing_prefix(&mut self, yaw_deg: &[f64], out: &mut FarmResult) -> Result<()> {
+        self.extra.clear();
         self.check_yaw(yaw_deg)?;
         let cond = self.current_conditions()?;
         self.solve_reusing_prefix(yaw_deg, &cond);
@@ -442,6 +465,7 @@ impl FarmEvaluator {
     /// # Ok::<(), floris_core::FlorisError>(())
     /// ```
     pub fn farm_power_w_reusing_prefix(&mut self, yaw_deg: &[f64]) -> Result<f64> {
+        self.extra.clear();
         self.check_yaw(yaw_deg)?;
         let cond = self.current_conditions()?;
         self.solve_reusing_prefix(yaw_deg, &cond);
@@ -666,11 +690,7 @@ impl FarmEvaluator {
             let k = self.order[i];
             self.yaw_rad[i] = yaw_deg[k].to_radians();
             self.rotor_average_mps[i] = self.rotor_average(i);
-            let op = self.farm.turbine(k).operating_point(
-                self.rotor_average_mps[i],
-                self.yaw_rad[i],
-                cond.air_density_kg_m3,
-            );
+            let op = self.solver_operating_point(i, k, cond.air_density_kg_m3, ambient);
             self.ct[i] = op.thrust_coefficient;
             self.ai[i] = op.axial_induction;
             // The rotor's inflow is final now (only rotors upstream shed wakes onto it), so this
@@ -836,6 +856,7 @@ impl FarmEvaluator {
         for i in start..n {
             self.ti_mean[i] = self.ti[i * np..(i + 1) * np].iter().sum::<f64>() / np as f64;
         }
+        self.report_ti_dependent_points(start, cond.air_density_kg_m3);
         self.solved = true;
     }
 
@@ -895,7 +916,8 @@ impl FarmEvaluator {
     fn speed_wind_frame(&self, x_m: f64, y_m: f64, z_m: f64, skip: Option<usize>) -> f64 {
         let cond = self.conditions.unwrap_or_default();
         let wake = self.model.wake;
-        let u0 = cond.speed_at_height_mps(z_m, self.reference_wind_height_m);
+        let u0 = cond.speed_at_height_mps(z_m, self.reference_wind_height_m)
+            * self.speed_up_wind_frame(x_m, y_m, z_m);
         let mut total = 0.0;
         for i in 0..self.farm.len() {
             if Some(i) == skip {

@@ -44,8 +44,8 @@ pub fn run(args: Args) -> Result<()> {
     let yaw_deg = super::yaw_deg_or_case(args.yaw_deg.as_deref(), &case)?;
     let mut ev = FarmEvaluator::new(&case.farm, &case.model)?;
     let mut results = Vec::with_capacity(case.conditions.len());
-    for c in &case.conditions {
-        ev.set_conditions(c)?;
+    for k in 0..case.conditions.len() {
+        case.set_condition(&mut ev, k)?;
         let mut r = FarmResult::default();
         ev.evaluate(&yaw_deg, &mut r)?;
         results.push(r);

@@ -69,7 +69,7 @@ pub fn run(args: Args) -> Result<()> {
     let (nx, ny) = (res[0] as usize, res[1] as usize);
 
     let mut ev = FarmEvaluator::new(&case.farm, &case.model)?;
-    ev.set_conditions(&cond)?;
+    case.set_condition(&mut ev, 0)?;
     let hub_m = case.farm.mean_hub_height_m();
     let plane = ev.horizontal_plane(&yaw_deg, hub_m, (nx, ny), None)?;
 

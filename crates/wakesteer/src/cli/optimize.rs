@@ -103,8 +103,8 @@ pub fn run(args: Args) -> Result<()> {
     let method = args.optimizer.method()?;
     let mut ev = FarmEvaluator::new(&case.farm, &case.model)?;
     let mut reports = Vec::new();
-    for cond in &case.conditions {
-        ev.set_conditions(cond)?;
+    for (k, cond) in case.conditions.iter().enumerate() {
+        case.set_condition(&mut ev, k)?;
         let start = Instant::now();
         let opt = method.optimize(&mut ev)?;
         let elapsed_s = start.elapsed().as_secs_f64();

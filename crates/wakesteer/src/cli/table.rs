@@ -87,6 +87,13 @@ pub fn run(args: Args) -> Result<()> {
         "table rows",
         crate::limits::MAX_TABLE_CONDITIONS,
     )?;
+    if case.heterogeneous_inflow.is_some() {
+        bail!(
+            "a yaw table sweeps conditions the case does not list, and the case's \
+             heterogeneous_inflow_config gives multipliers only for its own conditions: \
+             remove it to build a table"
+        );
+    }
     let base = case.conditions.first().copied().unwrap_or_default();
     let bar = ProgressBar::new(0);
     bar.set_style(

@@ -1,4 +1,5 @@
-//! FLORIS 4.7's `gauss` deflection (`core/wake_deflection/gauss.py`), tilt 0, wind veer 0.
+//! FLORIS 4.7's `gauss` deflection (`core/wake_deflection/gauss.py`), tilt 0; the wind veer
+//! narrows the initial lateral width, `σy0 = σz0·cos γ·cos(veer)`.
 //!
 //! FLORIS evaluates it with the yaw sign flipped (`yaw_i *= -1`); we do the same, so a positive
 //! (FLORIS) yaw gives a negative y' offset. With γ' = −γ and `ct` FLORIS's `ct_i`:
@@ -38,6 +39,10 @@ pub struct GaussDeflection {
     pub kb: f64,
     /// Deflection multiplier.
     pub dm: f64,
+    /// `cos(wind_veer)`: a flow-field quantity FLORIS passes to this model, set by the
+    /// evaluator from the conditions (not a YAML parameter).
+    #[serde(skip)]
+    pub cos_wind_veer: f64,
 }
 
 impl Default for GaussDeflection {
@@ -50,6 +55,7 @@ impl Default for GaussDeflection {
             ka: 0.38,
             kb: 0.004,
             dm: 1.0,
+            cos_wind_veer: 1.0,
         }
     }
 }
@@ -107,7 +113,7 @@ impl Deflection for GaussDeflection {
         let m0 = c0 * (2.0 - c0);
         let e0 = c0 * c0 - 3.0 * EXP_1_12 * c0 + 3.0 * EXP_1_3;
         let sigma_z0_m = d * 0.5 * (ur_over_u / (1.0 + sqrt_1_ct)).sqrt();
-        let sigma_y0_m = sigma_z0_m * cos_yaw;
+        let sigma_y0_m = sigma_z0_m * cos_yaw * self.cos_wind_veer;
         let theta_c0 = self.dm * (0.3 * yaw / cos_yaw) * (1.0 - sqrt_1_ct_cos);
         let delta0_m = theta_c0.tan() * x0_m;
         let far_gain_m = theta_c0 * e0 / 5.2 * (sigma_y0_m * sigma_z0_m / (k * k * m0)).sqrt();

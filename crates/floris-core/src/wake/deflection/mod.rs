@@ -43,6 +43,12 @@ impl DeflectionModel {
             Self::Gauss(m) => m.validate(),
         }
     }
+    /// Sets the flow field's wind veer (deg) where the model takes it (`gauss`'s σy0).
+    pub(crate) fn set_wind_veer_deg(&mut self, wind_veer_deg: f64) {
+        match self {
+            Self::Gauss(m) => m.cos_wind_veer = wind_veer_deg.to_radians().cos(),
+        }
+    }
 }
 
 impl Deflection for DeflectionModel {

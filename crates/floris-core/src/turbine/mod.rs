@@ -1,16 +1,23 @@
-//! Turbines: FLORIS v4 turbine files, power/thrust tables and the `cosine-loss` operation model.
+//! Turbines: FLORIS v4 turbine files, power/thrust tables, and the operation models
+//! ([`operation`], one module per FLORIS `operation_model` string).
 //!
-//! The operation model follows FLORIS 4.7 `core/turbine/operation_models.py::CosineLossTurbine`:
-//! tables are interpolated linearly as `scipy.interpolate.interp1d` does (power filled with 0 and
-//! Ct with 0.0001 outside the table; Ct clipped to [0.0001, 0.9999]), thrust is `Ct(v)·cos(yaw)`,
-//! the power-table speed is `v·(ρ/ρ_ref)^(1/3)·cos(yaw)^(p/3)`. Tilt is held at the reference
-//! tilt, as FLORIS does for fixed-bottom turbines, so it cancels out.
+//! Tables are interpolated linearly as `scipy.interpolate.interp1d` does (power filled with 0 and
+//! Ct with 0.0001 outside the table; Ct clipped to [0.0001, 0.9999]). A turbine file may instead
+//! give a multi-dimensional table ([`multidim`], selected by the flow field's
+//! `multidim_conditions` when the file is read) and a floating tilt table ([`tilt`]).
+
+pub mod multidim;
+pub mod operation;
+pub mod tilt;
 
 use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
 use crate::error::{FlorisError, Result, finite, positive};
+pub use operation::{AwcMode, Controls, OperationModel};
+pub use tilt::TiltCorrection;
 
 /// A wind turbine as the wake model sees it. Tables are in SI (power in W).
 #[derive(Debug, Clone, PartialEq)]
@@ -33,6 +40,13 @@ pub struct Turbine {
     pub power_w: Vec<f64>,
     /// Thrust coefficient at each table speed.
     pub thrust_coefficient: Vec<f64>,
+    /// The operation model (`operation_model`; FLORIS's default `cosine-loss`).
+    pub operation_model: OperationModel,
+    /// The floating tilt correction (`floating_tilt_table` with `correct_cp_ct_for_tilt:
+    /// true`); `None` for a turbine at its reference tilt.
+    pub tilt_correction: Option<TiltCorrection>,
+    /// `max(wind_speed²·Ct)` over the table: the peak thrust the `peak-shaving` model caps.
+    pub peak_thrust_prime: f64,
 }
 
 /// Lower and upper bounds FLORIS applies to the interpolated thrust coefficient.
@@ -40,22 +54,45 @@ const CT_MIN: f64 = 0.0001;
 const CT_MAX: f64 = 0.9999;
 
 impl Turbine {
-    /// Parses a FLORIS v4 turbine YAML document (only the `cosine-loss` operation model).
+    /// Parses a FLORIS v4 turbine YAML document with no multi-dimensional conditions and
+    /// data files from the built-in library only.
     pub fn from_floris_yaml(text: &str) -> Result<Self> {
+        Self::from_floris_yaml_in(text, &TurbineContext::default())
+    }
+
+    /// Parses a FLORIS v4 turbine YAML document in `context` (where its data files are, the
+    /// flow field's `multidim_conditions`).
+    pub fn from_floris_yaml_in(text: &str, context: &TurbineContext<'_>) -> Result<Self> {
         let de = serde_norway::Deserializer::from_str(text);
         let file: TurbineFile =
             serde_path_to_error::deserialize(de).map_err(|e| parse_error("turbine YAML", &e))?;
-        file.into_turbine()
+        file.into_turbine(context)
     }
 
-    /// Reads a FLORIS v4 turbine YAML file.
-    pub fn from_floris_yaml_file(path: impl AsRef<std::path::Path>) -> Result<Self> {
+    /// Reads a FLORIS v4 turbine YAML file (data files beside it or built in).
+    pub fn from_floris_yaml_file(path: impl AsRef<Path>) -> Result<Self> {
+        let path = path.as_ref();
+        let dir = path.parent().unwrap_or(Path::new("."));
+        Self::from_floris_yaml_file_in(
+            path,
+            &TurbineContext {
+                data_dir: Some(dir),
+                ..TurbineContext::default()
+            },
+        )
+    }
+
+    /// Reads a FLORIS v4 turbine YAML file in `context`.
+    pub fn from_floris_yaml_file_in(
+        path: impl AsRef<Path>,
+        context: &TurbineContext<'_>,
+    ) -> Result<Self> {
         let path = path.as_ref();
         let text = std::fs::read_to_string(path).map_err(|source| FlorisError::Io {
             path: path.to_path_buf(),
             source,
         })?;
-        Self::from_floris_yaml(&text)
+        Self::from_floris_yaml_in(&text, context)
     }
 
     /// Builds a turbine from tables, checking every value.
@@ -70,7 +107,7 @@ impl Turbine {
         power_w: Vec<f64>,
         thrust_coefficient: Vec<f64>,
     ) -> Result<Self> {
-        let t = Self {
+        let mut t = Self {
             name: name.into(),
             rotor_diameter_m,
             hub_height_m,
@@ -80,8 +117,17 @@ impl Turbine {
             wind_speed_mps,
             power_w,
             thrust_coefficient,
+            operation_model: OperationModel::CosineLoss,
+            tilt_correction: None,
+            peak_thrust_prime: 0.0,
         };
         t.validate()?;
+        t.peak_thrust_prime = t
+            .wind_speed_mps
+            .iter()
+            .zip(&t.thrust_coefficient)
+            .map(|(v, ct)| v * v * ct)
+            .fold(f64::NEG_INFINITY, f64::max);
         Ok(t)
     }
 
@@ -160,7 +206,9 @@ impl Turbine {
         .clamp(CT_MIN, CT_MAX)
     }
 
-    /// The operating point of the cosine-loss model at a rotor-average speed and yaw.
+    /// The operating point at a rotor-average speed and yaw, no other set-point, by the
+    /// turbine's operation model ([`Self::operate`] with [`Controls::yaw`]; a TI-dependent
+    /// model sees `turbulence_intensity`).
     #[inline]
     pub fn operating_point(
         &self,
@@ -168,20 +216,12 @@ impl Turbine {
         yaw_rad: f64,
         air_density_kg_m3: f64,
     ) -> OperatingPoint {
-        let cos_yaw = yaw_rad.cos();
-        let thrust_coefficient =
-            self.table_thrust_coefficient(rotor_average_velocity_mps) * cos_yaw;
-        // FLORIS: 0.5 / cos(yaw) * (1 - sqrt(1 - Ct·cos(yaw) · cos(yaw))).
-        let axial_induction = 0.5 / cos_yaw * (1.0 - (1.0 - thrust_coefficient * cos_yaw).sqrt());
-        let rotor_effective_velocity_mps = rotor_average_velocity_mps
-            * pow_unless_one(air_density_kg_m3 / self.ref_air_density_kg_m3, 1.0 / 3.0)
-            * pow_unless_one(cos_yaw, self.cosine_loss_exponent_yaw / 3.0);
-        OperatingPoint {
-            thrust_coefficient,
-            axial_induction,
-            rotor_effective_velocity_mps,
-            power_w: self.power_at_w(rotor_effective_velocity_mps),
-        }
+        self.operate(
+            rotor_average_velocity_mps,
+            &Controls::yaw(yaw_rad),
+            air_density_kg_m3,
+            f64::NAN,
+        )
     }
 }
 
@@ -201,7 +241,7 @@ pub struct OperatingPoint {
 /// `base.powf(exponent)`, skipping the libm call when `base` is exactly 1 (reference air
 /// density, zero yaw: the common case), where `powf` returns exactly 1 for any exponent.
 #[inline]
-fn pow_unless_one(base: f64, exponent: f64) -> f64 {
+pub(crate) fn pow_unless_one(base: f64, exponent: f64) -> f64 {
     if base == 1.0 {
         1.0
     } else {
@@ -251,9 +291,40 @@ pub(crate) fn parse_error<E: std::fmt::Display>(
     }
 }
 
-/// The FLORIS v4 turbine file. Keys used only by other operation models or by floating
-/// turbines are accepted and ignored if they cannot change a `cosine-loss` result; the rest is
-/// checked in [`TurbineFile::into_turbine`].
+/// Where a turbine file is read: FLORIS's `turbine_library_path` (for
+/// `power_thrust_data_file`) and the flow field's `multidim_conditions`.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct TurbineContext<'a> {
+    /// Folder searched first for data files; the built-in library's files are the fallback.
+    pub data_dir: Option<&'a Path>,
+    /// `flow_field.multidim_conditions`: selects a multi-dimensional turbine's table.
+    pub multidim_conditions: Option<&'a BTreeMap<String, f64>>,
+}
+
+impl TurbineContext<'_> {
+    /// The text of data file `file`: `<data_dir>/<file>`, else the built-in library's.
+    fn data_file(&self, file: &str) -> Result<String> {
+        let path = self.data_dir.map(|d| d.join(file));
+        if let Some(p) = path.as_ref().filter(|p| p.is_file()) {
+            return std::fs::read_to_string(p).map_err(|source| FlorisError::Io {
+                path: p.clone(),
+                source,
+            });
+        }
+        crate::library::data_file(file)
+            .map(str::to_string)
+            .ok_or_else(|| FlorisError::Io {
+                path: path.unwrap_or_else(|| PathBuf::from(file)),
+                source: std::io::Error::new(
+                    std::io::ErrorKind::NotFound,
+                    "power_thrust_data_file not found beside the turbine file nor built in",
+                ),
+            })
+    }
+}
+
+/// The FLORIS v4 turbine file. Keys of other operation models' parameters are accepted and
+/// ignored, as FLORIS ignores them.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct TurbineFile {
@@ -265,69 +336,110 @@ struct TurbineFile {
     operation_model: Option<String>,
     power_thrust_table: PowerThrustTable,
     multi_dimensional_cp_ct: Option<bool>,
-    #[allow(dead_code)]
-    power_thrust_data_file: Option<serde_norway::Value>,
-    #[allow(dead_code)]
-    floating_tilt_table: Option<serde_norway::Value>,
+    /// FLORIS 4.7 reads it from `power_thrust_table`; an older top-level key is accepted.
+    power_thrust_data_file: Option<String>,
+    floating_tilt_table: Option<TiltTable>,
     correct_cp_ct_for_tilt: Option<bool>,
     floating_correct_cp_ct_for_tilt: Option<bool>,
 }
 
 #[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TiltTable {
+    tilt: Vec<f64>,
+    wind_speed: Vec<f64>,
+}
+
+#[derive(Debug, Deserialize)]
 struct PowerThrustTable {
     ref_air_density: f64,
-    #[allow(dead_code)]
     ref_tilt: Option<f64>,
     cosine_loss_exponent_yaw: f64,
-    #[allow(dead_code)]
     cosine_loss_exponent_tilt: Option<f64>,
-    wind_speed: Vec<f64>,
-    power: Vec<f64>,
-    thrust_coefficient: Vec<f64>,
-    /// Parameters of other operation models (helix, peak shaving, controller-dependent…).
+    wind_speed: Option<Vec<f64>>,
+    power: Option<Vec<f64>>,
+    thrust_coefficient: Option<Vec<f64>>,
+    power_thrust_data_file: Option<String>,
+    /// Parameters of the operation models (helix, peak shaving, controller-dependent…).
     #[serde(flatten)]
-    #[allow(dead_code)]
     other: BTreeMap<String, serde_norway::Value>,
 }
 
 impl TurbineFile {
-    fn into_turbine(self) -> Result<Turbine> {
-        let model = self.operation_model.as_deref().unwrap_or("cosine-loss");
-        if model != "cosine-loss" {
+    fn into_turbine(self, context: &TurbineContext<'_>) -> Result<Turbine> {
+        let p = self.power_thrust_table;
+        let model_name = self.operation_model.as_deref().unwrap_or("cosine-loss");
+        let param = |key: &'static str| p.other.get(key).and_then(serde_norway::Value::as_f64);
+        let operation_model = OperationModel::from_name(model_name, &param)?;
+        if self.floating_correct_cp_ct_for_tilt == Some(true) {
             return Err(FlorisError::Unsupported {
-                option: "operation_model".into(),
-                value: model.into(),
-                hint: "only `cosine-loss` is implemented",
+                option: "floating_correct_cp_ct_for_tilt".into(),
+                value: "true".into(),
+                hint: "a FLORIS v3 key; FLORIS 4 reads `correct_cp_ct_for_tilt`",
             });
         }
-        for (option, value) in [
-            ("multi_dimensional_cp_ct", self.multi_dimensional_cp_ct),
-            ("correct_cp_ct_for_tilt", self.correct_cp_ct_for_tilt),
-            (
-                "floating_correct_cp_ct_for_tilt",
-                self.floating_correct_cp_ct_for_tilt,
-            ),
-        ] {
-            if value == Some(true) {
-                return Err(FlorisError::Unsupported {
-                    option: option.into(),
-                    value: "true".into(),
-                    hint: "only fixed-bottom turbines with one power/thrust table are implemented",
-                });
-            }
-        }
-        let p = self.power_thrust_table;
+        let (wind_speed, power_kw, thrust_coefficient) =
+            if self.multi_dimensional_cp_ct == Some(true) {
+                let file = p
+                    .power_thrust_data_file
+                    .or(self.power_thrust_data_file)
+                    .ok_or_else(|| FlorisError::Parse {
+                        what: "turbine YAML".into(),
+                        message: "`multi_dimensional_cp_ct: true` needs \
+                              `power_thrust_table.power_thrust_data_file`"
+                            .into(),
+                    })?;
+                let text = context.data_file(&file)?;
+                let t = multidim::select(&file, &text, context.multidim_conditions)?;
+                (t.wind_speed_mps, t.power_kw, t.thrust_coefficient)
+            } else {
+                let missing = |key: &str| FlorisError::Parse {
+                    what: "turbine YAML".into(),
+                    message: format!("missing `power_thrust_table.{key}`"),
+                };
+                (
+                    p.wind_speed.ok_or_else(|| missing("wind_speed"))?,
+                    p.power.ok_or_else(|| missing("power"))?,
+                    p.thrust_coefficient
+                        .ok_or_else(|| missing("thrust_coefficient"))?,
+                )
+            };
+        let tilt_correction = if self.correct_cp_ct_for_tilt == Some(true) {
+            let table = self.floating_tilt_table.ok_or_else(|| FlorisError::Parse {
+                what: "turbine YAML".into(),
+                message: "`correct_cp_ct_for_tilt: true` needs a `floating_tilt_table`".into(),
+            })?;
+            let need = |key: &str, v: Option<f64>| {
+                v.ok_or_else(|| FlorisError::Parse {
+                    what: "turbine YAML".into(),
+                    message: format!(
+                        "`correct_cp_ct_for_tilt: true` needs `power_thrust_table.{key}`"
+                    ),
+                })
+            };
+            Some(TiltCorrection::new(
+                table.wind_speed,
+                table.tilt,
+                need("ref_tilt", p.ref_tilt)?,
+                need("cosine_loss_exponent_tilt", p.cosine_loss_exponent_tilt)?,
+            )?)
+        } else {
+            // FLORIS builds no tilt interpolant then: the turbine stays at its reference tilt.
+            None
+        };
         let mut t = Turbine::new(
             self.turbine_type,
             self.rotor_diameter,
             self.hub_height,
             p.ref_air_density,
             p.cosine_loss_exponent_yaw,
-            p.wind_speed,
-            p.power.iter().map(|kw| kw * 1e3).collect(),
-            p.thrust_coefficient,
+            wind_speed,
+            power_kw.iter().map(|kw| kw * 1e3).collect(),
+            thrust_coefficient,
         )?;
         t.tsr = self.tsr.unwrap_or(8.0);
+        t.operation_model = operation_model;
+        t.tilt_correction = tilt_correction;
         Ok(t)
     }
 }

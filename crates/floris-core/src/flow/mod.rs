@@ -1,4 +1,8 @@
-//! Flow conditions: the free stream one farm evaluation sees.
+//! Flow conditions: the free stream one farm evaluation sees, and heterogeneous inflow maps
+//! ([`heterogeneous`]).
+
+pub mod heterogeneous;
+pub use heterogeneous::{HeterogeneousInflow, InterpMethod};
 
 use crate::error::{FlorisError, Result, finite, non_negative, positive};
 
@@ -15,7 +19,7 @@ pub struct FlowConditions {
     pub air_density_kg_m3: f64,
     /// Power-law shear exponent: `u(z) = U·(z/z_ref)^shear`.
     pub wind_shear: f64,
-    /// Wind veer; only 0 is supported.
+    /// Wind veer (deg); only 0 is supported (see [`Self::validate`]).
     pub wind_veer_deg: f64,
     /// Height z_ref of `wind_speed_mps`. `None` means the farm's mean hub height (FLORIS's −1).
     pub reference_wind_height_m: Option<f64>,
@@ -49,7 +53,8 @@ impl FlowConditions {
             return Err(FlorisError::Unsupported {
                 option: "flow_field.wind_veer".into(),
                 value: self.wind_veer_deg.to_string(),
-                hint: "only wind_veer = 0 is implemented",
+                hint: "only wind_veer = 0 is implemented: FLORIS's gauss velocity deficit turns \
+                       its elliptic Gaussian by the veer (the deflection's cos(veer) is in place)",
             });
         }
         if let Some(h) = self.reference_wind_height_m {
