@@ -5,7 +5,8 @@
 //!
 //! Workloads (the same inputs as `benches/floris.rs` and `benches/optimize.rs`): `eval9`,
 //! `rose100`, `rose400`, `brute-full`, `brute-separated`, `sr100`; a third argument picks the
-//! wake model (`classic`, the default, or `gch`: every GCH term on). Prints the wall time per run.
+//! wake model (`classic`, the default; `gch`: every GCH term on; or a name of
+//! `common::wake_model_configurations`, e.g. `jensen`, `turboparkgauss`). Prints the wall time per run.
 
 use floris_core::optimize::{BruteForce, SerialRefine, YawBounds, brute_force, serial_refine};
 use floris_core::{FarmModel, FarmResult, evaluate_many};
@@ -23,10 +24,23 @@ fn main() {
     let model = match args.get(3).map(String::as_str).unwrap_or("classic") {
         "classic" => FarmModel::default(),
         "gch" => FarmModel::gch(),
-        other => {
-            eprintln!("unknown model `{other}`: classic, gch");
-            std::process::exit(2);
-        }
+        other => match common::wake_model_configurations()
+            .into_iter()
+            .find(|(name, _)| *name == other)
+        {
+            Some((_, model)) => model,
+            None => {
+                let names: Vec<_> = common::wake_model_configurations()
+                    .iter()
+                    .map(|(n, _)| *n)
+                    .collect();
+                eprintln!(
+                    "unknown model `{other}`: classic, gch, {}",
+                    names.join(", ")
+                );
+                std::process::exit(2);
+            }
+        },
     };
     let evaluator = |farm: &floris_core::Farm| common::evaluator_with(farm, &model);
     let rose = wind_rose();

@@ -14,12 +14,13 @@ timed once (the brute force evaluates its 531441 farms in chunks of 6561 conditi
 user would vectorise it). PyWake 2.6 has no yaw optimiser of either kind, so its column is "-".
 The script also checks both tools reach the same optimum.
 
-With `--eval`, instead: the evaluation workload per model (classic Gauss; GCH, every GCH term
-on): 100 turbines (10x10, 7 D x 5 D) x 72 wind directions at zero yaw, FLORIS in process (one
+With `--eval`, instead: the evaluation workload per model (`--models`: classic Gauss; GCH, every
+GCH term on; jensen, turboparkgauss, gauss_fls, gauss_cubature as FLORIS's example files set them
+up): 100 turbines (10x10, 7 D x 5 D) x 72 wind directions at zero yaw, FLORIS in process (one
 run() over the 72 conditions, median of --repeat) against ours in process
 (`examples/issue2_workload rose100 <runs> <model>`, release build, default rayon threads).
 
-Usage: python3 peer_timing.py [--repeat 3] [--skip-floris-brute] [--eval]
+Usage: python3 peer_timing.py [--repeat 3] [--skip-floris-brute] [--eval [--models a,b]]
 (`--skip-floris-brute` skips FLORIS's brute force, which takes 2-3 minutes.)
 Needs floris==4.7; the crate's criterion bench `cargo bench -p floris-core --bench optimize`
 measures the same two workloads on our side.
@@ -36,7 +37,33 @@ ap = argparse.ArgumentParser()
 ap.add_argument("--repeat", type=int, default=3)
 ap.add_argument("--skip-floris-brute", action="store_true")
 ap.add_argument("--eval", action="store_true", help="time the 100 x 72 evaluation per model only")
+ap.add_argument("--models", default="classic,gch,jensen,turboparkgauss,gauss_fls,gauss_cubature",
+                help="with --eval: the models to time (comma-separated)")
 args = ap.parse_args()
+
+
+# The configurations of floris-core's `benches/common::wake_model_configurations` (FLORIS's
+# example files' settings): (velocity, deflection, combination, turbulence, solver, points).
+WAKE_MODELS = {
+    "jensen": ("jensen", "jimenez", "sosfs", "crespo_hernandez", "turbine_grid", 3),
+    "turboparkgauss": ("turboparkgauss", "none", "sosfs", "none", "turbine_cubature_grid", 4),
+    "gauss_fls": ("gauss", "gauss", "fls", "crespo_hernandez", "turbine_grid", 3),
+    "gauss_cubature": ("gauss", "gauss", "sosfs", "crespo_hernandez", "turbine_cubature_grid", 4),
+}
+
+
+def wake_model(name, xs, ys, wd):
+    from fsetup import base_config
+    from floris import FlorisModel
+    vel, defl, comb, turb, solver, points = WAKE_MODELS[name]
+    cfg = base_config("classic")
+    cfg["solver"] = {"type": solver, "turbine_grid_points": points}
+    cfg["wake"]["model_strings"] = {"velocity_model": vel, "deflection_model": defl,
+                                    "combination_model": comb, "turbulence_model": turb}
+    fm = FlorisModel(cfg)
+    fm.set(layout_x=list(map(float, xs)), layout_y=list(map(float, ys)),
+           wind_speeds=np.full(72, 8.0), wind_directions=wd, turbulence_intensities=np.full(72, 0.06))
+    return fm
 
 
 def eval_workload():
@@ -52,10 +79,12 @@ def eval_workload():
           f"medians of {args.repeat}")
     print("| model | FLORIS 4.7 in-process | wakesteer in-process | speed-up |")
     print("|---|---|---|---|")
-    for mode, ours_name in [("classic", "classic"), ("gch", "gch")]:
+    for mode in args.models.split(","):
+        ours_name = mode
         times = []
         for _ in range(args.repeat):
-            fm = make_model(mode, xs, ys, ws=np.full(72, 8.0), ti=0.06, wd=wd)
+            fm = wake_model(mode, xs, ys, wd) if mode in WAKE_MODELS else \
+                make_model(mode, xs, ys, ws=np.full(72, 8.0), ti=0.06, wd=wd)
             t0 = time.perf_counter()
             fm.run()
             times.append(time.perf_counter() - t0)

@@ -15,9 +15,12 @@ use floris_core::{FarmEvaluator, FarmResult, FlorisError, FlowConditions};
 const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/example_refs.json");
 
 /// The example files that run and match (relative to `examples/`).
-const SUPPORTED: [&str; 3] = [
+const SUPPORTED: [&str; 6] = [
     "inputs/gch.yaml",
     "inputs/gch_multiple_turbine_types.yaml",
+    "inputs/jensen.yaml",
+    "inputs/turboparkgauss.yaml",
+    "inputs/turboparkgauss_cubature.yaml",
     "inputs_floating/gch_floating_defined_floating.yaml",
 ];
 

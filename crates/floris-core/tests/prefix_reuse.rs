@@ -1,9 +1,17 @@
 //! Prefix reuse is exact: a solve restarted from a saved state gives the same bits as a fresh
 //! solve, on random layouts, wind directions, yaws and change points, and the full brute-force
-//! enumeration (which restarts every solve) finds the optimum a naive one finds — for the
-//! classic Gauss model and for GCH (whose solve also carries the transverse velocities).
+//! enumeration (which restarts every solve) finds the optimum a naive one finds — for every
+//! wake model the sequential solver runs ([`models`]: classic Gauss, GCH, whose solve also
+//! carries the transverse velocities, Jensen, TurbOPark-Gauss, Jiménez, fls/max, the cubature
+//! grid).
 
+use floris_core::grid::RotorGrid;
 use floris_core::optimize::{BruteForce, YawBounds, brute_force};
+use floris_core::wake::combination::CombinationModel;
+use floris_core::wake::deflection::{DeflectionModel, jimenez::JimenezDeflection};
+use floris_core::wake::velocity::{
+    VelocityModel, jensen::JensenVelocityDeficit, turboparkgauss::TurboparkGaussVelocityDeficit,
+};
 use floris_core::{Farm, FarmEvaluator, FarmModel, FarmResult, FlowConditions, library};
 use proptest::prelude::*;
 
@@ -31,14 +39,47 @@ fn layout(n: std::ops::Range<usize>) -> impl Strategy<Value = (Vec<f64>, Vec<f64
     })
 }
 
-fn evaluator(xs: Vec<f64>, ys: Vec<f64>, wind_direction_deg: f64, gch: bool) -> FarmEvaluator {
-    let farm = Farm::new(xs, ys, library::turbine("dtu_10MW").unwrap()).unwrap();
-    let model = if gch {
-        FarmModel::gch()
-    } else {
-        FarmModel::default()
+/// The yawable models of the sequential solver the properties draw from.
+fn models() -> Vec<FarmModel> {
+    let classic = FarmModel::default();
+    let with = |f: &dyn Fn(&mut FarmModel)| {
+        let mut m = classic;
+        f(&mut m);
+        m
     };
-    let mut ev = FarmEvaluator::new(&farm, &model).unwrap();
+    vec![
+        classic,
+        FarmModel::gch(),
+        with(&|m| {
+            m.wake.velocity = VelocityModel::Jensen(JensenVelocityDeficit::default());
+            m.wake.deflection = DeflectionModel::Jimenez(JimenezDeflection::default());
+        }),
+        with(&|m| {
+            m.wake.velocity = VelocityModel::Jensen(JensenVelocityDeficit::default());
+            m.wake.combination = CombinationModel::Max;
+        }),
+        with(&|m| {
+            m.wake.deflection = DeflectionModel::Jimenez(JimenezDeflection::default());
+            m.wake.combination = CombinationModel::Fls;
+        }),
+        with(&|m| {
+            m.wake.velocity =
+                VelocityModel::TurboparkGauss(TurboparkGaussVelocityDeficit::default());
+            m.grid = RotorGrid::Cubature;
+            m.turbine_grid_points = 4;
+        }),
+        with(&|m| {
+            m.grid = RotorGrid::Cubature;
+            m.turbine_grid_points = 3;
+        }),
+    ]
+}
+
+const N_MODELS: usize = 7;
+
+fn evaluator(xs: Vec<f64>, ys: Vec<f64>, wind_direction_deg: f64, model: usize) -> FarmEvaluator {
+    let farm = Farm::new(xs, ys, library::turbine("dtu_10MW").unwrap()).unwrap();
+    let mut ev = FarmEvaluator::new(&farm, &models()[model]).unwrap();
     ev.set_conditions(&FlowConditions {
         wind_direction_deg,
         ..FlowConditions::default()
@@ -84,8 +125,13 @@ fn steps(n: usize) -> impl Strategy<Value = Vec<Step>> {
     proptest::collection::vec(step, 1..40)
 }
 
+#[test]
+fn the_model_list_is_complete() {
+    assert_eq!(models().len(), N_MODELS);
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(48))]
+    #![proptest_config(ProptestConfig::with_cases(64))]
 
     /// Every prefix-reusing solve equals a fresh solve bit for bit: the farm power, and
     /// (through `evaluate_reusing_prefix`) every turbine's results.
@@ -97,10 +143,10 @@ proptest! {
                 (Just(l), Just(wd), proptest::collection::vec(-35.0..35.0f64, n), steps(n))
             }),
         use_evaluate in any::<bool>(),
-        gch in any::<bool>(),
+        model in 0..N_MODELS,
     ) {
-        let mut reuse = evaluator(xs.clone(), ys.clone(), wd, gch);
-        let mut fresh = evaluator(xs, ys, wd, gch);
+        let mut reuse = evaluator(xs.clone(), ys.clone(), wd, model);
+        let mut fresh = evaluator(xs, ys, wd, model);
         let (mut got, mut want) = (FarmResult::default(), FarmResult::default());
         let mut yaw = start_yaw;
         for step in std::iter::once(Step::Repeat).chain(steps) {
@@ -152,9 +198,9 @@ proptest! {
     fn full_enumeration_equals_naive_and_separated(
         (xs, ys) in layout(3..5),
         wd in 250.0..290.0f64,
-        gch in any::<bool>(),
+        model in 0..N_MODELS,
     ) {
-        let mut ev = evaluator(xs, ys, wd, gch);
+        let mut ev = evaluator(xs, ys, wd, model);
         let n = ev.farm().len();
         let settings = BruteForce {
             bounds_deg: YawBounds::Uniform([-30.0, 30.0]),

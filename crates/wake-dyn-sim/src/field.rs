@@ -148,6 +148,7 @@ impl WindField {
             yaw_rad: state.yaw_rad,
             turbulence_intensity: state.turbulence_intensity,
             ambient_turbulence_intensity: self.ambient_ti,
+            hub_height_m: self.shedders[j].hub_height_m,
         }
     }
 

@@ -137,6 +137,7 @@ fn fixed_nacelle_in_a_cross_wind_adds_the_misalignment_deflection() {
         yaw_rad: t.yaw_deg.to_radians(),
         turbulence_intensity: t.turbulence_intensity,
         ambient_turbulence_intensity: 0.06,
+        hub_height_m: sim.farm().turbine(0).hub_height_m,
     };
     let x = 5.0 * d;
     let delta = WakeModel::default().deflection_m(&source, x / eps.cos());

@@ -126,6 +126,21 @@ pub fn sim_config(study: &StudyConfig) -> Result<SimConfig> {
         }
         .into());
     }
+    // wake-dyn-sim evaluates a wake pointwise along its observation-point chains: only the
+    // Gaussian deficit has that form in floris-core. The others are refused by name rather
+    // than run with physics FLORIS does not have.
+    let velocity = &study.case.model.wake.velocity;
+    if !matches!(
+        velocity,
+        floris_core::wake::velocity::VelocityModel::Gauss(_)
+    ) {
+        return Err(floris_core::FlorisError::Unsupported {
+            option: "model.velocity_model".into(),
+            value: velocity.name().into(),
+            hint: "the dynamic simulator (wake-dyn-sim) runs the Gaussian deficit `gauss` only: top-hat `jensen`, TurbOPark's wake integral, `cc`'s cumulative sum and `empirical_gauss`'s own solver have no observation-point form there, and `turboparkgauss` ignores deflection — use them for eval/optimize/table",
+        }
+        .into());
+    }
     let mut c = SimConfig::new(study.case.farm.clone(), study.flow())?;
     c.wake = study.case.model.wake;
     c.rotor_grid_points = study.simulation.rotor_grid_points;
@@ -387,7 +402,34 @@ pub fn wrap_180(a_deg: f64) -> f64 {
 
 #[cfg(test)]
 mod tests {
-    use super::wrap_180;
+    use super::{sim_config, wrap_180};
+    use crate::config::StudyConfig;
+
+    /// Every velocity model without an observation-point form is refused by name for the
+    /// simulator, as GCH is; the Gaussian one runs.
+    #[test]
+    fn the_simulator_refuses_non_gaussian_velocity_models_by_name() {
+        for (model, refused) in [
+            ("gauss", false),
+            ("jensen", true),
+            ("turboparkgauss", true),
+            ("none", true),
+        ] {
+            let text = format!(
+                "[farm]\ngrid = {{ rows = 2, columns = 1, spacing_x_d = 7.0, spacing_y_d = 5.0 }}\n\
+                 [model]\nvelocity_model = \"{model}\"\ndeflection_model = \"gauss\""
+            );
+            let study = StudyConfig::from_toml_str(&text, std::path::Path::new(".")).unwrap();
+            match sim_config(&study) {
+                Ok(_) => assert!(!refused, "{model} ran"),
+                Err(e) => {
+                    let msg = e.to_string();
+                    assert!(refused, "{model}: {msg}");
+                    assert!(msg.contains(model) && msg.contains("wake-dyn-sim"), "{msg}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn wrap_180_maps_into_half_open_range() {

@@ -50,3 +50,38 @@ pub fn paper_brute_force() -> BruteForce {
         ..BruteForce::default()
     }
 }
+
+/// The wake-model configurations of `benches/wake_models.rs`, named as
+/// `scripts/peer_timing.py --model` names them (FLORIS's example files' settings).
+pub fn wake_model_configurations() -> Vec<(&'static str, FarmModel)> {
+    use floris_core::grid::RotorGrid;
+    use floris_core::wake::combination::CombinationModel;
+    use floris_core::wake::deflection::{
+        DeflectionModel, jimenez::JimenezDeflection, none::NoDeflection,
+    };
+    use floris_core::wake::turbulence::{TurbulenceModel, none::NoAddedTurbulence};
+    use floris_core::wake::velocity::{
+        VelocityModel, jensen::JensenVelocityDeficit, turboparkgauss::TurboparkGaussVelocityDeficit,
+    };
+    let classic = FarmModel::default();
+    let mut jensen = classic;
+    jensen.wake.velocity = VelocityModel::Jensen(JensenVelocityDeficit::default());
+    jensen.wake.deflection = DeflectionModel::Jimenez(JimenezDeflection::default());
+    let mut tpg = classic;
+    tpg.wake.velocity = VelocityModel::TurboparkGauss(TurboparkGaussVelocityDeficit::default());
+    tpg.wake.deflection = DeflectionModel::None(NoDeflection);
+    tpg.wake.turbulence = TurbulenceModel::None(NoAddedTurbulence);
+    tpg.grid = RotorGrid::Cubature;
+    tpg.turbine_grid_points = 4;
+    let mut fls = classic;
+    fls.wake.combination = CombinationModel::Fls;
+    let mut cubature = classic;
+    cubature.grid = RotorGrid::Cubature;
+    cubature.turbine_grid_points = 4;
+    vec![
+        ("jensen", jensen),
+        ("turboparkgauss", tpg),
+        ("gauss_fls", fls),
+        ("gauss_cubature", cubature),
+    ]
+}

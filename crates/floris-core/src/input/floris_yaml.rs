@@ -6,16 +6,20 @@ use std::path::Path;
 use serde::Deserialize;
 use serde_norway::Value;
 
+use super::wake_strings::{self, ParamBlocks};
 use super::{Case, conditions_from_lists, resolve_turbine};
 use crate::error::{FlorisError, Result};
 use crate::farm::Farm;
 use crate::flow::FlowConditions;
 use crate::solver::FarmModel;
 use crate::turbine::{Turbine, parse_error};
-use crate::wake::deflection::{DeflectionModel, gauss::GaussDeflection};
-use crate::wake::turbulence::{TurbulenceModel, crespo_hernandez::CrespoHernandez};
-use crate::wake::velocity::{VelocityModel, gauss::GaussVelocityDeficit};
-use crate::wake::{WakeModel, combination::CombinationModel, gch::GchTerms};
+use crate::wake::deflection::{gauss::GaussDeflection, jimenez::JimenezDeflection};
+use crate::wake::gch::GchTerms;
+use crate::wake::turbulence::crespo_hernandez::CrespoHernandez;
+use crate::wake::velocity::{
+    gauss::GaussVelocityDeficit, jensen::JensenVelocityDeficit,
+    turboparkgauss::TurboparkGaussVelocityDeficit,
+};
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -103,7 +107,12 @@ fn params<T: serde::de::DeserializeOwned + Default>(
     section: &str,
     model: &str,
 ) -> Result<T> {
-    let Some(v) = blocks.as_ref().and_then(|b| b.get(model)) else {
+    // An absent block, or one given empty (`jensen:`), takes the model's defaults.
+    let Some(v) = blocks
+        .as_ref()
+        .and_then(|b| b.get(model))
+        .filter(|v| !v.is_null())
+    else {
         return Ok(T::default());
     };
     serde_path_to_error::deserialize(v.clone()).map_err(|e| match parse_error("FLORIS input", &e) {
@@ -114,6 +123,53 @@ fn params<T: serde::de::DeserializeOwned + Default>(
     })
 }
 
+/// The parameter blocks of `wake.wake_*_parameters`, read for the selected models only (FLORIS
+/// ignores the others).
+impl ParamBlocks for Wake {
+    fn gauss_velocity(&self) -> Result<GaussVelocityDeficit> {
+        params(
+            &self.wake_velocity_parameters,
+            "wake_velocity_parameters",
+            "gauss",
+        )
+    }
+    fn jensen(&self) -> Result<JensenVelocityDeficit> {
+        params(
+            &self.wake_velocity_parameters,
+            "wake_velocity_parameters",
+            "jensen",
+        )
+    }
+    fn turboparkgauss(&self) -> Result<TurboparkGaussVelocityDeficit> {
+        params(
+            &self.wake_velocity_parameters,
+            "wake_velocity_parameters",
+            "turboparkgauss",
+        )
+    }
+    fn gauss_deflection(&self) -> Result<GaussDeflection> {
+        params(
+            &self.wake_deflection_parameters,
+            "wake_deflection_parameters",
+            "gauss",
+        )
+    }
+    fn jimenez(&self) -> Result<JimenezDeflection> {
+        params(
+            &self.wake_deflection_parameters,
+            "wake_deflection_parameters",
+            "jimenez",
+        )
+    }
+    fn crespo_hernandez(&self) -> Result<CrespoHernandez> {
+        params(
+            &self.wake_turbulence_parameters,
+            "wake_turbulence_parameters",
+            "crespo_hernandez",
+        )
+    }
+}
+
 /// Parses a FLORIS v4 input YAML document. Turbine types are built-in names, files
 /// `<turbine_library_path or dir>/<name>.yaml`, or inline turbine definitions.
 pub fn from_floris_yaml(text: &str, dir: &Path) -> Result<Case> {
@@ -121,45 +177,19 @@ pub fn from_floris_yaml(text: &str, dir: &Path) -> Result<Case> {
     let input: FlorisInput =
         serde_path_to_error::deserialize(de).map_err(|e| parse_error("FLORIS input YAML", &e))?;
 
-    if input.solver.kind != "turbine_grid" {
-        return Err(unsupported(
-            "solver.type",
-            &input.solver.kind,
-            "only `turbine_grid` is implemented",
-        ));
-    }
+    let grid = wake_strings::rotor_grid("solver.type", &input.solver.kind)?;
     let w = &input.wake;
-    let strings = [
-        (
-            "wake.model_strings.velocity_model",
-            &w.model_strings.velocity_model,
-            "gauss",
-        ),
-        (
-            "wake.model_strings.deflection_model",
-            &w.model_strings.deflection_model,
-            "gauss",
-        ),
-        (
-            "wake.model_strings.turbulence_model",
-            &w.model_strings.turbulence_model,
-            "crespo_hernandez",
-        ),
-        (
-            "wake.model_strings.combination_model",
-            &w.model_strings.combination_model,
-            "sosfs",
-        ),
-    ];
-    for (option, value, want) in strings {
-        if value != want {
-            return Err(unsupported(
-                option,
-                value,
-                "implemented: velocity gauss, deflection gauss, turbulence crespo_hernandez, combination sosfs",
-            ));
-        }
-    }
+    let ms = &w.model_strings;
+    let wake = wake_strings::wake_model(
+        "wake.model_strings.",
+        [
+            &ms.velocity_model,
+            &ms.deflection_model,
+            &ms.turbulence_model,
+            &ms.combination_model,
+        ],
+        w,
+    )?;
     for (option, on) in [
         (
             "wake.enable_active_wake_mixing",
@@ -197,25 +227,9 @@ pub fn from_floris_yaml(text: &str, dir: &Path) -> Result<Case> {
     // `multidim_conditions` select among a multi-dimensional turbine's tables; FLORIS ignores
     // them for every other turbine, and a multi-dimensional turbine is refused by name below.
     let model = FarmModel {
-        wake: WakeModel {
-            velocity: VelocityModel::Gauss(params::<GaussVelocityDeficit>(
-                &w.wake_velocity_parameters,
-                "wake_velocity_parameters",
-                "gauss",
-            )?),
-            deflection: DeflectionModel::Gauss(params::<GaussDeflection>(
-                &w.wake_deflection_parameters,
-                "wake_deflection_parameters",
-                "gauss",
-            )?),
-            turbulence: TurbulenceModel::CrespoHernandez(params::<CrespoHernandez>(
-                &w.wake_turbulence_parameters,
-                "wake_turbulence_parameters",
-                "crespo_hernandez",
-            )?),
-            combination: CombinationModel::Sosfs,
-        },
+        wake,
         turbine_grid_points: input.solver.turbine_grid_points.unwrap_or(3),
+        grid,
         gch,
     };
     model.validate()?;

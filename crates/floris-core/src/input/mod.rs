@@ -6,6 +6,7 @@
 
 mod floris_yaml;
 mod toml_case;
+mod wake_strings;
 
 use std::path::Path;
 

@@ -4,16 +4,20 @@ use std::path::Path;
 
 use serde::Deserialize;
 
+use super::wake_strings::{self, ParamBlocks};
 use super::{Case, conditions_from_lists, resolve_turbine};
 use crate::error::{FlorisError, Result};
 use crate::farm::Farm;
 use crate::flow::FlowConditions;
 use crate::solver::FarmModel;
 use crate::turbine::{Turbine, parse_error};
-use crate::wake::deflection::{DeflectionModel, gauss::GaussDeflection};
-use crate::wake::turbulence::{TurbulenceModel, crespo_hernandez::CrespoHernandez};
-use crate::wake::velocity::{VelocityModel, gauss::GaussVelocityDeficit};
-use crate::wake::{WakeModel, combination::CombinationModel, gch::GchTerms};
+use crate::wake::deflection::{gauss::GaussDeflection, jimenez::JimenezDeflection};
+use crate::wake::gch::GchTerms;
+use crate::wake::turbulence::crespo_hernandez::CrespoHernandez;
+use crate::wake::velocity::{
+    gauss::GaussVelocityDeficit, jensen::JensenVelocityDeficit,
+    turboparkgauss::TurboparkGaussVelocityDeficit,
+};
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -111,6 +115,35 @@ struct ModelSection {
     gauss_deflection: Option<GaussDeflection>,
     #[serde(default)]
     crespo_hernandez: Option<CrespoHernandez>,
+    #[serde(default)]
+    jensen: Option<JensenVelocityDeficit>,
+    #[serde(default)]
+    turboparkgauss: Option<TurboparkGaussVelocityDeficit>,
+    #[serde(default)]
+    jimenez: Option<JimenezDeflection>,
+    /// FLORIS's `solver.type`.
+    solver_type: Option<String>,
+}
+
+impl ParamBlocks for ModelSection {
+    fn gauss_velocity(&self) -> Result<GaussVelocityDeficit> {
+        Ok(self.gauss_velocity.unwrap_or_default())
+    }
+    fn jensen(&self) -> Result<JensenVelocityDeficit> {
+        Ok(self.jensen.unwrap_or_default())
+    }
+    fn turboparkgauss(&self) -> Result<TurboparkGaussVelocityDeficit> {
+        Ok(self.turboparkgauss.unwrap_or_default())
+    }
+    fn gauss_deflection(&self) -> Result<GaussDeflection> {
+        Ok(self.gauss_deflection.unwrap_or_default())
+    }
+    fn jimenez(&self) -> Result<JimenezDeflection> {
+        Ok(self.jimenez.unwrap_or_default())
+    }
+    fn crespo_hernandez(&self) -> Result<CrespoHernandez> {
+        Ok(self.crespo_hernandez.unwrap_or_default())
+    }
 }
 
 /// The top-level keys of a wakesteer TOML case: the only keys floris-core reads. A program that
@@ -209,33 +242,24 @@ pub fn from_toml_table(table: &toml::Table, dir: &Path) -> Result<Case> {
 }
 
 fn model_from(m: &ModelSection) -> Result<FarmModel> {
-    let check = |option: &str, value: &Option<String>, want: &str| -> Result<()> {
-        match value.as_deref() {
-            None => Ok(()),
-            Some(v) if v == want => Ok(()),
-            Some(v) => Err(FlorisError::Unsupported {
-                option: option.into(),
-                value: v.into(),
-                hint: "implemented: velocity gauss, deflection gauss, turbulence crespo_hernandez, combination sosfs",
-            }),
-        }
-    };
-    check("model.velocity_model", &m.velocity_model, "gauss")?;
-    check("model.deflection_model", &m.deflection_model, "gauss")?;
-    check(
-        "model.turbulence_model",
-        &m.turbulence_model,
-        "crespo_hernandez",
+    let wake = wake_strings::wake_model(
+        "model.",
+        [
+            m.velocity_model.as_deref().unwrap_or("gauss"),
+            m.deflection_model.as_deref().unwrap_or("gauss"),
+            m.turbulence_model.as_deref().unwrap_or("crespo_hernandez"),
+            m.combination_model.as_deref().unwrap_or("sosfs"),
+        ],
+        m,
     )?;
-    check("model.combination_model", &m.combination_model, "sosfs")?;
+    let grid = wake_strings::rotor_grid(
+        "model.solver_type",
+        m.solver_type.as_deref().unwrap_or("turbine_grid"),
+    )?;
     let model = FarmModel {
-        wake: WakeModel {
-            velocity: VelocityModel::Gauss(m.gauss_velocity.unwrap_or_default()),
-            deflection: DeflectionModel::Gauss(m.gauss_deflection.unwrap_or_default()),
-            turbulence: TurbulenceModel::CrespoHernandez(m.crespo_hernandez.unwrap_or_default()),
-            combination: CombinationModel::Sosfs,
-        },
+        wake,
         turbine_grid_points: m.turbine_grid_points.unwrap_or(3),
+        grid,
         gch: GchTerms {
             secondary_steering: m.enable_secondary_steering,
             yaw_added_recovery: m.enable_yaw_added_recovery,

@@ -136,8 +136,9 @@ pub fn brute_force(ev: &mut FarmEvaluator, settings: &BruteForce) -> Result<Opti
     finish(ev, best_yaw, settings.wake_centre_distance_m, evaluations)
 }
 
-/// Which groups wake nobody: every turbine of the group has no turbine more than the solver's
-/// 0.1 m further downstream (the solver's own mask), so its yaw changes only its own power.
+/// Which groups wake nobody: every turbine of the group has no turbine further downstream than
+/// the velocity model's reach starts (the solver's own mask: 0.1 m for Gauss), so its yaw
+/// changes only its own power.
 fn terminal_groups(ev: &FarmEvaluator, groups: &[Vec<usize>]) -> Vec<bool> {
     let farm = ev.farm();
     let x: Vec<f64> = (0..farm.len())
@@ -147,9 +148,10 @@ fn terminal_groups(ev: &FarmEvaluator, groups: &[Vec<usize>]) -> Vec<bool> {
         })
         .collect();
     let x_max = x.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let no_reach_m = ev.model().wake.velocity.no_reach_within_m();
     groups
         .iter()
-        .map(|g| g.iter().all(|&k| x_max <= x[k] + 0.1))
+        .map(|g| g.iter().all(|&k| x_max <= x[k] + no_reach_m))
         .collect()
 }
 
@@ -272,7 +274,7 @@ fn search(
                             let q: f64 = groups[g]
                                 .iter()
                                 .map(|&k| {
-                                    let v = out.turbines[k].rotor_average_velocity_mps;
+                                    let v = ev.power_speed_mps(k);
                                     farm.turbine(k)
                                         .operating_point(v, yaw_rad, air_density)
                                         .power_w

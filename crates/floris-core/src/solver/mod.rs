@@ -37,10 +37,10 @@ use crate::farm::Farm;
 use crate::flow::FlowConditions;
 // `linspace` lives in `grid`; re-exported here for the optimisers that import it from `solver`.
 pub(crate) use crate::grid::linspace;
-use crate::grid::{rotor_point_offset_m, rotor_point_reach_m};
+use crate::grid::{RotorGrid, cubature_point, rotor_point_offset_m, rotor_point_reach_m};
 use crate::turbine::OperatingPoint;
 use crate::wake::combination::Combination;
-use crate::wake::deflection::{Deflection, PreparedDeflection};
+use crate::wake::deflection::{Deflection, DeflectionModel, PreparedDeflection};
 use crate::wake::gch::{self, GchTerms, VortexSource, Vortices};
 use crate::wake::turbulence::{self, AddedTurbulence};
 use crate::wake::velocity::{PreparedVelocity, VelocityDeficit, VelocitySlice};
@@ -53,6 +53,8 @@ pub struct FarmModel {
     pub wake: WakeModel,
     /// n of the n×n rotor points (`solver.turbine_grid_points`, FLORIS default 3).
     pub turbine_grid_points: usize,
+    /// The rotor-point layout (`solver.type`).
+    pub grid: RotorGrid,
     /// The Gauss-Curl Hybrid terms of the sequential solver (FLORIS's `wake.enable_*`); off by
     /// default (the classic Gauss model; FLORIS's default input file turns them on).
     pub gch: GchTerms,
@@ -63,6 +65,7 @@ impl Default for FarmModel {
         Self {
             wake: WakeModel::default(),
             turbine_grid_points: 3,
+            grid: RotorGrid::Turbine,
             gch: GchTerms::CLASSIC,
         }
     }
@@ -85,11 +88,14 @@ impl FarmModel {
     /// Checks the settings and every model parameter.
     pub fn validate(&self) -> Result<()> {
         let n = self.turbine_grid_points;
-        if n == 0 || n > MAX_TURBINE_GRID_POINTS {
+        if n == 0 || n > self.grid.max_points() {
             return Err(FlorisError::InvalidValue {
                 field: "solver.turbine_grid_points".into(),
                 value: n as f64,
-                reason: "must be in 1..=16",
+                reason: match self.grid {
+                    RotorGrid::Turbine => "must be in 1..=16 (turbine_grid)",
+                    _ => "must be in 1..=10 (turbine_cubature_grid)",
+                },
             });
         }
         self.wake.validate()
@@ -171,6 +177,8 @@ pub struct FarmEvaluator {
     fractions: Vec<f64>,
     /// Largest lateral offset of a rotor point from its hub, per sorted turbine.
     half_width_m: Vec<f64>,
+    /// The cubature grid's normalised point weights (sum n²); unused on the turbine grid.
+    point_weight: Vec<f64>,
     // GCH state (empty when every GCH term is off).
     /// Spanwise and vertical velocity summed over each sorted turbine's rotor points (GCH uses
     /// them only as rotor means).
@@ -214,6 +222,7 @@ impl FarmEvaluator {
             yaw_rad: 0.0,
             turbulence_intensity: 0.1,
             ambient_turbulence_intensity: 0.1,
+            hub_height_m: 1.0,
         };
         Ok(Self {
             farm: farm.clone(),
@@ -259,6 +268,7 @@ impl FarmEvaluator {
             grid_dz_m: vec![0.0; model.turbine_grid_points],
             fractions: vec![0.0; np],
             half_width_m: vec![0.0; n],
+            point_weight: vec![1.0; np],
             v_sum_mps: vec![0.0; if gch_len > 0 { n } else { 0 }],
             w_sum_mps: vec![0.0; if gch_len > 0 { n } else { 0 }],
             dudz_per_s: vec![0.0; gch_len],
@@ -332,12 +342,28 @@ impl FarmEvaluator {
             self.hub_m[i] = t.hub_height_m;
             self.diameter_m[i] = t.rotor_diameter_m;
             let d = t.rotor_diameter_m;
-            self.half_width_m[i] = rotor_point_reach_m(d, ng);
+            self.half_width_m[i] = 0.0;
             for iy in 0..ng {
                 for iz in 0..ng {
                     let p = i * np + iy * ng + iz;
-                    self.point_y_m[p] = rotated[k].1 + rotor_point_offset_m(d, ng, iy);
-                    self.point_z_m[p] = t.hub_height_m + rotor_point_offset_m(d, ng, iz);
+                    let (dy, dz) = match self.model.grid {
+                        RotorGrid::Turbine => {
+                            self.half_width_m[i] = rotor_point_reach_m(d, ng);
+                            (
+                                rotor_point_offset_m(d, ng, iy),
+                                rotor_point_offset_m(d, ng, iz),
+                            )
+                        }
+                        RotorGrid::Cubature => {
+                            let (dy, dz, w) = cubature_point(d, ng, iy * ng + iz)
+                                .expect("n checked by FarmModel::validate");
+                            self.point_weight[iy * ng + iz] = w;
+                            self.half_width_m[i] = self.half_width_m[i].max(dy.abs());
+                            (dy, dz)
+                        }
+                    };
+                    self.point_y_m[p] = rotated[k].1 + dy;
+                    self.point_z_m[p] = t.hub_height_m + dz;
                     self.u_initial_mps[p] =
                         conditions.speed_at_height_mps(self.point_z_m[p], z_ref);
                     if !self.dudz_per_s.is_empty() {
@@ -371,6 +397,15 @@ impl FarmEvaluator {
                     field: format!("yaw_deg[{k}]"),
                     value: y,
                     reason: "must be finite, in (-90, 90)",
+                });
+            }
+            // FLORIS's `none` deflection raises for any |yaw| > 0.001°: a yawed rotor whose
+            // wake cannot move is a contradiction in the input, not a result.
+            if matches!(self.model.wake.deflection, DeflectionModel::None(_)) && y.abs() > 0.001 {
+                return Err(FlorisError::InvalidValue {
+                    field: format!("yaw_deg[{k}]"),
+                    value: y,
+                    reason: "the deflection model `none` takes zero yaw only (as FLORIS)",
                 });
             }
         }
@@ -455,11 +490,42 @@ impl FarmEvaluator {
             .sum()
     }
 
+    /// The cubic mean of sorted turbine `i`'s rotor-point speeds.
+    #[inline]
+    fn cubic_mean(&self, i: usize) -> f64 {
+        let np = self.n_points;
+        let pts = &self.u_mps[i * np..(i + 1) * np];
+        (pts.iter().map(|u| u * u * u).sum::<f64>() / np as f64).cbrt()
+    }
+
+    /// The rotor speed (m/s) FLORIS's power takes for turbine `k` (input order) at the last
+    /// solve: the cubic mean of its rotor points on either grid (FLORIS 4.7's
+    /// `get_turbine_powers` does not pass the cubature weights), so on the turbine grid it is
+    /// the rotor average itself.
+    pub(crate) fn power_speed_mps(&self, k: usize) -> f64 {
+        let i = self.position[k];
+        match self.model.grid {
+            RotorGrid::Turbine => self.rotor_average_mps[i],
+            _ => self.cubic_mean(i),
+        }
+    }
+
+    /// FLORIS's rotor average: the cubic mean on the turbine grid, the weighted simple mean
+    /// (`simple-cubature`) on the cubature grid.
     #[inline]
     fn rotor_average(&self, i: usize) -> f64 {
         let np = self.n_points;
         let pts = &self.u_mps[i * np..(i + 1) * np];
-        (pts.iter().map(|u| u * u * u).sum::<f64>() / np as f64).cbrt()
+        match self.model.grid {
+            RotorGrid::Turbine => self.cubic_mean(i),
+            RotorGrid::Cubature => {
+                pts.iter()
+                    .zip(&self.point_weight)
+                    .map(|(u, w)| u * w)
+                    .sum::<f64>()
+                    / np as f64
+            }
+        }
     }
 
     fn write_results(&self, yaw_deg: &[f64], out: &mut FarmResult) {
@@ -492,6 +558,7 @@ impl FarmEvaluator {
             yaw_rad: self.yaw_rad[i],
             turbulence_intensity: ti,
             ambient_turbulence_intensity: ambient_ti,
+            hub_height_m: self.hub_m[i],
         }
     }
 
@@ -649,6 +716,9 @@ impl FarmEvaluator {
         let ng = self.model.turbine_grid_points;
         let wake = self.model.wake;
         let ambient = cond.turbulence_intensity;
+        let no_reach_m = wake.velocity.no_reach_within_m();
+        let follows_deflection = wake.velocity.follows_deflection();
+        let separable = self.model.grid == RotorGrid::Turbine;
 
         for i in start..n {
             if save_checkpoints && i > start && self.checkpoints.wants(i) {
@@ -676,6 +746,18 @@ impl FarmEvaluator {
             // The rotor's inflow is final now (only rotors upstream shed wakes onto it), so this
             // is also the turbine's reported operating point.
             self.op[i] = op;
+            if self.model.grid == RotorGrid::Cubature {
+                // FLORIS 4.7's `get_turbine_powers` does not pass the grid's averaging method:
+                // on the cubature grid the power takes the plain cubic mean of the points, while
+                // thrust, induction and the reported average take the cubature weights.
+                let p = self.farm.turbine(k).operating_point(
+                    self.cubic_mean(i),
+                    self.yaw_rad[i],
+                    cond.air_density_kg_m3,
+                );
+                self.op[i].power_w = p.power_w;
+                self.op[i].rotor_effective_velocity_mps = p.rotor_effective_velocity_mps;
+            }
             // GCH: wake-added yaw, the vortices' transverse velocities downstream and the
             // yaw-added mixing, in `sequential_solver`'s order; `mixing_ti` is added to this
             // rotor's TI after the deflection model has taken it (FLORIS updates the TI array
@@ -689,9 +771,9 @@ impl FarmEvaluator {
             let ti_i = &self.ti[i * np..(i + 1) * np];
             let uniform = ti_i.iter().all(|&t| t == ti_i[0]);
             let n_prep = if uniform { 1 } else { np };
-            // No rotor lies beyond FLORIS's `x > xR + 0.1` mask (the last sorted turbine is the
-            // furthest downstream): this wake reaches nobody, nothing to prepare.
-            let reaches_nobody = self.x_m[n - 1] <= self.x_m[i] + 0.1;
+            // No rotor lies beyond the velocity model's downstream mask (the last sorted turbine
+            // is the furthest downstream): this wake reaches nobody, nothing to prepare.
+            let reaches_nobody = self.x_m[n - 1] <= self.x_m[i] + no_reach_m;
             if !reaches_nobody {
                 for q in 0..n_prep {
                     let src = self.deflection_source(i, self.ti[i * np + q], ambient);
@@ -723,8 +805,8 @@ impl FarmEvaluator {
 
             for j in i + 1..n {
                 let x_j = self.x_m[j];
-                // FLORIS's near-wake mask `x > xR + 0.1` (the far-wake start lies beyond it).
-                if x_j <= x_i + 0.1 {
+                // The model's downstream mask (Gauss: FLORIS's `x > xR + 0.1`).
+                if x_j <= x_i + no_reach_m {
                     continue;
                 }
                 let dx = x_j - x_i;
@@ -746,7 +828,11 @@ impl FarmEvaluator {
                 // One cross-section per distinct source TI (one when the TI is uniform).
                 let mut reachable = false;
                 for q in 0..n_prep {
-                    let delta = wake.deflection.deflection_m(&self.prep_d[q], dx);
+                    let delta = if follows_deflection {
+                        wake.deflection.deflection_m(&self.prep_d[q], dx)
+                    } else {
+                        0.0
+                    };
                     self.delta_m[q] = delta;
                     self.slices[q] = wake.velocity.slice(&self.prep_v[q], dx);
                     let Some(slice) = self.slices[q] else {
@@ -768,7 +854,7 @@ impl FarmEvaluator {
                 let row = j * np..(j + 1) * np;
                 let (point_y_m, point_z_m) =
                     (&self.point_y_m[row.clone()], &self.point_z_m[row.clone()]);
-                if uniform {
+                if uniform && separable {
                     // One cross-section for the whole rotor: evaluate it on the n×n grid.
                     if let Some(slice) = &self.slices[0] {
                         for (dy, &y) in self.grid_dy_m.iter_mut().zip(point_y_m.iter().step_by(ng))
@@ -789,17 +875,17 @@ impl FarmEvaluator {
                     }
                 } else {
                     // FLORIS's per-point TI: point p of this rotor sees the wake shaped by the
-                    // source's TI at its own point p.
+                    // source's TI at its own point p (or one cross-section for every point of
+                    // a non-separable grid when the TI is uniform).
                     let points = point_y_m.iter().zip(point_z_m);
-                    let per_point = self.slices.iter().zip(&self.delta_m);
-                    for ((f, (&y, &z)), (slice, &delta)) in
-                        self.fractions.iter_mut().zip(points).zip(per_point)
-                    {
-                        *f = match slice {
-                            Some(slice) => {
-                                wake.velocity
-                                    .slice_fraction(slice, y - y_i - delta, z - hub_i)
-                            }
+                    for (p, (f, (&y, &z))) in self.fractions.iter_mut().zip(points).enumerate() {
+                        let q = if uniform { 0 } else { p };
+                        *f = match &self.slices[q] {
+                            Some(slice) => wake.velocity.slice_fraction(
+                                slice,
+                                y - y_i - self.delta_m[q],
+                                z - hub_i,
+                            ),
                             None => 0.0,
                         };
                     }
@@ -902,10 +988,14 @@ impl FarmEvaluator {
                 continue;
             }
             let dx = x_m - self.x_m[i];
-            if dx <= 0.1 {
+            if dx <= wake.velocity.no_reach_within_m() {
                 continue;
             }
-            let delta = wake.deflection.deflection_m(&self.full_d[i], dx);
+            let delta = if wake.velocity.follows_deflection() {
+                wake.deflection.deflection_m(&self.full_d[i], dx)
+            } else {
+                0.0
+            };
             let fraction = wake.velocity.deficit_fraction(
                 &self.full_v[i],
                 dx,

@@ -3,14 +3,14 @@
 //! This is the one place the wake equations live. The steady farm solver ([`crate::FarmEvaluator`])
 //! and the dynamic simulator (`wake-dyn-sim`) both call these functions, so both give FLORIS's
 //! numbers. Each model kind has a submodule with a trait (the interface another model plugs
-//! into) and an enum keyed by FLORIS's `model_strings` (`gauss`, `crespo_hernandez`, `sosfs`):
+//! into) and an enum keyed by FLORIS's `model_strings` (`gauss`, `jensen`, `crespo_hernandez`, `sosfs`, …):
 //!
 //! | kind | trait | enum | FLORIS 4.7 source |
 //! |---|---|---|---|
-//! | velocity deficit | [`velocity::VelocityDeficit`] | [`velocity::VelocityModel`] | `core/wake_velocity/gauss.py` |
-//! | deflection | [`deflection::Deflection`] | [`deflection::DeflectionModel`] | `core/wake_deflection/gauss.py` |
-//! | added turbulence | [`turbulence::AddedTurbulence`] | [`turbulence::TurbulenceModel`] | `core/wake_turbulence/crespo_hernandez.py` |
-//! | superposition | [`combination::Combination`] | [`combination::CombinationModel`] | `core/wake_combination/sosfs.py` |
+//! | velocity deficit | [`velocity::VelocityDeficit`] | [`velocity::VelocityModel`] | `core/wake_velocity/{gauss,jensen,turboparkgauss,none}.py` |
+//! | deflection | [`deflection::Deflection`] | [`deflection::DeflectionModel`] | `core/wake_deflection/{gauss,jimenez,none}.py` |
+//! | added turbulence | [`turbulence::AddedTurbulence`] | [`turbulence::TurbulenceModel`] | `core/wake_turbulence/{crespo_hernandez,none}.py` |
+//! | superposition | [`combination::Combination`] | [`combination::CombinationModel`] | `core/wake_combination/{sosfs,fls,max}.py` |
 //!
 //! The Gauss-Curl Hybrid terms are solver options in FLORIS (`wake.enable_*`), not a model
 //! kind: their physics is [`gch`], switched by [`crate::FarmModel::gch`].
@@ -64,6 +64,8 @@ pub struct WakeSource {
     pub turbulence_intensity: f64,
     /// The ambient (free-stream) turbulence intensity, which the Crespo–Hernández model takes.
     pub ambient_turbulence_intensity: f64,
+    /// Hub height (m) above the ground (`turboparkgauss` places its ground image from it).
+    pub hub_height_m: f64,
 }
 
 /// The four model kinds together, with FLORIS's names and defaults.

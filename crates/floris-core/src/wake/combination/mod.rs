@@ -1,5 +1,7 @@
 //! Wake-superposition models (`model_strings.combination_model`).
 
+pub mod fls;
+pub mod max;
 pub mod sosfs;
 
 /// A superposition rule for velocity deficits (m/s).
@@ -15,12 +17,20 @@ pub enum CombinationModel {
     /// `sosfs`: sum of squares of free-stream-scaled deficits.
     #[default]
     Sosfs,
+    /// `fls`: freestream linear superposition.
+    Fls,
+    /// `max`: the largest deficit.
+    Max,
 }
 
 impl CombinationModel {
     /// FLORIS's model string.
     pub fn name(&self) -> &'static str {
-        "sosfs"
+        match self {
+            Self::Sosfs => "sosfs",
+            Self::Fls => "fls",
+            Self::Max => "max",
+        }
     }
 }
 
@@ -29,6 +39,8 @@ impl Combination for CombinationModel {
     fn combine(&self, total_mps: f64, deficit_mps: f64) -> f64 {
         match self {
             Self::Sosfs => sosfs::Sosfs.combine(total_mps, deficit_mps),
+            Self::Fls => fls::Fls.combine(total_mps, deficit_mps),
+            Self::Max => max::Max.combine(total_mps, deficit_mps),
         }
     }
 }

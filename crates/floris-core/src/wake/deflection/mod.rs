@@ -1,6 +1,8 @@
 //! Wake-deflection models (`model_strings.deflection_model`).
 
 pub mod gauss;
+pub mod jimenez;
+pub mod none;
 
 use crate::error::Result;
 use crate::wake::WakeSource;
@@ -23,6 +25,10 @@ pub trait Deflection {
 pub enum DeflectionModel {
     /// `gauss`: Bastankhah & Porté-Agel (2016) / King et al. (2019).
     Gauss(gauss::GaussDeflection),
+    /// `jimenez`: Jiménez et al. (2010).
+    Jimenez(jimenez::JimenezDeflection),
+    /// `none`: no deflection (yaw must be zero).
+    None(none::NoDeflection),
 }
 
 impl Default for DeflectionModel {
@@ -36,11 +42,15 @@ impl DeflectionModel {
     pub fn name(&self) -> &'static str {
         match self {
             Self::Gauss(_) => "gauss",
+            Self::Jimenez(_) => "jimenez",
+            Self::None(_) => "none",
         }
     }
     pub(crate) fn validate(&self) -> Result<()> {
         match self {
             Self::Gauss(m) => m.validate(),
+            Self::Jimenez(m) => m.validate(),
+            Self::None(_) => Ok(()),
         }
     }
 }
@@ -50,18 +60,26 @@ impl Deflection for DeflectionModel {
     fn prepare(&self, source: &WakeSource) -> PreparedDeflection {
         match self {
             Self::Gauss(m) => PreparedDeflection::Gauss(m.prepare(source)),
+            Self::Jimenez(m) => PreparedDeflection::Jimenez(m.prepare(source)),
+            Self::None(_) => PreparedDeflection::None(()),
         }
     }
     #[inline]
     fn deflection_m(&self, p: &PreparedDeflection, dx_m: f64) -> f64 {
         match (self, p) {
             (Self::Gauss(m), PreparedDeflection::Gauss(p)) => m.deflection_m(p, dx_m),
+            (Self::Jimenez(m), PreparedDeflection::Jimenez(p)) => m.deflection_m(p, dx_m),
+            (Self::None(m), PreparedDeflection::None(p)) => m.deflection_m(p, dx_m),
+            _ => unreachable!("a prepared wake of another deflection model"),
         }
     }
     #[inline]
     fn deflection_bound_m(&self, p: &PreparedDeflection, dx_max_m: f64) -> f64 {
         match (self, p) {
             (Self::Gauss(m), PreparedDeflection::Gauss(p)) => m.deflection_bound_m(p, dx_max_m),
+            (Self::Jimenez(m), PreparedDeflection::Jimenez(p)) => m.deflection_bound_m(p, dx_max_m),
+            (Self::None(m), PreparedDeflection::None(p)) => m.deflection_bound_m(p, dx_max_m),
+            _ => unreachable!("a prepared wake of another deflection model"),
         }
     }
 }
@@ -72,4 +90,8 @@ impl Deflection for DeflectionModel {
 pub enum PreparedDeflection {
     /// For [`DeflectionModel::Gauss`].
     Gauss(gauss::GaussDeflectionPrepared),
+    /// For [`DeflectionModel::Jimenez`].
+    Jimenez(jimenez::JimenezPrepared),
+    /// For [`DeflectionModel::None`].
+    None(()),
 }

@@ -1,6 +1,7 @@
 //! Wake-added turbulence models (`model_strings.turbulence_model`).
 
 pub mod crespo_hernandez;
+pub mod none;
 
 use crate::error::Result;
 use crate::wake::WakeSource;
@@ -63,6 +64,8 @@ pub trait AddedTurbulence {
 pub enum TurbulenceModel {
     /// `crespo_hernandez`: Crespo & Hernández (1996) as FLORIS implements it.
     CrespoHernandez(crespo_hernandez::CrespoHernandez),
+    /// `none`: wakes add no turbulence.
+    None(none::NoAddedTurbulence),
 }
 
 impl Default for TurbulenceModel {
@@ -76,11 +79,13 @@ impl TurbulenceModel {
     pub fn name(&self) -> &'static str {
         match self {
             Self::CrespoHernandez(_) => "crespo_hernandez",
+            Self::None(_) => "none",
         }
     }
     pub(crate) fn validate(&self) -> Result<()> {
         match self {
             Self::CrespoHernandez(m) => m.validate(),
+            Self::None(_) => Ok(()),
         }
     }
 }
@@ -90,6 +95,7 @@ impl AddedTurbulence for TurbulenceModel {
     fn added_ti(&self, source: &WakeSource, dx_m: f64) -> f64 {
         match self {
             Self::CrespoHernandez(m) => m.added_ti(source, dx_m),
+            Self::None(m) => m.added_ti(source, dx_m),
         }
     }
 }

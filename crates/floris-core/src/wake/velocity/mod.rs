@@ -1,6 +1,9 @@
 //! Velocity-deficit models (`model_strings.velocity_model`).
 
 pub mod gauss;
+pub mod jensen;
+pub mod none;
+pub mod turboparkgauss;
 
 use crate::error::Result;
 use crate::wake::WakeSource;
@@ -77,6 +80,12 @@ pub trait VelocityDeficit {
 pub enum VelocityModel {
     /// `gauss`: Bastankhah & Porté-Agel (2016) with FLORIS's near-wake blend.
     Gauss(gauss::GaussVelocityDeficit),
+    /// `jensen`: the top-hat Jensen/Park wake.
+    Jensen(jensen::JensenVelocityDeficit),
+    /// `turboparkgauss`: TurbOPark with a Gaussian profile (Pedersen et al. 2022).
+    TurboparkGauss(turboparkgauss::TurboparkGaussVelocityDeficit),
+    /// `none`: no wakes.
+    None(none::NoVelocityDeficit),
 }
 
 impl Default for VelocityModel {
@@ -85,17 +94,55 @@ impl Default for VelocityModel {
     }
 }
 
+/// Evaluates `$body` with `$m` the model and `$p` its matching per-source (or slice) variant.
+macro_rules! dispatch {
+    ($self:expr, $arg:expr, $enum:ident, |$m:ident, $p:ident| $body:expr) => {
+        match ($self, $arg) {
+            (VelocityModel::Gauss($m), $enum::Gauss($p)) => $body,
+            (VelocityModel::Jensen($m), $enum::Jensen($p)) => $body,
+            (VelocityModel::TurboparkGauss($m), $enum::TurboparkGauss($p)) => $body,
+            (VelocityModel::None($m), $enum::None($p)) => $body,
+            _ => unreachable!("a prepared wake or slice of another velocity model"),
+        }
+    };
+}
+
 impl VelocityModel {
     /// FLORIS's model string.
     pub fn name(&self) -> &'static str {
         match self {
             Self::Gauss(_) => "gauss",
+            Self::Jensen(_) => "jensen",
+            Self::TurboparkGauss(_) => "turboparkgauss",
+            Self::None(_) => "none",
         }
     }
     pub(crate) fn validate(&self) -> Result<()> {
         match self {
             Self::Gauss(m) => m.validate(),
+            Self::Jensen(m) => m.validate(),
+            Self::TurboparkGauss(m) => m.validate(),
+            Self::None(_) => Ok(()),
         }
+    }
+    /// A distance (m): no wake acts at `dx ≤` it (the model's downstream mask is stricter),
+    /// so a solver may skip such rotors without evaluating anything. `+∞` for `none`.
+    #[inline]
+    pub fn no_reach_within_m(&self) -> f64 {
+        match self {
+            // FLORIS's near-wake mask `x > xR + 0.1`.
+            Self::Gauss(_) => 0.1,
+            Self::Jensen(_) => jensen::NUM_EPS,
+            // `dx ≥ NUM_EPS` acts: only dx < 0.001 does not, and 0 ≤ that.
+            Self::TurboparkGauss(_) => 0.0,
+            Self::None(_) => f64::INFINITY,
+        }
+    }
+    /// Whether the deficit follows the deflected wake centre. FLORIS's `turboparkgauss`
+    /// ignores the deflection field (its deficit is about the hub axis).
+    #[inline]
+    pub fn follows_deflection(&self) -> bool {
+        !matches!(self, Self::TurboparkGauss(_))
     }
 }
 
@@ -106,6 +153,9 @@ impl VelocityDeficit for VelocityModel {
     fn prepare(&self, source: &WakeSource) -> PreparedVelocity {
         match self {
             Self::Gauss(m) => PreparedVelocity::Gauss(m.prepare(source)),
+            Self::Jensen(m) => PreparedVelocity::Jensen(m.prepare(source)),
+            Self::TurboparkGauss(m) => PreparedVelocity::TurboparkGauss(m.prepare(source)),
+            Self::None(_) => PreparedVelocity::None(()),
         }
     }
     #[inline]
@@ -114,35 +164,38 @@ impl VelocityDeficit for VelocityModel {
             (Self::Gauss(m), PreparedVelocity::Gauss(p)) => {
                 m.slice(p, dx_m).map(VelocitySlice::Gauss)
             }
+            (Self::Jensen(m), PreparedVelocity::Jensen(p)) => {
+                m.slice(p, dx_m).map(VelocitySlice::Jensen)
+            }
+            (Self::TurboparkGauss(m), PreparedVelocity::TurboparkGauss(p)) => {
+                m.slice(p, dx_m).map(VelocitySlice::TurboparkGauss)
+            }
+            (Self::None(m), PreparedVelocity::None(p)) => m.slice(p, dx_m).map(VelocitySlice::None),
+            _ => unreachable!("a prepared wake of another velocity model"),
         }
     }
     #[inline]
     fn slice_fraction(&self, s: &VelocitySlice, dy_m: f64, dz_m: f64) -> f64 {
-        match (self, s) {
-            (Self::Gauss(m), VelocitySlice::Gauss(s)) => m.slice_fraction(s, dy_m, dz_m),
-        }
+        dispatch!(self, s, VelocitySlice, |m, s| m
+            .slice_fraction(s, dy_m, dz_m))
     }
     #[inline]
     fn slice_fraction_grid(&self, s: &VelocitySlice, dys: &[f64], dzs: &[f64], out: &mut [f64]) {
-        match (self, s) {
-            (Self::Gauss(m), VelocitySlice::Gauss(s)) => m.slice_fraction_grid(s, dys, dzs, out),
-        }
+        dispatch!(self, s, VelocitySlice, |m, s| m
+            .slice_fraction_grid(s, dys, dzs, out))
     }
     #[inline]
     fn negligible_at(&self, p: &PreparedVelocity, dx_m: f64, dy_m: f64, ln_inv_tol: f64) -> bool {
-        match (self, p) {
-            (Self::Gauss(m), PreparedVelocity::Gauss(p)) => {
-                m.negligible_at(p, dx_m, dy_m, ln_inv_tol)
-            }
-        }
+        dispatch!(self, p, PreparedVelocity, |m, p| m
+            .negligible_at(p, dx_m, dy_m, ln_inv_tol))
     }
     #[inline]
     fn slice_negligible(&self, s: &VelocitySlice, nearest_dy_m: f64, ln_inv_tol: f64) -> bool {
-        match (self, s) {
-            (Self::Gauss(m), VelocitySlice::Gauss(s)) => {
-                m.slice_negligible(s, nearest_dy_m, ln_inv_tol)
-            }
-        }
+        dispatch!(self, s, VelocitySlice, |m, s| m.slice_negligible(
+            s,
+            nearest_dy_m,
+            ln_inv_tol
+        ))
     }
 }
 
@@ -152,6 +205,12 @@ impl VelocityDeficit for VelocityModel {
 pub enum VelocitySlice {
     /// For [`VelocityModel::Gauss`].
     Gauss(gauss::GaussSlice),
+    /// For [`VelocityModel::Jensen`].
+    Jensen(jensen::JensenSlice),
+    /// For [`VelocityModel::TurboparkGauss`].
+    TurboparkGauss(turboparkgauss::TurboparkGaussSlice),
+    /// For [`VelocityModel::None`].
+    None(()),
 }
 
 /// [`VelocityModel`]'s per-source quantities.
@@ -160,4 +219,10 @@ pub enum VelocitySlice {
 pub enum PreparedVelocity {
     /// For [`VelocityModel::Gauss`].
     Gauss(gauss::GaussPrepared),
+    /// For [`VelocityModel::Jensen`].
+    Jensen(jensen::JensenPrepared),
+    /// For [`VelocityModel::TurboparkGauss`].
+    TurboparkGauss(turboparkgauss::TurboparkGaussPrepared),
+    /// For [`VelocityModel::None`].
+    None(()),
 }

@@ -1,0 +1,125 @@
+//! FLORIS's model strings → our models: the one registry both input formats go through
+//! (`wake.model_strings.*` of a FLORIS YAML file, `[model]` of a TOML case).
+
+use crate::error::{FlorisError, Result};
+use crate::grid::RotorGrid;
+use crate::wake::WakeModel;
+use crate::wake::combination::CombinationModel;
+use crate::wake::deflection::{
+    DeflectionModel, gauss::GaussDeflection, jimenez::JimenezDeflection, none::NoDeflection,
+};
+use crate::wake::turbulence::{
+    TurbulenceModel, crespo_hernandez::CrespoHernandez, none::NoAddedTurbulence,
+};
+use crate::wake::velocity::{
+    VelocityModel, gauss::GaussVelocityDeficit, jensen::JensenVelocityDeficit,
+    none::NoVelocityDeficit, turboparkgauss::TurboparkGaussVelocityDeficit,
+};
+
+/// Where the parameter blocks of the selected models come from; each returns the model's
+/// defaults when its block is absent.
+pub(crate) trait ParamBlocks {
+    fn gauss_velocity(&self) -> Result<GaussVelocityDeficit>;
+    fn jensen(&self) -> Result<JensenVelocityDeficit>;
+    fn turboparkgauss(&self) -> Result<TurboparkGaussVelocityDeficit>;
+    fn gauss_deflection(&self) -> Result<GaussDeflection>;
+    fn jimenez(&self) -> Result<JimenezDeflection>;
+    fn crespo_hernandez(&self) -> Result<CrespoHernandez>;
+}
+
+/// FLORIS model strings we know but do not implement yet.
+const NOT_YET: [&str; 5] = [
+    "turbopark",
+    "empirical_gauss",
+    "cc",
+    "wake_induced_mixing",
+    "multidim_cp_ct",
+];
+
+fn refuse(option: String, value: &str, implemented: &'static str) -> FlorisError {
+    FlorisError::Unsupported {
+        option,
+        value: value.into(),
+        hint: if NOT_YET.contains(&value) {
+            "a FLORIS model floris-core does not implement yet"
+        } else {
+            implemented
+        },
+    }
+}
+
+/// The four model kinds from their strings; `prefix` names the options in errors (e.g.
+/// `wake.model_strings.`).
+pub(crate) fn wake_model(
+    prefix: &str,
+    [velocity, deflection, turbulence, combination]: [&str; 4],
+    params: &impl ParamBlocks,
+) -> Result<WakeModel> {
+    let velocity = match velocity {
+        "gauss" => VelocityModel::Gauss(params.gauss_velocity()?),
+        "jensen" => VelocityModel::Jensen(params.jensen()?),
+        "turboparkgauss" => VelocityModel::TurboparkGauss(params.turboparkgauss()?),
+        "none" => VelocityModel::None(NoVelocityDeficit),
+        v => {
+            return Err(refuse(
+                format!("{prefix}velocity_model"),
+                v,
+                "implemented velocity models: gauss, jensen, turboparkgauss, none",
+            ));
+        }
+    };
+    let deflection = match deflection {
+        "gauss" => DeflectionModel::Gauss(params.gauss_deflection()?),
+        "jimenez" => DeflectionModel::Jimenez(params.jimenez()?),
+        "none" => DeflectionModel::None(NoDeflection),
+        v => {
+            return Err(refuse(
+                format!("{prefix}deflection_model"),
+                v,
+                "implemented deflection models: gauss, jimenez, none",
+            ));
+        }
+    };
+    let turbulence = match turbulence {
+        "crespo_hernandez" => TurbulenceModel::CrespoHernandez(params.crespo_hernandez()?),
+        "none" => TurbulenceModel::None(NoAddedTurbulence),
+        v => {
+            return Err(refuse(
+                format!("{prefix}turbulence_model"),
+                v,
+                "implemented turbulence models: crespo_hernandez, none",
+            ));
+        }
+    };
+    let combination = match combination {
+        "sosfs" => CombinationModel::Sosfs,
+        "fls" => CombinationModel::Fls,
+        "max" => CombinationModel::Max,
+        v => {
+            return Err(refuse(
+                format!("{prefix}combination_model"),
+                v,
+                "implemented combination models: sosfs, fls, max",
+            ));
+        }
+    };
+    Ok(WakeModel {
+        velocity,
+        deflection,
+        turbulence,
+        combination,
+    })
+}
+
+/// The rotor grid from FLORIS's `solver.type` string (`option` names it in errors).
+pub(crate) fn rotor_grid(option: &str, value: &str) -> Result<RotorGrid> {
+    match value {
+        "turbine_grid" => Ok(RotorGrid::Turbine),
+        "turbine_cubature_grid" => Ok(RotorGrid::Cubature),
+        v => Err(FlorisError::Unsupported {
+            option: option.into(),
+            value: v.into(),
+            hint: "implemented solver types: turbine_grid, turbine_cubature_grid",
+        }),
+    }
+}

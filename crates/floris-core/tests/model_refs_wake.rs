@@ -1,0 +1,172 @@
+//! Parity with FLORIS 4.7 for the wake models beyond Gauss/GCH (`jensen`, `turboparkgauss`,
+//! `none`; `jimenez`; `fls`, `max`; turbulence `none`; the cubature grid), on the reference set
+//! `scripts/gen_wake_refs.py` wrote to `tests/data/model_refs_wake.json`: each case's FLORIS
+//! input read by our FLORIS-YAML reader as it is, evaluated at a yaw matrix per condition, held
+//! to 1e-6 relative in turbine power and rotor-average velocity and 1e-6 absolute in TI, Ct and
+//! axial induction.
+
+mod common;
+
+use common::*;
+use floris_core::input::{Case, from_floris_yaml};
+use floris_core::{FarmEvaluator, FarmResult};
+use serde_json::Value;
+
+const DATA: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/tests/data/model_refs_wake.json"
+);
+const TOL: f64 = 1e-6;
+
+fn cases() -> Vec<Value> {
+    read_json(DATA)["cases"].as_array().unwrap().clone()
+}
+
+fn case_input(c: &Value) -> Case {
+    let text = serde_json::to_string(&c["floris_input"]).unwrap();
+    from_floris_yaml(&text, std::path::Path::new("."))
+        .unwrap_or_else(|e| panic!("{}: {e}", c["name"]))
+}
+
+/// Worst errors of one configuration: (power rel, velocity rel, TI abs, Ct abs, ai abs).
+fn check_model(model: &str) -> [f64; 5] {
+    let mut worst = [0.0f64; 5];
+    let mut n = 0;
+    for c in cases().iter().filter(|c| c["model"] == model) {
+        let case = case_input(c);
+        let mut ev = FarmEvaluator::new(&case.farm, &case.model).unwrap();
+        let mut r = FarmResult::default();
+        for (k, cond) in case.conditions.iter().enumerate() {
+            ev.set_conditions(cond).unwrap();
+            ev.evaluate(&floats(&c["yaw_deg"][k]), &mut r).unwrap();
+            let o = &c["outputs"];
+            let t = &r.turbines;
+            let get =
+                |f: fn(&floris_core::TurbineResult) -> f64| t.iter().map(f).collect::<Vec<_>>();
+            let errs = [
+                max_rel(&get(|t| t.power_w), &floats(&o["turbine_power_W"][k]), 1.0),
+                max_rel(
+                    &get(|t| t.rotor_average_velocity_mps),
+                    &floats(&o["rotor_average_velocity_mps"][k]),
+                    1e-3,
+                ),
+                max_abs(
+                    &get(|t| t.turbulence_intensity),
+                    &floats(&o["turbine_effective_ti"][k]),
+                ),
+                max_abs(
+                    &get(|t| t.thrust_coefficient),
+                    &floats(&o["turbine_thrust_coefficient"][k]),
+                ),
+                max_abs(
+                    &get(|t| t.axial_induction),
+                    &floats(&o["turbine_axial_induction"][k]),
+                ),
+            ];
+            for (w, e) in worst.iter_mut().zip(errs) {
+                *w = w.max(e);
+            }
+            assert!(
+                errs.iter().all(|&e| e < TOL),
+                "{} condition {k}: errors (power, velocity, TI, Ct, ai) {errs:?}",
+                c["name"]
+            );
+            n += 1;
+        }
+    }
+    assert!(n >= 20, "{model}: only {n} conditions in the reference set");
+    eprintln!("{model}: {n} conditions, worst (power, velocity, TI, Ct, ai) {worst:?}");
+    worst
+}
+
+#[test]
+fn jensen_jimenez_matches_floris() {
+    check_model("jensen");
+}
+
+#[test]
+fn jensen_fls_with_jimenez_offsets_matches_floris() {
+    check_model("jensen_fls");
+}
+
+#[test]
+fn jensen_max_matches_floris() {
+    check_model("jensen_max");
+}
+
+#[test]
+fn gauss_jimenez_matches_floris() {
+    check_model("gauss_jimenez");
+}
+
+#[test]
+fn gauss_fls_matches_floris() {
+    check_model("gauss_fls");
+}
+
+#[test]
+fn gauss_on_the_cubature_grid_matches_floris() {
+    check_model("gauss_cubature");
+}
+
+#[test]
+fn turboparkgauss_matches_floris() {
+    check_model("turboparkgauss");
+}
+
+#[test]
+fn turboparkgauss_with_crespo_hernandez_matches_floris() {
+    check_model("turboparkgauss_ch");
+}
+
+#[test]
+fn turboparkgauss_without_mirror_matches_floris() {
+    check_model("turboparkgauss_nomirror");
+}
+
+/// `none` everywhere: every turbine sees the free stream, so powers equal the front row's.
+#[test]
+fn no_wake_matches_floris() {
+    check_model("none");
+}
+
+/// The configurations differ from each other where they should (the tests above compare
+/// something that changes with the model): Jensen's top hat against Gauss, fls against sosfs.
+#[test]
+fn the_models_give_different_answers() {
+    let all = cases();
+    let power = |m: &str| {
+        let c = all
+            .iter()
+            .find(|c| c["model"] == m && c["name"].as_str().unwrap().ends_with("row_4_nrel"))
+            .unwrap();
+        floats(&c["outputs"]["turbine_power_W"][1])
+    };
+    let models = [
+        "jensen",
+        "jensen_fls",
+        "jensen_max",
+        "gauss_jimenez",
+        "gauss_fls",
+        "turboparkgauss_ch",
+        "none",
+    ];
+    for (a, ma) in models.iter().enumerate() {
+        for mb in &models[a + 1..] {
+            assert!(max_rel(&power(ma), &power(mb), 1.0) > 1e-4, "{ma} vs {mb}");
+        }
+    }
+}
+
+/// Yaw under the `none` deflection is refused by name, as FLORIS raises.
+#[test]
+fn yaw_under_no_deflection_is_an_error_naming_it() {
+    let c = cases().into_iter().find(|c| c["model"] == "none").unwrap();
+    let case = case_input(&c);
+    let mut ev = FarmEvaluator::new(&case.farm, &case.model).unwrap();
+    ev.set_conditions(&case.conditions[0]).unwrap();
+    let mut yaw = vec![0.0; case.farm.len()];
+    yaw[1] = 5.0;
+    let e = ev.evaluate(&yaw, &mut FarmResult::default()).unwrap_err();
+    assert!(e.to_string().contains("yaw_deg[1]"), "{e}");
+}
