@@ -191,8 +191,11 @@ fn toml_unknown_keys_are_reported_with_their_path() {
         e.to_string().contains("turbulence_intensity") && e.to_string().contains("-0.06"),
         "{e}"
     );
-    let e = toml_err(&base.replace("velocity_model = \"gauss\"", "velocity_model = \"jensen\""));
-    assert!(e.to_string().contains("jensen"), "{e}");
+    let e = toml_err(&base.replace("velocity_model = \"gauss\"", "velocity_model = \"cc\""));
+    assert!(
+        e.to_string().contains("cc") && e.to_string().contains("velocity_model"),
+        "{e}"
+    );
     let e = toml_err(&base.replace("[farm]", "[farm]\nyaw_deg = [1.0, 2.0]"));
     assert!(
         matches!(
@@ -306,16 +309,16 @@ fn floris_yaml_errors_name_the_option_or_key() {
         e => panic!("{e}"),
     }
     let e = from_floris_yaml(
-        &floris_yaml(|t| t.replace("velocity_model: gauss", "velocity_model: jensen")),
+        &floris_yaml(|t| t.replace("velocity_model: gauss", "velocity_model: cc")),
         Path::new("."),
     )
     .unwrap_err();
     assert!(
-        e.to_string().contains("velocity_model") && e.to_string().contains("jensen"),
+        e.to_string().contains("velocity_model") && e.to_string().contains("cc"),
         "{e}"
     );
     let e = from_floris_yaml(
-        &floris_yaml(|t| t.replace("type: turbine_grid", "type: turbine_cubature_grid")),
+        &floris_yaml(|t| t.replace("type: turbine_grid", "type: flow_field_grid")),
         Path::new("."),
     )
     .unwrap_err();
