@@ -1,22 +1,31 @@
 //! Issue 11's long-run check: the turbulent plant's time mean against its own steady model.
 //!
-//! `cargo run -p wake-dyn-sim --release --example meander_time_mean [seeds] [duration_s]`
-//! (defaults 6 seeds × 3600 s). For each meander model ("wake_scale", the default, and
-//! "point", the plant before issue 11) and seed, without any disturbance:
+//! `cargo run -p wake-dyn-sim --release --example meander_time_mean [seeds] [duration_s]
+//! [filter_sigma_m]` (defaults 6 seeds × 3600 s, the derived filter). For each meander model
+//! ("wake_scale", the default, and "point", the plant before issue 11) and seed, without any
+//! disturbance, means over t ≥ 600 s (the measurements are `wake_dyn_sim::diagnostics`, the
+//! ones the short tests in `tests/turbulent.rs` use):
 //!
-//! - the time-averaged hub-height deficit profile 7 D behind a lone DTU 10 MW turbine: depth
-//!   (peak) and width (second moment about the centroid) against the laminar (steady) one;
-//! - the paper's 3×3 farm at BL (yaw 0) and at the FF yaw (27/24/0 by row): mean farm power
-//!   over t ≥ 600 s against the laminar run (= FLORIS), and the FF gain.
+//! - 7 D behind a lone DTU 10 MW turbine: the time-averaged hub-height deficit profile's depth
+//!   and width against the laminar (steady) one, and the realised meander of its chain at
+//!   3/5/7 D (std of the centreline's lateral position) against the σ_m(x) the meandering
+//!   frame subtracts;
+//! - the paper's 3×3 farm at BL (yaw 0) and at the FF yaw (27/24/0 by row), against the
+//!   laminar run (= FLORIS): (a) the power of the time-mean field (FLORIS's rotor average and
+//!   operation model on the time-mean wind at each rotor point), (b) the cubic allowance, mean
+//!   power / power of the mean field, and (c) the FF gain, per row and for the farm.
 //!
-//! Prints a Markdown table (the figures in docs/validation.md).
+//! Prints Markdown tables (the figures in docs/validation.md); ± is the std over seeds.
 
 use floris_core::{Farm, FlowConditions, Turbine};
+use wake_dyn_sim::diagnostics::{ChainMeander, FarmMeans, ProfileProbe};
 use wake_dyn_sim::{Meander, SimConfig, Simulation, TurbulenceConfig};
 
 const SHARED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared");
 const SPIN_UP_S: f64 = 600.0;
 const FF_YAW_BY_ROW_DEG: [f64; 3] = [27.0, 24.0, 0.0];
+/// Distances of the meander probe, in rotor diameters.
+const MEANDER_AT_D: [f64; 3] = [3.0, 5.0, 7.0];
 
 fn turbine() -> Turbine {
     Turbine::from_floris_yaml_file(format!("{SHARED}/refs/floris/dtu10mw_floris.yaml"))
@@ -48,84 +57,70 @@ fn config(farm: Farm, yaw_deg: &[f64], meander: Option<Meander>) -> SimConfig {
     c
 }
 
-/// One seed's results: BL and FF farm means, 7 D profile depth and width.
-type SeedRun = (FarmMeans, FarmMeans, f64, f64);
-
-/// Means over t ≥ SPIN_UP_S of the 3×3 farm: farm power (W), power per row (W), and the
-/// power of the mean field: each turbine's power at its time-mean rotor speed and yaw (W).
-struct FarmMeans {
-    power_w: f64,
-    row_power_w: [f64; 3],
-    power_of_mean_field_w: f64,
+/// Per turbine over t ≥ SPIN_UP_S: (mean power, power of the mean field) (W).
+struct FarmRun {
+    power_w: Vec<f64>,
+    mean_field_w: Vec<f64>,
 }
 
-fn farm_means(yaw_deg: &[f64], meander: Option<Meander>, seed: u64, duration_s: f64) -> FarmMeans {
+impl FarmRun {
+    fn farm(v: &[f64]) -> f64 {
+        v.iter().sum()
+    }
+    fn row(v: &[f64], row: usize) -> f64 {
+        v[3 * row..3 * row + 3].iter().sum()
+    }
+}
+
+fn farm_run(yaw_deg: &[f64], meander: Option<Meander>, seed: u64, duration_s: f64) -> FarmRun {
     let farm = Farm::grid(3, 3, 7.0, 5.0, turbine()).expect("farm");
     let mut sim = Simulation::new(config(farm, yaw_deg, meander), seed).expect("sim");
-    let (mut sum, mut n) = (0.0, 0usize);
-    let (mut rows, mut speed, mut yaw) = ([0.0; 3], [0.0; 9], [0.0; 9]);
-    for _ in 0..duration_s as usize {
-        let m = sim.step(1.0, yaw_deg).expect("step");
-        if m.time_s >= SPIN_UP_S {
-            sum += m.farm_power_w;
-            for (k, t) in m.turbines.iter().enumerate() {
-                rows[k / 3] += t.power_w;
-                speed[k] += t.rotor_average_velocity_mps;
-                yaw[k] += t.yaw_deg;
-            }
-            n += 1;
+    let mut means = FarmMeans::new(&sim);
+    while sim.time_s() < duration_s {
+        sim.step(1.0, yaw_deg).expect("step");
+        if sim.time_s() >= SPIN_UP_S {
+            means.record(&sim);
         }
     }
-    let nf = n as f64;
-    let farm = sim.farm();
-    let power_of_mean_field_w = (0..9)
-        .map(|k| {
-            farm.turbine(k)
-                .operating_point(speed[k] / nf, (yaw[k] / nf).to_radians(), 1.225)
-                .power_w
-        })
-        .sum();
-    FarmMeans {
-        power_w: sum / nf,
-        row_power_w: rows.map(|r| r / nf),
-        power_of_mean_field_w,
+    FarmRun {
+        power_w: means.power_w(),
+        mean_field_w: means.power_of_mean_field_w(&sim),
     }
 }
 
-/// Time-mean deficit fraction across the wind 7 D behind a lone turbine: (y, deficit).
-fn profile(meander: Option<Meander>, seed: u64, duration_s: f64) -> Vec<(f64, f64)> {
+/// The lone turbine: 7 D (depth, width), and at MEANDER_AT_D the realised and derived σ_m (m).
+struct LoneRun {
+    depth: f64,
+    width_m: f64,
+    realised_m: Vec<f64>,
+    derived_m: Vec<f64>,
+}
+
+fn lone_run(meander: Option<Meander>, seed: u64, duration_s: f64) -> LoneRun {
     let t = turbine();
-    let (d, z) = (t.rotor_diameter_m, t.hub_height_m);
+    let d = t.rotor_diameter_m;
     let farm = Farm::new(vec![0.0], vec![0.0], t).expect("farm");
     let mut sim = Simulation::new(config(farm, &[0.0], meander), seed).expect("sim");
-    let ys: Vec<f64> = (-60..=60).map(|i| i as f64 * d / 20.0).collect();
-    let mut sum = vec![0.0; ys.len()];
-    let mut n = 0usize;
-    for _ in 0..duration_s as usize {
+    let distances: Vec<f64> = MEANDER_AT_D.iter().map(|x| x * d).collect();
+    let mut probe = ProfileProbe::behind(&sim, 0, 7.0 * d, 3.0 * d, 121);
+    let mut chain = ChainMeander::new(&sim, 0, &distances);
+    while sim.time_s() < duration_s {
         sim.step(1.0, &[0.0]).expect("step");
-        if sim.time_s() < SPIN_UP_S {
-            continue;
+        if sim.time_s() >= SPIN_UP_S {
+            probe.record(&sim);
+            chain.record(&sim);
         }
-        for (s, &y) in sum.iter_mut().zip(&ys) {
-            let w = sim.wind_at_mps(7.0 * d, y, z);
-            let a = sim.ambient_wind_at_mps(7.0 * d, y, z);
-            *s += 1.0 - w[0].hypot(w[1]) / a[0].hypot(a[1]);
-        }
-        n += 1;
     }
-    ys.into_iter()
-        .zip(sum)
-        .map(|(y, s)| (y, s / n as f64))
-        .collect()
-}
-
-/// (depth, width): the peak and the second-moment width about the centroid.
-fn depth_width(p: &[(f64, f64)]) -> (f64, f64) {
-    let depth = p.iter().map(|&(_, d)| d).fold(0.0, f64::max);
-    let m0: f64 = p.iter().map(|&(_, d)| d).sum();
-    let c = p.iter().map(|&(y, d)| y * d).sum::<f64>() / m0;
-    let m2 = p.iter().map(|&(y, d)| (y - c).powi(2) * d).sum::<f64>() / m0;
-    (depth, m2.sqrt())
+    let (depth, width_m) = probe.depth_width();
+    LoneRun {
+        depth,
+        width_m,
+        realised_m: chain.std_m(),
+        derived_m: distances
+            .iter()
+            .map(|&x| sim.meander_profile().map_or(0.0, |p| p.sigma_m(x)))
+            .collect(),
+    }
 }
 
 fn mean_std(x: &[f64]) -> (f64, f64) {
@@ -133,6 +128,10 @@ fn mean_std(x: &[f64]) -> (f64, f64) {
     let m = x.iter().sum::<f64>() / n;
     let v = x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
     (m, v.sqrt())
+}
+
+fn pct(x: f64) -> f64 {
+    100.0 * (x - 1.0)
 }
 
 fn main() {
@@ -145,43 +144,38 @@ fn main() {
     let ff: Vec<f64> = (0..9).map(|k| FF_YAW_BY_ROW_DEG[k / 3]).collect();
 
     // Steady (laminar = FLORIS): the farm reaches it once the wakes have crossed the farm.
-    let steady_bl_run = farm_means(&bl, None, 0, 1200.0);
-    let steady_ff_run = farm_means(&ff, None, 0, 1200.0);
-    let (steady_bl, steady_ff) = (steady_bl_run.power_w, steady_ff_run.power_w);
-    let (steady_depth, steady_width) = depth_width(&profile(None, 0, SPIN_UP_S + 10.0));
-    println!(
-        "steady (laminar): BL {:.3} MW, FF {:.3} MW, FF gain {:+.2} %; 7 D profile depth {:.4}, width {:.1} m",
-        steady_bl / 1e6,
-        steady_ff / 1e6,
-        100.0 * (steady_ff / steady_bl - 1.0),
-        steady_depth,
-        steady_width
+    let steady_bl = farm_run(&bl, None, 0, 1200.0);
+    let steady_ff = farm_run(&ff, None, 0, 1200.0);
+    let steady_lone = lone_run(None, 0, SPIN_UP_S + 10.0);
+    let (sb, sf) = (
+        FarmRun::farm(&steady_bl.power_w),
+        FarmRun::farm(&steady_ff.power_w),
     );
-    println!();
+    let steady_gain = pct(sf / sb);
     println!(
-        "| meander | BL farm power (MW) | FF farm power (MW) | FF gain (%) | 7 D depth / steady | 7 D width / steady |"
+        "steady (laminar): BL {:.3} MW, FF {:.3} MW, FF gain {steady_gain:+.2} %; 7 D profile \
+         depth {:.4}, width {:.1} m",
+        sb / 1e6,
+        sf / 1e6,
+        steady_lone.depth,
+        steady_lone.width_m
     );
-    println!("|---|---|---|---|---|---|");
-    println!(
-        "| steady model (laminar = FLORIS) | {:.3} | {:.3} | {:+.2} | 1 | 1 |",
-        steady_bl / 1e6,
-        steady_ff / 1e6,
-        100.0 * (steady_ff / steady_bl - 1.0)
-    );
-    let mut details = Vec::new();
+
+    let mut results = Vec::new();
     for (name, meander) in [
         ("wake_scale", Meander::WakeScale),
         ("point", Meander::Point),
     ] {
-        let runs: Vec<SeedRun> = std::thread::scope(|s| {
+        let runs: Vec<(FarmRun, FarmRun, LoneRun)> = std::thread::scope(|s| {
             let handles: Vec<_> = (0..seeds)
                 .map(|seed| {
                     let (bl, ff) = (&bl, &ff);
                     s.spawn(move || {
-                        let b = farm_means(bl, Some(meander), seed, duration_s);
-                        let f = farm_means(ff, Some(meander), seed, duration_s);
-                        let (dep, wid) = depth_width(&profile(Some(meander), seed, duration_s));
-                        (b, f, dep, wid)
+                        (
+                            farm_run(bl, Some(meander), seed, duration_s),
+                            farm_run(ff, Some(meander), seed, duration_s),
+                            lone_run(Some(meander), seed, duration_s),
+                        )
                     })
                 })
                 .collect();
@@ -190,52 +184,109 @@ fn main() {
                 .map(|h| h.join().expect("run"))
                 .collect()
         });
-        let col = |f: &dyn Fn(&SeedRun) -> f64| mean_std(&runs.iter().map(f).collect::<Vec<_>>());
-        let (b, bs) = col(&|r| r.0.power_w / 1e6);
-        let (f, fs) = col(&|r| r.1.power_w / 1e6);
-        let (g, gs) = col(&|r| 100.0 * (r.1.power_w / r.0.power_w - 1.0));
-        let (dep, deps) = col(&|r| r.2 / steady_depth);
-        let (wid, wids) = col(&|r| r.3 / steady_width);
-        println!(
-            "| {name}, {seeds} seeds × {duration_s:.0} s | {b:.3} ± {bs:.3} ({:+.1} %) | {f:.3} ± {fs:.3} ({:+.1} %) | {g:+.2} ± {gs:.2} | {dep:.3} ± {deps:.3} | {wid:.3} ± {wids:.3} |",
-            100.0 * (b * 1e6 / steady_bl - 1.0),
-            100.0 * (f * 1e6 / steady_ff - 1.0),
-        );
-        details.push((name, runs));
+        results.push((name, runs));
     }
+    let col = |runs: &[(FarmRun, FarmRun, LoneRun)],
+               f: &dyn Fn(&(FarmRun, FarmRun, LoneRun)) -> f64| {
+        mean_std(&runs.iter().map(f).collect::<Vec<_>>())
+    };
+
     println!();
     println!(
-        "Per row, turbulent mean / steady, and the power of the mean field (each turbine at its"
+        "{seeds} seeds × {duration_s:.0} s, means over t ≥ {SPIN_UP_S:.0} s; ± = std over seeds."
     );
-    println!("time-mean rotor speed and yaw) / steady: the rest is the cubic allowance.");
     println!();
-    println!("| meander | case | row 1 | row 2 | row 3 | farm | power of the mean field |");
-    println!("|---|---|---|---|---|---|---|");
-    for (name, runs) in &details {
-        for (case, steady, pick) in [
-            ("BL", &steady_bl_run, 0usize),
-            ("FF", &steady_ff_run, 1usize),
-        ] {
-            fn get(r: &SeedRun, pick: usize) -> &FarmMeans {
-                if pick == 0 { &r.0 } else { &r.1 }
-            }
-            let ratio = |f: &dyn Fn(&FarmMeans) -> f64| {
-                mean_std(
-                    &runs
-                        .iter()
-                        .map(|r| f(get(r, pick)) / f(steady))
-                        .collect::<Vec<_>>(),
-                )
-                .0
+    println!(
+        "| plant | BL farm power (MW) | FF farm power (MW) | FF gain (%) | BL power of the mean field / steady | FF power of the mean field / steady | FF gain of the mean fields (%) | 7 D depth / steady | 7 D width / steady |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|");
+    println!(
+        "| steady model (laminar = FLORIS) | {:.3} | {:.3} | {steady_gain:+.2} | 1 | 1 | {steady_gain:+.2} | 1 | 1 |",
+        sb / 1e6,
+        sf / 1e6
+    );
+    for (name, runs) in &results {
+        let (b, bs) = col(runs, &|r| FarmRun::farm(&r.0.power_w) / 1e6);
+        let (f, fs) = col(runs, &|r| FarmRun::farm(&r.1.power_w) / 1e6);
+        let (g, gs) = col(runs, &|r| {
+            pct(FarmRun::farm(&r.1.power_w) / FarmRun::farm(&r.0.power_w))
+        });
+        let (bm, bms) = col(runs, &|r| FarmRun::farm(&r.0.mean_field_w) / sb);
+        let (fm, fms) = col(runs, &|r| FarmRun::farm(&r.1.mean_field_w) / sf);
+        let (gm, gms) = col(runs, &|r| {
+            pct(FarmRun::farm(&r.1.mean_field_w) / FarmRun::farm(&r.0.mean_field_w))
+        });
+        let (dep, deps) = col(runs, &|r| r.2.depth / steady_lone.depth);
+        let (wid, wids) = col(runs, &|r| r.2.width_m / steady_lone.width_m);
+        println!(
+            "| {name} | {b:.3} ± {bs:.3} ({:+.1} %) | {f:.3} ± {fs:.3} ({:+.1} %) | {g:+.2} ± {gs:.2} | {bm:.3} ± {bms:.3} | {fm:.3} ± {fms:.3} | {gm:+.2} ± {gms:.2} | {dep:.3} ± {deps:.3} | {wid:.3} ± {wids:.3} |",
+            pct(b * 1e6 / sb),
+            pct(f * 1e6 / sf),
+        );
+    }
+
+    println!();
+    println!(
+        "Per row: (a) power of the time-mean field / steady, (b) the cubic allowance = mean power / power of the mean field, and mean power / steady = (a)·(b)."
+    );
+    println!();
+    println!(
+        "| plant | case | row | (a) mean field / steady | (b) allowance | mean power / steady |"
+    );
+    println!("|---|---|---|---|---|---|");
+    for (name, runs) in &results {
+        for (case, steady, pick) in [("BL", &steady_bl, 0usize), ("FF", &steady_ff, 1usize)] {
+            let get = |r: &(FarmRun, FarmRun, LoneRun)| -> (Vec<f64>, Vec<f64>) {
+                let fr = if pick == 0 { &r.0 } else { &r.1 };
+                (fr.power_w.clone(), fr.mean_field_w.clone())
             };
-            println!(
-                "| {name} | {case} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
-                ratio(&|m| m.row_power_w[0]),
-                ratio(&|m| m.row_power_w[1]),
-                ratio(&|m| m.row_power_w[2]),
-                ratio(&|m| m.power_w),
-                ratio(&|m| m.power_of_mean_field_w),
-            );
+            for row in 0..4 {
+                let part = |v: &[f64]| {
+                    if row == 3 {
+                        FarmRun::farm(v)
+                    } else {
+                        FarmRun::row(v, row)
+                    }
+                };
+                let s = part(&steady.power_w);
+                let (a, as_) = col(runs, &|r| part(&get(r).1) / s);
+                let (b, bs) = col(runs, &|r| part(&get(r).0) / part(&get(r).1));
+                let (m, ms) = col(runs, &|r| part(&get(r).0) / s);
+                let label = if row == 3 {
+                    "farm".to_string()
+                } else {
+                    format!("{}", row + 1)
+                };
+                println!(
+                    "| {name} | {case} | {label} | {a:.3} ± {as_:.3} | {b:.3} ± {bs:.3} | {m:.3} ± {ms:.3} |"
+                );
+            }
+        }
+    }
+
+    println!();
+    println!(
+        "Realised meander of the lone turbine's chain (std of its centreline's lateral position) against the derived σ_m(x):"
+    );
+    println!();
+    println!("| plant | x | realised (m) | derived σ_m (m) | realised / derived |");
+    println!("|---|---|---|---|---|");
+    for (name, runs) in &results {
+        for (i, x) in MEANDER_AT_D.iter().enumerate() {
+            let (r, rs) = col(runs, &|r| r.2.realised_m[i]);
+            let (dm, dms) = col(runs, &|r| r.2.derived_m[i]);
+            // The ratio of the seed-mean variances: the mean wake's width² is σ_i² + realised².
+            let rv = runs.iter().map(|r| r.2.realised_m[i].powi(2)).sum::<f64>();
+            let dv = runs.iter().map(|r| r.2.derived_m[i].powi(2)).sum::<f64>();
+            if dv > 0.0 {
+                println!(
+                    "| {name} | {x} D | {r:.1} ± {rs:.1} | {dm:.1} ± {dms:.1} | {:.3} |",
+                    (rv / dv).sqrt()
+                );
+            } else {
+                // The point plant subtracts no meander.
+                println!("| {name} | {x} D | {r:.1} ± {rs:.1} | – | – |");
+            }
         }
     }
 }

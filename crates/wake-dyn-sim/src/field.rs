@@ -97,6 +97,21 @@ impl WindField {
         }
     }
 
+    /// The ambient wind at `p` without the turbulence: mean with shear and the events (what
+    /// the wakes' yaw is taken against in the meandering frame).
+    #[inline]
+    pub fn resolved_mps(&self, p: [f64; 2], shear_factor: f64) -> [f64; 2] {
+        let mut along = self.mean.speed_mps * shear_factor;
+        let mut cross = 0.0;
+        for e in &self.events {
+            let (a, c) = e.velocity_mps(p, self.time_s);
+            along += a;
+            cross += c;
+        }
+        let (w, n) = (self.mean.unit, self.mean.normal);
+        [along * w[0] + cross * n[0], along * w[1] + cross * n[1]]
+    }
+
     #[inline]
     fn ambient_sampled(
         &self,

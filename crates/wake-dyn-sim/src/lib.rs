@@ -47,6 +47,7 @@
 
 pub mod actuator;
 pub mod chain;
+pub mod diagnostics;
 pub mod error;
 mod field;
 pub mod inflow;

@@ -13,7 +13,7 @@ use crate::actuator::{YawActuator, YawActuatorConfig, wrap_pi};
 use crate::chain::{Chain, ObservationPoint, OpState};
 use crate::error::{SimError, finite, non_negative, positive};
 use crate::field::{FlowSnapshot, MeanNow, Shedder, WindField};
-use crate::inflow::{Domain, InflowEvent, MeanWindSeries, TravellingEvent, dot};
+use crate::inflow::{Domain, InflowEvent, MeanWind, MeanWindSeries, TravellingEvent, dot};
 use crate::meander::{MeanderProfile, sigma_y_m};
 use crate::turbulence::{Meander, TurbulenceConfig, TurbulenceField};
 
@@ -550,6 +550,61 @@ impl Simulation {
         self.field.chains.get(k)
     }
 
+    /// σ_m(x), the meander the meandering frame subtracts from the steady wake (`None`
+    /// unless `[turbulence] meander = "wake_scale"` with turbulence on).
+    pub fn meander_profile(&self) -> Option<&MeanderProfile> {
+        self.field.meander.as_ref()
+    }
+
+    /// The mean wind now (speed at the reference height, meteorological direction).
+    pub fn mean_wind_now(&self) -> MeanWind {
+        self.field.series.at(self.field.time_s)
+    }
+
+    /// Turbine `k`'s rotor points now (FLORIS's grid across the current mean wind): ground
+    /// position and height (m). Empty for a turbine index outside the farm.
+    pub fn rotor_points_m(&self, k: usize) -> impl Iterator<Item = [f64; 3]> + '_ {
+        let normal = self.field.mean.normal;
+        self.rotors.get(k).into_iter().flat_map(move |r| {
+            r.points.iter().map(move |&(lateral, z, _)| {
+                [
+                    r.position_m[0] + lateral * normal[0],
+                    r.position_m[1] + lateral * normal[1],
+                    z,
+                ]
+            })
+        })
+    }
+
+    /// Air density (kg/m³).
+    pub fn air_density_kg_m3(&self) -> f64 {
+        self.air_density_kg_m3
+    }
+
+    /// The wind at rotor point `p` of turbine `k` (from [`Self::rotor_points_m`]) as that rotor
+    /// sees it: ambient, slowed by every *other* turbine's wake (m/s, ground frame). Beside it
+    /// the wake-free ambient wind there.
+    pub fn rotor_point_wind_mps(&self, k: usize, p: [f64; 3]) -> ([f64; 2], [f64; 2]) {
+        let f = &self.field;
+        let a = f.ambient_mps([p[0], p[1]], f.shear_factor(p[2]));
+        let speed = a[0].hypot(a[1]);
+        let mut total = 0.0;
+        for (j, chain) in f.chains.iter().enumerate().filter(|&(j, _)| j != k) {
+            if let Some(at) = chain.locate([p[0], p[1]]) {
+                total = f
+                    .wake
+                    .combination
+                    .combine(total, f.deficit_fraction(j, &at, p[2]) * speed);
+            }
+        }
+        let scale = if speed > 0.0 {
+            (speed - total) / speed
+        } else {
+            1.0
+        };
+        ([a[0] * scale, a[1] * scale], a)
+    }
+
     /// The wind vector at a point now (ground frame, m/s; no vertical component).
     pub fn wind_at_mps(&self, x_m: f64, y_m: f64, z_m: f64) -> [f64; 3] {
         let [u, v] = self.field.wind_mps([x_m, y_m], z_m);
@@ -742,8 +797,23 @@ impl Simulation {
             .farm
             .turbine(k)
             .operating_point(average, yaw_rad, self.air_density_kg_m3);
+        // The wake's yaw. In the meandering frame it is taken against the flow without the
+        // turbulence (mean and events) at the hub, as the steady model takes it against the
+        // mean wind: FLORIS's deflection, like its width, was calibrated on time-averaged
+        // wakes, whose spreading already holds the turbulent swings of the inflow direction,
+        // and the wake-scale part of those swings moves the chain (σ_m). Deflecting every OP
+        // by the point turbulence's yaw (std ≈ 2–3° at a fixed nacelle) counted that spreading
+        // again: the chain's 7 D mean wake was 4–6 % wider than its own realised meander
+        // allows (docs/validation.md, "Meandering frame"). The rotor's power and Ct keep the
+        // yaw it really sees.
+        let wake_yaw_rad = if field.meander.is_some() {
+            let r = field.resolved_mps(rotor.position_m, rotor.hub_shear_factor);
+            wrap_pi((-r[0]).atan2(-r[1]) - nacelle)
+        } else {
+            yaw_rad
+        };
         let state = OpState {
-            yaw_rad,
+            yaw_rad: wake_yaw_rad,
             thrust_coefficient: op.thrust_coefficient,
             axial_induction: op.axial_induction,
             turbulence_intensity: ti,

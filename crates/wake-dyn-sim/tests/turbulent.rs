@@ -5,6 +5,7 @@ mod common;
 
 use common::*;
 use lidar_fit::{FitConfig, Fitter, NoiseModel, wind_angle_in_lidar_frame_deg};
+use wake_dyn_sim::diagnostics::{ChainMeander, ProfileProbe};
 use wake_dyn_sim::{LidarConfig, SimConfig, Simulation, TurbulenceConfig};
 
 fn turbulent(seed: u64, noise: NoiseModel) -> Simulation {
@@ -127,41 +128,71 @@ fn same_seed_is_bit_identical_and_another_seed_differs() {
     );
 }
 
-/// Time-mean deficit across the wind 7 D behind a lone DTU 10 MW turbine, hub height,
-/// t in [600 s, duration_s): (depth = peak, width = second moment about the centroid).
-fn mean_profile_7d(turbulence: Option<TurbulenceConfig>, seed: u64, duration_s: f64) -> (f64, f64) {
-    let t = dtu10mw();
-    let (d, z) = (t.rotor_diameter_m, t.hub_height_m);
-    let farm = floris_core::Farm::new(vec![0.0], vec![0.0], t).unwrap();
+/// A lone DTU 10 MW turbine in the paper's inflow.
+fn lone(turbulence: Option<TurbulenceConfig>, seed: u64) -> Simulation {
+    let farm = floris_core::Farm::new(vec![0.0], vec![0.0], dtu10mw()).unwrap();
     let mut config = SimConfig::new(farm, &paper_flow()).unwrap();
     config.turbulence = turbulence;
-    let mut sim = Simulation::new(config, seed).unwrap();
-    let ys: Vec<f64> = (-60..=60).map(|i| i as f64 * d / 20.0).collect();
-    let mut sum = vec![0.0; ys.len()];
-    let mut n = 0;
+    Simulation::new(config, seed).unwrap()
+}
+
+/// Time-mean deficit across the wind 7 D behind a lone turbine, hub height, t in
+/// [600 s, duration_s): (depth, width), `wake_dyn_sim::diagnostics` as the long-run example.
+fn mean_profile_7d(turbulence: Option<TurbulenceConfig>, seed: u64, duration_s: f64) -> (f64, f64) {
+    let mut sim = lone(turbulence, seed);
+    let d = sim.farm().turbine(0).rotor_diameter_m;
+    let mut probe = ProfileProbe::behind(&sim, 0, 7.0 * d, 3.0 * d, 121);
     while sim.time_s() < duration_s {
         sim.step(1.0, &[0.0]).unwrap();
-        if sim.time_s() < 600.0 {
-            continue;
+        if sim.time_s() >= 600.0 {
+            probe.record(&sim);
         }
-        for (s, &y) in sum.iter_mut().zip(&ys) {
-            let w = sim.wind_at_mps(7.0 * d, y, z);
-            let a = sim.ambient_wind_at_mps(7.0 * d, y, z);
-            *s += 1.0 - w[0].hypot(w[1]) / a[0].hypot(a[1]);
-        }
-        n += 1;
     }
-    let p: Vec<f64> = sum.iter().map(|s| s / n as f64).collect();
-    let depth = p.iter().copied().fold(0.0, f64::max);
-    let m0: f64 = p.iter().sum();
-    let c = ys.iter().zip(&p).map(|(y, v)| y * v).sum::<f64>() / m0;
-    let m2 = ys
-        .iter()
-        .zip(&p)
-        .map(|(y, v)| (y - c).powi(2) * v)
-        .sum::<f64>()
-        / m0;
-    (depth, m2.sqrt())
+    probe.depth_width()
+}
+
+/// Issue 11: the chain's realised meander (the std of its centreline's lateral position at
+/// 3, 5 and 7 D) is the σ_m(x) the meandering frame subtracts. Each seed's chain samples one
+/// line of a frozen periodic field (period 5120 m / 8 m/s = 640 s here), so one seed's
+/// realised σ scatters by ≈ 15 % about the field's σ_m; 16 seeds × one period (after the
+/// 600 s spin-up): the root-mean-square over seeds within 12 % (≈ 3 standard errors).
+#[test]
+fn realised_chain_meander_is_the_derived_sigma_m() {
+    let config = TurbulenceConfig::default();
+    let d = dtu10mw().rotor_diameter_m;
+    let xs = [3.0 * d, 5.0 * d, 7.0 * d];
+    let (mut realised2, mut derived2) = ([0.0; 3], [0.0; 3]);
+    let seeds = 16;
+    for seed in 0..seeds {
+        let mut sim = lone(Some(config), seed);
+        let mut chain = ChainMeander::new(&sim, 0, &xs);
+        while sim.time_s() < 1240.0 {
+            sim.step(1.0, &[0.0]).unwrap();
+            if sim.time_s() >= 600.0 {
+                chain.record(&sim);
+            }
+        }
+        let p = sim.meander_profile().expect("wake_scale derives sigma_m");
+        for (i, s) in chain.std_m().iter().enumerate() {
+            assert!(chain.samples()[i] > 600, "chain reaches {} m", xs[i]);
+            realised2[i] += s * s / seeds as f64;
+            derived2[i] += p.sigma_m(xs[i]).powi(2) / seeds as f64;
+        }
+    }
+    for i in 0..3 {
+        let ratio = (realised2[i] / derived2[i]).sqrt();
+        eprintln!(
+            "{} D: realised {:.1} m, derived {:.1} m, ratio {ratio:.3}",
+            [3, 5, 7][i],
+            realised2[i].sqrt(),
+            derived2[i].sqrt()
+        );
+        assert!(
+            (ratio - 1.0).abs() < 0.12,
+            "{} D: ratio {ratio}",
+            [3, 5, 7][i]
+        );
+    }
 }
 
 /// Issue 11: in the meandering frame (the default) the time-mean wake 7 D downstream is the
@@ -197,4 +228,39 @@ fn time_mean_wake_is_the_steady_model() {
         width > 1.1 && depth < 0.92,
         "point: depth {depth}, width {width}"
     );
+}
+
+/// Issue 11: the chain's mean wake is exactly its instantaneous wake spread by the meander
+/// the chain realises — width² = σ_y² − σ_m² + realised² at 7 D, per seed, so the line a
+/// seed's chain happens to sample cancels out. Before the wakes' yaw was taken against the
+/// turbulence-free flow, each OP was also deflected by the point turbulence's yaw swing
+/// (std ≈ 2°) and the width came out 4.3–6.5 % above this (seeds 0–5 × 3600 s); after,
+/// 0.2–0.4 %. Two seeds × one field period (640 s) after the spin-up: within 1.5 %.
+#[test]
+fn mean_wake_width_is_the_instantaneous_wake_spread_by_the_realised_meander() {
+    let (_, steady_width) = mean_profile_7d(None, 0, 610.0);
+    let d = dtu10mw().rotor_diameter_m;
+    for seed in [0, 1] {
+        let mut sim = lone(Some(TurbulenceConfig::default()), seed);
+        let mut probe = ProfileProbe::behind(&sim, 0, 7.0 * d, 3.0 * d, 121);
+        let mut chain = ChainMeander::new(&sim, 0, &[7.0 * d]);
+        while sim.time_s() < 1240.0 {
+            sim.step(1.0, &[0.0]).unwrap();
+            if sim.time_s() >= 600.0 {
+                probe.record(&sim);
+                chain.record(&sim);
+            }
+        }
+        let sigma_m = sim.meander_profile().unwrap().sigma_m(7.0 * d);
+        let realised = chain.std_m()[0];
+        let predicted = (steady_width.powi(2) - sigma_m.powi(2) + realised.powi(2)).sqrt();
+        let (_, width) = probe.depth_width();
+        eprintln!(
+            "seed {seed}: width {width:.2} m, predicted {predicted:.2} m (sigma_m {sigma_m:.1}, realised {realised:.1})"
+        );
+        assert!(
+            (width / predicted - 1.0).abs() < 0.015,
+            "seed {seed}: width {width} vs {predicted}"
+        );
+    }
 }
