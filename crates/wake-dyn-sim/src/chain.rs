@@ -61,6 +61,11 @@ pub struct ChainPosition {
 #[derive(Debug, Clone, Default)]
 pub struct Chain {
     ops: VecDeque<ObservationPoint>,
+    /// Per OP, same order: a bound on |deflection| of a wake with its state (m), given at
+    /// emission (see [`Self::deflection_bound_m`]).
+    op_deflection_bound_m: VecDeque<f64>,
+    /// The largest of `op_deflection_bound_m`.
+    deflection_bound_m: f64,
 }
 
 impl Chain {
@@ -68,6 +73,8 @@ impl Chain {
     pub fn with_capacity(capacity: usize) -> Self {
         Self {
             ops: VecDeque::with_capacity(capacity),
+            op_deflection_bound_m: VecDeque::with_capacity(capacity),
+            deflection_bound_m: 0.0,
         }
     }
 
@@ -76,9 +83,20 @@ impl Chain {
         &self.ops
     }
 
-    /// Adds a freshly emitted OP at the rotor.
-    pub fn emit(&mut self, op: ObservationPoint) {
+    /// Adds a freshly emitted OP at the rotor, with a bound on the magnitude of the
+    /// deflection a wake of its state can have along the chain (m; `f64::INFINITY` if none is
+    /// known).
+    pub fn emit(&mut self, op: ObservationPoint, deflection_bound_m: f64) {
         self.ops.push_front(op);
+        self.op_deflection_bound_m.push_front(deflection_bound_m);
+        self.deflection_bound_m = self.deflection_bound_m.max(deflection_bound_m);
+    }
+
+    /// The largest deflection bound of the chain's OPs, given at emission (m): what lets a
+    /// caller skip the wake at points laterally far from the chain without evaluating the
+    /// deflection.
+    pub fn deflection_bound_m(&self) -> f64 {
+        self.deflection_bound_m
     }
 
     /// Moves every OP with `wind_mps(position)` (ground frame, m/s) for `dt_s`, then drops
@@ -101,12 +119,22 @@ impl Chain {
                 op.direction = [w[0] / speed, w[1] / speed];
             }
         }
+        let mut dropped = false;
         while self
             .ops
             .back()
             .is_some_and(|op| !domain.contains(op.position_m))
         {
             self.ops.pop_back();
+            self.op_deflection_bound_m.pop_back();
+            dropped = true;
+        }
+        if dropped {
+            self.deflection_bound_m = self
+                .op_deflection_bound_m
+                .iter()
+                .copied()
+                .fold(0.0, f64::max);
         }
     }
 
@@ -273,12 +301,15 @@ mod tests {
         let speed = w[0].hypot(w[1]);
         for i in 0..steps {
             chain.advect(1.0, &domain(), |_| w);
-            chain.emit(ObservationPoint {
-                position_m: [0.0, 0.0],
-                direction: [w[0] / speed, w[1] / speed],
-                distance_m: 0.0,
-                state: state(i as f64),
-            });
+            chain.emit(
+                ObservationPoint {
+                    position_m: [0.0, 0.0],
+                    direction: [w[0] / speed, w[1] / speed],
+                    distance_m: 0.0,
+                    state: state(i as f64),
+                },
+                0.0,
+            );
         }
         chain
     }
@@ -325,7 +356,7 @@ mod tests {
                     direction: [u / s, v / s],
                     distance_m: 0.0,
                     state: state(i as f64),
-                });
+                }, 0.0);
             }
             let p = [px, py];
             let n = chain.ops().len();

@@ -14,6 +14,26 @@ use crate::meander::MeanderProfile;
 use crate::turbulence::TurbulenceField;
 use floris_core::wake::velocity::VelocitySlice;
 
+/// `ln(1e17)`: where a wake's deficit fraction at a point is surely below `exp(−this)` =
+/// 1e-17, the wake is left out there without evaluating it. Its deficit is then below 1e-17 of
+/// the speed, under half an ulp of it (≥ 1.1e-16 relative): subtracted alone it leaves the
+/// speed's bits unchanged, and combined by root-sum-square with a deficit 1e8 times larger
+/// it vanishes below that one's ulp; only where every deficit at a point is below ≈ 1e-9 of
+/// the speed can the result move, by rounding. It never reaches the 0.05 m/s overlap
+/// threshold of the added TI either. The steady solver skips at 1e-12 (floris-core's
+/// `LN_INV_SKIP_TOLERANCE`); this one is stricter so the study's numbers keep their digits.
+pub(crate) const LN_INV_NEGLIGIBLE: f64 = 39.14394658089878;
+
+/// A chain's wake at a located point: its cross-section there and the point's lateral offset
+/// from the deflected centre; the deficit fraction at any height is one exponential away.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct LocatedWake {
+    slice: VelocitySlice,
+    /// Lateral offset of the point from the deflected wake centre (m).
+    dy_m: f64,
+    hub_height_m: f64,
+}
+
 /// The mean wind now, with its frame vectors.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct MeanNow {
@@ -71,6 +91,12 @@ pub(crate) struct WindField {
     pub mean: MeanNow,
     pub shedders: Vec<Shedder>,
     pub chains: Vec<Chain>,
+    /// Skip wakes that cannot reach a point (see [`LN_INV_NEGLIGIBLE`]); off only to test
+    /// that skipping changes nothing.
+    pub prune: bool,
+    /// The downstream distance up to which each OP's deflection bound holds (m): beyond it no
+    /// wake is skipped.
+    pub deflection_bound_distance_m: f64,
 }
 
 impl WindField {
@@ -163,8 +189,57 @@ impl WindField {
         }
     }
 
-    /// The deficit fraction of chain `j`'s wake at a located point at height `z_m`.
+    /// A bound on |deflection| of chain `j`'s wake for an OP with `state`, anywhere up to
+    /// [`Self::deflection_bound_distance_m`] downstream (m): floris-core's bound, scaled as the
+    /// deflection is, with a margin of a quarter (and 1 m) for the states interpolated between
+    /// OPs, which lie between neighbours' states but need not give a deflection between theirs.
+    pub fn op_deflection_bound_m(&self, j: usize, state: &OpState) -> f64 {
+        let d = &self.wake.deflection;
+        let bound = d.deflection_bound_m(
+            &d.prepare(&self.source(j, state)),
+            self.deflection_bound_distance_m,
+        );
+        let b = 1.25 * self.deflection_scale * bound + 1.0;
+        if b.is_finite() { b } else { f64::INFINITY }
+    }
+
+    /// Chain `j`'s wake at the located point `at`, or `None` where it has none: upstream of
+    /// the near-wake start, or (with [`Self::prune`]) laterally so far from the chain that the
+    /// deficit fraction is below exp(−[`LN_INV_NEGLIGIBLE`]) at any height, whatever the
+    /// deflection (bounded by the chain's [`Chain::deflection_bound_m`]). The cross-section
+    /// is evaluated first (cheap); the deflection, the dearer part, only where it can matter.
+    /// `fraction` of the result equals [`Self::deficit_fraction`] bit for bit.
     #[inline]
+    pub fn located_wake(&self, j: usize, at: &ChainPosition) -> Option<LocatedWake> {
+        let src = self.source(j, &at.state);
+        let v = &self.wake.velocity;
+        let slice = self.instantaneous(v.slice(&v.prepare(&src), at.distance_m)?, at.distance_m);
+        if self.prune && at.distance_m <= self.deflection_bound_distance_m {
+            // Any deficit model's fraction is at most its cross-section's lateral factor.
+            let nearest_m = (at.lateral_m.abs() - self.chains[j].deflection_bound_m()).max(0.0);
+            if v.slice_negligible(&slice, nearest_m, LN_INV_NEGLIGIBLE) {
+                return None;
+            }
+        }
+        let delta = self.deflection_m(j, &at.state, at.distance_m);
+        Some(LocatedWake {
+            slice,
+            dy_m: at.lateral_m - delta,
+            hub_height_m: self.shedders[j].hub_height_m,
+        })
+    }
+
+    /// The deficit fraction of a [`LocatedWake`] at height `z_m`.
+    #[inline]
+    pub fn fraction(&self, wake: &LocatedWake, z_m: f64) -> f64 {
+        self.wake
+            .velocity
+            .slice_fraction(&wake.slice, wake.dy_m, z_m - wake.hub_height_m)
+    }
+
+    /// The deficit fraction of chain `j`'s wake at a located point at height `z_m`, evaluated
+    /// in full (the reference [`Self::located_wake`] is tested against).
+    #[cfg(test)]
     pub fn deficit_fraction(&self, j: usize, at: &ChainPosition, z_m: f64) -> f64 {
         let src = self.source(j, &at.state);
         let delta = self.deflection_m(j, &at.state, at.distance_m);
@@ -190,8 +265,10 @@ impl WindField {
         let mut total = 0.0;
         for (j, chain) in self.chains.iter().enumerate() {
             if let Some(at) = chain.locate(p) {
-                let deficit = self.deficit_fraction(j, &at, z_m) * speed;
-                total = self.wake.combination.combine(total, deficit);
+                let fraction = self
+                    .located_wake(j, &at)
+                    .map_or(0.0, |w| self.fraction(&w, z_m));
+                total = self.wake.combination.combine(total, fraction * speed);
             }
         }
         let scale = (speed - total) / speed;

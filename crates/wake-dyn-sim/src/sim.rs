@@ -185,6 +185,8 @@ struct Rotor {
     diameter_m: f64,
     /// Rotor points: (lateral offset along y', height) (m), and their shear factors.
     points: Vec<(f64, f64, f64)>,
+    /// n of the n×n grid: `points[iy * n + iz]`, iy across, iz up.
+    grid_points: usize,
     hub_shear_factor: f64,
 }
 
@@ -339,6 +341,7 @@ impl Simulation {
                     hub_height_m: t.hub_height_m,
                     diameter_m: t.rotor_diameter_m,
                     points,
+                    grid_points: ng,
                     hub_shear_factor: shear(t.hub_height_m),
                 }
             })
@@ -372,6 +375,10 @@ impl Simulation {
             mean: MeanNow::new(mean0),
             shedders,
             chains: (0..n).map(|_| Chain::with_capacity(capacity)).collect(),
+            prune: true,
+            // OPs leave at the domain's edge: a path four times its diagonal is far beyond
+            // any chain's (past it nothing is skipped).
+            deflection_bound_distance_m: 4.0 * span,
         };
         let actuators = initial_yaw_deg
             .iter()
@@ -652,12 +659,16 @@ impl Simulation {
             } else {
                 mean.unit
             };
-            self.field.chains[k].emit(ObservationPoint {
-                position_m: rotor.position_m,
-                direction,
-                distance_m: 0.0,
-                state: self.states[k],
-            });
+            let bound = self.field.op_deflection_bound_m(k, &self.states[k]);
+            self.field.chains[k].emit(
+                ObservationPoint {
+                    position_m: rotor.position_m,
+                    direction,
+                    distance_m: 0.0,
+                    state: self.states[k],
+                },
+                bound,
+            );
         }
         for k in 0..n {
             self.measurements.turbines[k].wake_centre_m = self.wake_centre_m(k, &mean);
@@ -680,30 +691,47 @@ impl Simulation {
         s.located.fill(0);
         s.lateral_m.fill(f64::NAN);
         let mut flow_sum = [0.0, 0.0];
-        for (p, &(lateral, z, shear)) in rotor.points.iter().enumerate() {
+        // The rotor points are a lateral × vertical grid (point p = iy·ng + iz): the points of
+        // one column share their ground position, so each chain is located and its wake
+        // (cross-section and deflection) evaluated once per column, then taken at each height.
+        let ng = rotor.grid_points;
+        let mut speed = [0.0; MAX_ROTOR_GRID_POINTS];
+        let mut total = [0.0; MAX_ROTOR_GRID_POINTS];
+        for iy in 0..ng {
+            let column = &rotor.points[iy * ng..(iy + 1) * ng];
+            let lateral = column[0].0;
             let pt = [
                 rotor.position_m[0] + lateral * mean.normal[0],
                 rotor.position_m[1] + lateral * mean.normal[1],
             ];
-            let a = field.ambient_mps(pt, shear);
-            flow_sum = [flow_sum[0] + a[0], flow_sum[1] + a[1]];
-            let speed = (a[0] * a[0] + a[1] * a[1]).sqrt();
-            let mut total = 0.0;
+            for (iz, &(_, _, shear)) in column.iter().enumerate() {
+                let a = field.ambient_mps(pt, shear);
+                flow_sum = [flow_sum[0] + a[0], flow_sum[1] + a[1]];
+                speed[iz] = (a[0] * a[0] + a[1] * a[1]).sqrt();
+                total[iz] = 0.0;
+            }
             for j in (0..n).filter(|&j| j != k) {
                 let Some(at) = field.chains[j].locate(pt) else {
                     continue;
                 };
-                let deficit = field.deficit_fraction(j, &at, z) * speed;
-                if turbulence::counts_as_overlap(deficit) {
-                    s.overlap[j] += 1;
+                let wake = field.located_wake(j, &at);
+                for (iz, &(_, z, _)) in column.iter().enumerate() {
+                    let p = iy * ng + iz;
+                    let fraction = wake.as_ref().map_or(0.0, |w| field.fraction(w, z));
+                    let deficit = fraction * speed[iz];
+                    if turbulence::counts_as_overlap(deficit) {
+                        s.overlap[j] += 1;
+                    }
+                    total[iz] = field.wake.combination.combine(total[iz], deficit);
+                    s.distance_sum_m[j] += at.distance_m;
+                    s.located[j] += 1;
+                    s.lateral_m[j * np + p] = at.lateral_m;
+                    s.state[j] = at.state;
                 }
-                total = field.wake.combination.combine(total, deficit);
-                s.distance_sum_m[j] += at.distance_m;
-                s.located[j] += 1;
-                s.lateral_m[j * np + p] = at.lateral_m;
-                s.state[j] = at.state;
             }
-            s.speeds_mps[p] = speed - total;
+            for iz in 0..ng {
+                s.speeds_mps[iy * ng + iz] = speed[iz] - total[iz];
+            }
         }
 
         // Wake-added turbulence, FLORIS's rules: scaled by the area overlap, within 15 D
@@ -915,6 +943,14 @@ mod tests {
     const SHARED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared");
 
     fn paper_turbulent(seed: u64, meander: crate::turbulence::Meander) -> Simulation {
+        paper_turbulent_with(seed, meander, false)
+    }
+
+    fn paper_turbulent_with(
+        seed: u64,
+        meander: crate::turbulence::Meander,
+        lidars: bool,
+    ) -> Simulation {
         let t = floris_core::Turbine::from_floris_yaml_file(format!(
             "{SHARED}/refs/floris/dtu10mw_floris.yaml"
         ))
@@ -933,7 +969,117 @@ mod tests {
             ..TurbulenceConfig::default()
         });
         c.events = vec![InflowEvent::cross_wind(300.0, 1.0)];
+        if lidars {
+            c.lidar = Some(LidarConfig::default());
+        }
         Simulation::new(c, seed).unwrap()
+    }
+
+    /// Issue 11 item 6: skipping the wakes that cannot reach a point (`WindField::prune`)
+    /// changes no result beyond rounding. A turbulent paper case with a cross-wind, yawed
+    /// rows, a yaw step and lidars, both meander models, stepped with and without the skip:
+    /// every power, rotor speed, TI, wake centre and line-of-sight speed agrees to 1e-13
+    /// (relative), and most are bit-identical (the skip leaves out deficits below 1e-17 of
+    /// the speed; see `LN_INV_NEGLIGIBLE`).
+    #[test]
+    fn skipping_unreachable_wakes_changes_nothing() {
+        for meander in [
+            crate::turbulence::Meander::WakeScale,
+            crate::turbulence::Meander::Point,
+        ] {
+            let mut pruned = paper_turbulent_with(11, meander, true);
+            let mut full = pruned.clone();
+            full.field.prune = false;
+            let (mut values, mut identical, mut skipped) = (0usize, 0usize, 0usize);
+            for step in 0..700 {
+                let yaw = if step < 350 {
+                    [25.0, 25.0, 25.0, 20.0, 20.0, 20.0, 0.0, 0.0, 0.0]
+                } else {
+                    [-10.0, 30.0, 0.0, 15.0, -20.0, 5.0, 0.0, 0.0, 0.0]
+                };
+                let a = pruned.step(1.0, &yaw).unwrap().clone();
+                let b = full.step(1.0, &yaw).unwrap();
+                let mut pairs: Vec<(f64, f64)> = Vec::new();
+                for (ta, tb) in a.turbines.iter().zip(&b.turbines) {
+                    pairs.extend([
+                        (ta.power_w, tb.power_w),
+                        (ta.rotor_average_velocity_mps, tb.rotor_average_velocity_mps),
+                        (ta.turbulence_intensity, tb.turbulence_intensity),
+                        (ta.yaw_deg, tb.yaw_deg),
+                        (ta.wake_centre_m, tb.wake_centre_m),
+                    ]);
+                }
+                for (la, lb) in a.lidars.iter().zip(&b.lidars) {
+                    pairs.extend(la.vlos_mps.iter().copied().zip(lb.vlos_mps.iter().copied()));
+                }
+                for (x, y) in pairs {
+                    values += 1;
+                    if x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan()) {
+                        identical += 1;
+                    } else {
+                        assert!(
+                            (x - y).abs() <= 1e-13 * y.abs(),
+                            "{meander:?} step {step}: {x} (skipping) vs {y} (full)"
+                        );
+                    }
+                }
+            }
+            // The skip must have had something to skip: points where some located chain's
+            // wake is negligible.
+            let f = &pruned.field;
+            for k in 0..9 {
+                let lidar = pruned.lidar(k).unwrap();
+                for p in lidar.focus_points_ground_m() {
+                    for (j, chain) in f.chains.iter().enumerate() {
+                        if let Some(at) = chain.locate([p.x, p.y]) {
+                            skipped += usize::from(f.located_wake(j, &at).is_none());
+                        }
+                    }
+                }
+            }
+            assert!(
+                skipped > 100,
+                "{meander:?}: only {skipped} skipped wakes at the lidar points"
+            );
+            assert!(
+                identical * 10 >= values * 9,
+                "{meander:?}: only {identical} of {values} values bit-identical"
+            );
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+        /// At random points and heights of a turbulent, yawed, cross-winded farm, the wind
+        /// with unreachable wakes skipped equals the full evaluation to rounding.
+        #[test]
+        fn skipped_wind_equals_full_wind_at_random_points(
+            steps in 200usize..900,
+            points in proptest::collection::vec((0.0..1.0f64, 0.0..1.0f64, 30.0..210.0f64), 200),
+        ) {
+            let mut sim = paper_turbulent_with(4, crate::turbulence::Meander::WakeScale, false);
+            let yaw = [25.0, 25.0, 25.0, 20.0, 20.0, 20.0, 0.0, 0.0, 0.0];
+            for _ in 0..steps {
+                sim.step(1.0, &yaw).unwrap();
+            }
+            let dom = sim.domain;
+            let mut full = sim.field.clone();
+            full.prune = false;
+            for (fx, fy, z) in points {
+                let p = [
+                    dom.x_min_m + fx * (dom.x_max_m - dom.x_min_m),
+                    dom.y_min_m + fy * (dom.y_max_m - dom.y_min_m),
+                ];
+                let (a, b) = (sim.field.wind_mps(p, z), full.wind_mps(p, z));
+                let speed = b[0].hypot(b[1]);
+                for c in 0..2 {
+                    proptest::prop_assert!(
+                        (a[c] - b[c]).abs() <= 4.0 * f64::EPSILON * speed,
+                        "at {p:?}, z {z}: {a:?} vs {b:?}"
+                    );
+                }
+            }
+        }
     }
 
     /// Distance from `p` to the chain's polyline (brute force over every segment).
