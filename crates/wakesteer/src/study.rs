@@ -54,6 +54,17 @@ pub struct Prepared {
 /// Steps 1 and 2: feedforward yaw and table (floris-core), then the desired wake positions as
 /// the steady part of an open-loop feedforward run without the disturbance (the paper's choice).
 pub fn prepare(study: &StudyConfig, gains: PiGains, progress: &dyn Progress) -> Result<Prepared> {
+    let (optimum, floris_table) = feedforward_solve(study, progress)?;
+    prepare_with(study, gains, optimum, &floris_table, progress)
+}
+
+/// Step 1: the feedforward optimum and FLORIS's yaw table (floris-core). They depend on the
+/// model alone, never on `[plant]`, so plants that differ only there share them (the sweep's
+/// mismatch scenario).
+pub fn feedforward_solve(
+    study: &StudyConfig,
+    progress: &dyn Progress,
+) -> Result<(Optimum, floris_core::table::YawTable)> {
     progress.stage("feedforward (brute force, tied rows)", 1);
     let optimum = feedforward::optimum(study)?;
     progress.finish();
@@ -62,7 +73,17 @@ pub fn prepare(study: &StudyConfig, gains: PiGains, progress: &dyn Progress) -> 
     progress.stage("yaw table (Serial-Refine)", conditions);
     let floris_table = feedforward::table(study, &|_, _| progress.inc(1))?;
     progress.finish();
+    Ok((optimum, floris_table))
+}
 
+/// Step 2 of [`prepare`] from step 1's results ([`feedforward_solve`]).
+pub fn prepare_with(
+    study: &StudyConfig,
+    gains: PiGains,
+    optimum: Optimum,
+    floris_table: &floris_core::table::YawTable,
+    progress: &dyn Progress,
+) -> Result<Prepared> {
     let mut setup = Setup {
         study: study.clone(),
         ff_yaw_deg: optimum.yaw_deg.clone(),

@@ -200,7 +200,10 @@ pub fn sweep(study: &StudyConfig, gains: PiGains, progress: &dyn Progress) -> Re
     let quiet = study::Quiet;
     // Plant 0: the study's own (cross-wind scenario); then one per mismatch scale.
     let mut plants = Vec::new();
-    let base = study::prepare(study, gains, &quiet)?;
+    // The feedforward (optimum and table) is the model's, the same for every plant: solve it
+    // once.
+    let (optimum, floris_table) = study::feedforward_solve(study, &quiet)?;
+    let base = study::prepare_with(study, gains, optimum.clone(), &floris_table, &quiet)?;
     plants.push(Plant {
         deflection_scale: study.plant.deflection_scale,
         setups: vec![("open_loop", base.setup.clone())],
@@ -209,7 +212,8 @@ pub fn sweep(study: &StudyConfig, gains: PiGains, progress: &dyn Progress) -> Re
         let s = plant_study(study, scale);
         // FF yaw and table from the model (the unscaled one: the FF never sees [plant]);
         // open-loop set-points from the scaled plant's own open-loop FF run.
-        let open_loop = study::prepare(&s, gains, &quiet)?.setup;
+        let open_loop =
+            study::prepare_with(&s, gains, optimum.clone(), &floris_table, &quiet)?.setup;
         let mut model = open_loop.clone();
         model.setpoint_m = base.optimum.wake_centre_m.clone();
         plants.push(Plant {
