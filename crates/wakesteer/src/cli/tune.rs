@@ -151,7 +151,9 @@ fn read_tf(t: TfFile, what: &str) -> Result<Tf> {
     Tf::new(&t.num, &t.den, t.delay_s).with_context(|| what.to_string())
 }
 
-fn read_plant(path: &Path, fit: Option<&str>) -> Result<Plant> {
+/// Reads `--plant`: a `.toml` transfer function or a `.csv` FRD (fitted first with `fit`,
+/// `num_degree/den_degree`).
+pub fn read_plant(path: &Path, fit: Option<&str>) -> Result<Plant> {
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
     match ext {
         "toml" => {
@@ -200,7 +202,8 @@ fn read_plant(path: &Path, fit: Option<&str>) -> Result<Plant> {
     }
 }
 
-fn read_weights(path: &Path) -> Result<Weights> {
+/// Reads `--weights`: a `.toml` with optional `[ws]`, `[wt]`, `[wu]`.
+pub fn read_weights(path: &Path) -> Result<Weights> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
     let w: WeightsFile =
