@@ -5,6 +5,11 @@
 //! Missing measurements (NaN) are expected: a turbine that loses a sensor holds its last valid
 //! value, is left out of the scheduling mean for that quantity, and after
 //! `missing_timeout_s` without a valid direction takes the farm's direction instead.
+//!
+//! A *wrong* direction (a biased vane) is caught by its disagreement with the others: with
+//! `direction_outlier_deg` set, a turbine whose low-passed measured direction is further than
+//! that from the median over every turbine that measured one is rejected
+//! ([`DirectionSource::Rejected`]): left out of the farm mean, it takes the farm's direction.
 
 use serde::{Deserialize, Serialize};
 
@@ -34,6 +39,10 @@ pub struct ConditionFilterConfig {
     /// How long (s) a turbine whose wind direction is missing (NaN) holds its last valid one;
     /// after that it takes the farm's direction ([`DirectionSource::Farm`]).
     pub missing_timeout_s: f64,
+    /// Reject a turbine whose low-passed measured direction is more than this (deg) from the
+    /// median of every turbine's that measured one at this step (at least 3 must have); it is
+    /// readmitted once it is back within half of it. `None` (default): no rejection.
+    pub direction_outlier_deg: Option<f64>,
 }
 
 impl Default for ConditionFilterConfig {
@@ -45,6 +54,7 @@ impl Default for ConditionFilterConfig {
             hysteresis_ti: 0.0,
             reference_turbines: None,
             missing_timeout_s: 60.0,
+            direction_outlier_deg: None,
         }
     }
 }
@@ -59,6 +69,9 @@ impl ConditionFilterConfig {
             ("conditions.missing_timeout_s", self.missing_timeout_s),
         ] {
             check_non_negative(field, v)?;
+        }
+        if let Some(v) = self.direction_outlier_deg {
+            crate::pi::check_positive("conditions.direction_outlier_deg", v)?;
         }
         Ok(())
     }
@@ -78,6 +91,10 @@ pub enum DirectionSource {
     /// over the reference turbines that measured one at this step (or, if none did, the
     /// scheduled direction, itself held).
     Farm,
+    /// Measured, but further than `conditions.direction_outlier_deg` from the median of the
+    /// turbines' (low-passed) directions: a wrong vane. The turbine is left out of the farm
+    /// mean and takes the farm's direction, as [`DirectionSource::Farm`].
+    Rejected,
 }
 
 /// How many reference turbines each scheduling quantity was averaged over at the last step;
@@ -109,6 +126,11 @@ struct TurbineWind {
     last_direction_deg: f64,
     /// When the direction was last measured (−∞ if never).
     last_direction_s: f64,
+    /// Low-pass of the turbine's own measured direction (what the outlier test compares),
+    /// kept while the turbine is rejected and its `filtered` direction follows the farm's.
+    own_direction_deg: f64,
+    /// Rejected as an outlier at the last step.
+    rejected: bool,
     /// Which fields were measured at this step.
     measured: [bool; 3],
     source: DirectionSource,
@@ -121,6 +143,9 @@ pub(crate) struct ConditionFilter {
     alpha: f64,
     hysteresis: Conditions,
     missing_timeout_s: f64,
+    outlier_deg: Option<f64>,
+    /// Scratch for the median of the directions (capacity n: the step allocates nothing).
+    offsets_deg: Vec<f64>,
     reference: Vec<usize>,
     turbines: Vec<TurbineWind>,
     scheduled: Conditions,
@@ -143,6 +168,8 @@ impl ConditionFilter {
             },
             last_direction_deg: f64::NAN,
             last_direction_s: f64::NEG_INFINITY,
+            own_direction_deg: f64::NAN,
+            rejected: false,
             measured: [false; 3],
             source: DirectionSource::Farm,
         };
@@ -154,6 +181,8 @@ impl ConditionFilter {
                 turbulence_intensity: config.hysteresis_ti,
             },
             missing_timeout_s: config.missing_timeout_s,
+            outlier_deg: config.direction_outlier_deg,
+            offsets_deg: Vec::with_capacity(n),
             reference,
             turbines: vec![state; n],
             scheduled: Conditions {
@@ -199,9 +228,27 @@ impl ConditionFilter {
             if t.measured[2] {
                 f.turbulence_intensity += a * (m.turbulence_intensity - f.turbulence_intensity);
             }
-            // A missing direction holds the last valid one, fed to the filter, until the
-            // timeout; then the farm's (below).
             if t.measured[0] {
+                let own = &mut t.own_direction_deg;
+                *own = if own.is_nan() {
+                    m.direction_deg
+                } else {
+                    wrap_360(*own + a * wrap_180(m.direction_deg - *own))
+                };
+            }
+        }
+        if let Some(threshold) = self.outlier_deg {
+            self.reject_outliers(threshold);
+        }
+        for (k, t) in self.turbines.iter_mut().enumerate() {
+            let m = wind(k);
+            // A missing direction holds the last valid one, fed to the filter, until the
+            // timeout; then the farm's (below). A rejected one takes the farm's at once.
+            if t.rejected {
+                t.source = DirectionSource::Rejected;
+                borrowing += 1;
+                continue;
+            } else if t.measured[0] {
                 t.last_direction_deg = m.direction_deg;
                 t.last_direction_s = time_s;
                 t.source = DirectionSource::Measured;
@@ -212,6 +259,7 @@ impl ConditionFilter {
                 borrowing += 1;
                 continue;
             }
+            let f = &mut t.filtered;
             f.direction_deg =
                 wrap_360(f.direction_deg + a * wrap_180(t.last_direction_deg - f.direction_deg));
         }
@@ -256,7 +304,7 @@ impl ConditionFilter {
         if borrowing > 0 {
             let farm = mean_direction.unwrap_or(self.scheduled.wind_direction_deg);
             for t in &mut self.turbines {
-                if t.source == DirectionSource::Farm {
+                if matches!(t.source, DirectionSource::Farm | DirectionSource::Rejected) {
                     let f = &mut t.filtered;
                     f.direction_deg =
                         wrap_360(f.direction_deg + a * wrap_180(farm - f.direction_deg));
@@ -289,6 +337,52 @@ impl ConditionFilter {
         if let Some(ti) = mean_ti {
             if first_sample || (ti - sch.turbulence_intensity).abs() > h.turbulence_intensity {
                 sch.turbulence_intensity = ti;
+            }
+        }
+    }
+
+    /// Marks the turbines whose own low-passed direction is more than `threshold_deg` from
+    /// the median over the turbines that measured one (readmitted within half of it), and
+    /// leaves them out of this step's means. Fewer than 3 measuring turbines: no median to
+    /// trust, nobody is rejected.
+    fn reject_outliers(&mut self, threshold_deg: f64) {
+        let origin = match self.turbines.iter().find(|t| t.measured[0]) {
+            Some(t) => t.own_direction_deg,
+            None => return,
+        };
+        self.offsets_deg.clear();
+        for t in self.turbines.iter().filter(|t| t.measured[0]) {
+            self.offsets_deg
+                .push(wrap_180(t.own_direction_deg - origin));
+        }
+        let count = self.offsets_deg.len();
+        if count < 3 {
+            for t in &mut self.turbines {
+                t.rejected = false;
+            }
+            return;
+        }
+        self.offsets_deg.sort_unstable_by(f64::total_cmp);
+        let median = if count % 2 == 1 {
+            self.offsets_deg[count / 2]
+        } else {
+            0.5 * (self.offsets_deg[count / 2 - 1] + self.offsets_deg[count / 2])
+        };
+        for t in &mut self.turbines {
+            if !t.measured[0] {
+                // A missing vane is handled as missing (held, then the farm's).
+                t.rejected = false;
+                continue;
+            }
+            let off = (wrap_180(t.own_direction_deg - origin) - median).abs();
+            let limit = if t.rejected {
+                0.5 * threshold_deg
+            } else {
+                threshold_deg
+            };
+            t.rejected = off > limit;
+            if t.rejected {
+                t.measured[0] = false;
             }
         }
     }
