@@ -14,9 +14,11 @@
 //! Further options are passed on to the `wakesteer` subcommand (`cargo xtask design --help`).
 //!
 //! - `test [pytest options]`: every test, Rust and Python ([`test`]).
+//! - `soak [--hours H] [--gains FILE] [--out DIR]`: the closed-loop fault soak ([`soak`]).
 //!
 //! `cargo xtask` alone lists the tasks; an unknown task is an error.
 
+mod soak;
 mod test;
 
 use std::path::Path;
@@ -37,6 +39,10 @@ tasks:
   test [pytest options]            run every test: cargo test --workspace --release, then build
                                    the Python package into <target>/py-venv (created and filled
                                    from PyPI when missing) and run pytest python/tests
+  soak [--hours H] [--gains FILE]  the closed-loop fault soak: the 3x3 FF+FB loop for H
+                                   simulated hours (24) with every fault kind injected, every
+                                   step checked (bounds, rates, energy, feedback dropped to FF
+                                   and resumed); writes out/soak/, fails if a check failed
   sweep [--json]                   when FF and FB pay: cross-winds x seeds x controllers and
                                    plant deflection mismatch (configs/3x3.toml [sweep]);
                                    outputs under out/sweep/
@@ -64,6 +70,7 @@ fn run() -> anyhow::Result<()> {
         Some("sim-3x3") => "study",
         Some("sweep") => "sweep",
         Some("test") => return test::test(root, args.collect()),
+        Some("soak") => return soak::soak(root, args.collect()),
         None | Some("help" | "--help" | "-h") => {
             println!("{USAGE}");
             return Ok(());

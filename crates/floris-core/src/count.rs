@@ -12,7 +12,7 @@
 #[non_exhaustive]
 pub enum CountError {
     /// A span or step that is not a finite number of the required sign.
-    #[error("`{key}` = {value}: {expected}")]
+    #[error("`{key}` = {}: {expected}", Shown(*.value))]
     Invalid {
         /// The config key or CLI flag.
         key: String,
@@ -22,7 +22,10 @@ pub enum CountError {
         expected: &'static str,
     },
     /// The count exceeds its limit (or does not fit in memory's index type).
-    #[error("`{key}` = {value} gives {count:e} {what}, more than the limit of {limit}")]
+    #[error(
+        "`{key}` = {} gives {count:e} {what}, more than the limit of {limit}",
+        Shown(*.value)
+    )]
     TooMany {
         /// The config key or CLI flag whose value sets the count.
         key: String,
@@ -37,8 +40,10 @@ pub enum CountError {
     },
     /// A period that is not a whole multiple of the step it runs on.
     #[error(
-        "`{key}` = {value} is not a whole multiple of `{step_key}` = {step} \
-         (within a relative tolerance of {tolerance:e})"
+        "`{key}` = {} is not a whole multiple of `{step_key}` = {} \
+         (within a relative tolerance of {tolerance:e})",
+        Shown(*.value),
+        Shown(*.step)
     )]
     NotAMultiple {
         /// The period's key.
@@ -52,6 +57,21 @@ pub enum CountError {
         /// The relative tolerance.
         tolerance: f64,
     },
+}
+
+/// A value as a user wrote it: plain for everyday magnitudes, in scientific notation for tiny
+/// or huge ones (`1e-300` rather than 300 zeros).
+struct Shown(f64);
+
+impl std::fmt::Display for Shown {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let a = self.0.abs();
+        if a != 0.0 && a.is_finite() && !(1e-4..1e9).contains(&a) {
+            write!(f, "{:e}", self.0)
+        } else {
+            write!(f, "{}", self.0)
+        }
+    }
 }
 
 /// Relative slack that keeps the last point of a grid whose span is a whole number of steps
@@ -200,6 +220,27 @@ mod tests {
         assert!(e.to_string().contains("--directions-deg"), "{e}");
         assert!(grid_points("s", 1.0, 0.0, 1.0, 10).is_err());
         assert!(grid_points("s", f64::NAN, 0.0, 1.0, 10).is_err());
+    }
+
+    #[test]
+    fn tiny_and_huge_values_print_in_scientific_notation() {
+        let e = steps_in("--dt-s", 10.0, 1e-300, 1000)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("`--dt-s` = 1e-300"), "{e}");
+        assert!(!e.contains("0.000"), "{e}");
+        let e = steps_in("--dt-s", f64::MAX, 1.0, 1000)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("gives 1.7976931348623157e308 steps"), "{e}");
+        let e = grid_points("--step-deg", 0.0, 1.0, -1e12, 1000)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("`--step-deg` = -1e12"), "{e}");
+        let e = steps_in("--dt-s", 10.0, -0.5, 1000)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("`--dt-s` = -0.5"), "{e}");
     }
 
     #[test]

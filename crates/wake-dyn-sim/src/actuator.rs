@@ -54,6 +54,8 @@ impl YawActuatorConfig {
 pub struct YawActuator {
     /// Meteorological direction the rotor faces (rad).
     nacelle_rad: f64,
+    /// A stuck drive (a fault): the nacelle does not move.
+    stuck: bool,
 }
 
 impl YawActuator {
@@ -61,6 +63,7 @@ impl YawActuator {
     pub fn new(nacelle_direction_deg: f64) -> Self {
         Self {
             nacelle_rad: nacelle_direction_deg.to_radians(),
+            stuck: false,
         }
     }
 
@@ -69,8 +72,22 @@ impl YawActuator {
         self.nacelle_rad
     }
 
-    /// Turns towards `target_rad` along the shorter way, at most `max_step_rad`.
+    /// Sticks (or frees) the drive.
+    pub fn set_stuck(&mut self, stuck: bool) {
+        self.stuck = stuck;
+    }
+
+    /// Whether the drive is stuck.
+    pub fn is_stuck(&self) -> bool {
+        self.stuck
+    }
+
+    /// Turns towards `target_rad` along the shorter way, at most `max_step_rad` (not at all
+    /// while stuck).
     pub fn advance(&mut self, target_rad: f64, max_step_rad: f64) {
+        if self.stuck {
+            return;
+        }
         let error = wrap_pi(target_rad - self.nacelle_rad);
         self.nacelle_rad += error.clamp(-max_step_rad, max_step_rad);
     }
@@ -98,6 +115,17 @@ mod tests {
             a.advance(240f64.to_radians(), step);
         }
         assert!((a.nacelle_rad().to_degrees() - 240.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_stuck_drive_does_not_move_until_freed() {
+        let mut a = YawActuator::new(270.0);
+        a.set_stuck(true);
+        a.advance(240f64.to_radians(), 1f64.to_radians());
+        assert_eq!(a.nacelle_rad(), 270f64.to_radians());
+        a.set_stuck(false);
+        a.advance(240f64.to_radians(), 1f64.to_radians());
+        assert!((a.nacelle_rad().to_degrees() - 269.0).abs() < 1e-9);
     }
 
     #[test]

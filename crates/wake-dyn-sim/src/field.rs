@@ -166,6 +166,11 @@ impl WindField {
     /// The deficit fraction of chain `j`'s wake at a located point at height `z_m`.
     #[inline]
     pub fn deficit_fraction(&self, j: usize, at: &ChainPosition, z_m: f64) -> f64 {
+        if at.state.thrust_coefficient <= 0.0 {
+            // Shed by a shut-down turbine (a fault): no thrust, no wake. (The near-wake
+            // equations are 0/0 at Ct = 0.)
+            return 0.0;
+        }
         let src = self.source(j, &at.state);
         let delta = self.deflection_m(j, &at.state, at.distance_m);
         let v = &self.wake.velocity;

@@ -48,6 +48,7 @@
 pub mod actuator;
 pub mod chain;
 pub mod error;
+mod faults;
 mod field;
 pub mod inflow;
 pub mod meander;

@@ -213,7 +213,8 @@ pub struct Simulation {
     domain: Domain,
     rotors: Vec<Rotor>,
     actuator: YawActuatorConfig,
-    actuators: Vec<YawActuator>,
+    pub(crate) actuators: Vec<YawActuator>,
+    pub(crate) faults: crate::faults::PlantFaults,
     states: Vec<OpState>,
     wake_centre_distance_m: Vec<f64>,
     lidars: Vec<Lidar>,
@@ -428,6 +429,7 @@ impl Simulation {
             rotors,
             actuator: c.actuator,
             actuators,
+            faults: crate::faults::PlantFaults::new(n),
             states: vec![
                 OpState {
                     yaw_rad: 0.0,
@@ -738,10 +740,13 @@ impl Simulation {
         let flow_dir_rad = (-flow_sum[0]).atan2(-flow_sum[1]);
         let nacelle = self.actuators[k].nacelle_rad();
         let yaw_rad = wrap_pi(flow_dir_rad - nacelle);
-        let op = self
+        let mut op = self
             .farm
             .turbine(k)
             .operating_point(average, yaw_rad, self.air_density_kg_m3);
+        if self.faults.shut_down[k] {
+            (op.power_w, op.thrust_coefficient, op.axial_induction) = (0.0, 0.0, 0.0);
+        }
         let state = OpState {
             yaw_rad,
             thrust_coefficient: op.thrust_coefficient,
@@ -799,6 +804,8 @@ impl Simulation {
             let position =
                 Point3::new(rotor.position_m[0], rotor.position_m[1], rotor.hub_height_m);
             let nacelle_deg = self.actuators[k].nacelle_rad().to_degrees();
+            // The beams point where the lidar is (mis)aligned; it steers them from the nacelle.
+            let pose_deg = nacelle_deg + self.faults.lidar_offset_deg[k];
             if config.pattern.is_none() {
                 // Steer the beams onto the line across the mean wind; rebuilt only when the
                 // wind angle in the lidar frame changed (the yaw or the mean direction moved).
@@ -813,11 +820,11 @@ impl Simulation {
                         rotor.diameter_m,
                         angle.to_radians(),
                     );
-                    *lidar = Lidar::new(position, nacelle_deg, &pattern)?;
+                    *lidar = Lidar::new(position, pose_deg, &pattern)?;
                     self.lidar_steer_deg[k] = angle;
                 }
             }
-            lidar.set_pose(position, nacelle_deg)?;
+            lidar.set_pose(position, pose_deg)?;
             let scan = &mut self.measurements.lidars[k];
             lidar.measure(
                 |p| {

@@ -101,6 +101,26 @@ pub struct Record {
     pub lidar_scans: Vec<usize>,
     /// Per turbine: fresh scans that gave no estimate (counted dropouts).
     pub lidar_dropouts: Vec<usize>,
+    /// Per turbine: non-finite sensor samples the loop received and handed on as missing
+    /// ([`crate::faults::Supervisor::sanitise`]).
+    pub non_finite_samples: Vec<usize>,
+}
+
+/// What a run shows an observer after each simulator step ([`run_observed`]).
+#[derive(Debug)]
+pub struct StepView<'a> {
+    /// The step's index (0 = the step from t = 0).
+    pub step: usize,
+    /// The commands computed at the start of this step, if it began with a control step.
+    pub commands: Option<&'a farm_controller::YawCommands>,
+    /// The supervision of every turbine at the last control step.
+    pub supervision: &'a [crate::faults::Supervision],
+    /// What the plant did over the step (the truth: powers, nacelle directions).
+    pub plant: &'a wake_dyn_sim::Measurements,
+    /// What the sensors reported after the step (faults applied, non-finite values as NaN).
+    pub seen: &'a wake_dyn_sim::Measurements,
+    /// The yaw commands the plant was given for the step (deg, against the mean direction).
+    pub yaw_command_deg: &'a [f64],
 }
 
 /// One run's request.
@@ -113,6 +133,12 @@ pub struct RunSpec {
     /// Whether to take the two flow snapshots (before and after the disturbance).
     pub snapshots: bool,
 }
+
+/// How long the controller holds a feedback correction without a wake estimate (s), the
+/// farm-controller default.
+pub const DROPOUT_TIMEOUT_S: f64 = 60.0;
+/// The time constant of its decay to the feedforward after that (s).
+pub const DECAY_TIME_S: f64 = 120.0;
 
 /// The simulator configuration of the study (no disturbance).
 pub fn sim_config(study: &StudyConfig) -> Result<SimConfig> {
@@ -226,8 +252,8 @@ fn controller(setup: &Setup, case: Case) -> Result<FarmController> {
             ki_deg_per_m_s: setup.gains.ki_deg_per_m_s,
             discretisation: Default::default(),
             anti_windup: Default::default(),
-            dropout_timeout_s: 60.0,
-            decay_time_s: 120.0,
+            dropout_timeout_s: DROPOUT_TIMEOUT_S,
+            decay_time_s: DECAY_TIME_S,
         }),
         actuator: ActuatorLimits {
             yaw_min_deg: study.controller.yaw_min_deg,
@@ -238,6 +264,7 @@ fn controller(setup: &Setup, case: Case) -> Result<FarmController> {
             time_constant_s: study.controller.direction_time_constant_s,
             hysteresis_deg: study.controller.hysteresis_deg,
             reference_turbines: Some(front_row(study)),
+            direction_outlier_deg: Some(study.controller.direction_outlier_deg),
             ..Default::default()
         },
         base_dir: None,
@@ -253,6 +280,23 @@ fn controller(setup: &Setup, case: Case) -> Result<FarmController> {
 
 /// Runs one case from t = 0 to the study's end time, reporting progress every step.
 pub fn run(setup: &Setup, spec: RunSpec, progress: &(dyn Fn(u64) + Sync)) -> Result<Record> {
+    run_observed(setup, spec, progress, &mut |_| {})
+}
+
+/// [`run`], showing `observe` every step (the fault soak checks each, `crate::soak`).
+///
+/// The study's `[[faults]]` are injected (`crate::faults`): plant faults switched in the
+/// simulator before each step, measurement faults applied to a copy of what it measured. The
+/// loop then hands every non-finite sample on as missing (counted), and withholds the wake
+/// estimate of a turbine that does not operate or whose yaw drive does not follow its command
+/// ([`crate::faults::Supervisor`]); the estimator fits a turbine whose vane the controller
+/// rejected against the reference direction instead.
+pub fn run_observed(
+    setup: &Setup,
+    spec: RunSpec,
+    progress: &(dyn Fn(u64) + Sync),
+    observe: &mut dyn FnMut(&StepView<'_>),
+) -> Result<Record> {
     let study = &setup.study;
     let mut config = sim_config(study)?;
     let d = &study.disturbance;
@@ -296,6 +340,14 @@ pub fn run(setup: &Setup, spec: RunSpec, progress: &(dyn Fn(u64) + Sync)) -> Res
             n
         ],
     };
+    let mut injector = crate::faults::FaultInjector::new(&study.faults, n);
+    let mut supervisor = crate::faults::Supervisor::new(n);
+    let mut supervision = vec![crate::faults::Supervision::default(); n];
+    // What the sensors report: the simulator's measurements with the faults applied.
+    let mut seen = sim.measurements().clone();
+    supervisor.sanitise(&mut seen);
+    let mut rejected_vane = vec![false; n];
+    let mut commanded_nacelle_deg = vec![f64::NAN; n];
     let mut yaw_cmd_deg = vec![0.0; n];
     let mut reference_deg = vec![mean_direction_deg; n];
     let mut setpoint_m: Vec<f64> = if spec.case.scheduled() {
@@ -304,24 +356,57 @@ pub fn run(setup: &Setup, spec: RunSpec, progress: &(dyn Fn(u64) + Sync)) -> Res
         setup.setpoint_m.clone()
     };
     for step in 0..steps {
-        if step % every == 0 {
+        let control = step % every == 0;
+        if control {
             let time_s = sim.time_s();
             for k in 0..n {
-                let t = &sim.measurements().turbines[k];
+                let t = &seen.turbines[k];
+                supervision[k] = supervisor.update(
+                    k,
+                    time_s,
+                    t.power_w,
+                    t.nacelle_direction_deg,
+                    commanded_nacelle_deg[k],
+                );
                 // The estimate in the frame of the direction the set-point is given against
                 // (BL has no set-point, and its nine fits a second would only cost time).
                 if spec.case != Case::Bl {
-                    estimator.update(&sim, k, reference_deg[k], setpoint_m[k])?;
+                    // A vane the controller rejected is no flow direction for the fit either.
+                    let vane_deg = t.local_wind_direction_deg;
+                    if rejected_vane[k] {
+                        seen.turbines[k].local_wind_direction_deg = f64::NAN;
+                    }
+                    estimator.update_from(
+                        &seen,
+                        sim.lidar(k),
+                        k,
+                        reference_deg[k],
+                        setpoint_m[k],
+                    )?;
+                    seen.turbines[k].local_wind_direction_deg = vane_deg;
                 }
+                let t = &seen.turbines[k];
                 let m = &mut meas.turbines[k];
                 m.wind_direction_deg = t.local_wind_direction_deg;
                 m.wind_speed_mps = t.rotor_average_velocity_mps;
-                m.turbulence_intensity = study.flow().turbulence_intensity;
+                // The table is indexed by the case's ambient TI, so that is what the loop
+                // reports; only a lost TI sensor (NaN) reaches the controller from the
+                // measurement.
+                m.turbulence_intensity = if t.turbulence_intensity.is_nan() {
+                    f64::NAN
+                } else {
+                    study.flow().turbulence_intensity
+                };
                 m.nacelle_direction_deg = t.nacelle_direction_deg;
-                m.wake_centre_m = estimator.estimate_m(k).filter(|_| fed_back[k]);
+                m.wake_centre_m = estimator
+                    .estimate_m(k)
+                    .filter(|_| fed_back[k] && !supervision[k].withheld());
             }
             let commands = ctrl.step(time_s, &meas)?;
             for (k, c) in commands.turbines.iter().enumerate() {
+                commanded_nacelle_deg[k] = c.nacelle_direction_deg;
+                rejected_vane[k] =
+                    c.measurement.direction == farm_controller::DirectionSource::Rejected;
                 // The simulator takes yaw against its (constant) mean direction.
                 yaw_cmd_deg[k] = wrap_180(mean_direction_deg - c.nacelle_direction_deg);
                 reference_deg[k] = c.reference_direction_deg;
@@ -330,7 +415,12 @@ pub fn run(setup: &Setup, spec: RunSpec, progress: &(dyn Fn(u64) + Sync)) -> Res
                 }
             }
         }
+        let start_s = sim.time_s();
+        injector.apply_plant(&mut sim, start_s)?;
         let m = sim.step(dt, &yaw_cmd_deg)?;
+        seen.clone_from(m);
+        injector.apply_measurements(&mut seen);
+        supervisor.sanitise(&mut seen);
         rec.time_s.push(m.time_s);
         rec.farm_power_w.push(m.farm_power_w);
         for (k, (t, &setpoint)) in m.turbines.iter().zip(&setpoint_m).enumerate() {
@@ -350,10 +440,19 @@ pub fn run(setup: &Setup, spec: RunSpec, progress: &(dyn Fn(u64) + Sync)) -> Res
         {
             rec.snapshots.push(snapshot(&sim)?);
         }
+        observe(&StepView {
+            step,
+            commands: control.then(|| ctrl.commands()),
+            supervision: &supervision,
+            plant: sim.measurements(),
+            seen: &seen,
+            yaw_command_deg: &yaw_cmd_deg,
+        });
         progress(1);
     }
     rec.lidar_scans = estimator.scans().to_vec();
     rec.lidar_dropouts = estimator.dropouts().to_vec();
+    rec.non_finite_samples = supervisor.non_finite_samples.clone();
     Ok(rec)
 }
 

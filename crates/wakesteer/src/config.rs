@@ -253,6 +253,10 @@ pub struct ControllerSection {
     pub hysteresis_deg: f64,
     /// Which turbines get the feedback: `waking` (default) or `all`.
     pub feedback_turbines: FeedbackTurbines,
+    /// A turbine whose low-passed vane direction is further than this (deg; default 3) from
+    /// the median of the turbines' is rejected as a wrong vane: it takes the farm's direction
+    /// (farm-controller's `conditions.direction_outlier_deg`, docs/farm-controller.md).
+    pub direction_outlier_deg: f64,
 }
 
 impl Default for ControllerSection {
@@ -266,6 +270,7 @@ impl Default for ControllerSection {
             direction_time_constant_s: 120.0,
             hysteresis_deg: 1.0,
             feedback_turbines: FeedbackTurbines::default(),
+            direction_outlier_deg: 3.0,
         }
     }
 }
@@ -350,6 +355,8 @@ struct StudyFile {
     feedforward: FeedforwardSection,
     #[serde(default)]
     simulation: SimulationSection,
+    #[serde(default)]
+    faults: Vec<crate::faults::FaultSpec>,
 }
 
 fn default_seed() -> u64 {
@@ -380,6 +387,9 @@ pub struct StudyConfig {
     pub feedforward: FeedforwardSection,
     /// `[simulation]`.
     pub simulation: SimulationSection,
+    /// `[[faults]]`: faults injected into the closed-loop runs (none by default;
+    /// [`crate::faults`]).
+    pub faults: Vec<crate::faults::FaultSpec>,
 }
 
 /// Deserialises `value` as `T`, reporting the key path of any error.
@@ -486,6 +496,7 @@ impl StudyConfig {
             controller: file.controller,
             feedforward: file.feedforward,
             simulation: file.simulation,
+            faults: file.faults,
         };
         study.validate()?;
         Ok(study)
@@ -506,6 +517,14 @@ impl StudyConfig {
             positive("turbulence.meander_filter_sigma_m", s)?;
         }
         non_negative("plant.deflection_scale", self.plant.deflection_scale)?;
+        positive(
+            "controller.direction_outlier_deg",
+            self.controller.direction_outlier_deg,
+        )?;
+        let n = self.case.farm.len();
+        for (i, f) in self.faults.iter().enumerate() {
+            f.validate(&format!("faults[{i}]"), n)?;
+        }
         self.sweep.validate()?;
         let d = &self.disturbance;
         non_negative("disturbance.start_time_s", d.start_time_s)?;

@@ -2,8 +2,8 @@
 //! turbine, the centre picked by the configured rule, then a moving average.
 
 use lidar_fit::nalgebra::Point3;
-use lidar_fit::{FitConfig, Fitter, wind_angle_in_lidar_frame_deg};
-use wake_dyn_sim::Simulation;
+use lidar_fit::{FitConfig, Fitter, Lidar, wind_angle_in_lidar_frame_deg};
+use wake_dyn_sim::{Measurements, Simulation};
 
 use crate::closed_loop::wrap_180;
 use crate::config::{CentreRuleChoice, FrameChoice, LidarSection};
@@ -66,6 +66,11 @@ pub struct WakeEstimator {
     dropouts: Vec<usize>,
     /// Per turbine: fresh scans seen.
     scans: Vec<usize>,
+    /// Per turbine: dropouts since the last valid scan.
+    since_valid: Vec<usize>,
+    /// The averaging window in scans: an average whose newest sample is older than the
+    /// window is stale, and no estimate.
+    window_scans: usize,
 }
 
 impl WakeEstimator {
@@ -94,6 +99,8 @@ impl WakeEstimator {
             min_deficit_fraction: lidar.min_deficit_fraction,
             dropouts: vec![0; n],
             scans: vec![0; n],
+            since_valid: vec![0; n],
+            window_scans: capacity.max(1),
         })
     }
 
@@ -121,14 +128,34 @@ impl WakeEstimator {
         reference_direction_deg: f64,
         expected_m: f64,
     ) -> Result<Option<f64>> {
-        let Some(scan) = sim.measurements().lidars.get(k) else {
+        self.update_from(
+            sim.measurements(),
+            sim.lidar(k),
+            k,
+            reference_direction_deg,
+            expected_m,
+        )
+    }
+
+    /// [`WakeEstimator::update`] on measurements other than the simulator's own (the closed
+    /// loop hands on a copy with the injected faults, `crate::faults`); `lidar` is turbine
+    /// `k`'s lidar, whose focus points the scan was taken at.
+    pub fn update_from(
+        &mut self,
+        measurements: &Measurements,
+        lidar: Option<&Lidar>,
+        k: usize,
+        reference_direction_deg: f64,
+        expected_m: f64,
+    ) -> Result<Option<f64>> {
+        let Some(scan) = measurements.lidars.get(k) else {
             return Ok(None);
         };
-        let Some(lidar) = sim.lidar(k).filter(|_| scan.fresh) else {
+        let Some(lidar) = lidar.filter(|_| scan.fresh) else {
             return Ok(None);
         };
         self.scans[k] += 1;
-        let turbine = &sim.measurements().turbines[k];
+        let turbine = &measurements.turbines[k];
         let nacelle_deg = turbine.nacelle_direction_deg;
         if !nacelle_deg.is_finite() {
             // A failed nacelle-direction sensor: the beams cannot be placed in the wind frame.
@@ -183,12 +210,14 @@ impl WakeEstimator {
         };
         self.raw_m[k] = c;
         self.means[k].push(c);
+        self.since_valid[k] = 0;
         Ok(Some(c))
     }
 
     /// Records a fresh scan of turbine `k` that gave no estimate.
     fn dropout(&mut self, k: usize) -> Option<f64> {
         self.dropouts[k] += 1;
+        self.since_valid[k] += 1;
         self.raw_m[k] = f64::NAN;
         None
     }
@@ -203,8 +232,14 @@ impl WakeEstimator {
         &self.scans
     }
 
-    /// The averaged estimate of turbine `k` (m), if any scan has succeeded.
+    /// The averaged estimate of turbine `k` (m): the mean of the last valid scans filling
+    /// `averaging_s`; `None` before the first valid scan and once the newest valid one is older
+    /// than the window (`averaging_s / scan_period_s` dropouts in a row: a lidar that lost
+    /// its data, a turbine with no wake), so the controller sees the dropout and holds.
     pub fn estimate_m(&self, k: usize) -> Option<f64> {
+        if self.since_valid[k] >= self.window_scans {
+            return None;
+        }
         self.means[k].mean()
     }
 

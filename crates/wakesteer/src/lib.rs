@@ -10,7 +10,8 @@
 //!   and the design file (`configs/design.toml`).
 //! - [`feedforward`]: the brute-force optimum and the yaw table.
 //! - [`estimator`]: lidar scans → wake centres.
-//! - [`closed_loop`]: one run of one [`closed_loop::Case`].
+//! - [`closed_loop`]: one run of one [`closed_loop::Case`]; [`faults`]: injected faults and the
+//!   loop's sensor supervision; [`soak`]: the closed-loop fault soak.
 //! - [`study`]: the whole study, energies and the summary; [`design`]: identification and
 //!   synthesis; [`gains`]: the gains file's schema and its one reader; [`tasks`]: the tasks with progress bars and reports; [`report`]: CSV/PNG.
 //!
@@ -41,10 +42,12 @@ pub mod config;
 pub mod design;
 pub mod error;
 pub mod estimator;
+pub mod faults;
 pub mod feedforward;
 pub mod gains;
 pub mod limits;
 pub mod report;
+pub mod soak;
 pub mod study;
 pub mod sweep;
 pub mod tasks;
