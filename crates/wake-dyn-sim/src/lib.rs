@@ -49,6 +49,7 @@ pub mod actuator;
 pub mod chain;
 pub mod diagnostics;
 pub mod error;
+mod faults;
 mod field;
 pub mod inflow;
 pub mod meander;

@@ -313,6 +313,10 @@ pub struct ControllerSection {
     pub hysteresis_deg: f64,
     /// Which turbines get the feedback: `waking` (default) or `all`.
     pub feedback_turbines: FeedbackTurbines,
+    /// A turbine whose low-passed vane direction is further than this (deg; default 3) from
+    /// the median of the turbines' is rejected as a wrong vane: it takes the farm's direction
+    /// (farm-controller's `conditions.direction_outlier_deg`, docs/farm-controller.md).
+    pub direction_outlier_deg: f64,
 }
 
 impl Default for ControllerSection {
@@ -326,6 +330,7 @@ impl Default for ControllerSection {
             direction_time_constant_s: 120.0,
             hysteresis_deg: 1.0,
             feedback_turbines: FeedbackTurbines::default(),
+            direction_outlier_deg: 3.0,
         }
     }
 }
@@ -390,7 +395,7 @@ impl Default for SimulationSection {
 
 /// The study's own top-level keys: the fields of [`StudyFile`] (floris-core owns
 /// [`floris_core::input::CASE_KEYS`]).
-pub const STUDY_KEYS: [&str; 9] = [
+pub const STUDY_KEYS: [&str; 10] = [
     "seed",
     "turbulence",
     "plant",
@@ -400,6 +405,7 @@ pub const STUDY_KEYS: [&str; 9] = [
     "controller",
     "feedforward",
     "simulation",
+    "faults",
 ];
 
 /// The study's own sections of a study file (floris-core's case keys are split off first).
@@ -424,6 +430,8 @@ struct StudyFile {
     feedforward: FeedforwardSection,
     #[serde(default)]
     simulation: SimulationSection,
+    #[serde(default)]
+    faults: Vec<crate::faults::FaultSpec>,
 }
 
 fn default_seed() -> u64 {
@@ -454,6 +462,9 @@ pub struct StudyConfig {
     pub feedforward: FeedforwardSection,
     /// `[simulation]`.
     pub simulation: SimulationSection,
+    /// `[[faults]]`: faults injected into the closed-loop runs (none by default;
+    /// [`crate::faults`]).
+    pub faults: Vec<crate::faults::FaultSpec>,
 }
 
 /// Deserialises `value` as `T`, reporting the key path of any error.
@@ -555,6 +566,7 @@ impl StudyConfig {
             controller: file.controller,
             feedforward: file.feedforward,
             simulation: file.simulation,
+            faults: file.faults,
         }
     }
 
@@ -588,6 +600,14 @@ impl StudyConfig {
             positive("turbulence.meander_filter_sigma_m", s)?;
         }
         non_negative("plant.deflection_scale", self.plant.deflection_scale)?;
+        positive(
+            "controller.direction_outlier_deg",
+            self.controller.direction_outlier_deg,
+        )?;
+        let n = self.case.farm.len();
+        for (i, f) in self.faults.iter().enumerate() {
+            f.validate(&format!("faults[{i}]"), n)?;
+        }
         self.sweep.validate()?;
         let d = &self.disturbance;
         non_negative("disturbance.start_time_s", d.start_time_s)?;
@@ -841,10 +861,10 @@ mod tests {
     fn study_keys_are_the_study_file_sections() {
         let mut table = toml::Table::new();
         for key in STUDY_KEYS {
-            let value = if key == "seed" {
-                toml::Value::Integer(3)
-            } else {
-                toml::Value::Table(toml::Table::new())
+            let value = match key {
+                "seed" => toml::Value::Integer(3),
+                "faults" => toml::Value::Array(Vec::new()),
+                _ => toml::Value::Table(toml::Table::new()),
             };
             table.insert(key.into(), value);
         }
