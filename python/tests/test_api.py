@@ -74,8 +74,8 @@ def test_bad_input_is_a_typed_error_naming_field_and_value(classic_config):
 
 
 def test_unsupported_floris_features_raise_not_implemented_naming_them(classic_config):
-    with pytest.raises(NotImplementedError, match="velocity_model` = jensen"):
-        wakesteer.FlorisModel(EXAMPLES / "inputs" / "jensen.yaml")
+    with pytest.raises(NotImplementedError, match="velocity_model` = cc"):
+        wakesteer.FlorisModel(EXAMPLES / "inputs" / "cc.yaml")
     m = model(classic_config)
     for kwargs, name in [
         (dict(power_setpoints=np.zeros((4, 3))), "power_setpoints"),

@@ -227,6 +227,11 @@ impl WindField {
     /// `fraction` of the result equals [`Self::deficit_fraction`] bit for bit.
     #[inline]
     pub fn located_wake(&self, j: usize, at: &ChainPosition) -> Option<LocatedWake> {
+        if at.state.thrust_coefficient <= 0.0 {
+            // Shed by a shut-down turbine (a fault): no thrust, no wake. (The near-wake
+            // equations are 0/0 at Ct = 0.)
+            return None;
+        }
         let src = self.source(j, &at.state);
         let v = &self.wake.velocity;
         let slice = self.instantaneous(v.slice(&v.prepare(&src), at.distance_m)?, at.distance_m);

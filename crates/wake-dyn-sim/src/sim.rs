@@ -600,10 +600,8 @@ impl Simulation {
         let mut total = 0.0;
         for (j, chain) in f.chains.iter().enumerate().filter(|&(j, _)| j != k) {
             if let Some(at) = chain.locate([p[0], p[1]]) {
-                total = f
-                    .wake
-                    .combination
-                    .combine(total, f.deficit_fraction(j, &at, p[2]) * speed);
+                let fraction = f.located_wake(j, &at).map_or(0.0, |w| f.fraction(&w, p[2]));
+                total = f.wake.combination.combine(total, fraction * speed);
             }
         }
         let scale = if speed > 0.0 {

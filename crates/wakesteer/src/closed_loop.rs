@@ -296,7 +296,7 @@ fn controller(setup: &Setup, case: Case) -> Result<FarmController> {
             time_constant_s: study.controller.direction_time_constant_s,
             hysteresis_deg: study.controller.hysteresis_deg,
             reference_turbines: Some(front_row(study)),
-            direction_outlier_deg: Some(study.controller.direction_outlier_deg),
+            direction_outlier_deg: study.controller.direction_outlier_deg,
             ..Default::default()
         },
         base_dir: None,

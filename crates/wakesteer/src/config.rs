@@ -313,10 +313,14 @@ pub struct ControllerSection {
     pub hysteresis_deg: f64,
     /// Which turbines get the feedback: `waking` (default) or `all`.
     pub feedback_turbines: FeedbackTurbines,
-    /// A turbine whose low-passed vane direction is further than this (deg; default 3) from
-    /// the median of the turbines' is rejected as a wrong vane: it takes the farm's direction
+    /// A turbine whose low-passed vane direction is further than this (deg) from the median
+    /// of the turbines' is rejected as a wrong vane: it takes the farm's direction
     /// (farm-controller's `conditions.direction_outlier_deg`, docs/farm-controller.md).
-    pub direction_outlier_deg: f64,
+    /// Default off: a farm median cannot tell a biased vane from a direction change that is
+    /// still travelling through the farm (the paper's cross-wind turns the front column 7°
+    /// while the back column reads the old direction for minutes, and a 3° check rejected
+    /// the vanes that were right). The fault soak, which has no such front, turns it on.
+    pub direction_outlier_deg: Option<f64>,
 }
 
 impl Default for ControllerSection {
@@ -330,7 +334,7 @@ impl Default for ControllerSection {
             direction_time_constant_s: 120.0,
             hysteresis_deg: 1.0,
             feedback_turbines: FeedbackTurbines::default(),
-            direction_outlier_deg: 3.0,
+            direction_outlier_deg: None,
         }
     }
 }
@@ -600,10 +604,9 @@ impl StudyConfig {
             positive("turbulence.meander_filter_sigma_m", s)?;
         }
         non_negative("plant.deflection_scale", self.plant.deflection_scale)?;
-        positive(
-            "controller.direction_outlier_deg",
-            self.controller.direction_outlier_deg,
-        )?;
+        if let Some(v) = self.controller.direction_outlier_deg {
+            positive("controller.direction_outlier_deg", v)?;
+        }
         let n = self.case.farm.len();
         for (i, f) in self.faults.iter().enumerate() {
             f.validate(&format!("faults[{i}]"), n)?;

@@ -33,8 +33,8 @@
 use serde::{Deserialize, Serialize};
 use wake_dyn_sim::{Measurements, Simulation};
 
-use crate::closed_loop::wrap_180;
 use crate::error::{Result, StudyError};
+use farm_controller::angle::wrap_180;
 
 /// What a fault does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]

@@ -22,10 +22,11 @@ use std::time::Instant;
 use farm_controller::{DirectionSource, FeedbackStatus, PiGains};
 use serde::Serialize;
 
-use crate::closed_loop::{Case, RunSpec, Setup, StepView, run_observed, wrap_180};
+use crate::closed_loop::{Case, RunSpec, Setup, StepView, run_observed};
 use crate::config::StudyConfig;
 use crate::error::Result;
 use crate::faults::{FaultKind, FaultSpec, NonFiniteValue, Quantity};
+use farm_controller::angle::wrap_180;
 
 /// The PI gains type (farm-controller's), re-exported for callers of [`setup`].
 pub use farm_controller::PiGains as Gains;
@@ -212,17 +213,28 @@ pub struct SoakReport {
 }
 
 /// The soak's set-up: the feedforward optimum of the study (floris-core) with FLORIS's wake
-/// centres as set-points, and `gains`.
+/// centres as set-points, and `gains`. The vane check is on ([`SOAK_DIRECTION_OUTLIER_DEG`]
+/// unless the study sets `[controller] direction_outlier_deg`): the soak injects a biased vane
+/// and runs no travelling direction change, for which the farm median is sound.
 pub fn setup(study: &StudyConfig, gains: PiGains) -> Result<Setup> {
     let optimum = crate::feedforward::optimum(study)?;
+    let mut study = study.clone();
+    study
+        .controller
+        .direction_outlier_deg
+        .get_or_insert(SOAK_DIRECTION_OUTLIER_DEG);
     Ok(Setup {
-        study: study.clone(),
+        study,
         ff_yaw_deg: optimum.yaw_deg.clone(),
         setpoint_m: optimum.wake_centre_m.clone(),
         table: None,
         gains,
     })
 }
+
+/// The vane check's threshold in the soak (deg): above the ~1° spread of the turbines'
+/// low-passed directions in the 6 % turbulence, below the 5° bias it must catch.
+pub const SOAK_DIRECTION_OUTLIER_DEG: f64 = 3.0;
 
 /// Per turbine and step, what the checks need from the run.
 struct Trace {

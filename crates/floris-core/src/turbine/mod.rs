@@ -306,16 +306,16 @@ impl TurbineContext<'_> {
     fn data_file(&self, file: &str) -> Result<String> {
         let path = self.data_dir.map(|d| d.join(file));
         if let Some(p) = path.as_ref().filter(|p| p.is_file()) {
-            return std::fs::read_to_string(p).map_err(|source| FlorisError::Io {
+            return std::fs::read_to_string(p).map_err(|error| FlorisError::Io {
                 path: p.clone(),
-                source,
+                error,
             });
         }
         crate::library::data_file(file)
             .map(str::to_string)
             .ok_or_else(|| FlorisError::Io {
                 path: path.unwrap_or_else(|| PathBuf::from(file)),
-                source: std::io::Error::new(
+                error: std::io::Error::new(
                     std::io::ErrorKind::NotFound,
                     "power_thrust_data_file not found beside the turbine file nor built in",
                 ),

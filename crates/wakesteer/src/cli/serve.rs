@@ -175,7 +175,7 @@ pub fn controller_config(
             time_constant_s: c.direction_time_constant_s,
             hysteresis_deg: c.hysteresis_deg,
             reference_turbines: Some(front_row(study)),
-            direction_outlier_deg: Some(c.direction_outlier_deg),
+            direction_outlier_deg: c.direction_outlier_deg,
             ..Default::default()
         },
         base_dir: None,

@@ -57,6 +57,8 @@ impl DeflectionModel {
     pub(crate) fn set_wind_veer_deg(&mut self, wind_veer_deg: f64) {
         match self {
             Self::Gauss(m) => m.cos_wind_veer = wind_veer_deg.to_radians().cos(),
+            // FLORIS's Jiménez deflection does not take the veer; `none` has nothing to turn.
+            Self::Jimenez(_) | Self::None(_) => {}
         }
     }
 }
