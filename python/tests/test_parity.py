@@ -75,7 +75,15 @@ def test_floris_example_inputs_give_floris_numbers_or_name_what_is_missing(path)
     run_both((ff, wf), **settings)
     assert_same_results(ff, wf)
     yaw = np.tile(np.linspace(20.0, -10.0, wf.n_turbines), (3, 1))
-    run_both((ff, wf), yaw_angles=yaw)
+    try:
+        run_both((ff,), yaw_angles=yaw)
+    except ValueError:
+        # FLORIS refuses yaw under the `none` deflection model (turboparkgauss*.yaml); so do we,
+        # naming the yaw.
+        with pytest.raises(wakesteer.InputError, match="yaw"):
+            run_both((wf,), yaw_angles=yaw)
+        return
+    run_both((wf,), yaw_angles=yaw)
     assert_same_results(ff, wf)
 
 

@@ -58,7 +58,7 @@ pub fn soak(root: &Path, args: Vec<String>) -> anyhow::Result<()> {
     let hour_steps = (3600.0 / study.simulation.dt_s).round().max(1.0) as u64;
     let progress = |n: u64| {
         let d = done.fetch_add(n, Ordering::Relaxed) + n;
-        if d % hour_steps == 0 {
+        if d.is_multiple_of(hour_steps) {
             eprintln!("soak: {} h simulated", d / hour_steps);
         }
     };

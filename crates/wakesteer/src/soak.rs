@@ -323,7 +323,8 @@ pub fn run(setup: &Setup, progress: &(dyn Fn(u64) + Sync)) -> Result<SoakReport>
             for k in 0..n {
                 let rate = wrap_180(nacelle[k] - prev[k]).abs() / dt;
                 worst_plant_rate = worst_plant_rate.max(rate);
-                if !(rate <= c.rate_deg_s * (1.0 + tol) + tol) {
+                // A NaN rate is a violation too.
+                if rate.is_nan() || rate > c.rate_deg_s * (1.0 + tol) + tol {
                     report(format!(
                         "t = {t_end} s: T{} nacelle moved at {rate} deg/s",
                         k + 1
@@ -366,7 +367,8 @@ pub fn run(setup: &Setup, progress: &(dyn Fn(u64) + Sync)) -> Result<SoakReport>
             if let Some(prev) = &previous_command {
                 let rate = wrap_180(now[k] - prev[k]).abs() / ts;
                 worst_cmd_rate = worst_cmd_rate.max(rate);
-                if !(rate <= c.rate_deg_s * (1.0 + tol) + tol) {
+                // A NaN rate is a violation too.
+                if rate.is_nan() || rate > c.rate_deg_s * (1.0 + tol) + tol {
                     report(format!(
                         "t = {t_start} s: T{} command moved at {rate} deg/s",
                         k + 1
@@ -477,16 +479,15 @@ pub fn run(setup: &Setup, progress: &(dyn Fn(u64) + Sync)) -> Result<SoakReport>
                         limits.hold_after_s
                     };
                     let decay_by = hold_by + limits.dropout_timeout_s + ts;
-                    for i in i0..i1 {
+                    for (i, &status) in st.iter().enumerate().take(i1).skip(i0) {
                         let after = since(i);
-                        if after >= hold_by && st[i] == FeedbackStatus::Tracking {
+                        if after >= hold_by && status == FeedbackStatus::Tracking {
                             report(format!("{name}: feedback still tracking {after} s in"));
                             break;
                         }
-                        if after >= decay_by && st[i] != FeedbackStatus::Decaying {
+                        if after >= decay_by && status != FeedbackStatus::Decaying {
                             report(format!(
-                                "{name}: feedback not decaying to FF {after} s in ({:?})",
-                                st[i]
+                                "{name}: feedback not decaying to FF {after} s in ({status:?})"
                             ));
                             break;
                         }

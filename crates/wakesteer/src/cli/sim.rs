@@ -298,14 +298,14 @@ fn plot(path: &PathBuf, rows: &[Row], names: &[String]) -> Result<()> {
         .y_label_area_size(50)
         .build_cartesian_2d(0.0..t1, p0 / 1e6..p1 / 1e6)?;
     power.configure_mesh().x_desc("time (s)").draw()?;
-    for k in 0..n {
+    for (k, name) in names.iter().enumerate() {
         let colour = Palette99::pick(k);
         power
             .draw_series(LineSeries::new(
                 rows.iter().map(|r| (r.time_s, r.values[k][0] / 1e6)),
                 &colour,
             ))?
-            .label(names[k].as_str())
+            .label(name.as_str())
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 15, y)], Palette99::pick(k)));
     }
     power.configure_series_labels().border_style(BLACK).draw()?;
