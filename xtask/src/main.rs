@@ -13,10 +13,13 @@
 //!
 //! Further options are passed on to the `wakesteer` subcommand (`cargo xtask design --help`).
 //!
-//! - `test [pytest options]`: every test, Rust and Python ([`test`]).
+//! - `test [pytest options]`: every test, Rust and Python ([`mod@test`]).
 //! - `soak [--hours H] [--gains FILE] [--out DIR]`: the closed-loop fault soak ([`soak`]).
 //!
 //! `cargo xtask` alone lists the tasks; an unknown task is an error.
+
+// Exact float comparisons must say why (an `#[allow]` with its reason).
+#![cfg_attr(not(test), warn(clippy::float_cmp))]
 
 mod soak;
 mod test;

@@ -44,6 +44,10 @@ pub fn rotor_point_reach_m(rotor_diameter_m: f64, n: usize) -> f64 {
 /// `numpy.linspace(start, stop, num)[i]`, bit for bit (the last point is `stop` exactly; one
 /// point gives 0 offset as FLORIS's rotor grid does for n = 1).
 #[inline]
+#[allow(
+    clippy::float_cmp,
+    reason = "FLORIS centres a one-point grid only when its ends are exact negatives"
+)]
 pub(crate) fn linspace(start: f64, stop: f64, num: usize, i: usize) -> f64 {
     if num == 1 {
         return if start == -stop { 0.0 } else { start };

@@ -32,6 +32,9 @@
 //! # Ok::<(), floris_core::FlorisError>(())
 //! ```
 #![warn(missing_docs)]
+// Exact float comparisons in library code must say why (an `#[allow]` with its reason); tests may compare
+// deterministic results exactly.
+#![cfg_attr(not(test), warn(clippy::float_cmp))]
 
 pub mod count;
 pub mod error;

@@ -44,6 +44,9 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 #![warn(missing_docs)]
+// Exact float comparisons in library code must say why (an `#[allow]` with its reason); tests may compare
+// deterministic results exactly.
+#![cfg_attr(not(test), warn(clippy::float_cmp))]
 
 mod error;
 mod fit;

@@ -14,6 +14,9 @@
 //! - [`serve`]: the ZeroMQ loop (REP + PULL).
 //! - [`client`]: one exchange as ROSCO's `zmq_client.c` makes it (tests, demos).
 #![warn(missing_docs)]
+// Exact float comparisons in library code must say why (an `#[allow]` with its reason); tests may compare
+// deterministic results exactly.
+#![cfg_attr(not(test), warn(clippy::float_cmp))]
 
 pub mod client;
 pub mod convention;

@@ -310,7 +310,12 @@ impl Link {
                 ex.feedforward_yaw_deg = self.feedforward_yaw_deg[k];
                 ex.feedback_yaw_deg = self.feedback_yaw_deg[k];
                 ex.scheduled_direction_deg = self.scheduled_direction_deg;
-                if request.i_status == -1.0 {
+                #[allow(
+                    clippy::float_cmp,
+                    reason = "ROSCO sends its integer status -1 (last call) as a float"
+                )]
+                let last_call = request.i_status == -1.0;
+                if last_call {
                     self.finished[k] = true;
                 }
                 if request.time_s.is_finite() {

@@ -4,6 +4,9 @@
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum SimError {
+    /// A count derived from input (a snapshot's resolution) over its limit or ill-formed.
+    #[error(transparent)]
+    Count(#[from] floris_core::count::CountError),
     /// A number that must be finite was NaN or infinite.
     #[error("{field} must be finite, got {value}")]
     NonFinite {

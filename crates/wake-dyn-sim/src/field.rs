@@ -198,11 +198,8 @@ impl WindField {
     pub fn deflection_m(&self, j: usize, state: &OpState, distance_m: f64) -> f64 {
         let d = &self.wake.deflection;
         let delta = d.deflection_m(&d.prepare(&self.source(j, state)), distance_m);
-        if self.deflection_scale == 1.0 {
-            delta
-        } else {
-            self.deflection_scale * delta
-        }
+        // × 1.0 (the default) is exact: the unscaled plant's deflection is the model's bit for bit.
+        self.deflection_scale * delta
     }
 
     /// A bound on |deflection| of chain `j`'s wake for an OP with `state`, anywhere up to
@@ -318,7 +315,7 @@ pub struct FlowSnapshot {
     pub y_m: Vec<f64>,
     /// Height of the plane (m).
     pub z_m: f64,
-    /// East component at (x[i], y[j]), index `j * x_m.len() + i` (m/s).
+    /// East component at (`x_m[i]`, `y_m[j]`), index `j * x_m.len() + i` (m/s).
     pub u_mps: Vec<f64>,
     /// North component, same layout (m/s).
     pub v_mps: Vec<f64>,

@@ -44,6 +44,9 @@
 //! # Ok::<(), wake_dyn_sim::SimError>(())
 //! ```
 #![warn(missing_docs)]
+// Exact float comparisons in library code must say why (an `#[allow]` with its reason); tests may compare
+// deterministic results exactly.
+#![cfg_attr(not(test), warn(clippy::float_cmp))]
 
 pub mod actuator;
 pub mod chain;

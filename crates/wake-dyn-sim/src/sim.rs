@@ -1,5 +1,6 @@
 //! The simulation: configuration, the step loop and the measurements a controller sees.
 
+use floris_core::count;
 use floris_core::grid::rotor_point_offset_m;
 use floris_core::wake::combination::Combination;
 use floris_core::wake::turbulence::{self, AddedTurbulence};
@@ -26,6 +27,11 @@ pub const STEERED_SCAN_HALF_WIDTH_D: f64 = 2.0;
 /// Default number of focus points on the steered lidar scan line
 /// ([`LidarConfig::steered_points`]; D/12 apart at the default width).
 pub const STEERED_SCAN_POINTS: usize = 49;
+
+/// Most points of one [`Simulation::snapshot`] (10⁸: 1.6 GB of wind vectors).
+pub const MAX_SNAPSHOT_POINTS: usize = 100_000_000;
+/// Most OPs reserved per chain up front (a chain may grow past it).
+const MAX_RESERVED_OPS: usize = 100_000;
 
 /// A simulated nacelle lidar on every turbine.
 #[derive(Debug, Clone, PartialEq)]
@@ -354,8 +360,10 @@ impl Simulation {
                 hub_height_m: r.hub_height_m,
             })
             .collect();
-        // Enough OPs to cross the domain at a third of the mean speed with 1 s steps.
-        let capacity = (3.0 * span / mean0.speed_mps).ceil() as usize + 2;
+        // Enough OPs to cross the domain at a third of the mean speed with 1 s steps: a
+        // reservation only (a chain grows past it), bounded so a near-calm start cannot ask
+        // for terabytes.
+        let capacity = ((3.0 * span / mean0.speed_mps).ceil() as usize + 2).min(MAX_RESERVED_OPS);
 
         let field = WindField {
             wake: c.wake,
@@ -660,6 +668,13 @@ impl Simulation {
                 .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
                 .collect()
         };
+        count::product(
+            "snapshot.nx × snapshot.ny",
+            nx,
+            ny,
+            "points",
+            MAX_SNAPSHOT_POINTS,
+        )?;
         let (xs, ys) = (grid(x_range_m, nx), grid(y_range_m, ny));
         let (mut u, mut v) = (Vec::with_capacity(nx * ny), Vec::with_capacity(nx * ny));
         for &y in &ys {
@@ -909,7 +924,12 @@ impl Simulation {
                     field.mean.direction_rad.to_degrees(),
                     nacelle_deg,
                 );
-                if angle != self.lidar_steer_deg[k] {
+                #[allow(
+                    clippy::float_cmp,
+                    reason = "a cache key: rebuild unless the very same angle"
+                )]
+                let moved = angle != self.lidar_steer_deg[k];
+                if moved {
                     let pattern = steered_pattern(
                         config,
                         self.wake_centre_distance_m[k],

@@ -26,6 +26,7 @@ fn bench(c: &mut Criterion) {
         case: Case::FfFb,
         cross_wind_mps: 1.0,
         snapshots: false,
+        estimate_all: true,
     };
     let mut g = c.benchmark_group("closed_loop");
     g.sample_size(10);

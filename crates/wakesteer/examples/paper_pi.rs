@@ -281,6 +281,7 @@ fn with_gains(base: &SimResult, gains: PiGains, bars: &Bars) -> anyhow::Result<S
                 case,
                 cross_wind_mps: sign.factor() * setup.study.disturbance.cross_wind_mps,
                 snapshots: false,
+                estimate_all: true,
             };
             let record = closed_loop::run(setup, spec, &|n| bars.inc(n))?;
             Ok(CaseRun { sign, case, record })

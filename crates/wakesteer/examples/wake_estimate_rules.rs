@@ -115,6 +115,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 case: Case::Ff,
                 cross_wind_mps,
                 snapshots: false,
+                estimate_all: true,
             };
             let rec = run(&setup, spec, &|_| {})?;
             Ok(groups

@@ -133,6 +133,11 @@ pub struct RunSpec {
     pub cross_wind_mps: f64,
     /// Whether to take the two flow snapshots (before and after the disturbance).
     pub snapshots: bool,
+    /// Whether to fit the lidar scans of turbines without feedback too (`[controller]
+    /// feedback_turbines`): their estimates are only recorded (time series, dropout counts),
+    /// never fed back nor in the wake-error RMS, so the sweep leaves them out (a third of its
+    /// fits on the 3×3 farm).
+    pub estimate_all: bool,
 }
 
 /// How long the controller holds a feedback correction without a wake estimate (s), the
@@ -397,7 +402,7 @@ pub fn run_observed(
                 );
                 // The estimate in the frame of the direction the set-point is given against
                 // (BL has no set-point, and its nine fits a second would only cost time).
-                if spec.case != Case::Bl {
+                if spec.case != Case::Bl && (spec.estimate_all || fed_back[k]) {
                     // A vane the controller rejected is no flow direction for the fit either.
                     let vane_deg = t.local_wind_direction_deg;
                     if rejected_vane[k] {

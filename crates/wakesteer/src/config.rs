@@ -141,9 +141,12 @@ impl Serialize for CrossWindSign {
 impl<'de> Deserialize<'de> for CrossWindSign {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
         let v = f64::deserialize(d)?;
-        if v == 1.0 {
+        // The sign is written as exactly +1 or -1; anything else is refused below.
+        #[allow(clippy::float_cmp, reason = "the file's sign is exactly +1 or -1")]
+        let (plus, minus) = (v == 1.0, v == -1.0);
+        if plus {
             Ok(Self::Plus)
-        } else if v == -1.0 {
+        } else if minus {
             Ok(Self::Minus)
         } else {
             Err(serde::de::Error::custom(format!(
@@ -397,7 +400,7 @@ impl Default for SimulationSection {
     }
 }
 
-/// The study's own top-level keys: the fields of [`StudyFile`] (floris-core owns
+/// The study's own top-level keys: the fields of `StudyFile` (floris-core owns
 /// [`floris_core::input::CASE_KEYS`]).
 pub const STUDY_KEYS: [&str; 10] = [
     "seed",

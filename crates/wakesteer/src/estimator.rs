@@ -77,7 +77,7 @@ impl WakeEstimator {
     /// One fitter per turbine of `sim`, with lidar-fit's defaults for its rotor.
     pub fn new(sim: &Simulation, lidar: &LidarSection) -> Result<Self> {
         let n = sim.farm().len();
-        let capacity = (lidar.averaging_s / lidar.scan_period_s).round() as usize;
+        let capacity = crate::limits::averaging_scans(lidar)?;
         let mut fitters = Vec::with_capacity(n);
         for k in 0..n {
             let mut config = FitConfig::for_rotor(sim.farm().turbine(k).rotor_diameter_m);
@@ -100,7 +100,7 @@ impl WakeEstimator {
             dropouts: vec![0; n],
             scans: vec![0; n],
             since_valid: vec![0; n],
-            window_scans: capacity.max(1),
+            window_scans: capacity,
         })
     }
 
@@ -332,6 +332,10 @@ fn in_reference_frame_m(
     let (sr, cr) = reference_angle_deg.to_radians().sin_cos();
     let bracket = points.windows(2).find_map(|w| {
         let (y0, y1) = (lateral_m(&w[0], sf, cf), lateral_m(&w[1], sf, cf));
+        #[allow(
+            clippy::float_cmp,
+            reason = "only a zero-length bracket is degenerate (t divides by y1 - y0)"
+        )]
         let inside = (y0 - centre_m) * (y1 - centre_m) <= 0.0 && y0 != y1;
         inside.then(|| {
             let t = (centre_m - y0) / (y1 - y0);

@@ -299,7 +299,12 @@ impl FaultInjector {
                 sim.set_shut_down(k, down)?;
                 self.shut_down[k] = down;
             }
-            if offset != self.offset_deg[k] {
+            #[allow(
+                clippy::float_cmp,
+                reason = "a change detector: the schedule's offsets are set, not computed"
+            )]
+            let offset_changed = offset != self.offset_deg[k];
+            if offset_changed {
                 sim.set_lidar_offset_deg(k, offset)?;
                 self.offset_deg[k] = offset;
             }

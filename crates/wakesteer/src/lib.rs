@@ -35,6 +35,9 @@
 //! # Ok::<(), wakesteer::StudyError>(())
 //! ```
 #![warn(missing_docs)]
+// Exact float comparisons in library code must say why (an `#[allow]` with its reason); tests may compare
+// deterministic results exactly.
+#![cfg_attr(not(test), warn(clippy::float_cmp))]
 
 pub mod cli;
 pub mod closed_loop;

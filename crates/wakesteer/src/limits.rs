@@ -4,7 +4,7 @@
 
 use floris_core::count::{self, CountError};
 
-use crate::config::StudyConfig;
+use crate::config::{LidarSection, StudyConfig};
 
 /// Most simulator steps of one run: 24 simulated hours at 10 ms (each step records a few
 /// numbers per turbine, ~1 GB for a 3×3 farm at this limit).
@@ -48,10 +48,24 @@ pub fn controller_every(study: &StudyConfig) -> Result<usize, CountError> {
     )
 }
 
+/// Most scans in the estimator's averaging window (`[lidar] averaging_s / scan_period_s`).
+pub const MAX_AVERAGING_SCANS: usize = 1_000_000;
+
+/// Lidar scans in the estimator's averaging window, rounded, at least 1.
+pub fn averaging_scans(lidar: &LidarSection) -> Result<usize, CountError> {
+    count::steps_in(
+        "lidar.averaging_s / lidar.scan_period_s",
+        lidar.averaging_s,
+        lidar.scan_period_s,
+        MAX_AVERAGING_SCANS,
+    )
+}
+
 /// Every count of the study, checked (called by [`StudyConfig::validate`]).
 pub fn check(study: &StudyConfig) -> Result<(), CountError> {
     study_steps(study)?;
     controller_every(study)?;
     table_directions(study)?;
+    averaging_scans(&study.lidar)?;
     Ok(())
 }

@@ -97,6 +97,7 @@ pub fn prepare_with(
         case: Case::Ff,
         cross_wind_mps: 0.0,
         snapshots: false,
+        estimate_all: true,
     };
     let reference = run(&setup, spec, &|n| progress.inc(n))?;
     progress.finish();
@@ -184,6 +185,7 @@ pub fn run_cases(prepared: &Prepared, progress: &dyn Progress) -> Result<Vec<Cas
                 case,
                 cross_wind_mps: sign.factor() * study.disturbance.cross_wind_mps,
                 snapshots: sign == study.disturbance.default_sign,
+                estimate_all: true,
             };
             let record = run(&prepared.setup, spec, &|n| progress.inc(n))?;
             Ok(CaseRun { sign, case, record })

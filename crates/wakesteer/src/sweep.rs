@@ -281,6 +281,7 @@ pub fn sweep(study: &StudyConfig, gains: PiGains, progress: &dyn Progress) -> Re
                 case: job.controller.case(),
                 cross_wind_mps: job.cross_wind_mps,
                 snapshots: false,
+                estimate_all: false,
             };
             let rec: Record = run(&setup, spec, &|n| progress.inc(n))?;
             let mask = crate::closed_loop::feedback_mask(&setup.study)?;
@@ -297,6 +298,10 @@ pub fn sweep(study: &StudyConfig, gains: PiGains, progress: &dyn Progress) -> Re
         .collect::<Result<Vec<_>>>()?;
     progress.finish();
 
+    #[allow(
+        clippy::float_cmp,
+        reason = "the key is the very f64 copied from the job list"
+    )]
     let find = |plant: usize, setup: usize, cross: f64, c: Controller, seed: u64| {
         outcomes.iter().find(|o| {
             o.job.plant == plant

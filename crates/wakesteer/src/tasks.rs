@@ -452,7 +452,7 @@ fn write_sim_outputs(dir: &Path, r: &SimResult) -> Result<()> {
                 .map(|i| (t[i - 1], p[i - w..i].iter().sum::<f64>() / w as f64 / 1e6))
                 .collect()
         };
-        let series: Vec<Series> = runs
+        let series: Vec<Series<'_>> = runs
             .iter()
             .map(|run| Series {
                 label: run.case.label(),
@@ -473,7 +473,7 @@ fn write_sim_outputs(dir: &Path, r: &SimResult) -> Result<()> {
             .into_iter()
             .filter(|&k| k < r.prepared.optimum.yaw_deg.len())
         {
-            let series: Vec<Series> = runs
+            let series: Vec<Series<'_>> = runs
                 .iter()
                 .filter(|run| k < run.record.yaw_deg.len())
                 .map(|run| Series {

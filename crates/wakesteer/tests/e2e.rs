@@ -57,6 +57,7 @@ fn shortened_study_ff_gains_and_feedback_holds_the_wake() {
                 // stays inside ±40° for the steered rows (toward +y it needs ~60°).
                 cross_wind_mps: -study.disturbance.cross_wind_mps,
                 snapshots: false,
+                estimate_all: true,
             };
             run(setup, spec, &|_| {}).unwrap()
         })

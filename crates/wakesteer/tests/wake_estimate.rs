@@ -89,3 +89,32 @@ fn no_estimate_before_the_wake_reaches_the_scan() {
     assert_eq!(early, 0, "{early} estimates before the wake arrived");
     assert!(late * 10 >= late_scans * 9, "{late} of {late_scans}");
 }
+
+#[test]
+fn a_malformed_scan_is_an_error_not_a_dropout() {
+    // A scan with fewer speeds than the lidar has focus points is a wiring bug (lidar-fit's
+    // LengthMismatch), not a measurement outcome: the estimator must return it, not count a
+    // dropout. A NaN speed, by contrast, is a measurement: a dropout or a fit on the rest.
+    let study = StudyConfig::from_path(STUDY).unwrap();
+    let mut sim = Simulation::new(sim_config(&study).unwrap(), study.seed).unwrap();
+    let mut estimator = WakeEstimator::new(&sim, &study.lidar).unwrap();
+    let reference_deg = study.flow().wind_direction_deg;
+    sim.step(1.0, &[0.0; 9]).unwrap();
+    let mut m = sim.measurements().clone();
+    assert!(m.lidars[0].fresh, "the first step scans");
+    m.lidars[0].vlos_mps.pop();
+    let e = estimator
+        .update_from(&m, sim.lidar(0), 0, reference_deg, 0.0)
+        .expect_err("a short scan must be an error");
+    let text = format!("{e:#}");
+    assert!(text.contains("length") || text.contains("points"), "{text}");
+    assert_eq!(estimator.dropouts()[0], 0, "counted as a dropout: {text}");
+
+    let mut m = sim.measurements().clone();
+    m.lidars[0].vlos_mps.iter_mut().for_each(|v| *v = f64::NAN);
+    let out = estimator
+        .update_from(&m, sim.lidar(0), 0, reference_deg, 0.0)
+        .expect("an all-NaN scan is a measurement outcome");
+    assert!(out.is_none());
+    assert_eq!(estimator.dropouts()[0], 1);
+}

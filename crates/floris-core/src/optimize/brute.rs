@@ -174,6 +174,10 @@ impl Best {
         }
     }
     /// Higher power wins; on equal power the lower index, so the result is thread-count-free.
+    #[allow(
+        clippy::float_cmp,
+        reason = "a tie is exactly equal power; near-equal powers are not ties"
+    )]
     fn better(self, other: Self) -> Self {
         if other.power_w > self.power_w
             || (other.power_w == self.power_w && other.index < self.index)

@@ -631,7 +631,12 @@ impl FarmEvaluator {
         let (mut own_v, mut own_w) = (self.v_sum_mps[i], self.w_sum_mps[i]);
         if terms.transverse_velocities {
             let d = self.diameter_m[i];
-            if d != self.decay_diameter_m {
+            #[allow(
+                clippy::float_cmp,
+                reason = "a cache key: recompute unless the very same diameter"
+            )]
+            let other_diameter = d != self.decay_diameter_m;
+            if other_diameter {
                 let lambda = Vortices::mixing_lambda_m(d);
                 for ((a, &z), &dudz) in self
                     .decay_coefficient
@@ -789,6 +794,10 @@ impl FarmEvaluator {
                 0.0
             };
             let ti_i = &self.ti[i * np..(i + 1) * np];
+            #[allow(
+                clippy::float_cmp,
+                reason = "the fast path only where every point's TI is bit-identical"
+            )]
             let uniform = ti_i.iter().all(|&t| t == ti_i[0]);
             let n_prep = if uniform { 1 } else { np };
             // No rotor lies beyond the velocity model's downstream mask (the last sorted turbine

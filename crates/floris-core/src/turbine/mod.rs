@@ -241,6 +241,7 @@ pub struct OperatingPoint {
 /// `base.powf(exponent)`, skipping the libm call when `base` is exactly 1 (reference air
 /// density, zero yaw: the common case), where `powf` returns exactly 1 for any exponent.
 #[inline]
+#[allow(clippy::float_cmp, reason = "only an exact 1 gives powf's exact 1")]
 pub(crate) fn pow_unless_one(base: f64, exponent: f64) -> f64 {
     if base == 1.0 {
         1.0

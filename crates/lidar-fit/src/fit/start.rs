@@ -272,7 +272,14 @@ impl StartBuffers {
         let smoothed = self.dip_at(deepest(&self.smooth), 0.0, sigma_bounds_m);
         let mut out = [params(u_inf, &first, Some(&smoothed)), Params::zeros()];
         let raw = self.dip_at(deepest(&self.u), 0.0, sigma_bounds_m);
-        if raw.centre_m == smoothed.centre_m {
+        // Both dips sit on a sample position: an equal centre is the same sample, whose second
+        // start would repeat the first.
+        #[allow(
+            clippy::float_cmp,
+            reason = "centres are sample positions, equal only at one sample"
+        )]
+        let same_sample = raw.centre_m == smoothed.centre_m;
+        if same_sample {
             return (out, 1);
         }
         out[1] = params(u_inf, &first, Some(&raw));
