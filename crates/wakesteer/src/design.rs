@@ -211,7 +211,12 @@ pub fn identify(
         .flat_map(|&k| design.seeds.iter().map(move |&s| (k, s)))
         .collect();
     let dt = study.simulation.dt_s;
-    let steps = ((design.step_time_s + 2.0 * design.hold_s) / dt).round() as u64;
+    // Checked before any experiment allocates its record (issue 13).
+    let steps = crate::limits::sim_steps(
+        "simulation.dt_s (over design.step_time_s + 2 × design.hold_s)",
+        design.step_time_s + 2.0 * design.hold_s,
+        dt,
+    )? as u64;
     progress.stage("identification experiments", steps * jobs.len() as u64);
     let runs = jobs
         .par_iter()
