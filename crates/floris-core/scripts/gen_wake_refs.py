@@ -15,6 +15,16 @@ Configurations (`--models`, comma-separated; velocity/deflection/combination/tur
   turboparkgauss_ch turboparkgauss/gauss/sosfs/crespo_hernandez turbine_grid 3, yawed
   turboparkgauss_nomirror  as turboparkgauss_ch without the ground image, cubature 5
   none              none/none/sosfs/none                       turbine_grid 3, zero yaw
+  emgauss           empirical_gauss/empirical_gauss/sosfs/wake_induced_mixing  turbine_grid 3
+                    (FLORIS's empirical_gauss_solver; defaults, yawed, the turbines' ref_tilt)
+  emgauss_mixing    as emgauss with yaw-added mixing on (gain 0.3), mixing-damped deflection
+                    (0.6), a vertical gain of 2 D, three expansion rates, fls, cubature 4
+  emgauss_veer      as emgauss, max combination, wind veer 6 deg, atmospheric_ti_gain 0.2
+  emgauss_awc       as emgauss with enable_active_wake_mixing: each condition draws per-turbine
+                    awc_modes (baseline/helix) and awc_amplitudes (0..4 deg); cosine-loss turbines
+
+The empirical Gauss configurations come last and only they draw from the RNG after the
+scenarios, so adding them left every earlier case as it was.
 
 Usage (floris==4.7 and pyyaml in a venv outside the repo):
   <venv>/bin/python gen_wake_refs.py [--seed 21] [--out ../tests/data/model_refs_wake.json]
@@ -33,7 +43,8 @@ FLORIS_LIBRARY = os.path.join(os.path.dirname(floris.__file__), "turbine_library
 ap = argparse.ArgumentParser()
 ap.add_argument("--seed", type=int, default=21)
 ap.add_argument("--models", default="jensen,jensen_fls,jensen_max,gauss_jimenez,gauss_fls,"
-                "gauss_cubature,turboparkgauss,turboparkgauss_ch,turboparkgauss_nomirror,none")
+                "gauss_cubature,turboparkgauss,turboparkgauss_ch,turboparkgauss_nomirror,none,"
+                "emgauss,emgauss_mixing,emgauss_veer,emgauss_awc")
 ap.add_argument("--out", default=os.path.join(HERE, "..", "tests", "data", "model_refs_wake.json"))
 args = ap.parse_args()
 rng = np.random.default_rng(args.seed)
@@ -58,7 +69,30 @@ MODELS = {
                                 {"wake_velocity_parameters": {"turboparkgauss": {
                                     "A": 0.04, "include_mirror_wake": False}}}),
     "none": ("none", "none", "sosfs", "none", "turbine_grid", 3, False, {}),
+    "emgauss": ("empirical_gauss", "empirical_gauss", "sosfs", "wake_induced_mixing",
+                "turbine_grid", 3, True, {}),
+    "emgauss_mixing": ("empirical_gauss", "empirical_gauss", "fls", "wake_induced_mixing",
+                       "turbine_cubature_grid", 4, True,
+                       {"wake_velocity_parameters": {"empirical_gauss": {
+                           "wake_expansion_rates": [0.025, 0.012, 0.006],
+                           "breakpoints_D": [5.0, 12.0], "smoothing_length_D": 3.0,
+                           "mixing_gain_velocity": 2.5, "sigma_0_D": 0.3}},
+                        "wake_deflection_parameters": {"empirical_gauss": {
+                            "vertical_deflection_gain_D": 2.0, "mixing_gain_deflection": 0.6,
+                            "yaw_added_mixing_gain": 0.3, "deflection_rate": 18.0}},
+                        "_enable": {"enable_yaw_added_recovery": True}}),
+    "emgauss_veer": ("empirical_gauss", "empirical_gauss", "max", "wake_induced_mixing",
+                     "turbine_grid", 3, True,
+                     {"wake_turbulence_parameters": {"wake_induced_mixing": {
+                         "atmospheric_ti_gain": 0.2}},
+                      "_flow": {"wind_veer": 6.0}}),
+    "emgauss_awc": ("empirical_gauss", "empirical_gauss", "sosfs", "wake_induced_mixing",
+                    "turbine_grid", 3, True,
+                    {"wake_velocity_parameters": {"empirical_gauss": {
+                        "awc_wake_exp": 1.3, "awc_wake_denominator": 300.0}},
+                     "_enable": {"enable_active_wake_mixing": True}}),
 }
+EMGAUSS = ["emgauss", "emgauss_mixing", "emgauss_veer", "emgauss_awc"]
 
 
 def turbine_dict(name):
@@ -88,7 +122,14 @@ def config(model, turbine, x, y, ws, wd, ti, shear):
     w["enable_secondary_steering"] = False
     w["enable_yaw_added_recovery"] = False
     w["enable_transverse_velocities"] = False
+    w["enable_active_wake_mixing"] = False
     for section, blocks in params.items():
+        if section == "_enable":
+            w.update(blocks)
+            continue
+        if section == "_flow":
+            cfg["flow_field"].update(blocks)
+            continue
         for name, values in blocks.items():
             w.setdefault(section, {}).setdefault(name, {}).update(values)
     return cfg
@@ -101,6 +142,13 @@ def run(model, name, turbine, x, y, yaw, ws, wd, ti, shear):
     cfg = config(model, turbine, x, y, ws, wd, ti, shear)
     fm = FlorisModel(copy.deepcopy(cfg))
     fm.set(yaw_angles=yaw)
+    awc = {}
+    if model == "emgauss_awc":
+        helix = rng.uniform(0, 1, yaw.shape) < 0.6
+        awc = {"awc_modes": np.where(helix, "helix", "baseline").tolist(),
+               "awc_amplitudes_deg": np.round(rng.uniform(0, 4, yaw.shape), 3).tolist()}
+        fm.set(awc_modes=np.array(awc["awc_modes"]),
+               awc_amplitudes=np.array(awc["awc_amplitudes_deg"]))
     fm.run()
     out = {
         "turbine_power_W": fm.get_turbine_powers().tolist(),
@@ -111,7 +159,7 @@ def run(model, name, turbine, x, y, yaw, ws, wd, ti, shear):
     }
     cfg["farm"]["turbine_type"] = [turbine]
     return {"name": f"{model}/{name}", "model": model, "floris_input": cfg,
-            "yaw_deg": yaw.tolist(), "outputs": out}
+            "yaw_deg": yaw.tolist(), **awc, "outputs": out}
 
 
 def random_layout(n, d):
@@ -168,8 +216,9 @@ for model in args.models.split(","):
 meta = {"generator": "crates/floris-core/scripts/gen_wake_refs.py", "seed": args.seed,
         "created_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
         "floris_version": floris.__version__,
-        "notes": "outputs are [condition][turbine]; yaw_deg is [condition][turbine]; floris_input "
-                 "is the dict given to FlorisModel"}
+        "notes": "outputs are [condition][turbine]; yaw_deg (and awc_modes, awc_amplitudes_deg "
+                 "where given) are [condition][turbine]; floris_input is the dict given to "
+                 "FlorisModel"}
 with open(args.out, "w") as f:
     # allow_nan=False: a NaN from FLORIS is a case to fix, not a reference.
     json.dump({"meta": meta, "cases": cases}, f, separators=(",", ":"), allow_nan=False)

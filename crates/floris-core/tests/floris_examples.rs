@@ -15,7 +15,9 @@ use floris_core::{FarmEvaluator, FarmResult, FlorisError, FlowConditions};
 const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/example_refs.json");
 
 /// The example files that run and match (relative to `examples/`).
-const SUPPORTED: [&str; 10] = [
+const SUPPORTED: [&str; 16] = [
+    "inputs/emgauss.yaml",
+    "inputs/emgauss_helix.yaml",
     "inputs/gch.yaml",
     "inputs/gch_heterogeneous_inflow.yaml",
     "inputs/gch_multi_dim_cp_ct.yaml",
@@ -23,6 +25,10 @@ const SUPPORTED: [&str; 10] = [
     "inputs/jensen.yaml",
     "inputs/turboparkgauss.yaml",
     "inputs/turboparkgauss_cubature.yaml",
+    "inputs_floating/emgauss_fixed.yaml",
+    "inputs_floating/emgauss_floating.yaml",
+    "inputs_floating/emgauss_floating_fixedtilt15.yaml",
+    "inputs_floating/emgauss_floating_fixedtilt5.yaml",
     "inputs_floating/gch_fixed.yaml",
     "inputs_floating/gch_floating.yaml",
     "inputs_floating/gch_floating_defined_floating.yaml",

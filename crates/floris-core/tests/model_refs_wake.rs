@@ -1,5 +1,6 @@
 //! Parity with FLORIS 4.7 for the wake models beyond Gauss/GCH (`jensen`, `turboparkgauss`,
-//! `none`; `jimenez`; `fls`, `max`; turbulence `none`; the cubature grid), on the reference set
+//! `none`; `jimenez`; `fls`, `max`; turbulence `none`; the cubature grid; the empirical Gauss
+//! family on its own solver, with yaw-added and AWC-added mixing and wind veer), on the reference set
 //! `scripts/gen_wake_refs.py` wrote to `tests/data/model_refs_wake.json`: each case's FLORIS
 //! input read by our FLORIS-YAML reader as it is, evaluated at a yaw matrix per condition, held
 //! to 1e-6 relative in turbine power and rotor-average velocity and 1e-6 absolute in TI, Ct and
@@ -9,6 +10,8 @@ mod common;
 
 use common::*;
 use floris_core::input::{Case, from_floris_yaml};
+use floris_core::solver::Setpoints;
+use floris_core::turbine::AwcMode;
 use floris_core::{FarmEvaluator, FarmResult};
 use serde_json::Value;
 
@@ -38,7 +41,26 @@ fn check_model(model: &str) -> [f64; 5] {
         let mut r = FarmResult::default();
         for (k, cond) in case.conditions.iter().enumerate() {
             ev.set_conditions(cond).unwrap();
-            ev.evaluate(&floats(&c["yaw_deg"][k]), &mut r).unwrap();
+            let yaw = floats(&c["yaw_deg"][k]);
+            if c["awc_modes"].is_null() {
+                ev.evaluate(&yaw, &mut r).unwrap();
+            } else {
+                // The AWC set-points FLORIS ran at, beside yaw.
+                let modes: Vec<AwcMode> = c["awc_modes"][k]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|m| serde_json::from_value(m.clone()).unwrap())
+                    .collect();
+                let amplitudes = floats(&c["awc_amplitudes_deg"][k]);
+                let setpoints = Setpoints {
+                    yaw_deg: &yaw,
+                    awc_mode: Some(&modes),
+                    awc_amplitude_deg: Some(&amplitudes),
+                    ..Setpoints::default()
+                };
+                ev.evaluate_setpoints(&setpoints, &mut r).unwrap();
+            }
             let o = &c["outputs"];
             let t = &r.turbines;
             let get =
@@ -130,6 +152,57 @@ fn no_wake_matches_floris() {
     check_model("none");
 }
 
+/// FLORIS's empirical Gauss model on its own solver (defaults: the turbines' `ref_tilt` deflects
+/// every wake vertically).
+#[test]
+fn empirical_gauss_matches_floris() {
+    check_model("emgauss");
+}
+
+/// Yaw-added mixing on, mixing-damped and vertical-gain deflection, three expansion rates with
+/// two smoothed breakpoints, `fls`, on the cubature grid.
+#[test]
+fn empirical_gauss_with_yaw_added_mixing_matches_floris() {
+    check_model("emgauss_mixing");
+}
+
+/// Wind veer turns the Gaussian; the ambient TI seeds each turbine's mixing; `max`.
+#[test]
+fn empirical_gauss_with_veer_matches_floris() {
+    check_model("emgauss_veer");
+}
+
+/// Helix turbines (per-condition `awc_modes`, `awc_amplitudes`) add AWC mixing to their wakes.
+#[test]
+fn empirical_gauss_with_active_wake_mixing_matches_floris() {
+    check_model("emgauss_awc");
+}
+
+/// The AWC set-points change the answer (the AWC test compares something that moves): the same
+/// case at baseline differs from FLORIS's helix powers downstream.
+#[test]
+fn helix_mixing_changes_downstream_power() {
+    let c = cases()
+        .into_iter()
+        .find(|c| {
+            c["model"] == "emgauss_awc" && c["name"].as_str().unwrap().ends_with("row_4_nrel")
+        })
+        .unwrap();
+    let case = case_input(&c);
+    let mut ev = FarmEvaluator::new(&case.farm, &case.model).unwrap();
+    let mut r = FarmResult::default();
+    let mut changed = 0;
+    for (k, cond) in case.conditions.iter().enumerate() {
+        ev.set_conditions(cond).unwrap();
+        ev.evaluate(&floats(&c["yaw_deg"][k]), &mut r).unwrap();
+        let baseline: Vec<f64> = r.turbines.iter().map(|t| t.power_w).collect();
+        if max_rel(&baseline, &floats(&c["outputs"]["turbine_power_W"][k]), 1.0) > 1e-4 {
+            changed += 1;
+        }
+    }
+    assert!(changed > 0, "helix set-points never changed a power");
+}
+
 /// The configurations differ from each other where they should (the tests above compare
 /// something that changes with the model): Jensen's top hat against Gauss, fls against sosfs.
 #[test]
@@ -150,6 +223,9 @@ fn the_models_give_different_answers() {
         "gauss_fls",
         "turboparkgauss_ch",
         "none",
+        "emgauss",
+        "emgauss_mixing",
+        "emgauss_veer",
     ];
     for (a, ma) in models.iter().enumerate() {
         for mb in &models[a + 1..] {

@@ -985,6 +985,8 @@ fn default_meander_filter_m(c: &SimConfig, hub_speed_mps: f64) -> Result<f64, Si
         turbulence_intensity: c.turbulence_intensity,
         ambient_turbulence_intensity: c.turbulence_intensity,
         hub_height_m: t.hub_height_m,
+        tilt_rad: 0.0,
+        wake_induced_mixing: 0.0,
     };
     let v = &c.wake.velocity;
     v.slice(&v.prepare(&source), 5.0 * t.rotor_diameter_m)

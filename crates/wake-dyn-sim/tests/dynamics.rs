@@ -138,6 +138,8 @@ fn fixed_nacelle_in_a_cross_wind_adds_the_misalignment_deflection() {
         turbulence_intensity: t.turbulence_intensity,
         ambient_turbulence_intensity: 0.06,
         hub_height_m: sim.farm().turbine(0).hub_height_m,
+        tilt_rad: 0.0,
+        wake_induced_mixing: 0.0,
     };
     let x = 5.0 * d;
     let delta = WakeModel::default().deflection_m(&source, x / eps.cos());

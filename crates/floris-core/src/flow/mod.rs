@@ -41,20 +41,28 @@ impl Default for FlowConditions {
 }
 
 impl FlowConditions {
-    /// Checks every field, naming the first bad one.
+    /// Checks every field, naming the first bad one; wind veer ≠ 0 is refused (see
+    /// [`Self::validate_for`]).
     pub fn validate(&self) -> Result<()> {
+        self.validate_for(false)
+    }
+
+    /// [`Self::validate`] for a model that does or does not take wind veer
+    /// (`veer_supported`: the empirical Gauss models, `FarmModel::takes_wind_veer`).
+    pub fn validate_for(&self, veer_supported: bool) -> Result<()> {
         non_negative("wind_speed", self.wind_speed_mps)?;
         finite("wind_direction", self.wind_direction_deg)?;
         positive("turbulence_intensity", self.turbulence_intensity)?;
         positive("air_density", self.air_density_kg_m3)?;
         finite("wind_shear", self.wind_shear)?;
         finite("wind_veer", self.wind_veer_deg)?;
-        if self.wind_veer_deg != 0.0 {
+        if self.wind_veer_deg != 0.0 && !veer_supported {
             return Err(FlorisError::Unsupported {
                 option: "flow_field.wind_veer".into(),
                 value: self.wind_veer_deg.to_string(),
-                hint: "only wind_veer = 0 is implemented: FLORIS's gauss velocity deficit turns \
-                       its elliptic Gaussian by the veer (the deflection's cos(veer) is in place)",
+                hint: "wind_veer = 0 only, except under empirical_gauss: FLORIS's gauss velocity \
+                       deficit turns its elliptic Gaussian by the veer (only the deflection's \
+                       cos(veer) is in place)",
             });
         }
         if let Some(h) = self.reference_wind_height_m {

@@ -13,11 +13,17 @@ use crate::farm::Farm;
 use crate::flow::FlowConditions;
 use crate::solver::FarmModel;
 use crate::turbine::{Turbine, TurbineContext, parse_error};
-use crate::wake::deflection::{gauss::GaussDeflection, jimenez::JimenezDeflection};
+use crate::wake::deflection::{
+    empirical_gauss::EmpiricalGaussDeflection, gauss::GaussDeflection, jimenez::JimenezDeflection,
+};
 use crate::wake::gch::GchTerms;
-use crate::wake::turbulence::crespo_hernandez::CrespoHernandez;
+use crate::wake::turbulence::{
+    crespo_hernandez::CrespoHernandez, wake_induced_mixing::WakeInducedMixing,
+};
 use crate::wake::velocity::{
-    gauss::GaussVelocityDeficit, jensen::JensenVelocityDeficit,
+    empirical_gauss::{EmpiricalGaussVelocityDeficit, EmpiricalGaussVelocityParams},
+    gauss::GaussVelocityDeficit,
+    jensen::JensenVelocityDeficit,
     turboparkgauss::TurboparkGaussVelocityDeficit,
 };
 
@@ -167,6 +173,28 @@ impl ParamBlocks for Wake {
             "crespo_hernandez",
         )
     }
+    fn empirical_gauss_velocity(&self) -> Result<EmpiricalGaussVelocityDeficit> {
+        let p: EmpiricalGaussVelocityParams = params(
+            &self.wake_velocity_parameters,
+            "wake_velocity_parameters",
+            "empirical_gauss",
+        )?;
+        EmpiricalGaussVelocityDeficit::from_params(&p)
+    }
+    fn empirical_gauss_deflection(&self) -> Result<EmpiricalGaussDeflection> {
+        params(
+            &self.wake_deflection_parameters,
+            "wake_deflection_parameters",
+            "empirical_gauss",
+        )
+    }
+    fn wake_induced_mixing(&self) -> Result<WakeInducedMixing> {
+        params(
+            &self.wake_turbulence_parameters,
+            "wake_turbulence_parameters",
+            "wake_induced_mixing",
+        )
+    }
 }
 
 /// Parses a FLORIS v4 input YAML document. Turbine types are built-in names, files
@@ -189,23 +217,12 @@ pub fn from_floris_yaml(text: &str, dir: &Path) -> Result<Case> {
         ],
         w,
     )?;
-    for (option, on) in [
-        (
-            "wake.enable_active_wake_mixing",
-            w.enable_active_wake_mixing.unwrap_or(false),
-        ),
-        (
+    if w.enable_turbine_turbulence_grid.unwrap_or(false) {
+        return Err(unsupported(
             "wake.enable_turbine_turbulence_grid",
-            w.enable_turbine_turbulence_grid.unwrap_or(false),
-        ),
-    ] {
-        if on {
-            return Err(unsupported(
-                option,
-                "true",
-                "active wake mixing and the turbine turbulence grid are not implemented; set it to false",
-            ));
-        }
+            "true",
+            "the turbine turbulence grid is not implemented; set it to false",
+        ));
     }
     let gch = GchTerms {
         secondary_steering: w.enable_secondary_steering,
@@ -218,6 +235,8 @@ pub fn from_floris_yaml(text: &str, dir: &Path) -> Result<Case> {
         turbine_grid_points: input.solver.turbine_grid_points.unwrap_or(3),
         grid,
         gch,
+        // `FarmModel::validate` refuses it for models other than empirical_gauss.
+        active_wake_mixing: w.enable_active_wake_mixing.unwrap_or(false),
     };
     model.validate()?;
 
@@ -333,6 +352,7 @@ pub fn from_floris_yaml(text: &str, dir: &Path) -> Result<Case> {
             "flow_field.wind_directions",
             "flow_field.turbulence_intensities",
         ],
+        model.takes_wind_veer(),
     )?;
     let heterogeneous_inflow =
         heterogeneous_inflow(f.heterogeneous_inflow_config.as_ref(), conditions.len())?;

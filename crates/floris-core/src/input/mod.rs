@@ -114,6 +114,7 @@ pub(crate) fn conditions_from_lists(
     tis: &[f64],
     base: FlowConditions,
     names: [&str; 3],
+    veer_supported: bool,
 ) -> Result<Vec<FlowConditions>> {
     let n = speeds.len().max(directions.len()).max(tis.len());
     for (name, list) in names.iter().zip([speeds, directions, tis]) {
@@ -135,7 +136,7 @@ pub(crate) fn conditions_from_lists(
         })
         .collect();
     for (k, c) in out.iter().enumerate() {
-        c.validate().map_err(|e| match e {
+        c.validate_for(veer_supported).map_err(|e| match e {
             FlorisError::InvalidValue {
                 field,
                 value,

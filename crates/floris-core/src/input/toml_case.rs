@@ -11,11 +11,17 @@ use crate::farm::Farm;
 use crate::flow::FlowConditions;
 use crate::solver::FarmModel;
 use crate::turbine::{Turbine, parse_error};
-use crate::wake::deflection::{gauss::GaussDeflection, jimenez::JimenezDeflection};
+use crate::wake::deflection::{
+    empirical_gauss::EmpiricalGaussDeflection, gauss::GaussDeflection, jimenez::JimenezDeflection,
+};
 use crate::wake::gch::GchTerms;
-use crate::wake::turbulence::crespo_hernandez::CrespoHernandez;
+use crate::wake::turbulence::{
+    crespo_hernandez::CrespoHernandez, wake_induced_mixing::WakeInducedMixing,
+};
 use crate::wake::velocity::{
-    gauss::GaussVelocityDeficit, jensen::JensenVelocityDeficit,
+    empirical_gauss::{EmpiricalGaussVelocityDeficit, EmpiricalGaussVelocityParams},
+    gauss::GaussVelocityDeficit,
+    jensen::JensenVelocityDeficit,
     turboparkgauss::TurboparkGaussVelocityDeficit,
 };
 
@@ -121,6 +127,17 @@ struct ModelSection {
     turboparkgauss: Option<TurboparkGaussVelocityDeficit>,
     #[serde(default)]
     jimenez: Option<JimenezDeflection>,
+    /// FLORIS's `wake_velocity_parameters.empirical_gauss`.
+    #[serde(default)]
+    empirical_gauss_velocity: Option<EmpiricalGaussVelocityParams>,
+    /// FLORIS's `wake_deflection_parameters.empirical_gauss`.
+    #[serde(default)]
+    empirical_gauss_deflection: Option<EmpiricalGaussDeflection>,
+    #[serde(default)]
+    wake_induced_mixing: Option<WakeInducedMixing>,
+    /// FLORIS's `wake.enable_active_wake_mixing` (empirical_gauss only).
+    #[serde(default)]
+    enable_active_wake_mixing: bool,
     /// FLORIS's `solver.type`.
     solver_type: Option<String>,
 }
@@ -143,6 +160,17 @@ impl ParamBlocks for ModelSection {
     }
     fn crespo_hernandez(&self) -> Result<CrespoHernandez> {
         Ok(self.crespo_hernandez.unwrap_or_default())
+    }
+    fn empirical_gauss_velocity(&self) -> Result<EmpiricalGaussVelocityDeficit> {
+        EmpiricalGaussVelocityDeficit::from_params(
+            &self.empirical_gauss_velocity.clone().unwrap_or_default(),
+        )
+    }
+    fn empirical_gauss_deflection(&self) -> Result<EmpiricalGaussDeflection> {
+        Ok(self.empirical_gauss_deflection.unwrap_or_default())
+    }
+    fn wake_induced_mixing(&self) -> Result<WakeInducedMixing> {
+        Ok(self.wake_induced_mixing.unwrap_or_default())
     }
 }
 
@@ -230,6 +258,7 @@ pub fn from_toml_table(table: &toml::Table, dir: &Path) -> Result<Case> {
             "flow.wind_direction_deg",
             "flow.turbulence_intensity",
         ],
+        model.takes_wind_veer(),
     )?;
     Ok(Case {
         name: case.name.clone().unwrap_or_else(|| "case".into()),
@@ -266,6 +295,7 @@ fn model_from(m: &ModelSection) -> Result<FarmModel> {
             yaw_added_recovery: m.enable_yaw_added_recovery,
             transverse_velocities: m.enable_transverse_velocities,
         },
+        active_wake_mixing: m.enable_active_wake_mixing,
     };
     model.validate()?;
     Ok(model)

@@ -6,14 +6,17 @@ use crate::grid::RotorGrid;
 use crate::wake::WakeModel;
 use crate::wake::combination::CombinationModel;
 use crate::wake::deflection::{
-    DeflectionModel, gauss::GaussDeflection, jimenez::JimenezDeflection, none::NoDeflection,
+    DeflectionModel, empirical_gauss::EmpiricalGaussDeflection, gauss::GaussDeflection,
+    jimenez::JimenezDeflection, none::NoDeflection,
 };
 use crate::wake::turbulence::{
     TurbulenceModel, crespo_hernandez::CrespoHernandez, none::NoAddedTurbulence,
+    wake_induced_mixing::WakeInducedMixing,
 };
 use crate::wake::velocity::{
-    VelocityModel, gauss::GaussVelocityDeficit, jensen::JensenVelocityDeficit,
-    none::NoVelocityDeficit, turboparkgauss::TurboparkGaussVelocityDeficit,
+    VelocityModel, empirical_gauss::EmpiricalGaussVelocityDeficit, gauss::GaussVelocityDeficit,
+    jensen::JensenVelocityDeficit, none::NoVelocityDeficit,
+    turboparkgauss::TurboparkGaussVelocityDeficit,
 };
 
 /// Where the parameter blocks of the selected models come from; each returns the model's
@@ -25,16 +28,13 @@ pub(crate) trait ParamBlocks {
     fn gauss_deflection(&self) -> Result<GaussDeflection>;
     fn jimenez(&self) -> Result<JimenezDeflection>;
     fn crespo_hernandez(&self) -> Result<CrespoHernandez>;
+    fn empirical_gauss_velocity(&self) -> Result<EmpiricalGaussVelocityDeficit>;
+    fn empirical_gauss_deflection(&self) -> Result<EmpiricalGaussDeflection>;
+    fn wake_induced_mixing(&self) -> Result<WakeInducedMixing>;
 }
 
 /// FLORIS model strings we know but do not implement yet.
-const NOT_YET: [&str; 5] = [
-    "turbopark",
-    "empirical_gauss",
-    "cc",
-    "wake_induced_mixing",
-    "multidim_cp_ct",
-];
+const NOT_YET: [&str; 3] = ["turbopark", "cc", "multidim_cp_ct"];
 
 fn refuse(option: String, value: &str, implemented: &'static str) -> FlorisError {
     FlorisError::Unsupported {
@@ -59,35 +59,38 @@ pub(crate) fn wake_model(
         "gauss" => VelocityModel::Gauss(params.gauss_velocity()?),
         "jensen" => VelocityModel::Jensen(params.jensen()?),
         "turboparkgauss" => VelocityModel::TurboparkGauss(params.turboparkgauss()?),
+        "empirical_gauss" => VelocityModel::EmpiricalGauss(params.empirical_gauss_velocity()?),
         "none" => VelocityModel::None(NoVelocityDeficit),
         v => {
             return Err(refuse(
                 format!("{prefix}velocity_model"),
                 v,
-                "implemented velocity models: gauss, jensen, turboparkgauss, none",
+                "implemented velocity models: gauss, jensen, turboparkgauss, empirical_gauss, none",
             ));
         }
     };
     let deflection = match deflection {
         "gauss" => DeflectionModel::Gauss(params.gauss_deflection()?),
         "jimenez" => DeflectionModel::Jimenez(params.jimenez()?),
+        "empirical_gauss" => DeflectionModel::EmpiricalGauss(params.empirical_gauss_deflection()?),
         "none" => DeflectionModel::None(NoDeflection),
         v => {
             return Err(refuse(
                 format!("{prefix}deflection_model"),
                 v,
-                "implemented deflection models: gauss, jimenez, none",
+                "implemented deflection models: gauss, jimenez, empirical_gauss, none",
             ));
         }
     };
     let turbulence = match turbulence {
         "crespo_hernandez" => TurbulenceModel::CrespoHernandez(params.crespo_hernandez()?),
+        "wake_induced_mixing" => TurbulenceModel::WakeInducedMixing(params.wake_induced_mixing()?),
         "none" => TurbulenceModel::None(NoAddedTurbulence),
         v => {
             return Err(refuse(
                 format!("{prefix}turbulence_model"),
                 v,
-                "implemented turbulence models: crespo_hernandez, none",
+                "implemented turbulence models: crespo_hernandez, wake_induced_mixing, none",
             ));
         }
     };

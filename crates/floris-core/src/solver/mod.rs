@@ -28,6 +28,7 @@
 //! downstream yaws changed (the `prefix` submodule), with the same bits as a fresh solve; the
 //! brute-force search enumerates in the order that makes this pay.
 
+mod empirical_gauss;
 mod inflow;
 mod prefix;
 mod setpoints;
@@ -62,6 +63,9 @@ pub struct FarmModel {
     /// The Gauss-Curl Hybrid terms of the sequential solver (FLORIS's `wake.enable_*`); off by
     /// default (the classic Gauss model; FLORIS's default input file turns them on).
     pub gch: GchTerms,
+    /// FLORIS's `wake.enable_active_wake_mixing`: a helix turbine's AWC amplitude adds to its
+    /// own wake-induced mixing (the empirical Gauss models only; off by default).
+    pub active_wake_mixing: bool,
 }
 
 impl Default for FarmModel {
@@ -71,6 +75,7 @@ impl Default for FarmModel {
             turbine_grid_points: 3,
             grid: RotorGrid::Turbine,
             gch: GchTerms::CLASSIC,
+            active_wake_mixing: false,
         }
     }
 }
@@ -102,7 +107,95 @@ impl FarmModel {
                 },
             });
         }
+        self.check_empirical_gauss_family()?;
+        if self.is_empirical_gauss() {
+            // FLORIS's `empirical_gauss_solver` raises NotImplementedError for these two.
+            for (option, on) in [
+                (
+                    "wake.enable_secondary_steering",
+                    self.gch.secondary_steering,
+                ),
+                (
+                    "wake.enable_transverse_velocities",
+                    self.gch.transverse_velocities,
+                ),
+            ] {
+                if on {
+                    return Err(FlorisError::Unsupported {
+                        option: option.into(),
+                        value: "true".into(),
+                        hint: "not available for the empirical_gauss model (FLORIS raises too)",
+                    });
+                }
+            }
+        } else if self.active_wake_mixing {
+            return Err(FlorisError::Unsupported {
+                option: "wake.enable_active_wake_mixing".into(),
+                value: "true".into(),
+                hint: "active wake mixing acts on the empirical_gauss model only; set it to false",
+            });
+        }
         self.wake.validate()
+    }
+
+    /// The empirical Gauss models go together: FLORIS's `empirical_gauss_solver` calls the
+    /// deflection and turbulence models with the family's own arguments, and the sequential
+    /// solver calls them with the others' (either way FLORIS fails with a TypeError).
+    fn check_empirical_gauss_family(&self) -> Result<()> {
+        use crate::wake::deflection::DeflectionModel as D;
+        use crate::wake::turbulence::TurbulenceModel as T;
+        let deflection = matches!(self.wake.deflection, D::EmpiricalGauss(_));
+        let turbulence = matches!(self.wake.turbulence, T::WakeInducedMixing(_));
+        let velocity = self.is_empirical_gauss();
+        if !(velocity || deflection || turbulence) {
+            return Ok(());
+        }
+        let hint = "the empirical Gauss family goes together: velocity empirical_gauss, \
+                    deflection empirical_gauss, turbulence wake_induced_mixing (FLORIS's \
+                    empirical_gauss_solver)";
+        for (option, value, member) in [
+            (
+                "model_strings.velocity_model",
+                self.wake.velocity.name(),
+                velocity,
+            ),
+            (
+                "model_strings.deflection_model",
+                self.wake.deflection.name(),
+                deflection,
+            ),
+            (
+                "model_strings.turbulence_model",
+                self.wake.turbulence.name(),
+                turbulence,
+            ),
+        ] {
+            if !member {
+                return Err(FlorisError::Unsupported {
+                    option: option.into(),
+                    value: value.into(),
+                    hint,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Whether the model takes a wind veer ≠ 0: the empirical Gauss deficit turns its Gaussian
+    /// by it as FLORIS does; the `gauss` deficit's turn is not implemented.
+    #[inline]
+    pub fn takes_wind_veer(&self) -> bool {
+        self.is_empirical_gauss()
+    }
+
+    /// Whether the model runs on FLORIS's `empirical_gauss_solver` (the velocity model
+    /// `empirical_gauss`; the input readers keep its deflection and turbulence models with it).
+    #[inline]
+    pub fn is_empirical_gauss(&self) -> bool {
+        matches!(
+            self.wake.velocity,
+            crate::wake::velocity::VelocityModel::EmpiricalGauss(_)
+        )
     }
 }
 
@@ -209,6 +302,14 @@ pub struct FarmEvaluator {
     extra: setpoints::ExtraSetpoints,
     /// Heterogeneous inflow map and its multiplier row (`inflow`).
     inflow: Option<(std::sync::Arc<crate::flow::HeterogeneousInflow>, usize)>,
+    // Empirical Gauss state (`empirical_gauss`; zeros and empty for the other models).
+    /// The tilt each sorted turbine's wake sees (rad).
+    tilt_rad: Vec<f64>,
+    /// Each sorted turbine's wake-induced mixing as its wake was shed (FLORIS's `mixing_i`).
+    wake_mixing: Vec<f64>,
+    /// FLORIS's `mixing_factor`, n×n: entry `j·n + i` is sorted turbine i's contribution to
+    /// sorted turbine j's mixing.
+    mixing_factor: Vec<f64>,
 }
 
 /// `ln(1e12)`: a wake whose deficit is below 1e-12 of the free stream at every point of a
@@ -220,6 +321,20 @@ impl FarmEvaluator {
     /// Prepares an evaluator for `farm` under `model`. Call [`Self::set_conditions`] next.
     pub fn new(farm: &Farm, model: &FarmModel) -> Result<Self> {
         model.validate()?;
+        if model.is_empirical_gauss() {
+            // The family's wakes take the turbine's tilt: its `ref_tilt` unless a floating
+            // tilt table corrects it (FLORIS reads `ref_tilt` from every turbine file).
+            for k in 0..farm.len() {
+                let t = farm.turbine(k);
+                if t.tilt_correction.is_none() && t.ref_tilt_deg.is_none() {
+                    return Err(FlorisError::InvalidValue {
+                        field: format!("turbine[{k}].power_thrust_table.ref_tilt"),
+                        value: f64::NAN,
+                        reason: "missing: the empirical_gauss models need the turbine's tilt",
+                    });
+                }
+            }
+        }
         let n = farm.len();
         let np = model.turbine_grid_points * model.turbine_grid_points;
         let gch_len = if model.gch.any() { n * np } else { 0 };
@@ -231,6 +346,8 @@ impl FarmEvaluator {
             turbulence_intensity: 0.1,
             ambient_turbulence_intensity: 0.1,
             hub_height_m: 1.0,
+            tilt_rad: 0.0,
+            wake_induced_mixing: 0.0,
         };
         Ok(Self {
             farm: farm.clone(),
@@ -294,6 +411,9 @@ impl FarmEvaluator {
                     .any(|t| t.operation_model.depends_on_ti()),
             ),
             inflow: None,
+            tilt_rad: vec![0.0; n],
+            wake_mixing: vec![0.0; n],
+            mixing_factor: vec![0.0; if model.is_empirical_gauss() { n * n } else { 0 }],
         })
     }
 
@@ -314,7 +434,7 @@ impl FarmEvaluator {
 
     /// Sets the inflow: rotation, sorting, rotor points and sheared inflow, once per condition.
     pub fn set_conditions(&mut self, conditions: &FlowConditions) -> Result<()> {
-        conditions.validate()?;
+        conditions.validate_for(self.model.takes_wind_veer())?;
         let farm = &self.farm;
         let n = farm.len();
         let ng = self.model.turbine_grid_points;
@@ -393,6 +513,10 @@ impl FarmEvaluator {
         self.model
             .wake
             .deflection
+            .set_wind_veer_deg(conditions.wind_veer_deg);
+        self.model
+            .wake
+            .velocity
             .set_wind_veer_deg(conditions.wind_veer_deg);
         self.u_inf_mps = self.u_initial_mps.iter().sum::<f64>() / self.u_initial_mps.len() as f64;
         self.decay_diameter_m = f64::NAN;
@@ -583,6 +707,8 @@ impl FarmEvaluator {
             turbulence_intensity: ti,
             ambient_turbulence_intensity: ambient_ti,
             hub_height_m: self.hub_m[i],
+            tilt_rad: self.tilt_rad[i],
+            wake_induced_mixing: self.wake_mixing[i],
         }
     }
 
@@ -677,8 +803,39 @@ impl FarmEvaluator {
         }
     }
 
+    /// Sorted turbine `i`'s operating point from its inflow as it stands (final once every
+    /// turbine upstream has shed its wake): yaw, rotor average, Ct, induction and power.
+    fn operate_sorted(&mut self, i: usize, yaw_deg: &[f64], cond: &FlowConditions) {
+        let k = self.order[i];
+        self.yaw_rad[i] = yaw_deg[k].to_radians();
+        self.rotor_average_mps[i] = self.rotor_average(i);
+        let op =
+            self.solver_operating_point(i, k, cond.air_density_kg_m3, cond.turbulence_intensity);
+        self.ct[i] = op.thrust_coefficient;
+        self.ai[i] = op.axial_induction;
+        // The rotor's inflow is final now (only rotors upstream shed wakes onto it), so this
+        // is also the turbine's reported operating point.
+        self.op[i] = op;
+        if self.model.grid == RotorGrid::Cubature {
+            // FLORIS 4.7's `get_turbine_powers` does not pass the grid's averaging method:
+            // on the cubature grid the power takes the plain cubic mean of the points, while
+            // thrust, induction and the reported average take the cubature weights.
+            let p = self.farm.turbine(k).operating_point(
+                self.cubic_mean(i),
+                self.yaw_rad[i],
+                cond.air_density_kg_m3,
+            );
+            self.op[i].power_w = p.power_w;
+            self.op[i].rotor_effective_velocity_mps = p.rotor_effective_velocity_mps;
+        }
+    }
+
     /// A fresh solve of every turbine.
     fn solve(&mut self, yaw_deg: &[f64], cond: &FlowConditions) {
+        if self.model.is_empirical_gauss() {
+            self.solve_empirical_gauss(yaw_deg, cond);
+            return;
+        }
         self.checkpoints.forget();
         self.reset_rows(cond);
         self.solve_turbines_from(0, yaw_deg, cond, false);
@@ -687,6 +844,11 @@ impl FarmEvaluator {
     /// A solve that restarts from the deepest saved state before the first changed turbine
     /// (see [`prefix`]) and saves the state where later calls will restart.
     fn solve_reusing_prefix(&mut self, yaw_deg: &[f64], cond: &FlowConditions) {
+        if self.model.is_empirical_gauss() {
+            // Its own solver keeps no checkpoints: a fresh solve (the same bits).
+            self.solve_empirical_gauss(yaw_deg, cond);
+            return;
+        }
         let np = self.n_points;
         let start = self.checkpoints.restart_level(&self.order, yaw_deg);
         if start == 0 {
@@ -758,26 +920,7 @@ impl FarmEvaluator {
                 );
             }
             let k = self.order[i];
-            self.yaw_rad[i] = yaw_deg[k].to_radians();
-            self.rotor_average_mps[i] = self.rotor_average(i);
-            let op = self.solver_operating_point(i, k, cond.air_density_kg_m3, ambient);
-            self.ct[i] = op.thrust_coefficient;
-            self.ai[i] = op.axial_induction;
-            // The rotor's inflow is final now (only rotors upstream shed wakes onto it), so this
-            // is also the turbine's reported operating point.
-            self.op[i] = op;
-            if self.model.grid == RotorGrid::Cubature {
-                // FLORIS 4.7's `get_turbine_powers` does not pass the grid's averaging method:
-                // on the cubature grid the power takes the plain cubic mean of the points, while
-                // thrust, induction and the reported average take the cubature weights.
-                let p = self.farm.turbine(k).operating_point(
-                    self.cubic_mean(i),
-                    self.yaw_rad[i],
-                    cond.air_density_kg_m3,
-                );
-                self.op[i].power_w = p.power_w;
-                self.op[i].rotor_effective_velocity_mps = p.rotor_effective_velocity_mps;
-            }
+            self.operate_sorted(i, yaw_deg, cond);
             // GCH: wake-added yaw, the vortices' transverse velocities downstream and the
             // yaw-added mixing, in `sequential_solver`'s order; `mixing_ti` is added to this
             // rotor's TI after the deflection model has taken it (FLORIS updates the TI array
@@ -988,7 +1131,10 @@ impl FarmEvaluator {
                 reason: "no evaluation since set_conditions: evaluate before asking for wake centres",
             });
         }
-        let src = self.deflection_source(i, self.ti_mean[i], cond.turbulence_intensity);
+        let src = WakeSource {
+            wake_induced_mixing: self.full_flow_mixing(i),
+            ..self.deflection_source(i, self.ti_mean[i], cond.turbulence_intensity)
+        };
         Ok(self.model.wake.deflection_m(&src, distance_m))
     }
 
@@ -1013,16 +1159,19 @@ impl FarmEvaluator {
             if dx <= wake.velocity.no_reach_within_m() {
                 continue;
             }
-            let delta = if wake.velocity.follows_deflection() {
-                wake.deflection.deflection_m(&self.full_d[i], dx)
+            let (delta, delta_z) = if wake.velocity.follows_deflection() {
+                (
+                    wake.deflection.deflection_m(&self.full_d[i], dx),
+                    wake.deflection.vertical_deflection_m(&self.full_d[i], dx),
+                )
             } else {
-                0.0
+                (0.0, 0.0)
             };
             let fraction = wake.velocity.deficit_fraction(
                 &self.full_v[i],
                 dx,
                 y_m - self.y_m[i] - delta,
-                z_m - self.hub_m[i],
+                z_m - self.hub_m[i] - delta_z,
             );
             total = wake.combination.combine(total, fraction * u0);
         }
@@ -1035,9 +1184,16 @@ impl FarmEvaluator {
         self.solve(yaw_deg, cond);
         let wake = self.model.wake;
         for i in 0..self.farm.len() {
-            let src = self.source(i, self.ti_mean[i], cond.turbulence_intensity);
+            let mixing = self.full_flow_mixing(i);
+            let src = WakeSource {
+                wake_induced_mixing: mixing,
+                ..self.source(i, self.ti_mean[i], cond.turbulence_intensity)
+            };
             self.full_v[i] = wake.velocity.prepare(&src);
-            let src = self.deflection_source(i, self.ti_mean[i], cond.turbulence_intensity);
+            let src = WakeSource {
+                wake_induced_mixing: mixing,
+                ..self.deflection_source(i, self.ti_mean[i], cond.turbulence_intensity)
+            };
             self.full_d[i] = wake.deflection.prepare(&src);
         }
     }

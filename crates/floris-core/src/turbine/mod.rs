@@ -45,6 +45,10 @@ pub struct Turbine {
     /// The floating tilt correction (`floating_tilt_table` with `correct_cp_ct_for_tilt:
     /// true`); `None` for a turbine at its reference tilt.
     pub tilt_correction: Option<TiltCorrection>,
+    /// `power_thrust_table.ref_tilt` (deg), the tilt the tables were made at; the empirical
+    /// Gauss wake models take it as the rotor's tilt when no tilt table corrects it. `None`
+    /// for a turbine built from tables alone.
+    pub ref_tilt_deg: Option<f64>,
     /// `max(wind_speed²·Ct)` over the table: the peak thrust the `peak-shaving` model caps.
     pub peak_thrust_prime: f64,
 }
@@ -119,6 +123,7 @@ impl Turbine {
             thrust_coefficient,
             operation_model: OperationModel::CosineLoss,
             tilt_correction: None,
+            ref_tilt_deg: None,
             peak_thrust_prime: 0.0,
         };
         t.validate()?;
@@ -440,6 +445,9 @@ impl TurbineFile {
         t.tsr = self.tsr.unwrap_or(8.0);
         t.operation_model = operation_model;
         t.tilt_correction = tilt_correction;
+        if let Some(tilt) = p.ref_tilt {
+            t.ref_tilt_deg = Some(finite("power_thrust_table.ref_tilt", tilt)?);
+        }
         Ok(t)
     }
 }

@@ -7,10 +7,16 @@
 //!
 //! | kind | trait | enum | FLORIS 4.7 source |
 //! |---|---|---|---|
-//! | velocity deficit | [`velocity::VelocityDeficit`] | [`velocity::VelocityModel`] | `core/wake_velocity/{gauss,jensen,turboparkgauss,none}.py` |
-//! | deflection | [`deflection::Deflection`] | [`deflection::DeflectionModel`] | `core/wake_deflection/{gauss,jimenez,none}.py` |
-//! | added turbulence | [`turbulence::AddedTurbulence`] | [`turbulence::TurbulenceModel`] | `core/wake_turbulence/{crespo_hernandez,none}.py` |
+//! | velocity deficit | [`velocity::VelocityDeficit`] | [`velocity::VelocityModel`] | `core/wake_velocity/{gauss,jensen,turboparkgauss,empirical_gauss,none}.py` |
+//! | deflection | [`deflection::Deflection`] | [`deflection::DeflectionModel`] | `core/wake_deflection/{gauss,jimenez,empirical_gauss,none}.py` |
+//! | added turbulence | [`turbulence::AddedTurbulence`] | [`turbulence::TurbulenceModel`] | `core/wake_turbulence/{crespo_hernandez,wake_induced_mixing,none}.py` |
 //! | superposition | [`combination::Combination`] | [`combination::CombinationModel`] | `core/wake_combination/{sosfs,fls,max}.py` |
+//!
+//! The empirical Gauss family (`empirical_gauss` velocity and deflection, `wake_induced_mixing`
+//! turbulence) goes together and runs on FLORIS's own `empirical_gauss_solver`, which books a
+//! wake-induced mixing per turbine (`WakeSource::wake_induced_mixing`) instead of raising the
+//! TI, and deflects wakes vertically by the rotor tilt
+//! ([`deflection::Deflection::vertical_deflection_m`]).
 //!
 //! The Gauss-Curl Hybrid terms are solver options in FLORIS (`wake.enable_*`), not a model
 //! kind: their physics is [`gch`], switched by [`crate::FarmModel::gch`].
@@ -66,6 +72,12 @@ pub struct WakeSource {
     pub ambient_turbulence_intensity: f64,
     /// Hub height (m) above the ground (`turboparkgauss` places its ground image from it).
     pub hub_height_m: f64,
+    /// Rotor tilt (rad, positive tilted back): FLORIS's `tilt_angle_i`, which only the
+    /// `empirical_gauss` models take (the other models ignore it).
+    pub tilt_rad: f64,
+    /// The source's wake-induced mixing (FLORIS's `mixing_i`), booked by the empirical Gauss
+    /// solver; 0 for, and ignored by, the other models.
+    pub wake_induced_mixing: f64,
 }
 
 /// The four model kinds together, with FLORIS's names and defaults.
@@ -96,8 +108,11 @@ impl WakeModel {
         use velocity::VelocityDeficit;
         let q = self.deflection.prepare(source);
         let delta = self.deflection.deflection_m(&q, dx_m);
+        let delta_z = self.deflection.vertical_deflection_m(&q, dx_m);
         let p = self.velocity.prepare(source);
-        self.velocity.deficit_fraction(&p, dx_m, dy_m - delta, dz_m) * free_stream_mps
+        self.velocity
+            .deficit_fraction(&p, dx_m, dy_m - delta, dz_m - delta_z)
+            * free_stream_mps
     }
 
     /// The lateral wake-centre offset y' (m) of `source`'s wake at `dx_m` downstream.

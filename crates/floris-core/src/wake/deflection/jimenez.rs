@@ -96,6 +96,8 @@ mod tests {
             turbulence_intensity: 0.06,
             ambient_turbulence_intensity: 0.06,
             hub_height_m: 90.0,
+            tilt_rad: 0.0,
+            wake_induced_mixing: 0.0,
         };
         let p = m.prepare(&src);
         assert!(m.deflection_m(&p, 0.0).abs() < 1e-12);

@@ -2,6 +2,7 @@
 
 pub mod crespo_hernandez;
 pub mod none;
+pub mod wake_induced_mixing;
 
 use crate::error::Result;
 use crate::wake::WakeSource;
@@ -64,6 +65,8 @@ pub trait AddedTurbulence {
 pub enum TurbulenceModel {
     /// `crespo_hernandez`: Crespo & Hernández (1996) as FLORIS implements it.
     CrespoHernandez(crespo_hernandez::CrespoHernandez),
+    /// `wake_induced_mixing`: the empirical Gauss family's mixing bookkeeping (no added TI).
+    WakeInducedMixing(wake_induced_mixing::WakeInducedMixing),
     /// `none`: wakes add no turbulence.
     None(none::NoAddedTurbulence),
 }
@@ -79,12 +82,14 @@ impl TurbulenceModel {
     pub fn name(&self) -> &'static str {
         match self {
             Self::CrespoHernandez(_) => "crespo_hernandez",
+            Self::WakeInducedMixing(_) => "wake_induced_mixing",
             Self::None(_) => "none",
         }
     }
     pub(crate) fn validate(&self) -> Result<()> {
         match self {
             Self::CrespoHernandez(m) => m.validate(),
+            Self::WakeInducedMixing(m) => m.validate(),
             Self::None(_) => Ok(()),
         }
     }
@@ -95,6 +100,7 @@ impl AddedTurbulence for TurbulenceModel {
     fn added_ti(&self, source: &WakeSource, dx_m: f64) -> f64 {
         match self {
             Self::CrespoHernandez(m) => m.added_ti(source, dx_m),
+            Self::WakeInducedMixing(m) => m.added_ti(source, dx_m),
             Self::None(m) => m.added_ti(source, dx_m),
         }
     }

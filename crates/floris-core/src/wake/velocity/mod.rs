@@ -1,5 +1,6 @@
 //! Velocity-deficit models (`model_strings.velocity_model`).
 
+pub mod empirical_gauss;
 pub mod gauss;
 pub mod jensen;
 pub mod none;
@@ -84,6 +85,8 @@ pub enum VelocityModel {
     Jensen(jensen::JensenVelocityDeficit),
     /// `turboparkgauss`: TurbOPark with a Gaussian profile (Pedersen et al. 2022).
     TurboparkGauss(turboparkgauss::TurboparkGaussVelocityDeficit),
+    /// `empirical_gauss`: FLORIS's empirical Gaussian model (its own solver).
+    EmpiricalGauss(empirical_gauss::EmpiricalGaussVelocityDeficit),
     /// `none`: no wakes.
     None(none::NoVelocityDeficit),
 }
@@ -101,6 +104,7 @@ macro_rules! dispatch {
             (VelocityModel::Gauss($m), $enum::Gauss($p)) => $body,
             (VelocityModel::Jensen($m), $enum::Jensen($p)) => $body,
             (VelocityModel::TurboparkGauss($m), $enum::TurboparkGauss($p)) => $body,
+            (VelocityModel::EmpiricalGauss($m), $enum::EmpiricalGauss($p)) => $body,
             (VelocityModel::None($m), $enum::None($p)) => $body,
             _ => unreachable!("a prepared wake or slice of another velocity model"),
         }
@@ -114,6 +118,7 @@ impl VelocityModel {
             Self::Gauss(_) => "gauss",
             Self::Jensen(_) => "jensen",
             Self::TurboparkGauss(_) => "turboparkgauss",
+            Self::EmpiricalGauss(_) => "empirical_gauss",
             Self::None(_) => "none",
         }
     }
@@ -122,7 +127,15 @@ impl VelocityModel {
             Self::Gauss(m) => m.validate(),
             Self::Jensen(m) => m.validate(),
             Self::TurboparkGauss(m) => m.validate(),
+            Self::EmpiricalGauss(m) => m.validate(),
             Self::None(_) => Ok(()),
+        }
+    }
+    /// Sets the flow field's wind veer (deg) where the model takes it (`empirical_gauss`
+    /// turns its Gaussian by it).
+    pub(crate) fn set_wind_veer_deg(&mut self, wind_veer_deg: f64) {
+        if let Self::EmpiricalGauss(m) = self {
+            m.wind_veer_rad = wind_veer_deg.to_radians();
         }
     }
     /// A distance (m): no wake acts at `dx ≤` it (the model's downstream mask is stricter),
@@ -135,6 +148,8 @@ impl VelocityModel {
             Self::Jensen(_) => jensen::NUM_EPS,
             // `dx ≥ NUM_EPS` acts: only dx < 0.001 does not, and 0 ≤ that.
             Self::TurboparkGauss(_) => 0.0,
+            // FLORIS's `x > x_i + 0.1`.
+            Self::EmpiricalGauss(_) => 0.1,
             Self::None(_) => f64::INFINITY,
         }
     }
@@ -155,6 +170,7 @@ impl VelocityDeficit for VelocityModel {
             Self::Gauss(m) => PreparedVelocity::Gauss(m.prepare(source)),
             Self::Jensen(m) => PreparedVelocity::Jensen(m.prepare(source)),
             Self::TurboparkGauss(m) => PreparedVelocity::TurboparkGauss(m.prepare(source)),
+            Self::EmpiricalGauss(m) => PreparedVelocity::EmpiricalGauss(m.prepare(source)),
             Self::None(_) => PreparedVelocity::None(()),
         }
     }
@@ -169,6 +185,9 @@ impl VelocityDeficit for VelocityModel {
             }
             (Self::TurboparkGauss(m), PreparedVelocity::TurboparkGauss(p)) => {
                 m.slice(p, dx_m).map(VelocitySlice::TurboparkGauss)
+            }
+            (Self::EmpiricalGauss(m), PreparedVelocity::EmpiricalGauss(p)) => {
+                m.slice(p, dx_m).map(VelocitySlice::EmpiricalGauss)
             }
             (Self::None(m), PreparedVelocity::None(p)) => m.slice(p, dx_m).map(VelocitySlice::None),
             _ => unreachable!("a prepared wake of another velocity model"),
@@ -209,6 +228,8 @@ pub enum VelocitySlice {
     Jensen(jensen::JensenSlice),
     /// For [`VelocityModel::TurboparkGauss`].
     TurboparkGauss(turboparkgauss::TurboparkGaussSlice),
+    /// For [`VelocityModel::EmpiricalGauss`].
+    EmpiricalGauss(empirical_gauss::EmpiricalGaussSlice),
     /// For [`VelocityModel::None`].
     None(()),
 }
@@ -223,6 +244,8 @@ pub enum PreparedVelocity {
     Jensen(jensen::JensenPrepared),
     /// For [`VelocityModel::TurboparkGauss`].
     TurboparkGauss(turboparkgauss::TurboparkGaussPrepared),
+    /// For [`VelocityModel::EmpiricalGauss`].
+    EmpiricalGauss(empirical_gauss::EmpiricalGaussPrepared),
     /// For [`VelocityModel::None`].
     None(()),
 }
