@@ -20,6 +20,7 @@ Configurations (`--models`, comma-separated; velocity/deflection/combination/tur
   emgauss_mixing    as emgauss with yaw-added mixing on (gain 0.3), mixing-damped deflection
                     (0.6), a vertical gain of 2 D, three expansion rates, fls, cubature 4
   emgauss_veer      as emgauss, max combination, wind veer 6 deg, atmospheric_ti_gain 0.2
+  (emgauss and emgauss_mixing also record sample_flow_at_points on a grid over the layout)
   emgauss_awc       as emgauss with enable_active_wake_mixing: each condition draws per-turbine
                     awc_modes (baseline/helix) and awc_amplitudes (0..4 deg); cosine-loss turbines
 
@@ -93,6 +94,8 @@ MODELS = {
                      "_enable": {"enable_active_wake_mixing": True}}),
 }
 EMGAUSS = ["emgauss", "emgauss_mixing", "emgauss_veer", "emgauss_awc"]
+# Configurations whose cases also record FLORIS's flow sampling (`sampled_*` outputs).
+SAMPLED = ["emgauss", "emgauss_mixing"]
 
 
 def turbine_dict(name):
@@ -157,6 +160,18 @@ def run(model, name, turbine, x, y, yaw, ws, wd, ti, shear):
         "turbine_thrust_coefficient": fm.get_turbine_thrust_coefficients().tolist(),
         "turbine_axial_induction": fm.get_turbine_ais().tolist(),
     }
+    if model in SAMPLED:
+        # FLORIS's flow-field solver (its own mixing rule for the empirical Gauss family): the
+        # speed on a fixed grid of points over the layout at three heights, first condition.
+        hub = float(np.ravel(fm.core.farm.hub_heights)[0])
+        d = float(np.ravel(fm.core.farm.rotor_diameters)[0])
+        gx = np.linspace(min(x) - d, max(x) + 8 * d, 9)
+        gy = np.linspace(min(y) - d, max(y) + d, 7)
+        px, py, pz = [a.ravel() for a in np.meshgrid(gx, gy, [hub - 0.3 * d, hub, hub + 0.3 * d],
+                                                        indexing="ij")]
+        u = fm.sample_flow_at_points(px, py, pz)[0]
+        out["sampled_points_m"] = np.stack([px, py, pz], axis=1).tolist()
+        out["sampled_u_mps"] = u.tolist()
     cfg["farm"]["turbine_type"] = [turbine]
     return {"name": f"{model}/{name}", "model": model, "floris_input": cfg,
             "yaw_deg": yaw.tolist(), **awc, "outputs": out}

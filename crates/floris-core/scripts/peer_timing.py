@@ -49,6 +49,8 @@ WAKE_MODELS = {
     "turboparkgauss": ("turboparkgauss", "none", "sosfs", "none", "turbine_cubature_grid", 4),
     "gauss_fls": ("gauss", "gauss", "fls", "crespo_hernandez", "turbine_grid", 3),
     "gauss_cubature": ("gauss", "gauss", "sosfs", "crespo_hernandez", "turbine_cubature_grid", 4),
+    "empirical_gauss": ("empirical_gauss", "empirical_gauss", "sosfs", "wake_induced_mixing",
+                        "turbine_grid", 3),
 }
 
 

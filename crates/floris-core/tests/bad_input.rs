@@ -525,3 +525,138 @@ fn heterogeneous_inflow_errors_name_the_key() {
     .unwrap_err();
     assert!(e.to_string().contains("heterogeneous_inflow_config"), "{e}");
 }
+
+/// FLORIS's `emgauss.yaml` with one edit, read as a FLORIS input.
+fn emgauss_err(edit: impl Fn(String) -> String) -> FlorisError {
+    let text =
+        std::fs::read_to_string(format!("{SHARED}/refs/floris/examples/inputs/emgauss.yaml"))
+            .unwrap();
+    let edited = edit(text.clone());
+    assert_ne!(edited, text, "the edit did not apply");
+    from_floris_yaml(&edited, Path::new(".")).unwrap_err()
+}
+
+#[test]
+fn empirical_gauss_errors_name_the_key() {
+    // One rate more than breakpoints, or the error names `breakpoints_D`.
+    let e = emgauss_err(|t| {
+        t.replace(
+            "      breakpoints_D:\n      - 10",
+            "      breakpoints_D:\n      - 10\n      - 12",
+        )
+    });
+    assert!(
+        matches!(&e, FlorisError::WrongLength { field, .. } if field.ends_with("empirical_gauss.breakpoints_D")),
+        "{e}"
+    );
+    let e = emgauss_err(|t| t.replace("sigma_0_D: 0.28", "sigma_0_D: -0.28"));
+    assert!(
+        e.to_string().contains("sigma_0_D") && e.to_string().contains("-0.28"),
+        "{e}"
+    );
+    let e = emgauss_err(|t| t.replace("smoothing_length_D: 2.0", "smoothing_length_D: .nan"));
+    assert!(e.to_string().contains("smoothing_length_D"), "{e}");
+    let e = emgauss_err(|t| t.replace("deflection_rate: 22", "deflection_rate: 0"));
+    assert!(
+        e.to_string().contains("empirical_gauss.deflection_rate"),
+        "{e}"
+    );
+    let e = emgauss_err(|t| t.replace("mixing_gain_velocity: 2.0", "mixing_gain_velocty: 2.0"));
+    assert!(
+        matches!(&e, FlorisError::UnknownKey { path } if path == "wake.wake_velocity_parameters.empirical_gauss.mixing_gain_velocty"),
+        "{e}"
+    );
+    let e = emgauss_err(|t| t.replace("atmospheric_ti_gain: 0.0", "atmospheric_ti_gain: .inf"));
+    assert!(e.to_string().contains("atmospheric_ti_gain"), "{e}");
+    let e = emgauss_err(|t| {
+        t.replace(
+            "      mixing_gain_velocity: 2.0\n",
+            "      mixing_gain_velocity: 2.0\n      awc_mode: spiral\n",
+        )
+    });
+    assert!(e.to_string().contains("awc_mode"), "{e}");
+    // The family goes together (FLORIS fails with a TypeError otherwise), named by option.
+    let e = emgauss_err(|t| {
+        t.replace(
+            "deflection_model: empirical_gauss",
+            "deflection_model: gauss",
+        )
+    });
+    assert!(
+        matches!(&e, FlorisError::Unsupported { option, value, .. } if option.ends_with("deflection_model") && value == "gauss"),
+        "{e}"
+    );
+    let e = emgauss_err(|t| {
+        t.replace(
+            "turbulence_model: wake_induced_mixing",
+            "turbulence_model: crespo_hernandez",
+        )
+    });
+    assert!(
+        matches!(&e, FlorisError::Unsupported { option, .. } if option.ends_with("turbulence_model")),
+        "{e}"
+    );
+    let e = emgauss_err(|t| t.replace("velocity_model: empirical_gauss", "velocity_model: gauss"));
+    assert!(
+        matches!(&e, FlorisError::Unsupported { option, .. } if option.ends_with("velocity_model")),
+        "{e}"
+    );
+    // FLORIS's empirical_gauss_solver raises for secondary steering and transverse velocities.
+    let e = emgauss_err(|t| {
+        t.replace(
+            "enable_secondary_steering: false",
+            "enable_secondary_steering: true",
+        )
+    });
+    assert!(
+        matches!(&e, FlorisError::Unsupported { option, .. } if option == "wake.enable_secondary_steering"),
+        "{e}"
+    );
+    let e = emgauss_err(|t| {
+        t.replace(
+            "enable_transverse_velocities: false",
+            "enable_transverse_velocities: true",
+        )
+    });
+    assert!(
+        matches!(&e, FlorisError::Unsupported { option, .. } if option == "wake.enable_transverse_velocities"),
+        "{e}"
+    );
+}
+
+/// Active wake mixing acts on the empirical Gauss model only; wind veer is taken by it only.
+#[test]
+fn active_wake_mixing_and_veer_outside_empirical_gauss_are_refused_by_name() {
+    let e = from_floris_yaml(
+        &floris_yaml(|t| {
+            t.replace(
+                "enable_active_wake_mixing: false",
+                "enable_active_wake_mixing: true",
+            )
+        }),
+        Path::new("."),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(&e, FlorisError::Unsupported { option, .. } if option == "wake.enable_active_wake_mixing"),
+        "{e}"
+    );
+    let e = from_floris_yaml(
+        &floris_yaml(|t| t.replace("wind_veer: 0.0", "wind_veer: 3.0")),
+        Path::new("."),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(&e, FlorisError::Unsupported { option, .. } if option == "flow_field.wind_veer"),
+        "{e}"
+    );
+    // The same veer under empirical_gauss reads.
+    let text =
+        std::fs::read_to_string(format!("{SHARED}/refs/floris/examples/inputs/emgauss.yaml"))
+            .unwrap();
+    let case = from_floris_yaml(
+        &text.replace("wind_veer: 0.0", "wind_veer: 3.0"),
+        Path::new("."),
+    );
+    assert_eq!(case.unwrap().conditions[0].wind_veer_deg, 3.0);
+}

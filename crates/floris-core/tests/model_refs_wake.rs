@@ -34,6 +34,7 @@ fn case_input(c: &Value) -> Case {
 /// Worst errors of one configuration: (power rel, velocity rel, TI abs, Ct abs, ai abs).
 fn check_model(model: &str) -> [f64; 5] {
     let mut worst = [0.0f64; 5];
+    let mut sampled_worst = 0.0f64;
     let mut n = 0;
     for c in cases().iter().filter(|c| c["model"] == model) {
         let case = case_input(c);
@@ -85,6 +86,9 @@ fn check_model(model: &str) -> [f64; 5] {
                     &floats(&o["turbine_axial_induction"][k]),
                 ),
             ];
+            if k == 0 && !o["sampled_u_mps"].is_null() {
+                sampled_worst = sampled_worst.max(check_sampling(c, &mut ev, &yaw));
+            }
             for (w, e) in worst.iter_mut().zip(errs) {
                 *w = w.max(e);
             }
@@ -97,8 +101,29 @@ fn check_model(model: &str) -> [f64; 5] {
         }
     }
     assert!(n >= 20, "{model}: only {n} conditions in the reference set");
-    eprintln!("{model}: {n} conditions, worst (power, velocity, TI, Ct, ai) {worst:?}");
+    eprintln!(
+        "{model}: {n} conditions, worst (power, velocity, TI, Ct, ai) {worst:?}, sampled flow {sampled_worst:.2e}"
+    );
     worst
+}
+
+/// FLORIS's `sample_flow_at_points` (first condition) against ours: 1e-6 relative.
+fn check_sampling(c: &Value, ev: &mut FarmEvaluator, yaw: &[f64]) -> f64 {
+    let o = &c["outputs"];
+    let points: Vec<[f64; 3]> = o["sampled_points_m"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| {
+            let p = floats(p);
+            [p[0], p[1], p[2]]
+        })
+        .collect();
+    let mut u = vec![0.0; points.len()];
+    ev.sample_points(yaw, &points, &mut u).unwrap();
+    let e = max_rel(&u, &floats(&o["sampled_u_mps"]), 1e-3);
+    assert!(e < TOL, "{}: sampled flow error {e:.3e}", c["name"]);
+    e
 }
 
 #[test]

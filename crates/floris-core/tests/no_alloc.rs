@@ -34,6 +34,24 @@ static GLOBAL: Counting = Counting;
 
 #[test]
 fn evaluate_and_farm_power_do_not_allocate() {
+    use floris_core::wake::deflection::{
+        DeflectionModel, empirical_gauss::EmpiricalGaussDeflection,
+    };
+    use floris_core::wake::turbulence::{TurbulenceModel, wake_induced_mixing::WakeInducedMixing};
+    use floris_core::wake::velocity::{
+        VelocityModel, empirical_gauss::EmpiricalGaussVelocityDeficit,
+    };
+    let mut emgauss = FarmModel::default();
+    emgauss.wake.velocity = VelocityModel::EmpiricalGauss(EmpiricalGaussVelocityDeficit::default());
+    emgauss.wake.deflection = DeflectionModel::EmpiricalGauss(EmpiricalGaussDeflection::default());
+    emgauss.wake.turbulence = TurbulenceModel::WakeInducedMixing(WakeInducedMixing::default());
+    // The sequential solver and the empirical Gauss solver.
+    for model in [FarmModel::default(), emgauss] {
+        hot_path_does_not_allocate(&model);
+    }
+}
+
+fn hot_path_does_not_allocate(model: &FarmModel) {
     let t = library::turbine("dtu_10MW").unwrap();
     let d = t.rotor_diameter_m;
     let x: Vec<f64> = (0..16).map(|k| (k / 4) as f64 * 6.0 * d).collect();
@@ -41,7 +59,7 @@ fn evaluate_and_farm_power_do_not_allocate() {
         .map(|k| (k % 4) as f64 * 4.0 * d + (k / 4) as f64 * 30.0)
         .collect();
     let farm = Farm::new(x, y, t).unwrap();
-    let mut ev = FarmEvaluator::new(&farm, &FarmModel::default()).unwrap();
+    let mut ev = FarmEvaluator::new(&farm, model).unwrap();
     ev.set_conditions(&FlowConditions {
         wind_direction_deg: 275.0,
         ..Default::default()
@@ -60,7 +78,12 @@ fn evaluate_and_farm_power_do_not_allocate() {
         total += ev.farm_power_w(&yaw).unwrap() - out.farm_power_w;
     }
     let after = allocations();
-    assert_eq!(after - before, 0, "allocations in the hot path");
+    assert_eq!(
+        after - before,
+        0,
+        "allocations in the hot path ({})",
+        model.wake.name()
+    );
     // Both paths agree exactly.
     assert_eq!(total, 0.0);
 }

@@ -57,11 +57,15 @@ pub fn wake_model_configurations() -> Vec<(&'static str, FarmModel)> {
     use floris_core::grid::RotorGrid;
     use floris_core::wake::combination::CombinationModel;
     use floris_core::wake::deflection::{
-        DeflectionModel, jimenez::JimenezDeflection, none::NoDeflection,
+        DeflectionModel, empirical_gauss::EmpiricalGaussDeflection, jimenez::JimenezDeflection,
+        none::NoDeflection,
     };
-    use floris_core::wake::turbulence::{TurbulenceModel, none::NoAddedTurbulence};
+    use floris_core::wake::turbulence::{
+        TurbulenceModel, none::NoAddedTurbulence, wake_induced_mixing::WakeInducedMixing,
+    };
     use floris_core::wake::velocity::{
-        VelocityModel, jensen::JensenVelocityDeficit, turboparkgauss::TurboparkGaussVelocityDeficit,
+        VelocityModel, empirical_gauss::EmpiricalGaussVelocityDeficit,
+        jensen::JensenVelocityDeficit, turboparkgauss::TurboparkGaussVelocityDeficit,
     };
     let classic = FarmModel::default();
     let mut jensen = classic;
@@ -78,10 +82,16 @@ pub fn wake_model_configurations() -> Vec<(&'static str, FarmModel)> {
     let mut cubature = classic;
     cubature.grid = RotorGrid::Cubature;
     cubature.turbine_grid_points = 4;
+    // FLORIS's defaults for the family, on its own solver.
+    let mut emgauss = classic;
+    emgauss.wake.velocity = VelocityModel::EmpiricalGauss(EmpiricalGaussVelocityDeficit::default());
+    emgauss.wake.deflection = DeflectionModel::EmpiricalGauss(EmpiricalGaussDeflection::default());
+    emgauss.wake.turbulence = TurbulenceModel::WakeInducedMixing(WakeInducedMixing::default());
     vec![
         ("jensen", jensen),
         ("turboparkgauss", tpg),
         ("gauss_fls", fls),
         ("gauss_cubature", cubature),
+        ("empirical_gauss", emgauss),
     ]
 }

@@ -1178,24 +1178,54 @@ impl FarmEvaluator {
         u0 - total
     }
 
-    /// Solves at `yaw_deg` and prepares every wake for flow sampling, with the rotor-mean TI
-    /// of its source as FLORIS's `full_flow_sequential_solver` does.
-    fn solve_for_sampling(&mut self, yaw_deg: &[f64], cond: &FlowConditions) {
+    /// Solves at `yaw_deg` and prepares every wake for flow sampling as FLORIS's flow-field
+    /// solvers (`full_flow_*_solver`) do: the turbines solved on a 3×3 turbine grid whatever
+    /// the input's solver grid (on another grid, a second solve), each wake shaped by the
+    /// rotor-mean TI of its source (and, for the empirical Gauss family, the row **sum** of its
+    /// mixing). The evaluator's own results stay those of its grid.
+    fn solve_for_sampling(&mut self, yaw_deg: &[f64], cond: &FlowConditions) -> Result<()> {
         self.solve(yaw_deg, cond);
+        let floris_grid =
+            self.model.grid == RotorGrid::Turbine && self.model.turbine_grid_points == 3;
+        let resolved;
+        let solved: &FarmEvaluator = if floris_grid {
+            self
+        } else {
+            let model = FarmModel {
+                grid: RotorGrid::Turbine,
+                turbine_grid_points: 3,
+                ..self.model
+            };
+            let mut ev = FarmEvaluator::new(&self.farm, &model)?;
+            ev.inflow = self.inflow.clone();
+            ev.extra = self.extra.clone();
+            ev.set_conditions(cond)?;
+            ev.solve(yaw_deg, cond);
+            resolved = ev;
+            &resolved
+        };
         let wake = self.model.wake;
-        for i in 0..self.farm.len() {
-            let mixing = self.full_flow_mixing(i);
-            let src = WakeSource {
-                wake_induced_mixing: mixing,
-                ..self.source(i, self.ti_mean[i], cond.turbulence_intensity)
-            };
-            self.full_v[i] = wake.velocity.prepare(&src);
-            let src = WakeSource {
-                wake_induced_mixing: mixing,
-                ..self.deflection_source(i, self.ti_mean[i], cond.turbulence_intensity)
-            };
-            self.full_d[i] = wake.deflection.prepare(&src);
+        let ambient = cond.turbulence_intensity;
+        let prepared: Vec<_> = (0..self.farm.len())
+            .map(|i| {
+                let mixing = solved.full_flow_mixing(i);
+                let ti = solved.ti_mean[i];
+                let v = WakeSource {
+                    wake_induced_mixing: mixing,
+                    ..solved.source(i, ti, ambient)
+                };
+                let d = WakeSource {
+                    wake_induced_mixing: mixing,
+                    ..solved.deflection_source(i, ti, ambient)
+                };
+                (wake.velocity.prepare(&v), wake.deflection.prepare(&d))
+            })
+            .collect();
+        for (i, (v, d)) in prepared.into_iter().enumerate() {
+            self.full_v[i] = v;
+            self.full_d[i] = d;
         }
+        Ok(())
     }
 
     /// Streamwise speed (m/s) at ground-frame points `(x, y, z)` after solving at `yaw_deg`
@@ -1227,7 +1257,7 @@ impl FarmEvaluator {
                 });
             }
         }
-        self.solve_for_sampling(yaw_deg, &cond);
+        self.solve_for_sampling(yaw_deg, &cond)?;
         for (p, o) in points_m.iter().zip(out.iter_mut()) {
             let (xw, yw) = self.to_wind_frame(p[0], p[1]);
             *o = self.speed_wind_frame(xw, yw, p[2], None);
@@ -1260,7 +1290,7 @@ impl FarmEvaluator {
                 });
             }
         }
-        self.solve_for_sampling(yaw_deg, &cond);
+        self.solve_for_sampling(yaw_deg, &cond)?;
         let d_max = self.diameter_m.iter().copied().fold(0.0, f64::max);
         let lo = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
         let hi = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -1305,7 +1335,7 @@ impl FarmEvaluator {
             });
         }
         crate::error::positive("distance", distance_m)?;
-        self.solve_for_sampling(yaw_deg, &cond);
+        self.solve_for_sampling(yaw_deg, &cond)?;
         let i = self.sorted_position(k);
         let (x, y0, z, d) = (
             self.x_m[i] + distance_m,
