@@ -660,3 +660,46 @@ fn active_wake_mixing_and_veer_outside_empirical_gauss_are_refused_by_name() {
     );
     assert_eq!(case.unwrap().conditions[0].wind_veer_deg, 3.0);
 }
+
+/// The empirical Gauss family in a TOML case: its blocks under FLORIS's names and defaults,
+/// bad keys and values named by path; the same farm as FLORIS's `emgauss.yaml` gives its powers.
+#[test]
+fn toml_empirical_gauss_case_reads_and_names_bad_keys() {
+    let case = |model: &str| {
+        format!(
+            "[farm]\nturbine_type = \"nrel_5MW\"\nlayout_x_m = [0.0, 630.0, 1260.0]\n\
+             layout_y_m = [0.0, 0.0, 0.0]\nyaw_deg = [20.0, 10.0, 0.0]\n\
+             [model]\nvelocity_model = \"empirical_gauss\"\ndeflection_model = \"empirical_gauss\"\n\
+             turbulence_model = \"wake_induced_mixing\"\nenable_yaw_added_recovery = true\n{model}"
+        )
+    };
+    let toml = from_toml(&case(""), Path::new(".")).unwrap();
+    let yaml_text =
+        std::fs::read_to_string(format!("{SHARED}/refs/floris/examples/inputs/emgauss.yaml"))
+            .unwrap();
+    let yaml = from_floris_yaml(&yaml_text, Path::new(".")).unwrap();
+    assert_eq!(toml.model, yaml.model);
+    let power = |c: &floris_core::input::Case| {
+        let mut ev = FarmEvaluator::new(&c.farm, &c.model).unwrap();
+        ev.set_conditions(&c.conditions[0]).unwrap();
+        let mut r = FarmResult::default();
+        ev.evaluate(&[20.0, 10.0, 0.0], &mut r).unwrap();
+        r.farm_power_w
+    };
+    assert_eq!(power(&toml), power(&yaml));
+    let e = toml_err(&case("empirical_gauss_velocity = { sigma_0 = 0.3 }"));
+    assert!(
+        matches!(&e, FlorisError::UnknownKey { path } if path.contains("empirical_gauss_velocity") && path.contains("sigma_0")),
+        "{e}"
+    );
+    let e = toml_err(&case(
+        "empirical_gauss_velocity = { wake_expansion_rates = [0.02] }",
+    ));
+    assert!(e.to_string().contains("breakpoints_D"), "{e}");
+    let e = toml_err(&case(
+        "empirical_gauss_deflection = { deflection_rate = -3.0 }",
+    ));
+    assert!(e.to_string().contains("deflection_rate"), "{e}");
+    let e = toml_err(&case("enable_secondary_steering = true"));
+    assert!(e.to_string().contains("enable_secondary_steering"), "{e}");
+}

@@ -124,3 +124,74 @@ proptest! {
         prop_assert!(close(r.turbines[0].turbulence_intensity, c.turbulence_intensity, 1e-15));
     }
 }
+
+/// FLORIS's empirical Gauss family (defaults) with yaw-added mixing on, so the mixing
+/// bookkeeping is exercised too.
+fn empirical_gauss() -> FarmModel {
+    use floris_core::wake::deflection::{
+        DeflectionModel, empirical_gauss::EmpiricalGaussDeflection,
+    };
+    use floris_core::wake::turbulence::{TurbulenceModel, wake_induced_mixing::WakeInducedMixing};
+    use floris_core::wake::velocity::{
+        VelocityModel, empirical_gauss::EmpiricalGaussVelocityDeficit,
+    };
+    let mut m = FarmModel::default();
+    m.wake.velocity = VelocityModel::EmpiricalGauss(EmpiricalGaussVelocityDeficit::default());
+    m.wake.deflection = DeflectionModel::EmpiricalGauss(EmpiricalGaussDeflection {
+        yaw_added_mixing_gain: 0.5,
+        ..Default::default()
+    });
+    m.wake.turbulence = TurbulenceModel::WakeInducedMixing(WakeInducedMixing::default());
+    m.gch.yaw_added_recovery = true;
+    m
+}
+
+/// Under the empirical Gauss models, on a turbine with a 6° reference tilt (its wakes deflect
+/// vertically).
+fn run_emgauss(x: &[f64], y: &[f64], c: &FlowConditions, yaw: &[f64]) -> FarmResult {
+    let farm = Farm::new(
+        x.to_vec(),
+        y.to_vec(),
+        library::turbine("iea_10MW").unwrap(),
+    )
+    .unwrap();
+    evaluate(&farm, &empirical_gauss(), c, yaw).unwrap()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+
+    /// Mirroring the layout and the yaws in y mirrors the farm (tilt moves wakes vertically
+    /// only), so every turbine's power is unchanged.
+    #[test]
+    fn empirical_gauss_mirror_symmetry((x, y, yaw) in layout_and_yaw(), c in conditions()) {
+        let r = run_emgauss(&x, &y, &c, &yaw);
+        let ym: Vec<f64> = y.iter().map(|v| -v).collect();
+        let yawm: Vec<f64> = yaw.iter().map(|v| -v).collect();
+        let m = run_emgauss(&x, &ym, &c, &yawm);
+        for (a, b) in r.turbines.iter().zip(&m.turbines) {
+            prop_assert!(close(a.power_w, b.power_w, 1e-9), "{} vs {}", a.power_w, b.power_w);
+        }
+    }
+
+    /// Wakes only take power, and the TI stays the ambient TI (the mixing is booked apart).
+    #[test]
+    fn empirical_gauss_wakes_only_take_power((x, y, yaw) in layout_and_yaw(), c in conditions()) {
+        let r = run_emgauss(&x, &y, &c, &yaw);
+        for (k, t) in r.turbines.iter().enumerate() {
+            let alone = run_emgauss(&[x[k]], &[y[k]], &c, &[yaw[k]]);
+            prop_assert!(t.power_w <= alone.turbines[0].power_w * (1.0 + 1e-12),
+                "turbine {k}: {} > alone {}", t.power_w, alone.turbines[0].power_w);
+            prop_assert!(close(t.turbulence_intensity, c.turbulence_intensity, 1e-14));
+        }
+    }
+
+    /// A turbine straight downstream recovers power as the spacing grows (the deficit decays).
+    #[test]
+    fn empirical_gauss_deficit_decays_downstream(c in conditions(), s in 3.0..20.0f64) {
+        let d = 198.0;
+        let near = run_emgauss(&[0.0, s * d], &[0.0, 0.0], &c, &[0.0, 0.0]);
+        let far = run_emgauss(&[0.0, (s + 1.0) * d], &[0.0, 0.0], &c, &[0.0, 0.0]);
+        prop_assert!(far.turbines[1].rotor_average_velocity_mps > near.turbines[1].rotor_average_velocity_mps);
+    }
+}

@@ -190,6 +190,7 @@ impl WindField {
             turbulence_intensity: state.turbulence_intensity,
             ambient_turbulence_intensity: self.ambient_ti,
             hub_height_m: self.shedders[j].hub_height_m,
+            // Only the empirical Gauss models take these, and the simulator runs `gauss` only.
             tilt_rad: 0.0,
             wake_induced_mixing: 0.0,
         }

@@ -514,15 +514,23 @@ mod tests {
     /// simulator, as GCH is; the Gaussian one runs.
     #[test]
     fn the_simulator_refuses_non_gaussian_velocity_models_by_name() {
-        for (model, refused) in [
-            ("gauss", false),
-            ("jensen", true),
-            ("turboparkgauss", true),
-            ("none", true),
+        for (model, deflection, turbulence, refused) in [
+            ("gauss", "gauss", "crespo_hernandez", false),
+            ("jensen", "gauss", "crespo_hernandez", true),
+            ("turboparkgauss", "gauss", "crespo_hernandez", true),
+            ("none", "gauss", "crespo_hernandez", true),
+            // The empirical Gauss family (its own solver) reads as a case, and is refused here.
+            (
+                "empirical_gauss",
+                "empirical_gauss",
+                "wake_induced_mixing",
+                true,
+            ),
         ] {
             let text = format!(
                 "[farm]\ngrid = {{ rows = 2, columns = 1, spacing_x_d = 7.0, spacing_y_d = 5.0 }}\n\
-                 [model]\nvelocity_model = \"{model}\"\ndeflection_model = \"gauss\""
+                 [model]\nvelocity_model = \"{model}\"\ndeflection_model = \"{deflection}\"\n\
+                 turbulence_model = \"{turbulence}\""
             );
             let study = StudyConfig::from_toml_str(&text, std::path::Path::new(".")).unwrap();
             match sim_config(&study) {
