@@ -24,7 +24,9 @@ Configurations (`--models`, comma-separated; velocity/deflection/combination/tur
   emgauss_awc       as emgauss with enable_active_wake_mixing: each condition draws per-turbine
                     awc_modes (baseline/helix) and awc_amplitudes (0..4 deg); cosine-loss turbines
 
-The empirical Gauss configurations come last and only they draw from the RNG after the
+The empirical Gauss configurations also run `mixed_types_row` (NREL 5 MW and IEA 15 MW in one
+row, reference height the first hub's): FLORIS measures a wake's mixing distance in the target's
+rotor diameters. They come last and only they draw from the RNG after the
 scenarios, so adding them left every earlier case as it was.
 
 Usage (floris==4.7 and pyyaml in a venv outside the repo):
@@ -109,16 +111,21 @@ def turbine_dict(name):
 
 def config(model, turbine, x, y, ws, wd, ti, shear):
     vel, defl, comb, turb, solver, points, _, params = MODELS[model]
+    # One definition object per type name (FLORIS refuses two definitions under one name).
+    loaded = {t: turbine_dict(t) for t in set(types(turbine))}
     cfg = copy.deepcopy(FlorisModel.get_defaults())
     cfg["name"] = f"{model} reference"
     cfg["logging"]["console"]["level"] = "ERROR"
     cfg["solver"] = {"type": solver, "turbine_grid_points": points}
     cfg["farm"] = {"layout_x": list(map(float, x)), "layout_y": list(map(float, y)),
-                   "turbine_type": [turbine_dict(turbine)]}
+                   "turbine_type": [loaded[t] for t in types(turbine)]}
     cfg["flow_field"].update({
         "wind_speeds": list(map(float, ws)), "wind_directions": list(map(float, wd)),
         "turbulence_intensities": list(map(float, ti)), "wind_shear": float(shear),
         "wind_veer": 0.0, "air_density": 1.225, "reference_wind_height": -1})
+    if len(loaded) > 1:
+        # FLORIS's -1 (the hub height) needs one hub height: the first turbine's.
+        cfg["flow_field"]["reference_wind_height"] = float(loaded[types(turbine)[0]]["hub_height"])
     w = cfg["wake"]
     w["model_strings"] = {"combination_model": comb, "deflection_model": defl,
                           "turbulence_model": turb, "velocity_model": vel}
@@ -172,9 +179,14 @@ def run(model, name, turbine, x, y, yaw, ws, wd, ti, shear):
         u = fm.sample_flow_at_points(px, py, pz)[0]
         out["sampled_points_m"] = np.stack([px, py, pz], axis=1).tolist()
         out["sampled_u_mps"] = u.tolist()
-    cfg["farm"]["turbine_type"] = [turbine]
+    cfg["farm"]["turbine_type"] = types(turbine)
     return {"name": f"{model}/{name}", "model": model, "floris_input": cfg,
             "yaw_deg": yaw.tolist(), **awc, "outputs": out}
+
+
+def types(turbine):
+    """One turbine type for every turbine (a name), or one per turbine (a list of names)."""
+    return list(turbine) if isinstance(turbine, (list, tuple)) else [turbine]
 
 
 def random_layout(n, d):
@@ -223,10 +235,23 @@ def scenarios():
     return out
 
 
+def mixed_types():
+    """The empirical Gauss configurations' extra scenario: two rotor sizes in one farm, where
+    FLORIS's mixing distance (in the *target's* diameters) differs from the source's."""
+    small, large = DIAM["nrel_5MW"], DIAM["iea_15MW"]
+    names = ["nrel_5MW", "iea_15MW", "nrel_5MW", "iea_15MW", "nrel_5MW"]
+    x = [0.0, 5.5 * small, 5.5 * small + 4.0 * large, 10.0 * small + 4.0 * large,
+         10.0 * small + 8.0 * large]
+    y = [0.0, 0.3 * small, -0.2 * large, 0.1 * large, 0.0]
+    yaw = np.array([[0, 0, 0, 0, 0], [20, -15, 10, 5, 0], [-25, 20, 0, -10, 0]], float)
+    return ("mixed_types_row", names, x, y, yaw, [8.0, 10.0, 7.0], [270.0, 266.0, 273.0],
+            [0.06, 0.09, 0.05], 0.12)
+
+
 cases = []
 SCENARIOS = scenarios()
 for model in args.models.split(","):
-    for s in SCENARIOS:
+    for s in SCENARIOS + ([mixed_types()] if model in EMGAUSS else []):
         cases.append(run(model, *s))
 meta = {"generator": "crates/floris-core/scripts/gen_wake_refs.py", "seed": args.seed,
         "created_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
