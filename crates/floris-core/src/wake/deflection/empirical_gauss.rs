@@ -7,7 +7,7 @@
 //!
 //! with γ the yaw (FLORIS's sign flip, so a positive yaw deflects toward −y'), τ the tilt,
 //! `ct` FLORIS's `ct_i`, m the source's wake-induced mixing, r `deflection_rate`, g_y
-//! `horizontal_deflection_gain_D`, g_z `vertical_deflection_gain_D` (−1 means g_y) and g_m
+//! `horizontal_deflection_gain_d`, g_z `vertical_deflection_gain_d` (−1 means g_y) and g_m
 //! `mixing_gain_deflection`. The deflection grows from 0 at the rotor to `A·ln 3` far
 //! downstream. `yaw_added_mixing_gain` sets the yaw-added mixing the solver books
 //! ([`EmpiricalGaussDeflection::yaw_added_mixing`]) when `wake.enable_yaw_added_recovery` is on.
@@ -24,12 +24,13 @@ const BLOCK: &str = "wake_deflection_parameters.empirical_gauss";
 /// Parameters of the `empirical_gauss` deflection model; the defaults are FLORIS's.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
-#[allow(non_snake_case)]
 pub struct EmpiricalGaussDeflection {
     /// Far-downstream lateral deflection gain, in rotor diameters.
-    pub horizontal_deflection_gain_D: f64,
+    #[serde(rename = "horizontal_deflection_gain_D")]
+    pub horizontal_deflection_gain_d: f64,
     /// Far-downstream vertical deflection gain, in rotor diameters; −1: the horizontal gain.
-    pub vertical_deflection_gain_D: f64,
+    #[serde(rename = "vertical_deflection_gain_D")]
+    pub vertical_deflection_gain_d: f64,
     /// How fast the deflected centre approaches its far value (rotor diameters).
     pub deflection_rate: f64,
     /// Reduction of the deflection by wake-induced mixing.
@@ -41,8 +42,8 @@ pub struct EmpiricalGaussDeflection {
 impl Default for EmpiricalGaussDeflection {
     fn default() -> Self {
         Self {
-            horizontal_deflection_gain_D: 3.0,
-            vertical_deflection_gain_D: -1.0,
+            horizontal_deflection_gain_d: 3.0,
+            vertical_deflection_gain_d: -1.0,
             deflection_rate: 22.0,
             mixing_gain_deflection: 0.0,
             yaw_added_mixing_gain: 0.0,
@@ -64,11 +65,11 @@ impl EmpiricalGaussDeflection {
         for (n, v) in [
             (
                 "horizontal_deflection_gain_D",
-                self.horizontal_deflection_gain_D,
+                self.horizontal_deflection_gain_d,
             ),
             (
                 "vertical_deflection_gain_D",
-                self.vertical_deflection_gain_D,
+                self.vertical_deflection_gain_d,
             ),
             ("mixing_gain_deflection", self.mixing_gain_deflection),
             ("yaw_added_mixing_gain", self.yaw_added_mixing_gain),
@@ -109,11 +110,11 @@ impl Deflection for EmpiricalGaussDeflection {
     #[inline]
     fn prepare(&self, s: &WakeSource) -> EmpiricalGaussDeflectionPrepared {
         let d = s.rotor_diameter_m;
-        let gain_y = self.horizontal_deflection_gain_D * d;
-        let gain_z = if self.vertical_deflection_gain_D == -1.0 {
+        let gain_y = self.horizontal_deflection_gain_d * d;
+        let gain_z = if self.vertical_deflection_gain_d == -1.0 {
             gain_y
         } else {
-            self.vertical_deflection_gain_D * d
+            self.vertical_deflection_gain_d * d
         };
         let damping = 1.0 + self.mixing_gain_deflection * s.wake_induced_mixing;
         let ct = s.thrust_coefficient;
@@ -160,7 +161,7 @@ mod tests {
     }
 
     /// Zero at the rotor, odd in yaw, growing toward `A·ln 3` downstream; tilt deflects
-    /// vertically with the horizontal gain when `vertical_deflection_gain_D` is −1.
+    /// vertically with the horizontal gain when `vertical_deflection_gain_d` is −1.
     #[test]
     fn deflection_shape() {
         let m = EmpiricalGaussDeflection::default();

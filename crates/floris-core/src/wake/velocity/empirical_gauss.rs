@@ -45,16 +45,18 @@ const BLOCK: &str = "wake_velocity_parameters.empirical_gauss";
 /// the defaults are FLORIS's. [`EmpiricalGaussVelocityDeficit::from_params`] checks it.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
-#[allow(non_snake_case)]
 pub struct EmpiricalGaussVelocityParams {
     /// Wake expansion rates, one per stretch between breakpoints.
     pub wake_expansion_rates: Vec<f64>,
     /// Where each next rate takes over, in rotor diameters downstream.
-    pub breakpoints_D: Vec<f64>,
+    #[serde(rename = "breakpoints_D")]
+    pub breakpoints_d: Vec<f64>,
     /// Initial wake width over the rotor diameter.
-    pub sigma_0_D: f64,
+    #[serde(rename = "sigma_0_D")]
+    pub sigma_0_d: f64,
     /// Length over which the corners between rates are smoothed, in rotor diameters.
-    pub smoothing_length_D: f64,
+    #[serde(rename = "smoothing_length_D")]
+    pub smoothing_length_d: f64,
     /// Gain on the wake-induced mixing in the expansion rate.
     pub mixing_gain_velocity: f64,
     /// FLORIS's (unused) model-level AWC mode.
@@ -69,9 +71,9 @@ impl Default for EmpiricalGaussVelocityParams {
     fn default() -> Self {
         Self {
             wake_expansion_rates: vec![0.023, 0.008],
-            breakpoints_D: vec![10.0],
-            sigma_0_D: 0.28,
-            smoothing_length_D: 2.0,
+            breakpoints_d: vec![10.0],
+            sigma_0_d: 0.28,
+            smoothing_length_d: 2.0,
             mixing_gain_velocity: 2.0,
             awc_mode: AwcMode::Baseline,
             awc_wake_exp: 1.2,
@@ -123,11 +125,11 @@ impl EmpiricalGaussVelocityDeficit {
                 reason: "must hold 1 to 8 rates",
             });
         }
-        if p.breakpoints_D.len() + 1 != n {
+        if p.breakpoints_d.len() + 1 != n {
             return Err(FlorisError::WrongLength {
                 field: format!("{BLOCK}.breakpoints_D"),
                 expected: n - 1,
-                got: p.breakpoints_D.len(),
+                got: p.breakpoints_d.len(),
             });
         }
         let mut rates = [0.0; MAX_EXPANSION_RATES];
@@ -136,9 +138,9 @@ impl EmpiricalGaussVelocityDeficit {
             *r = v;
         }
         let mut breakpoints_d = [0.0; MAX_EXPANSION_RATES - 1];
-        for (i, (b, &v)) in breakpoints_d.iter_mut().zip(&p.breakpoints_D).enumerate() {
+        for (i, (b, &v)) in breakpoints_d.iter_mut().zip(&p.breakpoints_d).enumerate() {
             check_param(BLOCK, &format!("breakpoints_D[{i}]"), v)?;
-            if i > 0 && v <= p.breakpoints_D[i - 1] {
+            if i > 0 && v <= p.breakpoints_d[i - 1] {
                 return Err(FlorisError::InvalidValue {
                     field: format!("{BLOCK}.breakpoints_D[{i}]"),
                     value: v,
@@ -148,8 +150,8 @@ impl EmpiricalGaussVelocityDeficit {
             *b = v;
         }
         for (name, v) in [
-            ("sigma_0_D", p.sigma_0_D),
-            ("smoothing_length_D", p.smoothing_length_D),
+            ("sigma_0_D", p.sigma_0_d),
+            ("smoothing_length_D", p.smoothing_length_d),
             ("awc_wake_denominator", p.awc_wake_denominator),
         ] {
             if !(v.is_finite() && v > 0.0) {
@@ -166,8 +168,8 @@ impl EmpiricalGaussVelocityDeficit {
             rates,
             breakpoints_d,
             n_rates: n,
-            sigma_0_d: p.sigma_0_D,
-            smoothing_length_d: p.smoothing_length_D,
+            sigma_0_d: p.sigma_0_d,
+            smoothing_length_d: p.smoothing_length_d,
             mixing_gain_velocity: p.mixing_gain_velocity,
             awc_mode: p.awc_mode,
             awc_wake_exp: p.awc_wake_exp,
@@ -448,13 +450,13 @@ mod tests {
     #[test]
     fn bad_parameters_name_the_key() {
         let p = EmpiricalGaussVelocityParams {
-            breakpoints_D: vec![],
+            breakpoints_d: vec![],
             ..Default::default()
         };
         let e = EmpiricalGaussVelocityDeficit::from_params(&p).unwrap_err();
         assert!(e.to_string().contains("breakpoints_D"), "{e}");
         let p = EmpiricalGaussVelocityParams {
-            sigma_0_D: -0.1,
+            sigma_0_d: -0.1,
             ..Default::default()
         };
         let e = EmpiricalGaussVelocityDeficit::from_params(&p).unwrap_err();
