@@ -702,4 +702,12 @@ fn toml_empirical_gauss_case_reads_and_names_bad_keys() {
     assert!(e.to_string().contains("deflection_rate"), "{e}");
     let e = toml_err(&case("enable_secondary_steering = true"));
     assert!(e.to_string().contains("enable_secondary_steering"), "{e}");
+    let e = toml_err(&case("").replace(
+        "deflection_model = \"empirical_gauss\"",
+        "deflection_model = \"jimenez\"",
+    ));
+    assert!(
+        matches!(&e, FlorisError::Unsupported { option, value, .. } if option == "model.deflection_model" && value == "jimenez"),
+        "{e}"
+    );
 }

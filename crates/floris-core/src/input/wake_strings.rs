@@ -106,12 +106,14 @@ pub(crate) fn wake_model(
             ));
         }
     };
-    Ok(WakeModel {
+    let model = WakeModel {
         velocity,
         deflection,
         turbulence,
         combination,
-    })
+    };
+    model.check_family(prefix)?;
+    Ok(model)
 }
 
 /// The rotor grid from FLORIS's `solver.type` string (`option` names it in errors).

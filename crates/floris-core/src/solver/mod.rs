@@ -107,7 +107,7 @@ impl FarmModel {
                 },
             });
         }
-        self.check_empirical_gauss_family()?;
+        self.wake.check_family("wake.model_strings.")?;
         if self.is_empirical_gauss() {
             // FLORIS's `empirical_gauss_solver` raises NotImplementedError for these two.
             for (option, on) in [
@@ -136,49 +136,6 @@ impl FarmModel {
             });
         }
         self.wake.validate()
-    }
-
-    /// The empirical Gauss models go together: FLORIS's `empirical_gauss_solver` calls the
-    /// deflection and turbulence models with the family's own arguments, and the sequential
-    /// solver calls them with the others' (either way FLORIS fails with a TypeError).
-    fn check_empirical_gauss_family(&self) -> Result<()> {
-        use crate::wake::deflection::DeflectionModel as D;
-        use crate::wake::turbulence::TurbulenceModel as T;
-        let deflection = matches!(self.wake.deflection, D::EmpiricalGauss(_));
-        let turbulence = matches!(self.wake.turbulence, T::WakeInducedMixing(_));
-        let velocity = self.is_empirical_gauss();
-        if !(velocity || deflection || turbulence) {
-            return Ok(());
-        }
-        let hint = "the empirical Gauss family goes together: velocity empirical_gauss, \
-                    deflection empirical_gauss, turbulence wake_induced_mixing (FLORIS's \
-                    empirical_gauss_solver)";
-        for (option, value, member) in [
-            (
-                "model_strings.velocity_model",
-                self.wake.velocity.name(),
-                velocity,
-            ),
-            (
-                "model_strings.deflection_model",
-                self.wake.deflection.name(),
-                deflection,
-            ),
-            (
-                "model_strings.turbulence_model",
-                self.wake.turbulence.name(),
-                turbulence,
-            ),
-        ] {
-            if !member {
-                return Err(FlorisError::Unsupported {
-                    option: option.into(),
-                    value: value.into(),
-                    hint,
-                });
-            }
-        }
-        Ok(())
     }
 
     /// Whether the model takes a wind veer ≠ 0: the empirical Gauss deficit turns its Gaussian

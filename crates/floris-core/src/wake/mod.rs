@@ -129,6 +129,41 @@ impl WakeModel {
         self.turbulence.validate()
     }
 
+    /// The empirical Gauss models go together: FLORIS's `empirical_gauss_solver` calls the
+    /// deflection and turbulence models with the family's own arguments, and the sequential
+    /// solver calls them with the others' (either way FLORIS fails with a TypeError). The
+    /// error names the first model out of the family, `prefix` before its option.
+    pub(crate) fn check_family(&self, prefix: &str) -> Result<()> {
+        let velocity = matches!(self.velocity, velocity::VelocityModel::EmpiricalGauss(_));
+        let deflection = matches!(
+            self.deflection,
+            deflection::DeflectionModel::EmpiricalGauss(_)
+        );
+        let turbulence = matches!(
+            self.turbulence,
+            turbulence::TurbulenceModel::WakeInducedMixing(_)
+        );
+        if !(velocity || deflection || turbulence) {
+            return Ok(());
+        }
+        for (option, value, member) in [
+            ("velocity_model", self.velocity.name(), velocity),
+            ("deflection_model", self.deflection.name(), deflection),
+            ("turbulence_model", self.turbulence.name(), turbulence),
+        ] {
+            if !member {
+                return Err(FlorisError::Unsupported {
+                    option: format!("{prefix}{option}"),
+                    value: value.into(),
+                    hint: "the empirical Gauss family goes together: velocity empirical_gauss, \
+                           deflection empirical_gauss, turbulence wake_induced_mixing (FLORIS's \
+                           empirical_gauss_solver)",
+                });
+            }
+        }
+        Ok(())
+    }
+
     /// `velocity/deflection/combination/turbulence` model strings, e.g. `gauss/gauss/sosfs/crespo_hernandez`.
     pub fn name(&self) -> String {
         format!(
