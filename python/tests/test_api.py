@@ -74,8 +74,11 @@ def test_bad_input_is_a_typed_error_naming_field_and_value(classic_config):
 
 
 def test_unsupported_floris_features_raise_not_implemented_naming_them(classic_config):
-    with pytest.raises(NotImplementedError, match="velocity_model` = cc"):
-        wakesteer.FlorisModel(EXAMPLES / "inputs" / "cc.yaml")
+    # `curl`: FLORIS v2's velocity model, not in v4 (cc.yaml, the example used here before, runs now).
+    bad = copy.deepcopy(classic_config)
+    bad["wake"]["model_strings"]["velocity_model"] = "curl"
+    with pytest.raises(NotImplementedError, match="velocity_model` = curl"):
+        wakesteer.FlorisModel(bad)
     m = model(classic_config)
     for kwargs, name in [
         (dict(power_setpoints=np.zeros((4, 3))), "power_setpoints"),

@@ -191,9 +191,10 @@ fn toml_unknown_keys_are_reported_with_their_path() {
         e.to_string().contains("turbulence_intensity") && e.to_string().contains("-0.06"),
         "{e}"
     );
-    let e = toml_err(&base.replace("velocity_model = \"gauss\"", "velocity_model = \"cc\""));
+    // `curl`: FLORIS v2's model, gone from v4.
+    let e = toml_err(&base.replace("velocity_model = \"gauss\"", "velocity_model = \"curl\""));
     assert!(
-        e.to_string().contains("cc") && e.to_string().contains("velocity_model"),
+        e.to_string().contains("curl") && e.to_string().contains("velocity_model"),
         "{e}"
     );
     let e = toml_err(&base.replace("[farm]", "[farm]\nyaw_deg = [1.0, 2.0]"));
@@ -309,12 +310,12 @@ fn floris_yaml_errors_name_the_option_or_key() {
         e => panic!("{e}"),
     }
     let e = from_floris_yaml(
-        &floris_yaml(|t| t.replace("velocity_model: gauss", "velocity_model: cc")),
+        &floris_yaml(|t| t.replace("velocity_model: gauss", "velocity_model: curl")),
         Path::new("."),
     )
     .unwrap_err();
     assert!(
-        e.to_string().contains("velocity_model") && e.to_string().contains("cc"),
+        e.to_string().contains("velocity_model") && e.to_string().contains("curl"),
         "{e}"
     );
     let e = from_floris_yaml(

@@ -15,12 +15,15 @@ use floris_core::{FarmEvaluator, FarmResult, FlorisError, FlowConditions};
 const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/example_refs.json");
 
 /// The example files that run and match (relative to `examples/`).
-const SUPPORTED: [&str; 10] = [
+const SUPPORTED: [&str; 13] = [
+    "inputs/cc.yaml",
     "inputs/gch.yaml",
     "inputs/gch_heterogeneous_inflow.yaml",
     "inputs/gch_multi_dim_cp_ct.yaml",
     "inputs/gch_multiple_turbine_types.yaml",
     "inputs/jensen.yaml",
+    "inputs/turbopark.yaml",
+    "inputs/turbopark_cubature.yaml",
     "inputs/turboparkgauss.yaml",
     "inputs/turboparkgauss_cubature.yaml",
     "inputs_floating/gch_fixed.yaml",

@@ -518,6 +518,8 @@ mod tests {
             ("gauss", false),
             ("jensen", true),
             ("turboparkgauss", true),
+            ("cc", true),
+            ("turbopark", true),
             ("none", true),
         ] {
             let text = format!(

@@ -17,6 +17,9 @@ use crate::wake::deflection::{gauss::GaussDeflection, jimenez::JimenezDeflection
 use crate::wake::gch::GchTerms;
 use crate::wake::turbulence::crespo_hernandez::CrespoHernandez;
 use crate::wake::velocity::{
+    cc::CumulativeGaussCurlVelocityDeficit, turbopark::TurbOParkVelocityDeficit,
+};
+use crate::wake::velocity::{
     gauss::GaussVelocityDeficit, jensen::JensenVelocityDeficit,
     turboparkgauss::TurboparkGaussVelocityDeficit,
 };
@@ -165,6 +168,20 @@ impl ParamBlocks for Wake {
             &self.wake_turbulence_parameters,
             "wake_turbulence_parameters",
             "crespo_hernandez",
+        )
+    }
+    fn cc(&self) -> Result<CumulativeGaussCurlVelocityDeficit> {
+        params(
+            &self.wake_velocity_parameters,
+            "wake_velocity_parameters",
+            "cc",
+        )
+    }
+    fn turbopark(&self) -> Result<TurbOParkVelocityDeficit> {
+        params(
+            &self.wake_velocity_parameters,
+            "wake_velocity_parameters",
+            "turbopark",
         )
     }
 }

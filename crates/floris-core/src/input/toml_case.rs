@@ -15,6 +15,9 @@ use crate::wake::deflection::{gauss::GaussDeflection, jimenez::JimenezDeflection
 use crate::wake::gch::GchTerms;
 use crate::wake::turbulence::crespo_hernandez::CrespoHernandez;
 use crate::wake::velocity::{
+    cc::CumulativeGaussCurlVelocityDeficit, turbopark::TurbOParkVelocityDeficit,
+};
+use crate::wake::velocity::{
     gauss::GaussVelocityDeficit, jensen::JensenVelocityDeficit,
     turboparkgauss::TurboparkGaussVelocityDeficit,
 };
@@ -121,6 +124,10 @@ struct ModelSection {
     turboparkgauss: Option<TurboparkGaussVelocityDeficit>,
     #[serde(default)]
     jimenez: Option<JimenezDeflection>,
+    #[serde(default)]
+    cc: Option<CumulativeGaussCurlVelocityDeficit>,
+    #[serde(default)]
+    turbopark: Option<TurbOParkVelocityDeficit>,
     /// FLORIS's `solver.type`.
     solver_type: Option<String>,
 }
@@ -143,6 +150,12 @@ impl ParamBlocks for ModelSection {
     }
     fn crespo_hernandez(&self) -> Result<CrespoHernandez> {
         Ok(self.crespo_hernandez.unwrap_or_default())
+    }
+    fn cc(&self) -> Result<CumulativeGaussCurlVelocityDeficit> {
+        Ok(self.cc.unwrap_or_default())
+    }
+    fn turbopark(&self) -> Result<TurbOParkVelocityDeficit> {
+        Ok(self.turbopark.unwrap_or_default())
     }
 }
 

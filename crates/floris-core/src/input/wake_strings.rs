@@ -15,6 +15,9 @@ use crate::wake::velocity::{
     VelocityModel, gauss::GaussVelocityDeficit, jensen::JensenVelocityDeficit,
     none::NoVelocityDeficit, turboparkgauss::TurboparkGaussVelocityDeficit,
 };
+use crate::wake::velocity::{
+    cc::CumulativeGaussCurlVelocityDeficit, turbopark::TurbOParkVelocityDeficit,
+};
 
 /// Where the parameter blocks of the selected models come from; each returns the model's
 /// defaults when its block is absent.
@@ -25,16 +28,12 @@ pub(crate) trait ParamBlocks {
     fn gauss_deflection(&self) -> Result<GaussDeflection>;
     fn jimenez(&self) -> Result<JimenezDeflection>;
     fn crespo_hernandez(&self) -> Result<CrespoHernandez>;
+    fn cc(&self) -> Result<CumulativeGaussCurlVelocityDeficit>;
+    fn turbopark(&self) -> Result<TurbOParkVelocityDeficit>;
 }
 
 /// FLORIS model strings we know but do not implement yet.
-const NOT_YET: [&str; 5] = [
-    "turbopark",
-    "empirical_gauss",
-    "cc",
-    "wake_induced_mixing",
-    "multidim_cp_ct",
-];
+const NOT_YET: [&str; 3] = ["empirical_gauss", "wake_induced_mixing", "multidim_cp_ct"];
 
 fn refuse(option: String, value: &str, implemented: &'static str) -> FlorisError {
     FlorisError::Unsupported {
@@ -60,11 +59,13 @@ pub(crate) fn wake_model(
         "jensen" => VelocityModel::Jensen(params.jensen()?),
         "turboparkgauss" => VelocityModel::TurboparkGauss(params.turboparkgauss()?),
         "none" => VelocityModel::None(NoVelocityDeficit),
+        "cc" => VelocityModel::Cc(params.cc()?),
+        "turbopark" => VelocityModel::Turbopark(params.turbopark()?),
         v => {
             return Err(refuse(
                 format!("{prefix}velocity_model"),
                 v,
-                "implemented velocity models: gauss, jensen, turboparkgauss, none",
+                "implemented velocity models: gauss, jensen, turboparkgauss, cc, turbopark, none",
             ));
         }
     };

@@ -28,9 +28,11 @@
 //! downstream yaws changed (the `prefix` submodule), with the same bits as a fresh solve; the
 //! brute-force search enumerates in the order that makes this pay.
 
+mod cc;
 mod inflow;
 mod prefix;
 mod setpoints;
+mod turbopark;
 
 pub use setpoints::Setpoints;
 
@@ -47,7 +49,7 @@ use crate::wake::combination::Combination;
 use crate::wake::deflection::{Deflection, DeflectionModel, PreparedDeflection};
 use crate::wake::gch::{self, GchTerms, VortexSource, Vortices};
 use crate::wake::turbulence::{self, AddedTurbulence};
-use crate::wake::velocity::{PreparedVelocity, VelocityDeficit, VelocitySlice};
+use crate::wake::velocity::{PreparedVelocity, SolverKind, VelocityDeficit, VelocitySlice};
 use crate::wake::{WakeModel, WakeSource};
 
 /// The wake model plus the solver's grid setting (FLORIS's `solver` section).
@@ -101,6 +103,31 @@ impl FarmModel {
                     _ => "must be in 1..=10 (turbine_cubature_grid)",
                 },
             });
+        }
+        // FLORIS's `turbopark_solver` raises for each GCH term.
+        if self.wake.velocity.solver_kind() == SolverKind::Turbopark {
+            for (option, on) in [
+                (
+                    "wake.enable_secondary_steering",
+                    self.gch.secondary_steering,
+                ),
+                (
+                    "wake.enable_yaw_added_recovery",
+                    self.gch.yaw_added_recovery,
+                ),
+                (
+                    "wake.enable_transverse_velocities",
+                    self.gch.transverse_velocities,
+                ),
+            ] {
+                if on {
+                    return Err(FlorisError::Unsupported {
+                        option: option.into(),
+                        value: "true".into(),
+                        hint: "the `turbopark` velocity model takes no GCH terms (FLORIS raises NotImplementedError); set it to false",
+                    });
+                }
+            }
         }
         self.wake.validate()
     }
@@ -209,6 +236,9 @@ pub struct FarmEvaluator {
     extra: setpoints::ExtraSetpoints,
     /// Heterogeneous inflow map and its multiplier row (`inflow`).
     inflow: Option<(std::sync::Arc<crate::flow::HeterogeneousInflow>, usize)>,
+    /// `cc`'s wake amplitudes (FLORIS's `Ctmp`): source m's C at every rotor point, index
+    /// `m · n·np + point`; empty for the other models.
+    cc_amplitude: Vec<f64>,
 }
 
 /// `ln(1e12)`: a wake whose deficit is below 1e-12 of the free stream at every point of a
@@ -294,6 +324,10 @@ impl FarmEvaluator {
                     .any(|t| t.operation_model.depends_on_ti()),
             ),
             inflow: None,
+            cc_amplitude: match model.wake.velocity.solver_kind() {
+                SolverKind::Cc => vec![0.0; n * n * np],
+                _ => Vec::new(),
+            },
         })
     }
 
@@ -600,7 +634,18 @@ impl FarmEvaluator {
     /// operating point is known: sets its effective yaw (secondary steering), adds its
     /// vortices' transverse velocities to the rotors after it, and returns the yaw-added
     /// mixing TI (0 when that term is off), which the caller adds to the rotor's TI.
-    fn gch_terms(&mut self, i: usize, yaw_deg: f64) -> f64 {
+    ///
+    /// `axial_induction` is the induction the vortices take: the turbine's own in the
+    /// sequential solver, its free-stream one in `cc_solver` (which evaluates it on the
+    /// undisturbed flow). `vortex_scale` is FLORIS's `scale` on the top and bottom vortices'
+    /// circulation: 1 in the sequential solver, 2 in `cc_solver`.
+    fn gch_terms(
+        &mut self,
+        i: usize,
+        yaw_deg: f64,
+        axial_induction: f64,
+        vortex_scale: f64,
+    ) -> f64 {
         let np = self.n_points;
         let terms = self.model.gch;
         let k = self.order[i];
@@ -609,8 +654,10 @@ impl FarmEvaluator {
         let vs = VortexSource {
             rotor_diameter_m: self.diameter_m[i],
             hub_height_m: self.hub_m[i],
-            thrust_coefficient: self.ct[i],
-            axial_induction: self.ai[i],
+            // The circulation is linear in Ct and the scale a power of two: scaling Ct is
+            // FLORIS's `scale * gamma(…)` to the bit.
+            thrust_coefficient: vortex_scale * self.ct[i],
+            axial_induction,
             tsr: turbine.tsr,
             rotor_average_velocity_mps: self.rotor_average_mps[i],
             u_inf_mps: self.u_inf_mps,
@@ -680,6 +727,12 @@ impl FarmEvaluator {
     /// A fresh solve of every turbine.
     fn solve(&mut self, yaw_deg: &[f64], cond: &FlowConditions) {
         self.checkpoints.forget();
+        // FLORIS picks the solver by the velocity model.
+        match self.model.wake.velocity.solver_kind() {
+            SolverKind::Sequential => {}
+            SolverKind::Cc => return self.solve_cc(yaw_deg, cond),
+            SolverKind::Turbopark => return self.solve_turbopark(yaw_deg, cond),
+        }
         self.reset_rows(cond);
         self.solve_turbines_from(0, yaw_deg, cond, false);
     }
@@ -687,6 +740,10 @@ impl FarmEvaluator {
     /// A solve that restarts from the deepest saved state before the first changed turbine
     /// (see [`prefix`]) and saves the state where later calls will restart.
     fn solve_reusing_prefix(&mut self, yaw_deg: &[f64], cond: &FlowConditions) {
+        if self.model.wake.velocity.solver_kind() != SolverKind::Sequential {
+            // `cc` and `turbopark` keep no checkpoints: a full solve, the same bits.
+            return self.solve(yaw_deg, cond);
+        }
         let np = self.n_points;
         let start = self.checkpoints.restart_level(&self.order, yaw_deg);
         if start == 0 {
@@ -784,7 +841,7 @@ impl FarmEvaluator {
             // between the two model calls).
             self.effective_yaw_rad[i] = self.yaw_rad[i];
             let mixing_ti = if self.model.gch.any() {
-                self.gch_terms(i, yaw_deg[k])
+                self.gch_terms(i, yaw_deg[k], self.ai[i], 1.0)
             } else {
                 0.0
             };
@@ -1031,7 +1088,19 @@ impl FarmEvaluator {
 
     /// Solves at `yaw_deg` and prepares every wake for flow sampling, with the rotor-mean TI
     /// of its source as FLORIS's `full_flow_sequential_solver` does.
-    fn solve_for_sampling(&mut self, yaw_deg: &[f64], cond: &FlowConditions) {
+    ///
+    /// `cc` and `turbopark` are refused: their deficits exist only on the rotors their solvers
+    /// visit (FLORIS has a separate flow-field solver for `cc`, none for `turbopark`; we
+    /// implement neither).
+    fn solve_for_sampling(&mut self, yaw_deg: &[f64], cond: &FlowConditions) -> Result<()> {
+        let velocity = self.model.wake.velocity;
+        if velocity.solver_kind() != SolverKind::Sequential {
+            return Err(FlorisError::Unsupported {
+                option: "wake.model_strings.velocity_model".into(),
+                value: velocity.name().into(),
+                hint: "flow sampling (points, planes, wake centres from the flow) is implemented for the sequential-solver models only; turbine results are available",
+            });
+        }
         self.solve(yaw_deg, cond);
         let wake = self.model.wake;
         for i in 0..self.farm.len() {
@@ -1040,6 +1109,7 @@ impl FarmEvaluator {
             let src = self.deflection_source(i, self.ti_mean[i], cond.turbulence_intensity);
             self.full_d[i] = wake.deflection.prepare(&src);
         }
+        Ok(())
     }
 
     /// Streamwise speed (m/s) at ground-frame points `(x, y, z)` after solving at `yaw_deg`
@@ -1071,7 +1141,7 @@ impl FarmEvaluator {
                 });
             }
         }
-        self.solve_for_sampling(yaw_deg, &cond);
+        self.solve_for_sampling(yaw_deg, &cond)?;
         for (p, o) in points_m.iter().zip(out.iter_mut()) {
             let (xw, yw) = self.to_wind_frame(p[0], p[1]);
             *o = self.speed_wind_frame(xw, yw, p[2], None);
@@ -1104,7 +1174,7 @@ impl FarmEvaluator {
                 });
             }
         }
-        self.solve_for_sampling(yaw_deg, &cond);
+        self.solve_for_sampling(yaw_deg, &cond)?;
         let d_max = self.diameter_m.iter().copied().fold(0.0, f64::max);
         let lo = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
         let hi = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -1149,7 +1219,7 @@ impl FarmEvaluator {
             });
         }
         crate::error::positive("distance", distance_m)?;
-        self.solve_for_sampling(yaw_deg, &cond);
+        self.solve_for_sampling(yaw_deg, &cond)?;
         let i = self.sorted_position(k);
         let (x, y0, z, d) = (
             self.x_m[i] + distance_m,

@@ -1,8 +1,10 @@
 //! Velocity-deficit models (`model_strings.velocity_model`).
 
+pub mod cc;
 pub mod gauss;
 pub mod jensen;
 pub mod none;
+pub mod turbopark;
 pub mod turboparkgauss;
 
 use crate::error::Result;
@@ -86,6 +88,22 @@ pub enum VelocityModel {
     TurboparkGauss(turboparkgauss::TurboparkGaussVelocityDeficit),
     /// `none`: no wakes.
     None(none::NoVelocityDeficit),
+    /// `cc`: the cumulative Gauss-curl model, on its own solver (FLORIS's `cc_solver`).
+    Cc(cc::CumulativeGaussCurlVelocityDeficit),
+    /// `turbopark`: TurbOPark's rotor-overlap integral, on its own solver (FLORIS's
+    /// `turbopark_solver`).
+    Turbopark(turbopark::TurbOParkVelocityDeficit),
+}
+
+/// Which farm solver a velocity model runs on (FLORIS picks it from the velocity model).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SolverKind {
+    /// `sequential_solver`: independent wakes, superposed by the combination model.
+    Sequential,
+    /// `cc_solver`: the cumulative sum of `cc` wakes.
+    Cc,
+    /// `turbopark_solver`: each rotor's deficit from every upstream wake's overlap with it.
+    Turbopark,
 }
 
 impl Default for VelocityModel {
@@ -102,6 +120,12 @@ macro_rules! dispatch {
             (VelocityModel::Jensen($m), $enum::Jensen($p)) => $body,
             (VelocityModel::TurboparkGauss($m), $enum::TurboparkGauss($p)) => $body,
             (VelocityModel::None($m), $enum::None($p)) => $body,
+            // `cc` and `turbopark` have no single-wake form (their solvers compute the farm);
+            // through this interface they prepare and act as `none`.
+            (VelocityModel::Cc(_) | VelocityModel::Turbopark(_), $enum::None($p)) => {
+                let $m = &none::NoVelocityDeficit;
+                $body
+            }
             _ => unreachable!("a prepared wake or slice of another velocity model"),
         }
     };
@@ -115,6 +139,16 @@ impl VelocityModel {
             Self::Jensen(_) => "jensen",
             Self::TurboparkGauss(_) => "turboparkgauss",
             Self::None(_) => "none",
+            Self::Cc(_) => "cc",
+            Self::Turbopark(_) => "turbopark",
+        }
+    }
+    /// The farm solver FLORIS runs this model on.
+    pub fn solver_kind(&self) -> SolverKind {
+        match self {
+            Self::Cc(_) => SolverKind::Cc,
+            Self::Turbopark(_) => SolverKind::Turbopark,
+            _ => SolverKind::Sequential,
         }
     }
     pub(crate) fn validate(&self) -> Result<()> {
@@ -123,6 +157,8 @@ impl VelocityModel {
             Self::Jensen(m) => m.validate(),
             Self::TurboparkGauss(m) => m.validate(),
             Self::None(_) => Ok(()),
+            Self::Cc(m) => m.validate(),
+            Self::Turbopark(m) => m.validate(),
         }
     }
     /// A distance (m): no wake acts at `dx ≤` it (the model's downstream mask is stricter),
@@ -135,7 +171,7 @@ impl VelocityModel {
             Self::Jensen(_) => jensen::NUM_EPS,
             // `dx ≥ NUM_EPS` acts: only dx < 0.001 does not, and 0 ≤ that.
             Self::TurboparkGauss(_) => 0.0,
-            Self::None(_) => f64::INFINITY,
+            Self::None(_) | Self::Cc(_) | Self::Turbopark(_) => f64::INFINITY,
         }
     }
     /// Whether the deficit follows the deflected wake centre. FLORIS's `turboparkgauss`
@@ -155,7 +191,7 @@ impl VelocityDeficit for VelocityModel {
             Self::Gauss(m) => PreparedVelocity::Gauss(m.prepare(source)),
             Self::Jensen(m) => PreparedVelocity::Jensen(m.prepare(source)),
             Self::TurboparkGauss(m) => PreparedVelocity::TurboparkGauss(m.prepare(source)),
-            Self::None(_) => PreparedVelocity::None(()),
+            Self::None(_) | Self::Cc(_) | Self::Turbopark(_) => PreparedVelocity::None(()),
         }
     }
     #[inline]
@@ -171,6 +207,7 @@ impl VelocityDeficit for VelocityModel {
                 m.slice(p, dx_m).map(VelocitySlice::TurboparkGauss)
             }
             (Self::None(m), PreparedVelocity::None(p)) => m.slice(p, dx_m).map(VelocitySlice::None),
+            (Self::Cc(_) | Self::Turbopark(_), PreparedVelocity::None(_)) => None,
             _ => unreachable!("a prepared wake of another velocity model"),
         }
     }

@@ -1,0 +1,210 @@
+//! FLORIS 4.7's `cc_solver` (`core/solver.py`): the farm solve of the cumulative Gauss-curl
+//! model ([`crate::wake::velocity::cc`]).
+//!
+//! It differs from the sequential solver in more than the deficit, and we follow it in each
+//! of these, on purpose:
+//!
+//! - wakes are not superposed by the combination model: each source adds
+//!   `U_i·C·shape` to one cumulative deficit, and a source's amplitude C depends, point by
+//!   point, on the amplitudes of the sources before it (Λ, summed over m < i − 1: FLORIS's
+//!   `range(0, ii - 1)` leaves out the nearest upstream source);
+//! - a rotor's inflow is fixed when its turn comes (`turb_inflow_field`); thrust and induction
+//!   take the plain cubic mean of its points on either grid;
+//! - the GCH terms take the turbine's induction at the undisturbed inflow (FLORIS evaluates
+//!   it on `u_sorted`, which `cc_solver` leaves at the free stream), twice the top and bottom
+//!   vortices' circulation (`scale=2.0`), and the yaw-added mixing enters with gain 1 (the
+//!   sequential solver's is 2);
+//! - the wake-added TI of source i on a rotor is scaled by the fraction of that rotor's points
+//!   where the **cumulative** deficit exceeds 0.05 m/s, not this wake's own.
+//!
+//! As in the sequential solver, FLORIS holds the TI per rotor point after the first turbine
+//! and point p of a source shapes the wake seen at point p of every other rotor.
+
+use super::FarmEvaluator;
+use crate::flow::FlowConditions;
+use crate::grid::RotorGrid;
+use crate::wake::WakeSource;
+use crate::wake::deflection::Deflection;
+use crate::wake::turbulence::{self, AddedTurbulence};
+use crate::wake::velocity::VelocityModel;
+use crate::wake::velocity::cc::CumulativeGaussCurlVelocityDeficit as Cc;
+
+/// `cc_solver`'s gain on the yaw-added mixing TI.
+const CC_GCH_GAIN: f64 = 1.0;
+/// `cc_solver`'s `scale` on the top and bottom vortices' circulation (the sequential solver
+/// takes FLORIS's default, 1).
+const CC_VORTEX_SCALE: f64 = 2.0;
+
+impl FarmEvaluator {
+    /// The `cc` solve of every turbine (no prefix reuse).
+    pub(super) fn solve_cc(&mut self, yaw_deg: &[f64], cond: &FlowConditions) {
+        let VelocityModel::Cc(model) = self.model.wake.velocity else {
+            unreachable!("solve_cc runs the cc model only");
+        };
+        let n = self.farm.len();
+        let np = self.n_points;
+        let wake = self.model.wake;
+        let ambient = cond.turbulence_intensity;
+        let rho = cond.air_density_kg_m3;
+        self.reset_rows(cond);
+        self.cc_amplitude.fill(0.0);
+        // The first sorted turbine level with each turbine: targets of a source are the
+        // rotors at or beyond its x' (equal x' included: FLORIS's masks see them).
+        let mut first_level = 0;
+
+        for i in 0..n {
+            let k = self.order[i];
+            self.yaw_rad[i] = yaw_deg[k].to_radians();
+            // The rotor's inflow is the free stream less the cumulative deficit so far.
+            for p in i * np..(i + 1) * np {
+                self.u_mps[p] = self.u_initial_mps[p] - self.wake_mps[p];
+            }
+            self.rotor_average_mps[i] = self.cubic_mean(i);
+            let op = self.solver_operating_point(i, k, rho, ambient);
+            self.ct[i] = op.thrust_coefficient;
+            self.ai[i] = op.axial_induction;
+            self.op[i] = op;
+
+            self.effective_yaw_rad[i] = self.yaw_rad[i];
+            let mixing_ti = if self.model.gch.any() {
+                let free = self.free_stream_average(i);
+                let free_ai = self
+                    .farm
+                    .turbine(k)
+                    .operate(free, &self.extra.controls(k, self.yaw_rad[i]), rho, ambient)
+                    .axial_induction;
+                self.gch_terms(i, yaw_deg[k], free_ai, CC_VORTEX_SCALE)
+            } else {
+                0.0
+            };
+            let ti_i = &self.ti[i * np..(i + 1) * np];
+            let uniform = ti_i.iter().all(|&t| t == ti_i[0]);
+            let n_prep = if uniform { 1 } else { np };
+            // The deflection takes the TI before the yaw-added mixing, the deficit after it.
+            for q in 0..n_prep {
+                let src = self.deflection_source(i, self.ti[i * np + q], ambient);
+                self.prep_d[q] = wake.deflection.prepare(&src);
+            }
+            if mixing_ti != 0.0 {
+                for t in &mut self.ti[i * np..(i + 1) * np] {
+                    *t += CC_GCH_GAIN * mixing_ti;
+                }
+            }
+
+            while self.x_m[first_level] < self.x_m[i] {
+                first_level += 1;
+            }
+            self.cc_source_on_targets(&model, i, first_level, uniform);
+            self.cc_added_turbulence(i, first_level, ambient);
+        }
+        for i in 0..n {
+            self.ti_mean[i] = self.ti[i * np..(i + 1) * np].iter().sum::<f64>() / np as f64;
+        }
+        // The operating points stand at the cubic mean (above); FLORIS reports the grid's
+        // average (cubature weights on the cubature grid).
+        self.report_ti_dependent_points(0, rho);
+        for i in 0..n {
+            self.rotor_average_mps[i] = self.rotor_average(i);
+        }
+        self.solved = true;
+    }
+
+    /// The free-stream rotor average of sorted turbine `i` by the grid's method (what
+    /// FLORIS's induction sees on `u_sorted` in `cc_solver`).
+    fn free_stream_average(&self, i: usize) -> f64 {
+        let np = self.n_points;
+        let pts = &self.u_initial_mps[i * np..(i + 1) * np];
+        match self.model.grid {
+            RotorGrid::Turbine => (pts.iter().map(|u| u * u * u).sum::<f64>() / np as f64).cbrt(),
+            RotorGrid::Cubature => {
+                pts.iter()
+                    .zip(&self.point_weight)
+                    .map(|(u, w)| u * w)
+                    .sum::<f64>()
+                    / np as f64
+            }
+        }
+    }
+
+    /// Source `i`'s amplitudes and deficits at every point of the rotors from sorted position
+    /// `first_level` on (FLORIS's `CumulativeGaussCurlVelocityDeficit.function`).
+    fn cc_source_on_targets(&mut self, model: &Cc, i: usize, first_level: usize, uniform: bool) {
+        let n = self.farm.len();
+        let np = self.n_points;
+        let stride = n * np;
+        let wake = self.model.wake;
+        let (x_i, y_i, z_i, d_i) = (
+            self.x_mean_m[i],
+            self.y_m[i],
+            self.hub_m[i],
+            self.diameter_m[i],
+        );
+        let ct_i = self.ct[i];
+        let (sin_yaw, cos_yaw) = self.yaw_rad[i].sin_cos();
+        let tan_yaw = sin_yaw / cos_yaw;
+        // FLORIS multiplies each point's shape by the source's cubic-mean rotor speed.
+        let u_avg_i = self.rotor_average_mps[i];
+        // Sources whose amplitudes enter Λ: m < i − 1.
+        let upstream = i.saturating_sub(1);
+        for j in first_level..n {
+            let dx = self.x_m[j] - x_i;
+            let n_order = model.order(dx, d_i);
+            for p in 0..np {
+                let at = j * np + p;
+                let q = if uniform { 0 } else { p };
+                let src = model.source(ct_i, self.ti[i * np + q], d_i);
+                let sigma = Cc::sigma_tilde(&src, dx);
+                let delta = wake.deflection.deflection_m(&self.prep_d[q], dx);
+                let mut lambda = 0.0;
+                for m in 0..upstream {
+                    let src_m = model.source(self.ct[m], self.ti[m * np + p], self.diameter_m[m]);
+                    let sigma_m = Cc::sigma_tilde(&src_m, self.x_m[j] - self.x_mean_m[m]);
+                    lambda += Cc::overlap_term(
+                        sigma,
+                        sigma_m,
+                        y_i - self.y_m[m] - delta,
+                        z_i - self.hub_m[m],
+                    ) * (self.cc_amplitude[m * stride + at] / self.u_initial_mps[at]);
+                }
+                let c = Cc::amplitude(n_order, sigma, ct_i * cos_yaw, lambda);
+                self.cc_amplitude[i * stride + at] = c;
+                // Behind the rotor plane turned by the yaw.
+                let y_rel = self.point_y_m[at] - y_i;
+                let x_rotor = y_rel * tan_yaw + x_i;
+                if self.x_m[j] - x_rotor >= 0.1 {
+                    let r = (y_rel - delta).hypot(self.point_z_m[at] - z_i);
+                    self.wake_mps[at] += u_avg_i * Cc::shape(c, n_order, sigma, r, d_i);
+                }
+            }
+        }
+    }
+
+    /// Source `i`'s wake-added TI on the rotors downstream of it, scaled by each rotor's
+    /// cumulative-deficit overlap, limited to 2 D laterally and 15 D downstream.
+    fn cc_added_turbulence(&mut self, i: usize, first_level: usize, ambient: f64) {
+        let n = self.farm.len();
+        let np = self.n_points;
+        let turbulence_model = self.model.wake.turbulence;
+        let (x_i, y_i, d_i) = (self.x_mean_m[i], self.y_m[i], self.diameter_m[i]);
+        let src: WakeSource = self.source(i, ambient, ambient);
+        for j in first_level..n {
+            let x_j = self.x_m[j];
+            if !(x_j > x_i && turbulence::within_downstream_reach(x_i, x_j, d_i)) {
+                continue;
+            }
+            let row = j * np..(j + 1) * np;
+            let outside = self.wake_mps[row.clone()]
+                .iter()
+                .filter(|&&w| !turbulence::counts_as_overlap(w))
+                .count();
+            let overlap = 1.0 - outside as f64 / np as f64;
+            let added = overlap * turbulence_model.added_ti(&src, x_j - x_i);
+            let combined = turbulence::combine_with_ambient(added, ambient);
+            for (ti, &y) in self.ti[row.clone()].iter_mut().zip(&self.point_y_m[row]) {
+                if turbulence::within_lateral_reach(y_i - y, d_i) {
+                    *ti = ti.max(combined);
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,186 @@
+//! FLORIS 4.7's `turbopark_solver` (`core/solver.py`): the farm solve of the `turbopark`
+//! model ([`crate::wake::velocity::turbopark`]).
+//!
+//! The solve looks upstream: when rotor i's turn comes, the deficit at its point p is
+//! `sqrt(Σ_m (C_m·F(r/σ_m, R_i/σ_m))² + (image terms)²)` over every source m upstream of it,
+//! with FLORIS's per-point broadcasting: the wake of source m seen at point p of rotor i starts
+//! from m's own point p (its position, TI and deflection), and r is the distance from that
+//! wake's (deflected) centre line to rotor i's hub. The ground image of the same point enters
+//! where the real wake reaches the rotor. Then
+//!
+//! - the combination model adds the deficit to a rotor that has none yet;
+//! - Ct of an upstream source comes from its final inflow; downstream ones do not act;
+//! - the deflection enters only when some turbine is yawed (FLORIS evaluates it only then),
+//!   with each source's set-point yaw; the GCH terms are refused, as FLORIS raises for them;
+//! - the wake-added TI is scaled by the overlap of the rotor's **own** new deficit and applied
+//!   downstream of that rotor's mean x′ only: in FLORIS it reaches nobody but, where the mean
+//!   of a rotor's point coordinates rounds below them, the rotor itself (at the distance
+//!   rounding leaves, with the induction at the free stream, as FLORIS evaluates it). We keep
+//!   that too, so the TIs match.
+
+use super::FarmEvaluator;
+use crate::flow::FlowConditions;
+use crate::wake::combination::Combination;
+use crate::wake::deflection::Deflection;
+use crate::wake::turbulence::{self, AddedTurbulence};
+use crate::wake::velocity::VelocityModel;
+use crate::wake::velocity::jensen::NUM_EPS;
+use crate::wake::velocity::turbopark::{OverlapTable, TurbOParkVelocityDeficit};
+
+impl FarmEvaluator {
+    /// The `turbopark` solve of every turbine (no prefix reuse).
+    pub(super) fn solve_turbopark(&mut self, yaw_deg: &[f64], cond: &FlowConditions) {
+        let VelocityModel::Turbopark(model) = self.model.wake.velocity else {
+            unreachable!("solve_turbopark runs the turbopark model only");
+        };
+        let n = self.farm.len();
+        let np = self.n_points;
+        let ambient = cond.turbulence_intensity;
+        let rho = cond.air_density_kg_m3;
+        let table = OverlapTable::get();
+        self.reset_rows(cond);
+        for i in 0..n {
+            self.yaw_rad[i] = yaw_deg[self.order[i]].to_radians();
+            self.effective_yaw_rad[i] = self.yaw_rad[i];
+        }
+        let deflect = yaw_deg.iter().any(|&y| y != 0.0);
+
+        for i in 0..n {
+            let k = self.order[i];
+            self.turbopark_deficit_at(&model, table, i, deflect, ambient);
+            let row = i * np..(i + 1) * np;
+            let mut overlap = 0usize;
+            for p in row.clone() {
+                let deficit = self.fractions[p - i * np] * self.u_initial_mps[p];
+                if turbulence::counts_as_overlap(deficit) {
+                    overlap += 1;
+                }
+                self.wake_mps[p] = self.model.wake.combination.combine(0.0, deficit);
+                self.u_mps[p] = self.u_initial_mps[p] - self.wake_mps[p];
+            }
+            // FLORIS's wake-added TI reaches only points beyond the rotor's mean x′: its own
+            // points where that mean rounds below them (see the module documentation).
+            let (x_i, d_i) = (self.x_mean_m[i], self.diameter_m[i]);
+            if overlap > 0
+                && self.x_m[i] > x_i
+                && turbulence::within_downstream_reach(x_i, self.x_m[i], d_i)
+            {
+                // The induction on `u_sorted` before this rotor's deficit: the free stream.
+                self.rotor_average_mps[i] = self.turbopark_free_stream_average(i);
+                let free = self.solver_operating_point(i, k, rho, ambient);
+                self.ai[i] = free.axial_induction;
+                self.ct[i] = free.thrust_coefficient;
+                let src = self.source(i, ambient, ambient);
+                let added = turbulence::overlap_scaled(
+                    overlap,
+                    np,
+                    self.model.wake.turbulence.added_ti(&src, self.x_m[i] - x_i),
+                );
+                let combined = turbulence::combine_with_ambient(added, ambient);
+                let y_i = self.y_m[i];
+                for (ti, &y) in self.ti[row.clone()].iter_mut().zip(&self.point_y_m[row]) {
+                    if turbulence::within_lateral_reach(y_i - y, d_i) {
+                        *ti = ti.max(combined);
+                    }
+                }
+            }
+            // The rotor's inflow is final: its operating point, and its Ct for the rotors after.
+            self.rotor_average_mps[i] = self.rotor_average(i);
+            let op = self.solver_operating_point(i, k, rho, ambient);
+            self.ct[i] = op.thrust_coefficient;
+            self.ai[i] = op.axial_induction;
+            self.op[i] = op;
+            if self.model.grid == crate::grid::RotorGrid::Cubature {
+                // As in the sequential solver: FLORIS's power takes the plain cubic mean.
+                let p =
+                    self.farm
+                        .turbine(k)
+                        .operating_point(self.cubic_mean(i), self.yaw_rad[i], rho);
+                self.op[i].power_w = p.power_w;
+                self.op[i].rotor_effective_velocity_mps = p.rotor_effective_velocity_mps;
+            }
+        }
+        for i in 0..n {
+            self.ti_mean[i] = self.ti[i * np..(i + 1) * np].iter().sum::<f64>() / np as f64;
+        }
+        self.report_ti_dependent_points(0, rho);
+        self.solved = true;
+    }
+
+    /// The free-stream rotor average of sorted turbine `i` by the grid's method.
+    fn turbopark_free_stream_average(&self, i: usize) -> f64 {
+        let np = self.n_points;
+        let pts = &self.u_initial_mps[i * np..(i + 1) * np];
+        match self.model.grid {
+            crate::grid::RotorGrid::Turbine => {
+                (pts.iter().map(|u| u * u * u).sum::<f64>() / np as f64).cbrt()
+            }
+            crate::grid::RotorGrid::Cubature => {
+                pts.iter()
+                    .zip(&self.point_weight)
+                    .map(|(u, w)| u * w)
+                    .sum::<f64>()
+                    / np as f64
+            }
+        }
+    }
+
+    /// The deficit fractions at rotor `i`'s points from every source upstream of it, into
+    /// `self.fractions` (FLORIS's `TurbOParkVelocityDeficit.function`).
+    fn turbopark_deficit_at(
+        &mut self,
+        model: &TurbOParkVelocityDeficit,
+        table: &OverlapTable,
+        i: usize,
+        deflect: bool,
+        ambient: f64,
+    ) {
+        let np = self.n_points;
+        let (x_i, y_i, z_i) = (self.x_mean_m[i], self.y_m[i], self.hub_m[i]);
+        let radius_i = self.diameter_m[i] / 2.0;
+        let deflection = self.model.wake.deflection;
+        self.fractions.fill(0.0);
+        for m in 0..i {
+            let d_m = self.diameter_m[m];
+            let ct_m = self.ct[m];
+            for p in 0..np {
+                let at = m * np + p;
+                let dx = x_i - self.x_m[m];
+                // FLORIS's `x_i - x >= NUM_EPS` mask, then `x_dist > 0`.
+                if dx < NUM_EPS {
+                    continue;
+                }
+                let ti_m = self.ti[at];
+                let sigma = model.sigma_m(ct_m, ti_m, d_m, dx / d_m);
+                let delta = if deflect {
+                    // Source m's deflection at rotor i's point p (dx from m's mean x′).
+                    let src = self.deflection_source(m, ti_m, ambient);
+                    let q = deflection.prepare(&src);
+                    deflection.deflection_m(&q, self.x_m[i] - self.x_mean_m[m])
+                } else {
+                    0.0
+                };
+                let dy = y_i - (self.point_y_m[at] + delta);
+                let r = dy.hypot(z_i - self.point_z_m[at]);
+                if !model.reaches(sigma, radius_i, r) {
+                    continue;
+                }
+                let r_image = dy.hypot(z_i + self.point_z_m[at]);
+                let c = TurbOParkVelocityDeficit::amplitude(ct_m, sigma, d_m);
+                let real = nan_to_zero(c * table.interpolate(r / sigma, radius_i / sigma));
+                let image = nan_to_zero(c * table.interpolate(r_image / sigma, radius_i / sigma));
+                // Squares summed here, the root taken below.
+                self.fractions[p] += real * real + image * image;
+            }
+        }
+        for f in &mut self.fractions {
+            *f = f.sqrt();
+        }
+    }
+}
+
+/// numpy's `nan_to_num` for the values that occur here (NaN only).
+#[inline]
+fn nan_to_zero(v: f64) -> f64 {
+    if v.is_nan() { 0.0 } else { v }
+}
