@@ -15,6 +15,12 @@ Configurations (`--models`, comma-separated; velocity/deflection/combination/tur
   turboparkgauss_ch turboparkgauss/gauss/sosfs/crespo_hernandez turbine_grid 3, yawed
   turboparkgauss_nomirror  as turboparkgauss_ch without the ground image, cubature 5
   none              none/none/sosfs/none                       turbine_grid 3, zero yaw
+  cc                cc/gauss/sosfs/crespo_hernandez            turbine_grid 3, GCH on (FLORIS's cc.yaml)
+  cc_classic        cc/gauss/sosfs/crespo_hernandez            turbine_grid 3, GCH off, own cc parameters
+  cc_cubature       cc/jimenez/sosfs/crespo_hernandez          turbine_cubature_grid 4, GCH on
+  turbopark         turbopark/gauss/fls/crespo_hernandez       turbine_grid 3 (FLORIS's turbopark.yaml)
+  turbopark_cubature turbopark/none/sosfs/none                 turbine_cubature_grid 4, zero yaw
+  turbopark_params  turbopark/gauss/sosfs/crespo_hernandez     turbine_grid 1, A 0.06, sigma_max_rel 3
 
 Usage (floris==4.7 and pyyaml in a venv outside the repo):
   <venv>/bin/python gen_wake_refs.py [--seed 21] [--out ../tests/data/model_refs_wake.json]
@@ -33,7 +39,8 @@ FLORIS_LIBRARY = os.path.join(os.path.dirname(floris.__file__), "turbine_library
 ap = argparse.ArgumentParser()
 ap.add_argument("--seed", type=int, default=21)
 ap.add_argument("--models", default="jensen,jensen_fls,jensen_max,gauss_jimenez,gauss_fls,"
-                "gauss_cubature,turboparkgauss,turboparkgauss_ch,turboparkgauss_nomirror,none")
+                "gauss_cubature,turboparkgauss,turboparkgauss_ch,turboparkgauss_nomirror,none,"
+                "cc,cc_classic,cc_cubature,turbopark,turbopark_cubature,turbopark_params")
 ap.add_argument("--out", default=os.path.join(HERE, "..", "tests", "data", "model_refs_wake.json"))
 args = ap.parse_args()
 rng = np.random.default_rng(args.seed)
@@ -58,6 +65,20 @@ MODELS = {
                                 {"wake_velocity_parameters": {"turboparkgauss": {
                                     "A": 0.04, "include_mirror_wake": False}}}),
     "none": ("none", "none", "sosfs", "none", "turbine_grid", 3, False, {}),
+    # "gch": the three GCH switches on (the other configurations have them off).
+    "cc": ("cc", "gauss", "sosfs", "crespo_hernandez", "turbine_grid", 3, True, {"gch": True}),
+    "cc_classic": ("cc", "gauss", "sosfs", "crespo_hernandez", "turbine_grid", 3, True,
+                   {"wake_velocity_parameters": {"cc": {
+                       "a_s": 0.2, "b_s": 0.01, "c_s1": 0.06, "c_s2": 0.12, "a_f": 3.0,
+                       "b_f": -0.7, "c_f": 2.3}}}),
+    "cc_cubature": ("cc", "jimenez", "sosfs", "crespo_hernandez", "turbine_cubature_grid", 4,
+                    True, {"gch": True}),
+    "turbopark": ("turbopark", "gauss", "fls", "crespo_hernandez", "turbine_grid", 3, True, {}),
+    "turbopark_cubature": ("turbopark", "none", "sosfs", "none", "turbine_cubature_grid", 4,
+                           False, {}),
+    "turbopark_params": ("turbopark", "gauss", "sosfs", "crespo_hernandez", "turbine_grid", 1,
+                         True, {"wake_velocity_parameters": {"turbopark": {
+                             "A": 0.06, "sigma_max_rel": 3.0}}}),
 }
 
 
@@ -85,10 +106,13 @@ def config(model, turbine, x, y, ws, wd, ti, shear):
     w = cfg["wake"]
     w["model_strings"] = {"combination_model": comb, "deflection_model": defl,
                           "turbulence_model": turb, "velocity_model": vel}
-    w["enable_secondary_steering"] = False
-    w["enable_yaw_added_recovery"] = False
-    w["enable_transverse_velocities"] = False
+    gch = bool(params.get("gch", False))
+    w["enable_secondary_steering"] = gch
+    w["enable_yaw_added_recovery"] = gch
+    w["enable_transverse_velocities"] = gch
     for section, blocks in params.items():
+        if section == "gch":
+            continue
         for name, values in blocks.items():
             w.setdefault(section, {}).setdefault(name, {}).update(values)
     return cfg

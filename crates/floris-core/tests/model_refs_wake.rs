@@ -1,5 +1,6 @@
 //! Parity with FLORIS 4.7 for the wake models beyond Gauss/GCH (`jensen`, `turboparkgauss`,
-//! `none`; `jimenez`; `fls`, `max`; turbulence `none`; the cubature grid), on the reference set
+//! `cc`, `turbopark`, `none`; `jimenez`; `fls`, `max`; turbulence `none`; the cubature grid),
+//! on the reference set
 //! `scripts/gen_wake_refs.py` wrote to `tests/data/model_refs_wake.json`: each case's FLORIS
 //! input read by our FLORIS-YAML reader as it is, evaluated at a yaw matrix per condition, held
 //! to 1e-6 relative in turbine power and rotor-average velocity and 1e-6 absolute in TI, Ct and
@@ -124,6 +125,43 @@ fn turboparkgauss_without_mirror_matches_floris() {
     check_model("turboparkgauss_nomirror");
 }
 
+/// `cc` with the GCH terms on, as FLORIS's `cc.yaml` has them (yawed).
+#[test]
+fn cc_with_gch_matches_floris() {
+    check_model("cc");
+}
+
+/// `cc` without GCH, every `cc` parameter off its default (yawed).
+#[test]
+fn cc_classic_with_own_parameters_matches_floris() {
+    check_model("cc_classic");
+}
+
+/// `cc` on the cubature grid with GCH and Jiménez deflection (yawed).
+#[test]
+fn cc_on_the_cubature_grid_matches_floris() {
+    check_model("cc_cubature");
+}
+
+/// `turbopark` as FLORIS's `turbopark.yaml` sets it up: Gauss deflection, fls, Crespo–Hernández,
+/// 3×3 rotor points (yawed, so the deflection enters).
+#[test]
+fn turbopark_matches_floris() {
+    check_model("turbopark");
+}
+
+/// `turbopark` on the cubature grid, no deflection, no added turbulence (zero yaw).
+#[test]
+fn turbopark_on_the_cubature_grid_matches_floris() {
+    check_model("turbopark_cubature");
+}
+
+/// `turbopark` with `A` and `sigma_max_rel` off their defaults, one rotor point (yawed).
+#[test]
+fn turbopark_with_own_parameters_matches_floris() {
+    check_model("turbopark_params");
+}
+
 /// `none` everywhere: every turbine sees the free stream, so powers equal the front row's.
 #[test]
 fn no_wake_matches_floris() {
@@ -149,6 +187,10 @@ fn the_models_give_different_answers() {
         "gauss_jimenez",
         "gauss_fls",
         "turboparkgauss_ch",
+        "cc",
+        "cc_classic",
+        "turbopark",
+        "turbopark_params",
         "none",
     ];
     for (a, ma) in models.iter().enumerate() {

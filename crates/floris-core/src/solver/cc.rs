@@ -105,6 +105,19 @@ impl FarmEvaluator {
         self.report_ti_dependent_points(0, rho);
         for i in 0..n {
             self.rotor_average_mps[i] = self.rotor_average(i);
+            if self.model.grid == RotorGrid::Cubature {
+                // FLORIS's reported thrust and induction are evaluated after the solve on the
+                // grid's average; its power keeps the cubic mean.
+                let k = self.order[i];
+                let reported = self.farm.turbine(k).operate(
+                    self.rotor_average_mps[i],
+                    &self.extra.controls(k, self.yaw_rad[i]),
+                    rho,
+                    self.ti_mean[i],
+                );
+                self.op[i].thrust_coefficient = reported.thrust_coefficient;
+                self.op[i].axial_induction = reported.axial_induction;
+            }
         }
         self.solved = true;
     }

@@ -12,6 +12,12 @@
 //! - Ct of an upstream source comes from its final inflow; downstream ones do not act;
 //! - the deflection enters only when some turbine is yawed (FLORIS evaluates it only then),
 //!   with each source's set-point yaw; the GCH terms are refused, as FLORIS raises for them;
+//! - FLORIS's Gauss deflection negates its yaw argument in place (`yaw_i *= -1`), and
+//!   `turbopark_solver` hands it a view of the farm's sorted yaw array: each rotor after
+//!   source m flips m's stored yaw once. Source m's wake reaches rotor i deflected as by the
+//!   yaw `(−1)^(i−1−m)·γ_m`: the right way on the next rotor in the downstream order, mirrored
+//!   on the one after, and so on. We reproduce it (the thrust takes cos γ and does not see
+//!   the sign; the other deflection models do not modify their argument);
 //! - the wake-added TI is scaled by the overlap of the rotor's **own** new deficit and applied
 //!   downstream of that rotor's mean x′ only: in FLORIS it reaches nobody but, where the mean
 //!   of a rotor's point coordinates rounds below them, the rotor itself (at the distance
@@ -21,7 +27,7 @@
 use super::FarmEvaluator;
 use crate::flow::FlowConditions;
 use crate::wake::combination::Combination;
-use crate::wake::deflection::Deflection;
+use crate::wake::deflection::{Deflection, DeflectionModel};
 use crate::wake::turbulence::{self, AddedTurbulence};
 use crate::wake::velocity::VelocityModel;
 use crate::wake::velocity::jensen::NUM_EPS;
@@ -139,6 +145,14 @@ impl FarmEvaluator {
         let (x_i, y_i, z_i) = (self.x_mean_m[i], self.y_m[i], self.hub_m[i]);
         let radius_i = self.diameter_m[i] / 2.0;
         let deflection = self.model.wake.deflection;
+        let flips = matches!(deflection, DeflectionModel::Gauss(_));
+        let yaw_sign = |i: usize, m: usize| {
+            if flips && (i - 1 - m) % 2 == 1 {
+                -1.0
+            } else {
+                1.0
+            }
+        };
         self.fractions.fill(0.0);
         for m in 0..i {
             let d_m = self.diameter_m[m];
@@ -153,8 +167,10 @@ impl FarmEvaluator {
                 let ti_m = self.ti[at];
                 let sigma = model.sigma_m(ct_m, ti_m, d_m, dx / d_m);
                 let delta = if deflect {
-                    // Source m's deflection at rotor i's point p (dx from m's mean x′).
-                    let src = self.deflection_source(m, ti_m, ambient);
+                    // Source m's deflection at rotor i's point p (dx from m's mean x′), at the
+                    // yaw sign FLORIS has left for it (see `gauss_yaw_sign`).
+                    let mut src = self.deflection_source(m, ti_m, ambient);
+                    src.yaw_rad *= yaw_sign(i, m);
                     let q = deflection.prepare(&src);
                     deflection.deflection_m(&q, self.x_m[i] - self.x_mean_m[m])
                 } else {
