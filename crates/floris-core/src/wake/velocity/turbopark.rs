@@ -96,10 +96,29 @@ impl TurbOParkVelocityDeficit {
 const GL_NODES: usize = 24;
 const GL_PANELS: usize = 4;
 
-/// Gauss–Legendre nodes and weights on [−1, 1] (Newton on the Legendre polynomial).
-fn gauss_legendre() -> &'static ([f64; GL_NODES], [f64; GL_NODES]) {
-    static RULE: OnceLock<([f64; GL_NODES], [f64; GL_NODES])> = OnceLock::new();
+/// The composite rule on t ∈ [0, π]: (sin t, cos t, weight) per node.
+type Rule = [(f64, f64, f64); GL_NODES * GL_PANELS];
+
+fn ring_rule() -> &'static Rule {
+    static RULE: OnceLock<Rule> = OnceLock::new();
     RULE.get_or_init(|| {
+        let (x, w) = gauss_legendre();
+        let panel = std::f64::consts::PI / GL_PANELS as f64;
+        let mut rule = [(0.0, 0.0, 0.0); GL_NODES * GL_PANELS];
+        for k in 0..GL_PANELS {
+            let mid = (k as f64 + 0.5) * panel;
+            for (n, (&xi, &wi)) in x.iter().zip(&w).enumerate() {
+                let (sin_t, cos_t) = (mid + 0.5 * panel * xi).sin_cos();
+                rule[k * GL_NODES + n] = (sin_t, cos_t, 0.5 * panel * wi);
+            }
+        }
+        rule
+    })
+}
+
+/// Gauss–Legendre nodes and weights on [−1, 1] (Newton on the Legendre polynomial).
+fn gauss_legendre() -> ([f64; GL_NODES], [f64; GL_NODES]) {
+    {
         let n = GL_NODES;
         let (mut x, mut w) = ([0.0; GL_NODES], [0.0; GL_NODES]);
         for i in 0..n {
@@ -125,7 +144,7 @@ fn gauss_legendre() -> &'static ([f64; GL_NODES], [f64; GL_NODES]) {
             w[i] = 2.0 / ((1.0 - t * t) * dp * dp);
         }
         (x, w)
-    })
+    }
 }
 
 /// `F(d, ρ)`, the mean of `exp(−|p − c|²/2)` over the disc `|p| ≤ ρ`, `|c| = d` (see the module
@@ -153,18 +172,16 @@ pub fn overlap(d: f64, rho: f64) -> f64 {
     }
     let (lo, hi) = ((rho - d).abs(), rho + d);
     let (c, h) = ((lo + hi) / 2.0, (hi - lo) / 2.0);
-    let (x, w) = gauss_legendre();
-    let panel = PI / GL_PANELS as f64;
     let mut band = 0.0;
-    for k in 0..GL_PANELS {
-        let mid = (k as f64 + 0.5) * panel;
-        for (&xi, &wi) in x.iter().zip(w) {
-            let t = mid + 0.5 * panel * xi;
-            let (sin_t, cos_t) = t.sin_cos();
-            let s = c - h * cos_t;
-            let arg = ((s * s + d * d - rho * rho) / (2.0 * s * d)).clamp(-1.0, 1.0);
-            band += wi * 0.5 * panel * h * sin_t * s * (-s * s / 2.0).exp() * 2.0 * arg.acos();
-        }
+    for &(sin_t, cos_t, w) in ring_rule() {
+        let s = c - h * cos_t;
+        // φ/2 = acos(a), a = (s² + d² − ρ²)/(2sd), as 2·atan2(sqrt(1−a), sqrt(1+a)) with 1 ∓ a
+        // in factored form: a itself is within rounding of ±1 for a small disc.
+        let two_sd = 2.0 * s * d;
+        let one_minus = ((rho - s + d) * (rho + s - d) / two_sd).max(0.0);
+        let one_plus = ((s + d - rho) * (s + d + rho) / two_sd).max(0.0);
+        let half_angle = 2.0 * one_minus.sqrt().atan2(one_plus.sqrt());
+        band += w * h * sin_t * s * (-s * s / 2.0).exp() * 2.0 * half_angle;
     }
     (inner + band) / (PI * rho * rho)
 }
