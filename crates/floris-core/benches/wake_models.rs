@@ -1,4 +1,5 @@
-//! The wake models beyond classic Gauss/GCH on issue 12's speed workload: 100 turbines
+//! The wake models beyond classic Gauss/GCH (incl. `cc` and `turbopark` on their own solvers)
+//! on issue 12's speed workload: 100 turbines
 //! (10×10 DTU 10 MW, 7 D × 5 D) × 72 wind directions, zero yaw, rayon over directions — one
 //! benchmark per configuration as FLORIS's example files set them up
 //! (`scripts/peer_timing.py --eval --model <name>` times FLORIS 4.7 on the same work).

@@ -37,7 +37,8 @@ ap = argparse.ArgumentParser()
 ap.add_argument("--repeat", type=int, default=3)
 ap.add_argument("--skip-floris-brute", action="store_true")
 ap.add_argument("--eval", action="store_true", help="time the 100 x 72 evaluation per model only")
-ap.add_argument("--models", default="classic,gch,jensen,turboparkgauss,gauss_fls,gauss_cubature",
+ap.add_argument("--models", default="classic,gch,jensen,turboparkgauss,gauss_fls,gauss_cubature,"
+                "cc,turbopark",
                 help="with --eval: the models to time (comma-separated)")
 args = ap.parse_args()
 
@@ -49,6 +50,8 @@ WAKE_MODELS = {
     "turboparkgauss": ("turboparkgauss", "none", "sosfs", "none", "turbine_cubature_grid", 4),
     "gauss_fls": ("gauss", "gauss", "fls", "crespo_hernandez", "turbine_grid", 3),
     "gauss_cubature": ("gauss", "gauss", "sosfs", "crespo_hernandez", "turbine_cubature_grid", 4),
+    "cc": ("cc", "gauss", "sosfs", "crespo_hernandez", "turbine_grid", 3),
+    "turbopark": ("turbopark", "gauss", "fls", "crespo_hernandez", "turbine_grid", 1),
 }
 
 

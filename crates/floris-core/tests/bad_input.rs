@@ -526,3 +526,82 @@ fn heterogeneous_inflow_errors_name_the_key() {
     .unwrap_err();
     assert!(e.to_string().contains("heterogeneous_inflow_config"), "{e}");
 }
+
+/// FLORIS's `cc.yaml` or `turbopark.yaml` with one edit.
+fn example_yaml(file: &str, from: &str, to: &str) -> Result<floris_core::input::Case, FlorisError> {
+    let path = format!("{SHARED}/refs/floris/examples/inputs/{file}");
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(text.contains(from), "{file} has no `{from}`");
+    from_floris_yaml(
+        &text.replacen(from, to, 1),
+        Path::new(&path).parent().unwrap(),
+    )
+}
+
+#[test]
+fn cc_and_turbopark_errors_name_the_key() {
+    match example_yaml("cc.yaml", "a_s: 0.179367259", "a_s: .nan") {
+        Err(FlorisError::InvalidValue { field, .. }) => {
+            assert_eq!(field, "wake_velocity_parameters.cc.a_s")
+        }
+        other => panic!("{other:?}"),
+    }
+    match example_yaml(
+        "cc.yaml",
+        "alpha_mod: 1.0",
+        "alpha_mod: 1.0\n      b_q: 1.0",
+    ) {
+        Err(FlorisError::UnknownKey { path }) => {
+            assert_eq!(path, "wake.wake_velocity_parameters.cc.b_q")
+        }
+        other => panic!("{other:?}"),
+    }
+    match example_yaml(
+        "turbopark.yaml",
+        "sigma_max_rel: 4.0",
+        "sigma_max_rel: .inf",
+    ) {
+        Err(FlorisError::InvalidValue { field, value, .. }) => {
+            assert_eq!(field, "wake_velocity_parameters.turbopark.sigma_max_rel");
+            assert_eq!(value, f64::INFINITY);
+        }
+        other => panic!("{other:?}"),
+    }
+    // FLORIS's turbopark_solver raises for every GCH term.
+    for key in [
+        "enable_secondary_steering",
+        "enable_yaw_added_recovery",
+        "enable_transverse_velocities",
+    ] {
+        match example_yaml(
+            "turbopark.yaml",
+            &format!("{key}: false"),
+            &format!("{key}: true"),
+        ) {
+            Err(FlorisError::Unsupported { option, value, .. }) => {
+                assert_eq!(
+                    (option.as_str(), value.as_str()),
+                    (&*format!("wake.{key}"), "true")
+                )
+            }
+            other => panic!("{key}: {other:?}"),
+        }
+    }
+    // Neither model has a single-wake form to sample the flow with.
+    for file in ["cc.yaml", "turbopark.yaml"] {
+        let case = example_yaml(file, "wind_veer: 0.0", "wind_veer: 0.0").unwrap();
+        let mut ev = FarmEvaluator::new(&case.farm, &case.model).unwrap();
+        ev.set_conditions(&case.conditions[0]).unwrap();
+        let mut out = [0.0];
+        let e = ev
+            .sample_points(&[0.0; 3], &[[1000.0, 0.0, 90.0]], &mut out)
+            .unwrap_err();
+        match e {
+            FlorisError::Unsupported { option, value, .. } => {
+                assert_eq!(option, "wake.model_strings.velocity_model");
+                assert_eq!(value, file.trim_end_matches(".yaml"));
+            }
+            other => panic!("{file}: {other:?}"),
+        }
+    }
+}

@@ -61,7 +61,8 @@ pub fn wake_model_configurations() -> Vec<(&'static str, FarmModel)> {
     };
     use floris_core::wake::turbulence::{TurbulenceModel, none::NoAddedTurbulence};
     use floris_core::wake::velocity::{
-        VelocityModel, jensen::JensenVelocityDeficit, turboparkgauss::TurboparkGaussVelocityDeficit,
+        VelocityModel, cc::CumulativeGaussCurlVelocityDeficit, jensen::JensenVelocityDeficit,
+        turbopark::TurbOParkVelocityDeficit, turboparkgauss::TurboparkGaussVelocityDeficit,
     };
     let classic = FarmModel::default();
     let mut jensen = classic;
@@ -78,10 +79,20 @@ pub fn wake_model_configurations() -> Vec<(&'static str, FarmModel)> {
     let mut cubature = classic;
     cubature.grid = RotorGrid::Cubature;
     cubature.turbine_grid_points = 4;
+    // cc on its own solver (FLORIS's cc.yaml, without its GCH terms as every case here).
+    let mut cc = classic;
+    cc.wake.velocity = VelocityModel::Cc(CumulativeGaussCurlVelocityDeficit::default());
+    // turbopark on its own solver as FLORIS's turbopark.yaml: one rotor point, fls.
+    let mut turbopark = classic;
+    turbopark.wake.velocity = VelocityModel::Turbopark(TurbOParkVelocityDeficit::default());
+    turbopark.wake.combination = CombinationModel::Fls;
+    turbopark.turbine_grid_points = 1;
     vec![
         ("jensen", jensen),
         ("turboparkgauss", tpg),
         ("gauss_fls", fls),
         ("gauss_cubature", cubature),
+        ("cc", cc),
+        ("turbopark", turbopark),
     ]
 }

@@ -7,10 +7,16 @@
 //!
 //! | kind | trait | enum | FLORIS 4.7 source |
 //! |---|---|---|---|
-//! | velocity deficit | [`velocity::VelocityDeficit`] | [`velocity::VelocityModel`] | `core/wake_velocity/{gauss,jensen,turboparkgauss,none}.py` |
+//! | velocity deficit | [`velocity::VelocityDeficit`] | [`velocity::VelocityModel`] | `core/wake_velocity/{gauss,jensen,turboparkgauss,cumulative_gauss_curl,turbopark,none}.py` |
 //! | deflection | [`deflection::Deflection`] | [`deflection::DeflectionModel`] | `core/wake_deflection/{gauss,jimenez,none}.py` |
 //! | added turbulence | [`turbulence::AddedTurbulence`] | [`turbulence::TurbulenceModel`] | `core/wake_turbulence/{crespo_hernandez,none}.py` |
 //! | superposition | [`combination::Combination`] | [`combination::CombinationModel`] | `core/wake_combination/{sosfs,fls,max}.py` |
+//!
+//! `cc` and `turbopark` are not single wakes at a point (a `cc` wake's amplitude depends on the
+//! wakes before it, a `turbopark` deficit is already a rotor average): their scalar functions
+//! live in [`velocity::cc`] and [`velocity::turbopark`], their farm solvers in `solver::cc` and
+//! `solver::turbopark` (FLORIS's `cc_solver`, `turbopark_solver`), and through
+//! [`velocity::VelocityDeficit`] they act as `none`.
 //!
 //! The Gauss-Curl Hybrid terms are solver options in FLORIS (`wake.enable_*`), not a model
 //! kind: their physics is [`gch`], switched by [`crate::FarmModel::gch`].
