@@ -109,3 +109,51 @@ fn prefix_reusing_solves_do_not_allocate_once_their_levels_are_seen() {
     drop(std::hint::black_box(vec![0u8; 8]));
     assert_eq!(allocations(), after + 1);
 }
+
+/// `cc` (with its GCH terms) and `turbopark` on their own solvers allocate nothing either
+/// (turbopark's overlap table is allocated once per process, on first use, before counting).
+#[test]
+fn cc_and_turbopark_solves_do_not_allocate() {
+    use floris_core::wake::gch::GchTerms;
+    use floris_core::wake::velocity::{VelocityModel, cc, turbopark};
+    let t = library::turbine("nrel_5MW").unwrap();
+    let d = t.rotor_diameter_m;
+    let x: Vec<f64> = (0..12).map(|k| (k / 3) as f64 * 6.0 * d).collect();
+    let y: Vec<f64> = (0..12)
+        .map(|k| (k % 3) as f64 * 3.0 * d + (k / 3) as f64 * 20.0)
+        .collect();
+    let farm = Farm::new(x, y, t).unwrap();
+    let mut cc_model = FarmModel {
+        gch: GchTerms::ALL,
+        ..FarmModel::default()
+    };
+    cc_model.wake.velocity = VelocityModel::Cc(cc::CumulativeGaussCurlVelocityDeficit::default());
+    let mut tp_model = FarmModel::default();
+    tp_model.wake.velocity =
+        VelocityModel::Turbopark(turbopark::TurbOParkVelocityDeficit::default());
+    for model in [cc_model, tp_model] {
+        let mut ev = FarmEvaluator::new(&farm, &model).unwrap();
+        ev.set_conditions(&FlowConditions {
+            wind_direction_deg: 272.0,
+            ..Default::default()
+        })
+        .unwrap();
+        let mut out = FarmResult::default();
+        let mut yaw = vec![0.0; 12];
+        ev.evaluate(&yaw, &mut out).unwrap();
+        let before = allocations();
+        for step in 0..20 {
+            yaw.iter_mut()
+                .enumerate()
+                .for_each(|(k, v)| *v = ((k + step) % 5) as f64 * 5.0 - 10.0);
+            ev.evaluate(&yaw, &mut out).unwrap();
+            assert!(out.farm_power_w.is_finite() && out.farm_power_w > 0.0);
+        }
+        assert_eq!(
+            allocations() - before,
+            0,
+            "{}: allocations in the hot path",
+            model.wake.velocity.name()
+        );
+    }
+}
