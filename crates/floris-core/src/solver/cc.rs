@@ -157,8 +157,8 @@ impl FarmEvaluator {
         let tan_yaw = sin_yaw / cos_yaw;
         // FLORIS multiplies each point's shape by the source's cubic-mean rotor speed.
         let u_avg_i = self.rotor_average_mps[i];
-        // Sources whose amplitudes enter Λ: m < i − 1.
-        let upstream = i.saturating_sub(1);
+        // Sources whose amplitudes enter Λ: m < i − 1 (FLORIS's `range(0, ii - 1)`).
+        self.cc_lambda_sources(model, i, first_level, uniform);
         for j in first_level..n {
             let dx = self.x_m[j] - x_i;
             let n_order = model.order(dx, d_i);
@@ -169,7 +169,7 @@ impl FarmEvaluator {
                 let sigma = Cc::sigma_tilde(&src, dx);
                 let delta = wake.deflection.deflection_m(&self.prep_d[q], dx);
                 let mut lambda = 0.0;
-                for m in 0..upstream {
+                for &m in &self.cc_active {
                     let src_m = model.source(self.ct[m], self.ti[m * np + p], self.diameter_m[m]);
                     let sigma_m = Cc::sigma_tilde(&src_m, self.x_m[j] - self.x_mean_m[m]);
                     lambda += Cc::overlap_term(
@@ -189,6 +189,65 @@ impl FarmEvaluator {
                     self.wake_mps[at] += u_avg_i * Cc::shape(c, n_order, sigma, r, d_i);
                 }
             }
+        }
+    }
+
+    /// The upstream sources m < i − 1 whose Λ term can be nonzero somewhere on the targets of
+    /// source `i`, into `self.cc_active`. The term carries `exp(−(Δy − δ)²/(2S))` with the hub
+    /// offset Δy in metres against `S = σ̃² + σ̃_m²` in diameters²: beyond a few tens of metres
+    /// laterally it underflows to exactly 0, so leaving such a source out changes no bit (with
+    /// bounds on |δ| and S over every target). FLORIS's sum is O(N³) in turbines; this makes it
+    /// about O(N²) times the sources in line with each one.
+    fn cc_lambda_sources(&mut self, model: &Cc, i: usize, first_level: usize, uniform: bool) {
+        // exp(−x) is 0.0 in f64 for x > 745.2.
+        const EXP_UNDERFLOW: f64 = 746.0;
+        let n = self.farm.len();
+        let np = self.n_points;
+        let n_q = if uniform { 1 } else { np };
+        let wake = self.model.wake;
+        let (x_i, y_i, d_i, ct_i) = (
+            self.x_mean_m[i],
+            self.y_m[i],
+            self.diameter_m[i],
+            self.ct[i],
+        );
+        // σ̃ is linear in |dx| and σ̃² convex: its largest value over the targets is at |dx| = 0
+        // or at the furthest target.
+        let far_m = (self.x_m[n - 1] - x_i)
+            .abs()
+            .max((self.x_m[first_level] - x_i).abs());
+        let sigma2_max = |src: &crate::wake::velocity::cc::CcSource, far: f64| {
+            let (a, b) = (Cc::sigma_tilde(src, 0.0), Cc::sigma_tilde(src, far));
+            (a * a).max(b * b)
+        };
+        let mut s_i = 0.0f64;
+        let mut delta_max = 0.0f64;
+        for q in 0..n_q {
+            s_i = s_i.max(sigma2_max(
+                &model.source(ct_i, self.ti[i * np + q], d_i),
+                far_m,
+            ));
+            delta_max = delta_max.max(wake.deflection.deflection_bound_m(&self.prep_d[q], far_m));
+        }
+        // Margin for targets a rounding upstream of x_i (dx < 0 by one ulp).
+        let delta_max = delta_max * (1.0 + 1e-9) + 1e-6;
+        self.cc_active.clear();
+        for m in 0..i.saturating_sub(1) {
+            let gap = (y_i - self.y_m[m]).abs() - delta_max;
+            if gap > 0.0 {
+                let far = (self.x_m[n - 1] - self.x_mean_m[m])
+                    .abs()
+                    .max((self.x_m[first_level] - self.x_mean_m[m]).abs());
+                let mut s_m = 0.0f64;
+                for p in 0..np {
+                    let src = model.source(self.ct[m], self.ti[m * np + p], self.diameter_m[m]);
+                    s_m = s_m.max(sigma2_max(&src, far));
+                }
+                if gap * gap / (2.0 * (s_i + s_m)) > EXP_UNDERFLOW {
+                    continue;
+                }
+            }
+            self.cc_active.push(m);
         }
     }
 

@@ -239,6 +239,9 @@ pub struct FarmEvaluator {
     /// `cc`'s wake amplitudes (FLORIS's `Ctmp`): source m's C at every rotor point, index
     /// `m · n·np + point`; empty for the other models.
     cc_amplitude: Vec<f64>,
+    /// `cc`: the upstream sources whose Λ term is not exactly 0 for the current source
+    /// (capacity n, refilled per source).
+    cc_active: Vec<usize>,
 }
 
 /// `ln(1e12)`: a wake whose deficit is below 1e-12 of the free stream at every point of a
@@ -328,6 +331,7 @@ impl FarmEvaluator {
                 SolverKind::Cc => vec![0.0; n * n * np],
                 _ => Vec::new(),
             },
+            cc_active: Vec::with_capacity(n),
         })
     }
 
