@@ -28,6 +28,12 @@ The empirical Gauss configurations also run `mixed_types_row` (NREL 5 MW and IEA
 row, reference height the first hub's): FLORIS measures a wake's mixing distance in the target's
 rotor diameters. They come last and only they draw from the RNG after the
 scenarios, so adding them left every earlier case as it was.
+  cc                cc/gauss/sosfs/crespo_hernandez            turbine_grid 3, GCH on (FLORIS's cc.yaml)
+  cc_classic        cc/gauss/sosfs/crespo_hernandez            turbine_grid 3, GCH off, own cc parameters
+  cc_cubature       cc/jimenez/sosfs/crespo_hernandez          turbine_cubature_grid 4, GCH on
+  turbopark         turbopark/gauss/fls/crespo_hernandez       turbine_grid 3 (FLORIS's turbopark.yaml)
+  turbopark_cubature turbopark/none/sosfs/none                 turbine_cubature_grid 4, zero yaw
+  turbopark_params  turbopark/gauss/sosfs/crespo_hernandez     turbine_grid 1, A 0.06, sigma_max_rel 3
 
 Usage (floris==4.7 and pyyaml in a venv outside the repo):
   <venv>/bin/python gen_wake_refs.py [--seed 21] [--out ../tests/data/model_refs_wake.json]
@@ -47,6 +53,7 @@ ap = argparse.ArgumentParser()
 ap.add_argument("--seed", type=int, default=21)
 ap.add_argument("--models", default="jensen,jensen_fls,jensen_max,gauss_jimenez,gauss_fls,"
                 "gauss_cubature,turboparkgauss,turboparkgauss_ch,turboparkgauss_nomirror,none,"
+                "cc,cc_classic,cc_cubature,turbopark,turbopark_cubature,turbopark_params,"
                 "emgauss,emgauss_mixing,emgauss_veer,emgauss_awc")
 ap.add_argument("--out", default=os.path.join(HERE, "..", "tests", "data", "model_refs_wake.json"))
 args = ap.parse_args()
@@ -94,6 +101,20 @@ MODELS = {
                     {"wake_velocity_parameters": {"empirical_gauss": {
                         "awc_wake_exp": 1.3, "awc_wake_denominator": 300.0}},
                      "_enable": {"enable_active_wake_mixing": True}}),
+    # "gch": the three GCH switches on (the other configurations have them off).
+    "cc": ("cc", "gauss", "sosfs", "crespo_hernandez", "turbine_grid", 3, True, {"gch": True}),
+    "cc_classic": ("cc", "gauss", "sosfs", "crespo_hernandez", "turbine_grid", 3, True,
+                   {"wake_velocity_parameters": {"cc": {
+                       "a_s": 0.2, "b_s": 0.01, "c_s1": 0.06, "c_s2": 0.12, "a_f": 3.0,
+                       "b_f": -0.7, "c_f": 2.3}}}),
+    "cc_cubature": ("cc", "jimenez", "sosfs", "crespo_hernandez", "turbine_cubature_grid", 4,
+                    True, {"gch": True}),
+    "turbopark": ("turbopark", "gauss", "fls", "crespo_hernandez", "turbine_grid", 3, True, {}),
+    "turbopark_cubature": ("turbopark", "none", "sosfs", "none", "turbine_cubature_grid", 4,
+                           False, {}),
+    "turbopark_params": ("turbopark", "gauss", "sosfs", "crespo_hernandez", "turbine_grid", 1,
+                         True, {"wake_velocity_parameters": {"turbopark": {
+                             "A": 0.06, "sigma_max_rel": 3.0}}}),
 }
 EMGAUSS = ["emgauss", "emgauss_mixing", "emgauss_veer", "emgauss_awc"]
 # Configurations whose cases also record FLORIS's flow sampling (`sampled_*` outputs).
@@ -129,11 +150,14 @@ def config(model, turbine, x, y, ws, wd, ti, shear):
     w = cfg["wake"]
     w["model_strings"] = {"combination_model": comb, "deflection_model": defl,
                           "turbulence_model": turb, "velocity_model": vel}
-    w["enable_secondary_steering"] = False
-    w["enable_yaw_added_recovery"] = False
-    w["enable_transverse_velocities"] = False
+    gch = bool(params.get("gch", False))
+    w["enable_secondary_steering"] = gch
+    w["enable_yaw_added_recovery"] = gch
+    w["enable_transverse_velocities"] = gch
     w["enable_active_wake_mixing"] = False
     for section, blocks in params.items():
+        if section == "gch":
+            continue
         if section == "_enable":
             w.update(blocks)
             continue

@@ -191,9 +191,10 @@ fn toml_unknown_keys_are_reported_with_their_path() {
         e.to_string().contains("turbulence_intensity") && e.to_string().contains("-0.06"),
         "{e}"
     );
-    let e = toml_err(&base.replace("velocity_model = \"gauss\"", "velocity_model = \"cc\""));
+    // `curl`: FLORIS v2's model, gone from v4.
+    let e = toml_err(&base.replace("velocity_model = \"gauss\"", "velocity_model = \"curl\""));
     assert!(
-        e.to_string().contains("cc") && e.to_string().contains("velocity_model"),
+        e.to_string().contains("curl") && e.to_string().contains("velocity_model"),
         "{e}"
     );
     let e = toml_err(&base.replace("[farm]", "[farm]\nyaw_deg = [1.0, 2.0]"));
@@ -309,12 +310,12 @@ fn floris_yaml_errors_name_the_option_or_key() {
         e => panic!("{e}"),
     }
     let e = from_floris_yaml(
-        &floris_yaml(|t| t.replace("velocity_model: gauss", "velocity_model: cc")),
+        &floris_yaml(|t| t.replace("velocity_model: gauss", "velocity_model: curl")),
         Path::new("."),
     )
     .unwrap_err();
     assert!(
-        e.to_string().contains("velocity_model") && e.to_string().contains("cc"),
+        e.to_string().contains("velocity_model") && e.to_string().contains("curl"),
         "{e}"
     );
     let e = from_floris_yaml(
@@ -710,4 +711,81 @@ fn toml_empirical_gauss_case_reads_and_names_bad_keys() {
         matches!(&e, FlorisError::Unsupported { option, value, .. } if option == "model.deflection_model" && value == "jimenez"),
         "{e}"
     );
+/// FLORIS's `cc.yaml` or `turbopark.yaml` with one edit.
+fn example_yaml(file: &str, from: &str, to: &str) -> Result<floris_core::input::Case, FlorisError> {
+    let path = format!("{SHARED}/refs/floris/examples/inputs/{file}");
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(text.contains(from), "{file} has no `{from}`");
+    from_floris_yaml(
+        &text.replacen(from, to, 1),
+        Path::new(&path).parent().unwrap(),
+    )
+}
+
+#[test]
+fn cc_and_turbopark_errors_name_the_key() {
+    match example_yaml("cc.yaml", "a_s: 0.179367259", "a_s: .nan") {
+        Err(FlorisError::InvalidValue { field, .. }) => {
+            assert_eq!(field, "wake_velocity_parameters.cc.a_s")
+        }
+        other => panic!("{other:?}"),
+    }
+    match example_yaml(
+        "cc.yaml",
+        "alpha_mod: 1.0",
+        "alpha_mod: 1.0\n      b_q: 1.0",
+    ) {
+        Err(FlorisError::UnknownKey { path }) => {
+            assert_eq!(path, "wake.wake_velocity_parameters.cc.b_q")
+        }
+        other => panic!("{other:?}"),
+    }
+    match example_yaml(
+        "turbopark.yaml",
+        "sigma_max_rel: 4.0",
+        "sigma_max_rel: .inf",
+    ) {
+        Err(FlorisError::InvalidValue { field, value, .. }) => {
+            assert_eq!(field, "wake_velocity_parameters.turbopark.sigma_max_rel");
+            assert_eq!(value, f64::INFINITY);
+        }
+        other => panic!("{other:?}"),
+    }
+    // FLORIS's turbopark_solver raises for every GCH term.
+    for key in [
+        "enable_secondary_steering",
+        "enable_yaw_added_recovery",
+        "enable_transverse_velocities",
+    ] {
+        match example_yaml(
+            "turbopark.yaml",
+            &format!("{key}: false"),
+            &format!("{key}: true"),
+        ) {
+            Err(FlorisError::Unsupported { option, value, .. }) => {
+                assert_eq!(
+                    (option.as_str(), value.as_str()),
+                    (&*format!("wake.{key}"), "true")
+                )
+            }
+            other => panic!("{key}: {other:?}"),
+        }
+    }
+    // Neither model has a single-wake form to sample the flow with.
+    for file in ["cc.yaml", "turbopark.yaml"] {
+        let case = example_yaml(file, "wind_veer: 0.0", "wind_veer: 0.0").unwrap();
+        let mut ev = FarmEvaluator::new(&case.farm, &case.model).unwrap();
+        ev.set_conditions(&case.conditions[0]).unwrap();
+        let mut out = [0.0];
+        let e = ev
+            .sample_points(&[0.0; 3], &[[1000.0, 0.0, 90.0]], &mut out)
+            .unwrap_err();
+        match e {
+            FlorisError::Unsupported { option, value, .. } => {
+                assert_eq!(option, "wake.model_strings.velocity_model");
+                assert_eq!(value, file.trim_end_matches(".yaml"));
+            }
+            other => panic!("{file}: {other:?}"),
+        }
+    }
 }

@@ -15,7 +15,8 @@ use floris_core::{FarmEvaluator, FarmResult, FlorisError, FlowConditions};
 const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/example_refs.json");
 
 /// The example files that run and match (relative to `examples/`).
-const SUPPORTED: [&str; 16] = [
+const SUPPORTED: [&str; 19] = [
+    "inputs/cc.yaml",
     "inputs/emgauss.yaml",
     "inputs/emgauss_helix.yaml",
     "inputs/gch.yaml",
@@ -23,6 +24,8 @@ const SUPPORTED: [&str; 16] = [
     "inputs/gch_multi_dim_cp_ct.yaml",
     "inputs/gch_multiple_turbine_types.yaml",
     "inputs/jensen.yaml",
+    "inputs/turbopark.yaml",
+    "inputs/turbopark_cubature.yaml",
     "inputs/turboparkgauss.yaml",
     "inputs/turboparkgauss_cubature.yaml",
     "inputs_floating/emgauss_fixed.yaml",

@@ -518,6 +518,8 @@ mod tests {
             ("gauss", "gauss", "crespo_hernandez", false),
             ("jensen", "gauss", "crespo_hernandez", true),
             ("turboparkgauss", "gauss", "crespo_hernandez", true),
+            ("cc", "gauss", "crespo_hernandez", true),
+            ("turbopark", "gauss", "crespo_hernandez", true),
             ("none", "gauss", "crespo_hernandez", true),
             // The empirical Gauss family (its own solver) reads as a case, and is refused here.
             (

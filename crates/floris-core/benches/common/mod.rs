@@ -64,8 +64,9 @@ pub fn wake_model_configurations() -> Vec<(&'static str, FarmModel)> {
         TurbulenceModel, none::NoAddedTurbulence, wake_induced_mixing::WakeInducedMixing,
     };
     use floris_core::wake::velocity::{
-        VelocityModel, empirical_gauss::EmpiricalGaussVelocityDeficit,
-        jensen::JensenVelocityDeficit, turboparkgauss::TurboparkGaussVelocityDeficit,
+        VelocityModel, cc::CumulativeGaussCurlVelocityDeficit,
+        empirical_gauss::EmpiricalGaussVelocityDeficit, jensen::JensenVelocityDeficit,
+        turbopark::TurbOParkVelocityDeficit, turboparkgauss::TurboparkGaussVelocityDeficit,
     };
     let classic = FarmModel::default();
     let mut jensen = classic;
@@ -87,11 +88,21 @@ pub fn wake_model_configurations() -> Vec<(&'static str, FarmModel)> {
     emgauss.wake.velocity = VelocityModel::EmpiricalGauss(EmpiricalGaussVelocityDeficit::default());
     emgauss.wake.deflection = DeflectionModel::EmpiricalGauss(EmpiricalGaussDeflection::default());
     emgauss.wake.turbulence = TurbulenceModel::WakeInducedMixing(WakeInducedMixing::default());
+    // cc on its own solver (FLORIS's cc.yaml, without its GCH terms as every case here).
+    let mut cc = classic;
+    cc.wake.velocity = VelocityModel::Cc(CumulativeGaussCurlVelocityDeficit::default());
+    // turbopark on its own solver as FLORIS's turbopark.yaml: one rotor point, fls.
+    let mut turbopark = classic;
+    turbopark.wake.velocity = VelocityModel::Turbopark(TurbOParkVelocityDeficit::default());
+    turbopark.wake.combination = CombinationModel::Fls;
+    turbopark.turbine_grid_points = 1;
     vec![
         ("jensen", jensen),
         ("turboparkgauss", tpg),
         ("gauss_fls", fls),
         ("gauss_cubature", cubature),
         ("empirical_gauss", emgauss),
+        ("cc", cc),
+        ("turbopark", turbopark),
     ]
 }

@@ -21,9 +21,11 @@ use crate::wake::turbulence::{
     crespo_hernandez::CrespoHernandez, wake_induced_mixing::WakeInducedMixing,
 };
 use crate::wake::velocity::{
+    cc::CumulativeGaussCurlVelocityDeficit,
     empirical_gauss::{EmpiricalGaussVelocityDeficit, EmpiricalGaussVelocityParams},
     gauss::GaussVelocityDeficit,
     jensen::JensenVelocityDeficit,
+    turbopark::TurbOParkVelocityDeficit,
     turboparkgauss::TurboparkGaussVelocityDeficit,
 };
 
@@ -193,6 +195,20 @@ impl ParamBlocks for Wake {
             &self.wake_turbulence_parameters,
             "wake_turbulence_parameters",
             "wake_induced_mixing",
+        )
+    }
+    fn cc(&self) -> Result<CumulativeGaussCurlVelocityDeficit> {
+        params(
+            &self.wake_velocity_parameters,
+            "wake_velocity_parameters",
+            "cc",
+        )
+    }
+    fn turbopark(&self) -> Result<TurbOParkVelocityDeficit> {
+        params(
+            &self.wake_velocity_parameters,
+            "wake_velocity_parameters",
+            "turbopark",
         )
     }
 }

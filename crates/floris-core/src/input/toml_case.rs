@@ -19,9 +19,11 @@ use crate::wake::turbulence::{
     crespo_hernandez::CrespoHernandez, wake_induced_mixing::WakeInducedMixing,
 };
 use crate::wake::velocity::{
+    cc::CumulativeGaussCurlVelocityDeficit,
     empirical_gauss::{EmpiricalGaussVelocityDeficit, EmpiricalGaussVelocityParams},
     gauss::GaussVelocityDeficit,
     jensen::JensenVelocityDeficit,
+    turbopark::TurbOParkVelocityDeficit,
     turboparkgauss::TurboparkGaussVelocityDeficit,
 };
 
@@ -138,6 +140,10 @@ struct ModelSection {
     /// FLORIS's `wake.enable_active_wake_mixing` (empirical_gauss only).
     #[serde(default)]
     enable_active_wake_mixing: bool,
+    #[serde(default)]
+    cc: Option<CumulativeGaussCurlVelocityDeficit>,
+    #[serde(default)]
+    turbopark: Option<TurbOParkVelocityDeficit>,
     /// FLORIS's `solver.type`.
     solver_type: Option<String>,
 }
@@ -171,6 +177,12 @@ impl ParamBlocks for ModelSection {
     }
     fn wake_induced_mixing(&self) -> Result<WakeInducedMixing> {
         Ok(self.wake_induced_mixing.unwrap_or_default())
+    }
+    fn cc(&self) -> Result<CumulativeGaussCurlVelocityDeficit> {
+        Ok(self.cc.unwrap_or_default())
+    }
+    fn turbopark(&self) -> Result<TurbOParkVelocityDeficit> {
+        Ok(self.turbopark.unwrap_or_default())
     }
 }
 

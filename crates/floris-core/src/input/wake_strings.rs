@@ -18,6 +18,9 @@ use crate::wake::velocity::{
     jensen::JensenVelocityDeficit, none::NoVelocityDeficit,
     turboparkgauss::TurboparkGaussVelocityDeficit,
 };
+use crate::wake::velocity::{
+    cc::CumulativeGaussCurlVelocityDeficit, turbopark::TurbOParkVelocityDeficit,
+};
 
 /// Where the parameter blocks of the selected models come from; each returns the model's
 /// defaults when its block is absent.
@@ -31,10 +34,12 @@ pub(crate) trait ParamBlocks {
     fn empirical_gauss_velocity(&self) -> Result<EmpiricalGaussVelocityDeficit>;
     fn empirical_gauss_deflection(&self) -> Result<EmpiricalGaussDeflection>;
     fn wake_induced_mixing(&self) -> Result<WakeInducedMixing>;
+    fn cc(&self) -> Result<CumulativeGaussCurlVelocityDeficit>;
+    fn turbopark(&self) -> Result<TurbOParkVelocityDeficit>;
 }
 
 /// FLORIS model strings we know but do not implement yet.
-const NOT_YET: [&str; 3] = ["turbopark", "cc", "multidim_cp_ct"];
+const NOT_YET: [&str; 1] = ["multidim_cp_ct"];
 
 fn refuse(option: String, value: &str, implemented: &'static str) -> FlorisError {
     FlorisError::Unsupported {
@@ -61,11 +66,13 @@ pub(crate) fn wake_model(
         "turboparkgauss" => VelocityModel::TurboparkGauss(params.turboparkgauss()?),
         "empirical_gauss" => VelocityModel::EmpiricalGauss(params.empirical_gauss_velocity()?),
         "none" => VelocityModel::None(NoVelocityDeficit),
+        "cc" => VelocityModel::Cc(params.cc()?),
+        "turbopark" => VelocityModel::Turbopark(params.turbopark()?),
         v => {
             return Err(refuse(
                 format!("{prefix}velocity_model"),
                 v,
-                "implemented velocity models: gauss, jensen, turboparkgauss, empirical_gauss, none",
+                "implemented velocity models: gauss, jensen, turboparkgauss, empirical_gauss, cc, turbopark, none",
             ));
         }
     };

@@ -28,10 +28,12 @@
 //! downstream yaws changed (the `prefix` submodule), with the same bits as a fresh solve; the
 //! brute-force search enumerates in the order that makes this pay.
 
+mod cc;
 mod empirical_gauss;
 mod inflow;
 mod prefix;
 mod setpoints;
+mod turbopark;
 
 pub use setpoints::Setpoints;
 
@@ -48,7 +50,7 @@ use crate::wake::combination::Combination;
 use crate::wake::deflection::{Deflection, DeflectionModel, PreparedDeflection};
 use crate::wake::gch::{self, GchTerms, VortexSource, Vortices};
 use crate::wake::turbulence::{self, AddedTurbulence};
-use crate::wake::velocity::{PreparedVelocity, VelocityDeficit, VelocitySlice};
+use crate::wake::velocity::{PreparedVelocity, SolverKind, VelocityDeficit, VelocitySlice};
 use crate::wake::{WakeModel, WakeSource};
 
 /// The wake model plus the solver's grid setting (FLORIS's `solver` section).
@@ -108,32 +110,42 @@ impl FarmModel {
             });
         }
         self.wake.check_family("wake.model_strings.")?;
+        let refuse = |terms: &[(&str, bool)], hint: &'static str| -> Result<()> {
+            match terms.iter().find(|(_, on)| *on) {
+                Some((option, _)) => Err(FlorisError::Unsupported {
+                    option: (*option).into(),
+                    value: "true".into(),
+                    hint,
+                }),
+                None => Ok(()),
+            }
+        };
         if self.is_empirical_gauss() {
             // FLORIS's `empirical_gauss_solver` raises NotImplementedError for these two.
-            for (option, on) in [
-                (
-                    "wake.enable_secondary_steering",
-                    self.gch.secondary_steering,
-                ),
-                (
-                    "wake.enable_transverse_velocities",
-                    self.gch.transverse_velocities,
-                ),
-            ] {
-                if on {
-                    return Err(FlorisError::Unsupported {
-                        option: option.into(),
-                        value: "true".into(),
-                        hint: "not available for the empirical_gauss model (FLORIS raises too)",
-                    });
-                }
-            }
+            refuse(
+                &[
+                    ("wake.enable_secondary_steering", self.gch.secondary_steering),
+                    ("wake.enable_transverse_velocities", self.gch.transverse_velocities),
+                ],
+                "not available for the empirical_gauss model (FLORIS raises too)",
+            )?;
         } else if self.active_wake_mixing {
             return Err(FlorisError::Unsupported {
                 option: "wake.enable_active_wake_mixing".into(),
                 value: "true".into(),
                 hint: "active wake mixing acts on the empirical_gauss model only; set it to false",
             });
+        }
+        if self.wake.velocity.solver_kind() == SolverKind::Turbopark {
+            // FLORIS's `turbopark_solver` raises for each GCH term.
+            refuse(
+                &[
+                    ("wake.enable_secondary_steering", self.gch.secondary_steering),
+                    ("wake.enable_yaw_added_recovery", self.gch.yaw_added_recovery),
+                    ("wake.enable_transverse_velocities", self.gch.transverse_velocities),
+                ],
+                "the `turbopark` velocity model takes no GCH terms (FLORIS raises NotImplementedError); set it to false",
+            )?;
         }
         self.wake.validate()
     }
@@ -267,6 +279,12 @@ pub struct FarmEvaluator {
     /// FLORIS's `mixing_factor`, n×n: entry `j·n + i` is sorted turbine i's contribution to
     /// sorted turbine j's mixing.
     mixing_factor: Vec<f64>,
+    /// `cc`'s wake amplitudes (FLORIS's `Ctmp`): source m's C at every rotor point, index
+    /// `m · n·np + point`; empty for the other models.
+    cc_amplitude: Vec<f64>,
+    /// `cc`: the upstream sources whose Λ term is not exactly 0 for the current source
+    /// (capacity n, refilled per source).
+    cc_active: Vec<usize>,
 }
 
 /// `ln(1e12)`: a wake whose deficit is below 1e-12 of the free stream at every point of a
@@ -371,6 +389,11 @@ impl FarmEvaluator {
             tilt_rad: vec![0.0; n],
             wake_mixing: vec![0.0; n],
             mixing_factor: vec![0.0; if model.is_empirical_gauss() { n * n } else { 0 }],
+            cc_amplitude: match model.wake.velocity.solver_kind() {
+                SolverKind::Cc => vec![0.0; n * n * np],
+                _ => Vec::new(),
+            },
+            cc_active: Vec::with_capacity(n),
         })
     }
 
@@ -683,7 +706,18 @@ impl FarmEvaluator {
     /// operating point is known: sets its effective yaw (secondary steering), adds its
     /// vortices' transverse velocities to the rotors after it, and returns the yaw-added
     /// mixing TI (0 when that term is off), which the caller adds to the rotor's TI.
-    fn gch_terms(&mut self, i: usize, yaw_deg: f64) -> f64 {
+    ///
+    /// `axial_induction` is the induction the vortices take: the turbine's own in the
+    /// sequential solver, its free-stream one in `cc_solver` (which evaluates it on the
+    /// undisturbed flow). `vortex_scale` is FLORIS's `scale` on the top and bottom vortices'
+    /// circulation: 1 in the sequential solver, 2 in `cc_solver`.
+    fn gch_terms(
+        &mut self,
+        i: usize,
+        yaw_deg: f64,
+        axial_induction: f64,
+        vortex_scale: f64,
+    ) -> f64 {
         let np = self.n_points;
         let terms = self.model.gch;
         let k = self.order[i];
@@ -692,8 +726,10 @@ impl FarmEvaluator {
         let vs = VortexSource {
             rotor_diameter_m: self.diameter_m[i],
             hub_height_m: self.hub_m[i],
-            thrust_coefficient: self.ct[i],
-            axial_induction: self.ai[i],
+            // The circulation is linear in Ct and the scale a power of two: scaling Ct is
+            // FLORIS's `scale * gamma(…)` to the bit.
+            thrust_coefficient: vortex_scale * self.ct[i],
+            axial_induction,
             tsr: turbine.tsr,
             rotor_average_velocity_mps: self.rotor_average_mps[i],
             u_inf_mps: self.u_inf_mps,
@@ -794,6 +830,12 @@ impl FarmEvaluator {
             return;
         }
         self.checkpoints.forget();
+        // FLORIS picks the solver by the velocity model.
+        match self.model.wake.velocity.solver_kind() {
+            SolverKind::Sequential => {}
+            SolverKind::Cc => return self.solve_cc(yaw_deg, cond),
+            SolverKind::Turbopark => return self.solve_turbopark(yaw_deg, cond),
+        }
         self.reset_rows(cond);
         self.solve_turbines_from(0, yaw_deg, cond, false);
     }
@@ -805,6 +847,10 @@ impl FarmEvaluator {
             // Its own solver keeps no checkpoints: a fresh solve (the same bits).
             self.solve_empirical_gauss(yaw_deg, cond);
             return;
+        }
+        if self.model.wake.velocity.solver_kind() != SolverKind::Sequential {
+            // `cc` and `turbopark` keep no checkpoints: a full solve, the same bits.
+            return self.solve(yaw_deg, cond);
         }
         let np = self.n_points;
         let start = self.checkpoints.restart_level(&self.order, yaw_deg);
@@ -884,7 +930,7 @@ impl FarmEvaluator {
             // between the two model calls).
             self.effective_yaw_rad[i] = self.yaw_rad[i];
             let mixing_ti = if self.model.gch.any() {
-                self.gch_terms(i, yaw_deg[k])
+                self.gch_terms(i, yaw_deg[k], self.ai[i], 1.0)
             } else {
                 0.0
             };
@@ -1140,7 +1186,19 @@ impl FarmEvaluator {
     /// the input's solver grid (on another grid, a second solve), each wake shaped by the
     /// rotor-mean TI of its source (and, for the empirical Gauss family, the row **sum** of its
     /// mixing). The evaluator's own results stay those of its grid.
+    ///
+    /// `cc` and `turbopark` are refused: their deficits exist only on the rotors their solvers
+    /// visit (FLORIS has a separate flow-field solver for `cc`, none for `turbopark`; we
+    /// implement neither).
     fn solve_for_sampling(&mut self, yaw_deg: &[f64], cond: &FlowConditions) -> Result<()> {
+        let velocity = self.model.wake.velocity;
+        if velocity.solver_kind() != SolverKind::Sequential {
+            return Err(FlorisError::Unsupported {
+                option: "wake.model_strings.velocity_model".into(),
+                value: velocity.name().into(),
+                hint: "flow sampling (points, planes, wake centres from the flow) is implemented for the sequential-solver models only; turbine results are available",
+            });
+        }
         self.solve(yaw_deg, cond);
         let floris_grid =
             self.model.grid == RotorGrid::Turbine && self.model.turbine_grid_points == 3;
