@@ -22,6 +22,7 @@
 
 use super::{FarmEvaluator, LN_INV_SKIP_TOLERANCE};
 use crate::flow::FlowConditions;
+use crate::grid::RotorGrid;
 use crate::wake::combination::Combination;
 use crate::wake::deflection::{Deflection, DeflectionModel};
 use crate::wake::turbulence::{self, TurbulenceModel};
@@ -45,6 +46,8 @@ impl FarmEvaluator {
         let np = self.n_points;
         let ambient = cond.turbulence_intensity;
         let yaw_added = self.model.gch.yaw_added_recovery;
+        let ng = self.model.turbine_grid_points;
+        let separable = self.model.grid == RotorGrid::Turbine;
         // FLORIS seeds each turbine's own mixing with `atmospheric_ti_gain · TI∞`.
         self.mixing_factor.fill(0.0);
         for i in 0..n {
@@ -93,20 +96,38 @@ impl FarmEvaluator {
                     continue;
                 }
                 let rows = j * np..(j + 1) * np;
+                let (point_y, point_z) =
+                    (&self.point_y_m[rows.clone()], &self.point_z_m[rows.clone()]);
+                if separable {
+                    // The turbine grid's points are a product of n lateral and n vertical offsets.
+                    for (dy, &y) in self.grid_dy_m.iter_mut().zip(point_y.iter().step_by(ng)) {
+                        *dy = y - y_i - delta_y;
+                    }
+                    for (dz, &z) in self.grid_dz_m.iter_mut().zip(&point_z[..ng]) {
+                        *dz = z - hub_i - delta_z;
+                    }
+                    wake.velocity.slice_fraction_grid(
+                        &slice,
+                        &self.grid_dy_m,
+                        &self.grid_dz_m,
+                        &mut self.fractions,
+                    );
+                } else {
+                    for (f, (&y, &z)) in self.fractions.iter_mut().zip(point_y.iter().zip(point_z))
+                    {
+                        *f = wake.velocity.slice_fraction(
+                            &slice,
+                            y - y_i - delta_y,
+                            z - hub_i - delta_z,
+                        );
+                    }
+                }
                 let mut overlap = 0usize;
-                let points = self.point_y_m[rows.clone()]
-                    .iter()
-                    .zip(&self.point_z_m[rows.clone()])
-                    .zip(&self.u_initial_mps[rows.clone()]);
                 let state = self.wake_mps[rows.clone()]
                     .iter_mut()
-                    .zip(&mut self.u_mps[rows.clone()]);
-                for (((&y, &z), &u0), (w, u)) in points.zip(state) {
-                    let fraction = wake.velocity.slice_fraction(
-                        &slice,
-                        y - y_i - delta_y,
-                        z - hub_i - delta_z,
-                    );
+                    .zip(&mut self.u_mps[rows.clone()])
+                    .zip(&self.u_initial_mps[rows.clone()]);
+                for (((w, u), &u0), &fraction) in state.zip(&self.fractions) {
                     let deficit = fraction * u0;
                     if turbulence::counts_as_overlap(deficit) {
                         overlap += 1;

@@ -328,6 +328,43 @@ impl VelocityDeficit for EmpiricalGaussVelocityDeficit {
         (real * real + image * image).sqrt()
     }
 
+    /// Without veer (b = 0) the form separates, `exp(−(a·dy² + c·dz²)/2σ²) =
+    /// exp(−a·dy²/2σ²)·exp(−c·dz²/2σ²)`, so an n×n grid costs 3n exponentials (the image's
+    /// vertical factor included) instead of 2n² (results equal to rounding).
+    #[inline]
+    fn slice_fraction_grid(
+        &self,
+        s: &EmpiricalGaussSlice,
+        dys: &[f64],
+        dzs: &[f64],
+        out: &mut [f64],
+    ) {
+        const MAX: usize = crate::solver::MAX_TURBINE_GRID_POINTS;
+        if s.b != 0.0 || dzs.len() > MAX {
+            for (iy, &dy) in dys.iter().enumerate() {
+                for (iz, &dz) in dzs.iter().enumerate() {
+                    out[iy * dzs.len() + iz] = self.slice_fraction(s, dy, dz);
+                }
+            }
+            return;
+        }
+        let k = two_sigma_squared();
+        let (mut real, mut image) = ([0.0; MAX], [0.0; MAX]);
+        for ((r, i), &dz) in real.iter_mut().zip(&mut image).zip(dzs) {
+            let dzi = dz + s.two_hub_m;
+            *r = (-(s.c * (dz * dz)) / k).exp();
+            *i = (-(s.c * (dzi * dzi)) / k).exp();
+        }
+        let n = dzs.len();
+        for (iy, &dy) in dys.iter().enumerate() {
+            let ey = s.amplitude * (-(s.a * (dy * dy)) / k).exp();
+            for (iz, (r, i)) in real[..n].iter().zip(&image[..n]).enumerate() {
+                let (fr, fi) = (ey * r, ey * i);
+                out[iy * n + iz] = (fr * fr + fi * fi).sqrt();
+            }
+        }
+    }
+
     #[inline]
     fn negligible_at(&self, _: &EmpiricalGaussPrepared, _: f64, _: f64, _: f64) -> bool {
         // No cheap bound from the source alone: the slice test decides.
@@ -442,6 +479,32 @@ mod tests {
                     for dz in [-300.0, -90.0, 0.0, 50.0, 400.0] {
                         assert!(m.slice_fraction(&s, dy, dz) < (-ln_inv).exp());
                     }
+                }
+            }
+        }
+    }
+
+    /// The separable grid (no veer) equals the point-by-point form to rounding; with veer
+    /// it is the point-by-point form.
+    #[test]
+    fn grid_matches_points() {
+        for veer_deg in [0.0, 7.0] {
+            let m = EmpiricalGaussVelocityDeficit {
+                wind_veer_rad: f64::to_radians(veer_deg),
+                ..Default::default()
+            };
+            let p = m.prepare(&source(15.0, 5.0, 0.01));
+            let s = m.slice(&p, 700.0).unwrap();
+            let (dys, dzs) = ([-80.0, -10.0, 35.0, 90.0], [-60.0, 0.0, 45.0]);
+            let mut out = [0.0; 12];
+            m.slice_fraction_grid(&s, &dys, &dzs, &mut out);
+            for (iy, &dy) in dys.iter().enumerate() {
+                for (iz, &dz) in dzs.iter().enumerate() {
+                    let f = m.slice_fraction(&s, dy, dz);
+                    assert!(
+                        (out[iy * 3 + iz] - f).abs() <= 4.0 * f64::EPSILON * f,
+                        "{veer_deg}"
+                    );
                 }
             }
         }
