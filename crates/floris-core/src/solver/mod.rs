@@ -1,4 +1,7 @@
-//! The steady farm solver: FLORIS 4.7's `sequential_solver` on its `turbine_grid`.
+//! The steady farm solver: FLORIS 4.7's `sequential_solver` on its `turbine_grid`, and for the
+//! empirical Gauss family FLORIS's own `empirical_gauss_solver` (the `empirical_gauss`
+//! submodule; [`FarmModel::is_empirical_gauss`] picks it, the prefix-reusing methods re-solve in
+//! full there).
 //!
 //! [`FarmEvaluator`] separates **conditions** from **set-points**. [`FarmEvaluator::set_conditions`]
 //! rotates the layout into the wind frame (FLORIS's `rotate_coordinates_rel_west`, about the
