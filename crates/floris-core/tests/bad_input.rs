@@ -605,3 +605,28 @@ fn cc_and_turbopark_errors_name_the_key() {
         }
     }
 }
+
+/// Under `none` deflection FLORIS's turbopark solver refuses yaw on every rotor but the last in
+/// the downstream order (it asks the deflection model about upstream sources only); the other
+/// solvers refuse it on any rotor.
+#[test]
+fn turbopark_with_no_deflection_refuses_yaw_except_on_the_last_rotor() {
+    let case = example_yaml(
+        "turbopark.yaml",
+        "deflection_model: gauss",
+        "deflection_model: none",
+    )
+    .unwrap();
+    let mut ev = FarmEvaluator::new(&case.farm, &case.model).unwrap();
+    ev.set_conditions(&case.conditions[0]).unwrap(); // 270°: turbine 2 is the last
+    let mut out = FarmResult::default();
+    ev.evaluate(&[0.0, 0.0, 15.0], &mut out).unwrap();
+    let e = ev.evaluate(&[0.0, 15.0, 0.0], &mut out).unwrap_err();
+    assert!(e.to_string().contains("yaw_deg[1]"), "{e}");
+    let mut gauss = case.model;
+    gauss.wake.velocity = floris_core::wake::velocity::VelocityModel::default();
+    let mut ev = FarmEvaluator::new(&case.farm, &gauss).unwrap();
+    ev.set_conditions(&case.conditions[0]).unwrap();
+    let e = ev.evaluate(&[0.0, 0.0, 15.0], &mut out).unwrap_err();
+    assert!(e.to_string().contains("yaw_deg[2]"), "{e}");
+}

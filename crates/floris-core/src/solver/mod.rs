@@ -458,8 +458,15 @@ impl FarmEvaluator {
                 });
             }
             // FLORIS's `none` deflection raises for any |yaw| > 0.001°: a yawed rotor whose
-            // wake cannot move is a contradiction in the input, not a result.
-            if matches!(self.model.wake.deflection, DeflectionModel::None(_)) && y.abs() > 0.001 {
+            // wake cannot move is a contradiction in the input, not a result. Its
+            // `turbopark_solver` asks the deflection model about upstream sources only, so the
+            // last rotor in the downstream order may be yawed there (a lone turbine, say).
+            let asked = !(self.model.wake.velocity.solver_kind() == SolverKind::Turbopark
+                && self.position[k] + 1 == self.farm.len());
+            if matches!(self.model.wake.deflection, DeflectionModel::None(_))
+                && asked
+                && y.abs() > 0.001
+            {
                 return Err(FlorisError::InvalidValue {
                     field: format!("yaw_deg[{k}]"),
                     value: y,
