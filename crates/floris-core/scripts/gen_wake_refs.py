@@ -15,6 +15,25 @@ Configurations (`--models`, comma-separated; velocity/deflection/combination/tur
   turboparkgauss_ch turboparkgauss/gauss/sosfs/crespo_hernandez turbine_grid 3, yawed
   turboparkgauss_nomirror  as turboparkgauss_ch without the ground image, cubature 5
   none              none/none/sosfs/none                       turbine_grid 3, zero yaw
+  emgauss           empirical_gauss/empirical_gauss/sosfs/wake_induced_mixing  turbine_grid 3
+                    (FLORIS's empirical_gauss_solver; defaults, yawed, the turbines' ref_tilt)
+  emgauss_mixing    as emgauss with yaw-added mixing on (gain 0.3), mixing-damped deflection
+                    (0.6), a vertical gain of 2 D, three expansion rates, fls, cubature 4
+  emgauss_veer      as emgauss, max combination, wind veer 6 deg, atmospheric_ti_gain 0.2
+  (emgauss and emgauss_mixing also record sample_flow_at_points on a grid over the layout)
+  emgauss_awc       as emgauss with enable_active_wake_mixing: each condition draws per-turbine
+                    awc_modes (baseline/helix) and awc_amplitudes (0..4 deg); cosine-loss turbines
+
+The empirical Gauss configurations also run `mixed_types_row` (NREL 5 MW and IEA 15 MW in one
+row, reference height the first hub's): FLORIS measures a wake's mixing distance in the target's
+rotor diameters. They come last and only they draw from the RNG after the
+scenarios, so adding them left every earlier case as it was.
+  cc                cc/gauss/sosfs/crespo_hernandez            turbine_grid 3, GCH on (FLORIS's cc.yaml)
+  cc_classic        cc/gauss/sosfs/crespo_hernandez            turbine_grid 3, GCH off, own cc parameters
+  cc_cubature       cc/jimenez/sosfs/crespo_hernandez          turbine_cubature_grid 4, GCH on
+  turbopark         turbopark/gauss/fls/crespo_hernandez       turbine_grid 3 (FLORIS's turbopark.yaml)
+  turbopark_cubature turbopark/none/sosfs/none                 turbine_cubature_grid 4, zero yaw
+  turbopark_params  turbopark/gauss/sosfs/crespo_hernandez     turbine_grid 1, A 0.06, sigma_max_rel 3
 
 Usage (floris==4.7 and pyyaml in a venv outside the repo):
   <venv>/bin/python gen_wake_refs.py [--seed 21] [--out ../tests/data/model_refs_wake.json]
@@ -33,7 +52,9 @@ FLORIS_LIBRARY = os.path.join(os.path.dirname(floris.__file__), "turbine_library
 ap = argparse.ArgumentParser()
 ap.add_argument("--seed", type=int, default=21)
 ap.add_argument("--models", default="jensen,jensen_fls,jensen_max,gauss_jimenez,gauss_fls,"
-                "gauss_cubature,turboparkgauss,turboparkgauss_ch,turboparkgauss_nomirror,none")
+                "gauss_cubature,turboparkgauss,turboparkgauss_ch,turboparkgauss_nomirror,none,"
+                "cc,cc_classic,cc_cubature,turbopark,turbopark_cubature,turbopark_params,"
+                "emgauss,emgauss_mixing,emgauss_veer,emgauss_awc")
 ap.add_argument("--out", default=os.path.join(HERE, "..", "tests", "data", "model_refs_wake.json"))
 args = ap.parse_args()
 rng = np.random.default_rng(args.seed)
@@ -58,7 +79,46 @@ MODELS = {
                                 {"wake_velocity_parameters": {"turboparkgauss": {
                                     "A": 0.04, "include_mirror_wake": False}}}),
     "none": ("none", "none", "sosfs", "none", "turbine_grid", 3, False, {}),
+    "emgauss": ("empirical_gauss", "empirical_gauss", "sosfs", "wake_induced_mixing",
+                "turbine_grid", 3, True, {}),
+    "emgauss_mixing": ("empirical_gauss", "empirical_gauss", "fls", "wake_induced_mixing",
+                       "turbine_cubature_grid", 4, True,
+                       {"wake_velocity_parameters": {"empirical_gauss": {
+                           "wake_expansion_rates": [0.025, 0.012, 0.006],
+                           "breakpoints_D": [5.0, 12.0], "smoothing_length_D": 3.0,
+                           "mixing_gain_velocity": 2.5, "sigma_0_D": 0.3}},
+                        "wake_deflection_parameters": {"empirical_gauss": {
+                            "vertical_deflection_gain_D": 2.0, "mixing_gain_deflection": 0.6,
+                            "yaw_added_mixing_gain": 0.3, "deflection_rate": 18.0}},
+                        "_enable": {"enable_yaw_added_recovery": True}}),
+    "emgauss_veer": ("empirical_gauss", "empirical_gauss", "max", "wake_induced_mixing",
+                     "turbine_grid", 3, True,
+                     {"wake_turbulence_parameters": {"wake_induced_mixing": {
+                         "atmospheric_ti_gain": 0.2}},
+                      "_flow": {"wind_veer": 6.0}}),
+    "emgauss_awc": ("empirical_gauss", "empirical_gauss", "sosfs", "wake_induced_mixing",
+                    "turbine_grid", 3, True,
+                    {"wake_velocity_parameters": {"empirical_gauss": {
+                        "awc_wake_exp": 1.3, "awc_wake_denominator": 300.0}},
+                     "_enable": {"enable_active_wake_mixing": True}}),
+    # "gch": the three GCH switches on (the other configurations have them off).
+    "cc": ("cc", "gauss", "sosfs", "crespo_hernandez", "turbine_grid", 3, True, {"gch": True}),
+    "cc_classic": ("cc", "gauss", "sosfs", "crespo_hernandez", "turbine_grid", 3, True,
+                   {"wake_velocity_parameters": {"cc": {
+                       "a_s": 0.2, "b_s": 0.01, "c_s1": 0.06, "c_s2": 0.12, "a_f": 3.0,
+                       "b_f": -0.7, "c_f": 2.3}}}),
+    "cc_cubature": ("cc", "jimenez", "sosfs", "crespo_hernandez", "turbine_cubature_grid", 4,
+                    True, {"gch": True}),
+    "turbopark": ("turbopark", "gauss", "fls", "crespo_hernandez", "turbine_grid", 3, True, {}),
+    "turbopark_cubature": ("turbopark", "none", "sosfs", "none", "turbine_cubature_grid", 4,
+                           False, {}),
+    "turbopark_params": ("turbopark", "gauss", "sosfs", "crespo_hernandez", "turbine_grid", 1,
+                         True, {"wake_velocity_parameters": {"turbopark": {
+                             "A": 0.06, "sigma_max_rel": 3.0}}}),
 }
+EMGAUSS = ["emgauss", "emgauss_mixing", "emgauss_veer", "emgauss_awc"]
+# Configurations whose cases also record FLORIS's flow sampling (`sampled_*` outputs).
+SAMPLED = ["emgauss", "emgauss_mixing"]
 
 
 def turbine_dict(name):
@@ -72,23 +132,38 @@ def turbine_dict(name):
 
 def config(model, turbine, x, y, ws, wd, ti, shear):
     vel, defl, comb, turb, solver, points, _, params = MODELS[model]
+    # One definition object per type name (FLORIS refuses two definitions under one name).
+    loaded = {t: turbine_dict(t) for t in set(types(turbine))}
     cfg = copy.deepcopy(FlorisModel.get_defaults())
     cfg["name"] = f"{model} reference"
     cfg["logging"]["console"]["level"] = "ERROR"
     cfg["solver"] = {"type": solver, "turbine_grid_points": points}
     cfg["farm"] = {"layout_x": list(map(float, x)), "layout_y": list(map(float, y)),
-                   "turbine_type": [turbine_dict(turbine)]}
+                   "turbine_type": [loaded[t] for t in types(turbine)]}
     cfg["flow_field"].update({
         "wind_speeds": list(map(float, ws)), "wind_directions": list(map(float, wd)),
         "turbulence_intensities": list(map(float, ti)), "wind_shear": float(shear),
         "wind_veer": 0.0, "air_density": 1.225, "reference_wind_height": -1})
+    if len(loaded) > 1:
+        # FLORIS's -1 (the hub height) needs one hub height: the first turbine's.
+        cfg["flow_field"]["reference_wind_height"] = float(loaded[types(turbine)[0]]["hub_height"])
     w = cfg["wake"]
     w["model_strings"] = {"combination_model": comb, "deflection_model": defl,
                           "turbulence_model": turb, "velocity_model": vel}
-    w["enable_secondary_steering"] = False
-    w["enable_yaw_added_recovery"] = False
-    w["enable_transverse_velocities"] = False
+    gch = bool(params.get("gch", False))
+    w["enable_secondary_steering"] = gch
+    w["enable_yaw_added_recovery"] = gch
+    w["enable_transverse_velocities"] = gch
+    w["enable_active_wake_mixing"] = False
     for section, blocks in params.items():
+        if section == "gch":
+            continue
+        if section == "_enable":
+            w.update(blocks)
+            continue
+        if section == "_flow":
+            cfg["flow_field"].update(blocks)
+            continue
         for name, values in blocks.items():
             w.setdefault(section, {}).setdefault(name, {}).update(values)
     return cfg
@@ -101,6 +176,13 @@ def run(model, name, turbine, x, y, yaw, ws, wd, ti, shear):
     cfg = config(model, turbine, x, y, ws, wd, ti, shear)
     fm = FlorisModel(copy.deepcopy(cfg))
     fm.set(yaw_angles=yaw)
+    awc = {}
+    if model == "emgauss_awc":
+        helix = rng.uniform(0, 1, yaw.shape) < 0.6
+        awc = {"awc_modes": np.where(helix, "helix", "baseline").tolist(),
+               "awc_amplitudes_deg": np.round(rng.uniform(0, 4, yaw.shape), 3).tolist()}
+        fm.set(awc_modes=np.array(awc["awc_modes"]),
+               awc_amplitudes=np.array(awc["awc_amplitudes_deg"]))
     fm.run()
     out = {
         "turbine_power_W": fm.get_turbine_powers().tolist(),
@@ -109,9 +191,26 @@ def run(model, name, turbine, x, y, yaw, ws, wd, ti, shear):
         "turbine_thrust_coefficient": fm.get_turbine_thrust_coefficients().tolist(),
         "turbine_axial_induction": fm.get_turbine_ais().tolist(),
     }
-    cfg["farm"]["turbine_type"] = [turbine]
+    if model in SAMPLED:
+        # FLORIS's flow-field solver (its own mixing rule for the empirical Gauss family): the
+        # speed on a fixed grid of points over the layout at three heights, first condition.
+        hub = float(np.ravel(fm.core.farm.hub_heights)[0])
+        d = float(np.ravel(fm.core.farm.rotor_diameters)[0])
+        gx = np.linspace(min(x) - d, max(x) + 8 * d, 9)
+        gy = np.linspace(min(y) - d, max(y) + d, 7)
+        px, py, pz = [a.ravel() for a in np.meshgrid(gx, gy, [hub - 0.3 * d, hub, hub + 0.3 * d],
+                                                        indexing="ij")]
+        u = fm.sample_flow_at_points(px, py, pz)[0]
+        out["sampled_points_m"] = np.stack([px, py, pz], axis=1).tolist()
+        out["sampled_u_mps"] = u.tolist()
+    cfg["farm"]["turbine_type"] = types(turbine)
     return {"name": f"{model}/{name}", "model": model, "floris_input": cfg,
-            "yaw_deg": yaw.tolist(), "outputs": out}
+            "yaw_deg": yaw.tolist(), **awc, "outputs": out}
+
+
+def types(turbine):
+    """One turbine type for every turbine (a name), or one per turbine (a list of names)."""
+    return list(turbine) if isinstance(turbine, (list, tuple)) else [turbine]
 
 
 def random_layout(n, d):
@@ -160,16 +259,30 @@ def scenarios():
     return out
 
 
+def mixed_types():
+    """The empirical Gauss configurations' extra scenario: two rotor sizes in one farm, where
+    FLORIS's mixing distance (in the *target's* diameters) differs from the source's."""
+    small, large = DIAM["nrel_5MW"], DIAM["iea_15MW"]
+    names = ["nrel_5MW", "iea_15MW", "nrel_5MW", "iea_15MW", "nrel_5MW"]
+    x = [0.0, 5.5 * small, 5.5 * small + 4.0 * large, 10.0 * small + 4.0 * large,
+         10.0 * small + 8.0 * large]
+    y = [0.0, 0.3 * small, -0.2 * large, 0.1 * large, 0.0]
+    yaw = np.array([[0, 0, 0, 0, 0], [20, -15, 10, 5, 0], [-25, 20, 0, -10, 0]], float)
+    return ("mixed_types_row", names, x, y, yaw, [8.0, 10.0, 7.0], [270.0, 266.0, 273.0],
+            [0.06, 0.09, 0.05], 0.12)
+
+
 cases = []
 SCENARIOS = scenarios()
 for model in args.models.split(","):
-    for s in SCENARIOS:
+    for s in SCENARIOS + ([mixed_types()] if model in EMGAUSS else []):
         cases.append(run(model, *s))
 meta = {"generator": "crates/floris-core/scripts/gen_wake_refs.py", "seed": args.seed,
         "created_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
         "floris_version": floris.__version__,
-        "notes": "outputs are [condition][turbine]; yaw_deg is [condition][turbine]; floris_input "
-                 "is the dict given to FlorisModel"}
+        "notes": "outputs are [condition][turbine]; yaw_deg (and awc_modes, awc_amplitudes_deg "
+                 "where given) are [condition][turbine]; floris_input is the dict given to "
+                 "FlorisModel"}
 with open(args.out, "w") as f:
     # allow_nan=False: a NaN from FLORIS is a case to fix, not a reference.
     json.dump({"meta": meta, "cases": cases}, f, separators=(",", ":"), allow_nan=False)

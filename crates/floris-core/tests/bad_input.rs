@@ -191,9 +191,10 @@ fn toml_unknown_keys_are_reported_with_their_path() {
         e.to_string().contains("turbulence_intensity") && e.to_string().contains("-0.06"),
         "{e}"
     );
-    let e = toml_err(&base.replace("velocity_model = \"gauss\"", "velocity_model = \"cc\""));
+    // `curl`: FLORIS v2's model, gone from v4.
+    let e = toml_err(&base.replace("velocity_model = \"gauss\"", "velocity_model = \"curl\""));
     assert!(
-        e.to_string().contains("cc") && e.to_string().contains("velocity_model"),
+        e.to_string().contains("curl") && e.to_string().contains("velocity_model"),
         "{e}"
     );
     let e = toml_err(&base.replace("[farm]", "[farm]\nyaw_deg = [1.0, 2.0]"));
@@ -309,12 +310,12 @@ fn floris_yaml_errors_name_the_option_or_key() {
         e => panic!("{e}"),
     }
     let e = from_floris_yaml(
-        &floris_yaml(|t| t.replace("velocity_model: gauss", "velocity_model: cc")),
+        &floris_yaml(|t| t.replace("velocity_model: gauss", "velocity_model: curl")),
         Path::new("."),
     )
     .unwrap_err();
     assert!(
-        e.to_string().contains("velocity_model") && e.to_string().contains("cc"),
+        e.to_string().contains("velocity_model") && e.to_string().contains("curl"),
         "{e}"
     );
     let e = from_floris_yaml(
@@ -524,4 +525,292 @@ fn heterogeneous_inflow_errors_name_the_key() {
     )
     .unwrap_err();
     assert!(e.to_string().contains("heterogeneous_inflow_config"), "{e}");
+}
+
+/// FLORIS's `emgauss.yaml` with one edit, read as a FLORIS input.
+fn emgauss_err(edit: impl Fn(String) -> String) -> FlorisError {
+    let text =
+        std::fs::read_to_string(format!("{SHARED}/refs/floris/examples/inputs/emgauss.yaml"))
+            .unwrap();
+    let edited = edit(text.clone());
+    assert_ne!(edited, text, "the edit did not apply");
+    from_floris_yaml(&edited, Path::new(".")).unwrap_err()
+}
+
+#[test]
+fn empirical_gauss_errors_name_the_key() {
+    // One rate more than breakpoints, or the error names `breakpoints_D`.
+    let e = emgauss_err(|t| {
+        t.replace(
+            "      breakpoints_D:\n      - 10",
+            "      breakpoints_D:\n      - 10\n      - 12",
+        )
+    });
+    assert!(
+        matches!(&e, FlorisError::WrongLength { field, .. } if field.ends_with("empirical_gauss.breakpoints_D")),
+        "{e}"
+    );
+    let e = emgauss_err(|t| t.replace("sigma_0_D: 0.28", "sigma_0_D: -0.28"));
+    assert!(
+        e.to_string().contains("sigma_0_D") && e.to_string().contains("-0.28"),
+        "{e}"
+    );
+    let e = emgauss_err(|t| t.replace("smoothing_length_D: 2.0", "smoothing_length_D: .nan"));
+    assert!(e.to_string().contains("smoothing_length_D"), "{e}");
+    let e = emgauss_err(|t| t.replace("deflection_rate: 22", "deflection_rate: 0"));
+    assert!(
+        e.to_string().contains("empirical_gauss.deflection_rate"),
+        "{e}"
+    );
+    let e = emgauss_err(|t| t.replace("mixing_gain_velocity: 2.0", "mixing_gain_velocty: 2.0"));
+    assert!(
+        matches!(&e, FlorisError::UnknownKey { path } if path == "wake.wake_velocity_parameters.empirical_gauss.mixing_gain_velocty"),
+        "{e}"
+    );
+    let e = emgauss_err(|t| t.replace("atmospheric_ti_gain: 0.0", "atmospheric_ti_gain: .inf"));
+    assert!(e.to_string().contains("atmospheric_ti_gain"), "{e}");
+    let e = emgauss_err(|t| {
+        t.replace(
+            "      mixing_gain_velocity: 2.0\n",
+            "      mixing_gain_velocity: 2.0\n      awc_mode: spiral\n",
+        )
+    });
+    assert!(e.to_string().contains("awc_mode"), "{e}");
+    // The family goes together (FLORIS fails with a TypeError otherwise), named by option.
+    let e = emgauss_err(|t| {
+        t.replace(
+            "deflection_model: empirical_gauss",
+            "deflection_model: gauss",
+        )
+    });
+    assert!(
+        matches!(&e, FlorisError::Unsupported { option, value, .. } if option.ends_with("deflection_model") && value == "gauss"),
+        "{e}"
+    );
+    let e = emgauss_err(|t| {
+        t.replace(
+            "turbulence_model: wake_induced_mixing",
+            "turbulence_model: crespo_hernandez",
+        )
+    });
+    assert!(
+        matches!(&e, FlorisError::Unsupported { option, .. } if option.ends_with("turbulence_model")),
+        "{e}"
+    );
+    let e = emgauss_err(|t| t.replace("velocity_model: empirical_gauss", "velocity_model: gauss"));
+    assert!(
+        matches!(&e, FlorisError::Unsupported { option, .. } if option.ends_with("velocity_model")),
+        "{e}"
+    );
+    // FLORIS's empirical_gauss_solver raises for secondary steering and transverse velocities.
+    let e = emgauss_err(|t| {
+        t.replace(
+            "enable_secondary_steering: false",
+            "enable_secondary_steering: true",
+        )
+    });
+    assert!(
+        matches!(&e, FlorisError::Unsupported { option, .. } if option == "wake.enable_secondary_steering"),
+        "{e}"
+    );
+    let e = emgauss_err(|t| {
+        t.replace(
+            "enable_transverse_velocities: false",
+            "enable_transverse_velocities: true",
+        )
+    });
+    assert!(
+        matches!(&e, FlorisError::Unsupported { option, .. } if option == "wake.enable_transverse_velocities"),
+        "{e}"
+    );
+}
+
+/// Active wake mixing acts on the empirical Gauss model only; wind veer is taken by it only.
+#[test]
+fn active_wake_mixing_and_veer_outside_empirical_gauss_are_refused_by_name() {
+    let e = from_floris_yaml(
+        &floris_yaml(|t| {
+            t.replace(
+                "enable_active_wake_mixing: false",
+                "enable_active_wake_mixing: true",
+            )
+        }),
+        Path::new("."),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(&e, FlorisError::Unsupported { option, .. } if option == "wake.enable_active_wake_mixing"),
+        "{e}"
+    );
+    let e = from_floris_yaml(
+        &floris_yaml(|t| t.replace("wind_veer: 0.0", "wind_veer: 3.0")),
+        Path::new("."),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(&e, FlorisError::Unsupported { option, .. } if option == "flow_field.wind_veer"),
+        "{e}"
+    );
+    // The same veer under empirical_gauss reads.
+    let text =
+        std::fs::read_to_string(format!("{SHARED}/refs/floris/examples/inputs/emgauss.yaml"))
+            .unwrap();
+    let case = from_floris_yaml(
+        &text.replace("wind_veer: 0.0", "wind_veer: 3.0"),
+        Path::new("."),
+    );
+    assert_eq!(case.unwrap().conditions[0].wind_veer_deg, 3.0);
+}
+
+/// The empirical Gauss family in a TOML case: its blocks under FLORIS's names and defaults,
+/// bad keys and values named by path; the same farm as FLORIS's `emgauss.yaml` gives its powers.
+#[test]
+fn toml_empirical_gauss_case_reads_and_names_bad_keys() {
+    let case = |model: &str| {
+        format!(
+            "[farm]\nturbine_type = \"nrel_5MW\"\nlayout_x_m = [0.0, 630.0, 1260.0]\n\
+             layout_y_m = [0.0, 0.0, 0.0]\nyaw_deg = [20.0, 10.0, 0.0]\n\
+             [model]\nvelocity_model = \"empirical_gauss\"\ndeflection_model = \"empirical_gauss\"\n\
+             turbulence_model = \"wake_induced_mixing\"\nenable_yaw_added_recovery = true\n{model}"
+        )
+    };
+    let toml = from_toml(&case(""), Path::new(".")).unwrap();
+    let yaml_text =
+        std::fs::read_to_string(format!("{SHARED}/refs/floris/examples/inputs/emgauss.yaml"))
+            .unwrap();
+    let yaml = from_floris_yaml(&yaml_text, Path::new(".")).unwrap();
+    assert_eq!(toml.model, yaml.model);
+    let power = |c: &floris_core::input::Case| {
+        let mut ev = FarmEvaluator::new(&c.farm, &c.model).unwrap();
+        ev.set_conditions(&c.conditions[0]).unwrap();
+        let mut r = FarmResult::default();
+        ev.evaluate(&[20.0, 10.0, 0.0], &mut r).unwrap();
+        r.farm_power_w
+    };
+    assert_eq!(power(&toml), power(&yaml));
+    let e = toml_err(&case("empirical_gauss_velocity = { sigma_0 = 0.3 }"));
+    assert!(
+        matches!(&e, FlorisError::UnknownKey { path } if path.contains("empirical_gauss_velocity") && path.contains("sigma_0")),
+        "{e}"
+    );
+    let e = toml_err(&case(
+        "empirical_gauss_velocity = { wake_expansion_rates = [0.02] }",
+    ));
+    assert!(e.to_string().contains("breakpoints_D"), "{e}");
+    let e = toml_err(&case(
+        "empirical_gauss_deflection = { deflection_rate = -3.0 }",
+    ));
+    assert!(e.to_string().contains("deflection_rate"), "{e}");
+    let e = toml_err(&case("enable_secondary_steering = true"));
+    assert!(e.to_string().contains("enable_secondary_steering"), "{e}");
+    let e = toml_err(&case("").replace(
+        "deflection_model = \"empirical_gauss\"",
+        "deflection_model = \"jimenez\"",
+    ));
+    assert!(
+        matches!(&e, FlorisError::Unsupported { option, value, .. } if option == "model.deflection_model" && value == "jimenez"),
+        "{e}"
+    );
+/// FLORIS's `cc.yaml` or `turbopark.yaml` with one edit.
+fn example_yaml(file: &str, from: &str, to: &str) -> Result<floris_core::input::Case, FlorisError> {
+    let path = format!("{SHARED}/refs/floris/examples/inputs/{file}");
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(text.contains(from), "{file} has no `{from}`");
+    from_floris_yaml(
+        &text.replacen(from, to, 1),
+        Path::new(&path).parent().unwrap(),
+    )
+}
+
+#[test]
+fn cc_and_turbopark_errors_name_the_key() {
+    match example_yaml("cc.yaml", "a_s: 0.179367259", "a_s: .nan") {
+        Err(FlorisError::InvalidValue { field, .. }) => {
+            assert_eq!(field, "wake_velocity_parameters.cc.a_s")
+        }
+        other => panic!("{other:?}"),
+    }
+    match example_yaml(
+        "cc.yaml",
+        "alpha_mod: 1.0",
+        "alpha_mod: 1.0\n      b_q: 1.0",
+    ) {
+        Err(FlorisError::UnknownKey { path }) => {
+            assert_eq!(path, "wake.wake_velocity_parameters.cc.b_q")
+        }
+        other => panic!("{other:?}"),
+    }
+    match example_yaml(
+        "turbopark.yaml",
+        "sigma_max_rel: 4.0",
+        "sigma_max_rel: .inf",
+    ) {
+        Err(FlorisError::InvalidValue { field, value, .. }) => {
+            assert_eq!(field, "wake_velocity_parameters.turbopark.sigma_max_rel");
+            assert_eq!(value, f64::INFINITY);
+        }
+        other => panic!("{other:?}"),
+    }
+    // FLORIS's turbopark_solver raises for every GCH term.
+    for key in [
+        "enable_secondary_steering",
+        "enable_yaw_added_recovery",
+        "enable_transverse_velocities",
+    ] {
+        match example_yaml(
+            "turbopark.yaml",
+            &format!("{key}: false"),
+            &format!("{key}: true"),
+        ) {
+            Err(FlorisError::Unsupported { option, value, .. }) => {
+                assert_eq!(
+                    (option.as_str(), value.as_str()),
+                    (&*format!("wake.{key}"), "true")
+                )
+            }
+            other => panic!("{key}: {other:?}"),
+        }
+    }
+    // Neither model has a single-wake form to sample the flow with.
+    for file in ["cc.yaml", "turbopark.yaml"] {
+        let case = example_yaml(file, "wind_veer: 0.0", "wind_veer: 0.0").unwrap();
+        let mut ev = FarmEvaluator::new(&case.farm, &case.model).unwrap();
+        ev.set_conditions(&case.conditions[0]).unwrap();
+        let mut out = [0.0];
+        let e = ev
+            .sample_points(&[0.0; 3], &[[1000.0, 0.0, 90.0]], &mut out)
+            .unwrap_err();
+        match e {
+            FlorisError::Unsupported { option, value, .. } => {
+                assert_eq!(option, "wake.model_strings.velocity_model");
+                assert_eq!(value, file.trim_end_matches(".yaml"));
+            }
+            other => panic!("{file}: {other:?}"),
+        }
+    }
+}
+
+/// Under `none` deflection FLORIS's turbopark solver refuses yaw on every rotor but the last in
+/// the downstream order (it asks the deflection model about upstream sources only); the other
+/// solvers refuse it on any rotor.
+#[test]
+fn turbopark_with_no_deflection_refuses_yaw_except_on_the_last_rotor() {
+    let case = example_yaml(
+        "turbopark.yaml",
+        "deflection_model: gauss",
+        "deflection_model: none",
+    )
+    .unwrap();
+    let mut ev = FarmEvaluator::new(&case.farm, &case.model).unwrap();
+    ev.set_conditions(&case.conditions[0]).unwrap(); // 270°: turbine 2 is the last
+    let mut out = FarmResult::default();
+    ev.evaluate(&[0.0, 0.0, 15.0], &mut out).unwrap();
+    let e = ev.evaluate(&[0.0, 15.0, 0.0], &mut out).unwrap_err();
+    assert!(e.to_string().contains("yaw_deg[1]"), "{e}");
+    let mut gauss = case.model;
+    gauss.wake.velocity = floris_core::wake::velocity::VelocityModel::default();
+    let mut ev = FarmEvaluator::new(&case.farm, &gauss).unwrap();
+    ev.set_conditions(&case.conditions[0]).unwrap();
+    let e = ev.evaluate(&[0.0, 0.0, 15.0], &mut out).unwrap_err();
+    assert!(e.to_string().contains("yaw_deg[2]"), "{e}");
 }

@@ -57,11 +57,16 @@ pub fn wake_model_configurations() -> Vec<(&'static str, FarmModel)> {
     use floris_core::grid::RotorGrid;
     use floris_core::wake::combination::CombinationModel;
     use floris_core::wake::deflection::{
-        DeflectionModel, jimenez::JimenezDeflection, none::NoDeflection,
+        DeflectionModel, empirical_gauss::EmpiricalGaussDeflection, jimenez::JimenezDeflection,
+        none::NoDeflection,
     };
-    use floris_core::wake::turbulence::{TurbulenceModel, none::NoAddedTurbulence};
+    use floris_core::wake::turbulence::{
+        TurbulenceModel, none::NoAddedTurbulence, wake_induced_mixing::WakeInducedMixing,
+    };
     use floris_core::wake::velocity::{
-        VelocityModel, jensen::JensenVelocityDeficit, turboparkgauss::TurboparkGaussVelocityDeficit,
+        VelocityModel, cc::CumulativeGaussCurlVelocityDeficit,
+        empirical_gauss::EmpiricalGaussVelocityDeficit, jensen::JensenVelocityDeficit,
+        turbopark::TurbOParkVelocityDeficit, turboparkgauss::TurboparkGaussVelocityDeficit,
     };
     let classic = FarmModel::default();
     let mut jensen = classic;
@@ -78,10 +83,26 @@ pub fn wake_model_configurations() -> Vec<(&'static str, FarmModel)> {
     let mut cubature = classic;
     cubature.grid = RotorGrid::Cubature;
     cubature.turbine_grid_points = 4;
+    // FLORIS's defaults for the family, on its own solver.
+    let mut emgauss = classic;
+    emgauss.wake.velocity = VelocityModel::EmpiricalGauss(EmpiricalGaussVelocityDeficit::default());
+    emgauss.wake.deflection = DeflectionModel::EmpiricalGauss(EmpiricalGaussDeflection::default());
+    emgauss.wake.turbulence = TurbulenceModel::WakeInducedMixing(WakeInducedMixing::default());
+    // cc on its own solver (FLORIS's cc.yaml, without its GCH terms as every case here).
+    let mut cc = classic;
+    cc.wake.velocity = VelocityModel::Cc(CumulativeGaussCurlVelocityDeficit::default());
+    // turbopark on its own solver as FLORIS's turbopark.yaml: one rotor point, fls.
+    let mut turbopark = classic;
+    turbopark.wake.velocity = VelocityModel::Turbopark(TurbOParkVelocityDeficit::default());
+    turbopark.wake.combination = CombinationModel::Fls;
+    turbopark.turbine_grid_points = 1;
     vec![
         ("jensen", jensen),
         ("turboparkgauss", tpg),
         ("gauss_fls", fls),
         ("gauss_cubature", cubature),
+        ("empirical_gauss", emgauss),
+        ("cc", cc),
+        ("turbopark", turbopark),
     ]
 }

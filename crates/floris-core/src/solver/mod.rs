@@ -1,4 +1,7 @@
-//! The steady farm solver: FLORIS 4.7's `sequential_solver` on its `turbine_grid`.
+//! The steady farm solver: FLORIS 4.7's `sequential_solver` on its `turbine_grid`, and for the
+//! empirical Gauss family FLORIS's own `empirical_gauss_solver` (the `empirical_gauss`
+//! submodule; [`FarmModel::is_empirical_gauss`] picks it, the prefix-reusing methods re-solve in
+//! full there).
 //!
 //! [`FarmEvaluator`] separates **conditions** from **set-points**. [`FarmEvaluator::set_conditions`]
 //! rotates the layout into the wind frame (FLORIS's `rotate_coordinates_rel_west`, about the
@@ -28,9 +31,12 @@
 //! downstream yaws changed (the `prefix` submodule), with the same bits as a fresh solve; the
 //! brute-force search enumerates in the order that makes this pay.
 
+mod cc;
+mod empirical_gauss;
 mod inflow;
 mod prefix;
 mod setpoints;
+mod turbopark;
 
 pub use setpoints::Setpoints;
 
@@ -47,7 +53,7 @@ use crate::wake::combination::Combination;
 use crate::wake::deflection::{Deflection, DeflectionModel, PreparedDeflection};
 use crate::wake::gch::{self, GchTerms, VortexSource, Vortices};
 use crate::wake::turbulence::{self, AddedTurbulence};
-use crate::wake::velocity::{PreparedVelocity, VelocityDeficit, VelocitySlice};
+use crate::wake::velocity::{PreparedVelocity, SolverKind, VelocityDeficit, VelocitySlice};
 use crate::wake::{WakeModel, WakeSource};
 
 /// The wake model plus the solver's grid setting (FLORIS's `solver` section).
@@ -62,6 +68,9 @@ pub struct FarmModel {
     /// The Gauss-Curl Hybrid terms of the sequential solver (FLORIS's `wake.enable_*`); off by
     /// default (the classic Gauss model; FLORIS's default input file turns them on).
     pub gch: GchTerms,
+    /// FLORIS's `wake.enable_active_wake_mixing`: a helix turbine's AWC amplitude adds to its
+    /// own wake-induced mixing (the empirical Gauss models only; off by default).
+    pub active_wake_mixing: bool,
 }
 
 impl Default for FarmModel {
@@ -71,6 +80,7 @@ impl Default for FarmModel {
             turbine_grid_points: 3,
             grid: RotorGrid::Turbine,
             gch: GchTerms::CLASSIC,
+            active_wake_mixing: false,
         }
     }
 }
@@ -102,7 +112,62 @@ impl FarmModel {
                 },
             });
         }
+        self.wake.check_family("wake.model_strings.")?;
+        let refuse = |terms: &[(&str, bool)], hint: &'static str| -> Result<()> {
+            match terms.iter().find(|(_, on)| *on) {
+                Some((option, _)) => Err(FlorisError::Unsupported {
+                    option: (*option).into(),
+                    value: "true".into(),
+                    hint,
+                }),
+                None => Ok(()),
+            }
+        };
+        if self.is_empirical_gauss() {
+            // FLORIS's `empirical_gauss_solver` raises NotImplementedError for these two.
+            refuse(
+                &[
+                    ("wake.enable_secondary_steering", self.gch.secondary_steering),
+                    ("wake.enable_transverse_velocities", self.gch.transverse_velocities),
+                ],
+                "not available for the empirical_gauss model (FLORIS raises too)",
+            )?;
+        } else if self.active_wake_mixing {
+            return Err(FlorisError::Unsupported {
+                option: "wake.enable_active_wake_mixing".into(),
+                value: "true".into(),
+                hint: "active wake mixing acts on the empirical_gauss model only; set it to false",
+            });
+        }
+        if self.wake.velocity.solver_kind() == SolverKind::Turbopark {
+            // FLORIS's `turbopark_solver` raises for each GCH term.
+            refuse(
+                &[
+                    ("wake.enable_secondary_steering", self.gch.secondary_steering),
+                    ("wake.enable_yaw_added_recovery", self.gch.yaw_added_recovery),
+                    ("wake.enable_transverse_velocities", self.gch.transverse_velocities),
+                ],
+                "the `turbopark` velocity model takes no GCH terms (FLORIS raises NotImplementedError); set it to false",
+            )?;
+        }
         self.wake.validate()
+    }
+
+    /// Whether the model takes a wind veer ≠ 0: the empirical Gauss deficit turns its Gaussian
+    /// by it as FLORIS does; the `gauss` deficit's turn is not implemented.
+    #[inline]
+    pub fn takes_wind_veer(&self) -> bool {
+        self.is_empirical_gauss()
+    }
+
+    /// Whether the model runs on FLORIS's `empirical_gauss_solver` (the velocity model
+    /// `empirical_gauss`; the input readers keep its deflection and turbulence models with it).
+    #[inline]
+    pub fn is_empirical_gauss(&self) -> bool {
+        matches!(
+            self.wake.velocity,
+            crate::wake::velocity::VelocityModel::EmpiricalGauss(_)
+        )
     }
 }
 
@@ -209,6 +274,20 @@ pub struct FarmEvaluator {
     extra: setpoints::ExtraSetpoints,
     /// Heterogeneous inflow map and its multiplier row (`inflow`).
     inflow: Option<(std::sync::Arc<crate::flow::HeterogeneousInflow>, usize)>,
+    // Empirical Gauss state (`empirical_gauss`; zeros and empty for the other models).
+    /// The tilt each sorted turbine's wake sees (rad).
+    tilt_rad: Vec<f64>,
+    /// Each sorted turbine's wake-induced mixing as its wake was shed (FLORIS's `mixing_i`).
+    wake_mixing: Vec<f64>,
+    /// FLORIS's `mixing_factor`, n×n: entry `j·n + i` is sorted turbine i's contribution to
+    /// sorted turbine j's mixing.
+    mixing_factor: Vec<f64>,
+    /// `cc`'s wake amplitudes (FLORIS's `Ctmp`): source m's C at every rotor point, index
+    /// `m · n·np + point`; empty for the other models.
+    cc_amplitude: Vec<f64>,
+    /// `cc`: the upstream sources whose Λ term is not exactly 0 for the current source
+    /// (capacity n, refilled per source).
+    cc_active: Vec<usize>,
 }
 
 /// `ln(1e12)`: a wake whose deficit is below 1e-12 of the free stream at every point of a
@@ -220,6 +299,20 @@ impl FarmEvaluator {
     /// Prepares an evaluator for `farm` under `model`. Call [`Self::set_conditions`] next.
     pub fn new(farm: &Farm, model: &FarmModel) -> Result<Self> {
         model.validate()?;
+        if model.is_empirical_gauss() {
+            // The family's wakes take the turbine's tilt: its `ref_tilt` unless a floating
+            // tilt table corrects it (FLORIS reads `ref_tilt` from every turbine file).
+            for k in 0..farm.len() {
+                let t = farm.turbine(k);
+                if t.tilt_correction.is_none() && t.ref_tilt_deg.is_none() {
+                    return Err(FlorisError::InvalidValue {
+                        field: format!("turbine[{k}].power_thrust_table.ref_tilt"),
+                        value: f64::NAN,
+                        reason: "missing: the empirical_gauss models need the turbine's tilt",
+                    });
+                }
+            }
+        }
         let n = farm.len();
         let np = model.turbine_grid_points * model.turbine_grid_points;
         let gch_len = if model.gch.any() { n * np } else { 0 };
@@ -231,6 +324,8 @@ impl FarmEvaluator {
             turbulence_intensity: 0.1,
             ambient_turbulence_intensity: 0.1,
             hub_height_m: 1.0,
+            tilt_rad: 0.0,
+            wake_induced_mixing: 0.0,
         };
         Ok(Self {
             farm: farm.clone(),
@@ -294,6 +389,14 @@ impl FarmEvaluator {
                     .any(|t| t.operation_model.depends_on_ti()),
             ),
             inflow: None,
+            tilt_rad: vec![0.0; n],
+            wake_mixing: vec![0.0; n],
+            mixing_factor: vec![0.0; if model.is_empirical_gauss() { n * n } else { 0 }],
+            cc_amplitude: match model.wake.velocity.solver_kind() {
+                SolverKind::Cc => vec![0.0; n * n * np],
+                _ => Vec::new(),
+            },
+            cc_active: Vec::with_capacity(n),
         })
     }
 
@@ -314,7 +417,7 @@ impl FarmEvaluator {
 
     /// Sets the inflow: rotation, sorting, rotor points and sheared inflow, once per condition.
     pub fn set_conditions(&mut self, conditions: &FlowConditions) -> Result<()> {
-        conditions.validate()?;
+        conditions.validate_for(self.model.takes_wind_veer())?;
         let farm = &self.farm;
         let n = farm.len();
         let ng = self.model.turbine_grid_points;
@@ -394,6 +497,10 @@ impl FarmEvaluator {
             .wake
             .deflection
             .set_wind_veer_deg(conditions.wind_veer_deg);
+        self.model
+            .wake
+            .velocity
+            .set_wind_veer_deg(conditions.wind_veer_deg);
         self.u_inf_mps = self.u_initial_mps.iter().sum::<f64>() / self.u_initial_mps.len() as f64;
         self.decay_diameter_m = f64::NAN;
         self.conditions = Some(*conditions);
@@ -420,8 +527,15 @@ impl FarmEvaluator {
                 });
             }
             // FLORIS's `none` deflection raises for any |yaw| > 0.001°: a yawed rotor whose
-            // wake cannot move is a contradiction in the input, not a result.
-            if matches!(self.model.wake.deflection, DeflectionModel::None(_)) && y.abs() > 0.001 {
+            // wake cannot move is a contradiction in the input, not a result. Its
+            // `turbopark_solver` asks the deflection model about upstream sources only, so the
+            // last rotor in the downstream order may be yawed there (a lone turbine, say).
+            let asked = !(self.model.wake.velocity.solver_kind() == SolverKind::Turbopark
+                && self.position[k] + 1 == self.farm.len());
+            if matches!(self.model.wake.deflection, DeflectionModel::None(_))
+                && asked
+                && y.abs() > 0.001
+            {
                 return Err(FlorisError::InvalidValue {
                     field: format!("yaw_deg[{k}]"),
                     value: y,
@@ -583,6 +697,8 @@ impl FarmEvaluator {
             turbulence_intensity: ti,
             ambient_turbulence_intensity: ambient_ti,
             hub_height_m: self.hub_m[i],
+            tilt_rad: self.tilt_rad[i],
+            wake_induced_mixing: self.wake_mixing[i],
         }
     }
 
@@ -600,7 +716,18 @@ impl FarmEvaluator {
     /// operating point is known: sets its effective yaw (secondary steering), adds its
     /// vortices' transverse velocities to the rotors after it, and returns the yaw-added
     /// mixing TI (0 when that term is off), which the caller adds to the rotor's TI.
-    fn gch_terms(&mut self, i: usize, yaw_deg: f64) -> f64 {
+    ///
+    /// `axial_induction` is the induction the vortices take: the turbine's own in the
+    /// sequential solver, its free-stream one in `cc_solver` (which evaluates it on the
+    /// undisturbed flow). `vortex_scale` is FLORIS's `scale` on the top and bottom vortices'
+    /// circulation: 1 in the sequential solver, 2 in `cc_solver`.
+    fn gch_terms(
+        &mut self,
+        i: usize,
+        yaw_deg: f64,
+        axial_induction: f64,
+        vortex_scale: f64,
+    ) -> f64 {
         let np = self.n_points;
         let terms = self.model.gch;
         let k = self.order[i];
@@ -609,8 +736,10 @@ impl FarmEvaluator {
         let vs = VortexSource {
             rotor_diameter_m: self.diameter_m[i],
             hub_height_m: self.hub_m[i],
-            thrust_coefficient: self.ct[i],
-            axial_induction: self.ai[i],
+            // The circulation is linear in Ct and the scale a power of two: scaling Ct is
+            // FLORIS's `scale * gamma(…)` to the bit.
+            thrust_coefficient: vortex_scale * self.ct[i],
+            axial_induction,
             tsr: turbine.tsr,
             rotor_average_velocity_mps: self.rotor_average_mps[i],
             u_inf_mps: self.u_inf_mps,
@@ -682,9 +811,46 @@ impl FarmEvaluator {
         }
     }
 
+    /// Sorted turbine `i`'s operating point from its inflow as it stands (final once every
+    /// turbine upstream has shed its wake): yaw, rotor average, Ct, induction and power.
+    fn operate_sorted(&mut self, i: usize, yaw_deg: &[f64], cond: &FlowConditions) {
+        let k = self.order[i];
+        self.yaw_rad[i] = yaw_deg[k].to_radians();
+        self.rotor_average_mps[i] = self.rotor_average(i);
+        let op =
+            self.solver_operating_point(i, k, cond.air_density_kg_m3, cond.turbulence_intensity);
+        self.ct[i] = op.thrust_coefficient;
+        self.ai[i] = op.axial_induction;
+        // The rotor's inflow is final now (only rotors upstream shed wakes onto it), so this
+        // is also the turbine's reported operating point.
+        self.op[i] = op;
+        if self.model.grid == RotorGrid::Cubature {
+            // FLORIS 4.7's `get_turbine_powers` does not pass the grid's averaging method:
+            // on the cubature grid the power takes the plain cubic mean of the points, while
+            // thrust, induction and the reported average take the cubature weights.
+            let p = self.farm.turbine(k).operating_point(
+                self.cubic_mean(i),
+                self.yaw_rad[i],
+                cond.air_density_kg_m3,
+            );
+            self.op[i].power_w = p.power_w;
+            self.op[i].rotor_effective_velocity_mps = p.rotor_effective_velocity_mps;
+        }
+    }
+
     /// A fresh solve of every turbine.
     fn solve(&mut self, yaw_deg: &[f64], cond: &FlowConditions) {
+        if self.model.is_empirical_gauss() {
+            self.solve_empirical_gauss(yaw_deg, cond);
+            return;
+        }
         self.checkpoints.forget();
+        // FLORIS picks the solver by the velocity model.
+        match self.model.wake.velocity.solver_kind() {
+            SolverKind::Sequential => {}
+            SolverKind::Cc => return self.solve_cc(yaw_deg, cond),
+            SolverKind::Turbopark => return self.solve_turbopark(yaw_deg, cond),
+        }
         self.reset_rows(cond);
         self.solve_turbines_from(0, yaw_deg, cond, false);
     }
@@ -692,6 +858,15 @@ impl FarmEvaluator {
     /// A solve that restarts from the deepest saved state before the first changed turbine
     /// (see [`prefix`]) and saves the state where later calls will restart.
     fn solve_reusing_prefix(&mut self, yaw_deg: &[f64], cond: &FlowConditions) {
+        if self.model.is_empirical_gauss() {
+            // Its own solver keeps no checkpoints: a fresh solve (the same bits).
+            self.solve_empirical_gauss(yaw_deg, cond);
+            return;
+        }
+        if self.model.wake.velocity.solver_kind() != SolverKind::Sequential {
+            // `cc` and `turbopark` keep no checkpoints: a full solve, the same bits.
+            return self.solve(yaw_deg, cond);
+        }
         let np = self.n_points;
         let start = self.checkpoints.restart_level(&self.order, yaw_deg);
         if start == 0 {
@@ -763,33 +938,14 @@ impl FarmEvaluator {
                 );
             }
             let k = self.order[i];
-            self.yaw_rad[i] = yaw_deg[k].to_radians();
-            self.rotor_average_mps[i] = self.rotor_average(i);
-            let op = self.solver_operating_point(i, k, cond.air_density_kg_m3, ambient);
-            self.ct[i] = op.thrust_coefficient;
-            self.ai[i] = op.axial_induction;
-            // The rotor's inflow is final now (only rotors upstream shed wakes onto it), so this
-            // is also the turbine's reported operating point.
-            self.op[i] = op;
-            if self.model.grid == RotorGrid::Cubature {
-                // FLORIS 4.7's `get_turbine_powers` does not pass the grid's averaging method:
-                // on the cubature grid the power takes the plain cubic mean of the points, while
-                // thrust, induction and the reported average take the cubature weights.
-                let p = self.farm.turbine(k).operating_point(
-                    self.cubic_mean(i),
-                    self.yaw_rad[i],
-                    cond.air_density_kg_m3,
-                );
-                self.op[i].power_w = p.power_w;
-                self.op[i].rotor_effective_velocity_mps = p.rotor_effective_velocity_mps;
-            }
+            self.operate_sorted(i, yaw_deg, cond);
             // GCH: wake-added yaw, the vortices' transverse velocities downstream and the
             // yaw-added mixing, in `sequential_solver`'s order; `mixing_ti` is added to this
             // rotor's TI after the deflection model has taken it (FLORIS updates the TI array
             // between the two model calls).
             self.effective_yaw_rad[i] = self.yaw_rad[i];
             let mixing_ti = if self.model.gch.any() {
-                self.gch_terms(i, yaw_deg[k])
+                self.gch_terms(i, yaw_deg[k], self.ai[i], 1.0)
             } else {
                 0.0
             };
@@ -997,7 +1153,10 @@ impl FarmEvaluator {
                 reason: "no evaluation since set_conditions: evaluate before asking for wake centres",
             });
         }
-        let src = self.deflection_source(i, self.ti_mean[i], cond.turbulence_intensity);
+        let src = WakeSource {
+            wake_induced_mixing: self.full_flow_mixing(i),
+            ..self.deflection_source(i, self.ti_mean[i], cond.turbulence_intensity)
+        };
         Ok(self.model.wake.deflection_m(&src, distance_m))
     }
 
@@ -1022,33 +1181,85 @@ impl FarmEvaluator {
             if dx <= wake.velocity.no_reach_within_m() {
                 continue;
             }
-            let delta = if wake.velocity.follows_deflection() {
-                wake.deflection.deflection_m(&self.full_d[i], dx)
+            let (delta, delta_z) = if wake.velocity.follows_deflection() {
+                (
+                    wake.deflection.deflection_m(&self.full_d[i], dx),
+                    wake.deflection.vertical_deflection_m(&self.full_d[i], dx),
+                )
             } else {
-                0.0
+                (0.0, 0.0)
             };
             let fraction = wake.velocity.deficit_fraction(
                 &self.full_v[i],
                 dx,
                 y_m - self.y_m[i] - delta,
-                z_m - self.hub_m[i],
+                z_m - self.hub_m[i] - delta_z,
             );
             total = wake.combination.combine(total, fraction * u0);
         }
         u0 - total
     }
 
-    /// Solves at `yaw_deg` and prepares every wake for flow sampling, with the rotor-mean TI
-    /// of its source as FLORIS's `full_flow_sequential_solver` does.
-    fn solve_for_sampling(&mut self, yaw_deg: &[f64], cond: &FlowConditions) {
-        self.solve(yaw_deg, cond);
-        let wake = self.model.wake;
-        for i in 0..self.farm.len() {
-            let src = self.source(i, self.ti_mean[i], cond.turbulence_intensity);
-            self.full_v[i] = wake.velocity.prepare(&src);
-            let src = self.deflection_source(i, self.ti_mean[i], cond.turbulence_intensity);
-            self.full_d[i] = wake.deflection.prepare(&src);
+    /// Solves at `yaw_deg` and prepares every wake for flow sampling as FLORIS's flow-field
+    /// solvers (`full_flow_*_solver`) do: the turbines solved on a 3×3 turbine grid whatever
+    /// the input's solver grid (on another grid, a second solve), each wake shaped by the
+    /// rotor-mean TI of its source (and, for the empirical Gauss family, the row **sum** of its
+    /// mixing). The evaluator's own results stay those of its grid.
+    ///
+    /// `cc` and `turbopark` are refused: their deficits exist only on the rotors their solvers
+    /// visit (FLORIS has a separate flow-field solver for `cc`, none for `turbopark`; we
+    /// implement neither).
+    fn solve_for_sampling(&mut self, yaw_deg: &[f64], cond: &FlowConditions) -> Result<()> {
+        let velocity = self.model.wake.velocity;
+        if velocity.solver_kind() != SolverKind::Sequential {
+            return Err(FlorisError::Unsupported {
+                option: "wake.model_strings.velocity_model".into(),
+                value: velocity.name().into(),
+                hint: "flow sampling (points, planes, wake centres from the flow) is implemented for the sequential-solver models only; turbine results are available",
+            });
         }
+        self.solve(yaw_deg, cond);
+        let floris_grid =
+            self.model.grid == RotorGrid::Turbine && self.model.turbine_grid_points == 3;
+        let resolved;
+        let solved: &FarmEvaluator = if floris_grid {
+            self
+        } else {
+            let model = FarmModel {
+                grid: RotorGrid::Turbine,
+                turbine_grid_points: 3,
+                ..self.model
+            };
+            let mut ev = FarmEvaluator::new(&self.farm, &model)?;
+            ev.inflow = self.inflow.clone();
+            ev.extra = self.extra.clone();
+            ev.set_conditions(cond)?;
+            ev.solve(yaw_deg, cond);
+            resolved = ev;
+            &resolved
+        };
+        let wake = self.model.wake;
+        let ambient = cond.turbulence_intensity;
+        let prepared: Vec<_> = (0..self.farm.len())
+            .map(|i| {
+                let mixing = solved.full_flow_mixing(i);
+                let ti = solved.ti_mean[i];
+                let v = WakeSource {
+                    wake_induced_mixing: mixing,
+                    ..solved.source(i, ti, ambient)
+                };
+                let d = WakeSource {
+                    wake_induced_mixing: mixing,
+                    ..solved.deflection_source(i, ti, ambient)
+                };
+                (wake.velocity.prepare(&v), wake.deflection.prepare(&d))
+            })
+            .collect();
+        for (i, (v, d)) in prepared.into_iter().enumerate() {
+            self.full_v[i] = v;
+            self.full_d[i] = d;
+        }
+        Ok(())
     }
 
     /// Streamwise speed (m/s) at ground-frame points `(x, y, z)` after solving at `yaw_deg`
@@ -1080,7 +1291,7 @@ impl FarmEvaluator {
                 });
             }
         }
-        self.solve_for_sampling(yaw_deg, &cond);
+        self.solve_for_sampling(yaw_deg, &cond)?;
         for (p, o) in points_m.iter().zip(out.iter_mut()) {
             let (xw, yw) = self.to_wind_frame(p[0], p[1]);
             *o = self.speed_wind_frame(xw, yw, p[2], None);
@@ -1113,7 +1324,7 @@ impl FarmEvaluator {
                 });
             }
         }
-        self.solve_for_sampling(yaw_deg, &cond);
+        self.solve_for_sampling(yaw_deg, &cond)?;
         let d_max = self.diameter_m.iter().copied().fold(0.0, f64::max);
         let lo = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
         let hi = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -1158,7 +1369,7 @@ impl FarmEvaluator {
             });
         }
         crate::error::positive("distance", distance_m)?;
-        self.solve_for_sampling(yaw_deg, &cond);
+        self.solve_for_sampling(yaw_deg, &cond)?;
         let i = self.sorted_position(k);
         let (x, y0, z, d) = (
             self.x_m[i] + distance_m,

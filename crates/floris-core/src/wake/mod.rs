@@ -7,10 +7,22 @@
 //!
 //! | kind | trait | enum | FLORIS 4.7 source |
 //! |---|---|---|---|
-//! | velocity deficit | [`velocity::VelocityDeficit`] | [`velocity::VelocityModel`] | `core/wake_velocity/{gauss,jensen,turboparkgauss,none}.py` |
-//! | deflection | [`deflection::Deflection`] | [`deflection::DeflectionModel`] | `core/wake_deflection/{gauss,jimenez,none}.py` |
-//! | added turbulence | [`turbulence::AddedTurbulence`] | [`turbulence::TurbulenceModel`] | `core/wake_turbulence/{crespo_hernandez,none}.py` |
+//! | velocity deficit | [`velocity::VelocityDeficit`] | [`velocity::VelocityModel`] | `core/wake_velocity/{gauss,jensen,turboparkgauss,empirical_gauss,cumulative_gauss_curl,turbopark,none}.py` |
+//! | deflection | [`deflection::Deflection`] | [`deflection::DeflectionModel`] | `core/wake_deflection/{gauss,jimenez,empirical_gauss,none}.py` |
+//! | added turbulence | [`turbulence::AddedTurbulence`] | [`turbulence::TurbulenceModel`] | `core/wake_turbulence/{crespo_hernandez,wake_induced_mixing,none}.py` |
 //! | superposition | [`combination::Combination`] | [`combination::CombinationModel`] | `core/wake_combination/{sosfs,fls,max}.py` |
+//!
+//! The empirical Gauss family (`empirical_gauss` velocity and deflection, `wake_induced_mixing`
+//! turbulence) goes together and runs on FLORIS's own `empirical_gauss_solver`, which books a
+//! wake-induced mixing per turbine (`WakeSource::wake_induced_mixing`) instead of raising the
+//! TI, and deflects wakes vertically by the rotor tilt
+//! ([`deflection::Deflection::vertical_deflection_m`]).
+//!
+//! `cc` and `turbopark` are not single wakes at a point (a `cc` wake's amplitude depends on the
+//! wakes before it, a `turbopark` deficit is already a rotor average): their scalar functions
+//! live in [`velocity::cc`] and [`velocity::turbopark`], their farm solvers in `solver::cc` and
+//! `solver::turbopark` (FLORIS's `cc_solver`, `turbopark_solver`), and through
+//! [`velocity::VelocityDeficit`] they act as `none`.
 //!
 //! The Gauss-Curl Hybrid terms are solver options in FLORIS (`wake.enable_*`), not a model
 //! kind: their physics is [`gch`], switched by [`crate::FarmModel::gch`].
@@ -66,6 +78,12 @@ pub struct WakeSource {
     pub ambient_turbulence_intensity: f64,
     /// Hub height (m) above the ground (`turboparkgauss` places its ground image from it).
     pub hub_height_m: f64,
+    /// Rotor tilt (rad, positive tilted back): FLORIS's `tilt_angle_i`, which only the
+    /// `empirical_gauss` models take (the other models ignore it).
+    pub tilt_rad: f64,
+    /// The source's wake-induced mixing (FLORIS's `mixing_i`), booked by the empirical Gauss
+    /// solver; 0 for, and ignored by, the other models.
+    pub wake_induced_mixing: f64,
 }
 
 /// The four model kinds together, with FLORIS's names and defaults.
@@ -96,8 +114,11 @@ impl WakeModel {
         use velocity::VelocityDeficit;
         let q = self.deflection.prepare(source);
         let delta = self.deflection.deflection_m(&q, dx_m);
+        let delta_z = self.deflection.vertical_deflection_m(&q, dx_m);
         let p = self.velocity.prepare(source);
-        self.velocity.deficit_fraction(&p, dx_m, dy_m - delta, dz_m) * free_stream_mps
+        self.velocity
+            .deficit_fraction(&p, dx_m, dy_m - delta, dz_m - delta_z)
+            * free_stream_mps
     }
 
     /// The lateral wake-centre offset y' (m) of `source`'s wake at `dx_m` downstream.
@@ -112,6 +133,41 @@ impl WakeModel {
         self.velocity.validate()?;
         self.deflection.validate()?;
         self.turbulence.validate()
+    }
+
+    /// The empirical Gauss models go together: FLORIS's `empirical_gauss_solver` calls the
+    /// deflection and turbulence models with the family's own arguments, and the sequential
+    /// solver calls them with the others' (either way FLORIS fails with a TypeError). The
+    /// error names the first model out of the family, `prefix` before its option.
+    pub(crate) fn check_family(&self, prefix: &str) -> Result<()> {
+        let velocity = matches!(self.velocity, velocity::VelocityModel::EmpiricalGauss(_));
+        let deflection = matches!(
+            self.deflection,
+            deflection::DeflectionModel::EmpiricalGauss(_)
+        );
+        let turbulence = matches!(
+            self.turbulence,
+            turbulence::TurbulenceModel::WakeInducedMixing(_)
+        );
+        if !(velocity || deflection || turbulence) {
+            return Ok(());
+        }
+        for (option, value, member) in [
+            ("velocity_model", self.velocity.name(), velocity),
+            ("deflection_model", self.deflection.name(), deflection),
+            ("turbulence_model", self.turbulence.name(), turbulence),
+        ] {
+            if !member {
+                return Err(FlorisError::Unsupported {
+                    option: format!("{prefix}{option}"),
+                    value: value.into(),
+                    hint: "the empirical Gauss family goes together: velocity empirical_gauss, \
+                           deflection empirical_gauss, turbulence wake_induced_mixing (FLORIS's \
+                           empirical_gauss_solver)",
+                });
+            }
+        }
+        Ok(())
     }
 
     /// `velocity/deflection/combination/turbulence` model strings, e.g. `gauss/gauss/sosfs/crespo_hernandez`.

@@ -1,8 +1,11 @@
 //! Velocity-deficit models (`model_strings.velocity_model`).
 
+pub mod cc;
+pub mod empirical_gauss;
 pub mod gauss;
 pub mod jensen;
 pub mod none;
+pub mod turbopark;
 pub mod turboparkgauss;
 
 use crate::error::Result;
@@ -84,8 +87,26 @@ pub enum VelocityModel {
     Jensen(jensen::JensenVelocityDeficit),
     /// `turboparkgauss`: TurbOPark with a Gaussian profile (Pedersen et al. 2022).
     TurboparkGauss(turboparkgauss::TurboparkGaussVelocityDeficit),
+    /// `empirical_gauss`: FLORIS's empirical Gaussian model (its own solver).
+    EmpiricalGauss(empirical_gauss::EmpiricalGaussVelocityDeficit),
     /// `none`: no wakes.
     None(none::NoVelocityDeficit),
+    /// `cc`: the cumulative Gauss-curl model, on its own solver (FLORIS's `cc_solver`).
+    Cc(cc::CumulativeGaussCurlVelocityDeficit),
+    /// `turbopark`: TurbOPark's rotor-overlap integral, on its own solver (FLORIS's
+    /// `turbopark_solver`).
+    Turbopark(turbopark::TurbOParkVelocityDeficit),
+}
+
+/// Which farm solver a velocity model runs on (FLORIS picks it from the velocity model).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SolverKind {
+    /// `sequential_solver`: independent wakes, superposed by the combination model.
+    Sequential,
+    /// `cc_solver`: the cumulative sum of `cc` wakes.
+    Cc,
+    /// `turbopark_solver`: each rotor's deficit from every upstream wake's overlap with it.
+    Turbopark,
 }
 
 impl Default for VelocityModel {
@@ -101,7 +122,14 @@ macro_rules! dispatch {
             (VelocityModel::Gauss($m), $enum::Gauss($p)) => $body,
             (VelocityModel::Jensen($m), $enum::Jensen($p)) => $body,
             (VelocityModel::TurboparkGauss($m), $enum::TurboparkGauss($p)) => $body,
+            (VelocityModel::EmpiricalGauss($m), $enum::EmpiricalGauss($p)) => $body,
             (VelocityModel::None($m), $enum::None($p)) => $body,
+            // `cc` and `turbopark` have no single-wake form (their solvers compute the farm);
+            // through this interface they prepare and act as `none`.
+            (VelocityModel::Cc(_) | VelocityModel::Turbopark(_), $enum::None($p)) => {
+                let $m = &none::NoVelocityDeficit;
+                $body
+            }
             _ => unreachable!("a prepared wake or slice of another velocity model"),
         }
     };
@@ -114,7 +142,18 @@ impl VelocityModel {
             Self::Gauss(_) => "gauss",
             Self::Jensen(_) => "jensen",
             Self::TurboparkGauss(_) => "turboparkgauss",
+            Self::EmpiricalGauss(_) => "empirical_gauss",
             Self::None(_) => "none",
+            Self::Cc(_) => "cc",
+            Self::Turbopark(_) => "turbopark",
+        }
+    }
+    /// The farm solver FLORIS runs this model on.
+    pub fn solver_kind(&self) -> SolverKind {
+        match self {
+            Self::Cc(_) => SolverKind::Cc,
+            Self::Turbopark(_) => SolverKind::Turbopark,
+            _ => SolverKind::Sequential,
         }
     }
     pub(crate) fn validate(&self) -> Result<()> {
@@ -122,7 +161,17 @@ impl VelocityModel {
             Self::Gauss(m) => m.validate(),
             Self::Jensen(m) => m.validate(),
             Self::TurboparkGauss(m) => m.validate(),
+            Self::EmpiricalGauss(m) => m.validate(),
             Self::None(_) => Ok(()),
+            Self::Cc(m) => m.validate(),
+            Self::Turbopark(m) => m.validate(),
+        }
+    }
+    /// Sets the flow field's wind veer (deg) where the model takes it (`empirical_gauss`
+    /// turns its Gaussian by it).
+    pub(crate) fn set_wind_veer_deg(&mut self, wind_veer_deg: f64) {
+        if let Self::EmpiricalGauss(m) = self {
+            m.wind_veer_rad = wind_veer_deg.to_radians();
         }
     }
     /// A distance (m): no wake acts at `dx ≤` it (the model's downstream mask is stricter),
@@ -135,7 +184,9 @@ impl VelocityModel {
             Self::Jensen(_) => jensen::NUM_EPS,
             // `dx ≥ NUM_EPS` acts: only dx < 0.001 does not, and 0 ≤ that.
             Self::TurboparkGauss(_) => 0.0,
-            Self::None(_) => f64::INFINITY,
+            // FLORIS's `x > x_i + 0.1`.
+            Self::EmpiricalGauss(_) => 0.1,
+            Self::None(_) | Self::Cc(_) | Self::Turbopark(_) => f64::INFINITY,
         }
     }
     /// Whether the deficit follows the deflected wake centre. FLORIS's `turboparkgauss`
@@ -155,7 +206,8 @@ impl VelocityDeficit for VelocityModel {
             Self::Gauss(m) => PreparedVelocity::Gauss(m.prepare(source)),
             Self::Jensen(m) => PreparedVelocity::Jensen(m.prepare(source)),
             Self::TurboparkGauss(m) => PreparedVelocity::TurboparkGauss(m.prepare(source)),
-            Self::None(_) => PreparedVelocity::None(()),
+            Self::EmpiricalGauss(m) => PreparedVelocity::EmpiricalGauss(m.prepare(source)),
+            Self::None(_) | Self::Cc(_) | Self::Turbopark(_) => PreparedVelocity::None(()),
         }
     }
     #[inline]
@@ -170,7 +222,11 @@ impl VelocityDeficit for VelocityModel {
             (Self::TurboparkGauss(m), PreparedVelocity::TurboparkGauss(p)) => {
                 m.slice(p, dx_m).map(VelocitySlice::TurboparkGauss)
             }
+            (Self::EmpiricalGauss(m), PreparedVelocity::EmpiricalGauss(p)) => {
+                m.slice(p, dx_m).map(VelocitySlice::EmpiricalGauss)
+            }
             (Self::None(m), PreparedVelocity::None(p)) => m.slice(p, dx_m).map(VelocitySlice::None),
+            (Self::Cc(_) | Self::Turbopark(_), PreparedVelocity::None(_)) => None,
             _ => unreachable!("a prepared wake of another velocity model"),
         }
     }
@@ -209,6 +265,8 @@ pub enum VelocitySlice {
     Jensen(jensen::JensenSlice),
     /// For [`VelocityModel::TurboparkGauss`].
     TurboparkGauss(turboparkgauss::TurboparkGaussSlice),
+    /// For [`VelocityModel::EmpiricalGauss`].
+    EmpiricalGauss(empirical_gauss::EmpiricalGaussSlice),
     /// For [`VelocityModel::None`].
     None(()),
 }
@@ -223,6 +281,8 @@ pub enum PreparedVelocity {
     Jensen(jensen::JensenPrepared),
     /// For [`VelocityModel::TurboparkGauss`].
     TurboparkGauss(turboparkgauss::TurboparkGaussPrepared),
+    /// For [`VelocityModel::EmpiricalGauss`].
+    EmpiricalGauss(empirical_gauss::EmpiricalGaussPrepared),
     /// For [`VelocityModel::None`].
     None(()),
 }
