@@ -711,6 +711,8 @@ fn toml_empirical_gauss_case_reads_and_names_bad_keys() {
         matches!(&e, FlorisError::Unsupported { option, value, .. } if option == "model.deflection_model" && value == "jimenez"),
         "{e}"
     );
+}
+
 /// FLORIS's `cc.yaml` or `turbopark.yaml` with one edit.
 fn example_yaml(file: &str, from: &str, to: &str) -> Result<floris_core::input::Case, FlorisError> {
     let path = format!("{SHARED}/refs/floris/examples/inputs/{file}");

@@ -78,6 +78,10 @@ impl FarmEvaluator {
                 0.0
             };
             let ti_i = &self.ti[i * np..(i + 1) * np];
+            #[allow(
+                clippy::float_cmp,
+                reason = "the fast path only where every point's TI is bit-identical"
+            )]
             let uniform = ti_i.iter().all(|&t| t == ti_i[0]);
             let n_prep = if uniform { 1 } else { np };
             // The deflection takes the TI before the yaw-added mixing, the deficit after it.

@@ -127,8 +127,14 @@ impl FarmModel {
             // FLORIS's `empirical_gauss_solver` raises NotImplementedError for these two.
             refuse(
                 &[
-                    ("wake.enable_secondary_steering", self.gch.secondary_steering),
-                    ("wake.enable_transverse_velocities", self.gch.transverse_velocities),
+                    (
+                        "wake.enable_secondary_steering",
+                        self.gch.secondary_steering,
+                    ),
+                    (
+                        "wake.enable_transverse_velocities",
+                        self.gch.transverse_velocities,
+                    ),
                 ],
                 "not available for the empirical_gauss model (FLORIS raises too)",
             )?;
@@ -143,9 +149,18 @@ impl FarmModel {
             // FLORIS's `turbopark_solver` raises for each GCH term.
             refuse(
                 &[
-                    ("wake.enable_secondary_steering", self.gch.secondary_steering),
-                    ("wake.enable_yaw_added_recovery", self.gch.yaw_added_recovery),
-                    ("wake.enable_transverse_velocities", self.gch.transverse_velocities),
+                    (
+                        "wake.enable_secondary_steering",
+                        self.gch.secondary_steering,
+                    ),
+                    (
+                        "wake.enable_yaw_added_recovery",
+                        self.gch.yaw_added_recovery,
+                    ),
+                    (
+                        "wake.enable_transverse_velocities",
+                        self.gch.transverse_velocities,
+                    ),
                 ],
                 "the `turbopark` velocity model takes no GCH terms (FLORIS raises NotImplementedError); set it to false",
             )?;

@@ -111,7 +111,10 @@ impl Deflection for EmpiricalGaussDeflection {
     fn prepare(&self, s: &WakeSource) -> EmpiricalGaussDeflectionPrepared {
         let d = s.rotor_diameter_m;
         let gain_y = self.horizontal_deflection_gain_d * d;
-        let gain_z = if self.vertical_deflection_gain_d == -1.0 {
+        // FLORIS's sentinel: exactly −1 means "the horizontal gain".
+        #[allow(clippy::float_cmp, reason = "FLORIS's sentinel value is exactly -1")]
+        let same_as_horizontal = self.vertical_deflection_gain_d == -1.0;
+        let gain_z = if same_as_horizontal {
             gain_y
         } else {
             self.vertical_deflection_gain_d * d
