@@ -6,6 +6,8 @@
 
 use std::collections::VecDeque;
 
+use floris_core::wake::velocity::LateralReach;
+
 use crate::inflow::{Domain, dot, sub};
 
 /// The turbine state an OP carries downstream (what the wake equations need).
@@ -66,6 +68,73 @@ pub struct Chain {
     op_deflection_bound_m: VecDeque<f64>,
     /// The largest of `op_deflection_bound_m`.
     deflection_bound_m: f64,
+    /// Per OP, same order: a bound on the lateral reach of a wake with its state (about its
+    /// deflected centre), given at emission (see [`Self::locate_in_reach`]).
+    op_reach: VecDeque<LateralReach>,
+    /// Where the whole chain is, kept up to date by [`Self::emit`] and [`Self::advect`].
+    extent: Extent,
+}
+
+/// A summary of a chain that bounds where its wake can reach: what [`Chain::locate_in_reach`]
+/// tests first, before any search.
+#[derive(Debug, Clone, Copy)]
+struct Extent {
+    /// The bounding box of the OPs' positions (m); empty (min > max) without OPs.
+    min_m: [f64; 2],
+    max_m: [f64; 2],
+    /// The largest path distance of an OP (m).
+    max_distance_m: f64,
+    /// The component-wise largest of the OPs' reach bounds.
+    reach: LateralReach,
+    /// The largest [`turning_m`] of a segment.
+    turning_m: f64,
+}
+
+impl Default for Extent {
+    fn default() -> Self {
+        Self {
+            min_m: [f64::INFINITY; 2],
+            max_m: [f64::NEG_INFINITY; 2],
+            max_distance_m: 0.0,
+            reach: LateralReach {
+                at_rotor_m: 0.0,
+                per_m: 0.0,
+            },
+            turning_m: 0.0,
+        }
+    }
+}
+
+impl Extent {
+    fn include(&mut self, op: &ObservationPoint, reach: LateralReach) {
+        for c in 0..2 {
+            self.min_m[c] = self.min_m[c].min(op.position_m[c]);
+            self.max_m[c] = self.max_m[c].max(op.position_m[c]);
+        }
+        self.max_distance_m = self.max_distance_m.max(op.distance_m);
+        self.reach = self.reach.max(reach);
+    }
+}
+
+/// A bound on how far the centreline point [`Chain::locate`] finds on the segment from `a` to
+/// `b` (the foot) can lie off the located point's cross-flow line, along the flow (m). With
+/// `s = b − a`, `e = b.direction − a.direction` and the foot at weight `w`, the point's offset
+/// along the (unnormalised) interpolated direction `d(w)` is exactly `w(1 − w)·s·e` (the weight
+/// puts it between the two cross-flow lines by linear interpolation), so |along| ≤
+/// `|s|·|e| / (4|d(w)|)`; and `|d(w)|·|a.dir + b.dir| ≥ min(|a.dir|², |b.dir|²) + a.dir·b.dir`.
+/// L1 norms bound the Euclidean ones. Infinite where the directions turn by 90° or more.
+fn turning_m(a: &ObservationPoint, b: &ObservationPoint) -> f64 {
+    let (da, db) = (a.direction, b.direction);
+    let c = dot(da, db);
+    let floor = dot(da, da).min(dot(db, db)) + c;
+    if !(c > 0.0 && floor > 0.0) {
+        return f64::INFINITY;
+    }
+    let l1 = |v: [f64; 2]| v[0].abs() + v[1].abs();
+    let s = sub(b.position_m, a.position_m);
+    let e = sub(db, da);
+    let sum = [da[0] + db[0], da[1] + db[1]];
+    0.25 * l1(s) * l1(e) * l1(sum) / floor * (1.0 + 1e-9)
 }
 
 impl Chain {
@@ -75,6 +144,8 @@ impl Chain {
             ops: VecDeque::with_capacity(capacity),
             op_deflection_bound_m: VecDeque::with_capacity(capacity),
             deflection_bound_m: 0.0,
+            op_reach: VecDeque::with_capacity(capacity),
+            extent: Extent::default(),
         }
     }
 
@@ -85,11 +156,20 @@ impl Chain {
 
     /// Adds a freshly emitted OP at the rotor, with a bound on the magnitude of the
     /// deflection a wake of its state can have along the chain (m; `f64::INFINITY` if none is
-    /// known).
-    pub fn emit(&mut self, op: ObservationPoint, deflection_bound_m: f64) {
+    /// known) and one on the lateral reach of that wake about its deflected centre
+    /// (floris-core's [`VelocityDeficit::lateral_reach`]; [`LateralReach::UNBOUNDED`] if none
+    /// is known).
+    ///
+    /// [`VelocityDeficit::lateral_reach`]: floris_core::wake::velocity::VelocityDeficit::lateral_reach
+    pub fn emit(&mut self, op: ObservationPoint, deflection_bound_m: f64, reach: LateralReach) {
+        if let Some(next) = self.ops.front() {
+            self.extent.turning_m = self.extent.turning_m.max(turning_m(&op, next));
+        }
+        self.extent.include(&op, reach);
         self.ops.push_front(op);
         self.op_deflection_bound_m.push_front(deflection_bound_m);
         self.deflection_bound_m = self.deflection_bound_m.max(deflection_bound_m);
+        self.op_reach.push_front(reach);
     }
 
     /// The largest deflection bound of the chain's OPs, given at emission (m): what lets a
@@ -127,6 +207,7 @@ impl Chain {
         {
             self.ops.pop_back();
             self.op_deflection_bound_m.pop_back();
+            self.op_reach.pop_back();
             dropped = true;
         }
         if dropped {
@@ -136,12 +217,72 @@ impl Chain {
                 .copied()
                 .fold(0.0, f64::max);
         }
+        // The OPs moved: the extent anew.
+        let mut extent = Extent::default();
+        let mut previous: Option<&ObservationPoint> = None;
+        for (op, &reach) in self.ops.iter().zip(&self.op_reach) {
+            extent.include(op, reach);
+            if let Some(a) = previous {
+                extent.turning_m = extent.turning_m.max(turning_m(a, op));
+            }
+            previous = Some(op);
+        }
+        self.extent = extent;
     }
 
     /// Locates `p` against the chain: the segment between the last OP that `p` lies
     /// downstream of and the next one. `None` upstream of the rotor or beyond the chain's end.
     #[inline]
     pub fn locate(&self, p: [f64; 2]) -> Option<ChainPosition> {
+        self.segment(p).map(|i| self.on_segment(i, p))
+    }
+
+    /// [`Self::locate`], but also `None` where `p` is surely out of the reach of the chain's
+    /// wake: laterally farther from the centreline than the chain's deflection bound plus the
+    /// lateral reach ([`Self::emit`]) of the larger of the two OPs' reaches around `p` — where
+    /// floris-core's `slice_negligible` is true of the located wake, so a caller skipping
+    /// it changes nothing. The test is made before the centreline point is normalised and,
+    /// first, for the whole chain at once: `p` farther from the OPs' bounding box than the
+    /// largest reach at the largest distance, plus the deflection bound, plus the largest
+    /// along-flow slack of a foot ([`turning_m`]), lies at least that far laterally from every
+    /// segment. Nothing is skipped beyond `max_distance_m` downstream (where the deflection
+    /// bound no longer holds).
+    #[inline]
+    pub fn locate_in_reach(&self, p: [f64; 2], max_distance_m: f64) -> Option<ChainPosition> {
+        let e = &self.extent;
+        if e.max_distance_m <= max_distance_m {
+            let reach = e.reach.at_rotor_m + e.reach.per_m.max(0.0) * e.max_distance_m;
+            // Margins far beyond the rounding of positions (< 1e-9 m in a domain of 1e5 m).
+            let w = (reach + self.deflection_bound_m + e.turning_m) * (1.0 + 1e-9) + 1e-3;
+            if p[0] < e.min_m[0] - w
+                || p[0] > e.max_m[0] + w
+                || p[1] < e.min_m[1] - w
+                || p[1] > e.max_m[1] + w
+            {
+                return None;
+            }
+        }
+        let i = self.segment(p)?;
+        let (w, foot, dir) = self.segment_foot(i, p);
+        let (a, b) = (&self.ops[i], &self.ops[i + 1]);
+        let distance_m = a.distance_m + w * (b.distance_m - a.distance_m);
+        if distance_m <= max_distance_m {
+            // |lateral| = |u| / |dir| with u the offset across the unnormalised direction.
+            let reach = self.op_reach[i].max(self.op_reach[i + 1]).at_m(distance_m);
+            let need = (reach + self.deflection_bound_m).max(0.0) + 1e-6;
+            let q = sub(p, foot);
+            let u = q[1] * dir[0] - q[0] * dir[1];
+            if u * u * (1.0 - 1e-12) > need * need * dot(dir, dir) {
+                return None;
+            }
+        }
+        Some(self.position_at_foot(i, p, (w, foot, dir)))
+    }
+
+    /// The segment [`Self::locate`] places `p` on: the index `i` of its first OP, `p` lying
+    /// downstream of OP `i`'s cross-flow line and upstream of OP `i + 1`'s.
+    #[inline]
+    fn segment(&self, p: [f64; 2]) -> Option<usize> {
         let n = self.ops.len();
         if n < 2 {
             return None;
@@ -196,8 +337,7 @@ impl Chain {
                 hi = mid;
             }
         }
-        let k = hi;
-        Some(self.on_segment(k - 1, p))
+        Some(lo)
     }
 
     /// The position of `p` relative to the segment from OP `i` to OP `i + 1`, `p` lying
@@ -215,6 +355,35 @@ impl Chain {
     /// extension, across the wind, far outside the wake (issue 11).
     #[inline]
     fn on_segment(&self, i: usize, p: [f64; 2]) -> ChainPosition {
+        self.position_at_foot(i, p, self.segment_foot(i, p))
+    }
+
+    /// [`Self::on_segment`] from [`Self::segment_foot`]'s result.
+    #[inline]
+    fn position_at_foot(
+        &self,
+        i: usize,
+        p: [f64; 2],
+        (w, foot, dir): (f64, [f64; 2], [f64; 2]),
+    ) -> ChainPosition {
+        let (a, b) = (&self.ops[i], &self.ops[i + 1]);
+        let l = dir[0].hypot(dir[1]);
+        let along = if l > 0.0 {
+            [dir[0] / l, dir[1] / l]
+        } else {
+            a.direction
+        };
+        let left = [-along[1], along[0]];
+        ChainPosition {
+            distance_m: a.distance_m + w * (b.distance_m - a.distance_m),
+            lateral_m: dot(sub(p, foot), left),
+            state: a.state.lerp(&b.state, w),
+        }
+    }
+
+    /// [`Self::on_segment`]'s weight, foot and interpolated (unnormalised) direction.
+    #[inline]
+    fn segment_foot(&self, i: usize, p: [f64; 2]) -> (f64, [f64; 2], [f64; 2]) {
         let (a, b) = (&self.ops[i], &self.ops[i + 1]);
         let ahead_a = dot(sub(p, a.position_m), a.direction);
         let ahead_b = dot(sub(p, b.position_m), b.direction);
@@ -229,18 +398,7 @@ impl Chain {
             a.direction[0] + w * (b.direction[0] - a.direction[0]),
             a.direction[1] + w * (b.direction[1] - a.direction[1]),
         ];
-        let l = dir[0].hypot(dir[1]);
-        let along = if l > 0.0 {
-            [dir[0] / l, dir[1] / l]
-        } else {
-            a.direction
-        };
-        let left = [-along[1], along[0]];
-        ChainPosition {
-            distance_m: a.distance_m + w * (b.distance_m - a.distance_m),
-            lateral_m: dot(sub(p, foot), left),
-            state: a.state.lerp(&b.state, w),
-        }
+        (w, foot, dir)
     }
 
     /// The centreline point at path distance `distance_m`, its left normal and the state
@@ -309,6 +467,7 @@ mod tests {
                     state: state(i as f64),
                 },
                 0.0,
+                LateralReach::UNBOUNDED,
             );
         }
         chain
@@ -356,7 +515,7 @@ mod tests {
                     direction: [u / s, v / s],
                     distance_m: 0.0,
                     state: state(i as f64),
-                }, 0.0);
+                }, 0.0, LateralReach::UNBOUNDED);
             }
             let p = [px, py];
             let n = chain.ops().len();
@@ -374,6 +533,92 @@ mod tests {
                 proptest::prop_assert_eq!(chain.locate(p), expected);
             }
         }
+    }
+
+    /// A meandering chain grown in `winds` (with a sheared, turning field on top), every OP
+    /// with `reach` and `deflection_bound_m`; checks `locate_in_reach` against `locate` at
+    /// `points` and returns how many located points it dropped and kept.
+    fn check_reach_test(
+        winds: &[(f64, f64)],
+        reach: LateralReach,
+        deflection_bound_m: f64,
+        points: &[(f64, f64)],
+    ) -> (usize, usize) {
+        let mut chain = Chain::with_capacity(winds.len());
+        for (i, &(u, v)) in winds.iter().enumerate() {
+            chain.advect(1.0, &domain(), |p| [u + 0.002 * p[1], v - 0.003 * p[0]]);
+            let s = (u * u + v * v).sqrt();
+            chain.emit(
+                ObservationPoint {
+                    position_m: [0.0, 0.0],
+                    direction: [u / s, v / s],
+                    distance_m: 0.0,
+                    state: state(i as f64),
+                },
+                deflection_bound_m,
+                reach,
+            );
+        }
+        let (mut dropped, mut kept) = (0, 0);
+        for &(x, y) in points {
+            let p = [x, y];
+            let full = chain.locate(p);
+            match (chain.locate_in_reach(p, f64::INFINITY), full) {
+                (Some(a), Some(b)) => {
+                    kept += 1;
+                    assert_eq!(a, b, "at {p:?}");
+                }
+                (None, Some(b)) => {
+                    dropped += 1;
+                    assert!(
+                        b.lateral_m.abs() - deflection_bound_m > reach.at_m(b.distance_m),
+                        "dropped {p:?}, located at {b:?}, within the reach {reach:?}"
+                    );
+                }
+                (Some(a), None) => panic!("{a:?} at {p:?}, which locate does not locate"),
+                (None, None) => {}
+            }
+            // Nothing is dropped where the deflection bound does not hold.
+            assert_eq!(chain.locate_in_reach(p, -1.0), full);
+        }
+        (dropped, kept)
+    }
+
+    proptest::proptest! {
+        /// Issue 11 item 6: `locate_in_reach` leaves out only points whose located lateral
+        /// offset is beyond the deflection bound plus the reach, on meandering chains whose
+        /// directions turn by up to ≈ 30° from one OP to the next, and returns `locate`'s
+        /// answer bit for bit elsewhere.
+        #[test]
+        fn reach_test_drops_only_points_out_of_reach(
+            winds in proptest::collection::vec((4.0..12.0f64, -2.5..2.5f64), 3..160),
+            reach in (0.0..300.0f64, 0.0..0.2f64),
+            deflection_bound_m in 0.0..80.0f64,
+            points in proptest::collection::vec((-200.0..1400.0f64, -900.0..900.0f64), 64),
+        ) {
+            let reach = LateralReach { at_rotor_m: reach.0, per_m: reach.1 };
+            check_reach_test(&winds, reach, deflection_bound_m, &points);
+        }
+    }
+
+    /// The test has something to test: on a meandering chain both whole-chain and per-segment
+    /// drops happen, and points near the centreline are kept.
+    #[test]
+    fn reach_test_drops_far_points_and_keeps_near_ones() {
+        let winds: Vec<(f64, f64)> = (0..140)
+            .map(|i| (8.0 + (i as f64 * 0.3).sin(), 2.0 * (i as f64 * 0.11).cos()))
+            .collect();
+        let points: Vec<(f64, f64)> = (0..40)
+            .flat_map(|i| {
+                (0..40).map(move |j| (-100.0 + 30.0 * i as f64, -800.0 + 40.0 * j as f64))
+            })
+            .collect();
+        let reach = LateralReach {
+            at_rotor_m: 60.0,
+            per_m: 0.1,
+        };
+        let (dropped, kept) = check_reach_test(&winds, reach, 20.0, &points);
+        assert!(dropped > 200 && kept > 50, "dropped {dropped}, kept {kept}");
     }
 
     #[test]

@@ -6,7 +6,7 @@ use floris_core::WakeModel;
 use floris_core::WakeSource;
 use floris_core::wake::combination::Combination;
 use floris_core::wake::deflection::Deflection;
-use floris_core::wake::velocity::VelocityDeficit;
+use floris_core::wake::velocity::{LateralReach, VelocityDeficit};
 
 use crate::chain::{Chain, ChainPosition, OpState};
 use crate::inflow::{MeanWind, MeanWindSeries, TravellingEvent};
@@ -219,6 +219,28 @@ impl WindField {
         if b.is_finite() { b } else { f64::INFINITY }
     }
 
+    /// A bound on the lateral reach of chain `j`'s wake for an OP with `state`, about the
+    /// deflected centre: floris-core's [`VelocityDeficit::lateral_reach`] at the tolerance
+    /// [`LN_INV_NEGLIGIBLE`]. The meandering frame only narrows the cross-section
+    /// (σ_i ≤ σ_y), so the steady wake's reach bounds the instantaneous one's.
+    pub fn op_reach(&self, j: usize, state: &OpState) -> LateralReach {
+        let v = &self.wake.velocity;
+        v.lateral_reach(&v.prepare(&self.source(j, state)), LN_INV_NEGLIGIBLE)
+    }
+
+    /// Chain `j` located at `p` for the wind there: [`Chain::locate`], or with
+    /// [`Self::prune`] [`Chain::locate_in_reach`], which leaves out only the points where
+    /// [`Self::located_wake`] would say `None`.
+    #[inline]
+    pub fn locate_for_wind(&self, j: usize, p: [f64; 2]) -> Option<ChainPosition> {
+        let chain = &self.chains[j];
+        if self.prune {
+            chain.locate_in_reach(p, self.deflection_bound_distance_m)
+        } else {
+            chain.locate(p)
+        }
+    }
+
     /// Chain `j`'s wake at the located point `at`, or `None` where it has none: upstream of
     /// the near-wake start, or (with [`Self::prune`]) laterally so far from the chain that the
     /// deficit fraction is below exp(−[`LN_INV_NEGLIGIBLE`]) at any height, whatever the
@@ -289,8 +311,10 @@ impl WindField {
             return a;
         }
         let mut total = 0.0;
-        for (j, chain) in self.chains.iter().enumerate() {
-            if let Some(at) = chain.locate(p) {
+        for j in 0..self.chains.len() {
+            // A chain out of reach adds no deficit: `combine(total, 0)` is `total` for every
+            // combination model (sqrt(t²) = t in IEEE arithmetic).
+            if let Some(at) = self.locate_for_wind(j, p) {
                 let fraction = self
                     .located_wake(j, &at)
                     .map_or(0.0, |w| self.fraction(&w, z_m));

@@ -598,8 +598,8 @@ impl Simulation {
         let a = f.ambient_mps([p[0], p[1]], f.shear_factor(p[2]));
         let speed = a[0].hypot(a[1]);
         let mut total = 0.0;
-        for (j, chain) in f.chains.iter().enumerate().filter(|&(j, _)| j != k) {
-            if let Some(at) = chain.locate([p[0], p[1]]) {
+        for j in (0..f.chains.len()).filter(|&j| j != k) {
+            if let Some(at) = f.locate_for_wind(j, [p[0], p[1]]) {
                 let fraction = f.located_wake(j, &at).map_or(0.0, |w| f.fraction(&w, p[2]));
                 total = f.wake.combination.combine(total, fraction * speed);
             }
@@ -715,6 +715,7 @@ impl Simulation {
                 mean.unit
             };
             let bound = self.field.op_deflection_bound_m(k, &self.states[k]);
+            let reach = self.field.op_reach(k, &self.states[k]);
             self.field.chains[k].emit(
                 ObservationPoint {
                     position_m: rotor.position_m,
@@ -723,6 +724,7 @@ impl Simulation {
                     state: self.states[k],
                 },
                 bound,
+                reach,
             );
         }
         for k in 0..n {
@@ -1155,6 +1157,101 @@ mod tests {
                     );
                 }
             }
+        }
+    }
+
+    /// The wind at `p` as `WindField::wind_mps` computed it before the reach test
+    /// (`Chain::locate_in_reach`): every chain located, its wake pruned by `located_wake`.
+    fn wind_without_reach_test(f: &crate::field::WindField, p: [f64; 2], z_m: f64) -> [f64; 2] {
+        let a = f.ambient_mps(p, f.shear_factor(z_m));
+        let speed = (a[0] * a[0] + a[1] * a[1]).sqrt();
+        let mut total = 0.0;
+        for (j, chain) in f.chains.iter().enumerate() {
+            if let Some(at) = chain.locate(p) {
+                let fraction = f.located_wake(j, &at).map_or(0.0, |w| f.fraction(&w, z_m));
+                total = f.wake.combination.combine(total, fraction * speed);
+            }
+        }
+        let scale = (speed - total) / speed;
+        [a[0] * scale, a[1] * scale]
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(12))]
+        /// Issue 11 item 6: the reach test, which skips chains before locating a point on
+        /// them, never drops a wake whose deficit fraction exceeds the cutoff exp(−39.1) =
+        /// 1e-17: at the lidar focus points and at random points and heights of a turbulent
+        /// paper case (both meander models, yawed rows, a yaw step, the cross-wind at 300 s),
+        /// every wake it drops is one `located_wake` prunes and the full evaluation puts
+        /// below the cutoff, and the wind equals the one without the reach test bit for bit
+        /// (and the unpruned one to rounding).
+        #[test]
+        fn reach_test_drops_no_wake_above_the_cutoff(
+            wake_scale in proptest::bool::ANY,
+            steps in 150usize..800,
+            yaw_step_at in 0usize..800,
+            points in proptest::collection::vec((0.0..1.0f64, 0.0..1.0f64, 30.0..210.0f64), 150),
+        ) {
+            let meander = if wake_scale {
+                crate::turbulence::Meander::WakeScale
+            } else {
+                crate::turbulence::Meander::Point
+            };
+            let mut sim = paper_turbulent_with(5, meander, true);
+            for step in 0..steps {
+                let yaw = if step < yaw_step_at {
+                    [25.0, 25.0, 25.0, 20.0, 20.0, 20.0, 0.0, 0.0, 0.0]
+                } else {
+                    [-10.0, 30.0, 0.0, 15.0, -20.0, 5.0, 0.0, 0.0, 0.0]
+                };
+                sim.step(1.0, &yaw).unwrap();
+            }
+            let f = &sim.field;
+            let mut full = f.clone();
+            full.prune = false;
+            let dom = sim.domain;
+            let hub = sim.rotors[0].hub_height_m;
+            let mut at: Vec<([f64; 2], f64)> = (0..9)
+                .flat_map(|k| {
+                    sim.lidar(k).unwrap().focus_points_ground_m().iter().map(|p| ([p.x, p.y], p.z)).collect::<Vec<_>>()
+                })
+                .collect();
+            at.extend(points.iter().map(|&(fx, fy, z)| {
+                ([
+                    dom.x_min_m + fx * (dom.x_max_m - dom.x_min_m),
+                    dom.y_min_m + fy * (dom.y_max_m - dom.y_min_m),
+                ], z)
+            }));
+            let mut dropped = 0usize;
+            for &(p, z) in &at {
+                for (j, chain) in f.chains.iter().enumerate() {
+                    let Some(located) = chain.locate(p) else { continue };
+                    if f.locate_for_wind(j, p).is_none() {
+                        dropped += 1;
+                        proptest::prop_assert!(f.located_wake(j, &located).is_none(), "chain {j} at {p:?}");
+                        for dz in [-1.0, -0.5, 0.0, 0.5, 1.0] {
+                            let fraction = full.deficit_fraction(j, &located, hub + dz * 178.3);
+                            proptest::prop_assert!(
+                                fraction < (-crate::field::LN_INV_NEGLIGIBLE).exp(),
+                                "chain {j} at {p:?}: dropped a fraction {fraction:e}"
+                            );
+                        }
+                    } else {
+                        proptest::prop_assert_eq!(f.locate_for_wind(j, p), Some(located));
+                    }
+                }
+                let (new, old) = (f.wind_mps(p, z), wind_without_reach_test(f, p, z));
+                proptest::prop_assert!(
+                    new[0].to_bits() == old[0].to_bits() && new[1].to_bits() == old[1].to_bits(),
+                    "at {p:?}, z {z}: {new:?} vs {old:?}"
+                );
+                let b = full.wind_mps(p, z);
+                let speed = b[0].hypot(b[1]);
+                for c in 0..2 {
+                    proptest::prop_assert!((new[c] - b[c]).abs() <= 4.0 * f64::EPSILON * speed);
+                }
+            }
+            proptest::prop_assert!(dropped > 100, "only {dropped} wakes dropped");
         }
     }
 

@@ -185,6 +185,27 @@ impl VelocityDeficit for GaussVelocityDeficit {
         // C ≤ 1 and the vertical factor ≤ 1, so fraction ≤ exp(−dy²/(2σy²)).
         nearest_dy_m * nearest_dy_m * s.inv_2sy2 > ln_inv_tolerance
     }
+
+    /// σy ≤ max(σz0, σ_rotor) + max(k, 0)·dx: the near wake blends σ_rotor into σy0 = σz0·cos γ
+    /// ≤ σz0, the far wake grows from σy0 at x0 ≥ 0 with slope k. σz0 = D/(2√2) whatever the
+    /// thrust (uR/(U+u0) = ½), σ_rotor grows with ct, the slope bound max(ka, 0)·TI + max(kb, 0)
+    /// with TI; the yaw only narrows the wake. Unbounded where ct ∉ (0, 1) (no σz0).
+    #[inline]
+    fn lateral_reach(&self, p: &GaussPrepared, ln_inv_tolerance: f64) -> super::LateralReach {
+        // k = ka·TI + kb, so TI = (k − kb)/ka; rebuild the slope bound from it.
+        let ti = if self.ka != 0.0 {
+            ((p.k - self.kb) / self.ka).max(0.0)
+        } else {
+            0.0
+        };
+        let slope = self.ka.max(0.0) * ti + self.kb.max(0.0);
+        let at_rotor = if p.x0_m >= 0.0 && p.x0_m.is_finite() && p.sigma_z0_m.is_finite() {
+            p.sigma_z0_m.max(p.sigma_rotor_m)
+        } else {
+            f64::NAN
+        };
+        super::LateralReach::gaussian(at_rotor, slope, ln_inv_tolerance, 0.0)
+    }
 }
 
 #[cfg(test)]

@@ -98,6 +98,15 @@ impl VelocityDeficit for JensenVelocityDeficit {
     fn slice_negligible(&self, s: &JensenSlice, nearest_dy_m: f64, _: f64) -> bool {
         nearest_dy_m >= s.wake_radius_m
     }
+
+    /// The top hat's radius `D/2 + we·dx` itself (nothing outside it), whatever the state.
+    #[inline]
+    fn lateral_reach(&self, p: &JensenPrepared, _: f64) -> super::LateralReach {
+        super::LateralReach {
+            at_rotor_m: p.radius_m,
+            per_m: self.we,
+        }
+    }
 }
 
 #[cfg(test)]

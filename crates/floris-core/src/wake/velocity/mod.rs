@@ -57,6 +57,19 @@ pub trait VelocityDeficit {
         nearest_dy_m: f64,
         ln_inv_tolerance: f64,
     ) -> bool;
+    /// How far the wake reaches sideways, as a bound affine in the downstream distance: at
+    /// every `dx ≥ 0` where [`Self::slice`] gives a cross-section, [`Self::slice_negligible`]
+    /// holds there for every lateral distance beyond `reach.at_m(dx)`. Both coefficients are
+    /// nondecreasing in the source's thrust coefficient and turbulence intensity and do not
+    /// depend on its yaw or axial induction, so the component-wise larger of two sources'
+    /// reaches ([`LateralReach::max`]) bounds every source whose parameters lie between theirs
+    /// — what lets a simulator that interpolates wake states skip far points before building
+    /// any cross-section. The default is unbounded: nothing is skipped.
+    #[inline]
+    fn lateral_reach(&self, prepared: &Self::Prepared, ln_inv_tolerance: f64) -> LateralReach {
+        let _ = (prepared, ln_inv_tolerance);
+        LateralReach::UNBOUNDED
+    }
     /// The deficit fraction at `dx_m` downstream of the hub, `dy_from_centre_m` to the left of
     /// the (deflected) wake centre, `dz_m` above hub height. Zero upstream of the rotor.
     #[inline]
@@ -70,6 +83,72 @@ pub trait VelocityDeficit {
         match self.slice(prepared, dx_m) {
             Some(s) => self.slice_fraction(&s, dy_from_centre_m, dz_m),
             None => 0.0,
+        }
+    }
+}
+
+/// A bound on a wake's lateral reach `at_rotor_m + per_m·dx` (m) at `dx` downstream
+/// ([`VelocityDeficit::lateral_reach`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LateralReach {
+    /// The reach at the rotor (m).
+    pub at_rotor_m: f64,
+    /// Its growth per metre downstream.
+    pub per_m: f64,
+}
+
+impl LateralReach {
+    /// No bound: the wake may matter anywhere.
+    pub const UNBOUNDED: Self = Self {
+        at_rotor_m: f64::INFINITY,
+        per_m: 0.0,
+    };
+
+    /// The reach `dx_m` downstream (m).
+    #[inline]
+    pub fn at_m(&self, dx_m: f64) -> f64 {
+        self.at_rotor_m + self.per_m * dx_m
+    }
+
+    /// The component-wise larger of two bounds (a bound for both; NaN counts as unbounded).
+    #[inline]
+    pub fn max(self, other: Self) -> Self {
+        let larger = |a: f64, b: f64| {
+            if a.is_nan() || b.is_nan() {
+                f64::INFINITY
+            } else {
+                a.max(b)
+            }
+        };
+        Self {
+            at_rotor_m: larger(self.at_rotor_m, other.at_rotor_m),
+            per_m: larger(self.per_m, other.per_m),
+        }
+    }
+
+    /// A Gaussian wake's reach for a lateral width bounded by `sigma_at_rotor_m +
+    /// sigma_per_m·dx`, with a fraction ≤ `exp(−dy²/(2σ²) + ln_excess)`: the fraction is below
+    /// `exp(−ln_inv_tolerance)` beyond `σ·sqrt(2(ln_inv_tolerance + ln_excess))`. The
+    /// coefficients are widened by 1e-9 (relative) and 1 µm, far beyond the rounding of the
+    /// cross-sections' widths and of the tests that use them; unbounded unless both are
+    /// finite and non-negative.
+    pub(crate) fn gaussian(
+        sigma_at_rotor_m: f64,
+        sigma_per_m: f64,
+        ln_inv_tolerance: f64,
+        ln_excess: f64,
+    ) -> Self {
+        if !(sigma_at_rotor_m >= 0.0
+            && sigma_per_m >= 0.0
+            && sigma_at_rotor_m.is_finite()
+            && sigma_per_m.is_finite())
+        {
+            return Self::UNBOUNDED;
+        }
+        let scale = (2.0 * (ln_inv_tolerance + ln_excess).max(0.0)).sqrt() * (1.0 + 1e-9);
+        Self {
+            at_rotor_m: sigma_at_rotor_m * scale + 1e-6,
+            per_m: sigma_per_m * scale,
         }
     }
 }
@@ -196,6 +275,11 @@ impl VelocityDeficit for VelocityModel {
             nearest_dy_m,
             ln_inv_tol
         ))
+    }
+    #[inline]
+    fn lateral_reach(&self, p: &PreparedVelocity, ln_inv_tol: f64) -> LateralReach {
+        dispatch!(self, p, PreparedVelocity, |m, p| m
+            .lateral_reach(p, ln_inv_tol))
     }
 }
 

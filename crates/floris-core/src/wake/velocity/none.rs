@@ -29,4 +29,12 @@ impl VelocityDeficit for NoVelocityDeficit {
     fn slice_negligible(&self, _: &(), _: f64, _: f64) -> bool {
         true
     }
+    /// No wake anywhere.
+    #[inline]
+    fn lateral_reach(&self, _: &(), _: f64) -> super::LateralReach {
+        super::LateralReach {
+            at_rotor_m: 0.0,
+            per_m: 0.0,
+        }
+    }
 }

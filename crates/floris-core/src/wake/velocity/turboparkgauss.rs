@@ -164,4 +164,19 @@ impl VelocityDeficit for TurboparkGaussVelocityDeficit {
     fn slice_negligible(&self, s: &TurboparkGaussSlice, nearest_dy_m: f64, ln_inv: f64) -> bool {
         nearest_dy_m * nearest_dy_m * s.inv_2s2 > ln_inv + std::f64::consts::LN_2
     }
+
+    /// σ ≤ ε·D + max(A, 0)·(TI + 2/3)·dx: with a = α + β·x and s = sqrt(a² + 1), dσ/d(dx) =
+    /// A·TI·(a/(s + 1) + 1/a) and a/(s + 1) < 1, 1/a ≤ 1/α = 1/(1.5·TI). ε grows with ct (and
+    /// saturates at 0.25·√3), the slope with TI; the fraction is ≤ √2·exp(−dy²/(2σ²)) as in
+    /// [`Self::slice_negligible`].
+    #[inline]
+    fn lateral_reach(&self, p: &TurboparkGaussPrepared, ln_inv: f64) -> super::LateralReach {
+        let ti = p.alpha / 1.5;
+        super::LateralReach::gaussian(
+            p.initial_width * p.diameter_m,
+            self.a.max(0.0) * (ti + 2.0 / 3.0),
+            ln_inv,
+            std::f64::consts::LN_2,
+        )
+    }
 }
