@@ -60,7 +60,7 @@ pub struct ChainPosition {
 }
 
 /// One turbine's OPs, newest (at the rotor) first, in one contiguous ring buffer.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub struct Chain {
     ops: VecDeque<ObservationPoint>,
     /// Per OP, same order: a bound on |deflection| of a wake with its state (m), given at
@@ -71,12 +71,12 @@ pub struct Chain {
     /// Per OP, same order: a bound on the lateral reach of a wake with its state (about its
     /// deflected centre), given at emission (see [`Self::locate_in_reach`]).
     op_reach: VecDeque<LateralReach>,
-    /// Where the whole chain is, kept up to date by [`Self::emit`] and [`Self::advect`].
-    extent: Extent,
+    /// Where the whole chain is, from [`Self::refresh_extent`] (kept by [`Self::emit`]);
+    /// `None` once the OPs have moved since.
+    extent: Option<Extent>,
 }
 
-/// A summary of a chain that bounds where its wake can reach: what [`Chain::locate_in_reach`]
-/// tests first, before any search.
+/// Where a chain's OPs are: what [`Chain::locate_in_reach`] tests first, before any search.
 #[derive(Debug, Clone, Copy)]
 struct Extent {
     /// The bounding box of the OPs' positions (m); empty (min > max) without OPs.
@@ -84,10 +84,14 @@ struct Extent {
     max_m: [f64; 2],
     /// The largest path distance of an OP (m).
     max_distance_m: f64,
+    /// Over the segments, the largest L1 length and L1 change of direction, and the smallest
+    /// of |direction|² and of the two directions' dot product: what bounds the along-flow
+    /// slack of a foot ([`Self::slack_m`]).
+    max_segment_l1_m: f64,
+    max_turn_l1: f64,
+    min_direction_dot: f64,
     /// The component-wise largest of the OPs' reach bounds.
     reach: LateralReach,
-    /// The largest [`turning_m`] of a segment.
-    turning_m: f64,
 }
 
 impl Default for Extent {
@@ -96,45 +100,73 @@ impl Default for Extent {
             min_m: [f64::INFINITY; 2],
             max_m: [f64::NEG_INFINITY; 2],
             max_distance_m: 0.0,
+            max_segment_l1_m: 0.0,
+            max_turn_l1: 0.0,
+            min_direction_dot: f64::INFINITY,
             reach: LateralReach {
                 at_rotor_m: 0.0,
                 per_m: 0.0,
             },
-            turning_m: 0.0,
         }
     }
 }
 
 impl Extent {
-    fn include(&mut self, op: &ObservationPoint, reach: LateralReach) {
-        for c in 0..2 {
-            self.min_m[c] = self.min_m[c].min(op.position_m[c]);
-            self.max_m[c] = self.max_m[c].max(op.position_m[c]);
-        }
-        self.max_distance_m = self.max_distance_m.max(op.distance_m);
+    /// Adds OP `b`, `a` being its neighbour (if any). A NaN, once in, stays (unlike with
+    /// `f64::min`) and disables the test: nothing compares below or above NaN.
+    #[inline]
+    fn include(&mut self, a: Option<&ObservationPoint>, b: &ObservationPoint, reach: LateralReach) {
         self.reach = self.reach.max(reach);
+        let lower = |m: &mut f64, v: f64| {
+            if !m.is_nan() && (v < *m || v.is_nan()) {
+                *m = v;
+            }
+        };
+        let raise = |m: &mut f64, v: f64| {
+            if !m.is_nan() && (v > *m || v.is_nan()) {
+                *m = v;
+            }
+        };
+        for c in 0..2 {
+            lower(&mut self.min_m[c], b.position_m[c]);
+            raise(&mut self.max_m[c], b.position_m[c]);
+        }
+        raise(&mut self.max_distance_m, b.distance_m);
+        lower(&mut self.min_direction_dot, dot(b.direction, b.direction));
+        if let Some(a) = a {
+            let l1 = |v: [f64; 2]| v[0].abs() + v[1].abs();
+            raise(
+                &mut self.max_segment_l1_m,
+                l1(sub(b.position_m, a.position_m)),
+            );
+            raise(&mut self.max_turn_l1, l1(sub(b.direction, a.direction)));
+            lower(&mut self.min_direction_dot, dot(a.direction, b.direction));
+        }
+    }
+
+    /// A bound on how far the centreline point [`Chain::locate`] finds on a segment from OP
+    /// `a` to OP `b` (the foot) lies off the located point's cross-flow line, along the flow
+    /// (m). With `s = b − a`, `e = b.direction − a.direction` and the foot at weight `w`, the
+    /// point's offset along the unnormalised interpolated direction `d(w)` is exactly
+    /// `w(1 − w)·s·e` (the weight puts it between the two cross-flow lines by linear
+    /// interpolation), so |along| ≤ `|s|·|e| / (4|d(w)|)`, and `|d(w)|² ≥ min(|a.dir|²,
+    /// |b.dir|², a.dir·b.dir)` (a combination of the three with non-negative weights summing
+    /// to one). L1 norms bound the Euclidean ones. Infinite where the directions turn by 90°
+    /// or more.
+    fn slack_m(&self) -> f64 {
+        if self.min_direction_dot > 0.0 {
+            0.25 * self.max_segment_l1_m * self.max_turn_l1 / self.min_direction_dot.sqrt()
+                * (1.0 + 1e-9)
+        } else {
+            f64::INFINITY
+        }
     }
 }
 
-/// A bound on how far the centreline point [`Chain::locate`] finds on the segment from `a` to
-/// `b` (the foot) can lie off the located point's cross-flow line, along the flow (m). With
-/// `s = b − a`, `e = b.direction − a.direction` and the foot at weight `w`, the point's offset
-/// along the (unnormalised) interpolated direction `d(w)` is exactly `w(1 − w)·s·e` (the weight
-/// puts it between the two cross-flow lines by linear interpolation), so |along| ≤
-/// `|s|·|e| / (4|d(w)|)`; and `|d(w)|·|a.dir + b.dir| ≥ min(|a.dir|², |b.dir|²) + a.dir·b.dir`.
-/// L1 norms bound the Euclidean ones. Infinite where the directions turn by 90° or more.
-fn turning_m(a: &ObservationPoint, b: &ObservationPoint) -> f64 {
-    let (da, db) = (a.direction, b.direction);
-    let c = dot(da, db);
-    let floor = dot(da, da).min(dot(db, db)) + c;
-    if !(c > 0.0 && floor > 0.0) {
-        return f64::INFINITY;
+impl Default for Chain {
+    fn default() -> Self {
+        Self::with_capacity(0)
     }
-    let l1 = |v: [f64; 2]| v[0].abs() + v[1].abs();
-    let s = sub(b.position_m, a.position_m);
-    let e = sub(db, da);
-    let sum = [da[0] + db[0], da[1] + db[1]];
-    0.25 * l1(s) * l1(e) * l1(sum) / floor * (1.0 + 1e-9)
 }
 
 impl Chain {
@@ -145,7 +177,7 @@ impl Chain {
             op_deflection_bound_m: VecDeque::with_capacity(capacity),
             deflection_bound_m: 0.0,
             op_reach: VecDeque::with_capacity(capacity),
-            extent: Extent::default(),
+            extent: None,
         }
     }
 
@@ -162,14 +194,26 @@ impl Chain {
     ///
     /// [`VelocityDeficit::lateral_reach`]: floris_core::wake::velocity::VelocityDeficit::lateral_reach
     pub fn emit(&mut self, op: ObservationPoint, deflection_bound_m: f64, reach: LateralReach) {
-        if let Some(next) = self.ops.front() {
-            self.extent.turning_m = self.extent.turning_m.max(turning_m(&op, next));
+        if let Some(e) = &mut self.extent {
+            e.include(self.ops.front(), &op, reach);
         }
-        self.extent.include(&op, reach);
         self.ops.push_front(op);
         self.op_deflection_bound_m.push_front(deflection_bound_m);
         self.deflection_bound_m = self.deflection_bound_m.max(deflection_bound_m);
         self.op_reach.push_front(reach);
+    }
+
+    /// Takes the chain's extent (its OPs' bounding box and what bounds the slack of a foot)
+    /// for [`Self::locate_in_reach`]'s first test, valid until the OPs next move: a pass over
+    /// the OPs, worth it before many points are located (a lidar scan), not for a few.
+    pub fn refresh_extent(&mut self) {
+        let mut e = Extent::default();
+        let mut previous = None;
+        for (op, &reach) in self.ops.iter().zip(&self.op_reach) {
+            e.include(previous, op, reach);
+            previous = Some(op);
+        }
+        self.extent = Some(e);
     }
 
     /// The largest deflection bound of the chain's OPs, given at emission (m): what lets a
@@ -217,17 +261,7 @@ impl Chain {
                 .copied()
                 .fold(0.0, f64::max);
         }
-        // The OPs moved: the extent anew.
-        let mut extent = Extent::default();
-        let mut previous: Option<&ObservationPoint> = None;
-        for (op, &reach) in self.ops.iter().zip(&self.op_reach) {
-            extent.include(op, reach);
-            if let Some(a) = previous {
-                extent.turning_m = extent.turning_m.max(turning_m(a, op));
-            }
-            previous = Some(op);
-        }
-        self.extent = extent;
+        self.extent = None;
     }
 
     /// Locates `p` against the chain: the segment between the last OP that `p` lies
@@ -244,16 +278,19 @@ impl Chain {
     /// it changes nothing. The test is made before the centreline point is normalised and,
     /// first, for the whole chain at once: `p` farther from the OPs' bounding box than the
     /// largest reach at the largest distance, plus the deflection bound, plus the largest
-    /// along-flow slack of a foot ([`turning_m`]), lies at least that far laterally from every
-    /// segment. Nothing is skipped beyond `max_distance_m` downstream (where the deflection
-    /// bound no longer holds).
+    /// along-flow slack of a foot ([`Extent::slack_m`]), lies at least that far laterally from
+    /// every segment (this first test only after [`Self::refresh_extent`]). Nothing is skipped
+    /// beyond `max_distance_m` downstream (where the deflection bound no longer holds).
     #[inline]
     pub fn locate_in_reach(&self, p: [f64; 2], max_distance_m: f64) -> Option<ChainPosition> {
-        let e = &self.extent;
-        if e.max_distance_m <= max_distance_m {
+        if let Some(e) = self
+            .extent
+            .as_ref()
+            .filter(|e| e.max_distance_m <= max_distance_m)
+        {
             let reach = e.reach.at_rotor_m + e.reach.per_m.max(0.0) * e.max_distance_m;
             // Margins far beyond the rounding of positions (< 1e-9 m in a domain of 1e5 m).
-            let w = (reach + self.deflection_bound_m + e.turning_m) * (1.0 + 1e-9) + 1e-3;
+            let w = (reach + self.deflection_bound_m + e.slack_m()) * (1.0 + 1e-9) + 1e-3;
             if p[0] < e.min_m[0] - w
                 || p[0] > e.max_m[0] + w
                 || p[1] < e.min_m[1] - w
@@ -547,6 +584,10 @@ mod tests {
         let mut chain = Chain::with_capacity(winds.len());
         for (i, &(u, v)) in winds.iter().enumerate() {
             chain.advect(1.0, &domain(), |p| [u + 0.002 * p[1], v - 0.003 * p[0]]);
+            if i + 1 == winds.len() {
+                // As before a lidar scan, but with one more OP emitted after it.
+                chain.refresh_extent();
+            }
             let s = (u * u + v * v).sqrt();
             chain.emit(
                 ObservationPoint {
@@ -580,6 +621,13 @@ mod tests {
             }
             // Nothing is dropped where the deflection bound does not hold.
             assert_eq!(chain.locate_in_reach(p, -1.0), full);
+            // Without the extent, only the test on the segment drops points.
+            let mut moved = chain.clone();
+            moved.extent = None;
+            assert_eq!(
+                moved.locate_in_reach(p, f64::INFINITY),
+                chain.locate_in_reach(p, f64::INFINITY)
+            );
         }
         (dropped, kept)
     }

@@ -896,6 +896,11 @@ impl Simulation {
         }
         let period = config.scan_period_s;
         self.next_scan_s = ((now / period + 1e-9).floor() + 1.0) * period;
+        // Thousands of points to locate: each chain's extent lets most chains be skipped at
+        // once (`Chain::locate_in_reach`).
+        for chain in &mut self.field.chains {
+            chain.refresh_extent();
+        }
         let field = &self.field;
         for (k, lidar) in self.lidars.iter_mut().enumerate() {
             let rotor = &self.rotors[k];
