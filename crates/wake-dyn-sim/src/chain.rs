@@ -71,6 +71,9 @@ pub struct Chain {
     /// Per OP, same order: a bound on the lateral reach of a wake with its state (about its
     /// deflected centre), given at emission (see [`Self::locate_in_reach`]).
     op_reach: VecDeque<LateralReach>,
+    /// The component-wise largest reach bound of any OP emitted so far: a bound for the
+    /// chain's OPs (not lowered as OPs leave, which would cost a pass per step).
+    reach: LateralReach,
     /// Where the whole chain is, from [`Self::refresh_extent`] (kept by [`Self::emit`]);
     /// `None` once the OPs have moved since.
     extent: Option<Extent>,
@@ -90,8 +93,6 @@ struct Extent {
     max_segment_l1_m: f64,
     max_turn_l1: f64,
     min_direction_dot: f64,
-    /// The component-wise largest of the OPs' reach bounds.
-    reach: LateralReach,
 }
 
 impl Default for Extent {
@@ -103,10 +104,6 @@ impl Default for Extent {
             max_segment_l1_m: 0.0,
             max_turn_l1: 0.0,
             min_direction_dot: f64::INFINITY,
-            reach: LateralReach {
-                at_rotor_m: 0.0,
-                per_m: 0.0,
-            },
         }
     }
 }
@@ -115,8 +112,7 @@ impl Extent {
     /// Adds OP `b`, `a` being its neighbour (if any). A NaN, once in, stays (unlike with
     /// `f64::min`) and disables the test: nothing compares below or above NaN.
     #[inline]
-    fn include(&mut self, a: Option<&ObservationPoint>, b: &ObservationPoint, reach: LateralReach) {
-        self.reach = self.reach.max(reach);
+    fn include(&mut self, a: Option<&ObservationPoint>, b: &ObservationPoint) {
         let lower = |m: &mut f64, v: f64| {
             if !m.is_nan() && (v < *m || v.is_nan()) {
                 *m = v;
@@ -177,6 +173,10 @@ impl Chain {
             op_deflection_bound_m: VecDeque::with_capacity(capacity),
             deflection_bound_m: 0.0,
             op_reach: VecDeque::with_capacity(capacity),
+            reach: LateralReach {
+                at_rotor_m: 0.0,
+                per_m: 0.0,
+            },
             extent: None,
         }
     }
@@ -195,12 +195,13 @@ impl Chain {
     /// [`VelocityDeficit::lateral_reach`]: floris_core::wake::velocity::VelocityDeficit::lateral_reach
     pub fn emit(&mut self, op: ObservationPoint, deflection_bound_m: f64, reach: LateralReach) {
         if let Some(e) = &mut self.extent {
-            e.include(self.ops.front(), &op, reach);
+            e.include(self.ops.front(), &op);
         }
         self.ops.push_front(op);
         self.op_deflection_bound_m.push_front(deflection_bound_m);
         self.deflection_bound_m = self.deflection_bound_m.max(deflection_bound_m);
         self.op_reach.push_front(reach);
+        self.reach = self.reach.max(reach);
     }
 
     /// Takes the chain's extent (its OPs' bounding box and what bounds the slack of a foot)
@@ -209,8 +210,8 @@ impl Chain {
     pub fn refresh_extent(&mut self) {
         let mut e = Extent::default();
         let mut previous = None;
-        for (op, &reach) in self.ops.iter().zip(&self.op_reach) {
-            e.include(previous, op, reach);
+        for op in &self.ops {
+            e.include(previous, op);
             previous = Some(op);
         }
         self.extent = Some(e);
@@ -288,7 +289,7 @@ impl Chain {
             .as_ref()
             .filter(|e| e.max_distance_m <= max_distance_m)
         {
-            let reach = e.reach.at_rotor_m + e.reach.per_m.max(0.0) * e.max_distance_m;
+            let reach = self.reach.at_rotor_m + self.reach.per_m.max(0.0) * e.max_distance_m;
             // Margins far beyond the rounding of positions (< 1e-9 m in a domain of 1e5 m).
             let w = (reach + self.deflection_bound_m + e.slack_m()) * (1.0 + 1e-9) + 1e-3;
             if p[0] < e.min_m[0] - w
