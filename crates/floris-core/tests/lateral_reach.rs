@@ -41,6 +41,8 @@ fn source(d: f64, ct: f64, ti: f64, yaw: f64, a: f64) -> WakeSource {
         turbulence_intensity: ti,
         ambient_turbulence_intensity: 0.06,
         hub_height_m: 0.7 * d,
+        tilt_rad: 0.0,
+        wake_induced_mixing: 0.0,
     }
 }
 
