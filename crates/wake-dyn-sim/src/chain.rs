@@ -279,7 +279,7 @@ impl Chain {
     /// it changes nothing. The test is made before the centreline point is normalised and,
     /// first, for the whole chain at once: `p` farther from the OPs' bounding box than the
     /// largest reach at the largest distance, plus the deflection bound, plus the largest
-    /// along-flow slack of a foot ([`Extent::slack_m`]), lies at least that far laterally from
+    /// along-flow slack of a foot (`Extent::slack_m`), lies at least that far laterally from
     /// every segment (this first test only after [`Self::refresh_extent`]). Nothing is skipped
     /// beyond `max_distance_m` downstream (where the deflection bound no longer holds).
     #[inline]
