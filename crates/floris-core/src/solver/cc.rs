@@ -77,13 +77,9 @@ impl FarmEvaluator {
             } else {
                 0.0
             };
-            let ti_i = &self.ti[i * np..(i + 1) * np];
-            #[allow(
-                clippy::float_cmp,
-                reason = "the fast path only where every point's TI is bit-identical"
-            )]
-            let uniform = ti_i.iter().all(|&t| t == ti_i[0]);
-            let n_prep = if uniform { 1 } else { np };
+            let n_prep = self.prepared_point_count(i);
+            // One prepared wake serves every point (np = 1 is uniform too).
+            let uniform = n_prep == 1;
             // The deflection takes the TI before the yaw-added mixing, the deficit after it.
             for q in 0..n_prep {
                 let src = self.deflection_source(i, self.ti[i * np + q], ambient);

@@ -853,6 +853,20 @@ impl FarmEvaluator {
         }
     }
 
+    /// How many of sorted turbine `i`'s rotor points need their own prepared wake: one when
+    /// every point's TI is the same (the fast path), else one per point.
+    #[inline]
+    pub(crate) fn prepared_point_count(&self, i: usize) -> usize {
+        let np = self.n_points;
+        let ti_i = &self.ti[i * np..(i + 1) * np];
+        #[allow(
+            clippy::float_cmp,
+            reason = "the fast path only where every point's TI is bit-identical"
+        )]
+        let uniform = ti_i.iter().all(|&t| t == ti_i[0]);
+        if uniform { 1 } else { np }
+    }
+
     /// A fresh solve of every turbine.
     fn solve(&mut self, yaw_deg: &[f64], cond: &FlowConditions) {
         if self.model.is_empirical_gauss() {
@@ -964,13 +978,9 @@ impl FarmEvaluator {
             } else {
                 0.0
             };
-            let ti_i = &self.ti[i * np..(i + 1) * np];
-            #[allow(
-                clippy::float_cmp,
-                reason = "the fast path only where every point's TI is bit-identical"
-            )]
-            let uniform = ti_i.iter().all(|&t| t == ti_i[0]);
-            let n_prep = if uniform { 1 } else { np };
+            let n_prep = self.prepared_point_count(i);
+            // One prepared wake serves every point (np = 1 is uniform too).
+            let uniform = n_prep == 1;
             // No rotor lies beyond the velocity model's downstream mask (the last sorted turbine
             // is the furthest downstream): this wake reaches nobody, nothing to prepare.
             let reaches_nobody = self.x_m[n - 1] <= self.x_m[i] + no_reach_m;
