@@ -77,7 +77,15 @@ pub struct Chain {
     /// Where the whole chain is, from [`Self::refresh_extent`] (kept by [`Self::emit`]);
     /// `None` once the OPs have moved since.
     extent: Option<Extent>,
+    /// Where each block of [`BLOCK_OPS`] segments is, with the largest reach bound of its
+    /// OPs, from [`Self::refresh_extent`]; emptied when an OP is emitted or the OPs move.
+    blocks: Vec<(Extent, LateralReach)>,
 }
+
+/// Segments per block of [`Chain::scan_in_reach`]: a block's box is about 64 OP spacings
+/// long (≈ 0.5 km at 8 m/s and 1 s steps), short against a chain of kilometres, whose one box
+/// widened by the reach at its far end covers a whole farm.
+const BLOCK_OPS: usize = 64;
 
 /// Where a chain's OPs are: what [`Chain::locate_in_reach`] tests first, before any search.
 #[derive(Debug, Clone, Copy)]
@@ -149,6 +157,27 @@ impl Extent {
     /// |b.dir|², a.dir·b.dir)` (a combination of the three with non-negative weights summing
     /// to one). L1 norms bound the Euclidean ones. Infinite where the directions turn by 90°
     /// or more.
+    /// Whether a point of the box `[min_m, max_m]` may lie within `reach` (at this extent's
+    /// largest distance) plus `deflection_bound_m` plus the slack of a foot of a segment in
+    /// this extent: the box widened by all that overlaps the OPs' box.
+    #[inline]
+    fn may_reach(
+        &self,
+        reach: LateralReach,
+        deflection_bound_m: f64,
+        min_m: [f64; 2],
+        max_m: [f64; 2],
+    ) -> bool {
+        let reach = reach.at_rotor_m + reach.per_m.max(0.0) * self.max_distance_m;
+        // Margins far beyond the rounding of positions (< 1e-9 m in a domain of 1e5 m).
+        let w = (reach + deflection_bound_m + self.slack_m()) * (1.0 + 1e-9) + 1e-3;
+        // Written as the negation of "out" so that a NaN anywhere keeps the chain in.
+        !(max_m[0] < self.min_m[0] - w
+            || min_m[0] > self.max_m[0] + w
+            || max_m[1] < self.min_m[1] - w
+            || min_m[1] > self.max_m[1] + w)
+    }
+
     fn slack_m(&self) -> f64 {
         if self.min_direction_dot > 0.0 {
             0.25 * self.max_segment_l1_m * self.max_turn_l1 / self.min_direction_dot.sqrt()
@@ -178,6 +207,7 @@ impl Chain {
                 per_m: 0.0,
             },
             extent: None,
+            blocks: Vec::new(),
         }
     }
 
@@ -197,6 +227,7 @@ impl Chain {
         if let Some(e) = &mut self.extent {
             e.include(self.ops.front(), &op);
         }
+        self.blocks.clear();
         self.ops.push_front(op);
         self.op_deflection_bound_m.push_front(deflection_bound_m);
         self.deflection_bound_m = self.deflection_bound_m.max(deflection_bound_m);
@@ -207,12 +238,33 @@ impl Chain {
     /// Takes the chain's extent (its OPs' bounding box and what bounds the slack of a foot)
     /// for [`Self::locate_in_reach`]'s first test, valid until the OPs next move: a pass over
     /// the OPs, worth it before many points are located (a lidar scan), not for a few.
+    /// The blocks of [`Self::scan_in_reach`] are taken too: block `b` holds OPs
+    /// `b·BLOCK_OPS ..= (b + 1)·BLOCK_OPS`, so each segment lies wholly in one block.
     pub fn refresh_extent(&mut self) {
         let mut e = Extent::default();
-        let mut previous = None;
-        for op in &self.ops {
+        self.blocks.clear();
+        let mut block = (Extent::default(), self.reach);
+        for (i, op) in self.ops.iter().enumerate() {
+            let previous = i.checked_sub(1).map(|j| &self.ops[j]);
             e.include(previous, op);
-            previous = Some(op);
+            let reach = self.op_reach[i];
+            if i % BLOCK_OPS == 0 {
+                // `op` closes the block before (if any) and opens the next.
+                if i > 0 {
+                    block.0.include(previous, op);
+                    block.1 = block.1.max(reach);
+                    self.blocks.push(block);
+                }
+                block = (Extent::default(), reach);
+                block.0.include(None, op);
+            } else {
+                block.0.include(previous, op);
+                block.1 = block.1.max(reach);
+            }
+        }
+        if self.ops.len() % BLOCK_OPS != 1 {
+            // The last block has a segment (one OP alone past a boundary has none).
+            self.blocks.push(block);
         }
         self.extent = Some(e);
     }
@@ -263,6 +315,7 @@ impl Chain {
                 .fold(0.0, f64::max);
         }
         self.extent = None;
+        self.blocks.clear();
     }
 
     /// Locates `p` against the chain: the segment between the last OP that `p` lies
@@ -284,21 +337,8 @@ impl Chain {
     /// beyond `max_distance_m` downstream (where the deflection bound no longer holds).
     #[inline]
     pub fn locate_in_reach(&self, p: [f64; 2], max_distance_m: f64) -> Option<ChainPosition> {
-        if let Some(e) = self
-            .extent
-            .as_ref()
-            .filter(|e| e.max_distance_m <= max_distance_m)
-        {
-            let reach = self.reach.at_rotor_m + self.reach.per_m.max(0.0) * e.max_distance_m;
-            // Margins far beyond the rounding of positions (< 1e-9 m in a domain of 1e5 m).
-            let w = (reach + self.deflection_bound_m + e.slack_m()) * (1.0 + 1e-9) + 1e-3;
-            if p[0] < e.min_m[0] - w
-                || p[0] > e.max_m[0] + w
-                || p[1] < e.min_m[1] - w
-                || p[1] > e.max_m[1] + w
-            {
-                return None;
-            }
+        if !self.box_in_reach(p, p, max_distance_m) {
+            return None;
         }
         let i = self.segment(p)?;
         let (w, foot, dir) = self.segment_foot(i, p);
@@ -315,6 +355,42 @@ impl Chain {
             }
         }
         Some(self.position_at_foot(i, p, (w, foot, dir)))
+    }
+
+    /// Whether any point of the box `[min_m, max_m]` may be in reach of the chain's wake:
+    /// `false` only where [`Self::locate_in_reach`] is `None` for every point of it, by its
+    /// first test (the OPs' bounding box widened by the reach, the deflection bound and the
+    /// slack of a foot; always `true` before [`Self::refresh_extent`] or where the chain is
+    /// longer than `max_distance_m`). One test for a whole lidar scan instead of one per point.
+    #[inline]
+    pub fn box_in_reach(&self, min_m: [f64; 2], max_m: [f64; 2], max_distance_m: f64) -> bool {
+        match self
+            .extent
+            .as_ref()
+            .filter(|e| e.max_distance_m <= max_distance_m)
+        {
+            Some(e) => e.may_reach(self.reach, self.deflection_bound_m, min_m, max_m),
+            None => true,
+        }
+    }
+
+    /// [`Self::box_in_reach`], sharper for a box far smaller than the chain (a lidar scan):
+    /// `false` also where the box is out of reach of each block of segments, by the same test
+    /// on the block's own box and reach (a point in reach of a segment lies within the reach,
+    /// the deflection bound and the slack of its foot, and the foot lies in the segment's
+    /// block). One pass over the blocks; `true` before [`Self::refresh_extent`] or after an
+    /// emission.
+    pub fn scan_in_reach(&self, min_m: [f64; 2], max_m: [f64; 2], max_distance_m: f64) -> bool {
+        if !self.box_in_reach(min_m, max_m, max_distance_m) {
+            return false;
+        }
+        if self.extent.is_none() || self.blocks.is_empty() {
+            return true;
+        }
+        self.blocks.iter().any(|(e, reach)| {
+            e.max_distance_m > max_distance_m
+                || e.may_reach(*reach, self.deflection_bound_m, min_m, max_m)
+        })
     }
 
     /// The segment [`Self::locate`] places `p` on: the index `i` of its first OP, `p` lying
@@ -575,13 +651,14 @@ mod tests {
 
     /// A meandering chain grown in `winds` (with a sheared, turning field on top), every OP
     /// with `reach` and `deflection_bound_m`; checks `locate_in_reach` against `locate` at
-    /// `points` and returns how many located points it dropped and kept.
+    /// `points` and returns how many located points it dropped and kept, and how many boxes
+    /// around them `scan_in_reach` left out that the whole chain's box keeps.
     fn check_reach_test(
         winds: &[(f64, f64)],
         reach: LateralReach,
         deflection_bound_m: f64,
         points: &[(f64, f64)],
-    ) -> (usize, usize) {
+    ) -> (usize, usize, usize) {
         let mut chain = Chain::with_capacity(winds.len());
         for (i, &(u, v)) in winds.iter().enumerate() {
             chain.advect(1.0, &domain(), |p| [u + 0.002 * p[1], v - 0.003 * p[0]]);
@@ -601,10 +678,37 @@ mod tests {
                 reach,
             );
         }
-        let (mut dropped, mut kept) = (0, 0);
+        // As in a lidar scan: the extent and blocks taken after the last emission.
+        let mut fresh = chain.clone();
+        fresh.refresh_extent();
+        let (mut dropped, mut kept, mut by_blocks) = (0, 0, 0);
         for &(x, y) in points {
             let p = [x, y];
             let full = chain.locate(p);
+            // A box the blocks' test leaves out holds no point in reach (corners and centre).
+            let (lo, hi) = ([x - 7.0, y - 3.0], [x + 5.0, y + 11.0]);
+            assert!(
+                fresh.box_in_reach(lo, hi, f64::INFINITY)
+                    || !fresh.scan_in_reach(lo, hi, f64::INFINITY)
+            );
+            if !fresh.scan_in_reach(lo, hi, f64::INFINITY) {
+                by_blocks += usize::from(fresh.box_in_reach(lo, hi, f64::INFINITY));
+                for q in [p, lo, hi, [lo[0], hi[1]], [hi[0], lo[1]]] {
+                    assert_eq!(
+                        fresh.locate_in_reach(q, f64::INFINITY),
+                        None,
+                        "{q:?} in {lo:?}..{hi:?}"
+                    );
+                    if let Some(b) = fresh.locate(q) {
+                        assert!(
+                            b.lateral_m.abs() - deflection_bound_m > reach.at_m(b.distance_m),
+                            "box {lo:?}..{hi:?} left out, but {q:?} is located at {b:?}, within the reach"
+                        );
+                    }
+                }
+            }
+            // Nothing is left out where the deflection bound does not hold.
+            assert!(fresh.scan_in_reach(lo, hi, -1.0));
             match (chain.locate_in_reach(p, f64::INFINITY), full) {
                 (Some(a), Some(b)) => {
                     kept += 1;
@@ -630,7 +734,7 @@ mod tests {
                 chain.locate_in_reach(p, f64::INFINITY)
             );
         }
-        (dropped, kept)
+        (dropped, kept, by_blocks)
     }
 
     proptest::proptest! {
@@ -666,8 +770,12 @@ mod tests {
             at_rotor_m: 60.0,
             per_m: 0.1,
         };
-        let (dropped, kept) = check_reach_test(&winds, reach, 20.0, &points);
+        let (dropped, kept, by_blocks) = check_reach_test(&winds, reach, 20.0, &points);
         assert!(dropped > 200 && kept > 50, "dropped {dropped}, kept {kept}");
+        assert!(
+            by_blocks > 20,
+            "only {by_blocks} boxes left out by the blocks alone"
+        );
     }
 
     #[test]

@@ -305,13 +305,26 @@ impl WindField {
     /// The wind vector at `p`, height `z_m`: ambient, slowed by the combined wakes along its
     /// own direction (m/s).
     pub fn wind_mps(&self, p: [f64; 2], z_m: f64) -> [f64; 2] {
+        self.wind_among_mps(p, z_m, 0..self.chains.len())
+    }
+
+    /// [`Self::wind_mps`] with only the chains `candidates` (indices, ascending) taken: the
+    /// same bits wherever the others are out of reach of `p` (what
+    /// [`Chain::box_in_reach`] tells for a box around many points).
+    #[inline]
+    pub fn wind_among_mps(
+        &self,
+        p: [f64; 2],
+        z_m: f64,
+        candidates: impl IntoIterator<Item = usize>,
+    ) -> [f64; 2] {
         let a = self.ambient_mps(p, self.shear_factor(z_m));
         let speed = (a[0] * a[0] + a[1] * a[1]).sqrt();
         if speed <= 0.0 {
             return a;
         }
         let mut total = 0.0;
-        for j in 0..self.chains.len() {
+        for j in candidates {
             // A chain out of reach adds no deficit: `combine(total, 0)` is `total` for every
             // combination model (sqrt(t²) = t in IEEE arithmetic).
             if let Some(at) = self.locate_for_wind(j, p) {

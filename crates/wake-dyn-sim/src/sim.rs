@@ -210,6 +210,8 @@ struct Scratch {
     /// The state of the added-turbulence source per chain (at the rotor's distance).
     state: Vec<OpState>,
     point_ti: Vec<f64>,
+    /// The chains that may reach a lidar scan (indices).
+    candidates: Vec<usize>,
 }
 
 /// The dynamic wake simulation. See the crate documentation.
@@ -230,6 +232,8 @@ pub struct Simulation {
     lidar_config: Option<LidarConfig>,
     /// The wind angle (lidar frame, deg) each steered lidar's focus points were last set for.
     lidar_steer_deg: Vec<f64>,
+    /// Per lidar: whether it scans ([`Self::set_lidar_scanning`]).
+    lidar_scanning: Vec<bool>,
     next_scan_s: f64,
     measurements: Measurements,
     scratch: Scratch,
@@ -457,6 +461,7 @@ impl Simulation {
             lidars,
             lidar_rngs,
             lidar_steer_deg: vec![f64::NAN; n],
+            lidar_scanning: vec![true; n],
             lidar_config: c.lidar,
             next_scan_s: 0.0,
             measurements: Measurements {
@@ -481,6 +486,7 @@ impl Simulation {
                     n
                 ],
                 point_ti: vec![0.0; np],
+                candidates: Vec::with_capacity(n),
             },
         };
         sim.measurements.lidars = sim
@@ -560,6 +566,22 @@ impl Simulation {
     /// Turbine `k`'s lidar (its pose follows the nacelle), if lidars are configured.
     pub fn lidar(&self, k: usize) -> Option<&Lidar> {
         self.lidars.get(k)
+    }
+
+    /// Whether turbine `k`'s lidar scans (all do from construction). A caller that reads only
+    /// some lidars switches the others off: their scans are half of a 3×3 step's cost. An
+    /// idle lidar's scan is never fresh and its noise stream does not advance, so the scans
+    /// of the others, and the plant, are the same bits as with every lidar on.
+    pub fn set_lidar_scanning(&mut self, k: usize, scanning: bool) -> Result<(), SimError> {
+        if k >= self.lidars.len() {
+            return Err(SimError::OutOfRange {
+                field: "set_lidar_scanning: turbine".into(),
+                value: k as f64,
+                expected: "the index of a turbine with a lidar (lidars configured)",
+            });
+        }
+        self.lidar_scanning[k] = scanning;
+        Ok(())
     }
 
     /// Turbine `k`'s OP chain, newest first.
@@ -903,14 +925,22 @@ impl Simulation {
         };
         let now = self.field.time_s;
         let due = now >= self.next_scan_s - 1e-9;
-        for scan in &mut self.measurements.lidars {
-            scan.fresh = due;
+        for (scan, &on) in self
+            .measurements
+            .lidars
+            .iter_mut()
+            .zip(&self.lidar_scanning)
+        {
+            scan.fresh = due && on;
         }
         if !due {
             return Ok(());
         }
         let period = config.scan_period_s;
         self.next_scan_s = ((now / period + 1e-9).floor() + 1.0) * period;
+        if !self.lidar_scanning.contains(&true) {
+            return Ok(());
+        }
         // Thousands of points to locate: each chain's extent lets most chains be skipped at
         // once (`Chain::locate_in_reach`).
         for chain in &mut self.field.chains {
@@ -918,6 +948,9 @@ impl Simulation {
         }
         let field = &self.field;
         for (k, lidar) in self.lidars.iter_mut().enumerate() {
+            if !self.lidar_scanning[k] {
+                continue;
+            }
             let rotor = &self.rotors[k];
             let position =
                 Point3::new(rotor.position_m[0], rotor.position_m[1], rotor.hub_height_m);
@@ -948,10 +981,40 @@ impl Simulation {
                 }
             }
             lidar.set_pose(position, pose_deg)?;
+            // The chains that may reach any of the scan's samples, tested once for their
+            // bounding box instead of once per sample: the others would add nothing at any.
+            let (mut min_m, mut max_m) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+            for i in 0..lidar.len() {
+                for (q, _) in lidar.probe_samples(i) {
+                    for (c, v) in [q.x, q.y].into_iter().enumerate() {
+                        // NaN-propagating, so that a NaN sample keeps every chain in.
+                        min_m[c] = if v < min_m[c] || v.is_nan() {
+                            v
+                        } else {
+                            min_m[c]
+                        };
+                        max_m[c] = if v > max_m[c] || v.is_nan() {
+                            v
+                        } else {
+                            max_m[c]
+                        };
+                    }
+                }
+            }
+            let candidates = &mut self.scratch.candidates;
+            candidates.clear();
+            candidates.extend((0..field.chains.len()).filter(|&j| {
+                !field.prune
+                    || field.chains[j].scan_in_reach(
+                        min_m,
+                        max_m,
+                        field.deflection_bound_distance_m,
+                    )
+            }));
             let scan = &mut self.measurements.lidars[k];
             lidar.measure(
                 |p| {
-                    let [u, v] = field.wind_mps([p.x, p.y], p.z);
+                    let [u, v] = field.wind_among_mps([p.x, p.y], p.z, candidates.iter().copied());
                     Vector3::new(u, v, 0.0)
                 },
                 &mut scan.vlos_mps,
@@ -1078,6 +1141,45 @@ mod tests {
             c.lidar = Some(LidarConfig::default());
         }
         Simulation::new(c, seed).unwrap()
+    }
+
+    /// A lidar switched off stops scanning (its scans are never fresh), and nothing else
+    /// changes: the plant and the other lidars' scans are the same bits as with all on.
+    #[test]
+    fn an_idle_lidar_changes_nothing_else() {
+        use crate::turbulence::Meander;
+        let mut all = paper_turbulent_with(3, Meander::WakeScale, true);
+        let mut some = all.clone();
+        for k in [0, 4, 8] {
+            some.set_lidar_scanning(k, false).unwrap();
+        }
+        let yaw = [25.0, 25.0, 25.0, 20.0, 20.0, 20.0, 0.0, 0.0, 0.0];
+        for _ in 0..400 {
+            all.step(1.0, &yaw).unwrap();
+            some.step(1.0, &yaw).unwrap();
+            let (a, b) = (all.measurements(), some.measurements());
+            // Debug text: NaN (an unset wake centre) equals itself there, and every other
+            // value prints in its shortest round-trip form, so equal text is equal bits.
+            assert_eq!(format!("{:?}", a.turbines), format!("{:?}", b.turbines));
+            for k in 0..9 {
+                if [0, 4, 8].contains(&k) {
+                    assert!(!b.lidars[k].fresh);
+                } else {
+                    let (x, y) = (&a.lidars[k], &b.lidars[k]);
+                    assert_eq!(
+                        format!("{x:?}"),
+                        format!("{y:?}"),
+                        "lidar {k} at {} s",
+                        a.time_s
+                    );
+                }
+            }
+        }
+        assert!(all.measurements().lidars[4].fresh);
+        assert!(matches!(
+            some.set_lidar_scanning(9, true),
+            Err(SimError::OutOfRange { .. })
+        ));
     }
 
     /// Issue 11 item 6: skipping the wakes that cannot reach a point (`WindField::prune`)

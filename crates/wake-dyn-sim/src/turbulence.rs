@@ -98,11 +98,12 @@ pub struct TurbulenceField {
     nx: usize,
     ny: usize,
     spacing_m: f64,
-    /// Row-major (y slow, x fast), m/s. f32 halves the memory the hot loop streams through.
-    u: Vec<f32>,
-    v: Vec<f32>,
+    /// (u', v') per node, row-major (y slow, x fast), m/s. f32 halves the memory the hot
+    /// loop streams through, and a node's two components share a cache line: a sample reads
+    /// two lines, not four (the fields are tens of MB, far beyond the caches).
+    uv: Vec<[f32; 2]>,
     /// The wake-scale field (u', v' low-passed), same layout, when generated with a filter.
-    meander: Option<(Vec<f32>, Vec<f32>)>,
+    meander: Option<Vec<[f32; 2]>>,
 }
 
 impl TurbulenceField {
@@ -188,10 +189,10 @@ impl TurbulenceField {
                 }
             }
             inverse_fft_2d(&mut filtered, nx, ny);
-            (
-                filtered.iter().map(|c| c.re as f32).collect(),
-                filtered.iter().map(|c| (c.im * v_scale) as f32).collect(),
-            )
+            filtered
+                .iter()
+                .map(|c| [c.re as f32, (c.im * v_scale) as f32])
+                .collect()
         });
         inverse_fft_2d(&mut field, nx, ny);
 
@@ -199,8 +200,10 @@ impl TurbulenceField {
             nx,
             ny,
             spacing_m: h,
-            u: field.iter().map(|c| c.re as f32).collect(),
-            v: field.iter().map(|c| (c.im * v_scale) as f32).collect(),
+            uv: field
+                .iter()
+                .map(|c| [c.re as f32, (c.im * v_scale) as f32])
+                .collect(),
             meander,
         })
     }
@@ -215,21 +218,21 @@ impl TurbulenceField {
         self.spacing_m
     }
 
-    /// The u' grid values (row-major, x fast) (m/s).
-    pub fn u_grid(&self) -> &[f32] {
-        &self.u
+    /// The u' grid values (row-major, x fast) (m/s), a copy.
+    pub fn u_grid(&self) -> Vec<f32> {
+        self.uv.iter().map(|n| n[0]).collect()
     }
 
-    /// The v' grid values (row-major, x fast) (m/s).
-    pub fn v_grid(&self) -> &[f32] {
-        &self.v
+    /// The v' grid values (row-major, x fast) (m/s), a copy.
+    pub fn v_grid(&self) -> Vec<f32> {
+        self.uv.iter().map(|n| n[1]).collect()
     }
 
     /// (u', v') at field coordinates `p` (m; x along the mean wind), periodic, bilinear
     /// between grid nodes.
     #[inline]
     pub fn sample(&self, p: [f64; 2]) -> (f64, f64) {
-        self.bilinear(p, &self.u, &self.v)
+        self.bilinear(p, &self.uv)
     }
 
     /// The wake-scale (low-passed) (u', v') at `p`; the point value if the field was
@@ -237,18 +240,20 @@ impl TurbulenceField {
     #[inline]
     pub fn sample_meander(&self, p: [f64; 2]) -> (f64, f64) {
         match &self.meander {
-            Some((u, v)) => self.bilinear(p, u, v),
+            Some(uv) => self.bilinear(p, uv),
             None => self.sample(p),
         }
     }
 
-    /// The wake-scale v' grid values, if generated (row-major, x fast) (m/s).
-    pub fn meander_v_grid(&self) -> Option<&[f32]> {
-        self.meander.as_ref().map(|(_, v)| v.as_slice())
+    /// The wake-scale v' grid values, if generated (row-major, x fast) (m/s), a copy.
+    pub fn meander_v_grid(&self) -> Option<Vec<f32>> {
+        self.meander
+            .as_ref()
+            .map(|uv| uv.iter().map(|n| n[1]).collect())
     }
 
     #[inline]
-    fn bilinear(&self, p: [f64; 2], gu: &[f32], gv: &[f32]) -> (f64, f64) {
+    fn bilinear(&self, p: [f64; 2], g: &[[f32; 2]]) -> (f64, f64) {
         let fx = p[0] / self.spacing_m;
         let fy = p[1] / self.spacing_m;
         let (x0, y0) = (fx.floor(), fy.floor());
@@ -259,12 +264,13 @@ impl TurbulenceField {
         let j0 = (y0 as i64 as usize) & my;
         let (i1, j1) = ((i0 + 1) & mx, (j0 + 1) & my);
         let (r0, r1) = (j0 * self.nx, j1 * self.nx);
-        let lerp = |g: &[f32]| {
-            let a = g[r0 + i0] + tx * (g[r0 + i1] - g[r0 + i0]);
-            let b = g[r1 + i0] + tx * (g[r1 + i1] - g[r1 + i0]);
+        let (g00, g10, g01, g11) = (g[r0 + i0], g[r0 + i1], g[r1 + i0], g[r1 + i1]);
+        let lerp = |c: usize| {
+            let a = g00[c] + tx * (g10[c] - g00[c]);
+            let b = g01[c] + tx * (g11[c] - g01[c]);
             f64::from(a + ty * (b - a))
         };
-        (lerp(gu), lerp(gv))
+        (lerp(0), lerp(1))
     }
 }
 
@@ -317,8 +323,8 @@ mod tests {
         let (mut vu, mut vv) = (0.0, 0.0);
         for seed in seeds.clone() {
             let f = field(seed);
-            vu += variance(f.u_grid());
-            vv += variance(f.v_grid());
+            vu += variance(&f.u_grid());
+            vv += variance(&f.v_grid());
         }
         let n = seeds.end as f64;
         let (su, sv) = ((vu / n).sqrt(), (vv / n).sqrt());
@@ -332,8 +338,9 @@ mod tests {
         let fft = FftPlanner::new().plan_fft_forward(nx);
         let mut spectrum = vec![0.0; nx / 2];
         let mut row = vec![Complex::new(0.0, 0.0); nx];
+        let grid = f.u_grid();
         for j in 0..ny {
-            for (r, &u) in row.iter_mut().zip(&f.u_grid()[j * nx..(j + 1) * nx]) {
+            for (r, &u) in row.iter_mut().zip(&grid[j * nx..(j + 1) * nx]) {
                 *r = Complex::new(f64::from(u), 0.0);
             }
             fft.process(&mut row);
@@ -432,8 +439,9 @@ mod tests {
     fn every_line_along_the_wind_averages_to_zero() {
         let f = field(5);
         let (nx, ny) = f.shape();
+        let grid = f.u_grid();
         for j in (0..ny).step_by(37) {
-            let row = &f.u_grid()[j * nx..(j + 1) * nx];
+            let row = &grid[j * nx..(j + 1) * nx];
             let mean = row.iter().map(|&x| f64::from(x)).sum::<f64>() / nx as f64;
             assert!(mean.abs() < 1e-5, "row {j}: mean {mean}");
         }

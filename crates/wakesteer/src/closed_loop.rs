@@ -347,6 +347,17 @@ pub fn run_observed(
     // Turbines left out of the feedback get no wake estimate, so their correction stays 0.
     let fed_back = feedback_mask(study)?;
     let n = sim.farm().len();
+    // The scans fitted: BL has no set-point, and its nine fits a second would only cost time.
+    let fitted: Vec<bool> = (0..n)
+        .map(|k| spec.case != Case::Bl && (spec.estimate_all || fed_back[k]))
+        .collect();
+    // The other lidars need not scan (half of a 3×3 step's cost); the plant and the fitted
+    // scans are the same bits either way.
+    for (k, &on) in fitted.iter().enumerate() {
+        if sim.lidar(k).is_some() {
+            sim.set_lidar_scanning(k, on)?;
+        }
+    }
     let dt = study.simulation.dt_s;
     let steps = crate::limits::study_steps(study)?;
     // The controller runs every `ts_s`, a whole number of simulator steps (checked).
@@ -400,9 +411,8 @@ pub fn run_observed(
                     t.nacelle_direction_deg,
                     commanded_nacelle_deg[k],
                 );
-                // The estimate in the frame of the direction the set-point is given against
-                // (BL has no set-point, and its nine fits a second would only cost time).
-                if spec.case != Case::Bl && (spec.estimate_all || fed_back[k]) {
+                // The estimate in the frame of the direction the set-point is given against.
+                if fitted[k] {
                     // A vane the controller rejected is no flow direction for the fit either.
                     let vane_deg = t.local_wind_direction_deg;
                     if rejected_vane[k] {
