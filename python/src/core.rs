@@ -5,8 +5,12 @@
 //! pure-Python `wakesteer.FlorisModel`; this type only evaluates.
 
 use std::path::Path;
+use std::sync::Arc;
 
+use floris_core::flow::HeterogeneousInflow;
 use floris_core::input::from_floris_yaml;
+use floris_core::solver::Setpoints;
+use floris_core::turbine::AwcMode;
 use floris_core::{Farm, FarmEvaluator, FarmModel, FarmResult, FlowConditions};
 use numpy::{
     PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
@@ -29,6 +33,8 @@ pub struct Core {
     pub(crate) base: FlowConditions,
     /// The conditions written in the input file.
     initial: Vec<FlowConditions>,
+    /// FLORIS's `heterogeneous_inflow_config`: one multiplier row per findex, or one for all.
+    pub(crate) inflow: Option<Arc<HeterogeneousInflow>>,
     name: String,
 }
 
@@ -40,11 +46,11 @@ pub(crate) fn vec1(a: &PyReadonlyArray1<'_, f64>, name: &str) -> Result<Vec<f64>
 }
 
 /// The rows of a contiguous 2-D array with `columns` columns.
-fn vec2(
-    a: &PyReadonlyArray2<'_, f64>,
+fn vec2<T: numpy::Element + Copy>(
+    a: &PyReadonlyArray2<'_, T>,
     name: &str,
     columns: usize,
-) -> Result<(usize, Vec<f64>), RustError> {
+) -> Result<(usize, Vec<T>), RustError> {
     let shape = a.shape();
     if shape[1] != columns {
         return Err(RustError::new(
@@ -57,7 +63,7 @@ fn vec2(
     }
     let v = a
         .as_slice()
-        .map(<[f64]>::to_vec)
+        .map(<[T]>::to_vec)
         .map_err(|_| RustError::new(Kind::Input, format!("`{name}` must be a contiguous array")))?;
     Ok((shape[0], v))
 }
@@ -95,11 +101,50 @@ impl Core {
                 ..self.base
             })
             .collect();
+        // Wind veer is taken by the models that implement it (the empirical Gauss family).
+        let veer = self.model.takes_wind_veer();
         for (k, c) in out.iter().enumerate() {
-            c.validate()
+            c.validate_for(veer)
                 .map_err(|e| with_findex(RustError::from(e), k))?;
         }
         Ok(out)
+    }
+
+    /// The heterogeneous inflow map's row for findex `k` of `n_findex`: FLORIS's one row per
+    /// findex, or a single row for every findex.
+    fn inflow_row(
+        &self,
+        k: usize,
+        n_findex: usize,
+    ) -> Result<Option<(Arc<HeterogeneousInflow>, usize)>, RustError> {
+        let Some(map) = &self.inflow else {
+            return Ok(None);
+        };
+        let rows = map.rows();
+        if rows != 1 && rows != n_findex {
+            return Err(RustError::new(
+                Kind::Input,
+                format!(
+                    "heterogeneous_inflow_config.speed_multipliers has {rows} rows, expected n_findex = {n_findex} (or 1 for every findex)"
+                ),
+            ));
+        }
+        Ok(Some((map.clone(), if rows == 1 { 0 } else { k })))
+    }
+
+    /// Sets `ev` to findex `k` of `n_findex`: its heterogeneous inflow row, then its conditions.
+    fn set_findex(
+        &self,
+        ev: &mut FarmEvaluator,
+        conditions: &FlowConditions,
+        k: usize,
+        n_findex: usize,
+    ) -> Result<(), RustError> {
+        if self.inflow.is_some() {
+            ev.set_heterogeneous_inflow(self.inflow_row(k, n_findex)?)?;
+        }
+        ev.set_conditions(conditions)?;
+        Ok(())
     }
 
     /// Runs `work` on an evaluator set to each condition, in parallel on the package's pool;
@@ -110,14 +155,17 @@ impl Core {
         work: impl Fn(&mut FarmEvaluator, usize) -> Result<T, RustError> + Sync,
     ) -> Result<Vec<T>, RustError> {
         let template = FarmEvaluator::new(&self.farm, &self.model)?;
+        let n = conditions.len();
+        // The map's shape is checked once, before the parallel loop.
+        self.inflow_row(0, n)?;
         pool::install(|| {
-            (0..conditions.len())
+            (0..n)
                 .into_par_iter()
                 .map_init(
                     || template.clone(),
                     |ev, k| {
-                        ev.set_conditions(&conditions[k])
-                            .map_err(|e| with_findex(e.into(), k))?;
+                        self.set_findex(ev, &conditions[k], k, n)
+                            .map_err(|e| with_findex(e, k))?;
                         work(ev, k).map_err(|e| with_findex(e, k))
                     },
                 )
@@ -125,14 +173,33 @@ impl Core {
         })
     }
 
-    fn check_yaw_rows(&self, n_findex: usize, rows: usize) -> Result<(), RustError> {
+    fn check_rows(&self, name: &str, n_findex: usize, rows: usize) -> Result<(), RustError> {
         if rows != n_findex {
             return Err(RustError::new(
                 Kind::Input,
-                format!("yaw_angles has {rows} rows, expected n_findex = {n_findex}"),
+                format!("{name} has {rows} rows, expected n_findex = {n_findex}"),
             ));
         }
         Ok(())
+    }
+
+    fn check_yaw_rows(&self, n_findex: usize, rows: usize) -> Result<(), RustError> {
+        self.check_rows("yaw_angles", n_findex, rows)
+    }
+
+    /// An optional n_findex × n_turbines set-point array, flat.
+    fn setpoint_rows<T: numpy::Element + Copy>(
+        &self,
+        a: Option<&PyReadonlyArray2<'_, T>>,
+        name: &str,
+        n_findex: usize,
+    ) -> Result<Option<Vec<T>>, RustError> {
+        let Some(a) = a else {
+            return Ok(None);
+        };
+        let (rows, v) = vec2(a, name, self.farm.len())?;
+        self.check_rows(name, n_findex, rows)?;
+        Ok(Some(v))
     }
 }
 
@@ -151,22 +218,13 @@ impl Core {
         let dir = dir.to_owned();
         detached(py, move || -> Result<Self, RustError> {
             let case = from_floris_yaml(&text, Path::new(&dir))?;
-            if case.heterogeneous_inflow.is_some() {
-                // The findex axis here is set from Python; a map's rows belong to the file's
-                // conditions. floris-core and `wakesteer eval` read the map.
-                return Err(floris_core::FlorisError::Unsupported {
-                    option: "flow_field.heterogeneous_inflow_config".into(),
-                    value: "(given)".into(),
-                    hint: "not passed through the Python binding yet; `wakesteer eval` runs it",
-                }
-                .into());
-            }
             let base = case.conditions[0];
             Ok(Self {
                 farm: case.farm,
                 model: case.model,
                 base,
                 initial: case.conditions,
+                inflow: case.heterogeneous_inflow,
                 name: case.name,
             })
         })
@@ -254,6 +312,20 @@ impl Core {
         self.model.turbine_grid_points
     }
 
+    /// FLORIS's `operation_model` string of each turbine (e.g. `cosine-loss`).
+    #[getter]
+    fn operation_models(&self) -> Vec<&'static str> {
+        (0..self.farm.len())
+            .map(|k| self.farm.turbine(k).operation_model.name())
+            .collect()
+    }
+
+    /// Whether the input has a heterogeneous inflow map.
+    #[getter]
+    fn has_heterogeneous_inflow(&self) -> bool {
+        self.inflow.is_some()
+    }
+
     /// The wake model's name (e.g. `gauss/gauss/crespo_hernandez/sosfs`).
     #[getter]
     fn model_name(&self) -> String {
@@ -299,9 +371,12 @@ impl Core {
         run().map_err(|e| e.into_py(py))
     }
 
-    /// Solves every condition at its yaw row. Returns (powers W, rotor-average velocities,
-    /// TIs, thrust coefficients, axial inductions), each n_findex × n_turbines.
-    #[allow(clippy::type_complexity)]
+    /// Solves every condition at its yaw row and, when given, its power set-points (W), AWC
+    /// helix flags and AWC amplitudes (deg), each n_findex × n_turbines (`None`: FLORIS's
+    /// defaults, the yaw-only fast path). Returns (powers W, rotor-average velocities, TIs,
+    /// thrust coefficients, axial inductions), each n_findex × n_turbines.
+    #[allow(clippy::type_complexity, clippy::too_many_arguments)]
+    #[pyo3(signature = (wind_directions, wind_speeds, turbulence_intensities, yaw_angles, power_setpoints=None, awc_helix=None, awc_amplitudes=None))]
     fn run<'py>(
         &self,
         py: Python<'py>,
@@ -309,6 +384,9 @@ impl Core {
         wind_speeds: PyReadonlyArray1<'py, f64>,
         turbulence_intensities: PyReadonlyArray1<'py, f64>,
         yaw_angles: PyReadonlyArray2<'py, f64>,
+        power_setpoints: Option<PyReadonlyArray2<'py, f64>>,
+        awc_helix: Option<PyReadonlyArray2<'py, bool>>,
+        awc_amplitudes: Option<PyReadonlyArray2<'py, f64>>,
     ) -> PyResult<(
         Bound<'py, PyArray2<f64>>,
         Bound<'py, PyArray2<f64>>,
@@ -324,15 +402,46 @@ impl Core {
                 &vec1(&turbulence_intensities, "turbulence_intensities")?,
             )?;
             let (rows, yaw) = vec2(&yaw_angles, "yaw_angles", nt)?;
-            self.check_yaw_rows(conditions.len(), rows)?;
-            Ok((conditions, yaw))
+            let n = conditions.len();
+            self.check_yaw_rows(n, rows)?;
+            let power = self.setpoint_rows(power_setpoints.as_ref(), "power_setpoints", n)?;
+            let helix = self.setpoint_rows(awc_helix.as_ref(), "awc_modes", n)?;
+            let amplitude = self.setpoint_rows(awc_amplitudes.as_ref(), "awc_amplitudes", n)?;
+            let modes: Option<Vec<AwcMode>> = helix.map(|h| {
+                h.iter()
+                    .map(|&on| {
+                        if on {
+                            AwcMode::Helix
+                        } else {
+                            AwcMode::Baseline
+                        }
+                    })
+                    .collect()
+            });
+            Ok((conditions, yaw, power, modes, amplitude))
         };
-        let (conditions, yaw) = inputs().map_err(|e| e.into_py(py))?;
+        let (conditions, yaw, power, modes, amplitude) = inputs().map_err(|e| e.into_py(py))?;
         let n = conditions.len();
+        let any_setpoint = power.is_some() || modes.is_some() || amplitude.is_some();
         let results = detached(py, || {
             self.par_findex(&conditions, |ev, k| {
                 let mut out = FarmResult::default();
-                ev.evaluate(&yaw[k * nt..(k + 1) * nt], &mut out)?;
+                let row = k * nt..(k + 1) * nt;
+                if any_setpoint {
+                    let setpoints = Setpoints {
+                        yaw_deg: &yaw[row.clone()],
+                        power_setpoint_w: power.as_ref().map(|p| &p[row.clone()]),
+                        awc_mode: modes.as_ref().map(|m| &m[row.clone()]),
+                        awc_amplitude_deg: amplitude.as_ref().map(|a| &a[row.clone()]),
+                    };
+                    // floris-core's field names, as the Python arguments are called.
+                    ev.evaluate_setpoints(&setpoints, &mut out).map_err(|e| {
+                        RustError::from(e)
+                            .map_message(|m| m.replace("power_setpoint_w", "power_setpoints"))
+                    })?;
+                } else {
+                    ev.evaluate(&yaw[row], &mut out)?;
+                }
                 Ok(out)
             })
         })?;
@@ -406,7 +515,7 @@ impl Core {
     /// y_resolution grid in the wind frame (FLORIS's bounds by default). Returns
     /// (x ground, y ground, x wind, y wind, u), flat with index i·y_resolution + j.
     #[allow(clippy::too_many_arguments, clippy::type_complexity)]
-    #[pyo3(signature = (wind_direction, wind_speed, turbulence_intensity, yaw_angles, height, x_resolution, y_resolution, x_bounds=None, y_bounds=None))]
+    #[pyo3(signature = (wind_direction, wind_speed, turbulence_intensity, yaw_angles, height, x_resolution, y_resolution, x_bounds=None, y_bounds=None, findex=0, n_findex=1))]
     fn horizontal_plane<'py>(
         &self,
         py: Python<'py>,
@@ -419,6 +528,8 @@ impl Core {
         y_resolution: usize,
         x_bounds: Option<(f64, f64)>,
         y_bounds: Option<(f64, f64)>,
+        findex: usize,
+        n_findex: usize,
     ) -> PyResult<(
         Bound<'py, PyArray1<f64>>,
         Bound<'py, PyArray1<f64>>,
@@ -432,7 +543,7 @@ impl Core {
             .map_err(|e| e.into_py(py))?;
         let plane = detached(py, || -> Result<_, RustError> {
             let mut ev = FarmEvaluator::new(&self.farm, &self.model)?;
-            ev.set_conditions(&conditions[0])?;
+            self.set_findex(&mut ev, &conditions[0], findex, n_findex)?;
             // FLORIS's rules of thumb for the bounds not given: x' from 2 D before the first
             // turbine to 10 D past the last, y' ±2 D around the layout (rotated frame).
             let farm = &self.farm;

@@ -70,6 +70,16 @@ fn resolve_includes(value: &mut serde_norway::Value, dir: &std::path::Path) -> R
     Ok(())
 }
 
+/// The FLORIS v4 YAML text of floris-core's built-in turbine `name`, or `None` (for
+/// `FlorisModel.set_operation_model`, which edits the turbine definition as FLORIS does).
+#[pyfunction]
+fn builtin_turbine_yaml(name: &str) -> Option<&'static str> {
+    floris_core::library::BUILT_IN
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, text)| *text)
+}
+
 /// Panics in Rust, to test that a panic surfaces as `wakesteer.InternalError`.
 #[pyfunction]
 fn _panic_for_test(py: Python<'_>, message: String) -> PyResult<()> {
@@ -82,6 +92,7 @@ fn _panic_for_test(py: Python<'_>, message: String) -> PyResult<()> {
 fn _wakesteer(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<core::Core>()?;
     m.add_function(wrap_pyfunction!(yaml_to_json, m)?)?;
+    m.add_function(wrap_pyfunction!(builtin_turbine_yaml, m)?)?;
     m.add_function(wrap_pyfunction!(optimize::optimize_yaw, m)?)?;
     m.add_function(wrap_pyfunction!(optimize::yaw_table, m)?)?;
     m.add_function(wrap_pyfunction!(study::run_study, m)?)?;

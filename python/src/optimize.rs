@@ -148,6 +148,14 @@ pub fn yaw_table(
 ) -> PyResult<String> {
     let core: &Core = &core;
     let nt = core.farm.len();
+    if core.inflow.is_some() {
+        // A table sweeps conditions the map has no multiplier rows for (as `wakesteer table`).
+        return Err(RustError::new(
+            Kind::Unsupported,
+            "yaw_table with a heterogeneous_inflow_config is not supported: its multiplier rows belong to the model's findex conditions",
+        )
+        .into_py(py));
+    }
     let inputs = || -> Result<_, RustError> {
         let axes = TableAxes {
             wind_directions_deg: vec1(&wind_directions, "wind_directions")?,

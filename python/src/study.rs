@@ -7,8 +7,8 @@ use farm_controller::pi::PiGains;
 use pyo3::prelude::*;
 use wakesteer::StudyError;
 use wakesteer::config::StudyConfig;
-use wakesteer::study::Quiet;
 use wakesteer::gains;
+use wakesteer::study::Quiet;
 use wakesteer::tasks::{gains_path, sim_3x3};
 
 use crate::errors::{Kind, RustError, detached};

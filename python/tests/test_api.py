@@ -81,9 +81,8 @@ def test_unsupported_floris_features_raise_not_implemented_naming_them(classic_c
         wakesteer.FlorisModel(bad)
     m = model(classic_config)
     for kwargs, name in [
-        (dict(power_setpoints=np.zeros((4, 3))), "power_setpoints"),
-        (dict(disable_turbines=np.zeros((4, 3), bool)), "disable_turbines"),
-        (dict(heterogeneous_inflow_config={"x": [0.0]}), "heterogeneous_inflow_config"),
+        # FLORIS's list per key (one value per findex); floris-core takes one value per key.
+        (dict(multidim_conditions={"Tp": [2.5, 3.0, 3.5, 4.0]}), "multidim_conditions.Tp"),
     ]:
         with pytest.raises(wakesteer.UnsupportedError, match=name):
             m.set(**kwargs)

@@ -72,6 +72,10 @@ def test_floris_example_inputs_give_floris_numbers_or_name_what_is_missing(path)
         wind_speeds=[8.0, 10.0, 12.0],
         turbulence_intensities=[0.06, 0.08, 0.1],
     )
+    het = ff.core.as_dict()["flow_field"].get("heterogeneous_inflow_config")
+    if het is not None:
+        # FLORIS wants one row of multipliers per findex.
+        settings["heterogeneous_inflow_config"] = dict(het, speed_multipliers=het["speed_multipliers"][:1] * 3)
     run_both((ff, wf), **settings)
     assert_same_results(ff, wf)
     yaw = np.tile(np.linspace(20.0, -10.0, wf.n_turbines), (3, 1))

@@ -36,11 +36,22 @@ class Core:
     @property
     def turbine_grid_points(self) -> int: ...
     @property
+    def operation_models(self) -> list[str]: ...
+    @property
+    def has_heterogeneous_inflow(self) -> bool: ...
+    @property
     def model_name(self) -> str: ...
     def initial_conditions(self) -> tuple[F64, F64, F64]: ...
     def check_conditions(self, wind_directions: F64, wind_speeds: F64, turbulence_intensities: F64) -> None: ...
     def run(
-        self, wind_directions: F64, wind_speeds: F64, turbulence_intensities: F64, yaw_angles: F64
+        self,
+        wind_directions: F64,
+        wind_speeds: F64,
+        turbulence_intensities: F64,
+        yaw_angles: F64,
+        power_setpoints: F64 | None = None,
+        awc_helix: npt.NDArray[np.bool_] | None = None,
+        awc_amplitudes: F64 | None = None,
     ) -> tuple[F64, F64, F64, F64, F64]: ...
     def sample_points(
         self,
@@ -63,9 +74,12 @@ class Core:
         y_resolution: int,
         x_bounds: tuple[float, float] | None = None,
         y_bounds: tuple[float, float] | None = None,
+        findex: int = 0,
+        n_findex: int = 1,
     ) -> tuple[F64, F64, F64, F64, F64]: ...
 
 def yaml_to_json(text: str, dir: str) -> str: ...
+def builtin_turbine_yaml(name: str) -> str | None: ...
 def optimize_yaw(
     core: Core,
     wind_directions: F64,

@@ -38,7 +38,6 @@ _UNSUPPORTED_FLORIS_API = frozenset(
         "get_plane_of_points",
         "sample_ti_at_points",
         "sample_velocity_deficit_profiles",
-        "set_operation_model",
         "get_param",
         "set_param",
         "show_config",
@@ -75,6 +74,52 @@ def _plain(value: Any) -> Any:
 def _floats1(name: str, value: Any) -> np.ndarray:
     a = np.ascontiguousarray(np.asarray(value, dtype=np.float64).reshape(-1))
     return a
+
+
+# FLORIS 4.7's `POWER_SETPOINT_DEFAULT` (no derating) and `POWER_SETPOINT_DISABLED` (off), W.
+POWER_SETPOINT_DEFAULT = 1e12
+POWER_SETPOINT_DISABLED = 0.001
+_AWC_MODES = ("baseline", "helix")
+# The operation models that take a power set-point (floris-core's, as FLORIS's).
+_DERATING_MODELS = ("simple-derating", "mixed")
+
+
+def _turbine_columns(name: str, a: np.ndarray, nt: int) -> None:
+    if a.ndim != 2 or a.shape[1] != nt:
+        raise InputError(f"{name} has shape {a.shape}, must be (n_findex, n_turbines) with n_turbines={nt}")
+
+
+def _setpoint_floats(name: str, value: Any, nt: int, default: float | None = None) -> np.ndarray:
+    """An n_findex × n_turbines float set-point array; ``None`` entries become ``default``
+    (FLORIS's rule for ``power_setpoints``). Every entry finite and >= 0."""
+    raw = np.asarray(value, dtype=object if default is not None else None)
+    if default is not None:
+        raw = np.where(np.equal(raw, None), default, raw)
+    try:
+        a = np.array(raw, dtype=np.float64)
+    except (TypeError, ValueError) as e:
+        raise InputError(f"{name} must be numbers: {e}") from None
+    _turbine_columns(name, a, nt)
+    bad = ~(np.isfinite(a) & (a >= 0.0))
+    if bad.any():
+        i, j = np.argwhere(bad)[0]
+        raise InputError(f"{name}[{i}, {j}] = {a[i, j]}: must be finite and >= 0")
+    return np.ascontiguousarray(a)
+
+
+def _awc_modes(value: Any, nt: int) -> np.ndarray:
+    """An n_findex × n_turbines array of FLORIS's AWC modes (None is ``baseline``)."""
+    a = np.asarray(value, dtype=object)
+    _turbine_columns("awc_modes", a, nt)
+    a = np.where(np.equal(a, None), "baseline", a)
+    for (i, j), mode in np.ndenumerate(a):
+        if mode not in _AWC_MODES:
+            raise InputError(f"awc_modes[{i}, {j}] = {mode!r}: FLORIS's modes are 'baseline' and 'helix'")
+    return a.astype(str)
+
+
+def _awc_defaults(n: int, nt: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    return np.full((n, nt), "baseline"), np.zeros((n, nt)), np.zeros((n, nt))
 
 
 def _wind_data_kind(wind_data: Any) -> str:
@@ -157,7 +202,10 @@ class FlorisModel:
         self._core = _wakesteer.Core(json.dumps(config), self._dir)
         wd, ws, ti = self._core.initial_conditions()
         self._wd, self._ws, self._ti = wd, ws, ti
-        self._yaw = np.zeros((len(ws), self._core.n_turbines))
+        nt = self._core.n_turbines
+        self._yaw = np.zeros((len(ws), nt))
+        self._power_setpoints = np.full((len(ws), nt), POWER_SETPOINT_DEFAULT)
+        self._awc_modes, self._awc_amplitudes, self._awc_frequencies = _awc_defaults(len(ws), nt)
         self._wind_data = None
         self._results: tuple[np.ndarray, ...] | None = None
 
@@ -215,27 +263,21 @@ class FlorisModel:
         disable_turbines=None,
         multidim_conditions=None,
     ) -> None:
-        """Sets conditions, layout, model settings and yaw angles, as FLORIS's ``set()``.
+        """Sets conditions, layout, model settings and operation set-points, as FLORIS's ``set()``.
 
-        Settings not passed keep their values; non-zero yaw angles are kept across calls as
-        FLORIS keeps them (they must then still match n_findex when ``run()`` is called).
-        ``wind_data`` is a FLORIS ``TimeSeries``, ``WindRose`` or ``WindTIRose``; it may not be
-        combined with ``wind_directions``/``wind_speeds``/``turbulence_intensities``.
+        Settings not passed keep their values. As in FLORIS, non-zero yaw angles and non-default
+        power set-points are kept across calls (they must then still match n_findex when
+        ``run()`` is called), while ``awc_modes``, ``awc_amplitudes`` and ``awc_frequencies``
+        return to ``baseline``/0 unless passed again. ``heterogeneous_inflow_config`` and
+        ``multidim_conditions`` are kept until replaced. ``wind_data`` is a FLORIS
+        ``TimeSeries``, ``WindRose`` or ``WindTIRose``; it may not be combined with
+        ``wind_directions``/``wind_speeds``/``turbulence_intensities``/``heterogeneous_inflow_config``.
+        Set-point arrays are n_findex × n_turbines; ``disable_turbines`` (booleans) sets the
+        power set-point of a disabled turbine to FLORIS's 0.001 W and its yaw to 0, which needs
+        an operation model that takes power set-points (``simple-derating`` or ``mixed``).
         """
-        for name, value in [
-            ("heterogeneous_inflow_config", heterogeneous_inflow_config),
-            ("power_setpoints", power_setpoints),
-            ("awc_modes", awc_modes),
-            ("awc_amplitudes", awc_amplitudes),
-            ("awc_frequencies", awc_frequencies),
-            ("disable_turbines", disable_turbines),
-            ("multidim_conditions", multidim_conditions),
-        ]:
-            if value is not None:
-                raise _unsupported(f"set({name}=...)", "only the cosine-loss yaw operation is implemented")
-
         wind_given = any(v is not None for v in (wind_directions, wind_speeds, turbulence_intensities))
-        if wind_given and wind_data is not None:
+        if (wind_given or heterogeneous_inflow_config is not None) and wind_data is not None:
             raise ValueError(
                 "If wind_data is passed to reinitialize, then do not pass wind_directions, "
                 "wind_speeds, turbulence_intensities or heterogeneous_inflow_config as this is redundant"
@@ -243,9 +285,13 @@ class FlorisModel:
         wd, ws, ti = self._wd, self._ws, self._ti
         new_wind_data = self._wind_data
         if wind_data is not None:
-            wd, ws, ti = self._unpack_wind_data(wind_data)
+            wd, ws, ti, heterogeneous, multidim = self._unpack_wind_data(wind_data)
+            if heterogeneous is not None:
+                heterogeneous_inflow_config = heterogeneous
+            if multidim is not None:
+                multidim_conditions = multidim  # FLORIS: the wind data's conditions win
             new_wind_data = wind_data
-        elif wind_given:
+        elif wind_given or heterogeneous_inflow_config is not None:
             new_wind_data = None
         if wind_directions is not None:
             wd = _floats1("wind_directions", wind_directions)
@@ -268,45 +314,162 @@ class FlorisModel:
             (flow, "wind_veer", wind_veer),
             (flow, "reference_wind_height", reference_wind_height),
             (flow, "air_density", air_density),
+            (flow, "multidim_conditions", multidim_conditions),
         ]:
             if value is not None:
                 section[key] = _plain(value)
                 rebuild = True
+        if heterogeneous_inflow_config is not None:
+            het = _plain(dict(heterogeneous_inflow_config))
+            if het.get("z") is not None and flow.get("wind_shear", 0.12) != 0.0:
+                raise ValueError(
+                    "Heterogeneous inflow configuration contains a z term, and "
+                    "flow_field_dict['wind_shear'] is not 0.0. Combining both options "
+                    "is not currently allowed in FLORIS.  If using a z term in the "
+                    " heterogeneous inflow configuration, set flow_field_dict['wind_shear'] "
+                    "to 0.0."
+                )
+            flow["heterogeneous_inflow_config"] = het
+            rebuild = True
         if solver_settings is not None:
             config["solver"] = _plain(dict(solver_settings))
             rebuild = True
+        if rebuild:
+            # The reader checks the map's rows against these conditions.
+            flow["wind_directions"], flow["wind_speeds"], flow["turbulence_intensities"] = (
+                wd.tolist(), ws.tolist(), ti.tolist())
         core = _wakesteer.Core(json.dumps(config), self._dir) if rebuild else self._core
         core.check_conditions(wd, ws, ti)
 
-        nt = core.n_turbines
+        # FLORIS keeps non-default yaw angles and power set-points across set(); the AWC
+        # settings go back to their defaults unless given (its set_operation resets them).
+        n, nt = len(ws), core.n_turbines
+        yaw = self._yaw if np.any(self._yaw != 0.0) else np.zeros((n, nt))
+        power = (self._power_setpoints if np.any(self._power_setpoints != POWER_SETPOINT_DEFAULT)
+                 else np.full((n, nt), POWER_SETPOINT_DEFAULT))
+        modes, amplitudes, frequencies = _awc_defaults(n, nt)
         if yaw_angles is not None:
             yaw = np.ascontiguousarray(np.asarray(yaw_angles, dtype=np.float64))
-            if yaw.ndim != 2 or yaw.shape[1] != nt:
-                raise ValueError(
-                    f"yaw_angles has shape {yaw.shape}, must be (n_findex, n_turbines) with n_turbines={nt}"
+            _turbine_columns("yaw_angles", yaw, nt)
+        if power_setpoints is not None:
+            power = _setpoint_floats("power_setpoints", power_setpoints, nt, POWER_SETPOINT_DEFAULT)
+        if awc_modes is not None:
+            modes = _awc_modes(awc_modes, nt)
+        if awc_amplitudes is not None:
+            amplitudes = _setpoint_floats("awc_amplitudes", awc_amplitudes, nt)
+        if awc_frequencies is not None:
+            # Kept as FLORIS keeps them; its steady models (and floris-core) do not use them.
+            frequencies = _setpoint_floats("awc_frequencies", awc_frequencies, nt)
+        if disable_turbines is not None:
+            off = np.asarray(disable_turbines)
+            if off.dtype != np.bool_:
+                raise InputError(f"disable_turbines must be booleans (True = disabled), got dtype {off.dtype}")
+            if off.ndim != 2 or off.shape[0] != n:
+                raise InputError(
+                    f"disable_turbines has a size of {off.shape[0] if off.ndim else 0} in the 0th dimension, "
+                    f"must be equal to n_findex={n}"
                 )
-        elif np.any(self._yaw != 0.0):
-            yaw = self._yaw  # FLORIS keeps non-zero yaw angles across set()
-        else:
-            yaw = np.zeros((len(ws), nt))
+            if off.shape[1] != nt:
+                raise InputError(
+                    f"disable_turbines has a size of {off.shape[1]} in the 1th dimension, "
+                    f"must be equal to n_turbines={nt}"
+                )
+            for name, a in (("yaw_angles", yaw), ("power_setpoints", power)):
+                if a.shape != off.shape:
+                    raise InputError(f"{name} has shape {a.shape}, disable_turbines {off.shape}: they must match")
+            yaw, power = yaw.copy(), power.copy()
+            yaw[off] = 0.0
+            power[off] = POWER_SETPOINT_DISABLED
 
         self._config, self._core = config, core
         self._wd, self._ws, self._ti = wd, ws, ti
         self._wind_data = new_wind_data
         self._yaw = yaw
+        self._power_setpoints = power
+        self._awc_modes, self._awc_amplitudes, self._awc_frequencies = modes, amplitudes, frequencies
         self._results = None
 
     def set_operation(self, yaw_angles=None, power_setpoints=None, awc_modes=None,
                       awc_amplitudes=None, awc_frequencies=None, disable_turbines=None) -> None:
-        """Sets operation set-points only (FLORIS's ``set_operation``); only yaw is supported."""
+        """Sets operation set-points only (FLORIS's ``set_operation``), with ``set()``'s rules."""
         self.set(yaw_angles=yaw_angles, power_setpoints=power_setpoints, awc_modes=awc_modes,
                  awc_amplitudes=awc_amplitudes, awc_frequencies=awc_frequencies,
                  disable_turbines=disable_turbines)
 
     def reset_operation(self) -> None:
-        """Sets every yaw angle back to 0."""
-        self._yaw = np.zeros((len(self._ws), self._core.n_turbines))
+        """Every set-point back to FLORIS's defaults: yaw 0, no derating, AWC ``baseline``."""
+        n, nt = len(self._ws), self._core.n_turbines
+        self._yaw = np.zeros((n, nt))
+        self._power_setpoints = np.full((n, nt), POWER_SETPOINT_DEFAULT)
+        self._awc_modes, self._awc_amplitudes, self._awc_frequencies = _awc_defaults(n, nt)
         self._results = None
+
+    def _active_setpoints(self) -> str | None:
+        """The name of a set-point besides yaw that is not at its default, or None."""
+        if np.any(self._power_setpoints != POWER_SETPOINT_DEFAULT):
+            return "power_setpoints (or disable_turbines)"
+        if np.any(self._awc_modes == "helix"):
+            return "awc_modes"
+        return None
+
+    def _check_derating(self) -> None:
+        """A derated turbine must have an operation model that takes power set-points: FLORIS
+        ignores the set-point otherwise (a disabled turbine keeps producing); we say so."""
+        models = self._core.operation_models
+        if self._power_setpoints.shape[1] != len(models):
+            return  # a stale shape: run() names it
+        derated = self._power_setpoints < POWER_SETPOINT_DEFAULT
+        for j, model in enumerate(models):
+            if model in _DERATING_MODELS or not derated[:, j].any():
+                continue
+            i = int(np.argmax(derated[:, j]))
+            value = self._power_setpoints[i, j]
+            what = "disable_turbines" if value == POWER_SETPOINT_DISABLED else f"power_setpoints[{i}, {j}] = {value} W"
+            raise InputError(
+                f"{what} derates turbine {j} (findex {i}), whose operation_model `{model}` ignores "
+                "power set-points; use set_operation_model('simple-derating') or ('mixed')"
+            )
+
+    def set_operation_model(self, operation_model) -> None:
+        """Sets the turbines' operation model (FLORIS's strings: ``simple``, ``cosine-loss``,
+        ``simple-derating``, ``mixed``, ``awc``, ``peak-shaving``): one for all, or one per
+        turbine, by editing the turbine definitions as FLORIS does."""
+        farm = self._config["farm"]
+        types = farm["turbine_type"]
+        if isinstance(operation_model, str):
+            if len(types) == 1:
+                definition = self._turbine_definition(types[0])
+                definition["operation_model"] = operation_model
+                self.set(turbine_type=[definition], reference_wind_height=self.reference_wind_height)
+                return
+            operation_model = [operation_model] * self.n_turbines
+        operation_model = list(operation_model)
+        if len(operation_model) != self.n_turbines:
+            raise ValueError("The length of the operation_model list must be equal to the number of turbines.")
+        if len(types) == 1:
+            types = types * self.n_turbines
+        definitions = []
+        for t, model in zip(types, operation_model):
+            definition = self._turbine_definition(t)
+            definition["turbine_type"] = f"{definition.get('turbine_type', 'turbine')}_{model}"
+            definition["operation_model"] = model
+            definitions.append(definition)
+        self.set(turbine_type=definitions, reference_wind_height=self.reference_wind_height)
+
+    def _turbine_definition(self, entry) -> dict:
+        """A ``turbine_type`` entry as a definition dict: inline, built in, or
+        ``<turbine_library_path>/<name>.yaml``, as floris-core resolves it."""
+        if isinstance(entry, dict):
+            return _copy.deepcopy(entry)
+        name = str(entry)
+        text = _wakesteer.builtin_turbine_yaml(name)
+        if text is not None:
+            return json.loads(_wakesteer.yaml_to_json(text, self._dir))
+        lib = Path(self._dir) / self._config["farm"].get("turbine_library_path", ".")
+        path = lib / f"{name}.yaml"
+        if not path.is_file():
+            raise InputError(f"turbine_type `{name}` is neither built in nor a file {path}")
+        return json.loads(_wakesteer.yaml_to_json(path.read_text(), str(path.parent)))
 
     def assign_hub_height_to_ref_height(self) -> float:
         """Sets the reference wind height to the (single) hub height, as FLORIS does."""
@@ -319,20 +482,36 @@ class FlorisModel:
         self.set(reference_wind_height=float(heights[0]))
         return float(heights[0])
 
-    def _unpack_wind_data(self, wind_data) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _unpack_wind_data(self, wind_data) -> tuple:
         kind = _wind_data_kind(wind_data)
         if kind not in ("TimeSeries", "WindRose", "WindTIRose"):
             raise _unsupported(f"set(wind_data={kind})", "TimeSeries, WindRose and WindTIRose are supported")
         wd, ws, ti, heterogeneous = wind_data.unpack_for_reinitialize()
-        if heterogeneous is not None:
-            raise _unsupported("heterogeneous_inflow_config (from wind_data)", "only homogeneous inflow is implemented")
-        return _floats1("wind_directions", wd), _floats1("wind_speeds", ws), _floats1("turbulence_intensities", ti)
+        unpack_multidim = getattr(wind_data, "unpack_multidim_conditions", None)
+        multidim = unpack_multidim() if unpack_multidim is not None else None
+        return (_floats1("wind_directions", wd), _floats1("wind_speeds", ws),
+                _floats1("turbulence_intensities", ti), heterogeneous, multidim)
 
     # ---- running ----
 
     def run(self) -> None:
-        """Solves every condition (in parallel, the GIL released)."""
-        self._results = self._core.run(self._wd, self._ws, self._ti, np.ascontiguousarray(self._yaw))
+        """Solves every condition (in parallel, the GIL released) at its set-points."""
+        self._check_derating()
+        power = helix = amplitudes = None
+        if np.any(self._power_setpoints != POWER_SETPOINT_DEFAULT):
+            power = np.ascontiguousarray(self._power_setpoints, dtype=np.float64)
+        if np.any(self._awc_modes == "helix"):
+            # A baseline turbine ignores its amplitude, so without helix none is passed.
+            helix = np.ascontiguousarray(self._awc_modes == "helix")
+            amplitudes = np.ascontiguousarray(self._awc_amplitudes, dtype=np.float64)
+        self._results = self._core.run(
+            self._wd, self._ws, self._ti, np.ascontiguousarray(self._yaw), power, helix, amplitudes
+        )
+
+    def _no_setpoints_for(self, what: str) -> None:
+        active = self._active_setpoints()
+        if active is not None:
+            raise _unsupported(f"{what} with {active} set", "flow sampling runs at yaw set-points only")
 
     def _result(self, i: int, what: str) -> np.ndarray:
         if self._results is None:
@@ -423,6 +602,7 @@ class FlorisModel:
         """Streamwise speed (m/s) at ground-frame points: n_findex × n_points."""
         if not len(x) == len(y) == len(z):
             raise ValueError("x, y, and z must be the same size")
+        self._no_setpoints_for("sample_flow_at_points")
         return self._core.sample_points(
             self._wd, self._ws, self._ti, np.ascontiguousarray(self._yaw),
             _floats1("x", x), _floats1("y", y), _floats1("z", z),
@@ -438,11 +618,12 @@ class FlorisModel:
             raise InputError(f"findex_for_viz = {k} is outside 0..{len(self._ws) - 1}")
         if self._yaw.shape[0] != len(self._ws):
             raise InputError(f"yaw_angles has {self._yaw.shape[0]} rows, expected n_findex = {len(self._ws)}")
+        self._no_setpoints_for("calculate_horizontal_plane")
         bounds = [None if b is None else (float(b[0]), float(b[1])) for b in (x_bounds, y_bounds)]
         xg, yg, _, _, u = self._core.horizontal_plane(
             float(self._wd[k]), float(self._ws[k]), float(self._ti[k]),
             np.ascontiguousarray(self._yaw[k]), float(height), int(x_resolution), int(y_resolution),
-            bounds[0], bounds[1],
+            bounds[0], bounds[1], k, len(self._ws),
         )
         order = np.lexsort((xg, yg))  # FLORIS sorts by x2, then x1
         columns = {
@@ -463,9 +644,10 @@ class FlorisModel:
             return self.layout_x, self.layout_y, self._core.hub_heights
         return self.layout_x, self.layout_y
 
-    def get_operation_model(self) -> str:
-        """The turbine operation model: always ``cosine-loss``."""
-        return "cosine-loss"
+    def get_operation_model(self) -> str | list[str]:
+        """The turbines' operation model (FLORIS's string), or one per turbine if they differ."""
+        models = list(self._core.operation_models)
+        return models[0] if len(set(models)) == 1 else models
 
     @property
     def layout_x(self) -> np.ndarray:
@@ -517,6 +699,27 @@ class FlorisModel:
         """The yaw angles (deg, FLORIS sign): n_findex × n_turbines (wakesteer's accessor for
         FLORIS's ``core.farm.yaw_angles``)."""
         return self._yaw
+
+    @property
+    def power_setpoints(self) -> np.ndarray:
+        """Power set-points (W; FLORIS's 1e12 = none, 0.001 = disabled): n_findex × n_turbines
+        (FLORIS's ``core.farm.power_setpoints``)."""
+        return self._power_setpoints
+
+    @property
+    def awc_modes(self) -> np.ndarray:
+        """AWC modes (``baseline``/``helix``): n_findex × n_turbines."""
+        return self._awc_modes
+
+    @property
+    def awc_amplitudes(self) -> np.ndarray:
+        """AWC amplitudes (deg): n_findex × n_turbines."""
+        return self._awc_amplitudes
+
+    @property
+    def awc_frequencies(self) -> np.ndarray:
+        """AWC frequencies (Hz), kept as FLORIS keeps them (no steady model uses them)."""
+        return self._awc_frequencies
 
     @property
     def wake_model(self) -> str:

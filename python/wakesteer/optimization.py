@@ -48,7 +48,15 @@ class OptimizationResult(dict):
         )
 
 
+def _yaw_only(fmodel, what: str) -> None:
+    """floris-core's optimisers and tables vary yaw with every other set-point at its default."""
+    active = fmodel._active_setpoints() if hasattr(fmodel, "_active_setpoints") else None
+    if active is not None:
+        raise UnsupportedError(f"{what} with {active} set is not supported by wakesteer (yaw set-points only)")
+
+
 def _optimize(fmodel, method: str, minimum_yaw_angle, maximum_yaw_angle, **settings) -> OptimizationResult:
+    _yaw_only(fmodel, "yaw optimisation")
     yaw, p_opt, p_base, centres, evaluations = _wakesteer.optimize_yaw(
         fmodel._core,
         fmodel.wind_directions,
@@ -134,6 +142,7 @@ def yaw_table(fmodel, wind_directions, wind_speeds, turbulence_intensities, meth
     the document of docs/yaw-table-format.md as a dict (``yaw_deg[i_wd][i_ws][i_ti][k]``,
     ``farm_power_w``, ``baseline_farm_power_w``, ``wake_centre_m``, ...). ``method`` is
     ``"serial-refine"`` or ``"brute-force"``. Write it with ``json.dump`` for farm-controller."""
+    _yaw_only(fmodel, "yaw_table")
     text = _wakesteer.yaw_table(
         fmodel._core,
         np.ascontiguousarray(np.asarray(wind_directions, dtype=np.float64).reshape(-1)),
