@@ -1288,14 +1288,26 @@ impl FarmEvaluator {
     }
 
     /// Streamwise speed (m/s) at ground-frame points `(x, y, z)` after solving at `yaw_deg`
-    /// (FLORIS's `sample_flow_at_points`). `out` must have one slot per point.
+    /// (FLORIS's `sample_flow_at_points`), every other set-point at FLORIS's default (see
+    /// [`Self::sample_points_setpoints`]). `out` must have one slot per point.
     pub fn sample_points(
         &mut self,
         yaw_deg: &[f64],
         points_m: &[[f64; 3]],
         out: &mut [f64],
     ) -> Result<()> {
+        self.extra.clear();
         self.check_yaw(yaw_deg)?;
+        self.sample_points_loaded(yaw_deg, points_m, out)
+    }
+
+    /// [`Self::sample_points`] at the set-points already loaded (yaw checked).
+    pub(super) fn sample_points_loaded(
+        &mut self,
+        yaw_deg: &[f64],
+        points_m: &[[f64; 3]],
+        out: &mut [f64],
+    ) -> Result<()> {
         let cond = self.current_conditions()?;
         if out.len() != points_m.len() {
             return Err(FlorisError::WrongLength {
@@ -1326,7 +1338,8 @@ impl FarmEvaluator {
 
     /// The horizontal plane at `height_m` (FLORIS's `calculate_horizontal_plane`): a regular
     /// grid in the wind frame, by default over x' ∈ [min − 2D, max + 10D], y' ∈ [min − 2D,
-    /// max + 2D] of the rotated layout (D the largest diameter).
+    /// max + 2D] of the rotated layout (D the largest diameter). Every set-point but yaw at
+    /// FLORIS's default (see [`Self::horizontal_plane_setpoints`]).
     pub fn horizontal_plane(
         &mut self,
         yaw_deg: &[f64],
@@ -1334,7 +1347,19 @@ impl FarmEvaluator {
         resolution: (usize, usize),
         bounds_m: Option<((f64, f64), (f64, f64))>,
     ) -> Result<HorizontalPlane> {
+        self.extra.clear();
         self.check_yaw(yaw_deg)?;
+        self.horizontal_plane_loaded(yaw_deg, height_m, resolution, bounds_m)
+    }
+
+    /// [`Self::horizontal_plane`] at the set-points already loaded (yaw checked).
+    pub(super) fn horizontal_plane_loaded(
+        &mut self,
+        yaw_deg: &[f64],
+        height_m: f64,
+        resolution: (usize, usize),
+        bounds_m: Option<((f64, f64), (f64, f64))>,
+    ) -> Result<HorizontalPlane> {
         let cond = self.current_conditions()?;
         crate::error::non_negative("height", height_m)?;
         for (field, r) in [

@@ -103,6 +103,31 @@ impl FarmEvaluator {
         Ok(self.farm_power_sum_w())
     }
 
+    /// [`Self::sample_points`] at `setpoints`: the flow FLORIS samples with its power
+    /// set-points and AWC settings (errors as [`Self::evaluate_setpoints`], except that the
+    /// flow, like FLORIS's, is computed for a helix turbine at rated too).
+    pub fn sample_points_setpoints(
+        &mut self,
+        setpoints: &Setpoints<'_>,
+        points_m: &[[f64; 3]],
+        out: &mut [f64],
+    ) -> Result<()> {
+        self.load_setpoints(setpoints)?;
+        self.sample_points_loaded(setpoints.yaw_deg, points_m, out)
+    }
+
+    /// [`Self::horizontal_plane`] at `setpoints` (see [`Self::sample_points_setpoints`]).
+    pub fn horizontal_plane_setpoints(
+        &mut self,
+        setpoints: &Setpoints<'_>,
+        height_m: f64,
+        resolution: (usize, usize),
+        bounds_m: Option<((f64, f64), (f64, f64))>,
+    ) -> Result<super::HorizontalPlane> {
+        self.load_setpoints(setpoints)?;
+        self.horizontal_plane_loaded(setpoints.yaw_deg, height_m, resolution, bounds_m)
+    }
+
     fn load_setpoints(&mut self, s: &Setpoints<'_>) -> Result<()> {
         self.check_yaw(s.yaw_deg)?;
         let n = self.farm.len();
@@ -209,5 +234,62 @@ impl FarmEvaluator {
                 );
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::turbine::OperationModel;
+    use crate::{Farm, FarmModel, FlowConditions};
+
+    /// Two derating turbines in a row, the evaluator set to 8 m/s from 270°.
+    fn evaluator() -> FarmEvaluator {
+        let mut t = crate::library::turbine("nrel_5MW").unwrap();
+        t.operation_model = OperationModel::SimpleDerating;
+        let farm = Farm::new(vec![0.0, 630.0], vec![0.0, 0.0], t).unwrap();
+        let mut ev = FarmEvaluator::new(&farm, &FarmModel::default()).unwrap();
+        ev.set_conditions(&FlowConditions::default()).unwrap();
+        ev
+    }
+
+    #[test]
+    fn sampling_at_setpoints_sees_the_derated_wake_and_leaves_no_state_behind() {
+        let yaw = [0.0, 0.0];
+        let derated = Setpoints {
+            yaw_deg: &yaw,
+            power_setpoint_w: Some(&[5e5, POWER_SETPOINT_DEFAULT_W]),
+            ..Default::default()
+        };
+        let points = [[400.0, 0.0, 90.0]];
+        let (mut free, mut at_setpoints, mut after) = ([0.0], [0.0], [0.0]);
+        let mut ev = evaluator();
+        ev.sample_points(&yaw, &points, &mut free).unwrap();
+        ev.sample_points_setpoints(&derated, &points, &mut at_setpoints)
+            .unwrap();
+        ev.sample_points(&yaw, &points, &mut after).unwrap();
+        // A derated rotor thrusts less: more speed in its wake.
+        assert!(at_setpoints[0] > free[0] + 0.1, "{at_setpoints:?} {free:?}");
+        // The yaw-only method runs at the defaults again.
+        assert_eq!(after, free);
+        let plane = ev
+            .horizontal_plane_setpoints(&derated, 90.0, (3, 3), None)
+            .unwrap();
+        let plane_free = ev.horizontal_plane(&yaw, 90.0, (3, 3), None).unwrap();
+        assert!(
+            plane
+                .u_mps
+                .iter()
+                .zip(&plane_free.u_mps)
+                .any(|(a, b)| a > b)
+        );
+        let bad = Setpoints {
+            power_setpoint_w: Some(&[f64::NAN, 1e12]),
+            ..derated
+        };
+        let e = ev
+            .sample_points_setpoints(&bad, &points, &mut after)
+            .unwrap_err();
+        assert!(e.to_string().contains("power_setpoint_w[0]"), "{e}");
     }
 }
