@@ -187,6 +187,21 @@ impl Core {
         self.check_rows("yaw_angles", n_findex, rows)
     }
 
+    /// The optional n_findex × n_turbines set-point arrays of `run` and `sample_points`.
+    fn setpoints_2d(
+        &self,
+        power: Option<&PyReadonlyArray2<'_, f64>>,
+        helix: Option<&PyReadonlyArray2<'_, bool>>,
+        amplitude: Option<&PyReadonlyArray2<'_, f64>>,
+        n_findex: usize,
+    ) -> Result<SetpointRows, RustError> {
+        Ok(SetpointRows::new(
+            self.setpoint_rows(power, "power_setpoints", n_findex)?,
+            self.setpoint_rows(helix, "awc_modes", n_findex)?,
+            self.setpoint_rows(amplitude, "awc_amplitudes", n_findex)?,
+        ))
+    }
+
     /// An optional n_findex × n_turbines set-point array, flat.
     fn setpoint_rows<T: numpy::Element + Copy>(
         &self,
@@ -206,6 +221,68 @@ impl Core {
 /// Adds "(findex k)" to an error's message.
 fn with_findex(e: RustError, k: usize) -> RustError {
     e.map_message(|m| format!("{m} (findex {k})"))
+}
+
+/// The set-points beside yaw of every findex, flat n_findex × n_turbines; `None` is FLORIS's
+/// default for all (no derating, `baseline`, amplitude 0).
+#[derive(Default)]
+struct SetpointRows {
+    power_w: Option<Vec<f64>>,
+    awc_mode: Option<Vec<AwcMode>>,
+    awc_amplitude_deg: Option<Vec<f64>>,
+}
+
+impl SetpointRows {
+    fn new(
+        power_w: Option<Vec<f64>>,
+        helix: Option<Vec<bool>>,
+        amplitude: Option<Vec<f64>>,
+    ) -> Self {
+        let awc_mode = helix.map(|h| {
+            h.iter()
+                .map(|&on| {
+                    if on {
+                        AwcMode::Helix
+                    } else {
+                        AwcMode::Baseline
+                    }
+                })
+                .collect()
+        });
+        Self {
+            power_w,
+            awc_mode,
+            awc_amplitude_deg: amplitude,
+        }
+    }
+
+    /// Whether any is given (else the yaw-only methods run, FLORIS's defaults).
+    fn any(&self) -> bool {
+        self.power_w.is_some() || self.awc_mode.is_some() || self.awc_amplitude_deg.is_some()
+    }
+
+    /// Row `k` (of `nt` turbines) with its yaw row.
+    fn at<'a>(&'a self, yaw_deg: &'a [f64], k: usize, nt: usize) -> Setpoints<'a> {
+        let row = k * nt..(k + 1) * nt;
+        Setpoints {
+            yaw_deg,
+            power_setpoint_w: self.power_w.as_ref().map(|p| &p[row.clone()]),
+            awc_mode: self.awc_mode.as_ref().map(|m| &m[row.clone()]),
+            awc_amplitude_deg: self.awc_amplitude_deg.as_ref().map(|a| &a[row]),
+        }
+    }
+}
+
+/// A floris-core set-point error with the Python argument's name (`power_setpoints`).
+fn setpoint_error(e: floris_core::FlorisError) -> RustError {
+    RustError::from(e).map_message(|m| m.replace("power_setpoint_w", "power_setpoints"))
+}
+
+/// A contiguous 1-D bool array's contents.
+fn bools1(a: &PyReadonlyArray1<'_, bool>, name: &str) -> Result<Vec<bool>, RustError> {
+    a.as_slice()
+        .map(<[bool]>::to_vec)
+        .map_err(|_| RustError::new(Kind::Input, format!("`{name}` must be a contiguous array")))
 }
 
 #[pymethods]
@@ -404,43 +481,25 @@ impl Core {
             let (rows, yaw) = vec2(&yaw_angles, "yaw_angles", nt)?;
             let n = conditions.len();
             self.check_yaw_rows(n, rows)?;
-            let power = self.setpoint_rows(power_setpoints.as_ref(), "power_setpoints", n)?;
-            let helix = self.setpoint_rows(awc_helix.as_ref(), "awc_modes", n)?;
-            let amplitude = self.setpoint_rows(awc_amplitudes.as_ref(), "awc_amplitudes", n)?;
-            let modes: Option<Vec<AwcMode>> = helix.map(|h| {
-                h.iter()
-                    .map(|&on| {
-                        if on {
-                            AwcMode::Helix
-                        } else {
-                            AwcMode::Baseline
-                        }
-                    })
-                    .collect()
-            });
-            Ok((conditions, yaw, power, modes, amplitude))
+            let setpoints = self.setpoints_2d(
+                power_setpoints.as_ref(),
+                awc_helix.as_ref(),
+                awc_amplitudes.as_ref(),
+                n,
+            )?;
+            Ok((conditions, yaw, setpoints))
         };
-        let (conditions, yaw, power, modes, amplitude) = inputs().map_err(|e| e.into_py(py))?;
+        let (conditions, yaw, setpoints) = inputs().map_err(|e| e.into_py(py))?;
         let n = conditions.len();
-        let any_setpoint = power.is_some() || modes.is_some() || amplitude.is_some();
         let results = detached(py, || {
             self.par_findex(&conditions, |ev, k| {
                 let mut out = FarmResult::default();
-                let row = k * nt..(k + 1) * nt;
-                if any_setpoint {
-                    let setpoints = Setpoints {
-                        yaw_deg: &yaw[row.clone()],
-                        power_setpoint_w: power.as_ref().map(|p| &p[row.clone()]),
-                        awc_mode: modes.as_ref().map(|m| &m[row.clone()]),
-                        awc_amplitude_deg: amplitude.as_ref().map(|a| &a[row.clone()]),
-                    };
-                    // floris-core's field names, as the Python arguments are called.
-                    ev.evaluate_setpoints(&setpoints, &mut out).map_err(|e| {
-                        RustError::from(e)
-                            .map_message(|m| m.replace("power_setpoint_w", "power_setpoints"))
-                    })?;
+                let yaw_k = &yaw[k * nt..(k + 1) * nt];
+                if setpoints.any() {
+                    ev.evaluate_setpoints(&setpoints.at(yaw_k, k, nt), &mut out)
+                        .map_err(setpoint_error)?;
                 } else {
-                    ev.evaluate(&yaw[row], &mut out)?;
+                    ev.evaluate(yaw_k, &mut out)?;
                 }
                 Ok(out)
             })
@@ -461,9 +520,10 @@ impl Core {
         ))
     }
 
-    /// Streamwise speed at ground-frame points (x, y, z) for every condition:
-    /// n_findex × n_points (FLORIS's `sample_flow_at_points`).
+    /// Streamwise speed at ground-frame points (x, y, z) for every condition at its set-points
+    /// (as `run`): n_findex × n_points (FLORIS's `sample_flow_at_points`).
     #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (wind_directions, wind_speeds, turbulence_intensities, yaw_angles, x, y, z, power_setpoints=None, awc_helix=None, awc_amplitudes=None))]
     fn sample_points<'py>(
         &self,
         py: Python<'py>,
@@ -474,6 +534,9 @@ impl Core {
         x: PyReadonlyArray1<'py, f64>,
         y: PyReadonlyArray1<'py, f64>,
         z: PyReadonlyArray1<'py, f64>,
+        power_setpoints: Option<PyReadonlyArray2<'py, f64>>,
+        awc_helix: Option<PyReadonlyArray2<'py, bool>>,
+        awc_amplitudes: Option<PyReadonlyArray2<'py, f64>>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let nt = self.farm.len();
         let inputs = || -> Result<_, RustError> {
@@ -497,14 +560,26 @@ impl Core {
                 ));
             }
             let points: Vec<[f64; 3]> = (0..x.len()).map(|i| [x[i], y[i], z[i]]).collect();
-            Ok((conditions, yaw, points))
+            let setpoints = self.setpoints_2d(
+                power_setpoints.as_ref(),
+                awc_helix.as_ref(),
+                awc_amplitudes.as_ref(),
+                conditions.len(),
+            )?;
+            Ok((conditions, yaw, points, setpoints))
         };
-        let (conditions, yaw, points) = inputs().map_err(|e| e.into_py(py))?;
+        let (conditions, yaw, points, setpoints) = inputs().map_err(|e| e.into_py(py))?;
         let (n, np) = (conditions.len(), points.len());
         let rows = detached(py, || {
             self.par_findex(&conditions, |ev, k| {
                 let mut out = vec![0.0; np];
-                ev.sample_points(&yaw[k * nt..(k + 1) * nt], &points, &mut out)?;
+                let yaw_k = &yaw[k * nt..(k + 1) * nt];
+                if setpoints.any() {
+                    ev.sample_points_setpoints(&setpoints.at(yaw_k, k, nt), &points, &mut out)
+                        .map_err(setpoint_error)?;
+                } else {
+                    ev.sample_points(yaw_k, &points, &mut out)?;
+                }
                 Ok(out)
             })
         })?;
@@ -515,7 +590,7 @@ impl Core {
     /// y_resolution grid in the wind frame (FLORIS's bounds by default). Returns
     /// (x ground, y ground, x wind, y wind, u), flat with index i·y_resolution + j.
     #[allow(clippy::too_many_arguments, clippy::type_complexity)]
-    #[pyo3(signature = (wind_direction, wind_speed, turbulence_intensity, yaw_angles, height, x_resolution, y_resolution, x_bounds=None, y_bounds=None, findex=0, n_findex=1))]
+    #[pyo3(signature = (wind_direction, wind_speed, turbulence_intensity, yaw_angles, height, x_resolution, y_resolution, x_bounds=None, y_bounds=None, findex=0, n_findex=1, power_setpoints=None, awc_helix=None, awc_amplitudes=None))]
     fn horizontal_plane<'py>(
         &self,
         py: Python<'py>,
@@ -530,6 +605,9 @@ impl Core {
         y_bounds: Option<(f64, f64)>,
         findex: usize,
         n_findex: usize,
+        power_setpoints: Option<PyReadonlyArray1<'py, f64>>,
+        awc_helix: Option<PyReadonlyArray1<'py, bool>>,
+        awc_amplitudes: Option<PyReadonlyArray1<'py, f64>>,
     ) -> PyResult<(
         Bound<'py, PyArray1<f64>>,
         Bound<'py, PyArray1<f64>>,
@@ -537,7 +615,46 @@ impl Core {
         Bound<'py, PyArray1<f64>>,
         Bound<'py, PyArray1<f64>>,
     )> {
-        let yaw = vec1(&yaw_angles, "yaw_angles").map_err(|e| e.into_py(py))?;
+        let nt = self.farm.len();
+        let one_row = |v: Vec<f64>, name: &str| -> Result<Vec<f64>, RustError> {
+            if v.len() != nt {
+                return Err(RustError::new(
+                    Kind::Input,
+                    format!(
+                        "`{name}` has {} entries, expected n_turbines = {nt}",
+                        v.len()
+                    ),
+                ));
+            }
+            Ok(v)
+        };
+        let inputs = || -> Result<_, RustError> {
+            let helix = awc_helix
+                .as_ref()
+                .map(|a| bools1(a, "awc_modes"))
+                .transpose()?;
+            if helix.as_ref().is_some_and(|h| h.len() != nt) {
+                return Err(RustError::new(
+                    Kind::Input,
+                    format!("`awc_modes` must have n_turbines = {nt} entries"),
+                ));
+            }
+            Ok((
+                one_row(vec1(&yaw_angles, "yaw_angles")?, "yaw_angles")?,
+                SetpointRows::new(
+                    power_setpoints
+                        .as_ref()
+                        .map(|a| one_row(vec1(a, "power_setpoints")?, "power_setpoints"))
+                        .transpose()?,
+                    helix,
+                    awc_amplitudes
+                        .as_ref()
+                        .map(|a| one_row(vec1(a, "awc_amplitudes")?, "awc_amplitudes"))
+                        .transpose()?,
+                ),
+            ))
+        };
+        let (yaw, setpoints) = inputs().map_err(|e| e.into_py(py))?;
         let conditions = self
             .conditions(&[wind_direction], &[wind_speed], &[turbulence_intensity])
             .map_err(|e| e.into_py(py))?;
@@ -565,8 +682,17 @@ impl Core {
             let (yl, yh) = span(|p| p.1);
             let xb = x_bounds.unwrap_or((xl - 2.0 * d_max, xh + 10.0 * d_max));
             let yb = y_bounds.unwrap_or((yl - 2.0 * d_max, yh + 2.0 * d_max));
+            let resolution = (x_resolution, y_resolution);
             let plane = pool::install(|| {
-                ev.horizontal_plane(&yaw, height, (x_resolution, y_resolution), Some((xb, yb)))
+                if setpoints.any() {
+                    // One row: the findex's own set-points.
+                    let at = setpoints.at(&yaw, 0, nt);
+                    ev.horizontal_plane_setpoints(&at, height, resolution, Some((xb, yb)))
+                        .map_err(setpoint_error)
+                } else {
+                    ev.horizontal_plane(&yaw, height, resolution, Some((xb, yb)))
+                        .map_err(RustError::from)
+                }
             })?;
             let (mut xg, mut yg, mut xw, mut yw) = (vec![], vec![], vec![], vec![]);
             for &x in &plane.x_wind_m {

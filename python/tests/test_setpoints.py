@@ -337,18 +337,54 @@ def test_heterogeneous_and_veer_errors():
         m.set(wind_veer=5.0)  # only the empirical Gauss models take veer (docs/case-format.md)
 
 
-def test_yaw_only_methods_refuse_active_setpoints():
+def test_yaw_optimisation_and_tables_refuse_active_setpoints_and_maps():
     m = derating_model()
     m.set(power_setpoints=[[2e6, 1e12, 1e12], [1e12] * 3])
     with pytest.raises(wakesteer.UnsupportedError, match="power_setpoints"):
-        m.sample_flow_at_points([500.0], [0.0], [90.0])
-    with pytest.raises(wakesteer.UnsupportedError, match="power_setpoints"):
-        m.calculate_horizontal_plane(90.0, x_resolution=10, y_resolution=10)
-    with pytest.raises(wakesteer.UnsupportedError, match="power_setpoints"):
         wakesteer.serial_refine(m)
+    with pytest.raises(wakesteer.UnsupportedError, match="power_setpoints"):
+        wakesteer.yaw_table(m, [270.0], [8.0], [0.06])
     m.reset_operation()
-    m.run()  # nothing left to refuse
-    assert m.sample_flow_at_points([500.0], [0.0], [90.0]).shape == (2, 1)
+    assert wakesteer.serial_refine(m)["yaw_angles_opt"].shape == (2, 3)
+    h = wakesteer.FlorisModel(HETEROGENEOUS)
+    with pytest.raises(wakesteer.UnsupportedError, match="heterogeneous_inflow_config"):
+        wakesteer.yaw_table(h, [270.0], [8.0], [0.06])
+
+
+# ---- flow sampling at the set-points (FLORIS samples the flow at them too) ----
+
+
+def test_flow_sampling_at_setpoints_matches_floris(classic_config):
+    # The classic model: floris-core's flow sampling does not follow FLORIS's GCH terms (as
+    # test_parity's sampling tests).
+    ms = pair(classic_config)
+    each(ms, "set_operation_model", "mixed")
+    run(ms, **conditions([270.0, 268.0], [8.0, 10.0], 0.06), yaw_angles=[[0.0, 15.0, 0.0], [0.0, 0.0, 0.0]],
+        power_setpoints=[[1e6, 1e12, 1e12], [1e12, 1e12, 1e12]], disable_turbines=[[False] * 3, [False, True, False]])
+    x, y, z = np.linspace(-100.0, 2000.0, 30), np.linspace(-60.0, 60.0, 30), np.full(30, 90.0)
+    ours, theirs = ms[1].sample_flow_at_points(x, y, z), ms[0].sample_flow_at_points(x, y, z)
+    assert close(ours, theirs, 1e-3) <= RTOL
+    ms[1].reset_operation()
+    assert np.abs(ms[1].sample_flow_at_points(x, y, z) - ours).max() > 0.1  # the set-points matter
+    helix = pair(HELIX)
+    each(helix, "set_operation_model", "awc")
+    run(helix, **conditions(270.0, 8.0, 0.06), awc_modes=np.array([["helix", "baseline", "baseline"]]),
+        awc_amplitudes=np.array([[2.5, 0.0, 0.0]]))
+    kw = dict(x_resolution=30, y_resolution=12)
+    theirs, ours = helix[0].calculate_horizontal_plane(150.0, **kw), helix[1].calculate_horizontal_plane(150.0, **kw)
+    assert close(ours.df["u"], theirs.df["u"], 1e-3) <= RTOL
+
+
+def test_horizontal_plane_with_a_heterogeneous_map_matches_floris(classic_config):
+    ms = pair(classic_config)
+    multipliers = [[1.0, 1.25, 1.0, 1.25], [1.0, 1.35, 1.0, 1.35]]
+    run(ms, layout_x=[0.0, 0.0, 500.0, 500.0], layout_y=[0.0, 500.0, 0.0, 500.0],
+        **conditions([270.0, 282.0], 8.0, 0.06),
+        heterogeneous_inflow_config={"speed_multipliers": multipliers, "x": X_LOCS, "y": Y_LOCS})
+    for k in (0, 1):  # each findex with its own multiplier row
+        kw = dict(x_resolution=25, y_resolution=20, findex_for_viz=k)
+        theirs, ours = ms[0].calculate_horizontal_plane(90.0, **kw), ms[1].calculate_horizontal_plane(90.0, **kw)
+        assert close(ours.df["u"], theirs.df["u"], 1e-3) <= RTOL
 
 
 def test_set_operation_model_errors_like_floris():

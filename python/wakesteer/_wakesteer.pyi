@@ -62,6 +62,9 @@ class Core:
         x: F64,
         y: F64,
         z: F64,
+        power_setpoints: F64 | None = None,
+        awc_helix: npt.NDArray[np.bool_] | None = None,
+        awc_amplitudes: F64 | None = None,
     ) -> F64: ...
     def horizontal_plane(
         self,
@@ -76,6 +79,9 @@ class Core:
         y_bounds: tuple[float, float] | None = None,
         findex: int = 0,
         n_findex: int = 1,
+        power_setpoints: F64 | None = None,
+        awc_helix: npt.NDArray[np.bool_] | None = None,
+        awc_amplitudes: F64 | None = None,
     ) -> tuple[F64, F64, F64, F64, F64]: ...
 
 def yaml_to_json(text: str, dir: str) -> str: ...

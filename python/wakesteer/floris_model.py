@@ -496,6 +496,13 @@ class FlorisModel:
 
     def run(self) -> None:
         """Solves every condition (in parallel, the GIL released) at its set-points."""
+        self._results = self._core.run(
+            self._wd, self._ws, self._ti, np.ascontiguousarray(self._yaw), *self._setpoint_arrays()
+        )
+
+    def _setpoint_arrays(self) -> tuple:
+        """(power set-points, helix flags, AWC amplitudes) for the Rust core, each None at
+        FLORIS's defaults (the yaw-only fast path)."""
         self._check_derating()
         power = helix = amplitudes = None
         if np.any(self._power_setpoints != POWER_SETPOINT_DEFAULT):
@@ -504,14 +511,7 @@ class FlorisModel:
             # A baseline turbine ignores its amplitude, so without helix none is passed.
             helix = np.ascontiguousarray(self._awc_modes == "helix")
             amplitudes = np.ascontiguousarray(self._awc_amplitudes, dtype=np.float64)
-        self._results = self._core.run(
-            self._wd, self._ws, self._ti, np.ascontiguousarray(self._yaw), power, helix, amplitudes
-        )
-
-    def _no_setpoints_for(self, what: str) -> None:
-        active = self._active_setpoints()
-        if active is not None:
-            raise _unsupported(f"{what} with {active} set", "flow sampling runs at yaw set-points only")
+        return power, helix, amplitudes
 
     def _result(self, i: int, what: str) -> np.ndarray:
         if self._results is None:
@@ -602,10 +602,9 @@ class FlorisModel:
         """Streamwise speed (m/s) at ground-frame points: n_findex × n_points."""
         if not len(x) == len(y) == len(z):
             raise ValueError("x, y, and z must be the same size")
-        self._no_setpoints_for("sample_flow_at_points")
         return self._core.sample_points(
             self._wd, self._ws, self._ti, np.ascontiguousarray(self._yaw),
-            _floats1("x", x), _floats1("y", y), _floats1("z", z),
+            _floats1("x", x), _floats1("y", y), _floats1("z", z), *self._setpoint_arrays(),
         )
 
     def calculate_horizontal_plane(self, height, x_resolution=200, y_resolution=200,
@@ -618,12 +617,17 @@ class FlorisModel:
             raise InputError(f"findex_for_viz = {k} is outside 0..{len(self._ws) - 1}")
         if self._yaw.shape[0] != len(self._ws):
             raise InputError(f"yaw_angles has {self._yaw.shape[0]} rows, expected n_findex = {len(self._ws)}")
-        self._no_setpoints_for("calculate_horizontal_plane")
+        power, helix, amplitudes = self._setpoint_arrays()
+        if power is not None and power.shape[0] != len(self._ws):
+            raise InputError(f"power_setpoints has {power.shape[0]} rows, expected n_findex = {len(self._ws)}")
         bounds = [None if b is None else (float(b[0]), float(b[1])) for b in (x_bounds, y_bounds)]
         xg, yg, _, _, u = self._core.horizontal_plane(
             float(self._wd[k]), float(self._ws[k]), float(self._ti[k]),
             np.ascontiguousarray(self._yaw[k]), float(height), int(x_resolution), int(y_resolution),
             bounds[0], bounds[1], k, len(self._ws),
+            None if power is None else np.ascontiguousarray(power[k]),
+            None if helix is None else np.ascontiguousarray(helix[k]),
+            None if amplitudes is None else np.ascontiguousarray(amplitudes[k]),
         )
         order = np.lexsort((xg, yg))  # FLORIS sorts by x2, then x1
         columns = {
