@@ -5,8 +5,12 @@
 //! pure-Python `wakesteer.FlorisModel`; this type only evaluates.
 
 use std::path::Path;
+use std::sync::Arc;
 
+use floris_core::flow::HeterogeneousInflow;
 use floris_core::input::from_floris_yaml;
+use floris_core::solver::Setpoints;
+use floris_core::turbine::AwcMode;
 use floris_core::{Farm, FarmEvaluator, FarmModel, FarmResult, FlowConditions};
 use numpy::{
     PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
@@ -29,6 +33,8 @@ pub struct Core {
     pub(crate) base: FlowConditions,
     /// The conditions written in the input file.
     initial: Vec<FlowConditions>,
+    /// FLORIS's `heterogeneous_inflow_config`: one multiplier row per findex, or one for all.
+    pub(crate) inflow: Option<Arc<HeterogeneousInflow>>,
     name: String,
 }
 
@@ -40,11 +46,11 @@ pub(crate) fn vec1(a: &PyReadonlyArray1<'_, f64>, name: &str) -> Result<Vec<f64>
 }
 
 /// The rows of a contiguous 2-D array with `columns` columns.
-fn vec2(
-    a: &PyReadonlyArray2<'_, f64>,
+fn vec2<T: numpy::Element + Copy>(
+    a: &PyReadonlyArray2<'_, T>,
     name: &str,
     columns: usize,
-) -> Result<(usize, Vec<f64>), RustError> {
+) -> Result<(usize, Vec<T>), RustError> {
     let shape = a.shape();
     if shape[1] != columns {
         return Err(RustError::new(
@@ -57,7 +63,7 @@ fn vec2(
     }
     let v = a
         .as_slice()
-        .map(<[f64]>::to_vec)
+        .map(<[T]>::to_vec)
         .map_err(|_| RustError::new(Kind::Input, format!("`{name}` must be a contiguous array")))?;
     Ok((shape[0], v))
 }
@@ -95,11 +101,50 @@ impl Core {
                 ..self.base
             })
             .collect();
+        // Wind veer is taken by the models that implement it (the empirical Gauss family).
+        let veer = self.model.takes_wind_veer();
         for (k, c) in out.iter().enumerate() {
-            c.validate()
+            c.validate_for(veer)
                 .map_err(|e| with_findex(RustError::from(e), k))?;
         }
         Ok(out)
+    }
+
+    /// The heterogeneous inflow map's row for findex `k` of `n_findex`: FLORIS's one row per
+    /// findex, or a single row for every findex.
+    fn inflow_row(
+        &self,
+        k: usize,
+        n_findex: usize,
+    ) -> Result<Option<(Arc<HeterogeneousInflow>, usize)>, RustError> {
+        let Some(map) = &self.inflow else {
+            return Ok(None);
+        };
+        let rows = map.rows();
+        if rows != 1 && rows != n_findex {
+            return Err(RustError::new(
+                Kind::Input,
+                format!(
+                    "heterogeneous_inflow_config.speed_multipliers has {rows} rows, expected n_findex = {n_findex} (or 1 for every findex)"
+                ),
+            ));
+        }
+        Ok(Some((map.clone(), if rows == 1 { 0 } else { k })))
+    }
+
+    /// Sets `ev` to findex `k` of `n_findex`: its heterogeneous inflow row, then its conditions.
+    fn set_findex(
+        &self,
+        ev: &mut FarmEvaluator,
+        conditions: &FlowConditions,
+        k: usize,
+        n_findex: usize,
+    ) -> Result<(), RustError> {
+        if self.inflow.is_some() {
+            ev.set_heterogeneous_inflow(self.inflow_row(k, n_findex)?)?;
+        }
+        ev.set_conditions(conditions)?;
+        Ok(())
     }
 
     /// Runs `work` on an evaluator set to each condition, in parallel on the package's pool;
@@ -110,14 +155,17 @@ impl Core {
         work: impl Fn(&mut FarmEvaluator, usize) -> Result<T, RustError> + Sync,
     ) -> Result<Vec<T>, RustError> {
         let template = FarmEvaluator::new(&self.farm, &self.model)?;
+        let n = conditions.len();
+        // The map's shape is checked once, before the parallel loop.
+        self.inflow_row(0, n)?;
         pool::install(|| {
-            (0..conditions.len())
+            (0..n)
                 .into_par_iter()
                 .map_init(
                     || template.clone(),
                     |ev, k| {
-                        ev.set_conditions(&conditions[k])
-                            .map_err(|e| with_findex(e.into(), k))?;
+                        self.set_findex(ev, &conditions[k], k, n)
+                            .map_err(|e| with_findex(e, k))?;
                         work(ev, k).map_err(|e| with_findex(e, k))
                     },
                 )
@@ -125,20 +173,116 @@ impl Core {
         })
     }
 
-    fn check_yaw_rows(&self, n_findex: usize, rows: usize) -> Result<(), RustError> {
+    fn check_rows(&self, name: &str, n_findex: usize, rows: usize) -> Result<(), RustError> {
         if rows != n_findex {
             return Err(RustError::new(
                 Kind::Input,
-                format!("yaw_angles has {rows} rows, expected n_findex = {n_findex}"),
+                format!("{name} has {rows} rows, expected n_findex = {n_findex}"),
             ));
         }
         Ok(())
+    }
+
+    fn check_yaw_rows(&self, n_findex: usize, rows: usize) -> Result<(), RustError> {
+        self.check_rows("yaw_angles", n_findex, rows)
+    }
+
+    /// The optional n_findex × n_turbines set-point arrays of `run` and `sample_points`.
+    fn setpoints_2d(
+        &self,
+        power: Option<&PyReadonlyArray2<'_, f64>>,
+        helix: Option<&PyReadonlyArray2<'_, bool>>,
+        amplitude: Option<&PyReadonlyArray2<'_, f64>>,
+        n_findex: usize,
+    ) -> Result<SetpointRows, RustError> {
+        Ok(SetpointRows::new(
+            self.setpoint_rows(power, "power_setpoints", n_findex)?,
+            self.setpoint_rows(helix, "awc_modes", n_findex)?,
+            self.setpoint_rows(amplitude, "awc_amplitudes", n_findex)?,
+        ))
+    }
+
+    /// An optional n_findex × n_turbines set-point array, flat.
+    fn setpoint_rows<T: numpy::Element + Copy>(
+        &self,
+        a: Option<&PyReadonlyArray2<'_, T>>,
+        name: &str,
+        n_findex: usize,
+    ) -> Result<Option<Vec<T>>, RustError> {
+        let Some(a) = a else {
+            return Ok(None);
+        };
+        let (rows, v) = vec2(a, name, self.farm.len())?;
+        self.check_rows(name, n_findex, rows)?;
+        Ok(Some(v))
     }
 }
 
 /// Adds "(findex k)" to an error's message.
 fn with_findex(e: RustError, k: usize) -> RustError {
     e.map_message(|m| format!("{m} (findex {k})"))
+}
+
+/// The set-points beside yaw of every findex, flat n_findex × n_turbines; `None` is FLORIS's
+/// default for all (no derating, `baseline`, amplitude 0).
+#[derive(Default)]
+struct SetpointRows {
+    power_w: Option<Vec<f64>>,
+    awc_mode: Option<Vec<AwcMode>>,
+    awc_amplitude_deg: Option<Vec<f64>>,
+}
+
+impl SetpointRows {
+    fn new(
+        power_w: Option<Vec<f64>>,
+        helix: Option<Vec<bool>>,
+        amplitude: Option<Vec<f64>>,
+    ) -> Self {
+        let awc_mode = helix.map(|h| {
+            h.iter()
+                .map(|&on| {
+                    if on {
+                        AwcMode::Helix
+                    } else {
+                        AwcMode::Baseline
+                    }
+                })
+                .collect()
+        });
+        Self {
+            power_w,
+            awc_mode,
+            awc_amplitude_deg: amplitude,
+        }
+    }
+
+    /// Whether any is given (else the yaw-only methods run, FLORIS's defaults).
+    fn any(&self) -> bool {
+        self.power_w.is_some() || self.awc_mode.is_some() || self.awc_amplitude_deg.is_some()
+    }
+
+    /// Row `k` (of `nt` turbines) with its yaw row.
+    fn at<'a>(&'a self, yaw_deg: &'a [f64], k: usize, nt: usize) -> Setpoints<'a> {
+        let row = k * nt..(k + 1) * nt;
+        Setpoints {
+            yaw_deg,
+            power_setpoint_w: self.power_w.as_ref().map(|p| &p[row.clone()]),
+            awc_mode: self.awc_mode.as_ref().map(|m| &m[row.clone()]),
+            awc_amplitude_deg: self.awc_amplitude_deg.as_ref().map(|a| &a[row]),
+        }
+    }
+}
+
+/// A floris-core set-point error with the Python argument's name (`power_setpoints`).
+fn setpoint_error(e: floris_core::FlorisError) -> RustError {
+    RustError::from(e).map_message(|m| m.replace("power_setpoint_w", "power_setpoints"))
+}
+
+/// A contiguous 1-D bool array's contents.
+fn bools1(a: &PyReadonlyArray1<'_, bool>, name: &str) -> Result<Vec<bool>, RustError> {
+    a.as_slice()
+        .map(<[bool]>::to_vec)
+        .map_err(|_| RustError::new(Kind::Input, format!("`{name}` must be a contiguous array")))
 }
 
 #[pymethods]
@@ -151,22 +295,13 @@ impl Core {
         let dir = dir.to_owned();
         detached(py, move || -> Result<Self, RustError> {
             let case = from_floris_yaml(&text, Path::new(&dir))?;
-            if case.heterogeneous_inflow.is_some() {
-                // The findex axis here is set from Python; a map's rows belong to the file's
-                // conditions. floris-core and `wakesteer eval` read the map.
-                return Err(floris_core::FlorisError::Unsupported {
-                    option: "flow_field.heterogeneous_inflow_config".into(),
-                    value: "(given)".into(),
-                    hint: "not passed through the Python binding yet; `wakesteer eval` runs it",
-                }
-                .into());
-            }
             let base = case.conditions[0];
             Ok(Self {
                 farm: case.farm,
                 model: case.model,
                 base,
                 initial: case.conditions,
+                inflow: case.heterogeneous_inflow,
                 name: case.name,
             })
         })
@@ -254,6 +389,20 @@ impl Core {
         self.model.turbine_grid_points
     }
 
+    /// FLORIS's `operation_model` string of each turbine (e.g. `cosine-loss`).
+    #[getter]
+    fn operation_models(&self) -> Vec<&'static str> {
+        (0..self.farm.len())
+            .map(|k| self.farm.turbine(k).operation_model.name())
+            .collect()
+    }
+
+    /// Whether the input has a heterogeneous inflow map.
+    #[getter]
+    fn has_heterogeneous_inflow(&self) -> bool {
+        self.inflow.is_some()
+    }
+
     /// The wake model's name (e.g. `gauss/gauss/crespo_hernandez/sosfs`).
     #[getter]
     fn model_name(&self) -> String {
@@ -299,9 +448,12 @@ impl Core {
         run().map_err(|e| e.into_py(py))
     }
 
-    /// Solves every condition at its yaw row. Returns (powers W, rotor-average velocities,
-    /// TIs, thrust coefficients, axial inductions), each n_findex × n_turbines.
-    #[allow(clippy::type_complexity)]
+    /// Solves every condition at its yaw row and, when given, its power set-points (W), AWC
+    /// helix flags and AWC amplitudes (deg), each n_findex × n_turbines (`None`: FLORIS's
+    /// defaults, the yaw-only fast path). Returns (powers W, rotor-average velocities, TIs,
+    /// thrust coefficients, axial inductions), each n_findex × n_turbines.
+    #[allow(clippy::type_complexity, clippy::too_many_arguments)]
+    #[pyo3(signature = (wind_directions, wind_speeds, turbulence_intensities, yaw_angles, power_setpoints=None, awc_helix=None, awc_amplitudes=None))]
     fn run<'py>(
         &self,
         py: Python<'py>,
@@ -309,6 +461,9 @@ impl Core {
         wind_speeds: PyReadonlyArray1<'py, f64>,
         turbulence_intensities: PyReadonlyArray1<'py, f64>,
         yaw_angles: PyReadonlyArray2<'py, f64>,
+        power_setpoints: Option<PyReadonlyArray2<'py, f64>>,
+        awc_helix: Option<PyReadonlyArray2<'py, bool>>,
+        awc_amplitudes: Option<PyReadonlyArray2<'py, f64>>,
     ) -> PyResult<(
         Bound<'py, PyArray2<f64>>,
         Bound<'py, PyArray2<f64>>,
@@ -324,15 +479,28 @@ impl Core {
                 &vec1(&turbulence_intensities, "turbulence_intensities")?,
             )?;
             let (rows, yaw) = vec2(&yaw_angles, "yaw_angles", nt)?;
-            self.check_yaw_rows(conditions.len(), rows)?;
-            Ok((conditions, yaw))
+            let n = conditions.len();
+            self.check_yaw_rows(n, rows)?;
+            let setpoints = self.setpoints_2d(
+                power_setpoints.as_ref(),
+                awc_helix.as_ref(),
+                awc_amplitudes.as_ref(),
+                n,
+            )?;
+            Ok((conditions, yaw, setpoints))
         };
-        let (conditions, yaw) = inputs().map_err(|e| e.into_py(py))?;
+        let (conditions, yaw, setpoints) = inputs().map_err(|e| e.into_py(py))?;
         let n = conditions.len();
         let results = detached(py, || {
             self.par_findex(&conditions, |ev, k| {
                 let mut out = FarmResult::default();
-                ev.evaluate(&yaw[k * nt..(k + 1) * nt], &mut out)?;
+                let yaw_k = &yaw[k * nt..(k + 1) * nt];
+                if setpoints.any() {
+                    ev.evaluate_setpoints(&setpoints.at(yaw_k, k, nt), &mut out)
+                        .map_err(setpoint_error)?;
+                } else {
+                    ev.evaluate(yaw_k, &mut out)?;
+                }
                 Ok(out)
             })
         })?;
@@ -352,9 +520,10 @@ impl Core {
         ))
     }
 
-    /// Streamwise speed at ground-frame points (x, y, z) for every condition:
-    /// n_findex × n_points (FLORIS's `sample_flow_at_points`).
+    /// Streamwise speed at ground-frame points (x, y, z) for every condition at its set-points
+    /// (as `run`): n_findex × n_points (FLORIS's `sample_flow_at_points`).
     #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (wind_directions, wind_speeds, turbulence_intensities, yaw_angles, x, y, z, power_setpoints=None, awc_helix=None, awc_amplitudes=None))]
     fn sample_points<'py>(
         &self,
         py: Python<'py>,
@@ -365,6 +534,9 @@ impl Core {
         x: PyReadonlyArray1<'py, f64>,
         y: PyReadonlyArray1<'py, f64>,
         z: PyReadonlyArray1<'py, f64>,
+        power_setpoints: Option<PyReadonlyArray2<'py, f64>>,
+        awc_helix: Option<PyReadonlyArray2<'py, bool>>,
+        awc_amplitudes: Option<PyReadonlyArray2<'py, f64>>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let nt = self.farm.len();
         let inputs = || -> Result<_, RustError> {
@@ -388,14 +560,26 @@ impl Core {
                 ));
             }
             let points: Vec<[f64; 3]> = (0..x.len()).map(|i| [x[i], y[i], z[i]]).collect();
-            Ok((conditions, yaw, points))
+            let setpoints = self.setpoints_2d(
+                power_setpoints.as_ref(),
+                awc_helix.as_ref(),
+                awc_amplitudes.as_ref(),
+                conditions.len(),
+            )?;
+            Ok((conditions, yaw, points, setpoints))
         };
-        let (conditions, yaw, points) = inputs().map_err(|e| e.into_py(py))?;
+        let (conditions, yaw, points, setpoints) = inputs().map_err(|e| e.into_py(py))?;
         let (n, np) = (conditions.len(), points.len());
         let rows = detached(py, || {
             self.par_findex(&conditions, |ev, k| {
                 let mut out = vec![0.0; np];
-                ev.sample_points(&yaw[k * nt..(k + 1) * nt], &points, &mut out)?;
+                let yaw_k = &yaw[k * nt..(k + 1) * nt];
+                if setpoints.any() {
+                    ev.sample_points_setpoints(&setpoints.at(yaw_k, k, nt), &points, &mut out)
+                        .map_err(setpoint_error)?;
+                } else {
+                    ev.sample_points(yaw_k, &points, &mut out)?;
+                }
                 Ok(out)
             })
         })?;
@@ -406,7 +590,7 @@ impl Core {
     /// y_resolution grid in the wind frame (FLORIS's bounds by default). Returns
     /// (x ground, y ground, x wind, y wind, u), flat with index i·y_resolution + j.
     #[allow(clippy::too_many_arguments, clippy::type_complexity)]
-    #[pyo3(signature = (wind_direction, wind_speed, turbulence_intensity, yaw_angles, height, x_resolution, y_resolution, x_bounds=None, y_bounds=None))]
+    #[pyo3(signature = (wind_direction, wind_speed, turbulence_intensity, yaw_angles, height, x_resolution, y_resolution, x_bounds=None, y_bounds=None, findex=0, n_findex=1, power_setpoints=None, awc_helix=None, awc_amplitudes=None))]
     fn horizontal_plane<'py>(
         &self,
         py: Python<'py>,
@@ -419,6 +603,11 @@ impl Core {
         y_resolution: usize,
         x_bounds: Option<(f64, f64)>,
         y_bounds: Option<(f64, f64)>,
+        findex: usize,
+        n_findex: usize,
+        power_setpoints: Option<PyReadonlyArray1<'py, f64>>,
+        awc_helix: Option<PyReadonlyArray1<'py, bool>>,
+        awc_amplitudes: Option<PyReadonlyArray1<'py, f64>>,
     ) -> PyResult<(
         Bound<'py, PyArray1<f64>>,
         Bound<'py, PyArray1<f64>>,
@@ -426,13 +615,52 @@ impl Core {
         Bound<'py, PyArray1<f64>>,
         Bound<'py, PyArray1<f64>>,
     )> {
-        let yaw = vec1(&yaw_angles, "yaw_angles").map_err(|e| e.into_py(py))?;
+        let nt = self.farm.len();
+        let one_row = |v: Vec<f64>, name: &str| -> Result<Vec<f64>, RustError> {
+            if v.len() != nt {
+                return Err(RustError::new(
+                    Kind::Input,
+                    format!(
+                        "`{name}` has {} entries, expected n_turbines = {nt}",
+                        v.len()
+                    ),
+                ));
+            }
+            Ok(v)
+        };
+        let inputs = || -> Result<_, RustError> {
+            let helix = awc_helix
+                .as_ref()
+                .map(|a| bools1(a, "awc_modes"))
+                .transpose()?;
+            if helix.as_ref().is_some_and(|h| h.len() != nt) {
+                return Err(RustError::new(
+                    Kind::Input,
+                    format!("`awc_modes` must have n_turbines = {nt} entries"),
+                ));
+            }
+            Ok((
+                one_row(vec1(&yaw_angles, "yaw_angles")?, "yaw_angles")?,
+                SetpointRows::new(
+                    power_setpoints
+                        .as_ref()
+                        .map(|a| one_row(vec1(a, "power_setpoints")?, "power_setpoints"))
+                        .transpose()?,
+                    helix,
+                    awc_amplitudes
+                        .as_ref()
+                        .map(|a| one_row(vec1(a, "awc_amplitudes")?, "awc_amplitudes"))
+                        .transpose()?,
+                ),
+            ))
+        };
+        let (yaw, setpoints) = inputs().map_err(|e| e.into_py(py))?;
         let conditions = self
             .conditions(&[wind_direction], &[wind_speed], &[turbulence_intensity])
             .map_err(|e| e.into_py(py))?;
         let plane = detached(py, || -> Result<_, RustError> {
             let mut ev = FarmEvaluator::new(&self.farm, &self.model)?;
-            ev.set_conditions(&conditions[0])?;
+            self.set_findex(&mut ev, &conditions[0], findex, n_findex)?;
             // FLORIS's rules of thumb for the bounds not given: x' from 2 D before the first
             // turbine to 10 D past the last, y' ±2 D around the layout (rotated frame).
             let farm = &self.farm;
@@ -454,8 +682,17 @@ impl Core {
             let (yl, yh) = span(|p| p.1);
             let xb = x_bounds.unwrap_or((xl - 2.0 * d_max, xh + 10.0 * d_max));
             let yb = y_bounds.unwrap_or((yl - 2.0 * d_max, yh + 2.0 * d_max));
+            let resolution = (x_resolution, y_resolution);
             let plane = pool::install(|| {
-                ev.horizontal_plane(&yaw, height, (x_resolution, y_resolution), Some((xb, yb)))
+                if setpoints.any() {
+                    // One row: the findex's own set-points.
+                    let at = setpoints.at(&yaw, 0, nt);
+                    ev.horizontal_plane_setpoints(&at, height, resolution, Some((xb, yb)))
+                        .map_err(setpoint_error)
+                } else {
+                    ev.horizontal_plane(&yaw, height, resolution, Some((xb, yb)))
+                        .map_err(RustError::from)
+                }
             })?;
             let (mut xg, mut yg, mut xw, mut yw) = (vec![], vec![], vec![], vec![]);
             for &x in &plane.x_wind_m {
