@@ -3,6 +3,9 @@
 //! simulator relies on to skip wakes before building any cross-section).
 
 use floris_core::WakeSource;
+use floris_core::wake::velocity::empirical_gauss::{
+    EmpiricalGaussVelocityDeficit, EmpiricalGaussVelocityParams,
+};
 use floris_core::wake::velocity::gauss::GaussVelocityDeficit;
 use floris_core::wake::velocity::jensen::JensenVelocityDeficit;
 use floris_core::wake::velocity::none::NoVelocityDeficit;
@@ -29,6 +32,19 @@ fn models() -> Vec<VelocityModel> {
             include_mirror_wake: false,
         }),
         VelocityModel::None(NoVelocityDeficit),
+        VelocityModel::EmpiricalGauss(EmpiricalGaussVelocityDeficit::default()),
+        // Three rates (one rising) with two smoothed breakpoints, and wind veer.
+        VelocityModel::EmpiricalGauss({
+            let mut m = EmpiricalGaussVelocityDeficit::from_params(&EmpiricalGaussVelocityParams {
+                wake_expansion_rates: vec![0.01, 0.03, 0.005],
+                breakpoints_d: vec![4.0, 9.0],
+                smoothing_length_d: 3.0,
+                ..Default::default()
+            })
+            .unwrap();
+            m.wind_veer_rad = 0.15;
+            m
+        }),
     ]
 }
 
@@ -41,8 +57,8 @@ fn source(d: f64, ct: f64, ti: f64, yaw: f64, a: f64) -> WakeSource {
         turbulence_intensity: ti,
         ambient_turbulence_intensity: 0.06,
         hub_height_m: 0.7 * d,
-        tilt_rad: 0.0,
-        wake_induced_mixing: 0.0,
+        tilt_rad: 0.09,
+        wake_induced_mixing: 0.1 * ti,
     }
 }
 

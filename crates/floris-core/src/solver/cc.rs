@@ -27,7 +27,13 @@ use crate::wake::WakeSource;
 use crate::wake::deflection::Deflection;
 use crate::wake::turbulence::{self, AddedTurbulence};
 use crate::wake::velocity::VelocityModel;
-use crate::wake::velocity::cc::CumulativeGaussCurlVelocityDeficit as Cc;
+use crate::wake::velocity::cc::{CcOrder, CumulativeGaussCurlVelocityDeficit as Cc};
+
+/// `ln(1e16)`: a source's deficit below 1e-16 of its rotor speed at every point of a rotor is
+/// skipped there. That is under the rounding of the sums it would join, so the solve keeps
+/// FLORIS's results to the last bits (the sequential solver's 1e-12 raised the reference
+/// errors here from 3e-15 to 1e-12, and the tighter one costs no measurable time).
+const LN_INV_CC_SKIP_TOLERANCE: f64 = 36.841361487904734;
 
 /// `cc_solver`'s gain on the yaw-added mixing TI.
 const CC_GCH_GAIN: f64 = 1.0;
@@ -46,8 +52,9 @@ impl FarmEvaluator {
         let wake = self.model.wake;
         let ambient = cond.turbulence_intensity;
         let rho = cond.air_density_kg_m3;
+        // `cc_amplitude` needs no reset: Λ reads source m's C only on rotors at or beyond
+        // m's x′, which m has written at its turn in this solve.
         self.reset_rows(cond);
-        self.cc_amplitude.fill(0.0);
         // The first sorted turbine level with each turbine: targets of a source are the
         // rotors at or beyond its x' (equal x' included: FLORIS's masks see them).
         let mut first_level = 0;
@@ -78,8 +85,6 @@ impl FarmEvaluator {
                 0.0
             };
             let n_prep = self.prepared_point_count(i);
-            // One prepared wake serves every point (np = 1 is uniform too).
-            let uniform = n_prep == 1;
             // The deflection takes the TI before the yaw-added mixing, the deficit after it.
             for q in 0..n_prep {
                 let src = self.deflection_source(i, self.ti[i * np + q], ambient);
@@ -94,8 +99,10 @@ impl FarmEvaluator {
             while self.x_m[first_level] < self.x_m[i] {
                 first_level += 1;
             }
-            self.cc_source_on_targets(&model, i, first_level, uniform);
-            self.cc_added_turbulence(i, first_level, ambient);
+            // Its TI is final now (but see `cc_added_turbulence`): the width constants for Λ.
+            self.cc_store_source(&model, i);
+            self.cc_source_on_targets(&model, i, first_level, n_prep);
+            self.cc_added_turbulence(&model, i, first_level, ambient);
         }
         for i in 0..n {
             self.ti_mean[i] = self.ti[i * np..(i + 1) * np].iter().sum::<f64>() / np as f64;
@@ -139,12 +146,36 @@ impl FarmEvaluator {
         }
     }
 
+    /// Stores sorted turbine `m`'s width constants per rotor point (the Λ of every later
+    /// source reads them) and a bound on its σ̃² over every rotor it can reach, at its turn and
+    /// again whenever its TI changes after that (see [`Self::cc_added_turbulence`]).
+    fn cc_store_source(&mut self, model: &Cc, m: usize) {
+        let n = self.farm.len();
+        let np = self.n_points;
+        let x_m = self.x_mean_m[m];
+        // The rotors it reaches lie from its own x' to the last one, at |dx| ≤ `far`. σ̃ is
+        // affine in |dx| and σ̃² convex: its largest value is at |dx| = 0 or at `far`.
+        let far = (self.x_m[n - 1] - x_m).abs().max((self.x_m[m] - x_m).abs());
+        let mut width2_max = 0.0f64;
+        for p in 0..np {
+            let src = model.source(self.ct[m], self.ti[m * np + p], self.diameter_m[m]);
+            let (a, b) = (Cc::sigma_tilde(&src, 0.0), Cc::sigma_tilde(&src, far));
+            width2_max = width2_max.max(a * a).max(b * b);
+            self.cc_source[m * np + p] = src;
+        }
+        self.cc_width2_max[m] = width2_max;
+        self.cc_uniform[m] = self.prepared_point_count(m) == 1;
+    }
+
     /// Source `i`'s amplitudes and deficits at every point of the rotors from sorted position
-    /// `first_level` on (FLORIS's `CumulativeGaussCurlVelocityDeficit.function`).
-    fn cc_source_on_targets(&mut self, model: &Cc, i: usize, first_level: usize, uniform: bool) {
+    /// `first_level` on (FLORIS's `CumulativeGaussCurlVelocityDeficit.function`), with `n_q`
+    /// distinct point TIs (1: uniform). What depends on the target distance only (the order
+    /// n and its Γ, the width, the deflection) is evaluated once per rotor, not per point.
+    fn cc_source_on_targets(&mut self, model: &Cc, i: usize, first_level: usize, n_q: usize) {
         let n = self.farm.len();
         let np = self.n_points;
         let stride = n * np;
+        let uniform = n_q == 1;
         let wake = self.model.wake;
         let (x_i, y_i, z_i, d_i) = (
             self.x_mean_m[i],
@@ -152,41 +183,87 @@ impl FarmEvaluator {
             self.hub_m[i],
             self.diameter_m[i],
         );
-        let ct_i = self.ct[i];
         let (sin_yaw, cos_yaw) = self.yaw_rad[i].sin_cos();
         let tan_yaw = sin_yaw / cos_yaw;
+        let ct_cos_yaw = self.ct[i] * cos_yaw;
         // FLORIS multiplies each point's shape by the source's cubic-mean rotor speed.
         let u_avg_i = self.rotor_average_mps[i];
         // Sources whose amplitudes enter Λ: m < i − 1 (FLORIS's `range(0, ii - 1)`).
-        self.cc_lambda_sources(model, i, first_level, uniform);
+        self.cc_lambda_sources(i, n_q);
         for j in first_level..n {
             let dx = self.x_m[j] - x_i;
-            let n_order = model.order(dx, d_i);
+            let order = CcOrder::new(model.order(dx, d_i));
+            for q in 0..n_q {
+                let sigma = Cc::sigma_tilde(&self.cc_source[i * np + q], dx);
+                self.cc_sigma[q] = sigma;
+                self.cc_width_term[q] = order.width_term(sigma);
+                self.delta_m[q] = wake.deflection.deflection_m(&self.prep_d[q], dx);
+            }
+            // Λ at each point, the sources m in FLORIS's order for every point. Where neither
+            // source's TI varies over its points, m's term is the same at every point but for
+            // its C_m/U₀.
+            self.cc_lambda.fill(0.0);
+            for &m in &self.cc_active {
+                let dx_m = self.x_m[j] - self.x_mean_m[m];
+                let (dy_m, dz_m) = (y_i - self.y_m[m], z_i - self.hub_m[m]);
+                let shared = uniform && self.cc_uniform[m];
+                let mut term = 0.0;
+                for p in 0..np {
+                    if p == 0 || !shared {
+                        let q = if uniform { 0 } else { p };
+                        let sigma_m = Cc::sigma_tilde(&self.cc_source[m * np + p], dx_m);
+                        term = Cc::overlap_term(
+                            self.cc_sigma[q],
+                            sigma_m,
+                            dy_m - self.delta_m[q],
+                            dz_m,
+                        );
+                    }
+                    let at = j * np + p;
+                    self.cc_lambda[p] +=
+                        term * (self.cc_amplitude[m * stride + at] / self.u_initial_mps[at]);
+                }
+            }
+            let mut c_max = 0.0f64;
+            let mut c_nan = false;
+            for p in 0..np {
+                let q = if uniform { 0 } else { p };
+                let c = order.amplitude(self.cc_width_term[q], ct_cos_yaw, self.cc_lambda[p]);
+                self.cc_amplitude[i * stride + j * np + p] = c;
+                c_max = c_max.max(c.abs());
+                c_nan |= c.is_nan();
+            }
+            // Skip the deficit where it is below 1e-16 of the source's rotor speed at every
+            // point of the rotor (the nearest point's lateral offset from the deflected centre
+            // bounds its distance r). It could move the cumulative deficit across the 0.05 m/s
+            // overlap threshold of the added TI only if that lay within 1e-15 m/s of it.
+            let negligible = !c_nan
+                && (0..n_q).all(|q| {
+                    let nearest = ((self.y_m[j] - y_i - self.delta_m[q]).abs()
+                        - self.half_width_m[j])
+                        .max(0.0);
+                    Cc::shape_negligible(
+                        c_max,
+                        order.n,
+                        self.cc_sigma[q],
+                        nearest,
+                        d_i,
+                        LN_INV_CC_SKIP_TOLERANCE,
+                    )
+                });
+            if negligible {
+                continue;
+            }
             for p in 0..np {
                 let at = j * np + p;
                 let q = if uniform { 0 } else { p };
-                let src = model.source(ct_i, self.ti[i * np + q], d_i);
-                let sigma = Cc::sigma_tilde(&src, dx);
-                let delta = wake.deflection.deflection_m(&self.prep_d[q], dx);
-                let mut lambda = 0.0;
-                for &m in &self.cc_active {
-                    let src_m = model.source(self.ct[m], self.ti[m * np + p], self.diameter_m[m]);
-                    let sigma_m = Cc::sigma_tilde(&src_m, self.x_m[j] - self.x_mean_m[m]);
-                    lambda += Cc::overlap_term(
-                        sigma,
-                        sigma_m,
-                        y_i - self.y_m[m] - delta,
-                        z_i - self.hub_m[m],
-                    ) * (self.cc_amplitude[m * stride + at] / self.u_initial_mps[at]);
-                }
-                let c = Cc::amplitude(n_order, sigma, ct_i * cos_yaw, lambda);
-                self.cc_amplitude[i * stride + at] = c;
                 // Behind the rotor plane turned by the yaw.
                 let y_rel = self.point_y_m[at] - y_i;
                 let x_rotor = y_rel * tan_yaw + x_i;
                 if self.x_m[j] - x_rotor >= 0.1 {
-                    let r = (y_rel - delta).hypot(self.point_z_m[at] - z_i);
-                    self.wake_mps[at] += u_avg_i * Cc::shape(c, n_order, sigma, r, d_i);
+                    let r = (y_rel - self.delta_m[q]).hypot(self.point_z_m[at] - z_i);
+                    let c = self.cc_amplitude[i * stride + at];
+                    self.wake_mps[at] += u_avg_i * Cc::shape(c, order.n, self.cc_sigma[q], r, d_i);
                 }
             }
         }
@@ -198,62 +275,35 @@ impl FarmEvaluator {
     /// laterally it underflows to exactly 0, so leaving such a source out changes no bit (with
     /// bounds on |δ| and S over every target). FLORIS's sum is O(N³) in turbines; this makes it
     /// about O(N²) times the sources in line with each one.
-    fn cc_lambda_sources(&mut self, model: &Cc, i: usize, first_level: usize, uniform: bool) {
+    fn cc_lambda_sources(&mut self, i: usize, n_q: usize) {
         // exp(−x) is 0.0 in f64 for x > 745.2.
         const EXP_UNDERFLOW: f64 = 746.0;
         let n = self.farm.len();
-        let np = self.n_points;
-        let n_q = if uniform { 1 } else { np };
         let wake = self.model.wake;
-        let (x_i, y_i, d_i, ct_i) = (
-            self.x_mean_m[i],
-            self.y_m[i],
-            self.diameter_m[i],
-            self.ct[i],
-        );
-        // σ̃ is linear in |dx| and σ̃² convex: its largest value over the targets is at |dx| = 0
-        // or at the furthest target.
-        let far_m = (self.x_m[n - 1] - x_i)
-            .abs()
-            .max((self.x_m[first_level] - x_i).abs());
-        let sigma2_max = |src: &crate::wake::velocity::cc::CcSource, far: f64| {
-            let (a, b) = (Cc::sigma_tilde(src, 0.0), Cc::sigma_tilde(src, far));
-            (a * a).max(b * b)
-        };
-        let mut s_i = 0.0f64;
+        let (x_i, y_i) = (self.x_mean_m[i], self.y_m[i]);
+        let far_m = (self.x_m[n - 1] - x_i).abs().max((self.x_m[i] - x_i).abs());
         let mut delta_max = 0.0f64;
         for q in 0..n_q {
-            s_i = s_i.max(sigma2_max(
-                &model.source(ct_i, self.ti[i * np + q], d_i),
-                far_m,
-            ));
             delta_max = delta_max.max(wake.deflection.deflection_bound_m(&self.prep_d[q], far_m));
         }
         // Margin for targets a rounding upstream of x_i (dx < 0 by one ulp).
         let delta_max = delta_max * (1.0 + 1e-9) + 1e-6;
+        let s_i = self.cc_width2_max[i];
         self.cc_active.clear();
         for m in 0..i.saturating_sub(1) {
             let gap = (y_i - self.y_m[m]).abs() - delta_max;
-            if gap > 0.0 {
-                let far = (self.x_m[n - 1] - self.x_mean_m[m])
-                    .abs()
-                    .max((self.x_m[first_level] - self.x_mean_m[m]).abs());
-                let mut s_m = 0.0f64;
-                for p in 0..np {
-                    let src = model.source(self.ct[m], self.ti[m * np + p], self.diameter_m[m]);
-                    s_m = s_m.max(sigma2_max(&src, far));
-                }
-                if gap * gap / (2.0 * (s_i + s_m)) > EXP_UNDERFLOW {
-                    continue;
-                }
+            if gap > 0.0 && gap * gap / (2.0 * (s_i + self.cc_width2_max[m])) > EXP_UNDERFLOW {
+                continue;
             }
             self.cc_active.push(m);
         }
     }
 
     /// Source `i`'s wake-added TI on the rotors downstream of it, scaled by each rotor's
-    /// cumulative-deficit overlap, limited to 2 D laterally and 15 D downstream.
-    fn cc_added_turbulence(&mut self, i: usize, first_level: usize, ambient: f64) {
+    /// cumulative-deficit overlap, limited to 2 D laterally and 15 D downstream. A rotor whose
+    /// turn has come already (one of x′ equal to i's where i's mean x′ rounds below it) has its
+    /// width constants stored again: FLORIS's Λ reads the TI as it stands.
+    fn cc_added_turbulence(&mut self, model: &Cc, i: usize, first_level: usize, ambient: f64) {
         let n = self.farm.len();
         let np = self.n_points;
         let turbulence_model = self.model.wake.turbulence;
@@ -272,10 +322,16 @@ impl FarmEvaluator {
             let overlap = 1.0 - outside as f64 / np as f64;
             let added = overlap * turbulence_model.added_ti(&src, x_j - x_i);
             let combined = turbulence::combine_with_ambient(added, ambient);
+            let mut raised = false;
             for (ti, &y) in self.ti[row.clone()].iter_mut().zip(&self.point_y_m[row]) {
                 if turbulence::within_lateral_reach(y_i - y, d_i) {
-                    *ti = ti.max(combined);
+                    let new = ti.max(combined);
+                    raised |= new.to_bits() != ti.to_bits();
+                    *ti = new;
                 }
+            }
+            if raised && j <= i {
+                self.cc_store_source(model, j);
             }
         }
     }

@@ -303,6 +303,18 @@ pub struct FarmEvaluator {
     /// `cc`: the upstream sources whose Λ term is not exactly 0 for the current source
     /// (capacity n, refilled per source).
     cc_active: Vec<usize>,
+    /// `cc`: each sorted turbine's width constants per rotor point (n·np), a bound on its σ̃²
+    /// over the rotors it reaches and whether its TI is the same at every point, stored at its
+    /// turn; scratch per point for Λ and per distinct source TI for σ̃ and C's width term.
+    cc_source: Vec<crate::wake::velocity::cc::CcSource>,
+    cc_width2_max: Vec<f64>,
+    cc_uniform: Vec<bool>,
+    cc_lambda: Vec<f64>,
+    cc_sigma: Vec<f64>,
+    cc_width_term: Vec<f64>,
+    /// `turbopark`: how far laterally from its hub each sorted source's wake can reach a
+    /// rotor (less that rotor's radius), set at its turn.
+    turbopark_reach_m: Vec<f64>,
 }
 
 /// `ln(1e12)`: a wake whose deficit is below 1e-12 of the free stream at every point of a
@@ -412,6 +424,18 @@ impl FarmEvaluator {
                 _ => Vec::new(),
             },
             cc_active: Vec::with_capacity(n),
+            cc_source: match model.wake.velocity {
+                crate::wake::velocity::VelocityModel::Cc(m) => {
+                    vec![m.source(0.5, 0.1, 1.0); n * np]
+                }
+                _ => Vec::new(),
+            },
+            cc_width2_max: vec![0.0; n],
+            cc_uniform: vec![true; n],
+            cc_lambda: vec![0.0; np],
+            cc_sigma: vec![0.0; np],
+            cc_width_term: vec![0.0; np],
+            turbopark_reach_m: vec![f64::NAN; n],
         })
     }
 

@@ -105,6 +105,8 @@ impl FarmEvaluator {
                 self.op[i].power_w = p.power_w;
                 self.op[i].rotor_effective_velocity_mps = p.rotor_effective_velocity_mps;
             }
+            // Its Ct and TI are final: how far its wake can reach, for the rotors after it.
+            self.turbopark_store_reach(&model, i, deflect, ambient);
         }
         for i in 0..n {
             self.ti_mean[i] = self.ti[i * np..(i + 1) * np].iter().sum::<f64>() / np as f64;
@@ -131,6 +133,44 @@ impl FarmEvaluator {
         }
     }
 
+    /// A bound on how far laterally from its hub sorted source `m`'s wake can reach any rotor
+    /// after it, less that rotor's radius: the wake's reach ([`TurbOParkVelocityDeficit::reach_bound_m`]
+    /// over every one of its points' TI, out to the last rotor), the offset of its points from
+    /// its hub and, when the deflection enters, a bound on it. Into `turbopark_reach_m[m]`.
+    fn turbopark_store_reach(
+        &mut self,
+        model: &TurbOParkVelocityDeficit,
+        m: usize,
+        deflect: bool,
+        ambient: f64,
+    ) {
+        let n = self.farm.len();
+        let np = self.n_points;
+        let d_m = self.diameter_m[m];
+        // The deflection takes dx from the mean x′, the width from x′: the larger of the two.
+        let far_m = (self.x_m[n - 1] - self.x_m[m]).max(self.x_m[n - 1] - self.x_mean_m[m]);
+        let deflection = self.model.wake.deflection;
+        let mut reach = 0.0f64;
+        for p in 0..np {
+            let ti_m = self.ti[m * np + p];
+            let wake = model.reach_bound_m(self.ct[m], ti_m, d_m, far_m / d_m);
+            // The Gauss deflection's sign flips (`yaw_sign`) leave its magnitude bound as it is.
+            let delta = if deflect {
+                let q = deflection.prepare(&self.deflection_source(m, ti_m, ambient));
+                deflection.deflection_bound_m(&q, far_m) * (1.0 + 1e-9) + 1e-6
+            } else {
+                0.0
+            };
+            // NaN (no bound) stays NaN: nothing is skipped.
+            reach = if wake.is_nan() || reach.is_nan() {
+                f64::NAN
+            } else {
+                reach.max(wake + delta)
+            };
+        }
+        self.turbopark_reach_m[m] = reach + self.half_width_m[m];
+    }
+
     /// The deficit fractions at rotor `i`'s points from every source upstream of it, into
     /// `self.fractions` (FLORIS's `TurbOParkVelocityDeficit.function`).
     fn turbopark_deficit_at(
@@ -155,6 +195,11 @@ impl FarmEvaluator {
         };
         self.fractions.fill(0.0);
         for m in 0..i {
+            // Beyond the source's reach (with the rotor's radius) FLORIS's overlap mask is
+            // false at every point: the wake adds exactly nothing, so skip it.
+            if (y_i - self.y_m[m]).abs() > self.turbopark_reach_m[m] + radius_i {
+                continue;
+            }
             let d_m = self.diameter_m[m];
             let ct_m = self.ct[m];
             for p in 0..np {

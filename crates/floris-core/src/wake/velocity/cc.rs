@@ -116,24 +116,11 @@ impl CumulativeGaussCurlVelocityDeficit {
     }
 
     /// The amplitude C at order `n`, width `sigma_tilde`, for `ct·cos γ` = `ct_cos_yaw` and
-    /// the cumulative term `lambda` (Λ).
+    /// the cumulative term `lambda` (Λ). The solver evaluates it in the parts of [`CcOrder`].
     #[inline]
     pub fn amplitude(n: f64, sigma_tilde: f64, ct_cos_yaw: f64, lambda: f64) -> f64 {
-        let a1 = (2.0 / n - 1.0).exp2();
-        let a2 = (4.0 / n - 2.0).exp2();
-        let one_minus = 1.0 - lambda;
-        let tmp = a2
-            - n * ct_cos_yaw
-                / (16.0
-                    * libm::tgamma(2.0 / n)
-                    * sigma_tilde.signum()
-                    * sigma_tilde.abs().powf(4.0 / n)
-                    * one_minus
-                    * one_minus);
-        // FLORIS: `tmp * (tmp >= 0)` (slightly negative values at low speeds become 0; NaN
-        // stays NaN).
-        let tmp = if tmp < 0.0 { 0.0 } else { tmp };
-        (a1 - tmp.sqrt()) * one_minus
+        let order = CcOrder::new(n);
+        order.amplitude(order.width_term(sigma_tilde), ct_cos_yaw, lambda)
     }
 
     /// One upstream wake's term of Λ (without its `C_m/U₀` factor): `σ̃_m²/S·exp(−Δy²/(2S))·exp(−Δz²/(2S))`,
@@ -141,9 +128,13 @@ impl CumulativeGaussCurlVelocityDeficit {
     #[inline]
     pub fn overlap_term(sigma_tilde: f64, sigma_tilde_m: f64, dy_m: f64, dz_m: f64) -> f64 {
         let s = sigma_tilde * sigma_tilde + sigma_tilde_m * sigma_tilde_m;
-        sigma_tilde_m * sigma_tilde_m / s
-            * (-(dy_m * dy_m) / (2.0 * s)).exp()
-            * (-(dz_m * dz_m) / (2.0 * s)).exp()
+        let lateral = sigma_tilde_m * sigma_tilde_m / s * (-(dy_m * dy_m) / (2.0 * s)).exp();
+        // Hubs at one height (the common case): the vertical factor is exp(−0) = 1 exactly.
+        if dz_m == 0.0 {
+            lateral
+        } else {
+            lateral * (-(dz_m * dz_m) / (2.0 * s)).exp()
+        }
     }
 
     /// The deficit fraction of the source's rotor speed at distance `r_m` from the deflected
@@ -152,11 +143,133 @@ impl CumulativeGaussCurlVelocityDeficit {
     pub fn shape(amplitude: f64, n: f64, sigma_tilde: f64, r_m: f64, diameter_m: f64) -> f64 {
         amplitude * (-(r_m / diameter_m).powf(n) / (2.0 * sigma_tilde * sigma_tilde)).exp()
     }
+
+    /// Whether [`Self::shape`] is below `exp(−ln_inv_tolerance)` at every distance ≥
+    /// `nearest_m` from the centre for every amplitude of magnitude ≤ `max_amplitude`: the
+    /// exponent `(r/D)ⁿ/(2σ̃²)` grows with r for n > 0, so its value at `nearest_m` bounds it.
+    /// Never true for NaN input or n ≤ 0.
+    #[inline]
+    pub fn shape_negligible(
+        max_amplitude: f64,
+        n: f64,
+        sigma_tilde: f64,
+        nearest_m: f64,
+        diameter_m: f64,
+        ln_inv_tolerance: f64,
+    ) -> bool {
+        if max_amplitude == 0.0 {
+            return true;
+        }
+        n > 0.0
+            && nearest_m >= 0.0
+            && (nearest_m / diameter_m).powf(n) / (2.0 * sigma_tilde * sigma_tilde)
+                > ln_inv_tolerance + max_amplitude.ln()
+    }
+}
+
+/// The parts of the amplitude C fixed by the super-Gaussian order n (one per source and
+/// target distance), so that the solver evaluates the transcendental functions once per
+/// distance rather than once per point; the same operations in the same order as FLORIS's
+/// one expression, so the same bits.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CcOrder {
+    /// The order n.
+    pub n: f64,
+    a1: f64,
+    a2: f64,
+    /// `16·Γ(2/n)`.
+    gamma16: f64,
+}
+
+impl CcOrder {
+    /// The factors at order `n`.
+    #[inline]
+    pub fn new(n: f64) -> Self {
+        Self {
+            n,
+            a1: (2.0 / n - 1.0).exp2(),
+            a2: (4.0 / n - 2.0).exp2(),
+            gamma16: 16.0 * libm::tgamma(2.0 / n),
+        }
+    }
+
+    /// The width's factor of C's denominator, `16·Γ(2/n)·sign(σ̃)·|σ̃|^(4/n)`.
+    #[inline]
+    pub fn width_term(&self, sigma_tilde: f64) -> f64 {
+        self.gamma16 * sigma_tilde.signum() * sigma_tilde.abs().powf(4.0 / self.n)
+    }
+
+    /// C for the width's `width_term`, `ct·cos γ` = `ct_cos_yaw` and Λ = `lambda`:
+    /// `(a1 − sqrt(max(0, a2 − n·ct·cos γ/(width_term·(1−Λ)²))))·(1−Λ)`.
+    #[inline]
+    pub fn amplitude(&self, width_term: f64, ct_cos_yaw: f64, lambda: f64) -> f64 {
+        let one_minus = 1.0 - lambda;
+        let tmp = self.a2 - self.n * ct_cos_yaw / (width_term * one_minus * one_minus);
+        // FLORIS: `tmp * (tmp >= 0)` (slightly negative values at low speeds become 0; NaN
+        // stays NaN).
+        let tmp = if tmp < 0.0 { 0.0 } else { tmp };
+        (self.a1 - tmp.sqrt()) * one_minus
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The amplitude in parts is FLORIS's one expression to the bit, written out here.
+    #[test]
+    fn amplitude_in_parts_is_the_one_expression() {
+        for (n, sigma, ct, lam) in [
+            (2.41, 0.31, 0.76, 0.0),
+            (5.5, 0.2, 0.9, 0.12),
+            (3.1, 1.7, 0.4, -0.03),
+            (2.7, 0.05, 0.8, 0.3),
+        ] {
+            let om: f64 = 1.0 - lam;
+            let tmp: f64 = (4.0 / n - 2.0f64).exp2()
+                - n * ct
+                    / (16.0
+                        * libm::tgamma(2.0 / n)
+                        * f64::signum(sigma)
+                        * f64::abs(sigma).powf(4.0 / n)
+                        * om
+                        * om);
+            let want = ((2.0 / n - 1.0f64).exp2() - tmp.max(0.0).sqrt()) * om;
+            let got = CumulativeGaussCurlVelocityDeficit::amplitude(n, sigma, ct, lam);
+            assert_eq!(got.to_bits(), want.to_bits(), "n {n} sigma {sigma}");
+        }
+    }
+
+    /// The shape's skip test is a bound: where it says negligible, no point at that distance
+    /// or beyond reaches the tolerance, for any amplitude up to the maximum given.
+    #[test]
+    fn shape_negligible_is_a_true_bound() {
+        type Cc = CumulativeGaussCurlVelocityDeficit;
+        let ln_inv = 27.631021115928547;
+        let d = 178.3;
+        let mut skipped = 0;
+        for n in [2.3, 2.41, 3.5, 5.5] {
+            for sigma in [0.15, 0.4, 1.2, 2.5] {
+                for c_max in [0.0, 1e-3, 0.3, 1.0] {
+                    for nearest in [0.0, 50.0, 200.0, 500.0, 1000.0, 3000.0] {
+                        if !Cc::shape_negligible(c_max, n, sigma, nearest, d, ln_inv) {
+                            continue;
+                        }
+                        skipped += 1;
+                        for r in [nearest, nearest * 1.01 + 1.0, 2.0 * nearest + 10.0] {
+                            for c in [c_max, -c_max, 0.5 * c_max] {
+                                let f = Cc::shape(c, n, sigma, r, d).abs();
+                                assert!(f < (-ln_inv).exp(), "n {n} σ {sigma} r {r}: {f:e}");
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        assert!(skipped > 20, "the test skipped almost nothing ({skipped})");
+        assert!(!Cc::shape_negligible(f64::NAN, 2.4, 0.3, 1e4, d, ln_inv));
+        assert!(!Cc::shape_negligible(0.5, 2.4, f64::NAN, 1e4, d, ln_inv));
+    }
 
     /// A lone wake (Λ = 0) far downstream, where n → c_f: the amplitude is Blondel's
     /// super-Gaussian mass balance, checked against the closed form at n = 2 (Gaussian):

@@ -365,6 +365,34 @@ impl VelocityDeficit for EmpiricalGaussVelocityDeficit {
         }
     }
 
+    /// Both widths are at most `σ0_D·D + (max rate + g·m)·dx`: each starts at `σ0_D·D·cos ≤
+    /// σ0_D·D` and grows with a slope that is a convex combination of the rates (the smoothed
+    /// steps between them are nested, each from 0 to 1) plus `g·m`. While the widths never
+    /// shrink (every rate plus `g·m` ≥ 0, every smoothing zone downstream of the rotor) and
+    /// `0 ≤ ct ≤ 1`, the amplitude is at most `(1 − sqrt(1 − ct))/(8σ0_D²)`; and the slice
+    /// test's curvature is at least `1/(2·max(σy, σz)²)` whatever the veer. Unbounded otherwise.
+    fn lateral_reach(&self, p: &EmpiricalGaussPrepared, ln_inv: f64) -> super::LateralReach {
+        let rates = self.wake_expansion_rates();
+        let lowest = rates.iter().copied().fold(f64::INFINITY, f64::min) + p.mixing_rate;
+        let highest = rates.iter().copied().fold(f64::NEG_INFINITY, f64::max) + p.mixing_rate;
+        let zones_downstream = self
+            .breakpoints_d()
+            .iter()
+            .all(|&b| b * p.diameter_m >= p.smoothing_m / 2.0);
+        if !(lowest >= 0.0 && zones_downstream && (0.0..=1.0).contains(&p.ct)) {
+            return super::LateralReach::UNBOUNDED;
+        }
+        let amplitude = (1.0 - (1.0 - p.ct).sqrt()) / (8.0 * self.sigma_0_d * self.sigma_0_d);
+        // The Gaussian's 2σ² is FLORIS's `two_sigma_squared` times the width squared.
+        let scale = two_sigma_squared().sqrt();
+        super::LateralReach::gaussian(
+            self.sigma_0_d * p.diameter_m * scale,
+            highest * scale,
+            ln_inv,
+            std::f64::consts::LN_2 + amplitude.ln().max(0.0),
+        )
+    }
+
     #[inline]
     fn negligible_at(&self, _: &EmpiricalGaussPrepared, _: f64, _: f64, _: f64) -> bool {
         // No cheap bound from the source alone: the slice test decides.

@@ -90,6 +90,21 @@ impl TurbOParkVelocityDeficit {
     pub fn reaches(&self, sigma_m: f64, radius_m: f64, r_m: f64) -> bool {
         self.sigma_max_rel * sigma_m / 2.0 + radius_m > r_m
     }
+
+    /// A bound on `sigma_max_rel·σ/2` over `0 ≤ x_d ≤ far_x_d` diameters downstream, so that
+    /// [`Self::reaches`] is false for every rotor whose centre lies farther than it plus the
+    /// rotor's radius, without evaluating σ at each rotor. σ is monotone in x (its growth term
+    /// carries the sign of A: the derivative of `s − ln((s+1)/(α+βx))` is positive), so it is
+    /// largest at one end; widened by 1e-9 relative and 1 µm for rounding. NaN where σ is
+    /// (ct ∉ (0, 1)): no bound.
+    pub fn reach_bound_m(&self, ct: f64, ti: f64, diameter_m: f64, far_x_d: f64) -> f64 {
+        let at = |x_d: f64| self.sigma_max_rel * self.sigma_m(ct, ti, diameter_m, x_d) / 2.0;
+        let (near, far) = (at(0.0), at(far_x_d.max(0.0)));
+        if near.is_nan() || far.is_nan() {
+            return f64::NAN;
+        }
+        near.max(far) * (1.0 + 1e-9) + 1e-6
+    }
 }
 
 /// Nodes per panel and panels of the composite Gauss–Legendre rule of [`overlap`].
@@ -302,6 +317,46 @@ mod tests {
                 "F({d}, {rho}) = {f} vs {brute}"
             );
         }
+    }
+
+    /// Beyond the reach bound no wake reaches a rotor, at any distance up to the far one.
+    #[test]
+    fn reach_bound_is_a_true_bound() {
+        for model in [
+            TurbOParkVelocityDeficit::default(),
+            TurbOParkVelocityDeficit {
+                a: 0.06,
+                sigma_max_rel: 3.0,
+            },
+            TurbOParkVelocityDeficit {
+                a: -0.02,
+                sigma_max_rel: 4.0,
+            },
+        ] {
+            let (d, radius) = (178.3, 90.0);
+            for ct in [0.05, 0.4, 0.8, 0.97] {
+                for ti in [0.01, 0.06, 0.2] {
+                    let far = 60.0;
+                    let bound = model.reach_bound_m(ct, ti, d, far);
+                    assert!(bound.is_finite() && bound > 0.0, "{ct} {ti}: {bound}");
+                    let r = bound + radius;
+                    let mut tightest = f64::INFINITY;
+                    for k in 0..=600 {
+                        let x_d = far * k as f64 / 600.0;
+                        let sigma = model.sigma_m(ct, ti, d, x_d);
+                        assert!(!model.reaches(sigma, radius, r), "{ct} {ti} at {x_d} D");
+                        tightest = tightest.min(r - (model.sigma_max_rel * sigma / 2.0 + radius));
+                    }
+                    // And it is tight: some distance comes within a micrometre or so of it.
+                    assert!(tightest < 1e-5 + 1e-8 * bound, "slack {tightest} m");
+                }
+            }
+        }
+        assert!(
+            TurbOParkVelocityDeficit::default()
+                .reach_bound_m(1.2, 0.06, 178.3, 10.0)
+                .is_nan()
+        );
     }
 
     #[test]
