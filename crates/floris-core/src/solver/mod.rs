@@ -315,6 +315,8 @@ pub struct FarmEvaluator {
     /// `turbopark`: how far laterally from its hub each sorted source's wake can reach a
     /// rotor (less that rotor's radius), set at its turn.
     turbopark_reach_m: Vec<f64>,
+    /// `turbopark`: the sources within reach of the current rotor (capacity n).
+    turbopark_near: Vec<usize>,
 }
 
 /// `ln(1e12)`: a wake whose deficit is below 1e-12 of the free stream at every point of a
@@ -436,6 +438,7 @@ impl FarmEvaluator {
             cc_sigma: vec![0.0; np],
             cc_width_term: vec![0.0; np],
             turbopark_reach_m: vec![f64::NAN; n],
+            turbopark_near: Vec::with_capacity(n),
         })
     }
 

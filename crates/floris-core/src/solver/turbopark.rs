@@ -31,7 +31,7 @@ use crate::wake::deflection::{Deflection, DeflectionModel};
 use crate::wake::turbulence::{self, AddedTurbulence};
 use crate::wake::velocity::VelocityModel;
 use crate::wake::velocity::jensen::NUM_EPS;
-use crate::wake::velocity::turbopark::{OverlapTable, TurbOParkVelocityDeficit};
+use crate::wake::velocity::turbopark::{OverlapTable, RhoCell, TurbOParkVelocityDeficit};
 
 impl FarmEvaluator {
     /// The `turbopark` solve of every turbine (no prefix reuse).
@@ -194,12 +194,22 @@ impl FarmEvaluator {
             }
         };
         self.fractions.fill(0.0);
-        for m in 0..i {
-            // Beyond the source's reach (with the rotor's radius) FLORIS's overlap mask is
-            // false at every point: the wake adds exactly nothing, so skip it.
-            if (y_i - self.y_m[m]).abs() > self.turbopark_reach_m[m] + radius_i {
-                continue;
+        // Beyond a source's reach (with the rotor's radius) FLORIS's overlap mask is false at
+        // every point: the wake adds exactly nothing, so only the sources within it are visited
+        // (found in one tight pass over every upstream source).
+        self.turbopark_near.clear();
+        for (m, (&y_m, &reach_m)) in self.y_m[..i]
+            .iter()
+            .zip(&self.turbopark_reach_m[..i])
+            .enumerate()
+        {
+            // A NaN reach (no bound) keeps the source.
+            if reach_m.is_nan() || (y_i - y_m).abs() <= reach_m + radius_i {
+                self.turbopark_near.push(m);
             }
+        }
+        for a in 0..self.turbopark_near.len() {
+            let m = self.turbopark_near[a];
             let d_m = self.diameter_m[m];
             let ct_m = self.ct[m];
             for p in 0..np {
@@ -228,8 +238,14 @@ impl FarmEvaluator {
                 }
                 let r_image = dy.hypot(z_i + self.point_z_m[at]);
                 let c = TurbOParkVelocityDeficit::amplitude(ct_m, sigma, d_m);
-                let real = nan_to_zero(c * table.interpolate(r / sigma, radius_i / sigma));
-                let image = nan_to_zero(c * table.interpolate(r_image / sigma, radius_i / sigma));
+                // The wake and its image share ρ = R/σ (NaN beyond the table: no deficit).
+                let (real, image) = match RhoCell::new(radius_i / sigma) {
+                    Some(cell) => (
+                        nan_to_zero(c * table.interpolate_in(r / sigma, &cell)),
+                        nan_to_zero(c * table.interpolate_in(r_image / sigma, &cell)),
+                    ),
+                    None => (0.0, 0.0),
+                };
                 // Squares summed here, the root taken below.
                 self.fractions[p] += real * real + image * image;
             }

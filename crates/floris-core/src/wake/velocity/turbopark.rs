@@ -243,11 +243,21 @@ impl OverlapTable {
     /// "linear", bounds_error = False)`: NaN outside the grid (or for NaN input).
     #[inline]
     pub fn interpolate(&self, d: f64, rho: f64) -> f64 {
-        if !(0.0..=TABLE_D_MAX).contains(&d) || !(0.0..=TABLE_RHO_MAX).contains(&rho) {
+        match RhoCell::new(rho) {
+            Some(cell) => self.interpolate_in(d, &cell),
+            None => f64::NAN,
+        }
+    }
+
+    /// [`Self::interpolate`] at (`d`, ρ) for the ρ of `cell` (one rotor's wake and its ground
+    /// image share ρ = R/σ).
+    #[inline]
+    pub fn interpolate_in(&self, d: f64, cell: &RhoCell) -> f64 {
+        if !(0.0..=TABLE_D_MAX).contains(&d) {
             return f64::NAN;
         }
-        let (i, td) = cell(d, N_D);
-        let (j, tr) = cell(rho, N_RHO);
+        let (i, td) = cell_of(d, N_D);
+        let (j, tr) = (cell.j, cell.t);
         let f00 = self.node(i, j);
         let f01 = self.node(i, j + 1);
         let f10 = self.node(i + 1, j);
@@ -256,20 +266,50 @@ impl OverlapTable {
     }
 }
 
+/// The table cell of one ρ: its index and the position in it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RhoCell {
+    j: usize,
+    t: f64,
+}
+
+impl RhoCell {
+    /// The cell of `rho`; `None` outside the table (or NaN), where the interpolation is NaN.
+    #[inline]
+    pub fn new(rho: f64) -> Option<Self> {
+        if !(0.0..=TABLE_RHO_MAX).contains(&rho) {
+            return None;
+        }
+        let (j, t) = cell_of(rho, N_RHO);
+        Some(Self { j, t })
+    }
+}
+
+/// The grid values `k/100` (k ≤ 2000), computed once at compile time: the cell search reads
+/// them instead of dividing.
+const GRID: [f64; N_RHO] = {
+    let mut g = [0.0; N_RHO];
+    let mut k = 0;
+    while k < N_RHO {
+        g[k] = k as f64 / 100.0;
+        k += 1;
+    }
+    g
+};
+
 /// The cell index (clipped to the last cell) and the position in it, as scipy finds them
 /// (`searchsorted − 1`) on the grid 0, 0.01, ….
 #[inline]
-fn cell(x: f64, n: usize) -> (usize, f64) {
-    let grid = |k: usize| k as f64 / 100.0;
+fn cell_of(x: f64, n: usize) -> (usize, f64) {
     let mut i = ((x / TABLE_STEP) as usize).min(n - 2);
     // Nudge for rounding of x/step against the grid values themselves.
-    while i > 0 && grid(i) > x {
+    while i > 0 && GRID[i] > x {
         i -= 1;
     }
-    while i + 1 < n - 1 && grid(i + 1) <= x {
+    while i + 1 < n - 1 && GRID[i + 1] <= x {
         i += 1;
     }
-    (i, (x - grid(i)) / (grid(i + 1) - grid(i)))
+    (i, (x - GRID[i]) / (GRID[i + 1] - GRID[i]))
 }
 
 #[cfg(test)]
