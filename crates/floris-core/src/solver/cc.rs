@@ -52,8 +52,8 @@ impl FarmEvaluator {
         let wake = self.model.wake;
         let ambient = cond.turbulence_intensity;
         let rho = cond.air_density_kg_m3;
-        // `cc_amplitude` needs no reset: Λ reads source m's C only on rotors at or beyond
-        // m's x′, which m has written at its turn in this solve.
+        // `cc_amplitude` and `cc_done` need no reset: Λ reads source m's C only on rotors at
+        // or beyond m's x′, for each of which m has set `cc_done` at its turn in this solve.
         self.reset_rows(cond);
         // The first sorted turbine level with each turbine: targets of a source are the
         // rotors at or beyond its x' (equal x' included: FLORIS's masks see them).
@@ -99,8 +99,11 @@ impl FarmEvaluator {
             while self.x_m[first_level] < self.x_m[i] {
                 first_level += 1;
             }
-            // Its TI is final now (but see `cc_added_turbulence`): the width constants for Λ.
+            // Its TI is final now (but see `cc_added_turbulence`): the width constants for Λ,
+            // and a copy that stays as they are now for its own amplitudes.
             self.cc_store_source(&model, i);
+            let row = i * np..(i + 1) * np;
+            self.cc_own[row.clone()].copy_from_slice(&self.cc_source[row]);
             self.cc_source_on_targets(&model, i, first_level, n_prep);
             self.cc_added_turbulence(&model, i, first_level, ambient);
         }
@@ -189,12 +192,29 @@ impl FarmEvaluator {
         // FLORIS multiplies each point's shape by the source's cubic-mean rotor speed.
         let u_avg_i = self.rotor_average_mps[i];
         // Sources whose amplitudes enter Λ: m < i − 1 (FLORIS's `range(0, ii - 1)`).
-        self.cc_lambda_sources(i, n_q);
+        let delta_max = self.cc_lambda_sources(i, n_q);
+        // Without such a source Λ = 0 and C depends on this source alone: it is computed now
+        // only where its deficit may matter and otherwise when a later source's Λ asks for it
+        // (`cc_amplitudes_without_lambda`), with the same bits.
+        let lazy = self.cc_active.is_empty();
+        self.cc_ct_cos_yaw[i] = ct_cos_yaw;
+        self.cc_own_nq[i] = n_q;
         for j in first_level..n {
             let dx = self.x_m[j] - x_i;
-            let order = CcOrder::new(model.order(dx, d_i));
+            let n_order = model.order(dx, d_i);
+            if lazy && self.cc_lazy_far(i, j, n_order, dx, delta_max) {
+                self.cc_done[i * n + j] = false;
+                continue;
+            }
+            for a in 0..self.cc_active.len() {
+                let m = self.cc_active[a];
+                if !self.cc_done[m * n + j] {
+                    self.cc_amplitudes_without_lambda(model, m, j);
+                }
+            }
+            let order = CcOrder::new(n_order);
             for q in 0..n_q {
-                let sigma = Cc::sigma_tilde(&self.cc_source[i * np + q], dx);
+                let sigma = Cc::sigma_tilde(&self.cc_own[i * np + q], dx);
                 self.cc_sigma[q] = sigma;
                 self.cc_width_term[q] = order.width_term(sigma);
                 self.delta_m[q] = wake.deflection.deflection_m(&self.prep_d[q], dx);
@@ -233,6 +253,7 @@ impl FarmEvaluator {
                 c_max = c_max.max(c.abs());
                 c_nan |= c.is_nan();
             }
+            self.cc_done[i * n + j] = true;
             // Skip the deficit where it is below 1e-16 of the source's rotor speed at every
             // point of the rotor (the nearest point's lateral offset from the deflected centre
             // bounds its distance r). It could move the cumulative deficit across the 0.05 m/s
@@ -243,7 +264,7 @@ impl FarmEvaluator {
                         - self.half_width_m[j])
                         .max(0.0);
                     Cc::shape_negligible(
-                        c_max,
+                        c_max.ln(),
                         order.n,
                         self.cc_sigma[q],
                         nearest,
@@ -275,7 +296,9 @@ impl FarmEvaluator {
     /// laterally it underflows to exactly 0, so leaving such a source out changes no bit (with
     /// bounds on |δ| and S over every target). FLORIS's sum is O(N³) in turbines; this makes it
     /// about O(N²) times the sources in line with each one.
-    fn cc_lambda_sources(&mut self, i: usize, n_q: usize) {
+    ///
+    /// Returns the bound on |δ| it used (over every target, with a margin).
+    fn cc_lambda_sources(&mut self, i: usize, n_q: usize) -> f64 {
         // exp(−x) is 0.0 in f64 for x > 745.2.
         const EXP_UNDERFLOW: f64 = 746.0;
         let n = self.farm.len();
@@ -297,6 +320,55 @@ impl FarmEvaluator {
             }
             self.cc_active.push(m);
         }
+        delta_max
+    }
+
+    /// Whether the deficit of source `i` (whose Λ is 0) on rotor `j` at `dx`, where its order
+    /// is `n_order`, is below the skip tolerance at every point, from bounds alone (before its
+    /// amplitudes, which are then left for a later source's Λ to ask for). With Λ = 0,
+    /// `C = a1 − sqrt(max(0, a2 − n·ct·cos γ/w))` with the subtracted term ≥ 0 (n, σ̃ > 0 make
+    /// w > 0; ct·cos γ ≥ 0) and `a2 = a1²`, so `0 ≤ C ≤ a1 = 2^(2/n−1)` (widened for rounding);
+    /// the rotor's nearest point lies at least its hub's lateral offset less its half-width
+    /// and the deflection bound `delta_max` from the wake centre.
+    fn cc_lazy_far(&self, i: usize, j: usize, n_order: f64, dx: f64, delta_max: f64) -> bool {
+        let np = self.n_points;
+        if !(n_order > 0.0 && self.cc_ct_cos_yaw[i] >= 0.0) {
+            return false;
+        }
+        let nearest = (self.y_m[j] - self.y_m[i]).abs() - self.half_width_m[j] - delta_max;
+        let ln_c_max = (2.0 / n_order - 1.0) * std::f64::consts::LN_2 + 1e-9;
+        (0..self.cc_own_nq[i]).all(|q| {
+            let sigma = Cc::sigma_tilde(&self.cc_own[i * np + q], dx);
+            sigma > 0.0
+                && Cc::shape_negligible(
+                    ln_c_max,
+                    n_order,
+                    sigma,
+                    nearest,
+                    self.diameter_m[i],
+                    LN_INV_CC_SKIP_TOLERANCE,
+                )
+        })
+    }
+
+    /// Source `m`'s amplitudes on rotor `j` where its Λ is 0 (no source before it reaches it):
+    /// FLORIS's C from `m`'s own width constants at its turn alone.
+    fn cc_amplitudes_without_lambda(&mut self, model: &Cc, m: usize, j: usize) {
+        let n = self.farm.len();
+        let np = self.n_points;
+        let dx = self.x_m[j] - self.x_mean_m[m];
+        let order = CcOrder::new(model.order(dx, self.diameter_m[m]));
+        let uniform = self.cc_own_nq[m] == 1;
+        let mut width_term = 0.0;
+        for p in 0..np {
+            if p == 0 || !uniform {
+                width_term = order.width_term(Cc::sigma_tilde(&self.cc_own[m * np + p], dx));
+            }
+            // Λ = 0: FLORIS's sum over no source.
+            self.cc_amplitude[(m * n + j) * np + p] =
+                order.amplitude(width_term, self.cc_ct_cos_yaw[m], 0.0);
+        }
+        self.cc_done[m * n + j] = true;
     }
 
     /// Source `i`'s wake-added TI on the rotors downstream of it, scaled by each rotor's

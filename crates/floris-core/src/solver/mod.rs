@@ -307,6 +307,13 @@ pub struct FarmEvaluator {
     /// over the rotors it reaches and whether its TI is the same at every point, stored at its
     /// turn; scratch per point for Λ and per distinct source TI for σ̃ and C's width term.
     cc_source: Vec<crate::wake::velocity::cc::CcSource>,
+    /// `cc`: the same at each turbine's turn, kept for its own amplitudes; with its number of
+    /// distinct point TIs then, its `ct·cos γ`, and which of its amplitudes on each rotor are
+    /// computed (n·n: source-major).
+    cc_own: Vec<crate::wake::velocity::cc::CcSource>,
+    cc_own_nq: Vec<usize>,
+    cc_ct_cos_yaw: Vec<f64>,
+    cc_done: Vec<bool>,
     cc_width2_max: Vec<f64>,
     cc_uniform: Vec<bool>,
     cc_lambda: Vec<f64>,
@@ -430,6 +437,18 @@ impl FarmEvaluator {
                 crate::wake::velocity::VelocityModel::Cc(m) => {
                     vec![m.source(0.5, 0.1, 1.0); n * np]
                 }
+                _ => Vec::new(),
+            },
+            cc_own: match model.wake.velocity {
+                crate::wake::velocity::VelocityModel::Cc(m) => {
+                    vec![m.source(0.5, 0.1, 1.0); n * np]
+                }
+                _ => Vec::new(),
+            },
+            cc_own_nq: vec![1; n],
+            cc_ct_cos_yaw: vec![0.0; n],
+            cc_done: match model.wake.velocity.solver_kind() {
+                SolverKind::Cc => vec![false; n * n],
                 _ => Vec::new(),
             },
             cc_width2_max: vec![0.0; n],

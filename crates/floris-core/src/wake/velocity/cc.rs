@@ -145,25 +145,22 @@ impl CumulativeGaussCurlVelocityDeficit {
     }
 
     /// Whether [`Self::shape`] is below `exp(−ln_inv_tolerance)` at every distance ≥
-    /// `nearest_m` from the centre for every amplitude of magnitude ≤ `max_amplitude`: the
-    /// exponent `(r/D)ⁿ/(2σ̃²)` grows with r for n > 0, so its value at `nearest_m` bounds it.
-    /// Never true for NaN input or n ≤ 0.
+    /// `nearest_m` from the centre for every amplitude of magnitude ≤ `exp(ln_max_amplitude)`:
+    /// the exponent `(r/D)ⁿ/(2σ̃²)` grows with r for n > 0, so its value at `nearest_m` bounds
+    /// it. Never true for NaN input, a negative distance or n ≤ 0.
     #[inline]
     pub fn shape_negligible(
-        max_amplitude: f64,
+        ln_max_amplitude: f64,
         n: f64,
         sigma_tilde: f64,
         nearest_m: f64,
         diameter_m: f64,
         ln_inv_tolerance: f64,
     ) -> bool {
-        if max_amplitude == 0.0 {
-            return true;
-        }
         n > 0.0
             && nearest_m >= 0.0
             && (nearest_m / diameter_m).powf(n) / (2.0 * sigma_tilde * sigma_tilde)
-                > ln_inv_tolerance + max_amplitude.ln()
+                > ln_inv_tolerance + ln_max_amplitude
     }
 }
 
@@ -252,7 +249,7 @@ mod tests {
             for sigma in [0.15, 0.4, 1.2, 2.5] {
                 for c_max in [0.0, 1e-3, 0.3, 1.0] {
                     for nearest in [0.0, 50.0, 200.0, 500.0, 1000.0, 3000.0] {
-                        if !Cc::shape_negligible(c_max, n, sigma, nearest, d, ln_inv) {
+                        if !Cc::shape_negligible(f64::ln(c_max), n, sigma, nearest, d, ln_inv) {
                             continue;
                         }
                         skipped += 1;
@@ -268,6 +265,7 @@ mod tests {
         }
         assert!(skipped > 20, "the test skipped almost nothing ({skipped})");
         assert!(!Cc::shape_negligible(f64::NAN, 2.4, 0.3, 1e4, d, ln_inv));
+        assert!(!Cc::shape_negligible(0.0, 2.4, 0.3, -1.0, d, ln_inv));
         assert!(!Cc::shape_negligible(0.5, 2.4, f64::NAN, 1e4, d, ln_inv));
     }
 
