@@ -199,6 +199,8 @@ impl FarmEvaluator {
         let lazy = self.cc_active.is_empty();
         self.cc_ct_cos_yaw[i] = ct_cos_yaw;
         self.cc_own_nq[i] = n_q;
+        let mut last_dx = None;
+        let mut order = CcOrder::new(f64::NAN);
         for j in first_level..n {
             let dx = self.x_m[j] - x_i;
             let n_order = model.order(dx, d_i);
@@ -212,12 +214,16 @@ impl FarmEvaluator {
                     self.cc_amplitudes_without_lambda(model, m, j);
                 }
             }
-            let order = CcOrder::new(n_order);
-            for q in 0..n_q {
-                let sigma = Cc::sigma_tilde(&self.cc_own[i * np + q], dx);
-                self.cc_sigma[q] = sigma;
-                self.cc_width_term[q] = order.width_term(sigma);
-                self.delta_m[q] = wake.deflection.deflection_m(&self.prep_d[q], dx);
+            // Rotors at one x′ (a row across the wind) share dx and so everything here.
+            if last_dx != Some(dx.to_bits()) {
+                last_dx = Some(dx.to_bits());
+                order = CcOrder::new(n_order);
+                for q in 0..n_q {
+                    let sigma = Cc::sigma_tilde(&self.cc_own[i * np + q], dx);
+                    self.cc_sigma[q] = sigma;
+                    self.cc_width_term[q] = order.width_term(sigma);
+                    self.delta_m[q] = wake.deflection.deflection_m(&self.prep_d[q], dx);
+                }
             }
             // Λ at each point, the sources m in FLORIS's order for every point. Where neither
             // source's TI varies over its points, m's term is the same at every point but for

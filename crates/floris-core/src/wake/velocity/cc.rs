@@ -157,10 +157,13 @@ impl CumulativeGaussCurlVelocityDeficit {
         diameter_m: f64,
         ln_inv_tolerance: f64,
     ) -> bool {
-        n > 0.0
-            && nearest_m >= 0.0
-            && (nearest_m / diameter_m).powf(n) / (2.0 * sigma_tilde * sigma_tilde)
-                > ln_inv_tolerance + ln_max_amplitude
+        let bound = ln_inv_tolerance + ln_max_amplitude;
+        let (x, two_sigma2) = (nearest_m / diameter_m, 2.0 * sigma_tilde * sigma_tilde);
+        // x^n ≥ x² for x ≥ 1 and n ≥ 2: a far rotor is settled without the power.
+        if n >= 2.0 && x >= 1.0 && x * x / two_sigma2 > bound {
+            return true;
+        }
+        n > 0.0 && nearest_m >= 0.0 && x.powf(n) / two_sigma2 > bound
     }
 }
 

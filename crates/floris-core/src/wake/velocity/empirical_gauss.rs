@@ -202,16 +202,19 @@ impl EmpiricalGaussVelocityDeficit {
         }
     }
 
-    /// σ (m) at `dx_m` from the initial width `sigma0_m` (FLORIS's
-    /// `empirical_gauss_model_wake_width`).
+    /// σy and σz (m) at `dx_m` (FLORIS's `empirical_gauss_model_wake_width` from each initial
+    /// width). The smoothed steps between the rates are the same for both: evaluated once.
     #[inline]
-    fn width_m(&self, p: &EmpiricalGaussPrepared, dx_m: f64, sigma0_m: f64) -> f64 {
-        let mut sigma = (self.rates[0] + p.mixing_rate) * dx_m + sigma0_m;
+    fn widths_m(&self, p: &EmpiricalGaussPrepared, dx_m: f64) -> (f64, f64) {
+        let linear = (self.rates[0] + p.mixing_rate) * dx_m;
+        let (mut sy, mut sz) = (linear + p.sigma_y0_m, linear + p.sigma_z0_m);
         for b in 0..self.n_rates - 1 {
-            sigma += (self.rates[b + 1] - self.rates[b])
+            let step = (self.rates[b + 1] - self.rates[b])
                 * sigmoid_integral(dx_m, self.breakpoints_d[b] * p.diameter_m, p.smoothing_m);
+            sy += step;
+            sz += step;
         }
-        sigma
+        (sy, sz)
     }
 }
 
@@ -251,6 +254,12 @@ pub struct EmpiricalGaussPrepared {
     /// Twice the hub height (m): a point `dz` above the deflected centre is `dz + 2·z_hub`
     /// above the image's.
     pub two_hub_m: f64,
+    /// sin and cos of the wind veer, and sin of twice it (per source, not per cross-section).
+    pub sin_veer: f64,
+    /// See `sin_veer`.
+    pub cos_veer: f64,
+    /// See `sin_veer`.
+    pub sin_2veer: f64,
 }
 
 /// A cross-section of the `empirical_gauss` wake.
@@ -286,6 +295,7 @@ impl VelocityDeficit for EmpiricalGaussVelocityDeficit {
         // FLORIS flips the yaw sign here; only cos γ enters.
         let cos_yaw = (-s.yaw_rad).cos();
         let cos_tilt = s.tilt_rad.cos();
+        let (sin_veer, cos_veer) = self.wind_veer_rad.sin_cos();
         EmpiricalGaussPrepared {
             diameter_m: d,
             sigma_y0_m: self.sigma_0_d * d * cos_yaw,
@@ -295,6 +305,9 @@ impl VelocityDeficit for EmpiricalGaussVelocityDeficit {
             ct: s.thrust_coefficient,
             cos_yaw_cos_tilt: cos_yaw * cos_tilt,
             two_hub_m: 2.0 * s.hub_height_m,
+            sin_veer,
+            cos_veer,
+            sin_2veer: (2.0 * self.wind_veer_rad).sin(),
         }
     }
 
@@ -304,12 +317,10 @@ impl VelocityDeficit for EmpiricalGaussVelocityDeficit {
         if dx_m.is_nan() || dx_m <= 0.1 {
             return None;
         }
-        let sy = self.width_m(p, dx_m, p.sigma_y0_m);
-        let sz = self.width_m(p, dx_m, p.sigma_z0_m);
+        let (sy, sz) = self.widths_m(p, dx_m);
         let d = 1.0 - p.ct * (p.sigma_y0_m * p.sigma_z0_m) / (sy * sz) * p.cos_yaw_cos_tilt;
         let c = (1.0 - d.sqrt()) / (8.0 * self.sigma_0_d * self.sigma_0_d);
-        let (sin_v, cos_v) = self.wind_veer_rad.sin_cos();
-        let sin_2v = (2.0 * self.wind_veer_rad).sin();
+        let (sin_v, cos_v, sin_2v) = (p.sin_veer, p.cos_veer, p.sin_2veer);
         let (sy2, sz2) = (sy * sy, sz * sz);
         Some(EmpiricalGaussSlice {
             amplitude: c,
