@@ -521,6 +521,11 @@ impl FarmEvaluator {
             self.hub_m[i] = t.hub_height_m;
             self.diameter_m[i] = t.rotor_diameter_m;
             let d = t.rotor_diameter_m;
+            // The rotor points' heights depend on the hub height and diameter alone (one
+            // power per point otherwise, a tenth of a rotor-grid solve for the cheap models).
+            let same_heights_as_previous = i > 0
+                && self.hub_m[i - 1].to_bits() == t.hub_height_m.to_bits()
+                && self.diameter_m[i - 1].to_bits() == d.to_bits();
             self.half_width_m[i] = 0.0;
             for iy in 0..ng {
                 for iz in 0..ng {
@@ -543,6 +548,14 @@ impl FarmEvaluator {
                     };
                     self.point_y_m[p] = rotated[k].1 + dy;
                     self.point_z_m[p] = t.hub_height_m + dz;
+                    if same_heights_as_previous {
+                        // The same point heights as the turbine before: the same inflow.
+                        self.u_initial_mps[p] = self.u_initial_mps[p - np];
+                        if !self.dudz_per_s.is_empty() {
+                            self.dudz_per_s[p] = self.dudz_per_s[p - np];
+                        }
+                        continue;
+                    }
                     self.u_initial_mps[p] =
                         conditions.speed_at_height_mps(self.point_z_m[p], z_ref);
                     if !self.dudz_per_s.is_empty() {
