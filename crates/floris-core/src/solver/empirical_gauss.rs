@@ -77,15 +77,13 @@ impl FarmEvaluator {
 
             let src = self.source(i, ambient, ambient);
             let prep_v = wake.velocity.prepare(&src);
-            let prep_d = wake.deflection.prepare(&src);
+            let prep_d = deflection.prepare(&src);
             let (x_i, y_i, hub_i) = (self.x_m[i], self.y_m[i], self.hub_m[i]);
             // Cheap test first: how far the wake reaches sideways and a bound on its lateral
             // deflection anywhere over the farm. A rotor beyond both fails the slice test
             // below too, so this skips exactly the rotors that test would.
             let reach = wake.velocity.lateral_reach(&prep_v, LN_INV_SKIP_TOLERANCE);
-            let delta_bound = wake
-                .deflection
-                .deflection_bound_m(&prep_d, self.x_m[n - 1] - x_i);
+            let delta_bound = deflection.deflection_bound_m(&prep_d, self.x_m[n - 1] - x_i);
             for j in i + 1..n {
                 let dx = self.x_m[j] - x_i;
                 let nearest_bound = (self.y_m[j] - y_i).abs() - self.half_width_m[j] - delta_bound;
@@ -95,8 +93,7 @@ impl FarmEvaluator {
                 let Some(slice) = wake.velocity.slice(&prep_v, dx) else {
                     continue;
                 };
-                let delta_y = wake.deflection.deflection_m(&prep_d, dx);
-                let delta_z = wake.deflection.vertical_deflection_m(&prep_d, dx);
+                let (delta_y, delta_z) = deflection.deflections_m(&prep_d, dx);
                 let nearest = ((self.y_m[j] - y_i - delta_y).abs() - self.half_width_m[j]).max(0.0);
                 if wake
                     .velocity

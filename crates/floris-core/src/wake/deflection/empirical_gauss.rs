@@ -96,6 +96,14 @@ impl EmpiricalGaussDeflection {
             / (distance_d * distance_d)
     }
 
+    /// The lateral and vertical deflections at `dx_m` together ([`Deflection::deflection_m`],
+    /// [`Deflection::vertical_deflection_m`]): one logarithm for both.
+    #[inline]
+    pub fn deflections_m(&self, p: &EmpiricalGaussDeflectionPrepared, dx_m: f64) -> (f64, f64) {
+        let log = Self::log_term(p, dx_m);
+        (p.a_y_m * log, p.a_z_m * log)
+    }
+
     #[inline]
     fn log_term(p: &EmpiricalGaussDeflectionPrepared, dx_m: f64) -> f64 {
         // FLORIS's mask sets x to 0 where `dx ≤ 0.1 m`, where the log is ln(1) = 0.

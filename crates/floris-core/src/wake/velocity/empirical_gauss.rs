@@ -422,8 +422,10 @@ impl VelocityDeficit for EmpiricalGaussVelocityDeficit {
         if amplitude == 0.0 {
             return true;
         }
+        // max(0, ln C) without the logarithm where C ≤ 1 (the usual case).
+        let ln_excess = if amplitude > 1.0 { amplitude.ln() } else { 0.0 };
         nearest_dy_m * nearest_dy_m * curvature / two_sigma_squared()
-            > ln_inv + std::f64::consts::LN_2 + amplitude.ln().max(0.0)
+            > ln_inv + std::f64::consts::LN_2 + ln_excess
     }
 }
 
