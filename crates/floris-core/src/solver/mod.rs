@@ -303,6 +303,27 @@ pub struct FarmEvaluator {
     /// `cc`: the upstream sources whose Λ term is not exactly 0 for the current source
     /// (capacity n, refilled per source).
     cc_active: Vec<usize>,
+    /// `cc`: each sorted turbine's width constants per rotor point (n·np), a bound on its σ̃²
+    /// over the rotors it reaches and whether its TI is the same at every point, stored at its
+    /// turn; scratch per point for Λ and per distinct source TI for σ̃ and C's width term.
+    cc_source: Vec<crate::wake::velocity::cc::CcSource>,
+    /// `cc`: the same at each turbine's turn, kept for its own amplitudes; with its number of
+    /// distinct point TIs then, its `ct·cos γ`, and which of its amplitudes on each rotor are
+    /// computed (n·n: source-major).
+    cc_own: Vec<crate::wake::velocity::cc::CcSource>,
+    cc_own_nq: Vec<usize>,
+    cc_ct_cos_yaw: Vec<f64>,
+    cc_done: Vec<bool>,
+    cc_width2_max: Vec<f64>,
+    cc_uniform: Vec<bool>,
+    cc_lambda: Vec<f64>,
+    cc_sigma: Vec<f64>,
+    cc_width_term: Vec<f64>,
+    /// `turbopark`: how far laterally from its hub each sorted source's wake can reach a
+    /// rotor (less that rotor's radius), set at its turn.
+    turbopark_reach_m: Vec<f64>,
+    /// `turbopark`: the sources within reach of the current rotor (capacity n).
+    turbopark_near: Vec<usize>,
 }
 
 /// `ln(1e12)`: a wake whose deficit is below 1e-12 of the free stream at every point of a
@@ -412,6 +433,31 @@ impl FarmEvaluator {
                 _ => Vec::new(),
             },
             cc_active: Vec::with_capacity(n),
+            cc_source: match model.wake.velocity {
+                crate::wake::velocity::VelocityModel::Cc(m) => {
+                    vec![m.source(0.5, 0.1, 1.0); n * np]
+                }
+                _ => Vec::new(),
+            },
+            cc_own: match model.wake.velocity {
+                crate::wake::velocity::VelocityModel::Cc(m) => {
+                    vec![m.source(0.5, 0.1, 1.0); n * np]
+                }
+                _ => Vec::new(),
+            },
+            cc_own_nq: vec![1; n],
+            cc_ct_cos_yaw: vec![0.0; n],
+            cc_done: match model.wake.velocity.solver_kind() {
+                SolverKind::Cc => vec![false; n * n],
+                _ => Vec::new(),
+            },
+            cc_width2_max: vec![0.0; n],
+            cc_uniform: vec![true; n],
+            cc_lambda: vec![0.0; np],
+            cc_sigma: vec![0.0; np],
+            cc_width_term: vec![0.0; np],
+            turbopark_reach_m: vec![f64::NAN; n],
+            turbopark_near: Vec::with_capacity(n),
         })
     }
 
@@ -475,6 +521,11 @@ impl FarmEvaluator {
             self.hub_m[i] = t.hub_height_m;
             self.diameter_m[i] = t.rotor_diameter_m;
             let d = t.rotor_diameter_m;
+            // The rotor points' heights depend on the hub height and diameter alone (one
+            // power per point otherwise, a tenth of a rotor-grid solve for the cheap models).
+            let same_heights_as_previous = i > 0
+                && self.hub_m[i - 1].to_bits() == t.hub_height_m.to_bits()
+                && self.diameter_m[i - 1].to_bits() == d.to_bits();
             self.half_width_m[i] = 0.0;
             for iy in 0..ng {
                 for iz in 0..ng {
@@ -497,6 +548,14 @@ impl FarmEvaluator {
                     };
                     self.point_y_m[p] = rotated[k].1 + dy;
                     self.point_z_m[p] = t.hub_height_m + dz;
+                    if same_heights_as_previous {
+                        // The same point heights as the turbine before: the same inflow.
+                        self.u_initial_mps[p] = self.u_initial_mps[p - np];
+                        if !self.dudz_per_s.is_empty() {
+                            self.dudz_per_s[p] = self.dudz_per_s[p - np];
+                        }
+                        continue;
+                    }
                     self.u_initial_mps[p] =
                         conditions.speed_at_height_mps(self.point_z_m[p], z_ref);
                     if !self.dudz_per_s.is_empty() {
