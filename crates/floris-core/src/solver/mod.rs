@@ -727,6 +727,23 @@ impl FarmEvaluator {
         }
     }
 
+    /// Sorted turbine `i` as a shedder of GCH vortices, at its operating point as it stands
+    /// (see [`Self::gch_terms`] for `axial_induction` and `vortex_scale`).
+    fn vortex_source(&self, i: usize, axial_induction: f64, vortex_scale: f64) -> VortexSource {
+        VortexSource {
+            rotor_diameter_m: self.diameter_m[i],
+            hub_height_m: self.hub_m[i],
+            // The circulation is linear in Ct and the scale a power of two: scaling Ct is
+            // FLORIS's `scale * gamma(…)` to the bit.
+            thrust_coefficient: vortex_scale * self.ct[i],
+            axial_induction,
+            tsr: self.farm.turbine(self.order[i]).tsr,
+            rotor_average_velocity_mps: self.rotor_average_mps[i],
+            u_inf_mps: self.u_inf_mps,
+            wind_shear: self.conditions.unwrap_or_default().wind_shear,
+        }
+    }
+
     /// The GCH terms of sorted turbine `i` (input turbine `k` at `yaw_deg`), after its
     /// operating point is known: sets its effective yaw (secondary steering), adds its
     /// vortices' transverse velocities to the rotors after it, and returns the yaw-added
@@ -745,21 +762,7 @@ impl FarmEvaluator {
     ) -> f64 {
         let np = self.n_points;
         let terms = self.model.gch;
-        let k = self.order[i];
-        let turbine = self.farm.turbine(k);
-        let cond = self.conditions.unwrap_or_default();
-        let vs = VortexSource {
-            rotor_diameter_m: self.diameter_m[i],
-            hub_height_m: self.hub_m[i],
-            // The circulation is linear in Ct and the scale a power of two: scaling Ct is
-            // FLORIS's `scale * gamma(…)` to the bit.
-            thrust_coefficient: vortex_scale * self.ct[i],
-            axial_induction,
-            tsr: turbine.tsr,
-            rotor_average_velocity_mps: self.rotor_average_mps[i],
-            u_inf_mps: self.u_inf_mps,
-            wind_shear: cond.wind_shear,
-        };
+        let vs = self.vortex_source(i, axial_induction, vortex_scale);
         let row = i * np..(i + 1) * np;
         let y_i = self.y_m[i];
         if terms.secondary_steering {
@@ -1225,6 +1228,62 @@ impl FarmEvaluator {
         u0 - total
     }
 
+    /// The yaw (rad) the deflection model sees for each sorted turbine in FLORIS's flow-field
+    /// solver, after a solve at `yaw_deg`: the set-point plus the wake-added yaw of the
+    /// rotor's spanwise velocity as `full_flow_sequential_solver` reads it, the turbine grid's
+    /// **final** `v` at the rotor (its `turbine_grid_flow_field.v_sorted`). The turbine solve
+    /// takes `v` as it stands when it reaches the rotor (the vortices of the rotors before it);
+    /// the final `v` also holds the rotor's own vortices (FLORIS's `dx ≥ 0` mask keeps them:
+    /// `x′ − mean x′` is 0 or one rounding either side on the rotor's own points) and those of
+    /// later rotors abreast. Without transverse velocities `v` is 0 at every rotor throughout
+    /// and the turbine solve's effective yaw is the flow solver's.
+    fn full_flow_effective_yaw_rad(&self, yaw_deg: &[f64]) -> Vec<f64> {
+        let terms = self.model.gch;
+        if !(terms.secondary_steering && terms.transverse_velocities) {
+            return self.effective_yaw_rad.clone();
+        }
+        let (n, np) = (self.farm.len(), self.n_points);
+        let vortices: Vec<Vortices> = (0..n)
+            .map(|s| Vortices::new(&self.vortex_source(s, self.ai[s], 1.0), self.yaw_rad[s]))
+            .collect();
+        let mut decay = vec![0.0; np];
+        (0..n)
+            .map(|i| {
+                let row = i * np..(i + 1) * np;
+                // `v_sum_mps[i]` holds the vortices of the rotors before `i`; add the rest.
+                let mut sum_v = self.v_sum_mps[i];
+                for (s, vortices) in vortices.iter().enumerate().skip(i) {
+                    let lambda = Vortices::mixing_lambda_m(self.diameter_m[s]);
+                    for ((a, &z), &dudz) in decay
+                        .iter_mut()
+                        .zip(&self.point_z_m[row.clone()])
+                        .zip(&self.dudz_per_s[row.clone()])
+                    {
+                        *a = gch::decay_coefficient(z, dudz, lambda, self.u_inf_mps);
+                    }
+                    sum_v += vortices
+                        .rotor_sums(
+                            self.x_m[i] - self.x_mean_m[s],
+                            &self.point_y_m[row.clone()],
+                            self.y_m[s],
+                            &self.point_z_m[row.clone()],
+                            &decay,
+                        )
+                        .0;
+                }
+                let y_i = self.y_m[i];
+                let points = self.point_y_m[row.clone()]
+                    .iter()
+                    .zip(&self.point_z_m[row])
+                    .map(|(&y, &z)| (y - y_i, z));
+                let vs = self.vortex_source(i, self.ai[i], 1.0);
+                let added_deg = gch::wake_added_yaw_deg(&vs, points, sum_v / np as f64);
+                // FLORIS adds degrees, as in the turbine solve.
+                (yaw_deg[self.order[i]] + added_deg).to_radians()
+            })
+            .collect()
+    }
+
     /// Solves at `yaw_deg` and prepares every wake for flow sampling as FLORIS's flow-field
     /// solvers (`full_flow_*_solver`) do: the turbines solved on a 3×3 turbine grid whatever
     /// the input's solver grid (on another grid, a second solve), each wake shaped by the
@@ -1265,6 +1324,7 @@ impl FarmEvaluator {
         };
         let wake = self.model.wake;
         let ambient = cond.turbulence_intensity;
+        let effective_yaw_rad = solved.full_flow_effective_yaw_rad(yaw_deg);
         let prepared: Vec<_> = (0..self.farm.len())
             .map(|i| {
                 let mixing = solved.full_flow_mixing(i);
@@ -1274,8 +1334,8 @@ impl FarmEvaluator {
                     ..solved.source(i, ti, ambient)
                 };
                 let d = WakeSource {
-                    wake_induced_mixing: mixing,
-                    ..solved.deflection_source(i, ti, ambient)
+                    yaw_rad: effective_yaw_rad[i],
+                    ..v
                 };
                 (wake.velocity.prepare(&v), wake.deflection.prepare(&d))
             })
