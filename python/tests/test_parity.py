@@ -205,8 +205,15 @@ def test_wind_data_objects_give_floris_shapes_and_numbers(classic_config, kind):
     assert wf.wind_data is None and wf.get_turbine_powers().shape == ff.get_turbine_powers().shape
 
 
-def test_sample_flow_at_points_matches_floris(classic_config):
-    ff, wf = both(classic_config)
+@pytest.fixture
+def gch_config(gch_yaml) -> dict:
+    """FLORIS's gch.yaml as it is: every GCH term on."""
+    return load_yaml(gch_yaml)
+
+
+@pytest.mark.parametrize("config", ["classic_config", "gch_config"])
+def test_sample_flow_at_points_matches_floris(config, request):
+    ff, wf = both(request.getfixturevalue(config))
     run_both(
         (ff, wf),
         wind_directions=[270.0, 265.0],
@@ -223,9 +230,10 @@ def test_sample_flow_at_points_matches_floris(classic_config):
     assert ours.min() < 0.9 * ours.max()  # some points are in a wake
 
 
+@pytest.mark.parametrize("config", ["classic_config", "gch_config"])
 @pytest.mark.parametrize("bounds", [None, ((-300.0, 2600.0), (-400.0, 400.0))])
-def test_horizontal_plane_matches_floris(classic_config, bounds):
-    ff, wf = both(classic_config)
+def test_horizontal_plane_matches_floris(config, bounds, request):
+    ff, wf = both(request.getfixturevalue(config))
     run_both(
         (ff, wf),
         wind_directions=[270.0, 250.0],
