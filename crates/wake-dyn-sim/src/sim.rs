@@ -9,6 +9,7 @@ use lidar_fit::{Lidar, NoiseModel, ScanPattern, wind_angle_in_lidar_frame_deg};
 use nalgebra::{Point3, Vector3};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
 
 use crate::actuator::{YawActuator, YawActuatorConfig, wrap_pi};
 use crate::chain::{Chain, ObservationPoint, OpState};
@@ -210,8 +211,8 @@ struct Scratch {
     /// The state of the added-turbulence source per chain (at the rotor's distance).
     state: Vec<OpState>,
     point_ti: Vec<f64>,
-    /// The chains that may reach a lidar scan (indices).
-    candidates: Vec<usize>,
+    /// Per lidar: the chains that may reach its scan (indices).
+    candidates: Vec<Vec<usize>>,
 }
 
 /// The dynamic wake simulation. See the crate documentation.
@@ -486,7 +487,7 @@ impl Simulation {
                     n
                 ],
                 point_ti: vec![0.0; np],
-                candidates: Vec::with_capacity(n),
+                candidates: vec![Vec::with_capacity(n); n],
             },
         };
         sim.measurements.lidars = sim
@@ -946,86 +947,120 @@ impl Simulation {
         for chain in &mut self.field.chains {
             chain.refresh_extent();
         }
-        let field = &self.field;
-        for (k, lidar) in self.lidars.iter_mut().enumerate() {
-            if !self.lidar_scanning[k] {
-                continue;
-            }
-            let rotor = &self.rotors[k];
-            let position =
-                Point3::new(rotor.position_m[0], rotor.position_m[1], rotor.hub_height_m);
-            let nacelle_deg = self.actuators[k].nacelle_rad().to_degrees();
-            // The beams point where the lidar is (mis)aligned; it steers them from the nacelle.
-            let pose_deg = nacelle_deg + self.faults.lidar_offset_deg[k];
-            if config.pattern.is_none() {
-                // Steer the beams onto the line across the mean wind; rebuilt only when the
-                // wind angle in the lidar frame changed (the yaw or the mean direction moved).
-                let angle = wind_angle_in_lidar_frame_deg(
-                    field.mean.direction_rad.to_degrees(),
-                    nacelle_deg,
+        // The scans are independent (each lidar has its own pose, pattern, noise stream and
+        // output) and read a field that does not change meanwhile: in parallel, the same bits
+        // whatever the threads (a 10 × 10 farm's 100 scans are most of its step).
+        let shared = ScanContext {
+            field: &self.field,
+            config,
+            rotors: &self.rotors,
+            actuators: &self.actuators,
+            lidar_offset_deg: &self.faults.lidar_offset_deg,
+            wake_centre_distance_m: &self.wake_centre_distance_m,
+            now_s: now,
+        };
+        self.lidars
+            .par_iter_mut()
+            .zip(self.lidar_steer_deg.par_iter_mut())
+            .zip(self.measurements.lidars.par_iter_mut())
+            .zip(self.lidar_rngs.par_iter_mut())
+            .zip(self.scratch.candidates.par_iter_mut())
+            .enumerate()
+            .filter(|(k, _)| self.lidar_scanning[*k])
+            .try_for_each(|(k, ((((lidar, steer_deg), scan), rng), candidates))| {
+                shared.scan(k, lidar, steer_deg, scan, rng, candidates)
+            })
+    }
+}
+
+/// What every lidar scan reads ([`Simulation::scan_lidars`]).
+struct ScanContext<'a> {
+    field: &'a WindField,
+    config: &'a LidarConfig,
+    rotors: &'a [Rotor],
+    actuators: &'a [YawActuator],
+    lidar_offset_deg: &'a [f64],
+    wake_centre_distance_m: &'a [f64],
+    now_s: f64,
+}
+
+impl ScanContext<'_> {
+    /// Turbine `k`'s scan: its lidar posed on the nacelle (and, for the steered scan,
+    /// re-pointed when the wind angle in its frame moved), the field sampled at its focus
+    /// points, the noise added. `candidates` is scratch for the chains that may reach it.
+    fn scan(
+        &self,
+        k: usize,
+        lidar: &mut Lidar,
+        steer_deg: &mut f64,
+        scan: &mut LidarScan,
+        rng: &mut ChaCha8Rng,
+        candidates: &mut Vec<usize>,
+    ) -> Result<(), SimError> {
+        let (field, config) = (self.field, self.config);
+        let rotor = &self.rotors[k];
+        let position = Point3::new(rotor.position_m[0], rotor.position_m[1], rotor.hub_height_m);
+        let nacelle_deg = self.actuators[k].nacelle_rad().to_degrees();
+        // The beams point where the lidar is (mis)aligned; it steers them from the nacelle.
+        let pose_deg = nacelle_deg + self.lidar_offset_deg[k];
+        if config.pattern.is_none() {
+            // Steer the beams onto the line across the mean wind; rebuilt only when the
+            // wind angle in the lidar frame changed (the yaw or the mean direction moved).
+            let angle =
+                wind_angle_in_lidar_frame_deg(field.mean.direction_rad.to_degrees(), nacelle_deg);
+            #[allow(
+                clippy::float_cmp,
+                reason = "a cache key: rebuild unless the very same angle"
+            )]
+            let moved = angle != *steer_deg;
+            if moved {
+                let pattern = steered_pattern(
+                    config,
+                    self.wake_centre_distance_m[k],
+                    rotor.diameter_m,
+                    angle.to_radians(),
                 );
-                #[allow(
-                    clippy::float_cmp,
-                    reason = "a cache key: rebuild unless the very same angle"
-                )]
-                let moved = angle != self.lidar_steer_deg[k];
-                if moved {
-                    let pattern = steered_pattern(
-                        config,
-                        self.wake_centre_distance_m[k],
-                        rotor.diameter_m,
-                        angle.to_radians(),
-                    );
-                    *lidar = Lidar::new(position, pose_deg, &pattern)?;
-                    self.lidar_steer_deg[k] = angle;
-                }
+                *lidar = Lidar::new(position, pose_deg, &pattern)?;
+                *steer_deg = angle;
             }
-            lidar.set_pose(position, pose_deg)?;
-            // The chains that may reach any of the scan's samples, tested once for their
-            // bounding box instead of once per sample: the others would add nothing at any.
-            let (mut min_m, mut max_m) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-            for i in 0..lidar.len() {
-                for (q, _) in lidar.probe_samples(i) {
-                    for (c, v) in [q.x, q.y].into_iter().enumerate() {
-                        // NaN-propagating, so that a NaN sample keeps every chain in.
-                        min_m[c] = if v < min_m[c] || v.is_nan() {
-                            v
-                        } else {
-                            min_m[c]
-                        };
-                        max_m[c] = if v > max_m[c] || v.is_nan() {
-                            v
-                        } else {
-                            max_m[c]
-                        };
-                    }
-                }
-            }
-            let candidates = &mut self.scratch.candidates;
-            candidates.clear();
-            candidates.extend((0..field.chains.len()).filter(|&j| {
-                !field.prune
-                    || field.chains[j].scan_in_reach(
-                        min_m,
-                        max_m,
-                        field.deflection_bound_distance_m,
-                    )
-            }));
-            let scan = &mut self.measurements.lidars[k];
-            lidar.measure(
-                |p| {
-                    let [u, v] = field.wind_among_mps([p.x, p.y], p.z, candidates.iter().copied());
-                    Vector3::new(u, v, 0.0)
-                },
-                &mut scan.vlos_mps,
-            )?;
-            config.noise.apply(
-                lidar.focal_distances_m(),
-                &mut self.lidar_rngs[k],
-                &mut scan.vlos_mps,
-            )?;
-            scan.time_s = now;
         }
+        lidar.set_pose(position, pose_deg)?;
+        // The chains that may reach any of the scan's samples, tested once for their
+        // bounding box instead of once per sample: the others would add nothing at any.
+        let (mut min_m, mut max_m) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for i in 0..lidar.len() {
+            for (q, _) in lidar.probe_samples(i) {
+                for (c, v) in [q.x, q.y].into_iter().enumerate() {
+                    // NaN-propagating, so that a NaN sample keeps every chain in.
+                    min_m[c] = if v < min_m[c] || v.is_nan() {
+                        v
+                    } else {
+                        min_m[c]
+                    };
+                    max_m[c] = if v > max_m[c] || v.is_nan() {
+                        v
+                    } else {
+                        max_m[c]
+                    };
+                }
+            }
+        }
+        candidates.clear();
+        candidates.extend((0..field.chains.len()).filter(|&j| {
+            !field.prune
+                || field.chains[j].scan_in_reach(min_m, max_m, field.deflection_bound_distance_m)
+        }));
+        lidar.measure(
+            |p| {
+                let [u, v] = field.wind_among_mps([p.x, p.y], p.z, candidates.iter().copied());
+                Vector3::new(u, v, 0.0)
+            },
+            &mut scan.vlos_mps,
+        )?;
+        config
+            .noise
+            .apply(lidar.focal_distances_m(), rng, &mut scan.vlos_mps)?;
+        scan.time_s = self.now_s;
         Ok(())
     }
 }
