@@ -11,6 +11,68 @@ pub fn read_json(path: &str) -> Value {
     serde_json::from_str(&text).unwrap()
 }
 
+/// A generated reference case's `floris_input` (the dict FLORIS 4.7 ran), read as floris-core
+/// reads a FLORIS input file.
+pub fn floris_input_case(c: &Value) -> floris_core::input::Case {
+    let text = serde_json::to_string(&c["floris_input"]).unwrap();
+    floris_core::input::from_floris_yaml(&text, std::path::Path::new("."))
+        .unwrap_or_else(|e| panic!("{}: {e}", c["name"]))
+}
+
+/// The points FLORIS's `sample_flow_at_points` was given (`sampled_points_m` of a
+/// reference's outputs), m.
+pub fn sampled_points(outputs: &Value) -> Vec<[f64; 3]> {
+    outputs["sampled_points_m"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| {
+            let p = floats(p);
+            [p[0], p[1], p[2]]
+        })
+        .collect()
+}
+
+/// Worst relative error of our plane at the height and resolution of FLORIS's
+/// `calculate_horizontal_plane` result `hp` (`x_resolution`, `y_resolution`, `height_m`, and
+/// its points `x1_m`, `x2_m`, `u_mps` in the ground frame, its own order: each matched to ours
+/// by position).
+pub fn plane_error(ev: &mut floris_core::FarmEvaluator, yaw_deg: &[f64], hp: &Value) -> f64 {
+    let (nx, ny) = (
+        hp["x_resolution"].as_u64().unwrap() as usize,
+        hp["y_resolution"].as_u64().unwrap() as usize,
+    );
+    let plane = ev
+        .horizontal_plane(yaw_deg, hp["height_m"].as_f64().unwrap(), (nx, ny), None)
+        .unwrap();
+    let ours: Vec<(f64, f64, f64)> = (0..nx * ny)
+        .map(|k| {
+            let (xg, yg) = ev.to_ground_frame(plane.x_wind_m[k / ny], plane.y_wind_m[k % ny]);
+            (xg, yg, plane.u_mps[k])
+        })
+        .collect();
+    let (x1, x2, u) = (
+        floats(&hp["x1_m"]),
+        floats(&hp["x2_m"]),
+        floats(&hp["u_mps"]),
+    );
+    assert_eq!(x1.len(), nx * ny);
+    let mut worst = 0.0f64;
+    for k in 0..x1.len() {
+        let m = ours
+            .iter()
+            .min_by(|a, b| {
+                let da = (a.0 - x1[k]).hypot(a.1 - x2[k]);
+                let db = (b.0 - x1[k]).hypot(b.1 - x2[k]);
+                da.total_cmp(&db)
+            })
+            .unwrap();
+        assert!((m.0 - x1[k]).hypot(m.1 - x2[k]) < 1e-6, "grid point {k}");
+        worst = worst.max((m.2 - u[k]).abs() / u[k].abs().max(1e-3));
+    }
+    worst
+}
+
 pub fn floats(v: &Value) -> Vec<f64> {
     v.as_array()
         .unwrap()

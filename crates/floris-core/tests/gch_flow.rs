@@ -11,19 +11,11 @@
 mod common;
 
 use common::*;
-use floris_core::input::{Case, from_floris_yaml};
 use floris_core::{FarmEvaluator, FarmResult};
-use serde_json::Value;
 
 const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/gch_flow_refs.json");
 /// Relative tolerance on the sampled speeds.
 const TOL: f64 = 1e-10;
-
-fn case_input(c: &Value) -> Case {
-    let text = serde_json::to_string(&c["floris_input"]).unwrap();
-    from_floris_yaml(&text, std::path::Path::new("."))
-        .unwrap_or_else(|e| panic!("{}: {e}", c["name"]))
-}
 
 /// Worst relative errors of one configuration: (turbine power, sampled points, planes); fails
 /// after every case has been checked.
@@ -47,17 +39,9 @@ fn check_model(model: &str) -> [f64; 3] {
             "{}: FLORIS's turbine order is not the stable one",
             c["name"]
         );
-        let case = case_input(c);
+        let case = floris_input_case(c);
         let o = &c["outputs"];
-        let points: Vec<[f64; 3]> = o["sampled_points_m"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|p| {
-                let p = floats(p);
-                [p[0], p[1], p[2]]
-            })
-            .collect();
+        let points = sampled_points(o);
         let mut ev = FarmEvaluator::new(&case.farm, &case.model).unwrap();
         let mut r = FarmResult::default();
         let mut u = vec![0.0; points.len()];
@@ -104,44 +88,6 @@ fn check_model(model: &str) -> [f64; 3] {
         worst[2],
         worst_at[2]
     );
-    worst
-}
-
-/// Our hub-height plane on FLORIS's grid against its `CutPlane` (ground frame, its own order:
-/// each of its points matched to ours by position).
-fn plane_error(ev: &mut FarmEvaluator, yaw: &[f64], hp: &Value) -> f64 {
-    let (nx, ny) = (
-        hp["x_resolution"].as_u64().unwrap() as usize,
-        hp["y_resolution"].as_u64().unwrap() as usize,
-    );
-    let plane = ev
-        .horizontal_plane(yaw, hp["height_m"].as_f64().unwrap(), (nx, ny), None)
-        .unwrap();
-    let ours: Vec<(f64, f64, f64)> = (0..nx * ny)
-        .map(|k| {
-            let (xg, yg) = ev.to_ground_frame(plane.x_wind_m[k / ny], plane.y_wind_m[k % ny]);
-            (xg, yg, plane.u_mps[k])
-        })
-        .collect();
-    let (x1, x2, u) = (
-        floats(&hp["x1_m"]),
-        floats(&hp["x2_m"]),
-        floats(&hp["u_mps"]),
-    );
-    assert_eq!(x1.len(), nx * ny);
-    let mut worst = 0.0f64;
-    for k in 0..x1.len() {
-        let m = ours
-            .iter()
-            .min_by(|a, b| {
-                let da = (a.0 - x1[k]).hypot(a.1 - x2[k]);
-                let db = (b.0 - x1[k]).hypot(b.1 - x2[k]);
-                da.total_cmp(&db)
-            })
-            .unwrap();
-        assert!((m.0 - x1[k]).hypot(m.1 - x2[k]) < 1e-6, "grid point {k}");
-        worst = worst.max((m.2 - u[k]).abs() / u[k].abs().max(1e-3));
-    }
     worst
 }
 

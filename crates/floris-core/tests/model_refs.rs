@@ -7,7 +7,6 @@
 mod common;
 
 use common::*;
-use floris_core::input::{Case, from_floris_yaml};
 use floris_core::{FarmEvaluator, FarmResult};
 use serde_json::Value;
 
@@ -16,12 +15,6 @@ const TOL: f64 = 1e-6;
 
 fn cases() -> Vec<Value> {
     read_json(DATA)["cases"].as_array().unwrap().clone()
-}
-
-fn case_input(c: &Value) -> Case {
-    let text = serde_json::to_string(&c["floris_input"]).unwrap();
-    from_floris_yaml(&text, std::path::Path::new("."))
-        .unwrap_or_else(|e| panic!("{}: {e}", c["name"]))
 }
 
 fn row(v: &Value, cond: usize) -> Vec<f64> {
@@ -33,7 +26,7 @@ fn check_model(model: &str) -> [f64; 5] {
     let mut worst = [0.0f64; 5];
     let mut n = 0;
     for c in cases().iter().filter(|c| c["model"] == model) {
-        let case = case_input(c);
+        let case = floris_input_case(c);
         let mut ev = FarmEvaluator::new(&case.farm, &case.model).unwrap();
         let mut r = FarmResult::default();
         for (k, cond) in case.conditions.iter().enumerate() {

@@ -10,7 +10,6 @@
 mod common;
 
 use common::*;
-use floris_core::input::{Case, from_floris_yaml};
 use floris_core::solver::Setpoints;
 use floris_core::turbine::AwcMode;
 use floris_core::{FarmEvaluator, FarmResult};
@@ -26,19 +25,13 @@ fn cases() -> Vec<Value> {
     read_json(DATA)["cases"].as_array().unwrap().clone()
 }
 
-fn case_input(c: &Value) -> Case {
-    let text = serde_json::to_string(&c["floris_input"]).unwrap();
-    from_floris_yaml(&text, std::path::Path::new("."))
-        .unwrap_or_else(|e| panic!("{}: {e}", c["name"]))
-}
-
 /// Worst errors of one configuration: (power rel, velocity rel, TI abs, Ct abs, ai abs).
 fn check_model(model: &str) -> [f64; 5] {
     let mut worst = [0.0f64; 5];
     let mut sampled_worst = 0.0f64;
     let mut n = 0;
     for c in cases().iter().filter(|c| c["model"] == model) {
-        let case = case_input(c);
+        let case = floris_input_case(c);
         let mut ev = FarmEvaluator::new(&case.farm, &case.model).unwrap();
         let mut r = FarmResult::default();
         for (k, cond) in case.conditions.iter().enumerate() {
@@ -111,15 +104,7 @@ fn check_model(model: &str) -> [f64; 5] {
 /// FLORIS's `sample_flow_at_points` (first condition) against ours: 1e-6 relative.
 fn check_sampling(c: &Value, ev: &mut FarmEvaluator, yaw: &[f64]) -> f64 {
     let o = &c["outputs"];
-    let points: Vec<[f64; 3]> = o["sampled_points_m"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|p| {
-            let p = floats(p);
-            [p[0], p[1], p[2]]
-        })
-        .collect();
+    let points = sampled_points(o);
     let mut u = vec![0.0; points.len()];
     ev.sample_points(yaw, &points, &mut u).unwrap();
     let e = max_rel(&u, &floats(&o["sampled_u_mps"]), 1e-3);
@@ -251,7 +236,7 @@ fn helix_mixing_changes_downstream_power() {
             c["model"] == "emgauss_awc" && c["name"].as_str().unwrap().ends_with("row_4_nrel")
         })
         .unwrap();
-    let case = case_input(&c);
+    let case = floris_input_case(&c);
     let mut ev = FarmEvaluator::new(&case.farm, &case.model).unwrap();
     let mut r = FarmResult::default();
     let mut changed = 0;
@@ -305,7 +290,7 @@ fn the_models_give_different_answers() {
 #[test]
 fn yaw_under_no_deflection_is_an_error_naming_it() {
     let c = cases().into_iter().find(|c| c["model"] == "none").unwrap();
-    let case = case_input(&c);
+    let case = floris_input_case(&c);
     let mut ev = FarmEvaluator::new(&case.farm, &case.model).unwrap();
     ev.set_conditions(&case.conditions[0]).unwrap();
     let mut yaw = vec![0.0; case.farm.len()];

@@ -139,46 +139,9 @@ fn horizontal_plane_matches_floris_calculate_horizontal_plane() {
         .filter(|e| e.case.get("horizontal_plane").is_some())
     {
         let hp = &e.case["horizontal_plane"];
-        let (nx, ny) = (
-            hp["x_resolution"].as_u64().unwrap() as usize,
-            hp["y_resolution"].as_u64().unwrap() as usize,
-        );
         let mut ev = FarmEvaluator::new(&e.farm, &model).unwrap();
         ev.set_conditions(&e.conditions[0]).unwrap();
-        let plane = ev
-            .horizontal_plane(&e.yaw_deg, hp["height_m"].as_f64().unwrap(), (nx, ny), None)
-            .unwrap();
-        // FLORIS returns the plane in the ground frame, sorted; match each of its points to
-        // ours by position.
-        let ours: Vec<(f64, f64, f64)> = (0..nx * ny)
-            .map(|k| {
-                let (xg, yg) = ev.to_ground_frame(plane.x_wind_m[k / ny], plane.y_wind_m[k % ny]);
-                (xg, yg, plane.u_mps[k])
-            })
-            .collect();
-        let (x1, x2, u) = (
-            floats(&hp["x1_m"]),
-            floats(&hp["x2_m"]),
-            floats(&hp["u_mps"]),
-        );
-        assert_eq!(x1.len(), nx * ny);
-        let mut worst = 0.0f64;
-        for k in 0..x1.len() {
-            let m = ours
-                .iter()
-                .min_by(|a, b| {
-                    let da = (a.0 - x1[k]).hypot(a.1 - x2[k]);
-                    let db = (b.0 - x1[k]).hypot(b.1 - x2[k]);
-                    da.total_cmp(&db)
-                })
-                .unwrap();
-            assert!(
-                (m.0 - x1[k]).hypot(m.1 - x2[k]) < 1e-6,
-                "{}: grid point {k}",
-                e.name
-            );
-            worst = worst.max((m.2 - u[k]).abs() / u[k]);
-        }
+        let worst = plane_error(&mut ev, &e.yaw_deg, hp);
         eprintln!("{}: plane rel {worst:.1e}", e.name);
         assert!(worst <= 1e-6, "{}: {worst:e}", e.name);
         n_checked += 1;
