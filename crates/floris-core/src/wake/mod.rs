@@ -86,6 +86,25 @@ pub struct WakeSource {
     pub wake_induced_mixing: f64,
 }
 
+#[cfg(test)]
+impl WakeSource {
+    /// The models' unit tests' source: a 126 m rotor on a 90 m hub at Ct 0.76, a = 0.25 and
+    /// 6 % TI, with the given yaw, tilt and wake-induced mixing.
+    pub(crate) fn test_126m(yaw_deg: f64, tilt_deg: f64, mixing: f64) -> Self {
+        Self {
+            rotor_diameter_m: 126.0,
+            thrust_coefficient: 0.76,
+            axial_induction: 0.25,
+            yaw_rad: yaw_deg.to_radians(),
+            turbulence_intensity: 0.06,
+            ambient_turbulence_intensity: 0.06,
+            hub_height_m: 90.0,
+            tilt_rad: tilt_deg.to_radians(),
+            wake_induced_mixing: mixing,
+        }
+    }
+}
+
 /// The four model kinds together, with FLORIS's names and defaults.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct WakeModel {

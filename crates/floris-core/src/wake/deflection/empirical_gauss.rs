@@ -158,17 +158,7 @@ mod tests {
     use super::*;
 
     fn source(yaw_deg: f64, tilt_deg: f64) -> WakeSource {
-        WakeSource {
-            rotor_diameter_m: 126.0,
-            thrust_coefficient: 0.76,
-            axial_induction: 0.25,
-            yaw_rad: yaw_deg.to_radians(),
-            turbulence_intensity: 0.06,
-            ambient_turbulence_intensity: 0.06,
-            hub_height_m: 90.0,
-            tilt_rad: tilt_deg.to_radians(),
-            wake_induced_mixing: 0.0,
-        }
+        WakeSource::test_126m(yaw_deg, tilt_deg, 0.0)
     }
 
     /// Zero at the rotor, odd in yaw, growing toward `A·ln 3` downstream; tilt deflects

@@ -434,17 +434,7 @@ mod tests {
     use super::*;
 
     fn source(yaw_deg: f64, tilt_deg: f64, mixing: f64) -> WakeSource {
-        WakeSource {
-            rotor_diameter_m: 126.0,
-            thrust_coefficient: 0.76,
-            axial_induction: 0.25,
-            yaw_rad: yaw_deg.to_radians(),
-            turbulence_intensity: 0.06,
-            ambient_turbulence_intensity: 0.06,
-            hub_height_m: 90.0,
-            tilt_rad: tilt_deg.to_radians(),
-            wake_induced_mixing: mixing,
-        }
+        WakeSource::test_126m(yaw_deg, tilt_deg, mixing)
     }
 
     #[test]
