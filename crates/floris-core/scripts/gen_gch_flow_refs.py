@@ -43,6 +43,8 @@ import numpy as np
 import floris
 from floris import FlorisModel
 
+from floris_outputs import stable_order, turbine_outputs
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 
 ap = argparse.ArgumentParser()
@@ -102,19 +104,8 @@ def run(model, name, x, y, yaw, ws, wd, ti, shear, het=None, grid_points=3):
     fm = FlorisModel(copy.deepcopy(cfg))
     fm.set(yaw_angles=yaw)
     fm.run()
-    out = {
-        "turbine_power_W": fm.get_turbine_powers().tolist(),
-        "rotor_average_velocity_mps": fm.turbine_average_velocities.tolist(),
-        "turbine_effective_ti": fm.get_turbine_TIs().tolist(),
-        "turbine_thrust_coefficient": fm.get_turbine_thrust_coefficients().tolist(),
-        "turbine_axial_induction": fm.get_turbine_ais().tolist(),
-    }
-    # FLORIS's sort of tied x' is numpy's unstable argsort; floris-core sorts stably.
-    sorted_idx = fm.core.grid.sorted_coord_indices
-    x_rot = np.take_along_axis(fm.core.grid.x_sorted[:, :, 0, 0],
-                               fm.core.grid.unsorted_indices[:, :, 0, 0], axis=1)
-    stable = [bool((sorted_idx[c] == np.argsort(x_rot[c], kind="stable")).all())
-              for c in range(len(ws))]
+    out = turbine_outputs(fm)
+    stable = stable_order(fm, len(ws))
     px, py, pz = sample_points(x, y)
     u = fm.sample_flow_at_points(px, py, pz)
     out["sampled_points_m"] = np.stack([px, py, pz], axis=1).tolist()

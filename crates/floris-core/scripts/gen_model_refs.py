@@ -22,6 +22,8 @@ import yaml
 import floris
 from floris import FlorisModel
 
+from floris_outputs import stable_order, turbine_outputs
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 LIBRARY = os.path.join(HERE, "..", "turbine_library")
 FLORIS_LIBRARY = os.path.join(os.path.dirname(floris.__file__), "turbine_library")
@@ -79,19 +81,8 @@ def run(model, name, turbine, x, y, yaw, ws, wd, ti, shear):
     fm = FlorisModel(copy.deepcopy(cfg))
     fm.set(yaw_angles=np.asarray(yaw, float))
     fm.run()
-    out = {
-        "turbine_power_W": fm.get_turbine_powers().tolist(),
-        "rotor_average_velocity_mps": fm.turbine_average_velocities.tolist(),
-        "turbine_effective_ti": fm.get_turbine_TIs().tolist(),
-        "turbine_thrust_coefficient": fm.get_turbine_thrust_coefficients().tolist(),
-        "turbine_axial_induction": fm.get_turbine_ais().tolist(),
-    }
-    # FLORIS sorts turbines with numpy's (unstable, SIMD) argsort; where tied x' interact
-    # (GCH transverse velocities between turbines abreast), the order matters. Record whether
-    # FLORIS's order is the stable one floris-core uses.
-    sorted_idx = fm.core.grid.sorted_coord_indices
-    x_rot = np.take_along_axis(fm.core.grid.x_sorted[:, :, 0, 0], fm.core.grid.unsorted_indices[:, :, 0, 0], axis=1)
-    stable = [bool((sorted_idx[c] == np.argsort(x_rot[c], kind="stable")).all()) for c in range(len(ws))]
+    out = turbine_outputs(fm)
+    stable = stable_order(fm, len(ws))
     # Stored with the turbine by name (floris-core has FLORIS's library and dtu_10MW built in).
     cfg["farm"]["turbine_type"] = [turbine]
     return {"name": f"{model}/{name}", "model": model, "floris_input": cfg,

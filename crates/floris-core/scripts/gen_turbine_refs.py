@@ -22,6 +22,8 @@ import yaml
 import floris
 from floris import FlorisModel
 
+from floris_outputs import turbine_outputs
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 LIBRARY = os.path.join(HERE, "..", "turbine_library")
 EXAMPLES = os.path.join(HERE, "..", "..", "..", "..", "shared", "refs", "floris", "examples")
@@ -83,13 +85,7 @@ def run(group, name, cfg, yaw, power_setpoints=None, awc_modes=None, awc_amplitu
         kw["awc_amplitudes"] = np.asarray(awc_amplitudes, float)
     fm.set(**kw)
     fm.run()
-    out = {
-        "turbine_power_W": fm.get_turbine_powers().tolist(),
-        "rotor_average_velocity_mps": fm.turbine_average_velocities.tolist(),
-        "turbine_effective_ti": fm.get_turbine_TIs().tolist(),
-        "turbine_thrust_coefficient": fm.get_turbine_thrust_coefficients().tolist(),
-        "turbine_axial_induction": fm.get_turbine_ais().tolist(),
-    }
+    out = turbine_outputs(fm)
     case = {"name": f"{group}/{name}", "group": group, "floris_input": cfg,
             "yaw_deg": np.asarray(yaw, float).tolist(), "outputs": out}
     if power_setpoints is not None:

@@ -45,6 +45,8 @@ import yaml
 import floris
 from floris import FlorisModel
 
+from floris_outputs import turbine_outputs
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 LIBRARY = os.path.join(HERE, "..", "turbine_library")
 FLORIS_LIBRARY = os.path.join(os.path.dirname(floris.__file__), "turbine_library")
@@ -184,13 +186,7 @@ def run(model, name, turbine, x, y, yaw, ws, wd, ti, shear):
         fm.set(awc_modes=np.array(awc["awc_modes"]),
                awc_amplitudes=np.array(awc["awc_amplitudes_deg"]))
     fm.run()
-    out = {
-        "turbine_power_W": fm.get_turbine_powers().tolist(),
-        "rotor_average_velocity_mps": fm.turbine_average_velocities.tolist(),
-        "turbine_effective_ti": fm.get_turbine_TIs().tolist(),
-        "turbine_thrust_coefficient": fm.get_turbine_thrust_coefficients().tolist(),
-        "turbine_axial_induction": fm.get_turbine_ais().tolist(),
-    }
+    out = turbine_outputs(fm)
     if model in SAMPLED:
         # FLORIS's flow-field solver (its own mixing rule for the empirical Gauss family): the
         # speed on a fixed grid of points over the layout at three heights, first condition.

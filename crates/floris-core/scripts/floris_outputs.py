@@ -1,0 +1,28 @@
+"""What the FLORIS 4.7 reference generators record of a run, in one place.
+
+Imported by gen_extra_cases.py, gen_model_refs.py, gen_turbine_refs.py, gen_wake_refs.py and
+gen_gch_flow_refs.py (run from this folder).
+"""
+import numpy as np
+
+
+def turbine_outputs(fm):
+    """The per-turbine results of a `FlorisModel` after `run()`, as lists (n_findex x n_turbines)."""
+    return {
+        "turbine_power_W": fm.get_turbine_powers().tolist(),
+        "rotor_average_velocity_mps": fm.turbine_average_velocities.tolist(),
+        "turbine_effective_ti": fm.get_turbine_TIs().tolist(),
+        "turbine_thrust_coefficient": fm.get_turbine_thrust_coefficients().tolist(),
+        "turbine_axial_induction": fm.get_turbine_ais().tolist(),
+    }
+
+
+def stable_order(fm, n_findex):
+    """Per condition: whether FLORIS's turbine order (numpy's unstable, SIMD argsort of the
+    rotated x') is the stable one floris-core uses. Where tied x' interact (GCH transverse
+    velocities between turbines abreast) the order matters."""
+    sorted_idx = fm.core.grid.sorted_coord_indices
+    x_rot = np.take_along_axis(fm.core.grid.x_sorted[:, :, 0, 0],
+                               fm.core.grid.unsorted_indices[:, :, 0, 0], axis=1)
+    return [bool((sorted_idx[c] == np.argsort(x_rot[c], kind="stable")).all())
+            for c in range(n_findex)]
