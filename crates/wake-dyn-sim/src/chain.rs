@@ -116,21 +116,28 @@ impl Default for Extent {
     }
 }
 
+/// `*m = min(*m, v)`, but a NaN, once in, stays (unlike with `f64::min`): nothing compares
+/// below or above it, so a bounding box with a NaN rules nothing out.
+#[inline]
+pub(crate) fn lower(m: &mut f64, v: f64) {
+    if !m.is_nan() && (v < *m || v.is_nan()) {
+        *m = v;
+    }
+}
+
+/// [`lower`]'s counterpart for the maximum.
+#[inline]
+pub(crate) fn raise(m: &mut f64, v: f64) {
+    if !m.is_nan() && (v > *m || v.is_nan()) {
+        *m = v;
+    }
+}
+
 impl Extent {
     /// Adds OP `b`, `a` being its neighbour (if any). A NaN, once in, stays (unlike with
     /// `f64::min`) and disables the test: nothing compares below or above NaN.
     #[inline]
     fn include(&mut self, a: Option<&ObservationPoint>, b: &ObservationPoint) {
-        let lower = |m: &mut f64, v: f64| {
-            if !m.is_nan() && (v < *m || v.is_nan()) {
-                *m = v;
-            }
-        };
-        let raise = |m: &mut f64, v: f64| {
-            if !m.is_nan() && (v > *m || v.is_nan()) {
-                *m = v;
-            }
-        };
         for c in 0..2 {
             lower(&mut self.min_m[c], b.position_m[c]);
             raise(&mut self.max_m[c], b.position_m[c]);

@@ -1031,17 +1031,9 @@ impl ScanContext<'_> {
         for i in 0..lidar.len() {
             for (q, _) in lidar.probe_samples(i) {
                 for (c, v) in [q.x, q.y].into_iter().enumerate() {
-                    // NaN-propagating, so that a NaN sample keeps every chain in.
-                    min_m[c] = if v < min_m[c] || v.is_nan() {
-                        v
-                    } else {
-                        min_m[c]
-                    };
-                    max_m[c] = if v > max_m[c] || v.is_nan() {
-                        v
-                    } else {
-                        max_m[c]
-                    };
+                    // NaN-keeping, so that a NaN sample keeps every chain in.
+                    crate::chain::lower(&mut min_m[c], v);
+                    crate::chain::raise(&mut max_m[c], v);
                 }
             }
         }
