@@ -23,9 +23,8 @@
 use super::{FarmEvaluator, LN_INV_SKIP_TOLERANCE};
 use crate::flow::FlowConditions;
 use crate::grid::RotorGrid;
-use crate::wake::combination::Combination;
 use crate::wake::deflection::{Deflection, DeflectionModel};
-use crate::wake::turbulence::{self, TurbulenceModel};
+use crate::wake::turbulence::TurbulenceModel;
 use crate::wake::velocity::{VelocityDeficit, VelocityModel};
 
 impl FarmEvaluator {
@@ -130,19 +129,7 @@ impl FarmEvaluator {
                         );
                     }
                 }
-                let mut overlap = 0usize;
-                let state = self.wake_mps[rows.clone()]
-                    .iter_mut()
-                    .zip(&mut self.u_mps[rows.clone()])
-                    .zip(&self.u_initial_mps[rows.clone()]);
-                for (((w, u), &u0), &fraction) in state.zip(&self.fractions) {
-                    let deficit = fraction * u0;
-                    if turbulence::counts_as_overlap(deficit) {
-                        overlap += 1;
-                    }
-                    *w = wake.combination.combine(*w, deficit);
-                    *u = u0 - *w;
-                }
+                let overlap = self.add_source_fractions(rows.clone());
                 if overlap > 0 {
                     let area = overlap as f64 / np as f64;
                     let distance_d =

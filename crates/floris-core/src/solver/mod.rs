@@ -915,6 +915,28 @@ impl FarmEvaluator {
         }
     }
 
+    /// Combines one source's deficits, `self.fractions` × the free-stream speed, into rotor
+    /// `row`'s wake deficits (the combination model) and speeds; returns how many of the points
+    /// count as overlapped by it (FLORIS's overlap count, which scales the wake-added TI).
+    #[inline]
+    pub(crate) fn add_source_fractions(&mut self, row: std::ops::Range<usize>) -> usize {
+        let combination = self.model.wake.combination;
+        let mut overlap = 0usize;
+        let rotor = self.wake_mps[row.clone()]
+            .iter_mut()
+            .zip(&mut self.u_mps[row.clone()])
+            .zip(&self.u_initial_mps[row]);
+        for (((w, u), &u0), &f) in rotor.zip(&self.fractions) {
+            let deficit = f * u0;
+            if turbulence::counts_as_overlap(deficit) {
+                overlap += 1;
+            }
+            *w = combination.combine(*w, deficit);
+            *u = u0 - *w;
+        }
+        overlap
+    }
+
     /// How many of sorted turbine `i`'s rotor points need their own prepared wake: one when
     /// every point's TI is the same (the fast path), else one per point.
     #[inline]
@@ -1162,19 +1184,7 @@ impl FarmEvaluator {
                         };
                     }
                 }
-                let mut overlap = 0usize;
-                let rotor = self.wake_mps[row.clone()]
-                    .iter_mut()
-                    .zip(&mut self.u_mps[row.clone()])
-                    .zip(&self.u_initial_mps[row.clone()]);
-                for (((w, u), &u0), &f) in rotor.zip(&self.fractions) {
-                    let deficit = f * u0;
-                    if turbulence::counts_as_overlap(deficit) {
-                        overlap += 1;
-                    }
-                    *w = wake.combination.combine(*w, deficit);
-                    *u = u0 - *w;
-                }
+                let overlap = self.add_source_fractions(row.clone());
                 if overlap > 0 && turbulence::within_downstream_reach(x_i, x_j, d_i) {
                     let added = turbulence::overlap_scaled(
                         overlap,
@@ -1182,7 +1192,10 @@ impl FarmEvaluator {
                         wake.turbulence.added_ti(&src_ambient, dx),
                     );
                     let combined = turbulence::combine_with_ambient(added, ambient);
-                    for (ti, &y) in self.ti[row.clone()].iter_mut().zip(point_y_m) {
+                    for (ti, &y) in self.ti[row.clone()]
+                        .iter_mut()
+                        .zip(&self.point_y_m[row.clone()])
+                    {
                         if turbulence::within_lateral_reach(y_i - y, d_i) {
                             *ti = ti.max(combined);
                         }
