@@ -253,6 +253,35 @@ def test_horizontal_plane_matches_floris(config, bounds, request):
     assert close(ours.df["u"], theirs.df["u"], 1e-3) <= RTOL
 
 
+def test_cc_flow_sampling_matches_floris():
+    """FLORIS's cc.yaml (three turbines in a row, every GCH term on). FLORIS's cc flow solver
+    places upstream source m of the cumulative term at the m-th sample point (docs/validation.md,
+    "cc flow sampling"); with the first point at the front hub its numbers are the physical ones,
+    which are ours."""
+    ff, wf = both(load_yaml(EXAMPLES / "inputs" / "cc.yaml"))
+    run_both(
+        (ff, wf),
+        wind_directions=[270.0, 267.0],
+        wind_speeds=[8.0, 10.0],
+        turbulence_intensities=[0.06, 0.08],
+        yaw_angles=[[20.0, 10.0, 0.0], [-15.0, 0.0, 0.0]],
+    )
+    x = np.concatenate([[0.0], np.linspace(-200.0, 3000.0, 40)])
+    y = np.concatenate([[0.0], np.linspace(-150.0, 150.0, 40)])
+    z = np.full(41, 90.0)
+    ours, theirs = wf.sample_flow_at_points(x, y, z), ff.sample_flow_at_points(x, y, z)
+    assert ours.shape == theirs.shape == (2, 41)
+    assert close(ours, theirs, 1e-3) <= RTOL
+    assert ours.min() < 0.8 * ours.max()  # some points are in a wake
+    # With two turbines the cumulative term is empty and FLORIS's plane has no row quirk.
+    for fm in (ff, wf):
+        fm.set(layout_x=[0.0, 630.0], layout_y=[0.0, 50.0], yaw_angles=[[20.0, 0.0], [0.0, 0.0]])
+    kw = dict(x_resolution=30, y_resolution=15, findex_for_viz=0)
+    theirs, ours = ff.calculate_horizontal_plane(90.0, **kw), wf.calculate_horizontal_plane(90.0, **kw)
+    assert ours.df.shape == theirs.df.shape == (30 * 15, 6)
+    assert close(ours.df["u"], theirs.df["u"], 1e-3) <= RTOL
+
+
 def test_a_script_written_for_floris_runs_unchanged(classic_config):
     """The same lines with either import give the same numbers."""
 

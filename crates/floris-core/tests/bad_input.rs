@@ -773,8 +773,10 @@ fn cc_and_turbopark_errors_name_the_key() {
             other => panic!("{key}: {other:?}"),
         }
     }
-    // Neither model has a single-wake form to sample the flow with.
-    for file in ["cc.yaml", "turbopark.yaml"] {
+    // TurbOPark's deficit is an integral over each rotor: no form to sample the flow with
+    // (`cc` samples through its own flow solver, tests/cc_flow.rs).
+    {
+        let file = "turbopark.yaml";
         let case = example_yaml(file, "wind_veer: 0.0", "wind_veer: 0.0").unwrap();
         let mut ev = FarmEvaluator::new(&case.farm, &case.model).unwrap();
         ev.set_conditions(&case.conditions[0]).unwrap();

@@ -134,7 +134,7 @@ impl FarmEvaluator {
 
     /// The free-stream rotor average of sorted turbine `i` by the grid's method (what
     /// FLORIS's induction sees on `u_sorted` in `cc_solver`).
-    fn free_stream_average(&self, i: usize) -> f64 {
+    pub(super) fn free_stream_average(&self, i: usize) -> f64 {
         let np = self.n_points;
         let pts = &self.u_initial_mps[i * np..(i + 1) * np];
         match self.model.grid {

@@ -32,6 +32,7 @@
 //! brute-force search enumerates in the order that makes this pay.
 
 mod cc;
+mod cc_flow;
 mod empirical_gauss;
 mod inflow;
 mod prefix;
@@ -53,7 +54,9 @@ use crate::wake::combination::Combination;
 use crate::wake::deflection::{Deflection, DeflectionModel, PreparedDeflection};
 use crate::wake::gch::{self, GchTerms, VortexSource, Vortices};
 use crate::wake::turbulence::{self, AddedTurbulence};
-use crate::wake::velocity::{PreparedVelocity, SolverKind, VelocityDeficit, VelocitySlice};
+use crate::wake::velocity::{
+    PreparedVelocity, SolverKind, VelocityDeficit, VelocityModel, VelocitySlice,
+};
 use crate::wake::{WakeModel, WakeSource};
 
 /// The wake model plus the solver's grid setting (FLORIS's `solver` section).
@@ -252,6 +255,8 @@ pub struct FarmEvaluator {
     /// Each turbine's wake prepared for flow sampling (rotor-mean TI).
     full_v: Vec<PreparedVelocity>,
     full_d: Vec<PreparedDeflection>,
+    /// Per sorted source, the `cc` model's flow-sampling state (empty for other models).
+    cc_flow: Vec<cc_flow::CcFlowSource>,
     prep_v: Vec<PreparedVelocity>,
     prep_d: Vec<PreparedDeflection>,
     slices: Vec<Option<VelocitySlice>>,
@@ -399,6 +404,7 @@ impl FarmEvaluator {
             ],
             full_v: vec![model.wake.velocity.prepare(&dummy); n],
             full_d: vec![model.wake.deflection.prepare(&dummy); n],
+            cc_flow: Vec::new(),
             prep_v: vec![model.wake.velocity.prepare(&dummy); np],
             prep_d: vec![model.wake.deflection.prepare(&dummy); np],
             slices: vec![None; np],
@@ -1266,12 +1272,23 @@ impl FarmEvaluator {
     }
 
     /// Wind-frame speed at one wind-frame point after the last evaluation, skipping the wake of
-    /// sorted turbine `skip` if given.
-    fn speed_wind_frame(&self, x_m: f64, y_m: f64, z_m: f64, skip: Option<usize>) -> f64 {
+    /// sorted turbine `skip` if given. `scratch` holds the `cc` model's amplitudes at the point
+    /// (one allocation per sampling call, not per point).
+    fn speed_wind_frame(
+        &self,
+        x_m: f64,
+        y_m: f64,
+        z_m: f64,
+        skip: Option<usize>,
+        scratch: &mut Vec<f64>,
+    ) -> f64 {
         let cond = self.conditions.unwrap_or_default();
         let wake = self.model.wake;
         let u0 = cond.speed_at_height_mps(z_m, self.reference_wind_height_m)
             * self.speed_up_wind_frame(x_m, y_m, z_m);
+        if let VelocityModel::Cc(model) = &wake.velocity {
+            return u0 - self.cc_deficit_mps(model, [x_m, y_m, z_m], u0, skip, scratch);
+        }
         let mut total = 0.0;
         for i in 0..self.farm.len() {
             if Some(i) == skip {
@@ -1315,8 +1332,19 @@ impl FarmEvaluator {
             return self.effective_yaw_rad.clone();
         }
         let (n, np) = (self.farm.len(), self.n_points);
+        // The vortices each wake shed in the solve, and those each rotor's wake-added yaw
+        // takes: the same in the sequential solver; `cc`'s flow solver takes its own (see
+        // `cc_flow_vortex_sources`).
+        let (shed, own) = if self.model.wake.velocity.solver_kind() == SolverKind::Cc {
+            self.cc_flow_vortex_sources()
+        } else {
+            let sources: Vec<_> = (0..n)
+                .map(|s| self.vortex_source(s, self.ai[s], 1.0))
+                .collect();
+            (sources.clone(), sources)
+        };
         let vortices: Vec<Vortices> = (0..n)
-            .map(|s| Vortices::new(&self.vortex_source(s, self.ai[s], 1.0), self.yaw_rad[s]))
+            .map(|s| Vortices::new(&shed[s], self.yaw_rad[s]))
             .collect();
         let mut decay = vec![0.0; np];
         (0..n)
@@ -1348,8 +1376,7 @@ impl FarmEvaluator {
                     .iter()
                     .zip(&self.point_z_m[row])
                     .map(|(&y, &z)| (y - y_i, z));
-                let vs = self.vortex_source(i, self.ai[i], 1.0);
-                let added_deg = gch::wake_added_yaw_deg(&vs, points, sum_v / np as f64);
+                let added_deg = gch::wake_added_yaw_deg(&own[i], points, sum_v / np as f64);
                 // FLORIS adds degrees, as in the turbine solve.
                 (yaw_deg[self.order[i]] + added_deg).to_radians()
             })
@@ -1362,16 +1389,16 @@ impl FarmEvaluator {
     /// rotor-mean TI of its source (and, for the empirical Gauss family, the row **sum** of its
     /// mixing). The evaluator's own results stay those of its grid.
     ///
-    /// `cc` and `turbopark` are refused: their deficits exist only on the rotors their solvers
-    /// visit (FLORIS has a separate flow-field solver for `cc`, none for `turbopark`; we
-    /// implement neither).
+    /// `cc` samples through its own flow solver (the `cc_flow` submodule). `turbopark` is
+    /// refused: its deficit exists only on the rotors its solver visits (an integral over each
+    /// rotor; FLORIS has no flow-field solver for it either).
     fn solve_for_sampling(&mut self, yaw_deg: &[f64], cond: &FlowConditions) -> Result<()> {
         let velocity = self.model.wake.velocity;
-        if velocity.solver_kind() != SolverKind::Sequential {
+        if velocity.solver_kind() == SolverKind::Turbopark {
             return Err(FlorisError::Unsupported {
                 option: "wake.model_strings.velocity_model".into(),
                 value: velocity.name().into(),
-                hint: "flow sampling (points, planes, wake centres from the flow) is implemented for the sequential-solver models only; turbine results are available",
+                hint: "flow sampling (points, planes, wake centres from the flow) has no form for turbopark, whose deficit is an integral over each rotor (FLORIS 4.7 has no flow solver for it either); turbine results are available",
             });
         }
         self.solve(yaw_deg, cond);
@@ -1412,9 +1439,18 @@ impl FarmEvaluator {
                 (wake.velocity.prepare(&v), wake.deflection.prepare(&d))
             })
             .collect();
+        let cc_flow = match &velocity {
+            VelocityModel::Cc(model) => solved.cc_flow_sources(model, &effective_yaw_rad),
+            _ => Vec::new(),
+        };
         for (i, (v, d)) in prepared.into_iter().enumerate() {
             self.full_v[i] = v;
             self.full_d[i] = d;
+        }
+        self.cc_flow.clear();
+        for (i, (flow, d)) in cc_flow.into_iter().enumerate() {
+            self.full_d[i] = wake.deflection.prepare(&d);
+            self.cc_flow.push(flow);
         }
         Ok(())
     }
@@ -1461,9 +1497,10 @@ impl FarmEvaluator {
             }
         }
         self.solve_for_sampling(yaw_deg, &cond)?;
+        let mut scratch = Vec::with_capacity(self.farm.len());
         for (p, o) in points_m.iter().zip(out.iter_mut()) {
             let (xw, yw) = self.to_wind_frame(p[0], p[1]);
-            *o = self.speed_wind_frame(xw, yw, p[2], None);
+            *o = self.speed_wind_frame(xw, yw, p[2], None, &mut scratch);
         }
         Ok(())
     }
@@ -1518,9 +1555,10 @@ impl FarmEvaluator {
         let x_wind_m: Vec<f64> = (0..nx).map(|i| linspace(x0, x1, nx, i)).collect();
         let y_wind_m: Vec<f64> = (0..ny).map(|j| linspace(y0, y1, ny, j)).collect();
         let mut u_mps = vec![0.0; nx * ny];
+        let mut scratch = Vec::with_capacity(self.farm.len());
         for (i, &x) in x_wind_m.iter().enumerate() {
             for (j, &y) in y_wind_m.iter().enumerate() {
-                u_mps[i * ny + j] = self.speed_wind_frame(x, y, height_m, None);
+                u_mps[i * ny + j] = self.speed_wind_frame(x, y, height_m, None, &mut scratch);
             }
         }
         Ok(HorizontalPlane {
@@ -1561,10 +1599,11 @@ impl FarmEvaluator {
         );
         let n = 1201;
         let (mut sum_w, mut sum_wy) = (0.0, 0.0);
+        let mut scratch = Vec::with_capacity(self.farm.len());
         for s in 0..n {
             let dy = linspace(-3.0 * d, 3.0 * d, n, s);
-            let with = self.speed_wind_frame(x, y0 + dy, z, None);
-            let without = self.speed_wind_frame(x, y0 + dy, z, Some(i));
+            let with = self.speed_wind_frame(x, y0 + dy, z, None, &mut scratch);
+            let without = self.speed_wind_frame(x, y0 + dy, z, Some(i), &mut scratch);
             let w = (without - with).max(0.0);
             sum_w += w;
             sum_wy += w * dy;
