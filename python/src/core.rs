@@ -11,7 +11,7 @@ use floris_core::flow::HeterogeneousInflow;
 use floris_core::input::from_floris_yaml;
 use floris_core::solver::Setpoints;
 use floris_core::turbine::AwcMode;
-use floris_core::{Farm, FarmEvaluator, FarmModel, FarmResult, FlowConditions};
+use floris_core::{Farm, FarmEvaluator, FarmModel, FarmResult, FlowConditions, PlaneNormal};
 use numpy::{
     PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
 };
@@ -586,35 +586,32 @@ impl Core {
         PyArray1::from_vec(py, rows.concat()).reshape([n, np])
     }
 
-    /// The horizontal plane at `height` for one condition: a regular x_resolution ×
-    /// y_resolution grid in the wind frame (FLORIS's bounds by default). Returns
-    /// (x ground, y ground, x wind, y wind, u), flat with index i·y_resolution + j.
+    /// The plane normal to `normal` ("x", "y" or "z") at `coordinate` for one condition: a
+    /// regular res1 × res2 grid in the wind frame (FLORIS's default for a bound not given).
+    /// Returns (x ground, y ground, x1, x2, u, v, w), flat with index i·res2 + j: the ground
+    /// frame's x, y of each point (horizontal planes; for the others the wind frame's x′, y′),
+    /// the plane's own coordinates (wind frame), and the three speed components.
     #[allow(clippy::too_many_arguments, clippy::type_complexity)]
-    #[pyo3(signature = (wind_direction, wind_speed, turbulence_intensity, yaw_angles, height, x_resolution, y_resolution, x_bounds=None, y_bounds=None, findex=0, n_findex=1, power_setpoints=None, awc_helix=None, awc_amplitudes=None))]
-    fn horizontal_plane<'py>(
+    #[pyo3(signature = (wind_direction, wind_speed, turbulence_intensity, yaw_angles, normal, coordinate, res1, res2, bounds1=None, bounds2=None, findex=0, n_findex=1, power_setpoints=None, awc_helix=None, awc_amplitudes=None))]
+    fn flow_plane<'py>(
         &self,
         py: Python<'py>,
         wind_direction: f64,
         wind_speed: f64,
         turbulence_intensity: f64,
         yaw_angles: PyReadonlyArray1<'py, f64>,
-        height: f64,
-        x_resolution: usize,
-        y_resolution: usize,
-        x_bounds: Option<(f64, f64)>,
-        y_bounds: Option<(f64, f64)>,
+        normal: &str,
+        coordinate: f64,
+        res1: usize,
+        res2: usize,
+        bounds1: Option<(f64, f64)>,
+        bounds2: Option<(f64, f64)>,
         findex: usize,
         n_findex: usize,
         power_setpoints: Option<PyReadonlyArray1<'py, f64>>,
         awc_helix: Option<PyReadonlyArray1<'py, bool>>,
         awc_amplitudes: Option<PyReadonlyArray1<'py, f64>>,
-    ) -> PyResult<(
-        Bound<'py, PyArray1<f64>>,
-        Bound<'py, PyArray1<f64>>,
-        Bound<'py, PyArray1<f64>>,
-        Bound<'py, PyArray1<f64>>,
-        Bound<'py, PyArray1<f64>>,
-    )> {
+    ) -> PyResult<[Bound<'py, PyArray1<f64>>; 7]> {
         let nt = self.farm.len();
         let one_row = |v: Vec<f64>, name: &str| -> Result<Vec<f64>, RustError> {
             if v.len() != nt {
@@ -629,6 +626,17 @@ impl Core {
             Ok(v)
         };
         let inputs = || -> Result<_, RustError> {
+            let normal = match normal {
+                "x" => PlaneNormal::X,
+                "y" => PlaneNormal::Y,
+                "z" => PlaneNormal::Z,
+                other => {
+                    return Err(RustError::new(
+                        Kind::Input,
+                        format!("normal_vector = {other:?}: expected \"x\", \"y\" or \"z\""),
+                    ));
+                }
+            };
             let helix = awc_helix
                 .as_ref()
                 .map(|a| bools1(a, "awc_modes"))
@@ -640,6 +648,7 @@ impl Core {
                 ));
             }
             Ok((
+                normal,
                 one_row(vec1(&yaw_angles, "yaw_angles")?, "yaw_angles")?,
                 SetpointRows::new(
                     power_setpoints
@@ -654,66 +663,43 @@ impl Core {
                 ),
             ))
         };
-        let (yaw, setpoints) = inputs().map_err(|e| e.into_py(py))?;
+        let (normal, yaw, setpoints) = inputs().map_err(|e| e.into_py(py))?;
         let conditions = self
             .conditions(&[wind_direction], &[wind_speed], &[turbulence_intensity])
             .map_err(|e| e.into_py(py))?;
-        let plane = detached(py, || -> Result<_, RustError> {
+        let columns = detached(py, || -> Result<_, RustError> {
             let mut ev = FarmEvaluator::new(&self.farm, &self.model)?;
             self.set_findex(&mut ev, &conditions[0], findex, n_findex)?;
-            // FLORIS's rules of thumb for the bounds not given: x' from 2 D before the first
-            // turbine to 10 D past the last, y' ±2 D around the layout (rotated frame).
-            let farm = &self.farm;
-            let d_max = (0..farm.len())
-                .map(|k| farm.turbine(k).rotor_diameter_m)
-                .fold(0.0, f64::max);
-            let rotated: Vec<(f64, f64)> = (0..farm.len())
-                .map(|k| ev.to_wind_frame(farm.layout_x_m()[k], farm.layout_y_m()[k]))
-                .collect();
-            let span = |f: fn(&(f64, f64)) -> f64| {
-                rotated
-                    .iter()
-                    .map(f)
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-                        (lo.min(v), hi.max(v))
-                    })
-            };
-            let (xl, xh) = span(|p| p.0);
-            let (yl, yh) = span(|p| p.1);
-            let xb = x_bounds.unwrap_or((xl - 2.0 * d_max, xh + 10.0 * d_max));
-            let yb = y_bounds.unwrap_or((yl - 2.0 * d_max, yh + 2.0 * d_max));
-            let resolution = (x_resolution, y_resolution);
+            let resolution = (res1, res2);
+            let bounds = (bounds1, bounds2);
             let plane = pool::install(|| {
                 if setpoints.any() {
                     // One row: the findex's own set-points.
                     let at = setpoints.at(&yaw, 0, nt);
-                    ev.horizontal_plane_setpoints(&at, height, resolution, Some((xb, yb)))
+                    ev.flow_plane_setpoints(&at, normal, coordinate, resolution, bounds)
                         .map_err(setpoint_error)
                 } else {
-                    ev.horizontal_plane(&yaw, height, resolution, Some((xb, yb)))
+                    ev.flow_plane(&yaw, normal, coordinate, resolution, bounds)
                         .map_err(RustError::from)
                 }
             })?;
-            let (mut xg, mut yg, mut xw, mut yw) = (vec![], vec![], vec![], vec![]);
-            for &x in &plane.x_wind_m {
-                for &y in &plane.y_wind_m {
-                    let (gx, gy) = ev.to_ground_frame(x, y);
+            let (mut xg, mut yg, mut x1, mut x2) = (vec![], vec![], vec![], vec![]);
+            for &a in &plane.x1_m {
+                for &b in &plane.x2_m {
+                    let (gx, gy) = match normal {
+                        PlaneNormal::Z => ev.to_ground_frame(a, b),
+                        PlaneNormal::X => (coordinate, a),
+                        PlaneNormal::Y => (a, coordinate),
+                    };
                     xg.push(gx);
                     yg.push(gy);
-                    xw.push(x);
-                    yw.push(y);
+                    x1.push(a);
+                    x2.push(b);
                 }
             }
-            Ok((xg, yg, xw, yw, plane.u_mps))
+            Ok([xg, yg, x1, x2, plane.u_mps, plane.v_mps, plane.w_mps])
         })?;
-        let (xg, yg, xw, yw, u) = plane;
-        Ok((
-            PyArray1::from_vec(py, xg),
-            PyArray1::from_vec(py, yg),
-            PyArray1::from_vec(py, xw),
-            PyArray1::from_vec(py, yw),
-            PyArray1::from_vec(py, u),
-        ))
+        Ok(columns.map(|c| PyArray1::from_vec(py, c)))
     }
 }
 

@@ -251,6 +251,12 @@ def test_horizontal_plane_matches_floris(config, bounds, request):
     for col in ("x1", "x2", "x3"):
         np.testing.assert_allclose(ours.df[col], theirs.df[col], rtol=1e-9, atol=1e-6)
     assert close(ours.df["u"], theirs.df["u"], 1e-3) <= RTOL
+    # FLORIS's v, w on a plane; the classic model has none.
+    for c in ("v", "w"):
+        scale = max(np.abs(theirs.df[c]).max(), 1e-3)
+        assert np.abs(ours.df[c] - theirs.df[c]).max() <= RTOL * scale
+    if config == "gch_config":
+        assert np.abs(ours.df["v"]).max() > 0.1  # the yawed rotor's vortices are there
 
 
 def test_cc_flow_sampling_matches_floris():
@@ -280,6 +286,77 @@ def test_cc_flow_sampling_matches_floris():
     theirs, ours = ff.calculate_horizontal_plane(90.0, **kw), wf.calculate_horizontal_plane(90.0, **kw)
     assert ours.df.shape == theirs.df.shape == (30 * 15, 6)
     assert close(ours.df["u"], theirs.df["u"], 1e-3) <= RTOL
+
+
+PLANES = [
+    ("calculate_y_plane", (0.0,), dict(x_resolution=30, z_resolution=12)),
+    ("calculate_y_plane", (40.0,), dict(x_resolution=20, z_resolution=10, x_bounds=(100.0, 2000.0),
+                                        z_bounds=(10.0, 200.0))),
+    ("calculate_cross_plane", (900.0,), dict(y_resolution=25, z_resolution=12)),
+    ("calculate_cross_plane", (1500.0,), dict(y_resolution=15, z_resolution=9, y_bounds=(-300.0, 300.0))),
+]
+
+
+def plane_errors(ff, wf, method, args, kw):
+    """Worst differences of one plane: coordinates (absolute, m), u (relative), v and w
+    (relative to the largest |v|, |w| of FLORIS's plane)."""
+    theirs, ours = getattr(ff, method)(*args, **kw), getattr(wf, method)(*args, **kw)
+    assert ours.resolution == tuple(theirs.resolution) and ours.normal_vector == theirs.normal_vector
+    assert list(ours.df.columns) == list(theirs.df.columns)
+    assert ours.df.shape == theirs.df.shape
+    coords = max(np.abs(ours.df[c] - theirs.df[c]).max() for c in ("x1", "x2", "x3"))
+    vw = [np.abs(ours.df[c] - theirs.df[c]).max() / max(np.abs(theirs.df[c]).max(), 1e-3)
+          for c in ("v", "w")]
+    return coords, close(ours.df["u"], theirs.df["u"], 1e-3), max(vw), np.abs(theirs.df["v"]).max()
+
+
+@pytest.mark.parametrize("config", ["classic_config", "gch_config"])
+@pytest.mark.parametrize("method,args,kw", PLANES)
+def test_vertical_planes_match_floris(config, method, args, kw, request):
+    """`calculate_y_plane` and `calculate_cross_plane` (FLORIS's wind-frame coordinates,
+    default and given bounds), both conditions, u, v and w."""
+    ff, wf = both(request.getfixturevalue(config))
+    run_both(
+        (ff, wf),
+        wind_directions=[270.0, 262.0],
+        wind_speeds=[8.0, 9.0],
+        turbulence_intensities=[0.06, 0.07],
+        yaw_angles=[[20.0, 10.0, 0.0], [-15.0, 5.0, 0.0]],
+    )
+    for k in (0, 1):
+        coords, u, vw, v_max = plane_errors(ff, wf, method, args, dict(kw, findex_for_viz=k))
+        assert coords <= 1e-9 and u <= RTOL and vw <= RTOL, (k, coords, u, vw)
+        assert (v_max > 0.1) == (config == "gch_config")
+
+
+def test_cc_plane_transverse_velocities_match_floris():
+    """cc.yaml: FLORIS's cc flow solver sheds each rotor's vortices at its state after the solve
+    (scale 2); v and w on every kind of plane match. (Its u differs on planes by FLORIS's row
+    quirk, docs/validation.md.)"""
+    ff, wf = both(load_yaml(EXAMPLES / "inputs" / "cc.yaml"))
+    run_both((ff, wf), wind_directions=[270.0, 262.0], wind_speeds=[8.0, 9.0],
+             turbulence_intensities=[0.06, 0.07], yaw_angles=[[20.0, 10.0, 0.0], [-15.0, 5.0, 0.0]])
+    planes = PLANES + [("calculate_horizontal_plane", (90.0,), dict(x_resolution=30, y_resolution=12))]
+    for method, args, kw in planes:
+        for k in (0, 1):
+            _, _, vw, v_max = plane_errors(ff, wf, method, args, dict(kw, findex_for_viz=k))
+            assert vw <= RTOL and v_max > 0.1, (method, args, k, vw)
+
+
+@pytest.mark.parametrize("name", ["gch.yaml", "cc.yaml", "emgauss.yaml", "turbopark.yaml"])
+def test_run_no_wake_matches_floris(name):
+    """`run_no_wake`: every turbine in its own free stream, yawed; the wakes' effect is gone."""
+    ff, wf = both(load_yaml(EXAMPLES / "inputs" / name))
+    settings = dict(wind_directions=[270.0, 262.0], wind_speeds=[8.0, 9.0],
+                    turbulence_intensities=[0.06, 0.07], yaw_angles=[[20.0, 10.0, 0.0], [-15.0, 5.0, 0.0]])
+    run_both((ff, wf), **settings)
+    waked = wf.get_turbine_powers()
+    for fm in (ff, wf):
+        fm.run_no_wake()
+    assert close(wf.get_turbine_powers(), ff.get_turbine_powers()) <= RTOL
+    assert close(wf.get_turbine_TIs(), ff.get_turbine_TIs()) <= RTOL
+    assert close(wf.turbine_average_velocities, ff.turbine_average_velocities) <= RTOL
+    assert (wf.get_turbine_powers()[0, 1:] > 1.2 * waked[0, 1:]).all()  # the row's wakes are gone
 
 
 def test_a_script_written_for_floris_runs_unchanged(classic_config):

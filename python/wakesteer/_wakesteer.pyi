@@ -66,23 +66,24 @@ class Core:
         awc_helix: npt.NDArray[np.bool_] | None = None,
         awc_amplitudes: F64 | None = None,
     ) -> F64: ...
-    def horizontal_plane(
+    def flow_plane(
         self,
         wind_direction: float,
         wind_speed: float,
         turbulence_intensity: float,
         yaw_angles: F64,
-        height: float,
-        x_resolution: int,
-        y_resolution: int,
-        x_bounds: tuple[float, float] | None = None,
-        y_bounds: tuple[float, float] | None = None,
+        normal: str,
+        coordinate: float,
+        res1: int,
+        res2: int,
+        bounds1: tuple[float, float] | None = None,
+        bounds2: tuple[float, float] | None = None,
         findex: int = 0,
         n_findex: int = 1,
         power_setpoints: F64 | None = None,
         awc_helix: npt.NDArray[np.bool_] | None = None,
         awc_amplitudes: F64 | None = None,
-    ) -> tuple[F64, F64, F64, F64, F64]: ...
+    ) -> list[F64]: ...
 
 def yaml_to_json(text: str, dir: str) -> str: ...
 def builtin_turbine_yaml(name: str) -> str | None: ...

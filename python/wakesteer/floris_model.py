@@ -26,15 +26,12 @@ __all__ = ["FlorisModel", "CutPlane"]
 # FLORIS 4.7 FlorisModel methods and properties that wakesteer does not implement.
 _UNSUPPORTED_FLORIS_API = frozenset(
     {
-        "run_no_wake",
         "get_expected_farm_value",
         "get_farm_AVP",
         "get_turbine_grid_TIs",
         "get_turbine_sector_average_wind_speed",
         "get_turbine_sector_average_TI",
         "set_for_viz",
-        "calculate_cross_plane",
-        "calculate_y_plane",
         "get_plane_of_points",
         "sample_ti_at_points",
         "sample_velocity_deficit_profiles",
@@ -139,10 +136,11 @@ def _wind_data_kind(wind_data: Any) -> str:
 class CutPlane:
     """A plane of the flow, with the fields of FLORIS's ``CutPlane``.
 
-    ``df`` is a pandas DataFrame with columns ``x1, x2, x3, u, v, w`` (ground-frame x, y and
-    the height for a horizontal plane, sorted by ``x2`` then ``x1`` as FLORIS sorts them);
-    ``resolution`` is ``(x_resolution, y_resolution)`` and ``normal_vector`` is ``"z"``.
-    ``v`` and ``w`` are 0: the classic Gauss model has no transverse velocities. Without
+    ``df`` is a pandas DataFrame with columns ``x1, x2, x3, u, v, w`` (for a horizontal plane
+    ground-frame x, y and the height; for ``calculate_y_plane`` and ``calculate_cross_plane``
+    FLORIS's wind-frame coordinates; sorted by ``x2`` then ``x1`` as FLORIS sorts them);
+    ``resolution`` is the two in-plane resolutions and ``normal_vector`` is ``"z"``, ``"y"`` or
+    ``"x"``. ``v`` and ``w`` are 0 unless the GCH transverse velocities are on. Without
     pandas, the same columns are available as numpy arrays in ``columns``.
     """
 
@@ -612,6 +610,24 @@ class FlorisModel:
         """The flow in a horizontal plane at ``height`` for one condition (``findex_for_viz``,
         default 0), on FLORIS's grid: regular in the wind frame, bounds by FLORIS's rules of
         thumb unless given (in the wind frame), ``df`` coordinates in the ground frame."""
+        return self._plane("z", height, x_resolution, y_resolution, x_bounds, y_bounds, findex_for_viz)
+
+    def calculate_cross_plane(self, downstream_dist, y_resolution=200, z_resolution=200,
+                              y_bounds=None, z_bounds=None, findex_for_viz=None) -> CutPlane:
+        """The flow in the cross plane at ``downstream_dist`` (x in the wind frame, FLORIS's
+        rotated coordinates) for one condition: ``df`` has ``x1`` = y′, ``x2`` = z, ``x3`` = x′,
+        as FLORIS's (wind-frame coordinates)."""
+        return self._plane("x", downstream_dist, y_resolution, z_resolution, y_bounds, z_bounds,
+                           findex_for_viz)
+
+    def calculate_y_plane(self, crossstream_dist, x_resolution=200, z_resolution=200,
+                          x_bounds=None, z_bounds=None, findex_for_viz=None) -> CutPlane:
+        """The flow in the vertical plane along the wind at ``crossstream_dist`` (y′ in the wind
+        frame) for one condition: ``df`` has ``x1`` = x′, ``x2`` = z, ``x3`` = y′, as FLORIS's."""
+        return self._plane("y", crossstream_dist, x_resolution, z_resolution, x_bounds, z_bounds,
+                           findex_for_viz)
+
+    def _plane(self, normal, coordinate, res1, res2, bounds1, bounds2, findex_for_viz) -> CutPlane:
         k = 0 if findex_for_viz is None else int(findex_for_viz)
         if not 0 <= k < len(self._ws):
             raise InputError(f"findex_for_viz = {k} is outside 0..{len(self._ws) - 1}")
@@ -620,25 +636,53 @@ class FlorisModel:
         power, helix, amplitudes = self._setpoint_arrays()
         if power is not None and power.shape[0] != len(self._ws):
             raise InputError(f"power_setpoints has {power.shape[0]} rows, expected n_findex = {len(self._ws)}")
-        bounds = [None if b is None else (float(b[0]), float(b[1])) for b in (x_bounds, y_bounds)]
-        xg, yg, _, _, u = self._core.horizontal_plane(
+        bounds = [None if b is None else (float(b[0]), float(b[1])) for b in (bounds1, bounds2)]
+        xg, yg, x1, x2, u, v, w = self._core.flow_plane(
             float(self._wd[k]), float(self._ws[k]), float(self._ti[k]),
-            np.ascontiguousarray(self._yaw[k]), float(height), int(x_resolution), int(y_resolution),
+            np.ascontiguousarray(self._yaw[k]), normal, float(coordinate), int(res1), int(res2),
             bounds[0], bounds[1], k, len(self._ws),
             None if power is None else np.ascontiguousarray(power[k]),
             None if helix is None else np.ascontiguousarray(helix[k]),
             None if amplitudes is None else np.ascontiguousarray(amplitudes[k]),
         )
-        order = np.lexsort((xg, yg))  # FLORIS sorts by x2, then x1
+        c = np.full(len(u), float(coordinate))
+        if normal == "z":
+            # Ground-frame x, y (FLORIS's inertial frame), sorted by x2 then x1.
+            first, second, third = xg, yg, c
+        else:
+            # FLORIS reports these planes in the wind frame.
+            first, second, third = x1, x2, c
+        order = np.lexsort((first, second))
         columns = {
-            "x1": xg[order],
-            "x2": yg[order],
-            "x3": np.full(len(u), float(height)),
+            "x1": first[order],
+            "x2": second[order],
+            "x3": third[order],
             "u": u[order],
-            "v": np.zeros(len(u)),
-            "w": np.zeros(len(u)),
+            "v": v[order],
+            "w": w[order],
         }
-        return CutPlane(columns, x_resolution, y_resolution, "z")
+        return CutPlane(columns, res1, res2, normal)
+
+    def run_no_wake(self) -> None:
+        """Solves every condition with no wakes (FLORIS's ``run_no_wake``): each turbine in the
+        free stream at its rotor, with its set-points; the results replace ``run()``'s."""
+        config = _copy.deepcopy(self._config)
+        wake = config.setdefault("wake", {})
+        # No deficit and no added TI; the deflection is then never used (FLORIS's `none`
+        # deflection refuses yaw, so the default Gauss one stands in).
+        wake["model_strings"] = {
+            "combination_model": "sosfs",
+            "deflection_model": "gauss",
+            "turbulence_model": "none",
+            "velocity_model": "none",
+        }
+        for key in ("enable_secondary_steering", "enable_yaw_added_recovery",
+                    "enable_transverse_velocities", "enable_active_wake_mixing"):
+            wake[key] = False
+        no_wake = _wakesteer.Core(json.dumps(config), self._dir)
+        self._results = no_wake.run(
+            self._wd, self._ws, self._ti, np.ascontiguousarray(self._yaw), *self._setpoint_arrays()
+        )
 
     # ---- properties ----
 

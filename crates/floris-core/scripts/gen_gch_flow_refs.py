@@ -13,7 +13,11 @@ configuration, a yaw matrix [condition][turbine], FLORIS's per-turbine outputs, 
   horizontal_plane                   calculate_horizontal_plane at hub height (16 x 9, FLORIS's
                                      default bounds), conditions 0 and 1 (`planes[c]`): the
                                      FlowFieldPlanarGrid path; x1/x2 are ground-frame CutPlane
-                                     coordinates
+                                     coordinates; u, v, w
+  vertical_planes                    calculate_y_plane at y' = 0 and 0.4 D (14 x 8) and
+                                     calculate_cross_plane 5 D behind the first rotor (12 x 8),
+                                     FLORIS's default bounds, condition 0: x1, x2, x3 in
+                                     the wind frame as FLORIS reports them; u, v, w
 
 Configurations (`gch` switches: secondary steering, yaw-added recovery, transverse velocities):
   gch           all three on (FLORIS's gch.yaml)
@@ -118,8 +122,27 @@ def run(model, name, x, y, yaw, ws, wd, ti, shear, het=None, grid_points=3):
                                               findex_for_viz=c)
         df = plane.df
         planes.append({"condition": c, "height_m": HUB, "x_resolution": 16, "y_resolution": 9,
-                       "x1_m": df.x1.tolist(), "x2_m": df.x2.tolist(), "u_mps": df.u.tolist()})
+                       "x1_m": df.x1.tolist(), "x2_m": df.x2.tolist(), "u_mps": df.u.tolist(),
+                       "v_mps": df.v.tolist(), "w_mps": df.w.tolist()})
     out["horizontal_plane"] = planes
+    vertical = []
+    for c in range(1):
+        for normal, coordinate in (("y", 0.0), ("y", 0.4 * D), ("x", min(x) + 5 * D)):
+            fp = FlorisModel(copy.deepcopy(cfg))
+            fp.set(yaw_angles=yaw)
+            if normal == "y":
+                p = fp.calculate_y_plane(coordinate, x_resolution=14, z_resolution=8,
+                                         findex_for_viz=c)
+            else:
+                p = fp.calculate_cross_plane(coordinate, y_resolution=12, z_resolution=8,
+                                             findex_for_viz=c)
+            df = p.df
+            vertical.append({"condition": c, "normal": normal, "coordinate_m": coordinate,
+                             "resolution": list(p.resolution),
+                             **{f"{k}": df[k].tolist() for k in ("x1", "x2", "x3")},
+                             "u_mps": df.u.tolist(), "v_mps": df.v.tolist(),
+                             "w_mps": df.w.tolist()})
+    out["vertical_planes"] = vertical
     cfg["farm"]["turbine_type"] = ["nrel_5MW"]
     return {"name": f"{model}/{name}", "model": model, "floris_input": cfg,
             "yaw_deg": yaw.tolist(), "stable_sort": stable, "outputs": out}

@@ -33,31 +33,78 @@ pub fn sampled_points(outputs: &Value) -> Vec<[f64; 3]> {
         .collect()
 }
 
-/// Worst relative error of our plane at the height and resolution of FLORIS's
+/// Worst relative error of our plane's u at the height and resolution of FLORIS's
 /// `calculate_horizontal_plane` result `hp` (`x_resolution`, `y_resolution`, `height_m`, and
 /// its points `x1_m`, `x2_m`, `u_mps` in the ground frame, its own order: each matched to ours
 /// by position).
 pub fn plane_error(ev: &mut floris_core::FarmEvaluator, yaw_deg: &[f64], hp: &Value) -> f64 {
-    let (nx, ny) = (
-        hp["x_resolution"].as_u64().unwrap() as usize,
-        hp["y_resolution"].as_u64().unwrap() as usize,
-    );
+    flow_plane_errors(ev, yaw_deg, hp)[0]
+}
+
+/// Worst errors of our [`floris_core::FarmEvaluator::flow_plane`] against one of FLORIS's
+/// planes `p`: a `calculate_horizontal_plane` result as [`plane_error`] reads it (ground-frame
+/// `x1_m`, `x2_m`), or a `calculate_y_plane` / `calculate_cross_plane` one (`normal`,
+/// `coordinate_m`, `resolution`, wind-frame `x1`, `x2`), each with `u_mps` and perhaps
+/// `v_mps`, `w_mps`. Returns [u relative, v and w relative to the largest |v|, |w| of FLORIS's
+/// plane (at least 1e-3 m/s); 0 where the reference has none], each FLORIS point matched to
+/// ours by position.
+pub fn flow_plane_errors(
+    ev: &mut floris_core::FarmEvaluator,
+    yaw_deg: &[f64],
+    p: &Value,
+) -> [f64; 3] {
+    use floris_core::PlaneNormal;
+    let (normal, coordinate, res, x1, x2) = match p["normal"].as_str() {
+        None => (
+            PlaneNormal::Z,
+            p["height_m"].as_f64().unwrap(),
+            (
+                p["x_resolution"].as_u64().unwrap(),
+                p["y_resolution"].as_u64().unwrap(),
+            ),
+            floats(&p["x1_m"]),
+            floats(&p["x2_m"]),
+        ),
+        Some(n) => (
+            if n == "x" {
+                PlaneNormal::X
+            } else {
+                PlaneNormal::Y
+            },
+            p["coordinate_m"].as_f64().unwrap(),
+            (
+                p["resolution"][0].as_u64().unwrap(),
+                p["resolution"][1].as_u64().unwrap(),
+            ),
+            floats(&p["x1"]),
+            floats(&p["x2"]),
+        ),
+    };
+    let (n1, n2) = (res.0 as usize, res.1 as usize);
     let plane = ev
-        .horizontal_plane(yaw_deg, hp["height_m"].as_f64().unwrap(), (nx, ny), None)
+        .flow_plane(yaw_deg, normal, coordinate, (n1, n2), (None, None))
         .unwrap();
-    let ours: Vec<(f64, f64, f64)> = (0..nx * ny)
+    let ours: Vec<(f64, f64, usize)> = (0..n1 * n2)
         .map(|k| {
-            let (xg, yg) = ev.to_ground_frame(plane.x_wind_m[k / ny], plane.y_wind_m[k % ny]);
-            (xg, yg, plane.u_mps[k])
+            let (a, b) = (plane.x1_m[k / n2], plane.x2_m[k % n2]);
+            let (a, b) = if normal == PlaneNormal::Z {
+                ev.to_ground_frame(a, b)
+            } else {
+                (a, b)
+            };
+            (a, b, k)
         })
         .collect();
-    let (x1, x2, u) = (
-        floats(&hp["x1_m"]),
-        floats(&hp["x2_m"]),
-        floats(&hp["u_mps"]),
-    );
-    assert_eq!(x1.len(), nx * ny);
-    let mut worst = 0.0f64;
+    let column = |key: &str| match p.get(key) {
+        Some(v) => floats(v),
+        None => vec![f64::NAN; n1 * n2],
+    };
+    let refs = [column("u_mps"), column("v_mps"), column("w_mps")];
+    let mine = [&plane.u_mps, &plane.v_mps, &plane.w_mps];
+    let scale = |r: &[f64]| r.iter().fold(1e-3f64, |m, v| m.max(v.abs()));
+    let (v_scale, w_scale) = (scale(&refs[1]), scale(&refs[2]));
+    assert_eq!(x1.len(), n1 * n2);
+    let mut worst = [0.0f64; 3];
     for k in 0..x1.len() {
         let m = ours
             .iter()
@@ -68,7 +115,12 @@ pub fn plane_error(ev: &mut floris_core::FarmEvaluator, yaw_deg: &[f64], hp: &Va
             })
             .unwrap();
         assert!((m.0 - x1[k]).hypot(m.1 - x2[k]) < 1e-6, "grid point {k}");
-        worst = worst.max((m.2 - u[k]).abs() / u[k].abs().max(1e-3));
+        let i = m.2;
+        worst[0] = worst[0].max((mine[0][i] - refs[0][k]).abs() / refs[0][k].abs().max(1e-3));
+        for (c, scale) in [(1, v_scale), (2, w_scale)] {
+            // NaN: no such column in the reference (`max` keeps the other operand).
+            worst[c] = worst[c].max((mine[c][i] - refs[c][k]).abs() / scale);
+        }
     }
     worst
 }

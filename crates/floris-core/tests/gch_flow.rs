@@ -4,8 +4,10 @@
 //! turbine grid, which FLORIS's flow solver re-solves on 3×3), a grid with turbines abreast, and
 //! the row under a heterogeneous map (two shears), each with every GCH term on, each term alone
 //! and each pair (so a failure names the term), plus the classic model as a check of the test.
-//! Points (`sample_flow_at_points`, every condition) and the hub-height plane
-//! (`calculate_horizontal_plane`, FLORIS's planar grid) are held to 1e-10 relative: the same
+//! Points (`sample_flow_at_points`, every condition), the hub-height plane
+//! (`calculate_horizontal_plane`, FLORIS's planar grid) and the vertical planes
+//! (`calculate_y_plane` at two y′, `calculate_cross_plane` 5 D behind the first rotor) are held
+//! to 1e-10 relative, the planes' u, v and w (v and w relative to the plane's largest): the same
 //! arithmetic as FLORIS's, so only rounding is left (it is < 1e-14 here).
 
 mod common;
@@ -61,14 +63,23 @@ fn check_model(model: &str) -> [f64; 3] {
                 worst_at[1] = format!("{} condition {k}", c["name"]);
             }
         }
-        for hp in o["horizontal_plane"].as_array().unwrap() {
+        let planes = o["horizontal_plane"].as_array().unwrap();
+        for hp in planes
+            .iter()
+            .chain(o["vertical_planes"].as_array().unwrap())
+        {
             let k = hp["condition"].as_u64().unwrap() as usize;
             case.set_condition(&mut ev, k).unwrap();
-            let e = plane_error(&mut ev, &floats(&c["yaw_deg"][k]), hp);
-            eprintln!("{} condition {k}: plane {e:.2e}", c["name"]);
+            let e = flow_plane_errors(&mut ev, &floats(&c["yaw_deg"][k]), hp);
+            let what = hp["normal"].as_str().unwrap_or("z");
+            eprintln!(
+                "{} condition {k}: plane {what} (u, v, w) {:.2e} {:.2e} {:.2e}",
+                c["name"], e[0], e[1], e[2]
+            );
+            let e = e.into_iter().fold(0.0, f64::max);
             if e > worst[2] {
                 worst[2] = e;
-                worst_at[2] = format!("{} condition {k}", c["name"]);
+                worst_at[2] = format!("{} condition {k} plane {what}", c["name"]);
             }
         }
         n_cases += 1;

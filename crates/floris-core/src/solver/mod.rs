@@ -35,10 +35,12 @@ mod cc;
 mod cc_flow;
 mod empirical_gauss;
 mod inflow;
+mod planes;
 mod prefix;
 mod setpoints;
 mod turbopark;
 
+pub use planes::{FlowPlane, PlaneNormal};
 pub use setpoints::Setpoints;
 
 use rayon::prelude::*;
@@ -257,6 +259,9 @@ pub struct FarmEvaluator {
     full_d: Vec<PreparedDeflection>,
     /// Per sorted source, the `cc` model's flow-sampling state (empty for other models).
     cc_flow: Vec<cc_flow::CcFlowSource>,
+    /// Per sorted source, the vortices the flow solver sheds on the flow grid (GCH transverse
+    /// velocities; empty without them), from [`Self::solve_for_sampling`].
+    flow_vortices: Vec<VortexSource>,
     prep_v: Vec<PreparedVelocity>,
     prep_d: Vec<PreparedDeflection>,
     slices: Vec<Option<VelocitySlice>>,
@@ -405,6 +410,7 @@ impl FarmEvaluator {
             full_v: vec![model.wake.velocity.prepare(&dummy); n],
             full_d: vec![model.wake.deflection.prepare(&dummy); n],
             cc_flow: Vec::new(),
+            flow_vortices: Vec::new(),
             prep_v: vec![model.wake.velocity.prepare(&dummy); np],
             prep_d: vec![model.wake.deflection.prepare(&dummy); np],
             slices: vec![None; np],
@@ -1443,6 +1449,17 @@ impl FarmEvaluator {
             VelocityModel::Cc(model) => solved.cc_flow_sources(model, &effective_yaw_rad),
             _ => Vec::new(),
         };
+        let flow_vortices = if !self.model.gch.transverse_velocities {
+            Vec::new()
+        } else if velocity.solver_kind() == SolverKind::Cc {
+            // `full_flow_cc_solver` sheds them at the rotors' state after the solve.
+            solved.cc_flow_vortex_sources().1
+        } else {
+            (0..self.farm.len())
+                .map(|s| solved.vortex_source(s, solved.ai[s], 1.0))
+                .collect()
+        };
+        self.flow_vortices = flow_vortices;
         for (i, (v, d)) in prepared.into_iter().enumerate() {
             self.full_v[i] = v;
             self.full_d[i] = d;
@@ -1529,8 +1546,6 @@ impl FarmEvaluator {
         resolution: (usize, usize),
         bounds_m: Option<((f64, f64), (f64, f64))>,
     ) -> Result<HorizontalPlane> {
-        let cond = self.current_conditions()?;
-        crate::error::non_negative("height", height_m)?;
         for (field, r) in [
             ("x_resolution", resolution.0),
             ("y_resolution", resolution.1),
@@ -1543,29 +1558,14 @@ impl FarmEvaluator {
                 });
             }
         }
-        self.solve_for_sampling(yaw_deg, &cond)?;
-        let d_max = self.diameter_m.iter().copied().fold(0.0, f64::max);
-        let lo = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
-        let hi = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let ((x0, x1), (y0, y1)) = bounds_m.unwrap_or((
-            (lo(&self.x_m) - 2.0 * d_max, hi(&self.x_m) + 10.0 * d_max),
-            (lo(&self.y_m) - 2.0 * d_max, hi(&self.y_m) + 2.0 * d_max),
-        ));
-        let (nx, ny) = resolution;
-        let x_wind_m: Vec<f64> = (0..nx).map(|i| linspace(x0, x1, nx, i)).collect();
-        let y_wind_m: Vec<f64> = (0..ny).map(|j| linspace(y0, y1, ny, j)).collect();
-        let mut u_mps = vec![0.0; nx * ny];
-        let mut scratch = Vec::with_capacity(self.farm.len());
-        for (i, &x) in x_wind_m.iter().enumerate() {
-            for (j, &y) in y_wind_m.iter().enumerate() {
-                u_mps[i * ny + j] = self.speed_wind_frame(x, y, height_m, None, &mut scratch);
-            }
-        }
+        let bounds = bounds_m.map_or((None, None), |(x, y)| (Some(x), Some(y)));
+        let plane =
+            self.flow_plane_loaded(yaw_deg, PlaneNormal::Z, height_m, resolution, bounds)?;
         Ok(HorizontalPlane {
-            x_wind_m,
-            y_wind_m,
+            x_wind_m: plane.x1_m,
+            y_wind_m: plane.x2_m,
             height_m,
-            u_mps,
+            u_mps: plane.u_mps,
         })
     }
 

@@ -128,6 +128,25 @@ impl FarmEvaluator {
         self.horizontal_plane_loaded(setpoints.yaw_deg, height_m, resolution, bounds_m)
     }
 
+    /// [`Self::flow_plane`] at the set-points `setpoints`.
+    pub fn flow_plane_setpoints(
+        &mut self,
+        setpoints: &Setpoints<'_>,
+        normal: super::PlaneNormal,
+        coordinate_m: f64,
+        resolution: (usize, usize),
+        bounds_m: (Option<(f64, f64)>, Option<(f64, f64)>),
+    ) -> Result<super::FlowPlane> {
+        self.load_setpoints(setpoints)?;
+        self.flow_plane_loaded(
+            setpoints.yaw_deg,
+            normal,
+            coordinate_m,
+            resolution,
+            bounds_m,
+        )
+    }
+
     fn load_setpoints(&mut self, s: &Setpoints<'_>) -> Result<()> {
         self.check_yaw(s.yaw_deg)?;
         let n = self.farm.len();
