@@ -160,6 +160,9 @@ static SUBS: &[Sub] = &[
         flags: &[
             ("--yaw-deg", &["10,0"]),
             ("--png", &["f.png", "/nonexistent/dir/f.png"]),
+            ("--csv", &["f.csv", "/nonexistent/dir/f.csv"]),
+            ("--plane", &["z", "y", "x", "w"]),
+            ("--at-m", &["100", "-50", "nan", "1e400"]),
             ("--resolution", &["40,20", "1,1", "100000,100000", "0,0"]),
         ],
     },

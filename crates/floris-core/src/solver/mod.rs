@@ -40,7 +40,7 @@ mod prefix;
 mod setpoints;
 mod turbopark;
 
-pub use planes::{FlowPlane, PlaneNormal};
+pub use planes::{FlowPlane, PlaneBounds, PlaneNormal};
 pub use setpoints::Setpoints;
 
 use rayon::prelude::*;

@@ -25,6 +25,10 @@ use crate::error::{FlorisError, Result};
 use crate::grid::linspace;
 use crate::wake::gch::{self, VortexSource, Vortices};
 
+/// A plane's bounds along its two axes (m, wind frame), `(lo, hi)` each; `None` takes FLORIS's
+/// default for that axis (module doc).
+pub type PlaneBounds = (Option<(f64, f64)>, Option<(f64, f64)>);
+
 /// The axis a plane is normal to (FLORIS's `normal_vector`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum PlaneNormal {
@@ -87,7 +91,7 @@ impl FarmEvaluator {
         normal: PlaneNormal,
         coordinate_m: f64,
         resolution: (usize, usize),
-        bounds_m: (Option<(f64, f64)>, Option<(f64, f64)>),
+        bounds_m: PlaneBounds,
     ) -> Result<FlowPlane> {
         self.extra.clear();
         self.check_yaw(yaw_deg)?;
@@ -101,7 +105,7 @@ impl FarmEvaluator {
         normal: PlaneNormal,
         coordinate_m: f64,
         resolution: (usize, usize),
-        bounds_m: (Option<(f64, f64)>, Option<(f64, f64)>),
+        bounds_m: PlaneBounds,
     ) -> Result<FlowPlane> {
         let cond = self.current_conditions()?;
         let coordinate_field = match normal {
@@ -164,11 +168,7 @@ impl FarmEvaluator {
     }
 
     /// The plane's bounds: those given, FLORIS's rules of thumb for the others.
-    fn plane_bounds_m(
-        &self,
-        normal: PlaneNormal,
-        given: (Option<(f64, f64)>, Option<(f64, f64)>),
-    ) -> ((f64, f64), (f64, f64)) {
+    fn plane_bounds_m(&self, normal: PlaneNormal, given: PlaneBounds) -> ((f64, f64), (f64, f64)) {
         let d = self.diameter_m.iter().copied().fold(0.0, f64::max);
         let lo = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
         let hi = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);

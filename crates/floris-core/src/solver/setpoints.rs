@@ -135,7 +135,7 @@ impl FarmEvaluator {
         normal: super::PlaneNormal,
         coordinate_m: f64,
         resolution: (usize, usize),
-        bounds_m: (Option<(f64, f64)>, Option<(f64, f64)>),
+        bounds_m: super::PlaneBounds,
     ) -> Result<super::FlowPlane> {
         self.load_setpoints(setpoints)?;
         self.flow_plane_loaded(
