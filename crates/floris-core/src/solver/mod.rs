@@ -274,6 +274,9 @@ pub struct FarmEvaluator {
     /// length of a source of diameter `decay_diameter_m` (recomputed when a source's differs).
     decay_coefficient: Vec<f64>,
     decay_diameter_m: f64,
+    /// Every rotor's points form the n×n grid [`Vortices::rotor_sums_grid`] takes (the
+    /// lateral offset per column, the height and shear per row), at the current conditions.
+    gch_grid_rows: bool,
     /// FLORIS's `x_i` as numpy computes it (the mean of the rotor points' x'), per sorted
     /// turbine: the transverse velocities' `dx ≥ 0` mask is taken against it.
     x_mean_m: Vec<f64>,
@@ -413,6 +416,7 @@ impl FarmEvaluator {
             dudz_per_s: vec![0.0; gch_len],
             decay_coefficient: vec![0.0; gch_len],
             decay_diameter_m: f64::NAN,
+            gch_grid_rows: false,
             x_mean_m: vec![0.0; n],
             u_inf_mps: 0.0,
             effective_yaw_rad: vec![0.0; n],
@@ -577,6 +581,7 @@ impl FarmEvaluator {
             .set_wind_veer_deg(conditions.wind_veer_deg);
         self.u_inf_mps = self.u_initial_mps.iter().sum::<f64>() / self.u_initial_mps.len() as f64;
         self.decay_diameter_m = f64::NAN;
+        self.gch_grid_rows = self.rotor_points_in_grid_rows();
         self.conditions = Some(*conditions);
         self.solved = false;
         self.checkpoints.reset();
@@ -803,6 +808,24 @@ impl FarmEvaluator {
         }
     }
 
+    /// Whether every rotor's points are an n×n grid in rows for [`Vortices::rotor_sums_grid`]:
+    /// point `iy·n + iz` at its column's lateral offset and its row's height and shear (the
+    /// turbine grid unless a heterogeneous inflow varies the shear across the rotor). The
+    /// decay coefficients, a function of height and shear, then vary by row only.
+    fn rotor_points_in_grid_rows(&self) -> bool {
+        let (np, ng) = (self.n_points, self.model.turbine_grid_points);
+        if self.dudz_per_s.is_empty() || ng * ng != np {
+            return false;
+        }
+        (0..self.farm.len() * np).all(|p| {
+            let (rotor, q) = (p / np * np, p % np);
+            let (column, row) = (rotor + q / ng * ng, rotor + q % ng);
+            self.point_y_m[p].to_bits() == self.point_y_m[column].to_bits()
+                && self.point_z_m[p].to_bits() == self.point_z_m[row].to_bits()
+                && self.dudz_per_s[p].to_bits() == self.dudz_per_s[row].to_bits()
+        })
+    }
+
     /// The GCH terms of sorted turbine `i` (input turbine `k` at `yaw_deg`), after its
     /// operating point is known: sets its effective yaw (secondary steering), adds its
     /// vortices' transverse velocities to the rotors after it, and returns the yaw-added
@@ -858,15 +881,20 @@ impl FarmEvaluator {
             let x_i = self.x_mean_m[i];
             // This rotor's own points (dx = x' − mean x': 0 or one rounding either side, as in
             // FLORIS), for its mixing below, then every rotor after it.
+            let ng = self.model.turbine_grid_points;
             for j in i..self.farm.len() {
                 let rows = j * np..(j + 1) * np;
-                let (v, w) = vortices.rotor_sums(
+                let (dx, y, z) = (
                     self.x_m[j] - x_i,
                     &self.point_y_m[rows.clone()],
-                    y_i,
                     &self.point_z_m[rows.clone()],
-                    &self.decay_coefficient[rows],
                 );
+                let decay = &self.decay_coefficient[rows];
+                let (v, w) = if self.gch_grid_rows {
+                    vortices.rotor_sums_grid(ng, dx, y, y_i, z, decay)
+                } else {
+                    vortices.rotor_sums(dx, y, y_i, z, decay)
+                };
                 if j == i {
                     own_v += v;
                     own_w += w;

@@ -225,6 +225,90 @@ impl Vortices {
         }
     }
 
+    /// [`Self::rotor_sums`] on an `n × n` grid of points, to the same bits: point `p = i·n + j`
+    /// of the slices lies in column `i` (its `point_y_m` the same for every `j`) and row `j`
+    /// (its `point_z_m` and `decay` those of point `j`) — the turbine grid's layout wherever
+    /// the shear does not vary across the rotor. The factors of a row (each vortex's height
+    /// offset and its circulation times the decay, with the decay's division) and of a column
+    /// are computed once instead of at every point: the GCH terms' cost is this function.
+    /// Other layouts must take [`Self::rotor_sums`]; grids other than 3 × 3 to 5 × 5 do so
+    /// here.
+    pub fn rotor_sums_grid(
+        &self,
+        n: usize,
+        dx_m: f64,
+        point_y_m: &[f64],
+        y_source_m: f64,
+        point_z_m: &[f64],
+        decay: &[f64],
+    ) -> (f64, f64) {
+        let np = point_y_m.len();
+        let grid = n * n == np && point_z_m.len() == np && decay.len() == np;
+        if dx_m < 0.0 || !grid {
+            return self.rotor_sums(dx_m, point_y_m, y_source_m, point_z_m, decay);
+        }
+        debug_assert!((0..np).all(|p| {
+            point_y_m[p].to_bits() == point_y_m[p / n * n].to_bits()
+                && point_z_m[p].to_bits() == point_z_m[p % n].to_bits()
+                && decay[p].to_bits() == decay[p % n].to_bits()
+        }));
+        let nearest = point_y_m
+            .iter()
+            .step_by(n)
+            .map(|&y| (y - y_source_m + NUM_EPS).abs())
+            .fold(f64::INFINITY, f64::min);
+        let args = (dx_m, point_y_m, y_source_m, point_z_m, decay);
+        // Near a core the core shape's exponential is per point anyway; the grid sizes are
+        // fixed so that the row factors stay in registers.
+        match (nearest > self.far_m, self.active, n) {
+            (true, 2, 3) => self.grid_sums_far::<2, 3>(args),
+            (true, 2, 4) => self.grid_sums_far::<2, 4>(args),
+            (true, 2, 5) => self.grid_sums_far::<2, 5>(args),
+            (true, 6, 3) => self.grid_sums_far::<6, 3>(args),
+            (true, 6, 4) => self.grid_sums_far::<6, 4>(args),
+            (true, 6, 5) => self.grid_sums_far::<6, 5>(args),
+            _ => self.rotor_sums(dx_m, point_y_m, y_source_m, point_z_m, decay),
+        }
+    }
+
+    /// [`Self::sums`] far from every core (core shape 1) on an `N × N` grid: the same
+    /// operations on the same values in the same order, with the row and column factors
+    /// hoisted.
+    #[inline(always)]
+    fn grid_sums_far<const K: usize, const N: usize>(
+        &self,
+        (dx_m, point_y_m, y_source_m, point_z_m, decay): (f64, &[f64], f64, &[f64], &[f64]),
+    ) -> (f64, f64) {
+        // Per row and vortex: z_loc, z_loc² and Γ·decay (`sums`'s `g · core · d` with core 1).
+        let mut z_loc = [[0.0; K]; N];
+        let mut z_loc2 = [[0.0; K]; N];
+        let mut g_decay = [[0.0; K]; N];
+        for iz in 0..N {
+            let d = self.eps2 / (decay[iz] * dx_m + self.eps2);
+            for k in 0..K {
+                z_loc[iz][k] = point_z_m[iz] + self.offset[k] + NUM_EPS;
+                z_loc2[iz][k] = z_loc[iz][k] * z_loc[iz][k];
+                g_decay[iz][k] = self.g[k] * d;
+            }
+        }
+        let (mut sum_v, mut sum_w) = (0.0, 0.0);
+        for iy in 0..N {
+            let y_loc = point_y_m[iy * N] - y_source_m + NUM_EPS;
+            let y_loc2 = y_loc * y_loc;
+            for iz in 0..N {
+                let (mut v, mut w) = (0.0, 0.0);
+                for k in 0..K {
+                    let f = g_decay[iz][k] / (2.0 * PI * (y_loc2 + z_loc2[iz][k]));
+                    v += z_loc[iz][k] * f;
+                    w -= y_loc * f;
+                }
+                sum_v += v;
+                sum_w += w.max(0.0);
+            }
+        }
+        (sum_v, sum_w)
+    }
+
     #[inline(always)]
     fn sums<const K: usize, const FAR: bool>(
         &self,
@@ -358,6 +442,88 @@ mod tests {
                 }
                 assert_eq!(v.rotor_sums(-1e-9, &ys, 0.0, &zs, &a), (0.0, 0.0));
             }
+        }
+    }
+
+    /// An n×n rotor grid in `rotor_sums_grid`'s layout (point `iy·n + iz`), hub `hub_dy_m`
+    /// to the side of the source, points spread over the rotor, the decay coefficients of
+    /// a power-law shear at the point heights.
+    fn grid_rotor(n: usize, hub_dy_m: f64, d: f64, hub_m: f64) -> [Vec<f64>; 3] {
+        let offset = |i: usize| (i as f64 / (n as f64 - 1.0).max(1.0) - 0.5) * 0.9 * d;
+        let lambda = Vortices::mixing_lambda_m(d);
+        let (mut ys, mut zs, mut a) = (vec![], vec![], vec![]);
+        for iy in 0..n {
+            for iz in 0..n {
+                let z = hub_m + offset(iz);
+                ys.push(hub_dy_m + offset(iy));
+                zs.push(z);
+                a.push(decay_coefficient(z, 0.12 * 8.0 / z, lambda, 8.0));
+            }
+        }
+        [ys, zs, a]
+    }
+
+    /// The grid form hoists factors out of `rotor_sums`'s loop without changing an
+    /// operation, so the sums have the same bits, yawed or not, near the cores (where it
+    /// defers to `rotor_sums`) or far from them, on every grid size.
+    #[test]
+    fn rotor_sums_grid_has_the_bits_of_rotor_sums() {
+        let src = source();
+        let mut far_cases = 0;
+        for yaw_deg in [0.0, 20.0, -25.0] {
+            let v = Vortices::new(&src, f64::to_radians(yaw_deg));
+            for n in 1..=6 {
+                for hub_dy in [0.0, 40.0, 190.0, 300.0, -630.0, 2500.0] {
+                    let [ys, zs, a] = grid_rotor(n, hub_dy, 126.0, 90.0);
+                    let half_width = if n > 1 { 0.45 * 126.0 } else { 0.0 };
+                    far_cases += usize::from(hub_dy.abs() - half_width > v.far_m);
+                    for dx in [-1.0, 0.0, 630.0, 2000.0] {
+                        let flat = v.rotor_sums(dx, &ys, 0.0, &zs, &a);
+                        let grid = v.rotor_sums_grid(n, dx, &ys, 0.0, &zs, &a);
+                        assert_eq!(
+                            flat.0.to_bits(),
+                            grid.0.to_bits(),
+                            "{yaw_deg} {n} {hub_dy} {dx}"
+                        );
+                        assert_eq!(
+                            flat.1.to_bits(),
+                            grid.1.to_bits(),
+                            "{yaw_deg} {n} {hub_dy} {dx}"
+                        );
+                    }
+                }
+            }
+        }
+        assert!(
+            far_cases > 20,
+            "the far-field grid path must be exercised: {far_cases}"
+        );
+    }
+
+    proptest::proptest! {
+        /// The same on random sources, yaws, grids and positions.
+        #[test]
+        fn rotor_sums_grid_matches_rotor_sums_bitwise(
+            yaw_deg in proptest::prop_oneof![proptest::strategy::Just(0.0), -30.0f64..30.0],
+            n in 1usize..=6,
+            hub_dy_m in -4000.0f64..4000.0,
+            dx_m in -50.0f64..6000.0,
+            d in 80.0f64..240.0,
+            hub_over_d in 0.6f64..1.2,
+            ct in 0.05f64..0.95,
+        ) {
+            let src = VortexSource {
+                rotor_diameter_m: d,
+                hub_height_m: hub_over_d * d,
+                thrust_coefficient: ct,
+                ..source()
+            };
+            let v = Vortices::new(&src, yaw_deg.to_radians());
+            let [ys, zs, a] = grid_rotor(n, hub_dy_m, d, hub_over_d * d);
+            let flat = v.rotor_sums(dx_m, &ys, 0.0, &zs, &a);
+            let grid = v.rotor_sums_grid(n, dx_m, &ys, 0.0, &zs, &a);
+            proptest::prop_assert_eq!(flat.0.to_bits(), grid.0.to_bits());
+            proptest::prop_assert_eq!(flat.1.to_bits(), grid.1.to_bits());
         }
     }
 
