@@ -252,33 +252,36 @@ impl Vortices {
                 && point_z_m[p].to_bits() == point_z_m[p % n].to_bits()
                 && decay[p].to_bits() == decay[p % n].to_bits()
         }));
-        let nearest = point_y_m
-            .iter()
-            .step_by(n)
-            .map(|&y| (y - y_source_m + NUM_EPS).abs())
-            .fold(f64::INFINITY, f64::min);
         let args = (dx_m, point_y_m, y_source_m, point_z_m, decay);
-        // Near a core the core shape's exponential is per point anyway; the grid sizes are
-        // fixed so that the row factors stay in registers.
-        match (nearest > self.far_m, self.active, n) {
-            (true, 2, 3) => self.grid_sums_far::<2, 3>(args),
-            (true, 2, 4) => self.grid_sums_far::<2, 4>(args),
-            (true, 2, 5) => self.grid_sums_far::<2, 5>(args),
-            (true, 6, 3) => self.grid_sums_far::<6, 3>(args),
-            (true, 6, 4) => self.grid_sums_far::<6, 4>(args),
-            (true, 6, 5) => self.grid_sums_far::<6, 5>(args),
+        // Fixed grid sizes, so that the row and column factors stay in registers.
+        match (self.active, n) {
+            (2, 3) => self.grid_sums::<2, 3>(args),
+            (2, 4) => self.grid_sums::<2, 4>(args),
+            (2, 5) => self.grid_sums::<2, 5>(args),
+            (6, 3) => self.grid_sums::<6, 3>(args),
+            (6, 4) => self.grid_sums::<6, 4>(args),
+            (6, 5) => self.grid_sums::<6, 5>(args),
             _ => self.rotor_sums(dx_m, point_y_m, y_source_m, point_z_m, decay),
         }
     }
 
-    /// [`Self::sums`] far from every core (core shape 1) on an `N × N` grid: the same
-    /// operations on the same values in the same order, with the row and column factors
-    /// hoisted.
+    /// [`Self::sums`] on an `N × N` grid: far from every core (core shape 1) the same
+    /// operations on the same values in the same order with the row and column factors
+    /// hoisted; near a core [`Self::rotor_sums`] (the core shape's exponential is per point
+    /// anyway).
     #[inline(always)]
-    fn grid_sums_far<const K: usize, const N: usize>(
+    fn grid_sums<const K: usize, const N: usize>(
         &self,
         (dx_m, point_y_m, y_source_m, point_z_m, decay): (f64, &[f64], f64, &[f64], &[f64]),
     ) -> (f64, f64) {
+        let mut y_loc = [0.0; N];
+        for (iy, y) in y_loc.iter_mut().enumerate() {
+            *y = point_y_m[iy * N] - y_source_m + NUM_EPS;
+        }
+        // `rotor_sums`'s far test (a NaN offset counts as far in both).
+        if y_loc.iter().any(|y| y.abs() <= self.far_m) {
+            return self.rotor_sums(dx_m, point_y_m, y_source_m, point_z_m, decay);
+        }
         // Per row and vortex: z_loc, z_loc² and Γ·decay (`sums`'s `g · core · d` with core 1).
         let mut z_loc = [[0.0; K]; N];
         let mut z_loc2 = [[0.0; K]; N];
@@ -292,8 +295,7 @@ impl Vortices {
             }
         }
         let (mut sum_v, mut sum_w) = (0.0, 0.0);
-        for iy in 0..N {
-            let y_loc = point_y_m[iy * N] - y_source_m + NUM_EPS;
+        for y_loc in y_loc {
             let y_loc2 = y_loc * y_loc;
             for iz in 0..N {
                 let (mut v, mut w) = (0.0, 0.0);
