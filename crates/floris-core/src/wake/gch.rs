@@ -265,10 +265,8 @@ impl Vortices {
         }
     }
 
-    /// [`Self::sums`] on an `N × N` grid: far from every core (core shape 1) the same
-    /// operations on the same values in the same order with the row and column factors
-    /// hoisted; near a core [`Self::rotor_sums`] (the core shape's exponential is per point
-    /// anyway).
+    /// [`Self::sums`] on an `N × N` grid: the same operations on the same values in the
+    /// same order, with the row and column factors hoisted.
     #[inline(always)]
     fn grid_sums<const K: usize, const N: usize>(
         &self,
@@ -280,18 +278,33 @@ impl Vortices {
         }
         // `rotor_sums`'s far test (a NaN offset counts as far in both).
         if y_loc.iter().any(|y| y.abs() <= self.far_m) {
-            return self.rotor_sums(dx_m, point_y_m, y_source_m, point_z_m, decay);
+            self.grid_sums_at::<K, N, false>(dx_m, y_loc, point_z_m, decay)
+        } else {
+            self.grid_sums_at::<K, N, true>(dx_m, y_loc, point_z_m, decay)
         }
-        // Per row and vortex: z_loc, z_loc² and Γ·decay (`sums`'s `g · core · d` with core 1).
+    }
+
+    /// [`Self::grid_sums`] given the columns' `y_loc`; `FAR` as in [`Self::sums`].
+    #[inline(always)]
+    fn grid_sums_at<const K: usize, const N: usize, const FAR: bool>(
+        &self,
+        dx_m: f64,
+        y_loc: [f64; N],
+        point_z_m: &[f64],
+        decay: &[f64],
+    ) -> (f64, f64) {
+        // Per row: the decay and, per vortex, z_loc, z_loc² and Γ·decay (`sums`'s
+        // `g · core · d` where the core shape is 1).
+        let mut d = [0.0; N];
         let mut z_loc = [[0.0; K]; N];
         let mut z_loc2 = [[0.0; K]; N];
         let mut g_decay = [[0.0; K]; N];
         for iz in 0..N {
-            let d = self.eps2 / (decay[iz] * dx_m + self.eps2);
+            d[iz] = self.eps2 / (decay[iz] * dx_m + self.eps2);
             for k in 0..K {
                 z_loc[iz][k] = point_z_m[iz] + self.offset[k] + NUM_EPS;
                 z_loc2[iz][k] = z_loc[iz][k] * z_loc[iz][k];
-                g_decay[iz][k] = self.g[k] * d;
+                g_decay[iz][k] = self.g[k] * d[iz];
             }
         }
         let (mut sum_v, mut sum_w) = (0.0, 0.0);
@@ -300,7 +313,13 @@ impl Vortices {
             for iz in 0..N {
                 let (mut v, mut w) = (0.0, 0.0);
                 for k in 0..K {
-                    let f = g_decay[iz][k] / (2.0 * PI * (y_loc2 + z_loc2[iz][k]));
+                    let r2 = y_loc2 + z_loc2[iz][k];
+                    let g_core_decay = if FAR || r2 > CORE_SHAPE_ONE * self.eps2 {
+                        g_decay[iz][k]
+                    } else {
+                        self.g[k] * core_shape(r2, self.eps2) * d[iz]
+                    };
+                    let f = g_core_decay / (2.0 * PI * r2);
                     v += z_loc[iz][k] * f;
                     w -= y_loc * f;
                 }
