@@ -4,7 +4,8 @@
 //! `valgrind --tool=callgrind target/release/examples/issue2_workload brute-full 1`
 //!
 //! Workloads (the same inputs as `benches/floris.rs` and `benches/optimize.rs`): `eval9`,
-//! `rose100`, `rose400`, `brute-full`, `brute-separated`, `sr100`; a third argument picks the
+//! `rose100`, `rose400`, `brute-full`, `brute-separated`, `sr100`, and `rose100-yawed` (`rose100`
+//! with every turbine yawed, −25…25°, to time the yawed GCH vortices); a third argument picks the
 //! wake model (`classic`, the default; `gch`: every GCH term on; or a name of
 //! `common::wake_model_configurations`, e.g. `jensen`, `turboparkgauss`). Prints the wall time per run.
 
@@ -55,13 +56,20 @@ fn main() {
                 out.farm_power_w
             })
         }
-        "rose100" | "rose400" => {
-            let farm = if name == "rose100" {
-                grid(10, 10)
-            } else {
+        "rose100" | "rose400" | "rose100-yawed" => {
+            let farm = if name == "rose400" {
                 grid(20, 20)
+            } else {
+                grid(10, 10)
             };
-            let yaw = vec![0.0; farm.len()];
+            let yaw: Vec<f64> = if name == "rose100-yawed" {
+                // A spread of set-points over the search range, turbine by turbine.
+                (0..farm.len())
+                    .map(|k| (k * 37 % 51) as f64 - 25.0)
+                    .collect()
+            } else {
+                vec![0.0; farm.len()]
+            };
             Box::new(move || {
                 evaluate_many(&farm, &model, black_box(&rose), &yaw).unwrap()[0].farm_power_w
             })
@@ -89,7 +97,7 @@ fn main() {
         }
         other => {
             eprintln!(
-                "unknown workload `{other}`: eval9, rose100, rose400, brute-full, brute-separated, sr100"
+                "unknown workload `{other}`: eval9, rose100, rose100-yawed, rose400, brute-full, brute-separated, sr100"
             );
             std::process::exit(2);
         }
