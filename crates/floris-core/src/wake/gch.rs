@@ -230,9 +230,9 @@ impl Vortices {
     /// (its `point_z_m` and `decay` those of point `j`) — the turbine grid's layout wherever
     /// the shear does not vary across the rotor. The factors of a row (each vortex's height
     /// offset and its circulation times the decay, with the decay's division) and of a column
-    /// are computed once instead of at every point: the GCH terms' cost is this function.
-    /// Other layouts must take [`Self::rotor_sums`]; grids other than 3 × 3 to 5 × 5 do so
-    /// here.
+    /// are computed once instead of at every point (near a core, the core shape's exponential
+    /// stays per point): the GCH terms' cost is this function. Other layouts must take
+    /// [`Self::rotor_sums`]; grids other than 3 × 3 to 5 × 5 do so here.
     pub fn rotor_sums_grid(
         &self,
         n: usize,
@@ -485,8 +485,9 @@ mod tests {
     }
 
     /// The grid form hoists factors out of `rotor_sums`'s loop without changing an
-    /// operation, so the sums have the same bits, yawed or not, near the cores (where it
-    /// defers to `rotor_sums`) or far from them, on every grid size.
+    /// operation, so the sums have the same bits, yawed or not, near the cores (the core
+    /// shape's exponential per point) or far from them, on every grid size (those without a
+    /// fixed-size form defer to `rotor_sums`).
     #[test]
     fn rotor_sums_grid_has_the_bits_of_rotor_sums() {
         let src = source();
