@@ -97,6 +97,44 @@ proptest! {
         }
     }
 
+    /// The cheap test from the source alone (`negligible_at`, the steady solver's first skip)
+    /// never skips a rotor the cross-section keeps: inside the lateral distance where the
+    /// cross-section's own test turns (less 1e-12 relative, the two tests' roundings), it
+    /// says `false`.
+    #[test]
+    fn cheap_test_never_skips_what_the_cross_section_keeps(
+        d in 50.0..250.0f64,
+        ct in 0.01..0.99f64,
+        ti in 0.005..0.4f64,
+        yaw in -1.2..1.2f64,
+        dx_d in prop_oneof![0.0..3.0f64, 0.0..120.0f64],
+        scale in prop_oneof![0.98..1.0f64, 0.3..1.0f64],
+    ) {
+        let s = source(d, ct, ti, yaw, 0.3 * ct);
+        let dx = dx_d * d;
+        for m in models() {
+            let p = m.prepare(&s);
+            let Some(slice) = m.slice(&p, dx) else { continue };
+            for ln_inv in TOLERANCES {
+                let keeps = |y: f64| !m.slice_negligible(&slice, y, ln_inv);
+                // Where the cross-section's test turns (it is monotone in the distance).
+                let (mut lo, mut hi) = (0.0, 1e7);
+                if keeps(hi) || !keeps(lo) {
+                    continue;
+                }
+                for _ in 0..200 {
+                    let mid = 0.5 * (lo + hi);
+                    if keeps(mid) { lo = mid } else { hi = mid }
+                }
+                let nearest = lo * scale.min(1.0 - 1e-12);
+                prop_assert!(
+                    !m.negligible_at(&p, dx, nearest, ln_inv),
+                    "{m:?} at {dx} m: skips at {nearest} m, the cross-section keeps to {lo} m"
+                );
+            }
+        }
+    }
+
     /// A source between two others (the simulator's interpolated states: every parameter
     /// between theirs) reaches no farther than the larger of their bounds.
     #[test]
