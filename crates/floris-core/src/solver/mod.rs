@@ -263,6 +263,11 @@ pub struct FarmEvaluator {
     half_width_m: Vec<f64>,
     /// The cubature grid's normalised point weights (sum n²); unused on the turbine grid.
     point_weight: Vec<f64>,
+    /// The rotor points' offsets from the hub (lateral, vertical; m) and their largest
+    /// lateral one, for rotors of diameter `offsets_diameter_m` (NaN: none yet).
+    point_offset_m: Vec<(f64, f64)>,
+    offsets_half_width_m: f64,
+    offsets_diameter_m: f64,
     // GCH state (empty when every GCH term is off).
     /// Spanwise and vertical velocity summed over each sorted turbine's rotor points (GCH uses
     /// them only as rotor means).
@@ -324,6 +329,9 @@ pub struct FarmEvaluator {
     turbopark_reach_m: Vec<f64>,
     /// `turbopark`: the sources within reach of the current rotor (capacity n).
     turbopark_near: Vec<usize>,
+    /// `turbopark`: each sorted source's σ constants per rotor point (n·np), set at its turn
+    /// (its Ct and TI are final then); empty for the other models.
+    turbopark_width: Vec<crate::wake::velocity::turbopark::TurbOParkWidth>,
 }
 
 /// `ln(1e12)`: a wake whose deficit is below 1e-12 of the free stream at every point of a
@@ -408,6 +416,9 @@ impl FarmEvaluator {
             fractions: vec![0.0; np],
             half_width_m: vec![0.0; n],
             point_weight: vec![1.0; np],
+            point_offset_m: vec![(0.0, 0.0); np],
+            offsets_half_width_m: 0.0,
+            offsets_diameter_m: f64::NAN,
             v_sum_mps: vec![0.0; if gch_len > 0 { n } else { 0 }],
             w_sum_mps: vec![0.0; if gch_len > 0 { n } else { 0 }],
             dudz_per_s: vec![0.0; gch_len],
@@ -458,6 +469,12 @@ impl FarmEvaluator {
             cc_width_term: vec![0.0; np],
             turbopark_reach_m: vec![f64::NAN; n],
             turbopark_near: Vec::with_capacity(n),
+            turbopark_width: match model.wake.velocity {
+                crate::wake::velocity::VelocityModel::Turbopark(m) => {
+                    vec![m.width(0.5, 0.1, 1.0); n * np]
+                }
+                _ => Vec::new(),
+            },
         })
     }
 
@@ -481,7 +498,6 @@ impl FarmEvaluator {
         conditions.validate_for(self.model.takes_wind_veer())?;
         let farm = &self.farm;
         let n = farm.len();
-        let ng = self.model.turbine_grid_points;
         let np = self.n_points;
         let z_ref = conditions
             .reference_wind_height_m
@@ -526,42 +542,33 @@ impl FarmEvaluator {
             let same_heights_as_previous = i > 0
                 && self.hub_m[i - 1].to_bits() == t.hub_height_m.to_bits()
                 && self.diameter_m[i - 1].to_bits() == d.to_bits();
-            self.half_width_m[i] = 0.0;
-            for iy in 0..ng {
-                for iz in 0..ng {
-                    let p = i * np + iy * ng + iz;
-                    let (dy, dz) = match self.model.grid {
-                        RotorGrid::Turbine => {
-                            self.half_width_m[i] = rotor_point_reach_m(d, ng);
-                            (
-                                rotor_point_offset_m(d, ng, iy),
-                                rotor_point_offset_m(d, ng, iz),
-                            )
-                        }
-                        RotorGrid::Cubature => {
-                            let (dy, dz, w) = cubature_point(d, ng, iy * ng + iz)
-                                .expect("n checked by FarmModel::validate");
-                            self.point_weight[iy * ng + iz] = w;
-                            self.half_width_m[i] = self.half_width_m[i].max(dy.abs());
-                            (dy, dz)
-                        }
-                    };
-                    self.point_y_m[p] = rotated[k].1 + dy;
-                    self.point_z_m[p] = t.hub_height_m + dz;
-                    if same_heights_as_previous {
-                        // The same point heights as the turbine before: the same inflow.
-                        self.u_initial_mps[p] = self.u_initial_mps[p - np];
-                        if !self.dudz_per_s.is_empty() {
-                            self.dudz_per_s[p] = self.dudz_per_s[p - np];
-                        }
-                        continue;
-                    }
-                    self.u_initial_mps[p] =
-                        conditions.speed_at_height_mps(self.point_z_m[p], z_ref);
+            // The points' offsets from the hub depend on the diameter alone (a cubature point
+            // costs a sine and a cosine): computed again only where it changes.
+            if d.to_bits() != self.offsets_diameter_m.to_bits() {
+                self.offsets_half_width_m = rotor_offsets(
+                    &self.model,
+                    d,
+                    &mut self.point_offset_m,
+                    &mut self.point_weight,
+                );
+                self.offsets_diameter_m = d;
+            }
+            self.half_width_m[i] = self.offsets_half_width_m;
+            for (q, &(dy, dz)) in self.point_offset_m.iter().enumerate() {
+                let p = i * np + q;
+                self.point_y_m[p] = rotated[k].1 + dy;
+                self.point_z_m[p] = t.hub_height_m + dz;
+                if same_heights_as_previous {
+                    // The same point heights as the turbine before: the same inflow.
+                    self.u_initial_mps[p] = self.u_initial_mps[p - np];
                     if !self.dudz_per_s.is_empty() {
-                        self.dudz_per_s[p] =
-                            conditions.shear_at_height_per_s(self.point_z_m[p], z_ref);
+                        self.dudz_per_s[p] = self.dudz_per_s[p - np];
                     }
+                    continue;
+                }
+                self.u_initial_mps[p] = conditions.speed_at_height_mps(self.point_z_m[p], z_ref);
+                if !self.dudz_per_s.is_empty() {
+                    self.dudz_per_s[p] = conditions.shear_at_height_per_s(self.point_z_m[p], z_ref);
                 }
             }
             self.x_mean_m[i] = numpy_mean_of_copies(self.x_m[i], np);
@@ -1584,6 +1591,41 @@ pub struct HorizontalPlane {
     pub height_m: f64,
     /// Speed at (`x'[i]`, `y'[j]`) at index `i * y_wind_m.len() + j`.
     pub u_mps: Vec<f64>,
+}
+
+/// The rotor points' offsets (lateral, vertical; m) from the hub of a rotor of diameter `d_m`
+/// under `model`'s grid, point p = iy·n + iz, into `offsets_m` (and, cubature grid, their
+/// weights into `weights`); returns their largest lateral offset.
+fn rotor_offsets(
+    model: &FarmModel,
+    d_m: f64,
+    offsets_m: &mut [(f64, f64)],
+    weights: &mut [f64],
+) -> f64 {
+    let ng = model.turbine_grid_points;
+    let mut half_width_m = 0.0f64;
+    for iy in 0..ng {
+        for iz in 0..ng {
+            let q = iy * ng + iz;
+            offsets_m[q] = match model.grid {
+                RotorGrid::Turbine => {
+                    half_width_m = rotor_point_reach_m(d_m, ng);
+                    (
+                        rotor_point_offset_m(d_m, ng, iy),
+                        rotor_point_offset_m(d_m, ng, iz),
+                    )
+                }
+                RotorGrid::Cubature => {
+                    let (dy, dz, w) =
+                        cubature_point(d_m, ng, q).expect("n checked by FarmModel::validate");
+                    weights[q] = w;
+                    half_width_m = half_width_m.max(dy.abs());
+                    (dy, dz)
+                }
+            };
+        }
+    }
+    half_width_m
 }
 
 /// One-shot evaluation: `farm` under `model` and `conditions` at `yaw_deg`.

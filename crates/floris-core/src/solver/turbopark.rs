@@ -153,6 +153,7 @@ impl FarmEvaluator {
         let mut reach = 0.0f64;
         for p in 0..np {
             let ti_m = self.ti[m * np + p];
+            self.turbopark_width[m * np + p] = model.width(self.ct[m], ti_m, d_m);
             let wake = model.reach_bound_m(self.ct[m], ti_m, d_m, far_m / d_m);
             // The Gauss deflection's sign flips (`yaw_sign`) leave its magnitude bound as it is.
             let delta = if deflect {
@@ -220,7 +221,7 @@ impl FarmEvaluator {
                     continue;
                 }
                 let ti_m = self.ti[at];
-                let sigma = model.sigma_m(ct_m, ti_m, d_m, dx / d_m);
+                let sigma = self.turbopark_width[at].sigma_m(dx / d_m);
                 let delta = if deflect {
                     // Source m's deflection at rotor i's point p (dx from m's mean x′), at the
                     // yaw sign FLORIS has left for it (see `gauss_yaw_sign`).
@@ -231,12 +232,16 @@ impl FarmEvaluator {
                 } else {
                     0.0
                 };
+                // FLORIS's distances, `sqrt(dy² + dz²)` as it writes them (not hypot: farm
+                // distances are far from overflow).
                 let dy = y_i - (self.point_y_m[at] + delta);
-                let r = dy.hypot(z_i - self.point_z_m[at]);
+                let dz = z_i - self.point_z_m[at];
+                let r = (dy * dy + dz * dz).sqrt();
                 if !model.reaches(sigma, radius_i, r) {
                     continue;
                 }
-                let r_image = dy.hypot(z_i + self.point_z_m[at]);
+                let dz_image = z_i + self.point_z_m[at];
+                let r_image = (dy * dy + dz_image * dz_image).sqrt();
                 let c = TurbOParkVelocityDeficit::amplitude(ct_m, sigma, d_m);
                 // The wake and its image share ρ = R/σ (NaN beyond the table: no deficit).
                 let (real, image) = match RhoCell::new(radius_i / sigma) {

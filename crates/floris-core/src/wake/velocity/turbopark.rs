@@ -65,15 +65,26 @@ impl TurbOParkVelocityDeficit {
     /// `diameter_m`, `x_d` diameters downstream.
     #[inline]
     pub fn sigma_m(&self, ct: f64, ti: f64, diameter_m: f64, x_d: f64) -> f64 {
+        self.width(ct, ti, diameter_m).sigma_m(x_d)
+    }
+
+    /// The distance-independent part of [`Self::sigma_m`] for one source, to evaluate σ at
+    /// many distances for the cost of one root and one logarithm each.
+    #[inline]
+    pub fn width(&self, ct: f64, ti: f64, diameter_m: f64) -> TurbOParkWidth {
         let alpha = 1.5 * ti;
         let beta = 0.8 * ti / ct.sqrt();
-        let ab = alpha + beta * x_d;
-        let s = (ab * ab + 1.0).sqrt();
         let s0 = (1.0 + alpha * alpha).sqrt();
-        let dw = self.a * ti / beta * (s - s0 - (((s + 1.0) * alpha) / ((s0 + 1.0) * ab)).ln());
         let sqrt_1_ct = (1.0 - ct).sqrt();
-        let eps = 0.25 * (0.5 * (1.0 + sqrt_1_ct) / sqrt_1_ct).sqrt();
-        diameter_m * (eps + dw)
+        TurbOParkWidth {
+            diameter_m,
+            alpha,
+            beta,
+            s0_plus_1: s0 + 1.0,
+            s0,
+            a_ti_over_beta: self.a * ti / beta,
+            eps: 0.25 * (0.5 * (1.0 + sqrt_1_ct) / sqrt_1_ct).sqrt(),
+        }
     }
 
     /// The peak deficit fraction C of a wake of width `sigma_m` from a source of thrust
@@ -104,6 +115,37 @@ impl TurbOParkVelocityDeficit {
             return f64::NAN;
         }
         near.max(far) * (1.0 + 1e-9) + 1e-6
+    }
+}
+
+/// One source's constants of σ ([`TurbOParkVelocityDeficit::width`]); [`Self::sigma_m`] is
+/// FLORIS's `characteristic_wake_width` term for term.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TurbOParkWidth {
+    diameter_m: f64,
+    /// α = 1.5·TI.
+    alpha: f64,
+    /// β = 0.8·TI/sqrt(ct).
+    beta: f64,
+    /// s(0) = sqrt(1 + α²).
+    s0: f64,
+    /// s(0) + 1.
+    s0_plus_1: f64,
+    /// A·TI/β.
+    a_ti_over_beta: f64,
+    /// ε, the initial width over D.
+    eps: f64,
+}
+
+impl TurbOParkWidth {
+    /// σ (m) `x_d` diameters downstream.
+    #[inline]
+    pub fn sigma_m(&self, x_d: f64) -> f64 {
+        let ab = self.alpha + self.beta * x_d;
+        let s = (ab * ab + 1.0).sqrt();
+        let dw = self.a_ti_over_beta
+            * (s - self.s0 - (((s + 1.0) * self.alpha) / (self.s0_plus_1 * ab)).ln());
+        self.diameter_m * (self.eps + dw)
     }
 }
 
