@@ -258,6 +258,10 @@ pub struct FarmEvaluator {
     delta_m: Vec<f64>,
     grid_dy_m: Vec<f64>,
     grid_dz_m: Vec<f64>,
+    /// Every rotor point's offset from the wake centre (lateral, vertical), for a
+    /// non-separable grid.
+    point_dy_m: Vec<f64>,
+    point_dz_m: Vec<f64>,
     fractions: Vec<f64>,
     /// Largest lateral offset of a rotor point from its hub, per sorted turbine.
     half_width_m: Vec<f64>,
@@ -327,7 +331,7 @@ pub struct FarmEvaluator {
     /// `turbopark`: how far laterally from its hub each sorted source's wake can reach a
     /// rotor (less that rotor's radius), set at its turn.
     turbopark_reach_m: Vec<f64>,
-    /// `turbopark`: the sources within reach of the current rotor (capacity n).
+    /// `turbopark`: the sources within reach of the current rotor (a prefix of n slots).
     turbopark_near: Vec<usize>,
     /// `turbopark`: each sorted source's σ constants per rotor point (n·np), set at its turn
     /// (its Ct and TI are final then); empty for the other models.
@@ -413,6 +417,8 @@ impl FarmEvaluator {
             delta_m: vec![0.0; np],
             grid_dy_m: vec![0.0; model.turbine_grid_points],
             grid_dz_m: vec![0.0; model.turbine_grid_points],
+            point_dy_m: vec![0.0; np],
+            point_dz_m: vec![0.0; np],
             fractions: vec![0.0; np],
             half_width_m: vec![0.0; n],
             point_weight: vec![1.0; np],
@@ -468,7 +474,7 @@ impl FarmEvaluator {
             cc_sigma: vec![0.0; np],
             cc_width_term: vec![0.0; np],
             turbopark_reach_m: vec![f64::NAN; n],
-            turbopark_near: Vec::with_capacity(n),
+            turbopark_near: vec![0; n],
             turbopark_width: match model.wake.velocity {
                 crate::wake::velocity::VelocityModel::Turbopark(m) => {
                     vec![m.width(0.5, 0.1, 1.0); n * np]
@@ -1174,13 +1180,30 @@ impl FarmEvaluator {
                     } else {
                         self.fractions.fill(0.0);
                     }
+                } else if uniform {
+                    // One cross-section for every point of a non-separable grid: the model
+                    // picked once for the rotor's points.
+                    if let Some(slice) = &self.slices[0] {
+                        for (dy, &y) in self.point_dy_m.iter_mut().zip(point_y_m) {
+                            *dy = y - y_i - self.delta_m[0];
+                        }
+                        for (dz, &z) in self.point_dz_m.iter_mut().zip(point_z_m) {
+                            *dz = z - hub_i;
+                        }
+                        wake.velocity.slice_fraction_points(
+                            slice,
+                            &self.point_dy_m,
+                            &self.point_dz_m,
+                            &mut self.fractions,
+                        );
+                    } else {
+                        self.fractions.fill(0.0);
+                    }
                 } else {
                     // FLORIS's per-point TI: point p of this rotor sees the wake shaped by the
-                    // source's TI at its own point p (or one cross-section for every point of
-                    // a non-separable grid when the TI is uniform).
+                    // source's TI at its own point p.
                     let points = point_y_m.iter().zip(point_z_m);
-                    for (p, (f, (&y, &z))) in self.fractions.iter_mut().zip(points).enumerate() {
-                        let q = if uniform { 0 } else { p };
+                    for (q, (f, (&y, &z))) in self.fractions.iter_mut().zip(points).enumerate() {
                         *f = match &self.slices[q] {
                             Some(slice) => wake.velocity.slice_fraction(
                                 slice,

@@ -153,8 +153,9 @@ impl FarmEvaluator {
         let mut reach = 0.0f64;
         for p in 0..np {
             let ti_m = self.ti[m * np + p];
-            self.turbopark_width[m * np + p] = model.width(self.ct[m], ti_m, d_m);
-            let wake = model.reach_bound_m(self.ct[m], ti_m, d_m, far_m / d_m);
+            let width = model.width(self.ct[m], ti_m, d_m);
+            self.turbopark_width[m * np + p] = width;
+            let wake = model.reach_bound_of_m(&width, far_m / d_m);
             // The Gauss deflection's sign flips (`yaw_sign`) leave its magnitude bound as it is.
             let delta = if deflect {
                 let q = deflection.prepare(&self.deflection_source(m, ti_m, ambient));
@@ -198,18 +199,20 @@ impl FarmEvaluator {
         // Beyond a source's reach (with the rotor's radius) FLORIS's overlap mask is false at
         // every point: the wake adds exactly nothing, so only the sources within it are visited
         // (found in one tight pass over every upstream source).
-        self.turbopark_near.clear();
+        // Every source is written and the count advanced only for those kept: no branch to
+        // mispredict in this pass over all n²/2 pairs.
+        let mut near = 0;
         for (m, (&y_m, &reach_m)) in self.y_m[..i]
             .iter()
             .zip(&self.turbopark_reach_m[..i])
             .enumerate()
         {
-            // A NaN reach (no bound) keeps the source.
-            if reach_m.is_nan() || (y_i - y_m).abs() <= reach_m + radius_i {
-                self.turbopark_near.push(m);
-            }
+            self.turbopark_near[near] = m;
+            // Kept unless beyond its reach (a NaN reach, no bound, keeps it).
+            let beyond = (y_i - y_m).abs() > reach_m + radius_i;
+            near += usize::from(!beyond);
         }
-        for a in 0..self.turbopark_near.len() {
+        for a in 0..near {
             let m = self.turbopark_near[a];
             let d_m = self.diameter_m[m];
             let ct_m = self.ct[m];

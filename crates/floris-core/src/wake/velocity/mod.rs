@@ -50,6 +50,21 @@ pub trait VelocityDeficit {
             }
         }
     }
+    /// Deficit fractions at points given by their offsets: `out[p]` at `dys[p]` to the left of
+    /// the wake centre and `dzs[p]` above hub height ([`Self::slice_fraction`] at each; what
+    /// lets [`VelocityModel`] pick the model once for a rotor's points).
+    #[inline]
+    fn slice_fraction_points(
+        &self,
+        slice: &Self::Slice,
+        dys: &[f64],
+        dzs: &[f64],
+        out: &mut [f64],
+    ) {
+        for ((f, &dy), &dz) in out.iter_mut().zip(dys).zip(dzs) {
+            *f = self.slice_fraction(slice, dy, dz);
+        }
+    }
     /// Like [`Self::slice_negligible`] but from the source alone, without building the
     /// cross-section: a cheap first test (it must never say `true` where the slice test would
     /// say `false`).
@@ -318,6 +333,11 @@ impl VelocityDeficit for VelocityModel {
     fn slice_fraction_grid(&self, s: &VelocitySlice, dys: &[f64], dzs: &[f64], out: &mut [f64]) {
         dispatch!(self, s, VelocitySlice, |m, s| m
             .slice_fraction_grid(s, dys, dzs, out))
+    }
+    #[inline]
+    fn slice_fraction_points(&self, s: &VelocitySlice, dys: &[f64], dzs: &[f64], out: &mut [f64]) {
+        dispatch!(self, s, VelocitySlice, |m, s| m
+            .slice_fraction_points(s, dys, dzs, out))
     }
     #[inline]
     fn negligible_at(&self, p: &PreparedVelocity, dx_m: f64, dy_m: f64, ln_inv_tol: f64) -> bool {

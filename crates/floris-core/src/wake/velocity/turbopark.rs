@@ -109,7 +109,12 @@ impl TurbOParkVelocityDeficit {
     /// largest at one end; widened by 1e-9 relative and 1 µm for rounding. NaN where σ is
     /// (ct ∉ (0, 1)): no bound.
     pub fn reach_bound_m(&self, ct: f64, ti: f64, diameter_m: f64, far_x_d: f64) -> f64 {
-        let at = |x_d: f64| self.sigma_max_rel * self.sigma_m(ct, ti, diameter_m, x_d) / 2.0;
+        self.reach_bound_of_m(&self.width(ct, ti, diameter_m), far_x_d)
+    }
+
+    /// [`Self::reach_bound_m`] of the source whose σ constants are `width`.
+    pub fn reach_bound_of_m(&self, width: &TurbOParkWidth, far_x_d: f64) -> f64 {
+        let at = |x_d: f64| self.sigma_max_rel * width.sigma_m(x_d) / 2.0;
         let (near, far) = (at(0.0), at(far_x_d.max(0.0)));
         if near.is_nan() || far.is_nan() {
             return f64::NAN;

@@ -212,7 +212,9 @@ impl VelocityDeficit for TurboparkGaussVelocityDeficit {
         // sound.
         let sigma = p.sigma_or_bound_m(self, dx_m);
         // C ≤ 1 and each Gaussian ≤ exp(−dy²/(2σ²)), so the pair's root is ≤ √2 of that.
-        nearest_dy_m * nearest_dy_m / (2.0 * sigma * sigma) > ln_inv + std::f64::consts::LN_2
+        // Multiplied out (no division on the path of every rotor pair): the bound's margin
+        // covers the rounding this moves.
+        nearest_dy_m * nearest_dy_m > (ln_inv + std::f64::consts::LN_2) * (2.0 * sigma * sigma)
     }
 
     #[inline]
