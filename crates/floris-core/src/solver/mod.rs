@@ -333,6 +333,10 @@ pub struct FarmEvaluator {
     turbopark_reach_m: Vec<f64>,
     /// `turbopark`: the sources within reach of the current rotor (a prefix of n slots).
     turbopark_near: Vec<usize>,
+    /// `turbopark`: the sources done so far as (y′, sorted index), ordered by y′ (capacity
+    /// n), and the largest of their reaches (NaN: one has no bound).
+    turbopark_by_y: Vec<(f64, usize)>,
+    turbopark_reach_max_m: f64,
     /// `turbopark`: each sorted source's σ constants per rotor point (n·np), set at its turn
     /// (its Ct and TI are final then); empty for the other models.
     turbopark_width: Vec<crate::wake::velocity::turbopark::TurbOParkWidth>,
@@ -475,6 +479,8 @@ impl FarmEvaluator {
             cc_width_term: vec![0.0; np],
             turbopark_reach_m: vec![f64::NAN; n],
             turbopark_near: vec![0; n],
+            turbopark_by_y: Vec::with_capacity(n),
+            turbopark_reach_max_m: f64::NAN,
             turbopark_width: match model.wake.velocity {
                 crate::wake::velocity::VelocityModel::Turbopark(m) => {
                     vec![m.width(0.5, 0.1, 1.0); n * np]

@@ -45,6 +45,10 @@ impl FarmEvaluator {
         let rho = cond.air_density_kg_m3;
         let table = OverlapTable::get();
         self.reset_rows(cond);
+        self.turbopark_by_y.clear();
+        // A clone keeps the length, not the capacity: reserved once here, not per insert.
+        self.turbopark_by_y.reserve(n);
+        self.turbopark_reach_max_m = 0.0;
         for i in 0..n {
             self.yaw_rad[i] = yaw_deg[self.order[i]].to_radians();
             self.effective_yaw_rad[i] = self.yaw_rad[i];
@@ -171,6 +175,15 @@ impl FarmEvaluator {
             };
         }
         self.turbopark_reach_m[m] = reach + self.half_width_m[m];
+        // NaN (no bound) stays NaN: every source is looked at.
+        self.turbopark_reach_max_m = if reach.is_nan() {
+            f64::NAN
+        } else {
+            self.turbopark_reach_max_m.max(self.turbopark_reach_m[m])
+        };
+        let y_m = self.y_m[m];
+        let at = self.turbopark_by_y.partition_point(|&(y, _)| y < y_m);
+        self.turbopark_by_y.insert(at, (y_m, m));
     }
 
     /// The deficit fractions at rotor `i`'s points from every source upstream of it, into
@@ -197,21 +210,32 @@ impl FarmEvaluator {
         };
         self.fractions.fill(0.0);
         // Beyond a source's reach (with the rotor's radius) FLORIS's overlap mask is false at
-        // every point: the wake adds exactly nothing, so only the sources within it are visited
-        // (found in one tight pass over every upstream source).
-        // Every source is written and the count advanced only for those kept: no branch to
-        // mispredict in this pass over all n²/2 pairs.
+        // every point: the wake adds exactly nothing, so only the sources within it are visited.
+        // They lie within the largest reach of y_i: the upstream sources sorted by y give them
+        // without a pass over all n²/2 pairs (the window widened for rounding; each source's
+        // own test follows). A NaN reach (no bound) keeps every source.
+        let window_m = (self.turbopark_reach_max_m + radius_i) * (1.0 + 1e-12) + 1e-6;
+        let candidates = if window_m.is_nan() {
+            &self.turbopark_by_y[..]
+        } else {
+            let lo = self
+                .turbopark_by_y
+                .partition_point(|&(y, _)| y < y_i - window_m);
+            let hi = self
+                .turbopark_by_y
+                .partition_point(|&(y, _)| y <= y_i + window_m);
+            &self.turbopark_by_y[lo..hi]
+        };
         let mut near = 0;
-        for (m, (&y_m, &reach_m)) in self.y_m[..i]
-            .iter()
-            .zip(&self.turbopark_reach_m[..i])
-            .enumerate()
-        {
-            self.turbopark_near[near] = m;
-            // Kept unless beyond its reach (a NaN reach, no bound, keeps it).
-            let beyond = (y_i - y_m).abs() > reach_m + radius_i;
-            near += usize::from(!beyond);
+        for &(y_m, m) in candidates {
+            let beyond = (y_i - y_m).abs() > self.turbopark_reach_m[m] + radius_i;
+            if !beyond {
+                self.turbopark_near[near] = m;
+                near += 1;
+            }
         }
+        // FLORIS sums the sources' squares in the sorted order.
+        self.turbopark_near[..near].sort_unstable();
         for a in 0..near {
             let m = self.turbopark_near[a];
             let d_m = self.diameter_m[m];
