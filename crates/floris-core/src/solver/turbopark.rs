@@ -45,6 +45,10 @@ impl FarmEvaluator {
         let rho = cond.air_density_kg_m3;
         let table = OverlapTable::get();
         self.reset_rows(cond);
+        self.turbopark_by_y.clear();
+        // A clone keeps the length, not the capacity: reserved once here, not per insert.
+        self.turbopark_by_y.reserve(n);
+        self.turbopark_reach_max_m = 0.0;
         for i in 0..n {
             self.yaw_rad[i] = yaw_deg[self.order[i]].to_radians();
             self.effective_yaw_rad[i] = self.yaw_rad[i];
@@ -153,7 +157,9 @@ impl FarmEvaluator {
         let mut reach = 0.0f64;
         for p in 0..np {
             let ti_m = self.ti[m * np + p];
-            let wake = model.reach_bound_m(self.ct[m], ti_m, d_m, far_m / d_m);
+            let width = model.width(self.ct[m], ti_m, d_m);
+            self.turbopark_width[m * np + p] = width;
+            let wake = model.reach_bound_of_m(&width, far_m / d_m);
             // The Gauss deflection's sign flips (`yaw_sign`) leave its magnitude bound as it is.
             let delta = if deflect {
                 let q = deflection.prepare(&self.deflection_source(m, ti_m, ambient));
@@ -169,6 +175,15 @@ impl FarmEvaluator {
             };
         }
         self.turbopark_reach_m[m] = reach + self.half_width_m[m];
+        // NaN (no bound) stays NaN: every source is looked at.
+        self.turbopark_reach_max_m = if reach.is_nan() {
+            f64::NAN
+        } else {
+            self.turbopark_reach_max_m.max(self.turbopark_reach_m[m])
+        };
+        let y_m = self.y_m[m];
+        let at = self.turbopark_by_y.partition_point(|&(y, _)| y < y_m);
+        self.turbopark_by_y.insert(at, (y_m, m));
     }
 
     /// The deficit fractions at rotor `i`'s points from every source upstream of it, into
@@ -195,20 +210,33 @@ impl FarmEvaluator {
         };
         self.fractions.fill(0.0);
         // Beyond a source's reach (with the rotor's radius) FLORIS's overlap mask is false at
-        // every point: the wake adds exactly nothing, so only the sources within it are visited
-        // (found in one tight pass over every upstream source).
-        self.turbopark_near.clear();
-        for (m, (&y_m, &reach_m)) in self.y_m[..i]
-            .iter()
-            .zip(&self.turbopark_reach_m[..i])
-            .enumerate()
-        {
-            // A NaN reach (no bound) keeps the source.
-            if reach_m.is_nan() || (y_i - y_m).abs() <= reach_m + radius_i {
-                self.turbopark_near.push(m);
+        // every point: the wake adds exactly nothing, so only the sources within it are visited.
+        // They lie within the largest reach of y_i: the upstream sources sorted by y give them
+        // without a pass over all n²/2 pairs (the window widened for rounding; each source's
+        // own test follows). A NaN reach (no bound) keeps every source.
+        let window_m = (self.turbopark_reach_max_m + radius_i) * (1.0 + 1e-12) + 1e-6;
+        let candidates = if window_m.is_nan() {
+            &self.turbopark_by_y[..]
+        } else {
+            let lo = self
+                .turbopark_by_y
+                .partition_point(|&(y, _)| y < y_i - window_m);
+            let hi = self
+                .turbopark_by_y
+                .partition_point(|&(y, _)| y <= y_i + window_m);
+            &self.turbopark_by_y[lo..hi]
+        };
+        let mut near = 0;
+        for &(y_m, m) in candidates {
+            let beyond = (y_i - y_m).abs() > self.turbopark_reach_m[m] + radius_i;
+            if !beyond {
+                self.turbopark_near[near] = m;
+                near += 1;
             }
         }
-        for a in 0..self.turbopark_near.len() {
+        // FLORIS sums the sources' squares in the sorted order.
+        self.turbopark_near[..near].sort_unstable();
+        for a in 0..near {
             let m = self.turbopark_near[a];
             let d_m = self.diameter_m[m];
             let ct_m = self.ct[m];
@@ -220,7 +248,7 @@ impl FarmEvaluator {
                     continue;
                 }
                 let ti_m = self.ti[at];
-                let sigma = model.sigma_m(ct_m, ti_m, d_m, dx / d_m);
+                let sigma = self.turbopark_width[at].sigma_m(dx / d_m);
                 let delta = if deflect {
                     // Source m's deflection at rotor i's point p (dx from m's mean x′), at the
                     // yaw sign FLORIS has left for it (see `gauss_yaw_sign`).
@@ -231,12 +259,16 @@ impl FarmEvaluator {
                 } else {
                     0.0
                 };
+                // FLORIS's distances, `sqrt(dy² + dz²)` as it writes them (not hypot: farm
+                // distances are far from overflow).
                 let dy = y_i - (self.point_y_m[at] + delta);
-                let r = dy.hypot(z_i - self.point_z_m[at]);
+                let dz = z_i - self.point_z_m[at];
+                let r = (dy * dy + dz * dz).sqrt();
                 if !model.reaches(sigma, radius_i, r) {
                     continue;
                 }
-                let r_image = dy.hypot(z_i + self.point_z_m[at]);
+                let dz_image = z_i + self.point_z_m[at];
+                let r_image = (dy * dy + dz_image * dz_image).sqrt();
                 let c = TurbOParkVelocityDeficit::amplitude(ct_m, sigma, d_m);
                 // The wake and its image share ρ = R/σ (NaN beyond the table: no deficit).
                 let (real, image) = match RhoCell::new(radius_i / sigma) {
