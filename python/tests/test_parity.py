@@ -288,6 +288,10 @@ def test_cc_flow_sampling_matches_floris():
     assert close(ours.df["u"], theirs.df["u"], 1e-3) <= RTOL
 
 
+# Two yawed conditions (the second turns the layout) for the plane and no-wake tests.
+YAWED = dict(wind_directions=[270.0, 262.0], wind_speeds=[8.0, 9.0], turbulence_intensities=[0.06, 0.07],
+             yaw_angles=[[20.0, 10.0, 0.0], [-15.0, 5.0, 0.0]])
+
 PLANES = [
     ("calculate_y_plane", (0.0,), dict(x_resolution=30, z_resolution=12)),
     ("calculate_y_plane", (40.0,), dict(x_resolution=20, z_resolution=10, x_bounds=(100.0, 2000.0),
@@ -316,13 +320,7 @@ def test_vertical_planes_match_floris(config, method, args, kw, request):
     """`calculate_y_plane` and `calculate_cross_plane` (FLORIS's wind-frame coordinates,
     default and given bounds), both conditions, u, v and w."""
     ff, wf = both(request.getfixturevalue(config))
-    run_both(
-        (ff, wf),
-        wind_directions=[270.0, 262.0],
-        wind_speeds=[8.0, 9.0],
-        turbulence_intensities=[0.06, 0.07],
-        yaw_angles=[[20.0, 10.0, 0.0], [-15.0, 5.0, 0.0]],
-    )
+    run_both((ff, wf), **YAWED)
     for k in (0, 1):
         coords, u, vw, v_max = plane_errors(ff, wf, method, args, dict(kw, findex_for_viz=k))
         assert coords <= 1e-9 and u <= RTOL and vw <= RTOL, (k, coords, u, vw)
@@ -334,8 +332,7 @@ def test_cc_plane_transverse_velocities_match_floris():
     (scale 2); v and w on every kind of plane match. (Its u differs on planes by FLORIS's row
     quirk, docs/validation.md.)"""
     ff, wf = both(load_yaml(EXAMPLES / "inputs" / "cc.yaml"))
-    run_both((ff, wf), wind_directions=[270.0, 262.0], wind_speeds=[8.0, 9.0],
-             turbulence_intensities=[0.06, 0.07], yaw_angles=[[20.0, 10.0, 0.0], [-15.0, 5.0, 0.0]])
+    run_both((ff, wf), **YAWED)
     planes = PLANES + [("calculate_horizontal_plane", (90.0,), dict(x_resolution=30, y_resolution=12))]
     for method, args, kw in planes:
         for k in (0, 1):
@@ -347,9 +344,7 @@ def test_cc_plane_transverse_velocities_match_floris():
 def test_run_no_wake_matches_floris(name):
     """`run_no_wake`: every turbine in its own free stream, yawed; the wakes' effect is gone."""
     ff, wf = both(load_yaml(EXAMPLES / "inputs" / name))
-    settings = dict(wind_directions=[270.0, 262.0], wind_speeds=[8.0, 9.0],
-                    turbulence_intensities=[0.06, 0.07], yaw_angles=[[20.0, 10.0, 0.0], [-15.0, 5.0, 0.0]])
-    run_both((ff, wf), **settings)
+    run_both((ff, wf), **YAWED)
     waked = wf.get_turbine_powers()
     for fm in (ff, wf):
         fm.run_no_wake()

@@ -1,8 +1,11 @@
 """What the FLORIS 4.7 reference generators record of a run, in one place.
 
-Imported by gen_extra_cases.py, gen_model_refs.py, gen_turbine_refs.py, gen_wake_refs.py and
-gen_gch_flow_refs.py (run from this folder).
+Imported by gen_extra_cases.py, gen_model_refs.py, gen_turbine_refs.py, gen_wake_refs.py,
+gen_gch_flow_refs.py and gen_cc_flow_refs.py (run from this folder).
 """
+import datetime, json, os
+
+import floris
 import numpy as np
 
 
@@ -26,3 +29,18 @@ def stable_order(fm, n_findex):
                                fm.core.grid.unsorted_indices[:, :, 0, 0], axis=1)
     return [bool((sorted_idx[c] == np.argsort(x_rot[c], kind="stable")).all())
             for c in range(n_findex)]
+
+
+def write_cases(path, generator, notes, cases):
+    """Writes a reference set `{"meta", "cases"}` (compact JSON) with its generator, the time,
+    FLORIS's version and `notes`, and prints one line per case and the file's size."""
+    meta = {"generator": f"crates/floris-core/scripts/{generator}",
+            "created_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+            "floris_version": floris.__version__,
+            "notes": notes}
+    with open(path, "w") as f:
+        json.dump({"meta": meta, "cases": cases}, f, separators=(",", ":"))
+    for c in cases:
+        print(c["name"], len(c["yaw_deg"][0]), "turbines", len(c["yaw_deg"]), "conditions",
+              "stable" if all(c["stable_sort"]) else "UNSTABLE SORT")
+    print("wrote", path, os.path.getsize(path), "bytes")

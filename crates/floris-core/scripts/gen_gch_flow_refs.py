@@ -41,13 +41,13 @@ Scenarios (each run under every configuration):
 Usage (floris==4.7 and pyyaml in a venv outside the repo):
   $CARGO_TARGET_DIR/flvenv/bin/python gen_gch_flow_refs.py [--out ../tests/data/gch_flow_refs.json]
 """
-import argparse, copy, datetime, json, os
+import argparse, copy, os
 
 import numpy as np
 import floris
 from floris import FlorisModel
 
-from floris_outputs import stable_order, turbine_outputs
+from floris_outputs import stable_order, turbine_outputs, write_cases
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
@@ -176,16 +176,9 @@ for model in MODELS:
     for name, x, y, yaw, ws, wd, ti, shear, het, grid_points in scenarios():
         cases.append(run(model, name, x, y, yaw, ws, wd, ti, shear, het, grid_points))
 
-meta = {"generator": "crates/floris-core/scripts/gen_gch_flow_refs.py",
-        "created_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
-        "floris_version": floris.__version__,
-        "notes": "outputs are [condition][turbine]; sampled_u_mps is [condition][point]; yaw_deg is "
-                 "[condition][turbine]; horizontal_plane[k] is calculate_horizontal_plane at "
-                 "findex_for_viz = its condition; floris_input is the dict given to FlorisModel; "
-                 "stable_sort[c]: FLORIS's argsort equals the stable one"}
-with open(args.out, "w") as f:
-    json.dump({"meta": meta, "cases": cases}, f, separators=(",", ":"))
-for c in cases:
-    print(c["name"], len(c["yaw_deg"][0]), "turbines", len(c["yaw_deg"]), "conditions",
-          "stable" if all(c["stable_sort"]) else "UNSTABLE SORT")
-print("wrote", args.out, os.path.getsize(args.out), "bytes")
+write_cases(args.out, "gen_gch_flow_refs.py",
+            "outputs are [condition][turbine]; sampled_u_mps is [condition][point]; yaw_deg is "
+            "[condition][turbine]; horizontal_plane[k] is calculate_horizontal_plane at "
+            "findex_for_viz = its condition; floris_input is the dict given to FlorisModel; "
+            "stable_sort[c]: FLORIS's argsort equals the stable one",
+            cases)

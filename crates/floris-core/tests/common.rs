@@ -22,7 +22,12 @@ pub fn floris_input_case(c: &Value) -> floris_core::input::Case {
 /// The points FLORIS's `sample_flow_at_points` was given (`sampled_points_m` of a
 /// reference's outputs), m.
 pub fn sampled_points(outputs: &Value) -> Vec<[f64; 3]> {
-    outputs["sampled_points_m"]
+    points_of(&outputs["sampled_points_m"])
+}
+
+/// A JSON list of `[x, y, z]` points, m.
+pub fn points_of(points: &Value) -> Vec<[f64; 3]> {
+    points
         .as_array()
         .unwrap()
         .iter()
@@ -31,6 +36,108 @@ pub fn sampled_points(outputs: &Value) -> Vec<[f64; 3]> {
             [p[0], p[1], p[2]]
         })
         .collect()
+}
+
+/// Checks one configuration (`model`) of a flow-sampling reference set written by
+/// `gen_gch_flow_refs.py` or `gen_cc_flow_refs.py`: per case and condition, turbine power
+/// (< 1e-9) and the sampled points (`sampled_points_m`, one list for every condition or one per
+/// condition), then its planes (`horizontal_plane`, and `vertical_planes` if recorded), held
+/// where `hold_plane(turbine count)` says so and only reported elsewhere. Fails after every
+/// case has been checked (so the message has the worst of all) if a point or a held plane is
+/// `tol` or more off. Returns the worst (power, points, held planes).
+pub fn check_flow_references(
+    data: &str,
+    model: &str,
+    tol: f64,
+    hold_plane: impl Fn(usize) -> bool,
+) -> [f64; 3] {
+    use floris_core::{FarmEvaluator, FarmResult};
+    let doc = read_json(data);
+    let mut worst = [0.0f64; 3];
+    let mut worst_at = [String::new(), String::new(), String::new()];
+    let mut n_cases = 0;
+    for c in doc["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|c| c["model"] == model)
+    {
+        assert!(
+            c["stable_sort"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .all(|s| s == true),
+            "{}: FLORIS's turbine order is not the stable one",
+            c["name"]
+        );
+        let case = floris_input_case(c);
+        let o = &c["outputs"];
+        let per_condition = o["sampled_points_m"][0][0].is_array();
+        let mut ev = FarmEvaluator::new(&case.farm, &case.model).unwrap();
+        let mut r = FarmResult::default();
+        for k in 0..case.conditions.len() {
+            case.set_condition(&mut ev, k).unwrap();
+            let yaw = floats(&c["yaw_deg"][k]);
+            ev.evaluate(&yaw, &mut r).unwrap();
+            let power: Vec<f64> = r.turbines.iter().map(|t| t.power_w).collect();
+            let p = max_rel(&power, &floats(&o["turbine_power_W"][k]), 1.0);
+            assert!(p < 1e-9, "{} condition {k}: turbine power {p:e}", c["name"]);
+            let points = if per_condition {
+                points_of(&o["sampled_points_m"][k])
+            } else {
+                sampled_points(o)
+            };
+            let mut u = vec![0.0; points.len()];
+            ev.sample_points(&yaw, &points, &mut u).unwrap();
+            let e = max_rel(&u, &floats(&o["sampled_u_mps"][k]), 1e-3);
+            eprintln!("{} condition {k}: points {e:.2e}", c["name"]);
+            worst[0] = worst[0].max(p);
+            if e > worst[1] {
+                worst[1] = e;
+                worst_at[1] = format!("{} condition {k}", c["name"]);
+            }
+        }
+        let none = Vec::new();
+        let planes = o["horizontal_plane"].as_array().unwrap_or(&none);
+        let vertical = o["vertical_planes"].as_array().unwrap_or(&none);
+        let held = hold_plane(case.farm.len());
+        for hp in planes.iter().chain(vertical) {
+            let k = hp["condition"].as_u64().unwrap() as usize;
+            case.set_condition(&mut ev, k).unwrap();
+            let e = flow_plane_errors(&mut ev, &floats(&c["yaw_deg"][k]), hp);
+            let what = hp["normal"].as_str().unwrap_or("z");
+            eprintln!(
+                "{} condition {k}: plane {what} (u, v, w) {:.2e} {:.2e} {:.2e}{}",
+                c["name"],
+                e[0],
+                e[1],
+                e[2],
+                if held { "" } else { " (reported, not held)" }
+            );
+            let e = e.into_iter().fold(0.0, f64::max);
+            if held && e > worst[2] {
+                worst[2] = e;
+                worst_at[2] = format!("{} condition {k} plane {what}", c["name"]);
+            }
+        }
+        n_cases += 1;
+    }
+    assert!(n_cases >= 4, "{model}: only {n_cases} cases");
+    eprintln!("{model}: worst (power, points, plane) {worst:?}");
+    assert!(
+        worst[1] < tol,
+        "{model}: sampled points {:e} at {}",
+        worst[1],
+        worst_at[1]
+    );
+    assert!(
+        worst[2] < tol,
+        "{model}: plane {:e} at {}",
+        worst[2],
+        worst_at[2]
+    );
+    worst
 }
 
 /// Worst relative error of our plane's u at the height and resolution of FLORIS's
