@@ -11,26 +11,75 @@ use floris_core::wake::velocity::LateralReach;
 use crate::inflow::{Domain, dot, sub};
 
 /// The turbine state an OP carries downstream (what the wake equations need).
+///
+/// The velocity deficit and the deflection take the rotor's state at different points of
+/// FLORIS's solver step when the Gauss-Curl Hybrid terms are on: the deflection the yaw plus
+/// the wake-added yaw and the TI before the yaw-added mixing raises it, the deficit (and the
+/// GCH vortices) the yaw itself and the raised TI. Without GCH each pair holds one value twice.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OpState {
-    /// Yaw misalignment against the local flow at emission, FLORIS sign (rad).
+    /// Yaw misalignment against the local flow at emission, FLORIS sign (rad): the velocity
+    /// deficit's and the GCH vortices'.
     pub yaw_rad: f64,
+    /// The yaw the deflection takes (rad): `yaw_rad` plus GCH's wake-added yaw (secondary
+    /// steering; FLORIS's `effective_yaw_i`), `yaw_rad` without it.
+    pub effective_yaw_rad: f64,
     /// FLORIS's `ct_i` (Ct·cos γ) at emission.
     pub thrust_coefficient: f64,
     /// Axial induction at emission.
     pub axial_induction: f64,
-    /// Turbulence intensity at the rotor at emission (ambient with wake-added).
+    /// Turbulence intensity at the rotor at emission (ambient with wake-added, plus GCH's
+    /// yaw-added mixing): the velocity deficit's, and what FLORIS reports.
     pub turbulence_intensity: f64,
+    /// `turbulence_intensity` before GCH's yaw-added mixing (the same without it): the
+    /// deflection's.
+    pub deflection_turbulence_intensity: f64,
+    /// The rotor's cubic-mean speed at emission (m/s): the circulation of GCH's
+    /// wake-rotation vortex.
+    pub rotor_average_velocity_mps: f64,
+    /// FLORIS's `U∞` at emission (m/s): the mean free-stream speed over every rotor point of
+    /// the farm, which scales GCH's circulations and their decay.
+    pub u_inf_mps: f64,
 }
 
 impl OpState {
+    /// A state without GCH terms (each pair of the deficit's and the deflection's values
+    /// equal), for a rotor with no wake yet.
+    pub fn classic(
+        yaw_rad: f64,
+        thrust_coefficient: f64,
+        axial_induction: f64,
+        turbulence_intensity: f64,
+    ) -> Self {
+        Self {
+            yaw_rad,
+            effective_yaw_rad: yaw_rad,
+            thrust_coefficient,
+            axial_induction,
+            turbulence_intensity,
+            deflection_turbulence_intensity: turbulence_intensity,
+            rotor_average_velocity_mps: 0.0,
+            u_inf_mps: 0.0,
+        }
+    }
+
     fn lerp(&self, other: &Self, w: f64) -> Self {
         let l = |a: f64, b: f64| a + w * (b - a);
         Self {
             yaw_rad: l(self.yaw_rad, other.yaw_rad),
+            effective_yaw_rad: l(self.effective_yaw_rad, other.effective_yaw_rad),
             thrust_coefficient: l(self.thrust_coefficient, other.thrust_coefficient),
             axial_induction: l(self.axial_induction, other.axial_induction),
             turbulence_intensity: l(self.turbulence_intensity, other.turbulence_intensity),
+            deflection_turbulence_intensity: l(
+                self.deflection_turbulence_intensity,
+                other.deflection_turbulence_intensity,
+            ),
+            rotor_average_velocity_mps: l(
+                self.rotor_average_velocity_mps,
+                other.rotor_average_velocity_mps,
+            ),
+            u_inf_mps: l(self.u_inf_mps, other.u_inf_mps),
         }
     }
 }
@@ -81,6 +130,10 @@ pub struct Chain {
     /// OPs, from [`Self::refresh_extent`]; emptied when an OP is emitted or the OPs move.
     blocks: Vec<(Extent, LateralReach)>,
 }
+
+/// How near the plane of a rotor a point counts as abreast of it (m; [`Chain::before_start`]):
+/// far above the rounding of positions in a farm (< 1e-9 m), far below any spacing of rotors.
+pub const ABREAST_M: f64 = 1e-6;
 
 /// Segments per block of [`Chain::scan_in_reach`]: a block's box is about 64 OP spacings
 /// long (≈ 0.5 km at 8 m/s and 1 s steps), short against a chain of kilometres, whose one box
@@ -522,6 +575,36 @@ impl Chain {
         (w, foot, dir)
     }
 
+    /// Where `p` lies before the chain starts: between the plane of the rotor at `rotor_m`
+    /// (the chain's turbine) and its newest OP, which the wind has carried a step downstream
+    /// since its emission. The distance is measured from the rotor along the newest OP's
+    /// direction, the lateral offset from the rotor's axis, and the state is the newest OP's.
+    /// `None` elsewhere, or without OPs. A point abreast of the rotor (within
+    /// [`ABREAST_M`] of its plane, as the rotors of a row across an aligned wind are)
+    /// counts only if `abreast_counts`, at distance 0.
+    ///
+    /// Only GCH's transverse velocities reach there: FLORIS adds a rotor's vortices to every
+    /// point with dx ≥ 0, from its own plane on, while its Gaussian deficit is nil so close.
+    pub fn before_start(
+        &self,
+        p: [f64; 2],
+        rotor_m: [f64; 2],
+        abreast_counts: bool,
+    ) -> Option<ChainPosition> {
+        let first = self.ops.front()?;
+        let r = sub(p, rotor_m);
+        let along = dot(r, first.direction);
+        let abreast = along.abs() <= ABREAST_M;
+        if (abreast && !abreast_counts) || (!abreast && along < 0.0) || along >= first.distance_m {
+            return None;
+        }
+        Some(ChainPosition {
+            distance_m: if abreast { 0.0 } else { along },
+            lateral_m: dot(r, [-first.direction[1], first.direction[0]]),
+            state: first.state,
+        })
+    }
+
     /// The centreline point at path distance `distance_m`, its left normal and the state
     /// there; `None` if the chain is shorter.
     pub fn at_distance(&self, distance_m: f64) -> Option<([f64; 2], [f64; 2], OpState)> {
@@ -557,12 +640,7 @@ mod tests {
     use super::*;
 
     fn state(yaw_rad: f64) -> OpState {
-        OpState {
-            yaw_rad,
-            thrust_coefficient: 0.8,
-            axial_induction: 0.25,
-            turbulence_intensity: 0.06,
-        }
+        OpState::classic(yaw_rad, 0.8, 0.25, 0.06)
     }
 
     fn domain() -> Domain {
@@ -604,6 +682,26 @@ mod tests {
         assert!((hit.state.yaw_rad - 61.5).abs() < 1e-9);
         assert!(chain.locate([-5.0, 0.0]).is_none(), "upstream of the rotor");
         assert!(chain.locate([900.0, 0.0]).is_none(), "beyond the chain");
+    }
+
+    /// Between a rotor and its newest OP (a step downstream) a point is placed from the
+    /// rotor's plane; abreast of the rotor only if asked; never upstream or past the OP.
+    #[test]
+    fn points_before_the_chain_start_are_placed_from_the_rotor() {
+        let chain = grown([8.0, 0.0], 10);
+        // The newest OP was emitted at the rotor (0, 0) and has not moved yet.
+        assert!(chain.before_start([4.0, 30.0], [0.0, 0.0], true).is_none());
+        let mut moved = chain.clone();
+        moved.advect(1.0, &domain(), |_| [8.0, 0.0]);
+        let at = moved.before_start([3.0, -25.0], [0.0, 0.0], false).unwrap();
+        assert!((at.distance_m - 3.0).abs() < 1e-12 && (at.lateral_m + 25.0).abs() < 1e-12);
+        assert_eq!(at.state, moved.ops()[0].state);
+        let abreast = [0.5 * ABREAST_M, 900.0];
+        assert_eq!(moved.before_start(abreast, [0.0, 0.0], false), None);
+        let at = moved.before_start(abreast, [0.0, 0.0], true).unwrap();
+        assert_eq!(at.distance_m, 0.0);
+        assert!(moved.before_start([-1.0, 0.0], [0.0, 0.0], true).is_none());
+        assert!(moved.before_start([8.5, 0.0], [0.0, 0.0], true).is_none());
     }
 
     #[test]

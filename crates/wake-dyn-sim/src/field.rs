@@ -6,6 +6,7 @@ use floris_core::WakeModel;
 use floris_core::WakeSource;
 use floris_core::wake::combination::Combination;
 use floris_core::wake::deflection::Deflection;
+use floris_core::wake::gch::{self, GchTerms, VortexSource, Vortices};
 use floris_core::wake::velocity::{LateralReach, VelocityDeficit};
 
 use crate::chain::{Chain, ChainPosition, OpState};
@@ -63,12 +64,19 @@ impl MeanNow {
 pub(crate) struct Shedder {
     pub rotor_diameter_m: f64,
     pub hub_height_m: f64,
+    /// Tip-speed ratio (the circulation of GCH's wake-rotation vortex).
+    pub tsr: f64,
 }
+
+/// Most points in a column of a rotor grid: floris-core's largest n of the n×n grid.
+const MAX_COLUMN_POINTS: usize = floris_core::solver::MAX_TURBINE_GRID_POINTS;
 
 /// Everything that makes the wind at a point.
 #[derive(Debug, Clone)]
 pub(crate) struct WindField {
     pub wake: WakeModel,
+    /// The Gauss-Curl Hybrid terms on (floris-core's `gch`; all off: the classic model).
+    pub gch: GchTerms,
     pub ambient_ti: f64,
     pub wind_shear: f64,
     pub reference_height_m: f64,
@@ -179,7 +187,8 @@ impl WindField {
         }
     }
 
-    /// The wake source of chain `j` with the interpolated state `state`.
+    /// The wake source of chain `j` with the interpolated state `state`, as the velocity
+    /// deficit takes it (see [`OpState`]).
     #[inline]
     pub fn source(&self, j: usize, state: &OpState) -> WakeSource {
         WakeSource {
@@ -196,11 +205,72 @@ impl WindField {
         }
     }
 
+    /// [`Self::source`] as the deflection takes it: at the effective yaw (GCH's secondary
+    /// steering) and the TI before the yaw-added mixing, as in FLORIS's solver step.
+    #[inline]
+    pub fn deflection_source(&self, j: usize, state: &OpState) -> WakeSource {
+        WakeSource {
+            yaw_rad: state.effective_yaw_rad,
+            turbulence_intensity: state.deflection_turbulence_intensity,
+            ..self.source(j, state)
+        }
+    }
+
+    /// Chain `j`'s turbine as a shedder of GCH vortices with the OP state `state`.
+    #[inline]
+    pub fn vortex_source(&self, j: usize, state: &OpState) -> VortexSource {
+        VortexSource {
+            rotor_diameter_m: self.shedders[j].rotor_diameter_m,
+            hub_height_m: self.shedders[j].hub_height_m,
+            thrust_coefficient: state.thrust_coefficient,
+            axial_induction: state.axial_induction,
+            tsr: self.shedders[j].tsr,
+            rotor_average_velocity_mps: state.rotor_average_velocity_mps,
+            u_inf_mps: state.u_inf_mps,
+            wind_shear: self.wind_shear,
+        }
+    }
+
+    /// GCH's transverse velocities at a column of rotor points: the sums (Σ v, Σ max(w, 0))
+    /// (m/s, floris-core's [`Vortices::rotor_sums`]) that the vortices of chain `j`'s turbine
+    /// in the state `state` induce at points `dx_m` downstream of it along the chain,
+    /// `lateral_m` to the left of its centreline, at heights `z_m[p]` where the free stream's
+    /// shear is `dudz_per_s[p]`. At most [`MAX_COLUMN_POINTS`] points.
+    pub fn transverse_sums(
+        &self,
+        j: usize,
+        state: &OpState,
+        dx_m: f64,
+        lateral_m: f64,
+        z_m: &[f64],
+        dudz_per_s: &[f64],
+    ) -> (f64, f64) {
+        if state.thrust_coefficient <= 0.0 {
+            // A shut-down turbine (a fault) sheds no vortices.
+            return (0.0, 0.0);
+        }
+        let n = z_m.len();
+        let lambda = Vortices::mixing_lambda_m(self.shedders[j].rotor_diameter_m);
+        let lateral = [lateral_m; MAX_COLUMN_POINTS];
+        let mut decay = [0.0; MAX_COLUMN_POINTS];
+        for ((a, &z), &dudz) in decay.iter_mut().zip(z_m).zip(dudz_per_s) {
+            *a = gch::decay_coefficient(z, dudz, lambda, state.u_inf_mps);
+        }
+        // The set-point yaw, not the effective one (FLORIS's `calculate_transverse_velocity`).
+        Vortices::new(&self.vortex_source(j, state), state.yaw_rad).rotor_sums(
+            dx_m,
+            &lateral[..n],
+            0.0,
+            z_m,
+            &decay[..n],
+        )
+    }
+
     /// Chain `j`'s wake deflection `distance_m` downstream for the OP state `state` (m).
     #[inline]
     pub fn deflection_m(&self, j: usize, state: &OpState, distance_m: f64) -> f64 {
         let d = &self.wake.deflection;
-        let delta = d.deflection_m(&d.prepare(&self.source(j, state)), distance_m);
+        let delta = d.deflection_m(&d.prepare(&self.deflection_source(j, state)), distance_m);
         // × 1.0 (the default) is exact: the unscaled plant's deflection is the model's bit for bit.
         self.deflection_scale * delta
     }
@@ -212,7 +282,7 @@ impl WindField {
     pub fn op_deflection_bound_m(&self, j: usize, state: &OpState) -> f64 {
         let d = &self.wake.deflection;
         let bound = d.deflection_bound_m(
-            &d.prepare(&self.source(j, state)),
+            &d.prepare(&self.deflection_source(j, state)),
             self.deflection_bound_distance_m,
         );
         let b = 1.25 * self.deflection_scale * bound + 1.0;

@@ -11,7 +11,10 @@
 //!   wake at a point is `floris-core`'s Gaussian deficit and deflection, evaluated with the
 //!   state interpolated between the OPs either side of the point's downstream distance, about
 //!   the chain's centreline; `sosfs` superposition and Crespo–Hernández added TI with FLORIS's
-//!   rules. In steady laminar inflow this is FLORIS exactly (tests: < 1e-13).
+//!   rules. In steady laminar inflow this is FLORIS exactly (tests: < 1e-13). With FLORIS's
+//!   Gauss-Curl Hybrid terms on ([`SimConfig::gch`]), the OPs' vortices (`floris-core`'s
+//!   `wake::gch`) give each rotor its wake-added yaw and yaw-added mixing, which its new OPs
+//!   carry.
 //! - **Inflow** ([`inflow`]): mean speed/direction series (constant, step, ramp, CSV) and
 //!   events that travel from the inflow boundary (the paper's 1 m/s cross-wind).
 //! - **Turbulence** ([`turbulence`]): a seeded frozen periodic 2D von Kármán field of u', v'

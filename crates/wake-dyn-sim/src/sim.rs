@@ -3,8 +3,10 @@
 use floris_core::count;
 use floris_core::grid::rotor_point_offset_m;
 use floris_core::wake::combination::Combination;
+use floris_core::wake::gch::{self, GchTerms};
 use floris_core::wake::turbulence::{self, AddedTurbulence};
-use floris_core::{Farm, FlowConditions, WakeModel};
+use floris_core::wake::velocity::VelocityModel;
+use floris_core::{Farm, FarmModel, FlorisError, FlowConditions, WakeModel};
 use lidar_fit::{Lidar, NoiseModel, ScanPattern, wind_angle_in_lidar_frame_deg};
 use nalgebra::{Point3, Vector3};
 use rand::SeedableRng;
@@ -75,8 +77,13 @@ impl Default for LidarConfig {
 pub struct SimConfig {
     /// Layout and turbines (floris-core).
     pub farm: Farm,
-    /// Wake equations (floris-core; FLORIS's classic Gauss by default).
+    /// Wake equations (floris-core; FLORIS's classic Gauss by default). The velocity deficit
+    /// must be `gauss` ([`SimConfig::check_wake_model`]).
     pub wake: WakeModel,
+    /// The Gauss-Curl Hybrid terms (floris-core's `gch`; all off by default, the classic
+    /// model): secondary steering, yaw-added recovery and transverse velocities, from the
+    /// vortices the OPs carry (docs/wake-dyn-sim.md).
+    pub gch: GchTerms,
     /// n of the n×n rotor points (FLORIS's `turbine_grid_points`).
     pub rotor_grid_points: usize,
     /// Mean wind speed at the reference height and direction over time.
@@ -116,6 +123,7 @@ impl SimConfig {
         Ok(Self {
             farm,
             wake: WakeModel::default(),
+            gch: GchTerms::CLASSIC,
             rotor_grid_points: 3,
             mean_wind: MeanWindSeries::constant(flow.wind_speed_mps, flow.wind_direction_deg)?,
             turbulence_intensity: flow.turbulence_intensity,
@@ -131,6 +139,34 @@ impl SimConfig {
             wake_centre_distance_d: floris_core::optimize::WAKE_CENTRE_DISTANCE_D,
             deflection_scale: 1.0,
         })
+    }
+}
+
+impl SimConfig {
+    /// Checks that the simulator can run the wake model: floris-core's checks of the model
+    /// and its GCH terms, and a `gauss` velocity deficit. The simulator evaluates a wake
+    /// pointwise from the state interpolated along its chain: TurbOPark's wake integral
+    /// (`turbopark`), `cc`'s cumulative sum over the rotors upstream and `empirical_gauss`'s
+    /// own solver have no such form; top-hat `jensen` has, but the meandering frame narrows a
+    /// Gaussian cross-section and a top hat has no width to narrow; `turboparkgauss` ignores
+    /// the deflection (docs/wake-dyn-sim.md). [`Simulation::new`] calls it.
+    pub fn check_wake_model(&self) -> Result<(), SimError> {
+        FarmModel {
+            wake: self.wake,
+            gch: self.gch,
+            ..FarmModel::default()
+        }
+        .validate()?;
+        let velocity = &self.wake.velocity;
+        if !matches!(velocity, VelocityModel::Gauss(_)) {
+            return Err(FlorisError::Unsupported {
+                option: "wake.model_strings.velocity_model".into(),
+                value: velocity.name().into(),
+                hint: "the dynamic simulator (wake-dyn-sim) runs the Gaussian deficit `gauss` only (classic or with the GCH terms): TurbOPark's wake integral, `cc`'s cumulative sum and `empirical_gauss`'s own solver have no observation-point form, top-hat `jensen` has no Gaussian width for the meandering frame, and `turboparkgauss` ignores deflection — use them for eval/optimize/table",
+            }
+            .into());
+        }
+        Ok(())
     }
 }
 
@@ -153,7 +189,8 @@ pub struct TurbineMeasurement {
     pub thrust_coefficient: f64,
     /// Axial induction.
     pub axial_induction: f64,
-    /// Turbulence intensity at the rotor (ambient with wake-added).
+    /// Turbulence intensity at the rotor (ambient with wake-added, with GCH's yaw-added
+    /// mixing: FLORIS's `get_turbine_TIs`).
     pub turbulence_intensity: f64,
     /// Truth: the wake centre's lateral offset y' (turbine frame of the current mean wind)
     /// at the configured distance downstream (m); NaN until the wake has reached it.
@@ -194,6 +231,11 @@ struct Rotor {
     points: Vec<(f64, f64, f64)>,
     /// n of the n×n grid: `points[iy * n + iz]`, iy across, iz up.
     grid_points: usize,
+    /// The heights of a column of the grid (the same for each), `iz` up (m).
+    column_z_m: Vec<f64>,
+    /// Per height of a column: the free stream's shear du/dz per unit of the mean speed at
+    /// the reference height, `α·(1/z_ref)^α·z^(α−1)` (1/m; GCH's decay).
+    column_shear_gradient_per_m: Vec<f64>,
     hub_shear_factor: f64,
 }
 
@@ -210,6 +252,9 @@ struct Scratch {
     lateral_m: Vec<f64>,
     /// The state of the added-turbulence source per chain (at the rotor's distance).
     state: Vec<OpState>,
+    /// GCH: the sums over the rotor's points of the transverse velocities (Σ v, Σ max(w, 0))
+    /// the other turbines' vortices induce there (m/s).
+    transverse_sum_mps: (f64, f64),
     point_ti: Vec<f64>,
     /// Per lidar: the chains that may reach its scan (indices).
     candidates: Vec<Vec<usize>>,
@@ -227,6 +272,9 @@ pub struct Simulation {
     pub(crate) actuators: Vec<YawActuator>,
     pub(crate) faults: crate::faults::PlantFaults,
     states: Vec<OpState>,
+    /// The mean of the shear factor over every rotor point of the farm: FLORIS's `U∞` is the
+    /// mean wind speed times it.
+    mean_shear_factor: f64,
     wake_centre_distance_m: Vec<f64>,
     lidars: Vec<Lidar>,
     lidar_rngs: Vec<ChaCha8Rng>,
@@ -251,7 +299,7 @@ impl Simulation {
         positive("air_density_kg_m3", c.air_density_kg_m3)?;
         positive("wake_centre_distance_d", c.wake_centre_distance_d)?;
         non_negative("deflection_scale", c.deflection_scale)?;
-        c.wake.validate()?;
+        c.check_wake_model()?;
         c.actuator.validate()?;
         if c.rotor_grid_points == 0 || c.rotor_grid_points > MAX_ROTOR_GRID_POINTS {
             return Err(SimError::OutOfRange {
@@ -348,23 +396,43 @@ impl Simulation {
                         (offset(iy), z, shear(z))
                     })
                     .collect();
+                let column_z_m: Vec<f64> = (0..ng).map(|iz| t.hub_height_m + offset(iz)).collect();
+                // floris-core's `FlowConditions::shear_at_height_per_s` per unit speed.
+                let column_shear_gradient_per_m = column_z_m
+                    .iter()
+                    .map(|&z| {
+                        c.wind_shear
+                            * (1.0 / reference_height_m).powf(c.wind_shear)
+                            * z.powf(c.wind_shear - 1.0)
+                    })
+                    .collect();
                 Rotor {
                     position_m: [c.farm.layout_x_m()[k], c.farm.layout_y_m()[k]],
                     hub_height_m: t.hub_height_m,
                     diameter_m: t.rotor_diameter_m,
                     points,
                     grid_points: ng,
+                    column_z_m,
+                    column_shear_gradient_per_m,
                     hub_shear_factor: shear(t.hub_height_m),
                 }
             })
             .collect();
         let shedders = rotors
             .iter()
-            .map(|r| Shedder {
+            .enumerate()
+            .map(|(k, r)| Shedder {
                 rotor_diameter_m: r.diameter_m,
                 hub_height_m: r.hub_height_m,
+                tsr: c.farm.turbine(k).tsr,
             })
             .collect();
+        let point_count: usize = rotors.iter().map(|r| r.points.len()).sum();
+        let mean_shear_factor = rotors
+            .iter()
+            .flat_map(|r| r.points.iter().map(|&(_, _, shear)| shear))
+            .sum::<f64>()
+            / point_count as f64;
         // Enough OPs to cross the domain at a third of the mean speed with 1 s steps: a
         // reservation only (a chain grows past it), bounded so a near-calm start cannot ask
         // for terabytes.
@@ -372,6 +440,7 @@ impl Simulation {
 
         let field = WindField {
             wake: c.wake,
+            gch: c.gch,
             ambient_ti: c.turbulence_intensity,
             wind_shear: c.wind_shear,
             reference_height_m,
@@ -450,15 +519,8 @@ impl Simulation {
             actuator: c.actuator,
             actuators,
             faults: crate::faults::PlantFaults::new(n),
-            states: vec![
-                OpState {
-                    yaw_rad: 0.0,
-                    thrust_coefficient: 0.0,
-                    axial_induction: 0.0,
-                    turbulence_intensity: c.turbulence_intensity,
-                };
-                n
-            ],
+            states: vec![OpState::classic(0.0, 0.0, 0.0, c.turbulence_intensity); n],
+            mean_shear_factor,
             lidars,
             lidar_rngs,
             lidar_steer_deg: vec![f64::NAN; n],
@@ -477,15 +539,8 @@ impl Simulation {
                 distance_sum_m: vec![0.0; n],
                 located: vec![0; n],
                 lateral_m: vec![f64::NAN; n * np],
-                state: vec![
-                    OpState {
-                        yaw_rad: 0.0,
-                        thrust_coefficient: 0.0,
-                        axial_induction: 0.0,
-                        turbulence_intensity: 0.0,
-                    };
-                    n
-                ],
+                state: vec![OpState::classic(0.0, 0.0, 0.0, 0.0); n],
+                transverse_sum_mps: (0.0, 0.0),
                 point_ti: vec![0.0; np],
                 candidates: vec![Vec::with_capacity(n); n],
             },
@@ -777,7 +832,8 @@ impl Simulation {
     /// and wake-added turbulence rules, with the wakes read off the other turbines' chains.
     fn rotor_state(&mut self, k: usize, mean: &MeanNow) -> (OpState, TurbineMeasurement) {
         let field = &self.field;
-        let rotor = &self.rotors[k];
+        let rotors = &self.rotors;
+        let rotor = &rotors[k];
         let s = &mut self.scratch;
         let n = self.rotors.len();
         let np = rotor.points.len();
@@ -792,6 +848,18 @@ impl Simulation {
         let ng = rotor.grid_points;
         let mut speed = [0.0; MAX_ROTOR_GRID_POINTS];
         let mut total = [0.0; MAX_ROTOR_GRID_POINTS];
+        // GCH: the free stream's shear at a column's heights, for the vortices' decay.
+        let transverse = field.gch.transverse_velocities;
+        let mut dudz_per_s = [0.0; MAX_ROTOR_GRID_POINTS];
+        if transverse {
+            for (d, &g) in dudz_per_s
+                .iter_mut()
+                .zip(&rotor.column_shear_gradient_per_m)
+            {
+                *d = mean.speed_mps * g;
+            }
+        }
+        s.transverse_sum_mps = (0.0, 0.0);
         for iy in 0..ng {
             let column = &rotor.points[iy * ng..(iy + 1) * ng];
             let lateral = column[0].0;
@@ -807,8 +875,39 @@ impl Simulation {
             }
             for j in (0..n).filter(|&j| j != k) {
                 let Some(at) = field.chains[j].locate(pt) else {
+                    // GCH's vortices reach from the rotor's plane on, before the chain
+                    // starts. Rotors abreast: FLORIS adds each rotor's vortices (at dx = 0) to
+                    // those after it in its stable sort, i.e. of higher index.
+                    let near = transverse
+                        .then(|| field.chains[j].before_start(pt, rotors[j].position_m, j < k))
+                        .flatten();
+                    if let Some(at) = near {
+                        let (v, w) = field.transverse_sums(
+                            j,
+                            &at.state,
+                            at.distance_m,
+                            at.lateral_m,
+                            &rotor.column_z_m,
+                            &dudz_per_s[..ng],
+                        );
+                        s.transverse_sum_mps.0 += v;
+                        s.transverse_sum_mps.1 += w;
+                    }
                     continue;
                 };
+                if transverse {
+                    // The vortices reach every rotor downstream (no lateral mask in FLORIS).
+                    let (v, w) = field.transverse_sums(
+                        j,
+                        &at.state,
+                        at.distance_m,
+                        at.lateral_m,
+                        &rotor.column_z_m,
+                        &dudz_per_s[..ng],
+                    );
+                    s.transverse_sum_mps.0 += v;
+                    s.transverse_sum_mps.1 += w;
+                }
                 let wake = field.located_wake(j, &at);
                 for (iz, &(_, z, _)) in column.iter().enumerate() {
                     let p = iy * ng + iz;
@@ -883,12 +982,24 @@ impl Simulation {
         if self.faults.shut_down[k] {
             (op.power_w, op.thrust_coefficient, op.axial_induction) = (0.0, 0.0, 0.0);
         }
-        let state = OpState {
-            yaw_rad: wake_yaw_rad,
-            thrust_coefficient: op.thrust_coefficient,
-            axial_induction: op.axial_induction,
-            turbulence_intensity: ti,
+        let mut state = OpState {
+            rotor_average_velocity_mps: average,
+            u_inf_mps: mean.speed_mps * self.mean_shear_factor,
+            ..OpState::classic(wake_yaw_rad, op.thrust_coefficient, op.axial_induction, ti)
         };
+        if field.gch.any() && op.thrust_coefficient > 0.0 {
+            // (A shut-down rotor sheds no vortices, and its wake-added yaw would be 0/0.)
+            let upstream = s.transverse_sum_mps;
+            apply_gch(
+                field,
+                k,
+                rotor,
+                upstream,
+                &dudz_per_s,
+                &s.point_ti,
+                &mut state,
+            );
+        }
         let meas = TurbineMeasurement {
             power_w: op.power_w,
             yaw_deg: yaw_rad.to_degrees(),
@@ -898,7 +1009,7 @@ impl Simulation {
             rotor_effective_velocity_mps: op.rotor_effective_velocity_mps,
             thrust_coefficient: op.thrust_coefficient,
             axial_induction: op.axial_induction,
-            turbulence_intensity: ti,
+            turbulence_intensity: state.turbulence_intensity,
             wake_centre_m: f64::NAN,
         };
         (state, meas)
@@ -970,6 +1081,57 @@ impl Simulation {
             .try_for_each(|(k, ((((lidar, steer_deg), scan), rng), candidates))| {
                 shared.scan(k, lidar, steer_deg, scan, rng, candidates)
             })
+    }
+}
+
+/// The GCH terms of turbine `k` (its `rotor`) in the state `state` it is about to emit, in
+/// the order of floris-core's sequential solver step: the wake-added yaw from the spanwise
+/// velocity `upstream_sum_mps.0` the other turbines' vortices induce over its points (summed)
+/// sets the deflection's effective yaw (secondary steering); the yaw-added mixing from those
+/// and its own vortices' velocities at its points raises the TI its deficit takes (yaw-added
+/// recovery; FLORIS takes the TI of the rotor's first point, `point_ti[0]`). `dudz_per_s`:
+/// the free stream's shear at a column's heights. The physics is floris-core's `wake::gch`.
+fn apply_gch(
+    field: &WindField,
+    k: usize,
+    rotor: &Rotor,
+    upstream_sum_mps: (f64, f64),
+    dudz_per_s: &[f64],
+    point_ti: &[f64],
+    state: &mut OpState,
+) {
+    let terms = field.gch;
+    let np = rotor.points.len() as f64;
+    let (mut own_v, mut own_w) = upstream_sum_mps;
+    if terms.secondary_steering {
+        let points = rotor.points.iter().map(|&(dy, z, _)| (dy, z));
+        let added_deg = gch::wake_added_yaw_deg(&field.vortex_source(k, state), points, own_v / np);
+        state.effective_yaw_rad = state.yaw_rad + added_deg.to_radians();
+    }
+    if terms.transverse_velocities {
+        // Its own vortices at its own points (dx = 0: no decay yet), for its mixing.
+        let ng = rotor.grid_points;
+        for iy in 0..ng {
+            let (v, w) = field.transverse_sums(
+                k,
+                state,
+                0.0,
+                rotor.points[iy * ng].0,
+                &rotor.column_z_m,
+                &dudz_per_s[..ng],
+            );
+            own_v += v;
+            own_w += w;
+        }
+    }
+    if terms.yaw_added_recovery {
+        let mixing = gch::yaw_added_mixing(
+            state.rotor_average_velocity_mps,
+            point_ti[0],
+            own_v / np,
+            own_w / np,
+        );
+        state.turbulence_intensity += gch::GCH_GAIN * mixing;
     }
 }
 

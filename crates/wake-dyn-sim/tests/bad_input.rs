@@ -171,3 +171,22 @@ fn bad_snapshot_requests_are_rejected() {
         .unwrap();
     assert_eq!(snap.speed_mps().len(), 77);
 }
+
+/// A velocity model without the simulator's pointwise form is refused by name when the
+/// simulation is built, and so is a GCH term FLORIS refuses for the model; the Gaussian
+/// deficit runs classic and with every GCH term.
+#[test]
+fn wake_models_the_simulator_cannot_run_are_refused_by_name() {
+    use floris_core::wake::gch::GchTerms;
+    use floris_core::wake::velocity::{VelocityModel, jensen::JensenVelocityDeficit};
+    let mut c = config();
+    c.wake.velocity = VelocityModel::Jensen(JensenVelocityDeficit::default());
+    let e = Simulation::new(c, 0).unwrap_err().to_string();
+    assert!(
+        e.contains("velocity_model") && e.contains("jensen") && e.contains("wake-dyn-sim"),
+        "{e}"
+    );
+    let mut c = config();
+    c.gch = GchTerms::ALL;
+    Simulation::new(c, 0).unwrap();
+}

@@ -6,6 +6,7 @@ mod common;
 
 use common::*;
 use floris_core::{FarmEvaluator, FarmModel, FarmResult, FlowConditions};
+use wake_dyn_sim::{SimConfig, Simulation};
 
 /// Largest relative power error of the settled simulation against floris-core.
 fn worst_error_vs_floris_core(farm: floris_core::Farm, flow: &FlowConditions, yaw: &[f64]) -> f64 {
@@ -113,6 +114,107 @@ fn wake_centre_truth_matches_floris_core_deflection() {
             (t.wake_centre_m - expected).abs() < 0.01,
             "turbine {k}: {} m vs {expected} m",
             t.wake_centre_m
+        );
+    }
+}
+
+/// floris-core's FLORIS 4.7 reference runs (`scripts/` in floris-core wrote them).
+const MODEL_REFS: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../floris-core/tests/data/model_refs.json"
+);
+
+/// Turbine powers of floris-core's steady solve (W).
+fn steady_powers(
+    farm: &floris_core::Farm,
+    model: &FarmModel,
+    flow: &FlowConditions,
+    yaw: &[f64],
+) -> Vec<f64> {
+    let mut ev = FarmEvaluator::new(farm, model).unwrap();
+    ev.set_conditions(flow).unwrap();
+    let mut r = FarmResult::default();
+    ev.evaluate(yaw, &mut r).unwrap();
+    r.turbines.iter().map(|t| t.power_w).collect()
+}
+
+fn worst_relative(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x / y - 1.0).abs())
+        .fold(0.0, f64::max)
+}
+
+/// Issue 12 item 6: with FLORIS's Gauss-Curl Hybrid terms on (all three, and secondary
+/// steering alone), the settled laminar simulation is floris-core's GCH solve — the same
+/// arithmetic, so only rounding is left (< 1e-12) — and FLORIS 4.7's GCH powers within the
+/// brief's 0.5 %: on the paper's 3×3 (yaw 0 and three yawed set-points, turbines abreast in
+/// each column) and a yawed 3-turbine row in four conditions (272° and 265° among them). The
+/// GCH terms move powers against the classic model by far more than each bound: with all
+/// three on by up to 21 % (the test could fail on the 0.5 %), with secondary steering alone by
+/// about 1e-6 (on the 1e-12).
+#[test]
+fn gch_cases_match_floris_core_and_floris() {
+    const ROUNDING: f64 = 1e-12;
+    const CONTRACT: f64 = 0.005;
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(MODEL_REFS).unwrap()).unwrap();
+    let cases = doc["cases"].as_array().unwrap();
+    for (name, bound) in [
+        ("gch/paper_3x3_270", CONTRACT),
+        ("gch/row_3_nrel", CONTRACT),
+        ("gch_ss/paper_3x3_270", ROUNDING),
+        ("gch_ss/row_3_nrel", ROUNDING),
+    ] {
+        let c = cases.iter().find(|c| c["name"] == name).unwrap();
+        let text = serde_json::to_string(&c["floris_input"]).unwrap();
+        let case = floris_core::input::from_floris_yaml(&text, std::path::Path::new(".")).unwrap();
+        assert!(case.model.gch.any(), "{name}");
+        let classic_model = FarmModel {
+            gch: floris_core::wake::gch::GchTerms::CLASSIC,
+            ..case.model
+        };
+        let mut largest_gch_effect = 0.0f64;
+        for (k, flow) in case.conditions.iter().enumerate() {
+            let yaw = f64s(&c["yaw_deg"][k]);
+            let steady = steady_powers(&case.farm, &case.model, flow, &yaw);
+            let classic = steady_powers(&case.farm, &classic_model, flow, &yaw);
+            let floris = f64s(&c["outputs"]["turbine_power_W"][k]);
+            let mut config = SimConfig::new(case.farm.clone(), flow).unwrap();
+            config.wake = case.model.wake;
+            config.gch = case.model.gch;
+            config.rotor_grid_points = case.model.turbine_grid_points;
+            config.initial_yaw_deg = Some(yaw.clone());
+            let mut sim = Simulation::new(config, 1).unwrap();
+            run(&mut sim, 700.0, 1.0, &yaw);
+            let simulated: Vec<f64> = sim
+                .measurements()
+                .turbines
+                .iter()
+                .map(|t| t.power_w)
+                .collect();
+            let (vs_core, vs_floris) = (
+                worst_relative(&simulated, &steady),
+                worst_relative(&simulated, &floris),
+            );
+            let gch_effect = worst_relative(&steady, &classic);
+            eprintln!(
+                "{name} condition {k}: worst power error vs floris-core {vs_core:.2e}, vs FLORIS \
+                 {vs_floris:.2e}; GCH against classic {gch_effect:.2e}"
+            );
+            assert!(
+                vs_core < ROUNDING,
+                "{name} condition {k}: {vs_core} vs floris-core"
+            );
+            assert!(
+                vs_floris < CONTRACT,
+                "{name} condition {k}: {vs_floris} vs FLORIS"
+            );
+            largest_gch_effect = largest_gch_effect.max(gch_effect);
+        }
+        assert!(
+            largest_gch_effect > 10.0 * bound,
+            "{name}: GCH moves no power by more than {largest_gch_effect}, against {bound}"
         );
     }
 }

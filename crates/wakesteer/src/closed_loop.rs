@@ -148,33 +148,13 @@ pub const DECAY_TIME_S: f64 = 120.0;
 
 /// The simulator configuration of the study (no disturbance).
 pub fn sim_config(study: &StudyConfig) -> Result<SimConfig> {
-    if study.case.model.gch.any() {
-        // wake-dyn-sim evaluates the classic Gaussian equations along its chains; handing it a
-        // GCH case would silently drop the GCH terms.
-        return Err(floris_core::FlorisError::Unsupported {
-            option: "model.enable_secondary_steering/enable_yaw_added_recovery/enable_transverse_velocities".into(),
-            value: "true".into(),
-            hint: "the dynamic simulator (wake-dyn-sim) implements the classic Gauss model only; GCH there is not implemented yet — use GCH for eval/optimize/table",
-        }
-        .into());
-    }
-    // wake-dyn-sim evaluates a wake pointwise along its observation-point chains: only the
-    // Gaussian deficit has that form in floris-core. The others are refused by name rather
-    // than run with physics FLORIS does not have.
-    let velocity = &study.case.model.wake.velocity;
-    if !matches!(
-        velocity,
-        floris_core::wake::velocity::VelocityModel::Gauss(_)
-    ) {
-        return Err(floris_core::FlorisError::Unsupported {
-            option: "model.velocity_model".into(),
-            value: velocity.name().into(),
-            hint: "the dynamic simulator (wake-dyn-sim) runs the Gaussian deficit `gauss` only: top-hat `jensen`, TurbOPark's wake integral, `cc`'s cumulative sum and `empirical_gauss`'s own solver have no observation-point form there, and `turboparkgauss` ignores deflection — use them for eval/optimize/table",
-        }
-        .into());
-    }
     let mut c = SimConfig::new(study.case.farm.clone(), study.flow())?;
     c.wake = study.case.model.wake;
+    c.gch = study.case.model.gch;
+    // The simulator runs the Gaussian deficit only, classic or with the GCH terms; the other
+    // velocity models are refused here by name (before any feedforward is computed for them)
+    // rather than run with physics FLORIS does not have.
+    c.check_wake_model()?;
     c.rotor_grid_points = study.simulation.rotor_grid_points;
     let t = &study.turbulence;
     c.turbulence = t.enabled.then(|| t.sim_config());
@@ -526,9 +506,19 @@ mod tests {
     use crate::config::StudyConfig;
 
     /// Every velocity model without an observation-point form is refused by name for the
-    /// simulator, as GCH is; the Gaussian one runs.
+    /// simulator; the Gaussian one runs, classic and with the GCH terms (which reach the
+    /// simulator's configuration).
     #[test]
-    fn the_simulator_refuses_non_gaussian_velocity_models_by_name() {
+    fn the_simulator_runs_gauss_and_gch_and_refuses_other_velocity_models_by_name() {
+        let grid =
+            "[farm]\ngrid = { rows = 2, columns = 1, spacing_x_d = 7.0, spacing_y_d = 5.0 }\n";
+        let gch = format!(
+            "{grid}[model]\nenable_secondary_steering = true\nenable_yaw_added_recovery = true\n\
+             enable_transverse_velocities = true"
+        );
+        let study = StudyConfig::from_toml_str(&gch, std::path::Path::new(".")).unwrap();
+        let config = sim_config(&study).unwrap();
+        assert_eq!(config.gch, floris_core::wake::gch::GchTerms::ALL);
         for (model, deflection, turbulence, refused) in [
             ("gauss", "gauss", "crespo_hernandez", false),
             ("jensen", "gauss", "crespo_hernandez", true),
@@ -545,8 +535,7 @@ mod tests {
             ),
         ] {
             let text = format!(
-                "[farm]\ngrid = {{ rows = 2, columns = 1, spacing_x_d = 7.0, spacing_y_d = 5.0 }}\n\
-                 [model]\nvelocity_model = \"{model}\"\ndeflection_model = \"{deflection}\"\n\
+                "{grid}[model]\nvelocity_model = \"{model}\"\ndeflection_model = \"{deflection}\"\n\
                  turbulence_model = \"{turbulence}\""
             );
             let study = StudyConfig::from_toml_str(&text, std::path::Path::new(".")).unwrap();

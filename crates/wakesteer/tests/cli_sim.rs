@@ -135,19 +135,54 @@ fn sim_writes_the_study_turbine_names_in_its_csv() {
     );
 }
 
+/// Issue 12 item 6: a case with FLORIS's GCH terms runs through the plant, and they change
+/// what a yawed farm's back rows get against the classic model (FLORIS 4.7: +19 % in power
+/// for the last row at this yaw), not the front row's power.
 #[test]
-fn sim_refuses_what_the_simulator_cannot_run() {
-    let dir = empty_dir("sim-gch");
-    let text = std::fs::read_to_string(STUDY).unwrap();
+fn sim_runs_a_gch_case_and_refuses_what_the_simulator_cannot_run() {
+    let laminar = laminar_study("sim-gch");
+    let text = std::fs::read_to_string(&laminar).unwrap();
     let gch = text.replacen(
         "[model]\n",
-        "[model]\nenable_secondary_steering = true\n",
+        "[model]\nenable_secondary_steering = true\nenable_yaw_added_recovery = true\n\
+         enable_transverse_velocities = true\n",
         1,
     );
-    let path = dir.join("gch.toml");
-    std::fs::write(&path, gch).unwrap();
-    let o = sim(&[path.to_str().unwrap(), "--duration-s", "10"]);
-    assert_refused(&o, &["enable_secondary_steering", "wake-dyn-sim"]);
+    assert_ne!(gch, text);
+    let gch_path = laminar.with_file_name("gch.toml");
+    std::fs::write(&gch_path, gch).unwrap();
+    let run = |case: &std::path::Path| {
+        json(&sim(&[
+            case.to_str().unwrap(),
+            "--yaw-deg",
+            "25,25,25,20,20,20,0,0,0",
+            "--lidar",
+            "off",
+            "--duration-s",
+            "800",
+            "--json",
+        ]))
+    };
+    let (classic, gch) = (run(&laminar), run(&gch_path));
+    let power = |r: &serde_json::Value, k: usize| r["turbines"][k]["power_w"].as_f64().unwrap();
+    for k in 0..3 {
+        assert_eq!(power(&gch, k), power(&classic, k), "T{}", k + 1);
+    }
+    for k in 6..9 {
+        let gain = power(&gch, k) / power(&classic, k) - 1.0;
+        assert!(gain > 0.1, "T{}: GCH {gain:+.3} against classic", k + 1);
+    }
+
+    let jensen = text.replacen(
+        "velocity_model = \"gauss\"",
+        "velocity_model = \"jensen\"",
+        1,
+    );
+    assert_ne!(jensen, text);
+    let jensen_path = laminar.with_file_name("jensen.toml");
+    std::fs::write(&jensen_path, jensen).unwrap();
+    let o = sim(&[jensen_path.to_str().unwrap(), "--duration-s", "10"]);
+    assert_refused(&o, &["velocity_model", "jensen", "wake-dyn-sim"]);
     let o = sim(&[STUDY, "--dt-s", "0", "--duration-s", "10"]);
     assert_refused(&o, &["dt_s"]);
 }
