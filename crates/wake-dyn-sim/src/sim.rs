@@ -140,9 +140,7 @@ impl SimConfig {
             deflection_scale: 1.0,
         })
     }
-}
 
-impl SimConfig {
     /// Checks that the simulator can run the wake model: floris-core's checks of the model
     /// and its GCH terms, and a `gauss` velocity deficit. The simulator evaluates a wake
     /// pointwise from the state interpolated along its chain: TurbOPark's wake integral
