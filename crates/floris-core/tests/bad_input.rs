@@ -818,3 +818,34 @@ fn turbopark_with_no_deflection_refuses_yaw_except_on_the_last_rotor() {
     let e = ev.evaluate(&[0.0, 0.0, 15.0], &mut out).unwrap_err();
     assert!(e.to_string().contains("yaw_deg[2]"), "{e}");
 }
+
+/// FLORIS's flow grids as an input file's solver type give no turbine results: refused by
+/// name, pointing at the flow-sampling calls; an unknown type is refused too.
+#[test]
+fn flow_grids_as_solver_type_are_refused_by_name() {
+    for grid in [
+        "flow_field_grid",
+        "flow_field_planar_grid",
+        "points_grid",
+        "no_such_grid",
+    ] {
+        let e =
+            example_yaml("gch.yaml", "type: turbine_grid", &format!("type: {grid}")).unwrap_err();
+        match e {
+            FlorisError::Unsupported {
+                option,
+                value,
+                hint,
+            } => {
+                assert_eq!(option, "solver.type");
+                assert_eq!(value, grid);
+                assert!(
+                    hint.contains("turbine_grid")
+                        && (grid == "no_such_grid") != hint.contains("flow"),
+                    "{grid}: {hint}"
+                );
+            }
+            other => panic!("{grid}: {other:?}"),
+        }
+    }
+}

@@ -128,6 +128,13 @@ pub(crate) fn rotor_grid(option: &str, value: &str) -> Result<RotorGrid> {
     match value {
         "turbine_grid" => Ok(RotorGrid::Turbine),
         "turbine_cubature_grid" => Ok(RotorGrid::Cubature),
+        v @ ("flow_field_grid" | "flow_field_planar_grid" | "points_grid") => {
+            Err(FlorisError::Unsupported {
+                option: option.into(),
+                value: v.into(),
+                hint: "a flow grid gives no turbine results; solve on turbine_grid or turbine_cubature_grid and sample the flow (wakesteer flow --plane/--csv, FarmEvaluator::flow_plane / sample_points, Python's calculate_*_plane / sample_flow_at_points)",
+            })
+        }
         v => Err(FlorisError::Unsupported {
             option: option.into(),
             value: v.into(),
