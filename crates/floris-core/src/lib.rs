@@ -53,8 +53,8 @@ pub use error::{FlorisError, Result};
 pub use farm::Farm;
 pub use flow::FlowConditions;
 pub use solver::{
-    FarmEvaluator, FarmModel, FarmResult, FlowPlane, HorizontalPlane, PlaneNormal, TurbineResult,
-    evaluate, evaluate_many, farm_power_many,
+    FarmEvaluator, FarmModel, FarmResult, FlowPlane, HorizontalPlane, PlaneBounds, PlaneNormal,
+    TurbineResult, evaluate, evaluate_many, farm_power_many,
 };
 pub use turbine::Turbine;
 pub use wake::{WakeModel, WakeSource};

@@ -849,3 +849,52 @@ fn flow_grids_as_solver_type_are_refused_by_name() {
         }
     }
 }
+
+/// `flow_plane`'s bad input names the field and the value; the good plane runs.
+#[test]
+fn flow_plane_bad_input_names_the_field() {
+    use floris_core::PlaneNormal;
+    let case = example_yaml("gch.yaml", "wind_veer: 0.0", "wind_veer: 0.0").unwrap();
+    let mut ev = FarmEvaluator::new(&case.farm, &case.model).unwrap();
+    ev.set_conditions(&case.conditions[0]).unwrap();
+    let yaw = [20.0, 0.0, 0.0];
+    let bad: [(
+        PlaneNormal,
+        f64,
+        (usize, usize),
+        floris_core::PlaneBounds,
+        &str,
+    ); 6] = [
+        (PlaneNormal::Y, f64::NAN, (5, 5), (None, None), "y"),
+        (PlaneNormal::X, f64::INFINITY, (5, 5), (None, None), "x"),
+        (PlaneNormal::Z, -1.0, (5, 5), (None, None), "height"),
+        (PlaneNormal::X, 500.0, (1, 5), (None, None), "x1_resolution"),
+        (
+            PlaneNormal::Y,
+            0.0,
+            (5, 5),
+            (None, Some((100.0, -5.0))),
+            "x2_bounds",
+        ),
+        (
+            PlaneNormal::Z,
+            90.0,
+            (5, 5),
+            (Some((f64::NAN, 1.0)), None),
+            "x1_bounds",
+        ),
+    ];
+    for (normal, at, res, bounds, field) in bad {
+        match ev.flow_plane(&yaw, normal, at, res, bounds) {
+            Err(FlorisError::InvalidValue { field: f, .. }) => {
+                assert_eq!(f, field, "{normal:?} {at}")
+            }
+            other => panic!("{normal:?} {at} {res:?} {bounds:?}: {other:?}"),
+        }
+    }
+    let p = ev
+        .flow_plane(&yaw, PlaneNormal::X, 800.0, (6, 4), (None, None))
+        .unwrap();
+    assert_eq!((p.x1_m.len(), p.x2_m.len(), p.u_mps.len()), (6, 4, 24));
+    assert!(p.u_mps.iter().all(|u| u.is_finite()) && p.v_mps.iter().any(|&v| v != 0.0));
+}

@@ -133,10 +133,10 @@ impl FarmEvaluator {
                 crate::error::finite(field, v)?;
             }
         }
-        if normal != PlaneNormal::Z && b2.0 < 0.0 {
+        if normal != PlaneNormal::Z && b2.0.min(b2.1) < 0.0 {
             return Err(FlorisError::InvalidValue {
                 field: "x2_bounds".into(),
-                value: b2.0,
+                value: b2.0.min(b2.1),
                 reason: "heights must be >= 0 (above ground)",
             });
         }
