@@ -858,13 +858,15 @@ fn flow_plane_bad_input_names_the_field() {
     let mut ev = FarmEvaluator::new(&case.farm, &case.model).unwrap();
     ev.set_conditions(&case.conditions[0]).unwrap();
     let yaw = [20.0, 0.0, 0.0];
-    let bad: [(
+    // normal, coordinate, resolution, bounds, the field the error must name
+    type Bad = (
         PlaneNormal,
         f64,
         (usize, usize),
         floris_core::PlaneBounds,
-        &str,
-    ); 6] = [
+        &'static str,
+    );
+    let bad: [Bad; 6] = [
         (PlaneNormal::Y, f64::NAN, (5, 5), (None, None), "y"),
         (PlaneNormal::X, f64::INFINITY, (5, 5), (None, None), "x"),
         (PlaneNormal::Z, -1.0, (5, 5), (None, None), "height"),
