@@ -44,3 +44,13 @@ def write_cases(path, generator, notes, cases):
         print(c["name"], len(c["yaw_deg"][0]), "turbines", len(c["yaw_deg"]), "conditions",
               "stable" if all(c["stable_sort"]) else "UNSTABLE SORT")
     print("wrote", path, os.path.getsize(path), "bytes")
+
+
+def points_around(x, y, d, hub):
+    """Sample points behind and beside every rotor (0.5 to 15 `d` downstream of the first,
+    +-2.5 `d` across the layout), at three heights about `hub`, plus a few upstream: ground
+    frame, as flat (x, y, z) arrays."""
+    gx = np.concatenate([[min(x) - 2 * d], np.linspace(min(x) + 0.5 * d, max(x) + 15 * d, 10)])
+    gy = np.linspace(min(y) - 2.5 * d, max(y) + 2.5 * d, 7)
+    gz = [hub - 0.4 * d, hub, hub + 0.4 * d]
+    return [a.ravel() for a in np.meshgrid(gx, gy, gz, indexing="ij")]

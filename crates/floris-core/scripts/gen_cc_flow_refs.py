@@ -37,7 +37,7 @@ import yaml
 import floris
 from floris import FlorisModel
 
-from floris_outputs import stable_order, turbine_outputs, write_cases
+from floris_outputs import points_around, stable_order, turbine_outputs, write_cases
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 LIBRARY = os.path.join(HERE, "..", "turbine_library")
@@ -76,15 +76,6 @@ def config(model, x, y, ws, wd, ti, shear, operation_model=None):
     return cfg
 
 
-def around(x, y):
-    """Behind and beside every rotor (0.5 to 15 D downstream of the first, +-2.5 D across the
-    layout), at three heights, plus a few upstream: ground frame."""
-    gx = np.concatenate([[min(x) - 2 * D], np.linspace(min(x) + 0.5 * D, max(x) + 15 * D, 10)])
-    gy = np.linspace(min(y) - 2.5 * D, max(y) + 2.5 * D, 7)
-    gz = [HUB - 0.4 * D, HUB, HUB + 0.4 * D]
-    return [a.ravel() for a in np.meshgrid(gx, gy, gz, indexing="ij")]
-
-
 def run(model, name, x, y, yaw, ws, wd, ti, shear, operation_model=None, plane=False):
     yaw = np.asarray(yaw, float)
     cfg = config(model, x, y, ws, wd, ti, shear, operation_model)
@@ -94,7 +85,7 @@ def run(model, name, x, y, yaw, ws, wd, ti, shear, operation_model=None, plane=F
     out = turbine_outputs(fm)
     stable = stable_order(fm, len(ws))
     points, u, hubs = [], [], []
-    gx, gy, gz = around(x, y)
+    gx, gy, gz = points_around(x, y, D, HUB)
     for c in range(len(ws)):
         one = copy.deepcopy(cfg)
         f = one["flow_field"]

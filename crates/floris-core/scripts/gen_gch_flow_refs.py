@@ -47,7 +47,7 @@ import numpy as np
 import floris
 from floris import FlorisModel
 
-from floris_outputs import stable_order, turbine_outputs, write_cases
+from floris_outputs import points_around, stable_order, turbine_outputs, write_cases
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
@@ -93,15 +93,6 @@ def config(model, x, y, ws, wd, ti, shear, het=None, grid_points=3):
     return cfg
 
 
-def sample_points(x, y):
-    """Behind and beside every rotor (0.5 to 15 D downstream of the first, ±2.5 D across the
-    layout), at three heights, plus a few upstream: ground frame."""
-    gx = np.concatenate([[min(x) - 2 * D], np.linspace(min(x) + 0.5 * D, max(x) + 15 * D, 10)])
-    gy = np.linspace(min(y) - 2.5 * D, max(y) + 2.5 * D, 7)
-    gz = [HUB - 0.4 * D, HUB, HUB + 0.4 * D]
-    return [a.ravel() for a in np.meshgrid(gx, gy, gz, indexing="ij")]
-
-
 def run(model, name, x, y, yaw, ws, wd, ti, shear, het=None, grid_points=3):
     yaw = np.asarray(yaw, float)
     cfg = config(model, x, y, ws, wd, ti, shear, het, grid_points)
@@ -110,7 +101,7 @@ def run(model, name, x, y, yaw, ws, wd, ti, shear, het=None, grid_points=3):
     fm.run()
     out = turbine_outputs(fm)
     stable = stable_order(fm, len(ws))
-    px, py, pz = sample_points(x, y)
+    px, py, pz = points_around(x, y, D, HUB)
     u = fm.sample_flow_at_points(px, py, pz)
     out["sampled_points_m"] = np.stack([px, py, pz], axis=1).tolist()
     out["sampled_u_mps"] = u.tolist()

@@ -14,7 +14,7 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
 use crate::actuator::{YawActuator, YawActuatorConfig, wrap_pi};
-use crate::chain::{Chain, ObservationPoint, OpState};
+use crate::chain::{Chain, ChainPosition, ObservationPoint, OpState};
 use crate::error::{SimError, finite, non_negative, positive};
 use crate::field::{FlowSnapshot, MeanNow, Shedder, WindField};
 use crate::inflow::{Domain, InflowEvent, MeanWind, MeanWindSeries, TravellingEvent, dot};
@@ -872,29 +872,8 @@ impl Simulation {
                 total[iz] = 0.0;
             }
             for j in (0..n).filter(|&j| j != k) {
-                let Some(at) = field.chains[j].locate(pt) else {
-                    // GCH's vortices reach from the rotor's plane on, before the chain
-                    // starts. Rotors abreast: FLORIS adds each rotor's vortices (at dx = 0) to
-                    // those after it in its stable sort, i.e. of higher index.
-                    let near = transverse
-                        .then(|| field.chains[j].before_start(pt, rotors[j].position_m, j < k))
-                        .flatten();
-                    if let Some(at) = near {
-                        let (v, w) = field.transverse_sums(
-                            j,
-                            &at.state,
-                            at.distance_m,
-                            at.lateral_m,
-                            &rotor.column_z_m,
-                            &dudz_per_s[..ng],
-                        );
-                        s.transverse_sum_mps.0 += v;
-                        s.transverse_sum_mps.1 += w;
-                    }
-                    continue;
-                };
-                if transverse {
-                    // The vortices reach every rotor downstream (no lateral mask in FLORIS).
+                // Chain j's vortices at this column, added to the rotor's sums.
+                let mut add_transverse = |at: &ChainPosition| {
                     let (v, w) = field.transverse_sums(
                         j,
                         &at.state,
@@ -905,6 +884,22 @@ impl Simulation {
                     );
                     s.transverse_sum_mps.0 += v;
                     s.transverse_sum_mps.1 += w;
+                };
+                let Some(at) = field.chains[j].locate(pt) else {
+                    // GCH's vortices reach from the rotor's plane on, before the chain
+                    // starts. Rotors abreast: FLORIS adds each rotor's vortices (at dx = 0) to
+                    // those after it in its stable sort, i.e. of higher index.
+                    let near = transverse
+                        .then(|| field.chains[j].before_start(pt, rotors[j].position_m, j < k))
+                        .flatten();
+                    if let Some(at) = near {
+                        add_transverse(&at);
+                    }
+                    continue;
+                };
+                if transverse {
+                    // The vortices reach every rotor downstream (no lateral mask in FLORIS).
+                    add_transverse(&at);
                 }
                 let wake = field.located_wake(j, &at);
                 for (iz, &(_, z, _)) in column.iter().enumerate() {
