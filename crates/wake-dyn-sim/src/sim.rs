@@ -395,14 +395,15 @@ impl Simulation {
                     })
                     .collect();
                 let column_z_m: Vec<f64> = (0..ng).map(|iz| t.hub_height_m + offset(iz)).collect();
-                // floris-core's `FlowConditions::shear_at_height_per_s` per unit speed.
+                // floris-core's du/dz of a unit reference speed.
+                let unit_wind = FlowConditions {
+                    wind_speed_mps: 1.0,
+                    wind_shear: c.wind_shear,
+                    ..FlowConditions::default()
+                };
                 let column_shear_gradient_per_m = column_z_m
                     .iter()
-                    .map(|&z| {
-                        c.wind_shear
-                            * (1.0 / reference_height_m).powf(c.wind_shear)
-                            * z.powf(c.wind_shear - 1.0)
-                    })
+                    .map(|&z| unit_wind.shear_at_height_per_s(z, reference_height_m))
                     .collect();
                 Rotor {
                     position_m: [c.farm.layout_x_m()[k], c.farm.layout_y_m()[k]],

@@ -498,7 +498,7 @@ impl FarmEvaluator {
             turbopark_by_y: Vec::with_capacity(n),
             turbopark_reach_max_m: f64::NAN,
             turbopark_width: match model.wake.velocity {
-                crate::wake::velocity::VelocityModel::Turbopark(m) => {
+                VelocityModel::Turbopark(m) => {
                     vec![m.width(0.5, 0.1, 1.0); n * np]
                 }
                 _ => Vec::new(),
@@ -1396,23 +1396,19 @@ impl FarmEvaluator {
     /// `x′ − mean x′` is 0 or one rounding either side on the rotor's own points) and those of
     /// later rotors abreast. Without transverse velocities `v` is 0 at every rotor throughout
     /// and the turbine solve's effective yaw is the flow solver's.
-    fn full_flow_effective_yaw_rad(&self, yaw_deg: &[f64]) -> Vec<f64> {
+    ///
+    /// `shed` and `own` are [`Self::full_flow_vortex_sources`].
+    fn full_flow_effective_yaw_rad(
+        &self,
+        yaw_deg: &[f64],
+        shed: &[VortexSource],
+        own: &[VortexSource],
+    ) -> Vec<f64> {
         let terms = self.model.gch;
         if !(terms.secondary_steering && terms.transverse_velocities) {
             return self.effective_yaw_rad.clone();
         }
         let (n, np) = (self.farm.len(), self.n_points);
-        // The vortices each wake shed in the solve, and those each rotor's wake-added yaw
-        // takes: the same in the sequential solver; `cc`'s flow solver takes its own (see
-        // `cc_flow_vortex_sources`).
-        let (shed, own) = if self.model.wake.velocity.solver_kind() == SolverKind::Cc {
-            self.cc_flow_vortex_sources()
-        } else {
-            let sources: Vec<_> = (0..n)
-                .map(|s| self.vortex_source(s, self.ai[s], 1.0))
-                .collect();
-            (sources.clone(), sources)
-        };
         let vortices: Vec<Vortices> = (0..n)
             .map(|s| Vortices::new(&shed[s], self.yaw_rad[s]))
             .collect();
@@ -1451,6 +1447,21 @@ impl FarmEvaluator {
                 (yaw_deg[self.order[i]] + added_deg).to_radians()
             })
             .collect()
+    }
+
+    /// The GCH vortices of FLORIS's flow-field solver after a solve, per sorted turbine:
+    /// `(shed, own)`, those each wake shed in the solve (they make the turbine grid's final
+    /// spanwise velocity) and those of each rotor at its state after the solve (its wake-added
+    /// yaw, and what it sheds on the flow grid). The same in the sequential solver; `cc`'s
+    /// differ ([`Self::cc_flow_vortex_sources`]).
+    fn full_flow_vortex_sources(&self) -> (Vec<VortexSource>, Vec<VortexSource>) {
+        if self.model.wake.velocity.solver_kind() == SolverKind::Cc {
+            return self.cc_flow_vortex_sources();
+        }
+        let sources: Vec<_> = (0..self.farm.len())
+            .map(|s| self.vortex_source(s, self.ai[s], 1.0))
+            .collect();
+        (sources.clone(), sources)
     }
 
     /// Solves at `yaw_deg` and prepares every wake for flow sampling as FLORIS's flow-field
@@ -1493,7 +1504,14 @@ impl FarmEvaluator {
         };
         let wake = self.model.wake;
         let ambient = cond.turbulence_intensity;
-        let effective_yaw_rad = solved.full_flow_effective_yaw_rad(yaw_deg);
+        // Only the transverse velocities read the vortices (the wake-added yaw from the final
+        // spanwise velocity, and v, w on planes).
+        let (shed, own) = if self.model.gch.transverse_velocities {
+            solved.full_flow_vortex_sources()
+        } else {
+            (Vec::new(), Vec::new())
+        };
+        let effective_yaw_rad = solved.full_flow_effective_yaw_rad(yaw_deg, &shed, &own);
         let prepared: Vec<_> = (0..self.farm.len())
             .map(|i| {
                 let mixing = solved.full_flow_mixing(i);
@@ -1513,17 +1531,9 @@ impl FarmEvaluator {
             VelocityModel::Cc(model) => solved.cc_flow_sources(model, &effective_yaw_rad),
             _ => Vec::new(),
         };
-        let flow_vortices = if !self.model.gch.transverse_velocities {
-            Vec::new()
-        } else if velocity.solver_kind() == SolverKind::Cc {
-            // `full_flow_cc_solver` sheds them at the rotors' state after the solve.
-            solved.cc_flow_vortex_sources().1
-        } else {
-            (0..self.farm.len())
-                .map(|s| solved.vortex_source(s, solved.ai[s], 1.0))
-                .collect()
-        };
-        self.flow_vortices = flow_vortices;
+        // On the flow grid the flow solvers shed each rotor's vortices at its state after the
+        // solve.
+        self.flow_vortices = own;
         for (i, (v, d)) in prepared.into_iter().enumerate() {
             self.full_v[i] = v;
             self.full_d[i] = d;
