@@ -10,18 +10,41 @@ use wake_dyn_sim::{SimConfig, Simulation};
 
 /// Largest relative power error of the settled simulation against floris-core.
 fn worst_error_vs_floris_core(farm: floris_core::Farm, flow: &FlowConditions, yaw: &[f64]) -> f64 {
-    let mut ev = FarmEvaluator::new(&farm, &FarmModel::default()).unwrap();
-    ev.set_conditions(flow).unwrap();
-    let mut steady = FarmResult::default();
-    ev.evaluate(yaw, &mut steady).unwrap();
+    let steady = steady_powers(&farm, &FarmModel::default(), flow, yaw);
     let mut sim = laminar(farm, flow, yaw);
     // Wakes need (farm length)/U to cross the farm; each row settles one travel time later.
     run(&mut sim, 600.0, 1.0, yaw);
-    let m = sim.measurements();
-    m.turbines
+    worst_relative(&powers(&sim), &steady)
+}
+
+/// Turbine powers of floris-core's steady solve (W).
+fn steady_powers(
+    farm: &floris_core::Farm,
+    model: &FarmModel,
+    flow: &FlowConditions,
+    yaw: &[f64],
+) -> Vec<f64> {
+    let mut ev = FarmEvaluator::new(farm, model).unwrap();
+    ev.set_conditions(flow).unwrap();
+    let mut r = FarmResult::default();
+    ev.evaluate(yaw, &mut r).unwrap();
+    r.turbines.iter().map(|t| t.power_w).collect()
+}
+
+/// The simulation's turbine powers now (W).
+fn powers(sim: &Simulation) -> Vec<f64> {
+    sim.measurements()
+        .turbines
         .iter()
-        .zip(&steady.turbines)
-        .map(|(s, f)| (s.power_w / f.power_w - 1.0).abs())
+        .map(|t| t.power_w)
+        .collect()
+}
+
+/// Largest |a/b − 1| over the pairs.
+fn worst_relative(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x / y - 1.0).abs())
         .fold(0.0, f64::max)
 }
 
@@ -124,27 +147,6 @@ const MODEL_REFS: &str = concat!(
     "/../floris-core/tests/data/model_refs.json"
 );
 
-/// Turbine powers of floris-core's steady solve (W).
-fn steady_powers(
-    farm: &floris_core::Farm,
-    model: &FarmModel,
-    flow: &FlowConditions,
-    yaw: &[f64],
-) -> Vec<f64> {
-    let mut ev = FarmEvaluator::new(farm, model).unwrap();
-    ev.set_conditions(flow).unwrap();
-    let mut r = FarmResult::default();
-    ev.evaluate(yaw, &mut r).unwrap();
-    r.turbines.iter().map(|t| t.power_w).collect()
-}
-
-fn worst_relative(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x / y - 1.0).abs())
-        .fold(0.0, f64::max)
-}
-
 /// Issue 12 item 6: with FLORIS's Gauss-Curl Hybrid terms on (all three, and secondary
 /// steering alone), the settled laminar simulation is floris-core's GCH solve — the same
 /// arithmetic, so only rounding is left (< 1e-12) — and FLORIS 4.7's GCH powers within the
@@ -187,12 +189,7 @@ fn gch_cases_match_floris_core_and_floris() {
             config.initial_yaw_deg = Some(yaw.clone());
             let mut sim = Simulation::new(config, 1).unwrap();
             run(&mut sim, 700.0, 1.0, &yaw);
-            let simulated: Vec<f64> = sim
-                .measurements()
-                .turbines
-                .iter()
-                .map(|t| t.power_w)
-                .collect();
+            let simulated = powers(&sim);
             let (vs_core, vs_floris) = (
                 worst_relative(&simulated, &steady),
                 worst_relative(&simulated, &floris),
