@@ -1098,8 +1098,10 @@ fn apply_gch(
     let np = rotor.points.len() as f64;
     let (mut own_v, mut own_w) = upstream_sum_mps;
     if terms.secondary_steering {
+        let source = field.vortex_source(k, state);
         let points = rotor.points.iter().map(|&(dy, z, _)| (dy, z));
-        let added_deg = gch::wake_added_yaw_deg(&field.vortex_source(k, state), points, own_v / np);
+        let shape = gch::OwnVortexShape::new(source.rotor_diameter_m, source.hub_height_m, points);
+        let added_deg = gch::wake_added_yaw_deg(&source, &shape, own_v / np);
         state.effective_yaw_rad = state.yaw_rad + added_deg.to_radians();
     }
     if terms.transverse_velocities {

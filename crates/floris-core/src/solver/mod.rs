@@ -293,6 +293,9 @@ pub struct FarmEvaluator {
     /// length of a source of diameter `decay_diameter_m` (recomputed when a source's differs).
     decay_coefficient: Vec<f64>,
     decay_diameter_m: f64,
+    /// Each sorted turbine's own vortices' spanwise speeds per unit circulation over its
+    /// points, for its wake-added yaw (empty without secondary steering).
+    own_vortex_shape: Vec<gch::OwnVortexShape>,
     /// Every rotor's points form the n×n grid [`Vortices::rotor_sums_grid`] takes (the
     /// lateral offset per column, the height and shear per row), at the current conditions.
     gch_grid_rows: bool,
@@ -449,6 +452,10 @@ impl FarmEvaluator {
             dudz_per_s: vec![0.0; gch_len],
             decay_coefficient: vec![0.0; gch_len],
             decay_diameter_m: f64::NAN,
+            own_vortex_shape: vec![
+                gch::OwnVortexShape::default();
+                if model.gch.secondary_steering { n } else { 0 }
+            ],
             gch_grid_rows: false,
             x_mean_m: vec![0.0; n],
             u_inf_mps: 0.0,
@@ -598,6 +605,15 @@ impl FarmEvaluator {
                 if !self.dudz_per_s.is_empty() {
                     self.dudz_per_s[p] = conditions.shear_at_height_per_s(self.point_z_m[p], z_ref);
                 }
+            }
+            if !self.own_vortex_shape.is_empty() {
+                self.own_vortex_shape[i] = if same_heights_as_previous {
+                    self.own_vortex_shape[i - 1]
+                } else {
+                    let points = self.point_offset_m.iter();
+                    let points = points.map(|&(dy, dz)| (dy, t.hub_height_m + dz));
+                    gch::OwnVortexShape::new(d, t.hub_height_m, points)
+                };
             }
             self.x_mean_m[i] = numpy_mean_of_copies(self.x_m[i], np);
         }
@@ -876,15 +892,10 @@ impl FarmEvaluator {
         let np = self.n_points;
         let terms = self.model.gch;
         let vs = self.vortex_source(i, axial_induction, vortex_scale);
-        let row = i * np..(i + 1) * np;
         let y_i = self.y_m[i];
         if terms.secondary_steering {
             let mean_v = self.v_sum_mps[i] / np as f64;
-            let points = self.point_y_m[row.clone()]
-                .iter()
-                .zip(&self.point_z_m[row.clone()])
-                .map(|(&y, &z)| (y - y_i, z));
-            let added_deg = gch::wake_added_yaw_deg(&vs, points, mean_v);
+            let added_deg = gch::wake_added_yaw_deg(&vs, &self.own_vortex_shape[i], mean_v);
             // FLORIS adds degrees: effective_yaw = yaw + added.
             self.effective_yaw_rad[i] = (yaw_deg + added_deg).to_radians();
         }
@@ -913,26 +924,40 @@ impl FarmEvaluator {
             // This rotor's own points (dx = x' − mean x': 0 or one rounding either side, as in
             // FLORIS), for its mixing below, then every rotor after it.
             let ng = self.model.turbine_grid_points;
-            for j in i..self.farm.len() {
-                let rows = j * np..(j + 1) * np;
-                let (dx, y, z) = (
-                    self.x_m[j] - x_i,
-                    &self.point_y_m[rows.clone()],
-                    &self.point_z_m[rows.clone()],
-                );
-                let decay = &self.decay_coefficient[rows];
-                let (v, w) = if self.gch_grid_rows {
-                    vortices.rotor_sums_grid(ng, dx, y, y_i, z, decay)
-                } else {
-                    vortices.rotor_sums(dx, y, y_i, z, decay)
-                };
-                if j == i {
-                    own_v += v;
-                    own_w += w;
-                } else {
-                    self.v_sum_mps[j] += v;
-                    self.w_sum_mps[j] += w;
-                }
+            let n = self.farm.len();
+            let own = i * np..(i + 1) * np;
+            let (v, w) = if self.gch_grid_rows {
+                vortices.rotor_sums_grid(
+                    ng,
+                    self.x_m[i] - x_i,
+                    &self.point_y_m[own.clone()],
+                    y_i,
+                    &self.point_z_m[own.clone()],
+                    &self.decay_coefficient[own],
+                )
+            } else {
+                vortices.rotor_sums(
+                    self.x_m[i] - x_i,
+                    &self.point_y_m[own.clone()],
+                    y_i,
+                    &self.point_z_m[own.clone()],
+                    &self.decay_coefficient[own],
+                )
+            };
+            own_v += v;
+            own_w += w;
+            let after = (i + 1) * np..n * np;
+            let rotors = gch::GridRotors {
+                x_m: &self.x_m[i + 1..],
+                point_y_m: &self.point_y_m[after.clone()],
+                point_z_m: &self.point_z_m[after.clone()],
+                decay: &self.decay_coefficient[after],
+            };
+            let (v_sum, w_sum) = (&mut self.v_sum_mps[i + 1..], &mut self.w_sum_mps[i + 1..]);
+            if self.gch_grid_rows {
+                vortices.add_grid_sums(ng, (x_i, y_i), &rotors, v_sum, w_sum);
+            } else {
+                vortices.add_rotor_sums(np, (x_i, y_i), &rotors, v_sum, w_sum);
             }
         }
         if terms.yaw_added_recovery {
@@ -1437,12 +1462,8 @@ impl FarmEvaluator {
                         )
                         .0;
                 }
-                let y_i = self.y_m[i];
-                let points = self.point_y_m[row.clone()]
-                    .iter()
-                    .zip(&self.point_z_m[row])
-                    .map(|(&y, &z)| (y - y_i, z));
-                let added_deg = gch::wake_added_yaw_deg(&own[i], points, sum_v / np as f64);
+                let shape = &self.own_vortex_shape[i];
+                let added_deg = gch::wake_added_yaw_deg(&own[i], shape, sum_v / np as f64);
                 // FLORIS adds degrees, as in the turbine solve.
                 (yaw_deg[self.order[i]] + added_deg).to_radians()
             })

@@ -122,51 +122,179 @@ fn spanwise(g: f64, y_loc: f64, z_loc: f64, eps2: f64) -> f64 {
     (g * z_loc) / (2.0 * PI * r2) * core_shape(r2, eps2)
 }
 
+/// A rotor's own top, bottom and wake-rotation vortices' spanwise speeds per unit circulation,
+/// averaged over its points (1/m): FLORIS's `wake_added_yaw` evaluates them at every call, but
+/// they depend on the rotor's geometry alone (the induced speed is linear in the circulation),
+/// so a solver computes them once per rotor geometry.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct OwnVortexShape {
+    top_per_m: f64,
+    bottom_per_m: f64,
+    core_per_m: f64,
+}
+
+impl OwnVortexShape {
+    /// The shape of a rotor of diameter `rotor_diameter_m` at `hub_height_m` whose points are
+    /// `points`, as (lateral offset from the hub, height above ground).
+    pub fn new(
+        rotor_diameter_m: f64,
+        hub_height_m: f64,
+        points: impl Iterator<Item = (f64, f64)>,
+    ) -> Self {
+        let (d, hh) = (rotor_diameter_m, hub_height_m);
+        let eps = EPS_GAIN * d;
+        let eps2 = eps * eps;
+        let (mut top, mut bottom, mut core, mut count) = (0.0, 0.0, 0.0, 0usize);
+        for (dy, z) in points {
+            let y_loc = dy + NUM_EPS;
+            top += spanwise(1.0, y_loc, z - (hh + d / 2.0) + NUM_EPS, eps2);
+            bottom += spanwise(1.0, y_loc, z - (hh - d / 2.0) + NUM_EPS, eps2);
+            core += spanwise(1.0, y_loc, z - hh + NUM_EPS, eps2);
+            count += 1;
+        }
+        let n = count as f64;
+        Self {
+            top_per_m: top / n,
+            bottom_per_m: bottom / n,
+            core_per_m: core / n,
+        }
+    }
+}
+
 /// FLORIS's `wake_added_yaw` (degrees): the yaw that would make the rotor's own top/bottom
 /// vortices induce the spanwise speed `mean_v_mps` seen on the rotor (less the wake-rotation
-/// vortex's), `½·asin(clip(2(v̄ − v_core)/(v_top + v_bottom), −1, 1))`.
-///
-/// `points` are the rotor's points as (lateral offset from the hub, height above ground); the
-/// induced speeds are averaged over them.
-pub fn wake_added_yaw_deg(
-    s: &VortexSource,
-    points: impl Iterator<Item = (f64, f64)>,
-    mean_v_mps: f64,
-) -> f64 {
+/// vortex's), `½·asin(clip(2(v̄ − v_core)/(v_top + v_bottom), −1, 1))`, the induced speeds
+/// averaged over the rotor's points (`shape`).
+pub fn wake_added_yaw_deg(s: &VortexSource, shape: &OwnVortexShape, mean_v_mps: f64) -> f64 {
     let (g_top, g_bottom, g_rot) = circulations(s);
-    let (d, hh) = (s.rotor_diameter_m, s.hub_height_m);
-    let eps = EPS_GAIN * d;
-    let eps2 = eps * eps;
-    let (mut v_top, mut v_bottom, mut v_core, mut count) = (0.0, 0.0, 0.0, 0usize);
-    for (dy, z) in points {
-        let y_loc = dy + NUM_EPS;
-        v_top += spanwise(g_top, y_loc, z - (hh + d / 2.0) + NUM_EPS, eps2);
-        v_bottom += spanwise(g_bottom, y_loc, z - (hh - d / 2.0) + NUM_EPS, eps2);
-        v_core += spanwise(g_rot, y_loc, z - hh + NUM_EPS, eps2);
-        count += 1;
-    }
-    let n = count as f64;
-    let (v_top, v_bottom, v_core) = (v_top / n, v_bottom / n, v_core / n);
+    let v_top = g_top * shape.top_per_m;
+    let v_bottom = g_bottom * shape.bottom_per_m;
+    let v_core = g_rot * shape.core_per_m;
     let val = (2.0 * (mean_v_mps - v_core) / (v_top + v_bottom)).clamp(-1.0, 1.0);
     (0.5 * val.asin()).to_degrees()
 }
 
-/// The six vortices of one source for [`Vortices::rotor_sums`], prepared once per source:
-/// circulation and core height of the wake-rotation vortex, the top and bottom vortices, each
-/// followed by its ground image (opposite circulation, mirrored height).
+/// The vortices of one source for [`Vortices::rotor_sums`], prepared once per source: three
+/// pairs, each a vortex and its ground image (opposite circulation, mirrored height) — the
+/// wake-rotation vortex at the hub, then the top and bottom vortices.
+///
+/// A pair is evaluated as one term: with `z₁ = z − H`, `z₂ = z + H` (the point's heights
+/// above the core and above the image, FLORIS's `NUM_EPS` added to `z`) and `r₁², r₂²` the
+/// squared distances, the pair induces `v = Γ/(2π)·(z₁c₁/r₁² − z₂c₂/r₂²)` and
+/// `w = −y·Γ/(2π)·(c₁/r₁² − c₂/r₂²)` (`c` the core shapes), one division for both vortices.
+/// Outside both cores (`c₁ = c₂ = 1`) the numerators are exact identities,
+/// `z₁r₂² − z₂r₁² = −2H(y² − z₁z₂)` and `r₂² − r₁² = 4Hz`, which also avoid the cancellation
+/// of the two vortices' opposite velocities far from the pair.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Vortices {
-    /// Circulations (m²/s).
-    g: [f64; 6],
-    /// Offsets o (m) with the point's height above the core `z + o` (before FLORIS's
-    /// `NUM_EPS`): `−H` for a vortex at height H, `+H` for its image.
-    offset: [f64; 6],
-    /// Vortices with non-zero circulation, from the front of the arrays: 2 (wake rotation and
-    /// its image) when the rotor is not yawed, else 6. The others would add exact zeros.
+    /// `Γ·ε²/(2π)` per pair (m⁴/s): the circulation over 2π, times the decay's numerator ε².
+    g_eps2: [f64; 3],
+    /// The core's height H (m).
+    height_m: [f64; 3],
+    /// `−2H` and `4H` (m), the far-field numerators' factors.
+    minus_two_h_m: [f64; 3],
+    four_h_m: [f64; 3],
+    /// Pairs with non-zero circulation, from the front of the arrays: 1 (wake rotation) when
+    /// the rotor is not yawed, else 3. The others would add exact zeros.
     active: usize,
     eps2: f64,
     /// `sqrt(40)·ε` with a margin: a point this far from every core has core shape exactly 1.
     far_m: f64,
+}
+
+/// One point's `(y_loc, z_loc)` quantities a pair's term needs (see [`Vortices`]).
+#[derive(Clone, Copy, Default)]
+struct PairPoint {
+    /// z₁, z₂ and the product z₁z₂.
+    z1: f64,
+    z2: f64,
+    z1_z2: f64,
+    /// z₁², z₂².
+    z1_sq: f64,
+    z2_sq: f64,
+    /// `4H·z`.
+    four_h_z: f64,
+}
+
+impl PairPoint {
+    #[inline(always)]
+    fn new(v: &Vortices, k: usize, z_loc: f64) -> Self {
+        let z1 = z_loc - v.height_m[k];
+        let z2 = z_loc + v.height_m[k];
+        Self {
+            z1,
+            z2,
+            z1_z2: z1 * z2,
+            z1_sq: z1 * z1,
+            z2_sq: z2 * z2,
+            four_h_z: v.four_h_m[k] * z_loc,
+        }
+    }
+}
+
+/// The rotors [`Vortices::add_grid_sums`] (or [`Vortices::add_rotor_sums`]) adds a source's
+/// vortices to: rotor `r`'s points are `r·m..(r+1)·m` of the point slices (`m` points per
+/// rotor; for the grid form an `n × n` grid in [`Vortices::rotor_sums_grid`]'s layout).
+#[derive(Debug, Clone, Copy)]
+pub struct GridRotors<'a> {
+    /// Each rotor's x (m; the rotor is a plane).
+    pub x_m: &'a [f64],
+    /// Each point's lateral position (m).
+    pub point_y_m: &'a [f64],
+    /// Each point's height above ground (m).
+    pub point_z_m: &'a [f64],
+    /// Each point's [`decay_coefficient`] for this source's mixing length.
+    pub decay: &'a [f64],
+}
+
+/// Lanes per chunk of [`FarLanes`]: four f64, one AVX register or two SSE2 ones.
+const LANES: usize = 4;
+/// One chunk of lanes.
+type Chunk = [f64; LANES];
+
+/// The pairs' row factors of an `N × N` rotor laid out per point, point `p` in lane
+/// `p % LANES` of chunk `p / LANES` (`C` chunks; lanes past the last point hold ones, so
+/// that every lane stays finite), for the rows' heights `z_row_m`: shared by every rotor
+/// with those heights.
+struct FarLanes<const K: usize, const N: usize, const C: usize> {
+    z_row_m: [f64; N],
+    z1_z2: [[Chunk; C]; K],
+    z1_sq: [[Chunk; C]; K],
+    z2_sq: [[Chunk; C]; K],
+    four_h_z: [[Chunk; C]; K],
+}
+
+impl<const K: usize, const N: usize, const C: usize> FarLanes<K, N, C> {
+    fn new(v: &Vortices, point_z_m: &[f64]) -> Self {
+        let ones = [[[1.0; LANES]; C]; K];
+        let mut lanes = Self {
+            z_row_m: [0.0; N],
+            z1_z2: ones,
+            z1_sq: ones,
+            z2_sq: ones,
+            four_h_z: ones,
+        };
+        lanes.z_row_m.copy_from_slice(&point_z_m[..N]);
+        for k in 0..K {
+            for p in 0..N * N {
+                let pp = PairPoint::new(v, k, point_z_m[p % N] + NUM_EPS);
+                let (c, l) = (p / LANES, p % LANES);
+                lanes.z1_z2[k][c][l] = pp.z1_z2;
+                lanes.z1_sq[k][c][l] = pp.z1_sq;
+                lanes.z2_sq[k][c][l] = pp.z2_sq;
+                lanes.four_h_z[k][c][l] = pp.four_h_z;
+            }
+        }
+        lanes
+    }
+
+    /// Whether these are the lanes of a rotor with row heights `point_z_m[..N]`.
+    fn holds(&self, point_z_m: &[f64]) -> bool {
+        self.z_row_m
+            .iter()
+            .zip(point_z_m)
+            .all(|(a, b)| a.to_bits() == b.to_bits())
+    }
 }
 
 impl Vortices {
@@ -176,13 +304,17 @@ impl Vortices {
         let (g_top, g_bottom, g_rot) = circulations(s);
         let sc = yaw_rad.sin() * yaw_rad.cos();
         let eps = EPS_GAIN * s.rotor_diameter_m;
+        let eps2 = eps * eps;
         let (hh, r) = (s.hub_height_m, s.rotor_diameter_m / 2.0);
         let (top, bottom) = (sc * g_top, sc * g_bottom);
+        let height_m = [hh, hh + r, hh - r];
         Self {
-            g: [g_rot, -g_rot, top, -top, bottom, -bottom],
-            offset: [-hh, hh, -(hh + r), hh + r, -(hh - r), hh - r],
-            active: if top == 0.0 && bottom == 0.0 { 2 } else { 6 },
-            eps2: eps * eps,
+            g_eps2: [g_rot, top, bottom].map(|g| g / (2.0 * PI) * eps2),
+            height_m,
+            minus_two_h_m: height_m.map(|h| -2.0 * h),
+            four_h_m: height_m.map(|h| 4.0 * h),
+            active: if top == 0.0 && bottom == 0.0 { 1 } else { 3 },
+            eps2,
             far_m: 6.33 * eps,
         }
     }
@@ -218,21 +350,49 @@ impl Vortices {
         // the exponential can go: the common case, and a branch-free loop.
         let far = nearest > self.far_m;
         match (self.active, far) {
-            (2, true) => self.sums::<2, true>(dx_m, point_y_m, y_source_m, point_z_m, decay),
-            (2, false) => self.sums::<2, false>(dx_m, point_y_m, y_source_m, point_z_m, decay),
-            (_, true) => self.sums::<6, true>(dx_m, point_y_m, y_source_m, point_z_m, decay),
-            (_, false) => self.sums::<6, false>(dx_m, point_y_m, y_source_m, point_z_m, decay),
+            (1, true) => self.sums::<1, true>(dx_m, point_y_m, y_source_m, point_z_m, decay),
+            (1, false) => self.sums::<1, false>(dx_m, point_y_m, y_source_m, point_z_m, decay),
+            (_, true) => self.sums::<3, true>(dx_m, point_y_m, y_source_m, point_z_m, decay),
+            (_, false) => self.sums::<3, false>(dx_m, point_y_m, y_source_m, point_z_m, decay),
+        }
+    }
+
+    /// Pair `k`'s `(v, w)` at a point `y_loc` to the side and `p` (its heights) above, with
+    /// `den_m2` the decay's denominator `a·dx + ε²`. `FAR`: the point is known to lie
+    /// outside both cores. The one formula [`Self::sums`] and [`Self::grid_sums_at`] share,
+    /// so that their sums have the same bits.
+    #[inline(always)]
+    fn pair<const FAR: bool>(
+        &self,
+        k: usize,
+        y_loc: f64,
+        y_loc_sq: f64,
+        p: &PairPoint,
+        den_m2: f64,
+    ) -> (f64, f64) {
+        let r1_sq = y_loc_sq + p.z1_sq;
+        let r2_sq = y_loc_sq + p.z2_sq;
+        let q = self.g_eps2[k] / (den_m2 * (r1_sq * r2_sq));
+        let limit = CORE_SHAPE_ONE * self.eps2;
+        if FAR || (r1_sq > limit && r2_sq > limit) {
+            let v = (self.minus_two_h_m[k] * (y_loc_sq - p.z1_z2)) * q;
+            let w = (y_loc * p.four_h_z) * q;
+            (v, -w)
+        } else {
+            let c1 = core_shape(r1_sq, self.eps2);
+            let c2 = core_shape(r2_sq, self.eps2);
+            let v = (p.z1 * c1 * r2_sq - p.z2 * c2 * r1_sq) * q;
+            let w = (y_loc * (c1 * r2_sq - c2 * r1_sq)) * q;
+            (v, -w)
         }
     }
 
     /// [`Self::rotor_sums`] on an `n × n` grid of points, to the same bits: point `p = i·n + j`
     /// of the slices lies in column `i` (its `point_y_m` the same for every `j`) and row `j`
     /// (its `point_z_m` and `decay` those of point `j`) — the turbine grid's layout wherever
-    /// the shear does not vary across the rotor. The factors of a row (each vortex's height
-    /// offset and its circulation times the decay, with the decay's division) and of a column
-    /// are computed once instead of at every point (near a core, the core shape's exponential
-    /// stays per point): the GCH terms' cost is this function. Other layouts must take
-    /// [`Self::rotor_sums`]; grids other than 3 × 3 to 5 × 5 do so here.
+    /// the shear does not vary across the rotor. Other layouts must take
+    /// [`Self::rotor_sums`]; grids other than 3 × 3 to 5 × 5 do so here. One rotor of
+    /// [`Self::add_grid_sums`].
     pub fn rotor_sums_grid(
         &self,
         n: usize,
@@ -242,90 +402,202 @@ impl Vortices {
         point_z_m: &[f64],
         decay: &[f64],
     ) -> (f64, f64) {
-        let np = point_y_m.len();
-        let grid = n * n == np && point_z_m.len() == np && decay.len() == np;
-        if dx_m < 0.0 || !grid {
-            return self.rotor_sums(dx_m, point_y_m, y_source_m, point_z_m, decay);
-        }
-        debug_assert!((0..np).all(|p| {
-            point_y_m[p].to_bits() == point_y_m[p / n * n].to_bits()
-                && point_z_m[p].to_bits() == point_z_m[p % n].to_bits()
-                && decay[p].to_bits() == decay[p % n].to_bits()
-        }));
-        let args = (dx_m, point_y_m, y_source_m, point_z_m, decay);
-        // Fixed grid sizes, so that the row and column factors stay in registers.
-        match (self.active, n) {
-            (2, 3) => self.grid_sums::<2, 3>(args),
-            (2, 4) => self.grid_sums::<2, 4>(args),
-            (2, 5) => self.grid_sums::<2, 5>(args),
-            (6, 3) => self.grid_sums::<6, 3>(args),
-            (6, 4) => self.grid_sums::<6, 4>(args),
-            (6, 5) => self.grid_sums::<6, 5>(args),
-            _ => self.rotor_sums(dx_m, point_y_m, y_source_m, point_z_m, decay),
-        }
+        let rotors = GridRotors {
+            x_m: &[dx_m],
+            point_y_m,
+            point_z_m,
+            decay,
+        };
+        let (mut v, mut w) = ([0.0], [0.0]);
+        self.add_grid_sums(n, (0.0, y_source_m), &rotors, &mut v, &mut w);
+        (v[0], w[0])
     }
 
-    /// [`Self::sums`] on an `N × N` grid: the same operations on the same values in the
-    /// same order, with the row and column factors hoisted.
-    #[inline(always)]
-    fn grid_sums<const K: usize, const N: usize>(
+    /// [`Self::rotor_sums_grid`] of every rotor of `rotors` (a source at `(x, y)`
+    /// `source_m`, `dx` = the rotor's x − the source's), added to `v_sum_mps[r]` and
+    /// `w_sum_mps[r]`: the same bits as one call per rotor. The factors of a row (each pair's
+    /// heights) are computed once for every rotor with the same row heights, those of a
+    /// column and the decay's once per rotor instead of at every point (near a core, the core
+    /// shape's exponential stays per point): the GCH terms' cost is this function.
+    pub fn add_grid_sums(
         &self,
-        (dx_m, point_y_m, y_source_m, point_z_m, decay): (f64, &[f64], f64, &[f64], &[f64]),
-    ) -> (f64, f64) {
-        let mut y_loc = [0.0; N];
-        for (iy, y) in y_loc.iter_mut().enumerate() {
-            *y = point_y_m[iy * N] - y_source_m + NUM_EPS;
-        }
-        // `rotor_sums`'s far test (a NaN offset counts as far in both).
-        if y_loc.iter().any(|y| y.abs() <= self.far_m) {
-            self.grid_sums_at::<K, N, false>(dx_m, y_loc, point_z_m, decay)
-        } else {
-            self.grid_sums_at::<K, N, true>(dx_m, y_loc, point_z_m, decay)
+        n: usize,
+        source_m: (f64, f64),
+        rotors: &GridRotors<'_>,
+        v_sum_mps: &mut [f64],
+        w_sum_mps: &mut [f64],
+    ) {
+        let count = rotors.x_m.len();
+        let np = n * n;
+        let grid = [rotors.point_y_m, rotors.point_z_m, rotors.decay]
+            .iter()
+            .all(|s| s.len() == count * np)
+            && v_sum_mps.len() == count
+            && w_sum_mps.len() == count;
+        // Fixed grid sizes, so that the row and column factors stay in registers.
+        let out = (v_sum_mps, w_sum_mps);
+        // `C`: chunks of LANES points.
+        match (grid, self.active, n) {
+            (true, 1, 3) => self.add_grid::<1, 3, 3>(source_m, rotors, out),
+            (true, 1, 4) => self.add_grid::<1, 4, 4>(source_m, rotors, out),
+            (true, 1, 5) => self.add_grid::<1, 5, 7>(source_m, rotors, out),
+            (true, 3, 3) => self.add_grid::<3, 3, 3>(source_m, rotors, out),
+            (true, 3, 4) => self.add_grid::<3, 4, 4>(source_m, rotors, out),
+            (true, 3, 5) => self.add_grid::<3, 5, 7>(source_m, rotors, out),
+            _ => {
+                let points = rotors.point_y_m.len() / count.max(1);
+                self.add_rotor_sums(points, source_m, rotors, out.0, out.1);
+            }
         }
     }
 
-    /// [`Self::grid_sums`] given the columns' `y_loc`; `FAR` as in [`Self::sums`].
+    /// [`Self::rotor_sums`] of every rotor of `rotors` (`points` points each, any layout),
+    /// added as in [`Self::add_grid_sums`].
+    pub fn add_rotor_sums(
+        &self,
+        points: usize,
+        (x_source_m, y_source_m): (f64, f64),
+        rotors: &GridRotors<'_>,
+        v_sum_mps: &mut [f64],
+        w_sum_mps: &mut [f64],
+    ) {
+        for (r, (v_sum, w_sum)) in v_sum_mps.iter_mut().zip(w_sum_mps.iter_mut()).enumerate() {
+            let p = r * points..(r + 1) * points;
+            let (v, w) = self.rotor_sums(
+                rotors.x_m[r] - x_source_m,
+                &rotors.point_y_m[p.clone()],
+                y_source_m,
+                &rotors.point_z_m[p.clone()],
+                &rotors.decay[p],
+            );
+            *v_sum += v;
+            *w_sum += w;
+        }
+    }
+
+    /// [`Self::add_grid_sums`] on `N × N` grids (in `C` chunks of [`LANES`] points).
     #[inline(always)]
-    fn grid_sums_at<const K: usize, const N: usize, const FAR: bool>(
+    fn add_grid<const K: usize, const N: usize, const C: usize>(
+        &self,
+        (x_source_m, y_source_m): (f64, f64),
+        rotors: &GridRotors<'_>,
+        (v_sum_mps, w_sum_mps): (&mut [f64], &mut [f64]),
+    ) {
+        debug_assert_eq!(C, (N * N).div_ceil(LANES));
+        let np = N * N;
+        let mut lanes: Option<FarLanes<K, N, C>> = None;
+        for (r, (v_sum, w_sum)) in v_sum_mps.iter_mut().zip(w_sum_mps.iter_mut()).enumerate() {
+            let dx_m = rotors.x_m[r] - x_source_m;
+            let points = r * np..(r + 1) * np;
+            let (point_y_m, point_z_m, decay) = (
+                &rotors.point_y_m[points.clone()],
+                &rotors.point_z_m[points.clone()],
+                &rotors.decay[points],
+            );
+            debug_assert!((0..np).all(|p| {
+                point_y_m[p].to_bits() == point_y_m[p / N * N].to_bits()
+                    && point_z_m[p].to_bits() == point_z_m[p % N].to_bits()
+                    && decay[p].to_bits() == decay[p % N].to_bits()
+            }));
+            // FLORIS's mask: nothing upstream.
+            let (v, w) = if dx_m < 0.0 {
+                (0.0, 0.0)
+            } else {
+                let mut y_loc = [0.0; N];
+                for (iy, y) in y_loc.iter_mut().enumerate() {
+                    *y = point_y_m[iy * N] - y_source_m + NUM_EPS;
+                }
+                // `rotor_sums`'s far test (a NaN offset counts as far in both).
+                if y_loc.iter().any(|y| y.abs() <= self.far_m) {
+                    self.near_grid_sums::<K, N>(dx_m, y_loc, point_z_m, decay)
+                } else {
+                    let rows = lanes.get_or_insert_with(|| FarLanes::new(self, point_z_m));
+                    if !rows.holds(point_z_m) {
+                        *rows = FarLanes::new(self, point_z_m);
+                    }
+                    self.far_grid_sums(dx_m, y_loc, decay, rows)
+                }
+            };
+            *v_sum += v;
+            *w_sum += w;
+        }
+    }
+
+    /// One `N × N` rotor's sums with points near a core: [`Self::sums`] with the row and
+    /// column factors hoisted, the core shape per point.
+    #[inline(always)]
+    fn near_grid_sums<const K: usize, const N: usize>(
         &self,
         dx_m: f64,
         y_loc: [f64; N],
         point_z_m: &[f64],
         decay: &[f64],
     ) -> (f64, f64) {
-        // Per row: the decay and, per vortex, z_loc, z_loc² and Γ·decay (`sums`'s
-        // `g · core · d` where the core shape is 1).
-        let mut d = [0.0; N];
-        let mut z_loc = [[0.0; K]; N];
-        let mut z_loc2 = [[0.0; K]; N];
-        let mut g_decay = [[0.0; K]; N];
+        let mut den = [0.0; N];
+        let mut rows = [[PairPoint::default(); K]; N];
         for iz in 0..N {
-            d[iz] = self.eps2 / (decay[iz] * dx_m + self.eps2);
-            for k in 0..K {
-                z_loc[iz][k] = point_z_m[iz] + self.offset[k] + NUM_EPS;
-                z_loc2[iz][k] = z_loc[iz][k] * z_loc[iz][k];
-                g_decay[iz][k] = self.g[k] * d[iz];
+            den[iz] = decay[iz] * dx_m + self.eps2;
+            for (k, p) in rows[iz].iter_mut().enumerate() {
+                *p = PairPoint::new(self, k, point_z_m[iz] + NUM_EPS);
             }
         }
         let (mut sum_v, mut sum_w) = (0.0, 0.0);
         for y_loc in y_loc {
-            let y_loc2 = y_loc * y_loc;
+            let y_loc_sq = y_loc * y_loc;
             for iz in 0..N {
                 let (mut v, mut w) = (0.0, 0.0);
-                for k in 0..K {
-                    let r2 = y_loc2 + z_loc2[iz][k];
-                    let g_core_decay = if FAR || r2 > CORE_SHAPE_ONE * self.eps2 {
-                        g_decay[iz][k]
-                    } else {
-                        self.g[k] * core_shape(r2, self.eps2) * d[iz]
-                    };
-                    let f = g_core_decay / (2.0 * PI * r2);
-                    v += z_loc[iz][k] * f;
-                    w -= y_loc * f;
+                for (k, p) in rows[iz].iter().enumerate() {
+                    let (pv, pw) = self.pair::<false>(k, y_loc, y_loc_sq, p, den[iz]);
+                    v += pv;
+                    w += pw;
                 }
                 sum_v += v;
                 sum_w += w.max(0.0);
             }
+        }
+        (sum_v, sum_w)
+    }
+
+    /// One `N × N` rotor's sums outside every core: `pair::<true>` lane by lane (one lane
+    /// per point, no branch, in chunks the compiler vectorises), then summed in the points'
+    /// order, as [`Self::sums`] does.
+    #[inline(always)]
+    fn far_grid_sums<const K: usize, const N: usize, const C: usize>(
+        &self,
+        dx_m: f64,
+        y_loc: [f64; N],
+        decay: &[f64],
+        rows: &FarLanes<K, N, C>,
+    ) -> (f64, f64) {
+        let (mut y, mut den) = ([[1.0; LANES]; C], [[1.0; LANES]; C]);
+        for p in 0..N * N {
+            let (c, l) = (p / LANES, p % LANES);
+            y[c][l] = y_loc[p / N];
+            den[c][l] = decay[p % N] * dx_m + self.eps2;
+        }
+        let (mut v, mut w) = ([[0.0; LANES]; C], [[0.0; LANES]; C]);
+        for c in 0..C {
+            let (y, den) = (y[c], den[c]);
+            let y_sq = y.map(|y| y * y);
+            for k in 0..K {
+                let (g, m2h) = (self.g_eps2[k], self.minus_two_h_m[k]);
+                let (z1_sq, z2_sq) = (rows.z1_sq[k][c], rows.z2_sq[k][c]);
+                let (z1_z2, four_h_z) = (rows.z1_z2[k][c], rows.four_h_z[k][c]);
+                for l in 0..LANES {
+                    // `pair::<true>`, operation for operation.
+                    let r1_sq = y_sq[l] + z1_sq[l];
+                    let r2_sq = y_sq[l] + z2_sq[l];
+                    let q = g / (den[l] * (r1_sq * r2_sq));
+                    v[c][l] += (m2h * (y_sq[l] - z1_z2[l])) * q;
+                    w[c][l] += -((y[l] * four_h_z[l]) * q);
+                }
+            }
+        }
+        let (mut sum_v, mut sum_w) = (0.0, 0.0);
+        for p in 0..N * N {
+            let (c, l) = (p / LANES, p % LANES);
+            sum_v += v[c][l];
+            sum_w += w[c][l].max(0.0);
         }
         (sum_v, sum_w)
     }
@@ -342,16 +614,15 @@ impl Vortices {
         let (mut sum_v, mut sum_w) = (0.0, 0.0);
         for ((&y, &z), &a) in point_y_m.iter().zip(point_z_m).zip(decay) {
             // FLORIS: decay = ε² / (4 ν dx / U∞ + ε²), with `a` = 4ν/U∞.
-            let d = self.eps2 / (a * dx_m + self.eps2);
+            let den = a * dx_m + self.eps2;
             let y_loc = y - y_source_m + NUM_EPS;
+            let y_loc_sq = y_loc * y_loc;
             let (mut v, mut w) = (0.0, 0.0);
             for k in 0..K {
-                let z_loc = z + self.offset[k] + NUM_EPS;
-                let r2 = y_loc * y_loc + z_loc * z_loc;
-                let core = if FAR { 1.0 } else { core_shape(r2, self.eps2) };
-                let f = self.g[k] * core * d / (2.0 * PI * r2);
-                v += z_loc * f;
-                w -= y_loc * f;
+                let p = PairPoint::new(self, k, z + NUM_EPS);
+                let (pv, pw) = self.pair::<FAR>(k, y_loc, y_loc_sq, &p, den);
+                v += pv;
+                w += pw;
             }
             sum_v += v;
             // FLORIS: W = where(W >= 0, W, 0), per point, after summing the vortices.
@@ -412,16 +683,31 @@ mod tests {
     #[test]
     fn rotor_sums_equal_the_plain_sum_and_vanish_upstream() {
         let src = source();
-        let plain = |v: &Vortices, dx: f64, ys: &[f64], zs: &[f64], a: &[f64]| {
+        // FLORIS's form: six vortices one by one, each with its core shape, the decay a
+        // separate factor.
+        let plain = |yaw_deg: f64, dx: f64, ys: &[f64], zs: &[f64], a: &[f64]| {
+            let (g_top, g_bottom, g_rot) = circulations(&src);
+            let sc = f64::to_radians(yaw_deg).sin() * f64::to_radians(yaw_deg).cos();
+            let (hh, r) = (src.hub_height_m, src.rotor_diameter_m / 2.0);
+            let g = [
+                g_rot,
+                -g_rot,
+                sc * g_top,
+                -sc * g_top,
+                sc * g_bottom,
+                -sc * g_bottom,
+            ];
+            let offset = [-hh, hh, -(hh + r), hh + r, -(hh - r), hh - r];
+            let eps2 = (EPS_GAIN * src.rotor_diameter_m).powi(2);
             let (mut sv, mut sw) = (0.0, 0.0);
             for ((&y, &z), &a) in ys.iter().zip(zs).zip(a) {
-                let d = v.eps2 / (a * dx + v.eps2);
+                let d = eps2 / (a * dx + eps2);
                 let (mut pv, mut pw) = (0.0, 0.0);
                 for k in 0..6 {
-                    let zl = z + v.offset[k] + NUM_EPS;
+                    let zl = z + offset[k] + NUM_EPS;
                     let yl = y + NUM_EPS;
                     let r2 = yl * yl + zl * zl;
-                    let f = v.g[k] * (1.0 - (-r2 / v.eps2).exp()) * d / (2.0 * PI * r2);
+                    let f = g[k] * (1.0 - (-r2 / eps2).exp()) * d / (2.0 * PI * r2);
                     pv += zl * f;
                     pw -= yl * f;
                 }
@@ -438,7 +724,7 @@ mod tests {
             .collect();
         for yaw_deg in [0.0, 20.0, -25.0] {
             let v = Vortices::new(&src, f64::to_radians(yaw_deg));
-            assert_eq!(v.active, if yaw_deg == 0.0 { 2 } else { 6 });
+            assert_eq!(v.active, if yaw_deg == 0.0 { 1 } else { 3 });
             for hub_dy in [0.0, 40.0, 300.0, -630.0] {
                 let ys = [
                     hub_dy - 31.5,
@@ -450,7 +736,7 @@ mod tests {
                 ];
                 for dx in [0.0, 630.0, 2000.0] {
                     let (sv, sw) = v.rotor_sums(dx, &ys, 0.0, &zs, &a);
-                    let (pv, pw) = plain(&v, dx, &ys, &zs, &a);
+                    let (pv, pw) = plain(yaw_deg, dx, &ys, &zs, &a);
                     assert!(
                         (sv - pv).abs() <= 1e-14 * pv.abs().max(1e-3),
                         "{yaw_deg} {hub_dy} {dx}: {sv} {pv}"
@@ -547,6 +833,114 @@ mod tests {
             proptest::prop_assert_eq!(flat.0.to_bits(), grid.0.to_bits());
             proptest::prop_assert_eq!(flat.1.to_bits(), grid.1.to_bits());
         }
+    }
+
+    /// The batch form adds, rotor by rotor, the bits of one `rotor_sums_grid` call per
+    /// rotor — with rotors of other heights between (the shared row factors recomputed and
+    /// recomputed back), upstream rotors (nothing added) and rotors near and far from the
+    /// cores — and the non-grid batch those of `rotor_sums`.
+    #[test]
+    fn add_grid_sums_adds_each_rotors_sums() {
+        let src = source();
+        let hubs = [90.0, 90.0, 119.0, 90.0, 90.0, 119.0, 119.0, 90.0];
+        let dys = [0.0, 40.0, 190.0, 300.0, -630.0, 2500.0, -80.0, 1200.0];
+        let xs = [-10.0, 0.0, 630.0, 900.0, 1260.0, 2000.0, 3000.0, 6000.0];
+        for yaw_deg in [0.0, 20.0] {
+            let v = Vortices::new(&src, f64::to_radians(yaw_deg));
+            for n in [3, 4, 5] {
+                let (mut ys, mut zs, mut a) = (vec![], vec![], vec![]);
+                for (&hub, &dy) in hubs.iter().zip(&dys) {
+                    let [y, z, d] = grid_rotor(n, dy, 126.0, hub);
+                    ys.extend(y);
+                    zs.extend(z);
+                    a.extend(d);
+                }
+                let rotors = GridRotors {
+                    x_m: &xs,
+                    point_y_m: &ys,
+                    point_z_m: &zs,
+                    decay: &a,
+                };
+                let start = [0.25; 8];
+                let (mut v_sum, mut w_sum) = (start, start);
+                v.add_grid_sums(n, (0.0, 0.0), &rotors, &mut v_sum, &mut w_sum);
+                let (mut v_flat, mut w_flat) = (start, start);
+                v.add_rotor_sums(n * n, (0.0, 0.0), &rotors, &mut v_flat, &mut w_flat);
+                for r in 0..xs.len() {
+                    let p = r * n * n..(r + 1) * n * n;
+                    let (sv, sw) = v.rotor_sums_grid(
+                        n,
+                        xs[r],
+                        &ys[p.clone()],
+                        0.0,
+                        &zs[p.clone()],
+                        &a[p.clone()],
+                    );
+                    let (fv, fw) = v.rotor_sums(xs[r], &ys[p.clone()], 0.0, &zs[p.clone()], &a[p]);
+                    assert_eq!(
+                        v_sum[r].to_bits(),
+                        (0.25 + sv).to_bits(),
+                        "{yaw_deg} {n} {r}"
+                    );
+                    assert_eq!(
+                        w_sum[r].to_bits(),
+                        (0.25 + sw).to_bits(),
+                        "{yaw_deg} {n} {r}"
+                    );
+                    assert_eq!(
+                        v_flat[r].to_bits(),
+                        (0.25 + fv).to_bits(),
+                        "{yaw_deg} {n} {r}"
+                    );
+                    assert_eq!(
+                        w_flat[r].to_bits(),
+                        (0.25 + fw).to_bits(),
+                        "{yaw_deg} {n} {r}"
+                    );
+                    assert_eq!(sv.to_bits(), fv.to_bits(), "{yaw_deg} {n} {r}");
+                    if xs[r] < 0.0 {
+                        assert_eq!((sv, sw), (0.0, 0.0));
+                    } else {
+                        assert!(sv != 0.0, "{yaw_deg} {n} {r}");
+                    }
+                }
+            }
+        }
+    }
+
+    /// The wake-added yaw from the cached shape equals FLORIS's `wake_added_yaw`, which
+    /// evaluates each vortex's induced speed (circulation included) at every point, to
+    /// rounding.
+    #[test]
+    fn wake_added_yaw_from_the_shape_is_floriss() {
+        let src = source();
+        let (d, hh) = (src.rotor_diameter_m, src.hub_height_m);
+        let [ys, zs, _] = grid_rotor(3, 0.0, d, hh);
+        let points = || ys.iter().copied().zip(zs.iter().copied());
+        let shape = OwnVortexShape::new(d, hh, points());
+        let floris = |mean_v: f64| {
+            let (g_top, g_bottom, g_rot) = circulations(&src);
+            let eps2 = (EPS_GAIN * d).powi(2);
+            let (mut top, mut bottom, mut core) = (0.0, 0.0, 0.0);
+            for (dy, z) in points() {
+                let y = dy + NUM_EPS;
+                top += spanwise(g_top, y, z - (hh + d / 2.0) + NUM_EPS, eps2);
+                bottom += spanwise(g_bottom, y, z - (hh - d / 2.0) + NUM_EPS, eps2);
+                core += spanwise(g_rot, y, z - hh + NUM_EPS, eps2);
+            }
+            let n = ys.len() as f64;
+            let val = (2.0 * (mean_v - core / n) / (top / n + bottom / n)).clamp(-1.0, 1.0);
+            (0.5 * val.asin()).to_degrees()
+        };
+        for mean_v in [-2.0, -0.3, 0.0, 0.05, 0.4, 3.0] {
+            let ours = wake_added_yaw_deg(&src, &shape, mean_v);
+            let theirs = floris(mean_v);
+            assert!(
+                (ours - theirs).abs() <= 1e-12 * theirs.abs().max(1.0),
+                "{mean_v}: {ours} {theirs}"
+            );
+        }
+        assert!(wake_added_yaw_deg(&src, &shape, 0.4).abs() > 0.1);
     }
 
     #[test]
