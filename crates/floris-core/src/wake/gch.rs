@@ -16,6 +16,7 @@
 //! point's height above ground (not relative to the hub: the ground images need it).
 
 use std::f64::consts::PI;
+use wide::f64x2;
 
 /// FLORIS's `BaseModel.NUM_EPS`, added to the offsets from each vortex core.
 const NUM_EPS: f64 = 0.001;
@@ -247,42 +248,39 @@ pub struct GridRotors<'a> {
     pub decay: &'a [f64],
 }
 
-/// Lanes per chunk of [`FarLanes`]: four f64, one AVX register or two SSE2 ones.
-const LANES: usize = 4;
-/// One chunk of lanes.
-type Chunk = [f64; LANES];
-
-/// The pairs' row factors of an `N × N` rotor laid out per point, point `p` in lane
-/// `p % LANES` of chunk `p / LANES` (`C` chunks; lanes past the last point hold ones, so
-/// that every lane stays finite), for the rows' heights `z_row_m`: shared by every rotor
-/// with those heights.
+/// The pairs' row factors of an `N × N` rotor in two-lane chunks, point `p` in lane `p % 2`
+/// of chunk `p / 2` (`C` chunks; a lane past the last point repeats the point before it and
+/// is masked out of the sums), for the rows' heights `z_row_m`: shared by every rotor with
+/// those heights.
 struct FarLanes<const K: usize, const N: usize, const C: usize> {
     z_row_m: [f64; N],
-    z1_z2: [[Chunk; C]; K],
-    z1_sq: [[Chunk; C]; K],
-    z2_sq: [[Chunk; C]; K],
-    four_h_z: [[Chunk; C]; K],
+    z1_z2: [[f64x2; C]; K],
+    z1_sq: [[f64x2; C]; K],
+    z2_sq: [[f64x2; C]; K],
+    four_h_z: [[f64x2; C]; K],
 }
 
 impl<const K: usize, const N: usize, const C: usize> FarLanes<K, N, C> {
     fn new(v: &Vortices, point_z_m: &[f64]) -> Self {
-        let ones = [[[1.0; LANES]; C]; K];
         let mut lanes = Self {
             z_row_m: [0.0; N],
-            z1_z2: ones,
-            z1_sq: ones,
-            z2_sq: ones,
-            four_h_z: ones,
+            z1_z2: [[f64x2::ZERO; C]; K],
+            z1_sq: [[f64x2::ZERO; C]; K],
+            z2_sq: [[f64x2::ZERO; C]; K],
+            four_h_z: [[f64x2::ZERO; C]; K],
         };
         lanes.z_row_m.copy_from_slice(&point_z_m[..N]);
         for k in 0..K {
-            for p in 0..N * N {
-                let pp = PairPoint::new(v, k, point_z_m[p % N] + NUM_EPS);
-                let (c, l) = (p / LANES, p % LANES);
-                lanes.z1_z2[k][c][l] = pp.z1_z2;
-                lanes.z1_sq[k][c][l] = pp.z1_sq;
-                lanes.z2_sq[k][c][l] = pp.z2_sq;
-                lanes.four_h_z[k][c][l] = pp.four_h_z;
+            for c in 0..C {
+                let point = |lane: usize| {
+                    let p = (2 * c + lane).min(N * N - 1);
+                    PairPoint::new(v, k, point_z_m[p % N] + NUM_EPS)
+                };
+                let (a, b) = (point(0), point(1));
+                lanes.z1_z2[k][c] = f64x2::new([a.z1_z2, b.z1_z2]);
+                lanes.z1_sq[k][c] = f64x2::new([a.z1_sq, b.z1_sq]);
+                lanes.z2_sq[k][c] = f64x2::new([a.z2_sq, b.z2_sq]);
+                lanes.four_h_z[k][c] = f64x2::new([a.four_h_z, b.four_h_z]);
             }
         }
         lanes
@@ -294,6 +292,30 @@ impl<const K: usize, const N: usize, const C: usize> FarLanes<K, N, C> {
             .iter()
             .zip(point_z_m)
             .all(|(a, b)| a.to_bits() == b.to_bits())
+    }
+}
+
+/// The sums over a rotor's points in the one order every form takes: point `p` into
+/// accumulator `p % 2`, the two added at the end (two chains, so the vectorised far field
+/// keeps a lane each).
+#[derive(Default)]
+struct PointSums {
+    v: [f64; 2],
+    w: [f64; 2],
+}
+
+impl PointSums {
+    /// Adds point `p`'s `v` and, FLORIS's `W = where(W >= 0, W, 0)` after summing the
+    /// vortices, its `max(w, 0)`.
+    #[inline(always)]
+    fn add(&mut self, p: usize, v: f64, w: f64) {
+        self.v[p % 2] += v;
+        self.w[p % 2] += w.max(0.0);
+    }
+
+    #[inline(always)]
+    fn total(&self) -> (f64, f64) {
+        (self.v[0] + self.v[1], self.w[0] + self.w[1])
     }
 }
 
@@ -436,14 +458,14 @@ impl Vortices {
             && w_sum_mps.len() == count;
         // Fixed grid sizes, so that the row and column factors stay in registers.
         let out = (v_sum_mps, w_sum_mps);
-        // `C`: chunks of LANES points.
+        // `C`: two-point chunks.
         match (grid, self.active, n) {
-            (true, 1, 3) => self.add_grid::<1, 3, 3>(source_m, rotors, out),
-            (true, 1, 4) => self.add_grid::<1, 4, 4>(source_m, rotors, out),
-            (true, 1, 5) => self.add_grid::<1, 5, 7>(source_m, rotors, out),
-            (true, 3, 3) => self.add_grid::<3, 3, 3>(source_m, rotors, out),
-            (true, 3, 4) => self.add_grid::<3, 4, 4>(source_m, rotors, out),
-            (true, 3, 5) => self.add_grid::<3, 5, 7>(source_m, rotors, out),
+            (true, 1, 3) => self.add_grid::<1, 3, 5>(source_m, rotors, out),
+            (true, 1, 4) => self.add_grid::<1, 4, 8>(source_m, rotors, out),
+            (true, 1, 5) => self.add_grid::<1, 5, 13>(source_m, rotors, out),
+            (true, 3, 3) => self.add_grid::<3, 3, 5>(source_m, rotors, out),
+            (true, 3, 4) => self.add_grid::<3, 4, 8>(source_m, rotors, out),
+            (true, 3, 5) => self.add_grid::<3, 5, 13>(source_m, rotors, out),
             _ => {
                 let points = rotors.point_y_m.len() / count.max(1);
                 self.add_rotor_sums(points, source_m, rotors, out.0, out.1);
@@ -475,7 +497,7 @@ impl Vortices {
         }
     }
 
-    /// [`Self::add_grid_sums`] on `N × N` grids (in `C` chunks of [`LANES`] points).
+    /// [`Self::add_grid_sums`] on `N × N` grids (in `C` chunks of two points).
     #[inline(always)]
     fn add_grid<const K: usize, const N: usize, const C: usize>(
         &self,
@@ -483,7 +505,7 @@ impl Vortices {
         rotors: &GridRotors<'_>,
         (v_sum_mps, w_sum_mps): (&mut [f64], &mut [f64]),
     ) {
-        debug_assert_eq!(C, (N * N).div_ceil(LANES));
+        debug_assert_eq!(C, (N * N).div_ceil(2));
         let np = N * N;
         let mut lanes: Option<FarLanes<K, N, C>> = None;
         for (r, (v_sum, w_sum)) in v_sum_mps.iter_mut().zip(w_sum_mps.iter_mut()).enumerate() {
@@ -541,8 +563,8 @@ impl Vortices {
                 *p = PairPoint::new(self, k, point_z_m[iz] + NUM_EPS);
             }
         }
-        let (mut sum_v, mut sum_w) = (0.0, 0.0);
-        for y_loc in y_loc {
+        let mut sums = PointSums::default();
+        for (iy, y_loc) in y_loc.into_iter().enumerate() {
             let y_loc_sq = y_loc * y_loc;
             for iz in 0..N {
                 let (mut v, mut w) = (0.0, 0.0);
@@ -551,16 +573,15 @@ impl Vortices {
                     v += pv;
                     w += pw;
                 }
-                sum_v += v;
-                sum_w += w.max(0.0);
+                sums.add(iy * N + iz, v, w);
             }
         }
-        (sum_v, sum_w)
+        sums.total()
     }
 
-    /// One `N × N` rotor's sums outside every core: `pair::<true>` lane by lane (one lane
-    /// per point, no branch, in chunks the compiler vectorises), then summed in the points'
-    /// order, as [`Self::sums`] does.
+    /// One `N × N` rotor's sums outside every core: `pair::<true>` on two points at a time
+    /// (SIMD lanes, the operations of the scalar form lane by lane), each lane summed in
+    /// [`PointSums`]'s order.
     #[inline(always)]
     fn far_grid_sums<const K: usize, const N: usize, const C: usize>(
         &self,
@@ -569,37 +590,37 @@ impl Vortices {
         decay: &[f64],
         rows: &FarLanes<K, N, C>,
     ) -> (f64, f64) {
-        let (mut y, mut den) = ([[1.0; LANES]; C], [[1.0; LANES]; C]);
-        for p in 0..N * N {
-            let (c, l) = (p / LANES, p % LANES);
-            y[c][l] = y_loc[p / N];
-            den[c][l] = decay[p % N] * dx_m + self.eps2;
-        }
-        let (mut v, mut w) = ([[0.0; LANES]; C], [[0.0; LANES]; C]);
+        let (dx, eps2) = (f64x2::splat(dx_m), f64x2::splat(self.eps2));
+        let (mut sum_v, mut sum_w) = (f64x2::ZERO, f64x2::ZERO);
         for c in 0..C {
-            let (y, den) = (y[c], den[c]);
-            let y_sq = y.map(|y| y * y);
+            let p = [2 * c, (2 * c + 1).min(N * N - 1)];
+            let y = f64x2::new(p.map(|p| y_loc[p / N]));
+            let den = f64x2::new(p.map(|p| decay[p % N])) * dx + eps2;
+            let y_sq = y * y;
+            let (mut v, mut w) = (f64x2::ZERO, f64x2::ZERO);
             for k in 0..K {
-                let (g, m2h) = (self.g_eps2[k], self.minus_two_h_m[k]);
-                let (z1_sq, z2_sq) = (rows.z1_sq[k][c], rows.z2_sq[k][c]);
-                let (z1_z2, four_h_z) = (rows.z1_z2[k][c], rows.four_h_z[k][c]);
-                for l in 0..LANES {
-                    // `pair::<true>`, operation for operation.
-                    let r1_sq = y_sq[l] + z1_sq[l];
-                    let r2_sq = y_sq[l] + z2_sq[l];
-                    let q = g / (den[l] * (r1_sq * r2_sq));
-                    v[c][l] += (m2h * (y_sq[l] - z1_z2[l])) * q;
-                    w[c][l] += -((y[l] * four_h_z[l]) * q);
-                }
+                // `pair::<true>`, operation for operation.
+                let r1_sq = y_sq + rows.z1_sq[k][c];
+                let r2_sq = y_sq + rows.z2_sq[k][c];
+                let q = f64x2::splat(self.g_eps2[k]) / (den * (r1_sq * r2_sq));
+                v += (f64x2::splat(self.minus_two_h_m[k]) * (y_sq - rows.z1_z2[k][c])) * q;
+                w += -((y * rows.four_h_z[k][c]) * q);
+            }
+            // `max` with a constant 0: no NaN to choose around on x86 (`f64::max`'s NaN rule
+            // is what maxpd does with 0 second).
+            let w = w.fast_max(f64x2::ZERO);
+            if 2 * c + 1 < N * N {
+                sum_v += v;
+                sum_w += w;
+            } else {
+                // The last chunk's second lane repeats a point: masked out (× 0 adds ±0).
+                let first = f64x2::new([1.0, 0.0]);
+                sum_v += v * first;
+                sum_w += w * first;
             }
         }
-        let (mut sum_v, mut sum_w) = (0.0, 0.0);
-        for p in 0..N * N {
-            let (c, l) = (p / LANES, p % LANES);
-            sum_v += v[c][l];
-            sum_w += w[c][l].max(0.0);
-        }
-        (sum_v, sum_w)
+        let ([v0, v1], [w0, w1]) = (sum_v.to_array(), sum_w.to_array());
+        (v0 + v1, w0 + w1)
     }
 
     #[inline(always)]
@@ -611,8 +632,9 @@ impl Vortices {
         point_z_m: &[f64],
         decay: &[f64],
     ) -> (f64, f64) {
-        let (mut sum_v, mut sum_w) = (0.0, 0.0);
-        for ((&y, &z), &a) in point_y_m.iter().zip(point_z_m).zip(decay) {
+        let mut sums = PointSums::default();
+        let points = point_y_m.iter().zip(point_z_m).zip(decay);
+        for (p, ((&y, &z), &a)) in points.enumerate() {
             // FLORIS: decay = ε² / (4 ν dx / U∞ + ε²), with `a` = 4ν/U∞.
             let den = a * dx_m + self.eps2;
             let y_loc = y - y_source_m + NUM_EPS;
@@ -624,11 +646,9 @@ impl Vortices {
                 v += pv;
                 w += pw;
             }
-            sum_v += v;
-            // FLORIS: W = where(W >= 0, W, 0), per point, after summing the vortices.
-            sum_w += w.max(0.0);
+            sums.add(p, v, w);
         }
-        (sum_v, sum_w)
+        sums.total()
     }
 }
 
