@@ -227,7 +227,11 @@ impl WindField {
             tsr: self.shedders[j].tsr,
             rotor_average_velocity_mps: state.rotor_average_velocity_mps,
             u_inf_mps: state.u_inf_mps,
-            wind_shear: self.wind_shear,
+            shear_speed_ratios: gch::shear_speed_ratios(
+                self.shedders[j].rotor_diameter_m,
+                self.shedders[j].hub_height_m,
+                self.wind_shear,
+            ),
         }
     }
 

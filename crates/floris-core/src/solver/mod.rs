@@ -296,6 +296,9 @@ pub struct FarmEvaluator {
     /// Each sorted turbine's own vortices' spanwise speeds per unit circulation over its
     /// points, for its wake-added yaw (empty without secondary steering).
     own_vortex_shape: Vec<gch::OwnVortexShape>,
+    /// Each sorted turbine's [`gch::shear_speed_ratios`] at the current conditions (empty
+    /// when every GCH term is off).
+    shear_speed_ratios: Vec<[f64; 2]>,
     /// Every rotor's points form the n×n grid [`Vortices::rotor_sums_grid`] takes (the
     /// lateral offset per column, the height and shear per row), at the current conditions.
     gch_grid_rows: bool,
@@ -456,6 +459,7 @@ impl FarmEvaluator {
                 gch::OwnVortexShape::default();
                 if model.gch.secondary_steering { n } else { 0 }
             ],
+            shear_speed_ratios: vec![[1.0; 2]; if model.gch.any() { n } else { 0 }],
             gch_grid_rows: false,
             x_mean_m: vec![0.0; n],
             u_inf_mps: 0.0,
@@ -605,6 +609,13 @@ impl FarmEvaluator {
                 if !self.dudz_per_s.is_empty() {
                     self.dudz_per_s[p] = conditions.shear_at_height_per_s(self.point_z_m[p], z_ref);
                 }
+            }
+            if !self.shear_speed_ratios.is_empty() {
+                self.shear_speed_ratios[i] = if same_heights_as_previous {
+                    self.shear_speed_ratios[i - 1]
+                } else {
+                    gch::shear_speed_ratios(d, t.hub_height_m, conditions.wind_shear)
+                };
             }
             if !self.own_vortex_shape.is_empty() {
                 self.own_vortex_shape[i] = if same_heights_as_previous {
@@ -851,7 +862,7 @@ impl FarmEvaluator {
             tsr: self.farm.turbine(self.order[i]).tsr,
             rotor_average_velocity_mps: self.rotor_average_mps[i],
             u_inf_mps: self.u_inf_mps,
-            wind_shear: self.conditions.unwrap_or_default().wind_shear,
+            shear_speed_ratios: self.shear_speed_ratios[i],
         }
     }
 

@@ -82,8 +82,21 @@ pub struct VortexSource {
     pub rotor_average_velocity_mps: f64,
     /// FLORIS's `Uinf`: the mean of the free-stream speed over every rotor point of the farm.
     pub u_inf_mps: f64,
-    /// Power-law shear exponent.
-    pub wind_shear: f64,
+    /// The free stream's speed at the rotor's top and bottom over its hub-height speed
+    /// ([`shear_speed_ratios`]; FLORIS's `vel_top`, `vel_bottom`).
+    pub shear_speed_ratios: [f64; 2],
+}
+
+/// FLORIS's `vel_top`, `vel_bottom`: a power-law profile's speed (exponent `wind_shear`) at
+/// the top and bottom of a rotor over its speed at hub height — the top and bottom vortices'
+/// circulations scale with them. A function of the geometry and shear alone, so a solver
+/// computes it once per rotor geometry and conditions.
+pub fn shear_speed_ratios(rotor_diameter_m: f64, hub_height_m: f64, wind_shear: f64) -> [f64; 2] {
+    let (d, hh) = (rotor_diameter_m, hub_height_m);
+    [
+        ((hh + d / 2.0) / hh).powf(wind_shear),
+        ((hh - d / 2.0) / hh).powf(wind_shear),
+    ]
 }
 
 /// FLORIS's `gamma`: circulation `π/8·D·vel·U∞·Ct` (m²/s).
@@ -95,9 +108,8 @@ fn gamma(d: f64, vel: f64, u_inf: f64, ct: f64) -> f64 {
 /// Circulations (m²/s) of the top, bottom and wake-rotation vortices, before the yaw factor.
 #[inline]
 fn circulations(s: &VortexSource) -> (f64, f64, f64) {
-    let (d, hh) = (s.rotor_diameter_m, s.hub_height_m);
-    let vel_top = ((hh + d / 2.0) / hh).powf(s.wind_shear);
-    let vel_bottom = ((hh - d / 2.0) / hh).powf(s.wind_shear);
+    let d = s.rotor_diameter_m;
+    let [vel_top, vel_bottom] = s.shear_speed_ratios;
     let top = gamma(d, vel_top, s.u_inf_mps, s.thrust_coefficient);
     let bottom = -gamma(d, vel_bottom, s.u_inf_mps, s.thrust_coefficient);
     let a = s.axial_induction;
@@ -694,7 +706,7 @@ mod tests {
             tsr: 8.0,
             rotor_average_velocity_mps: 8.0,
             u_inf_mps: 8.0,
-            wind_shear: 0.12,
+            shear_speed_ratios: shear_speed_ratios(126.0, 90.0, 0.12),
         }
     }
 
@@ -844,6 +856,7 @@ mod tests {
                 rotor_diameter_m: d,
                 hub_height_m: hub_over_d * d,
                 thrust_coefficient: ct,
+                shear_speed_ratios: shear_speed_ratios(d, hub_over_d * d, 0.12),
                 ..source()
             };
             let v = Vortices::new(&src, yaw_deg.to_radians());
