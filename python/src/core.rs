@@ -11,7 +11,9 @@ use floris_core::flow::HeterogeneousInflow;
 use floris_core::input::from_floris_yaml;
 use floris_core::solver::Setpoints;
 use floris_core::turbine::AwcMode;
-use floris_core::{Farm, FarmEvaluator, FarmModel, FarmResult, FlowConditions, PlaneNormal};
+use floris_core::{
+    Farm, FarmEvaluator, FarmModel, FarmResult, FlowConditions, PlaneNormal, PointQuantity,
+};
 use numpy::{
     PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
 };
@@ -521,9 +523,11 @@ impl Core {
     }
 
     /// Streamwise speed at ground-frame points (x, y, z) for every condition at its set-points
-    /// (as `run`): n_findex × n_points (FLORIS's `sample_flow_at_points`).
+    /// (as `run`): n_findex × n_points (FLORIS's `sample_flow_at_points`); with
+    /// `turbulence_intensity` the flow field's TI there instead (FLORIS's
+    /// `sample_ti_at_points`).
     #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (wind_directions, wind_speeds, turbulence_intensities, yaw_angles, x, y, z, power_setpoints=None, awc_helix=None, awc_amplitudes=None))]
+    #[pyo3(signature = (wind_directions, wind_speeds, turbulence_intensities, yaw_angles, x, y, z, power_setpoints=None, awc_helix=None, awc_amplitudes=None, turbulence_intensity=false))]
     fn sample_points<'py>(
         &self,
         py: Python<'py>,
@@ -537,8 +541,14 @@ impl Core {
         power_setpoints: Option<PyReadonlyArray2<'py, f64>>,
         awc_helix: Option<PyReadonlyArray2<'py, bool>>,
         awc_amplitudes: Option<PyReadonlyArray2<'py, f64>>,
+        turbulence_intensity: bool,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let nt = self.farm.len();
+        let quantity = if turbulence_intensity {
+            PointQuantity::TurbulenceIntensity
+        } else {
+            PointQuantity::Speed
+        };
         let inputs = || -> Result<_, RustError> {
             let conditions = self.conditions(
                 &vec1(&wind_directions, "wind_directions")?,
@@ -575,10 +585,21 @@ impl Core {
                 let mut out = vec![0.0; np];
                 let yaw_k = &yaw[k * nt..(k + 1) * nt];
                 if setpoints.any() {
-                    ev.sample_points_setpoints(&setpoints.at(yaw_k, k, nt), &points, &mut out)
-                        .map_err(setpoint_error)?;
+                    let at = setpoints.at(yaw_k, k, nt);
+                    match quantity {
+                        PointQuantity::Speed => ev.sample_points_setpoints(&at, &points, &mut out),
+                        PointQuantity::TurbulenceIntensity => {
+                            ev.sample_ti_points_setpoints(&at, &points, &mut out)
+                        }
+                    }
+                    .map_err(setpoint_error)?;
                 } else {
-                    ev.sample_points(yaw_k, &points, &mut out)?;
+                    match quantity {
+                        PointQuantity::Speed => ev.sample_points(yaw_k, &points, &mut out)?,
+                        PointQuantity::TurbulenceIntensity => {
+                            ev.sample_ti_points(yaw_k, &points, &mut out)?
+                        }
+                    }
                 }
                 Ok(out)
             })

@@ -231,6 +231,29 @@ def test_sample_flow_at_points_matches_floris(config, request):
 
 
 @pytest.mark.parametrize("config", ["classic_config", "gch_config"])
+def test_sample_ti_at_points_matches_floris(config, request):
+    ff, wf = both(request.getfixturevalue(config))
+    run_both(
+        (ff, wf),
+        wind_directions=[270.0, 263.0],
+        wind_speeds=[8.0, 10.0],
+        turbulence_intensities=[0.06, 0.08],
+        yaw_angles=[[20.0, 0.0, 0.0], [0.0, -10.0, 0.0]],
+    )
+    # Off round coordinates: a point exactly on the added TI's reach limits falls on the side
+    # the last bit of the rotation says.
+    gx, gy = np.meshgrid(np.linspace(-200.0, 4000.0, 30) + 0.37, np.linspace(-400.0, 400.0, 9) + 0.23)
+    x, y = gx.ravel(), gy.ravel()
+    z = np.full(x.size, 90.0)
+    ours, theirs = wf.sample_ti_at_points(x, y, z), ff.sample_ti_at_points(x, y, z)
+    assert ours.shape == theirs.shape == (2, x.size)
+    assert np.abs(ours - theirs).max() <= 1e-12
+    assert (theirs > np.array([[0.06], [0.08]]) + 1e-3).sum() > 20  # the wakes raise it
+    with pytest.raises(ValueError):
+        wf.sample_ti_at_points(x, y, z[:-1])
+
+
+@pytest.mark.parametrize("config", ["classic_config", "gch_config"])
 @pytest.mark.parametrize("bounds", [None, ((-300.0, 2600.0), (-400.0, 400.0))])
 def test_horizontal_plane_matches_floris(config, bounds, request):
     ff, wf = both(request.getfixturevalue(config))

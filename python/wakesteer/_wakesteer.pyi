@@ -65,6 +65,7 @@ class Core:
         power_setpoints: F64 | None = None,
         awc_helix: npt.NDArray[np.bool_] | None = None,
         awc_amplitudes: F64 | None = None,
+        turbulence_intensity: bool = False,
     ) -> F64: ...
     def flow_plane(
         self,

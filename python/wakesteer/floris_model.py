@@ -33,7 +33,6 @@ _UNSUPPORTED_FLORIS_API = frozenset(
         "get_turbine_sector_average_TI",
         "set_for_viz",
         "get_plane_of_points",
-        "sample_ti_at_points",
         "sample_velocity_deficit_profiles",
         "get_param",
         "set_param",
@@ -603,6 +602,18 @@ class FlorisModel:
         return self._core.sample_points(
             self._wd, self._ws, self._ti, np.ascontiguousarray(self._yaw),
             _floats1("x", x), _floats1("y", y), _floats1("z", z), *self._setpoint_arrays(),
+        )
+
+    def sample_ti_at_points(self, x, y, z) -> np.ndarray:
+        """Turbulence intensity of the flow field at ground-frame points: n_findex × n_points
+        (FLORIS's flow solvers' TI field: the ambient TI raised by the wakes' added TI where a
+        wake's deficit exceeds 0.05 m/s, within 2 D across and 15 D downstream)."""
+        if not len(x) == len(y) == len(z):
+            raise ValueError("x, y, and z must be the same size")
+        return self._core.sample_points(
+            self._wd, self._ws, self._ti, np.ascontiguousarray(self._yaw),
+            _floats1("x", x), _floats1("y", y), _floats1("z", z), *self._setpoint_arrays(),
+            turbulence_intensity=True,
         )
 
     def calculate_horizontal_plane(self, height, x_resolution=200, y_resolution=200,

@@ -54,7 +54,7 @@ pub use farm::Farm;
 pub use flow::FlowConditions;
 pub use solver::{
     FarmEvaluator, FarmModel, FarmResult, FlowPlane, HorizontalPlane, PlaneBounds, PlaneNormal,
-    TurbineResult, evaluate, evaluate_many, farm_power_many,
+    PointQuantity, TurbineResult, evaluate, evaluate_many, farm_power_many,
 };
 pub use turbine::Turbine;
 pub use wake::{WakeModel, WakeSource};

@@ -781,17 +781,51 @@ fn cc_and_turbopark_errors_name_the_key() {
         let mut ev = FarmEvaluator::new(&case.farm, &case.model).unwrap();
         ev.set_conditions(&case.conditions[0]).unwrap();
         let mut out = [0.0];
-        let e = ev
-            .sample_points(&[0.0; 3], &[[1000.0, 0.0, 90.0]], &mut out)
-            .unwrap_err();
-        match e {
-            FlorisError::Unsupported { option, value, .. } => {
-                assert_eq!(option, "wake.model_strings.velocity_model");
-                assert_eq!(value, file.trim_end_matches(".yaml"));
+        let speed = ev.sample_points(&[0.0; 3], &[[1000.0, 0.0, 90.0]], &mut out);
+        let ti = ev.sample_ti_points(&[0.0; 3], &[[1000.0, 0.0, 90.0]], &mut out);
+        for e in [speed.unwrap_err(), ti.unwrap_err()] {
+            match e {
+                FlorisError::Unsupported { option, value, .. } => {
+                    assert_eq!(option, "wake.model_strings.velocity_model");
+                    assert_eq!(value, file.trim_end_matches(".yaml"));
+                }
+                other => panic!("{file}: {other:?}"),
             }
-            other => panic!("{file}: {other:?}"),
         }
     }
+}
+
+/// TI sampling checks its points as speed sampling does: a NaN coordinate or a point below
+/// ground is an error naming the point, a wrong output length one naming `out`.
+#[test]
+fn ti_sampling_refuses_bad_points() {
+    let farm = Farm::new(vec![0.0, 1000.0], vec![0.0, 0.0], dtu()).unwrap();
+    let mut ev = FarmEvaluator::new(&farm, &FarmModel::gch()).unwrap();
+    ev.set_conditions(&FlowConditions::default()).unwrap();
+    let mut out = [0.0; 2];
+    let field_of = |r: floris_core::Result<()>| match r.unwrap_err() {
+        FlorisError::InvalidValue { field, .. } | FlorisError::WrongLength { field, .. } => field,
+        other => panic!("{other:?}"),
+    };
+    let good = [600.0, 0.0, 119.0];
+    let nan = [600.0, f64::NAN, 119.0];
+    let below = [600.0, 0.0, -1.0];
+    assert_eq!(
+        field_of(ev.sample_ti_points(&[0.0; 2], &[good, nan], &mut out)),
+        "points[1].y"
+    );
+    assert_eq!(
+        field_of(ev.sample_ti_points(&[0.0; 2], &[below, good], &mut out)),
+        "points[0].z"
+    );
+    assert_eq!(
+        field_of(ev.sample_ti_points(&[0.0; 2], &[good], &mut out)),
+        "out"
+    );
+    ev.sample_ti_points(&[0.0; 2], &[good, good], &mut out)
+        .unwrap();
+    // Behind the first rotor, within its wake: above the ambient TI.
+    assert!(out[0] > FlowConditions::default().turbulence_intensity);
 }
 
 /// Under `none` deflection FLORIS's turbopark solver refuses yaw on every rotor but the last in

@@ -136,6 +136,21 @@ impl FarmEvaluator {
         skip: Option<usize>,
         amplitudes: &mut Vec<f64>,
     ) -> f64 {
+        self.cc_deficit_mps_each(model, point_m, u0_mps, skip, amplitudes, &mut |_, _| {})
+    }
+
+    /// [`Self::cc_deficit_mps`], calling `after_source(i, total)` with the running total
+    /// (m/s) once source `i`'s deficit is in (FLORIS's `turb_u_wake` after turbine `i`, which
+    /// its flow solver's wake-added TI tests for overlap).
+    pub(super) fn cc_deficit_mps_each(
+        &self,
+        model: &Cc,
+        point_m: [f64; 3],
+        u0_mps: f64,
+        skip: Option<usize>,
+        amplitudes: &mut Vec<f64>,
+        after_source: &mut impl FnMut(usize, f64),
+    ) -> f64 {
         let [x, y, z] = point_m;
         let deflection = self.model.wake.deflection;
         amplitudes.clear();
@@ -164,6 +179,7 @@ impl FarmEvaluator {
                 let r = (y_rel - delta).hypot(z - s.z_m);
                 total += s.rotor_speed_mps * Cc::shape(c, order.n, sigma, r, d);
             }
+            after_source(i, total);
         }
         total
     }

@@ -257,6 +257,9 @@ pub struct FarmEvaluator {
     /// Each turbine's wake prepared for flow sampling (rotor-mean TI).
     full_v: Vec<PreparedVelocity>,
     full_d: Vec<PreparedDeflection>,
+    /// Per sorted source, the state its wake-added TI takes on the flow grid (the induction
+    /// the flow solver sheds the wake with), from [`Self::solve_for_sampling`].
+    full_sources: Vec<WakeSource>,
     /// Per sorted source, the `cc` model's flow-sampling state (empty for other models).
     cc_flow: Vec<cc_flow::CcFlowSource>,
     /// Per sorted source, the vortices the flow solver sheds on the flow grid (GCH transverse
@@ -434,6 +437,7 @@ impl FarmEvaluator {
             ],
             full_v: vec![model.wake.velocity.prepare(&dummy); n],
             full_d: vec![model.wake.deflection.prepare(&dummy); n],
+            full_sources: Vec::new(),
             cc_flow: Vec::new(),
             flow_vortices: Vec::new(),
             prep_v: vec![model.wake.velocity.prepare(&dummy); np],
@@ -1400,27 +1404,76 @@ impl FarmEvaluator {
             if Some(i) == skip {
                 continue;
             }
-            let dx = x_m - self.x_m[i];
-            if dx <= wake.velocity.no_reach_within_m() {
-                continue;
+            if let Some(fraction) = self.point_deficit_fraction(i, x_m, y_m, z_m) {
+                total = wake.combination.combine(total, fraction * u0);
             }
-            let (delta, delta_z) = if wake.velocity.follows_deflection() {
-                (
-                    wake.deflection.deflection_m(&self.full_d[i], dx),
-                    wake.deflection.vertical_deflection_m(&self.full_d[i], dx),
-                )
-            } else {
-                (0.0, 0.0)
-            };
-            let fraction = wake.velocity.deficit_fraction(
-                &self.full_v[i],
-                dx,
-                y_m - self.y_m[i] - delta,
-                z_m - self.hub_m[i] - delta_z,
-            );
-            total = wake.combination.combine(total, fraction * u0);
         }
         u0 - total
+    }
+
+    /// Sorted source `i`'s deficit at wind-frame point (x, y, z) as a fraction of the free
+    /// stream there, after a sampling solve; `None` within the model's upstream mask.
+    #[inline]
+    fn point_deficit_fraction(&self, i: usize, x_m: f64, y_m: f64, z_m: f64) -> Option<f64> {
+        let wake = self.model.wake;
+        let dx = x_m - self.x_m[i];
+        if dx <= wake.velocity.no_reach_within_m() {
+            return None;
+        }
+        let (delta, delta_z) = if wake.velocity.follows_deflection() {
+            (
+                wake.deflection.deflection_m(&self.full_d[i], dx),
+                wake.deflection.vertical_deflection_m(&self.full_d[i], dx),
+            )
+        } else {
+            (0.0, 0.0)
+        };
+        Some(wake.velocity.deficit_fraction(
+            &self.full_v[i],
+            dx,
+            y_m - self.y_m[i] - delta,
+            z_m - self.hub_m[i] - delta_z,
+        ))
+    }
+
+    /// The turbulence intensity at wind-frame point (x, y, z) after a sampling solve: FLORIS's
+    /// flow-field TI (`sample_ti_at_points`). The ambient TI, raised by each source whose wake
+    /// there is deep enough ([`turbulence::counts_as_overlap`] of its own deficit in the
+    /// sequential solver, of the running `cc` sum in FLORIS's `full_flow_cc_solver`) and within
+    /// the added TI's reach, to the largest of `sqrt(TI+² + TI∞²)`; the empirical Gauss flow
+    /// solver keeps the ambient TI everywhere, as FLORIS's does.
+    fn ti_wind_frame(&self, x_m: f64, y_m: f64, z_m: f64, scratch: &mut Vec<f64>) -> f64 {
+        let cond = self.conditions.unwrap_or_default();
+        let ambient = cond.turbulence_intensity;
+        let wake = self.model.wake;
+        if matches!(wake.velocity, VelocityModel::EmpiricalGauss(_)) {
+            return ambient;
+        }
+        let u0 = cond.speed_at_height_mps(z_m, self.reference_wind_height_m)
+            * self.speed_up_wind_frame(x_m, y_m, z_m);
+        let mut ti = ambient;
+        let mut add = |i: usize, wake_mps: f64| {
+            // FLORIS's `x_i`: the mean x′ of the rotor's points.
+            let (x_i, d_i) = (self.x_mean_m[i], self.diameter_m[i]);
+            if turbulence::counts_as_overlap(wake_mps)
+                && x_m > x_i
+                && turbulence::within_lateral_reach(self.y_m[i] - y_m, d_i)
+                && turbulence::within_downstream_reach(x_i, x_m, d_i)
+            {
+                let added = wake.turbulence.added_ti(&self.full_sources[i], x_m - x_i);
+                ti = ti.max(turbulence::combine_with_ambient(added, ambient));
+            }
+        };
+        if let VelocityModel::Cc(model) = &wake.velocity {
+            self.cc_deficit_mps_each(model, [x_m, y_m, z_m], u0, None, scratch, &mut add);
+        } else {
+            for i in 0..self.farm.len() {
+                if let Some(fraction) = self.point_deficit_fraction(i, x_m, y_m, z_m) {
+                    add(i, fraction * u0);
+                }
+            }
+        }
+        ti
     }
 
     /// The yaw (rad) the deflection model sees for each sorted turbine in FLORIS's flow-field
@@ -1556,7 +1609,7 @@ impl FarmEvaluator {
                     yaw_rad: effective_yaw_rad[i],
                     ..v
                 };
-                (wake.velocity.prepare(&v), wake.deflection.prepare(&d))
+                (v, wake.velocity.prepare(&v), wake.deflection.prepare(&d))
             })
             .collect();
         let cc_flow = match &velocity {
@@ -1566,13 +1619,17 @@ impl FarmEvaluator {
         // On the flow grid the flow solvers shed each rotor's vortices at its state after the
         // solve.
         self.flow_vortices = own;
-        for (i, (v, d)) in prepared.into_iter().enumerate() {
+        self.full_sources.clear();
+        for (i, (source, v, d)) in prepared.into_iter().enumerate() {
+            self.full_sources.push(source);
             self.full_v[i] = v;
             self.full_d[i] = d;
         }
         self.cc_flow.clear();
         for (i, (flow, d)) in cc_flow.into_iter().enumerate() {
             self.full_d[i] = wake.deflection.prepare(&d);
+            // `full_flow_cc_solver`'s added TI takes the induction of this operating point.
+            self.full_sources[i] = d;
             self.cc_flow.push(flow);
         }
         Ok(())
@@ -1589,14 +1646,30 @@ impl FarmEvaluator {
     ) -> Result<()> {
         self.extra.clear();
         self.check_yaw(yaw_deg)?;
-        self.sample_points_loaded(yaw_deg, points_m, out)
+        self.sample_loaded(yaw_deg, points_m, PointQuantity::Speed, out)
     }
 
-    /// [`Self::sample_points`] at the set-points already loaded (yaw checked).
-    pub(super) fn sample_points_loaded(
+    /// The turbulence intensity at ground-frame points `(x, y, z)` after solving at `yaw_deg`
+    /// (FLORIS's `sample_ti_at_points`; see [`Self::ti_wind_frame`]), as
+    /// [`Self::sample_points`].
+    pub fn sample_ti_points(
         &mut self,
         yaw_deg: &[f64],
         points_m: &[[f64; 3]],
+        out: &mut [f64],
+    ) -> Result<()> {
+        self.extra.clear();
+        self.check_yaw(yaw_deg)?;
+        self.sample_loaded(yaw_deg, points_m, PointQuantity::TurbulenceIntensity, out)
+    }
+
+    /// [`Self::sample_points`] or [`Self::sample_ti_points`] at the set-points already loaded
+    /// (yaw checked).
+    pub(super) fn sample_loaded(
+        &mut self,
+        yaw_deg: &[f64],
+        points_m: &[[f64; 3]],
+        quantity: PointQuantity,
         out: &mut [f64],
     ) -> Result<()> {
         let cond = self.current_conditions()?;
@@ -1623,7 +1696,12 @@ impl FarmEvaluator {
         let mut scratch = Vec::with_capacity(self.farm.len());
         for (p, o) in points_m.iter().zip(out.iter_mut()) {
             let (xw, yw) = self.to_wind_frame(p[0], p[1]);
-            *o = self.speed_wind_frame(xw, yw, p[2], None, &mut scratch);
+            *o = match quantity {
+                PointQuantity::Speed => self.speed_wind_frame(xw, yw, p[2], None, &mut scratch),
+                PointQuantity::TurbulenceIntensity => {
+                    self.ti_wind_frame(xw, yw, p[2], &mut scratch)
+                }
+            };
         }
         Ok(())
     }
@@ -1716,6 +1794,15 @@ impl FarmEvaluator {
         }
         Ok(if sum_w > 0.0 { sum_wy / sum_w } else { 0.0 })
     }
+}
+
+/// What flow sampling at points returns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PointQuantity {
+    /// The streamwise speed (m/s), FLORIS's `sample_flow_at_points`.
+    Speed,
+    /// The turbulence intensity, FLORIS's `sample_ti_at_points`.
+    TurbulenceIntensity,
 }
 
 /// A horizontal plane of streamwise speed, wind frame.

@@ -113,7 +113,20 @@ impl FarmEvaluator {
         out: &mut [f64],
     ) -> Result<()> {
         self.load_setpoints(setpoints)?;
-        self.sample_points_loaded(setpoints.yaw_deg, points_m, out)
+        let speed = super::PointQuantity::Speed;
+        self.sample_loaded(setpoints.yaw_deg, points_m, speed, out)
+    }
+
+    /// [`Self::sample_ti_points`] at `setpoints` (see [`Self::sample_points_setpoints`]).
+    pub fn sample_ti_points_setpoints(
+        &mut self,
+        setpoints: &Setpoints<'_>,
+        points_m: &[[f64; 3]],
+        out: &mut [f64],
+    ) -> Result<()> {
+        self.load_setpoints(setpoints)?;
+        let ti = super::PointQuantity::TurbulenceIntensity;
+        self.sample_loaded(setpoints.yaw_deg, points_m, ti, out)
     }
 
     /// [`Self::horizontal_plane`] at `setpoints` (see [`Self::sample_points_setpoints`]).

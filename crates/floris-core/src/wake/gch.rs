@@ -260,6 +260,14 @@ pub struct GridRotors<'a> {
     pub decay: &'a [f64],
 }
 
+/// Two lanes from an array: `wide` 1.7's `f64x2::new`, renamed `from_array` in 1.8 (which keeps
+/// `new`, deprecated); the builds here resolve either.
+#[inline(always)]
+#[allow(deprecated)]
+fn two_lanes(values: [f64; 2]) -> f64x2 {
+    f64x2::new(values)
+}
+
 /// The pairs' row factors of an `N × N` rotor in two-lane chunks, point `p` in lane `p % 2`
 /// of chunk `p / 2` (`C` chunks; a lane past the last point repeats the point before it and
 /// is masked out of the sums), for the rows' heights `z_row_m`: shared by every rotor with
@@ -289,10 +297,10 @@ impl<const K: usize, const N: usize, const C: usize> FarLanes<K, N, C> {
                     PairPoint::new(v, k, point_z_m[p % N] + NUM_EPS)
                 };
                 let (a, b) = (point(0), point(1));
-                lanes.z1_z2[k][c] = f64x2::new([a.z1_z2, b.z1_z2]);
-                lanes.z1_sq[k][c] = f64x2::new([a.z1_sq, b.z1_sq]);
-                lanes.z2_sq[k][c] = f64x2::new([a.z2_sq, b.z2_sq]);
-                lanes.four_h_z[k][c] = f64x2::new([a.four_h_z, b.four_h_z]);
+                lanes.z1_z2[k][c] = two_lanes([a.z1_z2, b.z1_z2]);
+                lanes.z1_sq[k][c] = two_lanes([a.z1_sq, b.z1_sq]);
+                lanes.z2_sq[k][c] = two_lanes([a.z2_sq, b.z2_sq]);
+                lanes.four_h_z[k][c] = two_lanes([a.four_h_z, b.four_h_z]);
             }
         }
         lanes
@@ -606,8 +614,8 @@ impl Vortices {
         let (mut sum_v, mut sum_w) = (f64x2::ZERO, f64x2::ZERO);
         for c in 0..C {
             let p = [2 * c, (2 * c + 1).min(N * N - 1)];
-            let y = f64x2::new(p.map(|p| y_loc[p / N]));
-            let den = f64x2::new(p.map(|p| decay[p % N])) * dx + eps2;
+            let y = two_lanes(p.map(|p| y_loc[p / N]));
+            let den = two_lanes(p.map(|p| decay[p % N])) * dx + eps2;
             let y_sq = y * y;
             let (mut v, mut w) = (f64x2::ZERO, f64x2::ZERO);
             for k in 0..K {
@@ -626,7 +634,7 @@ impl Vortices {
                 sum_w += w;
             } else {
                 // The last chunk's second lane repeats a point: masked out (× 0 adds ±0).
-                let first = f64x2::new([1.0, 0.0]);
+                let first = two_lanes([1.0, 0.0]);
                 sum_v += v * first;
                 sum_w += w * first;
             }
