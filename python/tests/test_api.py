@@ -86,7 +86,7 @@ def test_unsupported_floris_features_raise_not_implemented_naming_them(classic_c
     ]:
         with pytest.raises(wakesteer.UnsupportedError, match=name):
             m.set(**kwargs)
-    for name in ("get_plane_of_points", "sample_velocity_deficit_profiles", "get_farm_AVP", "core"):
+    for name in ("get_plane_of_points", "get_farm_AVP", "core"):
         with pytest.raises(NotImplementedError, match=name):
             getattr(m, name)
     with pytest.raises(AttributeError):

@@ -253,6 +253,42 @@ def test_sample_ti_at_points_matches_floris(config, request):
         wf.sample_ti_at_points(x, y, z[:-1])
 
 
+@pytest.mark.parametrize("direction", ["cross-stream", "vertical"])
+def test_velocity_deficit_profiles_match_floris(gch_config, direction):
+    ff, wf = both(gch_config)
+    for m in (ff, wf):
+        m.set(wind_directions=[262.0], wind_speeds=[8.0], turbulence_intensities=[0.06],
+              wind_shear=0.12, yaw_angles=[[20.0, 0.0, 0.0]])
+    # Vertical lines stay above ground: FLORIS samples below it with a warning (its default
+    # range, ±2 D about the hub), we refuse such points (InputError naming the point).
+    above = {} if direction == "cross-stream" else {"profile_range": [-80.0, 160.0]}
+    kw = dict(direction=direction, downstream_dists=[300.0, 630.0, 1100.0], resolution=21,
+              homogeneous_wind_speed=9.0, x_start=630.0, y_start=0.0, **above)
+    for call in (kw, {"direction": direction, **above}):
+        theirs = ff.sample_velocity_deficit_profiles(**call)
+        ours = wf.sample_velocity_deficit_profiles(**call)
+        assert len(ours) == len(theirs) and len(ours) >= 3
+        for o, t in zip(ours, theirs):
+            assert list(o.columns) == list(t.columns)
+            for col in ("x", "y", "z", "x1/D", "x2/D", "x3/D"):
+                np.testing.assert_allclose(o[col], t[col], rtol=1e-12, atol=1e-9)
+            assert np.abs(o["velocity_deficit"] - t["velocity_deficit"]).max() <= 1e-10
+        assert max(o["velocity_deficit"].max() for o in ours) > 0.1  # the wake is in them
+    # The conditions and shear come back as they were.
+    wf.run()
+    ff.run()
+    assert close(wf.get_turbine_powers(), ff.get_turbine_powers(), 1.0) <= RTOL
+    # Two conditions: FLORIS needs a direction, and its set() then refuses the TI array's
+    # length (it sets one direction and speed only); so do we.
+    for m in (ff, wf):
+        m.set(wind_directions=[270.0, 262.0], wind_speeds=[8.0, 10.0],
+              turbulence_intensities=[0.06, 0.08], yaw_angles=np.zeros((2, 3)))
+        with pytest.raises(ValueError, match="wind direction"):
+            m.sample_velocity_deficit_profiles()
+        with pytest.raises(ValueError):
+            m.sample_velocity_deficit_profiles(wind_direction=262.0, homogeneous_wind_speed=9.0)
+
+
 @pytest.mark.parametrize("config", ["classic_config", "gch_config"])
 @pytest.mark.parametrize("bounds", [None, ((-300.0, 2600.0), (-400.0, 400.0))])
 def test_horizontal_plane_matches_floris(config, bounds, request):

@@ -33,7 +33,6 @@ _UNSUPPORTED_FLORIS_API = frozenset(
         "get_turbine_sector_average_TI",
         "set_for_viz",
         "get_plane_of_points",
-        "sample_velocity_deficit_profiles",
         "get_param",
         "set_param",
         "show_config",
@@ -615,6 +614,80 @@ class FlorisModel:
             _floats1("x", x), _floats1("y", y), _floats1("z", z), *self._setpoint_arrays(),
             turbulence_intensity=True,
         )
+
+    def sample_velocity_deficit_profiles(self, direction="cross-stream", downstream_dists=None,
+                                         profile_range=None, resolution=100, wind_direction=None,
+                                         homogeneous_wind_speed=None, ref_rotor_diameter=None,
+                                         x_start=0.0, y_start=0.0, reference_height=None):
+        """Velocity deficit profiles as FLORIS's: for each downstream distance (m, along the
+        wind from ``(x_start, y_start, reference_height)``) a line of ``resolution`` points
+        across the wind (``"cross-stream"``) or vertically (``"vertical"``) over
+        ``profile_range`` (m), sampled in one wind direction and speed with ``wind_shear`` 0 (so
+        the inflow is homogeneous); the deficit is ``(U − u)/U``. A list of DataFrames with
+        ``x, y, z`` (ground frame), ``x1/D, x2/D, x3/D`` and ``velocity_deficit``. The
+        conditions and shear are set back afterwards, as FLORIS does."""
+        try:
+            import pandas as pd
+        except ImportError as e:  # pragma: no cover - pandas is in the test venv
+            raise ImportError("sample_velocity_deficit_profiles returns pandas DataFrames") from e
+
+        if direction not in ["cross-stream", "vertical"]:
+            raise ValueError("`direction` must be either `cross-stream` or `vertical`.")
+        if ref_rotor_diameter is None:
+            unique = np.unique(self._core.rotor_diameters)
+            if len(unique) != 1:
+                raise ValueError(
+                    "Please provide a `ref_rotor_diameter`: the layout has the rotor diameters "
+                    f"{unique}, not one."
+                )
+            ref_rotor_diameter = unique[0]
+        if downstream_dists is None:
+            downstream_dists = ref_rotor_diameter * np.array([3, 5, 7, 9])
+        if profile_range is None:
+            profile_range = ref_rotor_diameter * np.array([-2, 2])
+        wind_directions, wind_speeds = np.array(self._wd, copy=True), np.array(self._ws, copy=True)
+        wind_shear = self._config["flow_field"].get("wind_shear", 0.12)
+        if wind_direction is None:
+            if len(wind_directions) != 1:
+                raise ValueError(
+                    "Could not determine a wind direction for the velocity profiles: give one "
+                    "`wind_direction` or a model with a single wind direction."
+                )
+            wind_direction = wind_directions[0]
+        if homogeneous_wind_speed is None:
+            if len(wind_speeds) != 1:
+                raise ValueError(
+                    "Could not determine a wind speed for the velocity profiles: give one "
+                    "`homogeneous_wind_speed`."
+                )
+            homogeneous_wind_speed = wind_speeds[0]
+        if reference_height is None:
+            reference_height = self.reference_wind_height
+
+        self.set(wind_directions=[wind_direction], wind_speeds=[homogeneous_wind_speed],
+                 wind_shear=0.0)
+        # FLORIS's lines: x1 along the wind, x2 across, x3 up, turned back into the ground
+        # frame about (0, 0) (`reverse_rotate_coordinates_rel_west`), then moved to the start.
+        n_lines = len(downstream_dists)
+        x1 = np.atleast_2d(downstream_dists).T * np.ones((n_lines, resolution))
+        line = [0.0] if resolution == 1 else np.linspace(profile_range[0], profile_range[1], resolution)
+        along = line * np.ones((n_lines, resolution))
+        x2, x3 = (along, np.zeros_like(along)) if direction == "cross-stream" else (np.zeros_like(along), along)
+        angle = np.radians(-1.0 * ((wind_direction - 270.0) % 360.0))
+        x = x1 * np.cos(angle) - x2 * np.sin(angle) + x_start
+        y = x1 * np.sin(angle) + x2 * np.cos(angle) + y_start
+        z = x3 + reference_height
+        u = self.sample_flow_at_points(x.flatten(), y.flatten(), z.flatten())
+        u = np.reshape(u[0, :], (n_lines, resolution))
+        deficit = (homogeneous_wind_speed - u) / homogeneous_wind_speed
+        profiles = [
+            pd.DataFrame({"x": x[i], "y": y[i], "z": z[i], "x1/D": x1[i] / ref_rotor_diameter,
+                          "x2/D": x2[i] / ref_rotor_diameter, "x3/D": x3[i] / ref_rotor_diameter,
+                          "velocity_deficit": deficit[i]})
+            for i in range(n_lines)
+        ]
+        self.set(wind_directions=wind_directions, wind_speeds=wind_speeds, wind_shear=wind_shear)
+        return profiles
 
     def calculate_horizontal_plane(self, height, x_resolution=200, y_resolution=200,
                                    x_bounds=None, y_bounds=None, findex_for_viz=None) -> CutPlane:
