@@ -38,6 +38,26 @@ pub fn points_of(points: &Value) -> Vec<[f64; 3]> {
         .collect()
 }
 
+/// Sets condition `k` of reference case `c` (read as `case`) on `ev`, solves it at the case's
+/// yaw and asserts the turbine powers are FLORIS's (`outputs.turbine_power_W`, < 1e-9
+/// relative): the sampling that follows is then of the same solve. Returns the yaw (deg) and
+/// the power error.
+pub fn solve_condition_checking_power(
+    case: &floris_core::input::Case,
+    c: &Value,
+    ev: &mut floris_core::FarmEvaluator,
+    r: &mut floris_core::FarmResult,
+    k: usize,
+) -> (Vec<f64>, f64) {
+    case.set_condition(ev, k).unwrap();
+    let yaw = floats(&c["yaw_deg"][k]);
+    ev.evaluate(&yaw, r).unwrap();
+    let power: Vec<f64> = r.turbines.iter().map(|t| t.power_w).collect();
+    let p = max_rel(&power, &floats(&c["outputs"]["turbine_power_W"][k]), 1.0);
+    assert!(p < 1e-9, "{} condition {k}: turbine power {p:e}", c["name"]);
+    (yaw, p)
+}
+
 /// Checks one configuration (`model`) of a flow-sampling reference set written by
 /// `gen_gch_flow_refs.py` or `gen_cc_flow_refs.py`: per case and condition, turbine power
 /// (< 1e-9) and the sampled points (`sampled_points_m`, one list for every condition or one per
@@ -77,12 +97,7 @@ pub fn check_flow_references(
         let mut ev = FarmEvaluator::new(&case.farm, &case.model).unwrap();
         let mut r = FarmResult::default();
         for k in 0..case.conditions.len() {
-            case.set_condition(&mut ev, k).unwrap();
-            let yaw = floats(&c["yaw_deg"][k]);
-            ev.evaluate(&yaw, &mut r).unwrap();
-            let power: Vec<f64> = r.turbines.iter().map(|t| t.power_w).collect();
-            let p = max_rel(&power, &floats(&o["turbine_power_W"][k]), 1.0);
-            assert!(p < 1e-9, "{} condition {k}: turbine power {p:e}", c["name"]);
+            let (yaw, p) = solve_condition_checking_power(&case, c, &mut ev, &mut r, k);
             let points = if per_condition {
                 points_of(&o["sampled_points_m"][k])
             } else {

@@ -30,12 +30,7 @@ fn check(model: &str) -> (f64, f64, usize) {
         let mut ev = FarmEvaluator::new(&case.farm, &case.model).unwrap();
         let mut r = FarmResult::default();
         for k in 0..case.conditions.len() {
-            case.set_condition(&mut ev, k).unwrap();
-            let yaw = floats(&c["yaw_deg"][k]);
-            ev.evaluate(&yaw, &mut r).unwrap();
-            let power: Vec<f64> = r.turbines.iter().map(|t| t.power_w).collect();
-            let p = max_rel(&power, &floats(&o["turbine_power_W"][k]), 1.0);
-            assert!(p < 1e-9, "{} condition {k}: turbine power {p:e}", c["name"]);
+            let (yaw, _) = solve_condition_checking_power(&case, c, &mut ev, &mut r, k);
             let points = points_of(&o["sampled_points_m"][k]);
             let mut ti = vec![0.0; points.len()];
             ev.sample_ti_points(&yaw, &points, &mut ti).unwrap();
