@@ -324,20 +324,20 @@ impl ConditionFilter {
         }
 
         let (h, sch) = (&self.hysteresis, &mut self.scheduled);
-        if let Some(dir) = mean_direction {
-            if first_sample || wrap_180(dir - sch.wind_direction_deg).abs() > h.wind_direction_deg {
-                sch.wind_direction_deg = dir;
-            }
+        if let Some(dir) = mean_direction
+            && (first_sample || wrap_180(dir - sch.wind_direction_deg).abs() > h.wind_direction_deg)
+        {
+            sch.wind_direction_deg = dir;
         }
-        if let Some(speed) = mean_speed {
-            if first_sample || (speed - sch.wind_speed_mps).abs() > h.wind_speed_mps {
-                sch.wind_speed_mps = speed;
-            }
+        if let Some(speed) = mean_speed
+            && (first_sample || (speed - sch.wind_speed_mps).abs() > h.wind_speed_mps)
+        {
+            sch.wind_speed_mps = speed;
         }
-        if let Some(ti) = mean_ti {
-            if first_sample || (ti - sch.turbulence_intensity).abs() > h.turbulence_intensity {
-                sch.turbulence_intensity = ti;
-            }
+        if let Some(ti) = mean_ti
+            && (first_sample || (ti - sch.turbulence_intensity).abs() > h.turbulence_intensity)
+        {
+            sch.turbulence_intensity = ti;
         }
     }
 

@@ -174,10 +174,10 @@ fn check_axis(field: &str, axis: &[f64], range: Option<(f64, f64)>) -> Result<()
         if !v.is_finite() {
             return bad("must be finite");
         }
-        if let Some((lo, hi)) = range {
-            if !(lo..hi).contains(&v) {
-                return bad("outside the axis range");
-            }
+        if let Some((lo, hi)) = range
+            && !(lo..hi).contains(&v)
+        {
+            return bad("outside the axis range");
         }
         if i > 0 && v <= axis[i - 1] {
             return bad("axis must be strictly increasing");

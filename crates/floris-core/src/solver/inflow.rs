@@ -16,14 +16,14 @@ impl FarmEvaluator {
         &mut self,
         inflow: Option<(Arc<HeterogeneousInflow>, usize)>,
     ) -> Result<()> {
-        if let Some((map, row)) = &inflow {
-            if *row >= map.rows() {
-                return Err(FlorisError::InvalidValue {
-                    field: "heterogeneous_inflow_config.speed_multipliers (row)".into(),
-                    value: *row as f64,
-                    reason: "row past the number of multiplier rows",
-                });
-            }
+        if let Some((map, row)) = &inflow
+            && *row >= map.rows()
+        {
+            return Err(FlorisError::InvalidValue {
+                field: "heterogeneous_inflow_config.speed_multipliers (row)".into(),
+                value: *row as f64,
+                reason: "row past the number of multiplier rows",
+            });
         }
         self.inflow = inflow;
         self.conditions = None;

@@ -129,15 +129,15 @@ impl FitConfig {
         if !(self.sigma_max_m.is_finite() && self.sigma_max_m > self.sigma_min_m) {
             return bad("sigma_max_m", self.sigma_max_m, "finite and > sigma_min_m");
         }
-        if let FreeStream::Given(u) = self.free_stream {
-            if !positive(u) {
-                return bad("free_stream", u, "finite and > 0 m/s");
-            }
+        if let FreeStream::Given(u) = self.free_stream
+            && !positive(u)
+        {
+            return bad("free_stream", u, "finite and > 0 m/s");
         }
-        if let CentreRule::NearestTo { expected_m } = self.centre_rule {
-            if !expected_m.is_finite() {
-                return bad("centre_rule.expected_m", expected_m, "finite");
-            }
+        if let CentreRule::NearestTo { expected_m } = self.centre_rule
+            && !expected_m.is_finite()
+        {
+            return bad("centre_rule.expected_m", expected_m, "finite");
         }
         if self.max_iterations == 0 {
             return bad("max_iterations", 0.0, "at least 1");
@@ -417,19 +417,19 @@ impl Fitter {
             ]),
         };
 
-        if cfg.warm_start {
-            if let Some(prev) = self.previous {
-                let mut start = prev;
-                if let Some(u) = u_given {
-                    start[0] = u;
-                }
-                let sol = problem.solve(&start, cfg.max_iterations);
-                if sol.converged {
-                    if let Ok(fit) = finish(&problem, &cfg, &sol, 1, true, &mut self.abs_residual) {
-                        self.previous = Some(sol.p);
-                        return Ok(fit);
-                    }
-                }
+        if cfg.warm_start
+            && let Some(prev) = self.previous
+        {
+            let mut start = prev;
+            if let Some(u) = u_given {
+                start[0] = u;
+            }
+            let sol = problem.solve(&start, cfg.max_iterations);
+            if sol.converged
+                && let Ok(fit) = finish(&problem, &cfg, &sol, 1, true, &mut self.abs_residual)
+            {
+                self.previous = Some(sol.p);
+                return Ok(fit);
             }
         }
 
