@@ -1650,8 +1650,11 @@ impl FarmEvaluator {
     }
 
     /// The turbulence intensity at ground-frame points `(x, y, z)` after solving at `yaw_deg`
-    /// (FLORIS's `sample_ti_at_points`; see [`Self::ti_wind_frame`]), as
-    /// [`Self::sample_points`].
+    /// (FLORIS's `sample_ti_at_points`): the ambient TI, raised by each wake whose deficit at
+    /// the point exceeds 0.05 m/s (in `cc`, the running cumulative deficit) within its added
+    /// TI's reach (beyond the rotor, `|Δy′| < 2 D`, up to 15 D downstream) to the largest
+    /// `sqrt(TI+² + TI∞²)`; the ambient TI everywhere for the empirical Gauss model, as
+    /// FLORIS's flow solvers give it. Set-points and errors as [`Self::sample_points`].
     pub fn sample_ti_points(
         &mut self,
         yaw_deg: &[f64],
