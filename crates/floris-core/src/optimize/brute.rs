@@ -260,6 +260,7 @@ fn search(
             }
             let mut out = crate::solver::FarmResult::default();
             let mut choice = vec![0usize; separate.len()];
+            let mut terminal_power = vec![0.0; n];
             let mut best = Best::none();
             best.terminal_choice = vec![0usize; separate.len()];
             for idx in c * chunk_len..((c + 1) * chunk_len).min(total) {
@@ -268,38 +269,42 @@ fn search(
                     ev.farm_power_w_reusing_prefix(&yaw)?
                 } else {
                     ev.evaluate_reusing_prefix(&yaw, &mut out)?;
-                    let mut p: f64 = (0..n)
-                        .filter(|&k| !in_terminal[k])
-                        .map(|k| out.turbines[k].power_w)
-                        .sum();
+                    // Turbine k's power at yaw `value` from its operating point in this solve
+                    // (its rotor speed does not depend on its own yaw).
+                    let power_at = |k: usize, value: f64| {
+                        let t = &out.turbines[k];
+                        // The speed the power is taken at (the cubature grid's plain cube mean).
+                        let v = ev.power_speed_mps(k);
+                        let controls = Controls::yaw(value.to_radians());
+                        farm.turbine(k)
+                            .operate(v, &controls, air_density, t.turbulence_intensity)
+                            .power_w
+                    };
                     for (s, &g) in separate.iter().enumerate() {
                         let mut group_best = f64::NEG_INFINITY;
                         for (i, &value) in grids[g].iter().enumerate() {
-                            let yaw_rad = value.to_radians();
-                            let q: f64 = groups[g]
-                                .iter()
-                                .map(|&k| {
-                                    let t = &out.turbines[k];
-                                    // The speed the power is taken at (the cubature grid's plain cube mean).
-                                    let v = ev.power_speed_mps(k);
-                                    farm.turbine(k)
-                                        .operate(
-                                            v,
-                                            &Controls::yaw(yaw_rad),
-                                            air_density,
-                                            t.turbulence_intensity,
-                                        )
-                                        .power_w
-                                })
-                                .sum();
+                            let q: f64 = groups[g].iter().map(|&k| power_at(k, value)).sum();
                             if q > group_best {
                                 group_best = q;
                                 choice[s] = i;
                             }
                         }
-                        p += group_best;
+                        for &k in &groups[g] {
+                            terminal_power[k] = power_at(k, grids[g][choice[s]]);
+                        }
                     }
-                    p
+                    // Summed over the turbines in input order as the full solve sums its farm
+                    // power: the same yaw gives the same bits, so exact ties (e.g. mirrored
+                    // wakes covering a rotor alike) break as in the full enumeration.
+                    (0..n)
+                        .map(|k| {
+                            if in_terminal[k] {
+                                terminal_power[k]
+                            } else {
+                                out.turbines[k].power_w
+                            }
+                        })
+                        .sum()
                 };
                 if p > best.power_w {
                     best.power_w = p;
