@@ -935,45 +935,39 @@ impl FarmEvaluator {
                 self.decay_diameter_m = d;
             }
             let vortices = Vortices::new(&vs, self.yaw_rad[i]);
-            let x_i = self.x_mean_m[i];
+            let layout = if self.gch_grid_rows {
+                gch::RotorLayout::Grid(self.model.turbine_grid_points)
+            } else {
+                gch::RotorLayout::Points(np)
+            };
+            let (x_m, point_y_m, point_z_m, decay) = (
+                &self.x_m,
+                &self.point_y_m,
+                &self.point_z_m,
+                &self.decay_coefficient,
+            );
+            let rotors = |r: std::ops::Range<usize>| gch::GridRotors {
+                x_m: &x_m[r.clone()],
+                point_y_m: &point_y_m[r.start * np..r.end * np],
+                point_z_m: &point_z_m[r.start * np..r.end * np],
+                decay: &decay[r.start * np..r.end * np],
+            };
+            // FLORIS's `x_i`: the mean x′ of the rotor's points.
+            let source = (self.x_mean_m[i], y_i);
             // This rotor's own points (dx = x' − mean x': 0 or one rounding either side, as in
             // FLORIS), for its mixing below, then every rotor after it.
-            let ng = self.model.turbine_grid_points;
+            let (mut own_v_sum, mut own_w_sum) = ([own_v], [own_w]);
+            vortices.add_sums(
+                layout,
+                source,
+                &rotors(i..i + 1),
+                &mut own_v_sum,
+                &mut own_w_sum,
+            );
+            (own_v, own_w) = (own_v_sum[0], own_w_sum[0]);
             let n = self.farm.len();
-            let own = i * np..(i + 1) * np;
-            let (v, w) = if self.gch_grid_rows {
-                vortices.rotor_sums_grid(
-                    ng,
-                    self.x_m[i] - x_i,
-                    &self.point_y_m[own.clone()],
-                    y_i,
-                    &self.point_z_m[own.clone()],
-                    &self.decay_coefficient[own],
-                )
-            } else {
-                vortices.rotor_sums(
-                    self.x_m[i] - x_i,
-                    &self.point_y_m[own.clone()],
-                    y_i,
-                    &self.point_z_m[own.clone()],
-                    &self.decay_coefficient[own],
-                )
-            };
-            own_v += v;
-            own_w += w;
-            let after = (i + 1) * np..n * np;
-            let rotors = gch::GridRotors {
-                x_m: &self.x_m[i + 1..],
-                point_y_m: &self.point_y_m[after.clone()],
-                point_z_m: &self.point_z_m[after.clone()],
-                decay: &self.decay_coefficient[after],
-            };
             let (v_sum, w_sum) = (&mut self.v_sum_mps[i + 1..], &mut self.w_sum_mps[i + 1..]);
-            if self.gch_grid_rows {
-                vortices.add_grid_sums(ng, (x_i, y_i), &rotors, v_sum, w_sum);
-            } else {
-                vortices.add_rotor_sums(np, (x_i, y_i), &rotors, v_sum, w_sum);
-            }
+            vortices.add_sums(layout, source, &rotors(i + 1..n), v_sum, w_sum);
         }
         if terms.yaw_added_recovery {
             gch::yaw_added_mixing(

@@ -260,6 +260,15 @@ pub struct GridRotors<'a> {
     pub decay: &'a [f64],
 }
 
+/// How each rotor's points are laid out for [`Vortices::add_sums`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RotorLayout {
+    /// An `n × n` grid in [`Vortices::rotor_sums_grid`]'s layout.
+    Grid(usize),
+    /// Any layout, this many points per rotor.
+    Points(usize),
+}
+
 /// Two lanes from an array: `wide` 1.7's `f64x2::new`, renamed `from_array` in 1.8 (which keeps
 /// `new`, deprecated); the builds here resolve either.
 #[inline(always)]
@@ -489,6 +498,23 @@ impl Vortices {
             _ => {
                 let points = rotors.point_y_m.len() / count.max(1);
                 self.add_rotor_sums(points, source_m, rotors, out.0, out.1);
+            }
+        }
+    }
+
+    /// [`Self::add_grid_sums`] or [`Self::add_rotor_sums`], as `layout` says.
+    pub fn add_sums(
+        &self,
+        layout: RotorLayout,
+        source_m: (f64, f64),
+        rotors: &GridRotors<'_>,
+        v_sum_mps: &mut [f64],
+        w_sum_mps: &mut [f64],
+    ) {
+        match layout {
+            RotorLayout::Grid(n) => self.add_grid_sums(n, source_m, rotors, v_sum_mps, w_sum_mps),
+            RotorLayout::Points(np) => {
+                self.add_rotor_sums(np, source_m, rotors, v_sum_mps, w_sum_mps)
             }
         }
     }
