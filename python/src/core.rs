@@ -586,20 +586,10 @@ impl Core {
                 let yaw_k = &yaw[k * nt..(k + 1) * nt];
                 if setpoints.any() {
                     let at = setpoints.at(yaw_k, k, nt);
-                    match quantity {
-                        PointQuantity::Speed => ev.sample_points_setpoints(&at, &points, &mut out),
-                        PointQuantity::TurbulenceIntensity => {
-                            ev.sample_ti_points_setpoints(&at, &points, &mut out)
-                        }
-                    }
-                    .map_err(setpoint_error)?;
+                    ev.sample_setpoints(&at, &points, quantity, &mut out)
+                        .map_err(setpoint_error)?;
                 } else {
-                    match quantity {
-                        PointQuantity::Speed => ev.sample_points(yaw_k, &points, &mut out)?,
-                        PointQuantity::TurbulenceIntensity => {
-                            ev.sample_ti_points(yaw_k, &points, &mut out)?
-                        }
-                    }
+                    ev.sample(yaw_k, &points, quantity, &mut out)?;
                 }
                 Ok(out)
             })

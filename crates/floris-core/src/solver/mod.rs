@@ -1631,16 +1631,14 @@ impl FarmEvaluator {
 
     /// Streamwise speed (m/s) at ground-frame points `(x, y, z)` after solving at `yaw_deg`
     /// (FLORIS's `sample_flow_at_points`), every other set-point at FLORIS's default (see
-    /// [`Self::sample_points_setpoints`]). `out` must have one slot per point.
+    /// [`Self::sample_setpoints`]). `out` must have one slot per point.
     pub fn sample_points(
         &mut self,
         yaw_deg: &[f64],
         points_m: &[[f64; 3]],
         out: &mut [f64],
     ) -> Result<()> {
-        self.extra.clear();
-        self.check_yaw(yaw_deg)?;
-        self.sample_loaded(yaw_deg, points_m, PointQuantity::Speed, out)
+        self.sample(yaw_deg, points_m, PointQuantity::Speed, out)
     }
 
     /// The turbulence intensity at ground-frame points `(x, y, z)` after solving at `yaw_deg`
@@ -1655,9 +1653,20 @@ impl FarmEvaluator {
         points_m: &[[f64; 3]],
         out: &mut [f64],
     ) -> Result<()> {
+        self.sample(yaw_deg, points_m, PointQuantity::TurbulenceIntensity, out)
+    }
+
+    /// [`Self::sample_points`] or [`Self::sample_ti_points`], as `quantity` says.
+    pub fn sample(
+        &mut self,
+        yaw_deg: &[f64],
+        points_m: &[[f64; 3]],
+        quantity: PointQuantity,
+        out: &mut [f64],
+    ) -> Result<()> {
         self.extra.clear();
         self.check_yaw(yaw_deg)?;
-        self.sample_loaded(yaw_deg, points_m, PointQuantity::TurbulenceIntensity, out)
+        self.sample_loaded(yaw_deg, points_m, quantity, out)
     }
 
     /// [`Self::sample_points`] or [`Self::sample_ti_points`] at the set-points already loaded

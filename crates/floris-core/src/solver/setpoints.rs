@@ -103,33 +103,21 @@ impl FarmEvaluator {
         Ok(self.farm_power_sum_w())
     }
 
-    /// [`Self::sample_points`] at `setpoints`: the flow FLORIS samples with its power
-    /// set-points and AWC settings (errors as [`Self::evaluate_setpoints`], except that the
-    /// flow, like FLORIS's, is computed for a helix turbine at rated too).
-    pub fn sample_points_setpoints(
+    /// [`Self::sample`] at `setpoints`: the flow FLORIS samples with its power set-points and
+    /// AWC settings (errors as [`Self::evaluate_setpoints`], except that the flow, like
+    /// FLORIS's, is computed for a helix turbine at rated too).
+    pub fn sample_setpoints(
         &mut self,
         setpoints: &Setpoints<'_>,
         points_m: &[[f64; 3]],
+        quantity: super::PointQuantity,
         out: &mut [f64],
     ) -> Result<()> {
         self.load_setpoints(setpoints)?;
-        let speed = super::PointQuantity::Speed;
-        self.sample_loaded(setpoints.yaw_deg, points_m, speed, out)
+        self.sample_loaded(setpoints.yaw_deg, points_m, quantity, out)
     }
 
-    /// [`Self::sample_ti_points`] at `setpoints` (see [`Self::sample_points_setpoints`]).
-    pub fn sample_ti_points_setpoints(
-        &mut self,
-        setpoints: &Setpoints<'_>,
-        points_m: &[[f64; 3]],
-        out: &mut [f64],
-    ) -> Result<()> {
-        self.load_setpoints(setpoints)?;
-        let ti = super::PointQuantity::TurbulenceIntensity;
-        self.sample_loaded(setpoints.yaw_deg, points_m, ti, out)
-    }
-
-    /// [`Self::horizontal_plane`] at `setpoints` (see [`Self::sample_points_setpoints`]).
+    /// [`Self::horizontal_plane`] at `setpoints` (see [`Self::sample_setpoints`]).
     pub fn horizontal_plane_setpoints(
         &mut self,
         setpoints: &Setpoints<'_>,
@@ -297,8 +285,13 @@ mod tests {
         let (mut free, mut at_setpoints, mut after) = ([0.0], [0.0], [0.0]);
         let mut ev = evaluator();
         ev.sample_points(&yaw, &points, &mut free).unwrap();
-        ev.sample_points_setpoints(&derated, &points, &mut at_setpoints)
-            .unwrap();
+        ev.sample_setpoints(
+            &derated,
+            &points,
+            crate::PointQuantity::Speed,
+            &mut at_setpoints,
+        )
+        .unwrap();
         ev.sample_points(&yaw, &points, &mut after).unwrap();
         // A derated rotor thrusts less: more speed in its wake.
         assert!(at_setpoints[0] > free[0] + 0.1, "{at_setpoints:?} {free:?}");
@@ -320,7 +313,7 @@ mod tests {
             ..derated
         };
         let e = ev
-            .sample_points_setpoints(&bad, &points, &mut after)
+            .sample_setpoints(&bad, &points, crate::PointQuantity::Speed, &mut after)
             .unwrap_err();
         assert!(e.to_string().contains("power_setpoint_w[0]"), "{e}");
     }
