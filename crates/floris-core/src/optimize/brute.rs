@@ -260,7 +260,9 @@ fn search(
             }
             let mut out = crate::solver::FarmResult::default();
             let mut choice = vec![0usize; separate.len()];
-            let mut terminal_power = vec![0.0; n];
+            // Each terminal turbine's power at its group's best value so far, and at the value
+            // being tried.
+            let (mut terminal_power, mut candidate_power) = (vec![0.0; n], vec![0.0; n]);
             let mut best = Best::none();
             best.terminal_choice = vec![0usize; separate.len()];
             for idx in c * chunk_len..((c + 1) * chunk_len).min(total) {
@@ -283,14 +285,18 @@ fn search(
                     for (s, &g) in separate.iter().enumerate() {
                         let mut group_best = f64::NEG_INFINITY;
                         for (i, &value) in grids[g].iter().enumerate() {
-                            let q: f64 = groups[g].iter().map(|&k| power_at(k, value)).sum();
+                            let mut q = 0.0;
+                            for &k in &groups[g] {
+                                candidate_power[k] = power_at(k, value);
+                                q += candidate_power[k];
+                            }
                             if q > group_best {
                                 group_best = q;
                                 choice[s] = i;
+                                for &k in &groups[g] {
+                                    terminal_power[k] = candidate_power[k];
+                                }
                             }
-                        }
-                        for &k in &groups[g] {
-                            terminal_power[k] = power_at(k, grids[g][choice[s]]);
                         }
                     }
                     // Summed over the turbines in input order as the full solve sums its farm
