@@ -21,7 +21,11 @@
 //! - **Bad input.** A malformed message, an unknown ID, a non-integer ID or status, or a
 //!   non-finite time, heading, vane or wind speed gets the default reply and an error in the
 //!   record, never a panic. The turbine then counts as reported with missing (NaN)
-//!   measurements, so the others are not held up (farm-controller degrades it).
+//!   measurements, so the others are not held up (farm-controller degrades it). A message of
+//!   more (or fewer) than one frame is not ROSCO's: the default reply and an error, and the
+//!   link is left as it was (no turbine is named by it).
+
+use std::ops::Deref;
 
 use farm_controller::{
     ConfigError, ControllerConfig, FarmController, MeasurementError, Measurements,
@@ -45,6 +49,12 @@ pub struct LinkConfig {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum LinkError {
+    /// The message is not one frame (ROSCO's client and an estimate sender send one).
+    #[error("message has {frames} frames, expected 1")]
+    Frames {
+        /// Frames in the message.
+        frames: usize,
+    },
     /// The message could not be read.
     #[error("malformed message: {0}")]
     Wire(WireError),
@@ -110,6 +120,36 @@ pub struct Exchange {
     pub stepped: bool,
     /// Why that step was refused, if it was.
     pub step_error: Option<LinkError>,
+}
+
+impl Exchange {
+    /// The default reply, nothing known of the request yet.
+    fn default_reply() -> Self {
+        Self {
+            reply_bytes: Reply::default().to_bytes(),
+            reply: Reply::default(),
+            request: None,
+            turbine: None,
+            wind_direction_deg: f64::NAN,
+            command_time_s: f64::NAN,
+            feedforward_yaw_deg: 0.0,
+            feedback_yaw_deg: 0.0,
+            scheduled_direction_deg: f64::NAN,
+            error: None,
+            stepped: false,
+            step_error: None,
+        }
+    }
+}
+
+/// The one frame of a message, or why there is not exactly one.
+fn single_frame<F: Deref<Target = [u8]>>(frames: &[F]) -> Result<&[u8], LinkError> {
+    match frames {
+        [one] => Ok(one),
+        _ => Err(LinkError::Frames {
+            frames: frames.len(),
+        }),
+    }
 }
 
 /// The link: a farm controller and the state of every turbine's exchange.
@@ -208,7 +248,15 @@ impl Link {
         ))
     }
 
-    /// Takes one wake-centre estimate message.
+    /// Takes one wake-centre estimate message, every frame of it (one is expected).
+    pub fn on_estimate_message<F: Deref<Target = [u8]>>(
+        &mut self,
+        frames: &[F],
+    ) -> Result<Estimate, LinkError> {
+        self.on_estimate(single_frame(frames)?)
+    }
+
+    /// Takes one wake-centre estimate (one frame's bytes).
     pub fn on_estimate(&mut self, bytes: &[u8]) -> Result<Estimate, LinkError> {
         let e = Estimate::parse(bytes)?;
         let k = self.turbine_of(e.zmq_id)?;
@@ -260,22 +308,23 @@ impl Link {
         Ok(())
     }
 
-    /// Handles one request: the reply to send at once, and what happened. Never panics.
+    /// Handles one request message, every frame of it: the reply to send at once, and what
+    /// happened. A message of other than one frame gets the default reply and
+    /// [`LinkError::Frames`], and changes nothing. Never panics.
+    pub fn on_message<F: Deref<Target = [u8]>>(&mut self, frames: &[F]) -> Exchange {
+        match single_frame(frames) {
+            Ok(bytes) => self.on_request(bytes),
+            Err(e) => Exchange {
+                error: Some(e),
+                ..Exchange::default_reply()
+            },
+        }
+    }
+
+    /// Handles one request (one frame's bytes): the reply to send at once, and what happened.
+    /// Never panics.
     pub fn on_request(&mut self, bytes: &[u8]) -> Exchange {
-        let mut ex = Exchange {
-            reply_bytes: Reply::default().to_bytes(),
-            reply: Reply::default(),
-            request: None,
-            turbine: None,
-            wind_direction_deg: f64::NAN,
-            command_time_s: f64::NAN,
-            feedforward_yaw_deg: 0.0,
-            feedback_yaw_deg: 0.0,
-            scheduled_direction_deg: f64::NAN,
-            error: None,
-            stepped: false,
-            step_error: None,
-        };
+        let mut ex = Exchange::default_reply();
         let request = match Request::parse(bytes) {
             Ok(r) => r,
             Err(e) => {

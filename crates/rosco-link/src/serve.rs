@@ -5,6 +5,8 @@
 //! ROSCO's client *is* libzmq (`zmq_client.c`), so the server speaks the same implementation
 //! of ZMTP, with a short-lived REQ peer per exchange, as the reference does.
 
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use crate::link::{Exchange, Link, LinkError};
@@ -18,7 +20,14 @@ pub struct ServeOptions {
     pub estimates: Option<String>,
     /// Stop after this long without any message (s).
     pub timeout_s: f64,
+    /// Stop once this is set (checked at least every 100 ms), e.g. by a signal handler.
+    pub stop: Option<Arc<AtomicBool>>,
 }
+
+/// The largest frame either socket takes (`ZMQ_MAXMSGSIZE`, bytes). ROSCO's request is 357;
+/// libzmq closes the connection of a peer that sends a larger frame, without a reply (ROSCO's
+/// client would wait for ever, but its requests never come near it).
+pub const MAX_FRAME_BYTES: i64 = 64 * 1024;
 
 /// Why the server stopped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -27,6 +36,8 @@ pub enum StopReason {
     AllFinished,
     /// No message for `timeout_s`.
     Timeout,
+    /// [`ServeOptions::stop`] was set.
+    Stopped,
 }
 
 /// What the server saw: one exchange on the REP socket, or one message on the PULL socket.
@@ -43,7 +54,7 @@ pub enum Event<'a> {
     Estimate(&'a Result<crate::estimate::Estimate, LinkError>),
 }
 
-/// A ZeroMQ failure (binding, polling, sending).
+/// A ZeroMQ failure: binding, or libzmq's own failure to poll, receive or send.
 #[derive(Debug, thiserror::Error)]
 #[error("ZeroMQ {what} {endpoint}: {error}")]
 pub struct ServeError {
@@ -87,11 +98,15 @@ impl Server {
             .socket(zmq::REP)
             .map_err(err("socket", &options.zmq))?;
         rep.set_linger(0).map_err(err("linger", &options.zmq))?;
+        rep.set_maxmsgsize(MAX_FRAME_BYTES)
+            .map_err(err("maxmsgsize", &options.zmq))?;
         rep.bind(&options.zmq).map_err(err("bind", &options.zmq))?;
         let pull = match &options.estimates {
             Some(endpoint) => {
                 let s = context.socket(zmq::PULL).map_err(err("socket", endpoint))?;
                 s.set_linger(0).map_err(err("linger", endpoint))?;
+                s.set_maxmsgsize(MAX_FRAME_BYTES)
+                    .map_err(err("maxmsgsize", endpoint))?;
                 s.bind(endpoint).map_err(err("bind", endpoint))?;
                 Some(s)
             }
@@ -117,8 +132,12 @@ impl Server {
             .and_then(|s| s.get_last_endpoint().ok().and_then(|r| r.ok()))
     }
 
-    /// Serves until every turbine has sent iStatus −1 or nothing arrived for `timeout_s`;
-    /// `on_event` sees every exchange (after its reply is sent) and every estimate.
+    /// Serves until every turbine has sent iStatus −1, nothing arrived for `timeout_s`, or
+    /// [`ServeOptions::stop`] is set; `on_event` sees every exchange (after its reply is sent)
+    /// and every estimate. No message ends it: every request gets a reply (the default if the
+    /// link refuses it), a frame over [`MAX_FRAME_BYTES`] drops its peer unanswered (libzmq),
+    /// and a reply whose client has gone is dropped by libzmq. The errors are libzmq's own
+    /// failures (a poll, receive or send that no peer can cause).
     pub fn serve(
         &self,
         link: &mut Link,
@@ -126,65 +145,118 @@ impl Server {
     ) -> Result<StopReason, ServeError> {
         let timeout = Duration::from_secs_f64(self.options.timeout_s.clamp(0.0, 1e9));
         let mut last_message = Instant::now();
-        let mut buf = vec![0u8; 4096];
+        // Every frame of the message being handled (reused; shrunk after a long message).
+        let mut frames: Vec<zmq::Message> = Vec::new();
         loop {
             if link.all_finished() {
                 return Ok(StopReason::AllFinished);
+            }
+            if self
+                .options
+                .stop
+                .as_ref()
+                .is_some_and(|s| s.load(Ordering::Relaxed))
+            {
+                return Ok(StopReason::Stopped);
             }
             let left = timeout.saturating_sub(last_message.elapsed());
             if left.is_zero() {
                 return Ok(StopReason::Timeout);
             }
-            // Poll in slices of at most 100 ms so the timeout is kept whatever happens.
+            // Poll in slices of at most 100 ms so the timeout and the stop flag are kept
+            // whatever happens.
             let wait_ms = left.as_millis().clamp(1, 100) as i64;
             let (rep_ready, pull_ready) = {
                 let mut items = vec![self.rep.as_poll_item(zmq::POLLIN)];
                 if let Some(p) = &self.pull {
                     items.push(p.as_poll_item(zmq::POLLIN));
                 }
-                zmq::poll(&mut items, wait_ms).map_err(|error| ServeError {
-                    what: "poll",
-                    endpoint: self.options.zmq.clone(),
-                    error,
-                })?;
+                match zmq::poll(&mut items, wait_ms) {
+                    Ok(_) => {}
+                    // A signal: look at the stop flag.
+                    Err(zmq::Error::EINTR) => continue,
+                    Err(error) => return Err(self.error("poll", &self.options.zmq, error)),
+                }
                 (
                     items[0].is_readable(),
                     items.get(1).is_some_and(|i| i.is_readable()),
                 )
             };
             if rep_ready {
-                let n = self
-                    .rep
-                    .recv_into(&mut buf, 0)
-                    .map_err(|error| ServeError {
-                        what: "recv",
-                        endpoint: self.options.zmq.clone(),
-                        error,
-                    })?;
-                let arrived = Instant::now();
-                // A longer message than the buffer is truncated by libzmq: still answered.
-                let exchange = link.on_request(&buf[..n.min(buf.len())]);
-                self.rep
-                    .send(exchange.reply_bytes.as_bytes(), 0)
-                    .map_err(|error| ServeError {
-                        what: "send",
-                        endpoint: self.options.zmq.clone(),
-                        error,
-                    })?;
-                let handling = arrived.elapsed();
-                last_message = Instant::now();
-                on_event(Event::Exchange {
-                    exchange: &exchange,
-                    handling,
-                });
+                match recv_frames(&self.rep, &mut frames) {
+                    Ok(true) => {
+                        let arrived = Instant::now();
+                        let exchange = link.on_message(&frames);
+                        release(&mut frames);
+                        // The whole request is read, so REP may send; a reply whose client
+                        // has gone is dropped by libzmq, and the socket takes the next request.
+                        self.rep
+                            .send(exchange.reply_bytes.as_bytes(), 0)
+                            .map_err(|error| self.error("send", &self.options.zmq, error))?;
+                        let handling = arrived.elapsed();
+                        last_message = Instant::now();
+                        on_event(Event::Exchange {
+                            exchange: &exchange,
+                            handling,
+                        });
+                    }
+                    Ok(false) => {}
+                    Err(error) => return Err(self.error("recv", &self.options.zmq, error)),
+                }
             }
             if pull_ready && let Some(pull) = &self.pull {
-                while let Ok(n) = pull.recv_into(&mut buf, zmq::DONTWAIT) {
-                    let taken = link.on_estimate(&buf[..n.min(buf.len())]);
-                    last_message = Instant::now();
-                    on_event(Event::Estimate(&taken));
+                // A bounded batch, so a flood of estimates cannot starve the requests.
+                for _ in 0..ESTIMATES_PER_POLL {
+                    match recv_frames(pull, &mut frames) {
+                        Ok(true) => {
+                            let taken = link.on_estimate_message(&frames);
+                            release(&mut frames);
+                            last_message = Instant::now();
+                            on_event(Event::Estimate(&taken));
+                        }
+                        Ok(false) => break,
+                        Err(error) => {
+                            let endpoint = self.options.estimates.as_deref().unwrap_or_default();
+                            return Err(self.error("recv", endpoint, error));
+                        }
+                    }
                 }
             }
         }
     }
+
+    fn error(&self, what: &'static str, endpoint: &str, error: zmq::Error) -> ServeError {
+        ServeError {
+            what,
+            endpoint: endpoint.to_string(),
+            error,
+        }
+    }
+}
+
+/// Estimates taken per poll at most (then a waiting request is served).
+const ESTIMATES_PER_POLL: usize = 64;
+
+/// Reads every frame of the next message into `frames` without waiting: `Ok(false)` if none
+/// was there. libzmq delivers a message's frames together, so once the first frame is read the
+/// rest are there too.
+fn recv_frames(socket: &zmq::Socket, frames: &mut Vec<zmq::Message>) -> zmq::Result<bool> {
+    frames.clear();
+    loop {
+        let mut frame = zmq::Message::new();
+        match socket.recv(&mut frame, zmq::DONTWAIT) {
+            Ok(()) => frames.push(frame),
+            Err(zmq::Error::EAGAIN | zmq::Error::EINTR) if frames.is_empty() => return Ok(false),
+            Err(error) => return Err(error),
+        }
+        if !socket.get_rcvmore()? {
+            return Ok(true);
+        }
+    }
+}
+
+/// Frees a handled message's frames (and the room a long multi-frame message took).
+fn release(frames: &mut Vec<zmq::Message>) {
+    frames.clear();
+    frames.shrink_to(4);
 }

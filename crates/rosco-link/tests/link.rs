@@ -213,28 +213,67 @@ mod random {
         /// the link answers 8 finite values that fit, and never panics.
         #[test]
         fn every_request_gets_a_safe_reply(
-            messages in proptest::collection::vec(
-                prop_oneof![
-                    proptest::collection::vec(any::<u8>(), 0..400),
-                    proptest::array::uniform17(value())
-                        .prop_map(|v| Request::from_values(v).to_client_bytes()),
-                    (1usize..=3, 0.0..100.0f64, -10.0..10.0f64)
-                        .prop_map(|(id, t, vane)| request(id, t, vane)),
-                ],
-                1..60,
-            ),
+            messages in proptest::collection::vec(frame(), 1..60),
             mode in prop_oneof![Just("baseline"), Just("feedforward"), Just("feedforward_feedback")],
         ) {
             let mut l = link(mode);
             for m in &messages {
                 let ex = l.on_request(m);
-                let bytes = ex.reply_bytes.as_bytes();
-                prop_assert!(bytes.len() <= rosco_link::CLIENT_BUFFER_BYTES);
-                prop_assert_eq!(bytes.last(), Some(&0u8));
-                let reply = Reply::parse(bytes).unwrap();
-                prop_assert!(reply.values.iter().all(|v| v.is_finite()));
-                prop_assert!(reply.yaw_offset_deg().abs() <= 25.0 + 1e-9);
+                assert_safe(ex.reply_bytes.as_bytes())?;
             }
         }
+
+        /// Messages of any number of frames, as a ZeroMQ peer can send them: one frame is a
+        /// request as above; any other number gets the default reply and `Frames`, and leaves
+        /// the link exactly as it was (a link that never saw those messages answers every
+        /// one-frame message alike, to the bit).
+        #[test]
+        fn multi_frame_messages_get_the_default_and_change_nothing(
+            messages in proptest::collection::vec(
+                proptest::collection::vec(frame(), 0..4),
+                1..60,
+            ),
+            mode in prop_oneof![Just("feedforward"), Just("feedforward_feedback")],
+        ) {
+            let (mut all, mut single) = (link(mode), link(mode));
+            for frames in &messages {
+                let ex = all.on_message(frames);
+                assert_safe(ex.reply_bytes.as_bytes())?;
+                if let [one] = frames.as_slice() {
+                    let alone = single.on_request(one);
+                    prop_assert_eq!(ex.reply_bytes.as_bytes(), alone.reply_bytes.as_bytes());
+                    prop_assert_eq!(ex.stepped, alone.stepped);
+                } else {
+                    prop_assert_eq!(ex.reply, Reply::default());
+                    prop_assert_eq!(ex.error, Some(LinkError::Frames { frames: frames.len() }));
+                    prop_assert_eq!(ex.turbine, None);
+                    prop_assert!(!ex.stepped);
+                    prop_assert!(all.on_estimate_message(frames).is_err());
+                }
+            }
+            prop_assert_eq!(all.steps(), single.steps());
+        }
+    }
+
+    /// One frame: random bytes, a ROSCO-shaped request with any values, or a good request.
+    fn frame() -> impl Strategy<Value = Vec<u8>> {
+        prop_oneof![
+            proptest::collection::vec(any::<u8>(), 0..400),
+            proptest::array::uniform17(value())
+                .prop_map(|v| Request::from_values(v).to_client_bytes()),
+            (1usize..=3, 0.0..100.0f64, -10.0..10.0f64)
+                .prop_map(|(id, t, vane)| request(id, t, vane)),
+        ]
+    }
+
+    /// A reply ROSCO's client can read: NUL-terminated within its buffer, 8 finite values,
+    /// the yaw offset within the actuator's bounds.
+    fn assert_safe(bytes: &[u8]) -> Result<(), TestCaseError> {
+        prop_assert!(bytes.len() <= rosco_link::CLIENT_BUFFER_BYTES);
+        prop_assert_eq!(bytes.last(), Some(&0u8));
+        let reply = Reply::parse(bytes).unwrap();
+        prop_assert!(reply.values.iter().all(|v| v.is_finite()));
+        prop_assert!(reply.yaw_offset_deg().abs() <= 25.0 + 1e-9);
+        Ok(())
     }
 }

@@ -1,13 +1,17 @@
 //! The server over real sockets: ROSCO-format clients on the REP socket, wake-centre estimates
-//! on the PULL socket driving the feedback, raw garbage answered with the defaults, and the
-//! stop on silence.
+//! on the PULL socket driving the feedback, raw garbage answered with the defaults, hostile
+//! clients on both sockets that never stop it, and the stops on silence and on the flag.
 
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 use farm_controller::ControllerConfig;
+use rosco_link::serve::MAX_FRAME_BYTES;
 use rosco_link::{
-    CLIENT_BUFFER_BYTES, Event, HeadingConvention, Link, LinkConfig, Reply, Request, ServeOptions,
-    Server, StopReason, client,
+    CLIENT_BUFFER_BYTES, Event, HeadingConvention, Link, LinkConfig, LinkError, Reply, Request,
+    ServeOptions, Server, StopReason, client,
 };
 
 fn link() -> Link {
@@ -58,6 +62,7 @@ fn estimates_over_pull_steer_the_reply_and_garbage_gets_defaults() {
         zmq: "tcp://127.0.0.1:0".into(),
         estimates: Some("tcp://127.0.0.1:0".into()),
         timeout_s: 20.0,
+        stop: None,
     })
     .unwrap();
     let rep = server.endpoint().unwrap();
@@ -124,6 +129,7 @@ fn stops_after_the_timeout_of_silence() {
         zmq: "tcp://127.0.0.1:0".into(),
         estimates: None,
         timeout_s: 0.3,
+        stop: None,
     })
     .unwrap();
     let started = Instant::now();
@@ -139,6 +145,7 @@ fn a_taken_endpoint_is_an_error_naming_it() {
         zmq: "tcp://127.0.0.1:0".into(),
         estimates: None,
         timeout_s: 1.0,
+        stop: None,
     })
     .unwrap();
     let endpoint = first.endpoint().unwrap();
@@ -146,7 +153,258 @@ fn a_taken_endpoint_is_an_error_naming_it() {
         zmq: endpoint.clone(),
         estimates: None,
         timeout_s: 1.0,
+        stop: None,
     })
     .unwrap_err();
     assert!(err.to_string().contains(&endpoint), "{err}");
+}
+
+/// What the server thread saw, sent to the test thread as it happens.
+#[derive(Debug)]
+enum Seen {
+    /// A request's time (if it could be read) and its error (if it was refused).
+    Exchange(Option<f64>, Option<LinkError>),
+    /// An estimate, taken or refused.
+    Estimate(Result<(), LinkError>),
+}
+
+/// One hostile message: what it is, its frames, and whether the server reads it (a frame over
+/// `MAX_FRAME_BYTES` makes libzmq drop the peer before the server sees anything).
+struct Hostile {
+    what: &'static str,
+    frames: Vec<Vec<u8>>,
+    read: bool,
+}
+
+/// Everything a farm network can carry that is not a good request or estimate.
+fn hostile_messages() -> Vec<Hostile> {
+    let good = || request(1, 1.0, 0.5).to_client_bytes();
+    let with = |field: usize, value: f64| {
+        let mut v = request(1, 1.0, 0.5).values();
+        v[field] = value;
+        Request::from_values(v).to_client_bytes()
+    };
+    let values = |n: usize| vec!["1.0"; n].join(",").into_bytes();
+    let big = MAX_FRAME_BYTES as usize + 1;
+    let one = |what, frame: Vec<u8>| Hostile {
+        what,
+        frames: vec![frame],
+        read: true,
+    };
+    vec![
+        one("empty frame", Vec::new()),
+        one("non-UTF-8", vec![0xff, 0xfe, b'1', b',', 0x80]),
+        one("16 values", values(16)),
+        one("18 values", values(18)),
+        one("2 values", values(2)),
+        one("4 values", values(4)),
+        one("NaN heading", with(8, f64::NAN)),
+        one("infinite wind speed", with(10, f64::INFINITY)),
+        one("-inf time", with(2, f64::NEG_INFINITY)),
+        one("NaN status", with(1, f64::NAN)),
+        one("text nan", b"nan,nan,nan".to_vec()),
+        one("unknown ID 3", with(0, 3.0)),
+        one("ID 0", with(0, 0.0)),
+        one("ID -1", with(0, -1.0)),
+        one("ID 1.5", with(0, 1.5)),
+        one("ID 1e300", with(0, 1e300)),
+        one("ID NaN", with(0, f64::NAN)),
+        one("ID inf", with(0, f64::INFINITY)),
+        one("estimate of ID 9", b"9,1,1".to_vec()),
+        one("estimate at NaN", b"1,nan,5".to_vec()),
+        one("NUL only", vec![0; CLIENT_BUFFER_BYTES]),
+        one("60 KiB of digits", vec![b'1'; 60 * 1024]),
+        Hostile {
+            what: "two good frames",
+            frames: vec![good(), good()],
+            read: true,
+        },
+        Hostile {
+            what: "two empty frames",
+            frames: vec![Vec::new(), Vec::new()],
+            read: true,
+        },
+        Hostile {
+            what: "three frames",
+            frames: vec![good(), Vec::new(), vec![0xff; 7]],
+            read: true,
+        },
+        Hostile {
+            what: "a frame over the bound",
+            frames: vec![vec![b'1'; big]],
+            read: false,
+        },
+        Hostile {
+            what: "a good frame, then one over the bound",
+            frames: vec![good(), vec![0; big]],
+            read: false,
+        },
+    ]
+}
+
+/// A fresh ROSCO-format exchange (T2 at `time_s`) is answered within 1 s with 8 finite values.
+fn fresh_request_is_served(rep: &str, time_s: f64, after: &str) {
+    let started = Instant::now();
+    let (reply, raw) = client::exchange(rep, &request(2, 1.0, time_s), 1000)
+        .unwrap_or_else(|e| panic!("after {after}: no reply within 1 s ({e})"));
+    let waited = started.elapsed();
+    assert!(waited < Duration::from_secs(1), "after {after}: {waited:?}");
+    assert!(raw.len() <= CLIENT_BUFFER_BYTES && raw.last() == Some(&0));
+    assert!(reply.values.iter().all(|v| v.is_finite()), "{reply:?}");
+}
+
+#[test]
+fn hostile_clients_on_either_socket_never_stop_the_server() {
+    let server = Server::bind(ServeOptions {
+        zmq: "tcp://127.0.0.1:0".into(),
+        estimates: Some("tcp://127.0.0.1:0".into()),
+        timeout_s: 20.0,
+        stop: None,
+    })
+    .unwrap();
+    let rep = server.endpoint().unwrap();
+    let pull = server.estimates_endpoint().unwrap();
+    let (seen_tx, seen) = mpsc::channel();
+    let handle = std::thread::spawn(move || {
+        let mut link = link();
+        server.serve(&mut link, |e| {
+            let seen = match e {
+                Event::Exchange { exchange, .. } => {
+                    let time_s = exchange.request.map(|r| r.time_s);
+                    if time_s == Some(777.0) {
+                        // Busy long enough for a client to send its request and vanish.
+                        std::thread::sleep(Duration::from_millis(300));
+                    }
+                    Seen::Exchange(time_s, exchange.error.clone())
+                }
+                Event::Estimate(taken) => {
+                    Seen::Estimate(taken.as_ref().map(|_| ()).map_err(Clone::clone))
+                }
+            };
+            seen_tx.send(seen).unwrap();
+        })
+    });
+    let next_seen = |wait_ms| seen.recv_timeout(Duration::from_millis(wait_ms));
+    let context = zmq::Context::new();
+    let mut time_s = 0.0;
+
+    for h in hostile_messages() {
+        // On the REP socket: the default reply, exactly, to what the server reads; nothing
+        // (a dropped peer) to a frame over the bound.
+        let req = context.socket(zmq::REQ).unwrap();
+        req.set_linger(0).unwrap();
+        req.set_rcvtimeo(if h.read { 1000 } else { 300 }).unwrap();
+        req.connect(&rep).unwrap();
+        req.send_multipart(&h.frames, 0).unwrap();
+        let mut buf = [0u8; CLIENT_BUFFER_BYTES];
+        let got = req.recv_into(&mut buf, 0);
+        if h.read {
+            let n = got.unwrap_or_else(|e| panic!("{}: no reply ({e})", h.what));
+            assert_eq!(
+                &buf[..n],
+                Reply::default().to_bytes().as_bytes(),
+                "{}",
+                h.what
+            );
+            match next_seen(1000) {
+                Ok(Seen::Exchange(_, Some(error))) => {
+                    if h.frames.len() > 1 {
+                        let frames = h.frames.len();
+                        assert_eq!(error, LinkError::Frames { frames }, "{}", h.what);
+                    }
+                }
+                other => panic!("{}: the server saw {other:?}", h.what),
+            }
+        } else {
+            assert_eq!(got, Err(zmq::Error::EAGAIN), "{}", h.what);
+        }
+        drop(req);
+        time_s += 1.0;
+        fresh_request_is_served(&rep, time_s, h.what);
+        assert!(matches!(next_seen(1000), Ok(Seen::Exchange(_, None))));
+
+        // On the PULL socket: refused, and the server goes on.
+        let push = context.socket(zmq::PUSH).unwrap();
+        push.set_linger(500).unwrap();
+        push.connect(&pull).unwrap();
+        push.send_multipart(&h.frames, 0).unwrap();
+        if h.read {
+            match next_seen(1000) {
+                Ok(Seen::Estimate(Err(_))) => {}
+                other => panic!("{} as an estimate: the server saw {other:?}", h.what),
+            }
+        } else {
+            assert!(next_seen(300).is_err(), "{}", h.what);
+        }
+        drop(push);
+        time_s += 1.0;
+        fresh_request_is_served(&rep, time_s, h.what);
+        assert!(matches!(next_seen(1000), Ok(Seen::Exchange(_, None))));
+    }
+
+    // A client that sends its request and vanishes while the server is busy: the server reads
+    // the request, its reply goes nowhere, and the next client is served.
+    let busy = {
+        let rep = rep.clone();
+        std::thread::spawn(move || client::exchange(&rep, &request(2, 1.0, 777.0), 1000))
+    };
+    std::thread::sleep(Duration::from_millis(100));
+    {
+        let gone = zmq::Context::new();
+        let req = gone.socket(zmq::REQ).unwrap();
+        req.set_linger(500).unwrap();
+        req.connect(&rep).unwrap();
+        req.send(request(1, 1.0, 778.0).to_client_bytes(), 0)
+            .unwrap();
+        // Dropping the context waits (up to the linger) until the request is on the wire.
+    }
+    busy.join().unwrap().expect("the busy exchange");
+    assert!(matches!(
+        next_seen(1000),
+        Ok(Seen::Exchange(Some(777.0), None))
+    ));
+    fresh_request_is_served(&rep, 779.0, "a vanished client");
+    let mut times = Vec::new();
+    while let Ok(Seen::Exchange(Some(t), _)) = next_seen(300) {
+        times.push(t);
+    }
+    assert!(
+        times.contains(&778.0),
+        "the vanished request was never read: {times:?}"
+    );
+    assert!(times.contains(&779.0), "{times:?}");
+
+    // A good estimate is still taken, and the last calls still end the run.
+    let push = context.socket(zmq::PUSH).unwrap();
+    push.connect(&pull).unwrap();
+    push.send("1,779,-30", 0).unwrap();
+    assert!(matches!(next_seen(1000), Ok(Seen::Estimate(Ok(())))));
+    for id in 1..=2 {
+        client::exchange(&rep, &request(id, -1.0, 780.0), 1000).unwrap();
+    }
+    assert_eq!(handle.join().unwrap().unwrap(), StopReason::AllFinished);
+}
+
+#[test]
+fn stops_when_the_flag_is_set() {
+    let stop = Arc::new(AtomicBool::new(false));
+    let server = Server::bind(ServeOptions {
+        zmq: "tcp://127.0.0.1:0".into(),
+        estimates: Some("tcp://127.0.0.1:0".into()),
+        timeout_s: 20.0,
+        stop: Some(Arc::clone(&stop)),
+    })
+    .unwrap();
+    let setter = std::thread::spawn(move || {
+        std::thread::sleep(Duration::from_millis(200));
+        stop.store(true, Ordering::Relaxed);
+    });
+    let started = Instant::now();
+    assert_eq!(
+        server.serve(&mut link(), |_| {}).unwrap(),
+        StopReason::Stopped
+    );
+    let waited = started.elapsed().as_secs_f64();
+    assert!((0.2..1.0).contains(&waited), "{waited} s");
+    setter.join().unwrap();
 }

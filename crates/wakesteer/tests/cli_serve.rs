@@ -136,3 +136,48 @@ fn serves_the_3x3_feedforward_to_rosco_format_clients() {
         "handling median {handling_median} us"
     );
 }
+
+/// The CLI does not exit on traffic — a two-frame request (libzmq's REP cannot reply before the
+/// whole request is read, which once ended `serve` with exit 1) gets the default reply and a
+/// line on stderr, and the next client is served — and SIGTERM ends it cleanly: exit 0, the
+/// summary printed, the log flushed.
+#[cfg(unix)]
+#[test]
+fn multi_frame_requests_are_answered_and_sigterm_ends_cleanly() {
+    let dir = common::empty_dir("serve-sigterm");
+    let log = dir.join("exchanges.csv");
+    let serve_support::Serve {
+        child: server,
+        endpoint,
+        stderr: stderr_rest,
+    } = serve_support::spawn(common::BIN, common::STUDY, "bl", &log);
+
+    let context = zmq::Context::new();
+    let req = context.socket(zmq::REQ).unwrap();
+    req.set_rcvtimeo(5000).unwrap();
+    req.connect(&endpoint).unwrap();
+    let good = request(1, 1.0, 0.0).to_client_bytes();
+    req.send_multipart([&good, &good], 0).unwrap();
+    let mut buf = [0u8; rosco_link::CLIENT_BUFFER_BYTES];
+    let n = req
+        .recv_into(&mut buf, 0)
+        .expect("a reply to the two-frame request");
+    assert_eq!(&buf[..n], Reply::default().to_bytes().as_bytes());
+    let (reply, _) = client::exchange(&endpoint, &request(1, 1.0, 0.0), 5000).expect("served");
+    assert_eq!(reply, Reply::default());
+
+    let status = std::process::Command::new("kill")
+        .args(["-TERM", &server.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let out = server.wait_with_output().expect("server exit");
+    let err = stderr_rest.join().unwrap();
+    assert!(out.status.success(), "{:?}, stderr: {err}", out.status);
+    assert!(err.contains("message has 2 frames, expected 1"), "{err}");
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON summary");
+    assert_eq!(summary["stop"], "signal");
+    assert_eq!(summary["exchanges"], 2);
+    let rows = csv::Reader::from_path(&log).unwrap().records().count();
+    assert_eq!(rows, 2);
+}

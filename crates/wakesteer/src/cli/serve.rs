@@ -7,12 +7,15 @@
 //! feedforward optimum, brute force with tied rows), `ffs` (the yaw table over
 //! `[feedforward] table_directions_deg`, scheduled on the front row's measured direction),
 //! and `ff-fb` / `ffs-fb` (plus the wake-position PI on estimates from `--estimates`, with the
-//! FLORIS optimum's wake centres as set-points). The server stops when every turbine has sent
-//! iStatus −1, or after `--timeout-s` without a message, and prints per turbine the exchanges,
-//! errors, mean generator power and last yaw offset, and the handling latency.
+//! FLORIS optimum's wake centres as set-points). No message stops the server (bad input gets
+//! the default reply and a line on stderr); it stops when every turbine has sent iStatus −1,
+//! after `--timeout-s` without a message, or on SIGINT/SIGTERM, and then prints per turbine
+//! the exchanges, errors, mean generator power and last yaw offset, and the handling latency.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
 
 use anyhow::{Context, Result, bail};
 use clap::{Args as ClapArgs, ValueEnum};
@@ -95,6 +98,8 @@ struct TurbineSummary {
     last_wind_direction_deg: f64,
     #[serde(skip)]
     power_sum_w: f64,
+    #[serde(skip)]
+    powers: u64,
 }
 
 #[derive(Debug, Serialize)]
@@ -241,6 +246,23 @@ fn quantile(sorted: &[f64], q: f64) -> f64 {
     sorted[rank.clamp(1, sorted.len()) - 1]
 }
 
+/// Sets `stop` on SIGINT or SIGTERM (the server then ends as on its timeout: log flushed,
+/// summary printed, exit 0); a second signal while the first is pending ends the process at
+/// once, as a signal would without the handler.
+fn stop_on_signals(stop: &Arc<AtomicBool>) -> Result<()> {
+    #[cfg(unix)]
+    for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        // Registered first, so it sees the flag as the earlier signal left it.
+        signal_hook::flag::register_conditional_shutdown(signal, 130, Arc::clone(stop))
+            .context("installing the signal handlers")?;
+        signal_hook::flag::register(signal, Arc::clone(stop))
+            .context("installing the signal handlers")?;
+    }
+    #[cfg(not(unix))]
+    let _ = stop;
+    Ok(())
+}
+
 /// Runs `wakesteer serve`.
 pub fn run(args: Args) -> Result<()> {
     if !(args.timeout_s.is_finite() && args.timeout_s > 0.0) {
@@ -262,10 +284,13 @@ pub fn run(args: Args) -> Result<()> {
         turbulence_intensity: study.flow().turbulence_intensity,
     };
     let mut link = Link::new(config, table, link_config)?;
+    let stop = Arc::new(AtomicBool::new(false));
+    stop_on_signals(&stop)?;
     let server = Server::bind(ServeOptions {
         zmq: args.zmq.clone(),
         estimates: args.estimates.clone(),
         timeout_s: args.timeout_s,
+        stop: Some(stop),
     })?;
     eprintln!(
         "wakesteer serve: {} turbines (ZMQ_ID 1..={}), mode {:?}, listening on {}{}",
@@ -313,7 +338,11 @@ pub fn run(args: Args) -> Result<()> {
                     if exchange.error.is_some() {
                         t.errors += 1;
                     } else if let Some(r) = exchange.request {
-                        t.power_sum_w += r.gen_power_w;
+                        // A non-finite power is the client's garbage, not a mean's term.
+                        if r.gen_power_w.is_finite() {
+                            t.power_sum_w += r.gen_power_w;
+                            t.powers += 1;
+                        }
                         t.last_yaw_offset_deg = exchange.reply.yaw_offset_deg();
                         t.last_wind_direction_deg = exchange.wind_direction_deg;
                     }
@@ -340,9 +369,8 @@ pub fn run(args: Args) -> Result<()> {
         w.flush()?;
     }
     for t in &mut turbines {
-        let good = t.exchanges - t.errors;
-        t.mean_gen_power_w = if good > 0 {
-            t.power_sum_w / good as f64
+        t.mean_gen_power_w = if t.powers > 0 {
+            t.power_sum_w / t.powers as f64
         } else {
             f64::NAN
         };
@@ -353,6 +381,7 @@ pub fn run(args: Args) -> Result<()> {
         stop: match stop {
             StopReason::AllFinished => "all turbines sent iStatus -1",
             StopReason::Timeout => "timeout",
+            StopReason::Stopped => "signal",
         },
         exchanges: seq,
         rejected,
