@@ -14,6 +14,8 @@
 //! - [`controller`]: [`FarmController::step`], modes, per-turbine enable, dropouts, and missing
 //!   measurements: a NaN wind of one turbine degrades that turbine ([`MeasurementStatus`]), not
 //!   the step; an infinite or negative one is a [`MeasurementError`].
+//! - [`adapt`]: the model-adaptive feedforward: an online estimate of the direction offset and
+//!   the deflection gain from the lidar's wake centres.
 //!
 //! Signs follow docs/conventions.md: FLORIS yaw (`yaw = wind direction − nacelle direction`), and
 //! the feedback `yaw_fb = −K(s)·(desired − estimated)` for the plant's negative gain.
@@ -58,6 +60,7 @@
 // deterministic results exactly.
 #![cfg_attr(not(test), warn(clippy::float_cmp))]
 
+pub mod adapt;
 pub mod angle;
 pub mod conditions;
 pub mod config;
@@ -67,6 +70,7 @@ pub mod limits;
 pub mod pi;
 pub mod table;
 
+pub use adapt::{DeflectionModel, EstimatorConfig, OffsetGainEstimator, WakeObservation};
 pub use conditions::{ConditionFilterConfig, DirectionSource, SchedulingSupport};
 pub use config::{
     Baseline, ControllerConfig, FeedbackConfig, FeedforwardConfig, Mode, TableSource,
