@@ -15,7 +15,7 @@
 //!   measurements: a NaN wind of one turbine degrades that turbine ([`MeasurementStatus`]), not
 //!   the step; an infinite or negative one is a [`MeasurementError`].
 //! - [`adapt`]: the model-adaptive feedforward: an online estimate of the direction offset and
-//!   the deflection gain from the lidar's wake centres.
+//!   the deflection gain from the lidar's wake centres, and the re-optimisation around it.
 //!
 //! Signs follow docs/conventions.md: FLORIS yaw (`yaw = wind direction − nacelle direction`), and
 //! the feedback `yaw_fb = −K(s)·(desired − estimated)` for the plant's negative gain.
@@ -70,7 +70,10 @@ pub mod limits;
 pub mod pi;
 pub mod table;
 
-pub use adapt::{DeflectionModel, EstimatorConfig, OffsetGainEstimator, WakeObservation};
+pub use adapt::{
+    AdaptiveConfig, AdaptiveFeedforward, DeflectionModel, EstimatorConfig, OffsetGainEstimator,
+    SetpointOptimizer, WakeObservation,
+};
 pub use conditions::{ConditionFilterConfig, DirectionSource, SchedulingSupport};
 pub use config::{
     Baseline, ControllerConfig, FeedbackConfig, FeedforwardConfig, Mode, TableSource,

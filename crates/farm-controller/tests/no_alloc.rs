@@ -1,8 +1,15 @@
-//! `FarmController::step` allocates nothing, with dropouts and missing measurements too (a
-//! counting global allocator in this test binary).
+//! `FarmController::step` allocates nothing, with dropouts and missing measurements too, nor
+//! do the adaptive feedforward's `observe` and `update` (a counting global allocator in this
+//! test binary, counting per thread so that the tests may run in parallel).
+
+mod common;
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
+
+use common::optimizer::QuadraticFarm;
+use common::synthetic::{Scenario, SyntheticFarm, model, no_observations};
+use farm_controller::adapt::{AdaptiveConfig, AdaptiveFeedforward};
 
 use farm_controller::{
     ControllerConfig, FarmController, FeedbackConfig, FeedforwardConfig, Measurements, Mode,
@@ -11,11 +18,19 @@ use farm_controller::{
 
 struct Counting;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+/// Allocations made by this thread so far.
+fn allocations() -> usize {
+    ALLOCATIONS.with(Cell::get)
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        // `try_with`: the thread's counter may already be gone while the thread exits.
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
         unsafe { System.alloc(layout) }
     }
 
@@ -70,7 +85,7 @@ fn step_allocates_nothing() {
         ],
     };
     c.step(0.0, &m).unwrap();
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = allocations();
     for i in 1..500 {
         m.turbines[0].wind_direction_deg = 265.0 + (i % 11) as f64;
         m.turbines[1].wake_centre_m = if i % 7 < 3 { None } else { Some(-20.0) };
@@ -82,5 +97,27 @@ fn step_allocates_nothing() {
         }
         c.step(i as f64, &m).unwrap();
     }
-    assert_eq!(ALLOCATIONS.load(Ordering::SeqCst) - before, 0);
+    assert_eq!(allocations() - before, 0);
+}
+
+#[test]
+fn adaptive_feedforward_allocates_nothing() {
+    let config = AdaptiveConfig::default();
+    let mut ffa = AdaptiveFeedforward::new(config, 9).unwrap();
+    let mut farm = SyntheticFarm::new(Scenario::three_by_three(), 3);
+    let mut optimizer = QuadraticFarm::three_by_three();
+    let mut obs = no_observations(9);
+    let before = allocations();
+    let mut applied = 0;
+    // Long enough for the estimates to come into use and the yaws to be re-applied.
+    for i in 0..(3.0 * config.estimator.forgetting_time_s) as usize {
+        let t = i as f64;
+        farm.observe(1.0, 4.0, 0.8, &mut obs);
+        ffa.observe(t, &obs, &mut model).unwrap();
+        if let Some(u) = ffa.update(t, 270.0, &mut optimizer).unwrap() {
+            applied += usize::from(u.applied);
+        }
+    }
+    assert_eq!(allocations() - before, 0);
+    assert!(applied >= 2, "the test did not exercise a re-application");
 }

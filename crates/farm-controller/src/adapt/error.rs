@@ -44,3 +44,42 @@ pub enum EstimatorError {
         value: f64,
     },
 }
+
+/// Why an adaptive-feedforward update failed. The set-points in use are kept (never a NaN
+/// yaw); the next update is tried one update period later.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum AdaptiveError<E> {
+    /// The re-optimiser failed.
+    #[error("set-point re-optimisation failed: {0}")]
+    Optimiser(E),
+    /// The re-optimiser returned a non-finite yaw.
+    #[error("set-point re-optimisation returned yaw_deg[{turbine}] = {value}")]
+    NonFiniteYaw {
+        /// Turbine index.
+        turbine: usize,
+        /// The value.
+        value: f64,
+    },
+    /// The re-optimiser returned a farm power that is not finite and ≥ 0.
+    #[error("set-point re-optimisation returned `{field}` = {value} (must be finite and >= 0)")]
+    InvalidPower {
+        /// `optimised_power_w` or `held_power_w`.
+        field: &'static str,
+        /// The value.
+        value: f64,
+    },
+    /// The measured direction given is not finite.
+    #[error("adaptive feedforward: measured_direction_deg = {0} is not finite")]
+    Direction(f64),
+    /// Time is not finite or does not advance.
+    #[error(
+        "adaptive feedforward time_s = {time_s} does not advance past the previous update's {previous_s}"
+    )]
+    Time {
+        /// The time given.
+        time_s: f64,
+        /// The previous call's time (NaN before the first).
+        previous_s: f64,
+    },
+}
