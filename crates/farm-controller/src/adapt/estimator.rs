@@ -341,7 +341,7 @@ impl OffsetGainEstimator {
             let x = o.scan_distance_m;
             let (delta, slope_per_rad) = (d.deflection_m, d.slope_m_per_deg.to_degrees());
             // h = x·tan b + k·δ(γ − b)/cos b and its gradient in (b, k).
-            let h = x * tan_b + k * delta / cos_b;
+            let h = observation_m(x, tan_b, cos_b, k, delta);
             let j_b = x / (cos_b * cos_b) + k * (delta * tan_b - slope_per_rad) / cos_b;
             let j_k = delta / cos_b;
             let z = y - h + j_b * b + j_k * k;
@@ -465,5 +465,18 @@ pub fn observed_wake_centre_m(
     deflection_m: f64,
 ) -> f64 {
     let b = offset_deg.to_radians();
-    scan_distance_m * b.tan() + deflection_gain * deflection_m / b.cos()
+    observation_m(
+        scan_distance_m,
+        b.tan(),
+        b.cos(),
+        deflection_gain,
+        deflection_m,
+    )
+}
+
+/// `x·tan b + k·δ / cos b`, with tan b and cos b given (the estimator computes them once per
+/// update).
+#[inline]
+fn observation_m(x_m: f64, tan_b: f64, cos_b: f64, gain: f64, deflection_m: f64) -> f64 {
+    x_m * tan_b + gain * deflection_m / cos_b
 }
