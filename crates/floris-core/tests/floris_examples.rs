@@ -1,6 +1,6 @@
 //! FLORIS's own example input files (`../shared/refs/floris/examples/inputs*/*.yaml`, read
 //! unchanged): each one floris-core reads must match FLORIS 4.7's per-turbine power within
-//! 1e-6 at three wind conditions × two yaw settings (`scripts/gen_example_refs.py` →
+//! [`POWER_RTOL`] at three wind conditions × two yaw settings (`scripts/gen_example_refs.py` →
 //! `tests/data/example_refs.json`); each one it does not read must be refused with
 //! [`FlorisError::Unsupported`] naming the option (or [`FlorisError::UnknownTurbine`] naming a
 //! FLORIS library turbine we do not ship). The list of files that run is written here,
@@ -13,6 +13,9 @@ use floris_core::input::load;
 use floris_core::{FarmEvaluator, FarmResult, FlorisError, FlowConditions};
 
 const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/example_refs.json");
+
+/// Relative power error allowed against FLORIS 4.7 (the worst measured is 1.4e-15: rounding).
+const POWER_RTOL: f64 = 1e-12;
 
 /// The example files that run and match (relative to `examples/`).
 const SUPPORTED: [&str; 19] = [
@@ -69,7 +72,7 @@ fn floris_example_inputs_run_and_match_or_are_refused_by_name() {
                     ev.evaluate(&floats(&entry["yaw_deg"][k]), &mut r).unwrap();
                     let ours: Vec<f64> = r.turbines.iter().map(|t| t.power_w).collect();
                     let e = max_rel(&ours, &floats(&powers[k]), 1.0);
-                    assert!(e < 1e-6, "{file} condition {k}: power error {e:.3e}");
+                    assert!(e < POWER_RTOL, "{file} condition {k}: power error {e:.3e}");
                     worst = worst.max(e);
                 }
                 eprintln!("{file}: runs, worst power error {worst:.2e}");

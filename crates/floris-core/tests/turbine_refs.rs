@@ -1,9 +1,11 @@
 //! Parity with FLORIS 4.7 for the turbine and flow-field options, on the reference set that
 //! `scripts/gen_turbine_refs.py` wrote to `tests/data/model_refs_turbine.json`: operation models
 //! with their set-points (power set-points, AWC modes and amplitudes), multi-dimensional Cp/Ct,
-//! floating tilt tables, wind veer and heterogeneous inflow. Each case's FLORIS input is read by
-//! our FLORIS-YAML reader as it is; turbine power, rotor-average velocity and TI are held to
-//! 1e-6 relative, Ct and axial induction to 1e-6 absolute.
+//! floating tilt tables and heterogeneous inflow. Each case's FLORIS input is read by our
+//! FLORIS-YAML reader as it is; turbine power, rotor-average velocity and TI are held to 1e-6
+//! relative, Ct and axial induction to 1e-6 absolute, except the one known deviation in
+//! [`KNOWN_DEVIATIONS`], held at its measured size. The set's wind-veer cases are checked to be
+//! refused by name (veer is not implemented).
 
 mod common;
 
@@ -41,20 +43,38 @@ fn modes(v: &Value, cond: usize) -> Vec<AwcMode> {
         .collect()
 }
 
+/// A deviation from FLORIS that is known and not yet explained: the error `field` (index into
+/// (power, velocity, TI, Ct, ai)) of one condition of one case, held at `bound` (its measured
+/// size, rounded up) instead of [`TOL`].
+struct KnownDeviation {
+    case: &'static str,
+    condition: usize,
+    field: usize,
+    bound: f64,
+}
+
+/// Condition 2 of the GCH 4-turbine row (5 D spacing, 268°, every set-point "none", so the
+/// plain yaw-only solve gives the same numbers): the last turbine's TI is 0.100350 against
+/// FLORIS's 0.099705 (6.47e-3 relative), while every power, velocity, Ct and induction of the
+/// case matches to 1e-15 and so does the TI of the other turbines and conditions. Not a
+/// rounding edge: a 1e-14…1e-6 change of the wind speed or direction moves our TI smoothly.
+/// The last rotor's TI feeds no wake, so nothing else shows it.
+const KNOWN_DEVIATIONS: [KnownDeviation; 1] = [KnownDeviation {
+    case: "operation/simple-derating_row",
+    condition: 2,
+    field: 2,
+    bound: 7e-3,
+}];
+
 /// Worst errors of the cases whose name starts with `prefix`:
 /// (power rel, velocity rel, TI rel, Ct abs, ai abs).
 fn check(prefix: &str) -> [f64; 5] {
-    check_where(prefix, |_| true)
-}
-
-/// [`check`] over the cases named `prefix…` that `keep` accepts.
-fn check_where(prefix: &str, keep: impl Fn(&str) -> bool) -> [f64; 5] {
     let mut worst = [0.0f64; 5];
     let mut n = 0;
-    for c in cases().iter().filter(|c| {
-        let name = c["name"].as_str().unwrap();
-        name.starts_with(prefix) && keep(name)
-    }) {
+    for c in cases()
+        .iter()
+        .filter(|c| c["name"].as_str().unwrap().starts_with(prefix))
+    {
         let text = serde_json::to_string(&c["floris_input"]).unwrap();
         let case = from_floris_yaml(&text, std::path::Path::new("."))
             .unwrap_or_else(|e| panic!("{}: {e}", c["name"]));
@@ -101,14 +121,20 @@ fn check_where(prefix: &str, keep: impl Fn(&str) -> bool) -> [f64; 5] {
                     &row(&o["turbine_axial_induction"], k),
                 ),
             ];
-            for (w, e) in worst.iter_mut().zip(errs) {
-                *w = w.max(e);
+            for (field, (w, e)) in worst.iter_mut().zip(errs).enumerate() {
+                let known = KNOWN_DEVIATIONS
+                    .iter()
+                    .find(|d| c["name"] == d.case && d.condition == k && d.field == field);
+                match known {
+                    Some(d) => eprintln!("{} condition {k}: known deviation {e:e}", d.case),
+                    None => *w = w.max(e),
+                }
+                assert!(
+                    e < known.map_or(TOL, |d| d.bound),
+                    "{} condition {k}: errors (power, velocity, TI, Ct, ai) {errs:?}",
+                    c["name"]
+                );
             }
-            assert!(
-                errs.iter().all(|&e| e < TOL),
-                "{} condition {k}: errors (power, velocity, TI, Ct, ai) {errs:?}",
-                c["name"]
-            );
             n += 1;
         }
     }
@@ -127,19 +153,10 @@ fn operation_model_cosine_loss_matches_floris() {
     check("operation/cosine-loss");
 }
 
+/// The 9-turbine derating case and the 4-turbine row (with the known deviation above).
 #[test]
 fn operation_model_simple_derating_matches_floris() {
-    check_where("operation/simple-derating", |name| !name.ends_with("_row"));
-}
-
-/// Known deviation, not of the operation model: in condition 2 (all set-points "none", so the
-/// plain yaw-only solve gives the same numbers) the last turbine of the 4-turbine row at 268°
-/// under GCH reports TI 0.10035 against FLORIS's 0.09970 while every power and velocity
-/// matches to 1e-15. Under investigation (issue 12); the derating conditions 0 and 1 match.
-#[test]
-#[ignore = "GCH TI of the last turbine of a 15 D row at 268 deg differs from FLORIS (0.65 %)"]
-fn operation_model_simple_derating_row_matches_floris() {
-    check("operation/simple-derating_row");
+    check("operation/simple-derating");
 }
 
 #[test]

@@ -215,3 +215,47 @@ fn gch_cases_match_floris_core_and_floris() {
         );
     }
 }
+
+/// `deflection_scale` (the model-mismatch studies' plant, `[plant] deflection_scale`) scales a
+/// yawed wake's centre displacement by k, and the field with it: laminar, a yawed turbine
+/// with one 7 D behind, settled. The truth at 3 D and 7 D is k × the unscaled run's (1e-9 m:
+/// the straight laminar centreline puts the whole displacement in the deflection), the waked
+/// turbine's power rises as the wake is moved further off its rotor, and k = 1 is the default
+/// plant to the bit.
+#[test]
+fn deflection_scale_scales_the_yawed_wake_displacement() {
+    let yaw = [25.0, 0.0];
+    let settled = |k: Option<f64>, distance_d: f64| {
+        let t = dtu10mw();
+        let d = t.rotor_diameter_m;
+        let farm = floris_core::Farm::new(vec![0.0, 7.0 * d], vec![0.0, 0.0], t).unwrap();
+        let mut config = SimConfig::new(farm, &paper_flow()).unwrap();
+        config.initial_yaw_deg = Some(yaw.to_vec());
+        config.wake_centre_distance_d = distance_d;
+        if let Some(k) = k {
+            config.deflection_scale = k;
+        }
+        let mut sim = Simulation::new(config, 1).unwrap();
+        run(&mut sim, 400.0, 1.0, &yaw);
+        let m = &sim.measurements().turbines;
+        (m[0].wake_centre_m, m[1].power_w)
+    };
+    for distance_d in [3.0, 7.0] {
+        let (unscaled_m, unscaled_power_w) = settled(None, distance_d);
+        assert!(unscaled_m.abs() > 10.0, "{unscaled_m} m");
+        assert_eq!(
+            settled(Some(1.0), distance_d),
+            (unscaled_m, unscaled_power_w)
+        );
+        let mut previous_power_w = 0.0;
+        for k in [0.0, 0.5, 1.0, 2.0] {
+            let (centre_m, power_w) = settled(Some(k), distance_d);
+            assert!(
+                (centre_m - k * unscaled_m).abs() < 1e-9,
+                "k = {k} at {distance_d} D: {centre_m} m vs {k} × {unscaled_m} m"
+            );
+            assert!(power_w > previous_power_w, "k = {k}: {power_w} W");
+            previous_power_w = power_w;
+        }
+    }
+}

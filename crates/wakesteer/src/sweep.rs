@@ -146,6 +146,9 @@ pub struct Row {
     pub energy_mwh_mean: f64,
     /// Its std over seeds (MWh).
     pub energy_mwh_std: f64,
+    /// Every seed's farm energy (MWh), in seed order: what the mean, the std and the paired
+    /// gains are computed from.
+    pub energy_mwh_by_seed: Vec<SeedEnergy>,
     /// Paired gain over BL, mean over seeds (%).
     pub gain_pct_mean: f64,
     /// Its std over seeds (%).
@@ -153,6 +156,15 @@ pub struct Row {
     /// RMS of wake estimate − set-point over the error window on the fed-back turbines, mean
     /// over seeds (m); `None` (null) for BL.
     pub wake_error_rms_m_mean: Option<f64>,
+}
+
+/// One seed's farm energy over the counted window.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SeedEnergy {
+    /// The seed.
+    pub seed: u64,
+    /// Farm energy (MWh).
+    pub energy_mwh: f64,
 }
 
 /// The sweep's result.
@@ -345,6 +357,11 @@ pub fn sweep(study: &StudyConfig, gains: PiGains, progress: &dyn Progress) -> Re
             seeds: seeds.len() as u64,
             energy_mwh_mean: e,
             energy_mwh_std: es,
+            energy_mwh_by_seed: seeds
+                .iter()
+                .zip(&energies)
+                .map(|(&seed, &energy_mwh)| SeedEnergy { seed, energy_mwh })
+                .collect(),
             gain_pct_mean: g,
             gain_pct_std: gs,
             wake_error_rms_m_mean: (c != Controller::Bl && !finite.is_empty())
