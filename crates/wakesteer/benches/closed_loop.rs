@@ -3,8 +3,9 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use farm_controller::PiGains;
-use wakesteer::closed_loop::{Case, RunSpec, Setup, run};
+use wakesteer::closed_loop::{RunSpec, Setup, run};
 use wakesteer::config::StudyConfig;
+use wakesteer::controller::{Case, FixedFeedforward};
 
 const STUDY: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/3x3.toml");
 
@@ -14,8 +15,10 @@ fn bench(c: &mut Criterion) {
     // The paper's feedforward and FLORIS's wake centres; the run does not need the optimiser.
     let setup = Setup {
         study,
-        ff_yaw_deg: vec![27.0, 27.0, 27.0, 24.0, 24.0, 24.0, 0.0, 0.0, 0.0],
-        setpoint_m: vec![-34.5, -34.5, -34.5, -34.8, -34.8, -34.8, 0.0, 0.0, 0.0],
+        fixed: FixedFeedforward {
+            yaw_deg: vec![27.0, 27.0, 27.0, 24.0, 24.0, 24.0, 0.0, 0.0, 0.0],
+            wake_centre_m: vec![-34.5, -34.5, -34.5, -34.8, -34.8, -34.8, 0.0, 0.0, 0.0],
+        },
         table: None,
         gains: PiGains {
             kp_deg_per_m: 5.6e-3,

@@ -25,8 +25,9 @@ use std::path::{Path, PathBuf};
 use farm_controller::PiGains;
 use hinf_tune::{BodeData, ControlLaw, Criterion, Plant, Problem, Structure, Tf, Weights};
 use rayon::prelude::*;
-use wakesteer::closed_loop::{self, Case, RunSpec};
+use wakesteer::closed_loop::{self, RunSpec};
 use wakesteer::config::{CrossWindSign, DesignConfig, StudyConfig};
+use wakesteer::controller::Case;
 use wakesteer::design::{self, DesignResult};
 use wakesteer::gains::Gains;
 use wakesteer::study::{self, CaseRun, Progress, Quiet};
@@ -215,7 +216,7 @@ fn comparison(ours: &SimResult, paper: &SimResult) -> String {
     for sign in CrossWindSign::BOTH {
         let key = sign.key();
         for case in Case::ALL {
-            let pis: &[(&str, &SimResult)] = if has_feedback(case) {
+            let pis: &[(&str, &SimResult)] = if case.feedback() {
                 &[("ours", ours), ("paper", paper)]
             } else {
                 &[("-", paper)]
@@ -269,7 +270,7 @@ fn with_gains(base: &SimResult, gains: PiGains, bars: &Bars) -> anyhow::Result<S
     let fb: Vec<(CrossWindSign, Case)> = base
         .runs
         .iter()
-        .filter(|r| has_feedback(r.case))
+        .filter(|r| r.case.feedback())
         .map(|r| (r.sign, r.case))
         .collect();
     let steps = (setup.study.simulation.end_time_s / setup.study.simulation.dt_s).round() as u64;
@@ -288,7 +289,7 @@ fn with_gains(base: &SimResult, gains: PiGains, bars: &Bars) -> anyhow::Result<S
         })
         .collect::<wakesteer::Result<Vec<_>>>()?;
     bars.finish();
-    runs.extend(base.runs.iter().filter(|r| !has_feedback(r.case)).cloned());
+    runs.extend(base.runs.iter().filter(|r| !r.case.feedback()).cloned());
     let summary = study::summarize(&prepared, &runs);
     Ok(SimResult {
         prepared,
@@ -296,10 +297,6 @@ fn with_gains(base: &SimResult, gains: PiGains, bars: &Bars) -> anyhow::Result<S
         summary,
         elapsed_s: start.elapsed().as_secs_f64(),
     })
-}
-
-fn has_feedback(case: Case) -> bool {
-    matches!(case, Case::FfFb | Case::FfsFb)
 }
 
 fn margins_line(name: &str, m: &hinf_tune::Margins) -> String {

@@ -14,8 +14,9 @@
 
 use farm_controller::PiGains;
 use rayon::prelude::*;
-use wakesteer::closed_loop::{Case, Record, RunSpec, Setup, run};
+use wakesteer::closed_loop::{Record, RunSpec, Setup, run};
 use wakesteer::config::{CentreRuleChoice, FrameChoice, StudyConfig};
+use wakesteer::controller::{Case, FixedFeedforward};
 
 const STUDY: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/3x3.toml");
 
@@ -102,8 +103,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             (s.lidar.centre_rule, s.lidar.gaussians) = (RULES[r].1, RULES[r].2);
             let setup = Setup {
                 study: s,
-                ff_yaw_deg: optimum.yaw_deg.clone(),
-                setpoint_m: optimum.wake_centre_m.clone(),
+                fixed: FixedFeedforward::of_optimum(&optimum),
                 table: None,
                 // FF only: the gains are not used.
                 gains: PiGains {

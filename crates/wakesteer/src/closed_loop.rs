@@ -3,10 +3,7 @@
 //! measurements → lidar fits → farm controller → nacelle commands → the simulator.
 
 use farm_controller::angle::wrap_180;
-use farm_controller::{
-    ActuatorLimits, Baseline, ConditionFilterConfig, ControllerConfig, FarmController,
-    FeedbackConfig, FeedforwardConfig, Mode, PiGains, YawTable,
-};
+use farm_controller::{PiGains, YawTable};
 use lidar_fit::NoiseModel;
 use serde::Serialize;
 use wake_dyn_sim::{
@@ -14,67 +11,20 @@ use wake_dyn_sim::{
 };
 
 use crate::config::{FeedbackTurbines, ScanChoice, StudyConfig};
+use crate::controller::{Case, FixedFeedforward, Host, Inputs};
 use crate::error::Result;
 use crate::estimator::WakeEstimator;
-
-/// The control cases of the study.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Case {
-    /// Baseline: nacelles held at the mean wind direction in the ground frame.
-    Bl,
-    /// The fixed feedforward yaw (the paper's FF).
-    Ff,
-    /// Fixed feedforward plus the wake-position feedback (the paper's FF+FB).
-    FfFb,
-    /// Feedforward scheduled from the yaw table on the measured wind direction.
-    Ffs,
-    /// Scheduled feedforward plus feedback.
-    FfsFb,
-}
-
-impl Case {
-    /// All cases, in table order.
-    pub const ALL: [Case; 5] = [Case::Bl, Case::Ff, Case::FfFb, Case::Ffs, Case::FfsFb];
-
-    /// The key used in JSON and CSV (`bl`, `ff`, `ff_fb`, `ffs`, `ffs_fb`).
-    pub fn key(self) -> &'static str {
-        match self {
-            Case::Bl => "bl",
-            Case::Ff => "ff",
-            Case::FfFb => "ff_fb",
-            Case::Ffs => "ffs",
-            Case::FfsFb => "ffs_fb",
-        }
-    }
-
-    /// The paper's label.
-    pub fn label(self) -> &'static str {
-        match self {
-            Case::Bl => "BL",
-            Case::Ff => "FF",
-            Case::FfFb => "FF+FB",
-            Case::Ffs => "FFS",
-            Case::FfsFb => "FFS+FB",
-        }
-    }
-
-    fn scheduled(self) -> bool {
-        matches!(self, Case::Ffs | Case::FfsFb)
-    }
-}
 
 /// Everything a run needs besides its case and disturbance.
 #[derive(Debug, Clone)]
 pub struct Setup {
     /// The study.
     pub study: StudyConfig,
-    /// Fixed feedforward yaw per turbine (deg, FLORIS sign).
-    pub ff_yaw_deg: Vec<f64>,
-    /// Desired wake centre per turbine (m, y' at 3 D) for the fixed feedforward.
-    pub setpoint_m: Vec<f64>,
+    /// The fixed feedforward: yaw per turbine (deg, FLORIS sign) and the desired wake centre
+    /// per turbine (m, y' at 3 D).
+    pub fixed: FixedFeedforward,
     /// The table of the scheduled feedforward (its wake centres already shifted by the same
-    /// per-turbine offset as `setpoint_m` from FLORIS's prediction).
+    /// per-turbine offset as `fixed.wake_centre_m` from FLORIS's prediction).
     pub table: Option<YawTable>,
     /// PI gains (deg/m, deg/(m s)).
     pub gains: PiGains,
@@ -139,12 +89,6 @@ pub struct RunSpec {
     /// fits on the 3×3 farm).
     pub estimate_all: bool,
 }
-
-/// How long the controller holds a feedback correction without a wake estimate (s), the
-/// farm-controller default.
-pub const DROPOUT_TIMEOUT_S: f64 = 60.0;
-/// The time constant of its decay to the feedforward after that (s).
-pub const DECAY_TIME_S: f64 = 120.0;
 
 /// The simulator configuration of the study (no disturbance).
 pub fn sim_config(study: &StudyConfig) -> Result<SimConfig> {
@@ -217,84 +161,6 @@ pub fn feedback_mask(study: &StudyConfig) -> Result<Vec<bool>> {
     }
 }
 
-/// Turbine names T1…Tn, as floris-core's tables name them.
-pub fn turbine_names(n: usize) -> Vec<String> {
-    (1..=n).map(|k| format!("T{k}")).collect()
-}
-
-/// The front-row turbines (they see the free stream), whose measured direction schedules the
-/// table.
-pub fn front_row(study: &StudyConfig) -> Vec<String> {
-    let n = study.case.farm.len();
-    let names = turbine_names(n);
-    match &study.case.rows {
-        Some(rows) => (0..n)
-            .filter(|&k| rows[k] == 0)
-            .map(|k| names[k].clone())
-            .collect(),
-        None => names,
-    }
-}
-
-fn controller(setup: &Setup, case: Case) -> Result<FarmController> {
-    let study = &setup.study;
-    let n = study.case.farm.len();
-    let direction = study.flow().wind_direction_deg;
-    let mode = match case {
-        Case::Bl => Mode::Baseline,
-        Case::Ff | Case::Ffs => Mode::Feedforward,
-        Case::FfFb | Case::FfsFb => Mode::FeedforwardFeedback,
-    };
-    let feedforward = if case.scheduled() {
-        FeedforwardConfig::Table {
-            table: farm_controller::TableSource::InMemory,
-            ti_interpolation: Default::default(),
-        }
-    } else {
-        FeedforwardConfig::Fixed {
-            yaw_deg: setup.ff_yaw_deg.clone(),
-            wake_centre_m: setup.setpoint_m.clone(),
-            wind_direction_deg: Some(direction),
-        }
-    };
-    let config = ControllerConfig {
-        ts_s: study.controller.ts_s,
-        mode,
-        turbine_names: turbine_names(n),
-        baseline: Baseline::Held,
-        disabled_turbines: Vec::new(),
-        feedforward: Some(feedforward),
-        feedback: Some(FeedbackConfig {
-            kp_deg_per_m: setup.gains.kp_deg_per_m,
-            ki_deg_per_m_s: setup.gains.ki_deg_per_m_s,
-            discretisation: Default::default(),
-            anti_windup: Default::default(),
-            dropout_timeout_s: DROPOUT_TIMEOUT_S,
-            decay_time_s: DECAY_TIME_S,
-        }),
-        actuator: ActuatorLimits {
-            yaw_min_deg: study.controller.yaw_min_deg,
-            yaw_max_deg: study.controller.yaw_max_deg,
-            rate_deg_s: study.controller.rate_deg_s,
-        },
-        conditions: ConditionFilterConfig {
-            time_constant_s: study.controller.direction_time_constant_s,
-            hysteresis_deg: study.controller.hysteresis_deg,
-            reference_turbines: Some(front_row(study)),
-            direction_outlier_deg: study.controller.direction_outlier_deg,
-            ..Default::default()
-        },
-        base_dir: None,
-    };
-    match (&setup.table, case.scheduled()) {
-        (Some(table), true) => Ok(FarmController::with_table(&config, table.clone())?),
-        (None, true) => Err(crate::error::StudyError::NoData(
-            "the scheduled feedforward needs a yaw table".into(),
-        )),
-        _ => Ok(FarmController::new(&config)?),
-    }
-}
-
 /// Runs one case from t = 0 to the study's end time, reporting progress every step.
 pub fn run(setup: &Setup, spec: RunSpec, progress: &(dyn Fn(u64) + Sync)) -> Result<Record> {
     run_observed(setup, spec, progress, &mut |_| {})
@@ -323,7 +189,16 @@ pub fn run_observed(
     let mean_direction_deg = study.flow().wind_direction_deg;
     let mut sim = Simulation::new(config, study.seed)?;
     let mut estimator = WakeEstimator::new(&sim, &study.lidar)?;
-    let mut ctrl = controller(setup, spec.case)?;
+    let mut ctrl = crate::controller::farm_controller(
+        study,
+        spec.case,
+        Host::Simulator,
+        Inputs {
+            fixed: Some(&setup.fixed),
+            table: setup.table.as_ref(),
+            gains: Some(setup.gains),
+        },
+    )?;
     // Turbines left out of the feedback get no wake estimate, so their correction stays 0.
     let fed_back = feedback_mask(study)?;
     let n = sim.farm().len();
@@ -376,7 +251,7 @@ pub fn run_observed(
     let mut setpoint_m: Vec<f64> = if spec.case.scheduled() {
         vec![f64::NAN; n]
     } else {
-        setup.setpoint_m.clone()
+        setup.fixed.wake_centre_m.clone()
     };
     for step in 0..steps {
         let control = step % every == 0;

@@ -65,6 +65,24 @@ pub enum StudyError {
     /// The lidar fitter refused its settings.
     #[error(transparent)]
     Fit(#[from] lidar_fit::FitError),
+    /// A name (a controller, a scenario) that is not one of the known ones.
+    #[error("unknown {what} `{name}`; expected one of {expected}")]
+    UnknownName {
+        /// What the name names (`controller`).
+        what: &'static str,
+        /// The name given.
+        name: String,
+        /// The known names.
+        expected: String,
+    },
+    /// A controller built without an input its case needs.
+    #[error("controller `{case}` needs {input}")]
+    MissingInput {
+        /// The case's key.
+        case: &'static str,
+        /// What is missing (`a yaw table`, `PI gains`).
+        input: &'static str,
+    },
     /// An experiment produced no usable data.
     #[error("{0}")]
     NoData(String),

@@ -10,7 +10,9 @@
 //!   and the design file (`configs/design.toml`).
 //! - [`feedforward`]: the brute-force optimum and the yaw table.
 //! - [`estimator`]: lidar scans → wake centres.
-//! - [`closed_loop`]: one run of one [`closed_loop::Case`]; [`faults`]: injected faults and the
+//! - [`controller`]: the control cases ([`controller::Case`]) and the one builder of their
+//!   farm-controller configuration, shared by the study, the sweep and `wakesteer serve`.
+//! - [`closed_loop`]: one run of one case; [`faults`]: injected faults and the
 //!   loop's sensor supervision; [`soak`]: the closed-loop fault soak.
 //! - [`study`]: the whole study, energies and the summary; [`design`]: identification and
 //!   synthesis; [`gains`]: the gains file's schema and its one reader; [`tasks`]: the tasks with progress bars and reports; [`report`]: CSV/PNG.
@@ -42,6 +44,7 @@
 pub mod cli;
 pub mod closed_loop;
 pub mod config;
+pub mod controller;
 pub mod design;
 pub mod error;
 pub mod estimator;

@@ -22,8 +22,9 @@ use std::time::Instant;
 use farm_controller::{DirectionSource, FeedbackStatus, PiGains};
 use serde::Serialize;
 
-use crate::closed_loop::{Case, RunSpec, Setup, StepView, run_observed};
+use crate::closed_loop::{RunSpec, Setup, StepView, run_observed};
 use crate::config::StudyConfig;
+use crate::controller::{Case, FixedFeedforward};
 use crate::error::Result;
 use crate::faults::{FaultKind, FaultSpec, NonFiniteValue, Quantity};
 use farm_controller::angle::wrap_180;
@@ -138,7 +139,7 @@ impl SoakLimits {
         Self {
             hold_after_s: study.lidar.averaging_s + 2.0 * ts,
             shutdown_hold_after_s: 2.0 * ts,
-            dropout_timeout_s: crate::closed_loop::DROPOUT_TIMEOUT_S,
+            dropout_timeout_s: crate::controller::DROPOUT_TIMEOUT_S,
             // A shut-down turbine's wake must re-form and reach the scan 3 D downstream.
             resume_s: 300.0,
             // The low-pass brings a 5° bias 3° past the median after τ ln(5/2) ≈ 0.9 τ; the
@@ -225,8 +226,7 @@ pub fn setup(study: &StudyConfig, gains: PiGains) -> Result<Setup> {
         .get_or_insert(SOAK_DIRECTION_OUTLIER_DEG);
     Ok(Setup {
         study,
-        ff_yaw_deg: optimum.yaw_deg.clone(),
-        setpoint_m: optimum.wake_centre_m.clone(),
+        fixed: FixedFeedforward::of_optimum(&optimum),
         table: None,
         gains,
     })

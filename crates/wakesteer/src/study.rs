@@ -8,8 +8,9 @@ use floris_core::optimize::Optimum;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::closed_loop::{Case, Record, RunSpec, Setup, run};
+use crate::closed_loop::{Record, RunSpec, Setup, run};
 use crate::config::{CrossWindSign, StudyConfig};
+use crate::controller::{Case, FixedFeedforward};
 use crate::error::{Result, StudyError};
 use crate::feedforward;
 
@@ -86,8 +87,7 @@ pub fn prepare_with(
 ) -> Result<Prepared> {
     let mut setup = Setup {
         study: study.clone(),
-        ff_yaw_deg: optimum.yaw_deg.clone(),
-        setpoint_m: optimum.wake_centre_m.clone(),
+        fixed: FixedFeedforward::of_optimum(&optimum),
         table: None,
         gains,
     };
@@ -136,7 +136,7 @@ pub fn prepare_with(
     }
     let json = shifted.to_json_string()?;
     setup.table = Some(YawTable::from_json_str(&json)?);
-    setup.setpoint_m = setpoint_m;
+    setup.fixed.wake_centre_m = setpoint_m;
     Ok(Prepared {
         optimum,
         reference,
@@ -349,7 +349,7 @@ pub fn summarize(prepared: &Prepared, runs: &[CaseRun]) -> Summary {
         energy_mwh: default.energy_mwh.clone(),
         gain_pct: default.gain_pct.clone(),
         wake_error_rms_m: default.wake_error_rms_m.clone(),
-        feedback_turbines: crate::closed_loop::turbine_names(prepared.feedback.len())
+        feedback_turbines: crate::controller::turbine_names(prepared.feedback.len())
             .into_iter()
             .zip(&prepared.feedback)
             .filter(|(_, on)| **on)
@@ -359,7 +359,7 @@ pub fn summarize(prepared: &Prepared, runs: &[CaseRun]) -> Summary {
         by_sign: by_sign.clone(),
         ff_yaw_deg: prepared.optimum.yaw_deg.clone(),
         floris_gain_pct: prepared.optimum.gain_pct,
-        setpoint_m: prepared.setup.setpoint_m.clone(),
+        setpoint_m: prepared.setup.fixed.wake_centre_m.clone(),
         floris_wake_centre_m: prepared.optimum.wake_centre_m.clone(),
         kp: prepared.setup.gains.kp_deg_per_m,
         ki: prepared.setup.gains.ki_deg_per_m_s,

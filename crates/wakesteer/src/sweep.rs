@@ -20,8 +20,9 @@ use plotters::prelude::*;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::closed_loop::{Case, Record, RunSpec, Setup, run};
+use crate::closed_loop::{Record, RunSpec, Setup, run};
 use crate::config::{FrameChoice, StudyConfig};
+use crate::controller::Case;
 use crate::error::{Result, StudyError};
 use crate::report::{ensure_parent, write_text};
 use crate::study::{self, Progress, energy, wake_error_rms_m};
@@ -68,64 +69,38 @@ impl SweepSection {
     }
 }
 
-/// A controller of the sweep: a study case, and for FF+FB the frame it holds.
+/// A controller of the sweep: a study case, and for FF+FB the frame it holds (the study's
+/// `[lidar] frame` otherwise); `key` names its rows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Controller {
-    /// Baseline.
-    Bl,
-    /// Fixed feedforward.
-    Ff,
-    /// FF+FB holding positions in the reference frame.
-    FfFb,
-    /// FF+FB holding deflections in the flow frame.
-    FfFbFlow,
-    /// Scheduled feedforward.
-    Ffs,
-    /// Scheduled feedforward with feedback (the study's frame).
-    FfsFb,
+pub struct Controller {
+    /// The key in the rows.
+    pub key: &'static str,
+    /// The control case.
+    pub case: Case,
+    /// The frame of the estimate and set-point, where the sweep sets it.
+    pub frame: Option<FrameChoice>,
 }
 
 impl Controller {
-    /// Every controller, in table order.
-    pub const ALL: [Controller; 6] = [
-        Controller::Bl,
-        Controller::Ff,
-        Controller::FfFb,
-        Controller::FfFbFlow,
-        Controller::Ffs,
-        Controller::FfsFb,
-    ];
-
-    /// The key in the rows.
-    pub fn key(self) -> &'static str {
-        match self {
-            Controller::Bl => "bl",
-            Controller::Ff => "ff",
-            Controller::FfFb => "ff_fb",
-            Controller::FfFbFlow => "ff_fb_flow",
-            Controller::Ffs => "ffs",
-            Controller::FfsFb => "ffs_fb",
-        }
-    }
-
-    fn case(self) -> Case {
-        match self {
-            Controller::Bl => Case::Bl,
-            Controller::Ff => Case::Ff,
-            Controller::FfFb | Controller::FfFbFlow => Case::FfFb,
-            Controller::Ffs => Case::Ffs,
-            Controller::FfsFb => Case::FfsFb,
-        }
-    }
-
-    fn frame(self, study: FrameChoice) -> FrameChoice {
-        match self {
-            Controller::FfFb => FrameChoice::Reference,
-            Controller::FfFbFlow => FrameChoice::Flow,
-            _ => study,
-        }
+    const fn new(key: &'static str, case: Case, frame: Option<FrameChoice>) -> Self {
+        Self { key, case, frame }
     }
 }
+
+/// Every controller of the sweep, in table order: BL, FF, FF+FB holding positions in the
+/// reference frame (the paper's reading), FF+FB holding deflections in the flow frame, FFS,
+/// FFS+FB (the study's frame).
+pub const CONTROLLERS: [Controller; 6] = [
+    Controller::new("bl", Case::Bl, None),
+    Controller::new("ff", Case::Ff, None),
+    Controller::new("ff_fb", Case::FfFb, Some(FrameChoice::Reference)),
+    Controller::new("ff_fb_flow", Case::FfFb, Some(FrameChoice::Flow)),
+    Controller::new("ffs", Case::Ffs, None),
+    Controller::new("ffs_fb", Case::FfsFb, None),
+];
+
+/// The baseline every gain is paired against (first in [`CONTROLLERS`]).
+const BASELINE: Controller = CONTROLLERS[0];
 
 /// One row of the sweep's table (`--json`: `{"rows": [...]}`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -215,7 +190,7 @@ pub fn sweep(study: &StudyConfig, gains: PiGains, progress: &dyn Progress) -> Re
         let open_loop =
             study::prepare_with(&s, gains, optimum.clone(), &floris_table, &quiet)?.setup;
         let mut model = open_loop.clone();
-        model.setpoint_m = base.optimum.wake_centre_m.clone();
+        model.fixed.wake_centre_m = base.optimum.wake_centre_m.clone();
         plants.push(Plant {
             deflection_scale: scale,
             setups: vec![("model", model), ("open_loop", open_loop)],
@@ -225,7 +200,7 @@ pub fn sweep(study: &StudyConfig, gains: PiGains, progress: &dyn Progress) -> Re
     let seeds: Vec<u64> = (0..cfg.seeds).map(|i| study.seed + i).collect();
     let mut jobs = Vec::new();
     for &cross in &cfg.cross_winds_mps {
-        for c in Controller::ALL {
+        for c in CONTROLLERS {
             for &seed in &seeds {
                 jobs.push(Job {
                     plant: 0,
@@ -237,16 +212,15 @@ pub fn sweep(study: &StudyConfig, gains: PiGains, progress: &dyn Progress) -> Re
             }
         }
     }
-    let mismatch = [
-        Controller::Bl,
-        Controller::Ff,
-        Controller::FfFb,
-        Controller::FfFbFlow,
-    ];
+    // The mismatch scenario runs the fixed feedforward's controllers.
+    let mismatch: Vec<Controller> = CONTROLLERS
+        .into_iter()
+        .filter(|c| !c.case.scheduled())
+        .collect();
     for (p, plant) in plants.iter().enumerate().skip(1) {
-        for c in mismatch {
+        for &c in &mismatch {
             // BL and FF do not use the set-points: run them once (set-up 0).
-            let setups = if matches!(c, Controller::Bl | Controller::Ff) {
+            let setups = if !c.case.feedback() {
                 0..1
             } else {
                 0..plant.setups.len()
@@ -276,9 +250,9 @@ pub fn sweep(study: &StudyConfig, gains: PiGains, progress: &dyn Progress) -> Re
             let (_, setup) = &plants[job.plant].setups[job.setup];
             let mut setup = setup.clone();
             setup.study.seed = job.seed;
-            setup.study.lidar.frame = job.controller.frame(study.lidar.frame);
+            setup.study.lidar.frame = job.controller.frame.unwrap_or(study.lidar.frame);
             let spec = RunSpec {
-                case: job.controller.case(),
+                case: job.controller.case,
                 cross_wind_mps: job.cross_wind_mps,
                 snapshots: false,
                 estimate_all: false,
@@ -320,14 +294,10 @@ pub fn sweep(study: &StudyConfig, gains: PiGains, progress: &dyn Progress) -> Re
         let (mut energies, mut gains_pct, mut errors) = (vec![], vec![], vec![]);
         for &seed in &seeds {
             // BL and FF ran once per plant (set-up 0).
-            let own_setup = if matches!(c, Controller::Bl | Controller::Ff) {
-                0
-            } else {
-                setup
-            };
-            let missing = || StudyError::NoData(format!("sweep run {} seed {seed}", c.key()));
+            let own_setup = if !c.case.feedback() { 0 } else { setup };
+            let missing = || StudyError::NoData(format!("sweep run {} seed {seed}", c.key));
             let o = find(plant, own_setup, cross, c, seed).ok_or_else(missing)?;
-            let bl = find(plant, 0, cross, Controller::Bl, seed).ok_or_else(missing)?;
+            let bl = find(plant, 0, cross, BASELINE, seed).ok_or_else(missing)?;
             energies.push(o.energy_mwh);
             gains_pct.push(100.0 * (o.energy_mwh / bl.energy_mwh - 1.0));
             errors.push(o.wake_error_rms_m);
@@ -341,25 +311,25 @@ pub fn sweep(study: &StudyConfig, gains: PiGains, progress: &dyn Progress) -> Re
             cross_wind_mps: cross,
             deflection_scale: p.deflection_scale,
             setpoints: p.setups[setup].0,
-            controller: c.key(),
+            controller: c.key,
             seeds: seeds.len() as u64,
             energy_mwh_mean: e,
             energy_mwh_std: es,
             gain_pct_mean: g,
             gain_pct_std: gs,
-            wake_error_rms_m_mean: (c != Controller::Bl && !finite.is_empty())
+            wake_error_rms_m_mean: (c.case != Case::Bl && !finite.is_empty())
                 .then(|| mean_std(&finite).0),
         })
     };
     let mut rows = Vec::new();
     for &cross in &cfg.cross_winds_mps {
-        for c in Controller::ALL {
+        for c in CONTROLLERS {
             rows.push(row("crosswind", 0, 0, cross, c)?);
         }
     }
     for (p, plant) in plants.iter().enumerate().skip(1) {
         for setup in 0..plant.setups.len() {
-            for c in mismatch {
+            for &c in &mismatch {
                 rows.push(row("mismatch", p, setup, 0.0, c)?);
             }
         }
@@ -441,13 +411,13 @@ fn gain_plot(path: &Path, result: &SweepResult) -> Result<()> {
         .draw()
         .map_err(|e| err(e.to_string()))?;
     let colours = [BLUE, RED, GREEN, MAGENTA, BLACK];
-    for (i, c) in Controller::ALL[1..].iter().enumerate() {
+    for (i, c) in CONTROLLERS[1..].iter().enumerate() {
         let colour = colours[i % colours.len()];
         // A small horizontal offset per controller keeps the error bars apart.
         let dx = (i as f64 - 2.0) * 0.02;
         let mut pts: Vec<(f64, f64, f64)> = rows
             .iter()
-            .filter(|r| r.controller == c.key())
+            .filter(|r| r.controller == c.key)
             .map(|r| (r.cross_wind_mps + dx, r.gain_pct_mean, r.gain_pct_std))
             .collect();
         pts.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -457,7 +427,7 @@ fn gain_plot(path: &Path, result: &SweepResult) -> Result<()> {
                 colour.stroke_width(2),
             ))
             .map_err(|e| err(e.to_string()))?
-            .label(c.key())
+            .label(c.key)
             .legend(move |(x, y)| {
                 PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
             });

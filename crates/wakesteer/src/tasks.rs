@@ -15,8 +15,8 @@ use std::time::Instant;
 use farm_controller::PiGains;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::closed_loop::Case;
 use crate::config::{CrossWindSign, DesignConfig, StudyConfig};
+use crate::controller::Case;
 use crate::design::{self, DesignResult};
 use crate::error::{Result, StudyError};
 use crate::gains::{self, RecordedPlant};

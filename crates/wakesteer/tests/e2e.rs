@@ -6,8 +6,9 @@ use std::path::Path;
 
 use farm_controller::PiGains;
 use rayon::prelude::*;
-use wakesteer::closed_loop::{Case, RunSpec, run};
+use wakesteer::closed_loop::{RunSpec, run};
 use wakesteer::config::{DesignConfig, FrameChoice, StudyConfig};
+use wakesteer::controller::Case;
 use wakesteer::study::{Quiet, energy, prepare, wake_error_rms_m};
 
 const STUDY: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/3x3.toml");

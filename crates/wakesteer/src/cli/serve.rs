@@ -28,8 +28,8 @@ use rosco_link::{
 };
 use serde::Serialize;
 
-use crate::closed_loop::{front_row, turbine_names};
 use crate::config::StudyConfig;
+use crate::controller::{front_row, turbine_names};
 use crate::feedforward;
 
 /// The controller's mode.

@@ -15,8 +15,9 @@ use plotters::prelude::*;
 use serde::Serialize;
 use wake_dyn_sim::Simulation;
 
-use crate::closed_loop::{cross_wind_event, sim_config, turbine_names};
+use crate::closed_loop::{cross_wind_event, sim_config};
 use crate::config::StudyConfig;
+use crate::controller::turbine_names;
 use crate::estimator::WakeEstimator;
 use crate::report::{csv_cell, finite_range, table_cell};
 
