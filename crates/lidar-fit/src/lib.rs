@@ -15,6 +15,12 @@
 //!   bounds, robust [`Loss`]es, multi-start and warm start, and reports a [`WakeFit`]: the
 //!   components, the wake centre (Eq. 3 without its 1/N factor, or per [`CentreRule`]),
 //!   residual RMS, R² and standard errors — or a typed [`FitError`] outcome.
+//! - [`estimate`]: the wake-centre estimator of one lidar over a sequence of scans
+//!   ([`CentreEstimator`]): each scan fitted against the measured flow direction, the wake told
+//!   from turbulence, carried into the set-point's [`Frame`], picked by the [`CentreRule`] and
+//!   averaged. It takes focus points, line-of-sight speeds, the nacelle's and the flow's
+//!   directions ([`Scan`]), so a real lidar's data and the simulator's go through the same
+//!   code.
 //!
 //! Frames follow docs/conventions.md: ground (x east, y north, z up); lidar (x along the rotor
 //! axis downwind, y left, z up); the fit's wind frame relative to the lidar (x' downwind, y'
@@ -48,7 +54,9 @@
 // deterministic results exactly.
 #![cfg_attr(not(test), warn(clippy::float_cmp))]
 
+mod centre;
 mod error;
+pub mod estimate;
 mod fit;
 mod lidar;
 mod noise;
@@ -59,8 +67,10 @@ mod wake_model;
 /// The nalgebra this crate's API uses (`Point3`, `Vector3`), re-exported so callers match it.
 pub use nalgebra;
 
+pub use centre::CentreRule;
 pub use error::{FitError, LidarError};
-pub use fit::{CentreRule, FitConfig, Fitter, FreeStream, Loss, StdErrors, WakeFit};
+pub use estimate::{CentreEstimator, EstimatorConfig, Frame, Reference, Scan};
+pub use fit::{FitConfig, Fitter, FreeStream, Loss, StdErrors, WakeFit};
 pub use lidar::{
     DEFAULT_QUADRATURE_NODES, Lidar, lidar_to_ground_rotation, wind_angle_in_lidar_frame_deg,
 };

@@ -64,16 +64,6 @@ impl WakeProfile {
                 / total
         })
     }
-
-    /// Centre of the component with at least `min_amplitude_mps` nearest `expected_m`; `None`
-    /// when no component is that deep.
-    pub fn nearest_centre_m(&self, expected_m: f64, min_amplitude_mps: f64) -> Option<f64> {
-        self.components()
-            .iter()
-            .filter(|g| g.amplitude_mps >= min_amplitude_mps)
-            .map(|g| g.centre_m)
-            .min_by(|a, b| (a - expected_m).abs().total_cmp(&(b - expected_m).abs()))
-    }
 }
 
 #[cfg(test)]
@@ -103,14 +93,6 @@ mod tests {
     fn eq3_without_one_over_n() {
         // (3 · −100 + 1 · 100) / 4 = −50; with the paper's printed 1/N it would be −25.
         assert_eq!(two().weighted_centre_m(), Some(-50.0));
-    }
-
-    #[test]
-    fn nearest_skips_shallow_components() {
-        let p = two();
-        assert_eq!(p.nearest_centre_m(80.0, 0.5), Some(100.0));
-        assert_eq!(p.nearest_centre_m(80.0, 2.0), Some(-100.0));
-        assert_eq!(p.nearest_centre_m(80.0, 5.0), None);
     }
 
     #[test]

@@ -93,10 +93,33 @@ fn two_gaussians_separate_the_partial_deficit_near_40_m() {
     );
     // …while the component nearest the expected position stays on it.
     let nearest = fit(FitConfig {
-        centre_rule: CentreRule::NearestTo { expected_m: 200.0 },
+        centre_rule: CentreRule::NearestSetpoint,
+        expected_m: Some(200.0),
         ..config(2, Loss::Linear)
     });
     assert_eq!(nearest.wake_centre_m, main.centre_m);
     // Two Gaussians fit the data better than one.
     assert!(f.rmse_mps < fit(config(1, Loss::Linear)).rmse_mps);
+}
+
+/// The one centre rule in a single fit: the deepest component is the main wake too, and the
+/// nearest rules refuse to run without an expected position.
+#[test]
+fn every_centre_rule_reports_from_the_detectable_components() {
+    let f = fit(FitConfig {
+        centre_rule: CentreRule::LargestAmplitude,
+        ..config(2, Loss::Linear)
+    });
+    assert_eq!(f.wake_centre_m, f.profile.components[0].centre_m);
+    let weighted = fit(config(2, Loss::Linear));
+    assert_eq!(weighted.wake_centre_m, weighted.weighted_centre_m);
+    for rule in [CentreRule::NearestSetpoint, CentreRule::Tracking] {
+        let e = Fitter::new(FitConfig {
+            centre_rule: rule,
+            ..config(2, Loss::Linear)
+        })
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("expected_m"), "{e}");
+    }
 }

@@ -6,10 +6,10 @@
 //!
 //! `cargo run -p wakesteer --release --example deficit_statistics [configs/3x3.toml]`
 
+use lidar_fit::estimate::{is_wake, lateral_span_m};
 use lidar_fit::{FitConfig, Fitter, wind_angle_in_lidar_frame_deg};
 use wakesteer::closed_loop::sim_config;
 use wakesteer::config::StudyConfig;
-use wakesteer::estimator::{is_wake, lateral_span_m};
 
 fn percentile(sorted: &[f64], p: f64) -> f64 {
     sorted[((sorted.len() - 1) as f64 * p).round() as usize]

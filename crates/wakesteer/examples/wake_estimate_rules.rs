@@ -13,20 +13,21 @@
 //! ```
 
 use farm_controller::PiGains;
+use lidar_fit::{CentreRule, Frame};
 use rayon::prelude::*;
 use wakesteer::closed_loop::{Record, RunSpec, Setup, run};
-use wakesteer::config::{CentreRuleChoice, FrameChoice, StudyConfig};
+use wakesteer::config::StudyConfig;
 use wakesteer::controller::{Case, FixedFeedforward};
 
 const STUDY: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/3x3.toml");
 
 /// The rules compared: (label, rule, Gaussian components).
-const RULES: [(&str, CentreRuleChoice, usize); 5] = [
-    ("tracking", CentreRuleChoice::Tracking, 2),
-    ("nearest_setpoint", CentreRuleChoice::NearestSetpoint, 2),
-    ("largest_amplitude", CentreRuleChoice::LargestAmplitude, 2),
-    ("weighted_mean (Eq. 3)", CentreRuleChoice::WeightedMean, 2),
-    ("N = 1", CentreRuleChoice::NearestSetpoint, 1),
+const RULES: [(&str, CentreRule, usize); 5] = [
+    ("tracking", CentreRule::Tracking, 2),
+    ("nearest_setpoint", CentreRule::NearestSetpoint, 2),
+    ("largest_amplitude", CentreRule::LargestAmplitude, 2),
+    ("weighted_mean (Eq. 3)", CentreRule::WeightedMean, 2),
+    ("N = 1", CentreRule::NearestSetpoint, 1),
 ];
 
 /// The trailing boxcar mean of `x` over `window` samples (the estimator's averaging), so the
@@ -99,7 +100,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let mut s = study.clone();
             s.turbulence.enabled = turbulent;
             // The truth is y' in the 270° frame: compare in it.
-            s.lidar.frame = FrameChoice::Reference;
+            s.lidar.frame = Frame::Reference;
             (s.lidar.centre_rule, s.lidar.gaussians) = (RULES[r].1, RULES[r].2);
             let setup = Setup {
                 study: s,

@@ -347,8 +347,8 @@ pub fn run_observed(
         });
         progress(1);
     }
-    rec.lidar_scans = estimator.scans().to_vec();
-    rec.lidar_dropouts = estimator.dropouts().to_vec();
+    rec.lidar_scans = (0..n).map(|k| estimator.scans(k)).collect();
+    rec.lidar_dropouts = (0..n).map(|k| estimator.dropouts(k)).collect();
     rec.non_finite_samples = supervisor.non_finite_samples.clone();
     Ok(rec)
 }

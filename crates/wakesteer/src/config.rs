@@ -167,29 +167,6 @@ impl Default for DisturbanceSection {
     }
 }
 
-/// How the wake centre is read from a fitted profile (`[lidar] centre_rule`). With N = 2 the
-/// fit has two components: the turbine's own wake and either an upstream turbine's wake in
-/// the same scan or, under turbulence, a meander structure. The rules differ in which one they
-/// call the wake; `wake_estimate_rules` (an example) compares them against the simulator's truth.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum CentreRuleChoice {
-    /// The component nearest the previous (averaged) estimate, the set-point before the first:
-    /// it follows the wake when the wake moves, where the fixed set-point keeps choosing the
-    /// component nearest the *old* position (default: the smallest error against the truth in
-    /// turbulence, 7.6 m RMS vs 18.9 m for `nearest_setpoint` after the cross-wind,
-    /// docs/validation.md).
-    #[default]
-    Tracking,
-    /// The component nearest the turbine's desired wake position, so the upstream turbine's
-    /// wake seen in the same scan does not pull the estimate.
-    NearestSetpoint,
-    /// The deepest component.
-    LargestAmplitude,
-    /// The paper's Eq. 3, the amplitude-weighted mean of the components.
-    WeightedMean,
-}
-
 /// Where the lidar's scan line lies (`[lidar] scan`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
@@ -202,22 +179,6 @@ pub enum ScanChoice {
     /// A line fixed to the nacelle, 3 D along the rotor axis: at 27° yaw it crosses the wake
     /// obliquely at ≈2.7 D downstream, 7–13 m off the 3 D centre (docs/validation.md).
     Nacelle,
-}
-
-/// The frame the wake centre and its set-point are given in (`[lidar] frame`): what the
-/// feedback holds. A controller-objective choice, not a measurement detail.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum FrameChoice {
-    /// The lateral offset in the frame of the feedforward's reference direction (270° for
-    /// the fixed feedforward, the scheduled direction for the table): the feedback holds the
-    /// wake at a *position*; after the flow turns it drags the wake back to where it was.
-    Reference,
-    /// The offset from the axis through the hub along the turbine's measured local flow
-    /// direction, no mapping: the feedback holds the wake's *deflection* relative to the flow
-    /// that carries it, the quantity FLORIS's optimum is about.
-    #[default]
-    Flow,
 }
 
 /// Nacelle lidars and the wake fit (`[lidar]`).
@@ -240,15 +201,21 @@ pub struct LidarSection {
     pub dropout_probability: f64,
     /// Gaussian components of the fit, 1 or 2 (default 2, the paper's).
     pub gaussians: usize,
-    /// The frame of the estimate and set-point: `flow` (default) or `reference`.
-    pub frame: FrameChoice,
+    /// The frame of the estimate and set-point, what the feedback holds: `flow` (default: the
+    /// wake's deflection from the hub's low-passed flow axis) or `reference` (its position in
+    /// the frame of the feedforward's reference direction; [`lidar_fit::Frame`]).
+    pub frame: lidar_fit::Frame,
     /// Time constant of the low-pass on the measured local flow direction that defines the
     /// `flow` frame's axis (s; default 120, as the controller's direction filter); 0 takes
     /// each scan's direction as it is.
     pub flow_time_constant_s: f64,
-    /// Which component is the wake: `tracking` (default), `nearest_setpoint`,
-    /// `largest_amplitude` or `weighted_mean` (the paper's Eq. 3).
-    pub centre_rule: CentreRuleChoice,
+    /// Which component is the wake ([`lidar_fit::CentreRule`]): `tracking` (default: the
+    /// smallest error against the truth in turbulence, 7.6 m RMS vs 18.9 m for
+    /// `nearest_setpoint` after the cross-wind, docs/validation.md), `nearest_setpoint`,
+    /// `largest_amplitude` or `weighted_mean` (the paper's Eq. 3);
+    /// `cargo run -p wakesteer --release --example wake_estimate_rules` compares them against
+    /// the simulator's truth.
+    pub centre_rule: lidar_fit::CentreRule,
     /// A fitted component counts as a wake only if its amplitude is at least this fraction of
     /// the fitted ambient speed U∞ (default 0.25, ≈ 4 σ_u at 6 % turbulence; its centre ± its
     /// width must also lie within the scan). Before a wake reaches the scan the fit still
@@ -272,9 +239,9 @@ impl Default for LidarSection {
             noise_sigma_mps: 0.0,
             dropout_probability: 0.0,
             gaussians: 2,
-            frame: FrameChoice::default(),
+            frame: lidar_fit::Frame::Flow,
             flow_time_constant_s: 120.0,
-            centre_rule: CentreRuleChoice::default(),
+            centre_rule: lidar_fit::CentreRule::Tracking,
             min_deficit_fraction: 0.25,
             averaging_s: 30.0,
         }

@@ -21,11 +21,12 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::closed_loop::{Record, RunSpec, Setup, run};
-use crate::config::{FrameChoice, StudyConfig};
+use crate::config::StudyConfig;
 use crate::controller::Case;
 use crate::error::{Result, StudyError};
 use crate::report::{ensure_parent, write_text};
 use crate::study::{self, Progress, energy, wake_error_rms_m};
+use lidar_fit::Frame;
 
 /// The sweep's settings (`[sweep]` of a study file).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -78,11 +79,11 @@ pub struct Controller {
     /// The control case.
     pub case: Case,
     /// The frame of the estimate and set-point, where the sweep sets it.
-    pub frame: Option<FrameChoice>,
+    pub frame: Option<Frame>,
 }
 
 impl Controller {
-    const fn new(key: &'static str, case: Case, frame: Option<FrameChoice>) -> Self {
+    const fn new(key: &'static str, case: Case, frame: Option<Frame>) -> Self {
         Self { key, case, frame }
     }
 }
@@ -93,8 +94,8 @@ impl Controller {
 pub const CONTROLLERS: [Controller; 6] = [
     Controller::new("bl", Case::Bl, None),
     Controller::new("ff", Case::Ff, None),
-    Controller::new("ff_fb", Case::FfFb, Some(FrameChoice::Reference)),
-    Controller::new("ff_fb_flow", Case::FfFb, Some(FrameChoice::Flow)),
+    Controller::new("ff_fb", Case::FfFb, Some(Frame::Reference)),
+    Controller::new("ff_fb_flow", Case::FfFb, Some(Frame::Flow)),
     Controller::new("ffs", Case::Ffs, None),
     Controller::new("ffs_fb", Case::FfsFb, None),
 ];

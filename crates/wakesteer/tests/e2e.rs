@@ -5,9 +5,10 @@
 use std::path::Path;
 
 use farm_controller::PiGains;
+use lidar_fit::Frame;
 use rayon::prelude::*;
 use wakesteer::closed_loop::{RunSpec, run};
-use wakesteer::config::{DesignConfig, FrameChoice, StudyConfig};
+use wakesteer::config::{DesignConfig, StudyConfig};
 use wakesteer::controller::Case;
 use wakesteer::study::{Quiet, energy, prepare, wake_error_rms_m};
 
@@ -41,7 +42,7 @@ fn shortened_study_ff_gains_and_feedback_holds_the_wake() {
     // position in the 270° frame (in laminar flow the set-points of both frames are the same:
     // before the disturbance the local flow is the 270° mean).
     let mut in_reference = prepared.setup.clone();
-    in_reference.study.lidar.frame = FrameChoice::Reference;
+    in_reference.study.lidar.frame = Frame::Reference;
     let jobs = [
         (Case::Bl, &prepared.setup),
         (Case::Ff, &prepared.setup),

@@ -4,9 +4,10 @@
 //! The turbulent comparison of the centre rules is the `wake_estimate_rules` example (a
 //! diagnosis, not a check: 400 s windows of meandering wakes).
 
+use lidar_fit::Frame;
 use wake_dyn_sim::{InflowEvent, Simulation};
 use wakesteer::closed_loop::sim_config;
-use wakesteer::config::{FrameChoice, ScanChoice, StudyConfig};
+use wakesteer::config::{ScanChoice, StudyConfig};
 use wakesteer::estimator::WakeEstimator;
 
 const STUDY: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/3x3.toml");
@@ -16,7 +17,7 @@ fn disturbed_t1_error_m(turbulent: bool, steered_scan: bool) -> f64 {
     let mut study = StudyConfig::from_path(STUDY).unwrap();
     study.turbulence.enabled = turbulent;
     // The truth is y' in the frame of the 270° mean wind.
-    study.lidar.frame = FrameChoice::Reference;
+    study.lidar.frame = Frame::Reference;
     study.lidar.scan = if steered_scan {
         // wake-dyn-sim's steered line across the mean wind at 3 D.
         ScanChoice::Steered
@@ -108,7 +109,7 @@ fn a_malformed_scan_is_an_error_not_a_dropout() {
         .expect_err("a short scan must be an error");
     let text = format!("{e:#}");
     assert!(text.contains("length") || text.contains("points"), "{text}");
-    assert_eq!(estimator.dropouts()[0], 0, "counted as a dropout: {text}");
+    assert_eq!(estimator.dropouts(0), 0, "counted as a dropout: {text}");
 
     let mut m = sim.measurements().clone();
     m.lidars[0].vlos_mps.iter_mut().for_each(|v| *v = f64::NAN);
@@ -116,5 +117,5 @@ fn a_malformed_scan_is_an_error_not_a_dropout() {
         .update_from(&m, sim.lidar(0), 0, reference_deg, 0.0)
         .expect("an all-NaN scan is a measurement outcome");
     assert!(out.is_none());
-    assert_eq!(estimator.dropouts()[0], 1);
+    assert_eq!(estimator.dropouts(0), 1);
 }

@@ -18,6 +18,7 @@ pub use loss::Loss;
 use solver::{NP, Params, Problem};
 use start::StartBuffers;
 
+use crate::centre::CentreRule;
 use crate::error::FitError;
 use crate::wake_model::{Gaussian, MAX_GAUSSIANS, WakeProfile};
 
@@ -43,23 +44,6 @@ pub enum FreeStream {
     Given(f64),
 }
 
-/// Which number the fit reports as *the* wake centre, [`WakeFit::wake_centre_m`].
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum CentreRule {
-    /// The paper's Eq. 3: the amplitude-weighted mean of the component centres (read without
-    /// its 1/N factor). This is what the paper's controller feeds back.
-    #[default]
-    WeightedMean,
-    /// The centre of the detectable component nearest `expected_m` (e.g. the measuring
-    /// turbine's predicted wake position), so an upstream turbine's wake in the same scan does
-    /// not pull the estimate. Falls back to the weighted mean if no component is detectable.
-    NearestTo {
-        /// The expected wind-frame lateral wake position relative to the lidar, m.
-        expected_m: f64,
-    },
-}
-
 /// Settings of a [`Fitter`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct FitConfig {
@@ -75,8 +59,15 @@ pub struct FitConfig {
     pub sigma_max_m: f64,
     /// U∞ estimated or given.
     pub free_stream: FreeStream,
-    /// Which centre is reported as the wake centre.
+    /// Which component [`WakeFit::wake_centre_m`] reports, among the detectable ones (the
+    /// weighted mean when none is detectable).
     pub centre_rule: CentreRule,
+    /// The expected wake position (wind-frame lateral position relative to the lidar, m): the
+    /// reference of the nearest rules ([`CentreRule::NearestSetpoint`], and
+    /// [`CentreRule::Tracking`], whose previous estimate a caller of single fits holds and
+    /// gives here); needed by them, unused by the others.
+    #[serde(default)]
+    pub expected_m: Option<f64>,
     /// Accepted Levenberg–Marquardt steps per start.
     pub max_iterations: usize,
     /// Start from the previous fit first, and keep it if it converges to a detectable wake.
@@ -101,6 +92,7 @@ impl FitConfig {
             sigma_max_m: 2.0 * rotor_diameter_m,
             free_stream: FreeStream::Estimate,
             centre_rule: CentreRule::WeightedMean,
+            expected_m: None,
             max_iterations: 200,
             warm_start: true,
             detection_factor: 4.0,
@@ -134,10 +126,16 @@ impl FitConfig {
         {
             return bad("free_stream", u, "finite and > 0 m/s");
         }
-        if let CentreRule::NearestTo { expected_m } = self.centre_rule
-            && !expected_m.is_finite()
-        {
-            return bad("centre_rule.expected_m", expected_m, "finite");
+        match self.expected_m {
+            Some(x) if !x.is_finite() => return bad("expected_m", x, "finite"),
+            None if self.centre_rule.needs_expected() => {
+                return bad(
+                    "expected_m",
+                    f64::NAN,
+                    "a position: the nearest centre rules need one",
+                );
+            }
+            _ => {}
         }
         if self.max_iterations == 0 {
             return bad("max_iterations", 0.0, "at least 1");
@@ -697,12 +695,18 @@ fn finish(
             return Err(no_wake(deficit_mps, cfg.detection_factor * se));
         }
     }
-    let wake_centre_m = match cfg.centre_rule {
-        CentreRule::WeightedMean => weighted_centre_m,
-        CentreRule::NearestTo { expected_m } => profile
-            .nearest_centre_m(expected_m, threshold_mps)
-            .unwrap_or(weighted_centre_m),
-    };
+    // The same rule the estimator applies, among the detectable components; the caller's
+    // expected position is also the previous estimate of the tracking rule.
+    let expected_m = cfg.expected_m.unwrap_or(weighted_centre_m);
+    let detectable = profile
+        .components()
+        .iter()
+        .filter(|g| g.amplitude_mps >= threshold_mps)
+        .map(|g| (g.centre_m, g.amplitude_mps));
+    let wake_centre_m = cfg
+        .centre_rule
+        .pick(detectable, Some(weighted_centre_m), expected_m, expected_m)
+        .unwrap_or(weighted_centre_m);
 
     Ok(WakeFit {
         profile,

@@ -176,11 +176,11 @@ pub fn fit_scan(scan: &Scan, args: &Args) -> Result<Report> {
         gaussians: args.gaussians,
         loss,
         loss_scale_mps: args.loss_scale_mps,
-        centre_rule: args
-            .expected_m
-            .map_or(CentreRule::WeightedMean, |expected_m| {
-                CentreRule::NearestTo { expected_m }
-            }),
+        centre_rule: match args.expected_m {
+            Some(_) => CentreRule::NearestSetpoint,
+            None => CentreRule::WeightedMean,
+        },
+        expected_m: args.expected_m,
         ..FitConfig::for_rotor(args.rotor_diameter_m)
     };
     let mut fitter = Fitter::new(config)?;

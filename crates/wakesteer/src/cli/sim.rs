@@ -193,8 +193,8 @@ pub fn run(args: Args) -> Result<()> {
             rotor_average_velocity_mps: mean(k, 2),
             wake_centre_m: mean(k, 3),
             wake_centre_estimate_m: mean(k, 4),
-            lidar_scans: estimator.scans()[k],
-            lidar_dropouts: estimator.dropouts()[k],
+            lidar_scans: estimator.scans(k),
+            lidar_dropouts: estimator.dropouts(k),
         })
         .collect();
     let report = Report {
