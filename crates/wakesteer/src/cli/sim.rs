@@ -15,8 +15,9 @@ use plotters::prelude::*;
 use serde::Serialize;
 use wake_dyn_sim::Simulation;
 
-use crate::closed_loop::{cross_wind_event, sim_config, turbine_names};
+use crate::closed_loop::{cross_wind_event, sim_config};
 use crate::config::StudyConfig;
+use crate::controller::turbine_names;
 use crate::estimator::WakeEstimator;
 use crate::report::{csv_cell, finite_range, table_cell};
 
@@ -192,8 +193,8 @@ pub fn run(args: Args) -> Result<()> {
             rotor_average_velocity_mps: mean(k, 2),
             wake_centre_m: mean(k, 3),
             wake_centre_estimate_m: mean(k, 4),
-            lidar_scans: estimator.scans()[k],
-            lidar_dropouts: estimator.dropouts()[k],
+            lidar_scans: estimator.scans(k),
+            lidar_dropouts: estimator.dropouts(k),
         })
         .collect();
     let report = Report {
