@@ -24,7 +24,8 @@ use rayon::prelude::*;
 
 use super::{Optimum, YawBounds, finish};
 use crate::error::{FlorisError, Result};
-use crate::solver::{FarmEvaluator, linspace};
+use crate::grid::linspace;
+use crate::solver::FarmEvaluator;
 
 /// Settings of [`serial_refine`].
 #[derive(Debug, Clone, PartialEq)]

@@ -50,13 +50,13 @@ impl FarmEvaluator {
     /// at the final inflow's cubic mean and the rotor-mean TI (the solve takes the ambient TI;
     /// the two differ only for operation models whose thrust depends on TI).
     fn cc_flow_operating_point(&self, i: usize) -> crate::turbine::OperatingPoint {
-        let cond = self.conditions.unwrap_or_default();
-        let k = self.order[i];
+        let cond = self.inflow.conditions.unwrap_or_default();
+        let k = self.layout.order[i];
         self.farm.turbine(k).operate(
-            self.rotor_average_mps[i],
-            &self.extra.controls(k, self.yaw_rad[i]),
+            self.state.rotor_average_mps[i],
+            &self.extra.controls(k, self.state.yaw_rad[i]),
             cond.air_density_kg_m3,
-            self.ti_mean[i],
+            self.state.ti_mean[i],
         )
     }
 
@@ -64,16 +64,16 @@ impl FarmEvaluator {
     /// `cc_solver` shed them (free-stream induction, `scale` 2), and each rotor's own for its
     /// wake-added yaw at its operating point after the solve.
     pub(super) fn cc_flow_vortex_sources(&self) -> (Vec<VortexSource>, Vec<VortexSource>) {
-        let cond = self.conditions.unwrap_or_default();
+        let cond = self.inflow.conditions.unwrap_or_default();
         (0..self.farm.len())
             .map(|i| {
-                let k = self.order[i];
+                let k = self.layout.order[i];
                 let free_ai = self
                     .farm
                     .turbine(k)
                     .operate(
                         self.free_stream_average(i),
-                        &self.extra.controls(k, self.yaw_rad[i]),
+                        &self.extra.controls(k, self.state.yaw_rad[i]),
                         cond.air_density_kg_m3,
                         cond.turbulence_intensity,
                     )
@@ -97,21 +97,25 @@ impl FarmEvaluator {
         model: &Cc,
         effective_yaw_rad: &[f64],
     ) -> Vec<(CcFlowSource, WakeSource)> {
-        let ambient = self.conditions.unwrap_or_default().turbulence_intensity;
+        let ambient = self
+            .inflow
+            .conditions
+            .unwrap_or_default()
+            .turbulence_intensity;
         (0..self.farm.len())
             .map(|i| {
                 let op = self.cc_flow_operating_point(i);
                 let ct = op.thrust_coefficient;
-                let (sin_yaw, cos_yaw) = self.yaw_rad[i].sin_cos();
-                let ti = self.ti_mean[i];
+                let (sin_yaw, cos_yaw) = self.state.yaw_rad[i].sin_cos();
+                let ti = self.state.ti_mean[i];
                 let flow = CcFlowSource {
-                    x_m: self.x_mean_m[i],
-                    y_m: self.y_m[i],
-                    z_m: self.hub_m[i],
-                    width: model.source(ct, ti, self.diameter_m[i]),
+                    x_m: self.layout.x_mean_m[i],
+                    y_m: self.layout.y_m[i],
+                    z_m: self.layout.hub_m[i],
+                    width: model.source(ct, ti, self.layout.diameter_m[i]),
                     ct_cos_yaw: ct * cos_yaw,
                     tan_yaw: sin_yaw / cos_yaw,
-                    rotor_speed_mps: self.rotor_average_mps[i],
+                    rotor_speed_mps: self.state.rotor_average_mps[i],
                 };
                 let deflection = WakeSource {
                     thrust_coefficient: ct,
@@ -155,14 +159,14 @@ impl FarmEvaluator {
         let deflection = self.model.wake.deflection;
         amplitudes.clear();
         let mut total = 0.0;
-        for (i, s) in self.cc_flow.iter().enumerate() {
+        for (i, s) in self.flow.cc.iter().enumerate() {
             let d = s.width.diameter_m;
             let dx = x - s.x_m;
             let sigma = Cc::sigma_tilde(&s.width, dx);
-            let delta = deflection.deflection_m(&self.full_d[i], dx);
+            let delta = deflection.deflection_m(&self.flow.deflection[i], dx);
             // Λ over m < i − 1 (FLORIS's `range(0, ii - 1)`), each with C_m at this point.
             let mut lambda = 0.0;
-            for (m, sm) in self.cc_flow.iter().enumerate().take(i.saturating_sub(1)) {
+            for (m, sm) in self.flow.cc.iter().enumerate().take(i.saturating_sub(1)) {
                 let sigma_m = Cc::sigma_tilde(&sm.width, x - sm.x_m);
                 let term = Cc::overlap_term(sigma, sigma_m, s.y_m - sm.y_m - delta, s.z_m - sm.z_m);
                 lambda += term * (amplitudes[m] / u0_mps);

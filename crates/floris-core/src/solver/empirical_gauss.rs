@@ -20,7 +20,8 @@
 //! as the plain **sum** of its row, not the norm; [`FarmEvaluator::full_flow_mixing`] gives
 //! that for flow sampling.
 
-use super::{FarmEvaluator, LN_INV_SKIP_TOLERANCE};
+use super::FarmEvaluator;
+use super::sequential::LN_INV_SKIP_TOLERANCE;
 use crate::flow::FlowConditions;
 use crate::grid::RotorGrid;
 use crate::wake::deflection::{Deflection, DeflectionModel};
@@ -39,7 +40,6 @@ impl FarmEvaluator {
         else {
             unreachable!("the input readers keep the empirical Gauss models together")
         };
-        self.checkpoints.forget();
         self.reset_rows(cond);
         let n = self.farm.len();
         let np = self.n_points;
@@ -53,17 +53,17 @@ impl FarmEvaluator {
             self.mixing_factor[i * n + i] = mixing_model.atmospheric_ti_gain * ambient;
         }
         for i in 0..n {
-            let k = self.order[i];
+            let k = self.layout.order[i];
             self.operate_sorted(i, yaw_deg, cond);
-            self.effective_yaw_rad[i] = self.yaw_rad[i];
+            self.state.effective_yaw_rad[i] = self.state.yaw_rad[i];
             let turbine = self.farm.turbine(k);
             let tilt_deg = match &turbine.tilt_correction {
-                Some(table) => table.tilt_deg(self.rotor_average_mps[i]),
+                Some(table) => table.tilt_deg(self.state.rotor_average_mps[i]),
                 // Checked at construction (`FarmEvaluator::new`).
                 None => turbine.ref_tilt_deg.unwrap_or(0.0),
             };
-            self.tilt_rad[i] = tilt_deg.to_radians();
-            let (ai, yaw) = (self.ai[i], self.yaw_rad[i]);
+            self.state.tilt_rad[i] = tilt_deg.to_radians();
+            let (ai, yaw) = (self.state.ai[i], self.state.yaw_rad[i]);
             if yaw_added {
                 self.mixing_factor[i * n + i] += deflection.yaw_added_mixing(ai, yaw, 1.0);
             }
@@ -72,20 +72,21 @@ impl FarmEvaluator {
                     .awc_added_mixing(self.extra.awc_mode[k], self.extra.awc_amplitude_deg[k]);
             }
             let row = &self.mixing_factor[i * n..(i + 1) * n];
-            self.wake_mixing[i] = row.iter().map(|m| m * m).sum::<f64>().sqrt();
+            self.state.wake_mixing[i] = row.iter().map(|m| m * m).sum::<f64>().sqrt();
 
             let src = self.source(i, ambient, ambient);
             let prep_v = wake.velocity.prepare(&src);
             let prep_d = deflection.prepare(&src);
-            let (x_i, y_i, hub_i) = (self.x_m[i], self.y_m[i], self.hub_m[i]);
+            let (x_i, y_i, hub_i) = (self.layout.x_m[i], self.layout.y_m[i], self.layout.hub_m[i]);
             // Cheap test first: how far the wake reaches sideways and a bound on its lateral
             // deflection anywhere over the farm. A rotor beyond both fails the slice test
             // below too, so this skips exactly the rotors that test would.
             let reach = wake.velocity.lateral_reach(&prep_v, LN_INV_SKIP_TOLERANCE);
-            let delta_bound = deflection.deflection_bound_m(&prep_d, self.x_m[n - 1] - x_i);
+            let delta_bound = deflection.deflection_bound_m(&prep_d, self.layout.x_m[n - 1] - x_i);
             for j in i + 1..n {
-                let dx = self.x_m[j] - x_i;
-                let nearest_bound = (self.y_m[j] - y_i).abs() - self.half_width_m[j] - delta_bound;
+                let dx = self.layout.x_m[j] - x_i;
+                let nearest_bound =
+                    (self.layout.y_m[j] - y_i).abs() - self.layout.half_width_m[j] - delta_bound;
                 if nearest_bound > reach.at_m(dx) {
                     continue;
                 }
@@ -93,7 +94,9 @@ impl FarmEvaluator {
                     continue;
                 };
                 let (delta_y, delta_z) = deflection.deflections_m(&prep_d, dx);
-                let nearest = ((self.y_m[j] - y_i - delta_y).abs() - self.half_width_m[j]).max(0.0);
+                let nearest = ((self.layout.y_m[j] - y_i - delta_y).abs()
+                    - self.layout.half_width_m[j])
+                    .max(0.0);
                 if wake
                     .velocity
                     .slice_negligible(&slice, nearest, LN_INV_SKIP_TOLERANCE)
@@ -103,24 +106,35 @@ impl FarmEvaluator {
                     continue;
                 }
                 let rows = j * np..(j + 1) * np;
-                let (point_y, point_z) =
-                    (&self.point_y_m[rows.clone()], &self.point_z_m[rows.clone()]);
+                let (point_y, point_z) = (
+                    &self.layout.point_y_m[rows.clone()],
+                    &self.layout.point_z_m[rows.clone()],
+                );
                 if separable {
                     // The turbine grid's points are a product of n lateral and n vertical offsets.
-                    for (dy, &y) in self.grid_dy_m.iter_mut().zip(point_y.iter().step_by(ng)) {
+                    for (dy, &y) in self
+                        .scratch
+                        .grid_dy_m
+                        .iter_mut()
+                        .zip(point_y.iter().step_by(ng))
+                    {
                         *dy = y - y_i - delta_y;
                     }
-                    for (dz, &z) in self.grid_dz_m.iter_mut().zip(&point_z[..ng]) {
+                    for (dz, &z) in self.scratch.grid_dz_m.iter_mut().zip(&point_z[..ng]) {
                         *dz = z - hub_i - delta_z;
                     }
                     wake.velocity.slice_fraction_grid(
                         &slice,
-                        &self.grid_dy_m,
-                        &self.grid_dz_m,
-                        &mut self.fractions,
+                        &self.scratch.grid_dy_m,
+                        &self.scratch.grid_dz_m,
+                        &mut self.scratch.fractions,
                     );
                 } else {
-                    for (f, (&y, &z)) in self.fractions.iter_mut().zip(point_y.iter().zip(point_z))
+                    for (f, (&y, &z)) in self
+                        .scratch
+                        .fractions
+                        .iter_mut()
+                        .zip(point_y.iter().zip(point_z))
                     {
                         *f = wake.velocity.slice_fraction(
                             &slice,
@@ -132,8 +146,9 @@ impl FarmEvaluator {
                 let overlap = self.add_source_fractions(rows.clone());
                 if overlap > 0 {
                     let area = overlap as f64 / np as f64;
-                    let distance_d =
-                        ((self.x_mean_m[j] - self.x_mean_m[i]) / self.diameter_m[j]).max(0.1);
+                    let distance_d = ((self.layout.x_mean_m[j] - self.layout.x_mean_m[i])
+                        / self.layout.diameter_m[j])
+                        .max(0.1);
                     let cell = &mut self.mixing_factor[j * n + i];
                     *cell += area * mixing_model.mixing(ai, distance_d);
                     if yaw_added {
@@ -143,11 +158,9 @@ impl FarmEvaluator {
             }
         }
         // The TI field stays ambient: every turbine reports the mean of its points' (ambient) TI.
-        for i in 0..n {
-            self.ti_mean[i] = self.ti[i * np..(i + 1) * np].iter().sum::<f64>() / np as f64;
-        }
+        self.average_ti_from(0);
         self.report_ti_dependent_points(0, cond.air_density_kg_m3);
-        self.solved = true;
+        self.state.solved = true;
     }
 
     /// The mixing FLORIS's flow-field solver gives sorted turbine `i`'s wake: the sum of its

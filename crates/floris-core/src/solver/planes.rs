@@ -80,6 +80,19 @@ pub struct FlowPlane {
     pub w_mps: Vec<f64>,
 }
 
+/// A horizontal plane of streamwise speed, wind frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HorizontalPlane {
+    /// Downstream coordinates x' (m).
+    pub x_wind_m: Vec<f64>,
+    /// Lateral coordinates y' (m).
+    pub y_wind_m: Vec<f64>,
+    /// Height of the plane.
+    pub height_m: f64,
+    /// Speed at (`x'[i]`, `y'[j]`) at index `i * y_wind_m.len() + j`.
+    pub u_mps: Vec<f64>,
+}
+
 impl FarmEvaluator {
     /// The plane normal to `normal` at `coordinate_m` (FLORIS's `calculate_horizontal_plane`
     /// for `Z`, `calculate_cross_plane` for `X`, `calculate_y_plane` for `Y`) after solving at
@@ -167,14 +180,67 @@ impl FarmEvaluator {
         })
     }
 
+    /// The horizontal plane at `height_m` (FLORIS's `calculate_horizontal_plane`): a regular
+    /// grid in the wind frame, by default over x' ∈ [min − 2D, max + 10D], y' ∈ [min − 2D,
+    /// max + 2D] of the rotated layout (D the largest diameter). Every set-point but yaw at
+    /// FLORIS's default (see [`Self::horizontal_plane_setpoints`]).
+    pub fn horizontal_plane(
+        &mut self,
+        yaw_deg: &[f64],
+        height_m: f64,
+        resolution: (usize, usize),
+        bounds_m: Option<((f64, f64), (f64, f64))>,
+    ) -> Result<HorizontalPlane> {
+        self.extra.clear();
+        self.check_yaw(yaw_deg)?;
+        self.horizontal_plane_loaded(yaw_deg, height_m, resolution, bounds_m)
+    }
+
+    /// [`Self::horizontal_plane`] at the set-points already loaded (yaw checked).
+    pub(super) fn horizontal_plane_loaded(
+        &mut self,
+        yaw_deg: &[f64],
+        height_m: f64,
+        resolution: (usize, usize),
+        bounds_m: Option<((f64, f64), (f64, f64))>,
+    ) -> Result<HorizontalPlane> {
+        for (field, r) in [
+            ("x_resolution", resolution.0),
+            ("y_resolution", resolution.1),
+        ] {
+            if r < 2 {
+                return Err(FlorisError::InvalidValue {
+                    field: field.into(),
+                    value: r as f64,
+                    reason: "must be >= 2",
+                });
+            }
+        }
+        let bounds = bounds_m.map_or((None, None), |(x, y)| (Some(x), Some(y)));
+        let plane =
+            self.flow_plane_loaded(yaw_deg, PlaneNormal::Z, height_m, resolution, bounds)?;
+        Ok(HorizontalPlane {
+            x_wind_m: plane.x1_m,
+            y_wind_m: plane.x2_m,
+            height_m,
+            u_mps: plane.u_mps,
+        })
+    }
+
     /// The plane's bounds: those given, FLORIS's rules of thumb for the others.
     fn plane_bounds_m(&self, normal: PlaneNormal, given: PlaneBounds) -> ((f64, f64), (f64, f64)) {
-        let d = self.diameter_m.iter().copied().fold(0.0, f64::max);
+        let d = self.layout.diameter_m.iter().copied().fold(0.0, f64::max);
         let lo = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
         let hi = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let along = (lo(&self.x_m) - 2.0 * d, hi(&self.x_m) + 10.0 * d);
-        let across = (lo(&self.y_m) - 2.0 * d, hi(&self.y_m) + 2.0 * d);
-        let up = (0.001, 6.0 * hi(&self.hub_m));
+        let along = (
+            lo(&self.layout.x_m) - 2.0 * d,
+            hi(&self.layout.x_m) + 10.0 * d,
+        );
+        let across = (
+            lo(&self.layout.y_m) - 2.0 * d,
+            hi(&self.layout.y_m) + 2.0 * d,
+        );
+        let up = (0.001, 6.0 * hi(&self.layout.hub_m));
         let (d1, d2) = match normal {
             PlaneNormal::Z => (along, across),
             PlaneNormal::X => (across, up),
@@ -184,7 +250,7 @@ impl FarmEvaluator {
     }
 
     /// The GCH transverse velocities (v, w) on a plane, after [`Self::solve_for_sampling`]:
-    /// each source's vortices as the flow solver sheds them (`flow_vortices`) at its set-point
+    /// each source's vortices as the flow solver sheds them (`flow.vortices`) at its set-point
     /// yaw, summed over the sources, with U∞ the mean free stream over FLORIS's grid for the
     /// plane (module doc).
     fn plane_transverse_mps(
@@ -194,8 +260,8 @@ impl FarmEvaluator {
         x1_m: &[f64],
         x2_m: &[f64],
     ) -> (Vec<f64>, Vec<f64>) {
-        let cond = self.conditions.unwrap_or_default();
-        let z_ref = self.reference_wind_height_m;
+        let cond = self.inflow.conditions.unwrap_or_default();
+        let z_ref = self.inflow.reference_wind_height_m;
         let u_initial = |p: [f64; 3]| {
             cond.speed_at_height_mps(p[2], z_ref) * self.speed_up_wind_frame(p[0], p[1], p[2])
         };
@@ -216,12 +282,13 @@ impl FarmEvaluator {
         }
         let u_inf_mps = sum / (x1_m.len() * x2_m.len() * levels.len()) as f64;
         let vortices: Vec<Vortices> = self
-            .flow_vortices
+            .flow
+            .vortices
             .iter()
             .enumerate()
             .map(|(s, vs)| {
                 let vs = VortexSource { u_inf_mps, ..*vs };
-                Vortices::new(&vs, self.yaw_rad[s])
+                Vortices::new(&vs, self.state.yaw_rad[s])
             })
             .collect();
         let (mut v_mps, mut w_mps) = (Vec::new(), Vec::new());
@@ -231,11 +298,12 @@ impl FarmEvaluator {
                 let dudz = cond.shear_at_height_per_s(z, z_ref) * self.speed_up_wind_frame(x, y, z);
                 let (mut v, mut w) = (0.0, 0.0);
                 for (s, vortices) in vortices.iter().enumerate() {
-                    let lambda = Vortices::mixing_lambda_m(self.diameter_m[s]);
+                    let lambda = Vortices::mixing_lambda_m(self.layout.diameter_m[s]);
                     let decay = gch::decay_coefficient(z, dudz, lambda, u_inf_mps);
                     // FLORIS: dx from the mean x′ of the source's rotor points.
-                    let dx = x - self.x_mean_m[s];
-                    let (vs, ws) = vortices.rotor_sums(dx, &[y], self.y_m[s], &[z], &[decay]);
+                    let dx = x - self.layout.x_mean_m[s];
+                    let (vs, ws) =
+                        vortices.rotor_sums(dx, &[y], self.layout.y_m[s], &[z], &[decay]);
                     v += vs;
                     w += ws;
                 }

@@ -193,7 +193,7 @@ impl FarmEvaluator {
 
     /// FLORIS refuses a helix turbine whose baseline power is at rated (`AWCTurbine.power`).
     fn check_awc_rated(&self) -> Result<()> {
-        let Some(cond) = self.conditions else {
+        let Some(cond) = self.inflow.conditions else {
             return Ok(());
         };
         for k in 0..self.farm.len() {
@@ -201,7 +201,7 @@ impl FarmEvaluator {
             let helix = matches!(t.operation_model, OperationModel::Awc(_))
                 && self.extra.awc_mode[k] == AwcMode::Helix;
             if helix {
-                let v = self.rotor_average_mps[self.position[k]];
+                let v = self.state.rotor_average_mps[self.layout.position[k]];
                 let base = operation::simple::operate(t, v, cond.air_density_kg_m3).power_w;
                 if awc::near_rated(t, base) {
                     return Err(FlorisError::InvalidValue {
@@ -228,8 +228,8 @@ impl FarmEvaluator {
         ambient_ti: f64,
     ) -> OperatingPoint {
         self.farm.turbine(k).operate(
-            self.rotor_average_mps[i],
-            &self.extra.controls(k, self.yaw_rad[i]),
+            self.state.rotor_average_mps[i],
+            &self.extra.controls(k, self.state.yaw_rad[i]),
             air_density,
             ambient_ti,
         )
@@ -243,14 +243,14 @@ impl FarmEvaluator {
             return;
         }
         for i in start..self.farm.len() {
-            let k = self.order[i];
+            let k = self.layout.order[i];
             let t = self.farm.turbine(k);
             if t.operation_model.depends_on_ti() {
-                self.op[i] = t.operate(
-                    self.rotor_average_mps[i],
-                    &self.extra.controls(k, self.yaw_rad[i]),
+                self.state.op[i] = t.operate(
+                    self.state.rotor_average_mps[i],
+                    &self.extra.controls(k, self.state.yaw_rad[i]),
                     air_density,
-                    self.ti_mean[i],
+                    self.state.ti_mean[i],
                 );
             }
         }

@@ -24,14 +24,48 @@
 //!   rounding leaves, with the induction at the free stream, as FLORIS evaluates it). We keep
 //!   that too, so the TIs match.
 
-use super::FarmEvaluator;
+use super::{FarmEvaluator, FarmModel};
 use crate::flow::FlowConditions;
 use crate::wake::combination::Combination;
 use crate::wake::deflection::{Deflection, DeflectionModel};
 use crate::wake::turbulence::{self, AddedTurbulence};
 use crate::wake::velocity::VelocityModel;
 use crate::wake::velocity::jensen::NUM_EPS;
-use crate::wake::velocity::turbopark::{OverlapTable, RhoCell, TurbOParkVelocityDeficit};
+use crate::wake::velocity::turbopark::{
+    OverlapTable, RhoCell, TurbOParkVelocityDeficit, TurbOParkWidth,
+};
+
+/// `turbopark_solver`'s state (the vectors empty for the other models but `reach_m`, `near`).
+#[derive(Debug, Clone)]
+pub(super) struct TurboparkState {
+    /// How far laterally from its hub each sorted source's wake can reach a rotor (less that
+    /// rotor's radius), set at its turn.
+    pub(super) reach_m: Vec<f64>,
+    /// The sources within reach of the current rotor (a prefix of n slots).
+    pub(super) near: Vec<usize>,
+    /// The sources done so far as (y′, sorted index), ordered by y′ (capacity n), and the
+    /// largest of their reaches (NaN: one has no bound).
+    pub(super) by_y: Vec<(f64, usize)>,
+    pub(super) reach_max_m: f64,
+    /// Each sorted source's σ constants per rotor point (n·np), set at its turn (its Ct and TI
+    /// are final then).
+    pub(super) width: Vec<TurbOParkWidth>,
+}
+
+impl TurboparkState {
+    pub(super) fn new(model: &FarmModel, n: usize, np: usize) -> Self {
+        Self {
+            reach_m: vec![f64::NAN; n],
+            near: vec![0; n],
+            by_y: Vec::with_capacity(n),
+            reach_max_m: f64::NAN,
+            width: match model.wake.velocity {
+                VelocityModel::Turbopark(m) => vec![m.width(0.5, 0.1, 1.0); n * np],
+                _ => Vec::new(),
+            },
+        }
+    }
+}
 
 impl FarmEvaluator {
     /// The `turbopark` solve of every turbine (no prefix reuse).
@@ -45,102 +79,75 @@ impl FarmEvaluator {
         let rho = cond.air_density_kg_m3;
         let table = OverlapTable::get();
         self.reset_rows(cond);
-        self.turbopark_by_y.clear();
+        self.turbopark.by_y.clear();
         // A clone keeps the length, not the capacity: reserved once here, not per insert.
-        self.turbopark_by_y.reserve(n);
-        self.turbopark_reach_max_m = 0.0;
+        self.turbopark.by_y.reserve(n);
+        self.turbopark.reach_max_m = 0.0;
         for i in 0..n {
-            self.yaw_rad[i] = yaw_deg[self.order[i]].to_radians();
-            self.effective_yaw_rad[i] = self.yaw_rad[i];
+            self.state.yaw_rad[i] = yaw_deg[self.layout.order[i]].to_radians();
+            self.state.effective_yaw_rad[i] = self.state.yaw_rad[i];
         }
         let deflect = yaw_deg.iter().any(|&y| y != 0.0);
 
         for i in 0..n {
-            let k = self.order[i];
+            let k = self.layout.order[i];
             self.turbopark_deficit_at(&model, table, i, deflect, ambient);
             let row = i * np..(i + 1) * np;
             let mut overlap = 0usize;
             for p in row.clone() {
-                let deficit = self.fractions[p - i * np] * self.u_initial_mps[p];
+                let deficit = self.scratch.fractions[p - i * np] * self.inflow.u_initial_mps[p];
                 if turbulence::counts_as_overlap(deficit) {
                     overlap += 1;
                 }
-                self.wake_mps[p] = self.model.wake.combination.combine(0.0, deficit);
-                self.u_mps[p] = self.u_initial_mps[p] - self.wake_mps[p];
+                self.state.wake_mps[p] = self.model.wake.combination.combine(0.0, deficit);
+                self.state.u_mps[p] = self.inflow.u_initial_mps[p] - self.state.wake_mps[p];
             }
             // FLORIS's wake-added TI reaches only points beyond the rotor's mean x′: its own
             // points where that mean rounds below them (see the module documentation).
-            let (x_i, d_i) = (self.x_mean_m[i], self.diameter_m[i]);
+            let (x_i, d_i) = (self.layout.x_mean_m[i], self.layout.diameter_m[i]);
             if overlap > 0
-                && self.x_m[i] > x_i
-                && turbulence::within_downstream_reach(x_i, self.x_m[i], d_i)
+                && self.layout.x_m[i] > x_i
+                && turbulence::within_downstream_reach(x_i, self.layout.x_m[i], d_i)
             {
                 // The induction on `u_sorted` before this rotor's deficit: the free stream.
-                self.rotor_average_mps[i] = self.turbopark_free_stream_average(i);
+                self.state.rotor_average_mps[i] = self.free_stream_average(i);
                 let free = self.solver_operating_point(i, k, rho, ambient);
-                self.ai[i] = free.axial_induction;
-                self.ct[i] = free.thrust_coefficient;
+                self.state.ai[i] = free.axial_induction;
+                self.state.ct[i] = free.thrust_coefficient;
                 let src = self.source(i, ambient, ambient);
                 let added = turbulence::overlap_scaled(
                     overlap,
                     np,
-                    self.model.wake.turbulence.added_ti(&src, self.x_m[i] - x_i),
+                    self.model
+                        .wake
+                        .turbulence
+                        .added_ti(&src, self.layout.x_m[i] - x_i),
                 );
                 let combined = turbulence::combine_with_ambient(added, ambient);
-                let y_i = self.y_m[i];
-                for (ti, &y) in self.ti[row.clone()].iter_mut().zip(&self.point_y_m[row]) {
+                let y_i = self.layout.y_m[i];
+                for (ti, &y) in self.state.ti[row.clone()]
+                    .iter_mut()
+                    .zip(&self.layout.point_y_m[row])
+                {
                     if turbulence::within_lateral_reach(y_i - y, d_i) {
                         *ti = ti.max(combined);
                     }
                 }
             }
             // The rotor's inflow is final: its operating point, and its Ct for the rotors after.
-            self.rotor_average_mps[i] = self.rotor_average(i);
-            let op = self.solver_operating_point(i, k, rho, ambient);
-            self.ct[i] = op.thrust_coefficient;
-            self.ai[i] = op.axial_induction;
-            self.op[i] = op;
-            if self.model.grid == crate::grid::RotorGrid::Cubature {
-                // As in the sequential solver: FLORIS's power takes the plain cubic mean.
-                let p =
-                    self.farm
-                        .turbine(k)
-                        .operating_point(self.cubic_mean(i), self.yaw_rad[i], rho);
-                self.op[i].power_w = p.power_w;
-                self.op[i].rotor_effective_velocity_mps = p.rotor_effective_velocity_mps;
-            }
+            self.operate_sorted(i, yaw_deg, cond);
             // Its Ct and TI are final: how far its wake can reach, for the rotors after it.
             self.turbopark_store_reach(&model, i, deflect, ambient);
         }
-        for i in 0..n {
-            self.ti_mean[i] = self.ti[i * np..(i + 1) * np].iter().sum::<f64>() / np as f64;
-        }
+        self.average_ti_from(0);
         self.report_ti_dependent_points(0, rho);
-        self.solved = true;
-    }
-
-    /// The free-stream rotor average of sorted turbine `i` by the grid's method.
-    fn turbopark_free_stream_average(&self, i: usize) -> f64 {
-        let np = self.n_points;
-        let pts = &self.u_initial_mps[i * np..(i + 1) * np];
-        match self.model.grid {
-            crate::grid::RotorGrid::Turbine => {
-                (pts.iter().map(|u| u * u * u).sum::<f64>() / np as f64).cbrt()
-            }
-            crate::grid::RotorGrid::Cubature => {
-                pts.iter()
-                    .zip(&self.point_weight)
-                    .map(|(u, w)| u * w)
-                    .sum::<f64>()
-                    / np as f64
-            }
-        }
+        self.state.solved = true;
     }
 
     /// A bound on how far laterally from its hub sorted source `m`'s wake can reach any rotor
     /// after it, less that rotor's radius: the wake's reach ([`TurbOParkVelocityDeficit::reach_bound_m`]
     /// over every one of its points' TI, out to the last rotor), the offset of its points from
-    /// its hub and, when the deflection enters, a bound on it. Into `turbopark_reach_m[m]`.
+    /// its hub and, when the deflection enters, a bound on it. Into `self.turbopark.reach_m[m]`.
     fn turbopark_store_reach(
         &mut self,
         model: &TurbOParkVelocityDeficit,
@@ -150,15 +157,16 @@ impl FarmEvaluator {
     ) {
         let n = self.farm.len();
         let np = self.n_points;
-        let d_m = self.diameter_m[m];
+        let d_m = self.layout.diameter_m[m];
         // The deflection takes dx from the mean x′, the width from x′: the larger of the two.
-        let far_m = (self.x_m[n - 1] - self.x_m[m]).max(self.x_m[n - 1] - self.x_mean_m[m]);
+        let far_m = (self.layout.x_m[n - 1] - self.layout.x_m[m])
+            .max(self.layout.x_m[n - 1] - self.layout.x_mean_m[m]);
         let deflection = self.model.wake.deflection;
         let mut reach = 0.0f64;
         for p in 0..np {
-            let ti_m = self.ti[m * np + p];
-            let width = model.width(self.ct[m], ti_m, d_m);
-            self.turbopark_width[m * np + p] = width;
+            let ti_m = self.state.ti[m * np + p];
+            let width = model.width(self.state.ct[m], ti_m, d_m);
+            self.turbopark.width[m * np + p] = width;
             let wake = model.reach_bound_of_m(&width, far_m / d_m);
             // The Gauss deflection's sign flips (`yaw_sign`) leave its magnitude bound as it is.
             let delta = if deflect {
@@ -174,20 +182,20 @@ impl FarmEvaluator {
                 reach.max(wake + delta)
             };
         }
-        self.turbopark_reach_m[m] = reach + self.half_width_m[m];
+        self.turbopark.reach_m[m] = reach + self.layout.half_width_m[m];
         // NaN (no bound) stays NaN: every source is looked at.
-        self.turbopark_reach_max_m = if reach.is_nan() {
+        self.turbopark.reach_max_m = if reach.is_nan() {
             f64::NAN
         } else {
-            self.turbopark_reach_max_m.max(self.turbopark_reach_m[m])
+            self.turbopark.reach_max_m.max(self.turbopark.reach_m[m])
         };
-        let y_m = self.y_m[m];
-        let at = self.turbopark_by_y.partition_point(|&(y, _)| y < y_m);
-        self.turbopark_by_y.insert(at, (y_m, m));
+        let y_m = self.layout.y_m[m];
+        let at = self.turbopark.by_y.partition_point(|&(y, _)| y < y_m);
+        self.turbopark.by_y.insert(at, (y_m, m));
     }
 
     /// The deficit fractions at rotor `i`'s points from every source upstream of it, into
-    /// `self.fractions` (FLORIS's `TurbOParkVelocityDeficit.function`).
+    /// `self.scratch.fractions` (FLORIS's `TurbOParkVelocityDeficit.function`).
     fn turbopark_deficit_at(
         &mut self,
         model: &TurbOParkVelocityDeficit,
@@ -197,8 +205,12 @@ impl FarmEvaluator {
         ambient: f64,
     ) {
         let np = self.n_points;
-        let (x_i, y_i, z_i) = (self.x_mean_m[i], self.y_m[i], self.hub_m[i]);
-        let radius_i = self.diameter_m[i] / 2.0;
+        let (x_i, y_i, z_i) = (
+            self.layout.x_mean_m[i],
+            self.layout.y_m[i],
+            self.layout.hub_m[i],
+        );
+        let radius_i = self.layout.diameter_m[i] / 2.0;
         let deflection = self.model.wake.deflection;
         let flips = matches!(deflection, DeflectionModel::Gauss(_));
         let yaw_sign = |i: usize, m: usize| {
@@ -208,66 +220,68 @@ impl FarmEvaluator {
                 1.0
             }
         };
-        self.fractions.fill(0.0);
+        self.scratch.fractions.fill(0.0);
         // Beyond a source's reach (with the rotor's radius) FLORIS's overlap mask is false at
         // every point: the wake adds exactly nothing, so only the sources within it are visited.
         // They lie within the largest reach of y_i: the upstream sources sorted by y give them
         // without a pass over all n²/2 pairs (the window widened for rounding; each source's
         // own test follows). A NaN reach (no bound) keeps every source.
-        let window_m = (self.turbopark_reach_max_m + radius_i) * (1.0 + 1e-12) + 1e-6;
+        let window_m = (self.turbopark.reach_max_m + radius_i) * (1.0 + 1e-12) + 1e-6;
         let candidates = if window_m.is_nan() {
-            &self.turbopark_by_y[..]
+            &self.turbopark.by_y[..]
         } else {
             let lo = self
-                .turbopark_by_y
+                .turbopark
+                .by_y
                 .partition_point(|&(y, _)| y < y_i - window_m);
             let hi = self
-                .turbopark_by_y
+                .turbopark
+                .by_y
                 .partition_point(|&(y, _)| y <= y_i + window_m);
-            &self.turbopark_by_y[lo..hi]
+            &self.turbopark.by_y[lo..hi]
         };
         let mut near = 0;
         for &(y_m, m) in candidates {
-            let beyond = (y_i - y_m).abs() > self.turbopark_reach_m[m] + radius_i;
+            let beyond = (y_i - y_m).abs() > self.turbopark.reach_m[m] + radius_i;
             if !beyond {
-                self.turbopark_near[near] = m;
+                self.turbopark.near[near] = m;
                 near += 1;
             }
         }
         // FLORIS sums the sources' squares in the sorted order.
-        self.turbopark_near[..near].sort_unstable();
+        self.turbopark.near[..near].sort_unstable();
         for a in 0..near {
-            let m = self.turbopark_near[a];
-            let d_m = self.diameter_m[m];
-            let ct_m = self.ct[m];
+            let m = self.turbopark.near[a];
+            let d_m = self.layout.diameter_m[m];
+            let ct_m = self.state.ct[m];
             for p in 0..np {
                 let at = m * np + p;
-                let dx = x_i - self.x_m[m];
+                let dx = x_i - self.layout.x_m[m];
                 // FLORIS's `x_i - x >= NUM_EPS` mask, then `x_dist > 0`.
                 if dx < NUM_EPS {
                     continue;
                 }
-                let ti_m = self.ti[at];
-                let sigma = self.turbopark_width[at].sigma_m(dx / d_m);
+                let ti_m = self.state.ti[at];
+                let sigma = self.turbopark.width[at].sigma_m(dx / d_m);
                 let delta = if deflect {
                     // Source m's deflection at rotor i's point p (dx from m's mean x′), at the
                     // yaw sign FLORIS has left for it (see `gauss_yaw_sign`).
                     let mut src = self.deflection_source(m, ti_m, ambient);
                     src.yaw_rad *= yaw_sign(i, m);
                     let q = deflection.prepare(&src);
-                    deflection.deflection_m(&q, self.x_m[i] - self.x_mean_m[m])
+                    deflection.deflection_m(&q, self.layout.x_m[i] - self.layout.x_mean_m[m])
                 } else {
                     0.0
                 };
                 // FLORIS's distances, `sqrt(dy² + dz²)` as it writes them (not hypot: farm
                 // distances are far from overflow).
-                let dy = y_i - (self.point_y_m[at] + delta);
-                let dz = z_i - self.point_z_m[at];
+                let dy = y_i - (self.layout.point_y_m[at] + delta);
+                let dz = z_i - self.layout.point_z_m[at];
                 let r = (dy * dy + dz * dz).sqrt();
                 if !model.reaches(sigma, radius_i, r) {
                     continue;
                 }
-                let dz_image = z_i + self.point_z_m[at];
+                let dz_image = z_i + self.layout.point_z_m[at];
                 let r_image = (dy * dy + dz_image * dz_image).sqrt();
                 let c = TurbOParkVelocityDeficit::amplitude(ct_m, sigma, d_m);
                 // The wake and its image share ρ = R/σ (NaN beyond the table: no deficit).
@@ -279,10 +293,10 @@ impl FarmEvaluator {
                     None => (0.0, 0.0),
                 };
                 // Squares summed here, the root taken below.
-                self.fractions[p] += real * real + image * image;
+                self.scratch.fractions[p] += real * real + image * image;
             }
         }
-        for f in &mut self.fractions {
+        for f in &mut self.scratch.fractions {
             *f = f.sqrt();
         }
     }

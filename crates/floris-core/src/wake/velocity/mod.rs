@@ -197,6 +197,9 @@ pub enum VelocityModel {
 pub enum SolverKind {
     /// `sequential_solver`: independent wakes, superposed by the combination model.
     Sequential,
+    /// `empirical_gauss_solver`: the sequential solve of the empirical Gauss family, with its
+    /// wake-induced mixing between turbines.
+    EmpiricalGauss,
     /// `cc_solver`: the cumulative sum of `cc` wakes.
     Cc,
     /// `turbopark_solver`: each rotor's deficit from every upstream wake's overlap with it.
@@ -245,6 +248,7 @@ impl VelocityModel {
     /// The farm solver FLORIS runs this model on.
     pub fn solver_kind(&self) -> SolverKind {
         match self {
+            Self::EmpiricalGauss(_) => SolverKind::EmpiricalGauss,
             Self::Cc(_) => SolverKind::Cc,
             Self::Turbopark(_) => SolverKind::Turbopark,
             _ => SolverKind::Sequential,
