@@ -59,6 +59,10 @@ pub(crate) fn linspace(start: f64, stop: f64, num: usize, i: usize) -> f64 {
     i as f64 * step + start
 }
 
+/// Largest n of the n×n rotor grid (`turbine_grid`) we accept; the wake models' grid
+/// evaluations keep their per-row buffers on the stack up to this size.
+pub const MAX_TURBINE_GRID_POINTS: usize = 16;
+
 /// The rotor-point layout of the steady solver (FLORIS's `solver.type`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[non_exhaustive]
@@ -84,7 +88,7 @@ impl RotorGrid {
     /// The largest n this grid takes.
     pub fn max_points(&self) -> usize {
         match self {
-            Self::Turbine => 16,
+            Self::Turbine => MAX_TURBINE_GRID_POINTS,
             Self::Cubature => CUBATURE_RADII.len(),
         }
     }

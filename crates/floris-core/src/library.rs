@@ -1,9 +1,11 @@
 //! The built-in turbine library, addressable by FLORIS `turbine_type` name.
 //!
 //! Copies of FLORIS 4.7's turbine library (nrel_5MW, iea_10MW, iea_15MW, iea_22MW and the
-//! multi-dimensional iea_15MW_multi_dim_cp_ct / iea_15MW_floating_multi_dim_cp_ct with their
-//! CSV data files; BSD-3, licence in `turbine_library/LICENSE-FLORIS.txt`) and the DTU 10 MW
-//! reference turbine of the paper (`dtu_10MW`), embedded in the binary.
+//! multi-dimensional iea_15MW_multi_dim_cp_ct / iea_15MW_floating_multi_dim_cp_ct; BSD-3,
+//! licence in `turbine_library/LICENSE-FLORIS.txt`) and the DTU 10 MW reference turbine of the
+//! paper (`dtu_10MW`), embedded in the binary. The multi-dimensional turbines' CSV data files
+//! are embedded beside them and found by any turbine file that names them
+//! ([`crate::turbine::multidim::BUILT_IN_DATA_FILES`]).
 
 use crate::error::{FlorisError, Result};
 use crate::turbine::{Turbine, TurbineContext};
@@ -24,23 +26,6 @@ pub const BUILT_IN: &[(&str, &str)] = &[
         include_str!("../turbine_library/iea_15MW_floating_multi_dim_cp_ct.yaml"),
     ),
 ];
-
-/// `(file name, text)` of the built-in turbines' data files (`power_thrust_data_file`).
-pub const DATA_FILES: &[(&str, &str)] = &[
-    (
-        "iea_15MW_multi_dim_Tp_Hs.csv",
-        include_str!("../turbine_library/iea_15MW_multi_dim_Tp_Hs.csv"),
-    ),
-    (
-        "iea_15MW_multi_dim_TI_u.csv",
-        include_str!("../turbine_library/iea_15MW_multi_dim_TI_u.csv"),
-    ),
-];
-
-/// The built-in data file `name`, if there is one.
-pub fn data_file(name: &str) -> Option<&'static str> {
-    DATA_FILES.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)
-}
 
 /// The built-in turbine `name` (a FLORIS `turbine_type`), or [`FlorisError::UnknownTurbine`].
 /// A multi-dimensional one needs conditions: use [`turbine_in`].

@@ -69,7 +69,7 @@ pub(crate) struct Shedder {
 }
 
 /// Most points in a column of a rotor grid: floris-core's largest n of the n×n grid.
-const MAX_COLUMN_POINTS: usize = floris_core::solver::MAX_TURBINE_GRID_POINTS;
+const MAX_COLUMN_POINTS: usize = floris_core::grid::MAX_TURBINE_GRID_POINTS;
 
 /// Everything that makes the wind at a point.
 #[derive(Debug, Clone)]

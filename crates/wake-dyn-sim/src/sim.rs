@@ -22,7 +22,7 @@ use crate::meander::{MeanderProfile, sigma_y_m};
 use crate::turbulence::{Meander, TurbulenceConfig, TurbulenceField};
 
 /// Largest n of the n×n rotor grid: floris-core's.
-const MAX_ROTOR_GRID_POINTS: usize = floris_core::solver::MAX_TURBINE_GRID_POINTS;
+const MAX_ROTOR_GRID_POINTS: usize = floris_core::grid::MAX_TURBINE_GRID_POINTS;
 
 /// Default half-width of the steered lidar scan line ([`LidarConfig::steered_half_width_d`]),
 /// in rotor diameters.

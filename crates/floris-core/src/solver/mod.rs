@@ -63,7 +63,7 @@ mod turbopark;
 
 pub use batch::{evaluate, evaluate_many, farm_power_many};
 pub use evaluate::{FarmResult, TurbineResult};
-pub use model::{FarmModel, MAX_TURBINE_GRID_POINTS};
+pub use model::FarmModel;
 pub use planes::{FlowPlane, HorizontalPlane, PlaneBounds, PlaneNormal};
 pub use sampling::PointQuantity;
 pub use setpoints::Setpoints;

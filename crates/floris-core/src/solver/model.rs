@@ -44,12 +44,7 @@ impl FarmModel {
             ..Self::default()
         }
     }
-}
 
-/// Largest n of the n×n rotor grid we accept.
-pub const MAX_TURBINE_GRID_POINTS: usize = 16;
-
-impl FarmModel {
     /// Checks the settings and every model parameter.
     pub fn validate(&self) -> Result<()> {
         let n = self.turbine_grid_points;

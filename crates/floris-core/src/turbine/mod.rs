@@ -317,7 +317,7 @@ impl TurbineContext<'_> {
                 error,
             });
         }
-        crate::library::data_file(file)
+        multidim::built_in_data_file(file)
             .map(str::to_string)
             .ok_or_else(|| FlorisError::Io {
                 path: path.unwrap_or_else(|| PathBuf::from(file)),

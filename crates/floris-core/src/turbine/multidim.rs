@@ -8,6 +8,28 @@ use std::collections::BTreeMap;
 
 use crate::error::{FlorisError, Result};
 
+/// `(file name, text)` of the data files of the built-in library's multi-dimensional turbines
+/// (`power_thrust_data_file`; [`crate::library`]), the fallback of a turbine file's data
+/// directory.
+pub const BUILT_IN_DATA_FILES: &[(&str, &str)] = &[
+    (
+        "iea_15MW_multi_dim_Tp_Hs.csv",
+        include_str!("../../turbine_library/iea_15MW_multi_dim_Tp_Hs.csv"),
+    ),
+    (
+        "iea_15MW_multi_dim_TI_u.csv",
+        include_str!("../../turbine_library/iea_15MW_multi_dim_TI_u.csv"),
+    ),
+];
+
+/// The built-in data file `name`, if there is one.
+pub fn built_in_data_file(name: &str) -> Option<&'static str> {
+    BUILT_IN_DATA_FILES
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, t)| *t)
+}
+
 /// One table of a multi-dimensional file: speeds, power (kW), thrust coefficients.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Table {

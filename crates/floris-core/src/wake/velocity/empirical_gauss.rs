@@ -350,7 +350,7 @@ impl VelocityDeficit for EmpiricalGaussVelocityDeficit {
         dzs: &[f64],
         out: &mut [f64],
     ) {
-        const MAX: usize = crate::solver::MAX_TURBINE_GRID_POINTS;
+        const MAX: usize = crate::grid::MAX_TURBINE_GRID_POINTS;
         if s.b != 0.0 || dzs.len() > MAX {
             for (iy, &dy) in dys.iter().enumerate() {
                 for (iz, &dz) in dzs.iter().enumerate() {

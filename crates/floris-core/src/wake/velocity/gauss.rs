@@ -151,7 +151,7 @@ impl VelocityDeficit for GaussVelocityDeficit {
     /// grid costs 2n exponentials instead of n² (results equal to rounding).
     #[inline]
     fn slice_fraction_grid(&self, s: &GaussSlice, dys: &[f64], dzs: &[f64], out: &mut [f64]) {
-        const MAX: usize = crate::solver::MAX_TURBINE_GRID_POINTS;
+        const MAX: usize = crate::grid::MAX_TURBINE_GRID_POINTS;
         if dzs.len() > MAX {
             for (iy, &dy) in dys.iter().enumerate() {
                 for (iz, &dz) in dzs.iter().enumerate() {
