@@ -1,19 +1,33 @@
 //! # floris-core
 //!
-//! A steady Gaussian wake model that reproduces FLORIS v4.7's Gaussian configuration
-//! (`gauss` velocity, `gauss` deflection, `crespo_hernandez` turbulence, `sosfs` superposition,
-//! `turbine_grid` solver, `cosine-loss` turbines), classic or with the Gauss-Curl Hybrid terms
-//! ([`wake::gch`], [`FarmModel::gch`]), to 1e-6, plus flow sampling and wake centres.
+//! The steady wake model of FLORIS v4.7: every one of its wake models, each on the solver
+//! FLORIS runs it on, to 1e-6 of FLORIS (classic Gauss and GCH to ~1e-13 in turbine power; the
+//! reference tests under `tests/`), with yaw optimisation, yaw tables and the case inputs built
+//! on it. What is not implemented (two operation models, wind veer outside the empirical Gauss
+//! family, …) is an error naming the option (docs/case-format.md).
 //!
-//! - [`turbine`]: FLORIS v4 turbine files and the cosine-loss operation model;
-//!   [`library`]: the built-in turbines by `turbine_type` name.
-//! - [`flow`]: the inflow condition; [`farm`]: layout and turbines; [`grid`]: FLORIS's n×n
-//!   rotor points.
-//! - [`wake`]: the single-wake scalar functions, one submodule per model kind — the physics,
-//!   shared with the dynamic simulator.
-//! - [`solver`]: [`FarmEvaluator`], which separates conditions (set once) from yaw set-points
-//!   (evaluated allocation-free, optionally restarting from the saved state of the unchanged
-//!   upstream turbines), the one-shot [`evaluate`], and parallel [`evaluate_many`].
+//! - [`wake`]: the single-wake physics, one submodule per model kind and one module per model —
+//!   velocity deficits `gauss`, `jensen`, `turboparkgauss`, `empirical_gauss`, `cc`,
+//!   `turbopark`, `none`; deflections `gauss`, `jimenez`, `empirical_gauss`, `none`; added
+//!   turbulence `crespo_hernandez`, `wake_induced_mixing`, `none`; combinations `sosfs`, `fls`,
+//!   `max`; and the Gauss-Curl Hybrid terms ([`wake::gch`], [`FarmModel::gch`]). The dynamic
+//!   simulator (`wake-dyn-sim`) calls the same functions.
+//! - [`solver`]: [`FarmEvaluator`] on the solver FLORIS runs the model on (`sequential`,
+//!   `empirical_gauss`, `cc`, `turbopark`): conditions set once, set-points (yaw, and power
+//!   set-points and active wake control for the operation models that take them) evaluated
+//!   allocation-free, optionally restarting from the saved state of the unchanged upstream
+//!   turbines; flow sampling at points, on planes and wake centres as FLORIS's flow-field
+//!   solvers give them; the one-shot [`evaluate`] and parallel [`evaluate_many`].
+//! - [`turbine`]: FLORIS v4 turbine files (power/thrust tables, multi-dimensional tables,
+//!   floating tilt) and the operation models (`cosine-loss`, `simple`, `simple-derating`,
+//!   `mixed`, `awc`, `peak-shaving`); [`library`]: the built-in turbines by `turbine_type` name.
+//! - [`flow`]: the inflow condition and heterogeneous inflow maps; [`farm`]: layout and turbine
+//!   types; [`grid`]: FLORIS's rotor points (`turbine_grid`, `turbine_cubature_grid`).
+//! - [`optimize`]: yaw optimisation (brute force with tied rows, Serial-Refine); [`table`]: yaw
+//!   tables over direction, speed and TI in the file format `farm-controller` reads.
+//! - [`input`]: a case from the wakesteer TOML format or a FLORIS v4 input YAML file;
+//!   [`count`]: sizes derived from input, checked before allocation; [`error`]: the one error
+//!   type, naming the field and the value.
 //!
 //! Frames, signs and units follow `docs/conventions.md` (FLORIS's yaw sign; SI; degrees only
 //! at the boundary).
