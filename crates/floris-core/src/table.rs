@@ -124,6 +124,16 @@ pub fn build_table(
         .collect();
     provenance.insert("turbine_type".into(), names.join(",").into());
     provenance.insert("wake_model".into(), model.wake.name().into());
+    // wakesteer's model extensions, where they change the model.
+    for (key, value) in [
+        ("deflection_gain", model.deflection_gain),
+        ("expansion_scale", model.expansion_scale),
+    ] {
+        #[allow(clippy::float_cmp, reason = "recorded unless exactly the default")]
+        if value != 1.0 {
+            provenance.insert(key.into(), value.into());
+        }
+    }
     provenance.insert("method".into(), method.name().into());
     match method {
         Method::BruteForce(b) => {

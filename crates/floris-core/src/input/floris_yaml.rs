@@ -253,6 +253,10 @@ pub fn from_floris_yaml(text: &str, dir: &Path) -> Result<Case> {
         gch,
         // `FarmModel::validate` refuses it for models other than empirical_gauss.
         active_wake_mixing: w.enable_active_wake_mixing.unwrap_or(false),
+        // wakesteer's extensions have no key in a FLORIS file (FLORIS would refuse one): set
+        // them on the model after reading, or use a TOML case (docs/case-format.md).
+        deflection_gain: 1.0,
+        expansion_scale: 1.0,
     };
     model.validate()?;
 

@@ -117,6 +117,10 @@ struct ModelSection {
     enable_yaw_added_recovery: bool,
     #[serde(default)]
     enable_transverse_velocities: bool,
+    /// wakesteer's extensions beyond FLORIS (`FarmModel::deflection_gain`,
+    /// `FarmModel::expansion_scale`).
+    deflection_gain: Option<f64>,
+    expansion_scale: Option<f64>,
     #[serde(default)]
     gauss_velocity: Option<GaussVelocityDeficit>,
     #[serde(default)]
@@ -308,6 +312,8 @@ fn model_from(m: &ModelSection) -> Result<FarmModel> {
             transverse_velocities: m.enable_transverse_velocities,
         },
         active_wake_mixing: m.enable_active_wake_mixing,
+        deflection_gain: m.deflection_gain.unwrap_or(1.0),
+        expansion_scale: m.expansion_scale.unwrap_or(1.0),
     };
     model.validate()?;
     Ok(model)

@@ -237,7 +237,6 @@ impl FarmEvaluator {
         let np = self.n_points;
         let stride = n * np;
         let uniform = n_q == 1;
-        let wake = self.model.wake;
         let (x_i, y_i, z_i, d_i) = (
             self.layout.x_mean_m[i],
             self.layout.y_m[i],
@@ -281,7 +280,7 @@ impl FarmEvaluator {
                     self.cc.sigma[q] = sigma;
                     self.cc.width_term[q] = order.width_term(sigma);
                     self.scratch.delta_m[q] =
-                        wake.deflection.deflection_m(&self.scratch.prep_d[q], dx);
+                        self.model.lateral_deflection_m(&self.scratch.prep_d[q], dx);
                 }
             }
             // Λ at each point, the sources m in FLORIS's order for every point. Where neither
@@ -369,7 +368,6 @@ impl FarmEvaluator {
         // exp(−x) is 0.0 in f64 for x > 745.2.
         const EXP_UNDERFLOW: f64 = 746.0;
         let n = self.farm.len();
-        let wake = self.model.wake;
         let (x_i, y_i) = (self.layout.x_mean_m[i], self.layout.y_m[i]);
         let far_m = (self.layout.x_m[n - 1] - x_i)
             .abs()
@@ -377,7 +375,7 @@ impl FarmEvaluator {
         let mut delta_max = 0.0f64;
         for q in 0..n_q {
             delta_max = delta_max.max(
-                wake.deflection
+                self.model
                     .deflection_bound_m(&self.scratch.prep_d[q], far_m),
             );
         }

@@ -21,7 +21,6 @@
 
 use super::FarmEvaluator;
 use crate::wake::WakeSource;
-use crate::wake::deflection::Deflection;
 use crate::wake::gch::VortexSource;
 use crate::wake::velocity::cc::{CcOrder, CcSource, CumulativeGaussCurlVelocityDeficit as Cc};
 
@@ -156,14 +155,15 @@ impl FarmEvaluator {
         after_source: &mut impl FnMut(usize, f64),
     ) -> f64 {
         let [x, y, z] = point_m;
-        let deflection = self.model.wake.deflection;
         amplitudes.clear();
         let mut total = 0.0;
         for (i, s) in self.flow.cc.iter().enumerate() {
             let d = s.width.diameter_m;
             let dx = x - s.x_m;
             let sigma = Cc::sigma_tilde(&s.width, dx);
-            let delta = deflection.deflection_m(&self.flow.deflection[i], dx);
+            let delta = self
+                .model
+                .lateral_deflection_m(&self.flow.deflection[i], dx);
             // Λ over m < i − 1 (FLORIS's `range(0, ii - 1)`), each with C_m at this point.
             let mut lambda = 0.0;
             for (m, sm) in self.flow.cc.iter().enumerate().take(i.saturating_sub(1)) {

@@ -44,6 +44,7 @@ impl FarmEvaluator {
         let n = self.farm.len();
         let np = self.n_points;
         let ambient = cond.turbulence_intensity;
+        let gain = self.model.deflection_gain;
         let yaw_added = self.model.gch.yaw_added_recovery;
         let ng = self.model.turbine_grid_points;
         let separable = self.model.grid == RotorGrid::Turbine;
@@ -82,7 +83,8 @@ impl FarmEvaluator {
             // deflection anywhere over the farm. A rotor beyond both fails the slice test
             // below too, so this skips exactly the rotors that test would.
             let reach = wake.velocity.lateral_reach(&prep_v, LN_INV_SKIP_TOLERANCE);
-            let delta_bound = deflection.deflection_bound_m(&prep_d, self.layout.x_m[n - 1] - x_i);
+            let delta_bound =
+                gain * deflection.deflection_bound_m(&prep_d, self.layout.x_m[n - 1] - x_i);
             for j in i + 1..n {
                 let dx = self.layout.x_m[j] - x_i;
                 let nearest_bound =
@@ -94,6 +96,8 @@ impl FarmEvaluator {
                     continue;
                 };
                 let (delta_y, delta_z) = deflection.deflections_m(&prep_d, dx);
+                // The deflection gain acts on the lateral deflection only.
+                let delta_y = gain * delta_y;
                 let nearest = ((self.layout.y_m[j] - y_i - delta_y).abs()
                     - self.layout.half_width_m[j])
                     .max(0.0);

@@ -244,7 +244,7 @@ impl FarmEvaluator {
         let gch = gch_terms::GchState::new(model, n, np);
         Ok(Self {
             farm: farm.clone(),
-            model: *model,
+            model: model.with_expansion_applied(),
             n_points: np,
             inflow: conditions::Inflow::new(farm, n * np, model.gch.any()),
             layout: conditions::Layout::new(n, np),

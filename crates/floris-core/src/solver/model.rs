@@ -4,6 +4,7 @@
 use crate::error::{FlorisError, Result};
 use crate::grid::RotorGrid;
 use crate::wake::WakeModel;
+use crate::wake::deflection::{Deflection, PreparedDeflection};
 use crate::wake::gch::GchTerms;
 use crate::wake::velocity::SolverKind;
 
@@ -22,6 +23,17 @@ pub struct FarmModel {
     /// FLORIS's `wake.enable_active_wake_mixing`: a helix turbine's AWC amplitude adds to its
     /// own wake-induced mixing (the empirical Gauss models only; off by default).
     pub active_wake_mixing: bool,
+    /// A wakesteer extension beyond FLORIS (docs/models.md): the multiplier on every wake's
+    /// lateral deflection δ, wherever the solver, the flow sampling and the wake centres take
+    /// it ([`Self::lateral_deflection_m`]); what wake-dyn-sim's `deflection_scale` multiplies
+    /// in the plant. Not FLORIS's `dm`, which scales θc0 inside the Gauss deflection's
+    /// logarithm. Finite and > 0; 1 (the default) is FLORIS's model to the bit.
+    pub deflection_gain: f64,
+    /// A wakesteer extension beyond FLORIS (docs/models.md): the multiplier on the wake
+    /// expansion rates `ka`, `kb` of the `gauss` velocity and `gauss` deflection models
+    /// ([`WakeModel::with_expansion_scale`]); > 1 a wake that widens and recovers faster.
+    /// Finite and > 0; 1 (the default) is FLORIS's model to the bit.
+    pub expansion_scale: f64,
 }
 
 impl Default for FarmModel {
@@ -32,6 +44,8 @@ impl Default for FarmModel {
             grid: RotorGrid::Turbine,
             gch: GchTerms::CLASSIC,
             active_wake_mixing: false,
+            deflection_gain: 1.0,
+            expansion_scale: 1.0,
         }
     }
 }
@@ -59,6 +73,21 @@ impl FarmModel {
             });
         }
         self.wake.check_family("wake.model_strings.")?;
+        crate::error::positive("model.deflection_gain", self.deflection_gain)?;
+        crate::error::positive("model.expansion_scale", self.expansion_scale)?;
+        #[allow(
+            clippy::float_cmp,
+            reason = "only the exact default may go without a model it acts on"
+        )]
+        let scaled = self.expansion_scale != 1.0;
+        if scaled && !self.wake.has_expansion_rates() {
+            return Err(FlorisError::InvalidValue {
+                field: "model.expansion_scale".into(),
+                value: self.expansion_scale,
+                reason: "scales the gauss velocity and gauss deflection models' ka, kb, and \
+                         neither is in use: leave it at 1",
+            });
+        }
         let refuse = |terms: &[(&str, bool)], hint: &'static str| -> Result<()> {
             match terms.iter().find(|(_, on)| *on) {
                 Some((option, _)) => Err(FlorisError::Unsupported {
@@ -126,6 +155,30 @@ impl FarmModel {
     #[inline]
     pub fn is_empirical_gauss(&self) -> bool {
         self.solver() == SolverKind::EmpiricalGauss
+    }
+
+    /// The wake's lateral deflection δ (m) at `dx_m` downstream, from its prepared deflection:
+    /// the deflection model's, times [`Self::deflection_gain`].
+    #[inline]
+    pub fn lateral_deflection_m(&self, prepared: &PreparedDeflection, dx_m: f64) -> f64 {
+        self.deflection_gain * self.wake.deflection.deflection_m(prepared, dx_m)
+    }
+
+    /// A bound on |δ| over `0 ≤ dx ≤ dx_max_m` ([`Self::lateral_deflection_m`]): the
+    /// deflection model's bound, times the gain.
+    #[inline]
+    pub fn deflection_bound_m(&self, prepared: &PreparedDeflection, dx_max_m: f64) -> f64 {
+        self.deflection_gain * self.wake.deflection.deflection_bound_m(prepared, dx_max_m)
+    }
+
+    /// The model a solver runs: the expansion scale folded into the wake models' `ka`, `kb`
+    /// (and set to 1), so that a model built from it again is scaled once.
+    pub(super) fn with_expansion_applied(&self) -> Self {
+        Self {
+            wake: self.wake.with_expansion_scale(self.expansion_scale),
+            expansion_scale: 1.0,
+            ..*self
+        }
     }
 
     /// The farm solver FLORIS runs this model on (it picks it by the velocity model).

@@ -247,7 +247,8 @@ impl FarmEvaluator {
             wake_induced_mixing: self.full_flow_mixing(i),
             ..self.deflection_source(i, self.state.ti_mean[i], cond.turbulence_intensity)
         };
-        Ok(self.model.wake.deflection_m(&src, distance_m))
+        let prepared = self.model.wake.deflection.prepare(&src);
+        Ok(self.model.lateral_deflection_m(&prepared, distance_m))
     }
 
     /// The wake centre of turbine `k` (input order) `distance_m` downstream, from the sampled
@@ -333,7 +334,8 @@ impl FarmEvaluator {
         }
         let (delta, delta_z) = if wake.velocity.follows_deflection() {
             (
-                wake.deflection.deflection_m(&self.flow.deflection[i], dx),
+                self.model
+                    .lateral_deflection_m(&self.flow.deflection[i], dx),
                 wake.deflection
                     .vertical_deflection_m(&self.flow.deflection[i], dx),
             )

@@ -144,7 +144,7 @@ impl FarmEvaluator {
             let mut delta_bound = 0.0f64;
             for q in 0..n_prep {
                 delta_bound = delta_bound.max(
-                    wake.deflection
+                    self.model
                         .deflection_bound_m(&self.scratch.prep_d[q], dx_last),
                 );
             }
@@ -176,7 +176,7 @@ impl FarmEvaluator {
                 let mut reachable = false;
                 for q in 0..n_prep {
                     let delta = if follows_deflection {
-                        wake.deflection.deflection_m(&self.scratch.prep_d[q], dx)
+                        self.model.lateral_deflection_m(&self.scratch.prep_d[q], dx)
                     } else {
                         0.0
                     };

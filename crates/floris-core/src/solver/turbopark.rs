@@ -171,7 +171,7 @@ impl FarmEvaluator {
             // The Gauss deflection's sign flips (`yaw_sign`) leave its magnitude bound as it is.
             let delta = if deflect {
                 let q = deflection.prepare(&self.deflection_source(m, ti_m, ambient));
-                deflection.deflection_bound_m(&q, far_m) * (1.0 + 1e-9) + 1e-6
+                self.model.deflection_bound_m(&q, far_m) * (1.0 + 1e-9) + 1e-6
             } else {
                 0.0
             };
@@ -269,7 +269,8 @@ impl FarmEvaluator {
                     let mut src = self.deflection_source(m, ti_m, ambient);
                     src.yaw_rad *= yaw_sign(i, m);
                     let q = deflection.prepare(&src);
-                    deflection.deflection_m(&q, self.layout.x_m[i] - self.layout.x_mean_m[m])
+                    let dx_m = self.layout.x_m[i] - self.layout.x_mean_m[m];
+                    self.model.lateral_deflection_m(&q, dx_m)
                 } else {
                     0.0
                 };

@@ -147,6 +147,28 @@ impl WakeModel {
         self.deflection.deflection_m(&q, dx_m)
     }
 
+    /// This model with the wake expansion rates `ka`, `kb` of its `gauss` velocity and `gauss`
+    /// deflection models (whichever are in use) multiplied by `scale`; the other models have no
+    /// such rates and are returned as they are. `scale` 1 changes no bit.
+    pub fn with_expansion_scale(mut self, scale: f64) -> Self {
+        if let velocity::VelocityModel::Gauss(m) = &mut self.velocity {
+            m.ka *= scale;
+            m.kb *= scale;
+        }
+        if let deflection::DeflectionModel::Gauss(m) = &mut self.deflection {
+            m.ka *= scale;
+            m.kb *= scale;
+        }
+        self
+    }
+
+    /// Whether [`Self::with_expansion_scale`] acts on this model: its velocity or deflection
+    /// model is `gauss`.
+    pub fn has_expansion_rates(&self) -> bool {
+        matches!(self.velocity, velocity::VelocityModel::Gauss(_))
+            || matches!(self.deflection, deflection::DeflectionModel::Gauss(_))
+    }
+
     /// Checks every parameter is finite (and positive where it must be).
     pub fn validate(&self) -> Result<()> {
         self.velocity.validate()?;
