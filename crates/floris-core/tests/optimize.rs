@@ -257,6 +257,50 @@ fn bad_input_is_a_typed_error() {
     );
 }
 
+/// Under `cc` and `turbopark`, whose wakes have no single-wake reach, brute force with its
+/// default separation of the turbines that wake nobody finds the full enumeration's optimum,
+/// a real gain (it once took every group for terminal: one solve, gain 0).
+#[test]
+fn brute_force_under_cc_and_turbopark_equals_the_full_enumeration() {
+    use floris_core::wake::combination::CombinationModel;
+    use floris_core::wake::velocity::{
+        VelocityModel, cc::CumulativeGaussCurlVelocityDeficit, turbopark::TurbOParkVelocityDeficit,
+    };
+    let farm = Farm::grid(2, 2, 7.0, 5.0, library::turbine("dtu_10MW").unwrap()).unwrap();
+    let mut cc = FarmModel::gch();
+    cc.wake.velocity = VelocityModel::Cc(CumulativeGaussCurlVelocityDeficit::default());
+    let mut turbopark = FarmModel::default();
+    turbopark.wake.velocity = VelocityModel::Turbopark(TurbOParkVelocityDeficit::default());
+    turbopark.wake.combination = CombinationModel::Fls;
+    for model in [cc, turbopark] {
+        let mut ev = FarmEvaluator::new(&farm, &model).unwrap();
+        ev.set_conditions(&FlowConditions::default()).unwrap();
+        let settings = BruteForce {
+            bounds_deg: YawBounds::Uniform([-30.0, 30.0]),
+            step_deg: 10.0,
+            ..BruteForce::default()
+        };
+        let opt = brute_force(&mut ev, &settings).unwrap();
+        let full = brute_force(
+            &mut ev,
+            &BruteForce {
+                separate_terminal_groups: false,
+                ..settings
+            },
+        )
+        .unwrap();
+        let name = model.wake.velocity.name();
+        assert_eq!(opt.yaw_deg, full.yaw_deg, "{name}");
+        assert_eq!(
+            opt.farm_power_w.to_bits(),
+            full.farm_power_w.to_bits(),
+            "{name}"
+        );
+        assert_eq!(opt.evaluations, 7u64.pow(4), "{name}");
+        assert!(opt.gain_pct > 0.1, "{name}: gain {} %", opt.gain_pct);
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(12))]
 

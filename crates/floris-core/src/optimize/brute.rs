@@ -18,6 +18,7 @@ use super::{Optimum, YawBounds, detect_rows, finish};
 use crate::error::{FlorisError, Result, positive};
 use crate::solver::FarmEvaluator;
 use crate::turbine::Controls;
+use crate::wake::velocity::SolverKind;
 
 /// Most combinations one search may enumerate (minutes for a 9-turbine farm).
 pub const MAX_COMBINATIONS: u64 = 100_000_000;
@@ -139,8 +140,14 @@ pub fn brute_force(ev: &mut FarmEvaluator, settings: &BruteForce) -> Result<Opti
 
 /// Which groups wake nobody: every turbine of the group has no turbine further downstream than
 /// the velocity model's reach starts (the solver's own mask: 0.1 m for Gauss), so its yaw
-/// changes only its own power.
+/// changes only its own power. None under `cc` and `turbopark`: their wakes are not single
+/// wakes with such a mask (`cc_solver` couples the rotors at or beyond a source's x′, abreast
+/// ones included, and through the single-wake interface both reach nobody), so every group is
+/// enumerated.
 fn terminal_groups(ev: &FarmEvaluator, groups: &[Vec<usize>]) -> Vec<bool> {
+    if matches!(ev.model().solver(), SolverKind::Cc | SolverKind::Turbopark) {
+        return vec![false; groups.len()];
+    }
     let farm = ev.farm();
     let x: Vec<f64> = (0..farm.len())
         .map(|k| {
