@@ -45,6 +45,9 @@ fn table() -> YawTable {
         wind_speeds_mps: speeds,
         turbulence_intensities: tis,
         wake_centre_distance_m: 534.9,
+        direction_std_deg: 0.0,
+        continuity_tolerance_pct: None,
+        node_method: None,
         provenance: serde_json::Value::Null,
     }
     .validate()

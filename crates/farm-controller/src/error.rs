@@ -24,7 +24,7 @@ pub enum TableError {
         found: String,
     },
     /// `version` is not one this reader understands.
-    #[error("yaw table `version` is {found}, this reader understands version 1")]
+    #[error("yaw table `version` is {found}, this reader understands versions 1 and 2")]
     WrongVersion {
         /// The value found.
         found: u64,

@@ -10,8 +10,11 @@ use crate::error::TableError;
 
 /// The `format` string of a yaw table.
 pub const TABLE_FORMAT: &str = "wakesteer-yaw-table";
-/// The table version this reader understands.
-pub const TABLE_VERSION: u64 = 1;
+/// The newest table version (the one floris-core writes).
+pub const TABLE_VERSION: u64 = 2;
+/// The table versions this reader understands: 1 (before `direction_std_deg`,
+/// `continuity_tolerance_pct` and `node_method`) and 2.
+pub const TABLE_VERSIONS: [u64; 2] = [1, 2];
 
 /// A yaw table as written in the file (docs/yaw-table-format.md), before validation.
 ///
@@ -21,7 +24,7 @@ pub const TABLE_VERSION: u64 = 1;
 pub struct YawTableFile {
     /// Must be [`TABLE_FORMAT`].
     pub format: String,
-    /// Must be [`TABLE_VERSION`].
+    /// One of [`TABLE_VERSIONS`].
     pub version: u64,
     /// Turbine names, in the order of the last index of `yaw_deg` and `wake_centre_m`.
     pub turbine_names: Vec<String>,
@@ -37,10 +40,23 @@ pub struct YawTableFile {
     pub yaw_deg: Vec<Vec<Vec<Vec<f64>>>>,
     /// `wake_centre_m[i_wd][i_ws][i_ti][k]`: desired lateral wake centre of turbine k (y', m).
     pub wake_centre_m: Vec<Vec<Vec<Vec<f64>>>>,
-    /// Farm power at the optimum (W), `[i_wd][i_ws][i_ti]`.
+    /// Farm power at the optimum (W), `[i_wd][i_ws][i_ti]`; with `direction_std_deg` > 0 its
+    /// expectation over the direction uncertainty.
     pub farm_power_w: Vec<Vec<Vec<f64>>>,
-    /// Farm power at zero yaw (W), `[i_wd][i_ws][i_ti]`.
+    /// Farm power at zero yaw (W), `[i_wd][i_ws][i_ti]` (an expectation as `farm_power_w`).
     pub baseline_farm_power_w: Vec<Vec<Vec<f64>>>,
+    /// σ (deg) of the direction uncertainty the set-points are robust to; 0 when absent
+    /// (version 1).
+    #[serde(default)]
+    pub direction_std_deg: f64,
+    /// The tolerance (%) of a branch-consistent table; `None` for a per-node table or when
+    /// absent (version 1).
+    #[serde(default)]
+    pub continuity_tolerance_pct: Option<f64>,
+    /// `node_method[i_wd][i_ws][i_ti]`: what found each node's set-point, a label for people
+    /// and diagnostics; absent in version 1.
+    #[serde(default)]
+    pub node_method: Option<Vec<Vec<Vec<String>>>>,
     /// Free-form information for people.
     #[serde(default)]
     pub provenance: serde_json::Value,
@@ -87,6 +103,10 @@ pub struct YawTable {
     farm_power_w: Vec<f64>,
     /// Flattened `[i_wd][i_ws][i_ti]`.
     baseline_farm_power_w: Vec<f64>,
+    direction_std_deg: f64,
+    continuity_tolerance_pct: Option<f64>,
+    /// Flattened `[i_wd][i_ws][i_ti]`, if the file has it.
+    node_method: Option<Vec<String>>,
 }
 
 /// One axis' share of an interpolation: value = (1 − w)·node[lo] + w·node[hi].
@@ -108,7 +128,7 @@ impl YawTableFile {
         if self.format != TABLE_FORMAT {
             return Err(TableError::WrongFormat { found: self.format });
         }
-        if self.version != TABLE_VERSION {
+        if !TABLE_VERSIONS.contains(&self.version) {
             return Err(TableError::WrongVersion {
                 found: self.version,
             });
@@ -150,6 +170,24 @@ impl YawTableFile {
                 allowed: "> 0",
             });
         }
+        check_finite(|| "direction_std_deg".into(), self.direction_std_deg)?;
+        if self.direction_std_deg < 0.0 {
+            return Err(TableError::OutOfRange {
+                field: "direction_std_deg".into(),
+                value: self.direction_std_deg,
+                allowed: ">= 0",
+            });
+        }
+        if let Some(t) = self.continuity_tolerance_pct {
+            check_finite(|| "continuity_tolerance_pct".into(), t)?;
+            if t < 0.0 {
+                return Err(TableError::OutOfRange {
+                    field: "continuity_tolerance_pct".into(),
+                    value: t,
+                    allowed: ">= 0",
+                });
+            }
+        }
         if self.turbine_names.is_empty() {
             return Err(TableError::EmptyAxis {
                 axis: "turbine_names",
@@ -171,6 +209,10 @@ impl YawTableFile {
         let farm_power_w = flatten3("farm_power_w", &self.farm_power_w, dims)?;
         let baseline_farm_power_w =
             flatten3("baseline_farm_power_w", &self.baseline_farm_power_w, dims)?;
+        let node_method = match self.node_method {
+            Some(m) => Some(flatten_labels("node_method", m, dims)?),
+            None => None,
+        };
         let directions_periodic = is_periodic(&self.wind_directions_deg);
         Ok(YawTable {
             turbine_names: self.turbine_names,
@@ -183,6 +225,9 @@ impl YawTableFile {
             wake_centre_m,
             farm_power_w,
             baseline_farm_power_w,
+            direction_std_deg: self.direction_std_deg,
+            continuity_tolerance_pct: self.continuity_tolerance_pct,
+            node_method,
         })
     }
 }
@@ -248,6 +293,23 @@ fn flatten3(name: &str, a: &[Vec<Vec<f64>>], dims: [usize; 3]) -> Result<Vec<f64
                 check_finite(|| format!("{name}[{i}][{j}][{l}]"), v)?;
                 out.push(v);
             }
+        }
+    }
+    Ok(out)
+}
+
+fn flatten_labels(
+    name: &str,
+    a: Vec<Vec<Vec<String>>>,
+    dims: [usize; 3],
+) -> Result<Vec<String>, TableError> {
+    let mut out = Vec::with_capacity(dims.iter().product());
+    check_len(|| name.to_string(), dims[0], a.len())?;
+    for (i, b) in a.into_iter().enumerate() {
+        check_len(|| format!("{name}[{i}]"), dims[1], b.len())?;
+        for (j, c) in b.into_iter().enumerate() {
+            check_len(|| format!("{name}[{i}][{j}]"), dims[2], c.len())?;
+            out.extend(c);
         }
     }
     Ok(out)
@@ -375,6 +437,23 @@ impl YawTable {
     /// Downstream distance (m) of the desired wake centres.
     pub fn wake_centre_distance_m(&self) -> f64 {
         self.wake_centre_distance_m
+    }
+
+    /// σ (deg) of the direction uncertainty the set-points are robust to (0: nominal).
+    pub fn direction_std_deg(&self) -> f64 {
+        self.direction_std_deg
+    }
+
+    /// The tolerance (%) of a branch-consistent table; `None` for a per-node one.
+    pub fn continuity_tolerance_pct(&self) -> Option<f64> {
+        self.continuity_tolerance_pct
+    }
+
+    /// What found the set-point of one node (`None` past an axis or in a version-1 file).
+    pub fn node_method(&self, i_wd: usize, i_ws: usize, i_ti: usize) -> Option<&str> {
+        self.node(i_wd, i_ws, i_ti)?;
+        let methods = self.node_method.as_ref()?;
+        Some(&methods[self.node_offset(i_wd, i_ws, i_ti)])
     }
 
     fn node_offset(&self, i_wd: usize, i_ws: usize, i_ti: usize) -> usize {

@@ -5,6 +5,11 @@ use farm_controller::{Conditions, TableError, TiInterpolation, YawTable, YawTabl
 use proptest::prelude::*;
 
 const FIXTURE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/two_turbines.json");
+/// The same table as version 2 writes it: robust (σ 2°), branch-consistent, methods per node.
+const FIXTURE_V2: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/tests/data/two_turbines_v2.json"
+);
 
 /// A table whose values are a known function of the node indices and the turbine.
 fn table_file(
@@ -42,6 +47,9 @@ fn table_file(
         wind_speeds_mps: speeds,
         turbulence_intensities: tis,
         wake_centre_distance_m: 534.9,
+        direction_std_deg: 0.0,
+        continuity_tolerance_pct: None,
+        node_method: None,
         provenance: serde_json::Value::Null,
     }
 }
@@ -158,6 +166,33 @@ fn reads_the_documented_format() {
         yaw[0]
     );
     assert_eq!(table.node_power_w(1, 1, 0), Some((2.0e6, 1.9e6)));
+}
+
+#[test]
+fn reads_version_2_and_version_1_alike() {
+    let v1 = YawTable::from_path(FIXTURE).unwrap();
+    let v2 = YawTable::from_path(FIXTURE_V2).unwrap();
+    // Version 1 has none of what version 2 adds; the tables are otherwise the same.
+    assert_eq!(
+        (v1.direction_std_deg(), v1.continuity_tolerance_pct()),
+        (0.0, None)
+    );
+    assert_eq!(v1.node_method(0, 0, 0), None);
+    assert_eq!(
+        (v2.direction_std_deg(), v2.continuity_tolerance_pct()),
+        (2.0, Some(0.1))
+    );
+    assert_eq!(v2.node_method(1, 1, 0), Some("brute-force/nearest"));
+    assert_eq!(v2.node_method(2, 0, 0), Some("serial-refine/continued"));
+    assert_eq!(v2.node_method(3, 0, 0), None, "past the axis");
+    for d in [260.0, 265.0, 272.5, 280.0] {
+        for ws in [6.0, 8.0, 10.0] {
+            assert_eq!(
+                lookup(&v1, d, ws, 0.06, TiInterpolation::Linear),
+                lookup(&v2, d, ws, 0.06, TiInterpolation::Linear)
+            );
+        }
+    }
 }
 
 #[test]
@@ -309,8 +344,27 @@ fn rejects_bad_tables() {
     f.format = "floris".into();
     rejects(f, |e| matches!(e, TableError::WrongFormat { .. }));
     let mut f = good();
+    f.version = 3;
+    rejects(f, |e| matches!(e, TableError::WrongVersion { found: 3 }));
+    let mut f = good();
     f.version = 2;
-    rejects(f, |e| matches!(e, TableError::WrongVersion { found: 2 }));
+    f.direction_std_deg = -1.0;
+    rejects(
+        f,
+        |e| matches!(e, TableError::OutOfRange { field, .. } if field == "direction_std_deg"),
+    );
+    let mut f = good();
+    f.continuity_tolerance_pct = Some(f64::NAN);
+    rejects(
+        f,
+        |e| matches!(e, TableError::NonFinite { field, .. } if field == "continuity_tolerance_pct"),
+    );
+    let mut f = good();
+    f.node_method = Some(vec![vec![vec!["serial-refine".into()]; 2]; 1]);
+    rejects(
+        f,
+        |e| matches!(e, TableError::ShapeMismatch { field, expected: 2, found: 1 } if field == "node_method"),
+    );
     let mut f = good();
     f.wake_centre_distance_m = 0.0;
     rejects(f, |e| matches!(e, TableError::OutOfRange { .. }));
