@@ -74,8 +74,35 @@ fn table_round_trips_and_reports_progress() {
 
     let doc: serde_json::Value = serde_json::from_str(&table.to_json_string().unwrap()).unwrap();
     assert_eq!(doc["format"], "wakesteer-yaw-table");
-    assert_eq!(doc["version"], 1);
+    assert_eq!(doc["version"], 2);
     assert_eq!(doc["provenance"]["method"], "serial-refine");
+    // What version 2 adds: the table's sigma and tolerance (a per-node table: none), and each
+    // node's method.
+    assert_eq!(doc["direction_std_deg"], 0.0);
+    assert!(doc["continuity_tolerance_pct"].is_null());
+    assert_eq!(doc["node_method"][1][0][0], "serial-refine");
+}
+
+#[test]
+fn version_1_files_still_read() {
+    let (table, _) = small_table();
+    let mut doc: serde_json::Value =
+        serde_json::from_str(&table.to_json_string().unwrap()).unwrap();
+    let map = doc.as_object_mut().unwrap();
+    map.insert("version".into(), 1.into());
+    for key in [
+        "direction_std_deg",
+        "continuity_tolerance_pct",
+        "node_method",
+    ] {
+        map.remove(key).unwrap();
+    }
+    let old = YawTable::from_json_str(&doc.to_string()).unwrap();
+    assert_eq!(old.version, 1);
+    assert_eq!(old.direction_std_deg, 0.0);
+    assert_eq!(old.continuity_tolerance_pct, None);
+    assert_eq!(old.node_method, None);
+    assert_eq!(old.yaw_deg, table.yaw_deg);
 }
 
 #[test]
@@ -92,8 +119,17 @@ fn malformed_tables_are_rejected() {
     t.format = "other".into();
     assert_eq!(field_of(&t), "format");
     let mut t = table.clone();
-    t.version = 2;
+    t.version = 3;
     assert_eq!(field_of(&t), "version");
+    let mut t = table.clone();
+    t.direction_std_deg = -1.0;
+    assert_eq!(field_of(&t), "direction_std_deg");
+    let mut t = table.clone();
+    t.continuity_tolerance_pct = Some(f64::NAN);
+    assert_eq!(field_of(&t), "continuity_tolerance_pct");
+    let mut t = table.clone();
+    t.node_method.as_mut().unwrap()[2][1].pop();
+    assert_eq!(field_of(&t), "node_method[2][1]");
     let mut t = table.clone();
     t.wind_directions_deg[2] = 260.0;
     assert_eq!(field_of(&t), "wind_directions_deg[2]");
@@ -138,6 +174,15 @@ fn malformed_tables_are_rejected() {
         YawTable::from_json_str(&bad_axis),
         Err(FlorisError::InvalidValue { .. })
     ));
+    // An unknown node method is a parse error naming where.
+    let bad_method = text.replacen("\"serial-refine\"", "\"simplex\"", 1);
+    assert_ne!(bad_method, text);
+    match YawTable::from_json_str(&bad_method) {
+        Err(FlorisError::Parse { message, .. }) => {
+            assert!(message.contains("node_method"), "{message}")
+        }
+        other => panic!("{other:?}"),
+    }
 }
 
 #[test]
@@ -159,4 +204,30 @@ fn bad_axes_are_rejected_before_any_work() {
         matches!(&r, Err(FlorisError::InvalidValue { field, .. }) if field == "wind_speeds_mps[1]"),
         "{r:?}"
     );
+}
+
+#[test]
+fn a_per_node_table_holds_serial_refine_at_every_node() {
+    // What the Python package's `yaw_table` promises: node for node, the optimiser's result.
+    let (table, _) = small_table();
+    let mut ev = floris_core::FarmEvaluator::new(&paper_farm(), &FarmModel::default()).unwrap();
+    for (d, &wd) in table.wind_directions_deg.iter().enumerate() {
+        for (s, &ws) in table.wind_speeds_mps.iter().enumerate() {
+            ev.set_conditions(&FlowConditions {
+                wind_direction_deg: wd,
+                wind_speed_mps: ws,
+                ..FlowConditions::default()
+            })
+            .unwrap();
+            let opt =
+                floris_core::optimize::serial_refine(&mut ev, &SerialRefine::default()).unwrap();
+            assert_eq!(table.yaw_deg[d][s][0], opt.yaw_deg);
+            assert_eq!(table.farm_power_w[d][s][0], opt.farm_power_w);
+            assert_eq!(
+                table.baseline_farm_power_w[d][s][0],
+                opt.baseline_farm_power_w
+            );
+            assert_eq!(table.wake_centre_m[d][s][0], opt.wake_centre_m);
+        }
+    }
 }

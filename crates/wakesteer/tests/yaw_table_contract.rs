@@ -1,11 +1,12 @@
 //! The yaw-table file is the contract between floris-core (writer) and farm-controller (reader),
 //! which share no Rust type (docs/yaw-table-format.md). A table floris-core builds and writes must
 //! read back in farm-controller with every node's yaw and wake centre exactly as written, and an
-//! interpolated reading between two directions must lie between its two nodes.
+//! interpolated reading between two directions must lie between its two nodes; what version 2
+//! adds (σ, tolerance, method per node) reads back as written.
 
 use farm_controller::table::{Conditions, TiInterpolation, YawTable as ControllerTable};
 use floris_core::optimize::{Method, SerialRefine};
-use floris_core::table::{TableAxes, build_table};
+use floris_core::table::{TableAxes, TableOptions, build_table, build_table_with};
 
 #[test]
 fn a_table_floris_core_writes_reads_back_exactly_in_farm_controller() {
@@ -75,4 +76,49 @@ fn a_table_floris_core_writes_reads_back_exactly_in_farm_controller() {
     }
     // The optimised table actually steers at the aligned direction (not an all-zero table).
     assert!(written.yaw_deg[1][0][0].iter().any(|y| y.abs() > 10.0));
+}
+
+#[test]
+fn a_robust_branch_consistent_table_carries_its_settings_to_farm_controller() {
+    let axes = TableAxes {
+        wind_directions_deg: vec![268.0, 270.0, 272.0],
+        wind_speeds_mps: vec![8.0],
+        turbulence_intensities: vec![0.06],
+    };
+    let case = wakesteer::config::load_case(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../configs/3x3.toml"
+    ))
+    .unwrap();
+    let options = TableOptions {
+        direction_std_deg: 1.5,
+        continuity_tolerance_pct: Some(0.2),
+        ..TableOptions::default()
+    };
+    let written = build_table_with(
+        &case.farm,
+        &case.model,
+        &case.conditions[0],
+        &axes,
+        &Method::SerialRefine(SerialRefine::default()),
+        &options,
+        &|_, _| {},
+    )
+    .unwrap()
+    .table;
+    let read = ControllerTable::from_json_str(&written.to_json_string().unwrap()).unwrap();
+    assert_eq!(read.direction_std_deg(), 1.5);
+    assert_eq!(read.continuity_tolerance_pct(), Some(0.2));
+    let methods = written.node_method.as_ref().unwrap();
+    for (i_wd, m) in methods.iter().enumerate() {
+        assert_eq!(read.node_method(i_wd, 0, 0), Some(m[0][0].name()));
+        let (p, p0) = read.node_power_w(i_wd, 0, 0).unwrap();
+        assert_eq!(
+            (p, p0),
+            (
+                written.farm_power_w[i_wd][0][0],
+                written.baseline_farm_power_w[i_wd][0][0]
+            )
+        );
+    }
 }

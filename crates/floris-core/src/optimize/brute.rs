@@ -71,50 +71,80 @@ fn grid(key: &str, lo: f64, hi: f64, step: f64) -> Result<Vec<f64>> {
     Ok((0..n).map(|i| lo + i as f64 * step).collect())
 }
 
+/// The groups of `settings` on `ev` (conditions set), upstream → downstream, and each group's
+/// bounds and coarse grid.
+struct Plan {
+    groups: Vec<Vec<usize>>,
+    group_bounds: Vec<[f64; 2]>,
+    grids: Vec<Vec<f64>>,
+}
+
+impl Plan {
+    fn new(ev: &FarmEvaluator, settings: &BruteForce) -> Result<Self> {
+        let n = ev.farm().len();
+        positive("step_deg", settings.step_deg)?;
+        if let Some(s) = settings.refine_step_deg {
+            positive("refine_step_deg", s)?;
+        }
+        crate::error::non_negative("row_tolerance_m", settings.row_tolerance_m)?;
+        let bounds = settings.bounds_deg.per_turbine(n)?;
+        let mut groups: Vec<Vec<usize>> = if settings.tie_rows {
+            detect_rows(ev, settings.row_tolerance_m)
+        } else {
+            (0..n).map(|k| vec![k]).collect()
+        };
+        // Upstream groups most significant: the fastest-changing yaws are then downstream, and
+        // a solve re-solves only the turbines from the first changed one on.
+        groups.sort_by_key(|g| g.iter().map(|&k| ev.sorted_position(k)).min());
+        let mut group_bounds = Vec::with_capacity(groups.len());
+        for g in &groups {
+            let lo = g
+                .iter()
+                .map(|&k| bounds[k][0])
+                .fold(f64::NEG_INFINITY, f64::max);
+            let hi = g
+                .iter()
+                .map(|&k| bounds[k][1])
+                .fold(f64::INFINITY, f64::min);
+            if lo > hi {
+                return Err(FlorisError::InvalidValue {
+                    field: format!("bounds_deg[{}].lo", g[0]),
+                    value: lo,
+                    reason: "the bounds of a tied row do not overlap",
+                });
+            }
+            group_bounds.push([lo, hi]);
+        }
+        let grids: Vec<Vec<f64>> = group_bounds
+            .iter()
+            .map(|&[lo, hi]| grid("step_deg", lo, hi, settings.step_deg))
+            .collect::<Result<_>>()?;
+        Ok(Self {
+            groups,
+            group_bounds,
+            grids,
+        })
+    }
+}
+
 /// Searches the yaw grid of `settings` on `ev` (conditions set) for the highest farm power.
 pub fn brute_force(ev: &mut FarmEvaluator, settings: &BruteForce) -> Result<Optimum> {
-    let n = ev.farm().len();
-    positive("step_deg", settings.step_deg)?;
-    if let Some(s) = settings.refine_step_deg {
-        positive("refine_step_deg", s)?;
-    }
-    crate::error::non_negative("row_tolerance_m", settings.row_tolerance_m)?;
-    let bounds = settings.bounds_deg.per_turbine(n)?;
-    let mut groups: Vec<Vec<usize>> = if settings.tie_rows {
-        detect_rows(ev, settings.row_tolerance_m)
-    } else {
-        (0..n).map(|k| vec![k]).collect()
-    };
-    // Upstream groups most significant: the fastest-changing yaws are then downstream, and a
-    // solve re-solves only the turbines from the first changed one on.
-    groups.sort_by_key(|g| g.iter().map(|&k| ev.sorted_position(k)).min());
-    let mut group_bounds = Vec::with_capacity(groups.len());
-    for g in &groups {
-        let lo = g
-            .iter()
-            .map(|&k| bounds[k][0])
-            .fold(f64::NEG_INFINITY, f64::max);
-        let hi = g
-            .iter()
-            .map(|&k| bounds[k][1])
-            .fold(f64::INFINITY, f64::min);
-        if lo > hi {
-            return Err(FlorisError::InvalidValue {
-                field: format!("bounds_deg[{}].lo", g[0]),
-                value: lo,
-                reason: "the bounds of a tied row do not overlap",
-            });
-        }
-        group_bounds.push([lo, hi]);
-    }
-
-    let grids: Vec<Vec<f64>> = group_bounds
-        .iter()
-        .map(|&[lo, hi]| grid("step_deg", lo, hi, settings.step_deg))
-        .collect::<Result<_>>()?;
+    let Plan {
+        groups,
+        group_bounds,
+        grids,
+    } = Plan::new(ev, settings)?;
     let separate = settings.separate_terminal_groups;
-    let (mut best_yaw, mut evaluations) =
-        search(ev, &groups, &grids, separate, "step_deg", settings.step_deg)?;
+    let (mut best_yaw, mut evaluations) = search(
+        ev,
+        &groups,
+        &grids,
+        separate,
+        "step_deg",
+        settings.step_deg,
+        &Select::MaxPower,
+    )?
+    .ok_or_else(no_finite_power)?;
 
     if let Some(fine) = settings.refine_step_deg {
         let coarse = settings.step_deg;
@@ -131,11 +161,90 @@ pub fn brute_force(ev: &mut FarmEvaluator, settings: &BruteForce) -> Result<Opti
                 )
             })
             .collect::<Result<_>>()?;
-        let (yaw, evals) = search(ev, &groups, &fine_grids, separate, "refine_step_deg", fine)?;
+        let (yaw, evals) = search(
+            ev,
+            &groups,
+            &fine_grids,
+            separate,
+            "refine_step_deg",
+            fine,
+            &Select::MaxPower,
+        )?
+        .ok_or_else(no_finite_power)?;
         best_yaw = yaw;
         evaluations += evals;
     }
     finish(ev, best_yaw, settings.wake_centre_distance_m, evaluations)
+}
+
+/// How many farm solves the coarse search of `settings` on `ev` (conditions set) makes: the
+/// product of the grid lengths of the groups that are enumerated (not the separated terminal
+/// ones). Saturates at `u64::MAX`.
+pub fn combinations(ev: &FarmEvaluator, settings: &BruteForce) -> Result<u64> {
+    let plan = Plan::new(ev, settings)?;
+    let terminal = if settings.separate_terminal_groups {
+        terminal_groups(ev, &plan.groups)
+    } else {
+        vec![false; plan.groups.len()]
+    };
+    Ok(plan
+        .grids
+        .iter()
+        .zip(&terminal)
+        .filter(|&(_, &t)| !t)
+        .fold(1u64, |acc, (g, _)| acc.saturating_mul(g.len() as u64)))
+}
+
+/// Among the combinations of the coarse grid of `settings` on `ev` (conditions set) whose farm
+/// power is at least `min_power_w`, the one nearest `reference_yaw_deg` (fewest branch flips,
+/// then the smallest squared distance: [`super::branch::continuity_key`]; the first in the
+/// enumeration order on a tie), with its farm power; `None` if no combination reaches
+/// `min_power_w`. Separated terminal groups take their best value for each combination of the
+/// others (they change only their own power), so these are the combinations considered. The
+/// refinement step is not searched.
+pub fn brute_force_nearest(
+    ev: &mut FarmEvaluator,
+    settings: &BruteForce,
+    reference_yaw_deg: &[f64],
+    min_power_w: f64,
+) -> Result<Option<(Vec<f64>, f64)>> {
+    let n = ev.farm().len();
+    if reference_yaw_deg.len() != n {
+        return Err(FlorisError::WrongLength {
+            field: "reference_yaw_deg".into(),
+            expected: n,
+            got: reference_yaw_deg.len(),
+        });
+    }
+    let plan = Plan::new(ev, settings)?;
+    let select = Select::Nearest {
+        reference_yaw_deg,
+        min_power_w,
+    };
+    let found = search(
+        ev,
+        &plan.groups,
+        &plan.grids,
+        settings.separate_terminal_groups,
+        "step_deg",
+        settings.step_deg,
+        &select,
+    )?;
+    match found {
+        None => Ok(None),
+        Some((yaw, _)) => {
+            let power = ev.farm_power_w(&yaw)?;
+            Ok(Some((yaw, power)))
+        }
+    }
+}
+
+fn no_finite_power() -> FlorisError {
+    FlorisError::InvalidValue {
+        field: "farm_power_w".into(),
+        value: f64::NEG_INFINITY,
+        reason: "no yaw combination gave a finite farm power",
+    }
 }
 
 /// Which groups wake nobody: every turbine of the group has no turbine further downstream than
@@ -163,11 +272,24 @@ fn terminal_groups(ev: &FarmEvaluator, groups: &[Vec<usize>]) -> Vec<bool> {
         .collect()
 }
 
-/// The best combination found by one worker: power, index over the enumerated groups, and the
-/// grid index chosen for each terminal group.
+/// What [`search`] looks for.
+enum Select<'a> {
+    /// The highest farm power.
+    MaxPower,
+    /// The combination nearest `reference_yaw_deg` with at least `min_power_w`.
+    Nearest {
+        reference_yaw_deg: &'a [f64],
+        min_power_w: f64,
+    },
+}
+
+/// The best combination found by one worker: power, continuity key (for
+/// [`Select::Nearest`]), index over the enumerated groups, and the grid index chosen for each
+/// terminal group.
 #[derive(Debug, Clone)]
 struct Best {
     power_w: f64,
+    key: (usize, f64),
     index: u64,
     terminal_choice: Vec<usize>,
 }
@@ -176,19 +298,30 @@ impl Best {
     fn none() -> Self {
         Self {
             power_w: f64::NEG_INFINITY,
+            key: (usize::MAX, f64::INFINITY),
             index: u64::MAX,
             terminal_choice: Vec::new(),
         }
     }
-    /// Higher power wins; on equal power the lower index, so the result is thread-count-free.
+    /// Whether `self` (found at a higher index) beats `other` under `select`.
+    fn beats(&self, other: &Self, select: &Select<'_>) -> bool {
+        match select {
+            Select::MaxPower => self.power_w > other.power_w,
+            Select::Nearest { .. } => super::branch::prefers(self.key, other.key),
+        }
+    }
+    /// The preferred of two workers' bests; on a tie the lower index, so the result is
+    /// thread-count-free.
     #[allow(
         clippy::float_cmp,
         reason = "a tie is exactly equal power; near-equal powers are not ties"
     )]
-    fn better(self, other: Self) -> Self {
-        if other.power_w > self.power_w
-            || (other.power_w == self.power_w && other.index < self.index)
-        {
+    fn better(self, other: Self, select: &Select<'_>) -> Self {
+        let tie = match select {
+            Select::MaxPower => other.power_w == self.power_w,
+            Select::Nearest { .. } => other.key == self.key,
+        };
+        if other.beats(&self, select) || (tie && other.index < self.index) {
             other
         } else {
             self
@@ -196,8 +329,9 @@ impl Best {
     }
 }
 
-/// Finds the best combination of `grids` (one per group); returns the yaw vector and the number
-/// of farm solves.
+/// Finds the combination of `grids` (one per group) that `select` asks for; returns its yaw
+/// vector and the number of farm solves, or `None` if no combination qualified (no finite
+/// power, or none reaching [`Select::Nearest`]'s power).
 ///
 /// With `separate_terminal`, groups that wake nobody ([`terminal_groups`]) are not enumerated
 /// with the others: their turbines' rotor-average speeds do not depend on their own yaw, so
@@ -211,7 +345,8 @@ fn search(
     separate_terminal: bool,
     step_field: &str,
     step_deg: f64,
-) -> Result<(Vec<f64>, u64)> {
+    select: &Select<'_>,
+) -> Result<Option<(Vec<f64>, u64)>> {
     let n = ev.farm().len();
     let terminal = if separate_terminal {
         terminal_groups(ev, groups)
@@ -260,6 +395,8 @@ fn search(
         .map(|c| {
             let mut ev = ev.clone();
             let mut yaw = vec![0.0; n];
+            // The full yaw vector of a combination, terminal groups included (Select::Nearest).
+            let mut full = vec![0.0; n];
             for &g in &separate {
                 for &k in &groups[g] {
                     yaw[k] = grids[g][0];
@@ -319,7 +456,28 @@ fn search(
                         })
                         .sum()
                 };
-                if p > best.power_w {
+                let candidate = match select {
+                    Select::MaxPower => p > best.power_w,
+                    Select::Nearest {
+                        reference_yaw_deg,
+                        min_power_w,
+                    } if p >= *min_power_w => {
+                        full.copy_from_slice(&yaw);
+                        for (s, &g) in separate.iter().enumerate() {
+                            for &k in &groups[g] {
+                                full[k] = grids[g][choice[s]];
+                            }
+                        }
+                        let key = super::branch::continuity_key(reference_yaw_deg, &full);
+                        let nearer = super::branch::prefers(key, best.key);
+                        if nearer {
+                            best.key = key;
+                        }
+                        nearer
+                    }
+                    Select::Nearest { .. } => false,
+                };
+                if candidate {
                     best.power_w = p;
                     best.index = idx;
                     best.terminal_choice.copy_from_slice(&choice);
@@ -327,13 +485,9 @@ fn search(
             }
             Ok::<_, FlorisError>(best)
         })
-        .try_reduce(Best::none, |a, b| Ok(a.better(b)))?;
+        .try_reduce(Best::none, |a, b| Ok(a.better(b, select)))?;
     if best.index == u64::MAX {
-        return Err(FlorisError::InvalidValue {
-            field: "farm_power_w".into(),
-            value: best.power_w,
-            reason: "no yaw combination gave a finite farm power",
-        });
+        return Ok(None);
     }
     let mut yaw = vec![0.0; n];
     set_yaw(best.index, &mut yaw);
@@ -342,5 +496,5 @@ fn search(
             yaw[k] = grids[g][best.terminal_choice[s]];
         }
     }
-    Ok((yaw, total))
+    Ok(Some((yaw, total)))
 }

@@ -8,6 +8,12 @@
 //! - [`serial_refine()`]: FLORIS 4.7's `YawOptimizationSR` (Fleming et al. 2022), turbine by
 //!   turbine from upstream to downstream, a few passes of shrinking grids — for large farms.
 //!
+//! Both maximise an [`Objective`]: the farm power, or (Serial-Refine) its expectation over an
+//! uncertain wind direction ([`ExpectedPower`], [`serial_refine_expected`]: FLORIS's
+//! `UncertainFlorisModel`). [`branch`] says when two set-points are mirror-image branches, and
+//! [`brute_force_nearest`] finds the grid combination nearest a given one within a power floor;
+//! the yaw-table builder uses both (`crate::table::build`).
+//!
 //! Both report the [`Optimum`]: yaw per turbine, baseline (zero-yaw) and optimal farm power,
 //! the gain, and each turbine's wake centre a fixed distance downstream (3 D by default) from
 //! the deflection model at the optimum.
@@ -26,13 +32,16 @@
 //! # Ok::<(), floris_core::FlorisError>(())
 //! ```
 
+pub mod branch;
 pub mod brute;
+pub mod objective;
 pub mod rows;
 pub mod serial_refine;
 
-pub use brute::{BruteForce, brute_force};
+pub use brute::{BruteForce, brute_force, brute_force_nearest};
+pub use objective::{ExpectedPower, Objective};
 pub use rows::detect_rows;
-pub use serial_refine::{SerialRefine, serial_refine};
+pub use serial_refine::{SerialRefine, serial_refine, serial_refine_expected};
 
 use crate::error::{FlorisError, Result};
 use crate::farm::Farm;
@@ -135,16 +144,37 @@ pub(crate) fn finish(
     evaluations: u64,
 ) -> Result<Optimum> {
     let n = ev.farm().len();
+    let mut out = FarmResult::default();
+    ev.evaluate(&vec![0.0; n], &mut out)?;
+    let baseline_farm_power_w = out.farm_power_w;
+    finish_with(
+        ev,
+        yaw_deg,
+        baseline_farm_power_w,
+        None,
+        wake_centre_distance_m,
+        evaluations,
+    )
+}
+
+/// An [`Optimum`] with the objective's value at zero yaw given, and at `yaw_deg` given or (`None`)
+/// the farm power there; the wake centres from `ev` (conditions set) at `yaw_deg`.
+pub(crate) fn finish_with(
+    ev: &mut FarmEvaluator,
+    yaw_deg: Vec<f64>,
+    baseline_farm_power_w: f64,
+    farm_power_w: Option<f64>,
+    wake_centre_distance_m: Option<f64>,
+    evaluations: u64,
+) -> Result<Optimum> {
     let distance_m = match wake_centre_distance_m {
         Some(d) => crate::error::positive("wake_centre_distance_m", d)?,
         None => default_wake_centre_distance_m(ev.farm()),
     };
     let mut out = FarmResult::default();
-    ev.evaluate(&vec![0.0; n], &mut out)?;
-    let baseline_farm_power_w = out.farm_power_w;
     ev.evaluate(&yaw_deg, &mut out)?;
-    let farm_power_w = out.farm_power_w;
-    let wake_centre_m = (0..n)
+    let farm_power_w = farm_power_w.unwrap_or(out.farm_power_w);
+    let wake_centre_m = (0..yaw_deg.len())
         .map(|k| ev.wake_centre_from_model_m(k, distance_m))
         .collect::<Result<_>>()?;
     Ok(Optimum {
@@ -182,6 +212,22 @@ impl Method {
         match self {
             Self::BruteForce(_) => "brute-force",
             Self::SerialRefine(_) => "serial-refine",
+        }
+    }
+
+    /// The method's yaw bounds.
+    pub fn bounds_deg(&self) -> &YawBounds {
+        match self {
+            Self::BruteForce(b) => &b.bounds_deg,
+            Self::SerialRefine(s) => &s.bounds_deg,
+        }
+    }
+
+    /// The method's wake-centre distance (`None`: 3 D of the largest rotor).
+    pub fn wake_centre_distance_m(&self) -> Option<f64> {
+        match self {
+            Self::BruteForce(b) => b.wake_centre_distance_m,
+            Self::SerialRefine(s) => s.wake_centre_distance_m,
         }
     }
 }

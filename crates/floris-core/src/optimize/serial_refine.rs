@@ -19,9 +19,15 @@
 //! previous ones only from the previous or the current turbine on: the solve restarts there
 //! ([`FarmEvaluator::farm_power_w_reusing_prefix`], the same bits as a fresh solve). Each
 //! evaluator keeps up to `n(n − 1)/2 · points · 2` saved floats (0.7 MB for 100 turbines).
+//!
+//! The passes run on any [`Objective`]: the farm power ([`serial_refine`]) or its expectation
+//! over an uncertain direction ([`serial_refine_expected`], FLORIS's `YawOptimizationSR` on an
+//! `UncertainFlorisModel`). The table builder (`crate::table::build`) also starts them from a
+//! half range or from a neighbouring node's set-point.
 
 use rayon::prelude::*;
 
+use super::objective::{ExpectedPower, Objective};
 use super::{Optimum, YawBounds, finish};
 use crate::error::{FlorisError, Result};
 use crate::grid::linspace;
@@ -74,9 +80,46 @@ impl SerialRefine {
 
 /// Runs Serial-Refine on `ev` (conditions set).
 pub fn serial_refine(ev: &mut FarmEvaluator, settings: &SerialRefine) -> Result<Optimum> {
+    let (order, bounds) = prepare(ev, settings)?;
+    let start = Start::zero(&bounds);
+    let mut objective = ev.clone();
+    let (yaw, _, evaluations) = search(&mut objective, &order, &bounds, settings, start)?;
+    finish(ev, yaw, settings.wake_centre_distance_m, evaluations)
+}
+
+/// Serial-Refine on the expected farm power over a wind-direction uncertainty of standard
+/// deviation `direction_std_deg` around the conditions of `ev` ([`ExpectedPower`]: FLORIS's
+/// `YawOptimizationSR` on an `UncertainFlorisModel` with `fix_yaw_to_nominal_direction = True`).
+/// The turbine order is the nominal direction's (as FLORIS's). The [`Optimum`]'s
+/// `farm_power_w` and `baseline_farm_power_w` are expectations; its wake centres are the
+/// nominal direction's at the set-points. σ = 0 gives [`serial_refine`]'s set-points.
+pub fn serial_refine_expected(
+    ev: &mut FarmEvaluator,
+    settings: &SerialRefine,
+    direction_std_deg: f64,
+) -> Result<Optimum> {
+    let (order, bounds) = prepare(ev, settings)?;
+    let mut objective = ExpectedPower::new(ev, direction_std_deg)?;
+    let start = Start::zero(&bounds);
+    let (yaw, power, evaluations) = search(&mut objective, &order, &bounds, settings, start)?;
+    let baseline = objective.value_w(&vec![0.0; yaw.len()])?;
+    super::finish_with(
+        ev,
+        yaw,
+        baseline,
+        Some(power),
+        settings.wake_centre_distance_m,
+        evaluations,
+    )
+}
+
+/// The turbine order and the checked bounds of `settings` on `ev` (conditions set).
+pub(crate) fn prepare(
+    ev: &FarmEvaluator,
+    settings: &SerialRefine,
+) -> Result<(Vec<usize>, Vec<[f64; 2]>)> {
     settings.validate()?;
-    let n = ev.farm().len();
-    let bounds = settings.bounds_deg.per_turbine(n)?;
+    let bounds = settings.bounds_deg.per_turbine(ev.farm().len())?;
     let wd = ev
         .conditions()
         .ok_or_else(|| FlorisError::InvalidValue {
@@ -85,24 +128,76 @@ pub fn serial_refine(ev: &mut FarmEvaluator, settings: &SerialRefine) -> Result<
             reason: "call set_conditions before optimising",
         })?
         .wind_direction_deg;
-    let order = turbine_order(ev, wd);
+    Ok((turbine_order(ev, wd), bounds))
+}
 
-    let mut yaw: Vec<f64> = bounds
-        .iter()
-        .map(|&[lo, hi]| 0.0f64.clamp(lo, hi))
-        .collect();
-    let mut power = ev.farm_power_w(&yaw)?;
+/// Where a search starts: the yaws and each turbine's first window.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Start {
+    /// Initial yaws, inside the bounds.
+    pub yaw_deg: Vec<f64>,
+    /// The window of the first pass, inside the bounds.
+    pub window_deg: Vec<[f64; 2]>,
+}
+
+impl Start {
+    /// FLORIS's start: the yaw nearest 0 inside the bounds, the whole range as the first window.
+    pub fn zero(bounds: &[[f64; 2]]) -> Self {
+        Self {
+            yaw_deg: bounds
+                .iter()
+                .map(|&[lo, hi]| 0.0f64.clamp(lo, hi))
+                .collect(),
+            window_deg: bounds.to_vec(),
+        }
+    }
+
+    /// A search that continues from `yaw_deg` (clamped to the bounds): the first pass's window
+    /// is one first-pass grid step of the whole range either side of it (clipped), so the
+    /// search refines the set-point it starts from instead of looking over the whole range.
+    pub fn around(yaw_deg: &[f64], bounds: &[[f64; 2]], settings: &SerialRefine) -> Self {
+        let ny = settings.ny_passes[0] as f64;
+        let (yaw, window) = yaw_deg
+            .iter()
+            .zip(bounds)
+            .map(|(&y, &[lo, hi])| {
+                let y = y.clamp(lo, hi);
+                let step = (hi - lo) / (ny - 1.0);
+                (y, [(y - step).max(lo), (y + step).min(hi)])
+            })
+            .unzip();
+        Self {
+            yaw_deg: yaw,
+            window_deg: window,
+        }
+    }
+}
+
+/// The Serial-Refine passes of `settings` on `objective` from `start`, visiting the turbines in
+/// `order`; returns the yaws, the objective there and the number of evaluations.
+pub(crate) fn search<O: Objective>(
+    objective: &mut O,
+    order: &[usize],
+    bounds: &[[f64; 2]],
+    settings: &SerialRefine,
+    start: Start,
+) -> Result<(Vec<f64>, f64, u64)> {
+    let Start {
+        yaw_deg: mut yaw,
+        window_deg: mut window,
+    } = start;
+    let mut power = objective.value_w(&yaw)?;
     let mut evaluations = 1u64;
-    let mut window: Vec<[f64; 2]> = bounds.clone();
 
     let max_ny = settings.ny_passes.iter().copied().max().unwrap_or(2);
-    let mut workers: Vec<(FarmEvaluator, Vec<f64>)> =
-        (0..max_ny).map(|_| (ev.clone(), yaw.clone())).collect();
+    let mut workers: Vec<(O, Vec<f64>)> = (0..max_ny)
+        .map(|_| (objective.clone(), yaw.clone()))
+        .collect();
     let mut candidates = vec![0.0; max_ny];
     let mut powers = vec![0.0; max_ny];
 
     for (pass, &ny) in settings.ny_passes.iter().enumerate() {
-        for &k in &order {
+        for &k in order {
             let [lo, hi] = bounds[k];
             let lb = window[k][0].clamp(lo, hi);
             let ub = window[k][1].clamp(lo, hi);
@@ -131,7 +226,7 @@ pub fn serial_refine(ev: &mut FarmEvaluator, settings: &SerialRefine) -> Result<
                     }
                     w_yaw.copy_from_slice(&yaw);
                     w_yaw[k] = c;
-                    *p = w_ev.farm_power_w_reusing_prefix(w_yaw)?;
+                    *p = w_ev.value_w_reusing_prefix(w_yaw)?;
                     Ok(1)
                 })
                 .try_reduce(|| 0, |a, b| Ok(a + b))?;
@@ -155,7 +250,7 @@ pub fn serial_refine(ev: &mut FarmEvaluator, settings: &SerialRefine) -> Result<
             }
         }
     }
-    finish(ev, yaw, settings.wake_centre_distance_m, evaluations)
+    Ok((yaw, power, evaluations))
 }
 
 /// FLORIS's turbine order: argsort of `cos(wd − 270)·x − sin(wd − 270)·y` (stable on ties).

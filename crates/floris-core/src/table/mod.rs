@@ -1,34 +1,28 @@
 //! Yaw lookup tables: the optimum over a grid of wind directions × speeds × TIs, in the
 //! `wakesteer-yaw-table` JSON format of `docs/yaw-table-format.md` (the contract with
-//! `farm-controller`), written and read back with validation.
+//! `farm-controller`), written and read back with validation. [`build`] makes them: per node,
+//! or branch-consistent and robust to direction uncertainty.
+
+pub mod build;
 
 use std::path::Path;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{FlorisError, Result};
-use crate::farm::Farm;
-use crate::flow::FlowConditions;
-use crate::optimize::Method;
-use crate::solver::{FarmEvaluator, FarmModel};
+
+pub use build::{
+    AbreastBruteForce, Candidate, NodeMethod, NodeReport, Progress, TableAxes, TableBuild,
+    TableOptions, build_table, build_table_with,
+};
 
 /// The `format` string of the file.
 pub const FORMAT: &str = "wakesteer-yaw-table";
-/// The `version` this crate writes and reads.
-pub const VERSION: u32 = 1;
-
-/// The three axes of a table.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct TableAxes {
-    /// Wind directions (deg, meteorological), strictly increasing, each in [0, 360).
-    pub wind_directions_deg: Vec<f64>,
-    /// Wind speeds, strictly increasing.
-    pub wind_speeds_mps: Vec<f64>,
-    /// Ambient turbulence intensities (fractions), strictly increasing.
-    pub turbulence_intensities: Vec<f64>,
-}
+/// The `version` this crate writes.
+pub const VERSION: u32 = 2;
+/// The versions this crate reads: 1 (before `direction_std_deg`, `continuity_tolerance_pct` and
+/// `node_method`) and 2.
+pub const READ_VERSIONS: [u32; 2] = [1, 2];
 
 /// A yaw lookup table, field for field the documented JSON document.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -51,118 +45,27 @@ pub struct YawTable {
     pub yaw_deg: Vec<Vec<Vec<Vec<f64>>>>,
     /// `wake_centre_m[i_wd][i_ws][i_ti][k]`: wake-centre offset y' at the optimum.
     pub wake_centre_m: Vec<Vec<Vec<Vec<f64>>>>,
-    /// Farm power at the optimum.
+    /// The objective at the set-points: the farm power, or with `direction_std_deg` > 0 its
+    /// expectation over the direction uncertainty.
     pub farm_power_w: Vec<Vec<Vec<f64>>>,
-    /// Farm power at zero yaw.
+    /// The objective at zero yaw.
     pub baseline_farm_power_w: Vec<Vec<Vec<f64>>>,
+    /// σ (deg) of the wind-direction uncertainty whose expected farm power the set-points
+    /// maximise (FLORIS's `UncertainFlorisModel`, `fix_yaw_to_nominal_direction`); 0 = the
+    /// nominal power (and the value of a version-1 file).
+    #[serde(default)]
+    pub direction_std_deg: f64,
+    /// The tolerance (% of a node's best) of a branch-consistent table; `None` (null) when each
+    /// node holds its optimiser's result alone (and in a version-1 file).
+    #[serde(default)]
+    pub continuity_tolerance_pct: Option<f64>,
+    /// `node_method[i_wd][i_ws][i_ti]`: what found each node's set-point ([`NodeMethod`]);
+    /// absent in a version-1 file.
+    #[serde(default)]
+    pub node_method: Option<Vec<Vec<Vec<NodeMethod>>>>,
     /// Free-form information for people.
     #[serde(default)]
     pub provenance: serde_json::Map<String, serde_json::Value>,
-}
-
-/// Progress callback: `(conditions done, conditions in total)`, called from worker threads.
-pub type Progress<'a> = &'a (dyn Fn(usize, usize) + Sync);
-
-/// Optimises every condition of `axes` (the other inflow settings from `base`) with `method`,
-/// in parallel, reporting progress after each condition.
-pub fn build_table(
-    farm: &Farm,
-    model: &FarmModel,
-    base: &FlowConditions,
-    axes: &TableAxes,
-    method: &Method,
-    progress: Progress<'_>,
-) -> Result<YawTable> {
-    check_axes(
-        &axes.wind_directions_deg,
-        &axes.wind_speeds_mps,
-        &axes.turbulence_intensities,
-    )?;
-    let (nd, ns, nt) = (
-        axes.wind_directions_deg.len(),
-        axes.wind_speeds_mps.len(),
-        axes.turbulence_intensities.len(),
-    );
-    let total = nd * ns * nt;
-    let template = FarmEvaluator::new(farm, model)?;
-    let done = AtomicUsize::new(0);
-    progress(0, total);
-    let optima = (0..total)
-        .into_par_iter()
-        .map_init(
-            || template.clone(),
-            |ev, flat| {
-                let (i_wd, i_ws, i_ti) = (flat / (ns * nt), (flat / nt) % ns, flat % nt);
-                ev.set_conditions(&FlowConditions {
-                    wind_direction_deg: axes.wind_directions_deg[i_wd],
-                    wind_speed_mps: axes.wind_speeds_mps[i_ws],
-                    turbulence_intensity: axes.turbulence_intensities[i_ti],
-                    ..*base
-                })?;
-                let opt = method.optimize(ev)?;
-                progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
-                Ok(opt)
-            },
-        )
-        .collect::<Result<Vec<_>>>()?;
-
-    // Nested [direction][speed][TI] arrays, as the file format stores them.
-    fn cube<T>(nd: usize, ns: usize, nt: usize, f: impl Fn(usize) -> T) -> Vec<Vec<Vec<T>>> {
-        (0..nd)
-            .map(|d| {
-                (0..ns)
-                    .map(|s| (0..nt).map(|t| f((d * ns + s) * nt + t)).collect())
-                    .collect()
-            })
-            .collect()
-    }
-    let mut provenance = serde_json::Map::new();
-    let names: Vec<&str> = farm
-        .turbine_types()
-        .iter()
-        .map(|t| t.name.as_str())
-        .collect();
-    provenance.insert("turbine_type".into(), names.join(",").into());
-    provenance.insert("wake_model".into(), model.wake.name().into());
-    // wakesteer's model extensions, where they change the model.
-    for (key, value) in [
-        ("deflection_gain", model.deflection_gain),
-        ("expansion_scale", model.expansion_scale),
-    ] {
-        #[allow(clippy::float_cmp, reason = "recorded unless exactly the default")]
-        if value != 1.0 {
-            provenance.insert(key.into(), value.into());
-        }
-    }
-    provenance.insert("method".into(), method.name().into());
-    match method {
-        Method::BruteForce(b) => {
-            provenance.insert("step_deg".into(), b.step_deg.into());
-            provenance.insert("tie_rows".into(), b.tie_rows.into());
-            if let Some(r) = b.refine_step_deg {
-                provenance.insert("refine_step_deg".into(), r.into());
-            }
-        }
-        Method::SerialRefine(s) => {
-            provenance.insert("ny_passes".into(), serde_json::json!(s.ny_passes));
-        }
-    }
-    let table = YawTable {
-        format: FORMAT.into(),
-        version: VERSION,
-        turbine_names: (1..=farm.len()).map(|k| format!("T{k}")).collect(),
-        wind_directions_deg: axes.wind_directions_deg.clone(),
-        wind_speeds_mps: axes.wind_speeds_mps.clone(),
-        turbulence_intensities: axes.turbulence_intensities.clone(),
-        wake_centre_distance_m: optima[0].wake_centre_distance_m,
-        yaw_deg: cube(nd, ns, nt, |i| optima[i].yaw_deg.clone()),
-        wake_centre_m: cube(nd, ns, nt, |i| optima[i].wake_centre_m.clone()),
-        farm_power_w: cube(nd, ns, nt, |i| optima[i].farm_power_w),
-        baseline_farm_power_w: cube(nd, ns, nt, |i| optima[i].baseline_farm_power_w),
-        provenance,
-    };
-    table.validate()?;
-    Ok(table)
 }
 
 fn check_axis(field: &str, axis: &[f64], range: Option<(f64, f64)>) -> Result<()> {
@@ -196,7 +99,7 @@ fn check_axis(field: &str, axis: &[f64], range: Option<(f64, f64)>) -> Result<()
     Ok(())
 }
 
-fn check_axes(wd: &[f64], ws: &[f64], ti: &[f64]) -> Result<()> {
+pub(crate) fn check_axes(wd: &[f64], ws: &[f64], ti: &[f64]) -> Result<()> {
     check_axis("wind_directions_deg", wd, Some((0.0, 360.0)))?;
     check_axis("wind_speeds_mps", ws, Some((0.0, f64::INFINITY)))?;
     check_axis(
@@ -261,11 +164,11 @@ impl YawTable {
                 hint: "expected `wakesteer-yaw-table`",
             });
         }
-        if self.version != VERSION {
+        if !READ_VERSIONS.contains(&self.version) {
             return Err(FlorisError::Unsupported {
                 option: "version".into(),
                 value: self.version.to_string(),
-                hint: "this reader knows version 1",
+                hint: "this reader knows versions 1 and 2",
             });
         }
         check_axes(
@@ -294,7 +197,21 @@ impl YawTable {
             check_cube4(field, v, (shape.0, shape.1, shape.2, nk))?;
         }
         check_cube("farm_power_w", &self.farm_power_w, shape)?;
-        check_cube("baseline_farm_power_w", &self.baseline_farm_power_w, shape)
+        check_cube("baseline_farm_power_w", &self.baseline_farm_power_w, shape)?;
+        crate::error::non_negative("direction_std_deg", self.direction_std_deg)?;
+        if let Some(t) = self.continuity_tolerance_pct {
+            crate::error::non_negative("continuity_tolerance_pct", t)?;
+        }
+        if let Some(m) = &self.node_method {
+            check_len("node_method", m.len(), shape.0)?;
+            for (d, a) in m.iter().enumerate() {
+                check_len(&format!("node_method[{d}]"), a.len(), shape.1)?;
+                for (s, b) in a.iter().enumerate() {
+                    check_len(&format!("node_method[{d}][{s}]"), b.len(), shape.2)?;
+                }
+            }
+        }
+        Ok(())
     }
 
     /// The JSON document (pretty-printed).
