@@ -6,6 +6,10 @@
 //! value, is left out of the scheduling mean for that quantity, and after
 //! `missing_timeout_s` without a valid direction takes the farm's direction instead.
 //!
+//! The scheduling direction's hysteresis keeps the direction still; `branch_hysteresis_deg`
+//! adds one where it matters most, at the table's branch switches (the lookup's, see
+//! [`crate::YawTable::interpolate_on_branch_into`]).
+//!
 //! A *wrong* direction (a biased vane) is caught by its disagreement with the others: with
 //! `direction_outlier_deg` set, a turbine whose low-passed measured direction is further than
 //! that from the median over every turbine that measured one is rejected
@@ -33,6 +37,13 @@ pub struct ConditionFilterConfig {
     pub hysteresis_mps: f64,
     /// Hysteresis band on the scheduling TI (fraction).
     pub hysteresis_ti: f64,
+    /// Hysteresis (deg) on the table's **branch**: at a direction interval across which the
+    /// table's set-points change branch (±25° mirror images), the feedforward holds the side it
+    /// is on until the scheduling direction is more than this past the interval's midpoint
+    /// ([`crate::YawTable::interpolate_on_branch_into`]; docs/farm-controller.md, "Branch
+    /// hysteresis"). `None` (default): interpolate linearly across the switch, as between any
+    /// two nodes.
+    pub branch_hysteresis_deg: Option<f64>,
     /// Turbines whose (filtered) measurements are averaged into the farm's scheduling conditions;
     /// `None` means all. The front row is the natural choice.
     pub reference_turbines: Option<Vec<String>>,
@@ -52,6 +63,7 @@ impl Default for ConditionFilterConfig {
             hysteresis_deg: 0.0,
             hysteresis_mps: 0.0,
             hysteresis_ti: 0.0,
+            branch_hysteresis_deg: None,
             reference_turbines: None,
             missing_timeout_s: 60.0,
             direction_outlier_deg: None,
@@ -72,6 +84,9 @@ impl ConditionFilterConfig {
         }
         if let Some(v) = self.direction_outlier_deg {
             crate::pi::check_positive("conditions.direction_outlier_deg", v)?;
+        }
+        if let Some(v) = self.branch_hysteresis_deg {
+            check_non_negative("conditions.branch_hysteresis_deg", v)?;
         }
         Ok(())
     }
@@ -141,6 +156,7 @@ struct TurbineWind {
 pub(crate) struct ConditionFilter {
     /// Ts/(τ+Ts).
     alpha: f64,
+    branch_hysteresis_deg: Option<f64>,
     hysteresis: Conditions,
     missing_timeout_s: f64,
     outlier_deg: Option<f64>,
@@ -175,6 +191,7 @@ impl ConditionFilter {
         };
         Self {
             alpha: ts_s / (config.time_constant_s + ts_s),
+            branch_hysteresis_deg: config.branch_hysteresis_deg,
             hysteresis: Conditions {
                 wind_direction_deg: config.hysteresis_deg,
                 wind_speed_mps: config.hysteresis_mps,
@@ -400,6 +417,11 @@ impl ConditionFilter {
     /// The farm's scheduling conditions.
     pub(crate) fn scheduled(&self) -> Conditions {
         self.scheduled
+    }
+
+    /// The hysteresis on the table's branch, if the lookup holds branches.
+    pub(crate) fn branch_hysteresis_deg(&self) -> Option<f64> {
+        self.branch_hysteresis_deg
     }
 
     /// How many reference turbines each scheduling quantity was averaged over at the last step.

@@ -7,7 +7,7 @@ use crate::config::{Baseline, ControllerConfig, FeedforwardConfig, Mode, TableSo
 use crate::error::{ConfigError, MeasurementError};
 use crate::limits::ActuatorLimits;
 use crate::pi::DiscretePi;
-use crate::table::{Conditions, TiInterpolation, YawTable};
+use crate::table::{BranchState, Conditions, TiInterpolation, YawTable};
 
 /// What one turbine reports at a controller step. NaN marks a value that is missing (a lost
 /// sensor): the step goes on and reports the turbine as degraded ([`MeasurementStatus`]). An
@@ -144,7 +144,8 @@ impl YawCommands {
 #[derive(Debug, Clone)]
 enum Feedforward {
     Table {
-        table: YawTable,
+        /// Boxed: a table is much larger than the fixed variant.
+        table: Box<YawTable>,
         ti: TiInterpolation,
     },
     Fixed {
@@ -218,6 +219,8 @@ pub struct FarmController {
     /// exp(−Ts/τ_decay).
     decay_factor: f64,
     filter: ConditionFilter,
+    /// The side of a table's branch switch the lookup holds (with `branch_hysteresis_deg`).
+    branch: BranchState,
     /// Scratch for the table lookup (no allocation per step).
     ff_yaw_deg: Vec<f64>,
     ff_wake_m: Vec<f64>,
@@ -275,7 +278,7 @@ impl FarmController {
                 }),
                 Some(table),
             ) => Some(Feedforward::Table {
-                table: table.select_turbines(&config.turbine_names)?,
+                table: Box::new(table.select_turbines(&config.turbine_names)?),
                 ti: *ti_interpolation,
             }),
             (Some(FeedforwardConfig::Table { .. }), None) => {
@@ -339,6 +342,7 @@ impl FarmController {
             dropout_timeout_s,
             decay_factor,
             filter: ConditionFilter::new(&config.conditions, reference, n, config.ts_s),
+            branch: BranchState::default(),
             ff_yaw_deg: vec![0.0; n],
             ff_wake_m: vec![0.0; n],
             previous_time_s: f64::NAN,
@@ -560,12 +564,23 @@ impl FarmController {
         });
         let steering = matches!(self.mode, Mode::Feedforward | Mode::FeedforwardFeedback);
         if let (true, Some(Feedforward::Table { table, ti })) = (steering, &self.feedforward) {
-            table.interpolate_into(
-                &self.filter.scheduled(),
-                *ti,
-                &mut self.ff_yaw_deg,
-                &mut self.ff_wake_m,
-            );
+            let scheduled = self.filter.scheduled();
+            match self.filter.branch_hysteresis_deg() {
+                Some(h) => table.interpolate_on_branch_into(
+                    &scheduled,
+                    *ti,
+                    h,
+                    &mut self.branch,
+                    &mut self.ff_yaw_deg,
+                    &mut self.ff_wake_m,
+                ),
+                None => table.interpolate_into(
+                    &scheduled,
+                    *ti,
+                    &mut self.ff_yaw_deg,
+                    &mut self.ff_wake_m,
+                ),
+            }
         }
         let ts = self.ts_s;
         for k in 0..self.names.len() {

@@ -85,4 +85,4 @@ pub use controller::{
 pub use error::{ConfigError, MeasurementError, TableError};
 pub use limits::ActuatorLimits;
 pub use pi::{AntiWindup, DiscretePi, Discretisation, PiGains};
-pub use table::{Conditions, TiInterpolation, YawTable, YawTableFile};
+pub use table::{BranchState, Conditions, TiInterpolation, YawTable, YawTableFile};

@@ -107,6 +107,51 @@ pub struct YawTable {
     continuity_tolerance_pct: Option<f64>,
     /// Flattened `[i_wd][i_ws][i_ti]`, if the file has it.
     node_method: Option<Vec<String>>,
+    /// `branch_switch[j]`: the set-points change branch between direction node j and the next
+    /// (j + 1, or node 0 after the last on a full circle) in some (speed, TI) column.
+    branch_switch: Vec<bool>,
+    /// The `j` with `branch_switch[j]`, increasing.
+    switch_intervals: Vec<usize>,
+}
+
+/// A sign change of one turbine's yaw between neighbouring nodes is a branch switch when at
+/// least one of the two yaws is larger than this (deg) in magnitude (docs/yaw-table-format.md,
+/// "Branches").
+pub const SIGN_FLIP_MIN_DEG: f64 = 5.0;
+
+/// Whether yaws `a` and `b` (deg) of one turbine are on different branches.
+fn is_sign_flip(a: f64, b: f64) -> bool {
+    a * b < 0.0 && a.abs().max(b.abs()) > SIGN_FLIP_MIN_DEG
+}
+
+/// The state of [`YawTable::interpolate_on_branch_into`]'s hysteresis: the side of a branch
+/// switch the lookup holds while the direction is at it, and the last direction looked up.
+/// Start from `BranchState::default()` (nothing held, no history).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct BranchState {
+    held: Option<HeldSide>,
+    last_direction_deg: Option<f64>,
+}
+
+/// One side of a branch switch: the switch interval (its lower node's index) and whether the
+/// upper node's values are held.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct HeldSide {
+    interval: usize,
+    upper: bool,
+}
+
+impl BranchState {
+    /// The direction node whose values the lookup holds at a branch switch, if it holds one.
+    pub fn held_node(&self, table: &YawTable) -> Option<usize> {
+        self.held.map(|h| {
+            if h.upper {
+                table.upper_node(h.interval)
+            } else {
+                h.interval
+            }
+        })
+    }
 }
 
 /// One axis' share of an interpolation: value = (1 − w)·node[lo] + w·node[hi].
@@ -214,6 +259,8 @@ impl YawTableFile {
             None => None,
         };
         let directions_periodic = is_periodic(&self.wind_directions_deg);
+        let branch_switch = branch_switches(&yaw_deg, dims, n_turbines, directions_periodic);
+        let switch_intervals = switch_intervals(&branch_switch);
         Ok(YawTable {
             turbine_names: self.turbine_names,
             wind_directions_deg: self.wind_directions_deg,
@@ -228,8 +275,45 @@ impl YawTableFile {
             direction_std_deg: self.direction_std_deg,
             continuity_tolerance_pct: self.continuity_tolerance_pct,
             node_method,
+            branch_switch,
+            switch_intervals,
         })
     }
+}
+
+/// Per direction interval (node j → the next), whether some (speed, TI) column's set-points
+/// change branch across it; the last interval is the wrap to node 0 on a full circle, never a
+/// switch on a sector.
+fn branch_switches(
+    yaw_deg: &[f64],
+    dims: [usize; 3],
+    n_turbines: usize,
+    periodic: bool,
+) -> Vec<bool> {
+    let [nd, ns, nt] = dims;
+    let column = ns * nt * n_turbines;
+    (0..nd)
+        .map(|j| {
+            let next = if j + 1 < nd {
+                j + 1
+            } else if periodic && nd > 1 {
+                0
+            } else {
+                return false;
+            };
+            let (a, b) = (
+                &yaw_deg[j * column..(j + 1) * column],
+                &yaw_deg[next * column..(next + 1) * column],
+            );
+            a.iter().zip(b).any(|(&x, &y)| is_sign_flip(x, y))
+        })
+        .collect()
+}
+
+fn switch_intervals(branch_switch: &[bool]) -> Vec<usize> {
+    (0..branch_switch.len())
+        .filter(|&j| branch_switch[j])
+        .collect()
 }
 
 fn check_axis(axis: &'static str, values: &[f64]) -> Result<(), TableError> {
@@ -512,9 +596,18 @@ impl YawTable {
                 .flat_map(|node| columns.iter().map(move |&c| flat[node * n_old + c]))
                 .collect()
         };
+        let yaw_deg = pick(&self.yaw_deg);
+        let dims = [
+            self.wind_directions_deg.len(),
+            self.wind_speeds_mps.len(),
+            self.turbulence_intensities.len(),
+        ];
+        let branch_switch = branch_switches(&yaw_deg, dims, names.len(), self.directions_periodic);
         Ok(Self {
             turbine_names: names.iter().map(|n| n.as_ref().to_string()).collect(),
-            yaw_deg: pick(&self.yaw_deg),
+            switch_intervals: switch_intervals(&branch_switch),
+            branch_switch,
+            yaw_deg,
             wake_centre_m: pick(&self.wake_centre_m),
             ..self.clone()
         })
@@ -571,10 +664,151 @@ impl YawTable {
         yaw_deg: &mut [f64],
         wake_centre_m: &mut [f64],
     ) {
+        let wd = self.direction_weight(conditions.wind_direction_deg);
+        self.interpolate_with(wd, conditions, ti, yaw_deg, wake_centre_m);
+    }
+
+    /// [`Self::interpolate_into`], but never across a **branch switch** (docs/yaw-table-format.md,
+    /// "Branches"): in a direction interval across which the set-points change branch, the
+    /// values are one node's — the nearer one's, and, once held, that node's until the direction
+    /// is more than `hysteresis_deg` past the interval's midpoint (then the other node's), or
+    /// back beyond the held node. `state` carries the held side from one call to the next
+    /// (docs/farm-controller.md, "Branch hysteresis"). Allocates nothing.
+    ///
+    /// # Panics
+    /// If an output slice is not `n_turbines()` long.
+    pub fn interpolate_on_branch_into(
+        &self,
+        conditions: &Conditions,
+        ti: TiInterpolation,
+        hysteresis_deg: f64,
+        state: &mut BranchState,
+        yaw_deg: &mut [f64],
+        wake_centre_m: &mut [f64],
+    ) {
+        let wd = self.branch_weight(conditions.wind_direction_deg, hysteresis_deg, state);
+        self.interpolate_with(wd, conditions, ti, yaw_deg, wake_centre_m);
+    }
+
+    /// Whether the set-points change branch between direction node `j` and the next (node
+    /// `j + 1`, or node 0 after the last on a full circle).
+    pub fn is_branch_switch(&self, j: usize) -> bool {
+        self.branch_switch.get(j).copied().unwrap_or(false)
+    }
+
+    /// The upper node of direction interval `j`.
+    fn upper_node(&self, j: usize) -> usize {
+        (j + 1) % self.wind_directions_deg.len()
+    }
+
+    /// The midpoint (deg) and half width of direction interval `j`.
+    fn interval_midpoint(&self, j: usize) -> (f64, f64) {
+        let lo = self.wind_directions_deg[j];
+        let half_gap = 0.5 * wrap_360(self.wind_directions_deg[self.upper_node(j)] - lo);
+        (lo + half_gap, half_gap)
+    }
+
+    /// The direction weight with the branch hysteresis (see
+    /// [`Self::interpolate_on_branch_into`]): a held side is kept until the direction is more
+    /// than `hysteresis_deg` past the switch's midpoint, or back beyond the held node; a switch
+    /// the direction has crossed since the last lookup by no more than `hysteresis_deg` holds
+    /// the side it came from; otherwise the nearer node of a switch interval is held.
+    fn branch_weight(
+        &self,
+        wind_direction_deg: f64,
+        hysteresis_deg: f64,
+        state: &mut BranchState,
+    ) -> AxisWeight {
+        let d = wind_direction_deg;
+        let previous = state.last_direction_deg.replace(d);
+        state.held = self.held_side(d, previous, hysteresis_deg, state.held);
+        match state.held {
+            Some(HeldSide { interval, upper }) => {
+                let i = if upper {
+                    self.upper_node(interval)
+                } else {
+                    interval
+                };
+                AxisWeight {
+                    lo: i,
+                    hi: i,
+                    w: 0.0,
+                }
+            }
+            None => self.direction_weight(d),
+        }
+    }
+
+    /// The side of a switch the lookup at `d` holds, given the last direction and held side.
+    fn held_side(
+        &self,
+        d: f64,
+        previous: Option<f64>,
+        hysteresis_deg: f64,
+        held: Option<HeldSide>,
+    ) -> Option<HeldSide> {
+        // A switch released because the direction is back beyond the held node: the lookup is on
+        // that node's side of it, whatever the last direction was.
+        let mut released = None;
+        if let Some(HeldSide { interval, upper }) = held {
+            let (mid, half_gap) = self.interval_midpoint(interval);
+            // Position from the switch's midpoint, + toward the upper node.
+            let p = wrap_180(d - mid);
+            let upper = if upper {
+                p >= -hysteresis_deg
+            } else {
+                p > hysteresis_deg
+            };
+            let beyond_own_node = if upper { p > half_gap } else { p < -half_gap };
+            if !beyond_own_node {
+                return Some(HeldSide { interval, upper });
+            }
+            released = Some(interval);
+        }
+        // Switches crossed since the last lookup (along the shorter arc): the one the direction
+        // is least far past, if within the hysteresis, keeps the side it was crossed from.
+        if let Some(previous) = previous {
+            let travel = wrap_180(d - previous);
+            let mut nearest: Option<(f64, usize)> = None;
+            for &j in self
+                .switch_intervals
+                .iter()
+                .filter(|&&j| Some(j) != released)
+            {
+                let (mid, _) = self.interval_midpoint(j);
+                let t = wrap_180(mid - previous);
+                let crossed = (travel > 0.0 && t > 0.0 && t < travel)
+                    || (travel < 0.0 && t < 0.0 && t > travel);
+                let past = (travel - t).abs();
+                if crossed && past <= hysteresis_deg && nearest.is_none_or(|(p, _)| past < p) {
+                    nearest = Some((past, j));
+                }
+            }
+            if let Some((_, interval)) = nearest {
+                return Some(HeldSide {
+                    interval,
+                    upper: travel < 0.0,
+                });
+            }
+        }
+        let wd = self.direction_weight(d);
+        (wd.lo != wd.hi && self.branch_switch[wd.lo]).then_some(HeldSide {
+            interval: wd.lo,
+            upper: wd.w > 0.5,
+        })
+    }
+
+    fn interpolate_with(
+        &self,
+        wd: AxisWeight,
+        conditions: &Conditions,
+        ti: TiInterpolation,
+        yaw_deg: &mut [f64],
+        wake_centre_m: &mut [f64],
+    ) {
         let n = self.n_turbines();
         assert_eq!(yaw_deg.len(), n, "yaw_deg output length");
         assert_eq!(wake_centre_m.len(), n, "wake_centre_m output length");
-        let wd = self.direction_weight(conditions.wind_direction_deg);
         let ws = clamped_weight(&self.wind_speeds_mps, conditions.wind_speed_mps);
         let tw = match ti {
             TiInterpolation::Linear => clamped_weight(

@@ -12,8 +12,8 @@ use common::synthetic::{Scenario, SyntheticFarm, model, no_observations};
 use farm_controller::adapt::{AdaptiveConfig, AdaptiveFeedforward};
 
 use farm_controller::{
-    ControllerConfig, FarmController, FeedbackConfig, FeedforwardConfig, Measurements, Mode,
-    TurbineMeasurement, YawTable,
+    ConditionFilterConfig, ControllerConfig, FarmController, FeedbackConfig, FeedforwardConfig,
+    Measurements, Mode, TurbineMeasurement, YawTable,
 };
 
 struct Counting;
@@ -68,7 +68,12 @@ fn step_allocates_nothing() {
             decay_time_s: 10.0,
         }),
         actuator: Default::default(),
-        conditions: Default::default(),
+        // The fixture changes branch between 270° (+30°) and 280° (−10°), where the directions
+        // below pass: the branch lookup's hysteresis runs too.
+        conditions: ConditionFilterConfig {
+            branch_hysteresis_deg: Some(2.0),
+            ..Default::default()
+        },
         base_dir: None,
     };
     let mut c = FarmController::with_table(&config, table).unwrap();
@@ -87,7 +92,7 @@ fn step_allocates_nothing() {
     c.step(0.0, &m).unwrap();
     let before = allocations();
     for i in 1..500 {
-        m.turbines[0].wind_direction_deg = 265.0 + (i % 11) as f64;
+        m.turbines[0].wind_direction_deg = 265.0 + (i % 21) as f64;
         m.turbines[1].wake_centre_m = if i % 7 < 3 { None } else { Some(-20.0) };
         // Lost sensors: held, then the farm's direction, and left out of the schedule.
         m.turbines[1].wind_direction_deg = if i % 13 < 8 { f64::NAN } else { 270.0 };
