@@ -151,6 +151,8 @@ static SUBS: &[Sub] = &[
             ("--tis", &["0.06", "0.06,0.1"]),
             ("--method", &["serial-refine", "brute"]),
             ("--step-deg", &["5", "10"]),
+            ("--direction-std-deg", &["1.5", "-1", "nan"]),
+            ("--continuity-tolerance-pct", &["0.1", "-0.1"]),
             ("--out", &["t.json", "/nonexistent/dir/t.json"]),
         ],
     },

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use clap::Args as ClapArgs;
-use floris_core::table::{TableAxes, build_table};
+use floris_core::table::{TableAxes, TableOptions, build_table_with};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::optimize::OptimizerArgs;
@@ -29,6 +29,16 @@ pub struct Args {
     /// Optimiser options.
     #[command(flatten)]
     pub optimizer: OptimizerArgs,
+    /// Robust set-points: maximise the expected farm power over a wind-direction uncertainty of
+    /// this standard deviation (deg; FLORIS's UncertainFlorisModel, Serial-Refine only); 0: the
+    /// nominal power.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub direction_std_deg: f64,
+    /// A branch-consistent table: at each direction the set-point nearest the previous
+    /// direction's among those within this percentage of the best (docs/yaw-table-format.md);
+    /// unset: each condition's optimum alone.
+    #[arg(long, allow_hyphen_values = true)]
+    pub continuity_tolerance_pct: Option<f64>,
     /// Output file.
     #[arg(long)]
     pub out: PathBuf,
@@ -100,12 +110,18 @@ pub fn run(args: Args) -> Result<()> {
         ProgressStyle::with_template("{bar:40} {pos}/{len} conditions, {elapsed} (eta {eta})")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let table = build_table(
+    let options = TableOptions {
+        direction_std_deg: args.direction_std_deg,
+        continuity_tolerance_pct: args.continuity_tolerance_pct,
+        abreast: None,
+    };
+    let table = build_table_with(
         &case.farm,
         &case.model,
         &base,
         &axes,
         &method,
+        &options,
         &|done, total| {
             bar.set_length(total as u64);
             // Workers finish out of order; never move the bar back.
@@ -113,7 +129,8 @@ pub fn run(args: Args) -> Result<()> {
                 bar.set_position(done as u64);
             }
         },
-    )?;
+    )?
+    .table;
     bar.finish();
     table.write(&args.out)?;
     println!(
