@@ -15,19 +15,34 @@ use std::time::Instant;
 
 use floris_core::optimize::{Method, SerialRefine, YawBounds};
 use floris_core::table::{
-    AbreastBruteForce, NodeMethod, TableAxes, TableOptions, YawTable, build_table, build_table_with,
+    AbreastBruteForce, NodeMethod, TableAxes, TableBuild, TableOptions, YawTable, build_table,
+    build_table_with,
 };
-use floris_core::{Farm, FarmModel, FlowConditions, library};
+use floris_core::{Farm, FarmModel, FlowConditions};
 
-fn farm(rows: usize, columns: usize) -> Farm {
-    Farm::grid(
-        rows,
-        columns,
-        7.0,
-        5.0,
-        library::turbine("dtu_10MW").unwrap(),
+#[path = "../benches/common/mod.rs"]
+mod common;
+use common::grid as farm;
+
+/// Builds the table at 8 m/s, TI 6 %, with the wall time it took.
+fn timed(
+    farm: &Farm,
+    directions: &[f64],
+    method: &Method,
+    options: &TableOptions,
+) -> (TableBuild, f64) {
+    let start = Instant::now();
+    let built = build_table_with(
+        farm,
+        &FarmModel::default(),
+        &FlowConditions::default(),
+        &axes(directions.to_vec()),
+        method,
+        options,
+        &|_, _| {},
     )
-    .unwrap()
+    .unwrap();
+    (built, start.elapsed().as_secs_f64())
 }
 
 fn axes(directions_deg: Vec<f64>) -> TableAxes {
@@ -111,18 +126,7 @@ fn main() {
                     },
                 ),
             ] {
-                let start = Instant::now();
-                let built = build_table_with(
-                    &farm,
-                    &FarmModel::default(),
-                    &base,
-                    &axes(directions.clone()),
-                    &m,
-                    &options,
-                    &|_, _| {},
-                )
-                .unwrap();
-                let seconds = start.elapsed().as_secs_f64();
+                let (built, seconds) = timed(&farm, &directions, &m, &options);
                 let method = built.table.node_method.as_ref().map(|m| m[at_270][0][0]);
                 show(label, &built.table, seconds, method);
             }
@@ -132,7 +136,6 @@ fn main() {
             let sigma: f64 = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(0.0);
             let directions: Vec<f64> = (0..n).map(|i| 265.0 + i as f64).collect();
             let farm = farm(10, 10);
-            let base = FlowConditions::default();
             let m = method(25.0);
             for (label, options) in [
                 (
@@ -150,18 +153,7 @@ fn main() {
                     },
                 ),
             ] {
-                let start = Instant::now();
-                let built = build_table_with(
-                    &farm,
-                    &FarmModel::default(),
-                    &base,
-                    &axes(directions.clone()),
-                    &m,
-                    &options,
-                    &|_, _| {},
-                )
-                .unwrap();
-                let seconds = start.elapsed().as_secs_f64();
+                let (built, seconds) = timed(&farm, &directions, &m, &options);
                 let gain: Vec<String> = (0..n)
                     .map(|d| {
                         let t = &built.table;
