@@ -72,7 +72,9 @@ def table(client, model, directions, speeds, tis, chunks: int | None = None,
     ]
     parts = client.gather(futures)
     out = dict(parts[0])
-    for key in ("wind_directions_deg", "yaw_deg", "wake_centre_m", "farm_power_w", "baseline_farm_power_w"):
+    along_directions = ("wind_directions_deg", "yaw_deg", "wake_centre_m", "farm_power_w",
+                        "baseline_farm_power_w", "node_method")
+    for key in along_directions:
         out[key] = [v for p in parts for v in p[key]]
     return out
 
