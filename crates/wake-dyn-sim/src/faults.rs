@@ -5,25 +5,6 @@
 use crate::error::SimError;
 use crate::sim::Simulation;
 
-/// The plant faults of every turbine (all off by default).
-#[derive(Debug, Clone, Default, PartialEq)]
-pub(crate) struct PlantFaults {
-    /// Per turbine: the turbine is shut down (power, thrust and induction 0: no wake).
-    pub(crate) shut_down: Vec<bool>,
-    /// Per turbine: the lidar's mounting error (deg, added to its pose; the lidar and whoever
-    /// reads it still take the beams as aimed from the nacelle direction).
-    pub(crate) lidar_offset_deg: Vec<f64>,
-}
-
-impl PlantFaults {
-    pub(crate) fn new(n: usize) -> Self {
-        Self {
-            shut_down: vec![false; n],
-            lidar_offset_deg: vec![0.0; n],
-        }
-    }
-}
-
 impl Simulation {
     fn fault_turbine(&self, field: &str, k: usize) -> Result<usize, SimError> {
         let n = self.farm().len();

@@ -53,22 +53,25 @@
 
 pub mod actuator;
 pub mod chain;
+mod config;
 pub mod diagnostics;
 pub mod error;
 mod faults;
 mod field;
 pub mod inflow;
+mod lidar_bank;
 pub mod meander;
+mod measurements;
+mod rotor;
 mod sim;
 pub mod turbulence;
 
 pub use actuator::{YawActuator, YawActuatorConfig};
+pub use config::{LidarConfig, STEERED_SCAN_HALF_WIDTH_D, STEERED_SCAN_POINTS, SimConfig};
 pub use error::SimError;
 pub use field::FlowSnapshot;
 pub use inflow::{Domain, InflowEvent, MeanWind, MeanWindSeries};
 pub use meander::MeanderProfile;
-pub use sim::{
-    LidarConfig, LidarScan, Measurements, STEERED_SCAN_HALF_WIDTH_D, STEERED_SCAN_POINTS,
-    SimConfig, Simulation, TurbineMeasurement,
-};
+pub use measurements::{LidarScan, Measurements, TurbineMeasurement};
+pub use sim::Simulation;
 pub use turbulence::{Meander, TurbulenceConfig, TurbulenceField};
