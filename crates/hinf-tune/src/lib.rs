@@ -52,6 +52,7 @@
 // deterministic results exactly.
 #![cfg_attr(not(test), warn(clippy::float_cmp))]
 
+mod balance;
 pub mod error;
 pub mod norm;
 pub mod poly;

@@ -74,7 +74,7 @@ pub fn hinf_norm(ss: &StateSpace) -> Result<HinfNorm, NormError> {
     for _ in 0..60 {
         let gamma = (1.0 + 2.0 * REL_TOL) * best.0.max(f64::MIN_POSITIVE);
         fill_hamiltonian(ss, gamma, &mut h);
-        crate::ss::balance_in_place(&mut h);
+        crate::balance::balance_in_place(&mut h);
         let ev = h
             .eigenvalues()
             .map_err(|_| crate::error::ModelError::Eigen {

@@ -92,7 +92,7 @@ pub fn roots(p: &[f64]) -> Result<Vec<c64>, ModelError> {
             0.0
         }
     });
-    crate::ss::balance_in_place(&mut comp);
+    crate::balance::balance_in_place(&mut comp);
     let ev = comp.eigenvalues().map_err(|_| ModelError::Eigen {
         what: "polynomial roots",
     })?;

@@ -1,5 +1,8 @@
 //! State-space realisations with one input and p outputs: ẋ = A x + B u, y = C x + D u.
 
+// Public here since before the balancing had its own module.
+pub use crate::balance::balance_in_place;
+use crate::error::ModelError;
 use crate::tf::Tf;
 use faer::{Mat, c64};
 
@@ -101,14 +104,7 @@ impl StateSpace {
     }
 
     /// One classical RK4 step of length h with constant input u; `k` (4 rows) and `tmp` are scratch.
-    pub(crate) fn rk4_step(
-        &self,
-        x: &mut [f64],
-        u: f64,
-        h: f64,
-        k: &mut [Vec<f64>],
-        tmp: &mut [f64],
-    ) {
+    fn rk4_step(&self, x: &mut [f64], u: f64, h: f64, k: &mut [Vec<f64>], tmp: &mut [f64]) {
         let n = self.order();
         self.derivative(x, u, &mut k[0]);
         for i in 0..n {
@@ -185,56 +181,41 @@ impl StateSpace {
     }
 }
 
+/// The step response lives here rather than in `tf`: it is simulated on the state-space
+/// realisation (and `tf` needs nothing of `ss`).
+impl Tf {
+    /// Unit-step response at the given times (s), simulated from the state-space realisation by
+    /// classical RK4 with sub-steps finer than the fastest pole; the delay shifts the response.
+    pub fn step_response(&self, time_s: &[f64]) -> Result<Vec<f64>, ModelError> {
+        let ss = StateSpace::from_tf(&self.without_delay());
+        let fastest = self.poles()?.iter().map(|p| p.norm()).fold(1e-12, f64::max);
+        let h_max = 0.05 / fastest;
+        let n = ss.order();
+        let mut x = vec![0.0; n];
+        let mut t = 0.0;
+        let mut out = Vec::with_capacity(time_s.len());
+        let mut k = vec![vec![0.0; n]; 4];
+        let mut tmp = vec![0.0; n];
+        for &ti in time_s {
+            let target = ti - self.delay_s();
+            if target <= 0.0 {
+                out.push(0.0);
+                continue;
+            }
+            while t < target {
+                let h = (target - t).min(h_max);
+                ss.rk4_step(&mut x, 1.0, h, &mut k, &mut tmp);
+                t += h;
+            }
+            out.push(ss.output(&x, 1.0)[0]);
+        }
+        Ok(out)
+    }
+}
+
 /// |re| + |im|: a cheap magnitude for pivot choice.
 fn l1(z: c64) -> f64 {
     z.re.abs() + z.im.abs()
-}
-
-/// Balances a square matrix in place by a diagonal similarity D⁻¹MD with power-of-two entries
-/// (Parlett–Reinsch, as LAPACK's gebal). faer's eigenvalue routines do not balance, and badly
-/// scaled matrices (companion forms, Hamiltonians) then lose digits. Returns D's diagonal.
-pub fn balance_in_place(m: &mut Mat<f64>) -> Vec<f64> {
-    let n = m.nrows();
-    let mut d = vec![1.0; n];
-    for _ in 0..100 {
-        let mut done = true;
-        for i in 0..n {
-            let (mut c, mut r) = (0.0, 0.0);
-            for j in 0..n {
-                if j != i {
-                    c += m[(j, i)].abs();
-                    r += m[(i, j)].abs();
-                }
-            }
-            if c == 0.0 || r == 0.0 {
-                continue;
-            }
-            let s = c + r;
-            let (mut f, mut cc, mut rr) = (1.0, c, r);
-            while cc < rr / 2.0 {
-                cc *= 2.0;
-                rr /= 2.0;
-                f *= 2.0;
-            }
-            while cc >= rr * 2.0 {
-                cc /= 2.0;
-                rr *= 2.0;
-                f /= 2.0;
-            }
-            if cc + rr < 0.95 * s {
-                done = false;
-                d[i] *= f;
-                for j in 0..n {
-                    m[(j, i)] *= f;
-                    m[(i, j)] /= f;
-                }
-            }
-        }
-        if done {
-            break;
-        }
-    }
-    d
 }
 
 #[cfg(test)]

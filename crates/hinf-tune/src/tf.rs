@@ -216,34 +216,6 @@ impl Tf {
         let (n, d) = pade_coefficients(self.delay_s, order);
         Ok(self.without_delay().series(&Tf::rational(&n, &d)?))
     }
-
-    /// Unit-step response at the given times (s), simulated from the state-space realisation by
-    /// classical RK4 with sub-steps finer than the fastest pole; the delay shifts the response.
-    pub fn step_response(&self, time_s: &[f64]) -> Result<Vec<f64>, ModelError> {
-        let ss = crate::ss::StateSpace::from_tf(&self.without_delay());
-        let fastest = self.poles()?.iter().map(|p| p.norm()).fold(1e-12, f64::max);
-        let h_max = 0.05 / fastest;
-        let n = ss.order();
-        let mut x = vec![0.0; n];
-        let mut t = 0.0;
-        let mut out = Vec::with_capacity(time_s.len());
-        let mut k = vec![vec![0.0; n]; 4];
-        let mut tmp = vec![0.0; n];
-        for &ti in time_s {
-            let target = ti - self.delay_s;
-            if target <= 0.0 {
-                out.push(0.0);
-                continue;
-            }
-            while t < target {
-                let h = (target - t).min(h_max);
-                ss.rk4_step(&mut x, 1.0, h, &mut k, &mut tmp);
-                t += h;
-            }
-            out.push(ss.output(&x, 1.0)[0]);
-        }
-        Ok(out)
-    }
 }
 
 /// Diagonal Padé coefficients of e^{−sT}: (num, den) in descending powers.
