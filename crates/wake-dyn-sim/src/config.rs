@@ -1,12 +1,14 @@
 //! What a [`crate::Simulation`] is built from: [`SimConfig`] (farm, wake model, inflow, plant,
 //! sensors) and [`LidarConfig`], and their validation.
 
+use floris_core::wake::deflection::DeflectionModel;
 use floris_core::wake::gch::GchTerms;
 use floris_core::wake::velocity::VelocityModel;
 use floris_core::{Farm, FarmModel, FlorisError, FlowConditions, WakeModel};
 use lidar_fit::{NoiseModel, ScanPattern};
 
 use crate::actuator::YawActuatorConfig;
+use crate::drift::DirectionDrift;
 use crate::error::{SimError, finite, non_negative, positive};
 use crate::inflow::{Domain, InflowEvent, MeanWindSeries};
 use crate::meander::sigma_y_m;
@@ -40,8 +42,13 @@ pub struct LidarConfig {
     pub steered_points: usize,
     /// Time between scans (s).
     pub scan_period_s: f64,
-    /// Noise and dropouts.
+    /// Noise and dropouts of single measurements (lidar-fit's model: each focus point lost
+    /// or noisy on its own).
     pub noise: NoiseModel,
+    /// Probability that a whole scan is lost (every speed NaN; the scan is still `fresh`),
+    /// drawn per scan from each lidar's own stream, in [0, 1] (default 0). A scan kept is the
+    /// same bits whatever this probability.
+    pub scan_dropout_probability: f64,
 }
 
 impl Default for LidarConfig {
@@ -52,6 +59,7 @@ impl Default for LidarConfig {
             steered_points: STEERED_SCAN_POINTS,
             scan_period_s: 1.0,
             noise: NoiseModel::NONE,
+            scan_dropout_probability: 0.0,
         }
     }
 }
@@ -67,6 +75,17 @@ impl LidarConfig {
                 field: "lidar.steered_points".into(),
                 value: self.steered_points as f64,
                 expected: ">= 2",
+            });
+        }
+        let p = finite(
+            "lidar.scan_dropout_probability",
+            self.scan_dropout_probability,
+        )?;
+        if !(0.0..=1.0).contains(&p) {
+            return Err(SimError::OutOfRange {
+                field: "lidar.scan_dropout_probability".into(),
+                value: p,
+                expected: "in [0, 1]",
             });
         }
         Ok(())
@@ -115,6 +134,24 @@ pub struct SimConfig {
     /// Scales the wakes' yaw deflection (default 1): a plant whose deflection differs from the
     /// model's, for studies of model mismatch. The truth (`wake_centre_m`) includes it.
     pub deflection_scale: f64,
+    /// Scales the wakes' expansion rates (default 1): the Gauss velocity deficit's and the
+    /// Gauss deflection's `ka` and `kb` (k = ka·TI + kb), so that the plant's wakes widen
+    /// and recover faster (> 1) or slower (< 1) than the model's, for studies of model
+    /// mismatch. Must be > 0. The wake equations stay floris-core's, with these parameters.
+    pub expansion_scale: f64,
+    /// The bias of every turbine's wind vane (deg, default 0; > 0: the measured direction
+    /// clockwise of the true): the measured local wind direction and the measured yaw
+    /// misalignment (the relative wind) are offset by it, and each lidar's steered scan is
+    /// aimed across the mean direction the turbine measures. |bias| < 180.
+    pub vane_bias_deg: f64,
+    /// The inflow direction drifting at the inflow boundary and travelling downstream with
+    /// the mean wind (default none).
+    pub direction_drift: Option<DirectionDrift>,
+    /// Runs the turbulence of the seed with every fluctuation negated (u' → −u', v' → −v',
+    /// their wake-scale part likewise; the meander profile σ_m stays that of the field as
+    /// drawn): the antithetic partner of the run with the same seed, whose slow lateral
+    /// offset has the other sign (default false).
+    pub antithetic_turbulence: bool,
 }
 
 /// The values [`SimConfig::validate`] resolves from the defaults it was given.
@@ -150,6 +187,10 @@ impl SimConfig {
             initial_yaw_deg: None,
             wake_centre_distance_d: floris_core::optimize::WAKE_CENTRE_DISTANCE_D,
             deflection_scale: 1.0,
+            expansion_scale: 1.0,
+            vane_bias_deg: 0.0,
+            direction_drift: None,
+            antithetic_turbulence: false,
         })
     }
 
@@ -179,6 +220,24 @@ impl SimConfig {
         Ok(())
     }
 
+    /// The plant's wake equations: [`Self::wake`] with the expansion rates `ka`, `kb` of the
+    /// Gauss velocity deficit and the Gauss deflection scaled by [`Self::expansion_scale`]
+    /// (× 1, the default, is exact: the model's parameters bit for bit). Other deflection
+    /// models keep their parameters.
+    pub fn plant_wake(&self) -> WakeModel {
+        let s = self.expansion_scale;
+        let mut wake = self.wake;
+        if let VelocityModel::Gauss(v) = &mut wake.velocity {
+            v.ka *= s;
+            v.kb *= s;
+        }
+        if let DeflectionModel::Gauss(d) = &mut wake.deflection {
+            d.ka *= s;
+            d.kb *= s;
+        }
+        wake
+    }
+
     /// Checks every setting (the turbulence's when the field is generated, the lidar pattern
     /// and noise when the lidars are built), and resolves the defaults left as `None`.
     pub(crate) fn validate(&self) -> Result<Resolved, SimError> {
@@ -188,6 +247,18 @@ impl SimConfig {
         positive("air_density_kg_m3", self.air_density_kg_m3)?;
         positive("wake_centre_distance_d", self.wake_centre_distance_d)?;
         non_negative("deflection_scale", self.deflection_scale)?;
+        positive("expansion_scale", self.expansion_scale)?;
+        finite("vane_bias_deg", self.vane_bias_deg)?;
+        if self.vane_bias_deg.abs() >= 180.0 {
+            return Err(SimError::OutOfRange {
+                field: "vane_bias_deg".into(),
+                value: self.vane_bias_deg,
+                expected: "inside (-180, 180)",
+            });
+        }
+        if let Some(d) = &self.direction_drift {
+            d.validate()?;
+        }
         self.check_wake_model()?;
         self.actuator.validate()?;
         if self.rotor_grid_points == 0 || self.rotor_grid_points > MAX_ROTOR_GRID_POINTS {
@@ -243,8 +314,8 @@ impl SimConfig {
             .unwrap_or_else(|| Domain::around(farm.layout_x_m(), farm.layout_y_m(), 8.0 * d_max))
     }
 
-    /// The default wake-scale filter: the steady wake's own lateral width σ_y, 5 D behind the
-    /// first turbine, unyawed, at the hub speed `hub_speed_mps` — the wake's centroid moves
+    /// The default wake-scale filter: the steady wake's own lateral width σ_y (the plant's,
+    /// [`Self::plant_wake`]), 5 D behind the first turbine, unyawed, at the hub speed `hub_speed_mps` — the wake's centroid moves
     /// with v' averaged over its cross-section. 5 D: midway between the 3 D where the wake
     /// centre is measured and the 7 D where it meets the next rotor. An isotropic Gaussian of
     /// this σ also low-passes along the wind at a wavelength of ≈ 3 D, the order of DWM's
@@ -264,7 +335,7 @@ impl SimConfig {
             tilt_rad: 0.0,
             wake_induced_mixing: 0.0,
         };
-        let v = &self.wake.velocity;
+        let v = &self.plant_wake().velocity;
         v.slice(&v.prepare(&source), 5.0 * t.rotor_diameter_m)
             .as_ref()
             .and_then(sigma_y_m)

@@ -10,6 +10,7 @@ use floris_core::wake::gch::{self, GchTerms, VortexSource, Vortices};
 use floris_core::wake::velocity::{LateralReach, VelocityDeficit};
 
 use crate::chain::{Chain, ChainPosition, OpState};
+use crate::drift::TravellingDrift;
 use crate::inflow::{MeanWind, MeanWindSeries, TravellingEvent};
 use crate::meander::MeanderProfile;
 use crate::turbulence::TurbulenceField;
@@ -82,6 +83,8 @@ pub(crate) struct WindField {
     pub reference_height_m: f64,
     pub series: MeanWindSeries,
     pub events: Vec<TravellingEvent>,
+    /// The direction drift entering at the inflow boundary, if any.
+    pub drift: Option<TravellingDrift>,
     pub turbulence: Option<TurbulenceField>,
     /// The meandering frame ([`crate::turbulence::Meander::WakeScale`]): σ_m(x) of the
     /// chains; the OPs then move with the wake-scale turbulence and the wakes are the
@@ -131,19 +134,34 @@ impl WindField {
         }
     }
 
-    /// The ambient wind at `p` without the turbulence: mean with shear and the events (what
-    /// the wakes' yaw is taken against in the meandering frame).
+    /// The ambient wind at `p` without the turbulence: mean with shear, turned by the
+    /// direction drift, and the events (what the wakes' yaw is taken against in the
+    /// meandering frame).
     #[inline]
     pub fn resolved_mps(&self, p: [f64; 2], shear_factor: f64) -> [f64; 2] {
+        let (along, cross) = self.resolved_along_cross(p, shear_factor);
+        let (w, n) = (self.mean.unit, self.mean.normal);
+        [along * w[0] + cross * n[0], along * w[1] + cross * n[1]]
+    }
+
+    /// [`Self::resolved_mps`] along and across the mean wind (m/s). The drift turns the mean
+    /// with its shear (clockwise for δ > 0: to the right looking downwind); the events and
+    /// the turbulence keep their frames.
+    #[inline]
+    fn resolved_along_cross(&self, p: [f64; 2], shear_factor: f64) -> (f64, f64) {
         let mut along = self.mean.speed_mps * shear_factor;
         let mut cross = 0.0;
+        if let Some(d) = &self.drift {
+            let (sin, cos) = d.at_deg(p, self.time_s).to_radians().sin_cos();
+            cross = -along * sin;
+            along *= cos;
+        }
         for e in &self.events {
             let (a, c) = e.velocity_mps(p, self.time_s);
             along += a;
             cross += c;
         }
-        let (w, n) = (self.mean.unit, self.mean.normal);
-        [along * w[0] + cross * n[0], along * w[1] + cross * n[1]]
+        (along, cross)
     }
 
     #[inline]
@@ -153,13 +171,7 @@ impl WindField {
         shear_factor: f64,
         sample: impl Fn(&TurbulenceField, [f64; 2]) -> (f64, f64),
     ) -> [f64; 2] {
-        let mut along = self.mean.speed_mps * shear_factor;
-        let mut cross = 0.0;
-        for e in &self.events {
-            let (a, c) = e.velocity_mps(p, self.time_s);
-            along += a;
-            cross += c;
-        }
+        let (mut along, mut cross) = self.resolved_along_cross(p, shear_factor);
         if let Some(t) = &self.turbulence {
             let r = [
                 p[0] - self.turbulence_offset_m[0],
@@ -412,9 +424,12 @@ impl WindField {
         [a[0] * scale, a[1] * scale]
     }
 
-    /// The mean wind at the current time.
-    pub fn refresh_mean(&mut self) {
+    /// The mean wind at the current time, and the drift ready to be read then.
+    pub fn refresh_inflow(&mut self) {
         self.mean = MeanNow::new(self.series.at(self.time_s));
+        if let Some(d) = &mut self.drift {
+            d.advance_to(self.time_s);
+        }
     }
 }
 

@@ -223,22 +223,22 @@ impl InflowEvent {
     }
 }
 
-/// An event made ready to evaluate: where its boundary is and how fast it travels.
+/// A front that enters at the inflow boundary and travels downstream at a fixed speed: what
+/// arrives at the boundary at time t reaches a point `delay_s(p)` later.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct TravellingEvent {
-    event: InflowEvent,
-    /// Flow direction at the event's start, frozen: the front stays a straight line.
-    front_normal: [f64; 2],
+pub(crate) struct Front {
+    /// Flow direction when the front was made, frozen: the front stays a straight line.
+    normal: [f64; 2],
     /// A point on the inflow boundary.
     boundary_point_m: [f64; 2],
-    /// The speed the front travels at (the mean speed when the event starts) (m/s).
+    /// The speed the front travels at (m/s).
     speed_mps: f64,
 }
 
-impl TravellingEvent {
-    /// Places `event` on the boundary of `domain` that the wind `series` enters through.
-    pub(crate) fn new(event: InflowEvent, series: &MeanWindSeries, domain: &Domain) -> Self {
-        let mean = series.at(event.start_time_s);
+impl Front {
+    /// The front on the boundary of `domain` that the wind `mean` enters through, travelling
+    /// at its speed.
+    pub(crate) fn new(mean: MeanWind, domain: &Domain) -> Self {
         let normal = mean.flow_unit();
         // The inflow boundary passes through the domain corner farthest upstream.
         let boundary_point_m = domain
@@ -247,17 +247,40 @@ impl TravellingEvent {
             .min_by(|a, b| dot(*a, normal).total_cmp(&dot(*b, normal)))
             .unwrap_or([domain.x_min_m, domain.y_min_m]);
         Self {
-            event,
-            front_normal: normal,
+            normal,
             boundary_point_m,
             speed_mps: mean.speed_mps,
         }
     }
 
+    /// Travel time from the boundary to `p` (s; 0 upstream of the boundary).
+    #[inline]
+    pub(crate) fn delay_s(&self, p: [f64; 2]) -> f64 {
+        let d = dot(sub(p, self.boundary_point_m), self.normal).max(0.0);
+        d / self.speed_mps
+    }
+}
+
+/// An event made ready to evaluate: where its boundary is and how fast it travels.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct TravellingEvent {
+    event: InflowEvent,
+    /// The front, made with the mean wind when the event starts.
+    front: Front,
+}
+
+impl TravellingEvent {
+    /// Places `event` on the boundary of `domain` that the wind `series` enters through.
+    pub(crate) fn new(event: InflowEvent, series: &MeanWindSeries, domain: &Domain) -> Self {
+        Self {
+            event,
+            front: Front::new(series.at(event.start_time_s), domain),
+        }
+    }
+
     /// Time the event reaches the point `p` (s).
     pub(crate) fn arrival_time_s(&self, p: [f64; 2]) -> f64 {
-        let d = dot(sub(p, self.boundary_point_m), self.front_normal).max(0.0);
-        self.event.start_time_s + d / self.speed_mps
+        self.event.start_time_s + self.front.delay_s(p)
     }
 
     /// The event's (along, cross) velocity at `p` and `time_s` (m/s).
@@ -307,7 +330,7 @@ impl Domain {
             && (self.y_min_m..=self.y_max_m).contains(&p[1])
     }
 
-    fn corners(&self) -> [[f64; 2]; 4] {
+    pub(crate) fn corners(&self) -> [[f64; 2]; 4] {
         [
             [self.x_min_m, self.y_min_m],
             [self.x_max_m, self.y_min_m],

@@ -15,14 +15,19 @@
 //!   Gauss-Curl Hybrid terms on ([`SimConfig::gch`]), the OPs' vortices (`floris-core`'s
 //!   `wake::gch`) give each rotor its wake-added yaw and yaw-added mixing, which its new OPs
 //!   carry.
-//! - **Inflow** ([`inflow`]): mean speed/direction series (constant, step, ramp, CSV) and
-//!   events that travel from the inflow boundary (the paper's 1 m/s cross-wind).
+//! - **Inflow** ([`inflow`]): mean speed/direction series (constant, step, ramp, CSV), and
+//!   events and a direction drift ([`DirectionDrift`]: Ornstein–Uhlenbeck or ramp) that
+//!   travel from the inflow boundary (the paper's 1 m/s cross-wind is an event).
 //! - **Turbulence** ([`turbulence`]): a seeded frozen periodic 2D von Kármán field of u', v'
 //!   advected with the mean wind; its v' makes the wakes meander.
 //! - **Turbines**: rate-limited, bounded yaw drives ([`actuator`]); power and thrust from the
 //!   tables through `floris-core`'s operation model on FLORIS's rotor grid.
-//! - **Sensors**: per-turbine power, yaw, rotor speed, the true wake centre, and a
-//!   `lidar-fit` nacelle lidar per turbine (scan pattern, rate, noise, dropouts).
+//! - **Sensors**: per-turbine power, yaw, rotor speed, vane readings (with a bias if set), the
+//!   true inflow direction and wake centre, and a `lidar-fit` nacelle lidar per turbine
+//!   (scan pattern, rate, noise, dropouts of points and of whole scans).
+//! - **A plant unlike the model**: its wakes' deflection and expansion scaled
+//!   ([`SimConfig::deflection_scale`], [`SimConfig::expansion_scale`]); the antithetic
+//!   turbulence of a seed ([`SimConfig::antithetic_turbulence`]).
 //!
 //! Frames and signs follow `docs/conventions.md` (FLORIS's yaw sign). Given a seed, every run
 //! is bit-reproducible. See `docs/wake-dyn-sim.md` for the model and its validation.
@@ -55,6 +60,7 @@ pub mod actuator;
 pub mod chain;
 mod config;
 pub mod diagnostics;
+mod drift;
 pub mod error;
 mod faults;
 mod field;
@@ -68,6 +74,7 @@ pub mod turbulence;
 
 pub use actuator::{YawActuator, YawActuatorConfig};
 pub use config::{LidarConfig, STEERED_SCAN_HALF_WIDTH_D, STEERED_SCAN_POINTS, SimConfig};
+pub use drift::DirectionDrift;
 pub use error::SimError;
 pub use field::FlowSnapshot;
 pub use inflow::{Domain, InflowEvent, MeanWind, MeanWindSeries};

@@ -1,10 +1,10 @@
 //! The nacelle lidars: one `lidar_fit::Lidar` per turbine at its hub, posed along the nacelle
 //! every scan, with its own noise stream; the default scan steered across the mean wind
-//! (docs/wake-dyn-sim.md, "Default scan").
+//! (docs/wake-dyn-sim.md, "Default scan"), whole scans lost at random when configured.
 
 use lidar_fit::{Lidar, ScanPattern, wind_angle_in_lidar_frame_deg};
 use nalgebra::{Point3, Vector3};
-use rand::SeedableRng;
+use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
@@ -15,19 +15,32 @@ use crate::field::WindField;
 use crate::measurements::LidarScan;
 use crate::rotor::Rotors;
 
-/// Every turbine's lidar, its noise stream and scan state.
+/// The first of the lidars' scan-dropout streams (one per lidar, this plus its index): apart
+/// from the turbulence's (stream 0) and the lidars' noise (1 up to the number of turbines).
+const SCAN_DROPOUT_STREAM: u64 = 1 << 32;
+
+/// Every turbine's lidar and the scan schedule.
 #[derive(Debug, Clone)]
 pub(crate) struct LidarBank {
     config: LidarConfig,
-    lidars: Vec<Lidar>,
-    rngs: Vec<ChaCha8Rng>,
-    /// The wind angle (lidar frame, deg) each steered lidar's focus points were last set for.
-    steer_deg: Vec<f64>,
-    /// Per lidar: whether it scans ([`Self::set_scanning`]).
-    scanning: Vec<bool>,
+    units: Vec<LidarUnit>,
     next_scan_s: f64,
-    /// Per lidar: the chains that may reach its scan (indices; scratch).
-    candidates: Vec<Vec<usize>>,
+}
+
+/// One turbine's lidar, its random streams and its scan state.
+#[derive(Debug, Clone)]
+struct LidarUnit {
+    lidar: Lidar,
+    /// The measurement noise and point dropouts (`LidarConfig::noise`).
+    noise_rng: ChaCha8Rng,
+    /// Whole scans lost (`LidarConfig::scan_dropout_probability`): one draw per scan taken.
+    dropout_rng: ChaCha8Rng,
+    /// The wind angle (lidar frame, deg) the steered focus points were last set for.
+    steer_deg: f64,
+    /// Whether it scans ([`LidarBank::set_scanning`]).
+    scanning: bool,
+    /// The chains that may reach its scan (indices; scratch).
+    candidates: Vec<usize>,
 }
 
 /// What every scan of a step reads besides the lidars themselves.
@@ -39,12 +52,15 @@ pub(crate) struct ScanInputs<'a> {
     /// Per turbine: the lidar's mounting error (deg; a fault).
     pub lidar_offset_deg: &'a [f64],
     pub wake_centre_distance_m: &'a [f64],
+    /// The turbines' vane bias (deg): the steered line is aimed across the mean direction
+    /// as the turbine measures it.
+    pub vane_bias_deg: f64,
     pub now_s: f64,
 }
 
 impl LidarBank {
     /// A lidar on every rotor, facing the mean wind; the steered pattern (`pattern: None`)
-    /// is aimed at the first scan. Every noise stream derives from `seed`.
+    /// is aimed at the first scan. Every random stream derives from `seed`.
     pub fn new(
         config: &LidarConfig,
         rotors: &Rotors,
@@ -52,8 +68,7 @@ impl LidarBank {
         seed: u64,
     ) -> Result<Self, SimError> {
         let n = wake_centre_distance_m.len();
-        let mut lidars = Vec::with_capacity(n);
-        let mut rngs = Vec::with_capacity(n);
+        let mut units = Vec::with_capacity(n);
         for (k, rotor) in rotors.iter().enumerate() {
             let pattern = match &config.pattern {
                 Some(p) => p.clone(),
@@ -62,50 +77,55 @@ impl LidarBank {
             };
             let position =
                 Point3::new(rotor.position_m[0], rotor.position_m[1], rotor.hub_height_m);
-            lidars.push(Lidar::new(position, 0.0, &pattern)?);
-            // One independent ChaCha8 stream per lidar; stream 0 is the turbulence's.
-            let mut rng = ChaCha8Rng::seed_from_u64(seed);
-            rng.set_stream(k as u64 + 1);
-            rngs.push(rng);
+            // Independent ChaCha8 streams per lidar; stream 0 is the turbulence's.
+            let stream = |index: u64| {
+                let mut rng = ChaCha8Rng::seed_from_u64(seed);
+                rng.set_stream(index);
+                rng
+            };
+            units.push(LidarUnit {
+                lidar: Lidar::new(position, 0.0, &pattern)?,
+                noise_rng: stream(k as u64 + 1),
+                dropout_rng: stream(SCAN_DROPOUT_STREAM + k as u64),
+                steer_deg: f64::NAN,
+                scanning: true,
+                candidates: Vec::with_capacity(n),
+            });
         }
         Ok(Self {
             config: config.clone(),
-            lidars,
-            rngs,
-            steer_deg: vec![f64::NAN; n],
-            scanning: vec![true; n],
+            units,
             next_scan_s: 0.0,
-            candidates: vec![Vec::with_capacity(n); n],
         })
     }
 
     /// One empty scan per lidar (NaN speeds), before the first.
     pub fn empty_scans(&self) -> Vec<LidarScan> {
-        self.lidars
+        self.units
             .iter()
-            .map(|l| LidarScan {
+            .map(|u| LidarScan {
                 time_s: 0.0,
                 fresh: false,
-                vlos_mps: vec![f64::NAN; l.len()],
+                vlos_mps: vec![f64::NAN; u.lidar.len()],
             })
             .collect()
     }
 
     /// Turbine `k`'s lidar.
     pub fn get(&self, k: usize) -> Option<&Lidar> {
-        self.lidars.get(k)
+        self.units.get(k).map(|u| &u.lidar)
     }
 
     /// Switches turbine `k`'s lidar on or off (see `Simulation::set_lidar_scanning`).
     pub fn set_scanning(&mut self, k: usize, scanning: bool) -> Result<(), SimError> {
-        if k >= self.lidars.len() {
+        let Some(unit) = self.units.get_mut(k) else {
             return Err(SimError::OutOfRange {
                 field: "set_lidar_scanning: turbine".into(),
                 value: k as f64,
                 expected: "the index of a turbine with a lidar (lidars configured)",
             });
-        }
-        self.scanning[k] = scanning;
+        };
+        unit.scanning = scanning;
         Ok(())
     }
 
@@ -113,15 +133,15 @@ impl LidarBank {
     /// (then the next scan is set a period on). `false` when none is due or none scans.
     pub fn start_scans(&mut self, now_s: f64, scans: &mut [LidarScan]) -> bool {
         let due = now_s >= self.next_scan_s - 1e-9;
-        for (scan, &on) in scans.iter_mut().zip(&self.scanning) {
-            scan.fresh = due && on;
+        for (scan, unit) in scans.iter_mut().zip(&self.units) {
+            scan.fresh = due && unit.scanning;
         }
         if !due {
             return false;
         }
         let period = self.config.scan_period_s;
         self.next_scan_s = ((now_s / period + 1e-9).floor() + 1.0) * period;
-        self.scanning.contains(&true)
+        self.units.iter().any(|u| u.scanning)
     }
 
     /// Every scanning lidar's scan at `inputs.now_s`, into `scans` (after
@@ -138,18 +158,12 @@ impl LidarBank {
             inputs,
             config: &self.config,
         };
-        let scanning = &self.scanning;
-        self.lidars
+        self.units
             .par_iter_mut()
-            .zip(self.steer_deg.par_iter_mut())
             .zip(scans.par_iter_mut())
-            .zip(self.rngs.par_iter_mut())
-            .zip(self.candidates.par_iter_mut())
             .enumerate()
-            .filter(|(k, _)| scanning[*k])
-            .try_for_each(|(k, ((((lidar, steer_deg), scan), rng), candidates))| {
-                shared.scan(k, lidar, steer_deg, scan, rng, candidates)
-            })
+            .filter(|(_, (unit, _))| unit.scanning)
+            .try_for_each(|(k, (unit, scan))| shared.scan(k, unit, scan))
     }
 }
 
@@ -162,16 +176,16 @@ struct ScanContext<'a> {
 impl ScanContext<'_> {
     /// Turbine `k`'s scan: its lidar posed on the nacelle (and, for the steered scan,
     /// re-pointed when the wind angle in its frame moved), the field sampled at its focus
-    /// points, the noise added. `candidates` is scratch for the chains that may reach it.
-    fn scan(
-        &self,
-        k: usize,
-        lidar: &mut Lidar,
-        steer_deg: &mut f64,
-        scan: &mut LidarScan,
-        rng: &mut ChaCha8Rng,
-        candidates: &mut Vec<usize>,
-    ) -> Result<(), SimError> {
+    /// points, the noise added; or, lost whole (every speed NaN), only the streams advanced.
+    fn scan(&self, k: usize, unit: &mut LidarUnit, scan: &mut LidarScan) -> Result<(), SimError> {
+        let LidarUnit {
+            lidar,
+            noise_rng: rng,
+            dropout_rng,
+            steer_deg,
+            scanning: _,
+            candidates,
+        } = unit;
         let (inputs, config) = (&self.inputs, self.config);
         let field = inputs.field;
         let rotor = &inputs.rotors[k];
@@ -180,10 +194,14 @@ impl ScanContext<'_> {
         // The beams point where the lidar is (mis)aligned; it steers them from the nacelle.
         let pose_deg = nacelle_deg + inputs.lidar_offset_deg[k];
         if config.pattern.is_none() {
-            // Steer the beams onto the line across the mean wind; rebuilt only when the
-            // wind angle in the lidar frame changed (the yaw or the mean direction moved).
-            let angle =
-                wind_angle_in_lidar_frame_deg(field.mean.direction_rad.to_degrees(), nacelle_deg);
+            // Steer the beams onto the line across the mean wind as the turbine's vane gives
+            // it; rebuilt only when the wind angle in the lidar frame changed (the yaw or the
+            // mean direction moved).
+            let mut measured_deg = field.mean.direction_rad.to_degrees();
+            if inputs.vane_bias_deg != 0.0 {
+                measured_deg += inputs.vane_bias_deg;
+            }
+            let angle = wind_angle_in_lidar_frame_deg(measured_deg, nacelle_deg);
             #[allow(
                 clippy::float_cmp,
                 reason = "a cache key: rebuild unless the very same angle"
@@ -201,6 +219,17 @@ impl ScanContext<'_> {
             }
         }
         lidar.set_pose(position, pose_deg)?;
+        let lost = dropout_rng.random::<f64>() < config.scan_dropout_probability;
+        if lost {
+            // The noise stream advances as for a scan taken (one uniform and one normal draw
+            // per speed), so the scans kept are the same bits whatever the probability.
+            scan.vlos_mps.fill(f64::NAN);
+            config
+                .noise
+                .apply(lidar.focal_distances_m(), rng, &mut scan.vlos_mps)?;
+            scan.time_s = inputs.now_s;
+            return Ok(());
+        }
         // The chains that may reach any of the scan's samples, tested once for their
         // bounding box instead of once per sample: the others would add nothing at any.
         let (mut min_m, mut max_m) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);

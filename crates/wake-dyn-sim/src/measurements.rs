@@ -6,11 +6,13 @@
 pub struct TurbineMeasurement {
     /// Electrical power (W).
     pub power_w: f64,
-    /// Yaw misalignment against the local flow at the rotor, FLORIS sign (deg).
+    /// Yaw misalignment against the local flow at the rotor, FLORIS sign, as the nacelle's
+    /// vane measures it (the relative wind; with `SimConfig::vane_bias_deg` added) (deg).
     pub yaw_deg: f64,
     /// Meteorological direction the nacelle faces (deg).
     pub nacelle_direction_deg: f64,
-    /// Meteorological direction of the rotor-averaged local flow (deg).
+    /// Meteorological direction of the rotor-averaged local flow as the vane measures it
+    /// (with `SimConfig::vane_bias_deg` added) (deg).
     pub local_wind_direction_deg: f64,
     /// Cubic mean of the rotor-point speeds (m/s).
     pub rotor_average_velocity_mps: f64,
@@ -26,6 +28,24 @@ pub struct TurbineMeasurement {
     /// Truth: the wake centre's lateral offset y' (turbine frame of the current mean wind)
     /// at the configured distance downstream (m); NaN until the wake has reached it.
     pub wake_centre_m: f64,
+    /// Truth: the meteorological direction of the inflow at the hub without turbulence and
+    /// wakes — the mean turned by the direction drift, with the travelling events; no vane
+    /// bias (deg).
+    pub inflow_direction_deg: f64,
+}
+
+impl TurbineMeasurement {
+    /// The measurement with the vane's bias `vane_bias_deg` (> 0: clockwise of the true)
+    /// on what the vane measures: the local wind direction and the relative wind (the yaw
+    /// misalignment, kept in [−180, 180)). A bias of 0 leaves every bit.
+    pub(crate) fn read_by_vane(mut self, vane_bias_deg: f64) -> Self {
+        if vane_bias_deg != 0.0 {
+            self.local_wind_direction_deg =
+                (self.local_wind_direction_deg + vane_bias_deg).rem_euclid(360.0);
+            self.yaw_deg = (self.yaw_deg + vane_bias_deg + 180.0).rem_euclid(360.0) - 180.0;
+        }
+        self
+    }
 }
 
 /// One lidar's latest scan.

@@ -311,9 +311,10 @@ impl Rotors {
         // again: the chain's 7 D mean wake was 4–6 % wider than its own realised meander
         // allows (docs/validation.md, "Meandering frame"). The rotor's power and Ct keep the
         // yaw it really sees.
+        let resolved = field.resolved_mps(rotor.position_m, rotor.hub_shear_factor);
+        let inflow_dir_rad = (-resolved[0]).atan2(-resolved[1]);
         let wake_yaw_rad = if field.meander.is_some() {
-            let r = field.resolved_mps(rotor.position_m, rotor.hub_shear_factor);
-            wrap_pi((-r[0]).atan2(-r[1]) - nacelle)
+            wrap_pi(inflow_dir_rad - nacelle)
         } else {
             yaw_rad
         };
@@ -349,6 +350,7 @@ impl Rotors {
             axial_induction: op.axial_induction,
             turbulence_intensity: state.turbulence_intensity,
             wake_centre_m: f64::NAN,
+            inflow_direction_deg: inflow_dir_rad.to_degrees().rem_euclid(360.0),
         };
         (state, meas)
     }

@@ -8,6 +8,7 @@ use floris_core::wake::combination::Combination;
 use crate::actuator::{YawActuator, YawActuatorConfig};
 use crate::chain::{Chain, ObservationPoint, OpState};
 use crate::config::{Resolved, SimConfig, check_yaw_list};
+use crate::drift::TravellingDrift;
 use crate::error::{SimError, finite, positive};
 use crate::field::{FlowSnapshot, MeanNow, Shedder, WindField};
 use crate::inflow::{Domain, MeanWind, TravellingEvent, dot};
@@ -58,6 +59,8 @@ pub struct Simulation {
     pub(crate) faults: PlantFaults,
     states: Vec<OpState>,
     wake_centre_distance_m: Vec<f64>,
+    /// The bias of every turbine's vane (deg; `SimConfig::vane_bias_deg`).
+    vane_bias_deg: f64,
     lidars: Option<LidarBank>,
     measurements: Measurements,
 }
@@ -110,6 +113,7 @@ impl Simulation {
             faults: PlantFaults::new(n),
             states: vec![OpState::classic(0.0, 0.0, 0.0, c.turbulence_intensity); n],
             wake_centre_distance_m,
+            vane_bias_deg: c.vane_bias_deg,
             lidars,
             measurements,
         };
@@ -152,7 +156,7 @@ impl Simulation {
         self.field.turbulence_offset_m[0] += m.speed_mps * m.unit[0] * dt_s;
         self.field.turbulence_offset_m[1] += m.speed_mps * m.unit[1] * dt_s;
         self.field.time_s += dt_s;
-        self.field.refresh_mean();
+        self.field.refresh_inflow();
 
         self.update_turbines_and_emit()?;
         Ok(&self.measurements)
@@ -358,7 +362,7 @@ impl Simulation {
             }
             self.states[k] = state;
             farm_power_w += meas.power_w;
-            self.measurements.turbines[k] = meas;
+            self.measurements.turbines[k] = meas.read_by_vane(self.vane_bias_deg);
         }
         for k in 0..n {
             let rotor = &self.rotors[k];
@@ -428,6 +432,7 @@ impl Simulation {
             actuators: &self.actuators,
             lidar_offset_deg: &self.faults.lidar_offset_deg,
             wake_centre_distance_m: &self.wake_centre_distance_m,
+            vane_bias_deg: self.vane_bias_deg,
             now_s,
         };
         bank.scan(inputs, &mut self.measurements.lidars)
@@ -466,13 +471,16 @@ fn build_field(
     let capacity = ((3.0 * span / mean0.speed_mps).ceil() as usize + 2).min(MAX_RESERVED_OPS);
     let mean = MeanNow::new(mean0);
     Ok(WindField {
-        wake: c.wake,
+        wake: c.plant_wake(),
         gch: c.gch,
         ambient_ti: c.turbulence_intensity,
         wind_shear: c.wind_shear,
         reference_height_m: resolved.reference_height_m,
         series: c.mean_wind.clone(),
         events,
+        drift: c
+            .direction_drift
+            .map(|d| TravellingDrift::new(d, mean0, domain, seed)),
         turbulence,
         meander,
         deflection_scale: c.deflection_scale,
@@ -491,8 +499,8 @@ fn build_field(
     })
 }
 
-/// The turbulence of `seed` over `domain` (none when off or at zero TI), and in the
-/// meandering frame its wake-scale part's meander profile σ_m(x).
+/// The turbulence of `seed` over `domain` (none when off or at zero TI; negated for the
+/// antithetic run), and in the meandering frame its wake-scale part's meander profile σ_m(x).
 fn build_turbulence(
     c: &SimConfig,
     domain: &Domain,
@@ -515,7 +523,7 @@ fn build_turbulence(
         (true, Some(s)) => Some(s),
         (true, None) => Some(c.default_meander_filter_m(hub_speed_mps)?),
     };
-    let field = TurbulenceField::generate_with_meander(
+    let mut field = TurbulenceField::generate_with_meander(
         t,
         c.turbulence_intensity * mean0.speed_mps,
         [
@@ -528,5 +536,9 @@ fn build_turbulence(
     let span = (domain.x_max_m - domain.x_min_m).hypot(domain.y_max_m - domain.y_min_m);
     let profile = wake_scale
         .then(|| MeanderProfile::derive(&field, hub_speed_mps, mean0.speed_mps, span, 1.0));
+    if c.antithetic_turbulence {
+        // After σ_m: the partners of a pair differ by the fluctuations' sign alone.
+        field.negate();
+    }
     Ok((Some(field), profile))
 }

@@ -208,6 +208,21 @@ impl TurbulenceField {
         })
     }
 
+    /// Negates every fluctuation (u', v' and their wake-scale part): the antithetic field of
+    /// the same draw. Exact (a sign flip), and so is every sample of it, since the bilinear
+    /// interpolation is odd in the node values.
+    pub fn negate(&mut self) {
+        let flip = |uv: &mut [[f32; 2]]| {
+            for node in uv {
+                *node = [-node[0], -node[1]];
+            }
+        };
+        flip(&mut self.uv);
+        if let Some(m) = &mut self.meander {
+            flip(m);
+        }
+    }
+
     /// Grid size (nx, ny).
     pub fn shape(&self) -> (usize, usize) {
         (self.nx, self.ny)
@@ -313,6 +328,38 @@ mod tests {
             .map(|&x| (f64::from(x) - mean).powi(2))
             .sum::<f64>()
             / n
+    }
+
+    /// The antithetic field: every node of u', v' and of the wake-scale field exactly the
+    /// negated one of the same draw, and so every sample between nodes.
+    #[test]
+    fn a_negated_field_is_exactly_the_negated_draw() {
+        let config = TurbulenceConfig::default();
+        let drawn =
+            TurbulenceField::generate_with_meander(&config, 0.48, [3000.0, 2000.0], 5, Some(68.0))
+                .unwrap();
+        let mut negated = drawn.clone();
+        negated.negate();
+        let neg = |g: Vec<f32>| g.into_iter().map(|x| -x).collect::<Vec<_>>();
+        let bits = |g: Vec<f32>| g.into_iter().map(f32::to_bits).collect::<Vec<_>>();
+        assert_eq!(bits(negated.u_grid()), bits(neg(drawn.u_grid())));
+        assert_eq!(bits(negated.v_grid()), bits(neg(drawn.v_grid())));
+        assert_eq!(
+            bits(negated.meander_v_grid().unwrap()),
+            bits(neg(drawn.meander_v_grid().unwrap()))
+        );
+        for i in 0..2000 {
+            let p = [i as f64 * 7.31 - 3000.0, (i as f64 * 3.17).sin() * 4000.0];
+            for (a, b) in [
+                (drawn.sample(p), negated.sample(p)),
+                (drawn.sample_meander(p), negated.sample_meander(p)),
+            ] {
+                assert_eq!(
+                    ((-a.0).to_bits(), (-a.1).to_bits()),
+                    (b.0.to_bits(), b.1.to_bits())
+                );
+            }
+        }
     }
 
     #[test]

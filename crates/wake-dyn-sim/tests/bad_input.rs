@@ -190,3 +190,57 @@ fn wake_models_the_simulator_cannot_run_are_refused_by_name() {
     c.gch = GchTerms::ALL;
     Simulation::new(c, 0).unwrap();
 }
+
+/// The scenario settings of issue 24 (expansion scale, vane bias, direction drift, lost
+/// scans): a bad or NaN value is a typed error naming the key, its message the value.
+#[test]
+fn bad_scenario_settings_name_the_key_and_the_value() {
+    use wake_dyn_sim::DirectionDrift;
+    let check = |c: SimConfig, key: &str, value: &str| {
+        let e = Simulation::new(c, 0).unwrap_err();
+        assert_eq!(field_of(&e), key);
+        assert!(e.to_string().contains(value), "{e}");
+    };
+    for (v, text) in [(f64::NAN, "NaN"), (0.0, "0"), (-1.2, "-1.2")] {
+        let mut c = config();
+        c.expansion_scale = v;
+        check(c, "expansion_scale", text);
+    }
+    for (v, text) in [
+        (f64::NAN, "NaN"),
+        (200.0, "200"),
+        (f64::NEG_INFINITY, "-inf"),
+    ] {
+        let mut c = config();
+        c.vane_bias_deg = v;
+        check(c, "vane_bias_deg", text);
+    }
+    let ou = |std_deg, time_scale_s| DirectionDrift::OrnsteinUhlenbeck {
+        std_deg,
+        time_scale_s,
+    };
+    let ramp = |ramp_deg, ramp_s| DirectionDrift::Ramp {
+        start_time_s: 1000.0,
+        ramp_deg,
+        ramp_s,
+    };
+    for (drift, key, text) in [
+        (ou(f64::NAN, 600.0), "direction_drift.std_deg", "NaN"),
+        (ou(-4.0, 600.0), "direction_drift.std_deg", "-4"),
+        (ou(4.0, 0.0), "direction_drift.time_scale_s", "0"),
+        (ramp(f64::NAN, 1800.0), "direction_drift.ramp_deg", "NaN"),
+        (ramp(10.0, -5.0), "direction_drift.ramp_s", "-5"),
+    ] {
+        let mut c = config();
+        c.direction_drift = Some(drift);
+        check(c, key, text);
+    }
+    for (v, text) in [(f64::NAN, "NaN"), (1.5, "1.5"), (-0.1, "-0.1")] {
+        let mut c = config();
+        c.lidar = Some(LidarConfig {
+            scan_dropout_probability: v,
+            ..LidarConfig::default()
+        });
+        check(c, "lidar.scan_dropout_probability", text);
+    }
+}

@@ -136,6 +136,7 @@ pub fn sim_config(study: &StudyConfig) -> Result<SimConfig> {
             dropout_probability: study.lidar.dropout_probability,
             cnr: None,
         },
+        scan_dropout_probability: 0.0,
     });
     c.wake_centre_distance_d = floris_core::optimize::WAKE_CENTRE_DISTANCE_D;
     Ok(c)

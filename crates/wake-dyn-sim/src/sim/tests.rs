@@ -19,6 +19,21 @@ fn paper_turbulent_with(
     meander: crate::turbulence::Meander,
     lidars: bool,
 ) -> Simulation {
+    let mut c = paper_laminar_config();
+    c.turbulence = Some(TurbulenceConfig {
+        meander,
+        ..TurbulenceConfig::default()
+    });
+    c.events = vec![InflowEvent::cross_wind(300.0, 1.0)];
+    if lidars {
+        c.lidar = Some(LidarConfig::default());
+    }
+    Simulation::new(c, seed).unwrap()
+}
+
+/// The paper's 3×3 of DTU 10 MW turbines (7 D × 5 D) in 8 m/s from 270°, TI 6 %, shear 0.12;
+/// laminar, no events, no lidars.
+fn paper_laminar_config() -> SimConfig {
     let t = floris_core::Turbine::from_floris_yaml_file(format!(
         "{SHARED}/refs/floris/dtu10mw_floris.yaml"
     ))
@@ -31,16 +46,7 @@ fn paper_turbulent_with(
         wind_shear: 0.12,
         ..FlowConditions::default()
     };
-    let mut c = SimConfig::new(farm, &flow).unwrap();
-    c.turbulence = Some(TurbulenceConfig {
-        meander,
-        ..TurbulenceConfig::default()
-    });
-    c.events = vec![InflowEvent::cross_wind(300.0, 1.0)];
-    if lidars {
-        c.lidar = Some(LidarConfig::default());
-    }
-    Simulation::new(c, seed).unwrap()
+    SimConfig::new(farm, &flow).unwrap()
 }
 
 /// A lidar switched off stops scanning (its scans are never fresh), and nothing else
@@ -361,4 +367,100 @@ fn no_chain_adds_deficit_far_from_its_centreline() {
         }
         assert!(checked > 10_000, "{checked} located points");
     }
+}
+
+/// Issue 24 item 7, antithetic seeds: the run with `antithetic_turbulence` has the same
+/// turbulence as the run of its seed with every fluctuation negated — at every point of the
+/// point field and of the wake-scale field, bit for bit — and the same meander profile, so
+/// the pair differs by that sign alone.
+#[test]
+fn the_antithetic_run_has_the_negated_fluctuations_at_every_point() {
+    let config = |antithetic: bool| {
+        let mut c = paper_laminar_config();
+        c.turbulence = Some(TurbulenceConfig::default());
+        c.antithetic_turbulence = antithetic;
+        c
+    };
+    let mut drawn = Simulation::new(config(false), 12).unwrap();
+    let mut negated = Simulation::new(config(true), 12).unwrap();
+    assert_eq!(drawn.meander_profile(), negated.meander_profile());
+    let yaw = [25.0, 25.0, 25.0, 20.0, 20.0, 20.0, 0.0, 0.0, 0.0];
+    for _ in 0..50 {
+        drawn.step(1.0, &yaw).unwrap();
+        negated.step(1.0, &yaw).unwrap();
+    }
+    let (a, b) = (
+        drawn.field.turbulence.as_ref().unwrap(),
+        negated.field.turbulence.as_ref().unwrap(),
+    );
+    let dom = drawn.domain;
+    let mut differ = 0usize;
+    for iy in 0..80 {
+        for ix in 0..80 {
+            let p = [
+                dom.x_min_m + (dom.x_max_m - dom.x_min_m) * (ix as f64 + 0.37) / 80.0,
+                dom.y_min_m + (dom.y_max_m - dom.y_min_m) * (iy as f64 + 0.61) / 80.0,
+            ];
+            for (u, v) in [
+                (a.sample(p), b.sample(p)),
+                (a.sample_meander(p), b.sample_meander(p)),
+            ] {
+                assert_eq!((-u.0).to_bits(), v.0.to_bits(), "u' at {p:?}");
+                assert_eq!((-u.1).to_bits(), v.1.to_bits(), "v' at {p:?}");
+                differ += usize::from(u.1 != 0.0);
+            }
+        }
+    }
+    assert!(differ > 10_000);
+    // The plants differ (the fluctuations moved the wakes the other way).
+    assert_ne!(
+        format!("{:?}", drawn.measurements().turbines),
+        format!("{:?}", negated.measurements().turbines)
+    );
+}
+
+/// Issue 24 item 5, direction drift (an OU process, 4° over 600 s): every turbine's true
+/// inflow direction is the mean's turned by the process as it left the boundary one
+/// advection time earlier; the same seed gives the same drift, another seed another.
+#[test]
+fn an_ou_drift_reaches_each_turbine_from_the_boundary_and_is_seeded() {
+    use crate::drift::DirectionDrift;
+    let run = |seed: u64| {
+        let mut c = paper_laminar_config();
+        c.direction_drift = Some(DirectionDrift::OrnsteinUhlenbeck {
+            std_deg: 4.0,
+            time_scale_s: 600.0,
+        });
+        let mut sim = Simulation::new(c, seed).unwrap();
+        let (speed, direction) = (
+            sim.mean_wind_now().speed_mps,
+            sim.mean_wind_now().direction_deg,
+        );
+        let x_min = sim.domain.x_min_m;
+        let mut directions = Vec::new();
+        for _ in 0..900 {
+            let m = sim.step(1.0, &[0.0; 9]).unwrap().clone();
+            let drift = sim.field.drift.as_ref().unwrap();
+            for (k, t) in m.turbines.iter().enumerate() {
+                let x = sim.rotors[k].position_m[0];
+                let expected = direction + drift.boundary_deg(m.time_s - (x - x_min) / speed);
+                assert!(
+                    (t.inflow_direction_deg - expected).abs() < 1e-9,
+                    "turbine {k} at {} s: {} deg vs {expected}",
+                    m.time_s,
+                    t.inflow_direction_deg
+                );
+                directions.push(t.inflow_direction_deg);
+            }
+        }
+        directions
+    };
+    let (a, b, other) = (run(4), run(4), run(5));
+    assert_eq!(a, b);
+    assert!(a.iter().zip(&other).any(|(x, y)| (x - y).abs() > 0.1));
+    let spread = a.iter().fold(0.0f64, |m, d| m.max((d - a[0]).abs()));
+    assert!(
+        spread > 0.5,
+        "the drift moved the direction by {spread} deg at most"
+    );
 }
