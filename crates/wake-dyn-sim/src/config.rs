@@ -1,7 +1,6 @@
 //! What a [`crate::Simulation`] is built from: [`SimConfig`] (farm, wake model, inflow, plant,
 //! sensors) and [`LidarConfig`], and their validation.
 
-use floris_core::wake::deflection::DeflectionModel;
 use floris_core::wake::gch::GchTerms;
 use floris_core::wake::velocity::VelocityModel;
 use floris_core::{Farm, FarmModel, FlorisError, FlowConditions, WakeModel};
@@ -222,20 +221,11 @@ impl SimConfig {
 
     /// The plant's wake equations: [`Self::wake`] with the expansion rates `ka`, `kb` of the
     /// Gauss velocity deficit and the Gauss deflection scaled by [`Self::expansion_scale`]
-    /// (× 1, the default, is exact: the model's parameters bit for bit). Other deflection
+    /// (floris-core's `WakeModel::with_expansion_scale`, what its `FarmModel::expansion_scale`
+    /// means; × 1, the default, is the model's parameters bit for bit). Other deflection
     /// models keep their parameters.
     pub fn plant_wake(&self) -> WakeModel {
-        let s = self.expansion_scale;
-        let mut wake = self.wake;
-        if let VelocityModel::Gauss(v) = &mut wake.velocity {
-            v.ka *= s;
-            v.kb *= s;
-        }
-        if let DeflectionModel::Gauss(d) = &mut wake.deflection {
-            d.ka *= s;
-            d.kb *= s;
-        }
-        wake
+        self.wake.with_expansion_scale(self.expansion_scale)
     }
 
     /// Checks every setting (the turbulence's when the field is generated, the lidar pattern

@@ -5,8 +5,6 @@
 mod common;
 
 use common::*;
-use floris_core::wake::deflection::DeflectionModel;
-use floris_core::wake::velocity::VelocityModel;
 use floris_core::{FarmEvaluator, FarmModel, FarmResult};
 use wake_dyn_sim::inflow::flow_unit;
 use wake_dyn_sim::{DirectionDrift, InflowEvent, LidarConfig, SimConfig, Simulation};
@@ -20,46 +18,52 @@ fn paper_laminar_config(yaw_deg: &[f64]) -> SimConfig {
     c
 }
 
-/// `[plant] expansion_scale`: the settled laminar plant is floris-core's steady solve with the
-/// Gauss velocity deficit's and deflection's `ka`, `kb` scaled — the same equations, so only
-/// rounding is left in the powers (< 1e-12) and the wake centres at 3 D (< 1e-9 m) — while the scale moves the powers by more than 1 % against the
-/// unscaled model (so the check could fail).
-#[test]
-fn expansion_scale_is_floris_cores_wake_with_scaled_rates() {
+/// floris-core's steady solve of the paper 3×3 at `PAPER_YAW` with `model`: turbine powers (W)
+/// and model wake centres 3 D downstream (m).
+fn steady(model: &FarmModel) -> (Vec<f64>, Vec<f64>) {
     let farm = paper_farm();
     let d = farm.turbine(0).rotor_diameter_m;
-    let steady = |s: f64| {
-        let mut model = FarmModel::default();
-        if let VelocityModel::Gauss(v) = &mut model.wake.velocity {
-            (v.ka, v.kb) = (v.ka * s, v.kb * s);
-        }
-        if let DeflectionModel::Gauss(g) = &mut model.wake.deflection {
-            (g.ka, g.kb) = (g.ka * s, g.kb * s);
-        }
-        let mut ev = FarmEvaluator::new(&farm, &model).unwrap();
-        ev.set_conditions(&paper_flow()).unwrap();
-        let mut r = FarmResult::default();
-        ev.evaluate(&PAPER_YAW, &mut r).unwrap();
-        let centres: Vec<f64> = (0..9)
-            .map(|k| ev.wake_centre_from_model_m(k, 3.0 * d).unwrap())
-            .collect();
-        let powers: Vec<f64> = r.turbines.iter().map(|t| t.power_w).collect();
-        (powers, centres)
-    };
-    let (unscaled, _) = steady(1.0);
-    for s in [0.8, 1.2] {
-        let (powers, centres) = steady(s);
+    let mut ev = FarmEvaluator::new(&farm, model).unwrap();
+    ev.set_conditions(&paper_flow()).unwrap();
+    let mut r = FarmResult::default();
+    ev.evaluate(&PAPER_YAW, &mut r).unwrap();
+    let centres = (0..9)
+        .map(|k| ev.wake_centre_from_model_m(k, 3.0 * d).unwrap())
+        .collect();
+    (r.turbines.iter().map(|t| t.power_w).collect(), centres)
+}
+
+/// The plant's two scales mean what floris-core's model options of the same purpose mean
+/// (one definition for plant, feedforward model and oracle): the settled laminar plant with
+/// `expansion_scale` s (the Gauss velocity deficit's and deflection's `ka`, `kb` × s) is
+/// floris-core's steady solve with `FarmModel::expansion_scale` s, and with
+/// `deflection_scale` g (every δ × g) the solve with `FarmModel::deflection_gain` g — the same
+/// equations, so only rounding is left in the powers (< 1e-12) and the wake centres at 3 D
+/// (< 1e-9 m) — while each scale moves the powers by more than 1 % against the unscaled model
+/// (so the check could fail).
+#[test]
+fn expansion_and_deflection_scales_are_floris_cores_model_options() {
+    let (unscaled, _) = steady(&FarmModel::default());
+    for (expansion, deflection) in [(0.8, 1.0), (1.2, 1.0), (1.0, 0.7), (1.0, 1.3)] {
+        let model = FarmModel {
+            expansion_scale: expansion,
+            deflection_gain: deflection,
+            ..FarmModel::default()
+        };
+        let (powers, centres) = steady(&model);
         let mut c = paper_laminar_config(&PAPER_YAW);
-        c.expansion_scale = s;
+        c.expansion_scale = expansion;
+        c.deflection_scale = deflection;
         let mut sim = Simulation::new(c, 1).unwrap();
         run(&mut sim, 600.0, 1.0, &PAPER_YAW);
         let (mut moved, mut worst_power, mut worst_centre) = (0.0f64, 0.0f64, 0.0f64);
         for (k, t) in sim.measurements().turbines.iter().enumerate() {
             let e = (t.power_w / powers[k] - 1.0).abs();
-            assert!(e < 1e-12, "scale {s}, turbine {k}: power error {e:e}");
+            let label = format!("expansion x{expansion}, deflection x{deflection}, turbine {k}");
+            assert!(e < 1e-12, "{label}: power error {e:e}");
             assert!(
                 (t.wake_centre_m - centres[k]).abs() < 1e-9,
-                "scale {s}, turbine {k}: wake centre {} m vs {} m",
+                "{label}: wake centre {} m vs {} m",
                 t.wake_centre_m,
                 centres[k]
             );
@@ -68,11 +72,12 @@ fn expansion_scale_is_floris_cores_wake_with_scaled_rates() {
             worst_centre = worst_centre.max((t.wake_centre_m - centres[k]).abs());
         }
         eprintln!(
-            "expansion x{s}: worst power error {worst_power:.1e}, wake centre {worst_centre:.1e} m; \
-             powers moved up to {:.1} % against x1",
+            "expansion x{expansion}, deflection x{deflection}: worst power error \
+             {worst_power:.1e}, wake centre {worst_centre:.1e} m; powers moved up to {:.1} % \
+             against x1",
             100.0 * moved
         );
-        assert!(moved > 0.01, "scale {s} moved the powers by only {moved}");
+        assert!(moved > 0.01, "the scales moved the powers by only {moved}");
     }
 }
 
