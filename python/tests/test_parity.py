@@ -12,6 +12,8 @@ import wakesteer
 from conftest import EXAMPLES, GCH_TERMS, load_yaml
 
 RTOL = 1e-6
+# FLORIS's 19 example inputs match to rounding (worst measured 1e-15 over every quantity).
+EXAMPLE_RTOL = 1e-12
 
 
 def close(ours, theirs, floor=1.0):
@@ -35,37 +37,34 @@ def run_both(pair, **settings):
         m.run()
 
 
-def assert_same_results(ff, wf):
-    assert close(wf.get_turbine_powers(), ff.get_turbine_powers()) <= RTOL
-    assert close(wf.get_farm_power(), ff.get_farm_power()) <= RTOL
-    assert close(wf.turbine_average_velocities, ff.turbine_average_velocities, 1e-3) <= RTOL
-    assert close(wf.get_turbine_TIs(), ff.get_turbine_TIs(), 1e-3) <= RTOL
-    assert close(wf.get_turbine_thrust_coefficients(), ff.get_turbine_thrust_coefficients(), 1e-3) <= RTOL
-    assert close(wf.get_turbine_ais(), ff.get_turbine_ais(), 1e-3) <= RTOL
+def assert_same_results(ff, wf, rtol=RTOL):
+    assert close(wf.get_turbine_powers(), ff.get_turbine_powers()) <= rtol
+    assert close(wf.get_farm_power(), ff.get_farm_power()) <= rtol
+    assert close(wf.turbine_average_velocities, ff.turbine_average_velocities, 1e-3) <= rtol
+    assert close(wf.get_turbine_TIs(), ff.get_turbine_TIs(), 1e-3) <= rtol
+    assert close(wf.get_turbine_thrust_coefficients(), ff.get_turbine_thrust_coefficients(), 1e-3) <= rtol
+    assert close(wf.get_turbine_ais(), ff.get_turbine_ais(), 1e-3) <= rtol
 
 
 EXAMPLE_FILES = sorted(glob.glob(str(EXAMPLES / "inputs*" / "*.yaml")))
+# The files compared against FLORIS by the parametrised test below (each appends its own).
+COMPARED = []
 
 
-def test_the_example_inputs_are_there():
-    assert len(EXAMPLE_FILES) >= 15
+def example_name(path):
+    return path.split("examples/")[-1]
 
 
-@pytest.mark.parametrize("path", EXAMPLE_FILES, ids=lambda p: p.split("examples/")[-1])
-def test_floris_example_inputs_give_floris_numbers_or_name_what_is_missing(path):
-    """Every FLORIS example file either gives FLORIS's numbers or raises UnsupportedError
-    naming the option (new floris-core models are picked up here without a change)."""
-    try:
-        wf = wakesteer.FlorisModel(path)
-    except wakesteer.UnsupportedError as e:
-        assert isinstance(e, NotImplementedError)
-        assert "`" in str(e), f"the error should name the option: {e}"
-        return
-    except wakesteer.InputError as e:
-        # A FLORIS library turbine floris-core does not ship (the multi-dimensional IEA 15 MW
-        # files), named in the error, as crates/floris-core/tests/floris_examples.rs accepts.
-        assert "unknown turbine type `" in str(e), f"not an unknown-turbine error: {e}"
-        return
+def test_the_19_example_inputs_are_there():
+    """FLORIS 4.7's 19 example inputs (crates/floris-core/tests/floris_examples.rs lists them)."""
+    assert len(EXAMPLE_FILES) == 19, [example_name(p) for p in EXAMPLE_FILES]
+
+
+@pytest.mark.parametrize("path", EXAMPLE_FILES, ids=example_name)
+def test_floris_example_input_gives_floris_numbers(path):
+    """Every FLORIS example file runs unchanged and gives FLORIS's numbers to EXAMPLE_RTOL,
+    unyawed and yawed (a file wakesteer refuses fails here: floris-core reads all 19)."""
+    wf = wakesteer.FlorisModel(path)
     ff = floris.FlorisModel(path)
     settings = dict(
         wind_directions=[270.0, 255.0, 290.0],
@@ -77,7 +76,7 @@ def test_floris_example_inputs_give_floris_numbers_or_name_what_is_missing(path)
         # FLORIS wants one row of multipliers per findex.
         settings["heterogeneous_inflow_config"] = dict(het, speed_multipliers=het["speed_multipliers"][:1] * 3)
     run_both((ff, wf), **settings)
-    assert_same_results(ff, wf)
+    assert_same_results(ff, wf, EXAMPLE_RTOL)
     yaw = np.tile(np.linspace(20.0, -10.0, wf.n_turbines), (3, 1))
     try:
         run_both((ff,), yaw_angles=yaw)
@@ -86,9 +85,22 @@ def test_floris_example_inputs_give_floris_numbers_or_name_what_is_missing(path)
         # naming the yaw.
         with pytest.raises(wakesteer.InputError, match="yaw"):
             run_both((wf,), yaw_angles=yaw)
-        return
-    run_both((wf,), yaw_angles=yaw)
-    assert_same_results(ff, wf)
+    else:
+        run_both((wf,), yaw_angles=yaw)
+        assert_same_results(ff, wf, EXAMPLE_RTOL)
+    COMPARED.append(path)
+
+
+def test_all_19_example_inputs_were_compared(request):
+    """Runs after the parametrised test (pytest keeps a module's order): every file was
+    compared, none skipped on the way."""
+    parametrised = [
+        i for i in request.session.items if i.originalname == "test_floris_example_input_gives_floris_numbers"
+    ]
+    if len(parametrised) < len(EXAMPLE_FILES):
+        pytest.skip("the parametrised parity tests were deselected")
+    assert sorted(COMPARED) == EXAMPLE_FILES
+    assert len(COMPARED) == 19
 
 
 def test_classic_gauss_example_matches_floris_with_yaw(classic_config):
