@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
 # Seeds fuzz/corpus/<target> from configs/, ../shared/ and fuzz/seeds/ (copies, never committed)
 # and runs one target: fuzz/run.sh <target> [max_total_time_s=600] [extra libFuzzer flags...]
-# Stable toolchain: RUSTC_BOOTSTRAP=1 lets cargo-fuzz's -Z flags through; `-s none` (no
-# sanitizer: Rust is memory-safe here, panics and aborts are what we look for).
+# Stable toolchain: RUSTC_BOOTSTRAP=1 lets cargo-fuzz's -Z flags through (a nightly toolchain,
+# where installed, works as well: `cargo +nightly fuzz run ...`); `-s none` (no sanitizer: Rust
+# is memory-safe here, panics and aborts are what we look for). cargo-fuzz itself:
+# `cargo install cargo-fuzz` (crates.io). rosco_link's input is messages split at 0x1E, frames at
+# 0x1F, 0x1D first for the estimates socket (fuzz_targets/rosco_link.rs).
 set -euo pipefail
 cd "$(dirname "$0")"
 root=..
@@ -19,7 +22,7 @@ case $target in
   lidar_csv) seed "$shared"/data/lidar_example_*.csv ;;
   frd_csv) seed "$shared"/data/*bode*.csv ;;
   tune_toml) seed "$root"/configs/weights_paper.toml ;;
-  gains_json) ;;
+  gains_json | rosco_wire | rosco_link) ;;
   *) echo "unknown target $target" >&2; exit 2 ;;
 esac
 [ -d "seeds/$target" ] && seed seeds/"$target"/*
