@@ -22,7 +22,10 @@ fuzz_target!(|data: &[u8]| {
         }
         let exchange = link.on_message(&frames);
         let values = wakesteer_fuzz::assert_rosco_reads(exchange.reply_bytes.as_bytes());
-        assert!(values[1].abs() <= wakesteer_fuzz::ROSCO_YAW_BOUND_DEG, "{values:?}");
+        assert!(
+            values[1].abs() <= wakesteer_fuzz::ROSCO_YAW_BOUND_DEG,
+            "{values:?}"
+        );
         if frames.len() != 1 {
             assert_eq!(exchange.reply, Reply::default());
         }

@@ -75,8 +75,15 @@ pub fn rosco_link() -> rosco_link::Link {
 /// first NUL (which must be there: the buffer is not terminated), 8 comma-separated finite
 /// values. Panics (the fuzzer's finding) otherwise.
 pub fn assert_rosco_reads(reply: &[u8]) -> [f64; 8] {
-    assert!(reply.len() <= rosco_link::CLIENT_BUFFER_BYTES, "{} bytes", reply.len());
-    let nul = reply.iter().position(|&b| b == 0).expect("reply without a NUL");
+    assert!(
+        reply.len() <= rosco_link::CLIENT_BUFFER_BYTES,
+        "{} bytes",
+        reply.len()
+    );
+    let nul = reply
+        .iter()
+        .position(|&b| b == 0)
+        .expect("reply without a NUL");
     let text = std::str::from_utf8(&reply[..nul]).expect("reply is not text");
     let values: Vec<f64> = text.split(',').map(|v| v.parse().expect(v)).collect();
     let values: [f64; 8] = values.try_into().expect("8 values");
