@@ -1,6 +1,6 @@
 //! The controllers: one [`Case`] per control law, used by the study, the sweep and
 //! `wakesteer serve`, and the one builder of its farm-controller configuration
-//! ([`controller_config`], [`farm_controller`]).
+//! ([`controller_config`], [`farm_controller()`]).
 //!
 //! A case is a variant of [`Case`] and an arm of [`Case::spec`] (its names, where its
 //! feedforward yaw comes from, whether it has the wake-position feedback); a new source of
@@ -216,7 +216,7 @@ fn missing(case: Case, input: &'static str) -> StudyError {
 
 /// The farm-controller configuration of `case` for `study` on `host`. A table-scheduled case
 /// reads its table from memory ([`farm_controller::TableSource::InMemory`]): build the
-/// controller with [`farm_controller`], or hand the table on beside the configuration.
+/// controller with [`farm_controller()`], or hand the table on beside the configuration.
 pub fn controller_config(
     study: &StudyConfig,
     case: Case,
