@@ -32,9 +32,15 @@ impl HeadingConvention {
 
     /// The meteorological direction the rotor faces (deg, [0, 360)).
     pub fn nacelle_direction_deg(self, nac_heading_deg: f64) -> f64 {
+        self.direction_deg(nac_heading_deg)
+    }
+
+    /// A direction in this convention (a heading, or a wind direction `NacHeading + NacVane`)
+    /// as a meteorological one (deg, [0, 360); NaN stays NaN).
+    pub fn direction_deg(self, angle_deg: f64) -> f64 {
         match self {
-            Self::Compass => wrap_360(nac_heading_deg),
-            Self::CounterClockwiseFromX => wrap_360(270.0 - nac_heading_deg),
+            Self::Compass => wrap_360(angle_deg),
+            Self::CounterClockwiseFromX => wrap_360(270.0 - angle_deg),
         }
     }
 

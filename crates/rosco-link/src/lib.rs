@@ -10,6 +10,8 @@
 //! - [`convention`]: `NacHeading + NacVane` → wind direction, farm-controller's yaw →
 //!   `ZMQ_YawOffset`.
 //! - [`estimate`]: wake-centre estimates from the second socket.
+//! - [`scan`]: raw lidar scans from the third, and lidar-fit's estimator run on them (the
+//!   study's), so a farm's lidars drive the feedback through the same code the study tests.
 //! - [`link`]: the I/O-free server (ID mapping, one-step lag, stale estimates, safe replies).
 //! - [`serve`]: the ZeroMQ loop (REP + PULL).
 //! - [`client`]: one exchange as ROSCO's `zmq_client.c` makes it (tests, demos).
@@ -22,11 +24,13 @@ pub mod client;
 pub mod convention;
 pub mod estimate;
 pub mod link;
+pub mod scan;
 pub mod serve;
 pub mod wire;
 
 pub use convention::HeadingConvention;
 pub use estimate::Estimate;
 pub use link::{Exchange, Link, LinkConfig, LinkError};
+pub use scan::{ScanMessage, ScanOutcome};
 pub use serve::{Event, ServeError, ServeOptions, Server, StopReason};
 pub use wire::{CLIENT_BUFFER_BYTES, Reply, ReplyBytes, Request, WireError};

@@ -18,6 +18,12 @@
 //! - **Estimates.** A wake-centre estimate is used at every step until it is older than the
 //!   feedback's dropout timeout; after that the turbine has none (the controller holds, then
 //!   decays, its correction).
+//! - **Scans.** With scan estimators ([`Link::with_scans`]) a raw lidar scan
+//!   ([`crate::scan`]) is estimated on arrival by lidar-fit's estimator against the
+//!   controller's reference direction and set-point for its turbine at the last step (the
+//!   study's estimator, fed as the study feeds it); the averaged estimate, stamped with the
+//!   scan's time, is then used as an estimate from the second socket is. Scans before the
+//!   first step, out of order, or with a non-finite time are refused.
 //! - **Bad input.** A malformed message, an unknown ID, a non-integer ID or status, or a
 //!   non-finite time, heading, vane or wind speed gets the default reply and an error in the
 //!   record, never a panic. The turbine then counts as reported with missing (NaN)
@@ -34,6 +40,7 @@ use farm_controller::{
 
 use crate::convention::HeadingConvention;
 use crate::estimate::Estimate;
+use crate::scan::{ScanError, ScanEstimators, ScanMessage, ScanOutcome, ScanRefused};
 use crate::wire::{Reply, ReplyBytes, Request, WireError};
 
 /// How requests map onto the controller.
@@ -76,6 +83,30 @@ pub enum LinkError {
         /// Its value.
         value: f64,
     },
+    /// A scan message could not be read.
+    #[error("malformed scan: {0}")]
+    ScanWire(ScanError),
+    /// A scan was read but not estimated.
+    #[error("turbine {id}: {error}")]
+    Scan {
+        /// The turbine's ID.
+        id: usize,
+        /// Why (in the message, so not a `source()`).
+        error: ScanRefused,
+    },
+    /// A scan came before the controller's first step: there is no reference direction or
+    /// set-point to estimate it against yet.
+    #[error("turbine {id}: scan before the controller's first step (no reference yet)")]
+    ScanBeforeFirstStep {
+        /// The turbine's ID.
+        id: usize,
+    },
+    /// A scan came to a link without scan estimators ([`Link::with_scans`]).
+    #[error("this link estimates no scans")]
+    NoScans,
+    /// The scan estimators' settings are refused, or not one per turbine.
+    #[error("scan estimators: {0}")]
+    ScanSetup(String),
     /// The controller refused a step (its state is untouched; the previous commands stay).
     #[error("controller step at {time_s} s refused: {error}")]
     Step {
@@ -90,6 +121,12 @@ pub enum LinkError {
 impl From<WireError> for LinkError {
     fn from(e: WireError) -> Self {
         Self::Wire(e)
+    }
+}
+
+impl From<ScanError> for LinkError {
+    fn from(e: ScanError) -> Self {
+        Self::ScanWire(e)
     }
 }
 
@@ -163,6 +200,8 @@ pub struct Link {
     latest_time_s: Vec<f64>,
     estimates: Vec<Option<Estimate>>,
     estimate_timeout_s: f64,
+    /// The wake-centre estimators of raw scans, if the link takes them.
+    scans: Option<ScanEstimators>,
     /// The command of the last completed step, per turbine (ZMQ_YawOffset, deg).
     yaw_offset_deg: Vec<f64>,
     feedforward_yaw_deg: Vec<f64>,
@@ -210,6 +249,7 @@ impl Link {
             latest_time_s: vec![f64::NAN; n],
             estimates: vec![None; n],
             estimate_timeout_s,
+            scans: None,
             yaw_offset_deg: vec![0.0; n],
             feedforward_yaw_deg: vec![0.0; n],
             feedback_yaw_deg: vec![0.0; n],
@@ -217,6 +257,25 @@ impl Link {
             scheduled_direction_deg: f64::NAN,
             steps: 0,
         })
+    }
+
+    /// The link with a wake-centre estimator per turbine (in ID order), so that it takes raw
+    /// lidar scans ([`Link::on_scan`]) and feeds their averaged estimates to the controller.
+    pub fn with_scans(
+        mut self,
+        estimators: &[lidar_fit::EstimatorConfig],
+    ) -> Result<Self, LinkError> {
+        let n = self.n_turbines();
+        if estimators.len() != n {
+            return Err(LinkError::ScanSetup(format!(
+                "{} estimator settings for {n} turbines",
+                estimators.len()
+            )));
+        }
+        let scans =
+            ScanEstimators::new(estimators).map_err(|e| LinkError::ScanSetup(e.to_string()))?;
+        self.scans = Some(scans);
+        Ok(self)
     }
 
     /// Number of turbines (IDs 1..=N).
@@ -271,6 +330,46 @@ impl Link {
         }
         self.estimates[k] = Some(e);
         Ok(e)
+    }
+
+    /// Takes one raw lidar scan message, every frame of it (one is expected).
+    pub fn on_scan_message<F: Deref<Target = [u8]>>(
+        &mut self,
+        frames: &[F],
+    ) -> Result<ScanOutcome, LinkError> {
+        self.on_scan(single_frame(frames)?)
+    }
+
+    /// Takes one raw lidar scan (one frame's bytes, [`crate::scan`]): its turbine's estimator
+    /// fits it against the controller's reference direction and set-point of the last step,
+    /// and the averaged estimate (stamped with the scan's time) is what the following steps
+    /// use until it is older than the feedback's dropout timeout. A refused scan changes
+    /// nothing. Never panics.
+    pub fn on_scan(&mut self, bytes: &[u8]) -> Result<ScanOutcome, LinkError> {
+        let scan = ScanMessage::parse(bytes)?;
+        let k = self.turbine_of(scan.zmq_id)?;
+        let Some(scans) = self.scans.as_mut() else {
+            return Err(LinkError::NoScans);
+        };
+        if self.steps == 0 {
+            return Err(LinkError::ScanBeforeFirstStep { id: k + 1 });
+        }
+        let command = &self.controller.commands().turbines[k];
+        let outcome = scans
+            .update(
+                k,
+                &scan,
+                self.config.convention,
+                command.reference_direction_deg,
+                command.wake_centre_setpoint_m.unwrap_or(f64::NAN),
+            )
+            .map_err(|error| LinkError::Scan { id: k + 1, error })?;
+        self.estimates[k] = outcome.estimate_m.map(|wake_centre_m| Estimate {
+            zmq_id: scan.zmq_id,
+            time_s: scan.time_s,
+            wake_centre_m,
+        });
+        Ok(outcome)
     }
 
     fn turbine_of(&self, id: f64) -> Result<usize, LinkError> {

@@ -1,5 +1,5 @@
-//! The server loop: a REP socket for ROSCO's requests and, optionally, a PULL socket for
-//! wake-centre estimates, around a [`Link`].
+//! The server loop: a REP socket for ROSCO's requests and, optionally, PULL sockets for
+//! wake-centre estimates and for raw lidar scans, around a [`Link`].
 //!
 //! ZeroMQ through the `zmq` crate (bindings to libzmq, built from source by its `zmq-sys`):
 //! ROSCO's client *is* libzmq (`zmq_client.c`), so the server speaks the same implementation
@@ -18,15 +18,19 @@ pub struct ServeOptions {
     pub zmq: String,
     /// The PULL endpoint for `ID,time_s,wake_centre_m` estimates, if any.
     pub estimates: Option<String>,
+    /// The PULL endpoint for raw lidar scans ([`crate::scan`]), if any; the link must have
+    /// scan estimators ([`Link::with_scans`]).
+    pub scans: Option<String>,
     /// Stop after this long without any message (s).
     pub timeout_s: f64,
     /// Stop once this is set (checked at least every 100 ms), e.g. by a signal handler.
     pub stop: Option<Arc<AtomicBool>>,
 }
 
-/// The largest frame either socket takes (`ZMQ_MAXMSGSIZE`, bytes). ROSCO's request is 357;
-/// libzmq closes the connection of a peer that sends a larger frame, without a reply (ROSCO's
-/// client would wait for ever, but its requests never come near it).
+/// The largest frame any socket takes (`ZMQ_MAXMSGSIZE`, bytes). ROSCO's request is 357, a
+/// scan at most [`crate::scan::MAX_SCAN_BYTES`]; libzmq closes the connection of a peer that
+/// sends a larger frame, without a reply (ROSCO's client would wait for ever, but its requests
+/// never come near it).
 pub const MAX_FRAME_BYTES: i64 = 64 * 1024;
 
 /// Why the server stopped.
@@ -40,7 +44,7 @@ pub enum StopReason {
     Stopped,
 }
 
-/// What the server saw: one exchange on the REP socket, or one message on the PULL socket.
+/// What the server saw: one exchange on the REP socket, or one message on a PULL socket.
 #[derive(Debug, Clone)]
 pub enum Event<'a> {
     /// One request and its reply; `handling` is from the request's arrival to the reply's send.
@@ -52,6 +56,8 @@ pub enum Event<'a> {
     },
     /// One estimate message, taken or refused.
     Estimate(&'a Result<crate::estimate::Estimate, LinkError>),
+    /// One scan message, estimated or refused.
+    Scan(&'a Result<crate::scan::ScanOutcome, LinkError>),
 }
 
 /// A ZeroMQ failure: binding, or libzmq's own failure to poll, receive or send.
@@ -71,6 +77,7 @@ pub struct Server {
     _context: zmq::Context,
     rep: zmq::Socket,
     pull: Option<zmq::Socket>,
+    scans: Option<zmq::Socket>,
     options: ServeOptions,
 }
 
@@ -101,21 +108,24 @@ impl Server {
         rep.set_maxmsgsize(MAX_FRAME_BYTES)
             .map_err(err("maxmsgsize", &options.zmq))?;
         rep.bind(&options.zmq).map_err(err("bind", &options.zmq))?;
-        let pull = match &options.estimates {
+        let bind_pull = |endpoint: &Option<String>| match endpoint {
             Some(endpoint) => {
                 let s = context.socket(zmq::PULL).map_err(err("socket", endpoint))?;
                 s.set_linger(0).map_err(err("linger", endpoint))?;
                 s.set_maxmsgsize(MAX_FRAME_BYTES)
                     .map_err(err("maxmsgsize", endpoint))?;
                 s.bind(endpoint).map_err(err("bind", endpoint))?;
-                Some(s)
+                Ok(Some(s))
             }
-            None => None,
+            None => Ok(None),
         };
+        let pull = bind_pull(&options.estimates)?;
+        let scans = bind_pull(&options.scans)?;
         Ok(Self {
             _context: context,
             rep,
             pull,
+            scans,
             options,
         })
     }
@@ -125,16 +135,19 @@ impl Server {
         self.rep.get_last_endpoint().ok().and_then(|r| r.ok())
     }
 
-    /// The PULL socket's bound endpoint.
+    /// The estimates socket's bound endpoint.
     pub fn estimates_endpoint(&self) -> Option<String> {
-        self.pull
-            .as_ref()
-            .and_then(|s| s.get_last_endpoint().ok().and_then(|r| r.ok()))
+        bound(self.pull.as_ref())
+    }
+
+    /// The scans socket's bound endpoint.
+    pub fn scans_endpoint(&self) -> Option<String> {
+        bound(self.scans.as_ref())
     }
 
     /// Serves until every turbine has sent iStatus −1, nothing arrived for `timeout_s`, or
-    /// [`ServeOptions::stop`] is set; `on_event` sees every exchange (after its reply is sent)
-    /// and every estimate. No message ends it: every request gets a reply (the default if the
+    /// [`ServeOptions::stop`] is set; `on_event` sees every exchange (after its reply is sent),
+    /// every estimate and every scan. No message ends it: every request gets a reply (the default if the
     /// link refuses it), a frame over [`MAX_FRAME_BYTES`] drops its peer unanswered (libzmq),
     /// and a reply whose client has gone is dropped by libzmq. The errors are libzmq's own
     /// failures (a poll, receive or send that no peer can cause).
@@ -166,20 +179,29 @@ impl Server {
             // Poll in slices of at most 100 ms so the timeout and the stop flag are kept
             // whatever happens.
             let wait_ms = left.as_millis().clamp(1, 100) as i64;
-            let (rep_ready, pull_ready) = {
+            let (rep_ready, pull_ready, scans_ready) = {
                 let mut items = vec![self.rep.as_poll_item(zmq::POLLIN)];
-                if let Some(p) = &self.pull {
-                    items.push(p.as_poll_item(zmq::POLLIN));
-                }
+                let pulls = [&self.pull, &self.scans];
+                let pull_at: Vec<Option<usize>> = pulls
+                    .iter()
+                    .map(|p| {
+                        p.as_ref().map(|s| {
+                            items.push(s.as_poll_item(zmq::POLLIN));
+                            items.len() - 1
+                        })
+                    })
+                    .collect();
                 match zmq::poll(&mut items, wait_ms) {
                     Ok(_) => {}
                     // A signal: look at the stop flag.
                     Err(zmq::Error::EINTR) => continue,
                     Err(error) => return Err(self.error("poll", &self.options.zmq, error)),
                 }
+                let readable = |at: Option<usize>| at.is_some_and(|i| items[i].is_readable());
                 (
                     items[0].is_readable(),
-                    items.get(1).is_some_and(|i| i.is_readable()),
+                    readable(pull_at[0]),
+                    readable(pull_at[1]),
                 )
             };
             if rep_ready {
@@ -222,6 +244,24 @@ impl Server {
                     }
                 }
             }
+            if scans_ready && let Some(scans) = &self.scans {
+                // Bounded as the estimates: a flood of scans cannot starve the requests.
+                for _ in 0..ESTIMATES_PER_POLL {
+                    match recv_frames(scans, &mut frames) {
+                        Ok(true) => {
+                            let taken = link.on_scan_message(&frames);
+                            release(&mut frames);
+                            last_message = Instant::now();
+                            on_event(Event::Scan(&taken));
+                        }
+                        Ok(false) => break,
+                        Err(error) => {
+                            let endpoint = self.options.scans.as_deref().unwrap_or_default();
+                            return Err(self.error("recv", endpoint, error));
+                        }
+                    }
+                }
+            }
         }
     }
 
@@ -234,7 +274,12 @@ impl Server {
     }
 }
 
-/// Estimates taken per poll at most (then a waiting request is served).
+/// A PULL socket's bound endpoint.
+fn bound(socket: Option<&zmq::Socket>) -> Option<String> {
+    socket.and_then(|s| s.get_last_endpoint().ok().and_then(|r| r.ok()))
+}
+
+/// Estimates (or scans) taken per poll at most (then a waiting request is served).
 const ESTIMATES_PER_POLL: usize = 64;
 
 /// Reads every frame of the next message into `frames` without waiting: `Ok(false)` if none

@@ -1,6 +1,7 @@
 //! The server over real sockets: ROSCO-format clients on the REP socket, wake-centre estimates
 //! on the PULL socket driving the feedback, raw garbage answered with the defaults, hostile
-//! clients on both sockets that never stop it, and the stops on silence and on the flag.
+//! clients on every socket (requests, estimates, raw scans) that never stop it, and the stops on
+//! silence and on the flag.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -11,7 +12,7 @@ use farm_controller::ControllerConfig;
 use rosco_link::serve::MAX_FRAME_BYTES;
 use rosco_link::{
     CLIENT_BUFFER_BYTES, Event, HeadingConvention, Link, LinkConfig, LinkError, Reply, Request,
-    ServeOptions, Server, StopReason, client,
+    ScanMessage, ServeOptions, Server, StopReason, client,
 };
 
 fn link() -> Link {
@@ -61,6 +62,7 @@ fn estimates_over_pull_steer_the_reply_and_garbage_gets_defaults() {
     let server = Server::bind(ServeOptions {
         zmq: "tcp://127.0.0.1:0".into(),
         estimates: Some("tcp://127.0.0.1:0".into()),
+        scans: None,
         timeout_s: 20.0,
         stop: None,
     })
@@ -128,6 +130,7 @@ fn stops_after_the_timeout_of_silence() {
     let server = Server::bind(ServeOptions {
         zmq: "tcp://127.0.0.1:0".into(),
         estimates: None,
+        scans: None,
         timeout_s: 0.3,
         stop: None,
     })
@@ -144,6 +147,7 @@ fn a_taken_endpoint_is_an_error_naming_it() {
     let first = Server::bind(ServeOptions {
         zmq: "tcp://127.0.0.1:0".into(),
         estimates: None,
+        scans: None,
         timeout_s: 1.0,
         stop: None,
     })
@@ -152,6 +156,7 @@ fn a_taken_endpoint_is_an_error_naming_it() {
     let err = Server::bind(ServeOptions {
         zmq: endpoint.clone(),
         estimates: None,
+        scans: None,
         timeout_s: 1.0,
         stop: None,
     })
@@ -166,6 +171,75 @@ enum Seen {
     Exchange(Option<f64>, Option<LinkError>),
     /// An estimate, taken or refused.
     Estimate(Result<(), LinkError>),
+    /// A scan, estimated or refused.
+    Scan(Result<(), LinkError>),
+}
+
+/// The link of [`link`] taking raw scans (lidar-fit's estimator for a 178.3 m rotor).
+fn scan_link() -> Link {
+    let estimator = lidar_fit::EstimatorConfig {
+        fit: lidar_fit::FitConfig::for_rotor(178.3),
+        rule: lidar_fit::CentreRule::Tracking,
+        frame: lidar_fit::Frame::Flow,
+        scan_period_s: 1.0,
+        flow_time_constant_s: 120.0,
+        min_deficit_fraction: 0.25,
+        averaging_scans: 30,
+    };
+    link().with_scans(&[estimator; 2]).unwrap()
+}
+
+/// A scan of T1 at `time_s`: 49 points across a Gaussian wake 3 D downstream.
+fn scan(time_s: f64) -> ScanMessage {
+    let d = 178.3;
+    let points_m: Vec<[f64; 3]> = (-24..=24)
+        .map(|i| [3.0 * d, i as f64 * d / 12.0, 0.0])
+        .collect();
+    let vlos_mps = points_m
+        .iter()
+        .map(|p| {
+            let u = 8.0 - 4.0 * (-0.5 * ((p[1] + 30.0) / 60.0f64).powi(2)).exp();
+            u * p[0] / (p[0] * p[0] + p[1] * p[1]).sqrt()
+        })
+        .collect();
+    ScanMessage {
+        zmq_id: 1.0,
+        time_s,
+        nac_heading_deg: 270.0,
+        wind_dir_deg: 270.0,
+        points_m,
+        vlos_mps,
+    }
+}
+
+/// Scans a farm network can carry that the estimator must refuse (after the first step).
+fn hostile_scans() -> Vec<(&'static str, Vec<u8>)> {
+    let bytes = |f: &dyn Fn(&mut ScanMessage)| {
+        let mut s = scan(100.0);
+        f(&mut s);
+        s.to_bytes()
+    };
+    let mut count = scan(100.0).to_bytes();
+    count[40..48].copy_from_slice(&u64::MAX.to_le_bytes());
+    let mut short = scan(100.0).to_bytes();
+    short.truncate(short.len() - 5);
+    vec![
+        ("a scan cut short", short),
+        ("a scan of u64::MAX points", count),
+        ("a scan of ID 3", bytes(&|s| s.zmq_id = 3.0)),
+        ("a scan of ID NaN", bytes(&|s| s.zmq_id = f64::NAN)),
+        ("a scan at NaN", bytes(&|s| s.time_s = f64::NAN)),
+        ("a scan at inf", bytes(&|s| s.time_s = f64::INFINITY)),
+        ("a scan before the last", bytes(&|s| s.time_s = 1.0)),
+        (
+            "a scan with an infinite point",
+            bytes(&|s| s.points_m[3][0] = f64::INFINITY),
+        ),
+        (
+            "a scan with a point at the lidar",
+            bytes(&|s| s.points_m[3] = [0.0; 3]),
+        ),
+    ]
 }
 
 /// One hostile message: what it is, its frames, and whether the server reads it (a frame over
@@ -254,19 +328,21 @@ fn fresh_request_is_served(rep: &str, time_s: f64, after: &str) {
 }
 
 #[test]
-fn hostile_clients_on_either_socket_never_stop_the_server() {
+fn hostile_clients_on_every_socket_never_stop_the_server() {
     let server = Server::bind(ServeOptions {
         zmq: "tcp://127.0.0.1:0".into(),
         estimates: Some("tcp://127.0.0.1:0".into()),
+        scans: Some("tcp://127.0.0.1:0".into()),
         timeout_s: 20.0,
         stop: None,
     })
     .unwrap();
     let rep = server.endpoint().unwrap();
     let pull = server.estimates_endpoint().unwrap();
+    let scans = server.scans_endpoint().unwrap();
     let (seen_tx, seen) = mpsc::channel();
     let handle = std::thread::spawn(move || {
-        let mut link = link();
+        let mut link = scan_link();
         server.serve(&mut link, |e| {
             let seen = match e {
                 Event::Exchange { exchange, .. } => {
@@ -280,6 +356,7 @@ fn hostile_clients_on_either_socket_never_stop_the_server() {
                 Event::Estimate(taken) => {
                     Seen::Estimate(taken.as_ref().map(|_| ()).map_err(Clone::clone))
                 }
+                Event::Scan(taken) => Seen::Scan(taken.as_ref().map(|_| ()).map_err(Clone::clone)),
             };
             seen_tx.send(seen).unwrap();
         })
@@ -323,24 +400,56 @@ fn hostile_clients_on_either_socket_never_stop_the_server() {
         fresh_request_is_served(&rep, time_s, h.what);
         assert!(matches!(next_seen(1000), Ok(Seen::Exchange(_, None))));
 
-        // On the PULL socket: refused, and the server goes on.
-        let push = context.socket(zmq::PUSH).unwrap();
-        push.set_linger(500).unwrap();
-        push.connect(&pull).unwrap();
-        push.send_multipart(&h.frames, 0).unwrap();
-        if h.read {
-            match next_seen(1000) {
-                Ok(Seen::Estimate(Err(_))) => {}
-                other => panic!("{} as an estimate: the server saw {other:?}", h.what),
+        // On either PULL socket: refused, and the server goes on.
+        for (socket, what) in [(&pull, "an estimate"), (&scans, "a scan")] {
+            let push = context.socket(zmq::PUSH).unwrap();
+            push.set_linger(500).unwrap();
+            push.connect(socket).unwrap();
+            push.send_multipart(&h.frames, 0).unwrap();
+            if h.read {
+                match next_seen(1000) {
+                    Ok(Seen::Estimate(Err(_)) | Seen::Scan(Err(_))) => {}
+                    other => panic!("{} as {what}: the server saw {other:?}", h.what),
+                }
+            } else {
+                assert!(next_seen(300).is_err(), "{}", h.what);
             }
-        } else {
-            assert!(next_seen(300).is_err(), "{}", h.what);
+            drop(push);
+            time_s += 1.0;
+            fresh_request_is_served(&rep, time_s, h.what);
+            assert!(matches!(next_seen(1000), Ok(Seen::Exchange(_, None))));
         }
-        drop(push);
+    }
+
+    // A good scan before the controller's first step is refused: T1 has not reported yet.
+    let push = context.socket(zmq::PUSH).unwrap();
+    push.set_linger(500).unwrap();
+    push.connect(&scans).unwrap();
+    push.send(scan(10.0).to_bytes(), 0).unwrap();
+    match next_seen(1000) {
+        Ok(Seen::Scan(Err(LinkError::ScanBeforeFirstStep { id: 1 }))) => {}
+        other => panic!("an early scan: the server saw {other:?}"),
+    }
+    // Once both turbines have reported, a good scan is estimated, and every hostile one after
+    // it refused with the server going on.
+    client::exchange(&rep, &request(1, 1.0, time_s), 1000).unwrap();
+    assert!(matches!(next_seen(1000), Ok(Seen::Exchange(_, None))));
+    push.send(scan(50.0).to_bytes(), 0).unwrap();
+    assert!(
+        matches!(next_seen(1000), Ok(Seen::Scan(Ok(())))),
+        "a good scan"
+    );
+    for (what, bytes) in hostile_scans() {
+        push.send(bytes, 0).unwrap();
+        match next_seen(1000) {
+            Ok(Seen::Scan(Err(_))) => {}
+            other => panic!("{what}: the server saw {other:?}"),
+        }
         time_s += 1.0;
-        fresh_request_is_served(&rep, time_s, h.what);
+        fresh_request_is_served(&rep, time_s, what);
         assert!(matches!(next_seen(1000), Ok(Seen::Exchange(_, None))));
     }
+    drop(push);
 
     // A client that sends its request and vanishes while the server is busy: the server reads
     // the request, its reply goes nowhere, and the next client is served.
@@ -391,6 +500,7 @@ fn stops_when_the_flag_is_set() {
     let server = Server::bind(ServeOptions {
         zmq: "tcp://127.0.0.1:0".into(),
         estimates: Some("tcp://127.0.0.1:0".into()),
+        scans: None,
         timeout_s: 20.0,
         stop: Some(Arc::clone(&stop)),
     })

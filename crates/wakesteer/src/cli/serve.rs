@@ -1,12 +1,14 @@
-//! `wakesteer serve <study.toml> --zmq tcp://*:5555 [--mode ffs] [--estimates tcp://*:5556]
-//! [--gains FILE] [--heading compass] [--timeout-s 600] [--log exchanges.csv] [--json]`:
+//! `wakesteer serve <study.toml> --zmq tcp://*:5555 [--mode ffs] [--estimates tcp://*:5556 |
+//! --scans tcp://*:5557 [--scan-log scans.csv]] [--gains FILE] [--heading compass]
+//! [--timeout-s 600] [--log exchanges.csv] [--json]`:
 //! the study's farm controller behind ROSCO's ZeroMQ wind-farm-control interface
 //! (`crates/rosco-link`, docs/rosco.md). ZMQ_ID k is the study's turbine Tk.
 //!
 //! Modes: `bl` (no offset: ROSCO aligns each rotor with its wind), `ff` (the study's fixed
 //! feedforward optimum, brute force with tied rows), `ffs` (the yaw table over
 //! `[feedforward] table_directions_deg`, scheduled on the front row's measured direction),
-//! and `ff-fb` / `ffs-fb` (plus the wake-position PI on estimates from `--estimates`, with the
+//! and `ff_fb` / `ffs_fb` (plus the wake-position PI on estimates from `--estimates`, or on
+//! raw lidar scans from `--scans` estimated by the study's `[lidar]` estimator, with the
 //! FLORIS optimum's wake centres as set-points). No message stops the server (bad input gets
 //! the default reply and a line on stderr); it stops when every turbine has sent iStatus −1,
 //! after `--timeout-s` without a message, or on SIGINT/SIGTERM, and then prints per turbine
@@ -19,33 +21,17 @@ use std::sync::atomic::AtomicBool;
 
 use anyhow::{Context, Result, bail};
 use clap::{Args as ClapArgs, ValueEnum};
-use farm_controller::{
-    Baseline, ConditionFilterConfig, ControllerConfig, FeedbackConfig, FeedforwardConfig, Mode,
-    YawTable,
-};
+use farm_controller::{ControllerConfig, PiGains, YawTable};
 use rosco_link::{
-    Event, Exchange, HeadingConvention, Link, LinkConfig, ServeOptions, Server, StopReason,
+    Event, Exchange, HeadingConvention, Link, LinkConfig, ScanOutcome, ServeOptions, Server,
+    StopReason,
 };
 use serde::Serialize;
 
 use crate::config::StudyConfig;
-use crate::controller::{front_row, turbine_names};
+use crate::controller::{Case, FeedforwardSource, FixedFeedforward, Host, Inputs};
+use crate::estimator::estimator_config;
 use crate::feedforward;
-
-/// The controller's mode.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum ServeMode {
-    /// Baseline: no yaw offset.
-    Bl,
-    /// Fixed feedforward (the study's optimum).
-    Ff,
-    /// Feedforward scheduled from the yaw table on the measured direction.
-    Ffs,
-    /// Fixed feedforward plus feedback on the estimates.
-    FfFb,
-    /// Scheduled feedforward plus feedback on the estimates.
-    FfsFb,
-}
 
 /// How NacHeading and NacVane are measured (docs/conventions.md).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -65,11 +51,19 @@ pub struct Args {
     #[arg(long)]
     pub zmq: String,
     /// A PULL endpoint to bind for wake-centre estimates `ID,time_s,wake_centre_m`.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "scans")]
     pub estimates: Option<String>,
-    /// The controller's mode.
-    #[arg(long, value_enum, default_value_t = ServeMode::Ffs)]
-    pub mode: ServeMode,
+    /// A PULL endpoint to bind for raw lidar scans (docs/rosco.md, "Raw lidar scans"),
+    /// estimated by the study's `[lidar]` estimator.
+    #[arg(long)]
+    pub scans: Option<String>,
+    /// Write every scan's estimate here (CSV; floats as they round-trip).
+    #[arg(long, requires = "scans")]
+    pub scan_log: Option<PathBuf>,
+    /// The controller: `bl`, `ff`, `ff_fb`, `ffs` or `ffs_fb` (`ff-fb`, `ffs-fb` read the
+    /// same).
+    #[arg(long, default_value = "ffs", value_parser = parse_case)]
+    pub mode: Case,
     /// A gains file for the feedback modes [default: the study's `[controller] gains_file`].
     #[arg(long)]
     pub gains: Option<PathBuf>,
@@ -110,81 +104,57 @@ struct Summary {
     rejected: u64,
     controller_steps: u64,
     estimates: u64,
+    scans: u64,
+    scans_refused: u64,
     handling_median_us: f64,
     handling_p99_us: f64,
     turbines: Vec<TurbineSummary>,
 }
 
-/// The controller configuration of `mode` for the study, and its table if it has one.
+/// A controller case's key (`--mode`).
+fn parse_case(key: &str) -> std::result::Result<Case, String> {
+    Case::from_key(key).map_err(|e| e.to_string())
+}
+
+/// The controller configuration of `case` on ROSCO turbines
+/// ([`crate::controller::controller_config`] with [`Host::Rosco`]), and its table if it has
+/// one: the feedforward the case needs from the study's model (the brute-force optimum, or the
+/// Serial-Refine table), the PI of `gains` (default: the study's gains file) if it has the
+/// feedback.
 pub fn controller_config(
     study: &StudyConfig,
-    mode: ServeMode,
+    case: Case,
     gains: Option<&Path>,
 ) -> Result<(ControllerConfig, Option<YawTable>)> {
-    let n = study.case.farm.len();
-    let needs_fixed = matches!(mode, ServeMode::Ff | ServeMode::FfFb);
-    let scheduled = matches!(mode, ServeMode::Ffs | ServeMode::FfsFb);
-    let feedback_on = matches!(mode, ServeMode::FfFb | ServeMode::FfsFb);
-    let mut table = None;
-    let feedforward = if scheduled {
-        let floris_table = feedforward::table(study, &|_, _| {})?;
-        table = Some(YawTable::from_json_str(&floris_table.to_json_string()?)?);
-        Some(FeedforwardConfig::Table {
-            table: farm_controller::TableSource::InMemory,
-            ti_interpolation: Default::default(),
-        })
-    } else if needs_fixed || feedback_on {
-        let optimum = feedforward::optimum(study)?;
-        Some(FeedforwardConfig::Fixed {
-            yaw_deg: optimum.yaw_deg,
-            wake_centre_m: optimum.wake_centre_m,
-            wind_direction_deg: None,
-        })
-    } else {
-        None
+    let spec = case.spec();
+    let fixed = match spec.feedforward {
+        FeedforwardSource::Fixed => {
+            Some(FixedFeedforward::of_optimum(&feedforward::optimum(study)?))
+        }
+        _ => None,
     };
-    let feedback = if feedback_on {
-        let path = gains.unwrap_or(crate::tasks::gains_path(study));
-        let g = crate::gains::read(path)?;
-        Some(FeedbackConfig {
+    let table = match spec.feedforward {
+        FeedforwardSource::Table => {
+            let floris_table = feedforward::table(study, &|_, _| {})?;
+            Some(YawTable::from_json_str(&floris_table.to_json_string()?)?)
+        }
+        _ => None,
+    };
+    let gains = if spec.feedback {
+        let g = crate::gains::read(gains.unwrap_or(crate::tasks::gains_path(study)))?;
+        Some(PiGains {
             kp_deg_per_m: g.kp,
             ki_deg_per_m_s: g.ki,
-            discretisation: Default::default(),
-            anti_windup: Default::default(),
-            dropout_timeout_s: 60.0,
-            decay_time_s: 120.0,
         })
     } else {
         None
     };
-    let c = &study.controller;
-    let config = ControllerConfig {
-        ts_s: c.ts_s,
-        mode: match mode {
-            ServeMode::Bl => Mode::Baseline,
-            ServeMode::Ff | ServeMode::Ffs => Mode::Feedforward,
-            ServeMode::FfFb | ServeMode::FfsFb => Mode::FeedforwardFeedback,
-        },
-        turbine_names: turbine_names(n),
-        // ROSCO's own yaw control aligns a turbine that is not steered.
-        baseline: Baseline::Greedy,
-        disabled_turbines: Vec::new(),
-        feedforward,
-        feedback,
-        actuator: farm_controller::ActuatorLimits {
-            yaw_min_deg: c.yaw_min_deg,
-            yaw_max_deg: c.yaw_max_deg,
-            rate_deg_s: c.rate_deg_s,
-        },
-        conditions: ConditionFilterConfig {
-            time_constant_s: c.direction_time_constant_s,
-            hysteresis_deg: c.hysteresis_deg,
-            reference_turbines: Some(front_row(study)),
-            direction_outlier_deg: c.direction_outlier_deg,
-            ..Default::default()
-        },
-        base_dir: None,
+    let inputs = Inputs {
+        fixed: fixed.as_ref(),
+        table: table.as_ref(),
+        gains,
     };
+    let config = crate::controller::controller_config(study, case, Host::Rosco, inputs)?;
     Ok((config, table))
 }
 
@@ -237,6 +207,41 @@ fn log_row(seq: u64, ex: &Exchange, handling_us: f64) -> Vec<String> {
     ]
 }
 
+const SCAN_LOG_HEADER: [&str; 8] = [
+    "seq",
+    "turbine",
+    "time_s",
+    "single_m",
+    "estimate_m",
+    "reference_direction_deg",
+    "expected_m",
+    "error",
+];
+
+/// One row of the scan log: numbers in Rust's shortest round-trip form (`{}`), so a reader
+/// gets the bits the estimator gave; an empty cell for none.
+fn scan_row(seq: u64, result: &Result<ScanOutcome, rosco_link::LinkError>) -> Vec<String> {
+    let f = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
+    match result {
+        Ok(o) => vec![
+            seq.to_string(),
+            (o.turbine + 1).to_string(),
+            o.time_s.to_string(),
+            f(o.single_m),
+            f(o.estimate_m),
+            o.reference_direction_deg.to_string(),
+            o.expected_m.to_string(),
+            String::new(),
+        ],
+        Err(e) => {
+            let mut row = vec![String::new(); SCAN_LOG_HEADER.len()];
+            row[0] = seq.to_string();
+            row[7] = e.to_string();
+            row
+        }
+    }
+}
+
 /// The q-quantile of sorted values (nearest rank).
 fn quantile(sorted: &[f64], q: f64) -> f64 {
     if sorted.is_empty() {
@@ -270,11 +275,16 @@ pub fn run(args: Args) -> Result<()> {
     }
     let study = StudyConfig::from_path(&args.study)?;
     let (config, table) = controller_config(&study, args.mode, args.gains.as_deref())?;
-    if args.estimates.is_some() && config.feedback.is_none() {
-        bail!(
-            "--estimates needs a feedback mode (--mode ff-fb or ffs-fb), got {:?}",
-            args.mode
-        );
+    for (flag, given) in [
+        ("--estimates", args.estimates.is_some()),
+        ("--scans", args.scans.is_some()),
+    ] {
+        if given && config.feedback.is_none() {
+            bail!(
+                "{flag} needs a feedback mode (--mode ff_fb or ffs_fb), got {}",
+                args.mode.key()
+            );
+        }
     }
     let link_config = LinkConfig {
         convention: match args.heading {
@@ -284,23 +294,35 @@ pub fn run(args: Args) -> Result<()> {
         turbulence_intensity: study.flow().turbulence_intensity,
     };
     let mut link = Link::new(config, table, link_config)?;
+    if args.scans.is_some() {
+        // The study's estimator, one per turbine for its rotor (what `wakesteer study` runs).
+        let farm = &study.case.farm;
+        let estimators = (0..farm.len())
+            .map(|k| estimator_config(&study.lidar, farm.turbine(k).rotor_diameter_m))
+            .collect::<crate::Result<Vec<_>>>()?;
+        link = link.with_scans(&estimators)?;
+    }
     let stop = Arc::new(AtomicBool::new(false));
     stop_on_signals(&stop)?;
     let server = Server::bind(ServeOptions {
         zmq: args.zmq.clone(),
         estimates: args.estimates.clone(),
+        scans: args.scans.clone(),
         timeout_s: args.timeout_s,
         stop: Some(stop),
     })?;
     eprintln!(
-        "wakesteer serve: {} turbines (ZMQ_ID 1..={}), mode {:?}, listening on {}{}",
+        "wakesteer serve: {} turbines (ZMQ_ID 1..={}), mode {}, listening on {}{}{}",
         link.n_turbines(),
         link.n_turbines(),
-        args.mode,
+        args.mode.key(),
         server.endpoint().unwrap_or_else(|| args.zmq.clone()),
         server
             .estimates_endpoint()
-            .map_or(String::new(), |e| format!(", estimates on {e}"))
+            .map_or(String::new(), |e| format!(", estimates on {e}")),
+        server
+            .scans_endpoint()
+            .map_or(String::new(), |e| format!(", scans on {e}"))
     );
     let mut log = match &args.log {
         Some(path) => {
@@ -321,9 +343,19 @@ pub fn run(args: Args) -> Result<()> {
             ..Default::default()
         })
         .collect();
+    let mut scan_log = match &args.scan_log {
+        Some(path) => {
+            let mut w = csv::Writer::from_path(path)
+                .with_context(|| format!("writing {}", path.display()))?;
+            w.write_record(SCAN_LOG_HEADER)?;
+            Some(w)
+        }
+        None => None,
+    };
     let (mut seq, mut rejected, mut estimates) = (0u64, 0u64, 0u64);
+    let (mut scans, mut scans_refused) = (0u64, 0u64);
     let mut handling_us = Vec::new();
-    let mut log_error = None;
+    let (mut log_error, mut scan_log_error) = (None, None);
     let stop = server.serve(&mut link, |event| match event {
         Event::Exchange { exchange, handling } => {
             let us = handling.as_secs_f64() * 1e6;
@@ -361,11 +393,32 @@ pub fn run(args: Args) -> Result<()> {
             Ok(_) => estimates += 1,
             Err(e) => eprintln!("wakesteer serve: estimate refused: {e}"),
         },
+        Event::Scan(result) => {
+            match result {
+                Ok(_) => scans += 1,
+                Err(e) => {
+                    scans_refused += 1;
+                    eprintln!("wakesteer serve: scan refused: {e}");
+                }
+            }
+            if let Some(w) = scan_log.as_mut()
+                && scan_log_error.is_none()
+                && let Err(e) = w.write_record(scan_row(scans + scans_refused, result))
+            {
+                scan_log_error = Some(e);
+            }
+        }
     })?;
     if let Some(e) = log_error {
         return Err(e).context("writing the exchange log");
     }
+    if let Some(e) = scan_log_error {
+        return Err(e).context("writing the scan log");
+    }
     if let Some(mut w) = log {
+        w.flush()?;
+    }
+    if let Some(mut w) = scan_log {
         w.flush()?;
     }
     for t in &mut turbines {
@@ -377,7 +430,7 @@ pub fn run(args: Args) -> Result<()> {
     }
     handling_us.sort_by(f64::total_cmp);
     let summary = Summary {
-        mode: format!("{:?}", args.mode),
+        mode: args.mode.key().to_string(),
         stop: match stop {
             StopReason::AllFinished => "all turbines sent iStatus -1",
             StopReason::Timeout => "timeout",
@@ -387,6 +440,8 @@ pub fn run(args: Args) -> Result<()> {
         rejected,
         controller_steps: link.steps(),
         estimates,
+        scans,
+        scans_refused,
         handling_median_us: quantile(&handling_us, 0.5),
         handling_p99_us: quantile(&handling_us, 0.99),
         turbines,
@@ -398,8 +453,15 @@ pub fn run(args: Args) -> Result<()> {
     }
     writeln!(
         out,
-        "{} exchanges ({} rejected), {} controller steps, {} estimates; stopped: {}",
-        summary.exchanges, summary.rejected, summary.controller_steps, estimates, summary.stop
+        "{} exchanges ({} rejected), {} controller steps, {} estimates, {} scans ({} refused); \
+         stopped: {}",
+        summary.exchanges,
+        summary.rejected,
+        summary.controller_steps,
+        summary.estimates,
+        summary.scans,
+        summary.scans_refused,
+        summary.stop
     )?;
     writeln!(
         out,
