@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Builds ROSCO's controller (libdiscon.so) with its ZeroMQ client from the `rosco` wheel's own
-# sources, for the test that drives it against `wakesteer serve` (crates/wakesteer/tests/rosco_discon.rs).
+# sources, for the test that drives it against `wakesteer serve` (crates/wakesteer-cli/tests/rosco_discon.rs).
 #
 #   scripts/setup-rosco.sh [OUT_DIR]      # default: ${CARGO_TARGET_DIR:-target}/rosco
 #

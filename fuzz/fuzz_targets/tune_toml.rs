@@ -1,11 +1,15 @@
-//! `wakesteer tune`'s transfer-function TOML (`--plant x.toml`) and weights TOML (`--weights`):
-//! the input is given to both readers.
+//! `wakesteer tune`'s transfer-function TOML (`--plant x.toml`) and weights TOML (`--weights`),
+//! read by hinf-tune (`Tf::from_toml_str`, `Weights::from_toml_str`): the input is given to
+//! both readers.
 #![no_main]
+use hinf_tune::{Tf, Weights};
 use libfuzzer_sys::fuzz_target;
-use wakesteer::cli::tune::{read_plant, read_weights};
 
 fuzz_target!(|data: &[u8]| {
-    let path = wakesteer_fuzz::scratch_file("tf.toml", data);
-    let _ = read_plant(&path, None);
-    let _ = read_weights(&path);
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
+    let path = std::path::Path::new("fuzz.toml");
+    let _ = Tf::from_toml_str(text, path);
+    let _ = Weights::from_toml_str(text, path);
 });

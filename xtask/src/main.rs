@@ -56,7 +56,7 @@ options after the task go to `wakesteer design` / `wakesteer study` (see --help)
 const INPUTS: [&str; 3] = ["configs/3x3.toml", "--design", "configs/design.toml"];
 
 fn main() -> ExitCode {
-    wakesteer::cli::exit_code(run())
+    wakesteer_cli::exit_code(run())
 }
 
 fn run() -> anyhow::Result<()> {
@@ -85,5 +85,5 @@ fn run() -> anyhow::Result<()> {
         .chain(INPUTS)
         .map(String::from)
         .chain(args);
-    wakesteer::cli::run_from(cli_args)
+    wakesteer_cli::run_from(cli_args)
 }

@@ -69,6 +69,16 @@ pub enum ModelError {
         /// What went wrong.
         reason: String,
     },
+    /// A model read from a file is not a valid model.
+    #[error("{path}: {what}: {error}")]
+    InFile {
+        /// The file.
+        path: String,
+        /// Which model of the file (`transfer function`, `weight ws`).
+        what: &'static str,
+        /// Why it is not valid.
+        error: Box<ModelError>,
+    },
     /// An eigenvalue computation (roots) failed to converge.
     #[error("eigenvalue computation failed for {what}")]
     Eigen {

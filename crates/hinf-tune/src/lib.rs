@@ -7,6 +7,8 @@
 //!
 //! - [`Tf`]: num/den·e^{−s·delay_s} (descending powers), Padé, series, sensitivities, poles,
 //!   zeros, step responses; [`StateSpace`] realisations; [`Frd`] / [`BodeData`] frequency data.
+//! - [`files`]: the transfer-function and weights TOML files ([`Tf::from_toml_file`],
+//!   [`Weights::from_toml_file`]); [`Frd::from_csv`] reads frequency-response data.
 //! - [`hinf_norm`]: Bruinsma–Steinbuch Hamiltonian iteration (balanced, faer eigenvalues);
 //!   [`norm::grid_peak`] for FRD and delay systems.
 //! - [`margins()`], [`stable_by_poles`], [`stable_by_nyquist`].
@@ -62,6 +64,7 @@ pub use error::{IdentError, ModelError, NormError, PlotError, SynthError};
 pub use norm::{HinfNorm, hinf_norm, hinf_norm_column, hinf_norm_tf};
 pub use ss::StateSpace;
 pub use tf::{FrequencyResponse, Tf};
+pub mod files;
 pub mod fit;
 pub mod frd;
 mod lm;

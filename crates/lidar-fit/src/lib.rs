@@ -21,6 +21,8 @@
 //!   averaged. It takes focus points, line-of-sight speeds, the nacelle's and the flow's
 //!   directions ([`Scan`]), so a real lidar's data and the simulator's go through the same
 //!   code.
+//! - [`profile`]: the scan file of one scan (CSV, a profile or focus points with LOS speeds)
+//!   that `wakesteer lidar-fit` fits ([`ScanFile`]).
 //!
 //! Frames follow docs/conventions.md: ground (x east, y north, z up); lidar (x along the rotor
 //! axis downwind, y left, z up); the fit's wind frame relative to the lidar (x' downwind, y'
@@ -62,6 +64,7 @@ mod lidar;
 mod noise;
 mod pattern;
 mod probe;
+pub mod profile;
 mod wake_model;
 
 /// The nalgebra this crate's API uses (`Point3`, `Vector3`), re-exported so callers match it.
@@ -77,4 +80,5 @@ pub use lidar::{
 pub use noise::{CnrModel, NoiseModel};
 pub use pattern::{SCAN_DISTANCE_D, ScanPattern};
 pub use probe::ProbeVolume;
+pub use profile::{ScanFile, ScanFileError};
 pub use wake_model::{Gaussian, MAX_GAUSSIANS, WakeProfile};

@@ -31,7 +31,18 @@ use wakesteer::controller::Case;
 use wakesteer::design::{self, DesignResult};
 use wakesteer::gains::Gains;
 use wakesteer::study::{self, CaseRun, Progress, Quiet};
-use wakesteer::tasks::{self, Bars, Paths, SimResult};
+use wakesteer::tasks::{self, Paths, SimResult};
+
+/// The tasks' progress as one line per stage on stderr (the CLI's bars are wakesteer-cli's).
+struct Stages;
+
+impl Progress for Stages {
+    fn stage(&self, name: &str, len: u64) {
+        eprintln!("{name} ({len})");
+    }
+    fn inc(&self, _: u64) {}
+    fn finish(&self) {}
+}
 
 const ROOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
 const SHARED_DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data");
@@ -262,7 +273,7 @@ fn comparison(ours: &SimResult, paper: &SimResult) -> String {
 /// The study with other gains, from `base`'s preparation (the feedforward, the set-points and
 /// the table do not depend on the PI): only the feedback cases run again; BL, FF and FFS are
 /// `base`'s runs.
-fn with_gains(base: &SimResult, gains: PiGains, bars: &Bars) -> anyhow::Result<SimResult> {
+fn with_gains(base: &SimResult, gains: PiGains, bars: &dyn Progress) -> anyhow::Result<SimResult> {
     let start = std::time::Instant::now();
     let mut prepared = base.prepared.clone();
     prepared.setup.gains = gains;
@@ -354,7 +365,7 @@ fn main() -> anyhow::Result<()> {
     std::fs::write(&gains_file, gains.to_json())?;
 
     // 3. Our PI: the identified design, into our own directory.
-    let bars = Bars::default();
+    let bars = Stages;
     let ours_design = tasks::design_task(
         &paths(out.join("design-ours")),
         &tasks::Plant::Identified,

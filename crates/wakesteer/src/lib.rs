@@ -3,19 +3,24 @@
 //! The orchestrator of the feedforward–feedback wake-steering study of Raach et al.: it wires
 //! floris-core (feedforward yaw and tables), wake-dyn-sim (the dynamic farm), lidar-fit (wake
 //! centres from the nacelle lidars), hinf-tune (plant identification and H∞ PI tuning) and
-//! farm-controller (the control step) into the two tasks behind `cargo xtask design` and
-//! `cargo xtask sim-3x3`, and hosts the `wakesteer` CLI.
+//! farm-controller (the control step) into the tasks behind `cargo xtask design`,
+//! `cargo xtask sim-3x3` and `cargo xtask sweep`. It is a library without a command line, a
+//! progress bar or a socket: the `wakesteer` CLI (crate `wakesteer-cli`) renders its
+//! [`study::Progress`] callbacks, and `wakesteer serve`'s ZeroMQ server is rosco-link's.
 //!
 //! - [`config`]: the study file (`configs/3x3.toml`, a superset of floris-core's case file)
 //!   and the design file (`configs/design.toml`).
 //! - [`feedforward`]: the brute-force optimum and the yaw table.
-//! - [`estimator`]: lidar scans → wake centres.
+//! - [`estimator`]: the simulator's lidar scans → wake centres, through lidar-fit's estimator
+//!   (`lidar_fit::estimate`), and that estimator's settings from `[lidar]`.
 //! - [`controller`]: the control cases ([`controller::Case`]) and the one builder of their
 //!   farm-controller configuration, shared by the study, the sweep and `wakesteer serve`.
 //! - [`closed_loop`]: one run of one case; [`faults`]: injected faults and the
 //!   loop's sensor supervision; [`soak`]: the closed-loop fault soak.
 //! - [`study`]: the whole study, energies and the summary; [`design`]: identification and
-//!   synthesis; [`gains`]: the gains file's schema and its one reader; [`tasks`]: the tasks with progress bars and reports; [`report`]: CSV/PNG.
+//!   synthesis; [`gains`]: the gains file's schema and its one reader; [`sweep`]: when FF and
+//!   FB pay; [`tasks`]: the tasks with their files and reports; [`report`]: CSV/PNG;
+//!   [`limits`]: the study's counts, checked before anything is allocated.
 //!
 //! ```
 //! use wakesteer::config::StudyConfig;
@@ -41,7 +46,6 @@
 // deterministic results exactly.
 #![cfg_attr(not(test), warn(clippy::float_cmp))]
 
-pub mod cli;
 pub mod closed_loop;
 pub mod config;
 pub mod controller;

@@ -1,6 +1,6 @@
-//! The two tasks behind `wakesteer design` / `wakesteer study` (and `cargo xtask design` /
-//! `cargo xtask sim-3x3`, which call the same CLI): run the pipeline, show progress, write the
-//! reports.
+//! The tasks behind `wakesteer design` / `wakesteer study` / `wakesteer sweep` (and `cargo
+//! xtask design` / `sim-3x3` / `sweep`, which call the same CLI): run the pipeline, report
+//! progress through a [`Progress`] the caller renders (the CLI's bars), write the reports.
 //!
 //! Where files go: a design writes `gains.json`, `report.md` and its plots into its own output
 //! directory — by default `out/design/` for the identified plant and `out/design-seed/` for
@@ -9,11 +9,9 @@
 //! default `out/design/gains.json`); relative paths are relative to the working directory.
 
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
 use std::time::Instant;
 
 use farm_controller::PiGains;
-use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::config::{CrossWindSign, DesignConfig, StudyConfig};
 use crate::controller::Case;
@@ -22,41 +20,6 @@ use crate::error::{Result, StudyError};
 use crate::gains::{self, RecordedPlant};
 use crate::report::{Series, heat_map, line_plot, write_csv, write_text};
 use crate::study::{self, CaseRun, Prepared, Progress, Summary};
-
-/// Progress bars on stderr, one per stage.
-#[derive(Default)]
-pub struct Bars {
-    bar: Mutex<Option<ProgressBar>>,
-}
-
-impl Progress for Bars {
-    fn stage(&self, name: &str, len: u64) {
-        let bar = ProgressBar::new(len);
-        bar.set_style(
-            ProgressStyle::with_template("{msg:40} [{bar:30}] {percent:>3}% {elapsed}")
-                .unwrap_or_else(|_| ProgressStyle::default_bar())
-                .progress_chars("=> "),
-        );
-        bar.set_message(name.to_string());
-        if let Ok(mut b) = self.bar.lock() {
-            *b = Some(bar);
-        }
-    }
-    fn inc(&self, n: u64) {
-        if let Ok(b) = self.bar.lock()
-            && let Some(b) = b.as_ref()
-        {
-            b.inc(n);
-        }
-    }
-    fn finish(&self) {
-        if let Ok(mut b) = self.bar.lock()
-            && let Some(b) = b.take()
-        {
-            b.finish();
-        }
-    }
-}
 
 /// Which plant a design tunes the PI on.
 #[derive(Debug, Clone, PartialEq, Eq)]

@@ -4,8 +4,6 @@
 //! seeds' energies; each row's mean, std and gain over BL are those energies paired with BL's
 //! by seed (recomputed here); BL's own gain is 0.
 
-mod common;
-
 use std::time::Instant;
 
 use farm_controller::PiGains;
@@ -13,13 +11,14 @@ use wakesteer::config::StudyConfig;
 use wakesteer::study::Quiet;
 use wakesteer::sweep::{Row, SeedEnergy, sweep};
 
+const STUDY: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/3x3.toml");
 const CROSS_WIND_MPS: f64 = 0.5;
 const DEFLECTION_SCALE: f64 = 1.3;
 const CONTROLLERS: [&str; 6] = ["bl", "ff", "ff_fb", "ff_fb_flow", "ffs", "ffs_fb"];
 const MISMATCH_CONTROLLERS: [&str; 4] = ["bl", "ff", "ff_fb", "ff_fb_flow"];
 
 fn reduced_study() -> StudyConfig {
-    let mut study = StudyConfig::from_path(common::STUDY).unwrap();
+    let mut study = StudyConfig::from_path(STUDY).unwrap();
     study.sweep.cross_winds_mps = vec![CROSS_WIND_MPS];
     study.sweep.seeds = 2;
     study.sweep.deflection_scales = vec![DEFLECTION_SCALE];

@@ -19,7 +19,7 @@ use hinf_tune::{
     BodeData, ControlLaw, Criterion, Design, Frd, FrequencyResponse, Options, Plant, Problem,
     Structure, Tf, Weights, fit_rational,
 };
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 /// Controller structure.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -110,23 +110,6 @@ pub struct Args {
     pub plot_format: PlotFormatArg,
 }
 
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct TfFile {
-    num: Vec<f64>,
-    den: Vec<f64>,
-    #[serde(default)]
-    delay_s: f64,
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct WeightsFile {
-    ws: Option<TfFile>,
-    wt: Option<TfFile>,
-    wu: Option<TfFile>,
-}
-
 #[derive(Debug, Serialize)]
 struct Report {
     structure: String,
@@ -147,22 +130,12 @@ struct Report {
     grid_points: usize,
 }
 
-fn read_tf(t: TfFile, what: &str) -> Result<Tf> {
-    Tf::new(&t.num, &t.den, t.delay_s).with_context(|| what.to_string())
-}
-
 /// Reads `--plant`: a `.toml` transfer function or a `.csv` FRD (fitted first with `fit`,
 /// `num_degree/den_degree`).
-pub fn read_plant(path: &Path, fit: Option<&str>) -> Result<Plant> {
+fn read_plant(path: &Path, fit: Option<&str>) -> Result<Plant> {
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
     match ext {
-        "toml" => {
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("reading {}", path.display()))?;
-            let t: TfFile =
-                toml::from_str(&text).with_context(|| format!("parsing {}", path.display()))?;
-            Ok(Plant::Tf(read_tf(t, &format!("plant {}", path.display()))?))
-        }
+        "toml" => Ok(Plant::Tf(Tf::from_toml_file(path)?)),
         "csv" => {
             let frd = Frd::from_csv(path)?;
             match fit {
@@ -200,22 +173,6 @@ pub fn read_plant(path: &Path, fit: Option<&str>) -> Result<Plant> {
             path.display()
         ),
     }
-}
-
-/// Reads `--weights`: a `.toml` with optional `[ws]`, `[wt]`, `[wu]`.
-pub fn read_weights(path: &Path) -> Result<Weights> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    let w: WeightsFile =
-        toml::from_str(&text).with_context(|| format!("parsing {}", path.display()))?;
-    let one = |t: Option<TfFile>, name: &str| {
-        t.map(|t| read_tf(t, &format!("weight {name}"))).transpose()
-    };
-    Ok(Weights {
-        ws: one(w.ws, "ws")?,
-        wt: one(w.wt, "wt")?,
-        wu: one(w.wu, "wu")?,
-    })
 }
 
 /// Writes `bode_g_k` and `sensitivity` plots of the design into `dir`.
@@ -273,7 +230,7 @@ fn write_plots(
 /// Runs `wakesteer tune`.
 pub fn run(args: Args) -> Result<()> {
     let plant = read_plant(&args.plant, args.fit.as_deref())?;
-    let weights = read_weights(&args.weights)?;
+    let weights = Weights::from_toml_file(&args.weights)?;
     let structure = match args.structure {
         StructureArg::Pi => Structure::pi(),
         StructureArg::Pid => Structure::pid(args.filter_time_constant_s)?,

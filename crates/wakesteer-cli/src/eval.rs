@@ -39,9 +39,9 @@ struct Report<'a> {
 
 /// Runs `wakesteer eval`.
 pub fn run(args: Args) -> Result<()> {
-    let case = crate::config::load_case(&args.case)
+    let case = wakesteer::config::load_case(&args.case)
         .with_context(|| format!("reading {}", args.case.display()))?;
-    let yaw_deg = super::yaw_deg_or_case(args.yaw_deg.as_deref(), &case)?;
+    let yaw_deg = crate::yaw_deg_or_case(args.yaw_deg.as_deref(), &case)?;
     let mut ev = FarmEvaluator::new(&case.farm, &case.model)?;
     let mut results = Vec::with_capacity(case.conditions.len());
     for k in 0..case.conditions.len() {

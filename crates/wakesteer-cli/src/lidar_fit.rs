@@ -1,7 +1,7 @@
 //! `wakesteer lidar-fit <profile.csv> [--gaussians N] [--loss linear|huber|soft-l1] [--json]`:
 //! the wake centre of one lidar scan with `lidar-fit` (docs/lidar-fit.md).
 //!
-//! The CSV has a header naming its form:
+//! The CSV has a header naming its form ([`lidar_fit::profile`], which reads it):
 //! - `y_m,u_mps`: a reconstructed along-wind profile (lateral position, speed), fitted directly;
 //! - `x_m,y_m,z_m,vlos_mps`: focus points in the lidar frame (lidar at the origin) and their
 //!   line-of-sight speeds, fitted through the measurement equation with the wind at
@@ -9,12 +9,11 @@
 //!
 //! An empty or `NaN` speed is a dropout. Extra columns are ignored.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use clap::{Args as ClapArgs, ValueEnum};
-use lidar_fit::nalgebra::Point3;
-use lidar_fit::{CentreRule, FitConfig, Fitter, Loss, WakeFit};
+use lidar_fit::{CentreRule, FitConfig, Fitter, Loss, ScanFile, WakeFit};
 use serde::Serialize;
 
 /// Loss on the residuals.
@@ -90,83 +89,8 @@ pub struct Report {
     pub valid_points: usize,
 }
 
-/// A parsed scan.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Scan {
-    /// `y_m,u_mps`.
-    Profile {
-        /// Lateral positions, m.
-        y_m: Vec<f64>,
-        /// Speeds, m/s (NaN = dropout).
-        u_mps: Vec<f64>,
-    },
-    /// `x_m,y_m,z_m,vlos_mps`.
-    Los {
-        /// Focus points, lidar frame, m.
-        points_m: Vec<Point3<f64>>,
-        /// LOS speeds, m/s (NaN = dropout).
-        vlos_mps: Vec<f64>,
-    },
-}
-
-/// Parses a scan CSV (see the module docs).
-pub fn parse_scan(text: &str) -> Result<Scan> {
-    let mut reader = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .from_reader(text.as_bytes());
-    let headers = reader.headers().context("reading the CSV header")?.clone();
-    let column = |name: &str| headers.iter().position(|h| h == name);
-    let los = ["x_m", "y_m", "z_m", "vlos_mps"].map(column);
-    let profile = ["y_m", "u_mps"].map(column);
-    let mut rows: Vec<Vec<f64>> = Vec::new();
-    let wanted: Vec<usize> = if los.iter().all(Option::is_some) {
-        los.iter().flatten().copied().collect()
-    } else if profile.iter().all(Option::is_some) {
-        profile.iter().flatten().copied().collect()
-    } else {
-        bail!(
-            "the CSV header must name `y_m,u_mps` or `x_m,y_m,z_m,vlos_mps`, found `{}`",
-            headers.iter().collect::<Vec<_>>().join(",")
-        );
-    };
-    let speed_column = wanted.len() - 1;
-    for (line, record) in reader.records().enumerate() {
-        let record = record.with_context(|| format!("reading data row {}", line + 1))?;
-        let row = wanted
-            .iter()
-            .enumerate()
-            .map(|(k, &c)| {
-                let field = record.get(c).unwrap_or("");
-                // An empty speed is a dropout; positions must be numbers.
-                if k == speed_column && field.is_empty() {
-                    return Ok(f64::NAN);
-                }
-                field.parse::<f64>().with_context(|| {
-                    format!(
-                        "data row {}, column `{}`: `{field}` is not a number",
-                        line + 1,
-                        &headers[c]
-                    )
-                })
-            })
-            .collect::<Result<Vec<f64>>>()?;
-        rows.push(row);
-    }
-    Ok(if wanted.len() == 4 {
-        Scan::Los {
-            points_m: rows.iter().map(|r| Point3::new(r[0], r[1], r[2])).collect(),
-            vlos_mps: rows.iter().map(|r| r[3]).collect(),
-        }
-    } else {
-        Scan::Profile {
-            y_m: rows.iter().map(|r| r[0]).collect(),
-            u_mps: rows.iter().map(|r| r[1]).collect(),
-        }
-    })
-}
-
 /// Fits a parsed scan with the settings of `args`.
-pub fn fit_scan(scan: &Scan, args: &Args) -> Result<Report> {
+pub fn fit_scan(scan: &ScanFile, args: &Args) -> Result<Report> {
     let loss = match args.loss {
         LossArg::Linear => Loss::Linear,
         LossArg::Huber => Loss::Huber,
@@ -185,8 +109,8 @@ pub fn fit_scan(scan: &Scan, args: &Args) -> Result<Report> {
     };
     let mut fitter = Fitter::new(config)?;
     let fit = match scan {
-        Scan::Profile { y_m, u_mps } => fitter.fit_profile(y_m, u_mps)?,
-        Scan::Los { points_m, vlos_mps } => {
+        ScanFile::Profile { y_m, u_mps } => fitter.fit_profile(y_m, u_mps)?,
+        ScanFile::Los { points_m, vlos_mps } => {
             fitter.fit_los(points_m, vlos_mps, args.wind_angle_deg)?
         }
     };
@@ -218,15 +142,9 @@ fn report(fit: &WakeFit) -> Report {
     }
 }
 
-fn read(path: &Path) -> Result<Scan> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    parse_scan(&text).with_context(|| format!("parsing {}", path.display()))
-}
-
 /// Runs `wakesteer lidar-fit`.
 pub fn run(args: Args) -> Result<()> {
-    let scan = read(&args.profile)?;
+    let scan = ScanFile::from_path(&args.profile)?;
     let r =
         fit_scan(&scan, &args).with_context(|| format!("fitting {}", args.profile.display()))?;
     if args.json {
@@ -282,7 +200,7 @@ mod tests {
     #[test]
     fn paper_example_one_gaussian() {
         let r = fit_scan(
-            &read(Path::new(EXAMPLE)).unwrap(),
+            &ScanFile::from_path(EXAMPLE).unwrap(),
             &args(&["--gaussians", "1"]),
         )
         .unwrap();
@@ -311,17 +229,15 @@ mod tests {
             };
             text.push_str(&format!("{x},{y},0,{v}\n"));
         }
-        let scan = parse_scan(&text).unwrap();
+        let scan = ScanFile::parse_csv(&text).unwrap();
         let r = fit_scan(&scan, &args(&["--gaussians", "1", "--loss", "huber"])).unwrap();
         assert!((r.wake_centre_m - 20.0).abs() < 1e-3, "{r:?}");
         assert_eq!(r.valid_points, 40);
     }
 
     #[test]
-    fn bad_csvs_are_errors() {
-        assert!(parse_scan("a,b\n1,2\n").is_err());
-        assert!(parse_scan("y_m,u_mps\n1,x\n").is_err());
-        let empty = parse_scan("y_m,u_mps\n").unwrap();
+    fn an_empty_scan_is_an_error() {
+        let empty = ScanFile::parse_csv("y_m,u_mps\n").unwrap();
         assert!(fit_scan(&empty, &args(&[])).is_err());
     }
 }

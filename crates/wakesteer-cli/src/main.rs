@@ -2,7 +2,7 @@
 
 fn main() -> std::process::ExitCode {
     restore_sigpipe();
-    wakesteer::cli::exit_code(wakesteer::cli::run())
+    wakesteer_cli::exit_code(wakesteer_cli::run())
 }
 
 /// Rust starts programs with SIGPIPE ignored, so a write to a closed pipe (`wakesteer eval case

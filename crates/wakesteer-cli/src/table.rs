@@ -8,8 +8,8 @@ use clap::Args as ClapArgs;
 use floris_core::table::{TableAxes, TableOptions, build_table_with};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use super::optimize::OptimizerArgs;
-use super::parse_list;
+use crate::optimize::OptimizerArgs;
+use crate::parse_list;
 
 /// `wakesteer table` arguments.
 #[derive(Debug, ClapArgs)]
@@ -64,7 +64,7 @@ fn parse_axis(text: &str, flag: &str) -> Result<Vec<f64>> {
                 a,
                 b,
                 step,
-                crate::limits::MAX_TABLE_CONDITIONS,
+                wakesteer::limits::MAX_TABLE_CONDITIONS,
             )?;
             Ok((0..n).map(|i| a + i as f64 * step).collect())
         }
@@ -74,7 +74,7 @@ fn parse_axis(text: &str, flag: &str) -> Result<Vec<f64>> {
 
 /// Runs `wakesteer table`.
 pub fn run(args: Args) -> Result<()> {
-    let case = crate::config::load_case(&args.case)
+    let case = wakesteer::config::load_case(&args.case)
         .with_context(|| format!("reading {}", args.case.display()))?;
     let method = args.optimizer.method()?;
     let axes = TableAxes {
@@ -88,14 +88,14 @@ pub fn run(args: Args) -> Result<()> {
         axes.wind_directions_deg.len(),
         axes.wind_speeds_mps.len(),
         "table rows",
-        crate::limits::MAX_TABLE_CONDITIONS,
+        wakesteer::limits::MAX_TABLE_CONDITIONS,
     )?;
     floris_core::count::product(
         "--directions-deg x --speeds-mps x --tis",
         rows,
         axes.turbulence_intensities.len(),
         "table rows",
-        crate::limits::MAX_TABLE_CONDITIONS,
+        wakesteer::limits::MAX_TABLE_CONDITIONS,
     )?;
     if case.heterogeneous_inflow.is_some() {
         bail!(

@@ -28,10 +28,10 @@ use rosco_link::{
 };
 use serde::Serialize;
 
-use crate::config::StudyConfig;
-use crate::controller::{Case, FeedforwardSource, FixedFeedforward, Host, Inputs};
-use crate::estimator::estimator_config;
-use crate::feedforward;
+use wakesteer::config::StudyConfig;
+use wakesteer::controller::{Case, FeedforwardSource, FixedFeedforward, Host, Inputs};
+use wakesteer::estimator::estimator_config;
+use wakesteer::feedforward;
 
 /// How NacHeading and NacVane are measured (docs/conventions.md).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -117,7 +117,7 @@ fn parse_case(key: &str) -> std::result::Result<Case, String> {
 }
 
 /// The controller configuration of `case` on ROSCO turbines
-/// ([`crate::controller::controller_config`] with [`Host::Rosco`]), and its table if it has
+/// ([`wakesteer::controller::controller_config`] with [`Host::Rosco`]), and its table if it has
 /// one: the feedforward the case needs from the study's model (the brute-force optimum, or the
 /// Serial-Refine table), the PI of `gains` (default: the study's gains file) if it has the
 /// feedback.
@@ -141,7 +141,7 @@ pub fn controller_config(
         _ => None,
     };
     let gains = if spec.feedback {
-        let g = crate::gains::read(gains.unwrap_or(crate::tasks::gains_path(study)))?;
+        let g = wakesteer::gains::read(gains.unwrap_or(wakesteer::tasks::gains_path(study)))?;
         Some(PiGains {
             kp_deg_per_m: g.kp,
             ki_deg_per_m_s: g.ki,
@@ -154,7 +154,7 @@ pub fn controller_config(
         table: table.as_ref(),
         gains,
     };
-    let config = crate::controller::controller_config(study, case, Host::Rosco, inputs)?;
+    let config = wakesteer::controller::controller_config(study, case, Host::Rosco, inputs)?;
     Ok((config, table))
 }
 
@@ -299,7 +299,7 @@ pub fn run(args: Args) -> Result<()> {
         let farm = &study.case.farm;
         let estimators = (0..farm.len())
             .map(|k| estimator_config(&study.lidar, farm.turbine(k).rotor_diameter_m))
-            .collect::<crate::Result<Vec<_>>>()?;
+            .collect::<wakesteer::Result<Vec<_>>>()?;
         link = link.with_scans(&estimators)?;
     }
     let stop = Arc::new(AtomicBool::new(false));

@@ -1,6 +1,6 @@
 //! `wakesteer sweep <study.toml> [--gains FILE] [--design configs/design.toml] [--out DIR]
 //! [--json]`: when do FF and FB pay — cross-winds × seeds × controllers, and plant deflection
-//! mismatch ([`crate::sweep`]; `cargo xtask sweep` runs this command). Outputs in `--out`
+//! mismatch ([`wakesteer::sweep`]; `cargo xtask sweep` runs this command). Outputs in `--out`
 //! (default `out/sweep/`): `sweep.json`, `sweep.csv`, `gain_vs_cross_wind.png`.
 
 use std::io::Write;
@@ -9,8 +9,9 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::Args as ClapArgs;
 
-use crate::study::{Progress, Quiet};
-use crate::tasks::{Bars, Paths, sweep_task};
+use crate::progress::Bars;
+use wakesteer::study::{Progress, Quiet};
+use wakesteer::tasks::{Paths, sweep_task};
 
 /// Arguments of `wakesteer sweep`.
 #[derive(Debug, Clone, ClapArgs)]
@@ -46,7 +47,7 @@ pub fn run(args: Args) -> Result<()> {
         writeln!(out, "{}", serde_json::to_string_pretty(&result)?)?;
         return Ok(());
     }
-    write!(out, "{}", crate::sweep::table_text(&result))?;
+    write!(out, "{}", wakesteer::sweep::table_text(&result))?;
     writeln!(out, "outputs: {} ({elapsed_s:.1} s)", paths.out.display())?;
     Ok(())
 }

@@ -1,8 +1,8 @@
 //! `wakesteer sim <case.toml|floris.yaml> [--yaw-deg a,b,...] [--duration-s T] [--dt-s S]
 //! [--turbulence off] [--seed N] [--cross-wind-mps V] [--csv out.csv] [--png out.png] [--json]`:
 //! an open-loop run of the dynamic wake simulator (`wake-dyn-sim`) with fixed yaw: the study's
-//! plant ([`crate::closed_loop::sim_config`]) and wake-centre estimator
-//! ([`crate::estimator::WakeEstimator`]), so what `sim` shows is what the study's loop sees. The
+//! plant ([`wakesteer::closed_loop::sim_config`]) and wake-centre estimator
+//! ([`wakesteer::estimator::WakeEstimator`]), so what `sim` shows is what the study's loop sees. The
 //! report's `turbines[].power_w` is the mean over the last half of the run, so a steady case
 //! can be held against `wakesteer eval` and FLORIS.
 
@@ -15,11 +15,11 @@ use plotters::prelude::*;
 use serde::Serialize;
 use wake_dyn_sim::Simulation;
 
-use crate::closed_loop::{cross_wind_event, sim_config};
-use crate::config::StudyConfig;
-use crate::controller::turbine_names;
-use crate::estimator::WakeEstimator;
-use crate::report::{csv_cell, finite_range, table_cell};
+use wakesteer::closed_loop::{cross_wind_event, sim_config};
+use wakesteer::config::StudyConfig;
+use wakesteer::controller::turbine_names;
+use wakesteer::estimator::WakeEstimator;
+use wakesteer::report::{csv_cell, finite_range, table_cell};
 
 /// On or off.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -127,9 +127,9 @@ pub fn run(args: Args) -> Result<()> {
     let case = &study.case;
     let n = case.farm.len();
     let names = turbine_names(n);
-    let yaw_deg = super::yaw_deg_or_case(args.yaw_deg.as_deref(), case)?;
+    let yaw_deg = crate::yaw_deg_or_case(args.yaw_deg.as_deref(), case)?;
     let dt_s = study.simulation.dt_s;
-    let steps = crate::limits::sim_steps("--duration-s / --dt-s", args.duration_s, dt_s)?;
+    let steps = wakesteer::limits::sim_steps("--duration-s / --dt-s", args.duration_s, dt_s)?;
     let flow = study.flow();
     // The study's plant (one place: the closed loop's), with these yaw commands from t = 0.
     let mut config = sim_config(&study)?;
@@ -251,7 +251,7 @@ fn model_wake_centres_m(study: &StudyConfig, yaw_deg: &[f64]) -> Result<Vec<f64>
     ev.set_conditions(study.flow())?;
     let mut result = FarmResult::default();
     ev.evaluate(yaw_deg, &mut result)?;
-    let distance_m = crate::feedforward::wake_centre_distance_m(study);
+    let distance_m = wakesteer::feedforward::wake_centre_distance_m(study);
     (0..yaw_deg.len())
         .map(|k| Ok(ev.wake_centre_from_model_m(k, distance_m)?))
         .collect()

@@ -1,7 +1,7 @@
 //! `wakesteer design <study.toml> [--design configs/design.toml] [--plant identified|seed]
 //! [--seed-data ../shared/data] [--out DIR] [--json]`: identify the plant (yaw → wake centre)
 //! in the simulator, or take the paper's, and tune the PI by fixed-structure H∞
-//! ([`crate::tasks::design_task`]; `cargo xtask design` runs this command).
+//! ([`wakesteer::tasks::design_task`]; `cargo xtask design` runs this command).
 //!
 //! Writes `gains.json`, `report.md` and the plots into `--out`: by default `out/design/` for
 //! the identified plant and `out/design-seed/` for the seed's, so a seed design never
@@ -13,8 +13,9 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::{Args as ClapArgs, ValueEnum};
 
-use crate::study::{Progress, Quiet};
-use crate::tasks::{Bars, GAINS_FILE_NAME, Paths, Plant, design_task, gains_path};
+use crate::progress::Bars;
+use wakesteer::study::{Progress, Quiet};
+use wakesteer::tasks::{GAINS_FILE_NAME, Paths, Plant, design_task, gains_path};
 
 /// Which plant to design on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -101,7 +102,7 @@ pub fn run(args: Args) -> Result<()> {
         paths.out.display()
     )?;
     // Say so when the study would not pick these gains up by itself.
-    if let Ok(study) = crate::config::StudyConfig::from_path(&paths.study) {
+    if let Ok(study) = wakesteer::config::StudyConfig::from_path(&paths.study) {
         let read = gains_path(&study);
         if read != gains_file {
             writeln!(

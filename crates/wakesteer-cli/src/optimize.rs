@@ -8,7 +8,7 @@ use clap::{Args as ClapArgs, ValueEnum};
 use floris_core::FarmEvaluator;
 use floris_core::optimize::{BruteForce, Method, SerialRefine, YawBounds};
 
-use super::parse_list;
+use crate::parse_list;
 
 /// Optimisation method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -98,7 +98,7 @@ pub struct Args {
 
 /// Runs `wakesteer optimize`.
 pub fn run(args: Args) -> Result<()> {
-    let case = crate::config::load_case(&args.case)
+    let case = wakesteer::config::load_case(&args.case)
         .with_context(|| format!("reading {}", args.case.display()))?;
     let method = args.optimizer.method()?;
     let mut ev = FarmEvaluator::new(&case.farm, &case.model)?;

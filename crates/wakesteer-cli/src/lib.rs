@@ -1,10 +1,21 @@
-//! Command-line interface: one module per subcommand.
+//! # wakesteer-cli
+//!
+//! The `wakesteer` command-line tool: one module per subcommand, each parsing its flags
+//! (clap), running the task of the library crates (wakesteer's pipeline, floris-core,
+//! hinf-tune, lidar-fit, rosco-link's ZeroMQ server) and printing its table or JSON. The
+//! progress of the long tasks is rendered here ([`progress::Bars`]); errors are `anyhow` chains
+//! printed on one line ([`exit_code`]). `cargo xtask` runs the same commands through
+//! [`run_from`].
+#![warn(missing_docs)]
+// Exact float comparisons must say why (an `#[allow]` with its reason).
+#![cfg_attr(not(test), warn(clippy::float_cmp))]
 
 pub mod design;
 pub mod eval;
 pub mod flow;
 pub mod lidar_fit;
 pub mod optimize;
+pub mod progress;
 pub mod serve;
 pub mod sim;
 pub mod study;

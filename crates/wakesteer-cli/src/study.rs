@@ -1,6 +1,6 @@
 //! `wakesteer study <study.toml> [--gains FILE] [--design configs/design.toml] [--out DIR]
 //! [--json]`: the closed-loop study — BL, FF, FF+FB, FFS, FFS+FB under both signs of the
-//! cross-wind ([`crate::tasks::sim_3x3_task`]; `cargo xtask sim-3x3` runs this command).
+//! cross-wind ([`wakesteer::tasks::sim_3x3_task`]; `cargo xtask sim-3x3` runs this command).
 //!
 //! The PI gains come from `--gains`, else from the study's `[controller] gains_file` (default
 //! `out/design/gains.json`); when that file is missing the identified design runs first and
@@ -14,8 +14,9 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::Args as ClapArgs;
 
-use crate::study::{Progress, Quiet, table_text};
-use crate::tasks::{Bars, Paths, STUDY_OUT_DIR, sim_3x3_task};
+use crate::progress::Bars;
+use wakesteer::study::{Progress, Quiet, table_text};
+use wakesteer::tasks::{Paths, STUDY_OUT_DIR, sim_3x3_task};
 
 /// Arguments of `wakesteer study`.
 #[derive(Debug, Clone, ClapArgs)]

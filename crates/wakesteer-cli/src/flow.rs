@@ -9,7 +9,7 @@ use clap::{Args as ClapArgs, ValueEnum};
 use floris_core::{FarmEvaluator, FlowPlane, PlaneNormal};
 use plotters::prelude::*;
 
-use super::parse_list;
+use crate::parse_list;
 
 /// `wakesteer flow` arguments.
 #[derive(Debug, ClapArgs)]
@@ -72,14 +72,14 @@ fn colour(t: f64) -> RGBColor {
 
 /// Runs `wakesteer flow`.
 pub fn run(args: Args) -> Result<()> {
-    let case = crate::config::load_case(&args.case)
+    let case = wakesteer::config::load_case(&args.case)
         .with_context(|| format!("reading {}", args.case.display()))?;
     let cond = case
         .conditions
         .first()
         .copied()
         .context("the case has no condition")?;
-    let yaw_deg = super::yaw_deg_or_case(args.yaw_deg.as_deref(), &case)?;
+    let yaw_deg = crate::yaw_deg_or_case(args.yaw_deg.as_deref(), &case)?;
     let res = parse_list(&args.resolution, "--resolution")?;
     if res.len() != 2
         || res
