@@ -22,6 +22,7 @@ use rayon::prelude::*;
 
 use crate::errors::{Kind, RustError, detached};
 use crate::pool;
+use crate::view::count_solves;
 
 /// A FLORIS v4 farm and wake model, prepared for evaluation (the Rust half of
 /// `wakesteer.FlorisModel`).
@@ -506,6 +507,7 @@ impl Core {
                 Ok(out)
             })
         })?;
+        count_solves(n);
         let field = |f: fn(&floris_core::TurbineResult) -> f64| -> PyResult<_> {
             let v: Vec<f64> = results
                 .iter()
@@ -594,6 +596,7 @@ impl Core {
                 Ok(out)
             })
         })?;
+        count_solves(n);
         PyArray1::from_vec(py, rows.concat()).reshape([n, np])
     }
 
@@ -683,6 +686,7 @@ impl Core {
             self.set_findex(&mut ev, &conditions[0], findex, n_findex)?;
             let resolution = (res1, res2);
             let bounds = (bounds1, bounds2);
+            count_solves(1);
             let plane = pool::install(|| {
                 if setpoints.any() {
                     // One row: the findex's own set-points.

@@ -10,6 +10,7 @@ mod errors;
 mod optimize;
 mod pool;
 mod study;
+mod view;
 
 use pyo3::prelude::*;
 
@@ -80,6 +81,20 @@ fn builtin_turbine_yaml(name: &str) -> Option<&'static str> {
         .map(|(_, text)| *text)
 }
 
+/// floris-core's built-in turbine library as files: `(file name, text)` of each turbine
+/// (`<turbine_type>.yaml`) and of the data files they name (FLORIS's
+/// `core.farm.internal_turbine_library` folder holds the same kind of files).
+#[pyfunction]
+fn builtin_library_files() -> Vec<(String, &'static str)> {
+    let turbines = floris_core::library::BUILT_IN
+        .iter()
+        .map(|(name, text)| (format!("{name}.yaml"), *text));
+    let data = floris_core::turbine::multidim::BUILT_IN_DATA_FILES
+        .iter()
+        .map(|(name, text)| ((*name).to_string(), *text));
+    turbines.chain(data).collect()
+}
+
 /// Panics in Rust, to test that a panic surfaces as `wakesteer.InternalError`.
 #[pyfunction]
 fn _panic_for_test(py: Python<'_>, message: String) -> PyResult<()> {
@@ -93,6 +108,7 @@ fn _wakesteer(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<core::Core>()?;
     m.add_function(wrap_pyfunction!(yaml_to_json, m)?)?;
     m.add_function(wrap_pyfunction!(builtin_turbine_yaml, m)?)?;
+    m.add_function(wrap_pyfunction!(builtin_library_files, m)?)?;
     m.add_function(wrap_pyfunction!(optimize::optimize_yaw, m)?)?;
     m.add_function(wrap_pyfunction!(optimize::yaw_table, m)?)?;
     m.add_function(wrap_pyfunction!(study::run_study, m)?)?;
@@ -102,5 +118,10 @@ fn _wakesteer(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_panic_for_test, m)?)?;
     m.add_function(wrap_pyfunction!(pool::set_num_threads, m)?)?;
     m.add_function(wrap_pyfunction!(pool::get_num_threads, m)?)?;
+    m.add_function(wrap_pyfunction!(view::solve_count, m)?)?;
+    m.add_function(wrap_pyfunction!(view::wind_frame, m)?)?;
+    m.add_function(wrap_pyfunction!(view::rotor_offsets, m)?)?;
+    m.add_function(wrap_pyfunction!(view::tilt_deg, m)?)?;
+    m.add_function(wrap_pyfunction!(view::default_wake_parameters, m)?)?;
     Ok(())
 }

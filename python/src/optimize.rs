@@ -112,6 +112,7 @@ pub fn optimize_yaw<'py>(
     let optima = detached(py, || {
         core.par_findex(&conditions, |ev, _| Ok(m.optimize(ev)?))
     })?;
+    crate::view::count_solves(optima.iter().map(|o| o.evaluations as usize).sum());
     let yaw: Vec<f64> = optima.iter().flat_map(|o| o.yaw_deg.clone()).collect();
     let centres: Vec<f64> = optima
         .iter()

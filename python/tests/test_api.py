@@ -86,9 +86,11 @@ def test_unsupported_floris_features_raise_not_implemented_naming_them(classic_c
     ]:
         with pytest.raises(wakesteer.UnsupportedError, match=name):
             m.set(**kwargs)
-    for name in ("get_plane_of_points", "get_farm_AVP", "core"):
+    for name in ("get_plane_of_points", "get_turbine_grid_TIs", "get_turbine_sector_average_TI"):
         with pytest.raises(NotImplementedError, match=name):
-            getattr(m, name)
+            getattr(m, name)()
+    with pytest.raises(NotImplementedError, match=r"core\.steady_state_atmospheric_condition"):
+        m.core.steady_state_atmospheric_condition()
     with pytest.raises(AttributeError):
         m.no_such_method
     with pytest.raises(wakesteer.UnsupportedError, match="wind_veer"):
@@ -101,11 +103,11 @@ def test_a_rust_panic_is_an_internal_error_not_a_base_exception():
     assert isinstance(e.value, Exception)
 
 
-def test_models_pickle_and_copy_with_their_state(classic_config):
+def test_models_pickle_and_deepcopy_with_their_state(classic_config):
     m = model(classic_config)
     m.set(yaw_angles=np.tile([20.0, 5.0, 0.0], (4, 1)), layout_y=[0.0, 30.0, 60.0])
     m.run()
-    for other in (pickle.loads(pickle.dumps(m)), m.copy()):
+    for other in (pickle.loads(pickle.dumps(m)), copy.deepcopy(m)):
         np.testing.assert_array_equal(other.get_turbine_powers(), m.get_turbine_powers())
         other.run()
         np.testing.assert_array_equal(other.get_turbine_powers(), m.get_turbine_powers())

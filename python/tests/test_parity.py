@@ -260,8 +260,13 @@ def test_velocity_deficit_profiles_match_floris(gch_config, direction):
         m.set(wind_directions=[262.0], wind_speeds=[8.0], turbulence_intensities=[0.06],
               wind_shear=0.12, yaw_angles=[[20.0, 0.0, 0.0]])
     # Vertical lines stay above ground: FLORIS samples below it with a warning (its default
-    # range, ±2 D about the hub), we refuse such points (InputError naming the point).
+    # range, ±2 D about the hub); wakesteer's flow has no ground there (UnsupportedError
+    # naming it, the model untouched).
     above = {} if direction == "cross-stream" else {"profile_range": [-80.0, 160.0]}
+    if direction == "vertical":
+        with pytest.raises(wakesteer.UnsupportedError, match="below ground"):
+            wf.sample_velocity_deficit_profiles(direction=direction)
+        assert wf.wind_directions.tolist() == [262.0]
     kw = dict(direction=direction, downstream_dists=[300.0, 630.0, 1100.0], resolution=21,
               homogeneous_wind_speed=9.0, x_start=630.0, y_start=0.0, **above)
     for call in (kw, {"direction": direction, **above}):

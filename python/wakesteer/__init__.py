@@ -22,16 +22,41 @@ from ._errors import (
     UnsupportedError,
     WakesteerError,
 )
-from ._wakesteer import get_num_threads, set_num_threads
+from ._wakesteer import get_num_threads, set_num_threads, solve_count
 from . import optimization
-from .floris_model import CutPlane, FlorisModel
 from .optimization import YawOptimizationSR, brute_force, serial_refine, yaw_table
 from .study import run_study
 from .control import lidar_fit, tune
 
+# FLORIS's model classes import FLORIS when it is installed (they subclass it), so they load
+# on first use rather than with the package.
+_FLORIS_MODELS = {
+    "FlorisModel": "floris_model",
+    "CutPlane": "floris_model",
+    "ParFlorisModel": "par_floris_model",
+    "UncertainFlorisModel": "uncertain_floris_model",
+    "ApproxFlorisModel": "uncertain_floris_model",
+}
+
+
+def __getattr__(name: str):
+    module = _FLORIS_MODELS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'wakesteer' has no attribute {name!r}")
+    import importlib
+
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value
+
+
 __all__ = [
     "FlorisModel",
     "CutPlane",
+    "ParFlorisModel",
+    "UncertainFlorisModel",
+    "ApproxFlorisModel",
+    "solve_count",
     "WakesteerError",
     "InputError",
     "UnsupportedError",

@@ -20,31 +20,10 @@ import numpy as np
 
 from . import _wakesteer
 from ._errors import InputError, NotRunError, UnsupportedError
+from ._floris import MARKER, FlorisBase, install_rebuild_hook, register_counterpart
+from .core_view import CoreView, grid_arrays
 
-__all__ = ["FlorisModel", "CutPlane"]
-
-# FLORIS 4.7 FlorisModel methods and properties that wakesteer does not implement.
-_UNSUPPORTED_FLORIS_API = frozenset(
-    {
-        "get_expected_farm_value",
-        "get_farm_AVP",
-        "get_turbine_grid_TIs",
-        "get_turbine_sector_average_wind_speed",
-        "get_turbine_sector_average_TI",
-        "set_for_viz",
-        "get_plane_of_points",
-        "get_param",
-        "set_param",
-        "show_config",
-        "print_dict",
-        "secondary_init_kwargs",
-        "merge_floris_models",
-        "core",
-        "calculate_wake",
-        "reinitialize",
-    }
-)
-
+__all__ = ["FlorisModel", "CutPlane", "defaults"]
 
 def _unsupported(name: str, why: str = "") -> UnsupportedError:
     text = f"FLORIS's `{name}` is not supported by wakesteer"
@@ -163,23 +142,70 @@ class CutPlane:
         return f"CutPlane(normal_vector={self.normal_vector!r}, resolution={self.resolution})"
 
 
-class FlorisModel:
+def _print_nested(d: dict, indent: int = 0) -> None:
+    """FLORIS's ``print_nested_dict``: one key per line, nested dicts indented."""
+    for key, value in d.items():
+        print(" " * indent + str(key))
+        if isinstance(value, dict):
+            _print_nested(value, indent + 4)
+        else:
+            print(" " * (indent + 4) + str(value))
+
+
+def defaults() -> dict:
+    """FLORIS's default input (``FlorisModel("defaults")``, FLORIS's ``default_inputs.yaml``):
+    one ``nrel_5MW`` at the origin, no conditions yet, the Gauss-Curl hybrid model with every
+    GCH term on; the wake parameter blocks are floris-core's defaults (FLORIS's), the
+    empirical Gauss ones left to the reader's defaults."""
+    config = {
+        "name": "GCH",
+        "description": "Default initialization: Gauss-Curl hybrid model (GCH)",
+        "floris_version": "v4",
+        "logging": {"console": {"enable": True, "level": "WARNING"},
+                    "file": {"enable": False, "level": "WARNING"}},
+        "solver": {"type": "turbine_grid", "turbine_grid_points": 3},
+        "farm": {"layout_x": [0.0], "layout_y": [0.0], "turbine_type": ["nrel_5MW"]},
+        "flow_field": {"air_density": 1.225, "reference_wind_height": -1, "turbulence_intensities": [],
+                       "wind_directions": [], "wind_shear": 0.12, "wind_speeds": [], "wind_veer": 0.0},
+        "wake": {
+            "model_strings": {"combination_model": "sosfs", "deflection_model": "gauss",
+                              "turbulence_model": "crespo_hernandez", "velocity_model": "gauss"},
+            "enable_secondary_steering": True,
+            "enable_yaw_added_recovery": True,
+            "enable_transverse_velocities": True,
+            "enable_active_wake_mixing": False,
+        },
+    }
+    config["wake"].update(json.loads(_wakesteer.default_wake_parameters()))
+    return config
+
+
+# Conditions the Rust core is built with while the input has none yet (FLORIS's defaults
+# have empty lists until set() gives some); never solved.
+_PLACEHOLDER_CONDITIONS = {"wind_directions": [270.0], "wind_speeds": [8.0], "turbulence_intensities": [0.06]}
+
+
+class FlorisModel(FlorisBase):
     """FLORIS 4.7's ``FlorisModel`` for the models floris-core implements.
 
-    ``configuration`` is the path of a FLORIS v4 input YAML file or the same content as a dict.
-    Turbine types are floris-core's built-in names, ``<turbine_library_path>/<name>.yaml`` files
-    (relative to the input file, or to the working directory for a dict), or inline
+    ``configuration`` is the path of a FLORIS v4 input YAML file, the same content as a dict,
+    ``"defaults"`` (FLORIS's default input), or a wakesteer model's ``core.as_dict()``.
+    Turbine types are floris-core's built-in names, ``<turbine_library_path>/<name>.yaml``
+    files (relative to the input file, or to the working directory for a dict), or inline
     definitions. Options floris-core does not implement raise :class:`UnsupportedError`
     naming the option.
 
-    Swapping ``from floris import FlorisModel`` for ``from wakesteer import FlorisModel`` runs a
-    script unchanged within the supported subset (``docs/python.md``), with the same numbers
-    (to 1e-6) and array shapes.
+    With FLORIS installed this is a subclass of ``floris.FlorisModel`` (every method that
+    computes or reads state is overridden), so FLORIS's tools accept it; ``core`` is a
+    read-only view with FLORIS's names (``wakesteer.core_view``). Swapping
+    ``from floris import FlorisModel`` for ``from wakesteer import FlorisModel`` runs a script
+    unchanged within the supported subset (``docs/python.md``), with the same numbers (to
+    1e-6) and array shapes.
     """
 
     def __init__(self, configuration: dict | str | os.PathLike):
         if isinstance(configuration, str) and configuration == "defaults":
-            raise _unsupported("FlorisModel('defaults')", "pass an input file or dict")
+            configuration = defaults()
         if isinstance(configuration, (str, os.PathLike)):
             path = Path(configuration)
             if not path.is_file():
@@ -190,13 +216,17 @@ class FlorisModel:
             self._dir = str(path.resolve().parent)
         elif isinstance(configuration, dict):
             config = _plain(_copy.deepcopy(configuration))
+            config.pop(MARKER, None)
             self._dir = os.getcwd()
         else:
             raise TypeError("The Floris `configuration` must be of type 'dict', 'str', or 'Path'.")
         self.configuration = configuration
-        self._config: dict = config
-        self._core = _wakesteer.Core(json.dumps(config), self._dir)
-        wd, ws, ti = self._core.initial_conditions()
+        self._commit(config, self._build_core(config))
+        flow = config.get("flow_field", {})
+        if all(len(flow.get(k) or []) == 0 for k in _PLACEHOLDER_CONDITIONS):
+            wd = ws = ti = np.zeros(0)
+        else:
+            wd, ws, ti = self._core.initial_conditions()
         self._wd, self._ws, self._ti = wd, ws, ti
         nt = self._core.n_turbines
         self._yaw = np.zeros((len(ws), nt))
@@ -205,32 +235,113 @@ class FlorisModel:
         self._wind_data = None
         self._results: tuple[np.ndarray, ...] | None = None
 
+    def _build_core(self, config: dict) -> "_wakesteer.Core":
+        """floris-core's model of ``config`` (with placeholder conditions while it has none)."""
+        flow = config.get("flow_field", {})
+        if all(len(flow.get(k) or []) == 0 for k in _PLACEHOLDER_CONDITIONS):
+            config = dict(config, flow_field=dict(flow, **_PLACEHOLDER_CONDITIONS))
+        return _wakesteer.Core(json.dumps(config), self._dir)
+
+    def _commit(self, config: dict, core: "_wakesteer.Core") -> None:
+        """Makes ``config`` and its ``core`` the model's; remembers the heterogeneous map they
+        were built with (``core.flow_field`` hands FLORIS's tools the live dict, which they may
+        edit before ``set()``)."""
+        self._config, self._core = config, core
+        het = config["flow_field"].get("heterogeneous_inflow_config")
+        self._built_het = _copy.deepcopy(_plain(het))
+        self._grid_cache = None
+
+    # ---- FLORIS's view of the model ----
+
+    @property
+    def core(self) -> CoreView:
+        """A read-only view with FLORIS's ``core`` names: ``farm``, ``flow_field``, ``grid``,
+        ``wake``, ``solver``, ``state``, ``as_dict()`` (``wakesteer.core_view``)."""
+        return CoreView(self)
+
+    def _as_dict(self) -> dict:
+        """The model as a FLORIS input dict: the input document with the current conditions
+        and the resolved reference height, plus the ``wakesteer`` key."""
+        config = _copy.deepcopy(self._config)
+        flow = config["flow_field"]
+        flow["wind_directions"], flow["wind_speeds"], flow["turbulence_intensities"] = (
+            self._wd.tolist(), self._ws.tolist(), self._ti.tolist())
+        flow["reference_wind_height"] = float(self.reference_wind_height)
+        config[MARKER] = type(self).__name__
+        return config
+
+    def _grid_arrays(self) -> dict:
+        if self._grid_cache is None:
+            self._grid_cache = grid_arrays(self)
+        return self._grid_cache
+
+    def _grid(self):
+        return self.core.grid
+
+    def _turbine_definitions(self) -> list[dict]:
+        """One definition dict per turbine (FLORIS's ``farm.turbine_definitions``)."""
+        types = self._config["farm"]["turbine_type"]
+        if len(types) == 1:
+            types = types * self.n_turbines
+        cache = getattr(self, "_definitions_cache", None)
+        if cache is None or cache[0] is not self._config:
+            cache = (self._config, [self._turbine_definition(t) for t in types])
+            self._definitions_cache = cache
+        return cache[1]
+
+    def _ref_tilts(self) -> np.ndarray:
+        return np.array([float(d.get("power_thrust_table", {}).get("ref_tilt", 0.0))
+                         for d in self._turbine_definitions()])
+
+    def _rotor_point_speeds(self) -> np.ndarray:
+        raise _unsupported(
+            "core.flow_field.u",
+            "the speeds at each rotor point are not exposed by floris-core's solver (its "
+            "FarmResult holds rotor averages: turbine_average_velocities)",
+        )
+
+    def _edited_heterogeneous(self) -> dict | None:
+        """The heterogeneous map if FLORIS's tools edited ``core.flow_field.heterogeneous_inflow_config``
+        (the live dict) since the model was built, else None."""
+        het = self._config["flow_field"].get("heterogeneous_inflow_config")
+        return het if _plain(het) != self._built_het else None
+
+    def _sync_heterogeneous(self) -> None:
+        """Takes up an edit of the live heterogeneous map before a solve (via ``set()``)."""
+        if self._edited_heterogeneous() is not None:
+            self.set()
+
     # ---- FLORIS's unsupported API, named ----
 
     def __getattr__(self, name: str):
         # Only called for attributes not found normally.
-        if name in _UNSUPPORTED_FLORIS_API:
-            raise _unsupported(name)
         raise AttributeError(f"{type(self).__name__!s} has no attribute {name!r}")
 
     # ---- pickling (for Dask): the input document and the state, not the Rust object ----
 
     def __getstate__(self) -> dict:
         state = self.__dict__.copy()
-        del state["_core"]
+        for key in ("_core", "_grid_cache", "_definitions_cache"):
+            state.pop(key, None)
         return state
 
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
-        self._core = _wakesteer.Core(json.dumps(self._config), self._dir)
+        self._core = self._build_core(self._config)
+        self._grid_cache = None
 
     def copy(self) -> "FlorisModel":
-        """A deep copy."""
-        return _copy.deepcopy(self)
+        """A new model of the same farm, models and conditions with FLORIS's default
+        set-points and no wind data, as FLORIS's ``copy()`` (which rebuilds from
+        ``core.as_dict()``); ``copy.deepcopy`` keeps everything."""
+        return type(self)(self._as_dict(), **self.secondary_init_kwargs)
 
     def __deepcopy__(self, memo):
         other = type(self).__new__(type(self))
-        other.__setstate__(_copy.deepcopy(self.__getstate__(), memo))
+        state = _copy.deepcopy(self.__getstate__(), memo)
+        other.__dict__.update(state)
+        other._core = self._core  # immutable: shared
+        other._grid_cache = self._grid_cache
         return other
 
     # ---- setting ----
@@ -272,22 +383,34 @@ class FlorisModel:
         power set-point of a disabled turbine to FLORIS's 0.001 W and its yaw to 0, which needs
         an operation model that takes power set-points (``simple-derating`` or ``mixed``).
         """
+        if heterogeneous_inflow_config is None:
+            # An edit FLORIS's tools made to core.flow_field.heterogeneous_inflow_config.
+            heterogeneous_inflow_config = self._edited_heterogeneous()
+            het_edited = heterogeneous_inflow_config is not None
+        else:
+            het_edited = False
         wind_given = any(v is not None for v in (wind_directions, wind_speeds, turbulence_intensities))
-        if (wind_given or heterogeneous_inflow_config is not None) and wind_data is not None:
+        if (wind_given or (heterogeneous_inflow_config is not None and not het_edited)) and wind_data is not None:
             raise ValueError(
                 "If wind_data is passed to reinitialize, then do not pass wind_directions, "
                 "wind_speeds, turbulence_intensities or heterogeneous_inflow_config as this is redundant"
             )
         wd, ws, ti = self._wd, self._ws, self._ti
         new_wind_data = self._wind_data
+        if (layout_x is not None or layout_y is not None) and self._wind_data is not None:
+            # FLORIS tells the stored wind data (a WindRoseWRG's roses follow the turbines).
+            self._wind_data.set_layout(self.layout_x if layout_x is None else layout_x,
+                                       self.layout_y if layout_y is None else layout_y)
         if wind_data is not None:
+            wind_data.set_layout(self.layout_x if layout_x is None else layout_x,
+                                 self.layout_y if layout_y is None else layout_y)
             wd, ws, ti, heterogeneous, multidim = self._unpack_wind_data(wind_data)
             if heterogeneous is not None:
                 heterogeneous_inflow_config = heterogeneous
             if multidim is not None:
                 multidim_conditions = multidim  # FLORIS: the wind data's conditions win
             new_wind_data = wind_data
-        elif wind_given or heterogeneous_inflow_config is not None:
+        elif wind_given or (heterogeneous_inflow_config is not None and not het_edited):
             new_wind_data = None
         if wind_directions is not None:
             wd = _floats1("wind_directions", wind_directions)
@@ -334,8 +457,9 @@ class FlorisModel:
             # The reader checks the map's rows against these conditions.
             flow["wind_directions"], flow["wind_speeds"], flow["turbulence_intensities"] = (
                 wd.tolist(), ws.tolist(), ti.tolist())
-        core = _wakesteer.Core(json.dumps(config), self._dir) if rebuild else self._core
-        core.check_conditions(wd, ws, ti)
+        core = self._build_core(config) if rebuild else self._core
+        if len(ws):
+            core.check_conditions(wd, ws, ti)
 
         # FLORIS keeps non-default yaw angles and power set-points across set(); the AWC
         # settings go back to their defaults unless given (its set_operation resets them).
@@ -377,7 +501,9 @@ class FlorisModel:
             yaw[off] = 0.0
             power[off] = POWER_SETPOINT_DISABLED
 
-        self._config, self._core = config, core
+        if rebuild:
+            self._commit(config, core)
+        self._grid_cache = None
         self._wd, self._ws, self._ti = wd, ws, ti
         self._wind_data = new_wind_data
         self._yaw = yaw
@@ -480,8 +606,9 @@ class FlorisModel:
 
     def _unpack_wind_data(self, wind_data) -> tuple:
         kind = _wind_data_kind(wind_data)
-        if kind not in ("TimeSeries", "WindRose", "WindTIRose"):
-            raise _unsupported(f"set(wind_data={kind})", "TimeSeries, WindRose and WindTIRose are supported")
+        if kind not in ("TimeSeries", "WindRose", "WindTIRose", "WindRoseWRG"):
+            raise _unsupported(f"set(wind_data={kind})",
+                               "TimeSeries, WindRose, WindTIRose and WindRoseWRG are supported")
         wd, ws, ti, heterogeneous = wind_data.unpack_for_reinitialize()
         unpack_multidim = getattr(wind_data, "unpack_multidim_conditions", None)
         multidim = unpack_multidim() if unpack_multidim is not None else None
@@ -492,6 +619,7 @@ class FlorisModel:
 
     def run(self) -> None:
         """Solves every condition (in parallel, the GIL released) at its set-points."""
+        self._sync_heterogeneous()
         self._results = self._core.run(
             self._wd, self._ws, self._ti, np.ascontiguousarray(self._yaw), *self._setpoint_arrays()
         )
@@ -517,7 +645,7 @@ class FlorisModel:
     def _rose_shape(self, flat: np.ndarray) -> np.ndarray:
         """FLORIS's wind-rose shapes: n_wd × n_ws (× n_ti) [× n_turbines], NaN where freq = 0."""
         kind = _wind_data_kind(self._wind_data) if self._wind_data is not None else None
-        if kind not in ("WindRose", "WindTIRose"):
+        if kind not in ("WindRose", "WindTIRose", "WindRoseWRG"):
             return flat
         wdata = self._wind_data
         tail = flat.shape[1:]
@@ -574,6 +702,36 @@ class FlorisModel:
         """Annual energy production (Wh): the expected farm power × ``hours_per_year``;
         frequencies from ``freq``, else from the wind data, else uniform."""
         return self.get_expected_farm_power(freq=freq, turbine_weights=turbine_weights) * hours_per_year
+
+    # FLORIS's private helpers, which its UncertainFlorisModel and ParFlorisModel call.
+
+    def _get_turbine_powers(self) -> np.ndarray:
+        """Turbine powers (W), n_findex × n_turbines whatever the wind data."""
+        return self._result(0, "turbine powers")
+
+    def _get_weighted_turbine_powers(self, turbine_weights=None, use_turbulence_correction=False):
+        if use_turbulence_correction:
+            raise NotImplementedError("Turbulence correction is not yet implemented in the power calculation.")
+        return self._weighted_turbine_powers(turbine_weights)
+
+    def _get_farm_power(self, turbine_weights=None, use_turbulence_correction=False) -> np.ndarray:
+        return np.sum(self._get_weighted_turbine_powers(turbine_weights, use_turbulence_correction), axis=1)
+
+    def get_expected_farm_value(self, freq=None, values=None, turbine_weights=None) -> float:
+        """Frequency- and value-weighted mean farm power (FLORIS's ``get_expected_farm_value``):
+        values from ``values``, else the wind data's ``unpack_value()``, else 1."""
+        f = self._freq(freq)
+        if f.ndim == 1:
+            farm_power = f * np.sum(self._weighted_turbine_powers(turbine_weights), axis=1)
+        else:
+            farm_power = np.nansum(f * self._weighted_turbine_powers(turbine_weights), axis=1)
+        if values is None:
+            values = np.array([1.0]) if self._wind_data is None else self._wind_data.unpack_value()
+        return np.nansum(np.multiply(values, farm_power))
+
+    def get_farm_AVP(self, freq=None, values=None, turbine_weights=None, hours_per_year=8760) -> float:
+        """Annual value production: the expected farm value × ``hours_per_year``."""
+        return self.get_expected_farm_value(freq=freq, values=values, turbine_weights=turbine_weights) * hours_per_year
 
     @property
     def turbine_average_velocities(self) -> np.ndarray:
@@ -664,8 +822,6 @@ class FlorisModel:
         if reference_height is None:
             reference_height = self.reference_wind_height
 
-        self.set(wind_directions=[wind_direction], wind_speeds=[homogeneous_wind_speed],
-                 wind_shear=0.0)
         # FLORIS's lines: x1 along the wind, x2 across, x3 up, turned back into the ground
         # frame about (0, 0) (`reverse_rotate_coordinates_rel_west`), then moved to the start.
         n_lines = len(downstream_dists)
@@ -677,7 +833,18 @@ class FlorisModel:
         x = x1 * np.cos(angle) - x2 * np.sin(angle) + x_start
         y = x1 * np.sin(angle) + x2 * np.cos(angle) + y_start
         z = x3 + reference_height
-        u = self.sample_flow_at_points(x.flatten(), y.flatten(), z.flatten())
+        if z.min() < 0.0:
+            # FLORIS samples below ground (with a warning); floris-core's flow has no ground there.
+            raise _unsupported(
+                "sample_velocity_deficit_profiles below ground",
+                f"the vertical profiles reach z = {z.min():g} m (reference_height {reference_height:g} m, "
+                f"profile_range {profile_range[0]:g}..{profile_range[1]:g} m); give a profile_range that stays above ground",
+            )
+        self.set(wind_directions=[wind_direction], wind_speeds=[homogeneous_wind_speed], wind_shear=0.0)
+        try:
+            u = self.sample_flow_at_points(x.flatten(), y.flatten(), z.flatten())
+        finally:
+            self.set(wind_directions=wind_directions, wind_speeds=wind_speeds, wind_shear=wind_shear)
         u = np.reshape(u[0, :], (n_lines, resolution))
         deficit = (homogeneous_wind_speed - u) / homogeneous_wind_speed
         profiles = [
@@ -686,7 +853,6 @@ class FlorisModel:
                           "velocity_deficit": deficit[i]})
             for i in range(n_lines)
         ]
-        self.set(wind_directions=wind_directions, wind_speeds=wind_speeds, wind_shear=wind_shear)
         return profiles
 
     def calculate_horizontal_plane(self, height, x_resolution=200, y_resolution=200,
@@ -766,6 +932,139 @@ class FlorisModel:
         no_wake = _wakesteer.Core(json.dumps(config), self._dir)
         self._results = no_wake.run(
             self._wd, self._ws, self._ti, np.ascontiguousarray(self._yaw), *self._setpoint_arrays()
+        )
+
+    # ---- FLORIS's configuration helpers ----
+
+    @staticmethod
+    def get_defaults() -> dict:
+        """FLORIS's default input as a dict (see :func:`defaults`)."""
+        return defaults()
+
+    @property
+    def secondary_init_kwargs(self) -> dict:
+        """Constructor arguments after ``configuration`` (none; subclasses add theirs)."""
+        return {}
+
+    def get_param(self, param: list[str], param_idx: int | None = None) -> Any:
+        """A value of the input dict by its key path (FLORIS's ``get_param``), e.g.
+        ``["wake", "wake_velocity_parameters", "gauss", "alpha"]``."""
+        value = self._as_dict()
+        for key in param:
+            value = value[key]
+        return value if param_idx is None else value[param_idx]
+
+    def set_param(self, param: list[str], value: Any, param_idx: int | None = None) -> None:
+        """Sets a value of the input dict by its key path and rebuilds the model from it, as
+        FLORIS's ``set_param`` (set-points back to their defaults)."""
+        config = self._as_dict()
+        node = config
+        for key in param[:-1]:
+            node = node[key]
+        if param_idx is None:
+            node[param[-1]] = value
+        else:
+            node[param[-1]][param_idx] = value
+        directory = self._dir
+        self.__init__(config, **self.secondary_init_kwargs)
+        self._dir = directory
+
+    def show_config(self, full: bool = False) -> None:
+        """Prints the input dict (FLORIS's ``show_config``; without ``full`` the logging, the
+        GCH switches and the parameter blocks are left out)."""
+        config = self._as_dict()
+        config.pop(MARKER, None)
+        if not full:
+            config.pop("logging", None)
+            for key in ("enable_secondary_steering", "enable_yaw_added_recovery",
+                        "enable_transverse_velocities", "enable_active_wake_mixing",
+                        "wake_deflection_parameters", "wake_velocity_parameters", "wake_turbulence_parameters"):
+                config["wake"].pop(key, None)
+        _print_nested(config)
+
+    def print_dict(self) -> None:
+        """FLORIS's deprecated ``print_dict``: ``show_config(full=True)``."""
+        self.show_config(full=True)
+
+    def set_for_viz(self, findex: int, solver_settings: dict | None) -> None:
+        """Reduces the model to condition ``findex`` with its set-points and heterogeneous row,
+        as FLORIS's ``set_for_viz`` (wakesteer's planes need no flow-field solver settings)."""
+        het = self._config["flow_field"].get("heterogeneous_inflow_config")
+        if het is not None:
+            het = dict(het)
+            rows = np.atleast_2d(het["speed_multipliers"])
+            het["speed_multipliers"] = rows[findex:findex + 1] if len(rows) > 1 else rows
+        self.set(
+            wind_speeds=self._ws[findex:findex + 1],
+            wind_directions=self._wd[findex:findex + 1],
+            turbulence_intensities=self._ti[findex:findex + 1],
+            yaw_angles=self._yaw[findex:findex + 1, :],
+            power_setpoints=self._power_setpoints[findex:findex + 1, :],
+            awc_modes=self._awc_modes[findex:findex + 1, :],
+            awc_amplitudes=self._awc_amplitudes[findex:findex + 1, :],
+            heterogeneous_inflow_config=het,
+            solver_settings=solver_settings,
+        )
+
+    @staticmethod
+    def merge_floris_models(fmodel_list, reference_wind_height=None) -> "FlorisModel":
+        """One model of the turbines of several (FLORIS's ``merge_floris_models``): layouts and
+        turbine types joined in order, the first model's wake model and conditions."""
+        if not all(isinstance(fm, FlorisModel) for fm in fmodel_list):
+            raise TypeError("Incompatible input specified. fmodel_list must be a list of FlorisModel objects.")
+        x, y, types, heights = [], [], [], []
+        for fm in fmodel_list:
+            fm.reset_operation()
+            x.extend(fm.layout_x)
+            y.extend(fm.layout_y)
+            t = fm._config["farm"]["turbine_type"]
+            if len(t) == 1:
+                t = t * fm.n_turbines
+            elif len(t) != fm.n_turbines:
+                raise ValueError("Incompatible format of turbine_type in fmodel.")
+            types.extend(t)
+            heights.append(fm.reference_wind_height)
+        if reference_wind_height is None:
+            reference_wind_height = np.mean(heights)
+            if np.any(np.abs(np.array(heights) - reference_wind_height) > 1.0e-3):
+                raise ValueError(
+                    "Cannot automatically derive a fitting reference_wind_height since they "
+                    "substantially differ between FlorisModel objects. "
+                    "Please specify 'reference_wind_height' manually."
+                )
+        merged = fmodel_list[0].copy()
+        merged.set(layout_x=x, layout_y=y, turbine_type=types, reference_wind_height=reference_wind_height)
+        return merged
+
+    # FLORIS methods wakesteer does not have, named.
+
+    def get_turbine_grid_TIs(self):
+        raise _unsupported("get_turbine_grid_TIs", "enable_turbine_turbulence_grid is not implemented")
+
+    def get_turbine_sector_average_wind_speed(self):
+        raise _unsupported("get_turbine_sector_average_wind_speed",
+                           "enable_turbine_turbulence_grid is not implemented")
+
+    def get_turbine_sector_average_TI(self):
+        raise _unsupported("get_turbine_sector_average_TI", "enable_turbine_turbulence_grid is not implemented")
+
+    def get_plane_of_points(self, normal_vector="z", planar_coordinate=None):
+        raise _unsupported("get_plane_of_points", "use calculate_horizontal_plane, calculate_y_plane "
+                           "or calculate_cross_plane")
+
+    def _reinitialize(self, **kwargs):
+        raise _unsupported("_reinitialize", "use set()")
+
+    def calculate_wake(self, **_):
+        raise NotImplementedError(
+            "The calculate_wake method has been removed. Please use the run method. "
+            "See https://natlabrockies.github.io/floris/v3_to_v4.html for more information."
+        )
+
+    def reinitialize(self, **_):
+        raise NotImplementedError(
+            "The reinitialize method has been removed. Please use the set method. "
+            "See https://natlabrockies.github.io/floris/v3_to_v4.html for more information."
         )
 
     # ---- properties ----
@@ -857,3 +1156,11 @@ class FlorisModel:
     def wake_model(self) -> str:
         """The wake model in use, e.g. ``gauss/gauss/crespo_hernandez/sosfs``."""
         return self._core.model_name
+
+
+install_rebuild_hook(FlorisModel)
+if FlorisBase is not object:
+    register_counterpart(FlorisBase, FlorisModel)
+
+# floris.ParFlorisModel given a wakesteer model builds wakesteer's (registered there).
+from . import par_floris_model as _par  # noqa: E402,F401
