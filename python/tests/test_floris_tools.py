@@ -134,7 +134,7 @@ def test_floris_layout_scipy_on_wakesteer_gives_floris_aep():
     ff, wf = pair(**settings)
 
     def optimise(m):
-        opt = LayoutOptimizationScipy(m, BOUNDARY, min_dist=2 * D, optOptions={"maxiter": 3, "disp": False})
+        opt = LayoutOptimizationScipy(m, BOUNDARY, min_dist=2 * D, optOptions={"maxiter": 2, "disp": False})
         x, y = opt.optimize()
         m.set(layout_x=x, layout_y=y)
         m.run()

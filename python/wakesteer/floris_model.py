@@ -518,6 +518,14 @@ class FlorisModel(FlorisBase):
                  awc_amplitudes=awc_amplitudes, awc_frequencies=awc_frequencies,
                  disable_turbines=disable_turbines)
 
+    def _take_operation(self, source) -> None:
+        """Takes over the set-points and wind data of ``source`` (a FLORIS or wakesteer model),
+        as FLORIS's ParFlorisModel and UncertainFlorisModel do with the model they are given."""
+        farm = source.core.farm
+        self.set(yaw_angles=farm.yaw_angles, power_setpoints=farm.power_setpoints, awc_modes=farm.awc_modes,
+                 awc_amplitudes=farm.awc_amplitudes, awc_frequencies=farm.awc_frequencies,
+                 wind_data=source.wind_data)
+
     def reset_operation(self) -> None:
         """Every set-point back to FLORIS's defaults: yaw 0, no derating, AWC ``baseline``."""
         n, nt = len(self._ws), self._core.n_turbines

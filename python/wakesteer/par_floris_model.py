@@ -39,15 +39,7 @@ class ParFlorisModel(FlorisModel, ParFlorisBase):
             super().__init__(source.core.as_dict())
             if isinstance(source, FlorisModel):
                 self._dir = source._dir
-            farm = source.core.farm
-            self.set(
-                yaw_angles=farm.yaw_angles,
-                power_setpoints=farm.power_setpoints,
-                awc_modes=farm.awc_modes,
-                awc_amplitudes=farm.awc_amplitudes,
-                awc_frequencies=farm.awc_frequencies,
-                wind_data=source.wind_data,
-            )
+            self._take_operation(source)
         else:
             super().__init__(configuration)
         if interface in ("mpi4py",):

@@ -37,6 +37,16 @@ def map_turbine_values_uncertain(unique_turbine_values, map_to_expanded_inputs, 
     return np.sum(blocks * weights[:, np.newaxis], axis=1)
 
 
+def _nominal(name: str) -> property:
+    """A property read from the nominal model (``fmodel_unexpanded``)."""
+    return property(lambda self: getattr(self.fmodel_unexpanded, name), doc=f"The nominal model's ``{name}``.")
+
+
+# The constructor arguments after `configuration`, as FLORIS's `secondary_init_kwargs` lists them.
+_RESOLUTIONS = ("wd_resolution", "ws_resolution", "ti_resolution", "yaw_resolution", "power_setpoint_resolution",
+                "awc_amplitude_resolution")
+
+
 class UncertainFlorisModel:
     """FLORIS's ``UncertainFlorisModel`` (same arguments, attributes ``fmodel_unexpanded`` and
     ``fmodel_expanded``, same results) over a wakesteer :class:`FlorisModel`.
@@ -79,15 +89,7 @@ class UncertainFlorisModel:
         else:
             raise ValueError("configuration must be a FlorisModel, ParFlorisModel, dict, str, or Path")
         if source is not None:
-            farm = source.core.farm
-            self.fmodel_unexpanded.set(
-                yaw_angles=farm.yaw_angles,
-                power_setpoints=farm.power_setpoints,
-                awc_modes=farm.awc_modes,
-                awc_amplitudes=farm.awc_amplitudes,
-                awc_frequencies=farm.awc_frequencies,
-                wind_data=source.wind_data,
-            )
+            self.fmodel_unexpanded._take_operation(source)
         self.set()
 
     # ---- setting ----
@@ -311,54 +313,19 @@ class UncertainFlorisModel:
 
     @property
     def secondary_init_kwargs(self) -> dict:
-        return {
-            "wd_resolution": self.wd_resolution,
-            "ws_resolution": self.ws_resolution,
-            "ti_resolution": self.ti_resolution,
-            "yaw_resolution": self.yaw_resolution,
-            "power_setpoint_resolution": self.power_setpoint_resolution,
-            "awc_amplitude_resolution": self.awc_amplitude_resolution,
-            "wd_std": self.wd_std,
-            "wd_sample_points": self.wd_sample_points,
-            "fix_yaw_to_nominal_direction": self.fix_yaw_to_nominal_direction,
-            "verbose": self.verbose,
-        }
+        names = _RESOLUTIONS + ("wd_std", "wd_sample_points", "fix_yaw_to_nominal_direction", "verbose")
+        return {name: getattr(self, name) for name in names}
 
-    @property
-    def layout_x(self):
-        return self.fmodel_unexpanded.layout_x
-
-    @property
-    def layout_y(self):
-        return self.fmodel_unexpanded.layout_y
-
-    @property
-    def wind_directions(self):
-        return self.fmodel_unexpanded.wind_directions
-
-    @property
-    def wind_speeds(self):
-        return self.fmodel_unexpanded.wind_speeds
-
-    @property
-    def turbulence_intensities(self):
-        return self.fmodel_unexpanded.turbulence_intensities
-
-    @property
-    def n_findex(self):
-        return self.fmodel_unexpanded.n_findex
-
-    @property
-    def n_turbines(self):
-        return self.fmodel_unexpanded.n_turbines
-
-    @property
-    def reference_wind_height(self):
-        return self.fmodel_unexpanded.reference_wind_height
-
-    @property
-    def wind_data(self):
-        return self.fmodel_unexpanded.wind_data
+    # The nominal model's properties, as FLORIS's.
+    layout_x = _nominal("layout_x")
+    layout_y = _nominal("layout_y")
+    wind_directions = _nominal("wind_directions")
+    wind_speeds = _nominal("wind_speeds")
+    turbulence_intensities = _nominal("turbulence_intensities")
+    n_findex = _nominal("n_findex")
+    n_turbines = _nominal("n_turbines")
+    reference_wind_height = _nominal("reference_wind_height")
+    wind_data = _nominal("wind_data")
 
     @property
     def core(self):
@@ -379,12 +346,4 @@ class ApproxFlorisModel(UncertainFlorisModel):
 
     @property
     def secondary_init_kwargs(self) -> dict:
-        return {
-            "wd_resolution": self.wd_resolution,
-            "ws_resolution": self.ws_resolution,
-            "ti_resolution": self.ti_resolution,
-            "yaw_resolution": self.yaw_resolution,
-            "power_setpoint_resolution": self.power_setpoint_resolution,
-            "awc_amplitude_resolution": self.awc_amplitude_resolution,
-            "verbose": self.verbose,
-        }
+        return {name: getattr(self, name) for name in _RESOLUTIONS + ("verbose",)}
