@@ -118,6 +118,7 @@ fn _wakesteer(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_panic_for_test, m)?)?;
     m.add_function(wrap_pyfunction!(pool::set_num_threads, m)?)?;
     m.add_function(wrap_pyfunction!(pool::get_num_threads, m)?)?;
+    m.add_function(wrap_pyfunction!(pool::_after_fork_in_child, m)?)?;
     m.add_function(wrap_pyfunction!(view::solve_count, m)?)?;
     m.add_function(wrap_pyfunction!(view::wind_frame, m)?)?;
     m.add_function(wrap_pyfunction!(view::rotor_offsets, m)?)?;

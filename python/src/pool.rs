@@ -4,6 +4,10 @@
 //! process sets a smaller pool with `set_num_threads` so that workers × threads does not
 //! oversubscribe the machine's cores; the work of floris-core (its own `par_iter`s included)
 //! then runs inside that pool.
+//!
+//! A `fork()`ed child (a `multiprocessing` worker, as FLORIS's layout optimiser starts) does
+//! not get the parent's pool threads: waiting on them would hang. The package calls
+//! [`_after_fork_in_child`] from `os.register_at_fork`, which gives the child a pool of its own.
 
 use std::sync::{Arc, RwLock};
 
@@ -45,6 +49,24 @@ pub fn set_num_threads(py: Python<'_>, n: usize) -> PyResult<()> {
             Kind::Internal,
             "the thread-pool lock is poisoned".into(),
         )),
+    }
+}
+
+/// In a `fork()`ed child: a new pool of the parent's size in place of the one whose threads
+/// stayed in the parent. The old pool is leaked, not dropped: its locks may be held by
+/// threads that do not exist in the child.
+#[pyfunction]
+pub fn _after_fork_in_child() {
+    let Ok(mut slot) = POOL.try_write() else {
+        return; // held while the parent forked: nothing safe to do
+    };
+    let n = slot
+        .as_ref()
+        .map_or_else(rayon::current_num_threads, |p| p.current_num_threads());
+    if let Ok(pool) = rayon::ThreadPoolBuilder::new().num_threads(n).build()
+        && let Some(old) = slot.replace(Arc::new(pool))
+    {
+        std::mem::forget(old);
     }
 }
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import os
 import pickle
 
 import numpy as np
@@ -126,3 +127,22 @@ def test_the_thread_pool_size_does_not_change_results(classic_config):
     finally:
         wakesteer.set_num_threads(0)
     assert wakesteer.get_num_threads() >= 1
+
+
+def _farm_power_at(direction):
+    m = wakesteer.FlorisModel(EXAMPLES / "inputs" / "gch.yaml")
+    m.set(wind_directions=[direction] * 4, wind_speeds=[8.0] * 4, turbulence_intensities=[0.06] * 4)
+    m.run()
+    return m.get_farm_power().tolist()
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="needs fork()")
+def test_forked_workers_solve_after_the_parent_did():
+    """A fork()ed child has none of the parent's Rust pool threads (waiting on them hung
+    FLORIS's multiprocessing layout optimiser): the package gives it a pool of its own."""
+    import multiprocessing
+
+    here = [_farm_power_at(d) for d in (270.0, 275.0)]  # the parent's pool is running
+    with multiprocessing.get_context("fork").Pool(2) as pool:
+        there = pool.map_async(_farm_power_at, [270.0, 275.0]).get(timeout=300)
+    assert there == here

@@ -14,6 +14,8 @@ See ``docs/python.md`` for the supported subset of FLORIS and the Dask helpers
 
 from __future__ import annotations
 
+import os
+
 from ._errors import (
     InputError,
     InternalError,
@@ -22,11 +24,15 @@ from ._errors import (
     UnsupportedError,
     WakesteerError,
 )
-from ._wakesteer import get_num_threads, set_num_threads, solve_count
+from ._wakesteer import _after_fork_in_child, get_num_threads, set_num_threads, solve_count
 from . import optimization
 from .optimization import YawOptimizationSR, brute_force, serial_refine, yaw_table
 from .study import run_study
 from .control import lidar_fit, tune
+
+# A fork()ed child (multiprocessing workers) has none of the parent's Rust pool threads.
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_after_fork_in_child)
 
 # FLORIS's model classes import FLORIS when it is installed (they subclass it), so they load
 # on first use rather than with the package.
