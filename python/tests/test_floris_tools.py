@@ -247,7 +247,7 @@ def test_approx_and_par_models_give_floris_numbers():
 
 def write_wrg(path, n_sectors=4):
     """A 2 x 2 WRG file in the fixed columns FLORIS reads (WAsP's format)."""
-    lines = [f"2 2 0.0 0.0 1000.0\n"]
+    lines = ["2 2 0.0 0.0 1000.0\n"]
     for x in (0.0, 1000.0):
         for y in (0.0, 1000.0):
             sectors = "".join(f"{250 if s == 3 else 250 - int(x / 20):4d}{80 + int(y / 50):4d}{200:5d}"

@@ -29,6 +29,7 @@ import math
 import os
 import re
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -99,16 +100,19 @@ def run_one(python: str, mode: str, copy_root: Path, rel: Path, timeout: float) 
     counter = Path(tempfile.mkstemp(prefix="solves-")[1])
     env = dict(os.environ, MPLBACKEND="Agg", PYTHONHASHSEED="0", PYTHONUNBUFFERED="1")
     start = time.perf_counter()
+    # Its own session, so that a timeout ends the workers the script started too.
+    proc = subprocess.Popen(
+        [python, "-c", PRELUDE, mode, str(script), str(counter)],
+        cwd=script.parent, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        start_new_session=True,
+    )
     try:
-        proc = subprocess.run(
-            [python, "-c", PRELUDE, mode, str(script), str(counter)],
-            cwd=script.parent, env=env, capture_output=True, text=True, timeout=timeout,
-        )
-        rc, out, err = proc.returncode, proc.stdout, proc.stderr
-    except subprocess.TimeoutExpired as e:
+        out, err = proc.communicate(timeout=timeout)
+        rc = proc.returncode
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        out, err = proc.communicate()
         rc = "timeout"
-        out = e.stdout.decode() if isinstance(e.stdout, bytes) else (e.stdout or "")
-        err = e.stderr.decode() if isinstance(e.stderr, bytes) else (e.stderr or "")
     seconds = time.perf_counter() - start
     floris_solves = wakesteer_solves = 0
     for line in counter.read_text().splitlines():
