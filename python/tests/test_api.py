@@ -146,3 +146,32 @@ def test_forked_workers_solve_after_the_parent_did():
     with multiprocessing.get_context("fork").Pool(2) as pool:
         there = pool.map_async(_farm_power_at, [270.0, 275.0]).get(timeout=300)
     assert there == here
+
+
+def test_floris_stays_optional():
+    """Without FLORIS importable the models subclass nothing and still run (the uncertain
+    model's composition included); `core.state` is wakesteer's enum with FLORIS's names."""
+    script = f"""
+import sys
+class NoFloris:
+    def find_spec(self, name, path=None, target=None):
+        if name == "floris" or name.startswith("floris."):
+            raise ModuleNotFoundError(name)
+sys.meta_path.insert(0, NoFloris())
+import wakesteer
+m = wakesteer.FlorisModel({str(EXAMPLES / "inputs" / "gch.yaml")!r})
+assert wakesteer.FlorisModel.__mro__[1:] == (wakesteer.floris_config.ConfigHelpers, object), wakesteer.FlorisModel.__mro__
+m.set(wind_directions=[270.0], wind_speeds=[8.0], turbulence_intensities=[0.06])
+m.run()
+assert m.core.state.name == "USED" and "floris" not in sys.modules
+u = wakesteer.UncertainFlorisModel(m)
+u.run()
+assert u.get_farm_power()[0] > m.get_farm_power()[0]  # the row at 270 deg is less waked on average
+print("ok", m.get_farm_power()[0])
+"""
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.startswith("ok")

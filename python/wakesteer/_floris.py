@@ -16,20 +16,19 @@ Without FLORIS the bases are ``object`` and ``State`` is an enum with FLORIS's n
 from __future__ import annotations
 
 import enum
-import importlib.util
 
 __all__ = ["floris", "FlorisBase", "ParFlorisBase", "State", "MARKER", "install_rebuild_hook", "register_counterpart"]
 
 # The key a wakesteer model's `core.as_dict()` carries (value: the model class's name).
 MARKER = "wakesteer"
 
-if importlib.util.find_spec("floris") is not None:
+try:
     import floris
     from floris.core import State
 
     FlorisBase: type = floris.FlorisModel
     ParFlorisBase: type = floris.ParFlorisModel
-else:  # pragma: no cover - the test venv has FLORIS
+except ImportError:
     floris = None
     FlorisBase = object
     ParFlorisBase = object
