@@ -24,7 +24,7 @@ YAW = np.array([[10.0, 0.0, 0.0, -5.0], [0.0, 5.0, 0.0, 0.0], [0.0, 0.0, 0.0, 20
 FARM = ["n_turbines", "layout_x", "layout_y", "coordinates", "rotor_diameters", "rotor_diameters_sorted",
         "hub_heights", "hub_heights_sorted", "TSRs", "ref_tilts", "tilt_angles", "turbine_type",
         "turbine_type_map", "yaw_angles", "yaw_angles_sorted", "power_setpoints", "power_setpoints_sorted",
-        "awc_modes", "awc_amplitudes", "awc_frequencies"]
+        "awc_modes", "awc_amplitudes", "awc_frequencies", "correct_cp_ct_for_tilt"]
 FLOW = ["n_findex", "wind_directions", "wind_speeds", "turbulence_intensities", "air_density",
         "reference_wind_height", "wind_shear", "wind_veer", "heterogeneous_inflow_config",
         "multidim_conditions", "turbulence_intensity_field"]
@@ -66,6 +66,8 @@ def compare_views(ff, wf, grid=GRID):
         same(getattr(wf.core.grid, name), getattr(ff.core.grid, name), f"grid.{name}")
     assert wf.core.state is ff.core.state
     assert wf.core.solver == ff.core.solver
+    assert wf.core.wake.model_strings == ff.core.wake.model_strings
+    assert wf.core.wake.enable_secondary_steering == ff.core.wake.enable_secondary_steering
 
 
 def test_the_core_view_has_floris_names_shapes_and_values_before_and_after_run():
@@ -125,6 +127,19 @@ def test_the_view_is_read_only_and_names_what_it_lacks():
     with pytest.raises(wakesteer.UnsupportedError, match=r"core\.flow_field\.v"):
         wf.core.flow_field.v
     assert not wf.core.farm.yaw_angles.any()
+    wf.run()
+    with pytest.raises(wakesteer.UnsupportedError, match=r"core\.flow_field\.u.*rotor point"):
+        wf.core.flow_field.u  # FLORIS's rotor-point speeds: floris-core's results hold averages
+
+
+def test_the_internal_turbine_library_holds_the_turbines_set_takes():
+    wf = wakesteer.FlorisModel(GCH)
+    names = sorted(p.stem for p in wf.core.farm.internal_turbine_library.iterdir() if p.suffix == ".yaml")
+    assert {"nrel_5MW", "iea_10MW", "iea_15MW", "iea_22MW"} <= set(names)
+    for name in names:
+        if "multi_dim" not in name:
+            wf.set(turbine_type=[name])
+            assert wf.core.farm.turbine_definitions[0]["turbine_type"] == name
 
 
 def test_as_dict_rebuilds_wakesteer_in_floris_own_constructors():
@@ -142,6 +157,10 @@ def test_as_dict_rebuilds_wakesteer_in_floris_own_constructors():
     assert count() == 0 and wakesteer.solve_count() == before + 3
     reference.run()
     np.testing.assert_allclose(ff.get_turbine_powers(), reference.get_turbine_powers(), rtol=1e-6)
+    # What a worker without wakesteer imported (multiprocessing's spawn) does with the dict:
+    # FLORIS's Core refuses the key, naming it; it never solves it with FLORIS.
+    with pytest.raises(AttributeError, match="wakesteer"):
+        floris.core.Core.from_dict(wf.core.as_dict())
     # floris.ParFlorisModel given a wakesteer model is wakesteer's.
     par = floris.ParFlorisModel(wf, interface=None)
     assert isinstance(par, wakesteer.ParFlorisModel) and isinstance(par, floris.ParFlorisModel)

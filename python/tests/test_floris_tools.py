@@ -236,8 +236,7 @@ def test_approx_and_par_models_give_floris_numbers():
     ours_p = wakesteer.ParFlorisModel(wf, interface="multiprocessing", max_workers=2)
     theirs_p = floris.ParFlorisModel(ff, interface=None)
     assert ours_p.secondary_init_kwargs["max_workers"] == 2
-    for m in (ours_p, theirs_p):
-        m.run()
+    # As FLORIS's, it runs itself when powers are asked for first.
     np.testing.assert_allclose(ours_p.get_turbine_powers(), theirs_p.get_turbine_powers(), rtol=1e-6)
     with pytest.raises(ValueError, match="Invalid parallelization interface"):
         wakesteer.ParFlorisModel(GCH, interface="threads")

@@ -17,7 +17,8 @@ in every process the script starts), so a match is shown to come from wakesteer'
 Verdicts: ``match`` (both ran, same numbers, no FLORIS solve in the wakesteer run), ``differ``,
 ``floris-solved`` (numbers came, at least partly, from FLORIS), ``unsupported`` (wakesteer
 stopped with its ``UnsupportedError``, named), ``error`` (any other failure), and
-``floris-fails`` (FLORIS itself does not run the script here; not counted). A table goes to
+``floris-varies`` (the outputs differ, and so do two runs of FLORIS itself: a timed search or
+unseeded workers), ``floris-fails`` (FLORIS itself does not run the script here; not counted). A table goes to
 stdout and the outputs to ``--out``.
 """
 
@@ -145,21 +146,22 @@ def same_number(a: str, b: str) -> bool:
     return abs(x - y) <= max(RTOL * max(abs(x), abs(y)), 1.01 * max(last_digit(a), last_digit(b)))
 
 
-def compare(floris_out: str, ours_out: str) -> tuple[bool, str, int]:
+def compare(floris_out: str, ours_out: str, names=("FLORIS", "wakesteer")) -> tuple[bool, str, int]:
     """Whether the outputs print the same text and numbers; the first difference; how many
     numbers were compared."""
+    first, second = names
     a, b = comparable_lines(floris_out), comparable_lines(ours_out)
     if len(a) != len(b):
-        return False, f"{len(a)} lines from FLORIS, {len(b)} from wakesteer", 0
+        return False, f"{len(a)} lines from {first}, {len(b)} from {second}", 0
     n = 0
     for i, (la, lb) in enumerate(zip(a, b)):
         na, nb = NUMBER.findall(la), NUMBER.findall(lb)
         if NUMBER.sub("#", la).split() != NUMBER.sub("#", lb).split() or len(na) != len(nb):
-            return False, f"line {i + 1}: FLORIS {la.strip()!r}, wakesteer {lb.strip()!r}", n
+            return False, f"line {i + 1}: {first} {la.strip()!r}, {second} {lb.strip()!r}", n
         for x, y in zip(na, nb):
             n += 1
             if not same_number(x, y):
-                return False, f"line {i + 1}: FLORIS {x}, wakesteer {y} in {la.strip()!r}", n
+                return False, f"line {i + 1}: {first} {x}, {second} {y} in {la.strip()!r}", n
     return True, "", n
 
 
@@ -219,6 +221,20 @@ def main() -> int:
                 print(f"{sides['floris']['rc']!s:8s} {str(rel):70s} {sides['floris']['seconds']:7.1f} s", flush=True)
                 continue
             kind, why = verdict(sides["floris"], sides["wakesteer"])
+            if kind == "differ":
+                # A script whose output FLORIS itself does not repeat (a timed search, unseeded
+                # workers) cannot match: run FLORIS once more to tell.
+                again = old.get("floris_again") if args.reuse_floris else None
+                if again is None:
+                    copy_root = Path(scratch) / "floris"
+                    shutil.rmtree(copy_root, ignore_errors=True)
+                    shutil.copytree(root, copy_root)
+                    again = run_one(args.python, "floris", copy_root, rel, args.timeout)
+                sides["floris_again"] = again
+                same, floris_why, _ = compare(sides["floris"]["stdout"], again["stdout"],
+                                              names=("FLORIS", "FLORIS again"))
+                if not same:
+                    kind, why = "floris-varies", floris_why
             _, _, numbers = compare(sides["floris"]["stdout"], sides["wakesteer"]["stdout"])
             sides.update(verdict=kind, why=why, numbers=numbers)
             record.write_text(json.dumps(sides, indent=1))

@@ -191,8 +191,11 @@ class FarmView(_View):
 
     @property
     def correct_cp_ct_for_tilt(self) -> np.ndarray:
-        flags = [bool(d.get("correct_cp_ct_for_tilt", False)) for d in self._model._turbine_definitions()]
-        return _frozen(np.tile(np.array(flags), (self._model.n_findex, 1)))
+        flags = np.array([bool(d.get("correct_cp_ct_for_tilt", False)) for d in self._model._turbine_definitions()])
+        if self._model._results is None:
+            return _frozen(flags)
+        # FLORIS's expanded form is an integer array.
+        return _frozen(np.tile(flags, (self._model.n_findex, 1)).astype(np.int64))
 
     @property
     def tilt_angles(self) -> np.ndarray:
