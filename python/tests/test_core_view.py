@@ -146,7 +146,7 @@ def test_as_dict_rebuilds_wakesteer_in_floris_own_constructors():
     wf = wakesteer.FlorisModel(GCH)
     wf.set(**LAYOUT, **CONDITIONS)
     d = wf.core.as_dict()
-    assert d["wakesteer"] == "FlorisModel"
+    assert d["wakesteer"] == {"class": "FlorisModel", "dir": str(GCH.parent.resolve())}
     ff = floris.FlorisModel(wf.core.as_dict())
     d.pop("wakesteer")
     reference = floris.FlorisModel(d)  # without the key: FLORIS itself
@@ -219,3 +219,21 @@ def test_every_floris_method_is_wakesteer_own():
     missing = [name for name, _ in inspect.getmembers(floris.FlorisModel)
                if not name.startswith("__") and name not in ours and name not in inherited_on_purpose]
     assert missing == []
+
+
+def test_rebuilds_read_turbine_files_from_the_model_folder(tmp_path, monkeypatch):
+    """copy(), set_param() and floris.FlorisModel(as_dict()) rebuild from the dict: its
+    `wakesteer` key names the folder a relative turbine_library_path is read from."""
+    (tmp_path / "lib").mkdir()
+    turbine = wakesteer._wakesteer.builtin_turbine_yaml("nrel_5MW").replace("nrel_5MW", "my_5mw")
+    (tmp_path / "lib" / "my_5mw.yaml").write_text(turbine)
+    text = GCH.read_text().replace("nrel_5MW", "my_5mw").replace("turbine_type:", "turbine_library_path: lib\n  turbine_type:")
+    (tmp_path / "farm.yaml").write_text(text)
+    wf = wakesteer.FlorisModel(tmp_path / "farm.yaml")
+    wf.run()
+    monkeypatch.chdir(tmp_path.parent)
+    for other in (wf.copy(), floris.FlorisModel(wf.core.as_dict())):
+        other.run()
+        np.testing.assert_array_equal(other.get_turbine_powers(), wf.get_turbine_powers())
+    wf.set_param(["wake", "wake_velocity_parameters", "gauss", "ka"], 0.3)
+    wf.run()

@@ -85,9 +85,7 @@ class ConfigHelpers:
             node[param[-1]] = value
         else:
             node[param[-1]][param_idx] = value
-        directory = self._dir
         self.__init__(config, **self.secondary_init_kwargs)
-        self._dir = directory
 
     def show_config(self, full: bool = False) -> None:
         """Prints the input dict (FLORIS's ``show_config``; without ``full`` the logging, the

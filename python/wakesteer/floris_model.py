@@ -179,8 +179,9 @@ class FlorisModel(ConfigHelpers, FlorisBase):
             self._dir = str(path.resolve().parent)
         elif isinstance(configuration, dict):
             config = _plain(_copy.deepcopy(configuration))
-            config.pop(MARKER, None)
-            self._dir = os.getcwd()
+            # A wakesteer model's as_dict() names the folder its turbine files are read from.
+            marker = config.pop(MARKER, None)
+            self._dir = marker["dir"] if isinstance(marker, dict) and "dir" in marker else os.getcwd()
         else:
             raise TypeError("The Floris `configuration` must be of type 'dict', 'str', or 'Path'.")
         self.configuration = configuration
@@ -224,13 +225,14 @@ class FlorisModel(ConfigHelpers, FlorisBase):
 
     def _as_dict(self) -> dict:
         """The model as a FLORIS input dict: the input document with the current conditions
-        and the resolved reference height, plus the ``wakesteer`` key."""
+        and the resolved reference height, plus the ``wakesteer`` key (the class and the folder
+        turbine files are read from)."""
         config = _copy.deepcopy(self._config)
         flow = config["flow_field"]
         flow["wind_directions"], flow["wind_speeds"], flow["turbulence_intensities"] = (
             self._wd.tolist(), self._ws.tolist(), self._ti.tolist())
         flow["reference_wind_height"] = float(self.reference_wind_height)
-        config[MARKER] = type(self).__name__
+        config[MARKER] = {"class": type(self).__name__, "dir": self._dir}
         return config
 
     def _grid_arrays(self) -> dict:
@@ -273,12 +275,6 @@ class FlorisModel(ConfigHelpers, FlorisBase):
         """Takes up an edit of the live heterogeneous map before a solve (via ``set()``)."""
         if self._edited_heterogeneous() is not None:
             self.set()
-
-    # ---- FLORIS's unsupported API, named ----
-
-    def __getattr__(self, name: str):
-        # Only called for attributes not found normally.
-        raise AttributeError(f"{type(self).__name__!s} has no attribute {name!r}")
 
     # ---- pickling (for Dask): the input document and the state, not the Rust object ----
 
