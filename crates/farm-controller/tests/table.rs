@@ -402,3 +402,27 @@ fn sector_and_circle_detection() {
     assert!(!periodic(vec![255.0, 260.0, 285.0]));
     assert!(!periodic(vec![270.0]));
 }
+
+proptest! {
+    /// The file is the contract with floris-core (docs/yaw-table-format.md): a float written in
+    /// shortest round-trip form reads back with its bits, whatever other crates of a build ask
+    /// of serde_json (farm-controller asks for exact float parsing itself). Tried on values of
+    /// every magnitude, where a parser's fast path rounds wrong.
+    #[test]
+    fn every_float_of_a_table_file_reads_back_bit_for_bit(
+        values in prop::collection::vec(
+            any::<f64>().prop_filter("finite", |v| v.is_finite()),
+            8,
+        ),
+    ) {
+        let mut file = table_file(vec![270.0], vec![8.0], vec![0.06], 4);
+        file.yaw_deg[0][0][0] = values[..4].to_vec();
+        file.wake_centre_m[0][0][0] = values[4..].to_vec();
+        let text = serde_json::to_string(&file).unwrap();
+        let table = YawTable::from_json_str(&text).unwrap();
+        let (yaw, centre) = table.node(0, 0, 0).unwrap();
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        prop_assert_eq!(bits(yaw), bits(&values[..4]));
+        prop_assert_eq!(bits(centre), bits(&values[4..]));
+    }
+}

@@ -136,7 +136,7 @@ pub fn controller_config(
     let table = match spec.feedforward {
         FeedforwardSource::Table => {
             let floris_table = feedforward::table(study, &|_, _| {})?;
-            Some(YawTable::from_json_str(&floris_table.to_json_string()?)?)
+            Some(feedforward::controller_table(&floris_table)?)
         }
         _ => None,
     };

@@ -26,6 +26,39 @@ pub fn optimum(study: &StudyConfig) -> Result<Optimum> {
     Ok(floris_core::optimize::brute_force(&mut ev, &settings)?)
 }
 
+/// floris-core's yaw table as farm-controller's: the one bridge between the two, which share
+/// no Rust type (farm-controller depends on no project crate; their contract is the yaw-table
+/// file, docs/yaw-table-format.md). Field for field, no text in between, so every node's yaw
+/// and wake centre keeps its bits; farm-controller checks the table as it checks a file.
+pub fn controller_table(table: &YawTable) -> Result<farm_controller::YawTable> {
+    let file = farm_controller::YawTableFile {
+        format: table.format.clone(),
+        version: u64::from(table.version),
+        turbine_names: table.turbine_names.clone(),
+        wind_directions_deg: table.wind_directions_deg.clone(),
+        wind_speeds_mps: table.wind_speeds_mps.clone(),
+        turbulence_intensities: table.turbulence_intensities.clone(),
+        wake_centre_distance_m: table.wake_centre_distance_m,
+        yaw_deg: table.yaw_deg.clone(),
+        wake_centre_m: table.wake_centre_m.clone(),
+        farm_power_w: table.farm_power_w.clone(),
+        baseline_farm_power_w: table.baseline_farm_power_w.clone(),
+        direction_std_deg: table.direction_std_deg,
+        continuity_tolerance_pct: table.continuity_tolerance_pct,
+        node_method: table.node_method.as_ref().map(|wd| {
+            wd.iter()
+                .map(|ws| {
+                    ws.iter()
+                        .map(|ti| ti.iter().map(|m| m.name().to_string()).collect())
+                        .collect()
+                })
+                .collect()
+        }),
+        provenance: serde_json::Value::Object(table.provenance.clone()),
+    };
+    Ok(file.validate()?)
+}
+
 /// The downstream distance of the wake centre: 3 D (the paper's), from the simulator's setting.
 pub fn wake_centre_distance_m(study: &StudyConfig) -> f64 {
     floris_core::optimize::default_wake_centre_distance_m(&study.case.farm)

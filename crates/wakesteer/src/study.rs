@@ -3,7 +3,7 @@
 
 use std::collections::BTreeMap;
 
-use farm_controller::{PiGains, YawTable};
+use farm_controller::PiGains;
 use floris_core::optimize::Optimum;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -134,8 +134,7 @@ pub fn prepare_with(
             }
         }
     }
-    let json = shifted.to_json_string()?;
-    setup.table = Some(YawTable::from_json_str(&json)?);
+    setup.table = Some(feedforward::controller_table(&shifted)?);
     setup.fixed.wake_centre_m = setpoint_m;
     Ok(Prepared {
         optimum,

@@ -2,7 +2,9 @@
 //! which share no Rust type (docs/yaw-table-format.md). A table floris-core builds and writes must
 //! read back in farm-controller with every node's yaw and wake centre exactly as written, and an
 //! interpolated reading between two directions must lie between its two nodes; what version 2
-//! adds (σ, tolerance, method per node) reads back as written.
+//! adds (σ, tolerance, method per node) reads back as written. In memory the study hands the
+//! table over through one typed function (`wakesteer::feedforward::controller_table`), which must
+//! give the table the file gives, bit for bit.
 
 use farm_controller::table::{Conditions, TiInterpolation, YawTable as ControllerTable};
 use floris_core::optimize::{Method, SerialRefine};
@@ -121,4 +123,86 @@ fn a_robust_branch_consistent_table_carries_its_settings_to_farm_controller() {
             )
         );
     }
+}
+
+/// The typed bridge and the file agree on every field, bit for bit (the file's floats are
+/// written in shortest round-trip form and read exactly by farm-controller itself).
+#[test]
+fn the_typed_bridge_gives_the_table_the_file_gives() {
+    let axes = TableAxes {
+        wind_directions_deg: vec![264.0, 267.0, 270.0, 273.0],
+        wind_speeds_mps: vec![7.0, 8.0],
+        turbulence_intensities: vec![0.06, 0.1],
+    };
+    let case = wakesteer::config::load_case(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../configs/3x3.toml"
+    ))
+    .unwrap();
+    let options = TableOptions {
+        direction_std_deg: 1.0,
+        continuity_tolerance_pct: Some(0.1),
+        ..TableOptions::default()
+    };
+    let written = build_table_with(
+        &case.farm,
+        &case.model,
+        &case.conditions[0],
+        &axes,
+        &Method::SerialRefine(SerialRefine::default()),
+        &options,
+        &|_, _| {},
+    )
+    .unwrap()
+    .table;
+    let bridged = wakesteer::feedforward::controller_table(&written).unwrap();
+    let path = std::env::temp_dir().join(format!("wakesteer-bridge-{}.json", std::process::id()));
+    written.write(&path).unwrap();
+    let file = ControllerTable::from_path(&path).unwrap();
+    std::fs::remove_file(&path).ok();
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bridged.turbine_names(), file.turbine_names());
+    for (a, b) in [
+        (bridged.wind_directions_deg(), file.wind_directions_deg()),
+        (bridged.wind_speeds_mps(), file.wind_speeds_mps()),
+        (
+            bridged.turbulence_intensities(),
+            file.turbulence_intensities(),
+        ),
+    ] {
+        assert_eq!(bits(a), bits(b));
+    }
+    assert_eq!(
+        bridged.wake_centre_distance_m().to_bits(),
+        file.wake_centre_distance_m().to_bits()
+    );
+    assert_eq!(bridged.direction_std_deg(), file.direction_std_deg());
+    assert_eq!(
+        bridged.continuity_tolerance_pct(),
+        file.continuity_tolerance_pct()
+    );
+    let mut methods = 0;
+    for i_wd in 0..4 {
+        for i_ws in 0..2 {
+            for i_ti in 0..2 {
+                let ((by, bc), (fy, fc)) = (
+                    bridged.node(i_wd, i_ws, i_ti).unwrap(),
+                    file.node(i_wd, i_ws, i_ti).unwrap(),
+                );
+                assert_eq!((bits(by), bits(bc)), (bits(fy), bits(fc)));
+                let (bp, fp) = (
+                    bridged.node_power_w(i_wd, i_ws, i_ti).unwrap(),
+                    file.node_power_w(i_wd, i_ws, i_ti).unwrap(),
+                );
+                assert_eq!(
+                    (bp.0.to_bits(), bp.1.to_bits()),
+                    (fp.0.to_bits(), fp.1.to_bits())
+                );
+                let m = bridged.node_method(i_wd, i_ws, i_ti);
+                assert_eq!(m, file.node_method(i_wd, i_ws, i_ti));
+                methods += usize::from(m.is_some());
+            }
+        }
+    }
+    assert_eq!(methods, 16, "every node carries its method");
 }
