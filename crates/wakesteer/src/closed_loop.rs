@@ -215,9 +215,9 @@ pub fn run_observed(
         }
     }
     let dt = study.simulation.dt_s;
-    let steps = crate::limits::study_steps(study)?;
+    let steps = study.steps()?;
     // The controller runs every `ts_s`, a whole number of simulator steps (checked).
-    let every = crate::limits::controller_every(study)?;
+    let every = study.controller_every()?;
     let snapshot_times = [d.start_time_s, study.simulation.end_time_s];
 
     let mut rec = Record {

@@ -8,6 +8,7 @@
 
 use std::path::{Path, PathBuf};
 
+use floris_core::count::{self, CountError};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, StudyError, finite, non_negative, positive};
@@ -332,6 +333,48 @@ impl Default for FeedforwardSection {
     }
 }
 
+/// The sweep's settings (`[sweep]` of a study file).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SweepSection {
+    /// Cross-winds (m/s; 0 = no disturbance); default 0, ±0.25, ±0.5, ±1.
+    pub cross_winds_mps: Vec<f64>,
+    /// Seeds per case (the study's seed, +1, …; default 4, at least 2 for a std).
+    pub seeds: u64,
+    /// Plant deflection scales of the mismatch scenario (default 0.7, 1.3).
+    pub deflection_scales: Vec<f64>,
+}
+
+impl Default for SweepSection {
+    fn default() -> Self {
+        Self {
+            cross_winds_mps: vec![0.0, 0.25, -0.25, 0.5, -0.5, 1.0, -1.0],
+            seeds: 4,
+            deflection_scales: vec![0.7, 1.3],
+        }
+    }
+}
+
+impl SweepSection {
+    /// Checks the values (key paths in the errors).
+    pub fn validate(&self) -> Result<()> {
+        if self.seeds < 2 {
+            return Err(StudyError::InvalidValue {
+                field: "sweep.seeds".into(),
+                value: self.seeds as f64,
+                expected: "at least 2 (a mean and a std over seeds)",
+            });
+        }
+        for (i, v) in self.cross_winds_mps.iter().enumerate() {
+            finite(&format!("sweep.cross_winds_mps[{i}]"), *v)?;
+        }
+        for (i, v) in self.deflection_scales.iter().enumerate() {
+            non_negative(&format!("sweep.deflection_scales[{i}]"), *v)?;
+        }
+        Ok(())
+    }
+}
+
 /// Durations (`[simulation]`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -393,7 +436,7 @@ struct StudyFile {
     #[serde(default)]
     plant: PlantSection,
     #[serde(default)]
-    sweep: crate::sweep::SweepSection,
+    sweep: SweepSection,
     #[serde(default)]
     disturbance: DisturbanceSection,
     #[serde(default)]
@@ -425,7 +468,7 @@ pub struct StudyConfig {
     /// `[plant]`.
     pub plant: PlantSection,
     /// `[sweep]` (`wakesteer sweep` only).
-    pub sweep: crate::sweep::SweepSection,
+    pub sweep: SweepSection,
     /// `[disturbance]`.
     pub disturbance: DisturbanceSection,
     /// `[lidar]`.
@@ -505,7 +548,59 @@ pub fn load_case(path: impl AsRef<Path>) -> Result<floris_core::input::Case> {
     Ok(case)
 }
 
+impl LidarSection {
+    /// Lidar scans in the estimator's averaging window (`averaging_s / scan_period_s`, rounded,
+    /// at least 1).
+    pub fn averaging_scans(&self) -> Result<usize, CountError> {
+        count::steps_in(
+            "lidar.averaging_s / lidar.scan_period_s",
+            self.averaging_s,
+            self.scan_period_s,
+            crate::limits::MAX_AVERAGING_SCANS,
+        )
+    }
+}
+
 impl StudyConfig {
+    /// Simulator steps of the study's runs (`[simulation] end_time_s / dt_s`).
+    pub fn steps(&self) -> Result<usize, CountError> {
+        let s = &self.simulation;
+        crate::limits::sim_steps("simulation.dt_s", s.end_time_s, s.dt_s)
+    }
+
+    /// Simulator steps per controller sample: `[controller] ts_s` must be a whole multiple of
+    /// `[simulation] dt_s` within [`count::MULTIPLE_TOLERANCE`] (a silent rounding would run the
+    /// PI at one period while it integrates over another).
+    pub fn controller_every(&self) -> Result<usize, CountError> {
+        count::whole_multiple(
+            "controller.ts_s",
+            self.controller.ts_s,
+            "simulation.dt_s",
+            self.simulation.dt_s,
+        )
+    }
+
+    /// The feedforward table's direction count (`[feedforward] table_directions_deg`).
+    pub fn table_directions(&self) -> Result<usize, CountError> {
+        let [first, last, step] = self.feedforward.table_directions_deg;
+        count::grid_points(
+            "feedforward.table_directions_deg",
+            first,
+            last,
+            step,
+            crate::limits::MAX_TABLE_CONDITIONS,
+        )
+    }
+
+    /// Every count of the study, checked (by [`StudyConfig::validate`]).
+    fn check_counts(&self) -> Result<(), CountError> {
+        self.steps()?;
+        self.controller_every()?;
+        self.table_directions()?;
+        self.lidar.averaging_scans()?;
+        Ok(())
+    }
+
     /// The study around a case that has no study sections (a FLORIS input file): every
     /// section at its default, the simulator's rotor grid the case's own.
     pub fn for_case(case: floris_core::input::Case) -> Result<Self> {
@@ -672,7 +767,7 @@ impl StudyConfig {
                 expected: "1..=16",
             });
         }
-        crate::limits::check(self)?;
+        self.check_counts()?;
         Ok(())
     }
 }

@@ -22,7 +22,7 @@ pub fn estimator_config(lidar: &LidarSection, rotor_diameter_m: f64) -> Result<E
         scan_period_s: lidar.scan_period_s,
         flow_time_constant_s: lidar.flow_time_constant_s,
         min_deficit_fraction: lidar.min_deficit_fraction,
-        averaging_scans: crate::limits::averaging_scans(lidar)?,
+        averaging_scans: lidar.averaging_scans()?,
     })
 }
 

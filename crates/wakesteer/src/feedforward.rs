@@ -69,7 +69,7 @@ pub fn wake_centre_distance_m(study: &StudyConfig) -> f64 {
 /// brute force too slow; FLORIS builds its tables the same way).
 pub fn table(study: &StudyConfig, progress: &(dyn Fn(usize, usize) + Sync)) -> Result<YawTable> {
     let [first, _, step] = study.feedforward.table_directions_deg;
-    let n = crate::limits::table_directions(study)?;
+    let n = study.table_directions()?;
     let flow: &FlowConditions = study.flow();
     let axes = TableAxes {
         wind_directions_deg: (0..n)

@@ -70,7 +70,7 @@ pub fn feedforward_solve(
     let optimum = feedforward::optimum(study)?;
     progress.finish();
 
-    let conditions = crate::limits::table_directions(study)? as u64;
+    let conditions = study.table_directions()? as u64;
     progress.stage("yaw table (Serial-Refine)", conditions);
     let floris_table = feedforward::table(study, &|_, _| progress.inc(1))?;
     progress.finish();
@@ -91,7 +91,7 @@ pub fn prepare_with(
         table: None,
         gains,
     };
-    let steps = crate::limits::study_steps(study)? as u64;
+    let steps = study.steps()? as u64;
     progress.stage("open-loop FF run (set-points)", steps);
     let spec = RunSpec {
         case: Case::Ff,

@@ -18,7 +18,7 @@ use std::path::Path;
 use farm_controller::PiGains;
 use plotters::prelude::*;
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 use crate::closed_loop::{Record, RunSpec, Setup, run};
 use crate::config::StudyConfig;
@@ -27,48 +27,6 @@ use crate::error::{Result, StudyError};
 use crate::report::{ensure_parent, write_text};
 use crate::study::{self, Progress, energy, wake_error_rms_m};
 use lidar_fit::Frame;
-
-/// The sweep's settings (`[sweep]` of a study file).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct SweepSection {
-    /// Cross-winds (m/s; 0 = no disturbance); default 0, ±0.25, ±0.5, ±1.
-    pub cross_winds_mps: Vec<f64>,
-    /// Seeds per case (the study's seed, +1, …; default 4, at least 2 for a std).
-    pub seeds: u64,
-    /// Plant deflection scales of the mismatch scenario (default 0.7, 1.3).
-    pub deflection_scales: Vec<f64>,
-}
-
-impl Default for SweepSection {
-    fn default() -> Self {
-        Self {
-            cross_winds_mps: vec![0.0, 0.25, -0.25, 0.5, -0.5, 1.0, -1.0],
-            seeds: 4,
-            deflection_scales: vec![0.7, 1.3],
-        }
-    }
-}
-
-impl SweepSection {
-    /// Checks the values (key paths in the errors).
-    pub fn validate(&self) -> Result<()> {
-        if self.seeds < 2 {
-            return Err(StudyError::InvalidValue {
-                field: "sweep.seeds".into(),
-                value: self.seeds as f64,
-                expected: "at least 2 (a mean and a std over seeds)",
-            });
-        }
-        for (i, v) in self.cross_winds_mps.iter().enumerate() {
-            crate::error::finite(&format!("sweep.cross_winds_mps[{i}]"), *v)?;
-        }
-        for (i, v) in self.deflection_scales.iter().enumerate() {
-            crate::error::non_negative(&format!("sweep.deflection_scales[{i}]"), *v)?;
-        }
-        Ok(())
-    }
-}
 
 /// A controller of the sweep: a study case, and for FF+FB the frame it holds (the study's
 /// `[lidar] frame` otherwise); `key` names its rows.
