@@ -15,6 +15,7 @@
 //!
 //! - `test [pytest options]`: every test, Rust and Python ([`mod@test`]).
 //! - `soak [--hours H] [--gains FILE] [--out DIR]`: the closed-loop fault soak ([`soak`]).
+//! - `tidy`: the crate graph of docs/architecture.md, checked ([`tidy`]; `.ci/run` runs it).
 //!
 //! `cargo xtask` alone lists the tasks; an unknown task is an error.
 
@@ -23,6 +24,7 @@
 
 mod soak;
 mod test;
+mod tidy;
 
 use std::path::Path;
 use std::process::ExitCode;
@@ -46,6 +48,8 @@ tasks:
                                    simulated hours (24) with every fault kind injected, every
                                    step checked (bounds, rates, energy, feedback dropped to FF
                                    and resumed); writes out/soak/, fails if a check failed
+  tidy                             check the crate graph (docs/architecture.md): which project
+                                   crates each library may import, which it must never link
   sweep [--json]                   when FF and FB pay: cross-winds x seeds x controllers and
                                    plant deflection mismatch (configs/3x3.toml [sweep]);
                                    outputs under out/sweep/
@@ -74,6 +78,7 @@ fn run() -> anyhow::Result<()> {
         Some("sweep") => "sweep",
         Some("test") => return test::test(root, args.collect()),
         Some("soak") => return soak::soak(root, args.collect()),
+        Some("tidy") => return tidy::tidy(root),
         None | Some("help" | "--help" | "-h") => {
             println!("{USAGE}");
             return Ok(());
