@@ -3,9 +3,8 @@
 //! with their set-points (power set-points, AWC modes and amplitudes), multi-dimensional Cp/Ct,
 //! floating tilt tables and heterogeneous inflow. Each case's FLORIS input is read by our
 //! FLORIS-YAML reader as it is; turbine power, rotor-average velocity and TI are held to 1e-6
-//! relative, Ct and axial induction to 1e-6 absolute, except the one known deviation in
-//! [`KNOWN_DEVIATIONS`], held at its measured size. The set's wind-veer cases are checked to be
-//! refused by name (veer is not implemented).
+//! relative, Ct and axial induction to 1e-6 absolute (they match to ~1e-13). The set's
+//! wind-veer cases are checked to be refused by name (veer is not implemented).
 
 mod common;
 
@@ -42,29 +41,6 @@ fn modes(v: &Value, cond: usize) -> Vec<AwcMode> {
         })
         .collect()
 }
-
-/// A deviation from FLORIS that is known and not yet explained: the error `field` (index into
-/// (power, velocity, TI, Ct, ai)) of one condition of one case, held at `bound` (its measured
-/// size, rounded up) instead of [`TOL`].
-struct KnownDeviation {
-    case: &'static str,
-    condition: usize,
-    field: usize,
-    bound: f64,
-}
-
-/// Condition 2 of the GCH 4-turbine row (5 D spacing, 268°, every set-point "none", so the
-/// plain yaw-only solve gives the same numbers): the last turbine's TI is 0.100350 against
-/// FLORIS's 0.099705 (6.47e-3 relative), while every power, velocity, Ct and induction of the
-/// case matches to 1e-15 and so does the TI of the other turbines and conditions. Not a
-/// rounding edge: a 1e-14…1e-6 change of the wind speed or direction moves our TI smoothly.
-/// The last rotor's TI feeds no wake, so nothing else shows it.
-const KNOWN_DEVIATIONS: [KnownDeviation; 1] = [KnownDeviation {
-    case: "operation/simple-derating_row",
-    condition: 2,
-    field: 2,
-    bound: 7e-3,
-}];
 
 /// Worst errors of the cases whose name starts with `prefix`:
 /// (power rel, velocity rel, TI rel, Ct abs, ai abs).
@@ -121,16 +97,10 @@ fn check(prefix: &str) -> [f64; 5] {
                     &row(&o["turbine_axial_induction"], k),
                 ),
             ];
-            for (field, (w, e)) in worst.iter_mut().zip(errs).enumerate() {
-                let known = KNOWN_DEVIATIONS
-                    .iter()
-                    .find(|d| c["name"] == d.case && d.condition == k && d.field == field);
-                match known {
-                    Some(d) => eprintln!("{} condition {k}: known deviation {e:e}", d.case),
-                    None => *w = w.max(e),
-                }
+            for (w, e) in worst.iter_mut().zip(errs) {
+                *w = w.max(e);
                 assert!(
-                    e < known.map_or(TOL, |d| d.bound),
+                    e < TOL,
                     "{} condition {k}: errors (power, velocity, TI, Ct, ai) {errs:?}",
                     c["name"]
                 );
@@ -153,10 +123,29 @@ fn operation_model_cosine_loss_matches_floris() {
     check("operation/cosine-loss");
 }
 
-/// The 9-turbine derating case and the 4-turbine row (with the known deviation above).
+/// The 9-turbine derating case and the 4-turbine row. The row's last rotor stands at x =
+/// 1888.1999999999998 m (3·5·125.88 in floating point), where numpy's mean of its rotor points'
+/// x′ at 268° lies an ulp downstream of the points themselves: FLORIS's transverse velocities'
+/// `delta_x >= 0` then drops the rotor's own vortices at its own points, and its yaw-added
+/// mixing with them. Read as 1888.2 (serde_json without `float_roundtrip`) the vortices stay
+/// and its TI is 0.6 % higher (0.100350 against 0.099705; FLORIS gives the same 0.100350 at
+/// 1888.2): the test read its input an ulp off, the solver was right.
 #[test]
 fn operation_model_simple_derating_matches_floris() {
     check("operation/simple-derating");
+}
+
+/// JSON numbers are read to the bit (serde_json's `float_roundtrip`): the reference inputs are
+/// FLORIS's floats, and an ulp moves turbines across FLORIS's masks (the row above).
+#[test]
+fn reference_inputs_are_read_to_the_bit() {
+    let row = cases()
+        .into_iter()
+        .find(|c| c["name"] == "operation/simple-derating_row")
+        .unwrap();
+    let x_m = row["floris_input"]["farm"]["layout_x"][3].as_f64().unwrap();
+    assert_eq!(x_m.to_bits(), (3.0f64 * 5.0 * 125.88).to_bits());
+    assert_ne!(x_m, 1888.2);
 }
 
 #[test]
