@@ -934,3 +934,93 @@ fn flow_plane_bad_input_names_the_field() {
     assert_eq!((p.x1_m.len(), p.x2_m.len(), p.u_mps.len()), (6, 4, 24));
     assert!(p.u_mps.iter().all(|u| u.is_finite()) && p.v_mps.iter().any(|&v| v != 0.0));
 }
+
+/// An explicit solve order must be a permutation of the turbines by ascending x′ (ties in any
+/// order); each error names the entry and the turbine there, and leaves the evaluator as it was.
+#[test]
+fn bad_solve_orders_name_the_entry() {
+    // A 2 x 2 grid (Farm::grid: x = row, y = column) at 270 deg: turbines 0, 1 abreast in
+    // front, 2, 3 behind.
+    let farm = Farm::grid(2, 2, 7.0, 5.0, dtu()).unwrap();
+    let mut ev = FarmEvaluator::new(&farm, &FarmModel::default()).unwrap();
+    let cond = FlowConditions::default();
+    ev.set_conditions_in_order(&cond, Some(&[1, 0, 3, 2]))
+        .unwrap();
+    let mut before = FarmResult::default();
+    ev.evaluate(&[10.0, 10.0, 0.0, 0.0], &mut before).unwrap();
+    for (order, field, value) in [
+        (&[0usize, 1, 2][..], "solve_order", f64::NAN),
+        (&[0, 1, 2, 4][..], "solve_order[3]", 4.0),
+        (&[0, 1, 2, 1][..], "solve_order[3]", 1.0),
+        (&[0, 2, 1, 3][..], "solve_order[2]", 1.0),
+    ] {
+        match ev.set_conditions_in_order(&cond, Some(order)).unwrap_err() {
+            FlorisError::WrongLength {
+                field: f,
+                expected: 4,
+                got: 3,
+            } => assert_eq!(f, field),
+            FlorisError::InvalidValue {
+                field: f, value: v, ..
+            } => {
+                assert_eq!(f, field);
+                assert_eq!(v, value);
+            }
+            e => panic!("{order:?}: {e}"),
+        }
+        let mut after = FarmResult::default();
+        ev.evaluate(&[10.0, 10.0, 0.0, 0.0], &mut after).unwrap();
+        assert_eq!(after, before, "{order:?}");
+    }
+    // A case's orders: one per condition (or one for all), each checked as it is set.
+    let case = |orders: &str| {
+        from_toml(
+            &format!(
+                "[farm]\ngrid = {{ rows = 2, columns = 2, spacing_x_d = 7.0, spacing_y_d = 5.0 }}\n\
+                 [flow]\nwind_direction_deg = [270.0, 90.0]\nsolve_order = {orders}\n"
+            ),
+            Path::new("."),
+        )
+    };
+    match case("[[0, 1, 2, 3], [0, 1, 2, 3], [0, 1, 2, 3]]").unwrap_err() {
+        FlorisError::WrongLength { field, .. } => assert_eq!(field, "flow.solve_order"),
+        e => panic!("{e}"),
+    }
+    // At 90 deg turbines 2, 3 are in front: the order of 270 deg is wrong there.
+    let c = case("[0, 1, 2, 3]").unwrap();
+    let mut ev = FarmEvaluator::new(&c.farm, &c.model).unwrap();
+    c.set_condition(&mut ev, 0).unwrap();
+    match c.set_condition(&mut ev, 1).unwrap_err() {
+        FlorisError::InvalidValue { field, value, .. } => {
+            assert_eq!(field, "flow.solve_order[2] (condition 1)");
+            assert_eq!(value, 2.0);
+        }
+        e => panic!("{e}"),
+    }
+}
+
+/// Serial-Refine's explicit visiting order must be a permutation of the turbines.
+#[test]
+fn bad_visiting_orders_name_the_entry() {
+    use floris_core::optimize::{SerialRefine, serial_refine_in_order};
+    let farm = Farm::grid(1, 3, 7.0, 5.0, dtu()).unwrap();
+    let mut ev = FarmEvaluator::new(&farm, &FarmModel::default()).unwrap();
+    ev.set_conditions(&FlowConditions::default()).unwrap();
+    let sr = SerialRefine::default();
+    for (order, field) in [
+        (&[0usize, 1][..], "visiting_order"),
+        (&[0, 1, 3][..], "visiting_order[2]"),
+        (&[0, 0, 1][..], "visiting_order[1]"),
+    ] {
+        let e = serial_refine_in_order(&mut ev, &sr, Some(order)).unwrap_err();
+        match e {
+            FlorisError::WrongLength { field: f, .. }
+            | FlorisError::InvalidValue { field: f, .. } => {
+                assert_eq!(f, field, "{order:?}")
+            }
+            e => panic!("{order:?}: {e}"),
+        }
+    }
+    // Any permutation is a valid visiting order (upstream first is FLORIS's, not a requirement).
+    serial_refine_in_order(&mut ev, &sr, Some(&[2, 1, 0])).unwrap();
+}

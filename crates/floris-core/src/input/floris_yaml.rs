@@ -384,6 +384,7 @@ pub fn from_floris_yaml(text: &str, dir: &Path) -> Result<Case> {
         conditions,
         rows: None,
         heterogeneous_inflow,
+        solve_order: None,
     })
 }
 

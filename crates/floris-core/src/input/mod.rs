@@ -39,12 +39,17 @@ pub struct Case {
     /// FLORIS's `heterogeneous_inflow_config`: one multiplier row per condition (or one row
     /// for all).
     pub heterogeneous_inflow: Option<Arc<HeterogeneousInflow>>,
+    /// The order the turbines are solved in per condition (input indices, upstream first; one
+    /// order per condition, or one for all), e.g. FLORIS's `sorted_coord_indices`; `None`: the
+    /// default rule (ascending x′, abreast turbines in input order). See
+    /// [`FarmEvaluator::set_conditions_in_order`].
+    pub solve_order: Option<Vec<Vec<usize>>>,
 }
 
 impl Case {
     /// Sets `ev` (built for this case's farm) to condition `k`, with its heterogeneous inflow
-    /// row if the case has a map. Use this rather than `ev.set_conditions(&case.conditions[k])`
-    /// so heterogeneous inflow is not lost.
+    /// row if the case has a map and its solve order if the case gives one. Use this rather
+    /// than `ev.set_conditions(&case.conditions[k])` so neither is lost.
     pub fn set_condition(&self, ev: &mut FarmEvaluator, k: usize) -> Result<()> {
         let cond = self.conditions.get(k).ok_or(FlorisError::InvalidValue {
             field: "condition".into(),
@@ -52,7 +57,35 @@ impl Case {
             reason: "index past the case's conditions",
         })?;
         ev.set_heterogeneous_inflow(self.inflow_row(k))?;
-        ev.set_conditions(cond)
+        ev.set_conditions_in_order(cond, self.solve_order_of(k))
+            .map_err(|e| match e {
+                FlorisError::InvalidValue {
+                    field,
+                    value,
+                    reason,
+                } if field.starts_with("solve_order") => FlorisError::InvalidValue {
+                    field: format!("flow.{field} (condition {k})"),
+                    value,
+                    reason,
+                },
+                FlorisError::WrongLength {
+                    field,
+                    expected,
+                    got,
+                } if field == "solve_order" => FlorisError::WrongLength {
+                    field: format!("flow.solve_order (condition {k})"),
+                    expected,
+                    got,
+                },
+                other => other,
+            })
+    }
+
+    /// The solve order of condition `k` (`None`: the default rule).
+    pub fn solve_order_of(&self, k: usize) -> Option<&[usize]> {
+        self.solve_order
+            .as_ref()
+            .map(|o| if o.len() == 1 { &o[0][..] } else { &o[k][..] })
     }
 
     /// The heterogeneous inflow map and its row for condition `k` (`None` without a map).

@@ -75,6 +75,14 @@ impl OneOrMany {
     }
 }
 
+/// One order (a list of turbine indices) for every condition, or a list of them, one each.
+#[derive(Debug, Deserialize, Clone)]
+#[serde(untagged)]
+enum Orders {
+    One(Vec<usize>),
+    Many(Vec<Vec<usize>>),
+}
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 struct FlowSection {
@@ -85,6 +93,8 @@ struct FlowSection {
     wind_shear: f64,
     wind_veer_deg: f64,
     reference_wind_height_m: Option<f64>,
+    /// The turbines' solve order: one list of input indices per condition, or one for all.
+    solve_order: Option<Orders>,
 }
 
 impl Default for FlowSection {
@@ -98,6 +108,7 @@ impl Default for FlowSection {
             wind_shear: d.wind_shear,
             wind_veer_deg: d.wind_veer_deg,
             reference_wind_height_m: None,
+            solve_order: None,
         }
     }
 }
@@ -276,6 +287,20 @@ pub fn from_toml_table(table: &toml::Table, dir: &Path) -> Result<Case> {
         ],
         model.takes_wind_veer(),
     )?;
+    let solve_order = f.solve_order.clone().map(|o| match o {
+        Orders::One(order) => vec![order],
+        Orders::Many(orders) => orders,
+    });
+    if let Some(orders) = &solve_order
+        && orders.len() != 1
+        && orders.len() != conditions.len()
+    {
+        return Err(FlorisError::WrongLength {
+            field: "flow.solve_order".into(),
+            expected: conditions.len(),
+            got: orders.len(),
+        });
+    }
     Ok(Case {
         name: case.name.clone().unwrap_or_else(|| "case".into()),
         farm,
@@ -284,6 +309,7 @@ pub fn from_toml_table(table: &toml::Table, dir: &Path) -> Result<Case> {
         yaw_deg,
         rows,
         heterogeneous_inflow: None,
+        solve_order,
     })
 }
 

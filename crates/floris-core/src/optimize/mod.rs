@@ -32,7 +32,7 @@ pub mod serial_refine;
 
 pub use brute::{BruteForce, brute_force};
 pub use rows::detect_rows;
-pub use serial_refine::{SerialRefine, serial_refine};
+pub use serial_refine::{SerialRefine, serial_refine, serial_refine_in_order};
 
 use crate::error::{FlorisError, Result};
 use crate::farm::Farm;

@@ -1,7 +1,8 @@
 //! Serial-Refine (Fleming et al. 2022), as FLORIS 4.7's `YawOptimizationSR` does it.
 //!
 //! Turbines are visited upstream → downstream (argsort of the rotated x, FLORIS's
-//! `_get_turbine_orders`), in `ny_passes.len()` passes. In the first pass turbine k tries
+//! `_get_turbine_orders`; or in an order given, [`serial_refine_in_order`]), in
+//! `ny_passes.len()` passes. In the first pass turbine k tries
 //! `linspace(lb, ub, Ny)` with the others held at the current optimum; in later passes
 //! `linspace(lb, ub, Ny + 1)` without its middle point (already evaluated). A candidate that
 //! raises the farm power strictly is kept, and only then the turbine's window shrinks to
@@ -14,7 +15,7 @@
 //! the bounds; we start from the yaw nearest 0 inside the bounds (FLORIS's own `x0` rule), so
 //! the result always respects the bounds. With 0 inside the bounds both are the same.
 //!
-//! The `Ny` candidates of one step are evaluated in parallel, each on its own evaluator. Since
+//! The `Ny` candidates of one step are evaluated in parallel, each on its own evaluator. When
 //! turbines are visited upstream → downstream, a candidate's yaws differ from its evaluator's
 //! previous ones only from the previous or the current turbine on: the solve restarts there
 //! ([`FarmEvaluator::farm_power_w_reusing_prefix`], the same bits as a fresh solve). Each
@@ -72,8 +73,24 @@ impl SerialRefine {
     }
 }
 
-/// Runs Serial-Refine on `ev` (conditions set).
+/// Runs Serial-Refine on `ev` (conditions set), visiting the turbines by the default rule
+/// (see [`serial_refine_in_order`]).
 pub fn serial_refine(ev: &mut FarmEvaluator, settings: &SerialRefine) -> Result<Optimum> {
+    serial_refine_in_order(ev, settings, None)
+}
+
+/// Runs Serial-Refine on `ev` (conditions set), visiting the turbines in `visiting_order`
+/// (input indices, any permutation; FLORIS's is `YawOptimizationSR`'s
+/// `turbines_ordered_array_subset[findex]`), or when `None` by ascending
+/// `cos(wd − 270)·x − sin(wd − 270)·y` (FLORIS's `_get_turbine_orders` coordinate), turbines
+/// abreast in input order. FLORIS sorts with numpy's `argsort`, which is not stable: where
+/// turbines are abreast its order, and so its optimum, can differ between machines. Errors
+/// name `visiting_order[i]` and the value there.
+pub fn serial_refine_in_order(
+    ev: &mut FarmEvaluator,
+    settings: &SerialRefine,
+    visiting_order: Option<&[usize]>,
+) -> Result<Optimum> {
     settings.validate()?;
     let n = ev.farm().len();
     let bounds = settings.bounds_deg.per_turbine(n)?;
@@ -85,7 +102,13 @@ pub fn serial_refine(ev: &mut FarmEvaluator, settings: &SerialRefine) -> Result<
             reason: "call set_conditions before optimising",
         })?
         .wind_direction_deg;
-    let order = turbine_order(ev, wd);
+    let order = match visiting_order {
+        Some(order) => {
+            check_visiting_order(order, n)?;
+            order.to_vec()
+        }
+        None => turbine_order(ev, wd),
+    };
 
     let mut yaw: Vec<f64> = bounds
         .iter()
@@ -158,7 +181,30 @@ pub fn serial_refine(ev: &mut FarmEvaluator, settings: &SerialRefine) -> Result<
     finish(ev, yaw, settings.wake_centre_distance_m, evaluations)
 }
 
-/// FLORIS's turbine order: argsort of `cos(wd − 270)·x − sin(wd − 270)·y` (stable on ties).
+/// Checks an explicit visiting order: a permutation of the `n` turbines.
+fn check_visiting_order(order: &[usize], n: usize) -> Result<()> {
+    if order.len() != n {
+        return Err(FlorisError::WrongLength {
+            field: "visiting_order".into(),
+            expected: n,
+            got: order.len(),
+        });
+    }
+    let mut seen = vec![false; n];
+    for (i, &k) in order.iter().enumerate() {
+        if k >= n || seen[k] {
+            return Err(FlorisError::InvalidValue {
+                field: format!("visiting_order[{i}]"),
+                value: k as f64,
+                reason: "not a permutation of the turbines (an index past them, or repeated)",
+            });
+        }
+        seen[k] = true;
+    }
+    Ok(())
+}
+
+/// The default visiting order: a stable argsort of FLORIS's `cos(wd − 270)·x − sin(wd − 270)·y`.
 fn turbine_order(ev: &FarmEvaluator, wind_direction_deg: f64) -> Vec<usize> {
     let farm = ev.farm();
     let theta = (wind_direction_deg - 270.0) * std::f64::consts::PI / 180.0;

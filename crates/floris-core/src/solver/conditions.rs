@@ -144,9 +144,37 @@ impl PointOffsets {
     }
 }
 
+/// How far (m) a turbine may lie upstream of the one before it in an explicit solve order:
+/// turbines abreast to within rounding (FLORIS's x′ from numpy's trigonometry can differ from
+/// ours in the last bits) may come in either order; anything more is a wrong order.
+pub const SOLVE_ORDER_TOLERANCE_M: f64 = 1e-6;
+
 impl FarmEvaluator {
     /// Sets the inflow: rotation, sorting, rotor points and sheared inflow, once per condition.
+    ///
+    /// Turbines are solved upstream to downstream: ascending x′ (the wind-frame downstream
+    /// coordinate), turbines abreast (equal x′) in input order (a stable sort). Under the GCH
+    /// terms (and `cc` with them) the order of abreast turbines changes the result: a rotor
+    /// solved after another at the same x′ sees its transverse velocities; so it does under
+    /// yawed `turbopark`, whose deflection flips the sign of the yaw at every rotor in turn.
+    /// FLORIS takes the order from numpy's `argsort`, which is not stable and differs between
+    /// CPUs; [`Self::set_conditions_in_order`] takes FLORIS's (its `sorted_coord_indices`).
+    /// docs/case-format.md, "Turbines abreast".
     pub fn set_conditions(&mut self, conditions: &FlowConditions) -> Result<()> {
+        self.set_conditions_in_order(conditions, None)
+    }
+
+    /// [`Self::set_conditions`] with the turbines solved in `solve_order` (input indices,
+    /// upstream first), or by the default rule when `None`. The order must be a permutation of
+    /// the turbines whose x′ does not decrease by more than [`SOLVE_ORDER_TOLERANCE_M`] from
+    /// one to the next: it decides only which of the turbines abreast goes first. FLORIS's
+    /// `fmodel.core.grid.sorted_coord_indices[findex]` is one. Errors name
+    /// `solve_order[i]` and the turbine there.
+    pub fn set_conditions_in_order(
+        &mut self,
+        conditions: &FlowConditions,
+        solve_order: Option<&[usize]>,
+    ) -> Result<()> {
         conditions.validate_for(self.model.takes_wind_veer())?;
         let farm = &self.farm;
         let n = farm.len();
@@ -154,7 +182,6 @@ impl FarmEvaluator {
         let z_ref = conditions
             .reference_wind_height_m
             .unwrap_or_else(|| farm.mean_hub_height_m());
-        self.inflow.reference_wind_height_m = z_ref;
 
         let (xs, ys) = (farm.layout_x_m(), farm.layout_y_m());
         let bbox_mid = |v: &[f64]| {
@@ -167,20 +194,33 @@ impl FarmEvaluator {
             .rem_euclid(360.0)
             .to_radians();
         let (s, c) = theta.sin_cos();
-        self.inflow.centre_m = (xc, yc);
-        self.inflow.rotation = (c, s);
 
         let mut rotated: Vec<(f64, f64)> = Vec::with_capacity(n);
         for k in 0..n {
             let (dx, dy) = (xs[k] - xc, ys[k] - yc);
             rotated.push((dx * c - dy * s + xc, dx * s + dy * c + yc));
         }
-        // Stable sort by x': FLORIS's argsort; ties (same x') do not interact.
-        self.layout.order.clear();
-        self.layout.order.extend(0..n);
-        self.layout
-            .order
-            .sort_by(|&a, &b| rotated[a].0.total_cmp(&rotated[b].0));
+        if let Some(order) = solve_order {
+            // Checked before any state changes: an error leaves the evaluator as it was.
+            check_solve_order(order, &rotated)?;
+        }
+        self.inflow.reference_wind_height_m = z_ref;
+        self.inflow.centre_m = (xc, yc);
+        self.inflow.rotation = (c, s);
+        match solve_order {
+            Some(order) => {
+                self.layout.order.clear();
+                self.layout.order.extend_from_slice(order);
+            }
+            None => {
+                // The default rule: ascending x', abreast turbines in input order.
+                self.layout.order.clear();
+                self.layout.order.extend(0..n);
+                self.layout
+                    .order
+                    .sort_by(|&a, &b| rotated[a].0.total_cmp(&rotated[b].0));
+            }
+        }
 
         for (i, &k) in self.layout.order.iter().enumerate() {
             self.layout.position[k] = i;
@@ -330,6 +370,41 @@ impl FarmEvaluator {
             }
         }
     }
+}
+
+/// Checks an explicit solve order against the turbines' wind-frame positions `rotated`
+/// (x′, y′): a permutation of the turbines, x′ non-decreasing to within
+/// [`SOLVE_ORDER_TOLERANCE_M`].
+fn check_solve_order(order: &[usize], rotated: &[(f64, f64)]) -> Result<()> {
+    let n = rotated.len();
+    if order.len() != n {
+        return Err(FlorisError::WrongLength {
+            field: "solve_order".into(),
+            expected: n,
+            got: order.len(),
+        });
+    }
+    let mut seen = vec![false; n];
+    for (i, &k) in order.iter().enumerate() {
+        let bad = |reason| FlorisError::InvalidValue {
+            field: format!("solve_order[{i}]"),
+            value: k as f64,
+            reason,
+        };
+        if k >= n {
+            return Err(bad("not a turbine index (0 to the number of turbines - 1)"));
+        }
+        if seen[k] {
+            return Err(bad("turbine repeated: the order must be a permutation"));
+        }
+        seen[k] = true;
+        if i > 0 && rotated[k].0 < rotated[order[i - 1]].0 - SOLVE_ORDER_TOLERANCE_M {
+            return Err(bad(
+                "turbine upstream of the one before it (the order must be by ascending x' in the wind frame)",
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// `numpy.mean` of `n` copies of `x`, bit for bit: numpy's pairwise summation (eight

@@ -2,9 +2,10 @@
 //!
 //! [`FarmEvaluator`] separates **conditions** from **set-points**. [`FarmEvaluator::set_conditions`]
 //! rotates the layout into the wind frame (FLORIS's `rotate_coordinates_rel_west`, about the
-//! centre of the layout's bounding box), sorts turbines upstream to downstream, places the n×n
-//! rotor points and evaluates the sheared inflow at them. [`FarmEvaluator::evaluate`] then costs
-//! only the wake solve and allocates nothing.
+//! centre of the layout's bounding box), sorts turbines upstream to downstream (turbines abreast
+//! in input order, or in an order given: [`FarmEvaluator::set_conditions_in_order`]), places the
+//! n×n rotor points and evaluates the sheared inflow at them. [`FarmEvaluator::evaluate`] then
+//! costs only the wake solve and allocates nothing.
 //!
 //! FLORIS picks the solver by the velocity model ([`FarmModel::solver`]), and so do we:
 //! `sequential_solver` for the independent wakes of the combination model (the `sequential`
@@ -62,6 +63,7 @@ mod setpoints;
 mod turbopark;
 
 pub use batch::{evaluate, evaluate_many, farm_power_many};
+pub use conditions::SOLVE_ORDER_TOLERANCE_M;
 pub use evaluate::{FarmResult, TurbineResult};
 pub use model::FarmModel;
 pub use planes::{FlowPlane, HorizontalPlane, PlaneBounds, PlaneNormal};

@@ -82,7 +82,9 @@ impl FarmEvaluator {
             let mut ev = FarmEvaluator::new(&self.farm, &model)?;
             ev.inflow.heterogeneous = self.inflow.heterogeneous.clone();
             ev.extra = self.extra.clone();
-            ev.set_conditions(cond)?;
+            // The same turbine order as this solve (FLORIS's flow solvers sort the same
+            // coordinates again).
+            ev.set_conditions_in_order(cond, Some(&self.layout.order))?;
             ev.solve(yaw_deg, cond);
             resolved = ev;
             &resolved
