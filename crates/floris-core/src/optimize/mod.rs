@@ -41,7 +41,9 @@ pub mod serial_refine;
 pub use brute::{BruteForce, brute_force, brute_force_nearest};
 pub use objective::{ExpectedPower, Objective};
 pub use rows::detect_rows;
-pub use serial_refine::{SerialRefine, serial_refine, serial_refine_expected};
+pub use serial_refine::{
+    SerialRefine, serial_refine, serial_refine_expected, serial_refine_in_order,
+};
 
 use crate::error::{FlorisError, Result};
 use crate::farm::Farm;

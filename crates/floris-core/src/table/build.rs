@@ -447,7 +447,7 @@ fn independent_candidates(
             }]
         }
         Kind::SerialRefine(s) => {
-            let (order, bounds) = serial_refine::prepare(ev, s)?;
+            let (order, bounds) = serial_refine::prepare(ev, s, None)?;
             let objective = ExpectedPower::new(ev, options.direction_std_deg)?;
             let mut out = vec![refine(
                 &objective,
@@ -553,7 +553,7 @@ fn choose(
     if let Some(previous) = previous {
         match &node.kind {
             Kind::SerialRefine(s) => {
-                let (order, bounds) = serial_refine::prepare(ev, s)?;
+                let (order, bounds) = serial_refine::prepare(ev, s, None)?;
                 let objective = ExpectedPower::new(ev, sigma)?;
                 candidates.push(refine(
                     &objective,
