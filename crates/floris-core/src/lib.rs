@@ -16,7 +16,7 @@
 //!   `empirical_gauss`, `cc`, `turbopark`): conditions set once, set-points (yaw, and power
 //!   set-points and active wake control for the operation models that take them) evaluated
 //!   allocation-free, optionally restarting from the saved state of the unchanged upstream
-//!   turbines; flow sampling at points, on planes and wake centres as FLORIS's flow-field
+//!   turbines or re-solving only the turbines a changed yaw reaches; flow sampling at points, on planes and wake centres as FLORIS's flow-field
 //!   solvers give them; the one-shot [`evaluate`] and parallel [`evaluate_many`].
 //! - [`turbine`]: FLORIS v4 turbine files (power/thrust tables, multi-dimensional tables,
 //!   floating tilt) and the operation models (`cosine-loss`, `simple`, `simple-derating`,

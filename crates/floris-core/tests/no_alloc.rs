@@ -90,6 +90,19 @@ fn hot_path_does_not_allocate(model: &FarmModel) {
 
 #[test]
 fn prefix_reusing_solves_do_not_allocate_once_their_levels_are_seen() {
+    reusing_solves_do_not_allocate_once_warm(false);
+}
+
+/// Nor do solves that re-solve only what a yaw reaches, once each rotor's list of wakes has
+/// held its most.
+#[test]
+fn wake_reusing_solves_do_not_allocate_once_warm() {
+    reusing_solves_do_not_allocate_once_warm(true);
+}
+
+/// A 3 × 3 farm swept twice through the same yaws by the prefix-reusing (or, with `wakes`,
+/// the wake-reusing) methods: the second sweep allocates nothing and gives the same powers.
+fn reusing_solves_do_not_allocate_once_warm(wakes: bool) {
     let t = library::turbine("dtu_10MW").unwrap();
     let d = t.rotor_diameter_m;
     let (mut x, mut y) = (vec![], vec![]);
@@ -101,6 +114,13 @@ fn prefix_reusing_solves_do_not_allocate_once_their_levels_are_seen() {
     let mut ev = FarmEvaluator::new(&farm, &FarmModel::default()).unwrap();
     ev.set_conditions(&FlowConditions::default()).unwrap();
     let mut out = FarmResult::default();
+    let power = |ev: &mut FarmEvaluator, yaw: &[f64]| {
+        if wakes {
+            ev.farm_power_w_reusing_wakes(yaw).unwrap()
+        } else {
+            ev.farm_power_w_reusing_prefix(yaw).unwrap()
+        }
+    };
     // A lexicographic sweep over the three rows' yaws (back row fastest), then single turbines
     // changing anywhere: restarts at every level.
     let sweep = |ev: &mut FarmEvaluator, out: &mut FarmResult| {
@@ -111,22 +131,30 @@ fn prefix_reusing_solves_do_not_allocate_once_their_levels_are_seen() {
             for (k, v) in yaw.iter_mut().enumerate() {
                 *v = row_yaw[k / 3];
             }
-            total += ev.farm_power_w_reusing_prefix(&yaw).unwrap();
-            ev.evaluate_reusing_prefix(&yaw, out).unwrap();
+            total += power(ev, &yaw);
+            if wakes {
+                ev.evaluate_reusing_wakes(&yaw, out).unwrap();
+            } else {
+                ev.evaluate_reusing_prefix(&yaw, out).unwrap();
+            }
             total -= out.farm_power_w;
         }
         for step in 0..50 {
             yaw[8 - step % 9] = (step % 5) as f64 * 3.0;
-            total += ev.farm_power_w_reusing_prefix(&yaw).unwrap();
+            total += power(ev, &yaw);
         }
         total
     };
-    // The first sweep learns the restart levels and sizes their storage once.
+    // The first sweep learns the restart levels (sizes the wake lists) once.
     let first = sweep(&mut ev, &mut out);
     let before = allocations();
     let second = sweep(&mut ev, &mut out);
     let after = allocations();
-    assert_eq!(after - before, 0, "allocations in the prefix-reusing path");
+    assert_eq!(
+        after - before,
+        0,
+        "allocations in the reusing path (wakes: {wakes})"
+    );
     assert_eq!(second, first);
     // The counter does count this thread's allocations.
     drop(std::hint::black_box(vec![0u8; 8]));

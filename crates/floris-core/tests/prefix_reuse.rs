@@ -1,12 +1,13 @@
-//! Prefix reuse is exact: a solve restarted from a saved state gives the same bits as a fresh
-//! solve, on random layouts, wind directions, yaws and change points, and the full brute-force
-//! enumeration (which restarts every solve) finds the optimum a naive one finds — for every
-//! wake model the sequential solver runs ([`models`]: classic Gauss, GCH, whose solve also
-//! carries the transverse velocities, Jensen, TurbOPark-Gauss, Jiménez, fls/max, the cubature
-//! grid).
+//! Reuse is exact: a solve restarted from a saved prefix, and a solve that re-solves only what
+//! the changed yaws reach (`*_reusing_wakes`), give the same bits as a fresh solve, on random
+//! layouts, wind directions, yaws and change points; the full brute-force enumeration (which
+//! reuses every solve) finds the optimum a naive one finds, and so does Serial-Refine — for
+//! every wake model the sequential solver runs ([`models`]: classic Gauss, GCH, whose solve
+//! also carries the transverse velocities, GCH without them, Jensen, TurbOPark-Gauss, Jiménez,
+//! fls/max, the cubature grid).
 
 use floris_core::grid::RotorGrid;
-use floris_core::optimize::{BruteForce, YawBounds, brute_force};
+use floris_core::optimize::{BruteForce, SerialRefine, YawBounds, brute_force, serial_refine};
 use floris_core::wake::combination::CombinationModel;
 use floris_core::wake::deflection::{DeflectionModel, jimenez::JimenezDeflection};
 use floris_core::wake::velocity::{
@@ -39,6 +40,25 @@ fn layout(n: std::ops::Range<usize>) -> impl Strategy<Value = (Vec<f64>, Vec<f64
     })
 }
 
+/// A larger farm: a grid of 3–6 × 3–7 sites 4–8 D apart, each turbine moved up to 1 D either
+/// way and about one site in five left empty, so that some wakes reach only part of it.
+fn sparse_grid() -> impl Strategy<Value = (Vec<f64>, Vec<f64>)> {
+    (3..7usize, 3..8usize, 4.0..8.0f64, 4.0..8.0f64).prop_flat_map(|(rows, cols, sx, sy)| {
+        let site = (0.0..1.0f64, -D..D, -D..D);
+        proptest::collection::vec(site, rows * cols).prop_map(move |sites| {
+            let (mut xs, mut ys) = (Vec::new(), Vec::new());
+            for (s, &(keep, jx, jy)) in sites.iter().enumerate() {
+                if keep < 0.2 {
+                    continue;
+                }
+                xs.push((s / cols) as f64 * sx * D + jx);
+                ys.push((s % cols) as f64 * sy * D + jy);
+            }
+            (xs, ys)
+        })
+    })
+}
+
 /// The yawable models of the sequential solver the properties draw from.
 fn models() -> Vec<FarmModel> {
     let classic = FarmModel::default();
@@ -50,6 +70,12 @@ fn models() -> Vec<FarmModel> {
     vec![
         classic,
         FarmModel::gch(),
+        with(&|m| {
+            m.gch = floris_core::wake::gch::GchTerms {
+                transverse_velocities: false,
+                ..floris_core::wake::gch::GchTerms::ALL
+            }
+        }),
         with(&|m| {
             m.wake.velocity = VelocityModel::Jensen(JensenVelocityDeficit::default());
             m.wake.deflection = DeflectionModel::Jimenez(JimenezDeflection::default());
@@ -75,7 +101,7 @@ fn models() -> Vec<FarmModel> {
     ]
 }
 
-const N_MODELS: usize = 7;
+const N_MODELS: usize = 8;
 
 fn evaluator(xs: Vec<f64>, ys: Vec<f64>, wind_direction_deg: f64, model: usize) -> FarmEvaluator {
     let farm = Farm::new(xs, ys, library::turbine("dtu_10MW").unwrap()).unwrap();
@@ -125,6 +151,92 @@ fn steps(n: usize) -> impl Strategy<Value = Vec<Step>> {
     proptest::collection::vec(step, 1..40)
 }
 
+/// Which reuse a sequence of solves takes.
+#[derive(Debug, Clone, Copy)]
+enum Reuse {
+    Prefix,
+    Wakes,
+}
+
+/// Solves along `steps` reusing `how`, each checked against a fresh solve bit for bit (the farm
+/// power, or with `use_evaluate` every turbine's results) and the wake centres read after it.
+#[allow(clippy::too_many_arguments)]
+fn reused_solves_equal_fresh_solves(
+    xs: Vec<f64>,
+    ys: Vec<f64>,
+    wd: f64,
+    start_yaw: Vec<f64>,
+    steps: Vec<Step>,
+    use_evaluate: bool,
+    model: usize,
+    how: Reuse,
+) -> Result<(), TestCaseError> {
+    let mut reuse = evaluator(xs.clone(), ys.clone(), wd, model);
+    let mut fresh = evaluator(xs, ys, wd, model);
+    let (mut got, mut want) = (FarmResult::default(), FarmResult::default());
+    let mut yaw = start_yaw;
+    for step in std::iter::once(Step::Repeat).chain(steps) {
+        match step {
+            Step::FromTurbine(k, new) => {
+                let x = downstream_m(&reuse);
+                for j in 0..yaw.len() {
+                    if x[j] >= x[k] {
+                        yaw[j] = new[j];
+                    }
+                }
+            }
+            Step::Subset(mask, new) => {
+                for j in 0..yaw.len() {
+                    if mask[j] {
+                        yaw[j] = new[j];
+                    }
+                }
+            }
+            Step::Repeat => {}
+            Step::PlainEvaluate(other) => {
+                reuse.evaluate(&other, &mut got).unwrap();
+            }
+            Step::NewDirection(wd) => {
+                let c = FlowConditions {
+                    wind_direction_deg: wd,
+                    ..FlowConditions::default()
+                };
+                reuse.set_conditions(&c).unwrap();
+                fresh.set_conditions(&c).unwrap();
+            }
+        }
+        if use_evaluate {
+            match how {
+                Reuse::Prefix => reuse.evaluate_reusing_prefix(&yaw, &mut got).unwrap(),
+                Reuse::Wakes => reuse.evaluate_reusing_wakes(&yaw, &mut got).unwrap(),
+            }
+            fresh.evaluate(&yaw, &mut want).unwrap();
+            prop_assert_eq!(&got, &want, "yaw {:?}", &yaw);
+        } else {
+            let p = match how {
+                Reuse::Prefix => reuse.farm_power_w_reusing_prefix(&yaw).unwrap(),
+                Reuse::Wakes => reuse.farm_power_w_reusing_wakes(&yaw).unwrap(),
+            };
+            prop_assert_eq!(
+                p.to_bits(),
+                fresh.farm_power_w(&yaw).unwrap().to_bits(),
+                "yaw {:?}",
+                &yaw
+            );
+        }
+        // The wake centres read the state a restored solve left.
+        let c = reuse.wake_centre_from_model_m(0, 3.0 * D).unwrap();
+        prop_assert_eq!(
+            c.to_bits(),
+            fresh
+                .wake_centre_from_model_m(0, 3.0 * D)
+                .unwrap()
+                .to_bits()
+        );
+    }
+    Ok(())
+}
+
 #[test]
 fn the_model_list_is_complete() {
     assert_eq!(models().len(), N_MODELS);
@@ -145,51 +257,24 @@ proptest! {
         use_evaluate in any::<bool>(),
         model in 0..N_MODELS,
     ) {
-        let mut reuse = evaluator(xs.clone(), ys.clone(), wd, model);
-        let mut fresh = evaluator(xs, ys, wd, model);
-        let (mut got, mut want) = (FarmResult::default(), FarmResult::default());
-        let mut yaw = start_yaw;
-        for step in std::iter::once(Step::Repeat).chain(steps) {
-            match step {
-                Step::FromTurbine(k, new) => {
-                    let x = downstream_m(&reuse);
-                    for j in 0..yaw.len() {
-                        if x[j] >= x[k] {
-                            yaw[j] = new[j];
-                        }
-                    }
-                }
-                Step::Subset(mask, new) => {
-                    for j in 0..yaw.len() {
-                        if mask[j] {
-                            yaw[j] = new[j];
-                        }
-                    }
-                }
-                Step::Repeat => {}
-                Step::PlainEvaluate(other) => {
-                    reuse.evaluate(&other, &mut got).unwrap();
-                }
-                Step::NewDirection(wd) => {
-                    let c = FlowConditions { wind_direction_deg: wd, ..FlowConditions::default() };
-                    reuse.set_conditions(&c).unwrap();
-                    fresh.set_conditions(&c).unwrap();
-                }
-            }
-            if use_evaluate {
-                reuse.evaluate_reusing_prefix(&yaw, &mut got).unwrap();
-                fresh.evaluate(&yaw, &mut want).unwrap();
-                prop_assert_eq!(&got, &want, "yaw {:?}", &yaw);
-            } else {
-                let p = reuse.farm_power_w_reusing_prefix(&yaw).unwrap();
-                prop_assert_eq!(p.to_bits(), fresh.farm_power_w(&yaw).unwrap().to_bits(), "yaw {:?}", &yaw);
-            }
-            // The wake centres read the state a restored solve left.
-            let c = reuse.wake_centre_from_model_m(0, 3.0 * D).unwrap();
-            prop_assert_eq!(c.to_bits(), fresh.wake_centre_from_model_m(0, 3.0 * D).unwrap().to_bits());
-        }
+        reused_solves_equal_fresh_solves(xs, ys, wd, start_yaw, steps, use_evaluate, model, Reuse::Prefix)?;
     }
 
+    /// Every solve that re-solves only what the changed yaws reach equals a fresh solve bit
+    /// for bit, on farms as above and on larger, sparser ones where some wakes reach only part
+    /// of the farm (and under GCH's transverse velocities, where it restarts from the prefix).
+    #[test]
+    fn reused_wakes_equal_fresh_solves(
+        ((xs, ys), wd, start_yaw, steps) in prop_oneof![layout(2..9), sparse_grid()]
+            .prop_flat_map(|l| {
+                let n = l.0.len();
+                (Just(l), 0.0..360.0f64, proptest::collection::vec(-35.0..35.0f64, n), steps(n))
+            }),
+        use_evaluate in any::<bool>(),
+        model in 0..N_MODELS,
+    ) {
+        reused_solves_equal_fresh_solves(xs, ys, wd, start_yaw, steps, use_evaluate, model, Reuse::Wakes)?;
+    }
     /// The full enumeration (every solve restarted from a saved prefix) finds the optimum of a
     /// naive enumeration with fresh solves, in the same lexicographic order (upstream turbine
     /// most significant), on random non-grid layouts, every turbine free; and separating the
@@ -237,4 +322,90 @@ proptest! {
         prop_assert_eq!(&separated.yaw_deg, &full.yaw_deg);
         prop_assert!(separated.evaluations < full.evaluations);
     }
+
+    /// Serial-Refine (its candidates solved reusing the wakes, or the prefix under GCH's
+    /// transverse velocities) finds the set-points of a naive Serial-Refine with a fresh solve
+    /// per candidate, the same bits, on random layouts (small, and larger sparse grids),
+    /// directions and models.
+    #[test]
+    fn serial_refine_equals_naive(
+        (xs, ys) in prop_oneof![layout(2..9), sparse_grid()],
+        wd in 0.0..360.0f64,
+        model in 0..N_MODELS,
+    ) {
+        let mut ev = evaluator(xs, ys, wd, model);
+        let settings = SerialRefine {
+            bounds_deg: YawBounds::Uniform([-25.0, 30.0]),
+            ..SerialRefine::default()
+        };
+        let opt = serial_refine(&mut ev, &settings).unwrap();
+        let (yaw, power) = naive_serial_refine(&mut ev.clone(), wd, [-25.0, 30.0], &settings.ny_passes);
+        prop_assert_eq!(&opt.yaw_deg, &yaw);
+        prop_assert_eq!(opt.farm_power_w.to_bits(), power.to_bits());
+    }
+}
+
+/// FLORIS's `YawOptimizationSR` written out plainly (docs of `optimize::serial_refine`), every
+/// candidate a fresh solve: the set-points and the farm power there.
+fn naive_serial_refine(
+    ev: &mut FarmEvaluator,
+    wd: f64,
+    [lo, hi]: [f64; 2],
+    ny_passes: &[usize],
+) -> (Vec<f64>, f64) {
+    let farm = ev.farm().clone();
+    let n = farm.len();
+    let theta = (wd - 270.0) * std::f64::consts::PI / 180.0;
+    let (s, c) = theta.sin_cos();
+    let x: Vec<f64> = (0..n)
+        .map(|k| c * farm.layout_x_m()[k] - s * farm.layout_y_m()[k])
+        .collect();
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| x[a].total_cmp(&x[b]));
+    let linspace = |a: f64, b: f64, num: usize, i: usize| {
+        if i == num - 1 {
+            b
+        } else {
+            i as f64 * ((b - a) / (num - 1) as f64) + a
+        }
+    };
+    let mut yaw = vec![0.0f64.clamp(lo, hi); n];
+    let mut window = vec![[lo, hi]; n];
+    let mut power = ev.farm_power_w(&yaw).unwrap();
+    for (pass, &ny) in ny_passes.iter().enumerate() {
+        for &k in &order {
+            let (lb, ub) = (window[k][0], window[k][1]);
+            let cands: Vec<f64> = if pass == 0 {
+                (0..ny).map(|i| linspace(lb, ub, ny, i)).collect()
+            } else {
+                (0..=ny)
+                    .filter(|&i| i != ny / 2)
+                    .map(|i| linspace(lb, ub, ny + 1, i))
+                    .collect()
+            };
+            let (mut best, mut best_power) = (0, f64::NEG_INFINITY);
+            for (i, &cand) in cands.iter().enumerate() {
+                let p = if (cand - yaw[k]).abs() < 0.01 {
+                    power
+                } else {
+                    let mut trial = yaw.clone();
+                    trial[k] = cand;
+                    ev.farm_power_w(&trial).unwrap()
+                };
+                if p > best_power {
+                    (best, best_power) = (i, p);
+                }
+            }
+            if best_power > power {
+                power = best_power;
+                yaw[k] = cands[best];
+                let dx = cands[1] - cands[0];
+                window[k] = [
+                    (yaw[k] - 0.5 * dx).clamp(lo, hi),
+                    (yaw[k] + 0.5 * dx).clamp(lo, hi),
+                ];
+            }
+        }
+    }
+    (yaw.clone(), ev.farm_power_w(&yaw).unwrap())
 }

@@ -100,7 +100,7 @@ fn expected_power_is_florises() {
             let yaw = floats(&check["yaw_deg"]);
             let want = check["expected_farm_power_w"].as_f64().unwrap();
             let got = expected.value_w(&yaw).unwrap();
-            assert_eq!(got, expected.value_w_reusing_prefix(&yaw).unwrap());
+            assert_eq!(got, expected.value_w_reusing(&yaw).unwrap());
             worst = worst.max(relative(got, want));
             assert!(
                 relative(got, want) < 1e-9,

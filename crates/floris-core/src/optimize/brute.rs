@@ -5,8 +5,10 @@
 //! 3×3 farm. Groups are ordered upstream → downstream by their most upstream turbine, and the
 //! combinations of their grids are enumerated in lexicographic order with the first group most
 //! significant, so consecutive combinations differ in the downstream groups: each solve
-//! restarts from the saved state before the first changed turbine
-//! ([`FarmEvaluator::farm_power_w_reusing_prefix`]), every combination still solved exactly.
+//! re-solves only the turbines the changed yaws reach
+//! ([`FarmEvaluator::farm_power_w_reusing_wakes`]; or restarts from the saved state before the
+//! first changed turbine where the model does not allow that), every combination still solved
+//! exactly.
 //! The enumeration runs in parallel (rayon): the index range is cut into contiguous chunks,
 //! and each chunk gets its own clone of the prepared evaluator, so an evaluation allocates
 //! nothing. The best combination wins; on equal power the first in that lexicographic order
@@ -412,9 +414,9 @@ fn search(
             for idx in c * chunk_len..((c + 1) * chunk_len).min(total) {
                 set_yaw(idx, &mut yaw);
                 let p = if separate.is_empty() {
-                    ev.farm_power_w_reusing_prefix(&yaw)?
+                    ev.farm_power_w_reusing_wakes(&yaw)?
                 } else {
-                    ev.evaluate_reusing_prefix(&yaw, &mut out)?;
+                    ev.evaluate_reusing_wakes(&yaw, &mut out)?;
                     // Turbine k's power at yaw `value` from its operating point in this solve
                     // (its rotor speed does not depend on its own yaw).
                     let power_at = |k: usize, value: f64| {

@@ -21,17 +21,17 @@ pub trait Objective: Clone + Send {
     /// The objective at `yaw_deg` (input order, FLORIS sign), solved afresh.
     fn value_w(&mut self, yaw_deg: &[f64]) -> Result<f64>;
     /// The same value (the same bits) as [`Objective::value_w`], re-using what this worker solved
-    /// for the turbines upstream of the first yaw that changed since its last call
-    /// ([`FarmEvaluator::farm_power_w_reusing_prefix`]).
-    fn value_w_reusing_prefix(&mut self, yaw_deg: &[f64]) -> Result<f64>;
+    /// for the turbines that the yaws changed since its last call do not reach
+    /// ([`FarmEvaluator::farm_power_w_reusing_wakes`]).
+    fn value_w_reusing(&mut self, yaw_deg: &[f64]) -> Result<f64>;
 }
 
 impl Objective for FarmEvaluator {
     fn value_w(&mut self, yaw_deg: &[f64]) -> Result<f64> {
         self.farm_power_w(yaw_deg)
     }
-    fn value_w_reusing_prefix(&mut self, yaw_deg: &[f64]) -> Result<f64> {
-        self.farm_power_w_reusing_prefix(yaw_deg)
+    fn value_w_reusing(&mut self, yaw_deg: &[f64]) -> Result<f64> {
+        self.farm_power_w_reusing_wakes(yaw_deg)
     }
 }
 
@@ -134,8 +134,8 @@ impl Objective for ExpectedPower {
     fn value_w(&mut self, yaw_deg: &[f64]) -> Result<f64> {
         self.expectation(yaw_deg, |ev, yaw| ev.farm_power_w(yaw))
     }
-    fn value_w_reusing_prefix(&mut self, yaw_deg: &[f64]) -> Result<f64> {
-        self.expectation(yaw_deg, |ev, yaw| ev.farm_power_w_reusing_prefix(yaw))
+    fn value_w_reusing(&mut self, yaw_deg: &[f64]) -> Result<f64> {
+        self.expectation(yaw_deg, |ev, yaw| ev.farm_power_w_reusing_wakes(yaw))
     }
 }
 

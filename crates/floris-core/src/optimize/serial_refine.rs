@@ -15,11 +15,13 @@
 //! the bounds; we start from the yaw nearest 0 inside the bounds (FLORIS's own `x0` rule), so
 //! the result always respects the bounds. With 0 inside the bounds both are the same.
 //!
-//! The `Ny` candidates of one step are evaluated in parallel, each on its own evaluator. When
-//! turbines are visited upstream → downstream, a candidate's yaws differ from its evaluator's
-//! previous ones only from the previous or the current turbine on: the solve restarts there
-//! ([`FarmEvaluator::farm_power_w_reusing_prefix`], the same bits as a fresh solve). Each
-//! evaluator keeps up to `n(n − 1)/2 · points · 2` saved floats (0.7 MB for 100 turbines).
+//! The `Ny` candidates of one step are evaluated in parallel, each on its own evaluator. A
+//! candidate's yaws differ from its evaluator's previous ones at the previous and the current
+//! turbine only: the solve re-solves only the turbines those two yaws reach
+//! ([`FarmEvaluator::farm_power_w_reusing_wakes`], the same bits as a fresh solve; under GCH's
+//! transverse velocities and on the other solvers it restarts from the prefix instead). Each
+//! evaluator keeps the wakes between its rotors: the deficit fractions of every pair whose
+//! wake acts (`points + 2` floats a pair).
 //!
 //! The passes run on any [`Objective`]: the farm power ([`serial_refine`]) or its expectation
 //! over an uncertain direction ([`serial_refine_expected`], FLORIS's `YawOptimizationSR` on an
@@ -252,7 +254,7 @@ pub(crate) fn search<O: Objective>(
                     }
                     w_yaw.copy_from_slice(&yaw);
                     w_yaw[k] = c;
-                    *p = w_ev.value_w_reusing_prefix(w_yaw)?;
+                    *p = w_ev.value_w_reusing(w_yaw)?;
                     Ok(1)
                 })
                 .try_reduce(|| 0, |a, b| Ok(a + b))?;

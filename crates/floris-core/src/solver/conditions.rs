@@ -292,6 +292,7 @@ impl FarmEvaluator {
         self.inflow.conditions = Some(*conditions);
         self.state.solved = false;
         self.checkpoints.reset();
+        self.links.forget();
         Ok(())
     }
 

@@ -154,6 +154,7 @@ impl FarmEvaluator {
     /// A fresh solve of every turbine, on the solver FLORIS picks for the model.
     pub(super) fn solve(&mut self, yaw_deg: &[f64], cond: &FlowConditions) {
         self.checkpoints.forget();
+        self.links.forget();
         match self.model.solver() {
             SolverKind::Sequential => {
                 self.reset_rows(cond);
@@ -168,7 +169,7 @@ impl FarmEvaluator {
     /// A solve that restarts from the deepest saved state before the first changed turbine
     /// and saves the state where later calls will restart (the sequential solver); the other
     /// solvers keep no checkpoints and solve afresh (the same bits).
-    fn solve_reusing_prefix(&mut self, yaw_deg: &[f64], cond: &FlowConditions) {
+    pub(super) fn solve_reusing_prefix(&mut self, yaw_deg: &[f64], cond: &FlowConditions) {
         match self.model.solver() {
             SolverKind::Sequential => self.solve_sequential_reusing_prefix(yaw_deg, cond),
             _ => self.solve(yaw_deg, cond),

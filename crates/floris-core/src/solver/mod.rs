@@ -33,9 +33,11 @@
 //! Because the solve is sequential, the state before a sorted turbine depends only on the yaws
 //! of the turbines before it. [`FarmEvaluator::farm_power_w_reusing_prefix`] and
 //! [`FarmEvaluator::evaluate_reusing_prefix`] save that state and restart from it when only
-//! downstream yaws changed (the `prefix` submodule), with the same bits as a fresh solve; the
-//! brute-force search enumerates in the order that makes this pay. The other solvers re-solve
-//! in full there.
+//! downstream yaws changed (the `prefix` submodule), with the same bits as a fresh solve. The
+//! solve is also a graph of wakes between rotors: [`FarmEvaluator::farm_power_w_reusing_wakes`]
+//! and [`FarmEvaluator::evaluate_reusing_wakes`] keep it and re-solve only the turbines the
+//! changed yaws reach, again the same bits (the `reach` submodule; what Serial-Refine and the
+//! brute-force search run). The other solvers re-solve in full there.
 //!
 //! The flow between the rotors (points, planes, wake centres from the flow) is sampled as
 //! FLORIS's flow-field solvers do (the `sampling`, `planes` and `cc_flow` submodules); the
@@ -57,6 +59,7 @@ mod gch_terms;
 mod model;
 mod planes;
 mod prefix;
+mod reach;
 mod sampling;
 mod sequential;
 mod setpoints;
@@ -99,6 +102,8 @@ pub struct FarmEvaluator {
     flow: sampling::FlowSources,
     /// Checkpoints of the solve for the `*_reusing_prefix` methods.
     checkpoints: prefix::Checkpoints,
+    /// The wakes between the rotors for the `*_reusing_wakes` methods (empty until used).
+    links: reach::WakeLinks,
     /// Power set-points and AWC settings beside yaw (`setpoints`).
     extra: setpoints::ExtraSetpoints,
     /// The empirical Gauss solver's FLORIS `mixing_factor`, n×n: entry `j·n + i` is sorted
@@ -253,6 +258,7 @@ impl FarmEvaluator {
             state: SolveState::new(n, np),
             scratch: Scratch::new(model),
             checkpoints: prefix::Checkpoints::new(n, 2 * np + gch.checkpoint_floats()),
+            links: reach::WakeLinks::default(),
             gch,
             flow: sampling::FlowSources::new(model, n),
             extra: setpoints::ExtraSetpoints::new(

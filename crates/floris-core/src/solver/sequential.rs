@@ -7,7 +7,7 @@ use super::FarmEvaluator;
 use crate::flow::FlowConditions;
 use crate::grid::RotorGrid;
 use crate::wake::WakeSource;
-use crate::wake::combination::Combination;
+use crate::wake::combination::{Combination, CombinationModel};
 use crate::wake::deflection::Deflection;
 use crate::wake::gch;
 use crate::wake::turbulence::{self, AddedTurbulence};
@@ -18,6 +18,21 @@ use crate::wake::velocity::VelocityDeficit;
 /// target is 1e-6), never crosses the 0.05 m/s overlap threshold, and so never changes TI.
 pub(super) const LN_INV_SKIP_TOLERANCE: f64 = 27.631021115928547;
 
+/// One sorted turbine's wake as its turn in the sequential solve prepared it
+/// ([`FarmEvaluator::begin_turn`]); its prepared forms are in the evaluator's scratch.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Turn {
+    /// The sorted turbine.
+    pub(super) i: usize,
+    /// How many prepared wakes it has: one, or one per rotor point (per-point TI).
+    n_prep: usize,
+    /// A bound on its deflection anywhere over the farm (m), for the cheap skip test.
+    delta_bound_m: f64,
+    ambient_ti: f64,
+    /// Its source at the ambient TI, which its added TI takes.
+    src_ambient: WakeSource,
+}
+
 impl FarmEvaluator {
     /// The sequential solve restarted from the deepest saved state before the first changed
     /// turbine (the `prefix` submodule), saving the state where later calls will restart.
@@ -27,6 +42,7 @@ impl FarmEvaluator {
         cond: &FlowConditions,
     ) {
         let np = self.n_points;
+        self.links.forget();
         let start = self.checkpoints.restart_level(&self.layout.order, yaw_deg);
         if start == 0 {
             self.reset_rows(cond);
@@ -76,13 +92,6 @@ impl FarmEvaluator {
     ) {
         let n = self.farm.len();
         let np = self.n_points;
-        let ng = self.model.turbine_grid_points;
-        let wake = self.model.wake;
-        let ambient = cond.turbulence_intensity;
-        let no_reach_m = wake.velocity.no_reach_within_m();
-        let follows_deflection = wake.velocity.follows_deflection();
-        let separable = self.model.grid == RotorGrid::Turbine;
-
         for i in start..n {
             if save_checkpoints && i > start && self.checkpoints.wants(i) {
                 let gch_tail = i.min(self.gch.v_sum_mps.len());
@@ -96,189 +105,17 @@ impl FarmEvaluator {
                     ],
                 );
             }
-            let k = self.layout.order[i];
-            self.operate_sorted(i, yaw_deg, cond);
-            // GCH: wake-added yaw, the vortices' transverse velocities downstream and the
-            // yaw-added mixing, in `sequential_solver`'s order; `mixing_ti` is added to this
-            // rotor's TI after the deflection model has taken it (FLORIS updates the TI array
-            // between the two model calls).
-            self.state.effective_yaw_rad[i] = self.state.yaw_rad[i];
-            let mixing_ti = if self.model.gch.any() {
-                self.gch_terms(i, yaw_deg[k], self.state.ai[i], 1.0)
-            } else {
-                0.0
-            };
-            let n_prep = self.prepared_point_count(i);
-            // One prepared wake serves every point (np = 1 is uniform too).
-            let uniform = n_prep == 1;
-            // No rotor lies beyond the velocity model's downstream mask (the last sorted turbine
-            // is the furthest downstream): this wake reaches nobody, nothing to prepare.
-            let reaches_nobody = self.layout.x_m[n - 1] <= self.layout.x_m[i] + no_reach_m;
-            if !reaches_nobody {
-                for q in 0..n_prep {
-                    let src = self.deflection_source(i, self.state.ti[i * np + q], ambient);
-                    self.scratch.prep_d[q] = wake.deflection.prepare(&src);
-                }
-            }
-            if mixing_ti != 0.0 {
-                for t in &mut self.state.ti[i * np..(i + 1) * np] {
-                    *t += gch::GCH_GAIN * mixing_ti;
-                }
-            }
-            if reaches_nobody {
+            let Some(turn) = self.begin_turn(i, yaw_deg, cond) else {
                 continue;
-            }
-            for q in 0..n_prep {
-                let src = self.source(i, self.state.ti[i * np + q], ambient);
-                self.scratch.prep_v[q] = wake.velocity.prepare(&src);
-            }
-            let src_ambient = self.source(i, ambient, ambient);
-            let (x_i, y_i, hub_i, d_i) = (
-                self.layout.x_m[i],
-                self.layout.y_m[i],
-                self.layout.hub_m[i],
-                self.layout.diameter_m[i],
-            );
-            // A bound on this wake's deflection anywhere over the farm, for the cheap skip test.
-            let dx_last = self.layout.x_m[n - 1] - x_i;
-            let mut delta_bound = 0.0f64;
-            for q in 0..n_prep {
-                delta_bound = delta_bound.max(
-                    self.model
-                        .deflection_bound_m(&self.scratch.prep_d[q], dx_last),
-                );
-            }
-
+            };
             for j in i + 1..n {
-                let x_j = self.layout.x_m[j];
-                // The model's downstream mask (Gauss: FLORIS's `x > xR + 0.1`).
-                if x_j <= x_i + no_reach_m {
+                if !self.wake_on_rotor(&turn, j) {
                     continue;
                 }
-                let dx = x_j - x_i;
-                // Cheap test first: the rotor lies laterally beyond the wake's reach even for the
-                // largest deflection; it implies the exact test below.
-                let nearest_bound =
-                    (self.layout.y_m[j] - y_i).abs() - self.layout.half_width_m[j] - delta_bound;
-                if nearest_bound > 0.0
-                    && (0..n_prep).all(|q| {
-                        wake.velocity.negligible_at(
-                            &self.scratch.prep_v[q],
-                            dx,
-                            nearest_bound,
-                            LN_INV_SKIP_TOLERANCE,
-                        )
-                    })
-                {
-                    continue;
-                }
-                // One cross-section per distinct source TI (one when the TI is uniform).
-                let mut reachable = false;
-                for q in 0..n_prep {
-                    let delta = if follows_deflection {
-                        self.model.lateral_deflection_m(&self.scratch.prep_d[q], dx)
-                    } else {
-                        0.0
-                    };
-                    self.scratch.delta_m[q] = delta;
-                    self.scratch.slices[q] = wake.velocity.slice(&self.scratch.prep_v[q], dx);
-                    let Some(slice) = self.scratch.slices[q] else {
-                        continue;
-                    };
-                    // Nearest rotor point laterally: the hub's offset less the grid's half-width.
-                    let nearest = ((self.layout.y_m[j] - y_i - delta).abs()
-                        - self.layout.half_width_m[j])
-                        .max(0.0);
-                    reachable |=
-                        !wake
-                            .velocity
-                            .slice_negligible(&slice, nearest, LN_INV_SKIP_TOLERANCE);
-                }
-                if !reachable {
-                    // Every deficit here is below 1e-12 of the free stream (see the constant).
-                    continue;
-                }
-                // Rotor j's points.
                 let row = j * np..(j + 1) * np;
-                let (point_y_m, point_z_m) = (
-                    &self.layout.point_y_m[row.clone()],
-                    &self.layout.point_z_m[row.clone()],
-                );
-                if uniform && separable {
-                    // One cross-section for the whole rotor: evaluate it on the n×n grid.
-                    if let Some(slice) = &self.scratch.slices[0] {
-                        for (dy, &y) in self
-                            .scratch
-                            .grid_dy_m
-                            .iter_mut()
-                            .zip(point_y_m.iter().step_by(ng))
-                        {
-                            *dy = y - y_i - self.scratch.delta_m[0];
-                        }
-                        for (dz, &z) in self.scratch.grid_dz_m.iter_mut().zip(&point_z_m[..ng]) {
-                            *dz = z - hub_i;
-                        }
-                        wake.velocity.slice_fraction_grid(
-                            slice,
-                            &self.scratch.grid_dy_m,
-                            &self.scratch.grid_dz_m,
-                            &mut self.scratch.fractions,
-                        );
-                    } else {
-                        self.scratch.fractions.fill(0.0);
-                    }
-                } else if uniform {
-                    // One cross-section for every point of a non-separable grid: the model
-                    // picked once for the rotor's points.
-                    if let Some(slice) = &self.scratch.slices[0] {
-                        for (dy, &y) in self.scratch.point_dy_m.iter_mut().zip(point_y_m) {
-                            *dy = y - y_i - self.scratch.delta_m[0];
-                        }
-                        for (dz, &z) in self.scratch.point_dz_m.iter_mut().zip(point_z_m) {
-                            *dz = z - hub_i;
-                        }
-                        wake.velocity.slice_fraction_points(
-                            slice,
-                            &self.scratch.point_dy_m,
-                            &self.scratch.point_dz_m,
-                            &mut self.scratch.fractions,
-                        );
-                    } else {
-                        self.scratch.fractions.fill(0.0);
-                    }
-                } else {
-                    // FLORIS's per-point TI: point p of this rotor sees the wake shaped by the
-                    // source's TI at its own point p.
-                    let points = point_y_m.iter().zip(point_z_m);
-                    for (q, (f, (&y, &z))) in
-                        self.scratch.fractions.iter_mut().zip(points).enumerate()
-                    {
-                        *f = match &self.scratch.slices[q] {
-                            Some(slice) => wake.velocity.slice_fraction(
-                                slice,
-                                y - y_i - self.scratch.delta_m[q],
-                                z - hub_i,
-                            ),
-                            None => 0.0,
-                        };
-                    }
-                }
                 let overlap = self.add_source_fractions(row.clone());
-                if overlap > 0 && turbulence::within_downstream_reach(x_i, x_j, d_i) {
-                    let added = turbulence::overlap_scaled(
-                        overlap,
-                        np,
-                        wake.turbulence.added_ti(&src_ambient, dx),
-                    );
-                    let combined = turbulence::combine_with_ambient(added, ambient);
-                    for (ti, &y) in self.state.ti[row.clone()]
-                        .iter_mut()
-                        .zip(&self.layout.point_y_m[row.clone()])
-                    {
-                        if turbulence::within_lateral_reach(y_i - y, d_i) {
-                            *ti = ti.max(combined);
-                        }
-                    }
+                if let Some(combined) = self.added_ti_on_rotor(&turn, j, overlap) {
+                    self.raise_ti(turn.i, j, combined);
                 }
             }
         }
@@ -286,6 +123,234 @@ impl FarmEvaluator {
         self.average_ti_from(start);
         self.report_ti_dependent_points(start, cond.air_density_kg_m3);
         self.state.solved = true;
+    }
+
+    /// Sorted turbine `i`'s turn in the sequential solve, its inflow final: its operating
+    /// point, its GCH terms and its wake prepared for the rotors after it; `None` when the
+    /// wake reaches no rotor (nothing to prepare).
+    pub(super) fn begin_turn(
+        &mut self,
+        i: usize,
+        yaw_deg: &[f64],
+        cond: &FlowConditions,
+    ) -> Option<Turn> {
+        let n = self.farm.len();
+        let np = self.n_points;
+        let wake = self.model.wake;
+        let ambient = cond.turbulence_intensity;
+        let no_reach_m = wake.velocity.no_reach_within_m();
+        let k = self.layout.order[i];
+        self.operate_sorted(i, yaw_deg, cond);
+        // GCH: wake-added yaw, the vortices' transverse velocities downstream and the
+        // yaw-added mixing, in `sequential_solver`'s order; `mixing_ti` is added to this
+        // rotor's TI after the deflection model has taken it (FLORIS updates the TI array
+        // between the two model calls).
+        self.state.effective_yaw_rad[i] = self.state.yaw_rad[i];
+        let mixing_ti = if self.model.gch.any() {
+            self.gch_terms(i, yaw_deg[k], self.state.ai[i], 1.0)
+        } else {
+            0.0
+        };
+        let n_prep = self.prepared_point_count(i);
+        // No rotor lies beyond the velocity model's downstream mask (the last sorted turbine
+        // is the furthest downstream): this wake reaches nobody, nothing to prepare.
+        let reaches_nobody = self.layout.x_m[n - 1] <= self.layout.x_m[i] + no_reach_m;
+        if !reaches_nobody {
+            for q in 0..n_prep {
+                let src = self.deflection_source(i, self.state.ti[i * np + q], ambient);
+                self.scratch.prep_d[q] = wake.deflection.prepare(&src);
+            }
+        }
+        if mixing_ti != 0.0 {
+            for t in &mut self.state.ti[i * np..(i + 1) * np] {
+                *t += gch::GCH_GAIN * mixing_ti;
+            }
+        }
+        if reaches_nobody {
+            return None;
+        }
+        for q in 0..n_prep {
+            let src = self.source(i, self.state.ti[i * np + q], ambient);
+            self.scratch.prep_v[q] = wake.velocity.prepare(&src);
+        }
+        // A bound on this wake's deflection anywhere over the farm, for the cheap skip test.
+        let dx_last = self.layout.x_m[n - 1] - self.layout.x_m[i];
+        let mut delta_bound_m = 0.0f64;
+        for q in 0..n_prep {
+            delta_bound_m = delta_bound_m.max(
+                self.model
+                    .deflection_bound_m(&self.scratch.prep_d[q], dx_last),
+            );
+        }
+        Some(Turn {
+            i,
+            n_prep,
+            delta_bound_m,
+            ambient_ti: ambient,
+            src_ambient: self.source(i, ambient, ambient),
+        })
+    }
+
+    /// Whether the wake of `turn` acts on rotor `j` (after it): if so, its deficit fractions
+    /// at the rotor's points are in `self.scratch.fractions`; if not, every deficit there is
+    /// below 1e-12 of the free stream ([`LN_INV_SKIP_TOLERANCE`]) or masked by the model.
+    pub(super) fn wake_on_rotor(&mut self, turn: &Turn, j: usize) -> bool {
+        let np = self.n_points;
+        let ng = self.model.turbine_grid_points;
+        let wake = self.model.wake;
+        let (i, n_prep) = (turn.i, turn.n_prep);
+        // One prepared wake serves every point (np = 1 is uniform too).
+        let uniform = n_prep == 1;
+        let separable = self.model.grid == RotorGrid::Turbine;
+        let (x_i, y_i, hub_i) = (self.layout.x_m[i], self.layout.y_m[i], self.layout.hub_m[i]);
+        let x_j = self.layout.x_m[j];
+        // The model's downstream mask (Gauss: FLORIS's `x > xR + 0.1`).
+        if x_j <= x_i + wake.velocity.no_reach_within_m() {
+            return false;
+        }
+        let dx = x_j - x_i;
+        // Cheap test first: the rotor lies laterally beyond the wake's reach even for the
+        // largest deflection; it implies the exact test below.
+        let nearest_bound =
+            (self.layout.y_m[j] - y_i).abs() - self.layout.half_width_m[j] - turn.delta_bound_m;
+        if nearest_bound > 0.0
+            && (0..n_prep).all(|q| {
+                wake.velocity.negligible_at(
+                    &self.scratch.prep_v[q],
+                    dx,
+                    nearest_bound,
+                    LN_INV_SKIP_TOLERANCE,
+                )
+            })
+        {
+            return false;
+        }
+        // One cross-section per distinct source TI (one when the TI is uniform).
+        let follows_deflection = wake.velocity.follows_deflection();
+        let mut reachable = false;
+        for q in 0..n_prep {
+            let delta = if follows_deflection {
+                self.model.lateral_deflection_m(&self.scratch.prep_d[q], dx)
+            } else {
+                0.0
+            };
+            self.scratch.delta_m[q] = delta;
+            self.scratch.slices[q] = wake.velocity.slice(&self.scratch.prep_v[q], dx);
+            let Some(slice) = self.scratch.slices[q] else {
+                continue;
+            };
+            // Nearest rotor point laterally: the hub's offset less the grid's half-width.
+            let nearest =
+                ((self.layout.y_m[j] - y_i - delta).abs() - self.layout.half_width_m[j]).max(0.0);
+            reachable |= !wake
+                .velocity
+                .slice_negligible(&slice, nearest, LN_INV_SKIP_TOLERANCE);
+        }
+        if !reachable {
+            // Every deficit here is below 1e-12 of the free stream (see the constant).
+            return false;
+        }
+        // Rotor j's points.
+        let row = j * np..(j + 1) * np;
+        let (point_y_m, point_z_m) = (
+            &self.layout.point_y_m[row.clone()],
+            &self.layout.point_z_m[row.clone()],
+        );
+        if uniform && separable {
+            // One cross-section for the whole rotor: evaluate it on the n×n grid.
+            if let Some(slice) = &self.scratch.slices[0] {
+                for (dy, &y) in self
+                    .scratch
+                    .grid_dy_m
+                    .iter_mut()
+                    .zip(point_y_m.iter().step_by(ng))
+                {
+                    *dy = y - y_i - self.scratch.delta_m[0];
+                }
+                for (dz, &z) in self.scratch.grid_dz_m.iter_mut().zip(&point_z_m[..ng]) {
+                    *dz = z - hub_i;
+                }
+                wake.velocity.slice_fraction_grid(
+                    slice,
+                    &self.scratch.grid_dy_m,
+                    &self.scratch.grid_dz_m,
+                    &mut self.scratch.fractions,
+                );
+            } else {
+                self.scratch.fractions.fill(0.0);
+            }
+        } else if uniform {
+            // One cross-section for every point of a non-separable grid: the model
+            // picked once for the rotor's points.
+            if let Some(slice) = &self.scratch.slices[0] {
+                for (dy, &y) in self.scratch.point_dy_m.iter_mut().zip(point_y_m) {
+                    *dy = y - y_i - self.scratch.delta_m[0];
+                }
+                for (dz, &z) in self.scratch.point_dz_m.iter_mut().zip(point_z_m) {
+                    *dz = z - hub_i;
+                }
+                wake.velocity.slice_fraction_points(
+                    slice,
+                    &self.scratch.point_dy_m,
+                    &self.scratch.point_dz_m,
+                    &mut self.scratch.fractions,
+                );
+            } else {
+                self.scratch.fractions.fill(0.0);
+            }
+        } else {
+            // FLORIS's per-point TI: point p of this rotor sees the wake shaped by the
+            // source's TI at its own point p.
+            let points = point_y_m.iter().zip(point_z_m);
+            for (q, (f, (&y, &z))) in self.scratch.fractions.iter_mut().zip(points).enumerate() {
+                *f = match &self.scratch.slices[q] {
+                    Some(slice) => wake.velocity.slice_fraction(
+                        slice,
+                        y - y_i - self.scratch.delta_m[q],
+                        z - hub_i,
+                    ),
+                    None => 0.0,
+                };
+            }
+        }
+        true
+    }
+
+    /// The TI the wake of `turn` raises rotor `j`'s points to (where they lie within its
+    /// lateral reach, [`Self::raise_ti`]), given how many of them its deficit overlaps;
+    /// `None` when it raises none (no overlap, or beyond its downstream reach).
+    pub(super) fn added_ti_on_rotor(&self, turn: &Turn, j: usize, overlap: usize) -> Option<f64> {
+        let i = turn.i;
+        let (x_i, d_i) = (self.layout.x_m[i], self.layout.diameter_m[i]);
+        let x_j = self.layout.x_m[j];
+        if overlap == 0 || !turbulence::within_downstream_reach(x_i, x_j, d_i) {
+            return None;
+        }
+        let added = turbulence::overlap_scaled(
+            overlap,
+            self.n_points,
+            self.model
+                .wake
+                .turbulence
+                .added_ti(&turn.src_ambient, x_j - x_i),
+        );
+        Some(turbulence::combine_with_ambient(added, turn.ambient_ti))
+    }
+
+    /// Raises the TI of rotor `j`'s points within the lateral reach of source `i`'s added TI
+    /// to `combined` (FLORIS's `max`).
+    pub(super) fn raise_ti(&mut self, i: usize, j: usize, combined: f64) {
+        let np = self.n_points;
+        let (y_i, d_i) = (self.layout.y_m[i], self.layout.diameter_m[i]);
+        let row = j * np..(j + 1) * np;
+        for (ti, &y) in self.state.ti[row.clone()]
+            .iter_mut()
+            .zip(&self.layout.point_y_m[row])
+        {
+            if turbulence::within_lateral_reach(y_i - y, d_i) {
+                *ti = ti.max(combined);
+            }
+        }
     }
 
     /// Sorted turbine `i`'s operating point from its inflow as it stands (final once every
@@ -391,21 +456,13 @@ impl FarmEvaluator {
     /// count as overlapped by it (FLORIS's overlap count, which scales the wake-added TI).
     #[inline]
     pub(crate) fn add_source_fractions(&mut self, row: std::ops::Range<usize>) -> usize {
-        let combination = self.model.wake.combination;
-        let mut overlap = 0usize;
-        let rotor = self.state.wake_mps[row.clone()]
-            .iter_mut()
-            .zip(&mut self.state.u_mps[row.clone()])
-            .zip(&self.inflow.u_initial_mps[row]);
-        for (((w, u), &u0), &f) in rotor.zip(&self.scratch.fractions) {
-            let deficit = f * u0;
-            if turbulence::counts_as_overlap(deficit) {
-                overlap += 1;
-            }
-            *w = combination.combine(*w, deficit);
-            *u = u0 - *w;
-        }
-        overlap
+        combine_fractions(
+            self.model.wake.combination,
+            &self.scratch.fractions,
+            &self.inflow.u_initial_mps[row.clone()],
+            &mut self.state.wake_mps[row.clone()],
+            &mut self.state.u_mps[row],
+        )
     }
 
     /// How many of sorted turbine `i`'s rotor points need their own prepared wake: one when
@@ -421,6 +478,31 @@ impl FarmEvaluator {
         let uniform = ti_i.iter().all(|&t| t == ti_i[0]);
         if uniform { 1 } else { np }
     }
+}
+
+/// Combines one source's deficit fractions at a rotor's points (× the free stream `u0_mps`)
+/// into the rotor's wake deficits `wake_mps` (the combination model) and speeds `u_mps`;
+/// returns how many of the points count as overlapped by it (FLORIS's overlap count, which
+/// scales the wake-added TI).
+#[inline]
+pub(super) fn combine_fractions(
+    combination: CombinationModel,
+    fractions: &[f64],
+    u0_mps: &[f64],
+    wake_mps: &mut [f64],
+    u_mps: &mut [f64],
+) -> usize {
+    let mut overlap = 0usize;
+    let rotor = wake_mps.iter_mut().zip(u_mps).zip(u0_mps);
+    for (((w, u), &u0), &f) in rotor.zip(fractions) {
+        let deficit = f * u0;
+        if turbulence::counts_as_overlap(deficit) {
+            overlap += 1;
+        }
+        *w = combination.combine(*w, deficit);
+        *u = u0 - *w;
+    }
+    overlap
 }
 
 /// The cubic mean of a rotor's point speeds (FLORIS's `cubic-mean`).

@@ -1,0 +1,335 @@
+//! Re-solving only what a yaw reaches: the sequential solve kept as the wakes between rotors,
+//! so that a change of some turbines' yaws re-solves only the turbines whose inflow it changes.
+//!
+//! The sequential solve is a graph: sorted turbine `i` sheds a wake, and rotor `j` after it
+//! takes that wake's deficit fractions at its points (and a raised TI) unless every deficit
+//! there is below 1e-12 of the free stream (the solve's own skip,
+//! `sequential::LN_INV_SKIP_TOLERANCE`) or masked by the model. A rotor's inflow is then a
+//! function of the list of wakes it takes, combined in source order (the combination model;
+//! the TI the `max` of the raised values), and a turbine's wake a function of its inflow and
+//! its yaw. [`WakeLinks`] keeps, for every rotor, that list (the fractions and the raised TI
+//! of each source whose wake acts on it) and for every source the rotors it acts on.
+//!
+//! A new set of yaws marks the turbines whose yaw bits changed. Visiting the sorted turbines
+//! from the first marked one, a turbine whose list changed has its inflow combined again from
+//! the list; if that inflow differs in any bit from the one its wake was shed with, or its yaw
+//! changed, it sheds its wake again: onto every rotor after it, each pair compared with the
+//! stored one and the rotor's list updated where it differs. Every other turbine keeps its
+//! state and its wakes. The inflow of every rotor is thus combined from exactly the wakes a
+//! fresh solve would combine, in the same order, each computed from the same source state: the
+//! results are the **same bits** as a fresh solve (no tolerance beyond the solve's own skip).
+//!
+//! The reach is the solve's own: a Gauss wake has no cut-off, so at 1e-12 of the free stream
+//! its reach grows with its width (7.4 σ either side of the deflected centre, about 8 rows of a
+//! 5 D grid 200 D downstream); the top-hat `jensen` wake stops at its edge. What a yaw change
+//! re-solves in a 32 × 32 grid at 275° is measured by `cargo xtask bench-scale`.
+//!
+//! Where this applies: the sequential solver without GCH's transverse velocities. Those
+//! vortices act on every rotor downstream and abreast (their field falls off only as a power
+//! of the distance, ~1e-5 m/s still 10 km away, far above what moves a power by 1e-12 through
+//! the wake-added yaw), so under them a yaw change moves every later rotor's wake, and the
+//! solve restarts from the prefix instead (`prefix`); so do the other solvers (`cc`,
+//! `turbopark`, `empirical_gauss`, whose mixing couples every rotor to every source upstream).
+
+use super::sequential::combine_fractions;
+use super::{FarmEvaluator, FarmResult};
+use crate::error::Result;
+use crate::flow::FlowConditions;
+use crate::wake::velocity::SolverKind;
+
+/// The wakes between the rotors of the last solve on this path (module documentation).
+#[derive(Debug, Clone, Default)]
+pub(super) struct WakeLinks {
+    /// Turned off by [`FarmEvaluator::set_wake_reuse`]: the `*_reusing_wakes` methods restart
+    /// from the prefix.
+    off: bool,
+    /// The links hold the evaluator's last solve (any other solve and new conditions clear it).
+    current: bool,
+    /// Per sorted rotor j: the sources whose wakes act on it, ascending.
+    sources: Vec<Vec<u32>>,
+    /// Per sorted rotor j: their deficit fractions, `n²` per source in the order of `sources`.
+    fractions: Vec<Vec<f64>>,
+    /// Per sorted rotor j: the TI each raises its points to (NaN: none), order of `sources`.
+    raised_ti: Vec<Vec<f64>>,
+    /// Per sorted source i: the rotors its wake acts on, ascending.
+    targets: Vec<Vec<u32>>,
+    /// The yaw bits per sorted turbine of the last solve.
+    yaw_bits: Vec<u64>,
+    /// Per sorted rotor and point: the TI its wake was shed with, before its own GCH mixing.
+    inflow_ti: Vec<f64>,
+    /// Scratch per solve: turbines to shed again, rotors whose list changed.
+    shed: Vec<bool>,
+    touched: Vec<bool>,
+    /// Scratch: the rotors one wake acts on in this solve.
+    new_targets: Vec<u32>,
+    /// Scratch: one rotor's combined deficits, speeds and TI (n² each).
+    wake_mps: Vec<f64>,
+    u_mps: Vec<f64>,
+    ti: Vec<f64>,
+}
+
+impl WakeLinks {
+    /// Another solve changed the evaluator's state: the links no longer describe it.
+    pub(super) fn forget(&mut self) {
+        self.current = false;
+    }
+
+    /// Sized for `n` turbines of `np` points, every list empty (storage kept).
+    fn clear(&mut self, n: usize, np: usize) {
+        for v in [&mut self.sources, &mut self.targets] {
+            v.resize_with(n, Vec::new);
+            v.iter_mut().for_each(Vec::clear);
+        }
+        for v in [&mut self.fractions, &mut self.raised_ti] {
+            v.resize_with(n, Vec::new);
+            v.iter_mut().for_each(Vec::clear);
+        }
+        self.yaw_bits.resize(n, 0);
+        self.inflow_ti.resize(n * np, 0.0);
+        self.shed.resize(n, false);
+        self.touched.resize(n, false);
+        for v in [&mut self.wake_mps, &mut self.u_mps, &mut self.ti] {
+            v.resize(np, 0.0);
+        }
+    }
+
+    /// Sets the wake of source `i` on rotor `j` (`fractions`, `raised_ti`); returns whether it
+    /// differs from the stored one (or is new).
+    fn set(&mut self, i: usize, j: usize, fractions: &[f64], raised_ti: f64) -> bool {
+        let np = fractions.len();
+        let sources = &mut self.sources[j];
+        match sources.binary_search(&(i as u32)) {
+            Ok(at) => {
+                let stored = &mut self.fractions[j][at * np..(at + 1) * np];
+                let same = stored
+                    .iter()
+                    .zip(fractions)
+                    .all(|(a, b)| a.to_bits() == b.to_bits())
+                    && self.raised_ti[j][at].to_bits() == raised_ti.to_bits();
+                if !same {
+                    stored.copy_from_slice(fractions);
+                    self.raised_ti[j][at] = raised_ti;
+                }
+                !same
+            }
+            Err(at) => {
+                sources.insert(at, i as u32);
+                let f = &mut self.fractions[j];
+                f.splice(at * np..at * np, fractions.iter().copied());
+                self.raised_ti[j].insert(at, raised_ti);
+                true
+            }
+        }
+    }
+
+    /// Removes the wake of source `i` from rotor `j`'s list (present).
+    fn remove(&mut self, i: usize, j: usize, np: usize) {
+        if let Ok(at) = self.sources[j].binary_search(&(i as u32)) {
+            self.sources[j].remove(at);
+            self.fractions[j].drain(at * np..(at + 1) * np);
+            self.raised_ti[j].remove(at);
+        }
+    }
+}
+
+impl FarmEvaluator {
+    /// [`Self::farm_power_w`], re-solving only the turbines that the yaws changed since the
+    /// previous call of a `*_reusing_wakes` method reach (through their wakes, and the wakes
+    /// of the turbines those reach, …); every other turbine keeps its state and its wakes.
+    /// The same bits as [`Self::farm_power_w`] (the solve's own 1e-12 skip of negligible wakes
+    /// is the only reach bound). For the sequential solver without GCH's transverse
+    /// velocities; the other models restart from the prefix instead
+    /// ([`Self::farm_power_w_reusing_prefix`], also the same bits). Any other solve and
+    /// [`Self::set_conditions`] discard the kept wakes; allocation-free once each rotor's list
+    /// of wakes has held its most (the storage is kept).
+    ///
+    /// ```
+    /// use floris_core::{Farm, FarmEvaluator, FarmModel, FlowConditions, library};
+    ///
+    /// let x = vec![0.0, 630.0, 1260.0, 0.0, 630.0, 1260.0];
+    /// let y = vec![0.0, 0.0, 0.0, 2000.0, 2000.0, 2000.0];
+    /// let farm = Farm::new(x, y, library::turbine("nrel_5MW")?)?;
+    /// let mut ev = FarmEvaluator::new(&farm, &FarmModel::default())?;
+    /// ev.set_conditions(&FlowConditions::default())?;
+    /// let mut fresh = ev.clone();
+    /// for front_yaw_deg in [-20.0, 0.0, 20.0] {
+    ///     // Only the first row's wakes change: the second row, 2 km away, is not re-solved.
+    ///     let yaw = [front_yaw_deg, 10.0, 0.0, 5.0, 5.0, 0.0];
+    ///     assert_eq!(ev.farm_power_w_reusing_wakes(&yaw)?, fresh.farm_power_w(&yaw)?);
+    /// }
+    /// # Ok::<(), floris_core::FlorisError>(())
+    /// ```
+    pub fn farm_power_w_reusing_wakes(&mut self, yaw_deg: &[f64]) -> Result<f64> {
+        self.extra.clear();
+        self.check_yaw(yaw_deg)?;
+        let cond = self.current_conditions()?;
+        self.solve_reusing(yaw_deg, &cond);
+        Ok(self.farm_power_sum_w())
+    }
+
+    /// [`Self::evaluate`], re-solving only what the yaws changed since the previous call of a
+    /// `*_reusing_wakes` method reach ([`Self::farm_power_w_reusing_wakes`]); the same bits.
+    pub fn evaluate_reusing_wakes(&mut self, yaw_deg: &[f64], out: &mut FarmResult) -> Result<()> {
+        self.extra.clear();
+        self.check_yaw(yaw_deg)?;
+        let cond = self.current_conditions()?;
+        self.solve_reusing(yaw_deg, &cond);
+        self.write_results(yaw_deg, out);
+        Ok(())
+    }
+
+    /// Whether the `*_reusing_wakes` methods re-solve only what a yaw reaches: for the
+    /// sequential solver without GCH's transverse velocities, unless turned off
+    /// ([`Self::set_wake_reuse`]); elsewhere they restart from the prefix.
+    pub fn reuses_wakes(&self) -> bool {
+        !self.links.off
+            && self.model.solver() == SolverKind::Sequential
+            && !self.model.gch.transverse_velocities
+    }
+
+    /// Turns the wake reuse of the `*_reusing_wakes` methods on (the default) or off, when
+    /// they restart from the prefix as the `*_reusing_prefix` methods do (the same bits either
+    /// way; what `cargo xtask bench-scale` compares).
+    pub fn set_wake_reuse(&mut self, on: bool) {
+        self.links.off = !on;
+        self.links.forget();
+    }
+
+    fn solve_reusing(&mut self, yaw_deg: &[f64], cond: &FlowConditions) {
+        if self.reuses_wakes() {
+            self.solve_reusing_wakes(yaw_deg, cond);
+        } else {
+            self.solve_reusing_prefix(yaw_deg, cond);
+        }
+    }
+
+    /// The solve at `yaw_deg` re-solving only the turbines whose inflow or yaw changed since
+    /// the last solve on this path (module documentation); the same bits as a fresh solve.
+    /// The first call after other solves or new conditions solves every turbine.
+    pub(super) fn solve_reusing_wakes(&mut self, yaw_deg: &[f64], cond: &FlowConditions) {
+        let n = self.farm.len();
+        let np = self.n_points;
+        // The prefix checkpoints no longer match the state this leaves.
+        self.checkpoints.forget();
+        let mut links = std::mem::take(&mut self.links);
+        let first = if links.current {
+            let mut first = n;
+            for (i, &k) in self.layout.order.iter().enumerate() {
+                let bits = yaw_deg[k].to_bits();
+                links.shed[i] = bits != links.yaw_bits[i];
+                if links.shed[i] {
+                    links.yaw_bits[i] = bits;
+                    first = first.min(i);
+                }
+            }
+            links.touched.fill(false);
+            first
+        } else {
+            links.clear(n, np);
+            self.reset_rows(cond);
+            links.inflow_ti.copy_from_slice(&self.state.ti);
+            for (i, &k) in self.layout.order.iter().enumerate() {
+                links.yaw_bits[i] = yaw_deg[k].to_bits();
+            }
+            links.shed.fill(true);
+            links.touched.fill(false);
+            0
+        };
+        let combination = self.model.wake.combination;
+        let ambient = cond.turbulence_intensity;
+        for i in first..n {
+            let row = i * np..(i + 1) * np;
+            if links.touched[i] {
+                // Its inflow from its list, in source order, as the sequential solve adds it.
+                links.wake_mps.fill(0.0);
+                links.ti.fill(ambient);
+                let u0 = &self.inflow.u_initial_mps[row.clone()];
+                links.u_mps.copy_from_slice(u0);
+                for (s, &source) in links.sources[i].iter().enumerate() {
+                    combine_fractions(
+                        combination,
+                        &links.fractions[i][s * np..(s + 1) * np],
+                        u0,
+                        &mut links.wake_mps,
+                        &mut links.u_mps,
+                    );
+                    let raised = links.raised_ti[i][s];
+                    if !raised.is_nan() {
+                        let (y_s, d_s) = (
+                            self.layout.y_m[source as usize],
+                            self.layout.diameter_m[source as usize],
+                        );
+                        for (ti, &y) in links.ti.iter_mut().zip(&self.layout.point_y_m[row.clone()])
+                        {
+                            if crate::wake::turbulence::within_lateral_reach(y_s - y, d_s) {
+                                *ti = ti.max(raised);
+                            }
+                        }
+                    }
+                }
+                let same_bits =
+                    |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
+                if !same_bits(&links.wake_mps, &self.state.wake_mps[row.clone()])
+                    || !same_bits(&links.ti, &links.inflow_ti[row.clone()])
+                {
+                    self.state.wake_mps[row.clone()].copy_from_slice(&links.wake_mps);
+                    self.state.u_mps[row.clone()].copy_from_slice(&links.u_mps);
+                    links.inflow_ti[row.clone()].copy_from_slice(&links.ti);
+                    links.shed[i] = true;
+                }
+            }
+            if !links.shed[i] {
+                continue;
+            }
+            // Its own GCH mixing is added at its turn, to the TI it takes from upstream.
+            self.state.ti[row.clone()].copy_from_slice(&links.inflow_ti[row]);
+            links.new_targets.clear();
+            if let Some(turn) = self.begin_turn(i, yaw_deg, cond) {
+                for j in i + 1..n {
+                    if !self.wake_on_rotor(&turn, j) {
+                        continue;
+                    }
+                    let u0 = &self.inflow.u_initial_mps[j * np..(j + 1) * np];
+                    let overlap = self
+                        .scratch
+                        .fractions
+                        .iter()
+                        .zip(u0)
+                        .filter(|&(&f, &u0)| crate::wake::turbulence::counts_as_overlap(f * u0))
+                        .count();
+                    let raised = self
+                        .added_ti_on_rotor(&turn, j, overlap)
+                        .unwrap_or(f64::NAN);
+                    if links.set(i, j, &self.scratch.fractions, raised) {
+                        links.touched[j] = true;
+                    }
+                    links.new_targets.push(j as u32);
+                }
+            }
+            // The rotors it no longer acts on (both lists ascending).
+            let mut at = 0;
+            for t in 0..links.targets[i].len() {
+                let j = links.targets[i][t];
+                while at < links.new_targets.len() && links.new_targets[at] < j {
+                    at += 1;
+                }
+                if links.new_targets.get(at) != Some(&j) {
+                    links.remove(i, j as usize, np);
+                    links.touched[j as usize] = true;
+                }
+            }
+            let WakeLinks {
+                targets,
+                new_targets,
+                ..
+            } = &mut links;
+            targets[i].clear();
+            targets[i].extend_from_slice(new_targets);
+        }
+        links.current = true;
+        self.links = links;
+        self.average_ti_from(first.min(n));
+        self.report_ti_dependent_points(first.min(n), cond.air_density_kg_m3);
+        self.state.solved = true;
+    }
+}
