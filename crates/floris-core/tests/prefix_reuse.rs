@@ -6,6 +6,7 @@
 //! also carries the transverse velocities, GCH without them, Jensen, TurbOPark-Gauss, Jiménez,
 //! fls/max, the cubature grid).
 
+use floris_core::flow::{HeterogeneousInflow, InterpMethod};
 use floris_core::grid::RotorGrid;
 use floris_core::optimize::{BruteForce, SerialRefine, YawBounds, brute_force, serial_refine};
 use floris_core::wake::combination::CombinationModel;
@@ -159,7 +160,9 @@ enum Reuse {
 }
 
 /// Solves along `steps` reusing `how`, each checked against a fresh solve bit for bit (the farm
-/// power, or with `use_evaluate` every turbine's results) and the wake centres read after it.
+/// power, or with `use_evaluate` every turbine's results) and the wake centres read after it;
+/// with `heterogeneous`, under a heterogeneous inflow of these speed multipliers at the
+/// corners of a square around the farm.
 #[allow(clippy::too_many_arguments)]
 fn reused_solves_equal_fresh_solves(
     xs: Vec<f64>,
@@ -170,9 +173,30 @@ fn reused_solves_equal_fresh_solves(
     use_evaluate: bool,
     model: usize,
     how: Reuse,
+    heterogeneous: Option<Vec<f64>>,
 ) -> Result<(), TestCaseError> {
     let mut reuse = evaluator(xs.clone(), ys.clone(), wd, model);
     let mut fresh = evaluator(xs, ys, wd, model);
+    if let Some(multipliers) = heterogeneous {
+        let map = std::sync::Arc::new(
+            HeterogeneousInflow::new(
+                vec![-5000.0, 15000.0, -5000.0, 15000.0],
+                vec![-5000.0, -5000.0, 15000.0, 15000.0],
+                None,
+                vec![multipliers],
+                InterpMethod::Linear,
+            )
+            .unwrap(),
+        );
+        let c = FlowConditions {
+            wind_direction_deg: wd,
+            ..FlowConditions::default()
+        };
+        for ev in [&mut reuse, &mut fresh] {
+            ev.set_heterogeneous_inflow(Some((map.clone(), 0))).unwrap();
+            ev.set_conditions(&c).unwrap();
+        }
+    }
     let (mut got, mut want) = (FarmResult::default(), FarmResult::default());
     let mut yaw = start_yaw;
     for step in std::iter::once(Step::Repeat).chain(steps) {
@@ -257,12 +281,13 @@ proptest! {
         use_evaluate in any::<bool>(),
         model in 0..N_MODELS,
     ) {
-        reused_solves_equal_fresh_solves(xs, ys, wd, start_yaw, steps, use_evaluate, model, Reuse::Prefix)?;
+        reused_solves_equal_fresh_solves(xs, ys, wd, start_yaw, steps, use_evaluate, model, Reuse::Prefix, None)?;
     }
 
     /// Every solve that re-solves only what the changed yaws reach equals a fresh solve bit
     /// for bit, on farms as above and on larger, sparser ones where some wakes reach only part
-    /// of the farm (and under GCH's transverse velocities, where it restarts from the prefix).
+    /// of the farm, with and without a heterogeneous inflow (and under GCH's transverse
+    /// velocities, where it restarts from the prefix).
     #[test]
     fn reused_wakes_equal_fresh_solves(
         ((xs, ys), wd, start_yaw, steps) in prop_oneof![layout(2..9), sparse_grid()]
@@ -272,8 +297,9 @@ proptest! {
             }),
         use_evaluate in any::<bool>(),
         model in 0..N_MODELS,
+        heterogeneous in proptest::option::of(proptest::collection::vec(0.8..1.2f64, 4)),
     ) {
-        reused_solves_equal_fresh_solves(xs, ys, wd, start_yaw, steps, use_evaluate, model, Reuse::Wakes)?;
+        reused_solves_equal_fresh_solves(xs, ys, wd, start_yaw, steps, use_evaluate, model, Reuse::Wakes, heterogeneous)?;
     }
     /// The full enumeration (every solve restarted from a saved prefix) finds the optimum of a
     /// naive enumeration with fresh solves, in the same lexicographic order (upstream turbine

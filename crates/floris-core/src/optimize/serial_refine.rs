@@ -15,9 +15,10 @@
 //! the bounds; we start from the yaw nearest 0 inside the bounds (FLORIS's own `x0` rule), so
 //! the result always respects the bounds. With 0 inside the bounds both are the same.
 //!
-//! The `Ny` candidates of one step are evaluated in parallel, each on its own evaluator. A
-//! candidate's yaws differ from its evaluator's previous ones at the previous and the current
-//! turbine only: the solve re-solves only the turbines those two yaws reach
+//! The `Ny` candidates of one step are evaluated in parallel, one evaluator per thread, each
+//! taking a contiguous run of them. A candidate's yaws differ from its evaluator's previous
+//! ones at the current turbine only (the first of a run also at the previous turbine): the
+//! solve re-solves only the turbines those yaws reach
 //! ([`FarmEvaluator::farm_power_w_reusing_wakes`], the same bits as a fresh solve; under GCH's
 //! transverse velocities and on the other solvers it restarts from the prefix instead). Each
 //! evaluator keeps the wakes between its rotors: the deficit fractions of every pair whose
@@ -218,7 +219,11 @@ pub(crate) fn search<O: Objective>(
     let mut evaluations = 1u64;
 
     let max_ny = settings.ny_passes.iter().copied().max().unwrap_or(2);
-    let mut workers: Vec<(O, Vec<f64>)> = (0..max_ny)
+    // One worker per thread, each taking a contiguous run of a step's candidates: its
+    // consecutive candidates differ at the current turbine only, so each re-solves only what
+    // that yaw reaches (the first of a step also what the previous turbine's did).
+    let n_workers = rayon::current_num_threads().clamp(1, max_ny);
+    let mut workers: Vec<(O, Vec<f64>)> = (0..n_workers)
         .map(|_| (objective.clone(), yaw.clone()))
         .collect();
     let mut candidates = vec![0.0; max_ny];
@@ -243,19 +248,24 @@ pub(crate) fn search<O: Objective>(
                 }
             }
             let current = (yaw[k], power);
-            let new_evals = workers[..ny]
+            let run = ny.div_ceil(n_workers);
+            let new_evals = workers
                 .par_iter_mut()
-                .zip(cands.par_iter())
-                .zip(powers[..ny].par_iter_mut())
-                .map(|(((w_ev, w_yaw), &c), p)| {
-                    if (c - current.0).abs() < 0.01 {
-                        *p = current.1;
-                        return Ok::<u64, FlorisError>(0u64);
-                    }
+                .zip(cands.par_chunks(run))
+                .zip(powers[..ny].par_chunks_mut(run))
+                .map(|(((w_ev, w_yaw), cands), powers)| {
+                    let mut evals = 0u64;
                     w_yaw.copy_from_slice(&yaw);
-                    w_yaw[k] = c;
-                    *p = w_ev.value_w_reusing(w_yaw)?;
-                    Ok(1)
+                    for (&c, p) in cands.iter().zip(powers) {
+                        if (c - current.0).abs() < 0.01 {
+                            *p = current.1;
+                            continue;
+                        }
+                        w_yaw[k] = c;
+                        *p = w_ev.value_w_reusing(w_yaw)?;
+                        evals += 1;
+                    }
+                    Ok::<u64, FlorisError>(evals)
                 })
                 .try_reduce(|| 0, |a, b| Ok(a + b))?;
             evaluations += new_evals;
