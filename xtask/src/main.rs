@@ -16,12 +16,15 @@
 //! - `test [pytest options]`: every test, Rust and Python ([`mod@test`]).
 //! - `soak [--hours H] [--gains FILE] [--out DIR]`: the closed-loop fault soak ([`soak`]).
 //! - `tidy`: the crate graph of docs/architecture.md, checked ([`tidy`]; `.ci/run` runs it).
+//! - `bench-scale [--sizes 100,300,1000] [--models gauss,gch] [--no-peer]`: Serial-Refine's
+//!   time per condition with the number of turbines, against FLORIS 4.7 ([`bench_scale`]).
 //!
 //! `cargo xtask` alone lists the tasks; an unknown task is an error.
 
 // Exact float comparisons must say why (an `#[allow]` with its reason).
 #![cfg_attr(not(test), warn(clippy::float_cmp))]
 
+mod bench_scale;
 mod soak;
 mod test;
 mod tidy;
@@ -48,6 +51,11 @@ tasks:
                                    simulated hours (24) with every fault kind injected, every
                                    step checked (bounds, rates, energy, feedback dropped to FF
                                    and resumed); writes out/soak/, fails if a check failed
+  bench-scale [--sizes N,N] [--models gauss,gch] [--no-peer]
+                                   Serial-Refine's time per condition at 100, 300, 1000
+                                   turbines (gauss, GCH), wake reuse against the prefix path,
+                                   the growth exponent, FLORIS 4.7 on 100 turbines as the peer
+                                   (venv <target>/peer-venv from PyPI when missing)
   tidy                             check the crate graph (docs/architecture.md): which project
                                    crates each library may import, which it must never link
   sweep [--json]                   when FF and FB pay: cross-winds x seeds x controllers and
@@ -79,6 +87,7 @@ fn run() -> anyhow::Result<()> {
         Some("test") => return test::test(root, args.collect()),
         Some("soak") => return soak::soak(root, args.collect()),
         Some("tidy") => return tidy::tidy(root),
+        Some("bench-scale") => return bench_scale::bench_scale(root, args.collect()),
         None | Some("help" | "--help" | "-h") => {
             println!("{USAGE}");
             return Ok(());

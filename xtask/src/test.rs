@@ -29,13 +29,13 @@ const REQUIREMENTS: [&str; 6] = [
 /// Runs `cmd`, echoing it and its wall time; returns whether it exited 0 (its exit code
 /// otherwise).
 fn run(cmd: &mut Command) -> anyhow::Result<Result<(), i32>> {
-    eprintln!("xtask test: {cmd:?}");
+    eprintln!("xtask: {cmd:?}");
     let start = std::time::Instant::now();
     let status = cmd
         .status()
         .with_context(|| format!("cannot start {:?}", cmd.get_program()))?;
     eprintln!(
-        "xtask test: {:?} took {:.1} s",
+        "xtask: {:?} took {:.1} s",
         cmd.get_program(),
         start.elapsed().as_secs_f64()
     );
@@ -46,7 +46,7 @@ fn run(cmd: &mut Command) -> anyhow::Result<Result<(), i32>> {
     })
 }
 
-fn must(cmd: &mut Command, what: &str) -> anyhow::Result<()> {
+pub(crate) fn must(cmd: &mut Command, what: &str) -> anyhow::Result<()> {
     match run(cmd)? {
         Ok(()) => Ok(()),
         Err(code) => bail!("{what} failed (exit code {code})"),
@@ -54,17 +54,17 @@ fn must(cmd: &mut Command, what: &str) -> anyhow::Result<()> {
 }
 
 /// The workspace's target dir: `$CARGO_TARGET_DIR` (relative to the root) or `<root>/target`.
-fn target_dir(root: &Path) -> PathBuf {
+pub(crate) fn target_dir(root: &Path) -> PathBuf {
     match std::env::var_os("CARGO_TARGET_DIR") {
         Some(dir) => root.join(dir),
         None => root.join("target"),
     }
 }
 
-/// Creates the venv if missing and installs the requirements if they changed; returns its
-/// `bin` directory.
-fn venv(target: &Path) -> anyhow::Result<PathBuf> {
-    let venv = target.join("py-venv");
+/// Creates the venv `<target>/<name>` if missing and installs `requirements` if they changed;
+/// returns its `bin` directory.
+pub(crate) fn venv(target: &Path, name: &str, requirements: &[&str]) -> anyhow::Result<PathBuf> {
+    let venv = target.join(name);
     let bin = venv.join("bin");
     if !bin.join("python").exists() {
         let python = std::env::var_os("WAKESTEER_PYTHON").unwrap_or_else(|| "python3".into());
@@ -74,7 +74,7 @@ fn venv(target: &Path) -> anyhow::Result<PathBuf> {
         )?;
     }
     let stamp = venv.join("wakesteer-requirements.txt");
-    let wanted = REQUIREMENTS.join("\n");
+    let wanted = requirements.join("\n");
     if std::fs::read_to_string(&stamp).ok().as_deref() != Some(wanted.as_str()) {
         must(
             Command::new(bin.join("python"))
@@ -85,8 +85,8 @@ fn venv(target: &Path) -> anyhow::Result<PathBuf> {
                     "--quiet",
                     "--disable-pip-version-check",
                 ])
-                .args(REQUIREMENTS),
-            "installing the Python test requirements",
+                .args(requirements),
+            "installing the Python requirements",
         )?;
         std::fs::write(&stamp, &wanted)
             .with_context(|| format!("cannot write {}", stamp.display()))?;
@@ -106,7 +106,7 @@ pub fn test(root: &Path, extra_pytest_args: Vec<String>) -> anyhow::Result<()> {
     }
 
     let target = target_dir(root);
-    let bin = venv(&target)?;
+    let bin = venv(&target, "py-venv", &REQUIREMENTS)?;
     let path = std::env::join_paths(std::iter::once(bin.clone()).chain(std::env::split_paths(
         &std::env::var_os("PATH").unwrap_or_default(),
     )))?;

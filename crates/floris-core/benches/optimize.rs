@@ -2,8 +2,10 @@
 //! yaw combinations of the paper's 3×3 farm (every combination solved, each solve restarted
 //! from the saved state before its first changed row; and with the back row separated), and
 //! Serial-Refine on a 10×10 farm (100 turbines). `scripts/peer_timing.py` runs FLORIS 4.7 on
-//! the same inputs. The per-solve cost of prefix reuse is in the first group: one 9-turbine
-//! solve with only the back row's yaw changed, fresh and restarted.
+//! the same inputs. The per-solve cost of reuse is in the first groups: one 9-turbine solve
+//! with only the back row's yaw changed, fresh, restarted from the prefix and re-solving only
+//! what the back row reaches; one 1024-turbine solve with one turbine's yaw changed, fresh and
+//! re-solving only what that yaw reaches (issue 28).
 //!
 //! `cargo bench -p floris-core --bench optimize -- --warm-up-time 1 --measurement-time 3`
 
@@ -43,6 +45,44 @@ fn benches(c: &mut Criterion) {
             })
         },
     );
+    group.bench_function(
+        "farm_power_w_reusing_wakes (re-solve what the back row reaches)",
+        |b| {
+            b.iter(|| {
+                ev.farm_power_w_reusing_wakes(black_box(&next_back_row()))
+                    .unwrap()
+            })
+        },
+    );
+    group.finish();
+
+    // Serial-Refine's step at scale: one turbine's yaw changed in a 32 × 32 farm (1024
+    // turbines) at 275°, a fresh solve against re-solving only what that yaw reaches.
+    let mut group = c.benchmark_group("one 1024-turbine solve, one turbine's yaw changed");
+    group.sample_size(10);
+    let mut ev = common::evaluator(&common::grid(32, 32));
+    ev.set_conditions(&floris_core::FlowConditions {
+        wind_direction_deg: 275.0,
+        ..floris_core::FlowConditions::default()
+    })
+    .unwrap();
+    let mut yaw = vec![0.0; 1024];
+    let mut step = 0usize;
+    let mut next_yaw = move || {
+        step += 1;
+        // A turbine in the middle of the front half, its yaw through five values.
+        yaw[8 * 32 + 16] = (step % 5) as f64 * 10.0 - 20.0;
+        yaw.clone()
+    };
+    group.bench_function("farm_power_w (fresh solve)", |b| {
+        b.iter(|| ev.farm_power_w(black_box(&next_yaw())).unwrap())
+    });
+    group.bench_function("farm_power_w_reusing_wakes", |b| {
+        b.iter(|| {
+            ev.farm_power_w_reusing_wakes(black_box(&next_yaw()))
+                .unwrap()
+        })
+    });
     group.finish();
 
     let mut group = c.benchmark_group("yaw optimisation");
