@@ -31,7 +31,7 @@
 //! solve restarts from the prefix instead (`prefix`); so do the other solvers (`cc`,
 //! `turbopark`, `empirical_gauss`, whose mixing couples every rotor to every source upstream).
 
-use super::sequential::combine_fractions;
+use super::sequential::{combine_fractions, raise_point_ti};
 use super::{FarmEvaluator, FarmResult};
 use crate::error::Result;
 use crate::flow::FlowConditions;
@@ -255,16 +255,13 @@ impl FarmEvaluator {
                     );
                     let raised = links.raised_ti[i][s];
                     if !raised.is_nan() {
-                        let (y_s, d_s) = (
+                        raise_point_ti(
+                            &mut links.ti,
+                            &self.layout.point_y_m[row.clone()],
                             self.layout.y_m[source as usize],
                             self.layout.diameter_m[source as usize],
+                            raised,
                         );
-                        for (ti, &y) in links.ti.iter_mut().zip(&self.layout.point_y_m[row.clone()])
-                        {
-                            if crate::wake::turbulence::within_lateral_reach(y_s - y, d_s) {
-                                *ti = ti.max(raised);
-                            }
-                        }
                     }
                 }
                 let same_bits =

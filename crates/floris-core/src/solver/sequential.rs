@@ -341,16 +341,14 @@ impl FarmEvaluator {
     /// to `combined` (FLORIS's `max`).
     pub(super) fn raise_ti(&mut self, i: usize, j: usize, combined: f64) {
         let np = self.n_points;
-        let (y_i, d_i) = (self.layout.y_m[i], self.layout.diameter_m[i]);
         let row = j * np..(j + 1) * np;
-        for (ti, &y) in self.state.ti[row.clone()]
-            .iter_mut()
-            .zip(&self.layout.point_y_m[row])
-        {
-            if turbulence::within_lateral_reach(y_i - y, d_i) {
-                *ti = ti.max(combined);
-            }
-        }
+        raise_point_ti(
+            &mut self.state.ti[row.clone()],
+            &self.layout.point_y_m[row],
+            self.layout.y_m[i],
+            self.layout.diameter_m[i],
+            combined,
+        );
     }
 
     /// Sorted turbine `i`'s operating point from its inflow as it stands (final once every
@@ -503,6 +501,24 @@ pub(super) fn combine_fractions(
         *u = u0 - *w;
     }
     overlap
+}
+
+/// Raises the TI of a rotor's points (`ti`, at lateral positions `point_y_m`) within the
+/// lateral reach of the added TI of a source at `y_source_m` of diameter `source_diameter_m`
+/// to `combined` (FLORIS's `max`).
+#[inline]
+pub(super) fn raise_point_ti(
+    ti: &mut [f64],
+    point_y_m: &[f64],
+    y_source_m: f64,
+    source_diameter_m: f64,
+    combined: f64,
+) {
+    for (ti, &y) in ti.iter_mut().zip(point_y_m) {
+        if turbulence::within_lateral_reach(y_source_m - y, source_diameter_m) {
+            *ti = ti.max(combined);
+        }
+    }
 }
 
 /// The cubic mean of a rotor's point speeds (FLORIS's `cubic-mean`).
