@@ -14,6 +14,15 @@
 //! re-solved tail plus a copy of the tail's rows. Storage for a level (`(n − m)·row_floats`
 //! floats) is allocated the first time it is wanted and reused afterwards, so steady-state
 //! calls allocate nothing.
+//!
+//! A solve saves only the first [`MAX_SAVES_PER_SOLVE`] wanted levels after the one it
+//! restarted from: an enumeration's next restarts are near its last one (Serial-Refine's at
+//! the next turbine), and saving every wanted level would copy `O(n²)` floats per solve once
+//! every level has been wanted (75 MB at 1024 turbines). A restart wanted deeper than the
+//! levels saved starts from the deepest valid level below it, the same bits.
+
+/// How many wanted levels one solve saves at most (the first after its restart level).
+pub(super) const MAX_SAVES_PER_SOLVE: usize = 4;
 
 /// Checkpoints of the solver state, per level (sorted turbine index).
 #[derive(Debug, Clone)]
@@ -33,6 +42,9 @@ pub(super) struct Checkpoints {
     valid: Vec<bool>,
     /// Per level m: rows m.. of the combined wake deficit, then rows m.. of the point TI.
     saved: Vec<Vec<f64>>,
+    /// The levels the current solve has saved, and the deepest of them.
+    saves: usize,
+    last_saved: usize,
 }
 
 impl Checkpoints {
@@ -44,6 +56,8 @@ impl Checkpoints {
             wanted: vec![false; n_turbines],
             valid: vec![false; n_turbines],
             saved: vec![Vec::new(); n_turbines],
+            saves: 0,
+            last_saved: 0,
         }
     }
 
@@ -63,6 +77,8 @@ impl Checkpoints {
     /// is saved (0, the initial state, if none), or `n` when nothing changed.
     pub(super) fn restart_level(&mut self, order: &[usize], yaw_deg: &[f64]) -> usize {
         let n = order.len();
+        self.saves = 0;
+        self.last_saved = 0;
         let mut first_changed = if self.current { n } else { 0 };
         for (i, &k) in order.iter().enumerate() {
             let bits = yaw_deg[k].to_bits();
@@ -88,15 +104,18 @@ impl Checkpoints {
             .unwrap_or(0)
     }
 
-    /// Whether a solve should save its state before sorted turbine `m`.
+    /// Whether a solve should save its state before sorted turbine `m` (a wanted level, and
+    /// fewer than [`MAX_SAVES_PER_SOLVE`] saved yet in this solve).
     #[inline]
     pub(super) fn wants(&self, m: usize) -> bool {
-        self.wanted[m]
+        self.wanted[m] && self.saves < MAX_SAVES_PER_SOLVE
     }
 
     /// Saves the tails (rows m.., each already sliced from row m) of the solver's per-point
     /// arrays; empty slices (arrays a model does not use) take no room.
     pub(super) fn save(&mut self, m: usize, tails: &[&[f64]]) {
+        self.saves += 1;
+        self.last_saved = m;
         let mut at = 0;
         for t in tails {
             self.saved[m][at..at + t.len()].copy_from_slice(t);
@@ -115,10 +134,11 @@ impl Checkpoints {
     }
 
     /// A solve restarted at `start` has finished: levels after it hold this solve's state
-    /// exactly where they were wanted (and saved); levels up to `start` are unchanged.
+    /// exactly where they were wanted and saved (up to the deepest saved); the later ones hold
+    /// nothing valid; levels up to `start` are unchanged.
     pub(super) fn finished(&mut self, start: usize) {
         for m in start + 1..self.valid.len() {
-            self.valid[m] = self.wanted[m];
+            self.valid[m] = self.wanted[m] && m <= self.last_saved;
         }
         self.current = true;
     }
@@ -174,5 +194,39 @@ mod tests {
             "levels forgotten by reset"
         );
         assert_eq!(solve(&mut c, [2.0, 10.0, -0.0, 2.0]), 3);
+    }
+
+    /// A solve saves only the first `MAX_SAVES_PER_SOLVE` wanted levels after its restart: a
+    /// restart wanted deeper starts from the deepest saved one.
+    #[test]
+    fn a_solve_saves_the_first_wanted_levels_only() {
+        let n = MAX_SAVES_PER_SOLVE + 3;
+        let order: Vec<usize> = (0..n).collect();
+        let mut c = Checkpoints::new(n, 1);
+        let solve = |c: &mut Checkpoints, yaw: &[f64]| {
+            let start = c.restart_level(&order, yaw);
+            for m in start + 1..n {
+                if c.wants(m) {
+                    c.save(m, &[&vec![0.0; n - m]]);
+                }
+            }
+            c.finished(start);
+            start
+        };
+        let mut yaw = vec![0.0; n];
+        solve(&mut c, &yaw);
+        // Every level wanted once (each a fresh solve: nothing saved before).
+        for m in 1..n {
+            yaw[m] += 1.0;
+            solve(&mut c, &yaw);
+        }
+        // A solve from 0 saves levels 1..=MAX_SAVES_PER_SOLVE only.
+        yaw[0] += 1.0;
+        assert_eq!(solve(&mut c, &yaw), 0);
+        yaw[n - 1] += 1.0;
+        assert_eq!(solve(&mut c, &yaw), MAX_SAVES_PER_SOLVE);
+        // That solve saved the levels after it: the last level is valid now.
+        yaw[n - 1] += 1.0;
+        assert_eq!(solve(&mut c, &yaw), n - 1);
     }
 }
