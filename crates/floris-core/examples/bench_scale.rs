@@ -4,7 +4,7 @@
 //!
 //! For each model (`gauss`: the classic Gauss model; `gch`: FLORIS's default, every GCH term
 //! on) and size it prints the time per condition on the wake-reusing path (what
-//! `serial_refine` runs) and on the prefix-restarting path it replaced
+//! `serial_refine` runs), wall and CPU time, and on the prefix-restarting path it replaced
 //! (`FarmEvaluator::set_wake_reuse(false)`), whether the two find the same set-points (to the
 //! bit), and the growth exponent of the time with the number of turbines (least squares of
 //! log t on log n). The machine's load average is printed beside: the machine may be shared.
@@ -47,16 +47,31 @@ fn evaluator(n: usize, model: &FarmModel) -> FarmEvaluator {
     ev
 }
 
-/// One Serial-Refine on `ev`: wall time (s), set-points, farm power, evaluations.
-fn time_serial_refine(ev: &mut FarmEvaluator) -> (f64, Vec<f64>, f64, u64) {
-    let t0 = Instant::now();
+/// One Serial-Refine on `ev`: wall and CPU time (s), set-points, farm power, evaluations.
+fn time_serial_refine(ev: &mut FarmEvaluator) -> ((f64, f64), Vec<f64>, f64, u64) {
+    let (t0, cpu0) = (Instant::now(), cpu_seconds());
     let opt = serial_refine(ev, &SerialRefine::default()).expect("Serial-Refine runs");
     (
-        t0.elapsed().as_secs_f64(),
+        (t0.elapsed().as_secs_f64(), cpu_seconds() - cpu0),
         opt.yaw_deg,
         opt.farm_power_w,
         opt.evaluations,
     )
+}
+
+/// This process's user + system CPU time (s) from /proc/self/stat (NaN elsewhere): less
+/// sensitive than the wall time to other jobs on a shared machine.
+fn cpu_seconds() -> f64 {
+    let ticks = std::fs::read_to_string("/proc/self/stat")
+        .ok()
+        .and_then(|s| {
+            // The fields after the command name (which may hold spaces) in parentheses.
+            let rest = &s[s.rfind(')')? + 2..];
+            let f: Vec<&str> = rest.split_whitespace().collect();
+            Some(f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?)
+        });
+    // The kernel's USER_HZ is 100 on Linux.
+    ticks.map_or(f64::NAN, |t| t / 100.0)
 }
 
 fn load_average() -> String {
@@ -114,7 +129,7 @@ fn main() {
     );
     println!();
     println!(
-        "| model | turbines | wake reuse (s) | prefix path (s) | speed-up | same set-points | evaluations | load avg |"
+        "| model | turbines | wake reuse: wall (CPU) s | prefix path: wall (CPU) s | speed-up (CPU) | same set-points | evaluations | load avg |"
     );
     println!("|---|---|---|---|---|---|---|---|");
     let mut ours_100_gauss = None;
@@ -128,13 +143,13 @@ fn main() {
         for &n in &sizes {
             let mut ev = evaluator(n, &model);
             let reuses = ev.reuses_wakes();
-            let (t_new, yaw_new, p_new, evals) = time_serial_refine(&mut ev);
+            let ((t_new, cpu_new), yaw_new, p_new, evals) = time_serial_refine(&mut ev);
             let (t_old, same) = if reuses && n <= prefix_up_to {
                 let mut old = evaluator(n, &model);
                 old.set_wake_reuse(false);
-                let (t, yaw, p, _) = time_serial_refine(&mut old);
+                let ((t, cpu), yaw, p, _) = time_serial_refine(&mut old);
                 (
-                    format!("{t:.2}"),
+                    format!("{t:.2} ({cpu:.2})"),
                     if yaw == yaw_new && p.to_bits() == p_new.to_bits() {
                         "yes".to_owned()
                     } else {
@@ -147,23 +162,28 @@ fn main() {
                 ("(the same path: falls back)".to_owned(), "-".to_owned())
             };
             let speed_up = t_old
-                .parse::<f64>()
-                .map(|t| format!("{:.1}x", t / t_new))
-                .unwrap_or_else(|_| "-".into());
+                .split(['(', ')'])
+                .nth(1)
+                .and_then(|cpu| cpu.parse::<f64>().ok())
+                .map(|cpu| format!("{:.1}x", cpu / cpu_new))
+                .unwrap_or_else(|| "-".into());
             println!(
-                "| {name} | {n} | {t_new:.2} | {t_old} | {speed_up} | {same} | {evals} | {} |",
+                "| {name} | {n} | {t_new:.2} ({cpu_new:.2}) | {t_old} | {speed_up} | {same} | {evals} | {} |",
                 load_average()
             );
             if name == "gauss" && n == 100 {
                 ours_100_gauss = Some((t_new, yaw_new.clone()));
             }
-            points.push((n, t_new));
+            points.push((n, t_new, cpu_new));
         }
         if points.len() >= 2 {
+            let wall: Vec<(usize, f64)> = points.iter().map(|&(n, t, _)| (n, t)).collect();
+            let cpu: Vec<(usize, f64)> = points.iter().map(|&(n, _, c)| (n, c)).collect();
             println!(
-                "| {name} | growth exponent over {:?} | {:.2} | | | | | |",
+                "| {name} | growth exponent over {:?} | {:.2} ({:.2}) | | | | | |",
                 sizes,
-                growth_exponent(&points)
+                growth_exponent(&wall),
+                growth_exponent(&cpu)
             );
         }
     }
@@ -185,7 +205,7 @@ fn main() {
                     Some(o) => o,
                     None => {
                         let mut ev = evaluator(100, &FarmModel::default());
-                        let (t, y, _, _) = time_serial_refine(&mut ev);
+                        let ((t, _), y, _, _) = time_serial_refine(&mut ev);
                         (t, y)
                     }
                 };
