@@ -70,6 +70,32 @@ fn vec2<T: numpy::Element + Copy>(
     Ok((shape[0], v))
 }
 
+/// Turbine orders, one row of `columns` input indices per findex (numpy's `intp`), flat;
+/// a negative entry is an error naming `name`. floris-core checks each row as it is used.
+pub(crate) fn orders2(
+    a: Option<&PyReadonlyArray2<'_, i64>>,
+    name: &str,
+    columns: usize,
+    n_findex: usize,
+) -> Result<Option<Vec<usize>>, RustError> {
+    let Some(a) = a else {
+        return Ok(None);
+    };
+    let (rows, v) = vec2(a, name, columns)?;
+    if rows != n_findex {
+        return Err(RustError::new(
+            Kind::Input,
+            format!("{name} has {rows} rows, expected n_findex = {n_findex}"),
+        ));
+    }
+    let order = v
+        .iter()
+        .map(|&i| usize::try_from(i))
+        .collect::<Result<Vec<usize>, _>>()
+        .map_err(|_| RustError::new(Kind::Input, format!("{name} has a negative index")))?;
+    Ok(Some(order))
+}
+
 impl Core {
     /// The conditions of FLORIS's findex axis: three equal-length lists on top of `base`.
     pub(crate) fn conditions(
@@ -134,18 +160,20 @@ impl Core {
         Ok(Some((map.clone(), if rows == 1 { 0 } else { k })))
     }
 
-    /// Sets `ev` to findex `k` of `n_findex`: its heterogeneous inflow row, then its conditions.
+    /// Sets `ev` to findex `k` of `n_findex`: its heterogeneous inflow row, then its conditions,
+    /// its turbines solved in `solve_order` when given (FLORIS's `sorted_coord_indices[k]`).
     fn set_findex(
         &self,
         ev: &mut FarmEvaluator,
         conditions: &FlowConditions,
+        solve_order: Option<&[usize]>,
         k: usize,
         n_findex: usize,
     ) -> Result<(), RustError> {
         if self.inflow.is_some() {
             ev.set_heterogeneous_inflow(self.inflow_row(k, n_findex)?)?;
         }
-        ev.set_conditions(conditions)?;
+        ev.set_conditions_in_order(conditions, solve_order)?;
         Ok(())
     }
 
@@ -156,6 +184,18 @@ impl Core {
         conditions: &[FlowConditions],
         work: impl Fn(&mut FarmEvaluator, usize) -> Result<T, RustError> + Sync,
     ) -> Result<Vec<T>, RustError> {
+        self.par_findex_in_order(conditions, None, work)
+    }
+
+    /// [`Self::par_findex`] with each findex's turbines solved in its row of `solve_orders`
+    /// (flat n_findex × n_turbines input indices; `None`: floris-core's default rule).
+    pub(crate) fn par_findex_in_order<T: Send>(
+        &self,
+        conditions: &[FlowConditions],
+        solve_orders: Option<&[usize]>,
+        work: impl Fn(&mut FarmEvaluator, usize) -> Result<T, RustError> + Sync,
+    ) -> Result<Vec<T>, RustError> {
+        let nt = self.farm.len();
         let template = FarmEvaluator::new(&self.farm, &self.model)?;
         let n = conditions.len();
         // The map's shape is checked once, before the parallel loop.
@@ -166,7 +206,8 @@ impl Core {
                 .map_init(
                     || template.clone(),
                     |ev, k| {
-                        self.set_findex(ev, &conditions[k], k, n)
+                        let order = solve_orders.map(|o| &o[k * nt..(k + 1) * nt]);
+                        self.set_findex(ev, &conditions[k], order, k, n)
                             .map_err(|e| with_findex(e, k))?;
                         work(ev, k).map_err(|e| with_findex(e, k))
                     },
@@ -453,9 +494,11 @@ impl Core {
     /// Solves every condition at its yaw row and, when given, its power set-points (W), AWC
     /// helix flags and AWC amplitudes (deg), each n_findex × n_turbines (`None`: FLORIS's
     /// defaults, the yaw-only fast path). Returns (powers W, rotor-average velocities, TIs,
-    /// thrust coefficients, axial inductions), each n_findex × n_turbines.
+    /// thrust coefficients, axial inductions), each n_findex × n_turbines. `solve_order`
+    /// (n_findex × n_turbines input indices, FLORIS's `sorted_coord_indices`) orders the
+    /// turbines abreast; `None`: floris-core's default rule.
     #[allow(clippy::type_complexity, clippy::too_many_arguments)]
-    #[pyo3(signature = (wind_directions, wind_speeds, turbulence_intensities, yaw_angles, power_setpoints=None, awc_helix=None, awc_amplitudes=None))]
+    #[pyo3(signature = (wind_directions, wind_speeds, turbulence_intensities, yaw_angles, power_setpoints=None, awc_helix=None, awc_amplitudes=None, solve_order=None))]
     fn run<'py>(
         &self,
         py: Python<'py>,
@@ -466,6 +509,7 @@ impl Core {
         power_setpoints: Option<PyReadonlyArray2<'py, f64>>,
         awc_helix: Option<PyReadonlyArray2<'py, bool>>,
         awc_amplitudes: Option<PyReadonlyArray2<'py, f64>>,
+        solve_order: Option<PyReadonlyArray2<'py, i64>>,
     ) -> PyResult<(
         Bound<'py, PyArray2<f64>>,
         Bound<'py, PyArray2<f64>>,
@@ -489,12 +533,13 @@ impl Core {
                 awc_amplitudes.as_ref(),
                 n,
             )?;
-            Ok((conditions, yaw, setpoints))
+            let order = orders2(solve_order.as_ref(), "solve_order", nt, n)?;
+            Ok((conditions, yaw, setpoints, order))
         };
-        let (conditions, yaw, setpoints) = inputs().map_err(|e| e.into_py(py))?;
+        let (conditions, yaw, setpoints, order) = inputs().map_err(|e| e.into_py(py))?;
         let n = conditions.len();
         let results = detached(py, || {
-            self.par_findex(&conditions, |ev, k| {
+            self.par_findex_in_order(&conditions, order.as_deref(), |ev, k| {
                 let mut out = FarmResult::default();
                 let yaw_k = &yaw[k * nt..(k + 1) * nt];
                 if setpoints.any() {
@@ -525,9 +570,9 @@ impl Core {
     /// Streamwise speed at ground-frame points (x, y, z) for every condition at its set-points
     /// (as `run`): n_findex × n_points (FLORIS's `sample_flow_at_points`); with
     /// `turbulence_intensity` the flow field's TI there instead (FLORIS's
-    /// `sample_ti_at_points`).
+    /// `sample_ti_at_points`). `solve_order` as in `run`.
     #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (wind_directions, wind_speeds, turbulence_intensities, yaw_angles, x, y, z, power_setpoints=None, awc_helix=None, awc_amplitudes=None, turbulence_intensity=false))]
+    #[pyo3(signature = (wind_directions, wind_speeds, turbulence_intensities, yaw_angles, x, y, z, power_setpoints=None, awc_helix=None, awc_amplitudes=None, turbulence_intensity=false, solve_order=None))]
     fn sample_points<'py>(
         &self,
         py: Python<'py>,
@@ -542,6 +587,7 @@ impl Core {
         awc_helix: Option<PyReadonlyArray2<'py, bool>>,
         awc_amplitudes: Option<PyReadonlyArray2<'py, f64>>,
         turbulence_intensity: bool,
+        solve_order: Option<PyReadonlyArray2<'py, i64>>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let nt = self.farm.len();
         let quantity = if turbulence_intensity {
@@ -576,12 +622,13 @@ impl Core {
                 awc_amplitudes.as_ref(),
                 conditions.len(),
             )?;
-            Ok((conditions, yaw, points, setpoints))
+            let order = orders2(solve_order.as_ref(), "solve_order", nt, conditions.len())?;
+            Ok((conditions, yaw, points, setpoints, order))
         };
-        let (conditions, yaw, points, setpoints) = inputs().map_err(|e| e.into_py(py))?;
+        let (conditions, yaw, points, setpoints, order) = inputs().map_err(|e| e.into_py(py))?;
         let (n, np) = (conditions.len(), points.len());
         let rows = detached(py, || {
-            self.par_findex(&conditions, |ev, k| {
+            self.par_findex_in_order(&conditions, order.as_deref(), |ev, k| {
                 let mut out = vec![0.0; np];
                 let yaw_k = &yaw[k * nt..(k + 1) * nt];
                 if setpoints.any() {
@@ -601,9 +648,10 @@ impl Core {
     /// regular res1 × res2 grid in the wind frame (FLORIS's default for a bound not given).
     /// Returns (x ground, y ground, x1, x2, u, v, w), flat with index i·res2 + j: the ground
     /// frame's x, y of each point (horizontal planes; for the others the wind frame's x′, y′),
-    /// the plane's own coordinates (wind frame), and the three speed components.
+    /// the plane's own coordinates (wind frame), and the three speed components. `solve_order`
+    /// (n_turbines input indices) as one row of `run`'s.
     #[allow(clippy::too_many_arguments, clippy::type_complexity)]
-    #[pyo3(signature = (wind_direction, wind_speed, turbulence_intensity, yaw_angles, normal, coordinate, res1, res2, bounds1=None, bounds2=None, findex=0, n_findex=1, power_setpoints=None, awc_helix=None, awc_amplitudes=None))]
+    #[pyo3(signature = (wind_direction, wind_speed, turbulence_intensity, yaw_angles, normal, coordinate, res1, res2, bounds1=None, bounds2=None, findex=0, n_findex=1, power_setpoints=None, awc_helix=None, awc_amplitudes=None, solve_order=None))]
     fn flow_plane<'py>(
         &self,
         py: Python<'py>,
@@ -622,6 +670,7 @@ impl Core {
         power_setpoints: Option<PyReadonlyArray1<'py, f64>>,
         awc_helix: Option<PyReadonlyArray1<'py, bool>>,
         awc_amplitudes: Option<PyReadonlyArray1<'py, f64>>,
+        solve_order: Option<Vec<usize>>,
     ) -> PyResult<[Bound<'py, PyArray1<f64>>; 7]> {
         let nt = self.farm.len();
         let one_row = |v: Vec<f64>, name: &str| -> Result<Vec<f64>, RustError> {
@@ -680,7 +729,13 @@ impl Core {
             .map_err(|e| e.into_py(py))?;
         let columns = detached(py, || -> Result<_, RustError> {
             let mut ev = FarmEvaluator::new(&self.farm, &self.model)?;
-            self.set_findex(&mut ev, &conditions[0], findex, n_findex)?;
+            self.set_findex(
+                &mut ev,
+                &conditions[0],
+                solve_order.as_deref(),
+                findex,
+                n_findex,
+            )?;
             let resolution = (res1, res2);
             let bounds = (bounds1, bounds2);
             let plane = pool::install(|| {

@@ -1,12 +1,12 @@
 //! Yaw optimisation and yaw tables: floris-core's brute force and Serial-Refine over the
 //! findex axis (one optimum per condition, in parallel), and its table builder.
 
-use floris_core::optimize::{BruteForce, Method, SerialRefine, YawBounds};
+use floris_core::optimize::{BruteForce, Method, SerialRefine, YawBounds, serial_refine_in_order};
 use floris_core::table::{TableAxes, build_table};
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 
-use crate::core::{Core, vec1};
+use crate::core::{Core, orders2, vec1};
 use crate::errors::{Kind, RustError, detached};
 use crate::pool;
 
@@ -62,9 +62,13 @@ fn method(
 
 /// The yaw optimum of every condition. Returns (yaw n_findex × n_turbines, optimal farm
 /// power, baseline farm power, wake centres n_findex × n_turbines, evaluations).
+/// `solve_order` (n_findex × n_turbines, FLORIS's `sorted_coord_indices`) orders the turbines
+/// abreast in every solve; `visiting_order` (the same shape, FLORIS's
+/// `YawOptimizationSR.turbines_ordered_array_subset`) is the order Serial-Refine visits them
+/// in. `None`: floris-core's default rules.
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 #[pyfunction]
-#[pyo3(signature = (core, wind_directions, wind_speeds, turbulence_intensities, method_name, minimum_yaw_angle, maximum_yaw_angle, ny_passes=vec![5, 4], step=1.0, tie_rows=false, refine_step=None, wake_centre_distance=None))]
+#[pyo3(signature = (core, wind_directions, wind_speeds, turbulence_intensities, method_name, minimum_yaw_angle, maximum_yaw_angle, ny_passes=vec![5, 4], step=1.0, tie_rows=false, refine_step=None, wake_centre_distance=None, solve_order=None, visiting_order=None))]
 pub fn optimize_yaw<'py>(
     py: Python<'py>,
     core: PyRef<'py, Core>,
@@ -79,6 +83,8 @@ pub fn optimize_yaw<'py>(
     tie_rows: bool,
     refine_step: Option<f64>,
     wake_centre_distance: Option<f64>,
+    solve_order: Option<PyReadonlyArray2<'py, i64>>,
+    visiting_order: Option<PyReadonlyArray2<'py, i64>>,
 ) -> PyResult<(
     Bound<'py, PyArray2<f64>>,
     Bound<'py, PyArray1<f64>>,
@@ -105,12 +111,28 @@ pub fn optimize_yaw<'py>(
             refine_step,
             wake_centre_distance,
         )?;
-        Ok((conditions, m))
+        let n = conditions.len();
+        let solve = orders2(solve_order.as_ref(), "solve_order", nt, n)?;
+        let visit = orders2(visiting_order.as_ref(), "visiting_order", nt, n)?;
+        if visit.is_some() && !matches!(m, Method::SerialRefine(_)) {
+            return Err(RustError::new(
+                Kind::Input,
+                "visiting_order is Serial-Refine's: give it with method serial-refine only",
+            ));
+        }
+        Ok((conditions, m, solve, visit))
     };
-    let (conditions, m) = inputs().map_err(|e| e.into_py(py))?;
+    let (conditions, m, solve, visit) = inputs().map_err(|e| e.into_py(py))?;
     let n = conditions.len();
     let optima = detached(py, || {
-        core.par_findex(&conditions, |ev, _| Ok(m.optimize(ev)?))
+        core.par_findex_in_order(&conditions, solve.as_deref(), |ev, k| {
+            Ok(match (&m, &visit) {
+                (Method::SerialRefine(s), Some(v)) => {
+                    serial_refine_in_order(ev, s, Some(&v[k * nt..(k + 1) * nt]))?
+                }
+                _ => m.optimize(ev)?,
+            })
+        })
     })?;
     let yaw: Vec<f64> = optima.iter().flat_map(|o| o.yaw_deg.clone()).collect();
     let centres: Vec<f64> = optima

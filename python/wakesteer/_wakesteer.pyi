@@ -6,6 +6,7 @@ import numpy as np
 import numpy.typing as npt
 
 F64 = npt.NDArray[np.float64]
+I64 = npt.NDArray[np.int64]
 
 class Core:
     """A FLORIS v4 farm and wake model read by floris-core, evaluated over findex arrays."""
@@ -52,6 +53,7 @@ class Core:
         power_setpoints: F64 | None = None,
         awc_helix: npt.NDArray[np.bool_] | None = None,
         awc_amplitudes: F64 | None = None,
+        solve_order: I64 | None = None,
     ) -> tuple[F64, F64, F64, F64, F64]: ...
     def sample_points(
         self,
@@ -66,6 +68,7 @@ class Core:
         awc_helix: npt.NDArray[np.bool_] | None = None,
         awc_amplitudes: F64 | None = None,
         turbulence_intensity: bool = False,
+        solve_order: I64 | None = None,
     ) -> F64: ...
     def flow_plane(
         self,
@@ -84,6 +87,7 @@ class Core:
         power_setpoints: F64 | None = None,
         awc_helix: npt.NDArray[np.bool_] | None = None,
         awc_amplitudes: F64 | None = None,
+        solve_order: list[int] | None = None,
     ) -> list[F64]: ...
 
 def yaml_to_json(text: str, dir: str) -> str: ...
@@ -101,6 +105,8 @@ def optimize_yaw(
     tie_rows: bool = False,
     refine_step: float | None = None,
     wake_centre_distance: float | None = None,
+    solve_order: I64 | None = None,
+    visiting_order: I64 | None = None,
 ) -> tuple[F64, F64, F64, F64, npt.NDArray[np.uint64]]: ...
 def yaw_table(
     core: Core,

@@ -21,7 +21,7 @@ import numpy as np
 from . import _wakesteer
 from ._errors import InputError, NotRunError, UnsupportedError
 
-__all__ = ["FlorisModel", "CutPlane"]
+__all__ = ["FlorisModel", "CutPlane", "floris_solve_order"]
 
 # FLORIS 4.7 FlorisModel methods and properties that wakesteer does not implement.
 _UNSUPPORTED_FLORIS_API = frozenset(
@@ -115,6 +115,31 @@ def _awc_modes(value: Any, nt: int) -> np.ndarray:
 
 def _awc_defaults(n: int, nt: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return np.full((n, nt), "baseline"), np.zeros((n, nt)), np.zeros((n, nt))
+
+
+def floris_solve_order(layout_x, layout_y, hub_heights, wind_directions) -> np.ndarray:
+    """FLORIS 4.7's order of the turbines for each wind direction: ``sorted_coord_indices`` of
+    its grid (n_findex × n_turbines input indices, upstream first), computed here as FLORIS
+    computes it — the same numpy calls on the same arrays (``rotate_coordinates_rel_west`` of
+    the farm's coordinates, then ``x.argsort(axis=1)``).
+
+    Turbines abreast (equal x′) are tied, and numpy's argsort is not stable for equal keys: its
+    SIMD sort depends on the CPU. Under GCH, cc and yawed turbopark the order among them
+    changes the result, so the order of *this* process's numpy is what makes wakesteer give
+    the numbers FLORIS gives on this machine (docs/case-format.md, "Turbines abreast")."""
+    coordinates = np.array([np.array([x, y, z]) for x, y, z in zip(layout_x, layout_y, hub_heights)])
+    wind_directions = np.asarray(wind_directions, dtype=np.float64)
+    # FLORIS's `wind_delta`, `cosd`, `sind` and `rotate_coordinates_rel_west` (x only), op by op.
+    deviation = (wind_directions - 270) % 360
+    deviation = np.reshape(deviation, (len(wind_directions), 1))
+    x_coordinates, y_coordinates, _ = coordinates.T
+    x_center = (np.min(x_coordinates) + np.max(x_coordinates)) / 2
+    y_center = (np.min(y_coordinates) + np.max(y_coordinates)) / 2
+    x_offset = x_coordinates - x_center
+    y_offset = y_coordinates - y_center
+    x = (x_offset * np.cos(np.radians(deviation)) - y_offset * np.sin(np.radians(deviation))
+         + x_center)
+    return np.ascontiguousarray(x.argsort(axis=1), dtype=np.int64)
 
 
 def _wind_data_kind(wind_data: Any) -> str:
@@ -491,10 +516,17 @@ class FlorisModel:
     # ---- running ----
 
     def run(self) -> None:
-        """Solves every condition (in parallel, the GIL released) at its set-points."""
+        """Solves every condition (in parallel, the GIL released) at its set-points, turbines
+        abreast in FLORIS's order (:func:`floris_solve_order`)."""
         self._results = self._core.run(
-            self._wd, self._ws, self._ti, np.ascontiguousarray(self._yaw), *self._setpoint_arrays()
+            self._wd, self._ws, self._ti, np.ascontiguousarray(self._yaw), *self._setpoint_arrays(),
+            solve_order=self._solve_order(),
         )
+
+    def _solve_order(self, wind_directions=None) -> np.ndarray:
+        """FLORIS's turbine order for ``wind_directions`` (default: the model's conditions)."""
+        wd = self._wd if wind_directions is None else wind_directions
+        return floris_solve_order(self.layout_x, self.layout_y, self._core.hub_heights, wd)
 
     def _setpoint_arrays(self) -> tuple:
         """(power set-points, helix flags, AWC amplitudes) for the Rust core, each None at
@@ -601,6 +633,7 @@ class FlorisModel:
         return self._core.sample_points(
             self._wd, self._ws, self._ti, np.ascontiguousarray(self._yaw),
             _floats1("x", x), _floats1("y", y), _floats1("z", z), *self._setpoint_arrays(),
+            solve_order=self._solve_order(),
         )
 
     def sample_ti_at_points(self, x, y, z) -> np.ndarray:
@@ -612,7 +645,7 @@ class FlorisModel:
         return self._core.sample_points(
             self._wd, self._ws, self._ti, np.ascontiguousarray(self._yaw),
             _floats1("x", x), _floats1("y", y), _floats1("z", z), *self._setpoint_arrays(),
-            turbulence_intensity=True,
+            turbulence_intensity=True, solve_order=self._solve_order(),
         )
 
     def sample_velocity_deficit_profiles(self, direction="cross-stream", downstream_dists=None,
@@ -728,6 +761,8 @@ class FlorisModel:
             None if power is None else np.ascontiguousarray(power[k]),
             None if helix is None else np.ascontiguousarray(helix[k]),
             None if amplitudes is None else np.ascontiguousarray(amplitudes[k]),
+            # FLORIS solves a plane on a copy holding findex k alone (`set_for_viz`).
+            solve_order=self._solve_order(self._wd[k:k + 1])[0].tolist(),
         )
         c = np.full(len(u), float(coordinate))
         if normal == "z":
@@ -765,7 +800,8 @@ class FlorisModel:
             wake[key] = False
         no_wake = _wakesteer.Core(json.dumps(config), self._dir)
         self._results = no_wake.run(
-            self._wd, self._ws, self._ti, np.ascontiguousarray(self._yaw), *self._setpoint_arrays()
+            self._wd, self._ws, self._ti, np.ascontiguousarray(self._yaw), *self._setpoint_arrays(),
+            solve_order=self._solve_order(),
         )
 
     # ---- properties ----

@@ -13,7 +13,32 @@ import numpy as np
 from . import _wakesteer
 from ._errors import UnsupportedError
 
-__all__ = ["YawOptimizationSR", "brute_force", "serial_refine", "yaw_table", "OptimizationResult"]
+__all__ = [
+    "YawOptimizationSR",
+    "brute_force",
+    "serial_refine",
+    "yaw_table",
+    "OptimizationResult",
+    "floris_visiting_order",
+]
+
+
+def floris_visiting_order(layout_x, layout_y, wind_directions) -> np.ndarray:
+    """The order FLORIS 4.7's ``YawOptimizationSR`` visits the turbines in, per wind direction
+    (its ``turbines_ordered_array_subset``, n_findex × n_turbines): ``np.argsort`` of the
+    rotated x, computed as its ``_get_turbine_orders`` computes it, in this process. numpy's
+    argsort is not stable for the ties of turbines abreast and depends on the CPU, so this is
+    FLORIS's order on this machine (docs/case-format.md, "Turbines abreast")."""
+    layout_x = np.asarray(layout_x, dtype=np.float64)
+    layout_y = np.asarray(layout_y, dtype=np.float64)
+    turbines_ordered_array = []
+    for wd in np.asarray(wind_directions, dtype=np.float64):
+        layout_x_rot = (
+            np.cos((wd - 270.0) * np.pi / 180.0) * layout_x
+            - np.sin((wd - 270.0) * np.pi / 180.0) * layout_y
+        )
+        turbines_ordered_array.append(np.argsort(layout_x_rot))
+    return np.ascontiguousarray(np.vstack(turbines_ordered_array), dtype=np.int64)
 
 
 def _bounds(value, name: str) -> np.ndarray:
@@ -56,7 +81,12 @@ def _yaw_only(fmodel, what: str) -> None:
 
 
 def _optimize(fmodel, method: str, minimum_yaw_angle, maximum_yaw_angle, **settings) -> OptimizationResult:
+    """floris-core's optimum of every condition, every solve with turbines abreast in FLORIS's
+    order and Serial-Refine visiting them in FLORIS's order (both from this process's numpy)."""
     _yaw_only(fmodel, "yaw optimisation")
+    if method == "serial-refine":
+        settings["visiting_order"] = floris_visiting_order(
+            fmodel.layout_x, fmodel.layout_y, fmodel.wind_directions)
     yaw, p_opt, p_base, centres, evaluations = _wakesteer.optimize_yaw(
         fmodel._core,
         fmodel.wind_directions,
@@ -65,6 +95,7 @@ def _optimize(fmodel, method: str, minimum_yaw_angle, maximum_yaw_angle, **setti
         method,
         _bounds(minimum_yaw_angle, "minimum_yaw_angle"),
         _bounds(maximum_yaw_angle, "maximum_yaw_angle"),
+        solve_order=fmodel._solve_order(),
         **settings,
     )
     return OptimizationResult(
