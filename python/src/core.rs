@@ -22,6 +22,7 @@ use rayon::prelude::*;
 
 use crate::errors::{Kind, RustError, detached};
 use crate::pool;
+use crate::view::count_solves;
 
 /// A FLORIS v4 farm and wake model, prepared for evaluation (the Rust half of
 /// `wakesteer.FlorisModel`).
@@ -551,6 +552,7 @@ impl Core {
                 Ok(out)
             })
         })?;
+        count_solves(n);
         let field = |f: fn(&floris_core::TurbineResult) -> f64| -> PyResult<_> {
             let v: Vec<f64> = results
                 .iter()
@@ -641,6 +643,7 @@ impl Core {
                 Ok(out)
             })
         })?;
+        count_solves(n);
         PyArray1::from_vec(py, rows.concat()).reshape([n, np])
     }
 
@@ -738,6 +741,7 @@ impl Core {
             )?;
             let resolution = (res1, res2);
             let bounds = (bounds1, bounds2);
+            count_solves(1);
             let plane = pool::install(|| {
                 if setpoints.any() {
                     // One row: the findex's own set-points.

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import os
 import pickle
 
 import numpy as np
@@ -86,9 +87,11 @@ def test_unsupported_floris_features_raise_not_implemented_naming_them(classic_c
     ]:
         with pytest.raises(wakesteer.UnsupportedError, match=name):
             m.set(**kwargs)
-    for name in ("get_plane_of_points", "get_farm_AVP", "core"):
+    for name in ("get_plane_of_points", "get_turbine_grid_TIs", "get_turbine_sector_average_TI"):
         with pytest.raises(NotImplementedError, match=name):
-            getattr(m, name)
+            getattr(m, name)()
+    with pytest.raises(NotImplementedError, match=r"core\.steady_state_atmospheric_condition"):
+        m.core.steady_state_atmospheric_condition()
     with pytest.raises(AttributeError):
         m.no_such_method
     with pytest.raises(wakesteer.UnsupportedError, match="wind_veer"):
@@ -101,11 +104,11 @@ def test_a_rust_panic_is_an_internal_error_not_a_base_exception():
     assert isinstance(e.value, Exception)
 
 
-def test_models_pickle_and_copy_with_their_state(classic_config):
+def test_models_pickle_and_deepcopy_with_their_state(classic_config):
     m = model(classic_config)
     m.set(yaw_angles=np.tile([20.0, 5.0, 0.0], (4, 1)), layout_y=[0.0, 30.0, 60.0])
     m.run()
-    for other in (pickle.loads(pickle.dumps(m)), m.copy()):
+    for other in (pickle.loads(pickle.dumps(m)), copy.deepcopy(m)):
         np.testing.assert_array_equal(other.get_turbine_powers(), m.get_turbine_powers())
         other.run()
         np.testing.assert_array_equal(other.get_turbine_powers(), m.get_turbine_powers())
@@ -124,3 +127,51 @@ def test_the_thread_pool_size_does_not_change_results(classic_config):
     finally:
         wakesteer.set_num_threads(0)
     assert wakesteer.get_num_threads() >= 1
+
+
+def _farm_power_at(direction):
+    m = wakesteer.FlorisModel(EXAMPLES / "inputs" / "gch.yaml")
+    m.set(wind_directions=[direction] * 4, wind_speeds=[8.0] * 4, turbulence_intensities=[0.06] * 4)
+    m.run()
+    return m.get_farm_power().tolist()
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="needs fork()")
+def test_forked_workers_solve_after_the_parent_did():
+    """A fork()ed child has none of the parent's Rust pool threads (waiting on them hung
+    FLORIS's multiprocessing layout optimiser): the package gives it a pool of its own."""
+    import multiprocessing
+
+    here = [_farm_power_at(d) for d in (270.0, 275.0)]  # the parent's pool is running
+    with multiprocessing.get_context("fork").Pool(2) as pool:
+        there = pool.map_async(_farm_power_at, [270.0, 275.0]).get(timeout=300)
+    assert there == here
+
+
+def test_floris_stays_optional():
+    """Without FLORIS importable the models subclass nothing and still run (the uncertain
+    model's composition included); `core.state` is wakesteer's enum with FLORIS's names."""
+    script = f"""
+import sys
+class NoFloris:
+    def find_spec(self, name, path=None, target=None):
+        if name == "floris" or name.startswith("floris."):
+            raise ModuleNotFoundError(name)
+sys.meta_path.insert(0, NoFloris())
+import wakesteer
+m = wakesteer.FlorisModel({str(EXAMPLES / "inputs" / "gch.yaml")!r})
+assert wakesteer.FlorisModel.__mro__[1:] == (wakesteer.floris_config.ConfigHelpers, object), wakesteer.FlorisModel.__mro__
+m.set(wind_directions=[270.0], wind_speeds=[8.0], turbulence_intensities=[0.06])
+m.run()
+assert m.core.state.name == "USED" and "floris" not in sys.modules
+u = wakesteer.UncertainFlorisModel(m)
+u.run()
+assert u.get_farm_power()[0] > m.get_farm_power()[0]  # the row at 270 deg is less waked on average
+print("ok", m.get_farm_power()[0])
+"""
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.startswith("ok")
