@@ -145,7 +145,8 @@ SR_CASES = [(model, 3, spacing) for model in ("gch", "cc") for spacing in ((7.0,
 def test_serial_refine_on_abreast_grids_matches_floris(model, side, spacing):
     """FLORIS's YawOptimizationSR and wakesteer's beside it: wakesteer visits the turbines in
     FLORIS's order (`turbines_ordered_array_subset`, computed here the same way), and the
-    optima's farm powers agree to 1e-9 (compared on power, not yaw angles)."""
+    optima's farm powers agree to 1e-9 (compared on power, not yaw angles); so do those of
+    FLORIS's optimiser run on wakesteer's model."""
     cfg = grid_config(model, side, spacing, SR_DIRECTIONS_DEG)
     ff, wf = floris.FlorisModel(copy.deepcopy(cfg)), wakesteer.FlorisModel(copy.deepcopy(cfg))
     theirs = YawOptimizationSR(ff, minimum_yaw_angle=-25.0, maximum_yaw_angle=25.0, Ny_passes=[5, 4])
@@ -157,6 +158,10 @@ def test_serial_refine_on_abreast_grids_matches_floris(model, side, spacing):
                                           Ny_passes=[5, 4]).optimize()
     assert relative(df_ours["farm_power_opt"], df_theirs["farm_power_opt"], 1.0) <= RTOL
     assert relative(df_ours["farm_power_baseline"], df_theirs["farm_power_baseline"], 1.0) <= RTOL
+    # FLORIS's own YawOptimizationSR on wakesteer's model: its every run() in FLORIS's order.
+    df_tool = YawOptimizationSR(wf, minimum_yaw_angle=-25.0, maximum_yaw_angle=25.0,
+                                Ny_passes=[5, 4]).optimize(print_progress=False)
+    assert relative(df_tool["farm_power_opt"], df_theirs["farm_power_opt"], 1.0) <= RTOL
 
 
 def test_bad_orders_are_typed_errors():

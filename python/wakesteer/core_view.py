@@ -358,7 +358,8 @@ def grid_arrays(model) -> dict:
         "wind_directions": wd,
         "turbine_diameters": core.rotor_diameters,
         "sorted_indices": sorted_indices,
-        "sorted_coord_indices": x.argsort(axis=1),
+        # The order wakesteer solves in: numpy's argsort of FLORIS's x', computed as FLORIS does.
+        "sorted_coord_indices": model._solve_order(),
         "unsorted_indices": sorted_indices.argsort(axis=1),
         "x_sorted": np.take_along_axis(gx, sorted_indices, axis=1),
         "y_sorted": np.take_along_axis(gy, sorted_indices, axis=1),
