@@ -7,7 +7,7 @@
 use std::path::Path;
 use std::sync::Arc;
 
-use floris_core::flow::HeterogeneousInflow;
+use floris_core::flow::{HeterogeneousDirection, HeterogeneousInflow};
 use floris_core::input::from_floris_yaml;
 use floris_core::solver::Setpoints;
 use floris_core::turbine::AwcMode;
@@ -38,7 +38,24 @@ pub struct Core {
     initial: Vec<FlowConditions>,
     /// FLORIS's `heterogeneous_inflow_config`: one multiplier row per findex, or one for all.
     pub(crate) inflow: Option<Arc<HeterogeneousInflow>>,
+    /// wakesteer's `heterogeneous_inflow_config.wind_direction_offsets` (beyond FLORIS): one
+    /// row per findex, or one for all.
+    pub(crate) direction: Option<Arc<HeterogeneousDirection>>,
     name: String,
+}
+
+/// The row of a per-findex map (`rows` of them, named `key`) for findex `k` of `n_findex`:
+/// FLORIS's one row per findex, or a single row for every findex.
+fn findex_row(rows: usize, key: &str, k: usize, n_findex: usize) -> Result<usize, RustError> {
+    if rows != 1 && rows != n_findex {
+        return Err(RustError::new(
+            Kind::Input,
+            format!(
+                "heterogeneous_inflow_config.{key} has {rows} rows, expected n_findex = {n_findex} (or 1 for every findex)"
+            ),
+        ));
+    }
+    Ok(if rows == 1 { 0 } else { k })
 }
 
 /// The flat contents of a contiguous 1-D array.
@@ -149,16 +166,21 @@ impl Core {
         let Some(map) = &self.inflow else {
             return Ok(None);
         };
-        let rows = map.rows();
-        if rows != 1 && rows != n_findex {
-            return Err(RustError::new(
-                Kind::Input,
-                format!(
-                    "heterogeneous_inflow_config.speed_multipliers has {rows} rows, expected n_findex = {n_findex} (or 1 for every findex)"
-                ),
-            ));
-        }
-        Ok(Some((map.clone(), if rows == 1 { 0 } else { k })))
+        let row = findex_row(map.rows(), "speed_multipliers", k, n_findex)?;
+        Ok(Some((map.clone(), row)))
+    }
+
+    /// The direction field's row for findex `k` of `n_findex`, as [`Self::inflow_row`].
+    fn direction_row(
+        &self,
+        k: usize,
+        n_findex: usize,
+    ) -> Result<Option<(Arc<HeterogeneousDirection>, usize)>, RustError> {
+        let Some(map) = &self.direction else {
+            return Ok(None);
+        };
+        let row = findex_row(map.rows(), "wind_direction_offsets", k, n_findex)?;
+        Ok(Some((map.clone(), row)))
     }
 
     /// Sets `ev` to findex `k` of `n_findex`: its heterogeneous inflow row, then its conditions,
@@ -173,6 +195,9 @@ impl Core {
     ) -> Result<(), RustError> {
         if self.inflow.is_some() {
             ev.set_heterogeneous_inflow(self.inflow_row(k, n_findex)?)?;
+        }
+        if self.direction.is_some() {
+            ev.set_heterogeneous_direction(self.direction_row(k, n_findex)?)?;
         }
         ev.set_conditions_in_order(conditions, solve_order)?;
         Ok(())
@@ -199,8 +224,9 @@ impl Core {
         let nt = self.farm.len();
         let template = FarmEvaluator::new(&self.farm, &self.model)?;
         let n = conditions.len();
-        // The map's shape is checked once, before the parallel loop.
+        // The maps' shapes are checked once, before the parallel loop.
         self.inflow_row(0, n)?;
+        self.direction_row(0, n)?;
         pool::install(|| {
             (0..n)
                 .into_par_iter()
@@ -346,6 +372,7 @@ impl Core {
                 base,
                 initial: case.conditions,
                 inflow: case.heterogeneous_inflow,
+                direction: case.heterogeneous_direction,
                 name: case.name,
             })
         })

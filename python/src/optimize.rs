@@ -171,11 +171,11 @@ pub fn yaw_table(
 ) -> PyResult<String> {
     let core: &Core = &core;
     let nt = core.farm.len();
-    if core.inflow.is_some() {
+    if core.inflow.is_some() || core.direction.is_some() {
         // A table sweeps conditions the map has no multiplier rows for (as `wakesteer table`).
         return Err(RustError::new(
             Kind::Unsupported,
-            "yaw_table with a heterogeneous_inflow_config is not supported: its multiplier rows belong to the model's findex conditions",
+            "yaw_table with a heterogeneous_inflow_config is not supported: its multiplier (or direction offset) rows belong to the model's findex conditions",
         )
         .into_py(py));
     }

@@ -180,3 +180,38 @@ fn cc_and_turbopark_solves_do_not_allocate() {
         );
     }
 }
+
+#[test]
+fn curved_wakes_do_not_allocate() {
+    // A heterogeneous wind direction: the centrelines are traced in set_conditions, the solve
+    // along them allocates nothing.
+    use floris_core::flow::{HeterogeneousDirection, InterpMethod};
+    let t = library::turbine("dtu_10MW").unwrap();
+    let d = t.rotor_diameter_m;
+    let x: Vec<f64> = (0..16).map(|k| (k / 4) as f64 * 6.0 * d).collect();
+    let y: Vec<f64> = (0..16).map(|k| (k % 4) as f64 * 4.0 * d).collect();
+    let farm = Farm::new(x, y, t).unwrap();
+    let field = HeterogeneousDirection::new(
+        vec![-5000.0, 9000.0, -5000.0, 9000.0],
+        vec![-5000.0, -5000.0, 9000.0, 9000.0],
+        vec![vec![-6.0, 10.0, -2.0, 14.0]],
+        InterpMethod::Linear,
+    )
+    .unwrap();
+    let mut ev = FarmEvaluator::new(&farm, &FarmModel::default()).unwrap();
+    ev.set_heterogeneous_direction(Some((std::sync::Arc::new(field), 0)))
+        .unwrap();
+    ev.set_conditions(&FlowConditions::default()).unwrap();
+    let mut out = FarmResult::default();
+    let mut yaw = vec![0.0; 16];
+    ev.evaluate(&yaw, &mut out).unwrap();
+    let before = allocations();
+    for step in 0..20 {
+        yaw.iter_mut()
+            .enumerate()
+            .for_each(|(k, v)| *v = ((k + step) % 7) as f64 * 4.0 - 12.0);
+        ev.evaluate(&yaw, &mut out).unwrap();
+        ev.farm_power_w(&yaw).unwrap();
+    }
+    assert_eq!(allocations() - before, 0, "allocations on the curved path");
+}

@@ -97,11 +97,11 @@ pub fn run(args: Args) -> Result<()> {
         "table rows",
         wakesteer::limits::MAX_TABLE_CONDITIONS,
     )?;
-    if case.heterogeneous_inflow.is_some() {
+    if case.heterogeneous_inflow.is_some() || case.heterogeneous_direction.is_some() {
         bail!(
             "a yaw table sweeps conditions the case does not list, and the case's \
-             heterogeneous_inflow_config gives multipliers only for its own conditions: \
-             remove it to build a table"
+             heterogeneous_inflow_config gives multipliers (or direction offsets) only for its \
+             own conditions: remove it to build a table"
         );
     }
     let base = case.conditions.first().copied().unwrap_or_default();

@@ -48,6 +48,26 @@ impl HeterogeneousInflow {
         speed_multipliers: Vec<Vec<f64>>,
         method: InterpMethod,
     ) -> Result<Self> {
+        Self::with_values(
+            "speed_multipliers",
+            x_m,
+            y_m,
+            z_m,
+            speed_multipliers,
+            method,
+        )
+    }
+
+    /// [`Self::new`] for rows of any values at the points, named `values_key` in errors (the
+    /// speed multipliers, or [`super::HeterogeneousDirection`]'s direction offsets).
+    pub(crate) fn with_values(
+        values_key: &str,
+        x_m: Vec<f64>,
+        y_m: Vec<f64>,
+        z_m: Option<Vec<f64>>,
+        speed_multipliers: Vec<Vec<f64>>,
+        method: InterpMethod,
+    ) -> Result<Self> {
         const F: &str = "flow_field.heterogeneous_inflow_config";
         let n = x_m.len();
         let dim = if z_m.is_some() { 3 } else { 2 };
@@ -69,7 +89,7 @@ impl HeterogeneousInflow {
         }
         if speed_multipliers.is_empty() {
             return Err(FlorisError::WrongLength {
-                field: format!("{F}.speed_multipliers"),
+                field: format!("{F}.{values_key}"),
                 expected: 1,
                 got: 0,
             });
@@ -77,13 +97,13 @@ impl HeterogeneousInflow {
         for (r, row) in speed_multipliers.iter().enumerate() {
             if row.len() != n {
                 return Err(FlorisError::WrongLength {
-                    field: format!("{F}.speed_multipliers[{r}]"),
+                    field: format!("{F}.{values_key}[{r}]"),
                     expected: n,
                     got: row.len(),
                 });
             }
             for (k, &m) in row.iter().enumerate() {
-                finite(&format!("{F}.speed_multipliers[{r}][{k}]"), m)?;
+                finite(&format!("{F}.{values_key}[{r}][{k}]"), m)?;
             }
         }
         let mut points = Vec::with_capacity(n);
@@ -134,6 +154,13 @@ impl HeterogeneousInflow {
 
     /// The speed multiplier of row `row` at ground-frame point `(x, y, z)`.
     pub fn speed_up(&self, row: usize, x_m: f64, y_m: f64, z_m: f64) -> f64 {
+        // Outside the hull: the free stream.
+        self.value_at(row, x_m, y_m, z_m).unwrap_or(1.0)
+    }
+
+    /// Row `row`'s values interpolated at ground-frame point `(x, y, z)`; `None` outside the
+    /// hull of the points (linear interpolation).
+    pub(crate) fn value_at(&self, row: usize, x_m: f64, y_m: f64, z_m: f64) -> Option<f64> {
         let values = &self.speed_multipliers[row];
         let p = [x_m, y_m, if self.dim == 3 { z_m } else { 0.0 }];
         match self.method {
@@ -145,17 +172,16 @@ impl HeterogeneousInflow {
                         best = (d, k);
                     }
                 }
-                values[best.1]
+                Some(values[best.1])
             }
             InterpMethod::Linear => {
                 let d = self.dim;
                 for s in &self.simplices {
                     if let Some(b) = barycentric(&self.points, &s[..=d], &p, d) {
-                        return (0..=d).map(|a| b[a] * values[s[a]]).sum();
+                        return Some((0..=d).map(|a| b[a] * values[s[a]]).sum());
                     }
                 }
-                // Outside the hull: the free stream.
-                1.0
+                None
             }
         }
     }

@@ -1,7 +1,9 @@
-//! Flow conditions: the free stream one farm evaluation sees, and heterogeneous inflow maps
-//! ([`heterogeneous`]).
+//! Flow conditions: the free stream one farm evaluation sees, heterogeneous inflow maps
+//! ([`heterogeneous`]) and heterogeneous wind direction ([`direction`]).
 
+pub mod direction;
 pub mod heterogeneous;
+pub use direction::HeterogeneousDirection;
 pub use heterogeneous::{HeterogeneousInflow, InterpMethod};
 
 use crate::error::{FlorisError, Result, finite, non_negative, positive};

@@ -374,7 +374,7 @@ pub fn from_floris_yaml(text: &str, dir: &Path) -> Result<Case> {
         ],
         model.takes_wind_veer(),
     )?;
-    let heterogeneous_inflow =
+    let (heterogeneous_inflow, heterogeneous_direction) =
         heterogeneous_inflow(f.heterogeneous_inflow_config.as_ref(), conditions.len())?;
     Ok(Case {
         name: input.name.unwrap_or_else(|| "FLORIS input".into()),
@@ -384,6 +384,7 @@ pub fn from_floris_yaml(text: &str, dir: &Path) -> Result<Case> {
         conditions,
         rows: None,
         heterogeneous_inflow,
+        heterogeneous_direction,
         solve_order: None,
     })
 }
@@ -430,26 +431,32 @@ fn multidim_conditions(v: Option<&Value>) -> Result<Option<BTreeMap<String, f64>
     Ok(Some(out))
 }
 
-/// FLORIS's `heterogeneous_inflow_config` block.
+/// FLORIS's `heterogeneous_inflow_config` block, with wakesteer's `wind_direction_offsets`
+/// (deg; a heterogeneous wind direction, which FLORIS 4.7 does not have).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct HeterogeneousInflowConfig {
-    speed_multipliers: Vec<Vec<f64>>,
+    speed_multipliers: Option<Vec<Vec<f64>>>,
+    wind_direction_offsets: Option<Vec<Vec<f64>>>,
     x: Vec<f64>,
     y: Vec<f64>,
     z: Option<Vec<f64>>,
     interp_method: Option<String>,
 }
 
-/// `flow_field.heterogeneous_inflow_config`: the map, with one multiplier row per condition
-/// (FLORIS's rule) or one row for every condition.
-fn heterogeneous_inflow(
-    v: Option<&Value>,
-    n_conditions: usize,
-) -> Result<Option<std::sync::Arc<crate::flow::HeterogeneousInflow>>> {
-    use crate::flow::{HeterogeneousInflow, InterpMethod};
+/// The heterogeneous speed map and direction field of a case.
+type HeterogeneousMaps = (
+    Option<std::sync::Arc<crate::flow::HeterogeneousInflow>>,
+    Option<std::sync::Arc<crate::flow::HeterogeneousDirection>>,
+);
+
+/// `flow_field.heterogeneous_inflow_config`: the speed map and the direction field, each with
+/// one row per condition (FLORIS's rule) or one row for every condition. At least one of
+/// `speed_multipliers` and `wind_direction_offsets`; the offsets take the points' x and y.
+fn heterogeneous_inflow(v: Option<&Value>, n_conditions: usize) -> Result<HeterogeneousMaps> {
+    use crate::flow::{HeterogeneousDirection, HeterogeneousInflow, InterpMethod};
     let Some(v) = v.filter(|v| !v.is_null()) else {
-        return Ok(None);
+        return Ok((None, None));
     };
     let c: HeterogeneousInflowConfig =
         serde_path_to_error::deserialize(v.clone()).map_err(|e| {
@@ -471,19 +478,48 @@ fn heterogeneous_inflow(
             ));
         }
     };
-    let rows = c.speed_multipliers.len();
-    if rows != 1 && rows != n_conditions {
+    for (key, rows) in [
+        (
+            "speed_multipliers",
+            c.speed_multipliers.as_ref().map(Vec::len),
+        ),
+        (
+            "wind_direction_offsets",
+            c.wind_direction_offsets.as_ref().map(Vec::len),
+        ),
+    ] {
+        if let Some(rows) = rows
+            && rows != 1
+            && rows != n_conditions
+        {
+            return Err(FlorisError::WrongLength {
+                field: format!("flow_field.heterogeneous_inflow_config.{key}"),
+                expected: n_conditions,
+                got: rows,
+            });
+        }
+    }
+    if c.speed_multipliers.is_none() && c.wind_direction_offsets.is_none() {
         return Err(FlorisError::WrongLength {
             field: "flow_field.heterogeneous_inflow_config.speed_multipliers".into(),
             expected: n_conditions,
-            got: rows,
+            got: 0,
         });
     }
-    Ok(Some(std::sync::Arc::new(HeterogeneousInflow::new(
-        c.x,
-        c.y,
-        c.z,
-        c.speed_multipliers,
-        method,
-    )?)))
+    let direction = match c.wind_direction_offsets {
+        Some(offsets) => Some(std::sync::Arc::new(HeterogeneousDirection::new(
+            c.x.clone(),
+            c.y.clone(),
+            offsets,
+            method,
+        )?)),
+        None => None,
+    };
+    let speed = match c.speed_multipliers {
+        Some(m) => Some(std::sync::Arc::new(HeterogeneousInflow::new(
+            c.x, c.y, c.z, m, method,
+        )?)),
+        None => None,
+    };
+    Ok((speed, direction))
 }

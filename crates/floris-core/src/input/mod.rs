@@ -14,7 +14,7 @@ use crate::error::{FlorisError, Result};
 use crate::farm::Farm;
 use std::sync::Arc;
 
-use crate::flow::{FlowConditions, HeterogeneousInflow};
+use crate::flow::{FlowConditions, HeterogeneousDirection, HeterogeneousInflow};
 use crate::solver::{FarmEvaluator, FarmModel};
 
 pub use floris_yaml::from_floris_yaml;
@@ -39,6 +39,9 @@ pub struct Case {
     /// FLORIS's `heterogeneous_inflow_config`: one multiplier row per condition (or one row
     /// for all).
     pub heterogeneous_inflow: Option<Arc<HeterogeneousInflow>>,
+    /// wakesteer's `heterogeneous_inflow_config.wind_direction_offsets`: a heterogeneous wind
+    /// direction (one row per condition, or one for all), beyond FLORIS.
+    pub heterogeneous_direction: Option<Arc<HeterogeneousDirection>>,
     /// The order the turbines are solved in per condition (input indices, upstream first; one
     /// order per condition, or one for all), e.g. FLORIS's `sorted_coord_indices`; `None`: the
     /// default rule (ascending x′, abreast turbines in input order). See
@@ -57,6 +60,9 @@ impl Case {
             reason: "index past the case's conditions",
         })?;
         ev.set_heterogeneous_inflow(self.inflow_row(k))?;
+        if self.heterogeneous_direction.is_some() {
+            ev.set_heterogeneous_direction(self.direction_row(k))?;
+        }
         ev.set_conditions_in_order(cond, self.solve_order_of(k))
             .map_err(|e| match e {
                 FlorisError::InvalidValue {
@@ -86,6 +92,13 @@ impl Case {
         self.solve_order
             .as_ref()
             .map(|o| if o.len() == 1 { &o[0][..] } else { &o[k][..] })
+    }
+
+    /// The direction field and its row for condition `k` (`None` without one).
+    pub fn direction_row(&self, k: usize) -> Option<(Arc<HeterogeneousDirection>, usize)> {
+        self.heterogeneous_direction
+            .as_ref()
+            .map(|m| (m.clone(), if m.rows() == 1 { 0 } else { k }))
     }
 
     /// The heterogeneous inflow map and its row for condition `k` (`None` without a map).

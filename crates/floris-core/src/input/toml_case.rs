@@ -309,6 +309,7 @@ pub fn from_toml_table(table: &toml::Table, dir: &Path) -> Result<Case> {
         yaw_deg,
         rows,
         heterogeneous_inflow: None,
+        heterogeneous_direction: None,
         solve_order,
     })
 }

@@ -277,6 +277,7 @@ impl FarmEvaluator {
             self.layout.x_mean_m[i] = numpy_mean_of_copies(self.layout.x_m[i], np);
         }
         self.apply_heterogeneous_inflow();
+        self.prepare_curved_wakes();
         self.model
             .wake
             .deflection

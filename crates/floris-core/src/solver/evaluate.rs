@@ -155,6 +155,10 @@ impl FarmEvaluator {
     pub(super) fn solve(&mut self, yaw_deg: &[f64], cond: &FlowConditions) {
         self.checkpoints.forget();
         match self.model.solver() {
+            SolverKind::Sequential if self.curved.active => {
+                self.reset_rows(cond);
+                self.solve_curved(yaw_deg, cond);
+            }
             SolverKind::Sequential => {
                 self.reset_rows(cond);
                 self.solve_turbines_from(0, yaw_deg, cond, false);
@@ -170,7 +174,9 @@ impl FarmEvaluator {
     /// solvers keep no checkpoints and solve afresh (the same bits).
     fn solve_reusing_prefix(&mut self, yaw_deg: &[f64], cond: &FlowConditions) {
         match self.model.solver() {
-            SolverKind::Sequential => self.solve_sequential_reusing_prefix(yaw_deg, cond),
+            SolverKind::Sequential if !self.curved.active => {
+                self.solve_sequential_reusing_prefix(yaw_deg, cond)
+            }
             _ => self.solve(yaw_deg, cond),
         }
     }

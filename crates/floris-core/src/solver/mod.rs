@@ -51,6 +51,7 @@ mod batch;
 mod cc;
 mod cc_flow;
 mod conditions;
+mod curved;
 mod empirical_gauss;
 mod evaluate;
 mod gch_terms;
@@ -64,6 +65,7 @@ mod turbopark;
 
 pub use batch::{evaluate, evaluate_many, farm_power_many};
 pub use conditions::SOLVE_ORDER_TOLERANCE_M;
+pub use curved::STEPS_PER_DIAMETER;
 pub use evaluate::{FarmResult, TurbineResult};
 pub use model::FarmModel;
 pub use planes::{FlowPlane, HorizontalPlane, PlaneBounds, PlaneNormal};
@@ -108,6 +110,8 @@ pub struct FarmEvaluator {
     cc: cc::CcState,
     /// `turbopark_solver`'s reaches and widths (empty for the other models).
     turbopark: turbopark::TurboparkState,
+    /// A heterogeneous wind direction and the wakes' centrelines in it (`curved`).
+    curved: curved::CurvedWakes,
 }
 
 /// The solve's values per sorted turbine (index i) and per rotor point (index `i·n² + q`).
@@ -264,6 +268,7 @@ impl FarmEvaluator {
             mixing_factor: vec![0.0; if model.is_empirical_gauss() { n * n } else { 0 }],
             cc: cc::CcState::new(model, n, np),
             turbopark: turbopark::TurboparkState::new(model, n, np),
+            curved: curved::CurvedWakes::default(),
         })
     }
 

@@ -67,6 +67,13 @@ impl FarmEvaluator {
                 hint: "flow sampling (points, planes, wake centres from the flow) has no form for turbopark, whose deficit is an integral over each rotor (FLORIS 4.7 has no flow solver for it either); turbine results are available",
             });
         }
+        if self.curved.active {
+            return Err(FlorisError::Unsupported {
+                option: "flow_field.heterogeneous_inflow_config.wind_direction_offsets".into(),
+                value: "(a direction field)".into(),
+                hint: "flow sampling (points, planes, wake centres from the flow) does not yet follow curved wakes; turbine results do",
+            });
+        }
         self.solve(yaw_deg, cond);
         let floris_grid =
             self.model.grid == RotorGrid::Turbine && self.model.turbine_grid_points == 3;
