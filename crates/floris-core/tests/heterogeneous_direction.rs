@@ -136,10 +136,12 @@ fn a_uniform_turn_is_the_solve_at_the_turned_direction() {
     println!("uniform turn: worst power deviation from the turned solve {worst:.2e}");
 }
 
-/// Turbine 0 at the origin, wd 270 (wind frame = ground frame): its centreline against
-/// `exact(x)` at every metre to 20 D; returns the worst deviation (m).
-fn centreline_error(field: Arc<HeterogeneousDirection>, exact: impl Fn(f64) -> f64) -> f64 {
+/// Turbine 0 at the origin, wd 270 (wind frame = ground frame), under the offset
+/// `a + bx·x + by·y` (deg): its centreline against `exact(x)` at every metre to 20 D, within
+/// 1 cm (linear interpolation between samples D/8 apart errs by h²/8·|y''|, ~6 mm here).
+fn assert_centreline(what: &str, (a, bx, by): (f64, f64, f64), exact: impl Fn(f64) -> f64) {
     let farm = farm(vec![0.0, 20.0 * D], vec![0.0, 0.0]);
+    let field = linear_field(a, bx, by, 3000.0);
     let (_, ev) = solve(
         &farm,
         &FarmModel::default(),
@@ -147,25 +149,30 @@ fn centreline_error(field: Arc<HeterogeneousDirection>, exact: impl Fn(f64) -> f
         270.0,
         &[0.0, 0.0],
     );
-    (0..=(20.0 * D) as usize)
+    let e = (0..=(20.0 * D) as usize)
         .map(|x| {
             let x = x as f64;
             (ev.wake_centreline_y_m(0, x).unwrap() - exact(x)).abs()
         })
-        .fold(0.0, f64::max)
+        .fold(0.0, f64::max);
+    println!("{what}: worst centreline deviation {e:.2e} m");
+    assert!(e < 1e-2, "{what}: {e}");
+}
+
+const RAD: f64 = PI / 180.0;
+/// The direction turning downstream: 2 deg + 10 deg/km along x.
+const TURNING: (f64, f64, f64) = (2.0, 10.0 / 1000.0, 0.0);
+
+/// The analytic centreline under [`TURNING`]: heading -(A + B x) rad, so
+/// y(x) = ln(cos(A + B x) / cos A) / B.
+fn turning_centreline_m(x: f64) -> f64 {
+    let (aa, bb) = (TURNING.0 * RAD, TURNING.1 * RAD);
+    ((aa + bb * x).cos() / aa.cos()).ln() / bb
 }
 
 #[test]
 fn a_direction_turning_downstream_bends_the_wake_as_the_streamline_does() {
-    // Offset a + b x (deg): heading -(A + B x) rad, y(x) = ln(cos(A + B x) / cos A) / B.
-    let (a, b) = (2.0, 10.0 / 1000.0);
-    let (aa, bb) = (a * PI / 180.0, b * PI / 180.0);
-    let e = centreline_error(linear_field(a, b, 0.0, 3000.0), |x| {
-        ((aa + bb * x).cos() / aa.cos()).ln() / bb
-    });
-    println!("turning downstream: worst centreline deviation {e:.2e} m");
-    // Linear interpolation between samples D/8 apart: h^2/8 * |y''| ~ 6 mm here.
-    assert!(e < 1e-2, "{e}");
+    assert_centreline("turning downstream", TURNING, turning_centreline_m);
 }
 
 #[test]
@@ -173,41 +180,30 @@ fn a_direction_gradient_across_the_farm_draws_the_wakes_together() {
     // Offset a + b y (deg): phi = A + B y obeys sin(phi) = sin(phi0) exp(-B x), so
     // y(x) = (asin(sin(A) exp(-B x)) - A) / B from y(0) = 0.
     let (a, b) = (10.0, 8.0 / 1000.0);
-    let (aa, bb) = (a * PI / 180.0, b * PI / 180.0);
-    let e = centreline_error(linear_field(a, 0.0, b, 3000.0), |x| {
+    let (aa, bb) = (a * RAD, b * RAD);
+    assert_centreline("gradient across", (a, 0.0, b), |x| {
         ((aa.sin() * (-bb * x).exp()).asin() - aa) / bb
     });
-    println!("gradient across: worst centreline deviation {e:.2e} m");
-    assert!(e < 1e-2, "{e}");
 }
 
 #[test]
 fn a_rotor_on_the_bent_centreline_sits_in_the_middle_of_the_wake() {
-    // Turning downstream (as above): a rotor 10 D down the bend, on the analytic centreline,
-    // has less power than 0.3 D to either side of it (across the local flow), and those two
-    // the same power.
-    let (a, b) = (2.0, 10.0 / 1000.0);
-    let (aa, bb) = (a * PI / 180.0, b * PI / 180.0);
+    // Turning downstream: a rotor 10 D down the bend, on the analytic centreline, has less
+    // power than 0.3 D to either side of it (across the local flow), and those two the same.
     let x = 10.0 * D;
-    let yc = ((aa + bb * x).cos() / aa.cos()).ln() / bb;
-    let psi = -(aa + bb * x);
-    let power_at = |across: f64| {
-        let f = farm(
-            vec![0.0, x - across * psi.sin()],
-            vec![0.0, yc + across * psi.cos()],
-        );
-        solve(
-            &f,
-            &FarmModel::default(),
-            Some(linear_field(a, b, 0.0, 3000.0)),
-            270.0,
-            &[0.0; 2],
-        )
-        .0
-        .turbines[1]
+    let yc = turning_centreline_m(x);
+    let psi = -(TURNING.0 + TURNING.1 * x) * RAD;
+    let (a, bx, by) = TURNING;
+    let power_at = |x1: f64, y1: f64| {
+        let f = farm(vec![0.0, x1], vec![0.0, y1]);
+        let field = linear_field(a, bx, by, 3000.0);
+        solve(&f, &FarmModel::default(), Some(field), 270.0, &[0.0; 2])
+            .0
+            .turbines[1]
             .power_w
     };
-    let (centre, left, right) = (power_at(0.0), power_at(0.3 * D), power_at(-0.3 * D));
+    let across = |r: f64| power_at(x - r * psi.sin(), yc + r * psi.cos());
+    let (centre, left, right) = (across(0.0), across(0.3 * D), across(-0.3 * D));
     let asymmetry = (left - right).abs() / left;
     println!(
         "bent wake at 10 D: centre {centre:.1} W, +-0.3 D {left:.1} / {right:.1} W (asymmetry {asymmetry:.1e})"
@@ -215,19 +211,7 @@ fn a_rotor_on_the_bent_centreline_sits_in_the_middle_of_the_wake() {
     assert!(centre < left && centre < right);
     assert!(asymmetry < 1e-3, "{left} {right}");
     // Straight downstream of the turbine, the bent wake has moved off: more power there.
-    let straight = {
-        let f = farm(vec![0.0, x], vec![0.0, 0.0]);
-        solve(
-            &f,
-            &FarmModel::default(),
-            Some(linear_field(a, b, 0.0, 3000.0)),
-            270.0,
-            &[0.0; 2],
-        )
-        .0
-        .turbines[1]
-            .power_w
-    };
+    let straight = power_at(x, 0.0);
     assert!(straight > centre * 1.05, "{straight} {centre}");
 }
 
