@@ -13,6 +13,7 @@
 //! - [`scan`]: raw lidar scans from the third, and lidar-fit's estimator run on them (the
 //!   study's), so a farm's lidars drive the feedback through the same code the study tests.
 //! - [`link`]: the I/O-free server (ID mapping, one-step lag, stale estimates, safe replies).
+//! - [`clock`]: which request, estimate and scan times the link believes.
 //! - [`serve`]: the ZeroMQ loop (REP + PULL).
 //! - [`client`]: one exchange as ROSCO's `zmq_client.c` makes it (tests, demos).
 #![warn(missing_docs)]
@@ -21,6 +22,7 @@
 #![cfg_attr(not(test), warn(clippy::float_cmp))]
 
 pub mod client;
+pub mod clock;
 pub mod convention;
 pub mod estimate;
 pub mod link;
@@ -28,6 +30,7 @@ pub mod scan;
 pub mod serve;
 pub mod wire;
 
+pub use clock::{MAX_STEP_PERIODS, TimeRefusal};
 pub use convention::HeadingConvention;
 pub use estimate::Estimate;
 pub use link::{Exchange, Link, LinkConfig, LinkError};

@@ -24,11 +24,19 @@
 //!   study's estimator, fed as the study feeds it); the averaged estimate, stamped with the
 //!   scan's time, is then used as an estimate from the second socket is. Scans before the
 //!   first step, out of order, or with a non-finite time are refused.
-//! - **Bad input.** A malformed message, an unknown ID, a non-integer ID or status, or a
-//!   non-finite time, heading, vane or wind speed gets the default reply and an error in the
-//!   record, never a panic. The turbine then counts as reported with missing (NaN)
-//!   measurements, so the others are not held up (farm-controller degrades it). A message of
-//!   more (or fewer) than one frame is not ROSCO's: the default reply and an error, and the
+//! - **Time.** A request's `Time` may not lead the farm's time (the last step's) by more
+//!   than `G` = [`MAX_STEP_PERIODS`](crate::MAX_STEP_PERIODS) periods, and must continue its
+//!   turbine's clock ([`crate::clock`]: not before its last accepted time, at most `G` after
+//!   it; two requests in order restart it). A round steps only when its time is after the
+//!   last step's; one far before it means the farm's clock restarted, and the controller
+//!   (with the estimates and scan estimators) starts again as built. An estimate's or scan's
+//!   time may not lead the latest accepted request time by more than `G`.
+//! - **Bad input.** A malformed message, an unknown ID, a non-integer ID or status, a
+//!   non-finite heading, vane or wind speed, or a refused `Time` (non-finite too) gets the
+//!   default reply and an error in the record, never a panic. The turbine then counts as
+//!   reported with missing (NaN) measurements, so the others are not held up (farm-controller
+//!   degrades it; a turbine whose clock is stuck or broken does not stall the farm). A message
+//!   of more (or fewer) than one frame is not ROSCO's: the default reply and an error, and the
 //!   link is left as it was (no turbine is named by it).
 
 use std::ops::Deref;
@@ -38,6 +46,7 @@ use farm_controller::{
     TurbineMeasurement, YawTable,
 };
 
+use crate::clock::{Clocks, Round, TimeRefusal};
 use crate::convention::HeadingConvention;
 use crate::estimate::Estimate;
 use crate::scan::{ScanError, ScanEstimators, ScanMessage, ScanOutcome, ScanRefused};
@@ -82,6 +91,16 @@ pub enum LinkError {
         field: &'static str,
         /// Its value.
         value: f64,
+    },
+    /// A request's, estimate's or scan's time is not believed ([`crate::clock`]).
+    #[error("turbine {id}: time {time_s} s {refusal}")]
+    Time {
+        /// The turbine's ID.
+        id: usize,
+        /// The time sent (s).
+        time_s: f64,
+        /// Why it was refused.
+        refusal: TimeRefusal,
     },
     /// A scan message could not be read.
     #[error("malformed scan: {0}")]
@@ -153,8 +172,12 @@ pub struct Exchange {
     pub scheduled_direction_deg: f64,
     /// Why the reply is the default, if it is.
     pub error: Option<LinkError>,
-    /// Whether this request completed a time step and the controller stepped.
+    /// Whether this request completed a round and the controller stepped (a round whose time is
+    /// not after the last step's completes without a step).
     pub stepped: bool,
+    /// Whether that round found the farm's clock restarted, so that the controller (with the
+    /// estimates and scan estimators) started again as built before it stepped.
+    pub restarted: bool,
     /// Why that step was refused, if it was.
     pub step_error: Option<LinkError>,
 }
@@ -174,6 +197,7 @@ impl Exchange {
             scheduled_direction_deg: f64::NAN,
             error: None,
             stepped: false,
+            restarted: false,
             step_error: None,
         }
     }
@@ -189,6 +213,13 @@ fn single_frame<F: Deref<Target = [u8]>>(frames: &[F]) -> Result<&[u8], LinkErro
     }
 }
 
+/// What the link restarts from when the farm's clock restarts.
+#[derive(Debug, Clone)]
+struct Initial {
+    controller: FarmController,
+    scans: Option<ScanEstimators>,
+}
+
 /// The link: a farm controller and the state of every turbine's exchange.
 #[derive(Debug, Clone)]
 pub struct Link {
@@ -197,11 +228,13 @@ pub struct Link {
     measurements: Measurements,
     reported: Vec<bool>,
     finished: Vec<bool>,
-    latest_time_s: Vec<f64>,
+    clocks: Clocks,
     estimates: Vec<Option<Estimate>>,
     estimate_timeout_s: f64,
     /// The wake-centre estimators of raw scans, if the link takes them.
     scans: Option<ScanEstimators>,
+    /// The controller and scan estimators as built.
+    initial: Box<Initial>,
     /// The command of the last completed step, per turbine (ZMQ_YawOffset, deg).
     yaw_offset_deg: Vec<f64>,
     feedforward_yaw_deg: Vec<f64>,
@@ -231,6 +264,7 @@ impl Link {
             None => FarmController::new(&config)?,
         };
         let n = controller.turbine_names().len();
+        let clocks = Clocks::new(n, controller.ts_s());
         let missing = TurbineMeasurement {
             wind_direction_deg: f64::NAN,
             wind_speed_mps: f64::NAN,
@@ -239,17 +273,21 @@ impl Link {
             wake_centre_m: None,
         };
         Ok(Self {
-            controller,
             config: link,
             measurements: Measurements {
                 turbines: vec![missing; n],
             },
             reported: vec![false; n],
             finished: vec![false; n],
-            latest_time_s: vec![f64::NAN; n],
+            clocks,
             estimates: vec![None; n],
             estimate_timeout_s,
             scans: None,
+            initial: Box::new(Initial {
+                controller: controller.clone(),
+                scans: None,
+            }),
+            controller,
             yaw_offset_deg: vec![0.0; n],
             feedforward_yaw_deg: vec![0.0; n],
             feedback_yaw_deg: vec![0.0; n],
@@ -274,6 +312,7 @@ impl Link {
         }
         let scans =
             ScanEstimators::new(estimators).map_err(|e| LinkError::ScanSetup(e.to_string()))?;
+        self.initial.scans = Some(scans.clone());
         self.scans = Some(scans);
         Ok(self)
     }
@@ -291,6 +330,12 @@ impl Link {
     /// Controller steps taken.
     pub fn steps(&self) -> u64 {
         self.steps
+    }
+
+    /// The time of the last step, which the current commands come from (s; `None` before the
+    /// first step, and after a restart of the farm's clock until the next).
+    pub fn step_time_s(&self) -> Option<f64> {
+        Some(self.command_time_s).filter(|t| !t.is_nan())
     }
 
     /// Whether every turbine has sent its last call (iStatus −1).
@@ -315,7 +360,8 @@ impl Link {
         self.on_estimate(single_frame(frames)?)
     }
 
-    /// Takes one wake-centre estimate (one frame's bytes).
+    /// Takes one wake-centre estimate (one frame's bytes). Its time may not lead the latest
+    /// accepted request time by more than [`MAX_STEP_PERIODS`](crate::MAX_STEP_PERIODS) periods.
     pub fn on_estimate(&mut self, bytes: &[u8]) -> Result<Estimate, LinkError> {
         let e = Estimate::parse(bytes)?;
         let k = self.turbine_of(e.zmq_id)?;
@@ -328,6 +374,7 @@ impl Link {
                 });
             }
         }
+        self.clocks.check_side_channel(k, e.time_s)?;
         self.estimates[k] = Some(e);
         Ok(e)
     }
@@ -343,17 +390,20 @@ impl Link {
     /// Takes one raw lidar scan (one frame's bytes, [`crate::scan`]): its turbine's estimator
     /// fits it against the controller's reference direction and set-point of the last step,
     /// and the averaged estimate (stamped with the scan's time) is what the following steps
-    /// use until it is older than the feedback's dropout timeout. A refused scan changes
-    /// nothing. Never panics.
+    /// use until it is older than the feedback's dropout timeout. Its time may not lead the
+    /// latest accepted request time by more than [`MAX_STEP_PERIODS`](crate::MAX_STEP_PERIODS) periods (so one scan
+    /// cannot put a turbine's scans out of order for the rest of the run). A refused scan
+    /// changes nothing. Never panics.
     pub fn on_scan(&mut self, bytes: &[u8]) -> Result<ScanOutcome, LinkError> {
         let scan = ScanMessage::parse(bytes)?;
         let k = self.turbine_of(scan.zmq_id)?;
         let Some(scans) = self.scans.as_mut() else {
             return Err(LinkError::NoScans);
         };
-        if self.steps == 0 {
+        if self.command_time_s.is_nan() {
             return Err(LinkError::ScanBeforeFirstStep { id: k + 1 });
         }
+        self.clocks.check_side_channel(k, scan.time_s)?;
         let command = &self.controller.commands().turbines[k];
         let outcome = scans
             .update(
@@ -381,7 +431,8 @@ impl Link {
         }
     }
 
-    /// The reason a request's values cannot be used, if there is one.
+    /// The reason a request's values cannot be used, if there is one (its time is the
+    /// clocks' to judge).
     fn check(k: usize, r: &Request) -> Result<(), LinkError> {
         let bad = |field, value| LinkError::BadValue {
             id: k + 1,
@@ -392,7 +443,6 @@ impl Link {
             return Err(bad("iStatus", r.i_status));
         }
         for (field, value) in [
-            ("Time", r.time_s),
             ("NacHeading", r.nac_heading_deg),
             ("NacVane", r.nac_vane_deg),
             ("HorWindV", r.hor_wind_mps),
@@ -441,8 +491,12 @@ impl Link {
         };
         ex.turbine = Some(k);
         let c = self.config.convention;
+        let believed = self
+            .clocks
+            .accept(k, request.time_s, self.command_time_s)
+            .and_then(|()| Self::check(k, &request));
         let m = &mut self.measurements.turbines[k];
-        match Self::check(k, &request) {
+        match believed {
             Ok(()) => {
                 ex.wind_direction_deg =
                     c.wind_direction_deg(request.nac_heading_deg, request.nac_vane_deg);
@@ -466,9 +520,6 @@ impl Link {
                 if last_call {
                     self.finished[k] = true;
                 }
-                if request.time_s.is_finite() {
-                    self.latest_time_s[k] = request.time_s;
-                }
             }
             Err(e) => {
                 // Missing, not wrong, for the controller: it degrades this turbine.
@@ -481,24 +532,51 @@ impl Link {
         ex.reply_bytes = ex.reply.to_bytes();
         self.reported[k] = true;
         if self.reported.iter().all(|&r| r) {
-            ex.stepped = true;
-            ex.step_error = self.step().err();
+            self.complete_round(&mut ex);
         }
         ex
     }
 
-    /// One controller step at the latest reported time, on every turbine's latest measurement.
-    fn step(&mut self) -> Result<(), LinkError> {
+    /// Every turbine has reported since the last round: step at the latest accepted time if it
+    /// is after the last step's, hold if it is not far before it, restart the controller (and
+    /// the estimates and scan estimators) if it is ([`crate::clock`]).
+    fn complete_round(&mut self, ex: &mut Exchange) {
         // Finished turbines stay reported (their last measurement holds).
         for (r, &f) in self.reported.iter_mut().zip(&self.finished) {
             *r = f;
         }
-        let time_s = self
-            .latest_time_s
-            .iter()
-            .copied()
-            .filter(|t| t.is_finite())
-            .fold(f64::NAN, f64::max);
+        let time_s = self.clocks.latest_s();
+        match self.clocks.round(time_s, self.command_time_s) {
+            Round::Hold => return,
+            Round::Restart => {
+                self.restart();
+                ex.restarted = true;
+            }
+            Round::Step => {}
+        }
+        ex.stepped = true;
+        ex.step_error = self.step(time_s).err();
+    }
+
+    /// The farm's clock went back: the controller and scan estimators as built, no estimates,
+    /// the default commands until the next step.
+    fn restart(&mut self) {
+        self.controller = self.initial.controller.clone();
+        self.scans.clone_from(&self.initial.scans);
+        self.estimates.fill(None);
+        for v in [
+            &mut self.yaw_offset_deg,
+            &mut self.feedforward_yaw_deg,
+            &mut self.feedback_yaw_deg,
+        ] {
+            v.fill(0.0);
+        }
+        self.command_time_s = f64::NAN;
+        self.scheduled_direction_deg = f64::NAN;
+    }
+
+    /// One controller step at `time_s`, on every turbine's latest measurement.
+    fn step(&mut self, time_s: f64) -> Result<(), LinkError> {
         for (m, e) in self.measurements.turbines.iter_mut().zip(&self.estimates) {
             m.wake_centre_m = e
                 .filter(|e| time_s - e.time_s <= self.estimate_timeout_s)

@@ -193,6 +193,140 @@ fn ends_when_every_turbine_sent_its_last_call() {
     assert!(l.all_finished());
 }
 
+/// Every turbine at `t`, in ID order; the exchange of the last.
+fn round(l: &mut Link, t: f64) -> rosco_link::Exchange {
+    let mut last = None;
+    for id in 1..=3 {
+        let ex = l.on_request(&request(id, t, 0.0));
+        assert!(ex.error.is_none(), "T{id} at {t} s: {:?}", ex.error);
+        last = Some(ex);
+    }
+    last.unwrap()
+}
+
+#[test]
+fn an_absurd_or_jumping_time_never_moves_the_farms_clock() {
+    let mut l = link("feedforward");
+    for t in 0..5 {
+        round(&mut l, f64::from(t));
+    }
+    // T2 (or a client calling itself T2) sends each in turn; T1 and T3 carry on at 5 s.
+    for (what, times) in [
+        ("1e300 s", vec![1e300]),
+        ("-1e300 s", vec![-1e300]),
+        ("a jump back", vec![1.0]),
+        ("a jump ahead", vec![4.0 + 10.5]),
+        ("two in order far ahead", vec![5000.0, 5001.0]),
+        ("NaN", vec![f64::NAN]),
+    ] {
+        for t in times {
+            let ex = l.on_request(&request(2, t, 0.0));
+            assert!(
+                matches!(
+                    ex.error,
+                    Some(LinkError::Time { id: 2, .. } | LinkError::BadValue { field: "Time", .. })
+                ),
+                "{what}: {:?}",
+                ex.error
+            );
+            assert_eq!(offset(ex.reply_bytes.as_bytes()), 0.0, "{what}");
+        }
+        assert_eq!(l.step_time_s(), Some(4.0), "{what}");
+    }
+    // T2 counts as reported (missing): T1 and T3 at 5 s step the farm at 5 s, and T2's next
+    // good request continues its clock.
+    l.on_request(&request(1, 5.0, 0.0));
+    let ex = l.on_request(&request(3, 5.0, 0.0));
+    assert!(ex.stepped && !ex.restarted && ex.step_error.is_none());
+    assert_eq!(l.step_time_s(), Some(5.0));
+    let ex = round(&mut l, 6.0);
+    assert!(ex.stepped && !ex.restarted);
+    assert_eq!(l.step_time_s(), Some(6.0));
+    let ex = l.on_request(&request(1, 7.0, 0.0));
+    assert!((offset(ex.reply_bytes.as_bytes()) + 20.0).abs() < 1e-6);
+}
+
+#[test]
+fn a_simulation_restarted_from_its_checkpoint_restarts_the_controller() {
+    let mut l = link("feedforward");
+    for t in 0..=50 {
+        round(&mut l, f64::from(t));
+    }
+    assert_eq!(l.steps(), 51);
+    // Every turbine comes back at 20 s: each one's first request is refused (backwards),
+    // and the farm holds its commands from 50 s.
+    for id in 1..=3 {
+        let ex = l.on_request(&request(id, 20.0, 0.0));
+        assert!(matches!(
+            ex.error,
+            Some(LinkError::Time {
+                refusal: rosco_link::TimeRefusal::Backwards { last_s: 50.0 },
+                ..
+            })
+        ));
+        assert!(!ex.stepped);
+    }
+    assert_eq!(l.step_time_s(), Some(50.0));
+    // The second confirms it: the controller starts again as built, and steps at 21 s.
+    let mut last = None;
+    for id in 1..=3 {
+        let ex = l.on_request(&request(id, 21.0, 0.0));
+        assert!(ex.error.is_none(), "{:?}", ex.error);
+        assert_eq!(offset(ex.reply_bytes.as_bytes()), -FF_YAW_DEG[id - 1]);
+        last = Some(ex);
+    }
+    let ex = last.unwrap();
+    assert!(ex.stepped && ex.restarted && ex.step_error.is_none());
+    assert_eq!(l.step_time_s(), Some(21.0));
+    let ex = round(&mut l, 22.0);
+    assert!(ex.stepped && !ex.restarted);
+    assert_eq!(l.step_time_s(), Some(22.0));
+}
+
+#[test]
+fn a_bad_first_time_is_put_right_by_the_turbines_next_two_requests() {
+    let mut l = link("feedforward");
+    // T3's first message says 1e300 s: the first round steps there.
+    for id in [3, 1, 2] {
+        let t = if id == 3 { 1e300 } else { 0.0 };
+        assert!(l.on_request(&request(id, t, 0.0)).error.is_none());
+    }
+    assert_eq!(l.step_time_s(), Some(1e300));
+    // T3's good request at 0 s is refused (before 1e300 s); the round it completes holds.
+    let ex = l.on_request(&request(3, 0.0, 0.0));
+    assert!(matches!(ex.error, Some(LinkError::Time { id: 3, .. })));
+    for id in 1..=2 {
+        l.on_request(&request(id, 1.0, 0.0));
+    }
+    assert_eq!(l.step_time_s(), Some(1e300));
+    // T3's next, in order, restarts its clock; the round far before 1e300 s restarts the
+    // controller, stepping at 2 s.
+    assert!(l.on_request(&request(3, 1.0, 0.0)).error.is_none());
+    l.on_request(&request(1, 2.0, 0.0));
+    let ex = l.on_request(&request(2, 2.0, 0.0));
+    assert!(ex.stepped && ex.restarted && ex.step_error.is_none());
+    assert_eq!(l.step_time_s(), Some(2.0));
+}
+
+#[test]
+fn a_turbine_with_a_broken_clock_does_not_stall_the_farm() {
+    let mut l = link("feedforward");
+    round(&mut l, 0.0);
+    // T3 at NaN, then stuck before its last accepted time: refused every time, and the farm
+    // steps on without it.
+    for t in 1..=30 {
+        let t = f64::from(t);
+        for id in 1..=2 {
+            assert!(l.on_request(&request(id, t, 0.0)).error.is_none());
+        }
+        let broken = if t < 15.0 { f64::NAN } else { -1.0 };
+        let ex = l.on_request(&request(3, broken, 0.0));
+        assert!(ex.error.is_some(), "{t}");
+        assert!(ex.stepped && ex.step_error.is_none(), "{t}");
+        assert_eq!(l.step_time_s(), Some(t));
+    }
+}
+
 mod random {
     use super::*;
     use proptest::prelude::*;
@@ -252,6 +386,73 @@ mod random {
                 }
             }
             prop_assert_eq!(all.steps(), single.steps());
+        }
+    }
+
+    /// A time no turbine of a farm stepping at 0..100 s would send next, nor restart at: no two
+    /// of them are in order within `G` = 10 s of each other.
+    fn hostile_time() -> impl Strategy<Value = Vec<f64>> {
+        prop_oneof![
+            prop::sample::select(vec![
+                f64::NAN,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                1e300,
+                -1e300,
+                -1e6,
+                -1e3,
+                1e6,
+                1e9,
+            ])
+            .prop_map(|t| vec![t]),
+            // Two in order far ahead, as a stale client of another run sends them.
+            (1e3..1e7f64).prop_map(|t| vec![t, t + 1.0]),
+        ]
+    }
+
+    proptest! {
+        /// A farm stepping once a second (each round's turbines in any order), with hostile
+        /// times sent as any turbine after the first step: every good request is taken, the
+        /// farm never restarts, it steps only at good times already sent, in order, and its
+        /// last step is at the last round's time.
+        #[test]
+        fn hostile_times_never_move_the_farms_clock(
+            rounds in proptest::collection::vec(Just([1usize, 2, 3]).prop_shuffle(), 2..30),
+            hostile in proptest::collection::vec((0usize..90, 1usize..=3, hostile_time()), 0..40),
+        ) {
+            let mut l = link("feedforward");
+            let mut legit = Vec::new();
+            for (t, order) in rounds.iter().enumerate() {
+                for &id in order {
+                    legit.push((id, t as f64));
+                }
+            }
+            let mut steps = Vec::new();
+            for (i, &(id, t)) in legit.iter().enumerate() {
+                let ex = l.on_request(&request(id, t, 0.0));
+                prop_assert!(ex.error.is_none(), "T{} at {} s: {:?}", id, t, ex.error);
+                prop_assert!(!ex.restarted);
+                if ex.stepped {
+                    steps.push((l.step_time_s(), t));
+                }
+                // Hostile messages after this one (none before the first step).
+                for (_, hid, times) in hostile.iter().filter(|h| i >= 2 && h.0 % legit.len() == i) {
+                    for &ht in times {
+                        let ex = l.on_request(&request(*hid, ht, 0.0));
+                        prop_assert!(ex.error.is_some(), "T{} at {} s taken", hid, ht);
+                        prop_assert!(!ex.restarted);
+                        if ex.stepped {
+                            steps.push((l.step_time_s(), t));
+                        }
+                    }
+                }
+            }
+            // Each step at a time sent by then (the latest good one, `t`, or one before).
+            for &(step_s, t) in &steps {
+                prop_assert!(step_s.is_some_and(|s| s >= 0.0 && s <= t && s.fract() == 0.0));
+            }
+            prop_assert!(steps.windows(2).all(|w| w[0].0 < w[1].0), "{:?}", steps);
+            prop_assert_eq!(l.step_time_s(), Some((rounds.len() - 1) as f64));
         }
     }
 

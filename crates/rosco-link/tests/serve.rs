@@ -167,8 +167,9 @@ fn a_taken_endpoint_is_an_error_naming_it() {
 /// What the server thread saw, sent to the test thread as it happens.
 #[derive(Debug)]
 enum Seen {
-    /// A request's time (if it could be read) and its error (if it was refused).
-    Exchange(Option<f64>, Option<LinkError>),
+    /// A request's time (if it could be read), its error (if it was refused), and the time
+    /// of the step its reply comes from (NaN: none).
+    Exchange(Option<f64>, Option<LinkError>, f64),
     /// An estimate, taken or refused.
     Estimate(Result<(), LinkError>),
     /// A scan, estimated or refused.
@@ -212,16 +213,17 @@ fn scan(time_s: f64) -> ScanMessage {
     }
 }
 
-/// Scans a farm network can carry that the estimator must refuse (after the first step).
-fn hostile_scans() -> Vec<(&'static str, Vec<u8>)> {
+/// Scans a farm network can carry that the estimator must refuse (after the first step), at
+/// `time_s` where not named otherwise.
+fn hostile_scans(time_s: f64) -> Vec<(&'static str, Vec<u8>)> {
     let bytes = |f: &dyn Fn(&mut ScanMessage)| {
-        let mut s = scan(100.0);
+        let mut s = scan(time_s);
         f(&mut s);
         s.to_bytes()
     };
-    let mut count = scan(100.0).to_bytes();
+    let mut count = scan(time_s).to_bytes();
     count[40..48].copy_from_slice(&u64::MAX.to_le_bytes());
-    let mut short = scan(100.0).to_bytes();
+    let mut short = scan(time_s).to_bytes();
     short.truncate(short.len() - 5);
     vec![
         ("a scan cut short", short),
@@ -230,6 +232,7 @@ fn hostile_scans() -> Vec<(&'static str, Vec<u8>)> {
         ("a scan of ID NaN", bytes(&|s| s.zmq_id = f64::NAN)),
         ("a scan at NaN", bytes(&|s| s.time_s = f64::NAN)),
         ("a scan at inf", bytes(&|s| s.time_s = f64::INFINITY)),
+        ("a scan at 1e300 s", bytes(&|s| s.time_s = 1e300)),
         ("a scan before the last", bytes(&|s| s.time_s = 1.0)),
         (
             "a scan with an infinite point",
@@ -250,11 +253,12 @@ struct Hostile {
     read: bool,
 }
 
-/// Everything a farm network can carry that is not a good request or estimate.
-fn hostile_messages() -> Vec<Hostile> {
-    let good = || request(1, 1.0, 0.5).to_client_bytes();
+/// Everything a farm network can carry that is not a good request or estimate. The requests
+/// are T1's at `time_s` (where its clock is), wrong only in what is named.
+fn hostile_messages(time_s: f64) -> Vec<Hostile> {
+    let good = || request(1, 1.0, time_s).to_client_bytes();
     let with = |field: usize, value: f64| {
-        let mut v = request(1, 1.0, 0.5).values();
+        let mut v = request(1, 1.0, time_s).values();
         v[field] = value;
         Request::from_values(v).to_client_bytes()
     };
@@ -275,6 +279,11 @@ fn hostile_messages() -> Vec<Hostile> {
         one("NaN heading", with(8, f64::NAN)),
         one("infinite wind speed", with(10, f64::INFINITY)),
         one("-inf time", with(2, f64::NEG_INFINITY)),
+        one("NaN time", with(2, f64::NAN)),
+        one("time 1e300 s", with(2, 1e300)),
+        one("time -1e300 s", with(2, -1e300)),
+        one("a time 30 s back", with(2, time_s - 30.0)),
+        one("a time 30 s ahead", with(2, time_s + 30.0)),
         one("NaN status", with(1, f64::NAN)),
         one("text nan", b"nan,nan,nan".to_vec()),
         one("unknown ID 3", with(0, 3.0)),
@@ -316,15 +325,37 @@ fn hostile_messages() -> Vec<Hostile> {
     ]
 }
 
-/// A fresh ROSCO-format exchange (T2 at `time_s`) is answered within 1 s with 8 finite values.
-fn fresh_request_is_served(rep: &str, time_s: f64, after: &str) {
+/// A fresh ROSCO-format exchange (turbine `id` at `time_s`) is answered within 1 s with 8
+/// finite values.
+fn fresh_request_is_served(rep: &str, id: usize, time_s: f64, after: &str) {
     let started = Instant::now();
-    let (reply, raw) = client::exchange(rep, &request(2, 1.0, time_s), 1000)
+    let (reply, raw) = client::exchange(rep, &request(id, 1.0, time_s), 1000)
         .unwrap_or_else(|e| panic!("after {after}: no reply within 1 s ({e})"));
     let waited = started.elapsed();
     assert!(waited < Duration::from_secs(1), "after {after}: {waited:?}");
     assert!(raw.len() <= CLIENT_BUFFER_BYTES && raw.last() == Some(&0));
     assert!(reply.values.iter().all(|v| v.is_finite()), "{reply:?}");
+}
+
+/// A fresh round, T1 then T2 at `time_s`: each served (above) and taken, its reply from the
+/// farm's step at `step_s` (the last fresh round's; NaN: none), so that nothing sent since
+/// moved the farm's clock or stopped its steps.
+fn fresh_round_is_served(
+    rep: &str,
+    seen: &mpsc::Receiver<Seen>,
+    time_s: f64,
+    step_s: f64,
+    after: &str,
+) {
+    for id in 1..=2 {
+        fresh_request_is_served(rep, id, time_s, after);
+        match seen.recv_timeout(Duration::from_millis(1000)) {
+            Ok(Seen::Exchange(Some(t), None, command_s))
+                if t == time_s
+                    && (command_s == step_s || command_s.is_nan() && step_s.is_nan()) => {}
+            other => panic!("after {after}: T{id} at {time_s} s (step at {step_s} s): {other:?}"),
+        }
+    }
 }
 
 #[test]
@@ -346,12 +377,15 @@ fn hostile_clients_on_every_socket_never_stop_the_server() {
         server.serve(&mut link, |e| {
             let seen = match e {
                 Event::Exchange { exchange, .. } => {
-                    let time_s = exchange.request.map(|r| r.time_s);
-                    if time_s == Some(777.0) {
+                    if exchange.request.map(|r| r.gen_power_w) == Some(BUSY_W) {
                         // Busy long enough for a client to send its request and vanish.
                         std::thread::sleep(Duration::from_millis(300));
                     }
-                    Seen::Exchange(time_s, exchange.error.clone())
+                    Seen::Exchange(
+                        exchange.request.map(|r| r.time_s),
+                        exchange.error.clone(),
+                        exchange.command_time_s,
+                    )
                 }
                 Event::Estimate(taken) => {
                     Seen::Estimate(taken.as_ref().map(|_| ()).map_err(Clone::clone))
@@ -363,9 +397,28 @@ fn hostile_clients_on_every_socket_never_stop_the_server() {
     });
     let next_seen = |wait_ms| seen.recv_timeout(Duration::from_millis(wait_ms));
     let context = zmq::Context::new();
-    let mut time_s = 0.0;
 
-    for h in hostile_messages() {
+    // A good scan before the controller's first step is refused: no turbine has reported.
+    let push = context.socket(zmq::PUSH).unwrap();
+    push.set_linger(500).unwrap();
+    push.connect(&scans).unwrap();
+    push.send(scan(0.0).to_bytes(), 0).unwrap();
+    match next_seen(1000) {
+        Ok(Seen::Scan(Err(LinkError::ScanBeforeFirstStep { id: 1 }))) => {}
+        other => panic!("an early scan: the server saw {other:?}"),
+    }
+
+    // After each hostile message, a fresh round of both turbines is served and steps the farm
+    // at its time (the next round's replies come from it).
+    let mut time_s = 0.0;
+    let round = |time_s: &mut f64, after: &str| {
+        let step_s = if *time_s > 0.0 { *time_s } else { f64::NAN };
+        *time_s += 1.0;
+        fresh_round_is_served(&rep, &seen, *time_s, step_s, after);
+    };
+    round(&mut time_s, "nothing");
+    for i in 0..hostile_messages(0.0).len() {
+        let h = hostile_messages(time_s).swap_remove(i);
         // On the REP socket: the default reply, exactly, to what the server reads; nothing
         // (a dropped peer) to a frame over the bound.
         let req = context.socket(zmq::REQ).unwrap();
@@ -384,7 +437,7 @@ fn hostile_clients_on_every_socket_never_stop_the_server() {
                 h.what
             );
             match next_seen(1000) {
-                Ok(Seen::Exchange(_, Some(error))) => {
+                Ok(Seen::Exchange(_, Some(error), _)) => {
                     if h.frames.len() > 1 {
                         let frames = h.frames.len();
                         assert_eq!(error, LinkError::Frames { frames }, "{}", h.what);
@@ -396,9 +449,7 @@ fn hostile_clients_on_every_socket_never_stop_the_server() {
             assert_eq!(got, Err(zmq::Error::EAGAIN), "{}", h.what);
         }
         drop(req);
-        time_s += 1.0;
-        fresh_request_is_served(&rep, time_s, h.what);
-        assert!(matches!(next_seen(1000), Ok(Seen::Exchange(_, None))));
+        round(&mut time_s, h.what);
 
         // On either PULL socket: refused, and the server goes on.
         for (socket, what) in [(&pull, "an estimate"), (&scans, "a scan")] {
@@ -415,47 +466,35 @@ fn hostile_clients_on_every_socket_never_stop_the_server() {
                 assert!(next_seen(300).is_err(), "{}", h.what);
             }
             drop(push);
-            time_s += 1.0;
-            fresh_request_is_served(&rep, time_s, h.what);
-            assert!(matches!(next_seen(1000), Ok(Seen::Exchange(_, None))));
+            round(&mut time_s, h.what);
         }
     }
 
-    // A good scan before the controller's first step is refused: T1 has not reported yet.
-    let push = context.socket(zmq::PUSH).unwrap();
-    push.set_linger(500).unwrap();
-    push.connect(&scans).unwrap();
-    push.send(scan(10.0).to_bytes(), 0).unwrap();
-    match next_seen(1000) {
-        Ok(Seen::Scan(Err(LinkError::ScanBeforeFirstStep { id: 1 }))) => {}
-        other => panic!("an early scan: the server saw {other:?}"),
-    }
-    // Once both turbines have reported, a good scan is estimated, and every hostile one after
-    // it refused with the server going on.
-    client::exchange(&rep, &request(1, 1.0, time_s), 1000).unwrap();
-    assert!(matches!(next_seen(1000), Ok(Seen::Exchange(_, None))));
-    push.send(scan(50.0).to_bytes(), 0).unwrap();
+    // A good scan is estimated, and every hostile one after it refused with the server going
+    // on.
+    push.send(scan(time_s).to_bytes(), 0).unwrap();
     assert!(
         matches!(next_seen(1000), Ok(Seen::Scan(Ok(())))),
         "a good scan"
     );
-    for (what, bytes) in hostile_scans() {
+    for (what, bytes) in hostile_scans(time_s + 0.5) {
         push.send(bytes, 0).unwrap();
         match next_seen(1000) {
             Ok(Seen::Scan(Err(_))) => {}
             other => panic!("{what}: the server saw {other:?}"),
         }
-        time_s += 1.0;
-        fresh_request_is_served(&rep, time_s, what);
-        assert!(matches!(next_seen(1000), Ok(Seen::Exchange(_, None))));
+        round(&mut time_s, what);
     }
     drop(push);
 
     // A client that sends its request and vanishes while the server is busy: the server reads
     // the request, its reply goes nowhere, and the next client is served.
+    let (busy_s, gone_s, next_s) = (time_s + 1.0, time_s + 1.5, time_s + 2.0);
     let busy = {
         let rep = rep.clone();
-        std::thread::spawn(move || client::exchange(&rep, &request(2, 1.0, 777.0), 1000))
+        let mut v = request(2, 1.0, busy_s).values();
+        v[4] = BUSY_W;
+        std::thread::spawn(move || client::exchange(&rep, &Request::from_values(v), 1000))
     };
     std::thread::sleep(Duration::from_millis(100));
     {
@@ -463,36 +502,39 @@ fn hostile_clients_on_every_socket_never_stop_the_server() {
         let req = gone.socket(zmq::REQ).unwrap();
         req.set_linger(500).unwrap();
         req.connect(&rep).unwrap();
-        req.send(request(1, 1.0, 778.0).to_client_bytes(), 0)
+        req.send(request(1, 1.0, gone_s).to_client_bytes(), 0)
             .unwrap();
         // Dropping the context waits (up to the linger) until the request is on the wire.
     }
     busy.join().unwrap().expect("the busy exchange");
     assert!(matches!(
         next_seen(1000),
-        Ok(Seen::Exchange(Some(777.0), None))
+        Ok(Seen::Exchange(Some(t), None, _)) if t == busy_s
     ));
-    fresh_request_is_served(&rep, 779.0, "a vanished client");
+    fresh_request_is_served(&rep, 2, next_s, "a vanished client");
     let mut times = Vec::new();
-    while let Ok(Seen::Exchange(Some(t), _)) = next_seen(300) {
+    while let Ok(Seen::Exchange(Some(t), None, _)) = next_seen(300) {
         times.push(t);
     }
     assert!(
-        times.contains(&778.0),
+        times.contains(&gone_s),
         "the vanished request was never read: {times:?}"
     );
-    assert!(times.contains(&779.0), "{times:?}");
+    assert!(times.contains(&next_s), "{times:?}");
 
     // A good estimate is still taken, and the last calls still end the run.
     let push = context.socket(zmq::PUSH).unwrap();
     push.connect(&pull).unwrap();
-    push.send("1,779,-30", 0).unwrap();
+    push.send(format!("1,{next_s},-30").as_str(), 0).unwrap();
     assert!(matches!(next_seen(1000), Ok(Seen::Estimate(Ok(())))));
     for id in 1..=2 {
-        client::exchange(&rep, &request(id, -1.0, 780.0), 1000).unwrap();
+        client::exchange(&rep, &request(id, -1.0, next_s + 1.0), 1000).unwrap();
     }
     assert_eq!(handle.join().unwrap().unwrap(), StopReason::AllFinished);
 }
+
+/// `VS_GenPwr` (W) of the request the server thread is busy with.
+const BUSY_W: f64 = 777.0;
 
 #[test]
 fn stops_when_the_flag_is_set() {
