@@ -64,10 +64,12 @@ pub enum TimeRefusal {
         /// The bound (s).
         max_step_s: f64,
     },
-    /// An estimate or scan more than the bound after the latest accepted request time.
-    #[error("is more than {max_step_s} s after the latest accepted request time, {latest_s} s")]
-    AheadOfRequests {
-        /// The latest accepted request time of any turbine (s).
+    /// An estimate or scan more than the bound after the latest accepted request or scan time.
+    #[error(
+        "is more than {max_step_s} s after the latest accepted request or scan time, {latest_s} s"
+    )]
+    AheadOfLatest {
+        /// The latest accepted request or scan time of any turbine (s).
         latest_s: f64,
         /// The bound (s).
         max_step_s: f64,
@@ -92,6 +94,9 @@ pub(crate) struct Clocks {
     accepted_s: Vec<f64>,
     /// Each turbine's last refused (finite) time since its last accepted one (s; NaN: none).
     refused_s: Vec<f64>,
+    /// The latest accepted scan time of any turbine since the controller was built (s; NaN:
+    /// none): scans carry the farm's time on when requests pause.
+    scan_s: f64,
     /// `G` (s).
     max_step_s: f64,
 }
@@ -102,6 +107,7 @@ impl Clocks {
         Self {
             accepted_s: vec![f64::NAN; n],
             refused_s: vec![f64::NAN; n],
+            scan_s: f64::NAN,
             max_step_s: MAX_STEP_PERIODS * ts_s,
         }
     }
@@ -160,21 +166,32 @@ impl Clocks {
     }
 
     /// Refuses an estimate's or scan's time that is more than `G` after the latest accepted
-    /// request time (which the farm's estimates and scans follow); any time before a request.
+    /// request or scan time (which the farm's estimates and scans follow; scans, taken only
+    /// after the first step, carry it on while requests pause); any time before a request.
     /// Non-finite times are left to the caller.
     pub(crate) fn check_side_channel(&self, k: usize, time_s: f64) -> Result<(), LinkError> {
-        let latest_s = self.latest_s();
+        let latest_s = self.latest_s().max(self.scan_s);
         if time_s - latest_s > self.max_step_s {
             return Err(LinkError::Time {
                 id: k + 1,
                 time_s,
-                refusal: TimeRefusal::AheadOfRequests {
+                refusal: TimeRefusal::AheadOfLatest {
                     latest_s,
                     max_step_s: self.max_step_s,
                 },
             });
         }
         Ok(())
+    }
+
+    /// A scan at `time_s` was taken.
+    pub(crate) fn scan_taken(&mut self, time_s: f64) {
+        self.scan_s = self.scan_s.max(time_s);
+    }
+
+    /// The controller starts again: no scan taken since.
+    pub(crate) fn forget_scans(&mut self) {
+        self.scan_s = f64::NAN;
     }
 
     /// What a round completed at `time_s` does, the last step having been at `last_step_s`
@@ -311,25 +328,34 @@ mod tests {
     }
 
     #[test]
-    fn estimates_and_scans_may_not_lead_the_requests_by_more_than_g() {
+    fn estimates_and_scans_may_not_lead_the_requests_or_scans_by_more_than_g() {
         let mut c = Clocks::new(2, 1.0);
         // Before any request, any time.
         assert_eq!(c.check_side_channel(0, 1e300), Ok(()));
         c.accept(1, 100.0, NO_STEP).unwrap();
         assert_eq!(c.check_side_channel(0, 110.0), Ok(()));
         assert_eq!(c.check_side_channel(0, -1e300), Ok(()));
-        assert_eq!(
-            refusal(c.check_side_channel(0, 110.5)),
-            Some(TimeRefusal::AheadOfRequests {
-                latest_s: 100.0,
-                max_step_s: 10.0
+        let ahead = |latest_s| {
+            Some(TimeRefusal::AheadOfLatest {
+                latest_s,
+                max_step_s: 10.0,
             })
-        );
+        };
+        assert_eq!(refusal(c.check_side_channel(0, 110.5)), ahead(100.0));
+        // Scans taken carry the bound on while the requests pause; a restart forgets them.
+        for t in [105.0, 112.0, 119.0] {
+            c.check_side_channel(0, t).unwrap();
+            c.scan_taken(t);
+        }
+        assert_eq!(c.check_side_channel(1, 129.0), Ok(()));
+        assert_eq!(refusal(c.check_side_channel(1, 129.5)), ahead(119.0));
+        c.forget_scans();
+        assert_eq!(refusal(c.check_side_channel(1, 129.0)), ahead(100.0));
     }
 
     #[test]
     fn no_time_more_than_g_after_the_farms_is_taken_not_even_a_restart() {
-        // T2 first speaks at 1e300 s after the farm stepped at 100 s: refused, and again.
+        // T2 first speaks at 1e300 s after the farm stepped at 100 s: refused.
         let mut c = Clocks::new(2, 1.0);
         c.accept(0, 100.0, NO_STEP).unwrap();
         assert_eq!(
@@ -346,7 +372,7 @@ mod tests {
             Some(TimeRefusal::AheadOfFarm { .. })
         ));
         assert_eq!(c.latest_s(), 100.0);
-        // Up to G ahead of the farm, continuing the turbine's clock: taken.
+        // Up to G ahead of the farm, continuing the turbine's clock (or its first): taken.
         assert_eq!(c.accept(0, 110.0, 100.0), Ok(()));
         assert_eq!(c.accept(1, 105.0, 100.0), Ok(()));
         // A restart back in time is not ahead of the farm: two in order are followed.

@@ -30,7 +30,7 @@
 //!   it; two requests in order restart it). A round steps only when its time is after the
 //!   last step's; one far before it means the farm's clock restarted, and the controller
 //!   (with the estimates and scan estimators) starts again as built. An estimate's or scan's
-//!   time may not lead the latest accepted request time by more than `G`.
+//!   time may not lead the latest accepted request or scan time by more than `G`.
 //! - **Bad input.** A malformed message, an unknown ID, a non-integer ID or status, a
 //!   non-finite heading, vane or wind speed, or a refused `Time` (non-finite too) gets the
 //!   default reply and an error in the record, never a panic. The turbine then counts as
@@ -391,9 +391,10 @@ impl Link {
     /// fits it against the controller's reference direction and set-point of the last step,
     /// and the averaged estimate (stamped with the scan's time) is what the following steps
     /// use until it is older than the feedback's dropout timeout. Its time may not lead the
-    /// latest accepted request time by more than [`MAX_STEP_PERIODS`](crate::MAX_STEP_PERIODS) periods (so one scan
-    /// cannot put a turbine's scans out of order for the rest of the run). A refused scan
-    /// changes nothing. Never panics.
+    /// latest accepted request or scan time by more than
+    /// [`MAX_STEP_PERIODS`](crate::MAX_STEP_PERIODS) periods (so one scan cannot put a
+    /// turbine's scans out of order for the rest of the run). A refused scan changes nothing.
+    /// Never panics.
     pub fn on_scan(&mut self, bytes: &[u8]) -> Result<ScanOutcome, LinkError> {
         let scan = ScanMessage::parse(bytes)?;
         let k = self.turbine_of(scan.zmq_id)?;
@@ -414,6 +415,7 @@ impl Link {
                 command.wake_centre_setpoint_m.unwrap_or(f64::NAN),
             )
             .map_err(|error| LinkError::Scan { id: k + 1, error })?;
+        self.clocks.scan_taken(scan.time_s);
         self.estimates[k] = outcome.estimate_m.map(|wake_centre_m| Estimate {
             zmq_id: scan.zmq_id,
             time_s: scan.time_s,
@@ -563,6 +565,7 @@ impl Link {
     fn restart(&mut self) {
         self.controller = self.initial.controller.clone();
         self.scans.clone_from(&self.initial.scans);
+        self.clocks.forget_scans();
         self.estimates.fill(None);
         for v in [
             &mut self.yaw_offset_deg,

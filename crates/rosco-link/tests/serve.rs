@@ -485,6 +485,12 @@ fn hostile_clients_on_every_socket_never_stop_the_server() {
         }
         round(&mut time_s, what);
     }
+    // None of them (1e300 s among them) put T1's later scans out of order.
+    push.send(scan(time_s).to_bytes(), 0).unwrap();
+    assert!(
+        matches!(next_seen(1000), Ok(Seen::Scan(Ok(())))),
+        "a good scan after the hostile ones"
+    );
     drop(push);
 
     // A client that sends its request and vanishes while the server is busy: the server reads
