@@ -431,6 +431,51 @@ impl FarmController {
         self.filter.support()
     }
 
+    /// Replaces the fixed feedforward's yaw and wake-centre set-point per turbine, from the
+    /// next step on (the rate limit moves the nacelles there): the hook of a feedforward the
+    /// caller computes, such as the model-adaptive one ([`crate::adapt::AdaptiveFeedforward`]).
+    /// Refused — the controller unchanged — without a fixed feedforward, with a length that is
+    /// not the turbine count, or with a yaw or set-point that is not finite. Allocates nothing.
+    pub fn set_fixed_feedforward(
+        &mut self,
+        yaw_deg: &[f64],
+        wake_centre_m: &[f64],
+    ) -> Result<(), ConfigError> {
+        let Some(Feedforward::Fixed {
+            yaw_deg: yaw,
+            wake_centre_m: centre,
+            ..
+        }) = &mut self.feedforward
+        else {
+            return Err(ConfigError::MissingSection {
+                mode: self.mode.name(),
+                section: "feedforward (fixed)",
+            });
+        };
+        for (field, values) in [
+            ("feedforward.yaw_deg", yaw_deg),
+            ("feedforward.wake_centre_m", wake_centre_m),
+        ] {
+            if values.len() != self.names.len() {
+                return Err(ConfigError::WrongLength {
+                    field: field.into(),
+                    expected: self.names.len(),
+                    found: values.len(),
+                });
+            }
+            if let Some(&value) = values.iter().find(|v| !v.is_finite()) {
+                return Err(ConfigError::InvalidValue {
+                    field: field.into(),
+                    value,
+                    reason: "must be finite",
+                });
+            }
+        }
+        yaw.copy_from_slice(yaw_deg);
+        centre.copy_from_slice(wake_centre_m);
+        Ok(())
+    }
+
     /// The last commands (NaN nacelle directions before the first step).
     pub fn commands(&self) -> &YawCommands {
         &self.commands

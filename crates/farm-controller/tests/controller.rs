@@ -231,6 +231,41 @@ fn fixed_feedforward_with_reference_direction_holds_the_nacelle() {
     assert!((c.commands().turbines[0].nacelle_direction_deg - 252.4).abs() < 1e-9);
 }
 
+#[test]
+fn a_fixed_feedforward_set_by_the_caller_is_reached_at_the_rate_and_bad_values_are_refused() {
+    let mut c = FarmController::new(&fixed_config(Mode::Feedforward, 25.0, -40.0, None)).unwrap();
+    let m = one(270.0, 270.0, None);
+    assert_eq!(run(&mut c, 0, 100, &m), 25.0);
+    c.set_fixed_feedforward(&[10.0], &[-12.0]).unwrap();
+    // 15° back at 0.3 °/s: 50 steps.
+    assert!((run(&mut c, 100, 49, &m) - 10.3).abs() < 1e-9);
+    assert_eq!(run(&mut c, 149, 1, &m), 10.0);
+    let cmd = c.commands().turbines[0];
+    assert_eq!(
+        (cmd.feedforward_yaw_deg, cmd.wake_centre_setpoint_m),
+        (10.0, Some(-12.0))
+    );
+    // Refused, nothing changed: a wrong length, a NaN, no fixed feedforward.
+    let e = c.set_fixed_feedforward(&[1.0, 2.0], &[0.0]).unwrap_err();
+    assert!(
+        matches!(e, ConfigError::WrongLength { found: 2, .. }),
+        "{e}"
+    );
+    let e = c.set_fixed_feedforward(&[f64::NAN], &[0.0]).unwrap_err();
+    assert!(e.to_string().contains("feedforward.yaw_deg"), "{e}");
+    let e = c
+        .set_fixed_feedforward(&[0.0], &[f64::INFINITY])
+        .unwrap_err();
+    assert!(e.to_string().contains("feedforward.wake_centre_m"), "{e}");
+    assert_eq!(run(&mut c, 150, 1, &m), 10.0);
+    let mut table = FarmController::new(&table_config(Mode::Feedforward)).unwrap();
+    let e = table.set_fixed_feedforward(&[0.0, 0.0], &[0.0, 0.0]);
+    assert!(
+        matches!(e, Err(ConfigError::MissingSection { .. })),
+        "{e:?}"
+    );
+}
+
 fn table_config(mode: Mode) -> ControllerConfig {
     ControllerConfig {
         ts_s: TS,

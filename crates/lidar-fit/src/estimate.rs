@@ -35,6 +35,27 @@ pub enum Frame {
     Flow,
 }
 
+impl Frame {
+    /// Both frames.
+    pub const BOTH: [Frame; 2] = [Frame::Flow, Frame::Reference];
+
+    /// The other frame.
+    pub fn other(self) -> Frame {
+        match self {
+            Frame::Reference => Frame::Flow,
+            Frame::Flow => Frame::Reference,
+        }
+    }
+
+    /// `flow` or `reference`, as in a study file.
+    pub fn key(self) -> &'static str {
+        match self {
+            Frame::Reference => "reference",
+            Frame::Flow => "flow",
+        }
+    }
+}
+
 /// Settings of a [`CentreEstimator`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EstimatorConfig {
@@ -154,11 +175,18 @@ impl MovingMean {
 }
 
 /// The wake-centre estimator of one lidar: its fitter (warm-started scan to scan), the
-/// low-passed flow axis, the moving mean and the counts.
+/// low-passed flow axis, the moving means and the counts.
+///
+/// The estimate is given in its configured [`Frame`] (what the feedback holds), and the same
+/// picked component, at the same point of the scan, is carried into the other frame too
+/// ([`CentreEstimator::estimate_in_m`]): one fit, both frames, so the tracking of a run can be
+/// read in either.
 #[derive(Debug, Clone)]
 pub struct CentreEstimator {
     fitter: Fitter,
     mean: MovingMean,
+    /// The moving mean of the same centres in the other frame.
+    other_mean: MovingMean,
     rule: CentreRule,
     frame: Frame,
     min_deficit_fraction: f64,
@@ -169,6 +197,8 @@ pub struct CentreEstimator {
     flow_axis_gain: f64,
     /// Latest single-scan estimate (m); NaN when the scan gave none.
     raw_m: f64,
+    /// The same in the other frame.
+    other_raw_m: f64,
     /// Scans seen, and those that gave no estimate.
     scans: usize,
     dropouts: usize,
@@ -186,6 +216,7 @@ impl CentreEstimator {
         Ok(Self {
             fitter: Fitter::new(config.fit)?,
             mean: MovingMean::new(config.averaging_scans),
+            other_mean: MovingMean::new(config.averaging_scans),
             rule: config.rule,
             frame: config.frame,
             min_deficit_fraction: config.min_deficit_fraction,
@@ -196,6 +227,7 @@ impl CentreEstimator {
                 1.0
             },
             raw_m: f64::NAN,
+            other_raw_m: f64::NAN,
             scans: 0,
             dropouts: 0,
             since_valid: 0,
@@ -242,11 +274,13 @@ impl CentreEstimator {
         } else {
             *axis + self.flow_axis_gain * wrap_180(flow_deg - *axis)
         };
-        let output_direction_deg = match self.frame {
+        let direction_of = |frame| match frame {
             Frame::Reference => reference.direction_deg,
             Frame::Flow => *axis,
         };
-        let output_angle_deg = wind_angle_in_lidar_frame_deg(output_direction_deg, nacelle_deg);
+        let output_angle_deg = wind_angle_in_lidar_frame_deg(direction_of(self.frame), nacelle_deg);
+        let other_angle_deg =
+            wind_angle_in_lidar_frame_deg(direction_of(self.frame.other()), nacelle_deg);
         let points = scan.focus_points_lidar_m;
         // The fitted centres are offsets in the instantaneous measured-flow frame; carry them
         // into the output frame at the scan point they lie on.
@@ -256,29 +290,49 @@ impl CentreEstimator {
         let min_deficit_fraction = self.min_deficit_fraction;
         let expected_m = reference.expected_m;
         let previous_m = self.mean.mean().unwrap_or(expected_m);
-        let centre = match self.fitter.fit_los(points, scan.vlos_mps, flow_angle_deg) {
+        // The picked centre in the output frame, and the flow-frame offset it was carried from.
+        let picked = match self.fitter.fit_los(points, scan.vlos_mps, flow_angle_deg) {
             Ok(fit) => {
-                let weighted = to_frame(fit.weighted_centre_m);
+                let weighted = fit.weighted_centre_m;
                 let u_inf_mps = fit.profile.u_inf_mps;
-                // The components that are wakes, as (centre in the output frame, amplitude).
+                // The components that are wakes, as (centre in the output frame, amplitude,
+                // centre in the measured-flow frame).
                 let components = fit
                     .profile
                     .components()
                     .iter()
                     .filter(|g| is_wake(g, u_inf_mps, min_deficit_fraction, span_m))
-                    .filter_map(|g| Some((to_frame(g.centre_m)?, g.amplitude_mps)));
-                self.rule.pick(components, weighted, expected_m, previous_m)
+                    .filter_map(|g| Some((to_frame(g.centre_m)?, g.amplitude_mps, g.centre_m)));
+                let centre = self.rule.pick(
+                    components.clone().map(|c| (c.0, c.1)),
+                    to_frame(weighted),
+                    expected_m,
+                    previous_m,
+                );
+                centre.map(|c| {
+                    // The rule returns one of the output-frame centres it was given, or the
+                    // weighted one: the same f64, so its flow-frame offset is found exactly.
+                    #[allow(clippy::float_cmp, reason = "the pick is one of these very values")]
+                    let flow_m = components
+                        .clone()
+                        .find(|g| g.0 == c)
+                        .map_or(weighted, |g| g.2);
+                    (c, flow_m)
+                })
             }
             Err(e) if e.is_caller_error() => return Err(e),
             // No wake detected or no convergence: a dropout, counted, which the controller
             // handles.
             Err(_) => None,
         };
-        let Some(c) = centre.filter(|c| c.is_finite()) else {
+        let Some((c, flow_m)) = picked.filter(|(c, _)| c.is_finite()) else {
             return Ok(self.dropout());
         };
+        let other = in_frame_m(points, flow_angle_deg, other_angle_deg, flow_m).unwrap_or(f64::NAN);
         self.raw_m = c;
         self.mean.push(c);
+        self.other_raw_m = other;
+        self.other_mean.push(other);
         self.since_valid = 0;
         Ok(Some(c))
     }
@@ -288,6 +342,7 @@ impl CentreEstimator {
         self.dropouts += 1;
         self.since_valid += 1;
         self.raw_m = f64::NAN;
+        self.other_raw_m = f64::NAN;
         None
     }
 
@@ -314,6 +369,31 @@ impl CentreEstimator {
     /// The latest single-scan estimate (m; NaN if it failed).
     pub fn raw_m(&self) -> f64 {
         self.raw_m
+    }
+
+    /// The frame of [`CentreEstimator::estimate_m`] (the configured one).
+    pub fn frame(&self) -> Frame {
+        self.frame
+    }
+
+    /// The averaged estimate in `frame` (m): [`CentreEstimator::estimate_m`] in the configured
+    /// frame; in the other, the mean of the same scans' picked centres carried into it at the
+    /// same scan points (NaN samples where a centre fell off the scan), with the same
+    /// staleness rule.
+    pub fn estimate_in_m(&self, frame: Frame) -> Option<f64> {
+        if frame == self.frame {
+            return self.estimate_m();
+        }
+        if self.since_valid >= self.window_scans {
+            return None;
+        }
+        self.other_mean.mean().filter(|m| m.is_finite())
+    }
+
+    /// The low-passed measured flow direction (deg) whose axis through the hub the `flow`
+    /// frame measures from; NaN before the first scan with a nacelle direction.
+    pub fn flow_axis_deg(&self) -> f64 {
+        self.flow_axis_deg
     }
 }
 
@@ -583,6 +663,58 @@ mod tests {
         (points, vlos)
     }
 
+    /// One fit, both frames: the other frame's estimate is the picked centre's scan point seen
+    /// from the other direction, and an estimator configured in that frame gives the same pair.
+    #[test]
+    fn the_estimate_is_given_in_both_frames_from_one_fit() {
+        let reference = Reference {
+            direction_deg: 262.0,
+            expected_m: 0.0,
+        };
+        let mut flow = CentreEstimator::new(config()).unwrap();
+        let mut in_reference = CentreEstimator::new(EstimatorConfig {
+            frame: Frame::Reference,
+            ..config()
+        })
+        .unwrap();
+        assert_eq!(flow.frame(), Frame::Flow);
+        assert!(flow.flow_axis_deg().is_nan());
+        let (points, vlos) = scan_of(-30.0);
+        let scan = Scan {
+            focus_points_lidar_m: &points,
+            vlos_mps: &vlos,
+            nacelle_direction_deg: 270.0,
+            flow_direction_deg: 270.0,
+        };
+        flow.update(&scan, reference).unwrap().unwrap();
+        in_reference.update(&scan, reference).unwrap().unwrap();
+        assert_eq!(flow.flow_axis_deg(), 270.0);
+        let y_flow = flow.estimate_in_m(Frame::Flow).unwrap();
+        let y_reference = flow.estimate_in_m(Frame::Reference).unwrap();
+        assert!((y_flow + 30.0).abs() < 1e-3, "{y_flow}");
+        // The point (3 D, −30 m) of the lidar frame across a wind 8° off the axis.
+        let a = wind_angle_in_lidar_frame_deg(262.0, 270.0).to_radians();
+        let expected = -3.0 * 178.3 * a.sin() + y_flow * a.cos();
+        assert!(
+            (y_reference - expected).abs() < 1e-6,
+            "{y_reference} vs {expected}"
+        );
+        assert!((y_reference - y_flow).abs() > 50.0, "8 deg at 3 D is ~75 m");
+        for frame in Frame::BOTH {
+            let (a, b) = (
+                flow.estimate_in_m(frame).unwrap(),
+                in_reference.estimate_in_m(frame).unwrap(),
+            );
+            assert!((a - b).abs() < 1e-9, "{frame:?}: {a} vs {b}");
+        }
+        assert_eq!(
+            in_reference.estimate_m(),
+            in_reference.estimate_in_m(Frame::Reference)
+        );
+        assert_eq!(Frame::Flow.other(), Frame::Reference);
+        assert_eq!(Frame::Reference.key(), "reference");
+    }
+
     #[test]
     fn the_estimate_is_the_mean_of_the_scans_and_a_bad_nacelle_is_a_dropout() {
         let mut e = CentreEstimator::new(EstimatorConfig {
@@ -619,6 +751,11 @@ mod tests {
         assert!(e.estimate_m().is_some(), "one dropout in a window of two");
         assert_eq!(e.update(&blind, reference).unwrap(), None);
         assert_eq!(e.estimate_m(), None, "a window of dropouts: stale");
+        assert_eq!(
+            e.estimate_in_m(Frame::Reference),
+            None,
+            "stale in both frames"
+        );
         assert_eq!((e.scans(), e.dropouts()), (5, 2));
         assert!(e.raw_m().is_nan());
         // A malformed scan is an error, counted as a dropout.

@@ -153,6 +153,7 @@ pub fn controller_config(
         fixed: fixed.as_ref(),
         table: table.as_ref(),
         gains,
+        oracle_table: None,
     };
     let config = wakesteer::controller::controller_config(study, case, Host::Rosco, inputs)?;
     Ok((config, table))

@@ -198,6 +198,7 @@ pub fn run_observed(
             fixed: Some(&setup.fixed),
             table: setup.table.as_ref(),
             gains: Some(setup.gains),
+            oracle_table: None,
         },
     )?;
     // Turbines left out of the feedback get no wake estimate, so their correction stays 0.

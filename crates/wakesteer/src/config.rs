@@ -62,18 +62,28 @@ impl TurbulenceSection {
 }
 
 /// The plant's own departures from the model (`[plant]`), for studies of model mismatch.
-/// They change the simulator only, never the feedforward's model.
+/// They change the simulator only, never the feedforward's model; the oracle
+/// ([`crate::oracle`]) is the one controller that knows them.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PlantSection {
-    /// Scales the plant's wake deflection (default 1; ≥ 0).
+    /// Scales the plant's wake deflection (default 1; ≥ 0): wake-dyn-sim's
+    /// `deflection_scale`, floris-core's `[model] deflection_gain`.
     pub deflection_scale: f64,
+    /// Scales the plant's wake expansion rates `ka`, `kb` (default 1; > 0): wake-dyn-sim's
+    /// `expansion_scale`, floris-core's `[model] expansion_scale`.
+    pub expansion_scale: f64,
+    /// Every vane's bias (deg; default 0; > 0 = measured clockwise of the true direction):
+    /// wake-dyn-sim's `vane_bias_deg`.
+    pub vane_bias_deg: f64,
 }
 
 impl Default for PlantSection {
     fn default() -> Self {
         Self {
             deflection_scale: 1.0,
+            expansion_scale: 1.0,
+            vane_bias_deg: 0.0,
         }
     }
 }
@@ -281,6 +291,11 @@ pub struct ControllerSection {
     pub direction_time_constant_s: f64,
     /// Hysteresis on the scheduling direction (deg; default 1, the table's step).
     pub hysteresis_deg: f64,
+    /// Hysteresis on the table's branch (deg, ≥ 0; farm-controller's
+    /// `conditions.branch_hysteresis_deg`): the scheduled feedforward changes between the
+    /// mirror-image branches near 270° only once the scheduling direction is this far past
+    /// where they swap (default 1; omitted in a file = the default; docs/farm-controller.md).
+    pub branch_hysteresis_deg: Option<f64>,
     /// Which turbines get the feedback: `waking` (default) or `all`.
     pub feedback_turbines: FeedbackTurbines,
     /// A turbine whose low-passed vane direction is further than this (deg) from the median
@@ -303,6 +318,7 @@ impl Default for ControllerSection {
             gains_file: PathBuf::from("out/design/gains.json"),
             direction_time_constant_s: 120.0,
             hysteresis_deg: 1.0,
+            branch_hysteresis_deg: Some(1.0),
             feedback_turbines: FeedbackTurbines::default(),
             direction_outlier_deg: None,
         }
@@ -318,8 +334,23 @@ pub struct FeedforwardSection {
     /// Yaw bounds of the search (deg; default −40, 40).
     pub bounds_deg: [f64; 2],
     /// Wind directions of the scheduled (FFS) table: first, last, step (deg; default
-    /// 255, 285, 1). Optimised by Serial-Refine, each turbine free.
+    /// 255, 285, 1). Optimised by Serial-Refine, each turbine free, branch-consistent and
+    /// robust ([`crate::feedforward::table`]).
     pub table_directions_deg: [f64; 3],
+    /// σ (deg, ≥ 0) of the wind-direction uncertainty whose expected farm power the FFS table
+    /// maximises (FLORIS's `UncertainFlorisModel`; 0 = the nominal power). The default is the
+    /// measured scatter of the filtered front-row direction FFS schedules on about the true
+    /// inflow direction (docs/validation.md, "The direction FFS schedules on").
+    pub direction_std_deg: f64,
+    /// The FFS table's branch consistency (%, ≥ 0; default 0.1): at each direction the
+    /// set-point nearest the neighbouring node's among those within this of the node's best.
+    pub continuity_tolerance_pct: f64,
+    /// Wind directions of the oracle's table: first, last, step (deg; default 250, 290, 0.25:
+    /// the directions the scenarios reach, at ≤ 0.25°; [`crate::oracle`]).
+    pub oracle_directions_deg: [f64; 3],
+    /// The model-adaptive feedforward (`ffa`, farm-controller's `AdaptiveConfig`: update
+    /// period, power hysteresis, divergence limits and `[feedforward.adaptive.estimator]`).
+    pub adaptive: farm_controller::AdaptiveConfig,
 }
 
 impl Default for FeedforwardSection {
@@ -328,6 +359,10 @@ impl Default for FeedforwardSection {
             step_deg: 1.0,
             bounds_deg: [-40.0, 40.0],
             table_directions_deg: [255.0, 285.0, 1.0],
+            direction_std_deg: 0.0,
+            continuity_tolerance_pct: 0.1,
+            oracle_directions_deg: [250.0, 290.0, 0.25],
+            adaptive: farm_controller::AdaptiveConfig::default(),
         }
     }
 }
@@ -574,6 +609,8 @@ impl StudyConfig {
             positive("turbulence.meander_filter_sigma_m", s)?;
         }
         non_negative("plant.deflection_scale", self.plant.deflection_scale)?;
+        positive("plant.expansion_scale", self.plant.expansion_scale)?;
+        finite("plant.vane_bias_deg", self.plant.vane_bias_deg)?;
         if let Some(v) = self.controller.direction_outlier_deg {
             positive("controller.direction_outlier_deg", v)?;
         }
@@ -637,21 +674,32 @@ impl StudyConfig {
             c.direction_time_constant_s,
         )?;
         non_negative("controller.hysteresis_deg", c.hysteresis_deg)?;
+        if let Some(h) = c.branch_hysteresis_deg {
+            non_negative("controller.branch_hysteresis_deg", h)?;
+        }
         let f = &self.feedforward;
         positive("feedforward.step_deg", f.step_deg)?;
         finite("feedforward.bounds_deg[0]", f.bounds_deg[0])?;
         finite("feedforward.bounds_deg[1]", f.bounds_deg[1])?;
-        let [first, last, step] = f.table_directions_deg;
-        finite("feedforward.table_directions_deg[0]", first)?;
-        finite("feedforward.table_directions_deg[1]", last)?;
-        positive("feedforward.table_directions_deg[2]", step)?;
-        if last < first {
-            return Err(StudyError::InvalidValue {
-                field: "feedforward.table_directions_deg[1]".into(),
-                value: last,
-                expected: ">= table_directions_deg[0]",
-            });
-        }
+        direction_range("feedforward.table_directions_deg", f.table_directions_deg)?;
+        direction_range("feedforward.oracle_directions_deg", f.oracle_directions_deg)?;
+        non_negative("feedforward.direction_std_deg", f.direction_std_deg)?;
+        non_negative(
+            "feedforward.continuity_tolerance_pct",
+            f.continuity_tolerance_pct,
+        )?;
+        f.adaptive.validate().map_err(|e| match e {
+            farm_controller::ConfigError::InvalidValue {
+                field,
+                value,
+                reason,
+            } => StudyError::InvalidValue {
+                field: format!("feedforward.adaptive.{field}"),
+                value,
+                expected: reason,
+            },
+            other => StudyError::Controller(other),
+        })?;
         let s = &self.simulation;
         positive("simulation.dt_s", s.dt_s)?;
         non_negative("simulation.spin_up_s", s.spin_up_s)?;
@@ -675,6 +723,21 @@ impl StudyConfig {
         crate::limits::check(self)?;
         Ok(())
     }
+}
+
+/// Checks a `[first, last, step]` range of directions named `field`.
+fn direction_range(field: &str, [first, last, step]: [f64; 3]) -> Result<()> {
+    finite(&format!("{field}[0]"), first)?;
+    finite(&format!("{field}[1]"), last)?;
+    positive(&format!("{field}[2]"), step)?;
+    if last < first {
+        return Err(StudyError::InvalidValue {
+            field: format!("{field}[1]"),
+            value: last,
+            expected: ">= the first direction",
+        });
+    }
+    Ok(())
 }
 
 /// The H∞ design settings (`configs/design.toml`): the paper's weights and the experiments.

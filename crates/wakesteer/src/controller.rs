@@ -31,6 +31,14 @@ pub enum Case {
     Ffs,
     /// Scheduled feedforward plus feedback.
     FfsFb,
+    /// The model-adaptive feedforward (issue 24 item 4, [`crate::adaptive`]): the lidars'
+    /// estimates calibrate the model's direction offset and deflection gain online, and the
+    /// set-points are re-optimised on it every `[feedforward.adaptive] update_period_s`.
+    Ffa,
+    /// The oracle reference (issue 24 item 1, [`crate::oracle`]): FF's optimiser on the
+    /// plant's true parameters, tabulated over direction and looked up at the true inflow
+    /// direction at every update. Simulator only.
+    Oracle,
 }
 
 /// Where a case's feedforward yaw comes from.
@@ -44,12 +52,21 @@ pub enum FeedforwardSource {
     /// The yaw table ([`Inputs::table`]), scheduled on the front row's filtered measured
     /// direction.
     Table,
+    /// The model-adaptive feedforward: a fixed feedforward the closed loop replaces at every
+    /// re-optimisation ([`farm_controller::FarmController::set_fixed_feedforward`]), its yaws
+    /// against each turbine's filtered measured direction.
+    Adaptive,
+    /// The oracle's table ([`Inputs::oracle_table`]), scheduled on the true inflow direction
+    /// the loop hands in as the measured one: no filter, no hysteresis, at a branch switch the
+    /// nearer node's set-points ([`crate::oracle`]).
+    Oracle,
 }
 
 /// What a case is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct CaseSpec {
-    /// The key in JSON, CSV and on the command line (`bl`, `ff`, `ff_fb`, `ffs`, `ffs_fb`).
+    /// The key in JSON, CSV and on the command line (`bl`, `ff`, `ff_fb`, `ffs`, `ffs_fb`,
+    /// `ffa`, `oracle`).
     pub key: &'static str,
     /// The paper's label (`BL`, `FF`, `FF+FB`, …).
     pub label: &'static str,
@@ -61,7 +78,15 @@ pub struct CaseSpec {
 
 impl Case {
     /// All cases, in table order.
-    pub const ALL: [Case; 5] = [Case::Bl, Case::Ff, Case::FfFb, Case::Ffs, Case::FfsFb];
+    pub const ALL: [Case; 7] = [
+        Case::Bl,
+        Case::Ff,
+        Case::FfFb,
+        Case::Ffs,
+        Case::FfsFb,
+        Case::Ffa,
+        Case::Oracle,
+    ];
 
     /// What the case is: its names and its control law.
     pub const fn spec(self) -> CaseSpec {
@@ -72,6 +97,8 @@ impl Case {
             Case::FfFb => ("ff_fb", "FF+FB", Ff::Fixed, true),
             Case::Ffs => ("ffs", "FFS", Ff::Table, false),
             Case::FfsFb => ("ffs_fb", "FFS+FB", Ff::Table, true),
+            Case::Ffa => ("ffa", "FFA", Ff::Adaptive, false),
+            Case::Oracle => ("oracle", "oracle", Ff::Oracle, false),
         };
         CaseSpec {
             key,
@@ -99,6 +126,16 @@ impl Case {
     /// Whether the case has the wake-position feedback.
     pub fn feedback(self) -> bool {
         self.spec().feedback
+    }
+
+    /// Whether the case holds wake-centre set-points (in its estimates' frames) that tracking
+    /// figures can be taken against: the fixed and scheduled feedforwards, with or without the
+    /// feedback (the model-adaptive one holds none; it moves them with its estimates).
+    pub fn has_setpoints(self) -> bool {
+        matches!(
+            self.spec().feedforward,
+            FeedforwardSource::Fixed | FeedforwardSource::Table
+        )
     }
 
     /// The farm controller's mode at start.
@@ -180,6 +217,8 @@ pub struct Inputs<'a> {
     /// PI gains (deg/m, deg/(m s)); needed by the cases with feedback. Given to a case without
     /// it, the controller holds them for a later switch of mode.
     pub gains: Option<PiGains>,
+    /// The oracle's table ([`FeedforwardSource::Oracle`]).
+    pub oracle_table: Option<&'a YawTable>,
 }
 
 /// How long the controller holds a feedback correction without a wake estimate (s), the
@@ -246,6 +285,30 @@ pub fn controller_config(
                 ti_interpolation: Default::default(),
             })
         }
+        // Zero until the first re-optimisation, which the loop makes before the first step.
+        FeedforwardSource::Adaptive => {
+            let n = study.case.farm.len();
+            Some(FeedforwardConfig::Fixed {
+                yaw_deg: vec![0.0; n],
+                wake_centre_m: vec![0.0; n],
+                wind_direction_deg: None,
+            })
+        }
+        FeedforwardSource::Oracle => {
+            if host == Host::Rosco {
+                return Err(StudyError::Unsupported {
+                    what: "controller `oracle`",
+                    reason: "it looks up the true inflow direction, which only the simulator knows",
+                });
+            }
+            inputs
+                .oracle_table
+                .ok_or_else(|| missing(case, "the oracle's table"))?;
+            Some(FeedforwardConfig::Table {
+                table: farm_controller::TableSource::InMemory,
+                ti_interpolation: Default::default(),
+            })
+        }
     };
     if spec.feedback && inputs.gains.is_none() {
         return Err(missing(case, "PI gains"));
@@ -274,12 +337,22 @@ pub fn controller_config(
             yaw_max_deg: c.yaw_max_deg,
             rate_deg_s: c.rate_deg_s,
         },
-        conditions: ConditionFilterConfig {
-            time_constant_s: c.direction_time_constant_s,
-            hysteresis_deg: c.hysteresis_deg,
-            reference_turbines: Some(front_row(study)),
-            direction_outlier_deg: c.direction_outlier_deg,
-            ..Default::default()
+        conditions: match spec.feedforward {
+            // The true direction is handed in as measured: nothing to filter or hold; at a
+            // branch switch the nearer node's set-points (a hysteresis of 0).
+            FeedforwardSource::Oracle => ConditionFilterConfig {
+                reference_turbines: Some(front_row(study)),
+                branch_hysteresis_deg: Some(0.0),
+                ..Default::default()
+            },
+            _ => ConditionFilterConfig {
+                time_constant_s: c.direction_time_constant_s,
+                hysteresis_deg: c.hysteresis_deg,
+                branch_hysteresis_deg: c.branch_hysteresis_deg,
+                reference_turbines: Some(front_row(study)),
+                direction_outlier_deg: c.direction_outlier_deg,
+                ..Default::default()
+            },
         },
         base_dir: None,
     })
@@ -293,9 +366,14 @@ pub fn farm_controller(
     inputs: Inputs<'_>,
 ) -> Result<FarmController> {
     let config = controller_config(study, case, host, inputs)?;
-    match (case.scheduled(), inputs.table) {
-        (true, Some(table)) => Ok(FarmController::with_table(&config, table.clone())?),
-        _ => Ok(FarmController::new(&config)?),
+    let table = match case.spec().feedforward {
+        FeedforwardSource::Table => inputs.table,
+        FeedforwardSource::Oracle => inputs.oracle_table,
+        _ => None,
+    };
+    match table {
+        Some(table) => Ok(FarmController::with_table(&config, table.clone())?),
+        None => Ok(FarmController::new(&config)?),
     }
 }
 
@@ -320,6 +398,10 @@ mod tests {
         assert_eq!(Case::Ffs.mode(), Mode::Feedforward);
         assert_eq!(Case::FfFb.mode(), Mode::FeedforwardFeedback);
         assert_eq!(Case::FfsFb.mode(), Mode::FeedforwardFeedback);
+        assert_eq!(Case::Ffa.mode(), Mode::Feedforward);
+        assert_eq!(Case::Oracle.mode(), Mode::Feedforward);
+        assert!(Case::Ffs.has_setpoints() && !Case::Ffa.has_setpoints());
+        assert!(!Case::Oracle.has_setpoints() && !Case::Bl.has_setpoints());
     }
 
     #[test]
@@ -343,6 +425,29 @@ mod tests {
         assert!(e.contains("`ff`") && e.contains("fixed feedforward"), "{e}");
         let e = build(Case::Ffs, Inputs::default()).unwrap_err().to_string();
         assert!(e.contains("`ffs`") && e.contains("yaw table"), "{e}");
+        let e = build(Case::Oracle, Inputs::default())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("`oracle`") && e.contains("oracle's table"),
+            "{e}"
+        );
+        let e = controller_config(&study, Case::Oracle, Host::Rosco, Inputs::default())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("oracle") && e.contains("true inflow direction"),
+            "{e}"
+        );
+        // The adaptive feedforward starts at zero yaw against each turbine's own direction.
+        let ffa = build(Case::Ffa, Inputs::default()).unwrap();
+        assert!(matches!(
+            ffa.feedforward,
+            Some(FeedforwardConfig::Fixed {
+                wind_direction_deg: None,
+                ..
+            })
+        ));
         let e = build(
             Case::FfFb,
             Inputs {
@@ -356,8 +461,8 @@ mod tests {
         // The host sets what a turbine that is not steered does and the fixed yaw's reference.
         let inputs = Inputs {
             fixed: Some(&fixed),
-            table: None,
             gains: Some(gains),
+            ..Inputs::default()
         };
         let sim = build(Case::FfFb, inputs).unwrap();
         let rosco = controller_config(&study, Case::FfFb, Host::Rosco, inputs).unwrap();

@@ -83,6 +83,14 @@ pub enum StudyError {
         /// What is missing (`a yaw table`, `PI gains`).
         input: &'static str,
     },
+    /// A request the host or the set-up cannot serve.
+    #[error("{what} is not available here: {reason}")]
+    Unsupported {
+        /// What was asked for (`controller `oracle``).
+        what: &'static str,
+        /// Why not.
+        reason: &'static str,
+    },
     /// An experiment produced no usable data.
     #[error("{0}")]
     NoData(String),

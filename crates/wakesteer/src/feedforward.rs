@@ -1,9 +1,13 @@
-//! Step 1 of the study: the feedforward yaw from floris-core (brute force, tied rows), and the
-//! yaw table over wind directions for the scheduled feedforward.
+//! Step 1 of the study: the feedforward yaw from floris-core (brute force, tied rows), the yaw
+//! table over wind directions for the scheduled feedforward, and the optimiser settings the
+//! oracle and the model-adaptive feedforward share with them (one definition of "FF's
+//! optimiser": [`brute_force`], [`serial_refine`], [`optimise`]).
 
 use floris_core::grid::rotor_point_offset_m;
-use floris_core::optimize::{BruteForce, Method, Optimum, SerialRefine, YawBounds};
-use floris_core::table::{TableAxes, YawTable, build_table};
+use floris_core::optimize::{
+    BruteForce, Method, Optimum, SerialRefine, YawBounds, brute, detect_rows,
+};
+use floris_core::table::{AbreastBruteForce, TableAxes, TableOptions, YawTable, build_table_with};
 use floris_core::wake::turbulence::{within_downstream_reach, within_lateral_reach};
 use floris_core::{FarmEvaluator, FlowConditions};
 
@@ -14,16 +18,86 @@ use crate::error::Result;
 pub fn optimum(study: &StudyConfig) -> Result<Optimum> {
     let mut ev = FarmEvaluator::new(&study.case.farm, &study.case.model)?;
     ev.set_conditions(study.flow())?;
-    let f = &study.feedforward;
-    let settings = BruteForce {
-        bounds_deg: YawBounds::Uniform(f.bounds_deg),
-        step_deg: f.step_deg,
-        // The paper ties the three turbines of each row (they see the same inflow).
+    Ok(floris_core::optimize::brute_force(
+        &mut ev,
+        &brute_force(study, feedforward_bounds(study)),
+    )?)
+}
+
+/// The feedforward's yaw bounds (deg): `[feedforward] bounds_deg` within the actuator's
+/// `[controller] yaw_min_deg`, `yaw_max_deg` (what the controller would saturate anyway).
+pub fn feedforward_bounds(study: &StudyConfig) -> [f64; 2] {
+    let [lo, hi] = study.feedforward.bounds_deg;
+    let c = &study.controller;
+    [lo.max(c.yaw_min_deg), hi.min(c.yaw_max_deg)]
+}
+
+/// FF's brute force over `bounds_deg`: `[feedforward] step_deg`, the rows tied (the paper
+/// ties the three turbines of each row: they see the same inflow), wake centres at 3 D.
+pub fn brute_force(study: &StudyConfig, bounds_deg: [f64; 2]) -> BruteForce {
+    BruteForce {
+        bounds_deg: YawBounds::Uniform(bounds_deg),
+        step_deg: study.feedforward.step_deg,
         tie_rows: true,
         wake_centre_distance_m: Some(wake_centre_distance_m(study)),
         ..BruteForce::default()
-    };
-    Ok(floris_core::optimize::brute_force(&mut ev, &settings)?)
+    }
+}
+
+/// Serial-Refine over `bounds_deg` refined to FF's step: FLORIS's passes `[5, 4]`, then more
+/// passes of 4 until the last pass's grid spacing is at most `[feedforward] step_deg` (each
+/// pass after the first has a quarter of the previous spacing: over ±40° the spacings are 20,
+/// 5, 1.25, 0.31°, so four passes for a 1° step). FLORIS's two passes alone end at 5°, which
+/// is how the first FFS table held 25/25/0° at 270° where the 1° brute force finds 27/24/0°.
+pub fn serial_refine(study: &StudyConfig, bounds_deg: [f64; 2]) -> SerialRefine {
+    let first = 5usize;
+    let mut spacing = (bounds_deg[1] - bounds_deg[0]) / (first - 1) as f64;
+    let mut ny_passes = vec![first];
+    while spacing > study.feedforward.step_deg && ny_passes.len() < 12 {
+        ny_passes.push(4);
+        spacing /= 4.0;
+    }
+    SerialRefine {
+        bounds_deg: YawBounds::Uniform(bounds_deg),
+        ny_passes,
+        wake_centre_distance_m: Some(wake_centre_distance_m(study)),
+    }
+}
+
+/// The brute force the oracle's table and the adaptive feedforward use where rows are
+/// abreast of the wind (FF's, [`brute_force`]), within floris-core's default budget.
+pub fn abreast_brute_force(study: &StudyConfig, bounds_deg: [f64; 2]) -> AbreastBruteForce {
+    AbreastBruteForce {
+        settings: brute_force(study, bounds_deg),
+        ..AbreastBruteForce::default()
+    }
+}
+
+/// FF's optimiser at the conditions of `ev` over `bounds_deg`: the brute force with the rows
+/// tied where rows are abreast of the wind (some row of two or more turbines; the 3×3 at
+/// exactly 270°) and its enumeration is within budget, otherwise Serial-Refine to FF's step —
+/// the rule of floris-core's table builder (`AbreastBruteForce`), so a single optimisation
+/// and a table node agree. Returns the optimum and whether the brute force made it.
+pub fn optimise(
+    ev: &mut FarmEvaluator,
+    study: &StudyConfig,
+    bounds_deg: [f64; 2],
+) -> Result<(Optimum, bool)> {
+    let abreast = abreast_brute_force(study, bounds_deg);
+    let rows_abreast = detect_rows(ev, abreast.settings.row_tolerance_m)
+        .iter()
+        .any(|row| row.len() > 1);
+    if rows_abreast && brute::combinations(ev, &abreast.settings)? <= abreast.max_combinations {
+        Ok((
+            floris_core::optimize::brute_force(ev, &abreast.settings)?,
+            true,
+        ))
+    } else {
+        Ok((
+            floris_core::optimize::serial_refine(ev, &serial_refine(study, bounds_deg))?,
+            false,
+        ))
+    }
 }
 
 /// The downstream distance of the wake centre: 3 D (the paper's), from the simulator's setting.
@@ -31,32 +105,77 @@ pub fn wake_centre_distance_m(study: &StudyConfig) -> f64 {
     floris_core::optimize::default_wake_centre_distance_m(&study.case.farm)
 }
 
+/// The directions `[first, last, step]` of a table axis, wrapped into [0, 360).
+pub fn directions(range_deg: [f64; 3], count: usize) -> Vec<f64> {
+    let [first, _, step] = range_deg;
+    (0..count)
+        .map(|i| (first + i as f64 * step).rem_euclid(360.0))
+        .collect()
+}
+
 /// The yaw table for the scheduled feedforward over `[feedforward] table_directions_deg` at
-/// the study's speed and TI. Serial-Refine per turbine (the table's many conditions make the
-/// brute force too slow; FLORIS builds its tables the same way).
+/// the study's speed and TI: Serial-Refine to FF's step ([`serial_refine`]; the table's many
+/// conditions make the brute force too slow; FLORIS builds its tables the same way),
+/// **branch-consistent** (`[feedforward] continuity_tolerance_pct`: at each direction the
+/// set-point nearest the neighbouring node's among those within the tolerance of the node's
+/// best, so the yaws are continuous in direction except where the branches must swap) and
+/// **robust** (`[feedforward] direction_std_deg` = σ: the expected farm power over a Gaussian
+/// direction uncertainty, FLORIS's `UncertainFlorisModel` with the yaws fixed to the nominal
+/// direction), floris-core's `build_table_with`. Its wake centres are the model's.
 pub fn table(study: &StudyConfig, progress: &(dyn Fn(usize, usize) + Sync)) -> Result<YawTable> {
-    let [first, _, step] = study.feedforward.table_directions_deg;
+    let f = &study.feedforward;
     let n = crate::limits::table_directions(study)?;
-    let flow: &FlowConditions = study.flow();
-    let axes = TableAxes {
-        wind_directions_deg: (0..n)
-            .map(|i| (first + i as f64 * step).rem_euclid(360.0))
-            .collect(),
-        wind_speeds_mps: vec![flow.wind_speed_mps],
-        turbulence_intensities: vec![flow.turbulence_intensity],
+    let options = TableOptions {
+        direction_std_deg: f.direction_std_deg,
+        continuity_tolerance_pct: Some(f.continuity_tolerance_pct),
+        abreast: None,
     };
-    let method = Method::SerialRefine(SerialRefine {
-        bounds_deg: YawBounds::Uniform(study.feedforward.bounds_deg),
-        wake_centre_distance_m: Some(wake_centre_distance_m(study)),
-        ..SerialRefine::default()
-    });
-    Ok(build_table(
+    let method = Method::SerialRefine(serial_refine(study, feedforward_bounds(study)));
+    let axes = single_condition_axes(study, directions(f.table_directions_deg, n));
+    Ok(build_table_with(
         &study.case.farm,
         &study.case.model,
-        flow,
+        study.flow(),
         &axes,
         &method,
+        &options,
         progress,
+    )?
+    .table)
+}
+
+/// Table axes over `directions_deg` at the study's one speed and TI.
+pub fn single_condition_axes(study: &StudyConfig, directions_deg: Vec<f64>) -> TableAxes {
+    let flow: &FlowConditions = study.flow();
+    TableAxes {
+        wind_directions_deg: directions_deg,
+        wind_speeds_mps: vec![flow.wind_speed_mps],
+        turbulence_intensities: vec![flow.turbulence_intensity],
+    }
+}
+
+/// `table` with every node's wake centre of turbine k moved by `offset_m[k]`: a table whose
+/// set-points are what the lidar saw in the open-loop run rather than the model's
+/// (`closed_loop::Setup::setpoint_offset_m`).
+pub fn shifted(table: &YawTable, offset_m: &[f64]) -> YawTable {
+    let mut shifted = table.clone();
+    for wd in &mut shifted.wake_centre_m {
+        for ws in wd {
+            for ti in ws {
+                for (c, o) in ti.iter_mut().zip(offset_m) {
+                    *c += o;
+                }
+            }
+        }
+    }
+    shifted
+}
+
+/// floris-core's yaw table as farm-controller's (their contract is the file format,
+/// docs/yaw-table-format.md).
+pub fn controller_table(table: &YawTable) -> Result<farm_controller::YawTable> {
+    Ok(farm_controller::YawTable::from_json_str(
+        &table.to_json_string()?,
     )?)
 }
 

@@ -14,7 +14,9 @@
 //! - [`estimator`]: the simulator's lidar scans → wake centres, through lidar-fit's estimator
 //!   (`lidar_fit::estimate`), and that estimator's settings from `[lidar]`.
 //! - [`controller`]: the control cases ([`controller::Case`]) and the one builder of their
-//!   farm-controller configuration, shared by the study, the sweep and `wakesteer serve`.
+//!   farm-controller configuration, shared by the study, the sweep and `wakesteer serve`;
+//!   [`oracle`]: the oracle reference's table on the plant's true model; [`adaptive`]: the
+//!   model-adaptive feedforward on floris-core.
 //! - [`closed_loop`]: one run of one case; [`faults`]: injected faults and the
 //!   loop's sensor supervision; [`soak`]: the closed-loop fault soak.
 //! - [`study`]: the whole study, energies and the summary; [`design`]: identification and
@@ -46,6 +48,7 @@
 // deterministic results exactly.
 #![cfg_attr(not(test), warn(clippy::float_cmp))]
 
+pub mod adaptive;
 pub mod closed_loop;
 pub mod config;
 pub mod controller;
@@ -56,6 +59,7 @@ pub mod faults;
 pub mod feedforward;
 pub mod gains;
 pub mod limits;
+pub mod oracle;
 pub mod report;
 pub mod soak;
 pub mod study;

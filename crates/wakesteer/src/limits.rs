@@ -1,6 +1,6 @@
 //! The study's counts, checked once through floris-core's count helpers before anything is
 //! allocated: simulation steps, the controller's sample period as a whole number of simulator
-//! steps, the feedforward table's directions (issue 13).
+//! steps, the feedforward and oracle tables' directions (issue 13).
 
 use floris_core::count::{self, CountError};
 
@@ -23,6 +23,18 @@ pub fn table_directions(study: &StudyConfig) -> Result<usize, CountError> {
     let [first, last, step] = study.feedforward.table_directions_deg;
     count::grid_points(
         "feedforward.table_directions_deg",
+        first,
+        last,
+        step,
+        MAX_TABLE_CONDITIONS,
+    )
+}
+
+/// The oracle table's direction count (`[feedforward] oracle_directions_deg`).
+pub fn oracle_directions(study: &StudyConfig) -> Result<usize, CountError> {
+    let [first, last, step] = study.feedforward.oracle_directions_deg;
+    count::grid_points(
+        "feedforward.oracle_directions_deg",
         first,
         last,
         step,
@@ -66,6 +78,7 @@ pub fn check(study: &StudyConfig) -> Result<(), CountError> {
     study_steps(study)?;
     controller_every(study)?;
     table_directions(study)?;
+    oracle_directions(study)?;
     averaging_scans(&study.lidar)?;
     Ok(())
 }

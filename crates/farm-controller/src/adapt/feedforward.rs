@@ -75,9 +75,13 @@ pub trait SetpointOptimizer {
 
     /// Writes the optimal yaws (deg) for the wind from `direction_deg` and the deflection gain
     /// `deflection_gain` into `yaw_deg`, and returns their predicted farm power (W).
+    /// `offset_deg` is the offset in use (the measured direction minus `direction_deg`): each
+    /// yaw will be commanded as `yaw + offset_deg` against the measured direction, so yaw
+    /// bounds on the command are the optimiser's bounds shifted by `−offset_deg`.
     fn optimise(
         &mut self,
         direction_deg: f64,
+        offset_deg: f64,
         deflection_gain: f64,
         yaw_deg: &mut [f64],
     ) -> Result<f64, Self::Error>;
@@ -278,7 +282,12 @@ impl AdaptiveFeedforward {
         let direction_deg = wrap_360(measured_direction_deg - offset_deg);
 
         let optimised_power_w = optimizer
-            .optimise(direction_deg, deflection_gain, &mut self.candidate_deg)
+            .optimise(
+                direction_deg,
+                offset_deg,
+                deflection_gain,
+                &mut self.candidate_deg,
+            )
             .map_err(AdaptiveError::Optimiser)?;
         if let Some((turbine, &value)) = self
             .candidate_deg

@@ -79,6 +79,7 @@ impl SetpointOptimizer for QuadraticFarm {
     fn optimise(
         &mut self,
         direction_deg: f64,
+        _offset_deg: f64,
         deflection_gain: f64,
         yaw_deg: &mut [f64],
     ) -> Result<f64, StandInError> {
