@@ -46,7 +46,7 @@ pub fn plant_model(study: &StudyConfig) -> FarmModel {
 /// floris-core's table builder reports it.
 pub fn table(study: &StudyConfig, progress: &(dyn Fn(usize, usize) + Sync)) -> Result<YawTable> {
     let f = &study.feedforward;
-    let n = crate::limits::oracle_directions(study)?;
+    let n = study.oracle_directions()?;
     let bounds = feedforward::feedforward_bounds(study);
     let options = TableOptions {
         direction_std_deg: 0.0,

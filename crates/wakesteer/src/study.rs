@@ -3,7 +3,7 @@
 
 use std::collections::BTreeMap;
 
-use farm_controller::{PiGains, YawTable};
+use farm_controller::PiGains;
 use floris_core::optimize::Optimum;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -70,7 +70,7 @@ pub fn feedforward_solve(
     let optimum = feedforward::optimum(study)?;
     progress.finish();
 
-    let conditions = crate::limits::table_directions(study)? as u64;
+    let conditions = study.table_directions()? as u64;
     progress.stage("yaw table (Serial-Refine)", conditions);
     let floris_table = feedforward::table(study, &|_, _| progress.inc(1))?;
     progress.finish();
@@ -91,7 +91,7 @@ pub fn prepare_with(
         table: None,
         gains,
     };
-    let steps = crate::limits::study_steps(study)? as u64;
+    let steps = study.steps()? as u64;
     progress.stage("open-loop FF run (set-points)", steps);
     let spec = RunSpec {
         case: Case::Ff,
@@ -134,8 +134,7 @@ pub fn prepare_with(
             }
         }
     }
-    let json = shifted.to_json_string()?;
-    setup.table = Some(YawTable::from_json_str(&json)?);
+    setup.table = Some(feedforward::controller_table(&shifted)?);
     setup.fixed.wake_centre_m = setpoint_m;
     Ok(Prepared {
         optimum,

@@ -1,7 +1,8 @@
 //! Serial-Refine (Fleming et al. 2022), as FLORIS 4.7's `YawOptimizationSR` does it.
 //!
 //! Turbines are visited upstream → downstream (argsort of the rotated x, FLORIS's
-//! `_get_turbine_orders`), in `ny_passes.len()` passes. In the first pass turbine k tries
+//! `_get_turbine_orders`; or in an order given, [`serial_refine_in_order`]), in
+//! `ny_passes.len()` passes. In the first pass turbine k tries
 //! `linspace(lb, ub, Ny)` with the others held at the current optimum; in later passes
 //! `linspace(lb, ub, Ny + 1)` without its middle point (already evaluated). A candidate that
 //! raises the farm power strictly is kept, and only then the turbine's window shrinks to
@@ -14,7 +15,7 @@
 //! the bounds; we start from the yaw nearest 0 inside the bounds (FLORIS's own `x0` rule), so
 //! the result always respects the bounds. With 0 inside the bounds both are the same.
 //!
-//! The `Ny` candidates of one step are evaluated in parallel, each on its own evaluator. Since
+//! The `Ny` candidates of one step are evaluated in parallel, each on its own evaluator. When
 //! turbines are visited upstream → downstream, a candidate's yaws differ from its evaluator's
 //! previous ones only from the previous or the current turbine on: the solve restarts there
 //! ([`FarmEvaluator::farm_power_w_reusing_prefix`], the same bits as a fresh solve). Each
@@ -78,9 +79,25 @@ impl SerialRefine {
     }
 }
 
-/// Runs Serial-Refine on `ev` (conditions set).
+/// Runs Serial-Refine on `ev` (conditions set), visiting the turbines by the default rule
+/// (see [`serial_refine_in_order`]).
 pub fn serial_refine(ev: &mut FarmEvaluator, settings: &SerialRefine) -> Result<Optimum> {
-    let (order, bounds) = prepare(ev, settings)?;
+    serial_refine_in_order(ev, settings, None)
+}
+
+/// Runs Serial-Refine on `ev` (conditions set), visiting the turbines in `visiting_order`
+/// (input indices, any permutation; FLORIS's is `YawOptimizationSR`'s
+/// `turbines_ordered_array_subset[findex]`), or when `None` by ascending
+/// `cos(wd − 270)·x − sin(wd − 270)·y` (FLORIS's `_get_turbine_orders` coordinate), turbines
+/// abreast in input order. FLORIS sorts with numpy's `argsort`, which is not stable: where
+/// turbines are abreast its order, and so its optimum, can differ between machines. Errors
+/// name `visiting_order[i]` and the value there.
+pub fn serial_refine_in_order(
+    ev: &mut FarmEvaluator,
+    settings: &SerialRefine,
+    visiting_order: Option<&[usize]>,
+) -> Result<Optimum> {
+    let (order, bounds) = prepare(ev, settings, visiting_order)?;
     let start = Start::zero(&bounds);
     let mut objective = ev.clone();
     let (yaw, _, evaluations) = search(&mut objective, &order, &bounds, settings, start)?;
@@ -98,7 +115,7 @@ pub fn serial_refine_expected(
     settings: &SerialRefine,
     direction_std_deg: f64,
 ) -> Result<Optimum> {
-    let (order, bounds) = prepare(ev, settings)?;
+    let (order, bounds) = prepare(ev, settings, None)?;
     let mut objective = ExpectedPower::new(ev, direction_std_deg)?;
     let start = Start::zero(&bounds);
     let (yaw, power, evaluations) = search(&mut objective, &order, &bounds, settings, start)?;
@@ -113,10 +130,12 @@ pub fn serial_refine_expected(
     )
 }
 
-/// The turbine order and the checked bounds of `settings` on `ev` (conditions set).
+/// The visiting order (`visiting_order` once checked, else the default rule) and the checked
+/// bounds of `settings` on `ev` (conditions set).
 pub(crate) fn prepare(
     ev: &FarmEvaluator,
     settings: &SerialRefine,
+    visiting_order: Option<&[usize]>,
 ) -> Result<(Vec<usize>, Vec<[f64; 2]>)> {
     settings.validate()?;
     let bounds = settings.bounds_deg.per_turbine(ev.farm().len())?;
@@ -128,7 +147,14 @@ pub(crate) fn prepare(
             reason: "call set_conditions before optimising",
         })?
         .wind_direction_deg;
-    Ok((turbine_order(ev, wd), bounds))
+    let order = match visiting_order {
+        Some(order) => {
+            check_visiting_order(order, ev.farm().len())?;
+            order.to_vec()
+        }
+        None => turbine_order(ev, wd),
+    };
+    Ok((order, bounds))
 }
 
 /// Where a search starts: the yaws and each turbine's first window.
@@ -253,7 +279,30 @@ pub(crate) fn search<O: Objective>(
     Ok((yaw, power, evaluations))
 }
 
-/// FLORIS's turbine order: argsort of `cos(wd − 270)·x − sin(wd − 270)·y` (stable on ties).
+/// Checks an explicit visiting order: a permutation of the `n` turbines.
+fn check_visiting_order(order: &[usize], n: usize) -> Result<()> {
+    if order.len() != n {
+        return Err(FlorisError::WrongLength {
+            field: "visiting_order".into(),
+            expected: n,
+            got: order.len(),
+        });
+    }
+    let mut seen = vec![false; n];
+    for (i, &k) in order.iter().enumerate() {
+        if k >= n || seen[k] {
+            return Err(FlorisError::InvalidValue {
+                field: format!("visiting_order[{i}]"),
+                value: k as f64,
+                reason: "not a permutation of the turbines (an index past them, or repeated)",
+            });
+        }
+        seen[k] = true;
+    }
+    Ok(())
+}
+
+/// The default visiting order: a stable argsort of FLORIS's `cos(wd − 270)·x − sin(wd − 270)·y`.
 fn turbine_order(ev: &FarmEvaluator, wind_direction_deg: f64) -> Vec<usize> {
     let farm = ev.farm();
     let theta = (wind_direction_deg - 270.0) * std::f64::consts::PI / 180.0;
