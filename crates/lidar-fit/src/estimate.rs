@@ -20,7 +20,7 @@ use crate::wake_model::Gaussian;
 
 /// The frame the wake centre and its set-point are given in: what the feedback holds. A
 /// controller-objective choice, not a measurement detail.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Frame {
     /// The lateral offset in the frame of the reference direction the caller gives with each
@@ -31,7 +31,8 @@ pub enum Frame {
     /// The offset from the axis through the hub along the turbine's measured local flow
     /// direction, low-passed ([`EstimatorConfig::flow_time_constant_s`]): the feedback holds
     /// the wake's *deflection* relative to the flow that carries it, the quantity a steady
-    /// model's optimum is about.
+    /// model's optimum is about. The default (the study's `[lidar] frame`).
+    #[default]
     Flow,
 }
 

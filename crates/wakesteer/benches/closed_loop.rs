@@ -20,6 +20,7 @@ fn bench(c: &mut Criterion) {
             wake_centre_m: vec![-34.5, -34.5, -34.5, -34.8, -34.8, -34.8, 0.0, 0.0, 0.0],
         },
         table: None,
+        oracle_table: None,
         gains: PiGains {
             kp_deg_per_m: 5.6e-3,
             ki_deg_per_m_s: 9.0e-3,

@@ -106,6 +106,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 study: s,
                 fixed: FixedFeedforward::of_optimum(&optimum),
                 table: None,
+                oracle_table: None,
                 // FF only: the gains are not used.
                 gains: PiGains {
                     kp_deg_per_m: 0.0,

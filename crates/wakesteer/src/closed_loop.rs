@@ -4,7 +4,7 @@
 
 use farm_controller::angle::wrap_180;
 use farm_controller::{PiGains, YawTable};
-use lidar_fit::NoiseModel;
+use lidar_fit::{Frame, NoiseModel};
 use serde::Serialize;
 use wake_dyn_sim::{
     FlowSnapshot, InflowEvent, LidarConfig, SimConfig, Simulation, YawActuatorConfig,
@@ -28,6 +28,9 @@ pub struct Setup {
     pub table: Option<YawTable>,
     /// PI gains (deg/m, deg/(m s)).
     pub gains: PiGains,
+    /// The oracle's table on the plant's true model ([`crate::oracle::table`]); needed by
+    /// [`Case::Oracle`] only.
+    pub oracle_table: Option<YawTable>,
 }
 
 /// What one run recorded, one entry per simulator step.
@@ -39,10 +42,20 @@ pub struct Record {
     pub farm_power_w: Vec<f64>,
     /// Per turbine: yaw against the fixed mean wind direction (deg, FLORIS sign).
     pub yaw_deg: Vec<Vec<f64>>,
-    /// Per turbine: averaged lidar wake-centre estimate (m; NaN before the first).
+    /// The frame of `wake_estimate_m` (`[lidar] frame`: what a feedback holds).
+    pub frame: Frame,
+    /// Per turbine: averaged lidar wake-centre estimate (m; NaN before the first), in `frame`.
     pub wake_estimate_m: Vec<Vec<f64>>,
-    /// Per turbine: the controller's wake-centre set-point (m; NaN without one).
+    /// Per turbine: the same scans' estimate in the other frame (m; NaN where none): one fit,
+    /// both frames ([`lidar_fit::CentreEstimator::estimate_in_m`]).
+    pub wake_estimate_other_frame_m: Vec<Vec<f64>>,
+    /// Per turbine: the controller's wake-centre set-point (m; NaN for a case without one,
+    /// [`Case::has_setpoints`]). A set-point is a wake position across the direction it was
+    /// made for, so it is compared with the estimate in either frame.
     pub wake_setpoint_m: Vec<Vec<f64>>,
+    /// Per turbine: the commanded yaw against the turbine's reference direction (deg, FLORIS
+    /// sign; what the yaw bounds limit), held between control steps.
+    pub yaw_command_deg: Vec<Vec<f64>>,
     /// Per turbine: the simulator's true wake centre (m).
     pub wake_truth_m: Vec<Vec<f64>>,
     /// Flow snapshots at hub height (taken at the requested times).
@@ -103,6 +116,8 @@ pub fn sim_config(study: &StudyConfig) -> Result<SimConfig> {
     let t = &study.turbulence;
     c.turbulence = t.enabled.then(|| t.sim_config());
     c.deflection_scale = study.plant.deflection_scale;
+    c.expansion_scale = study.plant.expansion_scale;
+    c.vane_bias_deg = study.plant.vane_bias_deg;
     c.actuator = YawActuatorConfig {
         rate_limit_deg_s: study.controller.rate_deg_s,
         min_yaw_deg: study.controller.yaw_min_deg,
@@ -198,16 +213,20 @@ pub fn run_observed(
             fixed: Some(&setup.fixed),
             table: setup.table.as_ref(),
             gains: Some(setup.gains),
-            oracle_table: None,
+            oracle_table: setup.oracle_table.as_ref(),
         },
     )?;
     // Turbines left out of the feedback get no wake estimate, so their correction stays 0.
     let fed_back = feedback_mask(study)?;
     let n = sim.farm().len();
-    // The scans fitted: BL has no set-point, and its nine fits a second would only cost time.
+    // The scans fitted: BL and the oracle use no estimate, and their nine fits a second would
+    // only cost time.
+    let uses_lidar = !matches!(spec.case, Case::Bl | Case::Oracle);
     let fitted: Vec<bool> = (0..n)
-        .map(|k| spec.case != Case::Bl && (spec.estimate_all || fed_back[k]))
+        .map(|k| uses_lidar && (spec.estimate_all || fed_back[k]))
         .collect();
+    // The oracle is handed the true inflow direction as the measured one (module `oracle`).
+    let true_direction = spec.case == Case::Oracle;
     // The other lidars need not scan (half of a 3×3 step's cost); the plant and the fitted
     // scans are the same bits either way.
     for (k, &on) in fitted.iter().enumerate() {
@@ -222,12 +241,16 @@ pub fn run_observed(
     let snapshot_times = [d.start_time_s, study.simulation.end_time_s];
 
     let mut rec = Record {
+        frame: study.lidar.frame,
         yaw_deg: vec![Vec::with_capacity(steps); n],
         wake_estimate_m: vec![Vec::with_capacity(steps); n],
+        wake_estimate_other_frame_m: vec![Vec::with_capacity(steps); n],
         wake_setpoint_m: vec![Vec::with_capacity(steps); n],
+        yaw_command_deg: vec![Vec::with_capacity(steps); n],
         wake_truth_m: vec![Vec::with_capacity(steps); n],
         ..Record::default()
     };
+    let other_frame = study.lidar.frame.other();
     let mut meas = farm_controller::Measurements {
         turbines: vec![
             farm_controller::TurbineMeasurement {
@@ -249,6 +272,7 @@ pub fn run_observed(
     let mut rejected_vane = vec![false; n];
     let mut commanded_nacelle_deg = vec![f64::NAN; n];
     let mut yaw_cmd_deg = vec![0.0; n];
+    let mut yaw_cmd_reference_deg = vec![0.0; n];
     let mut reference_deg = vec![mean_direction_deg; n];
     let mut setpoint_m: Vec<f64> = if spec.case.scheduled() {
         vec![f64::NAN; n]
@@ -286,7 +310,11 @@ pub fn run_observed(
                 }
                 let t = &seen.turbines[k];
                 let m = &mut meas.turbines[k];
-                m.wind_direction_deg = t.local_wind_direction_deg;
+                m.wind_direction_deg = if true_direction {
+                    sim.measurements().turbines[k].inflow_direction_deg
+                } else {
+                    t.local_wind_direction_deg
+                };
                 m.wind_speed_mps = t.rotor_average_velocity_mps;
                 // The table is indexed by the case's ambient TI, so that is what the loop
                 // reports; only a lost TI sensor (NaN) reaches the controller from the
@@ -308,6 +336,7 @@ pub fn run_observed(
                     c.measurement.direction == farm_controller::DirectionSource::Rejected;
                 // The simulator takes yaw against its (constant) mean direction.
                 yaw_cmd_deg[k] = wrap_180(mean_direction_deg - c.nacelle_direction_deg);
+                yaw_cmd_reference_deg[k] = c.yaw_deg;
                 reference_deg[k] = c.reference_direction_deg;
                 if let Some(s) = c.wake_centre_setpoint_m {
                     setpoint_m[k] = s;
@@ -326,11 +355,14 @@ pub fn run_observed(
             rec.yaw_deg[k].push(wrap_180(mean_direction_deg - t.nacelle_direction_deg));
             rec.wake_truth_m[k].push(t.wake_centre_m);
             rec.wake_estimate_m[k].push(estimator.estimate_m(k).unwrap_or(f64::NAN));
-            rec.wake_setpoint_m[k].push(if spec.case == Case::Bl {
-                f64::NAN
-            } else {
+            rec.wake_estimate_other_frame_m[k]
+                .push(estimator.estimate_in_m(k, other_frame).unwrap_or(f64::NAN));
+            rec.wake_setpoint_m[k].push(if spec.case.has_setpoints() {
                 setpoint
+            } else {
+                f64::NAN
             });
+            rec.yaw_command_deg[k].push(yaw_cmd_reference_deg[k]);
         }
         if spec.snapshots
             && snapshot_times

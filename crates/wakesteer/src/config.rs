@@ -718,7 +718,14 @@ impl StudyConfig {
         }
         non_negative("plant.deflection_scale", self.plant.deflection_scale)?;
         positive("plant.expansion_scale", self.plant.expansion_scale)?;
-        finite("plant.vane_bias_deg", self.plant.vane_bias_deg)?;
+        let bias = finite("plant.vane_bias_deg", self.plant.vane_bias_deg)?;
+        if bias.abs() >= 180.0 {
+            return Err(StudyError::InvalidValue {
+                field: "plant.vane_bias_deg".into(),
+                value: bias,
+                expected: "within (-180, 180)",
+            });
+        }
         if let Some(v) = self.controller.direction_outlier_deg {
             positive("controller.direction_outlier_deg", v)?;
         }

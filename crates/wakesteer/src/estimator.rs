@@ -113,6 +113,12 @@ impl WakeEstimator {
         self.turbines[k].estimate_m()
     }
 
+    /// The averaged estimate of turbine `k` in `frame` (m;
+    /// [`lidar_fit::CentreEstimator::estimate_in_m`]: the same scans' centres in either frame).
+    pub fn estimate_in_m(&self, k: usize, frame: lidar_fit::Frame) -> Option<f64> {
+        self.turbines[k].estimate_in_m(frame)
+    }
+
     /// The latest single-scan estimate of turbine `k` (m; NaN if it failed).
     pub fn raw_m(&self, k: usize) -> f64 {
         self.turbines[k].raw_m()

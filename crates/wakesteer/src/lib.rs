@@ -17,7 +17,8 @@
 //!   farm-controller configuration, shared by the study, the sweep and `wakesteer serve`;
 //!   [`oracle`]: the oracle reference's table on the plant's true model; [`adaptive`]: the
 //!   model-adaptive feedforward on floris-core.
-//! - [`closed_loop`]: one run of one case; [`faults`]: injected faults and the
+//! - [`closed_loop`]: one run of one case; [`figures`]: its tracking in both frames, yaw
+//!   travel and time at the yaw bounds; [`faults`]: injected faults and the
 //!   loop's sensor supervision; [`soak`]: the closed-loop fault soak.
 //! - [`study`]: the whole study, energies and the summary; [`design`]: identification and
 //!   synthesis; [`gains`]: the gains file's schema and its one reader; [`sweep`]: when FF and
@@ -57,6 +58,7 @@ pub mod error;
 pub mod estimator;
 pub mod faults;
 pub mod feedforward;
+pub mod figures;
 pub mod gains;
 pub mod limits;
 pub mod oracle;

@@ -69,3 +69,12 @@ pub fn table(study: &StudyConfig, progress: &(dyn Fn(usize, usize) + Sync)) -> R
     )?
     .table)
 }
+
+/// The oracle's table ([`table`]) as farm-controller's, for [`crate::closed_loop::Setup`]'s
+/// `oracle_table`.
+pub fn controller_table(
+    study: &StudyConfig,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<farm_controller::YawTable> {
+    feedforward::controller_table(&table(study, progress)?)
+}

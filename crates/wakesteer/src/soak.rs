@@ -228,6 +228,7 @@ pub fn setup(study: &StudyConfig, gains: PiGains) -> Result<Setup> {
         study,
         fixed: FixedFeedforward::of_optimum(&optimum),
         table: None,
+        oracle_table: None,
         gains,
     })
 }

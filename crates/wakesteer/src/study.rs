@@ -89,6 +89,7 @@ pub fn prepare_with(
         study: study.clone(),
         fixed: FixedFeedforward::of_optimum(&optimum),
         table: None,
+        oracle_table: None,
         gains,
     };
     let steps = study.steps()? as u64;
@@ -170,7 +171,7 @@ pub fn run_cases(prepared: &Prepared, progress: &dyn Progress) -> Result<Vec<Cas
     let study = &prepared.setup.study;
     let specs: Vec<(CrossWindSign, Case)> = CrossWindSign::BOTH
         .into_iter()
-        .flat_map(|sign| Case::ALL.into_iter().map(move |c| (sign, c)))
+        .flat_map(|sign| Case::STUDY.into_iter().map(move |c| (sign, c)))
         .collect();
     let steps = (study.simulation.end_time_s / study.simulation.dt_s).round() as u64;
     progress.stage(
