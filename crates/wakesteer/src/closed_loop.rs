@@ -10,6 +10,7 @@ use wake_dyn_sim::{
     FlowSnapshot, InflowEvent, LidarConfig, SimConfig, Simulation, YawActuatorConfig,
 };
 
+use crate::adaptive::{AdaptiveLoop, TurbineView};
 use crate::config::{FeedbackTurbines, ScanChoice, StudyConfig};
 use crate::controller::{Case, FixedFeedforward, Host, Inputs};
 use crate::error::Result;
@@ -68,6 +69,15 @@ pub struct Record {
     /// Per turbine: non-finite sensor samples the loop received and handed on as missing
     /// ([`crate::faults::Supervisor::sanitise`]).
     pub non_finite_samples: Vec<usize>,
+    /// The model-adaptive feedforward's log ([`Case::Ffa`]; empty otherwise): its events
+    /// (estimates coming into use, a divergence and the fallback) and kept-going errors.
+    pub adaptive_log: Vec<crate::adaptive::LogEntry>,
+    /// Its re-optimisations ([`Case::Ffa`]), applied or held.
+    #[serde(skip)]
+    pub adaptive_updates: Vec<farm_controller::adapt::AdaptiveUpdate>,
+    /// Its estimate at the end of the run ([`Case::Ffa`]).
+    #[serde(skip)]
+    pub adaptive_estimate: Option<farm_controller::adapt::Estimate>,
 }
 
 /// What a run shows an observer after each simulator step ([`run_observed`]).
@@ -222,8 +232,10 @@ pub fn run_observed(
     // The scans fitted: BL and the oracle use no estimate, and their nine fits a second would
     // only cost time.
     let uses_lidar = !matches!(spec.case, Case::Bl | Case::Oracle);
+    // The adaptive feedforward takes every wake: an unyawed turbine's gives the offset alone.
+    let adapts = spec.case == Case::Ffa;
     let fitted: Vec<bool> = (0..n)
-        .map(|k| uses_lidar && (spec.estimate_all || fed_back[k]))
+        .map(|k| uses_lidar && (spec.estimate_all || adapts || fed_back[k]))
         .collect();
     // The oracle is handed the true inflow direction as the measured one (module `oracle`).
     let true_direction = spec.case == Case::Oracle;
@@ -263,6 +275,21 @@ pub fn run_observed(
             n
         ],
     };
+    // The model-adaptive feedforward: re-optimised on floris-core after the controller's
+    // step, its yaws the controller's fixed feedforward from the next step on.
+    let mut adaptive = match spec.case {
+        Case::Ffa => Some(AdaptiveLoop::new(study)?),
+        _ => None,
+    };
+    let mut views = vec![
+        TurbineView {
+            flow_axis_deg: f64::NAN,
+            nacelle_direction_deg: f64::NAN,
+            wake_centre_m: None,
+        };
+        n
+    ];
+    let mut adaptive_setpoint_m = vec![0.0; n];
     let mut injector = crate::faults::FaultInjector::new(&study.faults, n);
     let mut supervisor = crate::faults::Supervisor::new(n);
     let mut supervision = vec![crate::faults::Supervision::default(); n];
@@ -342,6 +369,35 @@ pub fn run_observed(
                     setpoint_m[k] = s;
                 }
             }
+            if let Some(a) = adaptive.as_mut() {
+                for (k, v) in views.iter_mut().enumerate() {
+                    *v = TurbineView {
+                        flow_axis_deg: estimator.flow_axis_deg(k),
+                        nacelle_direction_deg: seen.turbines[k].nacelle_direction_deg,
+                        wake_centre_m: estimator
+                            .estimate_in_m(k, Frame::Flow)
+                            .filter(|_| !supervision[k].withheld()),
+                    };
+                }
+                let flow = study.flow();
+                let direction_deg = ctrl.scheduled_conditions().wind_direction_deg;
+                let updated = a.step(
+                    time_s,
+                    &views,
+                    direction_deg,
+                    flow.wind_speed_mps,
+                    flow.turbulence_intensity,
+                );
+                rec.adaptive_updates.extend(updated);
+                if let (Some(_), Some(yaw)) = (updated, a.yaw_deg()) {
+                    // Without a feedback the set-points are not used; a turbine whose
+                    // prediction failed keeps the controller's check (finite) with 0.
+                    for (s, &p) in adaptive_setpoint_m.iter_mut().zip(a.setpoint_m()) {
+                        *s = if p.is_finite() { p } else { 0.0 };
+                    }
+                    ctrl.set_fixed_feedforward(yaw, &adaptive_setpoint_m)?;
+                }
+            }
         }
         let start_s = sim.time_s();
         injector.apply_plant(&mut sim, start_s)?;
@@ -384,6 +440,10 @@ pub fn run_observed(
     rec.lidar_scans = (0..n).map(|k| estimator.scans(k)).collect();
     rec.lidar_dropouts = (0..n).map(|k| estimator.dropouts(k)).collect();
     rec.non_finite_samples = supervisor.non_finite_samples.clone();
+    if let Some(a) = adaptive {
+        rec.adaptive_estimate = Some(*a.estimate());
+        rec.adaptive_log = a.log().to_vec();
+    }
     Ok(rec)
 }
 

@@ -119,6 +119,12 @@ impl WakeEstimator {
         self.turbines[k].estimate_in_m(frame)
     }
 
+    /// The low-passed measured flow direction of turbine `k` whose axis its `flow` frame
+    /// measures from (deg; NaN before its first scan).
+    pub fn flow_axis_deg(&self, k: usize) -> f64 {
+        self.turbines[k].flow_axis_deg()
+    }
+
     /// The latest single-scan estimate of turbine `k` (m; NaN if it failed).
     pub fn raw_m(&self, k: usize) -> f64 {
         self.turbines[k].raw_m()

@@ -1,0 +1,140 @@
+//! The model-adaptive feedforward (`ffa`, issue 24 item 4) in the closed loop, on the paper's
+//! 3×3 in laminar inflow (what it estimates and what it does with it, not averages over
+//! turbulence), short runs.
+
+use farm_controller::PiGains;
+
+use farm_controller::adapt::{AdaptiveEvent, Identifiability};
+use rayon::prelude::*;
+use wakesteer::closed_loop::{Record, RunSpec, Setup, run};
+use wakesteer::config::StudyConfig;
+use wakesteer::controller::{Case, FixedFeedforward};
+use wakesteer::feedforward;
+use wakesteer::study::energy;
+
+const STUDY: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/3x3.toml");
+
+fn short_study(end_time_s: f64) -> StudyConfig {
+    let mut study = StudyConfig::from_path(STUDY).unwrap();
+    study.turbulence.enabled = false;
+    let s = &mut study.simulation;
+    s.spin_up_s = 400.0;
+    s.setpoint_window_s = 100.0;
+    s.error_window_s = 200.0;
+    s.end_time_s = end_time_s;
+    study.disturbance.start_time_s = end_time_s;
+    study.validate().unwrap();
+    study
+}
+
+fn run_case(study: &StudyConfig, case: Case) -> Record {
+    let optimum = feedforward::optimum(study).unwrap();
+    let setup = Setup {
+        study: study.clone(),
+        fixed: FixedFeedforward::of_optimum(&optimum),
+        table: None,
+        gains: PiGains {
+            kp_deg_per_m: 0.0,
+            ki_deg_per_m_s: 0.0,
+        },
+        oracle_table: None,
+    };
+    let spec = RunSpec {
+        case,
+        cross_wind_mps: 0.0,
+        snapshots: false,
+        estimate_all: false,
+    };
+    run(&setup, spec, &|_| {}).unwrap()
+}
+
+/// Under a vane bias of +6° with the plant equal to the model, the adaptive feedforward
+/// identifies the offset and the gain from the nine wakes (the unyawed last row's gives the
+/// offset alone) within 4 of its own standard deviations, logs the estimates coming into use,
+/// and steers for the true direction: its gain over BL is within 1 pp of FF's, which holds
+/// its yaws against the true 270° (measured on this laminar run: FF +8.98 %, FFA +8.86 % over
+/// 2400 s). Its yaws are never NaN.
+#[test]
+fn ffa_identifies_a_vane_bias_and_steers_for_the_true_direction() {
+    let mut study = short_study(2400.0);
+    study.plant.vane_bias_deg = 6.0;
+    let runs: Vec<Record> = [Case::Bl, Case::Ff, Case::Ffa]
+        .into_par_iter()
+        .map(|c| run_case(&study, c))
+        .collect();
+    let ffa = &runs[2];
+    let e = ffa.adaptive_estimate.unwrap();
+    println!("{e:?}");
+    for l in &ffa.adaptive_log {
+        println!("{l:?}");
+    }
+    assert_eq!(e.identifiability, Identifiability::Identified, "{e:?}");
+    assert!((e.offset_deg - 6.0).abs() < 4.0 * e.offset_std_deg, "{e:?}");
+    assert!((e.deflection_gain - 1.0).abs() < 4.0 * e.gain_std, "{e:?}");
+    assert!(
+        ffa.adaptive_log
+            .iter()
+            .any(|l| l.message.starts_with("estimates in use")),
+        "{:?}",
+        ffa.adaptive_log
+    );
+    assert!(ffa.yaw_deg.iter().flatten().all(|y| y.is_finite()));
+    let gain = |r: &Record| {
+        100.0 * (energy(r, &study).total_mwh / energy(&runs[0], &study).total_mwh - 1.0)
+    };
+    let (ff, ffa_gain) = (gain(&runs[1]), gain(ffa));
+    println!("gain over BL: FF {ff:.2} %, FFA {ffa_gain:.2} %");
+    assert!(ffa_gain > ff - 1.0, "FF {ff} %, FFA {ffa_gain} %");
+}
+
+/// A divergent estimate falls back to the model's values with a logged event: here the
+/// divergence limit on the offset is set below the 6° bias the estimator finds.
+#[test]
+fn ffa_falls_back_to_the_model_on_a_divergent_estimate_and_logs_it() {
+    let mut study = short_study(1200.0);
+    study.plant.vane_bias_deg = 6.0;
+    study.feedforward.adaptive.max_offset_deg = 3.0;
+    study.validate().unwrap();
+    let ffa = run_case(&study, Case::Ffa);
+    let diverged: Vec<_> = ffa
+        .adaptive_log
+        .iter()
+        .filter(|l| l.message.starts_with("estimate diverged"))
+        .collect();
+    println!("{diverged:?}");
+    assert!(!diverged.is_empty(), "{:?}", ffa.adaptive_log);
+    let fell_back = ffa
+        .adaptive_updates
+        .iter()
+        .filter(|u| matches!(u.event, Some(AdaptiveEvent::Diverged { .. })));
+    for u in fell_back {
+        assert_eq!((u.offset_deg, u.deflection_gain), (0.0, 1.0), "{u:?}");
+    }
+    assert!(ffa.yaw_deg.iter().flatten().all(|y| y.is_finite()));
+}
+
+/// Bad adaptive keys name the key and the value.
+#[test]
+fn bad_adaptive_keys_are_refused_by_name() {
+    let grid = "[farm]\ngrid = { rows = 1, columns = 2, spacing_x_d = 5.0, spacing_y_d = 5.0 }\n";
+    for (key, value) in [
+        ("update_period_s", "0.0"),
+        ("update_period_s", "nan"),
+        ("max_offset_deg", "-1.0"),
+        ("estimator.forgetting_time_s", "0.0"),
+        ("estimator.forgetting_time_s", "-5.0"),
+    ] {
+        let (section, leaf) = match key.rsplit_once('.') {
+            Some((s, l)) => (format!("feedforward.adaptive.{s}"), l),
+            None => ("feedforward.adaptive".to_string(), key),
+        };
+        let text = format!("{grid}[{section}]\n{leaf} = {value}\n");
+        let e = StudyConfig::from_toml_str(&text, std::path::Path::new("."))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains(leaf) && e.to_lowercase().contains(value.trim_end_matches(".0")),
+            "{key} = {value}: {e}"
+        );
+    }
+}
