@@ -37,6 +37,10 @@
 //! brute-force search enumerates in the order that makes this pay. The other solvers re-solve
 //! in full there.
 //!
+//! With a heterogeneous wind direction ([`FarmEvaluator::set_heterogeneous_direction`], beyond
+//! FLORIS) the sequential solve carries each wake along the field's streamline from its rotor,
+//! deficit and deflection in the wake's local frame (the `curved` submodule).
+//!
 //! The flow between the rotors (points, planes, wake centres from the flow) is sampled as
 //! FLORIS's flow-field solvers do (the `sampling`, `planes` and `cc_flow` submodules); the
 //! one-shot and parallel forms over many conditions are in the `batch` submodule.
