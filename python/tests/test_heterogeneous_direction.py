@@ -72,3 +72,11 @@ def test_tables_and_flow_sampling_refuse_a_direction_field(classic_config):
         wakesteer.yaw_table(wf, [270.0, 280.0], [8.0], [0.06])
     with pytest.raises(wakesteer.UnsupportedError, match="wind_direction_offsets"):
         wf.sample_flow_at_points([1000.0], [0.0], [90.0])
+    # FLORIS's visualisation path reduces the model to one findex first, offsets included.
+    two = wakesteer.FlorisModel(grid_model(classic_config))
+    two.set(**conditions([270.0, 280.0]),
+            heterogeneous_inflow_config=dict(CORNERS, wind_direction_offsets=[[5.0] * 4, [-5.0] * 4]))
+    two.set_for_viz(1, None)
+    assert np.asarray(two.core.flow_field.heterogeneous_inflow_config["wind_direction_offsets"]).tolist() == [[-5.0] * 4]
+    with pytest.raises(wakesteer.UnsupportedError, match="wind_direction_offsets"):
+        two.calculate_horizontal_plane(90.0, x_resolution=5, y_resolution=5)

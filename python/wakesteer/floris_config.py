@@ -110,8 +110,11 @@ class ConfigHelpers:
         het = self._config["flow_field"].get("heterogeneous_inflow_config")
         if het is not None:
             het = dict(het)
-            rows = np.atleast_2d(het["speed_multipliers"])
-            het["speed_multipliers"] = rows[findex:findex + 1] if len(rows) > 1 else rows
+            # The speed multipliers and wakesteer's direction offsets: one row per findex or one.
+            for key in ("speed_multipliers", "wind_direction_offsets"):
+                if het.get(key) is not None:
+                    rows = np.atleast_2d(het[key])
+                    het[key] = rows[findex:findex + 1] if len(rows) > 1 else rows
         self.set(
             wind_speeds=self._ws[findex:findex + 1],
             wind_directions=self._wd[findex:findex + 1],
