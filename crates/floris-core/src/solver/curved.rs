@@ -26,6 +26,7 @@ use std::f64::consts::PI;
 use std::sync::Arc;
 
 use super::FarmEvaluator;
+use super::sequential::LN_INV_SKIP_TOLERANCE;
 use crate::error::{FlorisError, Result};
 use crate::flow::{FlowConditions, HeterogeneousDirection};
 use crate::wake::deflection::Deflection;
@@ -34,6 +35,11 @@ use crate::wake::velocity::{SolverKind, VelocityDeficit};
 
 /// Centreline samples per diameter of the smallest rotor.
 pub const STEPS_PER_DIAMETER: f64 = 8.0;
+
+/// The rotor's half-width is taken this many times over in the skip test of a wake that
+/// cannot reach a rotor: the projection on a curved centreline moves a turned rotor's points
+/// across it by about their offsets from the hub, not more than twice that.
+const SKIP_MARGIN: f64 = 2.0;
 
 /// The direction field, its row, and each wake's centreline for the current condition.
 #[derive(Debug, Clone, Default)]
@@ -225,21 +231,38 @@ impl FarmEvaluator {
             let src_ambient = self.source(i, ambient, ambient);
             let (hub_i, d_i) = (self.layout.hub_m[i], self.layout.diameter_m[i]);
             for j in i + 1..n {
-                let Some((s_j, _)) = self.local_frame(i, self.layout.x_m[j], self.layout.y_m[j])
+                let Some((s_j, n_j)) = self.local_frame(i, self.layout.x_m[j], self.layout.y_m[j])
                 else {
                     continue;
                 };
                 if s_j <= no_reach_m {
                     continue;
                 }
+                let mut reachable = false;
                 for q in 0..n_prep {
-                    self.scratch.delta_m[q] = if follows_deflection {
+                    let delta = if follows_deflection {
                         self.model
                             .lateral_deflection_m(&self.scratch.prep_d[q], s_j)
                     } else {
                         0.0
                     };
+                    self.scratch.delta_m[q] = delta;
                     self.scratch.slices[q] = wake.velocity.slice(&self.scratch.prep_v[q], s_j);
+                    // The straight solve's skip, with the rotor's half-width taken SKIP_MARGIN
+                    // times over (see the constant).
+                    if let Some(slice) = &self.scratch.slices[q] {
+                        let nearest = ((n_j - delta).abs()
+                            - SKIP_MARGIN * self.layout.half_width_m[j])
+                            .max(0.0);
+                        reachable |=
+                            !wake
+                                .velocity
+                                .slice_negligible(slice, nearest, LN_INV_SKIP_TOLERANCE);
+                    }
+                }
+                if !reachable {
+                    // Every deficit on this rotor is below 1e-12 of the free stream.
+                    continue;
                 }
                 let row = j * np..(j + 1) * np;
                 for (p, point) in row.clone().enumerate() {
