@@ -156,6 +156,10 @@ impl FarmEvaluator {
         self.checkpoints.forget();
         self.links.forget();
         match self.model.solver() {
+            SolverKind::Sequential if self.curved.active => {
+                self.reset_rows(cond);
+                self.solve_curved(yaw_deg, cond);
+            }
             SolverKind::Sequential => {
                 self.reset_rows(cond);
                 self.solve_turbines_from(0, yaw_deg, cond, false);
@@ -171,7 +175,9 @@ impl FarmEvaluator {
     /// solvers keep no checkpoints and solve afresh (the same bits).
     pub(super) fn solve_reusing_prefix(&mut self, yaw_deg: &[f64], cond: &FlowConditions) {
         match self.model.solver() {
-            SolverKind::Sequential => self.solve_sequential_reusing_prefix(yaw_deg, cond),
+            SolverKind::Sequential if !self.curved.active => {
+                self.solve_sequential_reusing_prefix(yaw_deg, cond)
+            }
             _ => self.solve(yaw_deg, cond),
         }
     }
