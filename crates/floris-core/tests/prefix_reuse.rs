@@ -6,7 +6,7 @@
 //! also carries the transverse velocities, GCH without them, Jensen, TurbOPark-Gauss, Jiménez,
 //! fls/max, the cubature grid).
 
-use floris_core::flow::{HeterogeneousInflow, InterpMethod};
+use floris_core::flow::{HeterogeneousDirection, HeterogeneousInflow, InterpMethod};
 use floris_core::grid::RotorGrid;
 use floris_core::optimize::{BruteForce, SerialRefine, YawBounds, brute_force, serial_refine};
 use floris_core::wake::combination::CombinationModel;
@@ -152,6 +152,14 @@ fn steps(n: usize) -> impl Strategy<Value = Vec<Step>> {
     proptest::collection::vec(step, 1..40)
 }
 
+/// A heterogeneous inflow over a square around the farm, given at its four corners: speed
+/// multipliers, direction offsets (deg), either or both.
+#[derive(Debug, Clone, Default)]
+struct Inflow {
+    speed_multipliers: Option<Vec<f64>>,
+    direction_offsets_deg: Option<Vec<f64>>,
+}
+
 /// Which reuse a sequence of solves takes.
 #[derive(Debug, Clone, Copy)]
 enum Reuse {
@@ -160,9 +168,8 @@ enum Reuse {
 }
 
 /// Solves along `steps` reusing `how`, each checked against a fresh solve bit for bit (the farm
-/// power, or with `use_evaluate` every turbine's results) and the wake centres read after it;
-/// with `heterogeneous`, under a heterogeneous inflow of these speed multipliers at the
-/// corners of a square around the farm.
+/// power, or with `use_evaluate` every turbine's results) and the wake centres read after it,
+/// under the heterogeneous `inflow` given.
 #[allow(clippy::too_many_arguments)]
 fn reused_solves_equal_fresh_solves(
     xs: Vec<f64>,
@@ -173,25 +180,41 @@ fn reused_solves_equal_fresh_solves(
     use_evaluate: bool,
     model: usize,
     how: Reuse,
-    heterogeneous: Option<Vec<f64>>,
+    inflow: Inflow,
 ) -> Result<(), TestCaseError> {
     let mut reuse = evaluator(xs.clone(), ys.clone(), wd, model);
     let mut fresh = evaluator(xs, ys, wd, model);
-    if let Some(multipliers) = heterogeneous {
-        let map = std::sync::Arc::new(
-            HeterogeneousInflow::new(
-                vec![-5000.0, 15000.0, -5000.0, 15000.0],
-                vec![-5000.0, -5000.0, 15000.0, 15000.0],
-                None,
-                vec![multipliers],
-                InterpMethod::Linear,
-            )
-            .unwrap(),
+    let corners = || {
+        (
+            vec![-5000.0, 15000.0, -5000.0, 15000.0],
+            vec![-5000.0, -5000.0, 15000.0, 15000.0],
+        )
+    };
+    let c = FlowConditions {
+        wind_direction_deg: wd,
+        ..FlowConditions::default()
+    };
+    if let Some(offsets) = inflow.direction_offsets_deg {
+        let (x, y) = corners();
+        let field = std::sync::Arc::new(
+            HeterogeneousDirection::new(x, y, vec![offsets], InterpMethod::Linear).unwrap(),
         );
-        let c = FlowConditions {
-            wind_direction_deg: wd,
-            ..FlowConditions::default()
-        };
+        // Only where the model takes a direction field (the curved path refuses GCH terms).
+        if reuse
+            .set_heterogeneous_direction(Some((field.clone(), 0)))
+            .is_ok()
+        {
+            fresh.set_heterogeneous_direction(Some((field, 0))).unwrap();
+            for ev in [&mut reuse, &mut fresh] {
+                ev.set_conditions(&c).unwrap();
+            }
+        }
+    }
+    if let Some(multipliers) = inflow.speed_multipliers {
+        let (x, y) = corners();
+        let map = std::sync::Arc::new(
+            HeterogeneousInflow::new(x, y, None, vec![multipliers], InterpMethod::Linear).unwrap(),
+        );
         for ev in [&mut reuse, &mut fresh] {
             ev.set_heterogeneous_inflow(Some((map.clone(), 0))).unwrap();
             ev.set_conditions(&c).unwrap();
@@ -281,13 +304,14 @@ proptest! {
         use_evaluate in any::<bool>(),
         model in 0..N_MODELS,
     ) {
-        reused_solves_equal_fresh_solves(xs, ys, wd, start_yaw, steps, use_evaluate, model, Reuse::Prefix, None)?;
+        reused_solves_equal_fresh_solves(xs, ys, wd, start_yaw, steps, use_evaluate, model, Reuse::Prefix, Inflow::default())?;
     }
 
     /// Every solve that re-solves only what the changed yaws reach equals a fresh solve bit
     /// for bit, on farms as above and on larger, sparser ones where some wakes reach only part
     /// of the farm, with and without a heterogeneous inflow (and under GCH's transverse
-    /// velocities, where it restarts from the prefix).
+    /// velocities and a heterogeneous wind direction, where it restarts from the prefix or
+    /// solves afresh).
     #[test]
     fn reused_wakes_equal_fresh_solves(
         ((xs, ys), wd, start_yaw, steps) in prop_oneof![layout(2..9), sparse_grid()]
@@ -298,8 +322,10 @@ proptest! {
         use_evaluate in any::<bool>(),
         model in 0..N_MODELS,
         heterogeneous in proptest::option::of(proptest::collection::vec(0.8..1.2f64, 4)),
+        direction in proptest::option::of(proptest::collection::vec(-10.0..10.0f64, 4)),
     ) {
-        reused_solves_equal_fresh_solves(xs, ys, wd, start_yaw, steps, use_evaluate, model, Reuse::Wakes, heterogeneous)?;
+        let inflow = Inflow { speed_multipliers: heterogeneous, direction_offsets_deg: direction };
+        reused_solves_equal_fresh_solves(xs, ys, wd, start_yaw, steps, use_evaluate, model, Reuse::Wakes, inflow)?;
     }
     /// The full enumeration (every solve restarted from a saved prefix) finds the optimum of a
     /// naive enumeration with fresh solves, in the same lexicographic order (upstream turbine

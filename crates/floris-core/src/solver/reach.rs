@@ -24,7 +24,8 @@
 //! 5 D grid 200 D downstream); the top-hat `jensen` wake stops at its edge. What a yaw change
 //! re-solves in a 32 × 32 grid at 275° is measured by `cargo xtask bench-scale`.
 //!
-//! Where this applies: the sequential solver without GCH's transverse velocities. Those
+//! Where this applies: the sequential solver without GCH's transverse velocities and without
+//! a heterogeneous wind direction (whose curved wakes, `curved`, solve afresh). Those
 //! vortices act on every rotor downstream and abreast (their field falls off only as a power
 //! of the distance, ~1e-5 m/s still 10 km away, far above what moves a power by 1e-12 through
 //! the wake-added yaw), so under them a yaw change moves every later rotor's wake, and the
@@ -179,12 +180,14 @@ impl FarmEvaluator {
     }
 
     /// Whether the `*_reusing_wakes` methods re-solve only what a yaw reaches: for the
-    /// sequential solver without GCH's transverse velocities, unless turned off
-    /// ([`Self::set_wake_reuse`]); elsewhere they restart from the prefix.
+    /// sequential solver without GCH's transverse velocities and without a heterogeneous wind
+    /// direction, unless turned off ([`Self::set_wake_reuse`]); elsewhere they restart from the
+    /// prefix (which under a direction field solves afresh).
     pub fn reuses_wakes(&self) -> bool {
         !self.links.off
             && self.model.solver() == SolverKind::Sequential
             && !self.model.gch.transverse_velocities
+            && !self.curved.active
     }
 
     /// Turns the wake reuse of the `*_reusing_wakes` methods on (the default) or off, when
