@@ -100,6 +100,15 @@ pub enum FitError {
         /// What it must be.
         expected: &'static str,
     },
+    /// A background deficit fraction ([`crate::Fitter::fit_los_with_background`]) is outside
+    /// [0, 1).
+    #[error("background_deficit[{index}] = {value} is out of range: a deficit fraction in [0, 1)")]
+    BackgroundOutOfRange {
+        /// Index of the focus point.
+        index: usize,
+        /// The value given.
+        value: f64,
+    },
     /// Too few finite measurements to determine the model's parameters.
     #[error("only {valid} valid points, the fit needs at least {required}")]
     TooFewValidPoints {
@@ -167,7 +176,8 @@ pub enum FitError {
 impl FitError {
     /// True for the caller errors: the scan or the settings handed to the fitter are malformed
     /// ([`FitError::EmptyScan`], [`FitError::LengthMismatch`], [`FitError::NonFinite`],
-    /// [`FitError::ZeroFocalDistance`], [`FitError::InvalidConfig`]). These are bugs in the
+    /// [`FitError::ZeroFocalDistance`], [`FitError::InvalidConfig`],
+    /// [`FitError::BackgroundOutOfRange`]). These are bugs in the
     /// caller's wiring, to be propagated, never counted as a dropout; every other variant is
     /// an outcome of the measured data.
     pub fn is_caller_error(&self) -> bool {
@@ -178,6 +188,7 @@ impl FitError {
                 | FitError::NonFinite { .. }
                 | FitError::ZeroFocalDistance { .. }
                 | FitError::InvalidConfig { .. }
+                | FitError::BackgroundOutOfRange { .. }
         )
     }
 

@@ -104,6 +104,12 @@ pub struct Scan<'a> {
     /// The measured local flow direction at the scan (deg); not finite: the reference
     /// direction stands in.
     pub flow_direction_deg: f64,
+    /// A prior, as data: per focus point, the deficit the *other* turbines' wakes are expected
+    /// to cause there, as a fraction of the free stream (e.g. a wake model's time-mean
+    /// prediction for the upstream turbines' yaws). The fit then separates the own wake from
+    /// the upstream one ([`Fitter::fit_los_with_background`]) and the own wake is the estimate,
+    /// whatever the rule. `None`: no prior, the rule picks among the components.
+    pub background_deficit: Option<&'a [f64]>,
 }
 
 /// What the controller gives with each scan.
@@ -256,7 +262,13 @@ impl CentreEstimator {
         let min_deficit_fraction = self.min_deficit_fraction;
         let expected_m = reference.expected_m;
         let previous_m = self.mean.mean().unwrap_or(expected_m);
-        let centre = match self.fitter.fit_los(points, scan.vlos_mps, flow_angle_deg) {
+        let fit = self.fitter.fit_los_with_background(
+            points,
+            scan.vlos_mps,
+            flow_angle_deg,
+            scan.background_deficit,
+        );
+        let centre = match fit {
             Ok(fit) => {
                 let weighted = to_frame(fit.weighted_centre_m);
                 let u_inf_mps = fit.profile.u_inf_mps;
@@ -601,6 +613,7 @@ mod tests {
                 vlos_mps: &vlos,
                 nacelle_direction_deg: 270.0,
                 flow_direction_deg: 270.0,
+                background_deficit: None,
             };
             let raw = e.update(&scan, reference).unwrap().unwrap();
             assert!((raw - c).abs() < 1e-3, "{raw} vs {c}");
@@ -614,6 +627,7 @@ mod tests {
             vlos_mps: &vlos,
             nacelle_direction_deg: f64::NAN,
             flow_direction_deg: 270.0,
+            background_deficit: None,
         };
         assert_eq!(e.update(&blind, reference).unwrap(), None);
         assert!(e.estimate_m().is_some(), "one dropout in a window of two");

@@ -73,7 +73,7 @@ pub use nalgebra;
 pub use centre::CentreRule;
 pub use error::{FitError, LidarError};
 pub use estimate::{CentreEstimator, EstimatorConfig, Frame, Reference, Scan};
-pub use fit::{FitConfig, Fitter, FreeStream, Loss, StdErrors, WakeFit};
+pub use fit::{FitConfig, Fitter, FreeStream, Loss, StdErrors, Superposition, WakeFit};
 pub use lidar::{
     DEFAULT_QUADRATURE_NODES, Lidar, lidar_to_ground_rotation, wind_angle_in_lidar_frame_deg,
 };

@@ -541,3 +541,97 @@ fn scans_that_do_not_cross_the_wind_are_a_geometry_outcome() {
         .is_geometry()
     );
 }
+
+/// A waked turbine's scan: its own wake (3 m/s deep at −35 m, σ 40 m) and, 40 m beside it, the
+/// upstream wake as one scan sees it — displaced 5 m from its time mean and narrowed from 70 to
+/// 60 m with its integral kept (meander) — combined in quadrature (FLORIS's `sosfs`).
+fn waked_scan() -> (Vec<Point3<f64>>, Vec<f64>, Vec<f64>) {
+    let (u_inf, frac, mean_mu, mean_sigma) = (8.0, 0.3, -75.0, 70.0);
+    let (mu_i, sigma_i) = (mean_mu - 5.0, 60.0);
+    let u = move |y: f64| {
+        let own = 3.0 * (-0.5 * ((y + 35.0) / 40.0f64).powi(2)).exp();
+        let up =
+            u_inf * frac * mean_sigma / sigma_i * (-0.5 * ((y - mu_i) / sigma_i).powi(2)).exp();
+        u_inf - own.hypot(up)
+    };
+    let (points, vlos, _) = scan(0.0, u);
+    // The model's time-mean prediction of the upstream deficit at each point.
+    let background = points
+        .iter()
+        .map(|p| frac * (-0.5 * ((p.y - mean_mu) / mean_sigma).powi(2)).exp())
+        .collect();
+    (points, vlos, background)
+}
+
+#[test]
+fn the_predicted_upstream_wake_keeps_the_own_centre() {
+    let (points, vlos, background) = waked_scan();
+    let mut f = fitter(2);
+    let fit = f
+        .fit_los_with_background(&points, &vlos, 0.0, Some(&background))
+        .unwrap();
+    let own = fit.profile.components()[0];
+    let up = fit.upstream.expect("the background gives an upstream wake");
+    println!("own {own:?}, upstream {up:?}");
+    assert_eq!(fit.profile.gaussians, 1, "the own wake is one component");
+    assert!(
+        (own.centre_m + 35.0).abs() < 1.0,
+        "own centre {}",
+        own.centre_m
+    );
+    // The upstream wake moved toward where this scan saw it and narrowed, within its bounds.
+    assert!(
+        up.centre_m < -75.0 && up.centre_m >= -75.0 - 0.25 * 70.0 - 1e-9,
+        "{up:?}"
+    );
+    assert!(
+        up.sigma_m < 70.0 && up.sigma_m >= 0.75 * 70.0 - 1e-9,
+        "{up:?}"
+    );
+    // Without the prediction the two free components share the deficit: the one nearest the
+    // own wake sits off it.
+    let plain = fitter(2).fit_los(&points, &vlos, 0.0).unwrap();
+    let nearest = plain
+        .profile
+        .components()
+        .iter()
+        .map(|g| g.centre_m)
+        .min_by(|a, b| (a + 35.0).abs().total_cmp(&(b + 35.0).abs()))
+        .unwrap();
+    println!("plain nearest {nearest:.2}");
+    assert!((nearest + 35.0).abs() > 2.0 * (own.centre_m + 35.0).abs());
+}
+
+#[test]
+fn a_bad_background_is_a_typed_error() {
+    let (points, vlos, mut background) = waked_scan();
+    let mut f = fitter(2);
+    assert!(matches!(
+        f.fit_los_with_background(&points, &vlos, 0.0, Some(&background[1..])),
+        Err(FitError::LengthMismatch {
+            field: "background_deficit",
+            ..
+        })
+    ));
+    background[3] = 1.0;
+    assert!(matches!(
+        f.fit_los_with_background(&points, &vlos, 0.0, Some(&background)),
+        Err(FitError::BackgroundOutOfRange { index: 3, .. })
+    ));
+    background[3] = f64::NAN;
+    assert!(matches!(
+        f.fit_los_with_background(&points, &vlos, 0.0, Some(&background)),
+        Err(FitError::NonFinite {
+            field: "background_deficit",
+            index: 3,
+            ..
+        })
+    ));
+    // A background that is nowhere a deficit is the plain fit.
+    let zeros = vec![0.0; points.len()];
+    let with = fitter(2)
+        .fit_los_with_background(&points, &vlos, 0.0, Some(&zeros))
+        .unwrap();
+    let without = fitter(2).fit_los(&points, &vlos, 0.0).unwrap();
+    assert_eq!(with, without);
+}

@@ -247,6 +247,8 @@ impl ScanEstimators {
             vlos_mps: &scan.vlos_mps,
             nacelle_direction_deg: convention.direction_deg(scan.nac_heading_deg),
             flow_direction_deg: convention.direction_deg(scan.wind_dir_deg),
+            // No wake model on the link: the estimator's rule picks among the components.
+            background_deficit: None,
         };
         let reference = Reference {
             direction_deg: reference_direction_deg,

@@ -143,7 +143,7 @@ pub fn run(args: Args) -> Result<()> {
     let mut sim = Simulation::new(config, study.seed)?;
     // The study's estimator, seeded (its tracking rule's first reference) with the steady
     // model's wake centres for these yaws at the estimator's distance.
-    let mut estimator = WakeEstimator::new(&sim, &study.lidar)?;
+    let mut estimator = WakeEstimator::new(&sim, &study)?;
     let expected_m = model_wake_centres_m(&study, &yaw_deg)?;
 
     let mut rows = Vec::with_capacity(steps);

@@ -189,7 +189,7 @@ pub fn run_observed(
     }
     let mean_direction_deg = study.flow().wind_direction_deg;
     let mut sim = Simulation::new(config, study.seed)?;
-    let mut estimator = WakeEstimator::new(&sim, &study.lidar)?;
+    let mut estimator = WakeEstimator::new(&sim, study)?;
     let mut ctrl = crate::controller::farm_controller(
         study,
         spec.case,

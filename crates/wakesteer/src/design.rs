@@ -84,7 +84,7 @@ fn experiment(
     let mut config = sim_config(study)?;
     config.initial_yaw_deg = Some(ff_yaw_deg.to_vec());
     let mut sim = Simulation::new(config, seed)?;
-    let mut est = WakeEstimator::new(&sim, &study.lidar)?;
+    let mut est = WakeEstimator::new(&sim, study)?;
     let dt = study.simulation.dt_s;
     let t_end = design.step_time_s + 2.0 * design.hold_s;
     let steps = (t_end / dt).round() as usize;

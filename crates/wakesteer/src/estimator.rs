@@ -1,12 +1,19 @@
 //! The study's wake-centre estimation: lidar-fit's estimator ([`lidar_fit::CentreEstimator`],
 //! the wake test, frames, centre rule and averaging) per turbine, set up from `[lidar]`
-//! ([`estimator_config`]) and fed from the simulator's measurements. `wakesteer serve` runs the
-//! same estimator on the scans a farm's lidars send.
+//! ([`estimator_config`]) and fed from the simulator's measurements, with the study's model's
+//! prediction of the other turbines' wakes at each scan as the fit's background
+//! ([`lidar_fit::Fitter::fit_los_with_background`]): a waked turbine's scan also shows the
+//! upstream wake, which would otherwise pull the estimate (docs/lidar-fit.md). `wakesteer
+//! serve` runs the same estimator on the scans a farm's lidars send (without the background).
 
-use lidar_fit::{CentreEstimator, EstimatorConfig, FitConfig, Lidar, Reference, Scan};
+use floris_core::wake::combination::CombinationModel;
+use floris_core::{Farm, FarmEvaluator, FlowConditions};
+use lidar_fit::{
+    CentreEstimator, EstimatorConfig, FitConfig, Lidar, Reference, Scan, Superposition,
+};
 use wake_dyn_sim::{Measurements, Simulation};
 
-use crate::config::LidarSection;
+use crate::config::{LidarSection, StudyConfig};
 use crate::error::Result;
 
 /// The estimator settings of `[lidar]` for a rotor of diameter `rotor_diameter_m`: lidar-fit's
@@ -30,19 +37,134 @@ pub fn estimator_config(lidar: &LidarSection, rotor_diameter_m: f64) -> Result<E
 #[derive(Debug, Clone)]
 pub struct WakeEstimator {
     turbines: Vec<CentreEstimator>,
+    /// Per turbine; none in a farm of one.
+    background: Vec<Option<Background>>,
 }
 
+/// The model's time-mean deficit of the *other* turbines' wakes at one turbine's focus points,
+/// as a fraction of the free stream at each point's height: the farm without the turbine,
+/// solved at the reference direction with the other turbines' yaws (their nacelles against
+/// that direction), recomputed only when one of these changes.
+#[derive(Debug, Clone)]
+struct Background {
+    evaluator: FarmEvaluator,
+    /// Indices (in the full farm) of the evaluator's turbines.
+    others: Vec<usize>,
+    flow: FlowConditions,
+    reference_height_m: f64,
+    /// The inputs of the last prediction and the prediction.
+    direction_deg: f64,
+    yaw_deg: Vec<f64>,
+    points_m: Vec<[f64; 3]>,
+    speed_mps: Vec<f64>,
+    deficit: Vec<f64>,
+}
+
+impl Background {
+    fn new(study: &StudyConfig, k: usize) -> Result<Self> {
+        let farm = &study.case.farm;
+        let others: Vec<usize> = (0..farm.len()).filter(|&j| j != k).collect();
+        let sub = Farm::with_types(
+            others.iter().map(|&j| farm.layout_x_m()[j]).collect(),
+            others.iter().map(|&j| farm.layout_y_m()[j]).collect(),
+            others.iter().map(|&j| farm.turbine(j).clone()).collect(),
+            (0..others.len()).collect(),
+        )?;
+        let flow = *study.flow();
+        Ok(Self {
+            evaluator: FarmEvaluator::new(&sub, &study.case.model)?,
+            reference_height_m: flow
+                .reference_wind_height_m
+                .unwrap_or_else(|| farm.mean_hub_height_m()),
+            flow,
+            others,
+            direction_deg: f64::NAN,
+            yaw_deg: Vec::new(),
+            points_m: Vec::new(),
+            speed_mps: Vec::new(),
+            deficit: Vec::new(),
+        })
+    }
+
+    /// The deficit fractions at `lidar`'s focus points for the reference direction
+    /// `direction_deg` and the turbines' nacelle directions in `measurements`.
+    fn at(
+        &mut self,
+        measurements: &Measurements,
+        lidar: &Lidar,
+        direction_deg: f64,
+    ) -> Result<&[f64]> {
+        let yaw = self.others.iter().map(|&j| {
+            farm_controller::angle::wrap_180(
+                direction_deg - measurements.turbines[j].nacelle_direction_deg,
+            )
+        });
+        let points = lidar
+            .focus_points_ground_m()
+            .iter()
+            .map(|p| [p.x, p.y, p.z]);
+        #[allow(clippy::float_cmp, reason = "recompute on any change of the inputs")]
+        let same = direction_deg == self.direction_deg
+            && yaw.clone().eq(self.yaw_deg.iter().copied())
+            && points.clone().eq(self.points_m.iter().copied());
+        if !same {
+            self.direction_deg = direction_deg;
+            self.yaw_deg.clear();
+            self.yaw_deg.extend(yaw);
+            self.points_m.clear();
+            self.points_m.extend(points);
+            let flow = FlowConditions {
+                wind_direction_deg: direction_deg,
+                ..self.flow
+            };
+            self.evaluator.set_conditions(&flow)?;
+            self.speed_mps.resize(self.points_m.len(), 0.0);
+            self.evaluator
+                .sample_points(&self.yaw_deg, &self.points_m, &mut self.speed_mps)?;
+            let h = self.reference_height_m;
+            self.deficit.clear();
+            self.deficit
+                .extend(self.points_m.iter().zip(&self.speed_mps).map(|(p, u)| {
+                    let free = flow.speed_at_height_mps(p[2], h);
+                    // A speed-up beside a wake is no deficit; a full stop is not a fraction < 1.
+                    (1.0 - u / free).clamp(0.0, MAX_DEFICIT)
+                }));
+        }
+        Ok(&self.deficit)
+    }
+}
+
+/// The largest background deficit fraction handed to the fit (lidar-fit takes [0, 1)).
+const MAX_DEFICIT: f64 = 0.99;
+
 impl WakeEstimator {
-    /// One estimator per turbine of `sim`, for its rotor ([`estimator_config`]).
-    pub fn new(sim: &Simulation, lidar: &LidarSection) -> Result<Self> {
+    /// One estimator per turbine of `sim`, for its rotor ([`estimator_config`] from the study's
+    /// `[lidar]`), each with the study's model's background ([`Background`]).
+    pub fn new(sim: &Simulation, study: &StudyConfig) -> Result<Self> {
         let farm = sim.farm();
+        // The own and the upstream wake combine as the model's wakes do.
+        let superposition = match study.case.model.wake.combination {
+            CombinationModel::Fls => Superposition::Linear,
+            _ => Superposition::RootSumSquare,
+        };
         let turbines = (0..farm.len())
             .map(|k| {
-                let config = estimator_config(lidar, farm.turbine(k).rotor_diameter_m)?;
+                let mut config = estimator_config(&study.lidar, farm.turbine(k).rotor_diameter_m)?;
+                config.fit.superposition = superposition;
                 Ok(CentreEstimator::new(config)?)
             })
             .collect::<Result<_>>()?;
-        Ok(Self { turbines })
+        let background = (0..farm.len())
+            .map(|k| {
+                (farm.len() > 1)
+                    .then(|| Background::new(study, k))
+                    .transpose()
+            })
+            .collect::<Result<_>>()?;
+        Ok(Self {
+            turbines,
+            background,
+        })
     }
 
     /// Fits turbine `k`'s scan if it is fresh ([`lidar_fit::CentreEstimator::update`]).
@@ -85,11 +207,16 @@ impl WakeEstimator {
             return Ok(None);
         };
         let turbine = &measurements.turbines[k];
+        let background = match &mut self.background[k] {
+            Some(b) => Some(b.at(measurements, lidar, reference_direction_deg)?),
+            None => None,
+        };
         let scan = Scan {
             focus_points_lidar_m: lidar.focus_points_lidar_m(),
             vlos_mps: &scan.vlos_mps,
             nacelle_direction_deg: turbine.nacelle_direction_deg,
             flow_direction_deg: turbine.local_wind_direction_deg,
+            background_deficit: background,
         };
         let reference = Reference {
             direction_deg: reference_direction_deg,

@@ -27,7 +27,7 @@ fn disturbed_t1_error_m(turbulent: bool, steered_scan: bool) -> f64 {
     let mut config = sim_config(&study).unwrap();
     config.events = vec![InflowEvent::cross_wind(600.0, 1.0)];
     let mut sim = Simulation::new(config, study.seed).unwrap();
-    let mut estimator = WakeEstimator::new(&sim, &study.lidar).unwrap();
+    let mut estimator = WakeEstimator::new(&sim, &study).unwrap();
     let yaw_deg = [27.0, 27.0, 27.0, 24.0, 24.0, 24.0, 0.0, 0.0, 0.0];
     let reference_deg = study.flow().wind_direction_deg;
     let (mut estimate, mut truth, mut n) = (0.0, 0.0, 0.0);
@@ -67,7 +67,7 @@ fn no_estimate_before_the_wake_reaches_the_scan() {
     // the scan's ends (−210…−264 m, 0.21–0.33 U∞ deep, in this run); the estimator must report no wake rather than one of those.
     let study = StudyConfig::from_path(STUDY).unwrap();
     let mut sim = Simulation::new(sim_config(&study).unwrap(), study.seed).unwrap();
-    let mut estimator = WakeEstimator::new(&sim, &study.lidar).unwrap();
+    let mut estimator = WakeEstimator::new(&sim, &study).unwrap();
     let yaw_deg = [27.0, 27.0, 27.0, 24.0, 24.0, 24.0, 0.0, 0.0, 0.0];
     let reference_deg = study.flow().wind_direction_deg;
     let (mut early, mut late, mut late_scans) = (0, 0, 0);
@@ -98,7 +98,7 @@ fn a_malformed_scan_is_an_error_not_a_dropout() {
     // dropout. A NaN speed, by contrast, is a measurement: a dropout or a fit on the rest.
     let study = StudyConfig::from_path(STUDY).unwrap();
     let mut sim = Simulation::new(sim_config(&study).unwrap(), study.seed).unwrap();
-    let mut estimator = WakeEstimator::new(&sim, &study.lidar).unwrap();
+    let mut estimator = WakeEstimator::new(&sim, &study).unwrap();
     let reference_deg = study.flow().wind_direction_deg;
     sim.step(1.0, &[0.0; 9]).unwrap();
     let mut m = sim.measurements().clone();

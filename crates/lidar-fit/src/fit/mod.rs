@@ -10,6 +10,7 @@
 mod loss;
 mod solver;
 mod start;
+mod upstream;
 
 use nalgebra::Point3;
 use serde::{Deserialize, Serialize};
@@ -17,6 +18,7 @@ use serde::{Deserialize, Serialize};
 pub use loss::Loss;
 use solver::{NP, Params, Problem};
 use start::StartBuffers;
+pub use upstream::Superposition;
 
 use crate::centre::CentreRule;
 use crate::error::FitError;
@@ -78,6 +80,27 @@ pub struct FitConfig {
     pub detection_factor: f64,
     /// ... and also exceeds this absolute floor, m/s.
     pub min_deficit_mps: f64,
+    /// How the own wake and the upstream wake combine when a background is given
+    /// ([`Fitter::fit_los_with_background`]): the wake model's superposition.
+    #[serde(default)]
+    pub superposition: Superposition,
+    /// With a background: how far the upstream wake's centre may move from the predicted one,
+    /// as a fraction of its predicted width, in [0, 1] (meander; module `upstream`).
+    #[serde(default = "default_upstream_shift_fraction")]
+    pub upstream_shift_fraction: f64,
+    /// With a background: the narrowest the upstream wake may be, as a fraction of its
+    /// predicted width, in (0, 1] (a meandering wake is narrower than its time mean, with the
+    /// same integral; 1 keeps the predicted width).
+    #[serde(default = "default_upstream_min_width_fraction")]
+    pub upstream_min_width_fraction: f64,
+}
+
+fn default_upstream_shift_fraction() -> f64 {
+    0.25
+}
+
+fn default_upstream_min_width_fraction() -> f64 {
+    0.75
 }
 
 impl FitConfig {
@@ -97,6 +120,9 @@ impl FitConfig {
             warm_start: true,
             detection_factor: 4.0,
             min_deficit_mps: 0.05,
+            superposition: Superposition::RootSumSquare,
+            upstream_shift_fraction: default_upstream_shift_fraction(),
+            upstream_min_width_fraction: default_upstream_min_width_fraction(),
         }
     }
 
@@ -145,6 +171,20 @@ impl FitConfig {
         }
         if !positive(self.min_deficit_mps) {
             return bad("min_deficit_mps", self.min_deficit_mps, "finite and > 0");
+        }
+        if !(0.0..=1.0).contains(&self.upstream_shift_fraction) {
+            return bad(
+                "upstream_shift_fraction",
+                self.upstream_shift_fraction,
+                "in [0, 1]",
+            );
+        }
+        if !(self.upstream_min_width_fraction > 0.0 && self.upstream_min_width_fraction <= 1.0) {
+            return bad(
+                "upstream_min_width_fraction",
+                self.upstream_min_width_fraction,
+                "in (0, 1]",
+            );
         }
         Ok(())
     }
@@ -196,6 +236,10 @@ pub struct WakeFit {
     pub starts: usize,
     /// True when the previous fit's start was kept.
     pub warm_started: bool,
+    /// The upstream wake beside the own one, fitted ([`Fitter::fit_los_with_background`]);
+    /// `None` without a background.
+    #[serde(default)]
+    pub upstream: Option<Gaussian>,
 }
 
 /// A reusable wake fitter: holds its settings, the previous estimate for warm starts, and every
@@ -207,11 +251,19 @@ pub struct Fitter {
     raw_y: Vec<f64>,
     raw_c: Vec<f64>,
     raw_m: Vec<f64>,
+    /// Per valid point: the background deficit fraction (empty without one).
+    raw_b: Vec<f64>,
     order: Vec<usize>,
     y: Vec<f64>,
     c: Vec<f64>,
     m: Vec<f64>,
     u_hat: Vec<f64>,
+    /// With a background: the sorted background, the starts' own profile, and the predicted
+    /// deficit's fit (unit beams, its speeds).
+    b: Vec<f64>,
+    u_own: Vec<f64>,
+    ones: Vec<f64>,
+    b_speed: Vec<f64>,
     abs_residual: Vec<f64>,
     start: StartBuffers,
     previous: Option<Params>,
@@ -226,11 +278,16 @@ impl Fitter {
             raw_y: Vec::new(),
             raw_c: Vec::new(),
             raw_m: Vec::new(),
+            raw_b: Vec::new(),
             order: Vec::new(),
             y: Vec::new(),
             c: Vec::new(),
             m: Vec::new(),
             u_hat: Vec::new(),
+            b: Vec::new(),
+            u_own: Vec::new(),
+            ones: Vec::new(),
+            b_speed: Vec::new(),
             abs_residual: Vec::new(),
             start: StartBuffers::default(),
             previous: None,
@@ -260,10 +317,45 @@ impl Fitter {
         vlos_mps: &[f64],
         wind_angle_deg: f64,
     ) -> Result<WakeFit, FitError> {
+        self.fit_los_with_background(focus_points_lidar_m, vlos_mps, wind_angle_deg, None)
+    }
+
+    /// [`Fitter::fit_los`] beside a predicted upstream wake: `background_deficit` gives, per
+    /// focus point, the deficit the *other* turbines' wakes are expected to cause there, as a
+    /// fraction of the free stream in [0, 1) (a wake model's time-mean prediction for the
+    /// upstream turbines' yaws). The fit then has one component for the own wake and one for
+    /// the upstream wake: the predicted deficit's Gaussian, free to move by up to its width and
+    /// to narrow to half of it with its integral fixed (how a meandering wake differs from its
+    /// time mean), combined with the own wake by [`FitConfig::superposition`] (module
+    /// `upstream` says why). The reported profile is the own wake alone (one component),
+    /// [`WakeFit::upstream`] the fitted upstream wake. A background that is nowhere deeper than
+    /// `min_deficit_mps` over the fastest speed, or `None`, is [`Fitter::fit_los`].
+    pub fn fit_los_with_background(
+        &mut self,
+        focus_points_lidar_m: &[Point3<f64>],
+        vlos_mps: &[f64],
+        wind_angle_deg: f64,
+        background_deficit: Option<&[f64]>,
+    ) -> Result<WakeFit, FitError> {
         if focus_points_lidar_m.is_empty() {
             return Err(FitError::EmptyScan);
         }
         check_lengths("vlos_mps", focus_points_lidar_m.len(), vlos_mps.len())?;
+        if let Some(b) = background_deficit {
+            check_lengths("background_deficit", focus_points_lidar_m.len(), b.len())?;
+            for (index, &value) in b.iter().enumerate() {
+                if !value.is_finite() {
+                    return Err(FitError::NonFinite {
+                        field: "background_deficit",
+                        index,
+                        value,
+                    });
+                }
+                if !(0.0..1.0).contains(&value) {
+                    return Err(FitError::BackgroundOutOfRange { index, value });
+                }
+            }
+        }
         if !wind_angle_deg.is_finite() {
             return Err(FitError::NonFinite {
                 field: "wind_angle_deg",
@@ -289,6 +381,9 @@ impl Fitter {
                 self.raw_y.push(-p.x * sin + p.y * cos);
                 self.raw_c.push((p.x * cos + p.y * sin) / f);
                 self.raw_m.push(v);
+                if let Some(b) = background_deficit {
+                    self.raw_b.push(b[index]);
+                }
             }
         }
         self.fit_prepared(wind_angle_deg)
@@ -324,6 +419,7 @@ impl Fitter {
         self.raw_y.clear();
         self.raw_c.clear();
         self.raw_m.clear();
+        self.raw_b.clear();
     }
 
     /// Checks that the valid points can determine the model, sorts them (so the result does
@@ -376,6 +472,21 @@ impl Fitter {
         // A deficit cannot exceed the free stream (u ≥ 0), which cannot much exceed the fastest
         // reconstructed speed: both are bounded by 1.5 × that speed.
         let u_hi = 1.5 * u_scale.max(u_given.unwrap_or(0.0));
+        if !self.raw_b.is_empty() {
+            self.b.clear();
+            self.b.extend(self.order.iter().map(|&i| self.raw_b[i]));
+            let floor = cfg.min_deficit_mps / u_scale.max(f64::MIN_POSITIVE);
+            if let Some(g) = upstream::predicted_gaussian(
+                &self.y,
+                &self.b,
+                (cfg.sigma_min_m, cfg.sigma_max_m),
+                floor,
+                &mut self.ones,
+                &mut self.b_speed,
+            ) {
+                return self.fit_beside_upstream(g, u_given, u_hi);
+            }
+        }
         let lower = Params::from_column_slice(&[
             u_given.unwrap_or(0.0),
             0.0,
@@ -384,6 +495,8 @@ impl Fitter {
             0.0,
             y_min,
             cfg.sigma_min_m,
+            0.0,
+            1.0,
         ]);
         let upper = Params::from_column_slice(&[
             u_given.unwrap_or(u_hi),
@@ -393,6 +506,8 @@ impl Fitter {
             u_hi,
             y_max,
             cfg.sigma_max_m,
+            0.0,
+            1.0,
         ]);
         let problem = Problem {
             y: &self.y,
@@ -412,7 +527,10 @@ impl Fitter {
                 u_hi,
                 y_max - y_min,
                 y_max - y_min,
+                1.0,
+                1.0,
             ]),
+            upstream: None,
         };
 
         if cfg.warm_start
@@ -719,5 +837,6 @@ fn finish(
         iterations: sol.iterations,
         starts,
         warm_started,
+        upstream: None,
     })
 }

@@ -10,9 +10,11 @@
 use nalgebra::{SMatrix, SVector};
 
 use super::loss::Loss;
+use super::upstream::Upstream;
 
-/// Parameter count: `[U∞, A₁, μ₁, σ₁, A₂, μ₂, σ₂]`.
-pub(crate) const NP: usize = 7;
+/// Parameter count: `[U∞, A₁, μ₁, σ₁, A₂, μ₂, σ₂, μ_up, σ_up]`, the last two the upstream
+/// wake's ([`Upstream`]; fixed without one).
+pub(crate) const NP: usize = 9;
 pub(crate) type Params = SVector<f64, NP>;
 type Normal = SMatrix<f64, NP, NP>;
 
@@ -52,6 +54,9 @@ pub(crate) struct Problem<'a> {
     /// Typical magnitude of each parameter (speed scale for U∞ and A, scan width for μ and
     /// σ): the step tolerance is relative to `|p| + typical`, so a centre near y = 0 converges.
     pub typical: Params,
+    /// The upstream wake beside the own components ([`Upstream`]): centre `p[7]`, width
+    /// `p[8]`, its amplitude tied to its width (`U∞ · area / σ_up`).
+    pub upstream: Option<Upstream>,
 }
 
 pub(crate) struct Solution {
@@ -64,7 +69,8 @@ pub(crate) struct Solution {
 }
 
 impl Problem<'_> {
-    /// Model speed and its gradient with respect to the parameters at lateral position `y`.
+    /// Model speed and its gradient with respect to the parameters at lateral position `y`:
+    /// `U∞ − Σ A_j G_j`, or with an upstream wake `U∞ − comb(A₁ G₁, A₂ G₂)`.
     #[inline]
     pub fn model(&self, p: &Params, y: f64, grad: &mut Params) -> f64 {
         let mut u = p[0];
@@ -78,6 +84,9 @@ impl Problem<'_> {
             grad[2 + 3 * j] = -a * e * d / (s * s);
             grad[3 + 3 * j] = -a * e * d * d / (s * s * s);
         }
+        if let Some(up) = &self.upstream {
+            u = up.combine(p, y, u, grad);
+        }
         u
     }
 
@@ -85,6 +94,10 @@ impl Problem<'_> {
     #[inline]
     pub fn residual(&self, p: &Params, i: usize) -> f64 {
         let y = self.y[i];
+        if self.upstream.is_some() {
+            let mut grad = Params::zeros();
+            return self.c[i] * self.model(p, y, &mut grad) - self.m[i];
+        }
         let mut u = p[0];
         for j in 0..self.gaussians {
             let z = (y - p[2 + 3 * j]) / p[3 + 3 * j];
@@ -275,7 +288,7 @@ mod tests {
 
     /// One Gaussian on 21 noise-free points, U∞ free.
     fn with_problem<T>(f: impl FnOnce(&Problem<'_>, &Params) -> T) -> T {
-        let truth = Params::from_column_slice(&[8.0, 3.0, 10.0, 40.0, 0.0, 0.0, 1.0]);
+        let truth = Params::from_column_slice(&[8.0, 3.0, 10.0, 40.0, 0.0, 0.0, 1.0, 0.0, 1.0]);
         let y: Vec<f64> = (0..21).map(|k| -200.0 + 20.0 * k as f64).collect();
         let c = vec![1.0; y.len()];
         let m: Vec<f64> = y
@@ -291,10 +304,15 @@ mod tests {
             gaussians: 1,
             loss: Loss::Linear,
             loss_scale: 0.25,
-            lower: Params::from_column_slice(&[0.0, 0.0, -200.0, 5.0, 0.0, -200.0, 5.0]),
-            upper: Params::from_column_slice(&[12.0, 12.0, 200.0, 400.0, 12.0, 200.0, 400.0]),
+            lower: Params::from_column_slice(&[0.0, 0.0, -200.0, 5.0, 0.0, -200.0, 5.0, 0.0, 1.0]),
+            upper: Params::from_column_slice(&[
+                12.0, 12.0, 200.0, 400.0, 12.0, 200.0, 400.0, 0.0, 1.0,
+            ]),
             free,
-            typical: Params::from_column_slice(&[12.0, 12.0, 400.0, 400.0, 12.0, 400.0, 400.0]),
+            typical: Params::from_column_slice(&[
+                12.0, 12.0, 400.0, 400.0, 12.0, 400.0, 400.0, 1.0, 1.0,
+            ]),
+            upstream: None,
         };
         f(&problem, &truth)
     }
