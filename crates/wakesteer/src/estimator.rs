@@ -139,7 +139,7 @@ const MAX_DEFICIT: f64 = 0.99;
 
 impl WakeEstimator {
     /// One estimator per turbine of `sim`, for its rotor ([`estimator_config`] from the study's
-    /// `[lidar]`), each with the study's model's background ([`Background`]).
+    /// `[lidar]`), each with the study's model's prediction of the other turbines' wakes at its scan.
     pub fn new(sim: &Simulation, study: &StudyConfig) -> Result<Self> {
         let farm = sim.farm();
         // The own and the upstream wake combine as the model's wakes do.

@@ -487,28 +487,8 @@ impl Fitter {
                 return self.fit_beside_upstream(g, u_given, u_hi);
             }
         }
-        let lower = Params::from_column_slice(&[
-            u_given.unwrap_or(0.0),
-            0.0,
-            y_min,
-            cfg.sigma_min_m,
-            0.0,
-            y_min,
-            cfg.sigma_min_m,
-            0.0,
-            1.0,
-        ]);
-        let upper = Params::from_column_slice(&[
-            u_given.unwrap_or(u_hi),
-            u_hi,
-            y_max,
-            cfg.sigma_max_m,
-            u_hi,
-            y_max,
-            cfg.sigma_max_m,
-            0.0,
-            1.0,
-        ]);
+        // No upstream wake: its centre and width pinned (unused).
+        let (lower, upper) = bounds(&cfg, u_given, u_hi, (y_min, y_max), [0.0, 0.0, 1.0, 1.0]);
         let problem = Problem {
             y: &self.y,
             c: &self.c,
@@ -533,20 +513,14 @@ impl Fitter {
             upstream: None,
         };
 
-        if cfg.warm_start
-            && let Some(prev) = self.previous
-        {
-            let mut start = prev;
-            if let Some(u) = u_given {
-                start[0] = u;
-            }
-            let sol = problem.solve(&start, cfg.max_iterations);
-            if sol.converged
-                && let Ok(fit) = finish(&problem, &cfg, &sol, 1, true, &mut self.abs_residual)
-            {
-                self.previous = Some(sol.p);
-                return Ok(fit);
-            }
+        if let Some((fit, _)) = warm_fit(
+            &problem,
+            &cfg,
+            u_given,
+            &mut self.previous,
+            &mut self.abs_residual,
+        ) {
+            return Ok(fit);
         }
 
         let starts = self.start.starts(
@@ -668,6 +642,67 @@ impl Fitter {
         }
         Ok(())
     }
+}
+
+/// The fit from the previous solution, if warm starts are on, there is one, and it converges
+/// to an accepted fit (then it becomes the previous solution); with the solution's parameters.
+fn warm_fit(
+    problem: &Problem<'_>,
+    cfg: &FitConfig,
+    u_given: Option<f64>,
+    previous: &mut Option<Params>,
+    abs_residual: &mut Vec<f64>,
+) -> Option<(WakeFit, Params)> {
+    let mut start = previous.filter(|_| cfg.warm_start)?;
+    if let Some(u) = u_given {
+        start[0] = u;
+    }
+    let sol = problem.solve(&start, cfg.max_iterations);
+    if !sol.converged {
+        return None;
+    }
+    let fit = finish(problem, cfg, &sol, 1, true, abs_residual).ok()?;
+    *previous = Some(sol.p);
+    Some((fit, sol.p))
+}
+
+/// The bounds `(lower, upper)` of `[U∞, A₁, μ₁, σ₁, A₂, μ₂, σ₂, μ_up, σ_up]`: U∞ given or in
+/// `[0, u_hi]`, amplitudes in `[0, u_hi]`, centres across the scan `y_span_m`, widths within
+/// the settings, the upstream wake's `[μ_lo, μ_hi, σ_lo, σ_hi]`.
+fn bounds(
+    cfg: &FitConfig,
+    u_given: Option<f64>,
+    u_hi: f64,
+    y_span_m: (f64, f64),
+    upstream: [f64; 4],
+) -> (Params, Params) {
+    let (y_min, y_max) = y_span_m;
+    let [mu_lo, mu_hi, s_lo, s_hi] = upstream;
+    let (w_lo, w_hi) = (cfg.sigma_min_m, cfg.sigma_max_m);
+    (
+        Params::from_column_slice(&[
+            u_given.unwrap_or(0.0),
+            0.0,
+            y_min,
+            w_lo,
+            0.0,
+            y_min,
+            w_lo,
+            mu_lo,
+            s_lo,
+        ]),
+        Params::from_column_slice(&[
+            u_given.unwrap_or(u_hi),
+            u_hi,
+            y_max,
+            w_hi,
+            u_hi,
+            y_max,
+            w_hi,
+            mu_hi,
+            s_hi,
+        ]),
+    )
 }
 
 fn check_lengths(field: &'static str, expected: usize, found: usize) -> Result<(), FitError> {

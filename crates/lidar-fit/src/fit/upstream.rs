@@ -21,7 +21,7 @@ use serde::{Deserialize, Serialize};
 
 use super::loss::Loss;
 use super::solver::{NP, Params, Problem, Solution};
-use super::{FitConfig, Fitter, WakeFit, finish};
+use super::{FitConfig, Fitter, WakeFit, bounds, finish, warm_fit};
 use crate::error::FitError;
 use crate::wake_model::Gaussian;
 
@@ -219,28 +219,18 @@ impl Fitter {
         let mut free = cfg.free();
         free[7] = cf > 0.0;
         free[8] = sigma_lo < sigma_hi;
-        let lower = Params::from_column_slice(&[
-            u_given.unwrap_or(0.0),
-            0.0,
-            y_min,
-            cfg.sigma_min_m,
-            0.0,
-            y_min,
-            cfg.sigma_min_m,
-            g.centre_m - cf * g.sigma_m,
-            sigma_lo,
-        ]);
-        let upper = Params::from_column_slice(&[
-            u_given.unwrap_or(u_hi),
+        let (lower, upper) = bounds(
+            &cfg,
+            u_given,
             u_hi,
-            y_max,
-            cfg.sigma_max_m,
-            u_hi,
-            y_max,
-            cfg.sigma_max_m,
-            g.centre_m + cf * g.sigma_m,
-            sigma_hi,
-        ]);
+            (y_min, y_max),
+            [
+                g.centre_m - cf * g.sigma_m,
+                g.centre_m + cf * g.sigma_m,
+                sigma_lo,
+                sigma_hi,
+            ],
+        );
         let span = y_max - y_min;
         let problem = Problem {
             y: &self.y,
@@ -266,19 +256,14 @@ impl Fitter {
             fit
         };
 
-        if cfg.warm_start
-            && let Some(mut start) = self.previous
-        {
-            if let Some(u) = u_given {
-                start[0] = u;
-            }
-            let sol = problem.solve(&start, cfg.max_iterations);
-            if sol.converged
-                && let Ok(fit) = finish(&problem, &cfg, &sol, 1, true, &mut self.abs_residual)
-            {
-                self.previous = Some(sol.p);
-                return Ok(with_upstream(fit, &sol.p));
-            }
+        if let Some((fit, p)) = warm_fit(
+            &problem,
+            &cfg,
+            u_given,
+            &mut self.previous,
+            &mut self.abs_residual,
+        ) {
+            return Ok(with_upstream(fit, &p));
         }
 
         // Starts: the dips of the profile the predicted upstream wake leaves, the upstream
