@@ -67,7 +67,10 @@ fn scans_over_the_socket_give_the_studys_estimates_bit_for_bit() {
     let mut config = sim_config(&study).unwrap();
     config.initial_yaw_deg = Some(optimum.yaw_deg.clone());
     let mut sim = Simulation::new(config, study.seed).unwrap();
-    let mut estimator = WakeEstimator::new(&sim, &study).unwrap();
+    // serve has no wake model, so no upstream background (docs/lidar-fit.md).
+    let mut estimator = WakeEstimator::new(&sim, &study)
+        .unwrap()
+        .without_background();
     let n = sim.farm().len();
     let mean_deg = study.flow().wind_direction_deg;
     let (mut messages, mut expected) = (Vec::new(), Vec::new());

@@ -167,6 +167,13 @@ impl WakeEstimator {
         })
     }
 
+    /// The same estimators without the model's background: what `wakesteer serve` runs on a
+    /// farm's scans (rosco-link has no wake model), for comparing the two.
+    pub fn without_background(mut self) -> Self {
+        self.background.iter_mut().for_each(|b| *b = None);
+        self
+    }
+
     /// Fits turbine `k`'s scan if it is fresh ([`lidar_fit::CentreEstimator::update`]).
     /// `reference_direction_deg` is the direction whose frame the centre is given in (the one
     /// the set-point is given in); `expected_m` the set-point, used by the nearest-set-point
