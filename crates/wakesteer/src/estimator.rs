@@ -87,18 +87,22 @@ impl Background {
     }
 
     /// The deficit fractions at `lidar`'s focus points for the reference direction
-    /// `direction_deg` and the turbines' nacelle directions in `measurements`.
+    /// `direction_deg` and the turbines' nacelle directions in `measurements`; `None` when one
+    /// of these is not finite (a failed sensor: the scan is fitted without the background).
     fn at(
         &mut self,
         measurements: &Measurements,
         lidar: &Lidar,
         direction_deg: f64,
-    ) -> Result<&[f64]> {
+    ) -> Result<Option<&[f64]>> {
         let yaw = self.others.iter().map(|&j| {
             farm_controller::angle::wrap_180(
                 direction_deg - measurements.turbines[j].nacelle_direction_deg,
             )
         });
+        if !yaw.clone().all(f64::is_finite) {
+            return Ok(None);
+        }
         let points = lidar
             .focus_points_ground_m()
             .iter()
@@ -130,7 +134,7 @@ impl Background {
                     (1.0 - u / free).clamp(0.0, MAX_DEFICIT)
                 }));
         }
-        Ok(&self.deficit)
+        Ok(Some(&self.deficit))
     }
 }
 
@@ -215,7 +219,7 @@ impl WakeEstimator {
         };
         let turbine = &measurements.turbines[k];
         let background = match &mut self.background[k] {
-            Some(b) => Some(b.at(measurements, lidar, reference_direction_deg)?),
+            Some(b) => b.at(measurements, lidar, reference_direction_deg)?,
             None => None,
         };
         let scan = Scan {
