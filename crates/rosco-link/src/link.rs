@@ -288,6 +288,24 @@ impl Link {
         &self.controller
     }
 
+    /// Every turbine's latest measurement, as the controller was (or will be) stepped on it,
+    /// with the wake estimates the last step took.
+    pub fn measurements(&self) -> &Measurements {
+        &self.measurements
+    }
+
+    /// Replaces the controller's fixed feedforward from its next step on
+    /// ([`FarmController::set_fixed_feedforward`]: the hook of a feedforward the caller
+    /// computes, such as the model-adaptive one).
+    pub fn set_fixed_feedforward(
+        &mut self,
+        yaw_deg: &[f64],
+        wake_centre_m: &[f64],
+    ) -> Result<(), ConfigError> {
+        self.controller
+            .set_fixed_feedforward(yaw_deg, wake_centre_m)
+    }
+
     /// Controller steps taken.
     pub fn steps(&self) -> u64 {
         self.steps

@@ -156,6 +156,17 @@ impl Server {
         link: &mut Link,
         mut on_event: impl FnMut(Event<'_>),
     ) -> Result<StopReason, ServeError> {
+        self.serve_with(link, |event, _| on_event(event))
+    }
+
+    /// [`Server::serve`] with the link handed to `on_event` beside each event, so that a
+    /// caller may act on it between messages (`wakesteer serve --mode ffa` re-optimises the
+    /// feedforward after a controller step, [`Link::set_fixed_feedforward`]).
+    pub fn serve_with(
+        &self,
+        link: &mut Link,
+        mut on_event: impl FnMut(Event<'_>, &mut Link),
+    ) -> Result<StopReason, ServeError> {
         let timeout = Duration::from_secs_f64(self.options.timeout_s.clamp(0.0, 1e9));
         let mut last_message = Instant::now();
         // Every frame of the message being handled (reused; shrunk after a long message).
@@ -217,10 +228,13 @@ impl Server {
                             .map_err(|error| self.error("send", &self.options.zmq, error))?;
                         let handling = arrived.elapsed();
                         last_message = Instant::now();
-                        on_event(Event::Exchange {
-                            exchange: &exchange,
-                            handling,
-                        });
+                        on_event(
+                            Event::Exchange {
+                                exchange: &exchange,
+                                handling,
+                            },
+                            link,
+                        );
                     }
                     Ok(false) => {}
                     Err(error) => return Err(self.error("recv", &self.options.zmq, error)),
@@ -234,7 +248,7 @@ impl Server {
                             let taken = link.on_estimate_message(&frames);
                             release(&mut frames);
                             last_message = Instant::now();
-                            on_event(Event::Estimate(&taken));
+                            on_event(Event::Estimate(&taken), link);
                         }
                         Ok(false) => break,
                         Err(error) => {
@@ -252,7 +266,7 @@ impl Server {
                             let taken = link.on_scan_message(&frames);
                             release(&mut frames);
                             last_message = Instant::now();
-                            on_event(Event::Scan(&taken));
+                            on_event(Event::Scan(&taken), link);
                         }
                         Ok(false) => break,
                         Err(error) => {

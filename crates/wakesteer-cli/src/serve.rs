@@ -9,7 +9,12 @@
 //! `[feedforward] table_directions_deg`, scheduled on the front row's measured direction),
 //! and `ff_fb` / `ffs_fb` (plus the wake-position PI on estimates from `--estimates`, or on
 //! raw lidar scans from `--scans` estimated by the study's `[lidar]` estimator, with the
-//! FLORIS optimum's wake centres as set-points). No message stops the server (bad input gets
+//! FLORIS optimum's wake centres as set-points), and `ffa` (the model-adaptive feedforward:
+//! the farm's wake-centre estimates from `--estimates`, in each turbine's measured-flow frame,
+//! calibrate the model's direction offset and deflection gain online and the set-points are
+//! re-optimised on floris-core every `[feedforward.adaptive] update_period_s`; its events —
+//! the estimates coming into use, a divergent estimate falling back to the model's values —
+//! and kept-going errors are logged on stderr as `wakesteer serve: ffa: …`). No message stops the server (bad input gets
 //! the default reply and a line on stderr); it stops when every turbine has sent iStatus −1,
 //! after `--timeout-s` without a message, or on SIGINT/SIGTERM, and then prints per turbine
 //! the exchanges, errors, mean generator power and last yaw offset, and the handling latency.
@@ -60,8 +65,8 @@ pub struct Args {
     /// Write every scan's estimate here (CSV; floats as they round-trip).
     #[arg(long, requires = "scans")]
     pub scan_log: Option<PathBuf>,
-    /// The controller: `bl`, `ff`, `ff_fb`, `ffs` or `ffs_fb` (`ff-fb`, `ffs-fb` read the
-    /// same).
+    /// The controller: `bl`, `ff`, `ff_fb`, `ffs`, `ffs_fb` or `ffa` (`ff-fb`, `ffs-fb` read
+    /// the same).
     #[arg(long, default_value = "ffs", value_parser = parse_case)]
     pub mode: Case,
     /// A gains file for the feedback modes [default: the study's `[controller] gains_file`].
@@ -276,8 +281,12 @@ pub fn run(args: Args) -> Result<()> {
     }
     let study = StudyConfig::from_path(&args.study)?;
     let (config, table) = controller_config(&study, args.mode, args.gains.as_deref())?;
+    let adapts = args.mode == Case::Ffa;
+    if adapts && args.scans.is_some() {
+        bail!("--mode ffa takes flow-frame wake estimates from --estimates, not --scans");
+    }
     for (flag, given) in [
-        ("--estimates", args.estimates.is_some()),
+        ("--estimates", args.estimates.is_some() && !adapts),
         ("--scans", args.scans.is_some()),
     ] {
         if given && config.feedback.is_none() {
@@ -357,56 +366,66 @@ pub fn run(args: Args) -> Result<()> {
     let (mut scans, mut scans_refused) = (0u64, 0u64);
     let mut handling_us = Vec::new();
     let (mut log_error, mut scan_log_error) = (None, None);
-    let stop = server.serve(&mut link, |event| match event {
-        Event::Exchange { exchange, handling } => {
-            let us = handling.as_secs_f64() * 1e6;
-            handling_us.push(us);
-            if let Some(e) = exchange.error.as_ref().or(exchange.step_error.as_ref()) {
-                eprintln!("wakesteer serve: exchange {seq}: {e} (replied with the defaults)");
-            }
-            match exchange.turbine {
-                Some(k) => {
-                    let t = &mut turbines[k];
-                    t.exchanges += 1;
-                    if exchange.error.is_some() {
-                        t.errors += 1;
-                    } else if let Some(r) = exchange.request {
-                        // A non-finite power is the client's garbage, not a mean's term.
-                        if r.gen_power_w.is_finite() {
-                            t.power_sum_w += r.gen_power_w;
-                            t.powers += 1;
+    let mut adaptive = if adapts {
+        Some(AdaptiveServe::new(&study)?)
+    } else {
+        None
+    };
+    let stop = server.serve_with(&mut link, |event, link| {
+        if let Some(a) = adaptive.as_mut() {
+            a.on_event(&event, link);
+        }
+        match event {
+            Event::Exchange { exchange, handling } => {
+                let us = handling.as_secs_f64() * 1e6;
+                handling_us.push(us);
+                if let Some(e) = exchange.error.as_ref().or(exchange.step_error.as_ref()) {
+                    eprintln!("wakesteer serve: exchange {seq}: {e} (replied with the defaults)");
+                }
+                match exchange.turbine {
+                    Some(k) => {
+                        let t = &mut turbines[k];
+                        t.exchanges += 1;
+                        if exchange.error.is_some() {
+                            t.errors += 1;
+                        } else if let Some(r) = exchange.request {
+                            // A non-finite power is the client's garbage, not a mean's term.
+                            if r.gen_power_w.is_finite() {
+                                t.power_sum_w += r.gen_power_w;
+                                t.powers += 1;
+                            }
+                            t.last_yaw_offset_deg = exchange.reply.yaw_offset_deg();
+                            t.last_wind_direction_deg = exchange.wind_direction_deg;
                         }
-                        t.last_yaw_offset_deg = exchange.reply.yaw_offset_deg();
-                        t.last_wind_direction_deg = exchange.wind_direction_deg;
+                    }
+                    None => rejected += 1,
+                }
+                if let Some(w) = log.as_mut()
+                    && log_error.is_none()
+                    && let Err(e) = w.write_record(log_row(seq, exchange, us))
+                {
+                    log_error = Some(e);
+                }
+                seq += 1;
+            }
+            Event::Estimate(result) => match result {
+                Ok(_) => estimates += 1,
+                Err(e) => eprintln!("wakesteer serve: estimate refused: {e}"),
+            },
+            Event::Scan(result) => {
+                match result {
+                    Ok(_) => scans += 1,
+                    Err(e) => {
+                        scans_refused += 1;
+                        eprintln!("wakesteer serve: scan refused: {e}");
                     }
                 }
-                None => rejected += 1,
-            }
-            if let Some(w) = log.as_mut()
-                && log_error.is_none()
-                && let Err(e) = w.write_record(log_row(seq, exchange, us))
-            {
-                log_error = Some(e);
-            }
-            seq += 1;
-        }
-        Event::Estimate(result) => match result {
-            Ok(_) => estimates += 1,
-            Err(e) => eprintln!("wakesteer serve: estimate refused: {e}"),
-        },
-        Event::Scan(result) => {
-            match result {
-                Ok(_) => scans += 1,
-                Err(e) => {
-                    scans_refused += 1;
-                    eprintln!("wakesteer serve: scan refused: {e}");
+                if let Some(w) = scan_log.as_mut()
+                    && scan_log_error.is_none()
+                    && let Err(e) = w.write_record(scan_row(scans + scans_refused, result))
+                {
+                    scan_log_error = Some(e);
                 }
-            }
-            if let Some(w) = scan_log.as_mut()
-                && scan_log_error.is_none()
-                && let Err(e) = w.write_record(scan_row(scans + scans_refused, result))
-            {
-                scan_log_error = Some(e);
             }
         }
     })?;
@@ -486,4 +505,99 @@ pub fn run(args: Args) -> Result<()> {
         )?;
     }
     Ok(())
+}
+
+/// The model-adaptive feedforward behind the link (`--mode ffa`): the latest estimate per
+/// turbine from `--estimates`, and after every controller step the adaptive loop's step on the
+/// link's measurements; a new set of yaws becomes the controller's fixed feedforward.
+struct AdaptiveServe {
+    ffa: wakesteer::adaptive::AdaptiveLoop,
+    /// (time, wake centre) of each turbine's latest estimate.
+    latest: Vec<Option<(f64, f64)>>,
+    views: Vec<wakesteer::adaptive::TurbineView>,
+    setpoint_m: Vec<f64>,
+    turbulence_intensity: f64,
+    logged: usize,
+}
+
+impl AdaptiveServe {
+    fn new(study: &StudyConfig) -> Result<Self> {
+        let n = study.case.farm.len();
+        Ok(Self {
+            ffa: wakesteer::adaptive::AdaptiveLoop::new(study)?,
+            latest: vec![None; n],
+            views: vec![
+                wakesteer::adaptive::TurbineView {
+                    flow_axis_deg: f64::NAN,
+                    nacelle_direction_deg: f64::NAN,
+                    wake_centre_m: None,
+                };
+                n
+            ],
+            setpoint_m: vec![0.0; n],
+            turbulence_intensity: study.flow().turbulence_intensity,
+            logged: 0,
+        })
+    }
+
+    fn on_event(&mut self, event: &Event<'_>, link: &mut Link) {
+        match event {
+            Event::Estimate(Ok(e)) => {
+                // The link took it, so its ID names a turbine.
+                let k = (e.zmq_id as usize).wrapping_sub(1);
+                if let Some(slot) = self.latest.get_mut(k) {
+                    *slot = Some((e.time_s, e.wake_centre_m));
+                }
+            }
+            Event::Exchange { exchange, .. } if exchange.stepped => {
+                self.after_step(exchange.command_time_s, link);
+            }
+            _ => {}
+        }
+    }
+
+    /// The adaptive loop after a controller step at `time_s`: each turbine's estimate (if
+    /// fresher than the feedback's dropout timeout) in the frame of its measured wind
+    /// direction, its yaw against that direction.
+    fn after_step(&mut self, time_s: f64, link: &mut Link) {
+        let timeout_s = wakesteer::controller::DROPOUT_TIMEOUT_S;
+        for ((v, m), latest) in self
+            .views
+            .iter_mut()
+            .zip(&link.measurements().turbines)
+            .zip(&self.latest)
+        {
+            *v = wakesteer::adaptive::TurbineView {
+                flow_axis_deg: m.wind_direction_deg,
+                nacelle_direction_deg: m.nacelle_direction_deg,
+                wake_centre_m: latest
+                    .filter(|(t, _)| time_s - t <= timeout_s)
+                    .map(|(_, c)| c),
+            };
+        }
+        let scheduled = link.controller().scheduled_conditions();
+        let updated = self.ffa.step(
+            time_s,
+            &self.views,
+            scheduled.wind_direction_deg,
+            scheduled.wind_speed_mps,
+            self.turbulence_intensity,
+        );
+        if let (Some(_), Some(yaw)) = (updated, self.ffa.yaw_deg()) {
+            // No feedback runs around it: the set-points are not used; kept finite.
+            for (s, &p) in self.setpoint_m.iter_mut().zip(self.ffa.setpoint_m()) {
+                *s = if p.is_finite() { p } else { 0.0 };
+            }
+            if let Err(e) = link.set_fixed_feedforward(yaw, &self.setpoint_m) {
+                eprintln!("wakesteer serve: ffa: yaws refused by the controller: {e}");
+            }
+        }
+        for entry in &self.ffa.log()[self.logged..] {
+            eprintln!(
+                "wakesteer serve: ffa: t = {} s: {}",
+                entry.time_s, entry.message
+            );
+        }
+        self.logged = self.ffa.log().len();
+    }
 }

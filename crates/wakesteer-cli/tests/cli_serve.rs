@@ -181,3 +181,63 @@ fn multi_frame_requests_are_answered_and_sigterm_ends_cleanly() {
     let rows = csv::Reader::from_path(&log).unwrap().records().count();
     assert_eq!(rows, 2);
 }
+
+/// `--mode ffa` runs the model-adaptive feedforward on floris-core behind the link: without
+/// estimates it keeps the model's values (offset 0, gain 1) and re-optimises at the front row's
+/// measured direction, so the turbines get FF's optimum (the brute force with tied rows at
+/// 270°) as ROSCO's offsets after its first update; `--scans` is refused for it by name.
+#[test]
+fn serves_the_adaptive_feedforward_on_the_models_values_without_estimates() {
+    let dir = common::empty_dir("serve-ffa");
+    let log = dir.join("exchanges.csv");
+    let serve_support::Serve {
+        child: server,
+        endpoint,
+        stderr: stderr_rest,
+    } = serve_support::spawn(common::BIN, common::STUDY, "ffa", &log);
+    let study = StudyConfig::from_path(common::STUDY).unwrap();
+    let optimum = wakesteer::feedforward::optimum(&study).unwrap();
+    let n = study.case.farm.len();
+    let steps = 4;
+    let mut last = vec![f64::NAN; n];
+    for step in 0..steps {
+        for id in 1..=n {
+            let (reply, _) = client::exchange(&endpoint, &request(id, 1.0, step as f64), 30_000)
+                .expect("exchange");
+            last[id - 1] = reply.yaw_offset_deg();
+        }
+    }
+    for id in 1..=n {
+        client::exchange(&endpoint, &request(id, -1.0, steps as f64), 30_000).expect("last call");
+    }
+    let out = server.wait_with_output().expect("server exit");
+    let err = stderr_rest.join().unwrap();
+    assert!(out.status.success(), "stderr: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    for (k, (offset, yaw)) in last.iter().zip(&optimum.yaw_deg).enumerate() {
+        assert!(
+            (offset + yaw).abs() < 1e-5,
+            "T{}: offset {offset} vs yaw {yaw}",
+            k + 1
+        );
+    }
+
+    let refused = std::process::Command::new(common::BIN)
+        .args([
+            "serve",
+            common::STUDY,
+            "--zmq",
+            "tcp://127.0.0.1:0",
+            "--mode",
+            "ffa",
+        ])
+        .args(["--scans", "tcp://127.0.0.1:0"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&refused.stderr);
+    assert_eq!(refused.status.code(), Some(1), "{text}");
+    assert!(
+        text.contains("--mode ffa") && text.contains("--scans"),
+        "{text}"
+    );
+}

@@ -57,6 +57,12 @@ pub struct Record {
     /// Per turbine: the commanded yaw against the turbine's reference direction (deg, FLORIS
     /// sign; what the yaw bounds limit), held between control steps.
     pub yaw_command_deg: Vec<Vec<f64>>,
+    /// The direction the controller schedules on (deg; its filtered front-row measured
+    /// direction after the hysteresis), held between control steps.
+    pub scheduled_direction_deg: Vec<f64>,
+    /// Truth: the inflow direction at the first turbine (deg; wake-dyn-sim's
+    /// `inflow_direction_deg`: the mean turned by drift and events, no turbulence, no bias).
+    pub inflow_direction_deg: Vec<f64>,
     /// Per turbine: the simulator's true wake centre (m).
     pub wake_truth_m: Vec<Vec<f64>>,
     /// Flow snapshots at hub height (taken at the requested times).
@@ -300,6 +306,7 @@ pub fn run_observed(
     let mut commanded_nacelle_deg = vec![f64::NAN; n];
     let mut yaw_cmd_deg = vec![0.0; n];
     let mut yaw_cmd_reference_deg = vec![0.0; n];
+    let mut scheduled_direction_deg = f64::NAN;
     let mut reference_deg = vec![mean_direction_deg; n];
     let mut setpoint_m: Vec<f64> = if spec.case.scheduled() {
         vec![f64::NAN; n]
@@ -369,6 +376,7 @@ pub fn run_observed(
                     setpoint_m[k] = s;
                 }
             }
+            scheduled_direction_deg = ctrl.scheduled_conditions().wind_direction_deg;
             if let Some(a) = adaptive.as_mut() {
                 for (k, v) in views.iter_mut().enumerate() {
                     *v = TurbineView {
@@ -380,7 +388,7 @@ pub fn run_observed(
                     };
                 }
                 let flow = study.flow();
-                let direction_deg = ctrl.scheduled_conditions().wind_direction_deg;
+                let direction_deg = scheduled_direction_deg;
                 let updated = a.step(
                     time_s,
                     &views,
@@ -407,6 +415,12 @@ pub fn run_observed(
         supervisor.sanitise(&mut seen);
         rec.time_s.push(m.time_s);
         rec.farm_power_w.push(m.farm_power_w);
+        rec.scheduled_direction_deg.push(scheduled_direction_deg);
+        rec.inflow_direction_deg.push(
+            m.turbines
+                .first()
+                .map_or(f64::NAN, |t| t.inflow_direction_deg),
+        );
         for (k, (t, &setpoint)) in m.turbines.iter().zip(&setpoint_m).enumerate() {
             rec.yaw_deg[k].push(wrap_180(mean_direction_deg - t.nacelle_direction_deg));
             rec.wake_truth_m[k].push(t.wake_centre_m);

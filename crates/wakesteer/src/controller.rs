@@ -88,10 +88,6 @@ impl Case {
         Case::Oracle,
     ];
 
-    /// The paper's cases and the scheduled ones (the study's runs until `ffa` and `oracle`
-    /// join its table).
-    pub const STUDY: [Case; 5] = [Case::Bl, Case::Ff, Case::FfFb, Case::Ffs, Case::FfsFb];
-
     /// What the case is: its names and its control law.
     pub const fn spec(self) -> CaseSpec {
         use FeedforwardSource as Ff;

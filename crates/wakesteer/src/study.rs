@@ -137,6 +137,15 @@ pub fn prepare_with(
     }
     setup.table = Some(feedforward::controller_table(&shifted)?);
     setup.fixed.wake_centre_m = setpoint_m;
+    // The oracle's table is the plant's (its `[plant]`), so each plant has its own.
+    progress.stage(
+        "oracle table (the plant's true model)",
+        study.oracle_directions()? as u64,
+    );
+    setup.oracle_table = Some(crate::oracle::controller_table(study, &|_, _| {
+        progress.inc(1)
+    })?);
+    progress.finish();
     Ok(Prepared {
         optimum,
         reference,
@@ -171,11 +180,11 @@ pub fn run_cases(prepared: &Prepared, progress: &dyn Progress) -> Result<Vec<Cas
     let study = &prepared.setup.study;
     let specs: Vec<(CrossWindSign, Case)> = CrossWindSign::BOTH
         .into_iter()
-        .flat_map(|sign| Case::STUDY.into_iter().map(move |c| (sign, c)))
+        .flat_map(|sign| Case::ALL.into_iter().map(move |c| (sign, c)))
         .collect();
     let steps = (study.simulation.end_time_s / study.simulation.dt_s).round() as u64;
     progress.stage(
-        "closed-loop runs (5 cases x 2 signs)",
+        &format!("closed-loop runs ({} cases x 2 signs)", Case::ALL.len()),
         steps * specs.len() as u64,
     );
     let runs = specs
@@ -325,14 +334,16 @@ pub fn summarize(prepared: &Prepared, runs: &[CaseRun]) -> Summary {
                     .insert(r.case.key(), r.record.lidar_dropouts.clone());
                 s.lidar_scans
                     .insert(r.case.key(), r.record.lidar_scans.clone());
-                s.wake_error_rms_m.insert(
-                    r.case.key(),
-                    wake_error_rms_m(
-                        &r.record,
-                        study.simulation.error_window_s,
-                        &prepared.feedback,
-                    ),
-                );
+                if r.case.has_setpoints() {
+                    s.wake_error_rms_m.insert(
+                        r.case.key(),
+                        wake_error_rms_m(
+                            &r.record,
+                            study.simulation.error_window_s,
+                            &prepared.feedback,
+                        ),
+                    );
+                }
             }
         }
         if let Some(&bl) = s.energy_mwh.get("bl") {
