@@ -339,9 +339,10 @@ pub struct FeedforwardSection {
     /// robust ([`crate::feedforward::table`]).
     pub table_directions_deg: [f64; 3],
     /// σ (deg, ≥ 0) of the wind-direction uncertainty whose expected farm power the FFS table
-    /// maximises (FLORIS's `UncertainFlorisModel`; 0 = the nominal power). The default is the
-    /// measured scatter of the filtered front-row direction FFS schedules on about the true
-    /// inflow direction (docs/validation.md, "The direction FFS schedules on").
+    /// maximises (FLORIS's `UncertainFlorisModel`; 0 = the nominal power). The default 0.55 is
+    /// the measured scatter of the filtered front-row direction FFS schedules on about the true
+    /// inflow direction: its RMS over seeds 1–8 of the 3×3 study, 0.555° (per seed 0.547 ±
+    /// 0.098°; `cargo run -p wakesteer --release --example direction_scatter -- 8`).
     pub direction_std_deg: f64,
     /// The FFS table's branch consistency (%, ≥ 0; default 0.1): at each direction the
     /// set-point nearest the neighbouring node's among those within this of the node's best.
@@ -360,7 +361,7 @@ impl Default for FeedforwardSection {
             step_deg: 1.0,
             bounds_deg: [-40.0, 40.0],
             table_directions_deg: [255.0, 285.0, 1.0],
-            direction_std_deg: 0.0,
+            direction_std_deg: 0.55,
             continuity_tolerance_pct: 0.1,
             oracle_directions_deg: [250.0, 290.0, 0.25],
             adaptive: farm_controller::AdaptiveConfig::default(),
