@@ -27,7 +27,7 @@ const SLOPE_STEP_DEG: f64 = 0.5;
 /// floris-core's deflection of every turbine's wake at the scan distance, at the FF model's
 /// own gain, at each turbine's operating point in the farm (its Ct, and the TI its upstream
 /// wakes add): [`FlorisDeflection::prepare`] solves the farm at the true yaws the estimator
-/// will ask for, and at ±[`SLOPE_STEP_DEG`] for dδ/dγ (three solves a step); a yaw asked for
+/// will ask for, and at ±0.5° (`SLOPE_STEP_DEG`) for dδ/dγ (three solves a step); a yaw asked for
 /// that was not prepared is solved on its own.
 #[derive(Debug, Clone)]
 pub struct FlorisDeflection {
