@@ -698,6 +698,7 @@ mod tests {
             vlos_mps: &vlos,
             nacelle_direction_deg: 270.0,
             flow_direction_deg: 270.0,
+            background_deficit: None,
         };
         flow.update(&scan, reference).unwrap().unwrap();
         in_reference.update(&scan, reference).unwrap().unwrap();
