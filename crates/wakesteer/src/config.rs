@@ -238,6 +238,14 @@ pub struct LidarSection {
     /// Wake centres are averaged over this window before feedback (s; default 30): the scans
     /// see the turbulence of a single second, the plant is hundreds of seconds slow.
     pub averaging_s: f64,
+    /// Give each scan's fit the model's prediction of the *other* turbines' wakes as its
+    /// background (lidar-fit's `fit_los_with_background`; default false). It halves row 2's
+    /// estimate bias with the vanes right (docs/validation.md), but the prediction is made at
+    /// the controller's reference direction: under a vane bias it puts the upstream wakes where
+    /// the biased vane says and pulls the estimates toward it (laminar, +6° bias: the adaptive
+    /// feedforward's offset estimate 5.24 ± 0.13° instead of 6°), so it is off until the
+    /// prediction follows the estimated true direction.
+    pub upstream_background: bool,
 }
 
 impl Default for LidarSection {
@@ -255,6 +263,7 @@ impl Default for LidarSection {
             centre_rule: lidar_fit::CentreRule::Tracking,
             min_deficit_fraction: 0.25,
             averaging_s: 30.0,
+            upstream_background: false,
         }
     }
 }

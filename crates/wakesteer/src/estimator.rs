@@ -143,7 +143,8 @@ const MAX_DEFICIT: f64 = 0.99;
 
 impl WakeEstimator {
     /// One estimator per turbine of `sim`, for its rotor ([`estimator_config`] from the study's
-    /// `[lidar]`), each with the study's model's prediction of the other turbines' wakes at its scan.
+    /// `[lidar]`), each with the study's model's prediction of the other turbines' wakes at its
+    /// scan when `[lidar] upstream_background` is on.
     pub fn new(sim: &Simulation, study: &StudyConfig) -> Result<Self> {
         let farm = sim.farm();
         // The own and the upstream wake combine as the model's wakes do.
@@ -160,7 +161,7 @@ impl WakeEstimator {
             .collect::<Result<_>>()?;
         let background = (0..farm.len())
             .map(|k| {
-                (farm.len() > 1)
+                (farm.len() > 1 && study.lidar.upstream_background)
                     .then(|| Background::new(study, k))
                     .transpose()
             })

@@ -21,6 +21,7 @@ const FROM_S: f64 = 900.0;
 fn errors(study: &StudyConfig, yaw_deg: &[f64], expected_m: &[f64], seed: u64) -> Vec<(f64, f64)> {
     let mut study = study.clone();
     study.seed = seed;
+    study.lidar.upstream_background = true;
     let mut config = sim_config(&study).unwrap();
     config.initial_yaw_deg = Some(yaw_deg.to_vec());
     let mut sim = Simulation::new(config, seed).unwrap();
