@@ -120,7 +120,7 @@ pub struct YawTable {
 pub const SIGN_FLIP_MIN_DEG: f64 = 5.0;
 
 /// Whether yaws `a` and `b` (deg) of one turbine are on different branches.
-fn is_sign_flip(a: f64, b: f64) -> bool {
+pub(crate) fn is_sign_flip(a: f64, b: f64) -> bool {
     a * b < 0.0 && a.abs().max(b.abs()) > SIGN_FLIP_MIN_DEG
 }
 

@@ -3,7 +3,8 @@
 //! the update cadence, adaptation to a vane bias and a gain, the power hysteresis (noise does
 //! not move the nacelles, a real change does, and the held set costs at most about the
 //! threshold), the refusal of an unidentifiable set, the fallback on divergence (never a NaN
-//! yaw), optimiser failures, and bad input.
+//! yaw), the branch hold (direction noise across a tie of mirror-image branches does not swing
+//! the nacelles, a real change of direction does), optimiser failures, and bad input.
 
 mod common;
 
@@ -330,6 +331,13 @@ fn bad_input_is_a_typed_error_naming_the_field() {
         ),
         (
             AdaptiveConfig {
+                branch_hysteresis_deg: -1.0,
+                ..Default::default()
+            },
+            "branch_hysteresis_deg",
+        ),
+        (
+            AdaptiveConfig {
                 max_deflection_gain: 0.1,
                 ..Default::default()
             },
@@ -370,4 +378,145 @@ fn bad_input_is_a_typed_error_naming_the_field() {
         ffa.update(0.0, 270.0, &mut optimizer),
         Err(AdaptiveError::Time { .. })
     ));
+}
+
+/// A stand-in with the 3×3's mirror-image branches at 270° (rows abreast): the front rows yaw
+/// ±25° (`BRANCH_YAW_DEG`), + is optimal below 270° and − above, each branch's best power
+/// growing by `BRANCH_SLOPE_PER_DEG` per degree on its own side, and set-points off their
+/// branch's best lose quadratically.
+struct MirrorFarm;
+
+const BRANCH_YAW_DEG: [f64; 3] = [25.0, 25.0, 0.0];
+const BRANCH_SLOPE_PER_DEG: f64 = 0.01;
+
+impl MirrorFarm {
+    fn branch_power_w(sign: f64, direction_deg: f64) -> f64 {
+        OPTIMUM_POWER_W * (1.0 + BRANCH_SLOPE_PER_DEG * sign * (270.0 - direction_deg))
+    }
+}
+
+impl farm_controller::SetpointOptimizer for MirrorFarm {
+    type Error = common::optimizer::StandInError;
+
+    fn optimise(
+        &mut self,
+        direction_deg: f64,
+        _offset_deg: f64,
+        _gain: f64,
+        yaw_deg: &mut [f64],
+    ) -> Result<f64, Self::Error> {
+        let sign = if direction_deg <= 270.0 { 1.0 } else { -1.0 };
+        for (y, &b) in yaw_deg.iter_mut().zip(BRANCH_YAW_DEG.iter().cycle()) {
+            *y = sign * b;
+        }
+        Ok(Self::branch_power_w(sign, direction_deg))
+    }
+
+    fn farm_power_w(
+        &mut self,
+        direction_deg: f64,
+        _gain: f64,
+        yaw_deg: &[f64],
+    ) -> Result<f64, Self::Error> {
+        let sign = yaw_deg[0].signum();
+        let off: f64 = yaw_deg
+            .iter()
+            .zip(BRANCH_YAW_DEG.iter().cycle())
+            .map(|(y, b)| (y - sign * b).powi(2))
+            .sum();
+        Ok(Self::branch_power_w(sign, direction_deg) * (1.0 - CURVATURE_PER_DEG2 * off))
+    }
+}
+
+/// The number of branch changes (the front turbine's yaw changing sign) over updates at the
+/// directions `directions_deg`, one per period, with no observations (the model's values).
+fn branch_changes(config: AdaptiveConfig, directions_deg: &[f64]) -> usize {
+    let mut ffa = AdaptiveFeedforward::new(config, 9).unwrap();
+    let mut optimizer = MirrorFarm;
+    let mut changes = 0;
+    let mut sign = f64::NAN;
+    for (i, &d) in directions_deg.iter().enumerate() {
+        let t = i as f64 * config.update_period_s;
+        ffa.update(t, d, &mut optimizer).unwrap().unwrap();
+        let s = ffa.yaw_deg().unwrap()[0].signum();
+        if !sign.is_nan() && s != sign {
+            changes += 1;
+        }
+        sign = s;
+    }
+    changes
+}
+
+/// Deterministic direction noise: 270° ± up to `amplitude_deg` (a fixed-seed LCG).
+fn noisy_directions(centre_deg: f64, amplitude_deg: f64, n: usize) -> Vec<f64> {
+    let mut state: u64 = 0x2545_F491_4F6C_DD1D;
+    (0..n)
+        .map(|_| {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            let u = (state >> 11) as f64 / (1u64 << 53) as f64;
+            centre_deg + amplitude_deg * (2.0 * u - 1.0)
+        })
+        .collect()
+}
+
+#[test]
+fn direction_noise_across_a_branch_tie_does_not_flip_the_branch() {
+    // ±1° of noise (a little under the hysteresis' half-band) around the tie at 270°: with
+    // the hold, the first branch is kept; without it (0°), the noise swings the nacelles, and
+    // past the 0.1 % power hysteresis (each branch loses 1 %/deg on the wrong side).
+    let config = AdaptiveConfig::default();
+    let directions = noisy_directions(270.0, 1.0, 200);
+    assert_eq!(branch_changes(config, &directions), 0);
+    let unheld = branch_changes(
+        AdaptiveConfig {
+            branch_hysteresis_deg: 0.0,
+            ..config
+        },
+        &directions,
+    );
+    assert!(unheld > 20, "{unheld} branch changes without the hold");
+}
+
+#[test]
+fn a_real_change_of_direction_changes_the_branch_past_the_hold() {
+    // From 268.5° (+ branch): held within 2.5° of it, the other branch beyond.
+    let config = AdaptiveConfig::default();
+    let mut ffa = AdaptiveFeedforward::new(config, 9).unwrap();
+    let mut optimizer = MirrorFarm;
+    let period = config.update_period_s;
+    let u = ffa.update(0.0, 268.5, &mut optimizer).unwrap().unwrap();
+    assert!(u.applied && ffa.yaw_deg().unwrap()[0] > 0.0, "{u:?}");
+    let u = ffa.update(period, 270.5, &mut optimizer).unwrap().unwrap();
+    assert!(
+        u.branch_held && !u.applied && ffa.yaw_deg().unwrap()[0] > 0.0,
+        "{u:?}"
+    );
+    // The reference stays at 268.5° while the branch in use is not the optimiser's.
+    let u = ffa
+        .update(2.0 * period, 270.9, &mut optimizer)
+        .unwrap()
+        .unwrap();
+    assert!(u.branch_held, "{u:?}");
+    let u = ffa
+        .update(3.0 * period, 271.5, &mut optimizer)
+        .unwrap()
+        .unwrap();
+    assert!(!u.branch_held && u.applied, "{u:?}");
+    assert!(ffa.yaw_deg().unwrap()[0] < 0.0);
+    // And back only 2.5° below 271.5°.
+    let u = ffa
+        .update(4.0 * period, 269.5, &mut optimizer)
+        .unwrap()
+        .unwrap();
+    assert!(u.branch_held && ffa.yaw_deg().unwrap()[0] < 0.0, "{u:?}");
+    let u = ffa
+        .update(5.0 * period, 268.9, &mut optimizer)
+        .unwrap()
+        .unwrap();
+    assert!(
+        !u.branch_held && u.applied && ffa.yaw_deg().unwrap()[0] > 0.0,
+        "{u:?}"
+    );
 }

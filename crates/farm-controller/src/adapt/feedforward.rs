@@ -1,8 +1,11 @@
 //! The model-adaptive feedforward's logic, physics-free: every update period it asks a
 //! re-optimiser ([`SetpointOptimizer`], the caller's wake model) for new yaws at the estimated
 //! true direction and deflection gain, and applies them only when their predicted farm power
-//! beats the yaws in use by more than `min_power_gain` (hysteresis); a divergent estimate falls
-//! back to the model's values (b = 0, k = 1) with an [`AdaptiveEvent`].
+//! beats the yaws in use by more than `min_power_gain` (hysteresis) and, if they are on the
+//! other branch (a turbine's yaw changes sign, [`crate::table::SIGN_FLIP_MIN_DEG`]), only when the
+//! estimated direction has moved more than `branch_hysteresis_deg` from where the branch in use
+//! was last optimal; a divergent estimate falls back to the model's values (b = 0, k = 1) with
+//! an [`AdaptiveEvent`].
 
 use serde::{Deserialize, Serialize};
 
@@ -13,6 +16,7 @@ use crate::adapt::estimator::{
 use crate::angle::{wrap_180, wrap_360};
 use crate::error::ConfigError;
 use crate::pi::{check_non_negative, check_positive};
+use crate::table::is_sign_flip;
 
 /// The adaptive feedforward's settings. Every field has a default.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -24,6 +28,14 @@ pub struct AdaptiveConfig {
     /// yaws in use (both at the parameters of this update) by more than this fraction, ≥ 0.
     /// Default 0.001 (0.1 %); docs/farm-controller.md says why.
     pub min_power_gain: f64,
+    /// Branch hold (deg), ≥ 0: new yaws on the other branch than the yaws in use (some turbine's
+    /// yaw changes sign with |γ| > [`crate::table::SIGN_FLIP_MIN_DEG`] on one side, the table's
+    /// definition) are applied only if the estimated true direction is more than this from the
+    /// direction of the last update at which the branch in use was the optimiser's. Near a
+    /// direction where mirror-image branches tie (rows abreast) the noise of the estimated
+    /// direction would otherwise swing the nacelles across the branches (~50° of travel each).
+    /// 0: no hold. Default 2.5°; docs/farm-controller.md says why.
+    pub branch_hysteresis_deg: f64,
     /// A gain estimate below this has diverged (> 0). Default 0.2.
     pub min_deflection_gain: f64,
     /// A gain estimate above this has diverged. Default 3.
@@ -39,6 +51,7 @@ impl Default for AdaptiveConfig {
         Self {
             update_period_s: 60.0,
             min_power_gain: 0.001,
+            branch_hysteresis_deg: 2.5,
             min_deflection_gain: 0.2,
             max_deflection_gain: 3.0,
             max_offset_deg: 20.0,
@@ -52,6 +65,7 @@ impl AdaptiveConfig {
     pub fn validate(&self) -> Result<(), ConfigError> {
         check_positive("update_period_s", self.update_period_s)?;
         check_non_negative("min_power_gain", self.min_power_gain)?;
+        check_non_negative("branch_hysteresis_deg", self.branch_hysteresis_deg)?;
         check_positive("min_deflection_gain", self.min_deflection_gain)?;
         check_positive("max_deflection_gain", self.max_deflection_gain)?;
         if self.max_deflection_gain <= self.min_deflection_gain {
@@ -160,6 +174,9 @@ pub struct AdaptiveUpdate {
     pub held_power_w: f64,
     /// Whether the new yaws were applied (always at the first update).
     pub applied: bool,
+    /// Whether the new yaws were on the other branch and refused by the branch hold
+    /// (`branch_hysteresis_deg`).
+    pub branch_held: bool,
     /// An event for the log, if any.
     pub event: Option<AdaptiveEvent>,
 }
@@ -185,6 +202,9 @@ pub struct AdaptiveFeedforward {
     /// Scratch: the yaws in use as true yaws under this update's offset.
     held_true_deg: Vec<f64>,
     has_yaw: bool,
+    /// The estimated true direction (deg) of the last update at which the branch in use was
+    /// the optimiser's (the branch hold's reference); NaN before the first update.
+    branch_direction_deg: f64,
     used: EstimatesUsed,
     next_update_s: f64,
     last_time_s: f64,
@@ -201,6 +221,7 @@ impl AdaptiveFeedforward {
             candidate_deg: vec![0.0; turbines],
             held_true_deg: vec![0.0; turbines],
             has_yaw: false,
+            branch_direction_deg: f64::NAN,
             used: EstimatesUsed::default(),
             next_update_s: f64::NEG_INFINITY,
             last_time_s: f64::NAN,
@@ -310,10 +331,23 @@ impl AdaptiveFeedforward {
         } else {
             f64::NAN
         };
+        let other_branch = self.has_yaw
+            && self
+                .candidate_deg
+                .iter()
+                .zip(&self.held_true_deg)
+                .any(|(&c, &h)| is_sign_flip(c, h));
+        let branch_held = other_branch
+            && wrap_180(direction_deg - self.branch_direction_deg).abs()
+                <= self.config.branch_hysteresis_deg;
         let applied = !self.has_yaw
-            || optimised_power_w - held_power_w > self.config.min_power_gain * held_power_w;
+            || (!branch_held
+                && optimised_power_w - held_power_w > self.config.min_power_gain * held_power_w);
 
         // Everything checked: commit.
+        if !other_branch || applied {
+            self.branch_direction_deg = direction_deg;
+        }
         if applied {
             for (y, &c) in self.yaw_deg.iter_mut().zip(&self.candidate_deg) {
                 *y = wrap_180(c + offset_deg);
@@ -345,6 +379,7 @@ impl AdaptiveFeedforward {
             optimised_power_w,
             held_power_w,
             applied,
+            branch_held,
             event,
         }))
     }
