@@ -447,27 +447,13 @@ fn branch_changes(config: AdaptiveConfig, directions_deg: &[f64]) -> usize {
     changes
 }
 
-/// Deterministic direction noise: 270° ± up to `amplitude_deg` (a fixed-seed LCG).
-fn noisy_directions(centre_deg: f64, amplitude_deg: f64, n: usize) -> Vec<f64> {
-    let mut state: u64 = 0x2545_F491_4F6C_DD1D;
-    (0..n)
-        .map(|_| {
-            state = state
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            let u = (state >> 11) as f64 / (1u64 << 53) as f64;
-            centre_deg + amplitude_deg * (2.0 * u - 1.0)
-        })
-        .collect()
-}
-
 #[test]
 fn direction_noise_across_a_branch_tie_does_not_flip_the_branch() {
     // ±1° of noise (a little under the hysteresis' half-band) around the tie at 270°: with
     // the hold, the first branch is kept; without it (0°), the noise swings the nacelles, and
     // past the 0.1 % power hysteresis (each branch loses 1 %/deg on the wrong side).
     let config = AdaptiveConfig::default();
-    let directions = noisy_directions(270.0, 1.0, 200);
+    let directions = common::dither::uniform_dither(0x2545_F491_4F6C_DD1D, 270.0, 1.0, 200);
     assert_eq!(branch_changes(config, &directions), 0);
     let unheld = branch_changes(
         AdaptiveConfig {

@@ -4,6 +4,8 @@
 //! more than the hysteresis past the switch's midpoint, and a direction dithering around the
 //! switch does not flip the feedforward yaw each sample.
 
+mod common;
+
 use farm_controller::{
     BranchState, ConditionFilterConfig, Conditions, ControllerConfig, FarmController,
     FeedforwardConfig, Measurements, Mode, TiInterpolation, TurbineMeasurement, YawTable,
@@ -247,16 +249,7 @@ fn controller(branch_hysteresis_deg: Option<f64>) -> FarmController {
 
 /// A direction dithering ±0.9° around the switch's midpoint (a fixed pseudo-random sequence).
 fn dithering(n: usize) -> Vec<f64> {
-    let mut x: u64 = 12345;
-    (0..n)
-        .map(|_| {
-            x = x
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            let u = (x >> 11) as f64 / (1u64 << 53) as f64;
-            MIDPOINT_DEG + 0.9 * (2.0 * u - 1.0)
-        })
-        .collect()
+    common::dither::uniform_dither(12345, MIDPOINT_DEG, 0.9, n)
 }
 
 fn feedforward_yaws(controller: &mut FarmController, directions: &[f64]) -> Vec<f64> {
