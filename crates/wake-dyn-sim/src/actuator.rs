@@ -1,8 +1,11 @@
 //! Yaw actuator: turns the nacelle towards its command at a limited rate, within bounds.
 //!
-//! A yaw command is the FLORIS-sign yaw offset against the current *mean* wind direction
-//! (what a farm controller knows): nacelle target = mean direction − command. The misalignment
-//! that enters the wake model is then taken against the local flow at the rotor.
+//! The drive turns toward a nacelle heading (meteorological direction). A controller commands
+//! the heading itself (`Simulation::step_to_headings`: its yaw bounds are its own, against its
+//! reference direction); an open-loop run holds a FLORIS-sign yaw against the current *mean*
+//! wind direction (`Simulation::step`: heading = mean direction − yaw, the yaw saturated to
+//! [`YawActuatorConfig`]'s bounds). Either way the command is converted to a heading once. The
+//! misalignment that enters the wake model is then taken against the local flow at the rotor.
 
 use crate::error::{SimError, finite, positive};
 
@@ -12,9 +15,10 @@ use crate::error::{SimError, finite, positive};
 pub struct YawActuatorConfig {
     /// Largest yaw rate (deg/s).
     pub rate_limit_deg_s: f64,
-    /// Smallest yaw command accepted; smaller commands saturate here (deg).
+    /// Smallest yaw held against the mean direction (`Simulation::step`, `initial_yaw_deg`);
+    /// smaller yaws saturate here (deg). Nacelle headings are not bounded.
     pub min_yaw_deg: f64,
-    /// Largest yaw command accepted; larger commands saturate here (deg).
+    /// Largest yaw held against the mean direction; larger yaws saturate here (deg).
     pub max_yaw_deg: f64,
 }
 

@@ -279,7 +279,7 @@ impl SimConfig {
             }
         }
         let initial_yaw_deg = self.initial_yaw_deg.clone().unwrap_or_else(|| vec![0.0; n]);
-        check_yaw_list("initial_yaw_deg", &initial_yaw_deg, n)?;
+        check_angle_list("initial_yaw_deg", &initial_yaw_deg, n)?;
         for (i, e) in self.events.iter().enumerate() {
             e.validate(i)?;
         }
@@ -337,16 +337,16 @@ impl SimConfig {
     }
 }
 
-/// Checks a list of yaw angles: one per turbine, each finite.
-pub(crate) fn check_yaw_list(field: &str, yaw_deg: &[f64], n: usize) -> Result<(), SimError> {
-    if yaw_deg.len() != n {
+/// Checks a list of angles (yaws or headings): one per turbine, each finite.
+pub(crate) fn check_angle_list(field: &str, angle_deg: &[f64], n: usize) -> Result<(), SimError> {
+    if angle_deg.len() != n {
         return Err(SimError::LengthMismatch {
             field: field.into(),
-            got: yaw_deg.len(),
+            got: angle_deg.len(),
             expected: n,
         });
     }
-    for (k, &y) in yaw_deg.iter().enumerate() {
+    for (k, &y) in angle_deg.iter().enumerate() {
         finite(format!("{field}[{k}]"), y)?;
     }
     Ok(())

@@ -20,7 +20,8 @@
 //!   travel from the inflow boundary (the paper's 1 m/s cross-wind is an event).
 //! - **Turbulence** ([`turbulence`]): a seeded frozen periodic 2D von Kármán field of u', v'
 //!   advected with the mean wind; its v' makes the wakes meander.
-//! - **Turbines**: rate-limited, bounded yaw drives ([`actuator`]); power and thrust from the
+//! - **Turbines**: rate-limited yaw drives turning toward nacelle headings ([`actuator`]: a
+//!   controller's headings, or yaws held against the mean direction); power and thrust from the
 //!   tables through `floris-core`'s operation model on FLORIS's rotor grid.
 //! - **Sensors**: per-turbine power, yaw, rotor speed, vane readings (with a bias if set), the
 //!   true inflow direction and wake centre, and a `lidar-fit` nacelle lidar per turbine

@@ -1,5 +1,5 @@
-//! The simulation: built from a [`SimConfig`], stepped with yaw commands, read through its
-//! [`Measurements`] and its flow.
+//! The simulation: built from a [`SimConfig`], stepped with yaws held against the mean wind
+//! or with nacelle headings, read through its [`Measurements`] and its flow.
 
 use floris_core::Farm;
 use floris_core::count;
@@ -7,7 +7,7 @@ use floris_core::wake::combination::Combination;
 
 use crate::actuator::{YawActuator, YawActuatorConfig};
 use crate::chain::{Chain, ObservationPoint, OpState};
-use crate::config::{Resolved, SimConfig, check_yaw_list};
+use crate::config::{Resolved, SimConfig, check_angle_list};
 use crate::drift::TravellingDrift;
 use crate::error::{SimError, finite, positive};
 use crate::field::{FlowSnapshot, MeanNow, Shedder, WindField};
@@ -121,27 +121,59 @@ impl Simulation {
         Ok(sim)
     }
 
-    /// Advances the simulation by `dt_s` with the yaw commands `yaw_commands_deg` (one per
+    /// Advances the simulation by `dt_s` holding the yaws `yaw_commands_deg` (one per
     /// turbine, FLORIS sign, against the current mean wind direction; saturated to the
-    /// actuator bounds and followed at its rate limit), and returns what the sensors saw.
+    /// actuator's bounds): each nacelle turns at its rate limit toward `mean direction − yaw`,
+    /// and the step returns what the sensors saw. For open-loop runs; a controller commands
+    /// nacelle headings instead ([`Self::step_to_headings`]).
     ///
     /// Bad arguments are rejected before anything changes. A yaw misalignment of 90° or more
     /// (the wind turned faster than the drive follows) is an error raised mid-step: the
     /// simulation should not be stepped further after it.
     pub fn step(&mut self, dt_s: f64, yaw_commands_deg: &[f64]) -> Result<&Measurements, SimError> {
         positive("dt_s", dt_s)?;
-        check_yaw_list("yaw_commands_deg", yaw_commands_deg, self.farm.len())?;
-
-        // Actuators follow the commands against the mean direction at the start of the step.
-        let max_step_rad = self.actuator.rate_limit_deg_s.to_radians() * dt_s;
+        check_angle_list("yaw_commands_deg", yaw_commands_deg, self.farm.len())?;
         let mean_dir = self.field.mean.direction_rad;
-        for (a, &cmd) in self.actuators.iter_mut().zip(yaw_commands_deg) {
-            a.advance(
-                mean_dir - self.actuator.saturate_deg(cmd).to_radians(),
-                max_step_rad,
-            );
-        }
+        let actuator = self.actuator;
+        self.advance_actuators(dt_s, yaw_commands_deg, |yaw| {
+            mean_dir - actuator.saturate_deg(yaw).to_radians()
+        });
+        self.advance_flow(dt_s)
+    }
 
+    /// Advances the simulation by `dt_s` with the nacelle headings `nacelle_direction_deg`
+    /// (one per turbine, the meteorological direction each rotor is to face, as a farm
+    /// controller commands it): each nacelle turns toward its heading along the shorter way at
+    /// the rate limit. The heading is taken as given: the yaw bounds are the commanding
+    /// controller's, against its own reference direction (docs/conventions.md, "Yaw"), and the
+    /// actuator's `min_yaw_deg`/`max_yaw_deg` do not apply. Returns what the sensors saw.
+    ///
+    /// Errors as [`Self::step`].
+    pub fn step_to_headings(
+        &mut self,
+        dt_s: f64,
+        nacelle_direction_deg: &[f64],
+    ) -> Result<&Measurements, SimError> {
+        positive("dt_s", dt_s)?;
+        check_angle_list(
+            "nacelle_direction_deg",
+            nacelle_direction_deg,
+            self.farm.len(),
+        )?;
+        self.advance_actuators(dt_s, nacelle_direction_deg, f64::to_radians);
+        self.advance_flow(dt_s)
+    }
+
+    /// Turns every drive toward `target_rad(command)` by at most one step of its rate limit.
+    fn advance_actuators(&mut self, dt_s: f64, commands: &[f64], target_rad: impl Fn(f64) -> f64) {
+        let max_step_rad = self.actuator.rate_limit_deg_s.to_radians() * dt_s;
+        for (a, &command) in self.actuators.iter_mut().zip(commands) {
+            a.advance(target_rad(command), max_step_rad);
+        }
+    }
+
+    /// The flow's part of a step (the actuators have moved), then the turbines and sensors.
+    fn advance_flow(&mut self, dt_s: f64) -> Result<&Measurements, SimError> {
         // OPs drift with the ambient wind at their position and hub height.
         // (The ambient wind does not depend on the chains, so they can move out meanwhile.)
         let mut chains = std::mem::take(&mut self.field.chains);

@@ -49,6 +49,28 @@ fn bad_yaw_commands_are_rejected() {
 }
 
 #[test]
+fn bad_nacelle_headings_are_rejected() {
+    let mut sim = Simulation::new(config(), 0).unwrap();
+    let mut heading = [270.0; 9];
+    heading[2] = f64::INFINITY;
+    let e = sim.step_to_headings(1.0, &heading).unwrap_err();
+    assert!(matches!(e, SimError::NonFinite { .. }));
+    assert_eq!(field_of(&e), "nacelle_direction_deg[2]");
+    let e = sim.step_to_headings(1.0, &[270.0; 10]).unwrap_err();
+    assert!(matches!(
+        e,
+        SimError::LengthMismatch {
+            got: 10,
+            expected: 9,
+            ..
+        }
+    ));
+    let e = sim.step_to_headings(0.0, &[270.0; 9]).unwrap_err();
+    assert_eq!(field_of(&e), "dt_s");
+    assert_eq!(sim.time_s(), 0.0, "a rejected step changes nothing");
+}
+
+#[test]
 fn turbines_outside_the_domain_are_rejected() {
     let mut c = config();
     c.domain = Some(Domain {

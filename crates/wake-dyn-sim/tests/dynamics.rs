@@ -220,6 +220,34 @@ fn yaw_follows_the_command_at_the_rate_limit() {
     assert!((sim.measurements().turbines[0].yaw_deg - 40.0).abs() < 1e-9);
 }
 
+/// A controller's heading and an open-loop yaw held against the mean direction are one command
+/// in two frames (heading = mean − yaw): the same plant, to rounding, while the yaw is inside
+/// the actuator's bounds. Outside them only the yaw saturates: a heading is the controller's,
+/// bounded by the controller.
+#[test]
+fn a_heading_is_the_yaw_against_the_mean_and_is_not_bounded() {
+    let yaw_deg = [25.0, -10.0];
+    let heading_deg = yaw_deg.map(|y| 270.0 - y);
+    let mut by_yaw = laminar(row_farm(2), &paper_flow(), &[0.0, 0.0]);
+    let mut by_heading = by_yaw.clone();
+    for _ in 0..300 {
+        let a = by_yaw.step(1.0, &yaw_deg).unwrap().clone();
+        let b = by_heading.step_to_headings(1.0, &heading_deg).unwrap();
+        for (x, y) in a.turbines.iter().zip(&b.turbines) {
+            assert!((x.nacelle_direction_deg - y.nacelle_direction_deg).abs() < 1e-9);
+            assert!((x.power_w - y.power_w).abs() <= 1e-9 * x.power_w);
+        }
+    }
+    assert!((by_heading.measurements().turbines[0].yaw_deg - 25.0).abs() < 1e-9);
+    // 60° beyond the ±40° bounds: the yaw saturates, the heading is followed.
+    run(&mut by_yaw, 200.0, 1.0, &[60.0, 0.0]);
+    for _ in 0..200 {
+        by_heading.step_to_headings(1.0, &[210.0, 270.0]).unwrap();
+    }
+    assert!((by_yaw.measurements().turbines[0].yaw_deg - 40.0).abs() < 1e-9);
+    assert!((by_heading.measurements().turbines[0].yaw_deg - 60.0).abs() < 1e-9);
+}
+
 #[test]
 fn other_flow_conditions_type_check() {
     // A different reference height shears the hub speed: the ambient rotor speed follows.

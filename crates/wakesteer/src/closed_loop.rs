@@ -70,8 +70,8 @@ pub struct StepView<'a> {
     pub plant: &'a wake_dyn_sim::Measurements,
     /// What the sensors reported after the step (faults applied, non-finite values as NaN).
     pub seen: &'a wake_dyn_sim::Measurements,
-    /// The yaw commands the plant was given for the step (deg, against the mean direction).
-    pub yaw_command_deg: &'a [f64],
+    /// The nacelle headings the plant was commanded for the step (deg, meteorological).
+    pub nacelle_command_deg: &'a [f64],
 }
 
 /// One run's request.
@@ -247,7 +247,6 @@ pub fn run_observed(
     supervisor.sanitise(&mut seen);
     let mut rejected_vane = vec![false; n];
     let mut commanded_nacelle_deg = vec![f64::NAN; n];
-    let mut yaw_cmd_deg = vec![0.0; n];
     let mut reference_deg = vec![mean_direction_deg; n];
     let mut setpoint_m: Vec<f64> = if spec.case.scheduled() {
         vec![f64::NAN; n]
@@ -305,8 +304,6 @@ pub fn run_observed(
                 commanded_nacelle_deg[k] = c.nacelle_direction_deg;
                 rejected_vane[k] =
                     c.measurement.direction == farm_controller::DirectionSource::Rejected;
-                // The simulator takes yaw against its (constant) mean direction.
-                yaw_cmd_deg[k] = wrap_180(mean_direction_deg - c.nacelle_direction_deg);
                 reference_deg[k] = c.reference_direction_deg;
                 if let Some(s) = c.wake_centre_setpoint_m {
                     setpoint_m[k] = s;
@@ -315,7 +312,8 @@ pub fn run_observed(
         }
         let start_s = sim.time_s();
         injector.apply_plant(&mut sim, start_s)?;
-        let m = sim.step(dt, &yaw_cmd_deg)?;
+        // The controller's headings as it commands them: its yaw bounds are the only ones.
+        let m = sim.step_to_headings(dt, &commanded_nacelle_deg)?;
         seen.clone_from(m);
         injector.apply_measurements(&mut seen);
         supervisor.sanitise(&mut seen);
@@ -344,7 +342,7 @@ pub fn run_observed(
             supervision: &supervision,
             plant: sim.measurements(),
             seen: &seen,
-            yaw_command_deg: &yaw_cmd_deg,
+            nacelle_command_deg: &commanded_nacelle_deg,
         });
         progress(1);
     }

@@ -333,9 +333,9 @@ pub fn run(setup: &Setup, progress: &(dyn Fn(u64) + Sync)) -> Result<SoakReport>
             }
         }
         previous_nacelle = Some(nacelle);
-        if v.yaw_command_deg.iter().any(|y| !y.is_finite()) {
+        if v.nacelle_command_deg.iter().any(|y| !y.is_finite()) {
             report(format!(
-                "t = {t_end} s: non-finite yaw command to the plant"
+                "t = {t_end} s: non-finite nacelle command to the plant"
             ));
         }
         let Some(cmds) = v.commands else {
