@@ -14,8 +14,11 @@
 //! - [`estimator`]: the simulator's lidar scans → wake centres, through lidar-fit's estimator
 //!   (`lidar_fit::estimate`), and that estimator's settings from `[lidar]`.
 //! - [`controller`]: the control cases ([`controller::Case`]) and the one builder of their
-//!   farm-controller configuration, shared by the study, the sweep and `wakesteer serve`.
-//! - [`closed_loop`]: one run of one case; [`faults`]: injected faults and the
+//!   farm-controller configuration, shared by the study, the sweep and `wakesteer serve`;
+//!   [`oracle`]: the oracle reference's table on the plant's true model; [`adaptive`]: the
+//!   model-adaptive feedforward on floris-core.
+//! - [`closed_loop`]: one run of one case; [`figures`]: its tracking in both frames, yaw
+//!   travel and time at the yaw bounds; [`faults`]: injected faults and the
 //!   loop's sensor supervision; [`soak`]: the closed-loop fault soak.
 //! - [`study`]: the whole study, energies and the summary; [`design`]: identification and
 //!   synthesis; [`gains`]: the gains file's schema and its one reader; [`sweep`]: when FF and
@@ -46,6 +49,7 @@
 // deterministic results exactly.
 #![cfg_attr(not(test), warn(clippy::float_cmp))]
 
+pub mod adaptive;
 pub mod closed_loop;
 pub mod config;
 pub mod controller;
@@ -54,8 +58,10 @@ pub mod error;
 pub mod estimator;
 pub mod faults;
 pub mod feedforward;
+pub mod figures;
 pub mod gains;
 pub mod limits;
+pub mod oracle;
 pub mod report;
 pub mod soak;
 pub mod study;

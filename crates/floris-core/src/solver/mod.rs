@@ -37,6 +37,10 @@
 //! brute-force search enumerates in the order that makes this pay. The other solvers re-solve
 //! in full there.
 //!
+//! With a heterogeneous wind direction ([`FarmEvaluator::set_heterogeneous_direction`], beyond
+//! FLORIS) the sequential solve carries each wake along the field's streamline from its rotor,
+//! deficit and deflection in the wake's local frame (the `curved` submodule).
+//!
 //! The flow between the rotors (points, planes, wake centres from the flow) is sampled as
 //! FLORIS's flow-field solvers do (the `sampling`, `planes` and `cc_flow` submodules); the
 //! one-shot and parallel forms over many conditions are in the `batch` submodule.
@@ -51,6 +55,7 @@ mod batch;
 mod cc;
 mod cc_flow;
 mod conditions;
+mod curved;
 mod empirical_gauss;
 mod evaluate;
 mod gch_terms;
@@ -64,6 +69,7 @@ mod turbopark;
 
 pub use batch::{evaluate, evaluate_many, farm_power_many};
 pub use conditions::SOLVE_ORDER_TOLERANCE_M;
+pub use curved::STEPS_PER_DIAMETER;
 pub use evaluate::{FarmResult, TurbineResult};
 pub use model::FarmModel;
 pub use planes::{FlowPlane, HorizontalPlane, PlaneBounds, PlaneNormal};
@@ -108,6 +114,8 @@ pub struct FarmEvaluator {
     cc: cc::CcState,
     /// `turbopark_solver`'s reaches and widths (empty for the other models).
     turbopark: turbopark::TurboparkState,
+    /// A heterogeneous wind direction and the wakes' centrelines in it (`curved`).
+    curved: curved::CurvedWakes,
 }
 
 /// The solve's values per sorted turbine (index i) and per rotor point (index `i·n² + q`).
@@ -264,6 +272,7 @@ impl FarmEvaluator {
             mixing_factor: vec![0.0; if model.is_empirical_gauss() { n * n } else { 0 }],
             cc: cc::CcState::new(model, n, np),
             turbopark: turbopark::TurboparkState::new(model, n, np),
+            curved: curved::CurvedWakes::default(),
         })
     }
 
