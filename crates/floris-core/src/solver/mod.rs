@@ -33,9 +33,11 @@
 //! Because the solve is sequential, the state before a sorted turbine depends only on the yaws
 //! of the turbines before it. [`FarmEvaluator::farm_power_w_reusing_prefix`] and
 //! [`FarmEvaluator::evaluate_reusing_prefix`] save that state and restart from it when only
-//! downstream yaws changed (the `prefix` submodule), with the same bits as a fresh solve; the
-//! brute-force search enumerates in the order that makes this pay. The other solvers re-solve
-//! in full there.
+//! downstream yaws changed (the `prefix` submodule), with the same bits as a fresh solve. The
+//! solve is also a graph of wakes between rotors: [`FarmEvaluator::farm_power_w_reusing_wakes`]
+//! and [`FarmEvaluator::evaluate_reusing_wakes`] keep it and re-solve only the turbines the
+//! changed yaws reach, again the same bits (the `reach` submodule; what Serial-Refine and the
+//! brute-force search run). The other solvers re-solve in full there.
 //!
 //! With a heterogeneous wind direction ([`FarmEvaluator::set_heterogeneous_direction`], beyond
 //! FLORIS) the sequential solve carries each wake along the field's streamline from its rotor,
@@ -62,6 +64,7 @@ mod gch_terms;
 mod model;
 mod planes;
 mod prefix;
+mod reach;
 mod sampling;
 mod sequential;
 mod setpoints;
@@ -105,6 +108,8 @@ pub struct FarmEvaluator {
     flow: sampling::FlowSources,
     /// Checkpoints of the solve for the `*_reusing_prefix` methods.
     checkpoints: prefix::Checkpoints,
+    /// The wakes between the rotors for the `*_reusing_wakes` methods (empty until used).
+    links: reach::WakeLinks,
     /// Power set-points and AWC settings beside yaw (`setpoints`).
     extra: setpoints::ExtraSetpoints,
     /// The empirical Gauss solver's FLORIS `mixing_factor`, n×n: entry `j·n + i` is sorted
@@ -261,6 +266,7 @@ impl FarmEvaluator {
             state: SolveState::new(n, np),
             scratch: Scratch::new(model),
             checkpoints: prefix::Checkpoints::new(n, 2 * np + gch.checkpoint_floats()),
+            links: reach::WakeLinks::default(),
             gch,
             flow: sampling::FlowSources::new(model, n),
             extra: setpoints::ExtraSetpoints::new(
