@@ -8,8 +8,10 @@
 //! - `sim-3x3 [--json]` = `wakesteer study configs/3x3.toml --design configs/design.toml ...`:
 //!   the closed-loop 3×3 study (BL / FF / FF+FB / FFS / FFS+FB), `out/sim-3x3/`.
 //!
-//! - `sweep [--json]` = `wakesteer sweep configs/3x3.toml --design configs/design.toml ...`:
-//!   cross-winds × seeds × controllers and model mismatch, `out/sweep/`.
+//! - `sweep [--quick] [--scenarios a,b] [--json]` = `wakesteer sweep configs/3x3.toml --design
+//!   configs/design.toml ...`: the scenario families (cross-wind, mismatch, vane bias,
+//!   direction drift, recovery mismatch, lidar dropout, conditions) × controllers × seeds,
+//!   `out/sweep/`.
 //!
 //! Further options are passed on to the `wakesteer` subcommand (`cargo xtask design --help`).
 //!
@@ -50,9 +52,11 @@ tasks:
                                    and resumed); writes out/soak/, fails if a check failed
   tidy                             check the crate graph (docs/architecture.md): which project
                                    crates each library may import, which it must never link
-  sweep [--json]                   when FF and FB pay: cross-winds x seeds x controllers and
-                                   plant deflection mismatch (configs/3x3.toml [sweep]);
-                                   outputs under out/sweep/
+  sweep [--quick] [--scenarios a,b] [--json]
+                                   which controller pays in which inflow: the scenario
+                                   families of configs/3x3.toml [sweep] x controllers x seeds
+                                   (antithetic pairs), the targets' verdicts; --quick: 4 runs
+                                   per row; outputs under out/sweep/
 
 options after the task go to `wakesteer design` / `wakesteer study` (see --help).";
 

@@ -35,8 +35,10 @@ start_time_s = 150.0
 [feedforward]
 table_directions_deg = [265.0, 275.0, 5.0]
 [sweep]
+scenarios = ["crosswind", "mismatch"]
 cross_winds_mps = [0.0]
 seeds = 2
+antithetic = false
 deflection_scales = [1.3]
 [simulation]
 spin_up_s = 100.0
@@ -270,6 +272,12 @@ static SUBS: &[Sub] = &[
             ("--gains", &["gains.json", "missing.json"]),
             ("--design", &["design.toml"]),
             ("--out", &["sw", "/nonexistent/dir"]),
+            ("--quick", &[]),
+            (
+                "--scenarios",
+                &["crosswind", "mismatch,lidar_dropout", "gusts", ",", ""],
+            ),
+            ("--controllers", &["ff,bl", "ffs_fb", "pid", ""]),
             ("--json", &[]),
         ],
     },

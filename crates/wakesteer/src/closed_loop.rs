@@ -102,7 +102,11 @@ pub fn sim_config(study: &StudyConfig) -> Result<SimConfig> {
     c.rotor_grid_points = study.simulation.rotor_grid_points;
     let t = &study.turbulence;
     c.turbulence = t.enabled.then(|| t.sim_config());
+    c.antithetic_turbulence = t.antithetic;
+    c.direction_drift = study.disturbance.direction_drift;
     c.deflection_scale = study.plant.deflection_scale;
+    c.expansion_scale = study.plant.expansion_scale;
+    c.vane_bias_deg = study.plant.vane_bias_deg;
     c.actuator = YawActuatorConfig {
         rate_limit_deg_s: study.controller.rate_deg_s,
         min_yaw_deg: study.controller.yaw_min_deg,
@@ -136,7 +140,7 @@ pub fn sim_config(study: &StudyConfig) -> Result<SimConfig> {
             dropout_probability: study.lidar.dropout_probability,
             cnr: None,
         },
-        scan_dropout_probability: 0.0,
+        scan_dropout_probability: l.scan_dropout_probability,
     });
     c.wake_centre_distance_d = floris_core::optimize::WAKE_CENTRE_DISTANCE_D;
     Ok(c)

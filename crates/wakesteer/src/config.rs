@@ -12,6 +12,7 @@ use floris_core::count::{self, CountError};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, StudyError, finite, non_negative, positive};
+pub use crate::scenario::SweepSection;
 
 /// Synthetic inflow turbulence (`[turbulence]`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -33,6 +34,10 @@ pub struct TurbulenceSection {
     /// The wake-scale filter's standard deviation (m); omitted = the steady wake's σ_y at 5 D
     /// (docs/wake-dyn-sim.md).
     pub meander_filter_sigma_m: Option<f64>,
+    /// Run the seed's turbulence with every fluctuation negated (default false; wake-dyn-sim's
+    /// `antithetic_turbulence`): the antithetic partner of the run as drawn, whose slow
+    /// lateral offset has the other sign. The sweep sets it per run.
+    pub antithetic: bool,
 }
 
 impl Default for TurbulenceSection {
@@ -45,6 +50,7 @@ impl Default for TurbulenceSection {
             lateral_std_ratio: d.lateral_std_ratio,
             meander: d.meander,
             meander_filter_sigma_m: d.meander_filter_sigma_m,
+            antithetic: false,
         }
     }
 }
@@ -67,14 +73,23 @@ impl TurbulenceSection {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PlantSection {
-    /// Scales the plant's wake deflection (default 1; ≥ 0).
+    /// Scales the plant's wake deflection (default 1; ≥ 0): wake-dyn-sim's
+    /// `deflection_scale`, floris-core's `[model] deflection_gain`.
     pub deflection_scale: f64,
+    /// Scales the plant's wake expansion rates `ka`, `kb` (default 1; > 0): wake-dyn-sim's
+    /// `expansion_scale`, floris-core's `[model] expansion_scale`.
+    pub expansion_scale: f64,
+    /// Every vane's bias (deg; default 0; > 0 = measured clockwise of the true direction):
+    /// wake-dyn-sim's `vane_bias_deg`.
+    pub vane_bias_deg: f64,
 }
 
 impl Default for PlantSection {
     fn default() -> Self {
         Self {
             deflection_scale: 1.0,
+            expansion_scale: 1.0,
+            vane_bias_deg: 0.0,
         }
     }
 }
@@ -92,6 +107,11 @@ pub struct DisturbanceSection {
     /// The sign reported as the default in summaries: +1 is toward +y' (left looking
     /// downwind; north at 270°), −1 the other way (default +1).
     pub default_sign: CrossWindSign,
+    /// A drift of the inflow direction entering at the inflow boundary and travelling with the
+    /// flow (default none): `{ kind = "ou", std_deg, time_scale_s }` (Ornstein–Uhlenbeck,
+    /// seeded by `seed`) or `{ kind = "ramp", start_time_s, ramp_deg, ramp_s }`
+    /// (wake-dyn-sim's `DirectionDrift`; δ > 0 turns the direction clockwise).
+    pub direction_drift: Option<wake_dyn_sim::DirectionDrift>,
 }
 
 /// The sign of the cross-wind: +1 toward +y' (left looking downwind; north at 270°), −1 the
@@ -164,6 +184,7 @@ impl Default for DisturbanceSection {
             cross_wind_mps: 1.0,
             rise_time_s: 0.0,
             default_sign: CrossWindSign::Plus,
+            direction_drift: None,
         }
     }
 }
@@ -200,6 +221,9 @@ pub struct LidarSection {
     pub noise_sigma_mps: f64,
     /// Probability of a dropout per measurement (default 0).
     pub dropout_probability: f64,
+    /// Probability that a whole scan is lost (default 0; every speed missing, the estimator
+    /// counts a dropout and the controller holds).
+    pub scan_dropout_probability: f64,
     /// Gaussian components of the fit, 1 or 2 (default 2, the paper's).
     pub gaussians: usize,
     /// The frame of the estimate and set-point, what the feedback holds: `flow` (default: the
@@ -239,6 +263,7 @@ impl Default for LidarSection {
             points: wake_dyn_sim::STEERED_SCAN_POINTS,
             noise_sigma_mps: 0.0,
             dropout_probability: 0.0,
+            scan_dropout_probability: 0.0,
             gaussians: 2,
             frame: lidar_fit::Frame::Flow,
             flow_time_constant_s: 120.0,
@@ -330,48 +355,6 @@ impl Default for FeedforwardSection {
             bounds_deg: [-40.0, 40.0],
             table_directions_deg: [255.0, 285.0, 1.0],
         }
-    }
-}
-
-/// The sweep's settings (`[sweep]` of a study file).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct SweepSection {
-    /// Cross-winds (m/s; 0 = no disturbance); default 0, ±0.25, ±0.5, ±1.
-    pub cross_winds_mps: Vec<f64>,
-    /// Seeds per case (the study's seed, +1, …; default 4, at least 2 for a std).
-    pub seeds: u64,
-    /// Plant deflection scales of the mismatch scenario (default 0.7, 1.3).
-    pub deflection_scales: Vec<f64>,
-}
-
-impl Default for SweepSection {
-    fn default() -> Self {
-        Self {
-            cross_winds_mps: vec![0.0, 0.25, -0.25, 0.5, -0.5, 1.0, -1.0],
-            seeds: 4,
-            deflection_scales: vec![0.7, 1.3],
-        }
-    }
-}
-
-impl SweepSection {
-    /// Checks the values (key paths in the errors).
-    pub fn validate(&self) -> Result<()> {
-        if self.seeds < 2 {
-            return Err(StudyError::InvalidValue {
-                field: "sweep.seeds".into(),
-                value: self.seeds as f64,
-                expected: "at least 2 (a mean and a std over seeds)",
-            });
-        }
-        for (i, v) in self.cross_winds_mps.iter().enumerate() {
-            finite(&format!("sweep.cross_winds_mps[{i}]"), *v)?;
-        }
-        for (i, v) in self.deflection_scales.iter().enumerate() {
-            non_negative(&format!("sweep.deflection_scales[{i}]"), *v)?;
-        }
-        Ok(())
     }
 }
 
@@ -489,7 +472,9 @@ fn typed<T: serde::de::DeserializeOwned>(what: &str, value: toml::Value) -> Resu
     serde_path_to_error::deserialize(value).map_err(|e| StudyError::Parse {
         what: what.into(),
         path: e.path().to_string(),
-        message: e.inner().to_string(),
+        // The message alone: the key path is given above, and toml's own rendering adds it
+        // on a second line.
+        message: e.inner().message().to_string(),
     })
 }
 
@@ -669,6 +654,8 @@ impl StudyConfig {
             positive("turbulence.meander_filter_sigma_m", s)?;
         }
         non_negative("plant.deflection_scale", self.plant.deflection_scale)?;
+        positive("plant.expansion_scale", self.plant.expansion_scale)?;
+        finite("plant.vane_bias_deg", self.plant.vane_bias_deg)?;
         if let Some(v) = self.controller.direction_outlier_deg {
             positive("controller.direction_outlier_deg", v)?;
         }
@@ -681,6 +668,9 @@ impl StudyConfig {
         non_negative("disturbance.start_time_s", d.start_time_s)?;
         finite("disturbance.cross_wind_mps", d.cross_wind_mps)?;
         non_negative("disturbance.rise_time_s", d.rise_time_s)?;
+        if let Some(drift) = &d.direction_drift {
+            crate::scenario::drift("disturbance.direction_drift", drift)?;
+        }
         let l = &self.lidar;
         positive("lidar.scan_period_s", l.scan_period_s)?;
         positive("lidar.half_width_d", l.half_width_d)?;
@@ -699,6 +689,7 @@ impl StudyConfig {
                 expected: "in [0, 1)",
             });
         }
+        crate::scenario::probability("lidar.scan_dropout_probability", l.scan_dropout_probability)?;
         if !(1..=2).contains(&l.gaussians) {
             return Err(StudyError::InvalidValue {
                 field: "lidar.gaussians".into(),

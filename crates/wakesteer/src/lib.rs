@@ -19,7 +19,8 @@
 //!   loop's sensor supervision; [`soak`]: the closed-loop fault soak.
 //! - [`study`]: the whole study, energies and the summary; [`design`]: identification and
 //!   synthesis; [`gains`]: the gains file's schema and its one reader; [`sweep`]: when FF and
-//!   FB pay; [`tasks`]: the tasks with their files and reports; [`report`]: CSV/PNG;
+//!   FB pay, in the scenario families of [`scenario`]; [`tasks`]: the tasks with their files
+//!   and reports; [`report`]: CSV/PNG;
 //!   [`limits`]: the study's counts, checked before anything is allocated.
 //!
 //! ```
@@ -57,6 +58,7 @@ pub mod feedforward;
 pub mod gains;
 pub mod limits;
 pub mod report;
+pub mod scenario;
 pub mod soak;
 pub mod study;
 pub mod sweep;

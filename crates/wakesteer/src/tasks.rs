@@ -337,15 +337,18 @@ pub fn resolve_gains(
     }
 }
 
-/// `wakesteer sweep`: the sweep of the study's `[sweep]` section with the study's gains
-/// ([`resolve_gains`]); `sweep.json`, `sweep.csv` and the gain plot in `paths.out`.
+/// `wakesteer sweep`: the sweep of the study's `[sweep]` section, changed by `overrides`, with
+/// the study's gains ([`resolve_gains`]); `sweep.json`, `sweep.csv` and one gain plot per
+/// family in `paths.out`.
 pub fn sweep_task(
     paths: &Paths,
     gains_file: Option<&Path>,
+    overrides: &crate::sweep::Overrides,
     progress: &dyn Progress,
 ) -> Result<(crate::sweep::SweepResult, f64)> {
     let start = Instant::now();
-    let study = StudyConfig::from_path(&paths.study)?;
+    let mut study = StudyConfig::from_path(&paths.study)?;
+    overrides.apply(&mut study)?;
     let gains = resolve_gains(paths, &study, gains_file, progress)?;
     let result = crate::sweep::sweep(
         &study,

@@ -30,6 +30,8 @@ fn study_sections_of_3x3_toml_show_the_defaults() {
             .unwrap();
     assert_eq!(file.seed, defaults.seed);
     assert_eq!(file.turbulence, defaults.turbulence);
+    assert_eq!(file.plant, defaults.plant);
+    assert_eq!(file.sweep, defaults.sweep);
     assert_eq!(file.disturbance, defaults.disturbance);
     assert_eq!(file.lidar, defaults.lidar);
     assert_eq!(file.controller, defaults.controller);

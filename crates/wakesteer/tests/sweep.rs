@@ -1,27 +1,56 @@
 //! The sweep's bookkeeping (`wakesteer::sweep`, `wakesteer sweep`, `cargo xtask sweep`) on a
-//! reduced grid of the paper's 3×3 (turbulent, so the seeds differ): 2 seeds, one cross-wind,
-//! one plant deflection scale, a short run. Every row of the grid is there once with both
-//! seeds' energies; each row's mean, std and gain over BL are those energies paired with BL's
-//! by seed (recomputed here); BL's own gain is 0.
+//! reduced grid of the paper's 3×3 (turbulent, so the runs differ): one variant of every
+//! family, four controllers (BL, FF, FF+FB in the reference frame, FFS+FB in the flow frame),
+//! two antithetic pairs, a short run. Every row of the grid is there once with its
+//! four runs' energies; each row's mean, std, standard error and gain over BL are those
+//! energies paired with BL's of the same variant run by run (recomputed here); BL's own gain
+//! is 0; every parameter a family does not vary is the study's; the JSON rows have the
+//! issue's flat keys.
 
 use std::time::Instant;
 
 use farm_controller::PiGains;
+use wake_dyn_sim::DirectionDrift;
 use wakesteer::config::StudyConfig;
+use wakesteer::scenario::{ConditionSpec, Scenario, SweepController};
 use wakesteer::study::Quiet;
-use wakesteer::sweep::{Row, SeedEnergy, sweep};
+use wakesteer::sweep::{Row, SeedEnergy, Setpoints, sweep};
 
 const STUDY: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/3x3.toml");
 const CROSS_WIND_MPS: f64 = 0.5;
 const DEFLECTION_SCALE: f64 = 1.3;
-const CONTROLLERS: [&str; 6] = ["bl", "ff", "ff_fb", "ff_fb_flow", "ffs", "ffs_fb"];
-const MISMATCH_CONTROLLERS: [&str; 4] = ["bl", "ff", "ff_fb", "ff_fb_flow"];
+const VANE_BIAS_DEG: f64 = 6.0;
+const EXPANSION_SCALE: f64 = 1.2;
+const DROPOUT: f64 = 0.5;
+const WIND_SPEED_MPS: f64 = 10.0;
+const RAMP_DEG: f64 = 10.0;
+const CONTROLLERS: [SweepController; 4] = [
+    SweepController::Bl,
+    SweepController::Ff,
+    SweepController::FfFb,
+    SweepController::FfsFb,
+];
 
 fn reduced_study() -> StudyConfig {
     let mut study = StudyConfig::from_path(STUDY).unwrap();
-    study.sweep.cross_winds_mps = vec![CROSS_WIND_MPS];
-    study.sweep.seeds = 2;
-    study.sweep.deflection_scales = vec![DEFLECTION_SCALE];
+    let sw = &mut study.sweep;
+    sw.controllers = CONTROLLERS.to_vec();
+    sw.cross_winds_mps = vec![CROSS_WIND_MPS];
+    sw.seeds = 4;
+    sw.antithetic = true;
+    sw.deflection_scales = vec![DEFLECTION_SCALE];
+    sw.vane_biases_deg = vec![VANE_BIAS_DEG];
+    sw.drifts = vec![DirectionDrift::Ramp {
+        start_time_s: 250.0,
+        ramp_deg: RAMP_DEG,
+        ramp_s: 100.0,
+    }];
+    sw.expansion_scales = vec![EXPANSION_SCALE];
+    sw.dropout_probabilities = vec![DROPOUT];
+    sw.conditions = vec![ConditionSpec {
+        wind_speed_mps: Some(WIND_SPEED_MPS),
+        turbulence_intensity: None,
+    }];
     study.feedforward.table_directions_deg = [265.0, 275.0, 5.0];
     let s = &mut study.simulation;
     s.spin_up_s = 200.0;
@@ -44,8 +73,22 @@ fn close(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-12 * a.abs().max(b.abs()).max(1.0)
 }
 
+/// The parameter a family varies, as the row shows it (the study's elsewhere).
+fn varied(r: &Row) -> f64 {
+    let p = &r.params;
+    match r.scenario {
+        Scenario::Crosswind => p.cross_wind_mps,
+        Scenario::Mismatch => p.deflection_scale,
+        Scenario::VaneBias => p.vane_bias_deg,
+        Scenario::DirectionDrift => p.drift.and_then(|d| d.ramp_deg).unwrap_or(f64::NAN),
+        Scenario::RecoveryMismatch => p.expansion_scale,
+        Scenario::LidarDropout => p.dropout_probability,
+        Scenario::Conditions => p.wind_speed_mps,
+    }
+}
+
 #[test]
-fn reduced_sweep_rows_are_complete_and_gains_are_paired_by_seed() {
+fn reduced_sweep_rows_are_complete_and_gains_are_paired_by_run() {
     let started = Instant::now();
     let study = reduced_study();
     // The design's gains (docs/validation.md); any stabilising PI does for the bookkeeping.
@@ -54,47 +97,93 @@ fn reduced_sweep_rows_are_complete_and_gains_are_paired_by_seed() {
         ki_deg_per_m_s: 5.25e-3,
     };
     let result = sweep(&study, gains, &Quiet).unwrap();
-    let seeds = [study.seed, study.seed + 1];
+    let runs = [
+        (study.seed, false),
+        (study.seed, true),
+        (study.seed + 1, false),
+        (study.seed + 1, true),
+    ];
 
-    // The grid: the cross-wind scenario's 6 controllers on the study's plant, then the scaled
-    // plant's 4 controllers for each set-point source — each once.
-    let mut expected: Vec<(&str, f64, f64, &str, &str)> = CONTROLLERS
-        .iter()
-        .map(|&c| ("crosswind", CROSS_WIND_MPS, 1.0, "open_loop", c))
-        .collect();
-    for setpoints in ["model", "open_loop"] {
-        for &c in &MISMATCH_CONTROLLERS {
-            expected.push(("mismatch", 0.0, DEFLECTION_SCALE, setpoints, c));
+    // The grid: every family's one variant, every controller once; the feedback controllers
+    // of the mismatch families once per set-point source.
+    let families = [
+        (Scenario::Crosswind, CROSS_WIND_MPS, false),
+        (Scenario::Mismatch, DEFLECTION_SCALE, true),
+        (Scenario::VaneBias, VANE_BIAS_DEG, false),
+        (Scenario::DirectionDrift, RAMP_DEG, false),
+        (Scenario::RecoveryMismatch, EXPANSION_SCALE, true),
+        (Scenario::LidarDropout, DROPOUT, false),
+        (Scenario::Conditions, WIND_SPEED_MPS, false),
+    ];
+    let mut expected = Vec::new();
+    for (scenario, value, both) in families {
+        for c in CONTROLLERS {
+            let (case, _) = c.case_and_frame();
+            let sources: &[Setpoints] = if both && case.feedback() {
+                &[Setpoints::OpenLoop, Setpoints::Model]
+            } else {
+                &[Setpoints::OpenLoop]
+            };
+            for &s in sources {
+                expected.push((scenario, value, Some(s), c));
+            }
         }
     }
-    let key = |r: &Row| {
-        (
-            r.scenario,
-            r.cross_wind_mps,
-            r.deflection_scale,
-            r.setpoints,
-            r.controller,
-        )
-    };
-    let keys: Vec<_> = result.rows.iter().map(key).collect();
+    let keys: Vec<_> = result
+        .rows
+        .iter()
+        .map(|r| (r.scenario, varied(r), r.setpoints, r.controller))
+        .collect();
     assert_eq!(keys, expected);
+
+    // Every parameter a family does not vary is the study's.
+    let flow = study.flow();
+    for r in &result.rows {
+        let p = &r.params;
+        let s = r.scenario;
+        let neutral = |family: Scenario, value: f64, study_value: f64| {
+            s == family || close(value, study_value)
+        };
+        assert!(neutral(Scenario::Crosswind, p.cross_wind_mps, 0.0), "{r:?}");
+        assert!(
+            neutral(Scenario::Mismatch, p.deflection_scale, 1.0),
+            "{r:?}"
+        );
+        assert!(neutral(Scenario::VaneBias, p.vane_bias_deg, 0.0), "{r:?}");
+        assert!(neutral(Scenario::RecoveryMismatch, p.expansion_scale, 1.0));
+        assert!(neutral(
+            Scenario::LidarDropout,
+            p.dropout_probability,
+            study.lidar.scan_dropout_probability
+        ));
+        assert!(neutral(
+            Scenario::Conditions,
+            p.wind_speed_mps,
+            flow.wind_speed_mps
+        ));
+        assert!(close(p.turbulence_intensity, flow.turbulence_intensity));
+        assert_eq!(p.drift.is_some(), s == Scenario::DirectionDrift, "{r:?}");
+    }
 
     let bl_of = |r: &Row| {
         result
             .rows
             .iter()
             .find(|b| {
-                b.controller == "bl"
-                    && (b.scenario, b.setpoints) == (r.scenario, r.setpoints)
-                    && close(b.cross_wind_mps, r.cross_wind_mps)
-                    && close(b.deflection_scale, r.deflection_scale)
+                b.controller == SweepController::Bl
+                    && b.scenario == r.scenario
+                    && b.params == r.params
             })
             .expect("the row's BL")
     };
     for r in &result.rows {
-        let by_seed: Vec<u64> = r.energy_mwh_by_seed.iter().map(|e| e.seed).collect();
-        assert_eq!(by_seed, seeds, "{r:?}");
-        assert_eq!(r.seeds, 2);
+        let by_run: Vec<(u64, bool)> = r
+            .energy_mwh_by_seed
+            .iter()
+            .map(|e| (e.seed, e.antithetic))
+            .collect();
+        assert_eq!(by_run, runs, "{r:?}");
+        assert_eq!(r.seeds, 4);
         let energies: Vec<f64> = r.energy_mwh_by_seed.iter().map(|e| e.energy_mwh).collect();
         assert!(energies.iter().all(|&e| e.is_finite() && e > 0.0), "{r:?}");
         let (e, es) = mean_std(&energies);
@@ -108,29 +197,117 @@ fn reduced_sweep_rows_are_complete_and_gains_are_paired_by_seed() {
             let b = bl
                 .energy_mwh_by_seed
                 .iter()
-                .find(|b| b.seed == s.seed)
+                .find(|b| (b.seed, b.antithetic) == (s.seed, s.antithetic))
                 .unwrap();
             100.0 * (s.energy_mwh / b.energy_mwh - 1.0)
         };
         let gains: Vec<f64> = r.energy_mwh_by_seed.iter().map(paired).collect();
         let (g, gs) = mean_std(&gains);
-        assert!(close(r.gain_pct_mean, g), "{r:?}: gain {g} paired by seed");
+        assert!(close(r.gain_pct_mean, g), "{r:?}: gain {g} paired by run");
         assert!(close(r.gain_pct_std, gs), "{r:?}: gain std {gs}");
-        if r.controller == "bl" {
-            assert_eq!((r.gain_pct_mean, r.gain_pct_std), (0.0, 0.0), "{r:?}");
-            assert_eq!(r.wake_error_rms_m_mean, None);
+        // The standard error over the two pair means.
+        let pairs = [0.5 * (gains[0] + gains[1]), 0.5 * (gains[2] + gains[3])];
+        let sem = (pairs[0] - pairs[1]).abs() / 2.0;
+        assert!(close(r.gain_pct_sem, sem), "{r:?}: SEM {sem}");
+        // No oracle in this grid: no fraction of it.
+        assert_eq!(r.oracle_fraction, None);
+        // FF holds its nacelles (no travel once they reach it), the feedback moves them.
+        let travel = r.yaw_travel_deg_mean;
+        assert!(travel.is_finite() && travel >= 0.0, "{r:?}");
+        if r.controller.case_and_frame().0.feedback() {
+            assert!(travel > 0.0, "{r:?}");
+        }
+        if r.controller == SweepController::Bl {
+            assert_eq!(
+                (r.gain_pct_mean, r.gain_pct_std, r.gain_pct_sem),
+                (0.0, 0.0, 0.0),
+                "{r:?}"
+            );
+            assert_eq!(r.wake_bias_flow_m_mean, None);
+            assert_eq!(r.wake_error_rms_reference_m_mean, None);
         } else {
-            // Pairing across seeds would give another gain: the pairing is tested.
+            // Every controller with set-points tracks in its own frame.
+            let (bias, rms) = if r.controller == SweepController::FfFb {
+                (
+                    r.wake_bias_reference_m_mean,
+                    r.wake_error_rms_reference_m_mean,
+                )
+            } else {
+                (r.wake_bias_flow_m_mean, r.wake_error_rms_flow_m_mean)
+            };
+            let (bias, rms) = (bias.expect("a bias"), rms.expect("an RMS"));
+            assert!(bias >= 0.0 && rms >= bias, "{r:?}");
+            // Pairing across runs would give another gain: the pairing is tested.
             let crossed = 100.0
                 * (r.energy_mwh_by_seed[0].energy_mwh / bl.energy_mwh_by_seed[1].energy_mwh - 1.0);
-            assert!(!close(crossed, gains[0]), "{r:?}: seeds do not differ");
+            assert!(!close(crossed, gains[0]), "{r:?}: runs do not differ");
         }
     }
-    // The seeds differ (turbulence), so the pairing matters.
+    // The antithetic partner is another turbulence, so the pairing matters.
     let bl = &result.rows[0];
     assert!(!close(
         bl.energy_mwh_by_seed[0].energy_mwh,
         bl.energy_mwh_by_seed[1].energy_mwh
     ));
+    // One variance ratio per family and one for all.
+    assert_eq!(result.variance_reduction.len(), families.len() + 1);
+    assert!(
+        result
+            .variance_reduction
+            .iter()
+            .all(|v| v.variance_ratio.is_finite() && v.variance_ratio >= 0.0)
+    );
+
+    // The JSON rows: the flat keys, the drift an object with every parameter key.
+    let json = serde_json::to_value(&result).unwrap();
+    let mut keys: Vec<&str> = json["rows"][0]
+        .as_object()
+        .unwrap()
+        .keys()
+        .map(String::as_str)
+        .collect();
+    keys.sort_unstable();
+    let mut want = vec![
+        "scenario",
+        "cross_wind_mps",
+        "deflection_scale",
+        "expansion_scale",
+        "vane_bias_deg",
+        "dropout_probability",
+        "wind_speed_mps",
+        "turbulence_intensity",
+        "drift",
+        "setpoints",
+        "controller",
+        "seeds",
+        "energy_mwh_mean",
+        "energy_mwh_std",
+        "energy_mwh_by_seed",
+        "gain_pct_mean",
+        "gain_pct_std",
+        "gain_pct_sem",
+        "oracle_fraction",
+        "wake_bias_flow_m_mean",
+        "wake_bias_reference_m_mean",
+        "wake_error_rms_flow_m_mean",
+        "wake_error_rms_reference_m_mean",
+        "yaw_travel_deg_mean",
+        "time_at_bound_pct",
+    ];
+    want.sort_unstable();
+    assert_eq!(keys, want);
+    let drift = json["rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["scenario"] == "direction_drift")
+        .unwrap()["drift"]
+        .clone();
+    assert_eq!(drift["kind"], "ramp");
+    assert_eq!(drift["ramp_deg"], RAMP_DEG);
+    for k in ["std_deg", "time_scale_s"] {
+        assert!(drift[k].is_null(), "{drift}");
+    }
+    assert_eq!(json["rows"][0]["drift"], serde_json::Value::Null);
     eprintln!("reduced sweep: {:.1} s", started.elapsed().as_secs_f64());
 }
