@@ -113,6 +113,18 @@ impl WakeEstimator {
         self.turbines[k].estimate_m()
     }
 
+    /// The averaged estimate of turbine `k` in `frame` (m;
+    /// [`lidar_fit::CentreEstimator::estimate_in_m`]: the same scans' centres in either frame).
+    pub fn estimate_in_m(&self, k: usize, frame: lidar_fit::Frame) -> Option<f64> {
+        self.turbines[k].estimate_in_m(frame)
+    }
+
+    /// The low-passed measured flow direction of turbine `k` whose axis its `flow` frame
+    /// measures from (deg; NaN before its first scan).
+    pub fn flow_axis_deg(&self, k: usize) -> f64 {
+        self.turbines[k].flow_axis_deg()
+    }
+
     /// The latest single-scan estimate of turbine `k` (m; NaN if it failed).
     pub fn raw_m(&self, k: usize) -> f64 {
         self.turbines[k].raw_m()
