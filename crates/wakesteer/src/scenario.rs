@@ -81,17 +81,25 @@ pub enum SweepController {
     Ffs,
     /// FFS plus the feedback (the study's frame).
     FfsFb,
+    /// The model-adaptive feedforward: the model calibrated online on the lidars' estimates
+    /// and re-optimised ([`crate::adaptive`]).
+    Ffa,
+    /// The oracle reference: FF's optimiser on the plant's true model, looked up at the true
+    /// inflow direction ([`crate::oracle`]).
+    Oracle,
 }
 
 impl SweepController {
     /// Every controller, in table order; the first is the baseline.
-    pub const ALL: [Self; 6] = [
+    pub const ALL: [Self; 8] = [
         Self::Bl,
         Self::Ff,
         Self::FfFb,
         Self::FfFbFlow,
         Self::Ffs,
         Self::FfsFb,
+        Self::Ffa,
+        Self::Oracle,
     ];
 
     /// The name in rows, files and on the command line (serde's name of the variant).
@@ -103,6 +111,8 @@ impl SweepController {
             Self::FfFbFlow => "ff_fb_flow",
             Self::Ffs => "ffs",
             Self::FfsFb => "ffs_fb",
+            Self::Ffa => "ffa",
+            Self::Oracle => "oracle",
         }
     }
 

@@ -1,11 +1,11 @@
 //! The sweep's bookkeeping (`wakesteer::sweep`, `wakesteer sweep`, `cargo xtask sweep`) on a
 //! reduced grid of the paper's 3×3 (turbulent, so the runs differ): one variant of every
-//! family, four controllers (BL, FF, FF+FB in the reference frame, FFS+FB in the flow frame),
-//! two antithetic pairs, a short run. Every row of the grid is there once with its
+//! family, six controllers (BL, FF, FF+FB in the reference frame, FFS+FB in the flow frame,
+//! the model-adaptive FF and the oracle), two antithetic pairs, a short run. Every row of the grid is there once with its
 //! four runs' energies; each row's mean, std, standard error and gain over BL are those
 //! energies paired with BL's of the same variant run by run (recomputed here); BL's own gain
-//! is 0; every parameter a family does not vary is the study's; the JSON rows have the
-//! issue's flat keys.
+//! is 0; every parameter a family does not vary is the study's; the oracle fractions and the
+//! targets' verdicts are the rows' own numbers; the JSON rows have the flat keys.
 
 use std::time::Instant;
 
@@ -24,11 +24,13 @@ const EXPANSION_SCALE: f64 = 1.2;
 const DROPOUT: f64 = 0.5;
 const WIND_SPEED_MPS: f64 = 10.0;
 const RAMP_DEG: f64 = 10.0;
-const CONTROLLERS: [SweepController; 4] = [
+const CONTROLLERS: [SweepController; 6] = [
     SweepController::Bl,
     SweepController::Ff,
     SweepController::FfFb,
     SweepController::FfsFb,
+    SweepController::Ffa,
+    SweepController::Oracle,
 ];
 
 fn reduced_study() -> StudyConfig {
@@ -52,6 +54,8 @@ fn reduced_study() -> StudyConfig {
         turbulence_intensity: None,
     }];
     study.feedforward.table_directions_deg = [265.0, 275.0, 5.0];
+    // The ramp turns the flow 10°: the oracle's table covers it.
+    study.feedforward.oracle_directions_deg = [262.0, 282.0, 1.0];
     let s = &mut study.simulation;
     s.spin_up_s = 200.0;
     s.setpoint_window_s = 100.0;
@@ -125,7 +129,8 @@ fn reduced_sweep_rows_are_complete_and_gains_are_paired_by_run() {
                 &[Setpoints::OpenLoop]
             };
             for &s in sources {
-                expected.push((scenario, value, Some(s), c));
+                let labelled = !matches!(c, SweepController::Ffa | SweepController::Oracle);
+                expected.push((scenario, value, labelled.then_some(s), c));
             }
         }
     }
@@ -209,8 +214,20 @@ fn reduced_sweep_rows_are_complete_and_gains_are_paired_by_run() {
         let pairs = [0.5 * (gains[0] + gains[1]), 0.5 * (gains[2] + gains[3])];
         let sem = (pairs[0] - pairs[1]).abs() / 2.0;
         assert!(close(r.gain_pct_sem, sem), "{r:?}: SEM {sem}");
-        // No oracle in this grid: no fraction of it.
-        assert_eq!(r.oracle_fraction, None);
+        // The fraction of the oracle's gain in the same variant, where the oracle gains.
+        let oracle = result
+            .rows
+            .iter()
+            .find(|o| {
+                o.controller == SweepController::Oracle
+                    && o.scenario == r.scenario
+                    && o.params == r.params
+            })
+            .expect("the row's oracle");
+        let expected = (!matches!(r.controller, SweepController::Bl | SweepController::Oracle)
+            && oracle.gain_pct_mean > 0.0)
+            .then(|| r.gain_pct_mean / oracle.gain_pct_mean);
+        assert_eq!(r.oracle_fraction, expected, "{r:?}");
         // FF holds its nacelles (no travel once they reach it), the feedback moves them.
         let travel = r.yaw_travel_deg_mean;
         assert!(travel.is_finite() && travel >= 0.0, "{r:?}");
@@ -226,17 +243,23 @@ fn reduced_sweep_rows_are_complete_and_gains_are_paired_by_run() {
             assert_eq!(r.wake_bias_flow_m_mean, None);
             assert_eq!(r.wake_error_rms_reference_m_mean, None);
         } else {
-            // Every controller with set-points tracks in its own frame.
-            let (bias, rms) = if r.controller == SweepController::FfFb {
+            // Every controller with set-points tracks in both frames (one run, both
+            // estimates); ffa and the oracle hold none.
+            let tracking = [
+                (r.wake_bias_flow_m_mean, r.wake_error_rms_flow_m_mean),
                 (
                     r.wake_bias_reference_m_mean,
                     r.wake_error_rms_reference_m_mean,
-                )
-            } else {
-                (r.wake_bias_flow_m_mean, r.wake_error_rms_flow_m_mean)
-            };
-            let (bias, rms) = (bias.expect("a bias"), rms.expect("an RMS"));
-            assert!(bias >= 0.0 && rms >= bias, "{r:?}");
+                ),
+            ];
+            for (bias, rms) in tracking {
+                if matches!(r.controller, SweepController::Ffa | SweepController::Oracle) {
+                    assert_eq!((bias, rms), (None, None), "{r:?}");
+                } else {
+                    let (bias, rms) = (bias.expect("a bias"), rms.expect("an RMS"));
+                    assert!(bias >= 0.0 && rms >= bias, "{r:?}");
+                }
+            }
             // Pairing across runs would give another gain: the pairing is tested.
             let crossed = 100.0
                 * (r.energy_mwh_by_seed[0].energy_mwh / bl.energy_mwh_by_seed[1].energy_mwh - 1.0);
@@ -249,6 +272,41 @@ fn reduced_sweep_rows_are_complete_and_gains_are_paired_by_run() {
         bl.energy_mwh_by_seed[0].energy_mwh,
         bl.energy_mwh_by_seed[1].energy_mwh
     ));
+    // The targets: the best non-oracle controller against the oracle and ffa against the
+    // better feedforward in every variant, ffa's margin in the mismatch and vane-bias ones;
+    // each verdict's figures are its rows' and its verdict the 2-SEM rule on them.
+    let count = |t: &str| result.targets.iter().filter(|v| v.target == t).count();
+    assert_eq!(count("best_vs_oracle"), families.len());
+    assert_eq!(count("ffa_vs_feedforward"), families.len());
+    assert_eq!(count("ffa_beyond_feedforward"), 2);
+    for v in &result.targets {
+        let d = v.value - v.threshold;
+        let met = if v.target == "fb_bias_below_ff" {
+            d <= 2.0 * v.sem
+        } else {
+            d >= -2.0 * v.sem
+        };
+        // The mean difference is the difference of the means up to rounding.
+        assert!(
+            met == v.met || (d.abs() - 2.0 * v.sem).abs() < 1e-9,
+            "{v:?}"
+        );
+        if v.target == "best_vs_oracle" {
+            let in_v = |r: &&Row| wakesteer::sweep::variant_label(r) == v.variant;
+            let rows: Vec<&Row> = result.rows.iter().filter(in_v).collect();
+            let best = rows
+                .iter()
+                .filter(|r| r.controller != SweepController::Oracle)
+                .map(|r| r.gain_pct_mean)
+                .fold(f64::NEG_INFINITY, f64::max);
+            let oracle = rows
+                .iter()
+                .find(|r| r.controller == SweepController::Oracle)
+                .unwrap();
+            assert!(close(v.value, best), "{v:?}");
+            assert!(close(v.threshold, 0.8 * oracle.gain_pct_mean), "{v:?}");
+        }
+    }
     // One variance ratio per family and one for all.
     assert_eq!(result.variance_reduction.len(), families.len() + 1);
     assert!(

@@ -31,12 +31,13 @@ use rayon::prelude::*;
 use serde::Serialize;
 use wake_dyn_sim::DirectionDrift;
 
-pub use self::output::{table_text, write_outputs};
+pub use self::output::{table_text, variant_label, write_outputs};
 pub use self::stats::{VarianceReduction, Verdict};
-use crate::closed_loop::{Record, RunSpec, Setup, feedback_mask, run};
+use crate::closed_loop::{RunSpec, Setup, feedback_mask, run};
 use crate::config::StudyConfig;
 use crate::controller::Case;
 use crate::error::{Result, StudyError};
+use crate::figures::{RunFigures, run_figures};
 pub use crate::scenario::{Scenario, SweepController};
 use crate::study::{self, Progress, energy};
 
@@ -51,19 +52,16 @@ impl SweepController {
             Self::FfFbFlow => (Case::FfFb, Some(Frame::Flow)),
             Self::Ffs => (Case::Ffs, None),
             Self::FfsFb => (Case::FfsFb, None),
+            Self::Ffa => (Case::Ffa, None),
+            Self::Oracle => (Case::Oracle, None),
         }
     }
 
-    /// Whether the controller holds wake-centre set-points its estimates are compared with
-    /// (the tracking figures): FF and FFS, with or without the feedback.
-    fn tracks(self) -> bool {
-        self.case_and_frame().0 != Case::Bl
-    }
-
-    /// Whether its rows name a set-point source: the controllers of the fixed and scheduled
-    /// tables (BL with the plant's first source, the one its runs share with FF and FFS).
+    /// Whether its rows name a set-point source: every controller but `ffa` (which moves its
+    /// set-points with its estimates) and the oracle (which holds none); BL's is the plant's
+    /// first source, the one its runs share with FF's and FFS's.
     fn labelled(self) -> bool {
-        true
+        !matches!(self, Self::Ffa | Self::Oracle)
     }
 
     fn feedback(self) -> bool {
@@ -222,8 +220,9 @@ pub struct Row {
     pub wake_error_rms_reference_m_mean: Option<f64>,
     /// Yaw travel over the counted window, per turbine, mean over runs (deg).
     pub yaw_travel_deg_mean: f64,
-    /// Share of the counted window the turbines' yaw sits on a bound, mean over runs (%).
-    pub time_at_bound_pct: Option<f64>,
+    /// Share of the counted window the turbines' commanded yaw sits on a bound, mean over
+    /// runs (%).
+    pub time_at_bound_pct: f64,
     /// The variant the row belongs to (the targets compare rows of one variant).
     #[serde(skip)]
     pub(crate) variant: usize,
@@ -258,94 +257,21 @@ pub struct SweepResult {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct RunMetrics {
     pub energy_mwh: f64,
-    pub bias_flow_m: Option<f64>,
-    pub bias_reference_m: Option<f64>,
-    pub rms_flow_m: Option<f64>,
-    pub rms_reference_m: Option<f64>,
-    pub yaw_travel_deg: f64,
-    pub time_at_bound_pct: Option<f64>,
+    /// Tracking, yaw travel and time at bound over the fed-back turbines
+    /// ([`crate::figures::run_figures`]).
+    pub figures: RunFigures,
 }
 
 impl RunMetrics {
-    /// The figures of `rec`, a run of `controller` in `study`, over the fed-back turbines.
-    fn of(
-        rec: &Record,
-        study: &StudyConfig,
-        controller: SweepController,
-        fed_back: &[bool],
-    ) -> Self {
-        let s = &study.simulation;
-        let (bias, rms) = if controller.tracks() {
-            tracking(rec, s.error_window_s, fed_back)
-        } else {
-            (None, None)
-        };
-        let (bias_flow_m, bias_reference_m, rms_flow_m, rms_reference_m) = match study.lidar.frame {
-            Frame::Flow => (bias, None, rms, None),
-            Frame::Reference => (None, bias, None, rms),
-        };
-        Self {
-            energy_mwh: energy(rec, study).total_mwh,
-            bias_flow_m,
-            bias_reference_m,
-            rms_flow_m,
-            rms_reference_m,
-            yaw_travel_deg: yaw_travel_deg(rec, s.spin_up_s),
-            time_at_bound_pct: None,
-        }
+    /// The bias in `frame` (m), where the run has set-points and estimates.
+    pub fn bias_m(&self, frame: Frame) -> Option<f64> {
+        self.figures.tracking(frame).map(|t| t.bias_m)
     }
-}
 
-/// Per turbine under feedback, |mean(estimate − set-point)| and the RMS over the last
-/// `window_s`, each then averaged over the turbines (m); `None` where no turbine has a
-/// finite difference in the window.
-fn tracking(rec: &Record, window_s: f64, fed_back: &[bool]) -> (Option<f64>, Option<f64>) {
-    let t_end = rec.time_s.last().copied().unwrap_or(0.0);
-    let (mut bias, mut rms, mut turbines) = (0.0, 0.0, 0usize);
-    for ((est, sp), _) in rec
-        .wake_estimate_m
-        .iter()
-        .zip(&rec.wake_setpoint_m)
-        .zip(fed_back)
-        .filter(|(_, on)| **on)
-    {
-        let (mut sum, mut sq, mut n) = (0.0, 0.0, 0usize);
-        for ((t, e), s) in rec.time_s.iter().zip(est).zip(sp) {
-            let d = e - s;
-            if *t > t_end - window_s && d.is_finite() {
-                sum += d;
-                sq += d * d;
-                n += 1;
-            }
-        }
-        if n > 0 {
-            bias += (sum / n as f64).abs();
-            rms += (sq / n as f64).sqrt();
-            turbines += 1;
-        }
+    /// The RMS in `frame` (m), likewise.
+    pub fn rms_m(&self, frame: Frame) -> Option<f64> {
+        self.figures.tracking(frame).map(|t| t.rms_m)
     }
-    if turbines == 0 {
-        return (None, None);
-    }
-    let k = turbines as f64;
-    (Some(bias / k), Some(rms / k))
-}
-
-/// Σ|Δyaw| after `from_s`, mean over the turbines (deg).
-fn yaw_travel_deg(rec: &Record, from_s: f64) -> f64 {
-    let n = rec.yaw_deg.len().max(1) as f64;
-    rec.yaw_deg
-        .iter()
-        .map(|yaw| {
-            rec.time_s
-                .windows(2)
-                .zip(yaw.windows(2))
-                .filter(|(t, _)| t[0] >= from_s)
-                .map(|(_, y)| (y[1] - y[0]).abs())
-                .sum::<f64>()
-        })
-        .sum::<f64>()
-        / n
 }
 
 /// A plant the runs share: the study with a variant's departures (no disturbance), its
@@ -359,9 +285,20 @@ struct Plant {
 struct PlantSpec {
     study: StudyConfig,
     sources: &'static [Setpoints],
-    /// Whether the feedforward is solved for this plant's own inflow (`conditions`) rather
-    /// than the study's.
-    own_feedforward: bool,
+    departure: Departure,
+}
+
+/// How a plant departs from the study: what it shares with the study's.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Departure {
+    /// None (the study itself) or only in what the sensors see (vane bias, lost scans): the
+    /// study's feedforward and oracle.
+    Sensors,
+    /// In its wakes (deflection, expansion): the study's feedforward (the model's), its own
+    /// oracle (the plant's true model).
+    Wakes,
+    /// In its inflow (wind speed, turbulence intensity): its own feedforward and oracle.
+    Inflow,
 }
 
 /// One parameter set of a family: its plant and the disturbance its runs add.
@@ -381,14 +318,14 @@ fn plan(study: &StudyConfig) -> (Vec<PlantSpec>, Vec<Variant>) {
     let mut plants = vec![PlantSpec {
         study: study.clone(),
         sources: OPEN_LOOP,
-        own_feedforward: false,
+        departure: Departure::Sensors,
     }];
     let mut variants = Vec::new();
-    let mut own_plant = |scenario, study: StudyConfig, sources, own_feedforward| {
+    let mut own_plant = |scenario, study: StudyConfig, sources, departure| {
         plants.push(PlantSpec {
             study,
             sources,
-            own_feedforward,
+            departure,
         });
         Variant {
             scenario,
@@ -427,25 +364,25 @@ fn plan(study: &StudyConfig) -> (Vec<PlantSpec>, Vec<Variant>) {
             Scenario::Mismatch => {
                 for &v in &cfg.deflection_scales {
                     let s = with(&|s| s.plant.deflection_scale = v);
-                    variants.push(own_plant(scenario, s, BOTH_SOURCES, false));
+                    variants.push(own_plant(scenario, s, BOTH_SOURCES, Departure::Wakes));
                 }
             }
             Scenario::RecoveryMismatch => {
                 for &v in &cfg.expansion_scales {
                     let s = with(&|s| s.plant.expansion_scale = v);
-                    variants.push(own_plant(scenario, s, BOTH_SOURCES, false));
+                    variants.push(own_plant(scenario, s, BOTH_SOURCES, Departure::Wakes));
                 }
             }
             Scenario::VaneBias => {
                 for &v in &cfg.vane_biases_deg {
                     let s = with(&|s| s.plant.vane_bias_deg = v);
-                    variants.push(own_plant(scenario, s, OPEN_LOOP, false));
+                    variants.push(own_plant(scenario, s, OPEN_LOOP, Departure::Sensors));
                 }
             }
             Scenario::LidarDropout => {
                 for &v in &cfg.dropout_probabilities {
                     let s = with(&|s| s.lidar.scan_dropout_probability = v);
-                    variants.push(own_plant(scenario, s, OPEN_LOOP, false));
+                    variants.push(own_plant(scenario, s, OPEN_LOOP, Departure::Sensors));
                 }
             }
             Scenario::Conditions => {
@@ -459,7 +396,7 @@ fn plan(study: &StudyConfig) -> (Vec<PlantSpec>, Vec<Variant>) {
                             flow.turbulence_intensity = v;
                         }
                     });
-                    variants.push(own_plant(scenario, s, OPEN_LOOP, true));
+                    variants.push(own_plant(scenario, s, OPEN_LOOP, Departure::Inflow));
                 }
             }
         }
@@ -538,9 +475,21 @@ pub fn sweep(study: &StudyConfig, gains: PiGains, progress: &dyn Progress) -> Re
     study.sweep.validate()?;
     let quiet = study::Quiet;
     let (specs, variants) = plan(study);
+    let controllers = controllers(study);
+    let oracle = controllers.contains(&SweepController::Oracle);
+    let oracle_table = |s: &StudyConfig| -> Result<Option<farm_controller::YawTable>> {
+        oracle
+            .then(|| crate::oracle::controller_table(s, &|_, _| {}))
+            .transpose()
+    };
     // The study's feedforward (optimum and table) is the model's, the same for every plant
-    // but those of other inflow conditions: solve it once.
-    let base_ff = study::feedforward_solve(study, &quiet)?;
+    // but those of other inflow conditions, and its oracle every plant's whose wakes and
+    // inflow are the study's: each solved once.
+    let (base_ff, base_oracle) = rayon::join(
+        || study::feedforward_solve(study, &quiet),
+        || oracle_table(study),
+    );
+    let (base_ff, base_oracle) = (base_ff?, base_oracle?);
     progress.stage(
         &format!("sweep: {} plants (open-loop set-points)", specs.len()),
         specs.len() as u64,
@@ -549,15 +498,20 @@ pub fn sweep(study: &StudyConfig, gains: PiGains, progress: &dyn Progress) -> Re
         .par_iter()
         .map(|spec| {
             let own;
-            let (optimum, floris_table) = if spec.own_feedforward {
+            let (optimum, floris_table) = if spec.departure == Departure::Inflow {
                 own = study::feedforward_solve(&spec.study, &quiet)?;
                 (&own.0, &own.1)
             } else {
                 (&base_ff.0, &base_ff.1)
             };
-            let open_loop =
+            let mut open_loop =
                 study::prepare_with(&spec.study, gains, optimum.clone(), floris_table, &quiet)?
                     .setup;
+            open_loop.oracle_table = if spec.departure == Departure::Sensors {
+                base_oracle.clone()
+            } else {
+                oracle_table(&spec.study)?
+            };
             let mut setups = Vec::new();
             for &source in spec.sources {
                 let setup = match source {
@@ -580,7 +534,6 @@ pub fn sweep(study: &StudyConfig, gains: PiGains, progress: &dyn Progress) -> Re
         .collect::<Result<Vec<_>>>()?;
     progress.finish();
 
-    let controllers = controllers(study);
     let runs = runs_of(study);
     let mut jobs = Vec::new();
     for (v, variant) in variants.iter().enumerate() {
@@ -625,7 +578,10 @@ pub fn sweep(study: &StudyConfig, gains: PiGains, progress: &dyn Progress) -> Re
                 estimate_all: false,
             };
             let rec = run(&setup, spec, &|n| progress.inc(n))?;
-            let metrics = RunMetrics::of(&rec, &setup.study, job.controller, &plant.fed_back);
+            let metrics = RunMetrics {
+                energy_mwh: energy(&rec, &setup.study).total_mwh,
+                figures: run_figures(&rec, &setup.study, &plant.fed_back),
+            };
             Ok((job, metrics))
         })
         .collect::<Result<_>>()?;

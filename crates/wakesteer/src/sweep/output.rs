@@ -147,7 +147,7 @@ fn write_csv(path: &Path, rows: &[Row]) -> Result<()> {
             opt(r.wake_error_rms_flow_m_mean),
             opt(r.wake_error_rms_reference_m_mean),
             csv_cell(r.yaw_travel_deg_mean),
-            opt(r.time_at_bound_pct),
+            csv_cell(r.time_at_bound_pct),
         ])
         .map_err(err)?;
     }
@@ -189,7 +189,8 @@ fn gain_plot(path: &Path, family: Scenario, rows: &[Row]) -> Result<()> {
         })
         .map(|r| r.variant);
     let members = |r: &&Row| {
-        (r.scenario == family || Some(r.variant) == neutral_variant) && r.controller.key() != "bl"
+        (r.scenario == family || Some(r.variant) == neutral_variant)
+            && r.controller != super::SweepController::Bl
     };
     let shown: Vec<&Row> = rows.iter().filter(members).collect();
     // (variant, its value on the family's axis, its tick), in the axis' order.
@@ -329,7 +330,7 @@ pub fn table_text(result: &SweepResult) -> String {
     );
     for r in &result.rows {
         t += &format!(
-            "| {} | {} | {} | {:.3} ± {:.3} | {:+.2} ± {:.2} | {} | {} / {} | {} / {} | {:.0} | {} |\n",
+            "| {} | {} | {} | {:.3} ± {:.3} | {:+.2} ± {:.2} | {} | {} / {} | {} / {} | {:.0} | {:.1} |\n",
             variant_label(r),
             r.setpoints.map_or("–", Setpoints::key),
             r.controller.key(),
@@ -343,7 +344,7 @@ pub fn table_text(result: &SweepResult) -> String {
             opt_cell(r.wake_error_rms_flow_m_mean, 1),
             opt_cell(r.wake_error_rms_reference_m_mean, 1),
             r.yaw_travel_deg_mean,
-            opt_cell(r.time_at_bound_pct, 1),
+            r.time_at_bound_pct,
         );
     }
     t += "\ngain: mean ± standard error over the runs' pair means (± std over runs in \

@@ -6,13 +6,10 @@
 //! run by run (the same seed, pair member and variant), and a target counts as missed only
 //! when the paired difference is beyond 2 standard errors on the wrong side.
 
+use lidar_fit::Frame;
 use serde::Serialize;
 
 use super::{Params, Row, RunMetrics, Scenario, SeedEnergy, Setpoints, SweepController};
-
-/// The controller keys the targets name (the oracle and the model-adaptive feedforward).
-const ORACLE: &str = "oracle";
-const FFA: &str = "ffa";
 
 /// The share of the oracle's gain the best other controller must reach (issue 24 item 6).
 pub const ORACLE_SHARE: f64 = 0.8;
@@ -65,6 +62,10 @@ pub(crate) struct RowInput<'a> {
     pub antithetic: bool,
 }
 
+fn mean_of(x: impl Iterator<Item = f64>) -> f64 {
+    mean_std(&x.collect::<Vec<_>>()).0
+}
+
 /// The mean of the values present (`None` if none is).
 fn mean_present(x: impl Iterator<Item = Option<f64>>) -> Option<f64> {
     let v: Vec<f64> = x.flatten().collect();
@@ -101,12 +102,14 @@ pub(crate) fn row(input: RowInput<'_>) -> Row {
         gain_pct_std: gs,
         gain_pct_sem: sem(&gains, input.antithetic),
         oracle_fraction: None,
-        wake_bias_flow_m_mean: mean_present(own.iter().map(|m| m.bias_flow_m)),
-        wake_bias_reference_m_mean: mean_present(own.iter().map(|m| m.bias_reference_m)),
-        wake_error_rms_flow_m_mean: mean_present(own.iter().map(|m| m.rms_flow_m)),
-        wake_error_rms_reference_m_mean: mean_present(own.iter().map(|m| m.rms_reference_m)),
-        yaw_travel_deg_mean: mean_std(&own.iter().map(|m| m.yaw_travel_deg).collect::<Vec<_>>()).0,
-        time_at_bound_pct: mean_present(own.iter().map(|m| m.time_at_bound_pct)),
+        wake_bias_flow_m_mean: mean_present(own.iter().map(|m| m.bias_m(Frame::Flow))),
+        wake_bias_reference_m_mean: mean_present(own.iter().map(|m| m.bias_m(Frame::Reference))),
+        wake_error_rms_flow_m_mean: mean_present(own.iter().map(|m| m.rms_m(Frame::Flow))),
+        wake_error_rms_reference_m_mean: mean_present(
+            own.iter().map(|m| m.rms_m(Frame::Reference)),
+        ),
+        yaw_travel_deg_mean: mean_of(own.iter().map(|m| m.figures.yaw_travel_deg)),
+        time_at_bound_pct: mean_of(own.iter().map(|m| m.figures.time_at_bound_pct)),
         variant: input.variant,
         runs: input.own,
     }
@@ -125,11 +128,11 @@ fn gains_pct(own: &[RunMetrics], baseline: &[RunMetrics]) -> Vec<f64> {
 pub(crate) fn set_oracle_fractions(rows: &mut [Row]) {
     let oracle: Vec<(usize, f64)> = rows
         .iter()
-        .filter(|r| r.controller.key() == ORACLE)
+        .filter(|r| r.controller == SweepController::Oracle)
         .map(|r| (r.variant, r.gain_pct_mean))
         .collect();
     for r in rows.iter_mut() {
-        if matches!(r.controller.key(), "bl" | ORACLE) {
+        if matches!(r.controller, SweepController::Bl | SweepController::Oracle) {
             continue;
         }
         r.oracle_fraction = oracle
@@ -160,7 +163,7 @@ pub struct VarianceReduction {
 pub(crate) fn variance_reduction(rows: &[Row]) -> Vec<VarianceReduction> {
     let baseline = |r: &Row| {
         rows.iter()
-            .find(|b| b.variant == r.variant && b.controller.key() == "bl")
+            .find(|b| b.variant == r.variant && b.controller == SweepController::Bl)
             .map(|b| gains_pct(&r.runs, &b.runs))
     };
     let mut families: Vec<Option<Scenario>> = Vec::new();
@@ -174,10 +177,9 @@ pub(crate) fn variance_reduction(rows: &[Row]) -> Vec<VarianceReduction> {
         .into_iter()
         .filter_map(|family| {
             let (mut between, mut within, mut n) = (0.0, 0.0, 0usize);
-            for r in rows
-                .iter()
-                .filter(|r| r.controller.key() != "bl" && family.is_none_or(|f| f == r.scenario))
-            {
+            for r in rows.iter().filter(|r| {
+                r.controller != SweepController::Bl && family.is_none_or(|f| f == r.scenario)
+            }) {
                 let Some(g) = baseline(r) else { continue };
                 let m = pair_means(&g);
                 let s2m = mean_std(&m).1.powi(2);
@@ -232,11 +234,11 @@ pub(crate) fn targets(rows: &[Row], antithetic: bool) -> Vec<Verdict> {
     variants.dedup();
     for v in variants {
         let in_v: Vec<&Row> = rows.iter().filter(|r| r.variant == v).collect();
-        let Some(bl) = in_v.iter().find(|r| r.controller.key() == "bl") else {
+        let Some(bl) = in_v.iter().find(|r| r.controller == SweepController::Bl) else {
             continue;
         };
         let gains = |r: &Row| gains_pct(&r.runs, &bl.runs);
-        let named = |key: &str| in_v.iter().copied().find(|r| r.controller.key() == key);
+        let named = |c: SweepController| in_v.iter().copied().find(|r| r.controller == c);
         let label = super::output::variant_label(bl);
         let verdict = |target, subject: String, value: &[f64], threshold: &[f64], higher| {
             let d: Vec<f64> = value.iter().zip(threshold).map(|(a, b)| a - b).collect();
@@ -256,10 +258,10 @@ pub(crate) fn targets(rows: &[Row], antithetic: bool) -> Vec<Verdict> {
                 },
             }
         };
-        if let Some(oracle) = named(ORACLE) {
+        if let Some(oracle) = named(SweepController::Oracle) {
             let best = in_v
                 .iter()
-                .filter(|r| r.controller.key() != ORACLE)
+                .filter(|r| r.controller != SweepController::Oracle)
                 .max_by(|a, b| a.gain_pct_mean.total_cmp(&b.gain_pct_mean));
             if let Some(best) = best {
                 let share: Vec<f64> = gains(oracle).iter().map(|g| ORACLE_SHARE * g).collect();
@@ -272,11 +274,11 @@ pub(crate) fn targets(rows: &[Row], antithetic: bool) -> Vec<Verdict> {
                 ));
             }
         }
-        let feedforward = [named("ff"), named("ffs")]
+        let feedforward = [named(SweepController::Ff), named(SweepController::Ffs)]
             .into_iter()
             .flatten()
             .max_by(|a, b| a.gain_pct_mean.total_cmp(&b.gain_pct_mean));
-        if let (Some(ffa), Some(ff)) = (named(FFA), feedforward) {
+        if let (Some(ffa), Some(ff)) = (named(SweepController::Ffa), feedforward) {
             let mut checks = vec![("ffa_vs_feedforward", -FFA_TOLERANCE_PP)];
             if matches!(bl.scenario, Scenario::Mismatch | Scenario::VaneBias) {
                 checks.push(("ffa_beyond_feedforward", FFA_MARGIN_PP));
@@ -294,21 +296,20 @@ pub(crate) fn targets(rows: &[Row], antithetic: bool) -> Vec<Verdict> {
         }
         for fb in in_v.iter().filter(|r| r.controller.feedback()) {
             // The feedforward the feedback is around, on the same set-points.
-            let ff_key = if fb.controller.case_and_frame().0.scheduled() {
-                "ffs"
+            let ff_of = if fb.controller.case_and_frame().0.scheduled() {
+                SweepController::Ffs
             } else {
-                "ff"
+                SweepController::Ff
             };
-            let Some(ff) = named(ff_key).filter(|ff| ff.setpoints == fb.setpoints) else {
+            let ff_key = ff_of.key();
+            let Some(ff) = named(ff_of).filter(|ff| ff.setpoints == fb.setpoints) else {
                 continue;
             };
-            type Frame = (&'static str, fn(&RunMetrics) -> Option<f64>);
-            let frames: [Frame; 2] = [
-                ("flow", |m| m.bias_flow_m),
-                ("reference", |m| m.bias_reference_m),
-            ];
-            for (frame, bias) in frames {
-                let (Some(own), Some(base)) = (all(&fb.runs, bias), all(&ff.runs, bias)) else {
+            for (frame, name) in [(Frame::Flow, "flow"), (Frame::Reference, "reference")] {
+                let bias = |runs: &[RunMetrics]| -> Option<Vec<f64>> {
+                    runs.iter().map(|m| m.bias_m(frame)).collect()
+                };
+                let (Some(own), Some(base)) = (bias(&fb.runs), bias(&ff.runs)) else {
                     continue;
                 };
                 if mean_std(&base).0 <= BIAS_FLOOR_M {
@@ -316,7 +317,7 @@ pub(crate) fn targets(rows: &[Row], antithetic: bool) -> Vec<Verdict> {
                 }
                 out.push(verdict(
                     "fb_bias_below_ff",
-                    format!("{} ({frame} frame) vs {ff_key}", row_name(fb)),
+                    format!("{} ({name} frame) vs {ff_key}", row_name(fb)),
                     &own,
                     &base,
                     false,
@@ -325,11 +326,6 @@ pub(crate) fn targets(rows: &[Row], antithetic: bool) -> Vec<Verdict> {
         }
     }
     out
-}
-
-/// Every run's value, if every run has one.
-fn all(runs: &[RunMetrics], f: fn(&RunMetrics) -> Option<f64>) -> Option<Vec<f64>> {
-    runs.iter().map(f).collect()
 }
 
 /// A row's controller and, where a variant has more than one, its set-point source.
