@@ -31,6 +31,7 @@ fn bench(c: &mut Criterion) {
         cross_wind_mps: 1.0,
         snapshots: false,
         estimate_all: true,
+        estimates_from_s: 0.0,
     };
     let mut g = c.benchmark_group("closed_loop");
     g.sample_size(10);

@@ -294,6 +294,7 @@ fn with_gains(base: &SimResult, gains: PiGains, bars: &dyn Progress) -> anyhow::
                 cross_wind_mps: sign.factor() * setup.study.disturbance.cross_wind_mps,
                 snapshots: false,
                 estimate_all: true,
+                estimates_from_s: 0.0,
             };
             let record = closed_loop::run(setup, spec, &|n| bars.inc(n))?;
             Ok(CaseRun { sign, case, record })

@@ -118,6 +118,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 cross_wind_mps,
                 snapshots: false,
                 estimate_all: true,
+                estimates_from_s: 0.0,
             };
             let rec = run(&setup, spec, &|_| {})?;
             Ok(groups

@@ -111,6 +111,12 @@ pub struct RunSpec {
     /// never fed back nor in the wake-error RMS, so the sweep leaves them out (a third of its
     /// fits on the 3×3 farm).
     pub estimate_all: bool,
+    /// From when (s) the lidars scan and their scans are fitted for a case whose control
+    /// uses no estimate (FF, FFS: the estimates only make their tracking figures, whose window
+    /// is the run's last `error_window_s`); 0 = from the start. A case that feeds its
+    /// estimates back (the feedback, `ffa`) scans from the start whatever this says. The plant
+    /// is the same bits either way; the estimates before it are NaN.
+    pub estimates_from_s: f64,
 }
 
 /// The simulator configuration of the study (no disturbance).
@@ -241,11 +247,18 @@ pub fn run_observed(
         .collect();
     // The oracle is handed the true inflow direction as the measured one (module `oracle`).
     let true_direction = spec.case == Case::Oracle;
+    // A case whose control uses its estimates needs them from the start.
+    let estimates_from_s = if spec.case.feedback() || adapts {
+        0.0
+    } else {
+        spec.estimates_from_s
+    };
+    let mut scanning = estimates_from_s <= 0.0;
     // The other lidars need not scan (half of a 3×3 step's cost); the plant and the fitted
     // scans are the same bits either way.
     for (k, &on) in fitted.iter().enumerate() {
         if sim.lidar(k).is_some() {
-            sim.set_lidar_scanning(k, on)?;
+            sim.set_lidar_scanning(k, on && scanning)?;
         }
     }
     let dt = study.simulation.dt_s;
@@ -400,6 +413,14 @@ pub fn run_observed(
                     ctrl.set_fixed_feedforward(yaw, &adaptive_setpoint_m)?;
                 }
             }
+        }
+        if !scanning && sim.time_s() >= estimates_from_s {
+            for (k, &on) in fitted.iter().enumerate() {
+                if on && sim.lidar(k).is_some() {
+                    sim.set_lidar_scanning(k, true)?;
+                }
+            }
+            scanning = true;
         }
         let start_s = sim.time_s();
         injector.apply_plant(&mut sim, start_s)?;

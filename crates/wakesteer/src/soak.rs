@@ -410,6 +410,7 @@ pub fn run(setup: &Setup, progress: &(dyn Fn(u64) + Sync)) -> Result<SoakReport>
         cross_wind_mps: 0.0,
         snapshots: false,
         estimate_all: true,
+        estimates_from_s: 0.0,
     };
     let rec = run_observed(setup, spec, progress, &mut observe)?;
     let runtime_s = start.elapsed().as_secs_f64();

@@ -99,6 +99,7 @@ pub fn prepare_with(
         cross_wind_mps: 0.0,
         snapshots: false,
         estimate_all: true,
+        estimates_from_s: 0.0,
     };
     let reference = run(&setup, spec, &|n| progress.inc(n))?;
     progress.finish();
@@ -186,6 +187,7 @@ pub fn run_cases(prepared: &Prepared, progress: &dyn Progress) -> Result<Vec<Cas
                 cross_wind_mps: sign.factor() * study.disturbance.cross_wind_mps,
                 snapshots: sign == study.disturbance.default_sign,
                 estimate_all: true,
+                estimates_from_s: 0.0,
             };
             let record = run(&prepared.setup, spec, &|n| progress.inc(n))?;
             Ok(CaseRun { sign, case, record })

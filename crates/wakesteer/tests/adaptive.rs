@@ -44,6 +44,7 @@ fn run_case(study: &StudyConfig, case: Case) -> Record {
         cross_wind_mps: 0.0,
         snapshots: false,
         estimate_all: false,
+        estimates_from_s: 0.0,
     };
     run(&setup, spec, &|_| {}).unwrap()
 }

@@ -60,6 +60,7 @@ fn shortened_study_ff_gains_and_feedback_holds_the_wake() {
                 cross_wind_mps: -study.disturbance.cross_wind_mps,
                 snapshots: false,
                 estimate_all: true,
+                estimates_from_s: 0.0,
             };
             run(setup, spec, &|_| {}).unwrap()
         })

@@ -49,6 +49,7 @@ fn spec(case: Case) -> RunSpec {
         cross_wind_mps: 0.0,
         snapshots: false,
         estimate_all: false,
+        estimates_from_s: 0.0,
     }
 }
 

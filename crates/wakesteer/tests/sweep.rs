@@ -369,3 +369,73 @@ fn reduced_sweep_rows_are_complete_and_gains_are_paired_by_run() {
     assert_eq!(json["rows"][0]["drift"], serde_json::Value::Null);
     eprintln!("reduced sweep: {:.1} s", started.elapsed().as_secs_f64());
 }
+
+/// The sweep's lidars of FF and FFS scan only from a lead-in before the tracking window
+/// (`sweep::tracking_lead_in_start_s`): the plant is the same bits, the estimates before it
+/// are missing, and the tracking figures over the window match the run that scanned
+/// throughout to what the flow axis's start leaves after five time constants (a start at most
+/// 5° off, e⁻⁵ of it, 3 D downstream); a controller that feeds its estimates back scans from
+/// the start whatever it is asked.
+#[test]
+fn scanning_only_for_the_tracking_window_leaves_the_plant_and_the_figures() {
+    use wakesteer::closed_loop::{RunSpec, feedback_mask, run};
+    use wakesteer::controller::Case;
+    use wakesteer::figures::run_figures;
+
+    let mut study = reduced_study();
+    study.lidar.flow_time_constant_s = 20.0;
+    let from_s = wakesteer::sweep::tracking_lead_in_start_s(&study);
+    assert!(from_s > 0.0, "{from_s}");
+    let gains = PiGains {
+        kp_deg_per_m: 8.73e-2,
+        ki_deg_per_m_s: 5.25e-3,
+    };
+    let setup = wakesteer::study::prepare(&study, gains, &Quiet)
+        .unwrap()
+        .setup;
+    let mask = feedback_mask(&study).unwrap();
+    let d = study.case.farm.turbine(0).rotor_diameter_m;
+    let tolerance_m = 3.0 * d * (5f64.to_radians() * (-5f64).exp()).sin();
+    for case in [Case::Ff, Case::Ffs, Case::FfFb] {
+        let spec = |estimates_from_s| RunSpec {
+            case,
+            cross_wind_mps: CROSS_WIND_MPS,
+            snapshots: false,
+            estimate_all: false,
+            estimates_from_s,
+        };
+        let full = run(&setup, spec(0.0), &|_| {}).unwrap();
+        let late = run(&setup, spec(from_s), &|_| {}).unwrap();
+        let bits = |v: &[Vec<f64>]| -> Vec<Vec<u64>> {
+            v.iter()
+                .map(|x| x.iter().map(|y| y.to_bits()).collect())
+                .collect()
+        };
+        assert!(full.farm_power_w == late.farm_power_w, "{case:?}");
+        assert!(bits(&full.yaw_deg) == bits(&late.yaw_deg), "{case:?}");
+        if case.feedback() {
+            let same = bits(&full.wake_estimate_m) == bits(&late.wake_estimate_m);
+            assert!(same, "{case:?}");
+            continue;
+        }
+        let k = mask.iter().position(|&on| on).unwrap();
+        let before = late.time_s.iter().zip(&late.wake_estimate_m[k]);
+        assert!(
+            before
+                .filter(|(t, _)| **t <= from_s)
+                .all(|(_, e)| e.is_nan())
+        );
+        let (f, l) = (
+            run_figures(&full, &study, &mask),
+            run_figures(&late, &study, &mask),
+        );
+        for frame in [lidar_fit::Frame::Flow, lidar_fit::Frame::Reference] {
+            let (a, b) = (f.tracking(frame).unwrap(), l.tracking(frame).unwrap());
+            assert!(
+                (a.bias_m - b.bias_m).abs() <= tolerance_m
+                    && (a.rms_m - b.rms_m).abs() <= tolerance_m,
+                "{case:?} {frame:?}: {a:?} vs {b:?} (±{tolerance_m} m)"
+            );
+        }
+    }
+}

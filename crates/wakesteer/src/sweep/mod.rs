@@ -439,6 +439,21 @@ fn setups_of(c: SweepController, sources: usize) -> std::ops::Range<usize> {
     if c.feedback() { 0..sources } else { 0..1 }
 }
 
+/// Flow-axis time constants before the tracking window that the lidars of FF and FFS start
+/// scanning (their estimates feed nothing but the tracking figures): the flow frame's
+/// low-passed axis starts at its first scan's direction and has settled to e⁻⁵ (0.7 %) of
+/// that start by the window.
+pub const TRACKING_LEAD_IN_TIME_CONSTANTS: f64 = 5.0;
+
+/// When FF's and FFS's lidars start scanning in the sweep (s): the tracking window (the last
+/// `error_window_s`) less the averaging window and [`TRACKING_LEAD_IN_TIME_CONSTANTS`] flow-axis
+/// time constants, or 0. The plant is the same bits; only fits that feed nothing are saved.
+pub fn tracking_lead_in_start_s(study: &StudyConfig) -> f64 {
+    let (s, l) = (&study.simulation, &study.lidar);
+    let lead_s = l.averaging_s + TRACKING_LEAD_IN_TIME_CONSTANTS * l.flow_time_constant_s;
+    (s.end_time_s - s.error_window_s - lead_s).max(0.0)
+}
+
 /// The seeds of `--quick`: two antithetic pairs per row, every family.
 pub const QUICK_SEEDS: u64 = 4;
 
@@ -576,6 +591,7 @@ pub fn sweep(study: &StudyConfig, gains: PiGains, progress: &dyn Progress) -> Re
                 cross_wind_mps: variant.cross_wind_mps,
                 snapshots: false,
                 estimate_all: false,
+                estimates_from_s: tracking_lead_in_start_s(&setup.study),
             };
             let rec = run(&setup, spec, &|n| progress.inc(n))?;
             let metrics = RunMetrics {
