@@ -33,9 +33,15 @@
 //! Because the solve is sequential, the state before a sorted turbine depends only on the yaws
 //! of the turbines before it. [`FarmEvaluator::farm_power_w_reusing_prefix`] and
 //! [`FarmEvaluator::evaluate_reusing_prefix`] save that state and restart from it when only
-//! downstream yaws changed (the `prefix` submodule), with the same bits as a fresh solve; the
-//! brute-force search enumerates in the order that makes this pay. The other solvers re-solve
-//! in full there.
+//! downstream yaws changed (the `prefix` submodule), with the same bits as a fresh solve. The
+//! solve is also a graph of wakes between rotors: [`FarmEvaluator::farm_power_w_reusing_wakes`]
+//! and [`FarmEvaluator::evaluate_reusing_wakes`] keep it and re-solve only the turbines the
+//! changed yaws reach, again the same bits (the `reach` submodule; what Serial-Refine and the
+//! brute-force search run). The other solvers re-solve in full there.
+//!
+//! With a heterogeneous wind direction ([`FarmEvaluator::set_heterogeneous_direction`], beyond
+//! FLORIS) the sequential solve carries each wake along the field's streamline from its rotor,
+//! deficit and deflection in the wake's local frame (the `curved` submodule).
 //!
 //! The flow between the rotors (points, planes, wake centres from the flow) is sampled as
 //! FLORIS's flow-field solvers do (the `sampling`, `planes` and `cc_flow` submodules); the
@@ -51,12 +57,14 @@ mod batch;
 mod cc;
 mod cc_flow;
 mod conditions;
+mod curved;
 mod empirical_gauss;
 mod evaluate;
 mod gch_terms;
 mod model;
 mod planes;
 mod prefix;
+mod reach;
 mod sampling;
 mod sequential;
 mod setpoints;
@@ -64,6 +72,7 @@ mod turbopark;
 
 pub use batch::{evaluate, evaluate_many, farm_power_many};
 pub use conditions::SOLVE_ORDER_TOLERANCE_M;
+pub use curved::STEPS_PER_DIAMETER;
 pub use evaluate::{FarmResult, TurbineResult};
 pub use model::FarmModel;
 pub use planes::{FlowPlane, HorizontalPlane, PlaneBounds, PlaneNormal};
@@ -99,6 +108,8 @@ pub struct FarmEvaluator {
     flow: sampling::FlowSources,
     /// Checkpoints of the solve for the `*_reusing_prefix` methods.
     checkpoints: prefix::Checkpoints,
+    /// The wakes between the rotors for the `*_reusing_wakes` methods (empty until used).
+    links: reach::WakeLinks,
     /// Power set-points and AWC settings beside yaw (`setpoints`).
     extra: setpoints::ExtraSetpoints,
     /// The empirical Gauss solver's FLORIS `mixing_factor`, n×n: entry `j·n + i` is sorted
@@ -108,6 +119,8 @@ pub struct FarmEvaluator {
     cc: cc::CcState,
     /// `turbopark_solver`'s reaches and widths (empty for the other models).
     turbopark: turbopark::TurboparkState,
+    /// A heterogeneous wind direction and the wakes' centrelines in it (`curved`).
+    curved: curved::CurvedWakes,
 }
 
 /// The solve's values per sorted turbine (index i) and per rotor point (index `i·n² + q`).
@@ -253,6 +266,7 @@ impl FarmEvaluator {
             state: SolveState::new(n, np),
             scratch: Scratch::new(model),
             checkpoints: prefix::Checkpoints::new(n, 2 * np + gch.checkpoint_floats()),
+            links: reach::WakeLinks::default(),
             gch,
             flow: sampling::FlowSources::new(model, n),
             extra: setpoints::ExtraSetpoints::new(
@@ -264,6 +278,7 @@ impl FarmEvaluator {
             mixing_factor: vec![0.0; if model.is_empirical_gauss() { n * n } else { 0 }],
             cc: cc::CcState::new(model, n, np),
             turbopark: turbopark::TurboparkState::new(model, n, np),
+            curved: curved::CurvedWakes::default(),
         })
     }
 
