@@ -53,6 +53,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 cross_wind_mps: 0.0,
                 snapshots: false,
                 estimate_all: false,
+                estimates_from_s: 0.0,
             };
             let rec = run(&setup, spec, &|_| {}).expect("run");
             let (mut sum, mut sum_sq, mut count) = (0.0, 0.0, 0usize);

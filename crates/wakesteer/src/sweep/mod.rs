@@ -285,20 +285,9 @@ struct Plant {
 struct PlantSpec {
     study: StudyConfig,
     sources: &'static [Setpoints],
-    departure: Departure,
-}
-
-/// How a plant departs from the study: what it shares with the study's.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Departure {
-    /// None (the study itself) or only in what the sensors see (vane bias, lost scans): the
-    /// study's feedforward and oracle.
-    Sensors,
-    /// In its wakes (deflection, expansion): the study's feedforward (the model's), its own
-    /// oracle (the plant's true model).
-    Wakes,
-    /// In its inflow (wind speed, turbulence intensity): its own feedforward and oracle.
-    Inflow,
+    /// Whether the feedforward is solved for this plant's own inflow (`conditions`) rather
+    /// than the study's (the model's, whatever the plant's wakes and sensors do).
+    own_feedforward: bool,
 }
 
 /// One parameter set of a family: its plant and the disturbance its runs add.
@@ -318,14 +307,14 @@ fn plan(study: &StudyConfig) -> (Vec<PlantSpec>, Vec<Variant>) {
     let mut plants = vec![PlantSpec {
         study: study.clone(),
         sources: OPEN_LOOP,
-        departure: Departure::Sensors,
+        own_feedforward: false,
     }];
     let mut variants = Vec::new();
-    let mut own_plant = |scenario, study: StudyConfig, sources, departure| {
+    let mut own_plant = |scenario, study: StudyConfig, sources, own_feedforward| {
         plants.push(PlantSpec {
             study,
             sources,
-            departure,
+            own_feedforward,
         });
         Variant {
             scenario,
@@ -364,25 +353,25 @@ fn plan(study: &StudyConfig) -> (Vec<PlantSpec>, Vec<Variant>) {
             Scenario::Mismatch => {
                 for &v in &cfg.deflection_scales {
                     let s = with(&|s| s.plant.deflection_scale = v);
-                    variants.push(own_plant(scenario, s, BOTH_SOURCES, Departure::Wakes));
+                    variants.push(own_plant(scenario, s, BOTH_SOURCES, false));
                 }
             }
             Scenario::RecoveryMismatch => {
                 for &v in &cfg.expansion_scales {
                     let s = with(&|s| s.plant.expansion_scale = v);
-                    variants.push(own_plant(scenario, s, BOTH_SOURCES, Departure::Wakes));
+                    variants.push(own_plant(scenario, s, BOTH_SOURCES, false));
                 }
             }
             Scenario::VaneBias => {
                 for &v in &cfg.vane_biases_deg {
                     let s = with(&|s| s.plant.vane_bias_deg = v);
-                    variants.push(own_plant(scenario, s, OPEN_LOOP, Departure::Sensors));
+                    variants.push(own_plant(scenario, s, OPEN_LOOP, false));
                 }
             }
             Scenario::LidarDropout => {
                 for &v in &cfg.dropout_probabilities {
                     let s = with(&|s| s.lidar.scan_dropout_probability = v);
-                    variants.push(own_plant(scenario, s, OPEN_LOOP, Departure::Sensors));
+                    variants.push(own_plant(scenario, s, OPEN_LOOP, false));
                 }
             }
             Scenario::Conditions => {
@@ -396,7 +385,7 @@ fn plan(study: &StudyConfig) -> (Vec<PlantSpec>, Vec<Variant>) {
                             flow.turbulence_intensity = v;
                         }
                     });
-                    variants.push(own_plant(scenario, s, OPEN_LOOP, Departure::Inflow));
+                    variants.push(own_plant(scenario, s, OPEN_LOOP, true));
                 }
             }
         }
@@ -491,20 +480,10 @@ pub fn sweep(study: &StudyConfig, gains: PiGains, progress: &dyn Progress) -> Re
     let quiet = study::Quiet;
     let (specs, variants) = plan(study);
     let controllers = controllers(study);
-    let oracle = controllers.contains(&SweepController::Oracle);
-    let oracle_table = |s: &StudyConfig| -> Result<Option<farm_controller::YawTable>> {
-        oracle
-            .then(|| crate::oracle::controller_table(s, &|_, _| {}))
-            .transpose()
-    };
     // The study's feedforward (optimum and table) is the model's, the same for every plant
-    // but those of other inflow conditions, and its oracle every plant's whose wakes and
-    // inflow are the study's: each solved once.
-    let (base_ff, base_oracle) = rayon::join(
-        || study::feedforward_solve(study, &quiet),
-        || oracle_table(study),
-    );
-    let (base_ff, base_oracle) = (base_ff?, base_oracle?);
+    // but those of other inflow conditions: solve it once. (Each plant's set-up holds the
+    // oracle's table on its own true model, `study::prepare_with`.)
+    let base_ff = study::feedforward_solve(study, &quiet)?;
     progress.stage(
         &format!("sweep: {} plants (open-loop set-points)", specs.len()),
         specs.len() as u64,
@@ -513,20 +492,15 @@ pub fn sweep(study: &StudyConfig, gains: PiGains, progress: &dyn Progress) -> Re
         .par_iter()
         .map(|spec| {
             let own;
-            let (optimum, floris_table) = if spec.departure == Departure::Inflow {
+            let (optimum, floris_table) = if spec.own_feedforward {
                 own = study::feedforward_solve(&spec.study, &quiet)?;
                 (&own.0, &own.1)
             } else {
                 (&base_ff.0, &base_ff.1)
             };
-            let mut open_loop =
+            let open_loop =
                 study::prepare_with(&spec.study, gains, optimum.clone(), floris_table, &quiet)?
                     .setup;
-            open_loop.oracle_table = if spec.departure == Departure::Sensors {
-                base_oracle.clone()
-            } else {
-                oracle_table(&spec.study)?
-            };
             let mut setups = Vec::new();
             for &source in spec.sources {
                 let setup = match source {
