@@ -22,7 +22,8 @@
 //!   loop's sensor supervision; [`soak`]: the closed-loop fault soak.
 //! - [`study`]: the whole study, energies and the summary; [`design`]: identification and
 //!   synthesis; [`gains`]: the gains file's schema and its one reader; [`sweep`]: when FF and
-//!   FB pay; [`tasks`]: the tasks with their files and reports; [`report`]: CSV/PNG;
+//!   FB pay, in the scenario families of [`scenario`]; [`tasks`]: the tasks with their files
+//!   and reports; [`report`]: CSV/PNG;
 //!   [`limits`]: the study's counts, checked before anything is allocated.
 //!
 //! ```
@@ -63,6 +64,7 @@ pub mod gains;
 pub mod limits;
 pub mod oracle;
 pub mod report;
+pub mod scenario;
 pub mod soak;
 pub mod study;
 pub mod sweep;
