@@ -43,6 +43,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         cross_wind_mps: 0.0,
         snapshots: false,
         estimate_all: false,
+        estimates_from_s: 0.0,
     };
     let rec = run(&setup, spec, &|_| {})?;
     for u in &rec.adaptive_updates {
