@@ -266,18 +266,30 @@ fn rosco_discon_gets_the_feedforward_for_the_measured_direction() {
     let floris = wakesteer::feedforward::table(&study, &|_, _| {}).unwrap();
     let table = YawTable::from_json_str(&floris.to_json_string().unwrap()).unwrap();
     let c = &study.controller;
-    let offsets_for = |direction_deg: f64| {
+    // The server's lookup: never across a branch switch, held `branch_hysteresis_deg` past it
+    // (farm-controller's `interpolate_on_branch_into`; `state` None = a fresh lookup).
+    let hysteresis_deg = c.branch_hysteresis_deg.unwrap_or(1.0);
+    let offsets_on_branch = |direction_deg: f64, state: &mut farm_controller::BranchState| {
         let (mut yaw, mut wake) = (vec![0.0; n], vec![0.0; n]);
         let conditions = Conditions {
             wind_direction_deg: direction_deg,
             wind_speed_mps: 8.0,
             turbulence_intensity: study.flow().turbulence_intensity,
         };
-        table.interpolate_into(&conditions, Default::default(), &mut yaw, &mut wake);
+        table.interpolate_on_branch_into(
+            &conditions,
+            Default::default(),
+            hysteresis_deg,
+            state,
+            &mut yaw,
+            &mut wake,
+        );
         yaw.iter()
             .map(|y| -y.clamp(c.yaw_min_deg, c.yaw_max_deg))
             .collect::<Vec<_>>()
     };
+    let offsets_for =
+        |direction_deg: f64| offsets_on_branch(direction_deg, &mut Default::default());
     let (before, after) = (offsets_for(WIND_BEFORE_DEG), offsets_for(WIND_AFTER_DEG));
     eprintln!("feedforward offsets: {before:?} deg at 270 deg, {after:?} deg at 274 deg");
     assert!(
@@ -302,12 +314,14 @@ fn rosco_discon_gets_the_feedforward_for_the_measured_direction() {
             r.iter().map(|v| v.parse().unwrap_or(f64::NAN)).collect()
         })
         .collect();
+    let mut states = vec![farm_controller::BranchState::default(); n];
     for r in &rows {
         // The feedforward the reply carries is the table's for the direction it was scheduled
-        // on, one update (1 s) late.
+        // on, one update (1 s) late, on the branch the lookup holds.
         if r[c_time] >= 1.0 && r[c_time] < END_S {
             assert!((r[c_cmd] - (r[c_time] - 1.0)).abs() < 1e-6, "{r:?}");
-            let want = offsets_for(r[c_sched])[r[c_id] as usize - 1];
+            let k = r[c_id] as usize - 1;
+            let want = offsets_on_branch(r[c_sched], &mut states[k])[k];
             assert!((r[c_offset] - want).abs() < 1e-6, "{r:?} vs {want}");
         }
     }
