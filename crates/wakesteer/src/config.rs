@@ -297,6 +297,31 @@ pub enum FeedbackTurbines {
     Waking,
 }
 
+/// What the study's nacelles are steered against (`[controller] yaw_reference`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum YawReference {
+    /// The paper's (default): a turbine that is not steered holds its nacelle in the ground
+    /// frame ("no yaw actuation"), and the fixed feedforward's yaw is against the study's mean
+    /// wind direction. Neither sees a vane.
+    #[default]
+    Ground,
+    /// As on a turbine (what `wakesteer serve` always does): a turbine that is not steered is
+    /// aligned with its own low-passed vane direction, and the fixed feedforward's yaw is
+    /// relative to it, so a biased vane or a drifting direction reaches BL and FF too.
+    Vane,
+}
+
+impl YawReference {
+    /// The name in study files and the sweep's rows.
+    pub const fn key(self) -> &'static str {
+        match self {
+            Self::Ground => "ground",
+            Self::Vane => "vane",
+        }
+    }
+}
+
 /// The farm controller (`[controller]`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -332,6 +357,10 @@ pub struct ControllerSection {
     /// while the back column reads the old direction for minutes, and a 3° check rejected
     /// the vanes that were right). The fault soak, which has no such front, turns it on.
     pub direction_outlier_deg: Option<f64>,
+    /// What the nacelles are steered against in the study's simulator: `ground` (default, the
+    /// paper's) or `vane` (as on a turbine; the sweep's `vane_bias` and `direction_drift`
+    /// families; configs/3x3.toml says what each does).
+    pub yaw_reference: YawReference,
 }
 
 impl Default for ControllerSection {
@@ -347,6 +376,7 @@ impl Default for ControllerSection {
             branch_hysteresis_deg: Some(1.0),
             feedback_turbines: FeedbackTurbines::default(),
             direction_outlier_deg: None,
+            yaw_reference: YawReference::Ground,
         }
     }
 }

@@ -15,7 +15,7 @@ use farm_controller::{
     FeedbackConfig, FeedforwardConfig, Mode, PiGains, YawTable,
 };
 
-use crate::config::StudyConfig;
+use crate::config::{StudyConfig, YawReference};
 use crate::error::{Result, StudyError};
 
 /// The control cases.
@@ -175,10 +175,11 @@ impl serde::Serialize for Case {
 /// fixed feedforward's yaw is measured from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Host {
-    /// The study's simulator: a turbine that is not steered holds its nacelle where it is (the
-    /// paper's "no yaw actuation", [`Baseline::Held`]), and the fixed feedforward's yaw is
-    /// against the study's mean wind direction (the paper's FF: nacelles fixed in the ground
-    /// frame).
+    /// The study's simulator, as `[controller] yaw_reference` says: by default (`ground`) a
+    /// turbine that is not steered holds its nacelle where it is (the paper's "no yaw
+    /// actuation", [`Baseline::Held`]), and the fixed feedforward's yaw is against the study's
+    /// mean wind direction (the paper's FF: nacelles fixed in the ground frame); with `vane`,
+    /// as [`Host::Rosco`].
     Simulator,
     /// ROSCO turbines (`wakesteer serve`): a turbine that is not steered is aligned by ROSCO's
     /// own yaw control ([`Baseline::Greedy`]), and the fixed feedforward's yaw is relative to
@@ -263,6 +264,10 @@ pub fn controller_config(
     inputs: Inputs<'_>,
 ) -> Result<ControllerConfig> {
     let spec = case.spec();
+    let vane_referenced = match host {
+        Host::Simulator => study.controller.yaw_reference == YawReference::Vane,
+        Host::Rosco => true,
+    };
     let feedforward = match spec.feedforward {
         FeedforwardSource::None => None,
         FeedforwardSource::Fixed => {
@@ -272,10 +277,7 @@ pub fn controller_config(
             Some(FeedforwardConfig::Fixed {
                 yaw_deg: fixed.yaw_deg.clone(),
                 wake_centre_m: fixed.wake_centre_m.clone(),
-                wind_direction_deg: match host {
-                    Host::Simulator => Some(study.flow().wind_direction_deg),
-                    Host::Rosco => None,
-                },
+                wind_direction_deg: (!vane_referenced).then(|| study.flow().wind_direction_deg),
             })
         }
         FeedforwardSource::Table => {
@@ -318,9 +320,10 @@ pub fn controller_config(
         ts_s: c.ts_s,
         mode: case.mode(),
         turbine_names: turbine_names(study.case.farm.len()),
-        baseline: match host {
-            Host::Simulator => Baseline::Held,
-            Host::Rosco => Baseline::Greedy,
+        baseline: if vane_referenced {
+            Baseline::Greedy
+        } else {
+            Baseline::Held
         },
         disabled_turbines: Vec::new(),
         feedforward,
@@ -476,6 +479,12 @@ mod tests {
         };
         assert_eq!(reference(&sim), Some(270.0));
         assert_eq!(reference(&rosco), None);
+        // `[controller] yaw_reference = "vane"` makes the simulator's turbines as ROSCO's.
+        let mut vane_study = study.clone();
+        vane_study.controller.yaw_reference = YawReference::Vane;
+        let vane = controller_config(&vane_study, Case::FfFb, Host::Simulator, inputs).unwrap();
+        assert_eq!(vane.baseline, Baseline::Greedy);
+        assert_eq!(reference(&vane), None);
         assert_eq!(
             sim.feedback.as_ref().map(|f| f.dropout_timeout_s),
             Some(DROPOUT_TIMEOUT_S)

@@ -8,6 +8,7 @@
 use serde::{Deserialize, Serialize};
 use wake_dyn_sim::DirectionDrift;
 
+use crate::config::YawReference;
 use crate::error::{Result, StudyError, finite, non_negative, positive};
 
 /// A scenario family of the sweep (`[sweep] scenarios`, `--scenarios`).
@@ -60,6 +61,19 @@ impl Scenario {
     /// The family named `name`, or an error naming it and the known ones.
     pub fn from_key(name: &str) -> Result<Self> {
         from_key("scenario", name, &Self::ALL, Self::key)
+    }
+
+    /// What the family's nacelles are steered against (`[controller] yaw_reference`). The
+    /// paper's ground-fixed nacelles everywhere except where the disturbance *is* the
+    /// direction a turbine measures: a biased vane only reaches BL and FF if their nacelles
+    /// follow their vanes, as on a turbine; and under a drift of several degrees held nacelles
+    /// would lose power to misalignment that every direction-following controller "gains"
+    /// back, which is not wake steering.
+    pub const fn yaw_reference(self) -> YawReference {
+        match self {
+            Self::VaneBias | Self::DirectionDrift => YawReference::Vane,
+            _ => YawReference::Ground,
+        }
     }
 }
 

@@ -192,6 +192,35 @@ fn the_oracle_sees_the_true_direction_and_the_vane_bias_reaches_the_flow_frame()
     }
 }
 
+/// `[controller] yaw_reference = "vane"` (the sweep's `vane_bias` and `direction_drift`
+/// families): BL's nacelles follow their (biased) vanes, and FF's yaw is relative to them, so a
+/// +6° vane bias turns both 6° clockwise of the true wind — the recorded yaw, against the true
+/// 270°, is FF's less 6° — where under the default `ground` (the test above) neither moves.
+#[test]
+fn with_the_vane_reference_bl_and_ff_follow_the_biased_vane() {
+    let mut study = short_study();
+    study.plant.vane_bias_deg = 6.0;
+    study.controller.yaw_reference = wakesteer::config::YawReference::Vane;
+    let setup = setup(&study, None);
+    let runs: Vec<_> = [Case::Bl, Case::Ff]
+        .par_iter()
+        .map(|&case| run(&setup, spec(case), &|_| {}).unwrap())
+        .collect();
+    for k in 0..9 {
+        let (bl, ff) = (
+            *runs[0].yaw_deg[k].last().unwrap(),
+            *runs[1].yaw_deg[k].last().unwrap(),
+        );
+        assert!((bl + 6.0).abs() < 0.01, "BL T{}: {bl}", k + 1);
+        let ff_expected = setup.fixed.yaw_deg[k] - 6.0;
+        assert!(
+            (ff - ff_expected).abs() < 0.01,
+            "FF T{}: {ff} vs {ff_expected}",
+            k + 1
+        );
+    }
+}
+
 /// Bad plant keys name the key and the value.
 #[test]
 fn bad_plant_keys_are_refused_by_name() {

@@ -11,7 +11,7 @@ use std::time::Instant;
 
 use farm_controller::PiGains;
 use wake_dyn_sim::DirectionDrift;
-use wakesteer::config::StudyConfig;
+use wakesteer::config::{StudyConfig, YawReference};
 use wakesteer::scenario::{ConditionSpec, Scenario, SweepController};
 use wakesteer::study::Quiet;
 use wakesteer::sweep::{Row, SeedEnergy, Setpoints, sweep};
@@ -168,6 +168,16 @@ fn reduced_sweep_rows_are_complete_and_gains_are_paired_by_run() {
         ));
         assert!(close(p.turbulence_intensity, flow.turbulence_intensity));
         assert_eq!(p.drift.is_some(), s == Scenario::DirectionDrift, "{r:?}");
+        let vane = matches!(s, Scenario::VaneBias | Scenario::DirectionDrift);
+        assert_eq!(
+            p.yaw_reference,
+            if vane {
+                YawReference::Vane
+            } else {
+                YawReference::Ground
+            },
+            "{r:?}"
+        );
     }
 
     let bl_of = |r: &Row| {
@@ -335,6 +345,7 @@ fn reduced_sweep_rows_are_complete_and_gains_are_paired_by_run() {
         "wind_speed_mps",
         "turbulence_intensity",
         "drift",
+        "yaw_reference",
         "setpoints",
         "controller",
         "seeds",

@@ -34,7 +34,7 @@ use wake_dyn_sim::DirectionDrift;
 pub use self::output::{table_text, variant_label, write_outputs};
 pub use self::stats::{VarianceReduction, Verdict};
 use crate::closed_loop::{RunSpec, Setup, feedback_mask, run};
-use crate::config::StudyConfig;
+use crate::config::{StudyConfig, YawReference};
 use crate::controller::Case;
 use crate::error::{Result, StudyError};
 use crate::figures::{RunFigures, run_figures};
@@ -159,6 +159,8 @@ pub struct Params {
     pub turbulence_intensity: f64,
     /// The direction drift, if any.
     pub drift: Option<DriftRow>,
+    /// What the nacelles were steered against ([`Scenario::yaw_reference`]).
+    pub yaw_reference: YawReference,
 }
 
 impl Params {
@@ -173,6 +175,7 @@ impl Params {
             wind_speed_mps: flow.wind_speed_mps,
             turbulence_intensity: flow.turbulence_intensity,
             drift: study.disturbance.direction_drift.as_ref().map(DriftRow::of),
+            yaw_reference: study.controller.yaw_reference,
         }
     }
 }
@@ -364,7 +367,11 @@ fn plan(study: &StudyConfig) -> (Vec<PlantSpec>, Vec<Variant>) {
             }
             Scenario::VaneBias => {
                 for &v in &cfg.vane_biases_deg {
-                    let s = with(&|s| s.plant.vane_bias_deg = v);
+                    // Its open-loop set-points from an FF whose nacelles follow the vanes too.
+                    let s = with(&|s| {
+                        s.plant.vane_bias_deg = v;
+                        s.controller.yaw_reference = scenario.yaw_reference();
+                    });
                     variants.push(own_plant(scenario, s, OPEN_LOOP, false));
                 }
             }
@@ -556,6 +563,7 @@ pub fn sweep(study: &StudyConfig, gains: PiGains, progress: &dyn Progress) -> Re
             s.seed = job.seed;
             s.turbulence.antithetic = job.antithetic;
             s.disturbance.direction_drift = variant.drift;
+            s.controller.yaw_reference = variant.scenario.yaw_reference();
             let (case, frame) = job.controller.case_and_frame();
             if let Some(frame) = frame {
                 s.lidar.frame = frame;
@@ -582,6 +590,7 @@ pub fn sweep(study: &StudyConfig, gains: PiGains, progress: &dyn Progress) -> Re
         let plant = &plants[variant.plant];
         let mut run_study = plant.setups[0].1.study.clone();
         run_study.disturbance.direction_drift = variant.drift;
+        run_study.controller.yaw_reference = variant.scenario.yaw_reference();
         let params = Params::of(&run_study, variant.cross_wind_mps);
         let metrics = |controller, setup| -> Result<Vec<RunMetrics>> {
             runs.iter()
