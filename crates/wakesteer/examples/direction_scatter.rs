@@ -14,12 +14,11 @@
 //! cargo run -p wakesteer --release --example direction_scatter [-- seeds [study.toml]]
 //! ```
 
-use farm_controller::PiGains;
 use farm_controller::angle::wrap_180;
 use rayon::prelude::*;
 use wakesteer::closed_loop::{RunSpec, Setup, run};
 use wakesteer::config::StudyConfig;
-use wakesteer::controller::{Case, FixedFeedforward};
+use wakesteer::controller::Case;
 
 const STUDY: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/3x3.toml");
 
@@ -28,26 +27,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let seeds: u64 = args.next().map_or(Ok(4), |a| a.parse())?;
     let path = args.next().unwrap_or_else(|| STUDY.into());
     let study = StudyConfig::from_path(&path)?;
-    let n = study.case.farm.len();
     let per_seed: Vec<(f64, f64)> = (0..seeds)
         .into_par_iter()
         .map(|i| {
             let mut s = study.clone();
             s.seed = study.seed + i;
             s.controller.hysteresis_deg = 0.0;
-            let setup = Setup {
-                study: s,
-                fixed: FixedFeedforward {
-                    yaw_deg: vec![0.0; n],
-                    wake_centre_m: vec![0.0; n],
-                },
-                table: None,
-                gains: PiGains {
-                    kp_deg_per_m: 0.0,
-                    ki_deg_per_m_s: 0.0,
-                },
-                oracle_table: None,
-            };
+            let setup = Setup::without_feedforward(s);
             let spec = RunSpec {
                 case: Case::Bl,
                 cross_wind_mps: 0.0,

@@ -8,10 +8,9 @@
 //! ```text
 //! cargo run -p wakesteer --release --example ffa_estimates [-- h [end_s [seed]]]
 //! ```
-use farm_controller::PiGains;
 use wakesteer::closed_loop::{RunSpec, Setup, run};
 use wakesteer::config::StudyConfig;
-use wakesteer::controller::{Case, FixedFeedforward};
+use wakesteer::controller::Case;
 
 const STUDY: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/3x3.toml");
 
@@ -24,20 +23,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     study.seed = seed;
     study.simulation.end_time_s = end;
     study.feedforward.adaptive.branch_hysteresis_deg = hold;
-    let n = study.case.farm.len();
-    let setup = Setup {
-        study: study.clone(),
-        fixed: FixedFeedforward {
-            yaw_deg: vec![0.0; n],
-            wake_centre_m: vec![0.0; n],
-        },
-        table: None,
-        gains: PiGains {
-            kp_deg_per_m: 0.0,
-            ki_deg_per_m_s: 0.0,
-        },
-        oracle_table: None,
-    };
+    let setup = Setup::without_feedforward(study.clone());
     let spec = RunSpec {
         case: Case::Ffa,
         cross_wind_mps: 0.0,

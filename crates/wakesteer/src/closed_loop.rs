@@ -34,6 +34,27 @@ pub struct Setup {
     pub oracle_table: Option<YawTable>,
 }
 
+impl Setup {
+    /// A setup for the cases that bring their own set-points or none (BL, FFA): a zero fixed
+    /// feedforward, no tables, zero gains.
+    pub fn without_feedforward(study: StudyConfig) -> Self {
+        let n = study.case.farm.len();
+        Self {
+            study,
+            fixed: FixedFeedforward {
+                yaw_deg: vec![0.0; n],
+                wake_centre_m: vec![0.0; n],
+            },
+            table: None,
+            gains: PiGains {
+                kp_deg_per_m: 0.0,
+                ki_deg_per_m_s: 0.0,
+            },
+            oracle_table: None,
+        }
+    }
+}
+
 /// What one run recorded, one entry per simulator step.
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct Record {
