@@ -543,11 +543,11 @@ fn scans_that_do_not_cross_the_wind_are_a_geometry_outcome() {
 }
 
 /// A waked turbine's scan: its own wake (3 m/s deep at −35 m, σ 40 m) and, 40 m beside it, the
-/// upstream wake as one scan sees it — displaced 5 m from its time mean and narrowed from 70 to
-/// 60 m with its integral kept (meander) — combined in quadrature (FLORIS's `sosfs`).
-fn waked_scan() -> (Vec<Point3<f64>>, Vec<f64>, Vec<f64>) {
+/// upstream wake as one scan sees it — displaced 5 m from its time mean and narrowed from 70 m
+/// to `sigma_i` with its integral kept (meander) — combined in quadrature (FLORIS's `sosfs`).
+fn waked_scan_narrowed(sigma_i: f64) -> (Vec<Point3<f64>>, Vec<f64>, Vec<f64>) {
     let (u_inf, frac, mean_mu, mean_sigma) = (8.0, 0.3, -75.0, 70.0);
-    let (mu_i, sigma_i) = (mean_mu - 5.0, 60.0);
+    let mu_i = mean_mu - 5.0;
     let u = move |y: f64| {
         let own = 3.0 * (-0.5 * ((y + 35.0) / 40.0f64).powi(2)).exp();
         let up =
@@ -561,6 +561,52 @@ fn waked_scan() -> (Vec<Point3<f64>>, Vec<f64>, Vec<f64>) {
         .map(|p| frac * (-0.5 * ((p.y - mean_mu) / mean_sigma).powi(2)).exp())
         .collect();
     (points, vlos, background)
+}
+
+fn waked_scan() -> (Vec<Point3<f64>>, Vec<f64>, Vec<f64>) {
+    waked_scan_narrowed(60.0)
+}
+
+/// The width floor holds the meander the waked rows' scans see: in the 3×3 study's plant the
+/// upstream wake 10 D behind its turbine meanders by σₘ = 56 m about a mean σ of 82 m, so a scan
+/// sees it at √(82² − 56²) = 60 m, 0.73 σ (docs/lidar-fit.md). With the floor at 0.75 σ the fit
+/// cannot narrow it that far, and the deficit its too-wide, too-shallow upstream wake leaves at
+/// the peak pulls the own component toward it; the default floor (0.5 σ) admits it.
+#[test]
+fn the_upstream_wake_narrows_as_far_as_meander_takes_it() {
+    let sigma_i = 70.0 * (1.0 - (56.0f64 / 82.0).powi(2)).sqrt();
+    let (points, vlos, background) = waked_scan_narrowed(sigma_i);
+    let own_error = |min_width: f64| {
+        let mut f = Fitter::new(FitConfig {
+            gaussians: 2,
+            upstream_min_width_fraction: min_width,
+            ..FitConfig::for_rotor(D_M)
+        })
+        .unwrap();
+        let fit = f
+            .fit_los_with_background(&points, &vlos, 0.0, Some(&background))
+            .unwrap();
+        let up = fit.upstream.unwrap();
+        (fit.profile.components()[0].centre_m + 35.0, up.sigma_m)
+    };
+    let default = FitConfig::for_rotor(D_M).upstream_min_width_fraction;
+    let (error_m, sigma_m) = own_error(default);
+    let (error_floor_m, sigma_floor_m) = own_error(0.75);
+    println!(
+        "σᵢ {sigma_i:.1} m: floor {default}: own error {error_m:+.2} m (upstream σ {sigma_m:.1}); \
+         floor 0.75: {error_floor_m:+.2} m (σ {sigma_floor_m:.1})"
+    );
+    assert!(error_m.abs() < 1.0, "own centre off by {error_m:+.2} m");
+    assert!((sigma_m - sigma_i).abs() < 3.0, "upstream σ {sigma_m:.1} m");
+    // The old floor binds, and costs the own centre more than the default.
+    assert!(
+        (sigma_floor_m - 0.75 * 70.0).abs() < 1e-6,
+        "{sigma_floor_m}"
+    );
+    assert!(
+        error_floor_m.abs() > 2.0 * error_m.abs() + 0.2,
+        "{error_floor_m:+.2}"
+    );
 }
 
 #[test]
@@ -585,7 +631,7 @@ fn the_predicted_upstream_wake_keeps_the_own_centre() {
         "{up:?}"
     );
     assert!(
-        up.sigma_m < 70.0 && up.sigma_m >= 0.75 * 70.0 - 1e-9,
+        up.sigma_m < 70.0 && up.sigma_m >= 0.5 * 70.0 - 1e-9,
         "{up:?}"
     );
     // Without the prediction the two free components share the deficit: the one nearest the

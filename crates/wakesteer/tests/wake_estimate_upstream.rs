@@ -5,7 +5,9 @@
 //! minus the simulator's truth over 900–1800 s, |mean over the 8 runs| ≤ 1.5 m on every turbine
 //! with a lidar. The standard error is over the 4 pair means (docs/validation.md, "The upstream
 //! wake in the scan"). `WAKE_BIAS_PAIRS=n` runs seeds 1–n instead (the convergence check there);
-//! `--nocapture` prints each run.
+//! `--nocapture` prints each run. With the upstream wake's width floor at 0.75 σ row 2 read
+//! −1.77/−2.62/−1.58 m (±0.29/0.68/0.47); at 0.5 σ, the narrowing the plant's meander really
+//! gives (lidar-fit's default), −0.30/−1.28/−0.16 m (±0.25/0.69/0.42).
 
 use floris_core::{FarmEvaluator, FarmResult};
 use lidar_fit::Frame;
@@ -67,7 +69,6 @@ fn run(study: &StudyConfig, yaw_deg: &[f64], expected_m: &[f64], seed: u64, anti
 }
 
 #[test]
-#[ignore = "issue 24 item 2 unfinished: row 2 reads -1.77/-2.62/-1.58 m ± 0.29/0.68/0.47 (criterion 1.5 m)"]
 fn every_rows_estimate_is_unbiased_at_the_feedforward_yaw() {
     let pairs: u64 = std::env::var("WAKE_BIAS_PAIRS").map_or(PAIRS, |s| s.parse().unwrap());
     let mut study = StudyConfig::from_path(STUDY).unwrap();

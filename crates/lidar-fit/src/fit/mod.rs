@@ -90,7 +90,10 @@ pub struct FitConfig {
     pub upstream_shift_fraction: f64,
     /// With a background: the narrowest the upstream wake may be, as a fraction of its
     /// predicted width, in (0, 1] (a meandering wake is narrower than its time mean, with the
-    /// same integral; 1 keeps the predicted width).
+    /// same integral; 1 keeps the predicted width). Default 0.5: under a meander of standard
+    /// deviation σₘ a scan sees the width σ √(1 − (σₘ/σ)²), which a wake 10–17 D downstream
+    /// takes to 0.6–0.75 σ (docs/lidar-fit.md); 0.5 is where the meandering frame of
+    /// wake-dyn-sim stops narrowing (σₘ ≥ 0.87 σ).
     #[serde(default = "default_upstream_min_width_fraction")]
     pub upstream_min_width_fraction: f64,
 }
@@ -100,7 +103,7 @@ fn default_upstream_shift_fraction() -> f64 {
 }
 
 fn default_upstream_min_width_fraction() -> f64 {
-    0.75
+    0.5
 }
 
 impl FitConfig {
