@@ -430,6 +430,9 @@ pub fn run_observed(
                     flow.turbulence_intensity,
                 );
                 rec.adaptive_updates.extend(updated);
+                // The model's background at the direction the wakes travel, the offset in use.
+                estimator
+                    .set_direction_offset_deg(a.last_update().map_or(0.0, |u| u.offset_deg))?;
                 if let (Some(_), Some(yaw)) = (updated, a.yaw_deg()) {
                     // Without a feedback the set-points are not used; a turbine whose
                     // prediction failed keeps the controller's check (finite) with 0.

@@ -39,6 +39,9 @@ pub struct WakeEstimator {
     turbines: Vec<CentreEstimator>,
     /// Per turbine; none in a farm of one.
     background: Vec<Option<Background>>,
+    /// The offset of the reference direction from the direction the wakes travel (deg;
+    /// [`WakeEstimator::set_direction_offset_deg`]).
+    direction_offset_deg: f64,
 }
 
 /// The model's time-mean deficit of the *other* turbines' wakes at one turbine's focus points,
@@ -169,6 +172,7 @@ impl WakeEstimator {
         Ok(Self {
             turbines,
             background,
+            direction_offset_deg: 0.0,
         })
     }
 
@@ -177,6 +181,24 @@ impl WakeEstimator {
     pub fn without_background(mut self) -> Self {
         self.background.iter_mut().for_each(|b| *b = None);
         self
+    }
+
+    /// The estimated offset (deg) of the reference direction the caller passes from the
+    /// direction the wakes really travel, `true = reference − offset` (the adaptive
+    /// feedforward's offset estimate, `crate::adaptive`; > 0 when the vanes read clockwise of
+    /// the true): the model's background is predicted at the true direction, so that a vane
+    /// bias does not put the upstream wakes where the biased vane says. 0 until set. The
+    /// estimate's frame is still the reference direction's.
+    pub fn set_direction_offset_deg(&mut self, offset_deg: f64) -> Result<()> {
+        if !offset_deg.is_finite() {
+            return Err(crate::error::StudyError::InvalidValue {
+                field: "wake estimator direction offset (deg)".into(),
+                value: offset_deg,
+                expected: "finite",
+            });
+        }
+        self.direction_offset_deg = offset_deg;
+        Ok(())
     }
 
     /// Fits turbine `k`'s scan if it is fresh ([`lidar_fit::CentreEstimator::update`]).
@@ -220,7 +242,11 @@ impl WakeEstimator {
         };
         let turbine = &measurements.turbines[k];
         let background = match &mut self.background[k] {
-            Some(b) => b.at(measurements, lidar, reference_direction_deg)?,
+            Some(b) => b.at(
+                measurements,
+                lidar,
+                reference_direction_deg - self.direction_offset_deg,
+            )?,
             None => None,
         };
         let scan = Scan {

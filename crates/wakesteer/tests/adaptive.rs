@@ -88,6 +88,24 @@ fn ffa_identifies_a_vane_bias_and_steers_for_the_true_direction() {
     assert!(ffa_gain > ff - 1.0, "FF {ff} %, FFA {ffa_gain} %");
 }
 
+/// With the model's upstream wakes in the fit (`[lidar] upstream_background`) the background
+/// is predicted at the direction the wakes travel, the measured one less the offset in use
+/// (`WakeEstimator::set_direction_offset_deg`), so the vane bias does not pull the estimates
+/// toward where the biased vane puts the upstream wakes: the +6° offset stays within 4 of its
+/// standard deviations (measured 5.70 ± 0.13°, gain 0.903 ± 0.053; predicted at the measured
+/// direction 5.24 ± 0.13°, 5.7 σ off, gain 0.874).
+#[test]
+fn ffa_with_the_upstream_background_still_identifies_a_vane_bias() {
+    let mut study = short_study(2400.0);
+    study.plant.vane_bias_deg = 6.0;
+    study.lidar.upstream_background = true;
+    let e = run_case(&study, Case::Ffa).adaptive_estimate.unwrap();
+    println!("{e:?}");
+    assert_eq!(e.identifiability, Identifiability::Identified, "{e:?}");
+    assert!((e.offset_deg - 6.0).abs() < 4.0 * e.offset_std_deg, "{e:?}");
+    assert!((e.deflection_gain - 1.0).abs() < 4.0 * e.gain_std, "{e:?}");
+}
+
 /// A divergent estimate falls back to the model's values with a logged event: here the
 /// divergence limit on the offset is set below the 6° bias the estimator finds.
 #[test]
