@@ -254,12 +254,13 @@ pub struct LidarSection {
     /// see the turbulence of a single second, the plant is hundreds of seconds slow.
     pub averaging_s: f64,
     /// Give each scan's fit the model's prediction of the *other* turbines' wakes as its
-    /// background (lidar-fit's `fit_los_with_background`; default false). It halves row 2's
-    /// estimate bias with the vanes right (docs/validation.md), but the prediction is made at
-    /// the controller's reference direction: under a vane bias it puts the upstream wakes where
-    /// the biased vane says and pulls the estimates toward it (laminar, +6° bias: the adaptive
-    /// feedforward's offset estimate 5.24 ± 0.13° instead of 6°), so it is off until the
-    /// prediction follows the estimated true direction.
+    /// background (lidar-fit's `fit_los_with_background`; default false). It removes row 2's
+    /// estimate bias with the vanes right (−1.7…−2.6 m → −0.3…−1.3 m, docs/validation.md "The
+    /// upstream wake in the scan"). The prediction is made at the controller's reference
+    /// direction less the adaptive feedforward's offset in use; FF and FFS have no offset
+    /// estimate, so under a vane bias it puts the upstream wakes where the biased vane says,
+    /// and even under FFA it pulls the offset estimate 0.3° short (laminar, +6°: 5.70 ± 0.13°;
+    /// 6.01 off). Off by default until that pull is understood and the sweep is measured with it.
     pub upstream_background: bool,
 }
 
