@@ -32,10 +32,11 @@
 //! solve restarts from the prefix instead (`prefix`); so do the other solvers (`cc`,
 //! `turbopark`, `empirical_gauss`, whose mixing couples every rotor to every source upstream).
 
-use super::sequential::{combine_fractions, raise_point_ti};
+use super::sequential::raise_point_ti;
 use super::{FarmEvaluator, FarmResult};
 use crate::error::Result;
 use crate::flow::FlowConditions;
+use crate::wake::combination::{Combination, CombinationModel, fls::Fls, max::Max, sosfs::Sosfs};
 use crate::wake::velocity::SolverKind;
 
 /// The wakes between the rotors of the last solve on this path (module documentation).
@@ -247,15 +248,13 @@ impl FarmEvaluator {
                 links.wake_mps.fill(0.0);
                 links.ti.fill(ambient);
                 let u0 = &self.inflow.u_initial_mps[row.clone()];
-                links.u_mps.copy_from_slice(u0);
+                combine_list(combination, &links.fractions[i], u0, &mut links.wake_mps);
+                // The speed the solve leaves after the last source (it sets it from the
+                // deficit after each).
+                for ((u, &u0), &w) in links.u_mps.iter_mut().zip(u0).zip(&links.wake_mps) {
+                    *u = u0 - w;
+                }
                 for (s, &source) in links.sources[i].iter().enumerate() {
-                    combine_fractions(
-                        combination,
-                        &links.fractions[i][s * np..(s + 1) * np],
-                        u0,
-                        &mut links.wake_mps,
-                        &mut links.u_mps,
-                    );
                     let raised = links.raised_ti[i][s];
                     if !raised.is_nan() {
                         raise_point_ti(
@@ -331,5 +330,30 @@ impl FarmEvaluator {
         self.average_ti_from(first.min(n));
         self.report_ti_dependent_points(first.min(n), cond.air_density_kg_m3);
         self.state.solved = true;
+    }
+}
+
+/// Combines a rotor's list of wakes, `fractions` (`u0_mps.len()` per source, in source order)
+/// × the free stream `u0_mps`, into its deficits `wake_mps` (zero on entry): the sums
+/// [`super::sequential::combine_fractions`] forms, in the same order and so to the same bits,
+/// without its overlap count (a rebuild needs none) and with the model picked once, so that
+/// the per-point loop vectorises (the `sosfs` square roots dominate a rebuild).
+fn combine_list(
+    combination: CombinationModel,
+    fractions: &[f64],
+    u0_mps: &[f64],
+    wake_mps: &mut [f64],
+) {
+    fn each<C: Combination>(c: C, fractions: &[f64], u0_mps: &[f64], wake_mps: &mut [f64]) {
+        for source in fractions.chunks_exact(u0_mps.len()) {
+            for ((w, &f), &u0) in wake_mps.iter_mut().zip(source).zip(u0_mps) {
+                *w = c.combine(*w, f * u0);
+            }
+        }
+    }
+    match combination {
+        CombinationModel::Sosfs => each(Sosfs, fractions, u0_mps, wake_mps),
+        CombinationModel::Fls => each(Fls, fractions, u0_mps, wake_mps),
+        CombinationModel::Max => each(Max, fractions, u0_mps, wake_mps),
     }
 }

@@ -225,9 +225,12 @@ impl FarmEvaluator {
         {
             return false;
         }
-        // One cross-section per distinct source TI (one when the TI is uniform).
+        // The same cheap test at this distance's own deflection, before building any
+        // cross-section (its divisions and root are most of a skipped rotor's cost). It is
+        // asked at a tolerance 1e-9 tighter, so that rounding at the boundary can never make
+        // it skip a rotor the exact test below would keep.
         let follows_deflection = wake.velocity.follows_deflection();
-        let mut reachable = false;
+        let mut all_negligible = true;
         for q in 0..n_prep {
             let delta = if follows_deflection {
                 self.model.lateral_deflection_m(&self.scratch.prep_d[q], dx)
@@ -235,6 +238,22 @@ impl FarmEvaluator {
                 0.0
             };
             self.scratch.delta_m[q] = delta;
+            let nearest =
+                ((self.layout.y_m[j] - y_i - delta).abs() - self.layout.half_width_m[j]).max(0.0);
+            all_negligible &= wake.velocity.negligible_at(
+                &self.scratch.prep_v[q],
+                dx,
+                nearest,
+                LN_INV_SKIP_TOLERANCE * (1.0 + 1e-9),
+            );
+        }
+        if all_negligible {
+            return false;
+        }
+        // One cross-section per distinct source TI (one when the TI is uniform).
+        let mut reachable = false;
+        for q in 0..n_prep {
+            let delta = self.scratch.delta_m[q];
             self.scratch.slices[q] = wake.velocity.slice(&self.scratch.prep_v[q], dx);
             let Some(slice) = self.scratch.slices[q] else {
                 continue;
