@@ -41,10 +41,13 @@ fn layout(n: std::ops::Range<usize>) -> impl Strategy<Value = (Vec<f64>, Vec<f64
     })
 }
 
-/// A larger farm: a grid of 3–6 × 3–7 sites 4–8 D apart, each turbine moved up to 1 D either
-/// way and about one site in five left empty, so that some wakes reach only part of it.
-fn sparse_grid() -> impl Strategy<Value = (Vec<f64>, Vec<f64>)> {
-    (3..7usize, 3..8usize, 4.0..8.0f64, 4.0..8.0f64).prop_flat_map(|(rows, cols, sx, sy)| {
+/// A larger farm: a grid of `rows × cols` sites 4–8 D apart, each turbine moved up to 1 D
+/// either way and about one site in five left empty, so that some wakes reach only part of it.
+fn sparse_grid(
+    rows: std::ops::Range<usize>,
+    cols: std::ops::Range<usize>,
+) -> impl Strategy<Value = (Vec<f64>, Vec<f64>)> {
+    (rows, cols, 4.0..8.0f64, 4.0..8.0f64).prop_flat_map(|(rows, cols, sx, sy)| {
         let site = (0.0..1.0f64, -D..D, -D..D);
         proptest::collection::vec(site, rows * cols).prop_map(move |sites| {
             let (mut xs, mut ys) = (Vec::new(), Vec::new());
@@ -309,12 +312,17 @@ proptest! {
 
     /// Every solve that re-solves only what the changed yaws reach equals a fresh solve bit
     /// for bit, on farms as above and on larger, sparser ones where some wakes reach only part
-    /// of the farm, with and without a heterogeneous inflow (and under GCH's transverse
+    /// of the farm (up to 144 turbines: several of the blocks of 32 sorted rotors in which the
+    /// solve looks for the rotors a wake may reach), with and without a heterogeneous inflow (and under GCH's transverse
     /// velocities and a heterogeneous wind direction, where it restarts from the prefix or
     /// solves afresh).
     #[test]
     fn reused_wakes_equal_fresh_solves(
-        ((xs, ys), wd, start_yaw, steps) in prop_oneof![layout(2..9), sparse_grid()]
+        ((xs, ys), wd, start_yaw, steps) in prop_oneof![
+            3 => layout(2..9),
+            2 => sparse_grid(3..7, 3..8),
+            1 => sparse_grid(8..13, 8..13),
+        ]
             .prop_flat_map(|l| {
                 let n = l.0.len();
                 (Just(l), 0.0..360.0f64, proptest::collection::vec(-35.0..35.0f64, n), steps(n))
@@ -381,7 +389,7 @@ proptest! {
     /// directions and models.
     #[test]
     fn serial_refine_equals_naive(
-        (xs, ys) in prop_oneof![layout(2..9), sparse_grid()],
+        (xs, ys) in prop_oneof![layout(2..9), sparse_grid(3..7, 3..8)],
         wd in 0.0..360.0f64,
         model in 0..N_MODELS,
     ) {

@@ -32,12 +32,13 @@
 //! solve restarts from the prefix instead (`prefix`); so do the other solvers (`cc`,
 //! `turbopark`, `empirical_gauss`, whose mixing couples every rotor to every source upstream).
 
+use super::conditions::Layout;
 use super::sequential::raise_point_ti;
 use super::{FarmEvaluator, FarmResult};
 use crate::error::Result;
 use crate::flow::FlowConditions;
 use crate::wake::combination::{Combination, CombinationModel, fls::Fls, max::Max, sosfs::Sosfs};
-use crate::wake::velocity::SolverKind;
+use crate::wake::velocity::{LateralReach, SolverKind};
 
 /// The wakes between the rotors of the last solve on this path (module documentation).
 #[derive(Debug, Clone, Default)]
@@ -64,6 +65,10 @@ pub(super) struct WakeLinks {
     touched: Vec<bool>,
     /// Scratch: the rotors one wake acts on in this solve.
     new_targets: Vec<u32>,
+    /// The sorted rotors by position, to find the ones a wake may reach.
+    blocks: RotorBlocks,
+    /// Scratch: the rotors after one source that its wake may reach, ascending.
+    candidates: Vec<u32>,
     /// Scratch: one rotor's combined deficits, speeds and TI (n² each).
     wake_mps: Vec<f64>,
     u_mps: Vec<f64>,
@@ -76,8 +81,10 @@ impl WakeLinks {
         self.current = false;
     }
 
-    /// Sized for `n` turbines of `np` points, every list empty (storage kept).
-    fn clear(&mut self, n: usize, np: usize) {
+    /// Sized for `n` turbines of `np` points, every list empty (storage kept), the rotors
+    /// indexed by position.
+    fn clear(&mut self, n: usize, np: usize, layout: &Layout) {
+        self.blocks.index(layout);
         for v in [&mut self.sources, &mut self.targets] {
             v.resize_with(n, Vec::new);
             v.iter_mut().for_each(Vec::clear);
@@ -130,6 +137,91 @@ impl WakeLinks {
             self.sources[j].remove(at);
             self.fractions[j].drain(at * np..(at + 1) * np);
             self.raised_ti[j].remove(at);
+        }
+    }
+}
+
+/// The sorted rotors in blocks of [`RotorBlocks::LEN`] consecutive sorted indices (so of
+/// nearby downstream distances), each block's rotors also ordered by lateral position: a
+/// wake's candidate rotors in a block are then the few within its lateral reach at the
+/// block's farthest distance, found by two binary searches instead of a test of every rotor
+/// after the source (most of which a wake, however wide its 1e-12 tails, does not reach).
+#[derive(Debug, Clone, Default)]
+struct RotorBlocks {
+    /// Per block, its farthest downstream position (m).
+    x_max_m: Vec<f64>,
+    /// Block `b`'s sorted indices at `b·LEN..`, ordered by their lateral positions.
+    by_y: Vec<u32>,
+    /// The lateral positions in the order of `by_y` (m).
+    y_m: Vec<f64>,
+    /// The largest half-width of a rotor's points (m).
+    half_width_max_m: f64,
+}
+
+impl RotorBlocks {
+    /// Sorted indices per block.
+    const LEN: usize = 32;
+
+    /// Indexes the sorted rotors of `layout` (storage kept).
+    fn index(&mut self, layout: &Layout) {
+        let n = layout.x_m.len();
+        self.by_y.clear();
+        self.by_y.extend(0..n as u32);
+        self.x_max_m.clear();
+        for block in self.by_y.chunks_mut(Self::LEN) {
+            block.sort_unstable_by(|&a, &b| {
+                layout.y_m[a as usize].total_cmp(&layout.y_m[b as usize])
+            });
+            let xs = block.iter().map(|&j| layout.x_m[j as usize]);
+            self.x_max_m.push(xs.fold(f64::NEG_INFINITY, f64::max));
+        }
+        self.y_m.clear();
+        self.y_m
+            .extend(self.by_y.iter().map(|&j| layout.y_m[j as usize]));
+        self.half_width_max_m = layout.half_width_m.iter().copied().fold(0.0, f64::max);
+    }
+
+    /// The rotors after sorted source `i` (at `x_m`, `y_m`) whose hub lies within its wake's
+    /// lateral reach (`FarmEvaluator::turn_lateral_reach`) plus the largest half-width, each
+    /// block's bound taken at its farthest distance (the reach grows with the distance),
+    /// into `out`, ascending; every rotor after `i` when the reach is unbounded. Every rotor
+    /// left out is one the wake does not act on (`wake_on_rotor` is false there).
+    fn candidates(
+        &self,
+        i: usize,
+        x_m: f64,
+        y_m: f64,
+        reach: LateralReach,
+        deflection_bound_m: f64,
+        out: &mut Vec<u32>,
+    ) {
+        let n = self.by_y.len();
+        out.clear();
+        let bounded = reach.at_rotor_m.is_finite()
+            && reach.per_m.is_finite()
+            && reach.per_m >= 0.0
+            && deflection_bound_m.is_finite();
+        if !bounded {
+            out.extend(i as u32 + 1..n as u32);
+            return;
+        }
+        for b in (i + 1) / Self::LEN..self.x_max_m.len() {
+            // The reach is nondecreasing in the distance: its largest over the block.
+            let dx_far_m = (self.x_max_m[b] - x_m).max(0.0);
+            let half_m = (reach.at_m(dx_far_m) + deflection_bound_m + self.half_width_max_m)
+                * (1.0 + 1e-9)
+                + 1e-6;
+            let at = b * Self::LEN..((b + 1) * Self::LEN).min(n);
+            let ys = &self.y_m[at.clone()];
+            let lo = ys.partition_point(|&y| y < y_m - half_m);
+            let hi = ys.partition_point(|&y| y <= y_m + half_m);
+            let from = out.len();
+            out.extend(
+                self.by_y[at.start + lo..at.start + hi]
+                    .iter()
+                    .filter(|&&j| j as usize > i),
+            );
+            out[from..].sort_unstable();
         }
     }
 }
@@ -229,7 +321,7 @@ impl FarmEvaluator {
             links.touched.fill(false);
             first
         } else {
-            links.clear(n, np);
+            links.clear(n, np, &self.layout);
             self.reset_rows(cond);
             links.inflow_ti.copy_from_slice(&self.state.ti);
             for (i, &k) in self.layout.order.iter().enumerate() {
@@ -284,7 +376,17 @@ impl FarmEvaluator {
             self.state.ti[row.clone()].copy_from_slice(&links.inflow_ti[row]);
             links.new_targets.clear();
             if let Some(turn) = self.begin_turn(i, yaw_deg, cond) {
-                for j in i + 1..n {
+                let (reach, deflection_bound_m) = self.turn_lateral_reach(&turn);
+                links.blocks.candidates(
+                    i,
+                    self.layout.x_m[i],
+                    self.layout.y_m[i],
+                    reach,
+                    deflection_bound_m,
+                    &mut links.candidates,
+                );
+                for c in 0..links.candidates.len() {
+                    let j = links.candidates[c] as usize;
                     if !self.wake_on_rotor(&turn, j) {
                         continue;
                     }

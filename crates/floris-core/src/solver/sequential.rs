@@ -11,7 +11,7 @@ use crate::wake::combination::{Combination, CombinationModel};
 use crate::wake::deflection::Deflection;
 use crate::wake::gch;
 use crate::wake::turbulence::{self, AddedTurbulence};
-use crate::wake::velocity::VelocityDeficit;
+use crate::wake::velocity::{LateralReach, VelocityDeficit};
 
 /// `ln(1e12)`: a wake whose deficit is below 1e-12 of the free stream at every point of a
 /// rotor is skipped for that rotor. That changes speeds by < 1e-12 relative (the parity
@@ -189,6 +189,21 @@ impl FarmEvaluator {
             ambient_ti: ambient,
             src_ambient: self.source(i, ambient, ambient),
         })
+    }
+
+    /// How far sideways the wake of `turn` can act, from its hub's lateral position: the
+    /// widest reach of its prepared wakes at the skip tolerance
+    /// ([`crate::wake::velocity::VelocityDeficit::lateral_reach`]) and the bound on its
+    /// deflection over the farm. [`Self::wake_on_rotor`] is false for every rotor after it
+    /// whose hub lies farther sideways than `reach.at_m(dx) + deflection bound + the rotor's
+    /// half-width` (the reach's cross-section test holds at its nearest point).
+    pub(super) fn turn_lateral_reach(&self, turn: &Turn) -> (LateralReach, f64) {
+        let velocity = self.model.wake.velocity;
+        let reach = (0..turn.n_prep)
+            .map(|q| velocity.lateral_reach(&self.scratch.prep_v[q], LN_INV_SKIP_TOLERANCE))
+            .reduce(LateralReach::max)
+            .unwrap_or(LateralReach::UNBOUNDED);
+        (reach, turn.delta_bound_m)
     }
 
     /// Whether the wake of `turn` acts on rotor `j` (after it): if so, its deficit fractions
