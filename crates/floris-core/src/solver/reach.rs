@@ -63,6 +63,14 @@ pub(super) struct WakeLinks {
     /// Scratch per solve: turbines to shed again, rotors whose list changed.
     shed: Vec<bool>,
     touched: Vec<bool>,
+    /// Per sorted rotor: the first position in its list changed since its inflow was last
+    /// combined (`u32::MAX`: none); the entries before it still give the saved sums.
+    first_changed: Vec<u32>,
+    /// Per sorted rotor: its combined deficits and raised TI after each
+    /// [`WakeLinks::SUMS_EVERY`] entries of its list (`n²` each per saved sum), so that a
+    /// rebuild restarts after the last unchanged ones.
+    partial_wake_mps: Vec<Vec<f64>>,
+    partial_ti: Vec<Vec<f64>>,
     /// Scratch: the rotors one wake acts on in this solve.
     new_targets: Vec<u32>,
     /// The sorted rotors by position, to find the ones a wake may reach.
@@ -89,10 +97,17 @@ impl WakeLinks {
             v.resize_with(n, Vec::new);
             v.iter_mut().for_each(Vec::clear);
         }
-        for v in [&mut self.fractions, &mut self.raised_ti] {
+        for v in [
+            &mut self.fractions,
+            &mut self.raised_ti,
+            &mut self.partial_wake_mps,
+            &mut self.partial_ti,
+        ] {
             v.resize_with(n, Vec::new);
             v.iter_mut().for_each(Vec::clear);
         }
+        self.first_changed.clear();
+        self.first_changed.resize(n, u32::MAX);
         self.yaw_bits.resize(n, 0);
         self.inflow_ti.resize(n * np, 0.0);
         self.shed.resize(n, false);
@@ -118,6 +133,7 @@ impl WakeLinks {
                 if !same {
                     stored.copy_from_slice(fractions);
                     self.raised_ti[j][at] = raised_ti;
+                    self.changed_at(j, at);
                 }
                 !same
             }
@@ -126,6 +142,7 @@ impl WakeLinks {
                 let f = &mut self.fractions[j];
                 f.splice(at * np..at * np, fractions.iter().copied());
                 self.raised_ti[j].insert(at, raised_ti);
+                self.changed_at(j, at);
                 true
             }
         }
@@ -137,6 +154,84 @@ impl WakeLinks {
             self.sources[j].remove(at);
             self.fractions[j].drain(at * np..(at + 1) * np);
             self.raised_ti[j].remove(at);
+            self.changed_at(j, at);
+        }
+    }
+
+    /// Entries of a list whose sums are saved together.
+    const SUMS_EVERY: usize = 8;
+
+    /// Rotor `j`'s list changed at position `at` (entries before it kept their places).
+    fn changed_at(&mut self, j: usize, at: usize) {
+        self.first_changed[j] = self.first_changed[j].min(at as u32);
+    }
+
+    /// Rotor `j`'s inflow combined from its list into `wake_mps`, `u_mps` and `ti`, in source
+    /// order as the sequential solve adds it: from the saved sums after the entries before
+    /// its first changed one (the same operations on the same entries, so the same bits),
+    /// saving the sums anew from there. `u0_mps` and `point_y_m` are its points' free-stream
+    /// speeds and lateral positions; `source_y_m`, `source_diameter_m` per sorted turbine.
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "one rotor's inputs, borrowed apart"
+    )]
+    fn combine_inflow(
+        &mut self,
+        j: usize,
+        combination: CombinationModel,
+        ambient_ti: f64,
+        u0_mps: &[f64],
+        point_y_m: &[f64],
+        source_y_m: &[f64],
+        source_diameter_m: &[f64],
+    ) {
+        let np = u0_mps.len();
+        let every = Self::SUMS_EVERY;
+        let len = self.sources[j].len();
+        let kept = (self.first_changed[j] as usize).min(len) / every;
+        self.first_changed[j] = u32::MAX;
+        if kept == 0 {
+            self.wake_mps.fill(0.0);
+            self.ti.fill(ambient_ti);
+        } else {
+            let saved = (kept - 1) * np..kept * np;
+            self.wake_mps
+                .copy_from_slice(&self.partial_wake_mps[j][saved.clone()]);
+            self.ti.copy_from_slice(&self.partial_ti[j][saved]);
+        }
+        self.partial_wake_mps[j].resize(len / every * np, 0.0);
+        self.partial_ti[j].resize(len / every * np, 0.0);
+        for chunk in kept..len.div_ceil(every) {
+            let entries = chunk * every..((chunk + 1) * every).min(len);
+            combine_list(
+                combination,
+                &self.fractions[j][entries.start * np..entries.end * np],
+                u0_mps,
+                &mut self.wake_mps,
+            );
+            for s in entries.clone() {
+                let raised = self.raised_ti[j][s];
+                if !raised.is_nan() {
+                    let source = self.sources[j][s] as usize;
+                    raise_point_ti(
+                        &mut self.ti,
+                        point_y_m,
+                        source_y_m[source],
+                        source_diameter_m[source],
+                        raised,
+                    );
+                }
+            }
+            if entries.len() == every {
+                let saved = chunk * np..(chunk + 1) * np;
+                self.partial_wake_mps[j][saved.clone()].copy_from_slice(&self.wake_mps);
+                self.partial_ti[j][saved].copy_from_slice(&self.ti);
+            }
+        }
+        // The speed the solve leaves after the last source (it sets it from the deficit
+        // after each).
+        for ((u, &u0), &w) in self.u_mps.iter_mut().zip(u0_mps).zip(&self.wake_mps) {
+            *u = u0 - w;
         }
     }
 }
@@ -336,28 +431,15 @@ impl FarmEvaluator {
         for i in first..n {
             let row = i * np..(i + 1) * np;
             if links.touched[i] {
-                // Its inflow from its list, in source order, as the sequential solve adds it.
-                links.wake_mps.fill(0.0);
-                links.ti.fill(ambient);
-                let u0 = &self.inflow.u_initial_mps[row.clone()];
-                combine_list(combination, &links.fractions[i], u0, &mut links.wake_mps);
-                // The speed the solve leaves after the last source (it sets it from the
-                // deficit after each).
-                for ((u, &u0), &w) in links.u_mps.iter_mut().zip(u0).zip(&links.wake_mps) {
-                    *u = u0 - w;
-                }
-                for (s, &source) in links.sources[i].iter().enumerate() {
-                    let raised = links.raised_ti[i][s];
-                    if !raised.is_nan() {
-                        raise_point_ti(
-                            &mut links.ti,
-                            &self.layout.point_y_m[row.clone()],
-                            self.layout.y_m[source as usize],
-                            self.layout.diameter_m[source as usize],
-                            raised,
-                        );
-                    }
-                }
+                links.combine_inflow(
+                    i,
+                    combination,
+                    ambient,
+                    &self.inflow.u_initial_mps[row.clone()],
+                    &self.layout.point_y_m[row.clone()],
+                    &self.layout.y_m,
+                    &self.layout.diameter_m,
+                );
                 let same_bits =
                     |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
                 if !same_bits(&links.wake_mps, &self.state.wake_mps[row.clone()])
