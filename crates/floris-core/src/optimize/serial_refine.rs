@@ -22,7 +22,7 @@
 //! ([`FarmEvaluator::farm_power_w_reusing_wakes`], the same bits as a fresh solve; under GCH's
 //! transverse velocities and on the other solvers it restarts from the prefix instead). Each
 //! evaluator keeps the wakes between its rotors: the deficit fractions of every pair whose
-//! wake acts (`points + 2` floats a pair).
+//! wake acts (`points + 2` floats a pair, and `2 × points` floats of saved sums per 8 pairs).
 //!
 //! The passes run on any [`Objective`]: the farm power ([`serial_refine`]) or its expectation
 //! over an uncertain direction ([`serial_refine_expected`], FLORIS's `YawOptimizationSR` on an

@@ -12,9 +12,12 @@
 //!
 //! A new set of yaws marks the turbines whose yaw bits changed. Visiting the sorted turbines
 //! from the first marked one, a turbine whose list changed has its inflow combined again from
-//! the list; if that inflow differs in any bit from the one its wake was shed with, or its yaw
-//! changed, it sheds its wake again: onto every rotor after it, each pair compared with the
-//! stored one and the rotor's list updated where it differs. Every other turbine keeps its
+//! the list (from the sums saved after every [`WakeLinks::SUMS_EVERY`] entries, restarting
+//! after the last saved one before its first changed entry); if that inflow differs in any bit
+//! from the one its wake was shed with, or its yaw changed, it sheds its wake again: onto
+//! every rotor after it within its lateral reach ([`RotorBlocks`]; the others its wake does
+//! not act on), each pair compared with the stored one and the rotor's list updated where it
+//! differs. Every other turbine keeps its
 //! state and its wakes. The inflow of every rotor is thus combined from exactly the wakes a
 //! fresh solve would combine, in the same order, each computed from the same source state: the
 //! results are the **same bits** as a fresh solve (no tolerance beyond the solve's own skip).
