@@ -12,9 +12,12 @@
 //!
 //! A new set of yaws marks the turbines whose yaw bits changed. Visiting the sorted turbines
 //! from the first marked one, a turbine whose list changed has its inflow combined again from
-//! the list; if that inflow differs in any bit from the one its wake was shed with, or its yaw
-//! changed, it sheds its wake again: onto every rotor after it, each pair compared with the
-//! stored one and the rotor's list updated where it differs. Every other turbine keeps its
+//! the list (from the sums saved after every [`WakeLinks::SUMS_EVERY`] entries, restarting
+//! after the last saved one before its first changed entry); if that inflow differs in any bit
+//! from the one its wake was shed with, or its yaw changed, it sheds its wake again: onto
+//! every rotor after it within its lateral reach ([`RotorBlocks`]; the others its wake does
+//! not act on), each pair compared with the stored one and the rotor's list updated where it
+//! differs. Every other turbine keeps its
 //! state and its wakes. The inflow of every rotor is thus combined from exactly the wakes a
 //! fresh solve would combine, in the same order, each computed from the same source state: the
 //! results are the **same bits** as a fresh solve (no tolerance beyond the solve's own skip).
@@ -32,11 +35,13 @@
 //! solve restarts from the prefix instead (`prefix`); so do the other solvers (`cc`,
 //! `turbopark`, `empirical_gauss`, whose mixing couples every rotor to every source upstream).
 
-use super::sequential::{combine_fractions, raise_point_ti};
+use super::conditions::Layout;
+use super::sequential::raise_point_ti;
 use super::{FarmEvaluator, FarmResult};
 use crate::error::Result;
 use crate::flow::FlowConditions;
-use crate::wake::velocity::SolverKind;
+use crate::wake::combination::{Combination, CombinationModel, fls::Fls, max::Max, sosfs::Sosfs};
+use crate::wake::velocity::{LateralReach, SolverKind};
 
 /// The wakes between the rotors of the last solve on this path (module documentation).
 #[derive(Debug, Clone, Default)]
@@ -61,8 +66,20 @@ pub(super) struct WakeLinks {
     /// Scratch per solve: turbines to shed again, rotors whose list changed.
     shed: Vec<bool>,
     touched: Vec<bool>,
+    /// Per sorted rotor: the first position in its list changed since its inflow was last
+    /// combined (`u32::MAX`: none); the entries before it still give the saved sums.
+    first_changed: Vec<u32>,
+    /// Per sorted rotor: its combined deficits and raised TI after each
+    /// [`WakeLinks::SUMS_EVERY`] entries of its list (`n²` each per saved sum), so that a
+    /// rebuild restarts after the last unchanged ones.
+    partial_wake_mps: Vec<Vec<f64>>,
+    partial_ti: Vec<Vec<f64>>,
     /// Scratch: the rotors one wake acts on in this solve.
     new_targets: Vec<u32>,
+    /// The sorted rotors by position, to find the ones a wake may reach.
+    blocks: RotorBlocks,
+    /// Scratch: the rotors after one source that its wake may reach, ascending.
+    candidates: Vec<u32>,
     /// Scratch: one rotor's combined deficits, speeds and TI (n² each).
     wake_mps: Vec<f64>,
     u_mps: Vec<f64>,
@@ -75,16 +92,25 @@ impl WakeLinks {
         self.current = false;
     }
 
-    /// Sized for `n` turbines of `np` points, every list empty (storage kept).
-    fn clear(&mut self, n: usize, np: usize) {
+    /// Sized for `n` turbines of `np` points, every list empty (storage kept), the rotors
+    /// indexed by position.
+    fn clear(&mut self, n: usize, np: usize, layout: &Layout) {
+        self.blocks.index(layout);
         for v in [&mut self.sources, &mut self.targets] {
             v.resize_with(n, Vec::new);
             v.iter_mut().for_each(Vec::clear);
         }
-        for v in [&mut self.fractions, &mut self.raised_ti] {
+        for v in [
+            &mut self.fractions,
+            &mut self.raised_ti,
+            &mut self.partial_wake_mps,
+            &mut self.partial_ti,
+        ] {
             v.resize_with(n, Vec::new);
             v.iter_mut().for_each(Vec::clear);
         }
+        self.first_changed.clear();
+        self.first_changed.resize(n, u32::MAX);
         self.yaw_bits.resize(n, 0);
         self.inflow_ti.resize(n * np, 0.0);
         self.shed.resize(n, false);
@@ -110,6 +136,7 @@ impl WakeLinks {
                 if !same {
                     stored.copy_from_slice(fractions);
                     self.raised_ti[j][at] = raised_ti;
+                    self.changed_at(j, at);
                 }
                 !same
             }
@@ -118,6 +145,7 @@ impl WakeLinks {
                 let f = &mut self.fractions[j];
                 f.splice(at * np..at * np, fractions.iter().copied());
                 self.raised_ti[j].insert(at, raised_ti);
+                self.changed_at(j, at);
                 true
             }
         }
@@ -129,6 +157,169 @@ impl WakeLinks {
             self.sources[j].remove(at);
             self.fractions[j].drain(at * np..(at + 1) * np);
             self.raised_ti[j].remove(at);
+            self.changed_at(j, at);
+        }
+    }
+
+    /// Entries of a list whose sums are saved together.
+    const SUMS_EVERY: usize = 8;
+
+    /// Rotor `j`'s list changed at position `at` (entries before it kept their places).
+    fn changed_at(&mut self, j: usize, at: usize) {
+        self.first_changed[j] = self.first_changed[j].min(at as u32);
+    }
+
+    /// Rotor `j`'s inflow combined from its list into `wake_mps`, `u_mps` and `ti`, in source
+    /// order as the sequential solve adds it: from the saved sums after the entries before
+    /// its first changed one (the same operations on the same entries, so the same bits),
+    /// saving the sums anew from there. `u0_mps` and `point_y_m` are its points' free-stream
+    /// speeds and lateral positions; `source_y_m`, `source_diameter_m` per sorted turbine.
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "one rotor's inputs, borrowed apart"
+    )]
+    fn combine_inflow(
+        &mut self,
+        j: usize,
+        combination: CombinationModel,
+        ambient_ti: f64,
+        u0_mps: &[f64],
+        point_y_m: &[f64],
+        source_y_m: &[f64],
+        source_diameter_m: &[f64],
+    ) {
+        let np = u0_mps.len();
+        let every = Self::SUMS_EVERY;
+        let len = self.sources[j].len();
+        let kept = (self.first_changed[j] as usize).min(len) / every;
+        self.first_changed[j] = u32::MAX;
+        if kept == 0 {
+            self.wake_mps.fill(0.0);
+            self.ti.fill(ambient_ti);
+        } else {
+            let saved = (kept - 1) * np..kept * np;
+            self.wake_mps
+                .copy_from_slice(&self.partial_wake_mps[j][saved.clone()]);
+            self.ti.copy_from_slice(&self.partial_ti[j][saved]);
+        }
+        self.partial_wake_mps[j].resize(len / every * np, 0.0);
+        self.partial_ti[j].resize(len / every * np, 0.0);
+        for chunk in kept..len.div_ceil(every) {
+            let entries = chunk * every..((chunk + 1) * every).min(len);
+            combine_list(
+                combination,
+                &self.fractions[j][entries.start * np..entries.end * np],
+                u0_mps,
+                &mut self.wake_mps,
+            );
+            for s in entries.clone() {
+                let raised = self.raised_ti[j][s];
+                if !raised.is_nan() {
+                    let source = self.sources[j][s] as usize;
+                    raise_point_ti(
+                        &mut self.ti,
+                        point_y_m,
+                        source_y_m[source],
+                        source_diameter_m[source],
+                        raised,
+                    );
+                }
+            }
+            if entries.len() == every {
+                let saved = chunk * np..(chunk + 1) * np;
+                self.partial_wake_mps[j][saved.clone()].copy_from_slice(&self.wake_mps);
+                self.partial_ti[j][saved].copy_from_slice(&self.ti);
+            }
+        }
+        // The speed the solve leaves after the last source (it sets it from the deficit
+        // after each).
+        for ((u, &u0), &w) in self.u_mps.iter_mut().zip(u0_mps).zip(&self.wake_mps) {
+            *u = u0 - w;
+        }
+    }
+}
+
+/// The sorted rotors in blocks of [`RotorBlocks::LEN`] consecutive sorted indices (so of
+/// nearby downstream distances), each block's rotors also ordered by lateral position: a
+/// wake's candidate rotors in a block are then the few within its lateral reach at the
+/// block's farthest distance, found by two binary searches instead of a test of every rotor
+/// after the source (most of which a wake, however wide its 1e-12 tails, does not reach).
+#[derive(Debug, Clone, Default)]
+struct RotorBlocks {
+    /// Per block, its farthest downstream position (m).
+    x_max_m: Vec<f64>,
+    /// Block `b`'s sorted indices at `b·LEN..`, ordered by their lateral positions.
+    by_y: Vec<u32>,
+    /// The lateral positions in the order of `by_y` (m).
+    y_m: Vec<f64>,
+    /// The largest half-width of a rotor's points (m).
+    half_width_max_m: f64,
+}
+
+impl RotorBlocks {
+    /// Sorted indices per block.
+    const LEN: usize = 32;
+
+    /// Indexes the sorted rotors of `layout` (storage kept).
+    fn index(&mut self, layout: &Layout) {
+        let n = layout.x_m.len();
+        self.by_y.clear();
+        self.by_y.extend(0..n as u32);
+        self.x_max_m.clear();
+        for block in self.by_y.chunks_mut(Self::LEN) {
+            block.sort_unstable_by(|&a, &b| {
+                layout.y_m[a as usize].total_cmp(&layout.y_m[b as usize])
+            });
+            let xs = block.iter().map(|&j| layout.x_m[j as usize]);
+            self.x_max_m.push(xs.fold(f64::NEG_INFINITY, f64::max));
+        }
+        self.y_m.clear();
+        self.y_m
+            .extend(self.by_y.iter().map(|&j| layout.y_m[j as usize]));
+        self.half_width_max_m = layout.half_width_m.iter().copied().fold(0.0, f64::max);
+    }
+
+    /// The rotors after sorted source `i` (at `x_m`, `y_m`) whose hub lies within its wake's
+    /// lateral reach (`FarmEvaluator::turn_lateral_reach`) plus the largest half-width, each
+    /// block's bound taken at its farthest distance (the reach grows with the distance),
+    /// into `out`, ascending; every rotor after `i` when the reach is unbounded. Every rotor
+    /// left out is one the wake does not act on (`wake_on_rotor` is false there).
+    fn candidates(
+        &self,
+        i: usize,
+        x_m: f64,
+        y_m: f64,
+        reach: LateralReach,
+        deflection_bound_m: f64,
+        out: &mut Vec<u32>,
+    ) {
+        let n = self.by_y.len();
+        out.clear();
+        let bounded = reach.at_rotor_m.is_finite()
+            && reach.per_m.is_finite()
+            && reach.per_m >= 0.0
+            && deflection_bound_m.is_finite();
+        if !bounded {
+            out.extend(i as u32 + 1..n as u32);
+            return;
+        }
+        for b in (i + 1) / Self::LEN..self.x_max_m.len() {
+            // The reach is nondecreasing in the distance: its largest over the block.
+            let dx_far_m = (self.x_max_m[b] - x_m).max(0.0);
+            let half_m = (reach.at_m(dx_far_m) + deflection_bound_m + self.half_width_max_m)
+                * (1.0 + 1e-9)
+                + 1e-6;
+            let at = b * Self::LEN..((b + 1) * Self::LEN).min(n);
+            let ys = &self.y_m[at.clone()];
+            let lo = ys.partition_point(|&y| y < y_m - half_m);
+            let hi = ys.partition_point(|&y| y <= y_m + half_m);
+            let from = out.len();
+            out.extend(
+                self.by_y[at.start + lo..at.start + hi]
+                    .iter()
+                    .filter(|&&j| j as usize > i),
+            );
+            out[from..].sort_unstable();
         }
     }
 }
@@ -228,7 +419,7 @@ impl FarmEvaluator {
             links.touched.fill(false);
             first
         } else {
-            links.clear(n, np);
+            links.clear(n, np, &self.layout);
             self.reset_rows(cond);
             links.inflow_ti.copy_from_slice(&self.state.ti);
             for (i, &k) in self.layout.order.iter().enumerate() {
@@ -243,30 +434,15 @@ impl FarmEvaluator {
         for i in first..n {
             let row = i * np..(i + 1) * np;
             if links.touched[i] {
-                // Its inflow from its list, in source order, as the sequential solve adds it.
-                links.wake_mps.fill(0.0);
-                links.ti.fill(ambient);
-                let u0 = &self.inflow.u_initial_mps[row.clone()];
-                links.u_mps.copy_from_slice(u0);
-                for (s, &source) in links.sources[i].iter().enumerate() {
-                    combine_fractions(
-                        combination,
-                        &links.fractions[i][s * np..(s + 1) * np],
-                        u0,
-                        &mut links.wake_mps,
-                        &mut links.u_mps,
-                    );
-                    let raised = links.raised_ti[i][s];
-                    if !raised.is_nan() {
-                        raise_point_ti(
-                            &mut links.ti,
-                            &self.layout.point_y_m[row.clone()],
-                            self.layout.y_m[source as usize],
-                            self.layout.diameter_m[source as usize],
-                            raised,
-                        );
-                    }
-                }
+                links.combine_inflow(
+                    i,
+                    combination,
+                    ambient,
+                    &self.inflow.u_initial_mps[row.clone()],
+                    &self.layout.point_y_m[row.clone()],
+                    &self.layout.y_m,
+                    &self.layout.diameter_m,
+                );
                 let same_bits =
                     |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
                 if !same_bits(&links.wake_mps, &self.state.wake_mps[row.clone()])
@@ -285,7 +461,17 @@ impl FarmEvaluator {
             self.state.ti[row.clone()].copy_from_slice(&links.inflow_ti[row]);
             links.new_targets.clear();
             if let Some(turn) = self.begin_turn(i, yaw_deg, cond) {
-                for j in i + 1..n {
+                let (reach, deflection_bound_m) = self.turn_lateral_reach(&turn);
+                links.blocks.candidates(
+                    i,
+                    self.layout.x_m[i],
+                    self.layout.y_m[i],
+                    reach,
+                    deflection_bound_m,
+                    &mut links.candidates,
+                );
+                for c in 0..links.candidates.len() {
+                    let j = links.candidates[c] as usize;
                     if !self.wake_on_rotor(&turn, j) {
                         continue;
                     }
@@ -331,5 +517,30 @@ impl FarmEvaluator {
         self.average_ti_from(first.min(n));
         self.report_ti_dependent_points(first.min(n), cond.air_density_kg_m3);
         self.state.solved = true;
+    }
+}
+
+/// Combines a rotor's list of wakes, `fractions` (`u0_mps.len()` per source, in source order)
+/// × the free stream `u0_mps`, into its deficits `wake_mps` (zero on entry): the sums
+/// [`super::sequential::combine_fractions`] forms, in the same order and so to the same bits,
+/// without its overlap count (a rebuild needs none) and with the model picked once, so that
+/// the per-point loop vectorises (the `sosfs` square roots dominate a rebuild).
+fn combine_list(
+    combination: CombinationModel,
+    fractions: &[f64],
+    u0_mps: &[f64],
+    wake_mps: &mut [f64],
+) {
+    fn each<C: Combination>(c: C, fractions: &[f64], u0_mps: &[f64], wake_mps: &mut [f64]) {
+        for source in fractions.chunks_exact(u0_mps.len()) {
+            for ((w, &f), &u0) in wake_mps.iter_mut().zip(source).zip(u0_mps) {
+                *w = c.combine(*w, f * u0);
+            }
+        }
+    }
+    match combination {
+        CombinationModel::Sosfs => each(Sosfs, fractions, u0_mps, wake_mps),
+        CombinationModel::Fls => each(Fls, fractions, u0_mps, wake_mps),
+        CombinationModel::Max => each(Max, fractions, u0_mps, wake_mps),
     }
 }

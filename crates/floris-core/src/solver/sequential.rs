@@ -11,7 +11,7 @@ use crate::wake::combination::{Combination, CombinationModel};
 use crate::wake::deflection::Deflection;
 use crate::wake::gch;
 use crate::wake::turbulence::{self, AddedTurbulence};
-use crate::wake::velocity::VelocityDeficit;
+use crate::wake::velocity::{LateralReach, VelocityDeficit};
 
 /// `ln(1e12)`: a wake whose deficit is below 1e-12 of the free stream at every point of a
 /// rotor is skipped for that rotor. That changes speeds by < 1e-12 relative (the parity
@@ -191,6 +191,21 @@ impl FarmEvaluator {
         })
     }
 
+    /// How far sideways the wake of `turn` can act, from its hub's lateral position: the
+    /// widest reach of its prepared wakes at the skip tolerance
+    /// ([`crate::wake::velocity::VelocityDeficit::lateral_reach`]) and the bound on its
+    /// deflection over the farm. [`Self::wake_on_rotor`] is false for every rotor after it
+    /// whose hub lies farther sideways than `reach.at_m(dx) + deflection bound + the rotor's
+    /// half-width` (the reach's cross-section test holds at its nearest point).
+    pub(super) fn turn_lateral_reach(&self, turn: &Turn) -> (LateralReach, f64) {
+        let velocity = self.model.wake.velocity;
+        let reach = (0..turn.n_prep)
+            .map(|q| velocity.lateral_reach(&self.scratch.prep_v[q], LN_INV_SKIP_TOLERANCE))
+            .reduce(LateralReach::max)
+            .unwrap_or(LateralReach::UNBOUNDED);
+        (reach, turn.delta_bound_m)
+    }
+
     /// Whether the wake of `turn` acts on rotor `j` (after it): if so, its deficit fractions
     /// at the rotor's points are in `self.scratch.fractions`; if not, every deficit there is
     /// below 1e-12 of the free stream ([`LN_INV_SKIP_TOLERANCE`]) or masked by the model.
@@ -225,9 +240,12 @@ impl FarmEvaluator {
         {
             return false;
         }
-        // One cross-section per distinct source TI (one when the TI is uniform).
+        // The same cheap test at this distance's own deflection, before building any
+        // cross-section (its divisions and root are most of a skipped rotor's cost). It is
+        // asked at a tolerance 1e-9 tighter, so that rounding at the boundary can never make
+        // it skip a rotor the exact test below would keep.
         let follows_deflection = wake.velocity.follows_deflection();
-        let mut reachable = false;
+        let mut all_negligible = true;
         for q in 0..n_prep {
             let delta = if follows_deflection {
                 self.model.lateral_deflection_m(&self.scratch.prep_d[q], dx)
@@ -235,6 +253,22 @@ impl FarmEvaluator {
                 0.0
             };
             self.scratch.delta_m[q] = delta;
+            let nearest =
+                ((self.layout.y_m[j] - y_i - delta).abs() - self.layout.half_width_m[j]).max(0.0);
+            all_negligible &= wake.velocity.negligible_at(
+                &self.scratch.prep_v[q],
+                dx,
+                nearest,
+                LN_INV_SKIP_TOLERANCE * (1.0 + 1e-9),
+            );
+        }
+        if all_negligible {
+            return false;
+        }
+        // One cross-section per distinct source TI (one when the TI is uniform).
+        let mut reachable = false;
+        for q in 0..n_prep {
+            let delta = self.scratch.delta_m[q];
             self.scratch.slices[q] = wake.velocity.slice(&self.scratch.prep_v[q], dx);
             let Some(slice) = self.scratch.slices[q] else {
                 continue;
