@@ -14,7 +14,9 @@
 //! calibrate the model's direction offset and deflection gain online and the set-points are
 //! re-optimised on floris-core every `[feedforward.adaptive] update_period_s`; its events —
 //! the estimates coming into use, a divergent estimate falling back to the model's values —
-//! and kept-going errors are logged on stderr as `wakesteer serve: ffa: …`). No message stops the server (bad input gets
+//! and kept-going errors are logged on stderr as `wakesteer serve: ffa: …`), and `ffa_fb` (`ffa`
+//! plus the wake-position PI on the same estimates, holding the adapted model's wake centres of
+//! the adapted yaws in that flow frame). No message stops the server (bad input gets
 //! the default reply and a line on stderr); it stops when every turbine has sent iStatus −1,
 //! after `--timeout-s` without a message, or on SIGINT/SIGTERM, and then prints per turbine
 //! the exchanges, errors, mean generator power and last yaw offset, and the handling latency.
@@ -65,8 +67,8 @@ pub struct Args {
     /// Write every scan's estimate here (CSV; floats as they round-trip).
     #[arg(long, requires = "scans")]
     pub scan_log: Option<PathBuf>,
-    /// The controller: `bl`, `ff`, `ff_fb`, `ffs`, `ffs_fb` or `ffa` (`ff-fb`, `ffs-fb` read
-    /// the same).
+    /// The controller: `bl`, `ff`, `ff_fb`, `ffs`, `ffs_fb`, `ffa` or `ffa_fb` (`ff-fb`,
+    /// `ffs-fb`, `ffa-fb` read the same).
     #[arg(long, default_value = "ffs", value_parser = parse_case)]
     pub mode: Case,
     /// A gains file for the feedback modes [default: the study's `[controller] gains_file`].
@@ -281,9 +283,12 @@ pub fn run(args: Args) -> Result<()> {
     }
     let study = StudyConfig::from_path(&args.study)?;
     let (config, table) = controller_config(&study, args.mode, args.gains.as_deref())?;
-    let adapts = args.mode == Case::Ffa;
+    let adapts = args.mode.adapts();
     if adapts && args.scans.is_some() {
-        bail!("--mode ffa takes flow-frame wake estimates from --estimates, not --scans");
+        bail!(
+            "--mode {} takes flow-frame wake estimates from --estimates, not --scans",
+            args.mode.key()
+        );
     }
     for (flag, given) in [
         ("--estimates", args.estimates.is_some() && !adapts),
@@ -507,9 +512,12 @@ pub fn run(args: Args) -> Result<()> {
     Ok(())
 }
 
-/// The model-adaptive feedforward behind the link (`--mode ffa`): the latest estimate per
-/// turbine from `--estimates`, and after every controller step the adaptive loop's step on the
-/// link's measurements; a new set of yaws becomes the controller's fixed feedforward.
+/// The model-adaptive feedforward behind the link (`--mode ffa`, `ffa_fb`): the latest
+/// estimate per turbine from `--estimates`, and after every controller step the adaptive
+/// loop's step on the link's measurements (the nacelle directions the turbines report: with
+/// the feedback, the yaw it really has, feedforward + correction); a new set of yaws becomes
+/// the controller's fixed feedforward, its predicted wake centres (in the estimates' flow
+/// frame) the set-points the feedback holds.
 struct AdaptiveServe {
     ffa: wakesteer::adaptive::AdaptiveLoop,
     /// (time, wake centre) of each turbine's latest estimate.
@@ -584,7 +592,7 @@ impl AdaptiveServe {
             self.turbulence_intensity,
         );
         if let (Some(_), Some(yaw)) = (updated, self.ffa.yaw_deg()) {
-            // No feedback runs around it: the set-points are not used; kept finite.
+            // `ffa_fb`'s set-points, in the estimates' frame; unused by `ffa`. Kept finite.
             for (s, &p) in self.setpoint_m.iter_mut().zip(self.ffa.setpoint_m()) {
                 *s = if p.is_finite() { p } else { 0.0 };
             }

@@ -106,7 +106,9 @@ fn study_uses_the_gains_it_is_given_and_writes_its_outputs() {
     assert_eq!(stderr(&o), "", "--json is quiet");
     assert_eq!(s["kp"], seed_gains()["kp"]);
     assert_eq!(s["ki"], seed_gains()["ki"]);
-    for case in ["bl", "ff", "ff_fb", "ffs", "ffs_fb", "ffa", "oracle"] {
+    for case in [
+        "bl", "ff", "ff_fb", "ffs", "ffs_fb", "ffa", "ffa_fb", "oracle",
+    ] {
         let e = s["energy_mwh"][case].as_f64().unwrap_or(f64::NAN);
         assert!(e.is_finite() && e > 0.0, "{case}: {e}");
     }

@@ -16,6 +16,7 @@ use farm_controller::{
 };
 use floris_core::solver::FarmResult;
 use floris_core::{FarmEvaluator, FlowConditions};
+use lidar_fit::Frame;
 
 use crate::config::StudyConfig;
 use crate::error::{Result, StudyError};
@@ -430,6 +431,36 @@ impl AdaptiveLoop {
     /// The predicted wake centres of the yaws in use (m; flow frame; NaN before the first).
     pub fn setpoint_m(&self) -> &[f64] {
         &self.setpoint_m
+    }
+
+    /// Turbine `k`'s predicted wake centre in `frame` (m; NaN before the first), what a
+    /// feedback holding it compares with the lidar estimate in that frame (`ffa_fb`).
+    /// [`Frame::Flow`]: as predicted, in the flow frame whose axis is the low-passed measured
+    /// direction `flow_axis_deg` (the estimator's, the frame the offset is estimated in).
+    /// [`Frame::Reference`]: the same point, the scan distance x downstream along that axis
+    /// and y_f across it, seen from the axis of `reference_deg` (the controller's reference
+    /// direction): y_r = −x·sin Δ + y_f·cos Δ with Δ = `flow_axis_deg` − `reference_deg`, as
+    /// lidar-fit carries an estimate between the frames at a scan point 3 D down the axis. A
+    /// NaN axis (no scan yet) reads as Δ = 0.
+    pub fn setpoint_in_m(
+        &self,
+        k: usize,
+        frame: Frame,
+        flow_axis_deg: f64,
+        reference_deg: f64,
+    ) -> f64 {
+        let flow_m = self.setpoint_m[k];
+        match frame {
+            Frame::Flow => flow_m,
+            Frame::Reference => {
+                let delta_deg = wrap_180(flow_axis_deg - reference_deg);
+                if !delta_deg.is_finite() {
+                    return flow_m;
+                }
+                let (sin, cos) = delta_deg.to_radians().sin_cos();
+                -self.deflection.distance_m() * sin + flow_m * cos
+            }
+        }
     }
 
     /// The estimator's current estimate.

@@ -78,6 +78,9 @@ pub struct Record {
     /// Per turbine: the commanded yaw against the turbine's reference direction (deg, FLORIS
     /// sign; what the yaw bounds limit), held between control steps.
     pub yaw_command_deg: Vec<Vec<f64>>,
+    /// Per turbine: the feedback's part of that command (deg; 0 without the feedback), held
+    /// between control steps.
+    pub feedback_yaw_deg: Vec<Vec<f64>>,
     /// The direction the controller schedules on (deg; its filtered front-row measured
     /// direction after the hysteresis), held between control steps.
     pub scheduled_direction_deg: Vec<f64>,
@@ -96,13 +99,13 @@ pub struct Record {
     /// Per turbine: non-finite sensor samples the loop received and handed on as missing
     /// ([`crate::faults::Supervisor::sanitise`]).
     pub non_finite_samples: Vec<usize>,
-    /// The model-adaptive feedforward's log ([`Case::Ffa`]; empty otherwise): its events
+    /// The model-adaptive feedforward's log ([`Case::adapts`]; empty otherwise): its events
     /// (estimates coming into use, a divergence and the fallback) and kept-going errors.
     pub adaptive_log: Vec<crate::adaptive::LogEntry>,
-    /// Its re-optimisations ([`Case::Ffa`]), applied or held.
+    /// Its re-optimisations ([`Case::adapts`]), applied or held.
     #[serde(skip)]
     pub adaptive_updates: Vec<farm_controller::adapt::AdaptiveUpdate>,
-    /// Its estimate at the end of the run ([`Case::Ffa`]).
+    /// Its estimate at the end of the run ([`Case::adapts`]).
     #[serde(skip)]
     pub adaptive_estimate: Option<farm_controller::adapt::Estimate>,
 }
@@ -268,7 +271,7 @@ pub fn run_observed(
     // only cost time.
     let uses_lidar = !matches!(spec.case, Case::Bl | Case::Oracle);
     // The adaptive feedforward takes every wake: an unyawed turbine's gives the offset alone.
-    let adapts = spec.case == Case::Ffa;
+    let adapts = spec.case.adapts();
     let fitted: Vec<bool> = (0..n)
         .map(|k| uses_lidar && (spec.estimate_all || adapts || fed_back[k]))
         .collect();
@@ -301,6 +304,7 @@ pub fn run_observed(
         wake_estimate_other_frame_m: vec![Vec::with_capacity(steps); n],
         wake_setpoint_m: vec![Vec::with_capacity(steps); n],
         yaw_command_deg: vec![Vec::with_capacity(steps); n],
+        feedback_yaw_deg: vec![Vec::with_capacity(steps); n],
         wake_truth_m: vec![Vec::with_capacity(steps); n],
         ..Record::default()
     };
@@ -319,9 +323,10 @@ pub fn run_observed(
     };
     // The model-adaptive feedforward: re-optimised on floris-core after the controller's
     // step, its yaws the controller's fixed feedforward from the next step on.
-    let mut adaptive = match spec.case {
-        Case::Ffa => Some(AdaptiveLoop::new(study)?),
-        _ => None,
+    let mut adaptive = if adapts {
+        Some(AdaptiveLoop::new(study)?)
+    } else {
+        None
     };
     let mut views = vec![
         TurbineView {
@@ -332,6 +337,8 @@ pub fn run_observed(
         n
     ];
     let mut adaptive_setpoint_m = vec![0.0; n];
+    // The feedback around the adaptive feedforward holds its set-points.
+    let holds = adapts && spec.case.feedback();
     let mut injector = crate::faults::FaultInjector::new(&study.faults, n);
     let mut supervisor = crate::faults::Supervisor::new(n);
     let mut supervision = vec![crate::faults::Supervision::default(); n];
@@ -341,6 +348,7 @@ pub fn run_observed(
     let mut rejected_vane = vec![false; n];
     let mut commanded_nacelle_deg = vec![f64::NAN; n];
     let mut yaw_cmd_reference_deg = vec![0.0; n];
+    let mut feedback_yaw_deg = vec![0.0; n];
     let mut scheduled_direction_deg = f64::NAN;
     let mut reference_deg = vec![mean_direction_deg; n];
     let mut setpoint_m: Vec<f64> = if spec.case.scheduled() {
@@ -404,6 +412,7 @@ pub fn run_observed(
                 rejected_vane[k] =
                     c.measurement.direction == farm_controller::DirectionSource::Rejected;
                 yaw_cmd_reference_deg[k] = c.yaw_deg;
+                feedback_yaw_deg[k] = c.feedback_yaw_deg;
                 reference_deg[k] = c.reference_direction_deg;
                 if let Some(s) = c.wake_centre_setpoint_m {
                     setpoint_m[k] = s;
@@ -411,6 +420,8 @@ pub fn run_observed(
             }
             scheduled_direction_deg = ctrl.scheduled_conditions().wind_direction_deg;
             if let Some(a) = adaptive.as_mut() {
+                // The nacelle's own heading: the yaw it really has, feedforward + the
+                // feedback's correction (`ffa_fb`), so the PI's moves read as yaw.
                 for (k, v) in views.iter_mut().enumerate() {
                     *v = TurbineView {
                         flow_axis_deg: estimator.flow_axis_deg(k),
@@ -433,10 +444,19 @@ pub fn run_observed(
                 // The model's background at the direction the wakes travel, the offset in use.
                 estimator
                     .set_direction_offset_deg(a.last_update().map_or(0.0, |u| u.offset_deg))?;
-                if let (Some(_), Some(yaw)) = (updated, a.yaw_deg()) {
+                // With the feedback (`ffa_fb`) the set-points are handed in every step: in
+                // the reference frame their conversion follows the flow axis and the
+                // reference direction, which move between re-optimisations.
+                if let (true, Some(yaw)) = (updated.is_some() || holds, a.yaw_deg()) {
                     // Without a feedback the set-points are not used; a turbine whose
                     // prediction failed keeps the controller's check (finite) with 0.
-                    for (s, &p) in adaptive_setpoint_m.iter_mut().zip(a.setpoint_m()) {
+                    for (k, s) in adaptive_setpoint_m.iter_mut().enumerate() {
+                        let p = a.setpoint_in_m(
+                            k,
+                            study.lidar.frame,
+                            estimator.flow_axis_deg(k),
+                            reference_deg[k],
+                        );
                         *s = if p.is_finite() { p } else { 0.0 };
                     }
                     ctrl.set_fixed_feedforward(yaw, &adaptive_setpoint_m)?;
@@ -478,6 +498,7 @@ pub fn run_observed(
                 f64::NAN
             });
             rec.yaw_command_deg[k].push(yaw_cmd_reference_deg[k]);
+            rec.feedback_yaw_deg[k].push(feedback_yaw_deg[k]);
         }
         if spec.snapshots
             && snapshot_times

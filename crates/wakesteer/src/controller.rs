@@ -35,6 +35,11 @@ pub enum Case {
     /// estimates calibrate the model's direction offset and deflection gain online, and the
     /// set-points are re-optimised on it every `[feedforward.adaptive] update_period_s`.
     Ffa,
+    /// The model-adaptive feedforward plus the wake-position feedback (issue 24 item 4's
+    /// `ffa_fb`): the PI holds the adapted model's wake centres of the adapted yaws
+    /// ([`crate::adaptive::AdaptiveLoop::setpoint_in_m`], in the study's `[lidar] frame`),
+    /// and the estimator is fed the yaw the nacelles really have (feedforward + correction).
+    FfaFb,
     /// The oracle reference (issue 24 item 1, [`crate::oracle`]): FF's optimiser on the
     /// plant's true parameters, tabulated over direction and looked up at the true inflow
     /// direction at every update. Simulator only.
@@ -66,7 +71,7 @@ pub enum FeedforwardSource {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct CaseSpec {
     /// The key in JSON, CSV and on the command line (`bl`, `ff`, `ff_fb`, `ffs`, `ffs_fb`,
-    /// `ffa`, `oracle`).
+    /// `ffa`, `ffa_fb`, `oracle`).
     pub key: &'static str,
     /// The paper's label (`BL`, `FF`, `FF+FB`, …).
     pub label: &'static str,
@@ -78,13 +83,14 @@ pub struct CaseSpec {
 
 impl Case {
     /// All cases, in table order.
-    pub const ALL: [Case; 7] = [
+    pub const ALL: [Case; 8] = [
         Case::Bl,
         Case::Ff,
         Case::FfFb,
         Case::Ffs,
         Case::FfsFb,
         Case::Ffa,
+        Case::FfaFb,
         Case::Oracle,
     ];
 
@@ -98,6 +104,7 @@ impl Case {
             Case::Ffs => ("ffs", "FFS", Ff::Table, false),
             Case::FfsFb => ("ffs_fb", "FFS+FB", Ff::Table, true),
             Case::Ffa => ("ffa", "FFA", Ff::Adaptive, false),
+            Case::FfaFb => ("ffa_fb", "FFA+FB", Ff::Adaptive, true),
             Case::Oracle => ("oracle", "oracle", Ff::Oracle, false),
         };
         CaseSpec {
@@ -130,12 +137,21 @@ impl Case {
 
     /// Whether the case holds wake-centre set-points (in its estimates' frames) that tracking
     /// figures can be taken against: the fixed and scheduled feedforwards, with or without the
-    /// feedback (the model-adaptive one holds none; it moves them with its estimates).
+    /// feedback, and the model-adaptive one with the feedback (the adapted set-points its PI
+    /// holds; without the feedback it holds none and moves its yaws with its estimates).
     pub fn has_setpoints(self) -> bool {
-        matches!(
-            self.spec().feedforward,
-            FeedforwardSource::Fixed | FeedforwardSource::Table
-        )
+        let spec = self.spec();
+        match spec.feedforward {
+            FeedforwardSource::Fixed | FeedforwardSource::Table => true,
+            FeedforwardSource::Adaptive => spec.feedback,
+            FeedforwardSource::None | FeedforwardSource::Oracle => false,
+        }
+    }
+
+    /// Whether the case's feedforward is the model-adaptive one ([`crate::adaptive`]), which
+    /// the loop re-optimises and hands in ([`FeedforwardSource::Adaptive`]).
+    pub fn adapts(self) -> bool {
+        self.spec().feedforward == FeedforwardSource::Adaptive
     }
 
     /// The farm controller's mode at start.
@@ -402,8 +418,16 @@ mod tests {
         assert_eq!(Case::FfFb.mode(), Mode::FeedforwardFeedback);
         assert_eq!(Case::FfsFb.mode(), Mode::FeedforwardFeedback);
         assert_eq!(Case::Ffa.mode(), Mode::Feedforward);
+        assert_eq!(Case::FfaFb.mode(), Mode::FeedforwardFeedback);
         assert_eq!(Case::Oracle.mode(), Mode::Feedforward);
         assert!(Case::Ffs.has_setpoints() && !Case::Ffa.has_setpoints());
+        // FFA+FB: the adaptive feedforward with the PI, holding the adapted set-points.
+        let spec = Case::FfaFb.spec();
+        assert_eq!((spec.key, spec.label), ("ffa_fb", "FFA+FB"));
+        assert_eq!(spec.feedforward, FeedforwardSource::Adaptive);
+        assert!(Case::FfaFb.feedback() && Case::FfaFb.has_setpoints());
+        assert!(Case::FfaFb.adapts() && Case::Ffa.adapts() && !Case::Ff.adapts());
+        assert!(!Case::FfaFb.scheduled());
         assert!(!Case::Oracle.has_setpoints() && !Case::Bl.has_setpoints());
     }
 
@@ -451,6 +475,10 @@ mod tests {
                 ..
             })
         ));
+        let e = build(Case::FfaFb, Inputs::default())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("`ffa_fb`") && e.contains("PI gains"), "{e}");
         let e = build(
             Case::FfFb,
             Inputs {

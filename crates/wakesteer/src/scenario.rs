@@ -98,6 +98,8 @@ pub enum SweepController {
     /// The model-adaptive feedforward: the model calibrated online on the lidars' estimates
     /// and re-optimised ([`crate::adaptive`]).
     Ffa,
+    /// `ffa` plus the feedback holding the adapted model's wake centres (the study's frame).
+    FfaFb,
     /// The oracle reference: FF's optimiser on the plant's true model, looked up at the true
     /// inflow direction ([`crate::oracle`]).
     Oracle,
@@ -105,7 +107,7 @@ pub enum SweepController {
 
 impl SweepController {
     /// Every controller, in table order; the first is the baseline.
-    pub const ALL: [Self; 8] = [
+    pub const ALL: [Self; 9] = [
         Self::Bl,
         Self::Ff,
         Self::FfFb,
@@ -113,6 +115,7 @@ impl SweepController {
         Self::Ffs,
         Self::FfsFb,
         Self::Ffa,
+        Self::FfaFb,
         Self::Oracle,
     ];
 
@@ -126,6 +129,7 @@ impl SweepController {
             Self::Ffs => "ffs",
             Self::FfsFb => "ffs_fb",
             Self::Ffa => "ffa",
+            Self::FfaFb => "ffa_fb",
             Self::Oracle => "oracle",
         }
     }
@@ -354,6 +358,12 @@ mod tests {
         }
         let e = Scenario::from_key("gusts").unwrap_err().to_string();
         assert!(e.contains("gusts") && e.contains("vane_bias"), "{e}");
+        assert_eq!(
+            SweepController::from_key("ffa_fb").unwrap(),
+            SweepController::FfaFb
+        );
+        let e = SweepController::from_key("ffa+fb").unwrap_err().to_string();
+        assert!(e.contains("`ffa+fb`") && e.contains("ffa_fb"), "{e}");
     }
 
     #[test]

@@ -28,15 +28,20 @@ fn short_study(end_time_s: f64) -> StudyConfig {
 }
 
 fn run_case(study: &StudyConfig, case: Case) -> Record {
+    let gains = PiGains {
+        kp_deg_per_m: 0.0,
+        ki_deg_per_m_s: 0.0,
+    };
+    run_with_gains(study, case, gains)
+}
+
+fn run_with_gains(study: &StudyConfig, case: Case, gains: PiGains) -> Record {
     let optimum = feedforward::optimum(study).unwrap();
     let setup = Setup {
         study: study.clone(),
         fixed: FixedFeedforward::of_optimum(&optimum),
         table: None,
-        gains: PiGains {
-            kp_deg_per_m: 0.0,
-            ki_deg_per_m_s: 0.0,
-        },
+        gains,
         oracle_table: None,
     };
     let spec = RunSpec {
@@ -155,5 +160,85 @@ fn bad_adaptive_keys_are_refused_by_name() {
             e.contains(leaf) && e.to_lowercase().contains(value.trim_end_matches(".0")),
             "{key} = {value}: {e}"
         );
+    }
+}
+
+/// FFA+FB (`ffa_fb`): the adaptive feedforward with a PI (`configs/design.toml` on this
+/// shortened laminar study) holding the adapted model's wake centres, the plant's deflection
+/// ×1.3 and, apart, a +6° vane bias. It runs without a NaN yaw; its PI acts (its correction's
+/// mean magnitude over the last 600 s exceeds 0.5° on some fed-back turbine, FFA's is 0); the
+/// estimator, fed the yaw the nacelles really have, still finds the plant's gain within 4 of
+/// its standard deviations (fed the feedforward's yaw it would see the PI's moves as the
+/// model being right); and the PI holds the adapted set-points in the study's (flow) frame:
+/// the mean |estimate − set-point| over the last 600 s is below 3 m, where a set-point in the
+/// wrong frame under the 6° bias would be 3 D·tan 6° ≈ 56 m off.
+#[test]
+fn ffa_fb_holds_the_adapted_setpoints_and_its_pi_acts() {
+    let design_study = short_study(2400.0);
+    let seed_data = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data");
+    let d = wakesteer::design::run(
+        &design_study,
+        &wakesteer::config::DesignConfig::default(),
+        Some(std::path::Path::new(seed_data)),
+        &wakesteer::study::Quiet,
+    )
+    .unwrap();
+    let gains = PiGains {
+        kp_deg_per_m: d.gains.kp,
+        ki_deg_per_m_s: d.gains.ki,
+    };
+    println!("gains {gains:?}");
+    let mut stronger = short_study(2400.0);
+    stronger.plant.deflection_scale = 1.3;
+    let mut biased = short_study(2400.0);
+    biased.plant.vane_bias_deg = 6.0;
+    let plants = [(stronger, "deflection x1.3"), (biased, "vane bias +6 deg")];
+    let jobs: Vec<(usize, Case)> = (0..plants.len())
+        .flat_map(|p| [(p, Case::Ffa), (p, Case::FfaFb)])
+        .collect();
+    let runs: Vec<Record> = jobs
+        .par_iter()
+        .map(|&(p, case)| run_with_gains(&plants[p].0, case, gains))
+        .collect();
+    let window_s = 600.0;
+    for (p, (study, name)) in plants.iter().enumerate() {
+        let (ffa, fb) = (&runs[2 * p], &runs[2 * p + 1]);
+        assert!(fb.yaw_deg.iter().flatten().all(|y| y.is_finite()), "{name}");
+        let included = wakesteer::closed_loop::feedback_mask(study).unwrap();
+        let t_end = *fb.time_s.last().unwrap();
+        // Per fed-back turbine, the mean |correction| over the window (deg).
+        let correction = |r: &Record| -> Vec<f64> {
+            (0..included.len())
+                .filter(|&k| included[k])
+                .map(|k| {
+                    let late: Vec<f64> = r
+                        .time_s
+                        .iter()
+                        .zip(&r.feedback_yaw_deg[k])
+                        .filter(|(t, _)| **t > t_end - window_s)
+                        .map(|(_, c)| c.abs())
+                        .collect();
+                    late.iter().sum::<f64>() / late.len() as f64
+                })
+                .collect()
+        };
+        let (of_ffa, of_fb) = (correction(ffa), correction(fb));
+        println!("{name}: mean |correction| FFA {of_ffa:.2?}, FFA+FB {of_fb:.2?}");
+        assert!(of_ffa.iter().all(|c| *c == 0.0), "{name}: {of_ffa:?}");
+        assert!(of_fb.iter().any(|c| *c > 0.5), "{name}: {of_fb:?}");
+        println!("{name}: FFA {:?}", ffa.adaptive_estimate.unwrap());
+        let e = fb.adaptive_estimate.unwrap();
+        println!("{name}: FFA+FB {e:?}");
+        let true_gain = study.plant.deflection_scale;
+        assert!(
+            (e.deflection_gain - true_gain).abs() < 4.0 * e.gain_std,
+            "{name}: {e:?}"
+        );
+        let tracking = wakesteer::figures::tracking(fb, window_s, &included, study.lidar.frame)
+            .expect("FFA+FB holds set-points");
+        println!("{name}: tracking {tracking:?}");
+        assert!(tracking.bias_m < 3.0, "{name}: {tracking:?}");
+        let mwh = |r: &Record| energy(r, study).total_mwh;
+        println!("{name}: FFA {:.4} MWh, FFA+FB {:.4} MWh", mwh(ffa), mwh(fb));
     }
 }

@@ -53,15 +53,17 @@ impl SweepController {
             Self::Ffs => (Case::Ffs, None),
             Self::FfsFb => (Case::FfsFb, None),
             Self::Ffa => (Case::Ffa, None),
+            Self::FfaFb => (Case::FfaFb, None),
             Self::Oracle => (Case::Oracle, None),
         }
     }
 
-    /// Whether its rows name a set-point source: every controller but `ffa` (which moves its
-    /// set-points with its estimates) and the oracle (which holds none); BL's is the plant's
-    /// first source, the one its runs share with FF's and FFS's.
+    /// Whether its rows name a set-point source: every controller but `ffa` and `ffa_fb`
+    /// (whose set-points are the adapted model's, moved with its estimates) and the oracle
+    /// (which holds none); BL's is the plant's first source, the one its runs share with FF's
+    /// and FFS's.
     fn labelled(self) -> bool {
-        !matches!(self, Self::Ffa | Self::Oracle)
+        !matches!(self, Self::Ffa | Self::FfaFb | Self::Oracle)
     }
 
     fn feedback(self) -> bool {
@@ -430,9 +432,14 @@ fn runs_of(study: &StudyConfig) -> Vec<(u64, bool)> {
     }
 }
 
-/// The set-ups a controller runs on in a plant of `sources` (indices).
+/// The set-ups a controller runs on in a plant of `sources` (indices): a feedback on a
+/// set-up's set-points runs on each.
 fn setups_of(c: SweepController, sources: usize) -> std::ops::Range<usize> {
-    if c.feedback() { 0..sources } else { 0..1 }
+    if c.feedback() && c.labelled() {
+        0..sources
+    } else {
+        0..1
+    }
 }
 
 /// Flow-axis time constants before the tracking window that the lidars of FF and FFS start

@@ -294,7 +294,12 @@ pub(crate) fn targets(rows: &[Row], antithetic: bool) -> Vec<Verdict> {
                 ));
             }
         }
-        for fb in in_v.iter().filter(|r| r.controller.feedback()) {
+        // `ffa_fb` holds the adapted set-points, which `ffa` has none of to compare with:
+        // issue 24 asks its rows, no target.
+        let fb_rows = in_v
+            .iter()
+            .filter(|r| r.controller.feedback() && r.controller != SweepController::FfaFb);
+        for fb in fb_rows {
             // The feedforward the feedback is around, on the same set-points.
             let ff_of = if fb.controller.case_and_frame().0.scheduled() {
                 SweepController::Ffs
