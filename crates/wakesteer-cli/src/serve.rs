@@ -282,7 +282,7 @@ pub fn run(args: Args) -> Result<()> {
         bail!("--timeout-s must be finite and > 0, got {}", args.timeout_s);
     }
     let study = StudyConfig::from_path(&args.study)?;
-    let (config, table) = controller_config(&study, args.mode, args.gains.as_deref())?;
+    // Refused before the feedforward is solved or a gains file read.
     let adapts = args.mode.adapts();
     if adapts && args.scans.is_some() {
         bail!(
@@ -290,6 +290,7 @@ pub fn run(args: Args) -> Result<()> {
             args.mode.key()
         );
     }
+    let (config, table) = controller_config(&study, args.mode, args.gains.as_deref())?;
     for (flag, given) in [
         ("--estimates", args.estimates.is_some() && !adapts),
         ("--scans", args.scans.is_some()),

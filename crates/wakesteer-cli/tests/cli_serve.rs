@@ -185,7 +185,8 @@ fn multi_frame_requests_are_answered_and_sigterm_ends_cleanly() {
 /// `--mode ffa` runs the model-adaptive feedforward on floris-core behind the link: without
 /// estimates it keeps the model's values (offset 0, gain 1) and re-optimises at the front row's
 /// measured direction, so the turbines get FF's optimum (the brute force with tied rows at
-/// 270°) as ROSCO's offsets after its first update; `--scans` is refused for it by name.
+/// 270°) as ROSCO's offsets after its first update; `--scans` is refused for it (and for
+/// `ffa_fb`) by name.
 #[test]
 fn serves_the_adaptive_feedforward_on_the_models_values_without_estimates() {
     let dir = common::empty_dir("serve-ffa");
@@ -222,22 +223,25 @@ fn serves_the_adaptive_feedforward_on_the_models_values_without_estimates() {
         );
     }
 
-    let refused = std::process::Command::new(common::BIN)
-        .args([
-            "serve",
-            common::STUDY,
-            "--zmq",
-            "tcp://127.0.0.1:0",
-            "--mode",
-            "ffa",
-        ])
-        .args(["--scans", "tcp://127.0.0.1:0"])
-        .output()
-        .unwrap();
-    let text = String::from_utf8_lossy(&refused.stderr);
-    assert_eq!(refused.status.code(), Some(1), "{text}");
-    assert!(
-        text.contains("--mode ffa") && text.contains("--scans"),
-        "{text}"
-    );
+    // FFA+FB (`ffa_fb`) likewise: the PI takes the same flow-frame estimates.
+    for mode in ["ffa", "ffa_fb"] {
+        let refused = std::process::Command::new(common::BIN)
+            .args([
+                "serve",
+                common::STUDY,
+                "--zmq",
+                "tcp://127.0.0.1:0",
+                "--mode",
+                mode,
+            ])
+            .args(["--scans", "tcp://127.0.0.1:0"])
+            .output()
+            .unwrap();
+        let text = String::from_utf8_lossy(&refused.stderr);
+        assert_eq!(refused.status.code(), Some(1), "{text}");
+        assert!(
+            text.contains(&format!("--mode {mode} ")) && text.contains("--scans"),
+            "{text}"
+        );
+    }
 }
