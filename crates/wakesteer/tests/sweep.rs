@@ -253,17 +253,30 @@ fn reduced_sweep_rows_are_complete_and_gains_are_paired_by_run() {
             assert_eq!(r.wake_bias_flow_m_mean, None);
             assert_eq!(r.wake_error_rms_reference_m_mean, None);
         } else {
-            // Every controller with set-points tracks in both frames (one run, both
-            // estimates); ffa and the oracle hold none.
+            // FF and FFS track in both frames (one run, both estimates), a feedback in the
+            // frame it holds only (`ff_fb` the reference frame, the others the study's flow
+            // frame); ffa and the oracle hold none.
             let tracking = [
-                (r.wake_bias_flow_m_mean, r.wake_error_rms_flow_m_mean),
+                (
+                    r.wake_bias_flow_m_mean,
+                    r.wake_error_rms_flow_m_mean,
+                    "flow",
+                ),
                 (
                     r.wake_bias_reference_m_mean,
                     r.wake_error_rms_reference_m_mean,
+                    "reference",
                 ),
             ];
-            for (bias, rms) in tracking {
-                if matches!(r.controller, SweepController::Ffa | SweepController::Oracle) {
+            for (bias, rms, frame) in tracking {
+                let held = match r.controller {
+                    SweepController::FfFb => "reference",
+                    c if c.case_and_frame().0.feedback() => "flow",
+                    _ => frame,
+                };
+                if matches!(r.controller, SweepController::Ffa | SweepController::Oracle)
+                    || held != frame
+                {
                     assert_eq!((bias, rms), (None, None), "{r:?}");
                 } else {
                     let (bias, rms) = (bias.expect("a bias"), rms.expect("an RMS"));
@@ -301,6 +314,15 @@ fn reduced_sweep_rows_are_complete_and_gains_are_paired_by_run() {
             met == v.met || (d.abs() - 2.0 * v.sem).abs() < 1e-9,
             "{v:?}"
         );
+        // A feedback's bias is held to FF's in the frame it holds, never in the other.
+        if v.target == "fb_bias_below_ff" {
+            let held = if v.subject.starts_with("ff_fb ") {
+                "(reference frame)"
+            } else {
+                "(flow frame)"
+            };
+            assert!(v.subject.contains(held), "{v:?}");
+        }
         if v.target == "best_vs_oracle" {
             let in_v = |r: &&Row| wakesteer::sweep::variant_label(r) == v.variant;
             let rows: Vec<&Row> = result.rows.iter().filter(in_v).collect();

@@ -215,7 +215,9 @@ pub struct Row {
     /// optimum tracked step by step, not a bound: a dynamic controller may exceed 1.
     pub oracle_fraction: Option<f64>,
     /// |mean(estimate − set-point)| in the flow frame over the last `error_window_s`, mean
-    /// over the fed-back turbines, then over runs (m); null where the run has none.
+    /// over the fed-back turbines, then over runs (m); null where the run has none, and for a
+    /// controller with feedback in the frame it does not hold (issue 24 item 2: FF and FFS
+    /// rows carry both frames, FB rows their own).
     pub wake_bias_flow_m_mean: Option<f64>,
     /// The same in the reference frame (m).
     pub wake_bias_reference_m_mean: Option<f64>,
@@ -231,6 +233,9 @@ pub struct Row {
     /// The variant the row belongs to (the targets compare rows of one variant).
     #[serde(skip)]
     pub(crate) variant: usize,
+    /// The frame a controller with feedback holds its set-points in; `None` without one.
+    #[serde(skip)]
+    pub(crate) held_frame: Option<Frame>,
     /// Every run's figures, in run order.
     #[serde(skip)]
     pub(crate) runs: Vec<RunMetrics>,
@@ -620,7 +625,12 @@ pub fn sweep(study: &StudyConfig, gains: PiGains, progress: &dyn Progress) -> Re
         for &controller in &controllers {
             for setup in setups_of(controller, plant.setups.len()) {
                 let own = metrics(controller, setup)?;
+                // A feedback holds the frame its controller names, or the study's.
+                let held_frame = controller
+                    .feedback()
+                    .then(|| controller.case_and_frame().1.unwrap_or(study.lidar.frame));
                 rows.push(stats::row(stats::RowInput {
+                    held_frame,
                     scenario: variant.scenario,
                     params,
                     setpoints: controller.labelled().then_some(plant.setups[setup].0),

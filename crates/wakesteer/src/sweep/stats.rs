@@ -49,6 +49,8 @@ fn pair_means(x: &[f64]) -> Vec<f64> {
 
 /// What [`row`] is made from.
 pub(crate) struct RowInput<'a> {
+    /// The frame a controller with feedback holds ([`Row::held_frame`]).
+    pub held_frame: Option<Frame>,
     pub scenario: Scenario,
     pub params: Params,
     pub setpoints: Option<Setpoints>,
@@ -80,6 +82,14 @@ pub(crate) fn row(input: RowInput<'_>) -> Row {
     let gains = gains_pct(own, input.baseline);
     let (e, es) = mean_std(&energies);
     let (g, gs) = mean_std(&gains);
+    // A feedback's figures in the frame it holds only: in the other, a feedback holding the
+    // reference frame is by design off the flow frame's set-points (and the reverse).
+    let tracked = |frame: Frame, figure: fn(&RunMetrics, Frame) -> Option<f64>| {
+        if input.held_frame.is_some_and(|held| held != frame) {
+            return None;
+        }
+        mean_present(own.iter().map(|m| figure(m, frame)))
+    };
     Row {
         scenario: input.scenario,
         params: input.params,
@@ -102,15 +112,14 @@ pub(crate) fn row(input: RowInput<'_>) -> Row {
         gain_pct_std: gs,
         gain_pct_sem: sem(&gains, input.antithetic),
         oracle_fraction: None,
-        wake_bias_flow_m_mean: mean_present(own.iter().map(|m| m.bias_m(Frame::Flow))),
-        wake_bias_reference_m_mean: mean_present(own.iter().map(|m| m.bias_m(Frame::Reference))),
-        wake_error_rms_flow_m_mean: mean_present(own.iter().map(|m| m.rms_m(Frame::Flow))),
-        wake_error_rms_reference_m_mean: mean_present(
-            own.iter().map(|m| m.rms_m(Frame::Reference)),
-        ),
+        wake_bias_flow_m_mean: tracked(Frame::Flow, RunMetrics::bias_m),
+        wake_bias_reference_m_mean: tracked(Frame::Reference, RunMetrics::bias_m),
+        wake_error_rms_flow_m_mean: tracked(Frame::Flow, RunMetrics::rms_m),
+        wake_error_rms_reference_m_mean: tracked(Frame::Reference, RunMetrics::rms_m),
         yaw_travel_deg_mean: mean_of(own.iter().map(|m| m.figures.yaw_travel_deg)),
         time_at_bound_pct: mean_of(own.iter().map(|m| m.figures.time_at_bound_pct)),
         variant: input.variant,
+        held_frame: input.held_frame,
         runs: input.own,
     }
 }
@@ -310,7 +319,11 @@ pub(crate) fn targets(rows: &[Row], antithetic: bool) -> Vec<Verdict> {
             let Some(ff) = named(ff_of).filter(|ff| ff.setpoints == fb.setpoints) else {
                 continue;
             };
-            for (frame, name) in [(Frame::Flow, "flow"), (Frame::Reference, "reference")] {
+            let frames = [(Frame::Flow, "flow"), (Frame::Reference, "reference")];
+            for (frame, name) in frames
+                .into_iter()
+                .filter(|&(f, _)| fb.held_frame == Some(f))
+            {
                 let bias = |runs: &[RunMetrics]| -> Option<Vec<f64>> {
                     runs.iter().map(|m| m.bias_m(frame)).collect()
                 };
