@@ -121,16 +121,12 @@ impl SweepController {
 
     /// The default set (`[sweep] controllers` left out): every controller but `ffa_fb`, which
     /// the sweep measured to add energy in no row (docs/validation.md, FFA+FB).
-    pub const DEFAULT: [Self; 8] = [
-        Self::Bl,
-        Self::Ff,
-        Self::FfFb,
-        Self::FfFbFlow,
-        Self::Ffs,
-        Self::FfsFb,
-        Self::Ffa,
-        Self::Oracle,
-    ];
+    pub fn defaults() -> Vec<Self> {
+        Self::ALL
+            .into_iter()
+            .filter(|&c| c != Self::FfaFb)
+            .collect()
+    }
 
     /// The name in rows, files and on the command line (serde's name of the variant).
     pub const fn key(self) -> &'static str {
@@ -187,7 +183,7 @@ pub struct ConditionSpec {
 pub struct SweepSection {
     /// The families run (default all, in [`Scenario::ALL`]'s order).
     pub scenarios: Vec<Scenario>,
-    /// The controllers run in every family (default [`SweepController::DEFAULT`]: all but
+    /// The controllers run in every family (default [`SweepController::defaults`]: all but
     /// `ffa_fb`, which adds energy in no row and runs on request; the baseline `bl` is always
     /// run, every gain is paired against it).
     pub controllers: Vec<SweepController>,
@@ -220,7 +216,7 @@ impl Default for SweepSection {
     fn default() -> Self {
         Self {
             scenarios: Scenario::ALL.to_vec(),
-            controllers: SweepController::DEFAULT.to_vec(),
+            controllers: SweepController::defaults(),
             seeds: 8,
             antithetic: true,
             cross_winds_mps: vec![0.0, 0.25, -0.25, 0.5, -0.5, 1.0, -1.0],
